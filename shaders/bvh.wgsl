@@ -1,0 +1,82 @@
+// Stack traversal of the depth-first BVH (src/bvh.rs): ordered closest hit for
+// camera and BSDF rays, any-hit early exit for shadow rays.
+
+const STACK_SIZE: u32 = 50u;
+
+struct Hit {
+    t: f32,
+    tri: u32,
+    bary: vec2f,
+}
+
+// Möller–Trumbore, two-sided; returns (t, u, v) or t < 0 for a miss.
+fn intersect_triangle(t: u32, o: vec3f, d: vec3f, tmax: f32) -> vec3f {
+    let p0 = tri_p0(t);
+    let e1 = tri_e1(t);
+    let e2 = tri_e2(t);
+    let pv = cross(d, e2);
+    let det = dot(e1, pv);
+    if (det == 0.0) { return vec3f(-1.0); }
+    let inv_det = 1.0 / det;
+    let tv = o - p0;
+    let u = dot(tv, pv) * inv_det;
+    if (u < 0.0 || u > 1.0) { return vec3f(-1.0); }
+    let qv = cross(tv, e1);
+    let v = dot(d, qv) * inv_det;
+    if (v < 0.0 || u + v > 1.0) { return vec3f(-1.0); }
+    let tt = dot(e2, qv) * inv_det;
+    if (tt > 0.0 && tt < tmax) { return vec3f(tt, u, v); }
+    return vec3f(-1.0);
+}
+
+// Entry distance into the node's box, or a huge value when missed.
+fn slab(n: u32, o: vec3f, inv: vec3f, tmax: f32) -> f32 {
+    let lo = (nodes[n].min - o) * inv;
+    let hi = (nodes[n].max - o) * inv;
+    let t0 = max(max(min(lo.x, hi.x), min(lo.y, hi.y)), max(min(lo.z, hi.z), 0.0));
+    let t1 = min(min(max(lo.x, hi.x), max(lo.y, hi.y)), min(max(lo.z, hi.z), tmax));
+    if (t0 <= t1) { return t0; }
+    return 3.0e38;
+}
+
+// Closest hit (any == false) or any hit (any == true) in (0, tmax).
+fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
+    var hit = Hit(tmax, NONE, vec2f(0.0));
+    let inv = 1.0 / d;
+    var stack: array<u32, STACK_SIZE>;
+    var sp = 0u;
+    var node = 0u;
+    loop {
+        let n = nodes[node];
+        if (n.count > 0u) {
+            for (var i = n.left_first; i < n.left_first + n.count; i++) {
+                let r = intersect_triangle(i, o, d, hit.t);
+                if (r.x > 0.0) {
+                    hit = Hit(r.x, i, r.yz);
+                    if (any) { return hit; }
+                }
+            }
+        } else {
+            let l = node + 1u;
+            let r = n.left_first;
+            let tl = slab(l, o, inv, hit.t);
+            let tr = slab(r, o, inv, hit.t);
+            let hl = tl < 3.0e38;
+            let hr = tr < 3.0e38;
+            if (hl && hr) {
+                var near = l;
+                var far = r;
+                if (tr < tl) { near = r; far = l; }
+                if (sp < STACK_SIZE) { stack[sp] = far; sp++; }
+                node = near;
+                continue;
+            }
+            if (hl) { node = l; continue; }
+            if (hr) { node = r; continue; }
+        }
+        if (sp == 0u) { break; }
+        sp--;
+        node = stack[sp];
+    }
+    return hit;
+}

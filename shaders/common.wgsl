@@ -1,0 +1,92 @@
+// Shared declarations of the sample pass: parameters, scene buffers, random
+// numbers. Twins of the Rust structs in src/gpu/scene_buffers.rs and
+// src/gpu/sample_pass.rs; the RNG is src/rng.rs.
+
+const PI: f32 = 3.14159265358979;
+const MAX_TECHNIQUES: u32 = 8u;
+const NONE: u32 = 0xffffffffu;
+const TECH_BSDF: u32 = 0u;
+const TECH_LIGHT_POWER: u32 = 1u;
+const WEIGHT_BALANCE: u32 = 0u;
+const WEIGHT_POWER: u32 = 1u;
+
+struct Params {
+    width: u32,
+    height: u32,
+    seed: u32,
+    // Index of the first camera sample of this dispatch.
+    sample_base: u32,
+    // Camera samples per pixel in this dispatch.
+    spp: u32,
+    n_techniques: u32,
+    weighting: u32,
+    n_emitters: u32,
+    cam_pos: vec3f,
+    ray_eps: f32,
+    cam_fwd: vec3f,
+    _pad0: f32,
+    // right · tan(yfov/2) · aspect
+    cam_right: vec3f,
+    _pad1: f32,
+    // up · tan(yfov/2)
+    cam_up: vec3f,
+    _pad2: f32,
+    // Technique tags and sample counts n_i, 8 lanes each.
+    tech: array<vec4u, 2>,
+    count: array<vec4u, 2>,
+}
+
+struct BvhNode {
+    min: vec3f,
+    left_first: u32,
+    max: vec3f,
+    count: u32,
+}
+
+struct Material {
+    base_color: vec4f,
+    // metallic, roughness, specularFactor, doubleSided (0/1)
+    mrsd: vec4f,
+    emissive: vec4f,
+    // baseColor, metallicRoughness, emissive texture ids (NONE = absent)
+    tex: vec4u,
+}
+
+@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(1) var<storage, read> nodes: array<BvhNode>;
+// Per triangle 3 × vec4: (p0, material), (e1, light pmf), (e2, unused).
+@group(0) @binding(2) var<storage, read> tris: array<vec4f>;
+// Per triangle 2 × vec4: (uv0, uv1), (uv2, -, -).
+@group(0) @binding(3) var<storage, read> tri_uv: array<vec4f>;
+@group(0) @binding(4) var<storage, read> materials: array<Material>;
+// Alias table: (q, alias, triangle, pmf) per emitter.
+@group(0) @binding(5) var<storage, read> emitters: array<vec4f>;
+// (texel offset, width, height, srgb) per texture.
+@group(0) @binding(6) var<storage, read> tex_info: array<vec4u>;
+@group(0) @binding(7) var<storage, read> texels: array<u32>;
+
+fn technique_tag(i: u32) -> u32 { return params.tech[i / 4u][i % 4u]; }
+fn technique_count(i: u32) -> u32 { return params.count[i / 4u][i % 4u]; }
+
+fn pcg(v: u32) -> u32 {
+    let state = v * 747796405u + 2891336453u;
+    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+    return (word >> 22u) ^ word;
+}
+
+fn rand(seed: u32, pixel: u32, smp: u32, dim: u32) -> f32 {
+    let h = pcg(pcg(pcg(pcg(seed) ^ pixel) ^ smp) ^ dim);
+    return f32(h >> 8u) * (1.0 / 16777216.0);
+}
+
+// Triangle accessors.
+fn tri_p0(t: u32) -> vec3f { return tris[3u * t].xyz; }
+fn tri_e1(t: u32) -> vec3f { return tris[3u * t + 1u].xyz; }
+fn tri_e2(t: u32) -> vec3f { return tris[3u * t + 2u].xyz; }
+fn tri_material(t: u32) -> u32 { return bitcast<u32>(tris[3u * t].w); }
+fn tri_light_pmf(t: u32) -> f32 { return tris[3u * t + 1u].w; }
+fn tri_uv_at(t: u32, b: vec2f) -> vec2f {
+    let a = tri_uv[2u * t];
+    let c = tri_uv[2u * t + 1u];
+    return a.xy * (1.0 - b.x - b.y) + a.zw * b.x + c.xy * b.y;
+}

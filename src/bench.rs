@@ -1,0 +1,67 @@
+//! `omis bench`: Msamples/s and Mrays/s per method at a fixed size and spp.
+//!
+//! A sample is one camera ray with its technique samples. Rays counted: one
+//! camera ray per sample plus one ray per technique sample (BSDF or shadow
+//! ray) — an upper bound, as failed technique samples trace nothing.
+
+use crate::cli::{load_scene, BenchArgs, GlobalArgs};
+use crate::gpu::{AdapterChoice, GpuContext, SamplePass};
+use crate::mis::Technique;
+use crate::render::Renderer;
+use crate::scene::{load_gltf_slice, Scene};
+use crate::settings::{Method, Settings};
+use anyhow::Result;
+
+pub struct BenchRow {
+    pub scene: String,
+    pub triangles: usize,
+    pub method: String,
+    pub msamples_per_s: f64,
+    pub mrays_per_s: f64,
+    pub seconds: f64,
+}
+
+pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
+    let gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
+    let pass = SamplePass::new(&gpu)?;
+    let mut scenes: Vec<Scene> = vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?];
+    for p in &a.scenes {
+        scenes.push(load_scene(Some(p))?);
+    }
+    let methods = [Method::Single(Technique::Bsdf), Method::Single(Technique::LightPower), Method::Balance, Method::Power];
+    let mut rows = Vec::new();
+    for scene in &scenes {
+        let r = Renderer::new(&gpu, &pass, scene)?;
+        for m in methods {
+            let s = Settings { seed: 1, ..Settings::new(a.size, a.size, a.spp, m) };
+            // Warm-up: pipeline JIT and caches.
+            r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
+            let (_, secs) = r.render(&s, &mut |_, _| {})?;
+            let samples = a.size as f64 * a.size as f64 * a.spp as f64;
+            let rays = samples * (1 + s.technique_set()?.total_samples()) as f64;
+            rows.push(BenchRow {
+                scene: scene.name.clone(),
+                triangles: scene.triangles.len(),
+                method: m.name(),
+                msamples_per_s: samples / secs / 1e6,
+                mrays_per_s: rays / secs / 1e6,
+                seconds: secs,
+            });
+        }
+    }
+    let adapter = format!("{} ({:?})", gpu.info.name, gpu.info.backend);
+    if a.json {
+        let v: Vec<_> = rows
+            .iter()
+            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "seconds": r.seconds}))
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "results": v}))?);
+    } else {
+        println!("adapter: {adapter}; {}x{} at {} spp", a.size, a.size, a.spp);
+        println!("{:<20} {:>9} {:<12} {:>12} {:>10} {:>9}", "scene", "tris", "method", "Msamples/s", "Mrays/s", "seconds");
+        for r in &rows {
+            println!("{:<20} {:>9} {:<12} {:>12.2} {:>10.2} {:>9.3}", r.scene, r.triangles, r.method, r.msamples_per_s, r.mrays_per_s, r.seconds);
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,189 @@
+//! Command-line front end: parses flags into validated settings and runs the
+//! library. `main.rs` only calls [`run`] and prints errors.
+
+use crate::gpu::{AdapterChoice, GpuContext, SamplePass};
+use crate::output::{write_exr, write_png};
+use crate::render::Renderer;
+use crate::scene::{load_gltf_file, Scene};
+use crate::settings::{parse_samples, Method, Settings};
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(Parser, Debug)]
+#[command(name = "omis", version, about = "Optimal multiple importance sampling on the GPU (direct illumination)")]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+    #[command(flatten)]
+    pub global: GlobalArgs,
+}
+
+#[derive(Args, Debug, Clone, Default)]
+pub struct GlobalArgs {
+    /// Print the adapter, backend and optional features used.
+    #[arg(short, long, global = true)]
+    pub verbose: bool,
+    /// Use the adapter whose name contains this (case-insensitive); env OMIS_ADAPTER.
+    #[arg(long, global = true, value_name = "SUBSTRING")]
+    pub adapter: Option<String>,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Render a glTF scene (or the embedded Cornell box) to EXR/PNG.
+    Render(RenderArgs),
+    /// Measure Mrays/s and Msamples/s per method at a fixed size and spp.
+    Bench(BenchArgs),
+    /// Regenerate the Cornell boxes in DIR (assets/).
+    #[command(hide = true)]
+    GenAssets { dir: PathBuf },
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// glTF/GLB file; without it the embedded Cornell box.
+    pub scene: Option<PathBuf>,
+    /// Camera samples per pixel.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    #[arg(long)]
+    pub width: Option<u32>,
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// bsdf | light | light-power | balance | power
+    #[arg(long, default_value = "power")]
+    pub method: String,
+    /// Samples per technique per camera sample, e.g. bsdf=1,light=1.
+    #[arg(long, default_value = "bsdf=1,light=1")]
+    pub samples: String,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Linear float32 EXR output.
+    #[arg(long, default_value = "omis.exr")]
+    pub out: PathBuf,
+    /// sRGB PNG preview.
+    #[arg(long, default_value = "omis.png")]
+    pub png: PathBuf,
+}
+
+impl Default for RenderArgs {
+    fn default() -> Self {
+        RenderArgs::parse_from(["render"])
+    }
+}
+
+#[derive(Parser, Debug, Clone)]
+#[command(name = "render")]
+struct RenderOnly {
+    #[command(flatten)]
+    args: RenderArgs,
+}
+
+impl RenderArgs {
+    fn parse_from<I: IntoIterator<Item = &'static str>>(it: I) -> RenderArgs {
+        RenderOnly::parse_from(it).args
+    }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// Extra glTF scenes to measure besides the embedded Cornell boxes.
+    pub scenes: Vec<PathBuf>,
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
+    match path {
+        None => Ok(Scene::cornell()),
+        Some(p) => load_gltf_file(p),
+    }
+}
+
+fn open_gpu(g: &GlobalArgs) -> Result<GpuContext> {
+    let gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
+    if g.verbose {
+        eprintln!("{}", gpu.describe());
+    }
+    Ok(gpu)
+}
+
+/// Progress bar on stderr (only when it is a terminal).
+pub struct Progress {
+    enabled: bool,
+    start: Instant,
+    label: String,
+}
+
+impl Progress {
+    pub fn new(label: &str) -> Progress {
+        Progress { enabled: std::io::stderr().is_terminal(), start: Instant::now(), label: label.into() }
+    }
+    pub fn update(&mut self, done: u32, total: u32) {
+        if !self.enabled || total == 0 {
+            return;
+        }
+        let w = 30;
+        let f = done as f64 / total as f64;
+        let n = (f * w as f64) as usize;
+        let el = self.start.elapsed().as_secs_f64();
+        let eta = if f > 0.0 { el / f - el } else { 0.0 };
+        eprint!("\r{} [{}{}] {done}/{total} spp {el:.1}s eta {eta:.1}s ", self.label, "#".repeat(n), " ".repeat(w - n));
+        let _ = std::io::stderr().flush();
+        if done >= total {
+            eprintln!();
+        }
+    }
+}
+
+pub fn run(cli: Cli) -> Result<()> {
+    match cli.command {
+        None => render(&cli.global, &RenderArgs::default()),
+        Some(Command::Render(a)) => render(&cli.global, &a),
+        Some(Command::Bench(b)) => crate::bench::run(&cli.global, &b),
+        Some(Command::GenAssets { dir }) => {
+            std::fs::create_dir_all(&dir)?;
+            for (name, glossy) in [("cornell.gltf", false), ("cornell-glossy.gltf", true)] {
+                let p = dir.join(name);
+                std::fs::write(&p, crate::scene::cornell::cornell_gltf(glossy)).with_context(|| format!("cannot write {}", p.display()))?;
+            }
+            Ok(())
+        }
+    }
+}
+
+fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
+    let scene = load_scene(a.scene.as_deref())?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    let (width, height) = scene.camera.image_size(a.width, a.height);
+    let method = Method::parse(&a.method)?;
+    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples: parse_samples(&a.samples)? };
+    settings.validate()?;
+    for p in [&a.out, &a.png] {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                bail!("output directory {} does not exist", dir.display());
+            }
+        }
+    }
+    let gpu = open_gpu(g)?;
+    let pass = SamplePass::new(&gpu)?;
+    let renderer = Renderer::new(&gpu, &pass, &scene)?;
+    let mut progress = Progress::new("render");
+    let (img, secs) = renderer.render(&settings, &mut |d, t| progress.update(d, t))?;
+    write_exr(&img, &a.out)?;
+    write_png(&img, &a.png)?;
+    let samples = width as f64 * height as f64 * settings.spp as f64;
+    println!("spp={} seconds={:.3} msamples_per_s={:.2}", settings.spp, secs, samples / secs / 1e6);
+    Ok(())
+}

@@ -1,0 +1,187 @@
+//! The sample pass (`shaders/sample_pass.wgsl`): its pipeline, bind group,
+//! per-dispatch parameters and the per-pixel accumulation buffer.
+
+use super::{GpuContext, SceneBuffers};
+use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
+use crate::scene::Scene;
+use anyhow::{anyhow, Result};
+
+/// WGSL `Params`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct Params {
+    pub width: u32,
+    pub height: u32,
+    pub seed: u32,
+    pub sample_base: u32,
+    pub spp: u32,
+    pub n_techniques: u32,
+    pub weighting: u32,
+    pub n_emitters: u32,
+    pub cam_pos: [f32; 3],
+    pub ray_eps: f32,
+    pub cam_fwd: [f32; 3],
+    pub _pad0: f32,
+    pub cam_right: [f32; 3],
+    pub _pad1: f32,
+    pub cam_up: [f32; 3],
+    pub _pad2: f32,
+    pub tech: [u32; MAX_TECHNIQUES],
+    pub count: [u32; MAX_TECHNIQUES],
+}
+const _: () = assert!(std::mem::size_of::<Params>() == 160);
+
+/// Uniform slots at the dynamic-offset alignment: one per dispatch of a submit.
+pub const PARAM_SLOTS: u64 = 64;
+const SLOT_STRIDE: u64 = 256;
+
+/// The WGSL of the sample pass, composed from the modules in shaders/.
+pub fn sample_pass_wgsl() -> String {
+    [
+        include_str!("../../shaders/common.wgsl"),
+        include_str!("../../shaders/texture.wgsl"),
+        include_str!("../../shaders/bvh.wgsl"),
+        include_str!("../../shaders/bsdf.wgsl"),
+        include_str!("../../shaders/light.wgsl"),
+        include_str!("../../shaders/sample_pass.wgsl"),
+    ]
+    .join("\n")
+}
+
+pub struct SamplePass {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    params: wgpu::Buffer,
+}
+
+fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+    wgpu::BindGroupLayoutEntry {
+        binding,
+        visibility: wgpu::ShaderStages::COMPUTE,
+        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
+        count: None,
+    }
+}
+
+impl SamplePass {
+    pub fn new(gpu: &GpuContext) -> Result<SamplePass> {
+        let device = &gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("sample_pass.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl().into()),
+        });
+        let mut entries = vec![wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+            },
+            count: None,
+        }];
+        for b in 1..=7 {
+            entries.push(storage(b, true));
+        }
+        entries.push(storage(8, false));
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("sample pass"),
+            bind_group_layouts: &[Some(&layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("sample pass"),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some("sample_pass"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(anyhow!("sample pass shader failed to build: {e}"));
+        }
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sample pass params"),
+            size: PARAM_SLOTS * SLOT_STRIDE,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Ok(SamplePass { pipeline, layout, params })
+    }
+
+    pub fn bind_group(&self, gpu: &GpuContext, scene: &SceneBuffers, accum: &wgpu::Buffer) -> wgpu::BindGroup {
+        fn buf(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+            wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
+        }
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("sample pass"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                        buffer: &self.params,
+                        offset: 0,
+                        size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+                    }),
+                },
+                buf(1, &scene.nodes),
+                buf(2, &scene.tris),
+                buf(3, &scene.tri_uv),
+                buf(4, &scene.materials),
+                buf(5, &scene.emitters),
+                buf(6, &scene.tex_info),
+                buf(7, &scene.texels),
+                buf(8, accum),
+            ],
+        })
+    }
+
+    /// Record `batches.len()` dispatches (one per params slot) into one submit.
+    pub fn dispatch(&self, gpu: &GpuContext, bind_group: &wgpu::BindGroup, batches: &[Params]) {
+        assert!(batches.len() as u64 <= PARAM_SLOTS);
+        for (k, p) in batches.iter().enumerate() {
+            gpu.queue.write_buffer(&self.params, k as u64 * SLOT_STRIDE, bytemuck::bytes_of(p));
+        }
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample pass") });
+        {
+            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: None });
+            pass.set_pipeline(&self.pipeline);
+            for (k, p) in batches.iter().enumerate() {
+                pass.set_bind_group(0, bind_group, &[(k as u64 * SLOT_STRIDE) as u32]);
+                pass.dispatch_workgroups(p.width.div_ceil(8), p.height.div_ceil(8), 1);
+            }
+        }
+        gpu.queue.submit([enc.finish()]);
+    }
+}
+
+/// Parameters of one dispatch.
+pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &TechniqueSet, weighting: Weighting, n_emitters: u32) -> Params {
+    let c = &scene.camera;
+    let tan = (0.5 * c.yfov as f64).tan();
+    let aspect = width as f64 / height as f64;
+    let right = (c.right().as_dvec3() * tan * aspect).as_vec3();
+    let up = (c.up.as_dvec3() * tan).as_vec3();
+    let mut p = Params {
+        width,
+        height,
+        seed,
+        n_techniques: set.len() as u32,
+        weighting: weighting as u32,
+        n_emitters,
+        cam_pos: c.position.to_array(),
+        ray_eps: crate::reference::ray_epsilon(scene) as f32,
+        cam_fwd: c.forward.to_array(),
+        cam_right: right.to_array(),
+        cam_up: up.to_array(),
+        ..Default::default()
+    };
+    for (k, (t, n)) in set.techniques.iter().enumerate() {
+        p.tech[k] = t.tag();
+        p.count[k] = *n;
+    }
+    p
+}

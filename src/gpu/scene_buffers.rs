@@ -1,0 +1,119 @@
+//! The scene in GPU storage buffers (twins of the declarations in
+//! `shaders/common.wgsl`).
+
+use super::GpuContext;
+use crate::scene::Scene;
+use anyhow::{bail, Result};
+use wgpu::util::DeviceExt;
+
+/// WGSL `Material`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct MaterialGpu {
+    pub base_color: [f32; 4],
+    /// metallic, roughness, specularFactor, doubleSided (0/1)
+    pub mrsd: [f32; 4],
+    /// emitted radiance (w unused)
+    pub emissive: [f32; 4],
+    /// baseColor, metallicRoughness, emissive texture ids (u32::MAX = none), unused
+    pub tex: [u32; 4],
+}
+const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
+
+pub const NONE: u32 = u32::MAX;
+
+pub struct SceneBuffers {
+    pub nodes: wgpu::Buffer,
+    pub tris: wgpu::Buffer,
+    pub tri_uv: wgpu::Buffer,
+    pub materials: wgpu::Buffer,
+    pub emitters: wgpu::Buffer,
+    pub tex_info: wgpu::Buffer,
+    pub texels: wgpu::Buffer,
+    pub n_emitters: u32,
+    pub bytes: u64,
+}
+
+/// Host-side arrays before upload (also used by `omis info` and tests).
+pub struct SceneArrays {
+    pub tris: Vec<[f32; 4]>,
+    pub tri_uv: Vec<[f32; 4]>,
+    pub materials: Vec<MaterialGpu>,
+    pub emitters: Vec<[f32; 4]>,
+    pub tex_info: Vec<[u32; 4]>,
+    pub texels: Vec<u32>,
+}
+
+impl SceneArrays {
+    pub fn new(scene: &Scene) -> SceneArrays {
+        let mut tris = Vec::with_capacity(scene.triangles.len() * 3);
+        let mut tri_uv = Vec::with_capacity(scene.triangles.len() * 2);
+        for (i, t) in scene.triangles.iter().enumerate() {
+            let e1 = t.p[1] - t.p[0];
+            let e2 = t.p[2] - t.p[0];
+            tris.push([t.p[0].x, t.p[0].y, t.p[0].z, f32::from_bits(t.material)]);
+            tris.push([e1.x, e1.y, e1.z, scene.emitters.pmf_of_triangle[i]]);
+            tris.push([e2.x, e2.y, e2.z, 0.0]);
+            tri_uv.push([t.uv[0].x, t.uv[0].y, t.uv[1].x, t.uv[1].y]);
+            tri_uv.push([t.uv[2].x, t.uv[2].y, 0.0, 0.0]);
+        }
+        let tex_id = |t: Option<u32>| t.unwrap_or(NONE);
+        let materials = scene
+            .materials
+            .iter()
+            .map(|m| MaterialGpu {
+                base_color: m.base_color.to_array(),
+                mrsd: [m.metallic, m.roughness, m.specular, m.double_sided as u32 as f32],
+                emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],
+                tex: [tex_id(m.base_color_tex), tex_id(m.metallic_roughness_tex), tex_id(m.emissive_tex), 0],
+            })
+            .collect();
+        let e = &scene.emitters;
+        let emitters = (0..e.len())
+            .map(|k| [e.table.q[k], f32::from_bits(e.table.alias[k]), f32::from_bits(e.triangles[k]), e.table.pmf[k]])
+            .collect();
+        let mut tex_info = Vec::new();
+        let mut texels = Vec::new();
+        for t in &scene.textures {
+            tex_info.push([texels.len() as u32, t.width, t.height, t.srgb as u32]);
+            texels.extend(t.texels.iter().map(|c| u32::from_le_bytes(*c)));
+        }
+        SceneArrays { tris, tri_uv, materials, emitters, tex_info, texels }
+    }
+}
+
+impl SceneBuffers {
+    pub fn new(gpu: &GpuContext, scene: &Scene) -> Result<SceneBuffers> {
+        let a = SceneArrays::new(scene);
+        let limit = gpu.limits.max_storage_buffer_binding_size as u64;
+        let max_buf = gpu.limits.max_buffer_size;
+        let mut total = 0u64;
+        let mut make = |label: &str, bytes: &[u8]| -> Result<wgpu::Buffer> {
+            let len = bytes.len() as u64;
+            if len > limit || len > max_buf {
+                bail!(
+                    "scene over device limits: {label} needs {:.1} MiB, the adapter binds at most {:.1} MiB",
+                    len as f64 / 1048576.0,
+                    limit.min(max_buf) as f64 / 1048576.0
+                );
+            }
+            total += len.max(16);
+            // Storage bindings must not be empty.
+            let pad = [0u8; 16];
+            let contents = if bytes.is_empty() { &pad[..] } else { bytes };
+            Ok(gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some(label),
+                contents,
+                usage: wgpu::BufferUsages::STORAGE,
+            }))
+        };
+        let nodes = make("bvh nodes", bytemuck::cast_slice(&scene.bvh.nodes))?;
+        let tris = make("triangles", bytemuck::cast_slice(&a.tris))?;
+        let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
+        let materials = make("materials", bytemuck::cast_slice(&a.materials))?;
+        let emitters = make("emitters", bytemuck::cast_slice(&a.emitters))?;
+        let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
+        let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
+        Ok(SceneBuffers { nodes, tris, tri_uv, materials, emitters, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })
+    }
+}

@@ -1,0 +1,146 @@
+//! Sampling techniques and their combination (CPU f64 reference).
+//!
+//! Vocabulary (Kondapaneni et al. 2019): technique i draws n_i samples per
+//! camera sample; p_k(x) is technique k's solid-angle density for a direction;
+//! f(x) is the integrand (BRDF · Le · cos). Every sample produces a
+//! [`SampleRecord`] — also when it contributes nothing, because optimal MIS
+//! counts those samples (DEVELOPERS.md): a failed sample of technique i has
+//! p_i = 1, the others 0, f = 0; a camera ray that misses gives p_k = 1 for all k.
+
+pub mod bsdf;
+pub mod light;
+
+use anyhow::{bail, Result};
+use glam::DVec3;
+use std::fmt;
+
+/// Maximum number of techniques in one combination (A is N×N).
+pub const MAX_TECHNIQUES: usize = 8;
+
+/// A sampling technique. The `u32` tag is shared with WGSL.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Technique {
+    /// BSDF sampling: cosine for the diffuse lobe, GGX visible normals for the specular lobe.
+    Bsdf = 0,
+    /// An emissive triangle chosen ∝ power, a uniform point on it.
+    LightPower = 1,
+}
+
+impl Technique {
+    pub fn tag(self) -> u32 {
+        self as u32
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Technique::Bsdf => "bsdf",
+            Technique::LightPower => "light-power",
+        }
+    }
+    pub fn parse(s: &str) -> Result<Technique> {
+        Ok(match s {
+            "bsdf" => Technique::Bsdf,
+            "light" | "light-power" => Technique::LightPower,
+            other => bail!("unknown technique '{other}' (known: bsdf, light, light-power)"),
+        })
+    }
+}
+
+impl fmt::Display for Technique {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// How the samples of several techniques are weighted.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Weighting {
+    /// w_i = n_i p_i / Σ_k n_k p_k.
+    Balance = 0,
+    /// w_i = (n_i p_i)^2 / Σ_k (n_k p_k)^2 (β = 2).
+    Power = 1,
+}
+
+/// The techniques in use and their sample counts n_i per camera sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TechniqueSet {
+    pub techniques: Vec<(Technique, u32)>,
+}
+
+impl TechniqueSet {
+    pub fn new(techniques: Vec<(Technique, u32)>) -> Result<TechniqueSet> {
+        let techniques: Vec<_> = techniques.into_iter().filter(|t| t.1 > 0).collect();
+        if techniques.is_empty() {
+            bail!("no technique has samples");
+        }
+        if techniques.len() > MAX_TECHNIQUES {
+            bail!("at most {MAX_TECHNIQUES} techniques can be combined");
+        }
+        let total: u32 = techniques.iter().map(|t| t.1).sum();
+        if total > 64 {
+            bail!("at most 64 technique samples per camera sample ({total} requested)");
+        }
+        Ok(TechniqueSet { techniques })
+    }
+    pub fn len(&self) -> usize {
+        self.techniques.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.techniques.is_empty()
+    }
+    pub fn total_samples(&self) -> u32 {
+        self.techniques.iter().map(|t| t.1).sum()
+    }
+    pub fn counts(&self) -> Vec<f64> {
+        self.techniques.iter().map(|t| t.1 as f64).collect()
+    }
+}
+
+/// One technique sample as the estimators see it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SampleRecord {
+    /// Index (into the technique set) of the technique that drew it.
+    pub technique: usize,
+    /// Integrand f(x) = BRDF · Le · cos θ (RGB), in solid angle.
+    pub f: DVec3,
+    /// p_k(x) for every technique of the set (solid angle); unused tail is 0.
+    pub p: [f64; MAX_TECHNIQUES],
+}
+
+impl SampleRecord {
+    /// A sample of technique `i` that failed (occluded, back-facing, below the horizon).
+    pub fn failed(i: usize) -> SampleRecord {
+        let mut p = [0.0; MAX_TECHNIQUES];
+        p[i] = 1.0;
+        SampleRecord { technique: i, f: DVec3::ZERO, p }
+    }
+    /// A technique sample of a camera ray that found no surface to shade.
+    pub fn camera_miss(i: usize, n: usize) -> SampleRecord {
+        let mut p = [0.0; MAX_TECHNIQUES];
+        p[..n].fill(1.0);
+        SampleRecord { technique: i, f: DVec3::ZERO, p }
+    }
+
+    /// S(x) = 1 / Σ_k n_k p_k(x).
+    pub fn s(&self, n: &[f64]) -> f64 {
+        let d: f64 = n.iter().zip(&self.p).map(|(n, p)| n * p).sum();
+        if d > 0.0 && d.is_finite() { 1.0 / d } else { 0.0 }
+    }
+
+    /// The weighted contribution w_i(x) f(x) / (n_i p_i(x)) of this sample.
+    pub fn contribution(&self, n: &[f64], weighting: Weighting) -> DVec3 {
+        if self.f == DVec3::ZERO {
+            return DVec3::ZERO;
+        }
+        let c = match weighting {
+            // w_i / (n_i p_i) = 1 / Σ n_k p_k
+            Weighting::Balance => self.s(n),
+            // w_i / (n_i p_i) = n_i p_i / Σ (n_k p_k)^2
+            Weighting::Power => {
+                let d: f64 = n.iter().zip(&self.p).map(|(n, p)| (n * p) * (n * p)).sum();
+                let i = self.technique;
+                if d > 0.0 && d.is_finite() { n[i] * self.p[i] / d } else { 0.0 }
+            }
+        };
+        self.f * c
+    }
+}

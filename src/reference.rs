@@ -1,0 +1,213 @@
+//! CPU reference integrator (f64) of the GPU estimators, on the same scene
+//! representation, the same random numbers and the same sample records.
+//! Tests compare it statistically with the GPU image.
+
+use crate::mis::bsdf::Bsdf;
+use crate::mis::{light, SampleRecord, Technique, TechniqueSet, Weighting, MAX_TECHNIQUES};
+use crate::rng::{rand, technique_sample_dim};
+use crate::scene::{interpolate_uv, Scene};
+use crate::settings::Settings;
+use anyhow::Result;
+use glam::{DVec2, DVec3, Vec2};
+
+/// A reference image: per-pixel mean and the variance of the mean.
+pub struct ReferenceImage {
+    pub width: u32,
+    pub height: u32,
+    pub mean: Vec<DVec3>,
+    /// Variance of the pixel mean (sample variance / spp).
+    pub var_of_mean: Vec<DVec3>,
+}
+
+/// Shading context at the first hit.
+pub struct Shading<'a> {
+    pub scene: &'a Scene,
+    pub x: DVec3,
+    pub n: DVec3,
+    pub wo: DVec3,
+    pub bsdf: Bsdf,
+    pub eps: f64,
+}
+
+/// Where a direction from the shading point lands, as the pdfs need it.
+struct Landing {
+    tri: usize,
+    y: DVec3,
+    /// The emitter radiates towards x (front face, or double-sided).
+    facing: bool,
+}
+
+impl Shading<'_> {
+    fn pdf(&self, t: Technique, wi: DVec3, land: Option<&Landing>) -> f64 {
+        match t {
+            Technique::Bsdf => self.bsdf.pdf(self.n, self.wo, wi),
+            Technique::LightPower => match land {
+                Some(l) if l.facing => light::pdf(self.scene, l.tri, self.x, l.y),
+                _ => 0.0,
+            },
+        }
+    }
+
+    fn record(&self, set: &TechniqueSet, i: usize, f: DVec3, wi: DVec3, land: Option<&Landing>) -> SampleRecord {
+        let mut p = [0.0; MAX_TECHNIQUES];
+        for (k, (t, _)) in set.techniques.iter().enumerate() {
+            p[k] = self.pdf(*t, wi, land);
+        }
+        SampleRecord { technique: i, f, p }
+    }
+
+    /// Draw one sample of technique `i` of `set` from uniforms `u`.
+    pub fn sample(&self, set: &TechniqueSet, i: usize, u: [f32; 3]) -> SampleRecord {
+        let scene = self.scene;
+        match set.techniques[i].0 {
+            Technique::Bsdf => {
+                let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)) else {
+                    return SampleRecord::failed(i);
+                };
+                let o = self.x + self.n * self.eps;
+                let Some(hit) = scene.bvh.intersect(&scene.triangles, o, wi, f64::INFINITY) else {
+                    return self.record(set, i, DVec3::ZERO, wi, None);
+                };
+                let t = &scene.triangles[hit.tri];
+                let y = o + wi * hit.t;
+                let front = t.cross().as_dvec3().dot(wi) < 0.0;
+                let le = scene.emission(hit.tri, Vec2::new(hit.u as f32, hit.v as f32), front).as_dvec3();
+                let facing = le != DVec3::ZERO;
+                let f = self.bsdf.eval(self.n, self.wo, wi) * le * self.n.dot(wi);
+                self.record(set, i, f, wi, Some(&Landing { tri: hit.tri, y, facing }))
+            }
+            Technique::LightPower => {
+                let Some(lp) = light::sample(scene, u[0], u[1] as f64, u[2] as f64) else {
+                    return SampleRecord::failed(i);
+                };
+                let d = lp.y - self.x;
+                let dist = d.length();
+                let wi = d / dist;
+                let t = &scene.triangles[lp.tri];
+                let front = t.cross().as_dvec3().dot(wi) < 0.0;
+                let le = scene.emission(lp.tri, lp.bary.as_vec2(), front).as_dvec3();
+                let cos_i = self.n.dot(wi);
+                if le == DVec3::ZERO || cos_i <= 0.0 {
+                    return SampleRecord::failed(i);
+                }
+                let o = self.x + self.n * self.eps;
+                if scene.bvh.occluded(&scene.triangles, o, lp.y - o, 1.0 - 1e-3) {
+                    return SampleRecord::failed(i);
+                }
+                let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
+                self.record(set, i, f, wi, Some(&Landing { tri: lp.tri, y: lp.y, facing: true }))
+            }
+        }
+    }
+}
+
+/// Ray offset used by both integrators, relative to the scene's size.
+pub fn ray_epsilon(scene: &Scene) -> f64 {
+    let b = scene.bounds();
+    1e-4 * (b.min.abs().max(b.max.abs()).max_element() as f64).max(b.extent().max_element() as f64).max(1e-3)
+}
+
+/// Camera ray through pixel (px, py) with jitter j ∈ [0,1)²: origin, unit direction.
+pub fn camera_ray(scene: &Scene, width: u32, height: u32, px: u32, py: u32, j: DVec2) -> (DVec3, DVec3) {
+    let c = &scene.camera;
+    let tan = (0.5 * c.yfov as f64).tan();
+    let aspect = width as f64 / height as f64;
+    let sx = ((px as f64 + j.x) / width as f64 * 2.0 - 1.0) * tan * aspect;
+    let sy = (1.0 - (py as f64 + j.y) / height as f64 * 2.0) * tan;
+    let d = c.forward.as_dvec3() + c.right().as_dvec3() * sx + c.up.as_dvec3() * sy;
+    (c.position.as_dvec3(), d.normalize())
+}
+
+/// One camera sample's estimate: emission seen directly plus the weighted
+/// technique samples, with the records handed to `sink` (for estimators
+/// that need them).
+pub fn camera_sample(
+    scene: &Scene,
+    s: &Settings,
+    set: &TechniqueSet,
+    eps: f64,
+    px: u32,
+    py: u32,
+    sample: u32,
+    sink: &mut dyn FnMut(&SampleRecord),
+) -> DVec3 {
+    let pixel = py * s.width + px;
+    let r = |dim: u32| rand(s.seed, pixel, sample, dim);
+    let (o, d) = camera_ray(scene, s.width, s.height, px, py, DVec2::new(r(0) as f64, r(1) as f64));
+    let nk = set.len();
+    let counts = set.counts();
+    let weighting: Weighting = s.method.weighting();
+    let miss = |sink: &mut dyn FnMut(&SampleRecord)| {
+        for (i, (_, n)) in set.techniques.iter().enumerate() {
+            for _ in 0..*n {
+                sink(&SampleRecord::camera_miss(i, nk));
+            }
+        }
+    };
+    let Some(hit) = scene.bvh.intersect(&scene.triangles, o, d, f64::INFINITY) else {
+        miss(sink);
+        return DVec3::ZERO;
+    };
+    let tri = &scene.triangles[hit.tri];
+    let c = tri.cross().as_dvec3();
+    let ng = c.normalize();
+    let front = ng.dot(d) < 0.0;
+    let bary = Vec2::new(hit.u as f32, hit.v as f32);
+    let le = scene.emission(hit.tri, bary, front).as_dvec3();
+    let mat = &scene.materials[tri.material as usize];
+    if !front && !mat.double_sided {
+        miss(sink);
+        return le;
+    }
+    let p0 = tri.p[0].as_dvec3();
+    let x = p0 + (tri.p[1].as_dvec3() - p0) * hit.u + (tri.p[2].as_dvec3() - p0) * hit.v;
+    let n = if front { ng } else { -ng };
+    let params = mat.resolve(interpolate_uv(tri, bary), &scene.textures);
+    let sh = Shading { scene, x, n, wo: -d, bsdf: Bsdf::new(&params), eps };
+    let mut total = le;
+    let mut slot = 0;
+    for (i, (_, count)) in set.techniques.iter().enumerate() {
+        for _ in 0..*count {
+            let dim = technique_sample_dim(slot);
+            let rec = sh.sample(set, i, [r(dim), r(dim + 1), r(dim + 2)]);
+            total += rec.contribution(&counts, weighting);
+            sink(&rec);
+            slot += 1;
+        }
+    }
+    total
+}
+
+/// Render the whole image on the CPU with all cores.
+pub fn render(scene: &Scene, s: &Settings) -> Result<ReferenceImage> {
+    s.validate()?;
+    let set = s.technique_set()?;
+    let eps = ray_epsilon(scene);
+    let (w, h) = (s.width, s.height);
+    let mut mean = vec![DVec3::ZERO; (w * h) as usize];
+    let mut var = vec![DVec3::ZERO; (w * h) as usize];
+    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(h as usize);
+    let rows_per = (h as usize).div_ceil(threads);
+    std::thread::scope(|sc| {
+        for (chunk, (m_rows, v_rows)) in mean.chunks_mut(rows_per * w as usize).zip(var.chunks_mut(rows_per * w as usize)).enumerate() {
+            let set = &set;
+            sc.spawn(move || {
+                for (k, (m, v)) in m_rows.iter_mut().zip(v_rows.iter_mut()).enumerate() {
+                    let idx = chunk * rows_per * w as usize + k;
+                    let (px, py) = ((idx % w as usize) as u32, (idx / w as usize) as u32);
+                    let (mut sum, mut sum2) = (DVec3::ZERO, DVec3::ZERO);
+                    for smp in 0..s.spp {
+                        let e = camera_sample(scene, s, set, eps, px, py, smp, &mut |_| {});
+                        sum += e;
+                        sum2 += e * e;
+                    }
+                    let nn = s.spp as f64;
+                    *m = sum / nn;
+                    let sv = if s.spp > 1 { (sum2 - sum * sum / nn) / (nn - 1.0) } else { DVec3::ZERO };
+                    *v = sv.max(DVec3::ZERO) / nn;
+                }
+            });
+        }
+    });
+    Ok(ReferenceImage { width: w, height: h, mean, var_of_mean: var })
+}

@@ -1,0 +1,47 @@
+//! Counter-based random numbers keyed by (seed, pixel, sample index, dimension):
+//! an image is a pure function of its settings whatever the dispatch shape.
+//! `shaders/common.wgsl` has the same `pcg` and `rand`.
+
+/// PCG-RXS-M-XS 32-bit output permutation used as an integer hash.
+#[inline]
+pub fn pcg(v: u32) -> u32 {
+    let state = v.wrapping_mul(747796405).wrapping_add(2891336453);
+    let word = ((state >> ((state >> 28) + 4)) ^ state).wrapping_mul(277803737);
+    (word >> 22) ^ word
+}
+
+/// Uniform number in [0, 1) with 24 bits.
+#[inline]
+pub fn rand(seed: u32, pixel: u32, sample: u32, dim: u32) -> f32 {
+    let h = pcg(pcg(pcg(pcg(seed) ^ pixel) ^ sample) ^ dim);
+    (h >> 8) as f32 * (1.0 / 16777216.0)
+}
+
+/// Dimension layout of one camera sample: 2 for the pixel jitter, then
+/// `DIMS_PER_TECHNIQUE_SAMPLE` for every technique sample in order.
+pub const DIM_PIXEL: u32 = 0;
+pub const DIMS_PER_TECHNIQUE_SAMPLE: u32 = 3;
+pub fn technique_sample_dim(slot: u32) -> u32 {
+    2 + DIMS_PER_TECHNIQUE_SAMPLE * slot
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn uniform_mean_and_decorrelated_keys() {
+        let n = 100_000;
+        let mut s = 0.0f64;
+        let mut s_xy = 0.0f64;
+        for i in 0..n {
+            let a = rand(1, i, 0, 0) as f64;
+            let b = rand(1, i, 0, 1) as f64;
+            assert!((0.0..1.0).contains(&a));
+            s += a;
+            s_xy += (a - 0.5) * (b - 0.5);
+        }
+        assert!((s / n as f64 - 0.5).abs() < 0.005);
+        assert!((s_xy / n as f64).abs() < 0.002);
+        assert_ne!(rand(1, 0, 0, 0), rand(2, 0, 0, 0));
+    }
+}

@@ -1,0 +1,314 @@
+//! glTF 2.0 → flattened world-space triangles.
+//!
+//! Supported: .gltf (external or data-URI buffers) and .glb; every TRIANGLES
+//! primitive of the default scene's node hierarchy; TRS and matrix transforms;
+//! negative scale (winding flips); EXT_mesh_gpu_instancing; metallic-roughness
+//! materials with KHR_materials_specular and KHR_materials_emissive_strength;
+//! the first perspective camera. Anything else is listed in one warning.
+
+use super::{Camera, Material, Scene, Texture, Triangle};
+use anyhow::{anyhow, bail, Context, Result};
+use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
+use std::collections::BTreeSet;
+use std::path::Path;
+
+/// Load a glTF or GLB file.
+pub fn load_gltf_file(path: &Path) -> Result<Scene> {
+    if !path.exists() {
+        bail!("scene file not found: {}", path.display());
+    }
+    let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
+    let path = path.to_path_buf();
+    guard(move || {
+        let (doc, buffers, images) =
+            gltf::import(&path).map_err(|e| anyhow!("cannot load glTF {}: {}", path.display(), one_line(&e)))?;
+        build(name, doc, buffers, images)
+    })
+}
+
+/// Load glTF/GLB bytes (buffers must be embedded: data URIs or the GLB chunk).
+pub fn load_gltf_slice(bytes: &[u8], name: &str) -> Result<Scene> {
+    let bytes = bytes.to_vec();
+    let name = name.to_string();
+    guard(move || {
+        let (doc, buffers, images) = gltf::import_slice(&bytes).map_err(|e| anyhow!("cannot load glTF: {}", one_line(&e)))?;
+        build(name, doc, buffers, images)
+    })
+}
+
+fn one_line(e: &dyn std::fmt::Display) -> String {
+    e.to_string().replace('\n', " ")
+}
+
+/// Run a loader, turning a panic deep inside a dependency into an error.
+fn guard<F: FnOnce() -> Result<Scene> + std::panic::UnwindSafe>(f: F) -> Result<Scene> {
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let r = std::panic::catch_unwind(f);
+    std::panic::set_hook(hook);
+    match r {
+        Ok(r) => r,
+        Err(p) => {
+            let msg = p
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown error".into());
+            bail!("malformed glTF: {}", msg.replace('\n', " "))
+        }
+    }
+}
+
+struct Ctx<'a> {
+    doc: &'a gltf::Document,
+    buffers: &'a [gltf::buffer::Data],
+    triangles: Vec<Triangle>,
+    unsupported: BTreeSet<String>,
+    camera: Option<Camera>,
+    default_material: Option<u32>,
+    n_materials: u32,
+}
+
+fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, images: Vec<gltf::image::Data>) -> Result<Scene> {
+    let mut unsupported = BTreeSet::new();
+    for ext in doc.extensions_used() {
+        match ext {
+            "KHR_materials_emissive_strength" | "KHR_materials_specular" | "EXT_mesh_gpu_instancing" => {}
+            other => {
+                unsupported.insert(other.to_string());
+            }
+        }
+    }
+    for b in doc.buffers() {
+        let got = buffers.get(b.index()).map(|d| d.len()).unwrap_or(0);
+        if got < b.length() {
+            bail!("buffer {} is truncated: {} of {} bytes", b.index(), got, b.length());
+        }
+    }
+
+    // Textures: decode images to RGBA8 once per (image, colour space).
+    let mut textures = Vec::new();
+    let mut tex_map = std::collections::HashMap::new();
+    let mut texture = |info: Option<gltf::texture::Info>, srgb: bool, unsupported: &mut BTreeSet<String>| -> Result<Option<u32>> {
+        let Some(info) = info else { return Ok(None) };
+        if info.tex_coord() != 0 {
+            unsupported.insert("texCoord sets other than 0".into());
+            return Ok(None);
+        }
+        let img = info.texture().source().index();
+        if let Some(&t) = tex_map.get(&(img, srgb)) {
+            return Ok(Some(t));
+        }
+        let data = images.get(img).ok_or_else(|| anyhow!("texture refers to missing image {img}"))?;
+        let t = to_rgba8(data, srgb).with_context(|| format!("image {img}"))?;
+        textures.push(t);
+        let id = textures.len() as u32 - 1;
+        tex_map.insert((img, srgb), id);
+        Ok(Some(id))
+    };
+
+    let mut materials = Vec::new();
+    for m in doc.materials() {
+        let pbr = m.pbr_metallic_roughness();
+        let strength = m.emissive_strength().unwrap_or(1.0);
+        let e = Vec3::from(m.emissive_factor()) * strength;
+        if m.transmission().is_some() {
+            unsupported.insert("KHR_materials_transmission (rendered opaque)".into());
+        }
+        if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
+            unsupported.insert("alpha blending/masking (rendered opaque)".into());
+        }
+        let specular = m.specular().map(|s| s.specular_factor()).unwrap_or(1.0);
+        let mat = Material {
+            base_color: Vec4::from(pbr.base_color_factor()),
+            metallic: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            specular,
+            emissive: e,
+            double_sided: m.double_sided(),
+            base_color_tex: texture(pbr.base_color_texture(), true, &mut unsupported)?,
+            metallic_roughness_tex: texture(pbr.metallic_roughness_texture(), false, &mut unsupported)?,
+            emissive_tex: if e.max_element() > 0.0 { texture(m.emissive_texture(), true, &mut unsupported)? } else { None },
+        };
+        for v in [mat.base_color.to_array().as_slice(), &[mat.metallic, mat.roughness, mat.specular], &mat.emissive.to_array()] {
+            if !v.iter().all(|x| x.is_finite()) {
+                bail!("material {} has a non-finite factor", m.index().unwrap_or(0));
+            }
+        }
+        materials.push(mat);
+    }
+
+    let mut ctx = Ctx {
+        doc: &doc,
+        buffers: &buffers,
+        triangles: Vec::new(),
+        unsupported,
+        camera: None,
+        default_material: None,
+        n_materials: materials.len() as u32,
+    };
+    let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("glTF has no scene"))?;
+    for node in scene.nodes() {
+        visit(&mut ctx, &node, Mat4::IDENTITY, 0)?;
+    }
+    if ctx.default_material.is_some() {
+        materials.push(Material::default());
+    }
+    let mut warnings = Vec::new();
+    if !ctx.unsupported.is_empty() {
+        warnings.push(format!(
+            "ignoring unsupported glTF features: {}",
+            ctx.unsupported.iter().cloned().collect::<Vec<_>>().join(", ")
+        ));
+    }
+    Scene::new(name, ctx.triangles, materials, textures, ctx.camera, warnings)
+}
+
+fn to_rgba8(d: &gltf::image::Data, srgb: bool) -> Result<Texture> {
+    use gltf::image::Format::*;
+    let n = (d.width * d.height) as usize;
+    let px = &d.pixels;
+    let texels: Vec<[u8; 4]> = match d.format {
+        R8 => (0..n).map(|i| [px[i], px[i], px[i], 255]).collect(),
+        R8G8 => (0..n).map(|i| [px[2 * i], px[2 * i + 1], 0, 255]).collect(),
+        R8G8B8 => (0..n).map(|i| [px[3 * i], px[3 * i + 1], px[3 * i + 2], 255]).collect(),
+        R8G8B8A8 => (0..n).map(|i| [px[4 * i], px[4 * i + 1], px[4 * i + 2], px[4 * i + 3]]).collect(),
+        R16G16B16 => (0..n).map(|i| [px[6 * i + 1], px[6 * i + 3], px[6 * i + 5], 255]).collect(),
+        R16G16B16A16 => (0..n).map(|i| [px[8 * i + 1], px[8 * i + 3], px[8 * i + 5], px[8 * i + 7]]).collect(),
+        other => bail!("unsupported image format {other:?}"),
+    };
+    if texels.len() != n || n == 0 {
+        bail!("image data is truncated");
+    }
+    Ok(Texture { width: d.width, height: d.height, texels, srgb })
+}
+
+fn local_matrix(node: &gltf::Node) -> Mat4 {
+    match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => Mat4::from_cols_array_2d(&matrix),
+        gltf::scene::Transform::Decomposed { translation, rotation, scale } => Mat4::from_scale_rotation_translation(
+            Vec3::from(scale),
+            Quat::from_array(rotation).normalize(),
+            Vec3::from(translation),
+        ),
+    }
+}
+
+fn visit(ctx: &mut Ctx, node: &gltf::Node, parent: Mat4, depth: u32) -> Result<()> {
+    if depth > 256 {
+        bail!("node hierarchy deeper than 256 (a cycle?)");
+    }
+    let world = parent * local_matrix(node);
+    if let Some(cam) = node.camera() {
+        match cam.projection() {
+            gltf::camera::Projection::Perspective(p) if ctx.camera.is_none() => {
+                ctx.camera = Some(Camera::from_world(world, p.yfov(), p.aspect_ratio()));
+            }
+            gltf::camera::Projection::Orthographic(_) => {
+                ctx.unsupported.insert("orthographic cameras".into());
+            }
+            _ => {}
+        }
+    }
+    if node.light().is_some() {
+        ctx.unsupported.insert("KHR_lights_punctual (delta lights)".into());
+    }
+    if let Some(mesh) = node.mesh() {
+        let instances = instance_matrices(ctx, node)?;
+        for inst in instances {
+            add_mesh(ctx, &mesh, world * inst)?;
+        }
+    }
+    for child in node.children() {
+        visit(ctx, &child, world, depth + 1)?;
+    }
+    Ok(())
+}
+
+/// EXT_mesh_gpu_instancing: one matrix per instance (identity when absent).
+fn instance_matrices(ctx: &mut Ctx, node: &gltf::Node) -> Result<Vec<Mat4>> {
+    let Some(ext) = node.extension_value("EXT_mesh_gpu_instancing") else { return Ok(vec![Mat4::IDENTITY]) };
+    let attrs = ext.get("attributes").and_then(|a| a.as_object()).ok_or_else(|| anyhow!("EXT_mesh_gpu_instancing without attributes"))?;
+    let doc_accessor = |name: &str| -> Option<usize> { attrs.get(name).and_then(|v| v.as_u64()).map(|v| v as usize) };
+    let read = |ctx: &Ctx, idx: usize, comps: usize| -> Result<Vec<f32>> { read_floats(ctx, idx, comps) };
+    let t = doc_accessor("TRANSLATION").map(|i| read(ctx, i, 3)).transpose()?;
+    let r = doc_accessor("ROTATION").map(|i| read(ctx, i, 4)).transpose()?;
+    let s = doc_accessor("SCALE").map(|i| read(ctx, i, 3)).transpose()?;
+    let n = [t.as_ref().map(|v| v.len() / 3), r.as_ref().map(|v| v.len() / 4), s.as_ref().map(|v| v.len() / 3)]
+        .into_iter()
+        .flatten()
+        .min()
+        .unwrap_or(0);
+    Ok((0..n)
+        .map(|i| {
+            let tr = t.as_ref().map(|v| Vec3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2])).unwrap_or(Vec3::ZERO);
+            let ro = r.as_ref().map(|v| Quat::from_xyzw(v[4 * i], v[4 * i + 1], v[4 * i + 2], v[4 * i + 3]).normalize()).unwrap_or(Quat::IDENTITY);
+            let sc = s.as_ref().map(|v| Vec3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2])).unwrap_or(Vec3::ONE);
+            Mat4::from_scale_rotation_translation(sc, ro, tr)
+        })
+        .collect())
+}
+
+/// Read an f32 accessor of `comps` components as a flat list.
+fn read_floats(ctx: &Ctx, idx: usize, comps: usize) -> Result<Vec<f32>> {
+    use gltf::accessor::{DataType, Dimensions};
+    let acc = ctx.doc.accessors().nth(idx).ok_or_else(|| anyhow!("instancing refers to missing accessor {idx}"))?;
+    let dims_ok = matches!((acc.dimensions(), comps), (Dimensions::Vec3, 3) | (Dimensions::Vec4, 4));
+    if acc.data_type() != DataType::F32 || !dims_ok {
+        bail!("EXT_mesh_gpu_instancing accessor {idx}: only float VEC3/VEC4 is supported");
+    }
+    let buffers = ctx.buffers;
+    let get = |b: gltf::Buffer| buffers.get(b.index()).map(|d| &d.0[..]);
+    let out: Option<Vec<f32>> = if comps == 3 {
+        gltf::accessor::Iter::<[f32; 3]>::new(acc, get).map(|it| it.flatten().collect())
+    } else {
+        gltf::accessor::Iter::<[f32; 4]>::new(acc, get).map(|it| it.flatten().collect())
+    };
+    out.ok_or_else(|| anyhow!("cannot read instancing accessor {idx}"))
+}
+
+fn add_mesh(ctx: &mut Ctx, mesh: &gltf::Mesh, world: Mat4) -> Result<()> {
+    let flip = world.determinant() < 0.0;
+    for prim in mesh.primitives() {
+        if prim.mode() != gltf::mesh::Mode::Triangles {
+            ctx.unsupported.insert(format!("primitive mode {:?}", prim.mode()));
+            continue;
+        }
+        let material = match prim.material().index() {
+            Some(i) => i as u32,
+            None => *ctx.default_material.get_or_insert(ctx.n_materials),
+        };
+        let buffers = ctx.buffers;
+        let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
+        let positions: Vec<Vec3> = match reader.read_positions() {
+            Some(p) => p.map(|p| world.transform_point3(Vec3::from(p))).collect(),
+            None => bail!("mesh {} has a primitive without POSITION", mesh.index()),
+        };
+        let uvs: Vec<Vec2> = match reader.read_tex_coords(0) {
+            Some(t) => t.into_f32().map(Vec2::from).collect(),
+            None => vec![Vec2::ZERO; positions.len()],
+        };
+        if uvs.len() != positions.len() {
+            bail!("mesh {}: TEXCOORD_0 count differs from POSITION count", mesh.index());
+        }
+        let indices: Vec<u32> = match reader.read_indices() {
+            Some(i) => i.into_u32().collect(),
+            None => (0..positions.len() as u32).collect(),
+        };
+        for tri in indices.chunks_exact(3) {
+            let mut id = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+            if let Some(&bad) = id.iter().find(|&&i| i >= positions.len()) {
+                bail!("mesh {}: index {} out of range ({} vertices)", mesh.index(), bad, positions.len());
+            }
+            if flip {
+                id.swap(1, 2);
+            }
+            ctx.triangles.push(Triangle {
+                p: [positions[id[0]], positions[id[1]], positions[id[2]]],
+                uv: [uvs[id[0]], uvs[id[1]], uvs[id[2]]],
+                material,
+            });
+        }
+    }
+    Ok(())
+}

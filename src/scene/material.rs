@@ -1,0 +1,81 @@
+//! glTF metallic-roughness materials (+ KHR_materials_specular,
+//! KHR_materials_emissive_strength). The BRDF itself is in `mis::bsdf`.
+
+use super::Texture;
+use glam::{Vec2, Vec3, Vec4};
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Material {
+    /// baseColorFactor (linear RGBA).
+    pub base_color: Vec4,
+    pub metallic: f32,
+    pub roughness: f32,
+    /// KHR_materials_specular specularFactor; 0 means pure Lambert, 1 when absent.
+    pub specular: f32,
+    /// emissiveFactor × emissive_strength: emitted radiance (before the texture).
+    pub emissive: Vec3,
+    pub double_sided: bool,
+    pub base_color_tex: Option<u32>,
+    /// glTF packs roughness in G and metalness in B.
+    pub metallic_roughness_tex: Option<u32>,
+    pub emissive_tex: Option<u32>,
+}
+
+impl Default for Material {
+    fn default() -> Self {
+        // glTF's default material.
+        Material {
+            base_color: Vec4::ONE,
+            metallic: 1.0,
+            roughness: 1.0,
+            specular: 1.0,
+            emissive: Vec3::ZERO,
+            double_sided: false,
+            base_color_tex: None,
+            metallic_roughness_tex: None,
+            emissive_tex: None,
+        }
+    }
+}
+
+/// A material resolved at one surface point (textures applied).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SurfaceParams {
+    pub base_color: Vec3,
+    pub metallic: f32,
+    pub roughness: f32,
+    pub specular: f32,
+}
+
+impl Material {
+    pub fn is_emissive(&self) -> bool {
+        self.emissive.max_element() > 0.0
+    }
+
+    pub fn emission(&self, uv: Vec2, textures: &[Texture]) -> Vec3 {
+        let mut e = self.emissive;
+        if let Some(t) = self.emissive_tex {
+            e *= textures[t as usize].sample(uv).truncate();
+        }
+        e
+    }
+
+    pub fn resolve(&self, uv: Vec2, textures: &[Texture]) -> SurfaceParams {
+        let mut base = self.base_color.truncate();
+        if let Some(t) = self.base_color_tex {
+            base *= textures[t as usize].sample(uv).truncate();
+        }
+        let (mut metallic, mut roughness) = (self.metallic, self.roughness);
+        if let Some(t) = self.metallic_roughness_tex {
+            let mr = textures[t as usize].sample(uv);
+            roughness *= mr.y;
+            metallic *= mr.z;
+        }
+        SurfaceParams {
+            base_color: base.clamp(Vec3::ZERO, Vec3::ONE),
+            metallic: metallic.clamp(0.0, 1.0),
+            roughness: roughness.clamp(0.0, 1.0),
+            specular: self.specular.clamp(0.0, 1.0),
+        }
+    }
+}
