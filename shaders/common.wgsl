@@ -24,7 +24,8 @@ struct Params {
     cam_pos: vec3f,
     ray_eps: f32,
     cam_fwd: vec3f,
-    _pad0: f32,
+    // Σ n_i: technique samples per camera sample.
+    n_samples: u32,
     // right · tan(yfov/2) · aspect
     cam_right: vec3f,
     _pad1: f32,

@@ -1,7 +1,7 @@
 //! The progressive renderer used by the CLI (and later the viewer): iterations
 //! add camera samples into per-pixel GPU sums; only `image()` reads back.
 
-use crate::gpu::{params, GpuContext, Params, SamplePass, SceneBuffers, PARAM_SLOTS};
+use crate::gpu::{params, GpuContext, Params, SampleBindings, SamplePass, SceneBuffers, PARAM_SLOTS};
 use crate::mis::TechniqueSet;
 use crate::scene::Scene;
 use crate::settings::Settings;
@@ -44,9 +44,9 @@ impl<'a> Renderer<'a> {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let bind_group = self.pass.bind_group(self.gpu, &self.buffers, &accum);
+        let bindings = self.pass.bindings(self.gpu, &self.buffers, &accum);
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), self.buffers.n_emitters);
-        Ok(Progressive { r: self, settings: settings.clone(), set, accum, bind_group, base, spp_done: 0, gpu_seconds: 0.0 })
+        Ok(Progressive { r: self, settings: settings.clone(), set, accum, bindings, base, spp_done: 0, gpu_seconds: 0.0 })
     }
 
     /// Render `settings.spp` samples and return the image.
@@ -69,7 +69,7 @@ pub struct Progressive<'r, 'a> {
     pub settings: Settings,
     pub set: TechniqueSet,
     accum: wgpu::Buffer,
-    bind_group: wgpu::BindGroup,
+    bindings: SampleBindings,
     base: Params,
     pub spp_done: u32,
     pub gpu_seconds: f64,
@@ -104,7 +104,7 @@ impl Progressive<'_, '_> {
                 self.spp_done += k;
                 left -= k;
             }
-            self.r.pass.dispatch(self.r.gpu, &self.bind_group, &batch);
+            self.r.pass.dispatch(self.r.gpu, &self.bindings, &batch);
         }
         self.r.gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
         self.gpu_seconds += t0.elapsed().as_secs_f64();

@@ -4,5 +4,5 @@ mod sample_pass;
 mod scene_buffers;
 
 pub use context::{AdapterChoice, GpuContext, OPTIONAL_FEATURES};
-pub use sample_pass::{params, sample_pass_wgsl, Params, SamplePass, PARAM_SLOTS};
+pub use sample_pass::{params, sample_pass_wgsl, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};

@@ -21,7 +21,8 @@ pub struct Params {
     pub cam_pos: [f32; 3],
     pub ray_eps: f32,
     pub cam_fwd: [f32; 3],
-    pub _pad0: f32,
+    /// Σ n_i: technique samples per camera sample.
+    pub n_samples: u32,
     pub cam_right: [f32; 3],
     pub _pad1: f32,
     pub cam_up: [f32; 3],
@@ -48,10 +49,17 @@ pub fn sample_pass_wgsl() -> String {
     .join("\n")
 }
 
+/// The pipeline of the sample pass; shared by all renders of a device.
 pub struct SamplePass {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
+}
+
+/// The per-render state of the sample pass: its parameter slots, the
+/// accumulation buffer and the bind group over both and the scene.
+pub struct SampleBindings {
     params: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
 }
 
 fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
@@ -102,27 +110,27 @@ impl SamplePass {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("sample pass shader failed to build: {e}"));
         }
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
+        Ok(SamplePass { pipeline, layout })
+    }
+
+    pub fn bindings(&self, gpu: &GpuContext, scene: &SceneBuffers, accum: &wgpu::Buffer) -> SampleBindings {
+        let params = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sample pass params"),
             size: PARAM_SLOTS * SLOT_STRIDE,
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        Ok(SamplePass { pipeline, layout, params })
-    }
-
-    pub fn bind_group(&self, gpu: &GpuContext, scene: &SceneBuffers, accum: &wgpu::Buffer) -> wgpu::BindGroup {
         fn buf(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
             wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
         }
-        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sample pass"),
             layout: &self.layout,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
                     resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &self.params,
+                        buffer: &params,
                         offset: 0,
                         size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
                     }),
@@ -136,21 +144,22 @@ impl SamplePass {
                 buf(7, &scene.texels),
                 buf(8, accum),
             ],
-        })
+        });
+        SampleBindings { params, bind_group }
     }
 
     /// Record `batches.len()` dispatches (one per params slot) into one submit.
-    pub fn dispatch(&self, gpu: &GpuContext, bind_group: &wgpu::BindGroup, batches: &[Params]) {
+    pub fn dispatch(&self, gpu: &GpuContext, b: &SampleBindings, batches: &[Params]) {
         assert!(batches.len() as u64 <= PARAM_SLOTS);
         for (k, p) in batches.iter().enumerate() {
-            gpu.queue.write_buffer(&self.params, k as u64 * SLOT_STRIDE, bytemuck::bytes_of(p));
+            gpu.queue.write_buffer(&b.params, k as u64 * SLOT_STRIDE, bytemuck::bytes_of(p));
         }
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample pass") });
         {
             let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: None });
             pass.set_pipeline(&self.pipeline);
             for (k, p) in batches.iter().enumerate() {
-                pass.set_bind_group(0, bind_group, &[(k as u64 * SLOT_STRIDE) as u32]);
+                pass.set_bind_group(0, &b.bind_group, &[(k as u64 * SLOT_STRIDE) as u32]);
                 pass.dispatch_workgroups(p.width.div_ceil(8), p.height.div_ceil(8), 1);
             }
         }
@@ -170,6 +179,7 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
         height,
         seed,
         n_techniques: set.len() as u32,
+        n_samples: set.total_samples(),
         weighting: weighting as u32,
         n_emitters,
         cam_pos: c.position.to_array(),
@@ -184,4 +194,35 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
         p.count[k] = *n;
     }
     p
+}
+
+#[cfg(test)]
+mod tests {
+    /// The composed WGSL parses and validates with naga (no device needed).
+    #[test]
+    fn composed_wgsl_validates() {
+        let src = super::sample_pass_wgsl();
+        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
+            .validate(&module)
+            .unwrap_or_else(|e| panic!("{e:?}"));
+        assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
+    }
+
+    #[test]
+    fn params_twin_matches_wgsl_layout() {
+        let src = super::sample_pass_wgsl();
+        let module = naga::front::wgsl::parse_str(&src).unwrap();
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(module.to_ctx()).unwrap();
+        for (h, ty) in module.types.iter() {
+            let want = match ty.name.as_deref() {
+                Some("Params") => std::mem::size_of::<super::Params>(),
+                Some("Material") => std::mem::size_of::<crate::gpu::MaterialGpu>(),
+                Some("BvhNode") => std::mem::size_of::<crate::bvh::BvhNode>(),
+                _ => continue,
+            };
+            assert_eq!(layouter[h].size as usize, want, "{:?}", ty.name);
+        }
+    }
 }

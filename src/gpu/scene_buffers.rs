@@ -82,22 +82,43 @@ impl SceneArrays {
     }
 }
 
+impl SceneArrays {
+    /// Byte sizes of the storage buffers, by label.
+    pub fn sizes(&self, scene: &Scene) -> Vec<(&'static str, u64)> {
+        vec![
+            ("bvh nodes", std::mem::size_of_val(&scene.bvh.nodes[..]) as u64),
+            ("triangles", std::mem::size_of_val(&self.tris[..]) as u64),
+            ("triangle uvs", std::mem::size_of_val(&self.tri_uv[..]) as u64),
+            ("materials", std::mem::size_of_val(&self.materials[..]) as u64),
+            ("emitters", std::mem::size_of_val(&self.emitters[..]) as u64),
+            ("texture info", std::mem::size_of_val(&self.tex_info[..]) as u64),
+            ("texels", std::mem::size_of_val(&self.texels[..]) as u64),
+        ]
+    }
+
+    /// Every buffer must fit one storage binding of the device.
+    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits) -> Result<()> {
+        let limit = (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size);
+        for (label, len) in self.sizes(scene) {
+            if len > limit {
+                bail!(
+                    "scene over device limits: {label} need {:.1} MiB, the adapter binds at most {:.1} MiB per buffer",
+                    len as f64 / 1048576.0,
+                    limit as f64 / 1048576.0
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
 impl SceneBuffers {
     pub fn new(gpu: &GpuContext, scene: &Scene) -> Result<SceneBuffers> {
         let a = SceneArrays::new(scene);
-        let limit = gpu.limits.max_storage_buffer_binding_size as u64;
-        let max_buf = gpu.limits.max_buffer_size;
+        a.check_fits(scene, &gpu.limits)?;
         let mut total = 0u64;
         let mut make = |label: &str, bytes: &[u8]| -> Result<wgpu::Buffer> {
-            let len = bytes.len() as u64;
-            if len > limit || len > max_buf {
-                bail!(
-                    "scene over device limits: {label} needs {:.1} MiB, the adapter binds at most {:.1} MiB",
-                    len as f64 / 1048576.0,
-                    limit.min(max_buf) as f64 / 1048576.0
-                );
-            }
-            total += len.max(16);
+            total += (bytes.len() as u64).max(16);
             // Storage bindings must not be empty.
             let pad = [0u8; 16];
             let contents = if bytes.is_empty() { &pad[..] } else { bytes };

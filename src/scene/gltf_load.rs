@@ -74,6 +74,8 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
     for ext in doc.extensions_used() {
         match ext {
             "KHR_materials_emissive_strength" | "KHR_materials_specular" | "EXT_mesh_gpu_instancing" => {}
+            // Reported where they are used, with what omis does instead.
+            "KHR_lights_punctual" | "KHR_materials_transmission" => {}
             other => {
                 unsupported.insert(other.to_string());
             }

@@ -1,0 +1,187 @@
+//! The `omis` binary on good and bad input: one-line errors, non-zero exit,
+//! never a panic, never a NaN pixel.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn omis(args: &[&str]) -> (i32, String, String) {
+    let xdg = std::env::temp_dir().join("omis-xdg");
+    let _ = std::fs::create_dir_all(&xdg);
+    let out = Command::new(env!("CARGO_BIN_EXE_omis")).args(args).env("XDG_RUNTIME_DIR", &xdg).output().expect("run omis");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("omis-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+fn b64(data: &[u8]) -> String {
+    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in data.chunks(3) {
+        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            s.push(if k <= c.len() { T[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
+        }
+    }
+    s
+}
+
+/// A one-mesh glTF with the given positions and indices (and an emissive material).
+fn mesh_gltf(pos: &[[f32; 3]], idx: &[u16], emissive: bool) -> String {
+    let mut bin: Vec<u8> = pos.iter().flatten().flat_map(|f| f.to_le_bytes()).collect();
+    let ioff = bin.len();
+    bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
+    while bin.len() % 4 != 0 {
+        bin.push(0);
+    }
+    let em = if emissive { r#","emissiveFactor":[1,1,1]"# } else { "" };
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},"scene":0,"scenes":[{{"nodes":[0]}}],"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}},"indices":1,"material":0}}]}}],
+"materials":[{{"pbrMetallicRoughness":{{"metallicFactor":0}}{em}}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":{},"type":"VEC3","min":[0,0,0],"max":[2,1,0]}},{{"bufferView":1,"componentType":5123,"count":{},"type":"SCALAR"}}],
+"bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":{}}},{{"buffer":0,"byteOffset":{},"byteLength":{}}}],
+"buffers":[{{"byteLength":{},"uri":"data:application/octet-stream;base64,{}"}}]}}"#,
+        pos.len(),
+        idx.len(),
+        ioff,
+        ioff,
+        idx.len() * 2,
+        bin.len(),
+        b64(&bin)
+    )
+}
+
+fn assert_one_line_error(code: i32, err: &str, needle: &str) {
+    assert_ne!(code, 0, "must fail: {err}");
+    assert!(!err.contains("panicked"), "no panic: {err}");
+    let lines: Vec<_> = err.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(lines.len(), 1, "one error line: {err}");
+    assert!(lines[0].to_lowercase().contains(needle), "'{needle}' in: {err}");
+}
+
+fn render_file(scene: &Path, extra: &[&str]) -> (i32, String, String) {
+    let exr = tmp("o.exr");
+    let png = tmp("o.png");
+    let mut args = vec!["render", scene.to_str().unwrap(), "--spp", "2", "--width", "16", "--height", "16"];
+    args.extend_from_slice(extra);
+    let (e, p) = (exr.to_str().unwrap().to_string(), png.to_str().unwrap().to_string());
+    args.extend(["--out", &e, "--png", &p]);
+    omis(&args)
+}
+
+#[test]
+fn missing_file() {
+    let (c, _, e) = render_file(Path::new("/nonexistent/scene.gltf"), &[]);
+    assert_one_line_error(c, &e, "not found");
+}
+
+#[test]
+fn not_gltf() {
+    let p = tmp("junk.gltf");
+    std::fs::write(&p, "this is not json").unwrap();
+    let (c, _, e) = render_file(&p, &[]);
+    assert_one_line_error(c, &e, "gltf");
+    let p = tmp("junk.glb");
+    std::fs::write(&p, [0x67, 0x6c, 0x54, 0x46, 2, 0, 0, 0, 99, 0, 0, 0]).unwrap();
+    let (c, _, e) = render_file(&p, &[]);
+    assert_one_line_error(c, &e, "gltf");
+}
+
+#[test]
+fn truncated_bin() {
+    let dir = tmp("trunc");
+    std::fs::create_dir_all(&dir).unwrap();
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/Box/glTF");
+    std::fs::copy(src.join("Box.gltf"), dir.join("Box.gltf")).unwrap();
+    let bin = std::fs::read(src.join("Box0.bin")).unwrap();
+    std::fs::write(dir.join("Box0.bin"), &bin[..bin.len() / 2]).unwrap();
+    let (c, _, e) = render_file(&dir.join("Box.gltf"), &[]);
+    assert_one_line_error(c, &e, "");
+    assert!(e.to_lowercase().contains("buffer") || e.to_lowercase().contains("truncated"), "{e}");
+}
+
+#[test]
+fn out_of_range_indices() {
+    let p = tmp("oob.gltf");
+    std::fs::write(&p, mesh_gltf(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 7], true)).unwrap();
+    let (c, _, e) = render_file(&p, &[]);
+    assert_one_line_error(c, &e, "out of range");
+}
+
+#[test]
+fn nan_and_inf_positions() {
+    for bad in [f32::NAN, f32::INFINITY] {
+        let p = tmp("nan.gltf");
+        std::fs::write(&p, mesh_gltf(&[[0.0, 0.0, 0.0], [1.0, bad, 0.0], [0.0, 1.0, 0.0]], &[0, 1, 2], true)).unwrap();
+        let (c, _, e) = render_file(&p, &[]);
+        assert_one_line_error(c, &e, "non-finite");
+    }
+}
+
+#[test]
+fn only_degenerate_triangles() {
+    let p = tmp("degen.gltf");
+    std::fs::write(&p, mesh_gltf(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [2.0, 0.0, 0.0]], &[0, 1, 2, 0, 0, 1], true)).unwrap();
+    let (c, _, e) = render_file(&p, &[]);
+    assert_one_line_error(c, &e, "degenerate");
+}
+
+#[test]
+fn bad_flags() {
+    let (c, _, e) = omis(&["render", "--method", "nonsense", "--spp", "1"]);
+    assert_one_line_error(c, &e, "unknown method");
+    let (c, _, e) = omis(&["render", "--samples", "bsdf=x"]);
+    assert_one_line_error(c, &e, "samples");
+    let (c, _, e) = omis(&["render", "--spp", "0"]);
+    assert_one_line_error(c, &e, "spp");
+    let (c, _, e) = omis(&["render", "--adapter", "no-such-adapter-xyz", "--spp", "1", "--width", "4", "--height", "4", "--out", tmp("a.exr").to_str().unwrap(), "--png", tmp("a.png").to_str().unwrap()]);
+    assert_one_line_error(c, &e, "no adapter matches");
+}
+
+/// Degenerate triangles among good ones and a scene without emitters render
+/// (black + warning): documented behaviour, exit 0, finite pixels.
+#[test]
+fn renders_with_warnings_and_finite_pixels() {
+    let p = tmp("mixed.gltf");
+    let pos = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [2.0, 0.0, 0.0]];
+    std::fs::write(&p, mesh_gltf(&pos, &[0, 1, 2, 0, 1, 3], false)).unwrap();
+    let exr = tmp("mixed.exr");
+    let png = tmp("mixed.png");
+    let (c, out, e) = omis(&["render", p.to_str().unwrap(), "--spp", "2", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("degenerate") && e.contains("no emitters"), "{e}");
+    assert!(out.contains("spp=2 seconds="), "{out}");
+    let img = omis::output::read_exr(&exr).unwrap();
+    assert_eq!((img.width, img.height), (16, 16));
+    assert!(img.pixels.iter().flatten().all(|&v| v == 0.0), "no emitters: black");
+    assert!(png.exists());
+}
+
+/// The default render: summary line, EXR with the light in the top rows
+/// (first row = top of the image), PNG written.
+#[test]
+fn default_scene_renders_top_row_first() {
+    let exr = tmp("cb.exr");
+    let png = tmp("cb.png");
+    let (c, out, e) = omis(&["render", "--spp", "4", "--width", "32", "--height", "32", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap(), "-v"]);
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("adapter:"), "-v prints the adapter: {e}");
+    let line = out.lines().last().unwrap();
+    assert!(line.starts_with("spp=4 seconds=") && line.contains("msamples_per_s="), "{line}");
+    let img = omis::output::read_exr(&exr).unwrap();
+    let (mut best, mut at) = (0.0, 0);
+    for (i, p) in img.pixels.iter().enumerate() {
+        assert!(p.iter().all(|v| v.is_finite()));
+        if p[0] > best {
+            best = p[0];
+            at = i;
+        }
+    }
+    assert!(best > 5.0, "the light is seen directly");
+    assert!(at / 32 < 8, "the light is in the top rows (row {})", at / 32);
+    assert!(image::open(&png).is_ok());
+}

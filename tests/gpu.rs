@@ -1,0 +1,165 @@
+//! GPU renderer against the CPU f64 reference, and unbiasedness of every
+//! method. All GPU tests share one device (tests/common).
+
+mod common;
+
+use common::{block_means, block_vars, gpu};
+use omis::mis::Technique;
+use omis::reference;
+use omis::render::Renderer;
+use omis::scene::{load_gltf_slice, Scene};
+use omis::settings::{Method, Settings};
+
+const METHODS: [Method; 4] = [Method::Single(Technique::Bsdf), Method::Single(Technique::LightPower), Method::Balance, Method::Power];
+
+fn glossy() -> Scene {
+    load_gltf_slice(omis::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap()
+}
+
+fn as_f64(px: &[[f32; 3]]) -> Vec<[f64; 3]> {
+    px.iter().map(|p| [p[0] as f64, p[1] as f64, p[2] as f64]).collect()
+}
+
+/// With the same seed the GPU and CPU use the same random numbers, so their
+/// images agree far more tightly than the noise: per 4×4 block within 2 % +
+/// a small absolute term (f32 vs f64 rounding flips a few branch decisions).
+#[test]
+fn gpu_matches_cpu_reference_with_the_same_random_numbers() {
+    let g = gpu();
+    for scene in [Scene::cornell(), glossy()] {
+        let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        for m in METHODS {
+            let s = Settings { seed: 3, ..Settings::new(32, 32, 16, m) };
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            let cpu = reference::render(&scene, &s).unwrap();
+            let gm = block_means(&as_f64(&img.pixels), 32, 32, 4);
+            let cm = block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
+            let cv = block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
+            let mut worst = 0.0f64;
+            for k in 0..gm.len() {
+                let tol = 0.02 * cm[k].abs() + 0.5 * cv[k].sqrt() + 1e-4;
+                worst = worst.max((gm[k] - cm[k]).abs() / tol);
+            }
+            assert!(worst <= 1.0, "{} {}: GPU and CPU differ by {worst:.2}× the tolerance", scene.name, m.name());
+            assert!(img.pixels.iter().flatten().all(|c| c.is_finite()));
+        }
+    }
+}
+
+/// Independent seeds: every block of the GPU image is within 4.5σ of the CPU
+/// reference (σ from the reference's own sample variance, both estimators).
+#[test]
+fn gpu_and_cpu_agree_statistically_with_independent_seeds() {
+    let g = gpu();
+    let scene = Scene::cornell();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    for m in [Method::Balance, Method::Power] {
+        let s = Settings::new(32, 32, 64, m);
+        let (img, _) = r.render(&Settings { seed: 11, ..s.clone() }, &mut |_, _| {}).unwrap();
+        let cpu = reference::render(&scene, &Settings { seed: 12, ..s.clone() }).unwrap();
+        let gm = block_means(&as_f64(&img.pixels), 32, 32, 8);
+        let cm = block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 8);
+        let cv = block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 8);
+        for k in 0..gm.len() {
+            let sigma = (2.0 * cv[k]).sqrt();
+            assert!((gm[k] - cm[k]).abs() <= 4.5 * sigma + 1e-3 * cm[k].abs() + 1e-5, "{} block {k}: {} vs {} (σ {sigma})", m.name(), gm[k], cm[k]);
+        }
+    }
+}
+
+/// bsdf, light, balance and power converge to the same image (each pair of
+/// methods, per 8×8 block, within 4.5σ of their combined noise), on the GPU.
+#[test]
+fn all_methods_converge_to_the_same_image_on_the_gpu() {
+    let g = gpu();
+    for scene in [Scene::cornell(), glossy()] {
+        let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        let mut results = Vec::new();
+        for (k, m) in METHODS.iter().enumerate() {
+            let s = Settings { seed: 100 + k as u32, ..Settings::new(32, 32, 128, *m) };
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            // σ from the CPU reference of the same method at 4× the spp (a
+            // low-spp variance estimate of BSDF sampling a small light is 0 too often).
+            let cpu = reference::render(&scene, &Settings { spp: 512, seed: 7, ..s.clone() }).unwrap();
+            let var: Vec<[f64; 3]> = cpu.var_of_mean.iter().map(|v| (*v * 512.0 / 128.0).to_array()).collect();
+            results.push((m.name(), block_means(&as_f64(&img.pixels), 32, 32, 8), block_vars(&var, 32, 32, 8)));
+        }
+        for a in 0..results.len() {
+            for b in a + 1..results.len() {
+                let (na, ma, va) = &results[a];
+                let (nb, mb, vb) = &results[b];
+                for k in 0..ma.len() {
+                    let sigma = (va[k] + vb[k]).sqrt();
+                    let d = (ma[k] - mb[k]).abs();
+                    assert!(d <= 4.5 * sigma + 2e-3 * ma[k].abs().max(mb[k].abs()) + 1e-4, "{}: {na} vs {nb} block {k}: {} vs {} (σ {sigma})", scene.name, ma[k], mb[k]);
+                }
+            }
+        }
+    }
+}
+
+/// Seeds give independent images; the same settings give the same image.
+#[test]
+fn image_is_a_pure_function_of_its_settings() {
+    let g = gpu();
+    let scene = Scene::cornell();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let s = Settings::new(24, 16, 8, Method::Power);
+    let (a, _) = r.render(&s, &mut |_, _| {}).unwrap();
+    let (b, _) = r.render(&s, &mut |_, _| {}).unwrap();
+    assert_eq!(a.pixels, b.pixels);
+    // Same samples split over differently sized steps: same image.
+    let mut p = r.start(&s).unwrap();
+    p.step(3).unwrap();
+    p.step(5).unwrap();
+    let c = p.image().unwrap();
+    for (x, y) in a.pixels.iter().zip(&c.pixels) {
+        for k in 0..3 {
+            assert!((x[k] - y[k]).abs() <= 1e-5 * x[k].abs().max(1.0));
+        }
+    }
+    let (d, _) = r.render(&Settings { seed: 1, ..s.clone() }, &mut |_, _| {}).unwrap();
+    assert_ne!(a.pixels, d.pixels);
+}
+
+/// ~1M triangles (MetalRoughSpheresNoTextures) with an emitter added: fits
+/// the device, and GPU traversal at scale agrees with the CPU reference.
+#[test]
+fn a_million_triangles_render_like_the_reference() {
+    use glam::{Vec2, Vec3, Vec4};
+    use omis::scene::{Material, Triangle};
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb");
+    let s = omis::scene::load_gltf_file(&path).unwrap();
+    let mut mats = s.materials.clone();
+    mats.push(Material { base_color: Vec4::ZERO, emissive: Vec3::splat(5.0), double_sided: true, ..Material::default() });
+    let b = s.bounds();
+    let (c, e) = (b.center(), b.extent().max_element());
+    let y = b.max.y + 0.5 * e;
+    let mut tris = s.triangles.clone();
+    tris.push(Triangle { p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)), uv: [Vec2::ZERO; 3], material: mats.len() as u32 - 1 });
+    let scene = Scene::new("spheres".into(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap();
+    assert!(scene.triangles.len() > 1_000_000);
+    let g = gpu();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let st = Settings { seed: 5, ..Settings::new(32, 32, 4, Method::Power) };
+    let (img, _) = r.render(&st, &mut |_, _| {}).unwrap();
+    let cpu = reference::render(&scene, &st).unwrap();
+    let gm = block_means(&as_f64(&img.pixels), 32, 32, 8);
+    let cm = block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 8);
+    let lit = cm.iter().filter(|&&m| m > 1e-3).count();
+    assert!(lit >= 4, "the spheres are lit ({lit} blocks)");
+    for k in 0..gm.len() {
+        assert!((gm[k] - cm[k]).abs() <= 0.03 * cm[k] + 1e-3, "block {k}: GPU {} vs CPU {}", gm[k], cm[k]);
+    }
+}
+
+/// A scene whose buffers exceed the binding limit is refused with a clear error.
+#[test]
+fn scene_over_device_limits_is_refused() {
+    let scene = Scene::cornell();
+    let arrays = omis::gpu::SceneArrays::new(&scene);
+    let limits = wgpu::Limits { max_storage_buffer_binding_size: 512, ..wgpu::Limits::downlevel_defaults() };
+    let e = arrays.check_fits(&scene, &limits).unwrap_err().to_string();
+    assert!(e.contains("over device limits") && e.contains("MiB"), "{e}");
+    assert!(arrays.check_fits(&scene, &gpu().ctx.limits).is_ok());
+}

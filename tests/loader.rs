@@ -1,0 +1,121 @@
+//! glTF loading: transforms, negative scale, instancing, materials, emission,
+//! unsupported extensions, the shipped assets, large meshes.
+
+use glam::Vec3;
+use omis::scene::{cornell, load_gltf_file, load_gltf_slice, Scene};
+use std::path::Path;
+
+fn data(p: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data").join(p)
+}
+
+#[test]
+fn shipped_cornell_boxes_equal_their_generator() {
+    assert_eq!(cornell::CORNELL_GLTF, cornell::cornell_gltf(false), "run `omis gen-assets assets`");
+    assert_eq!(cornell::CORNELL_GLOSSY_GLTF, cornell::cornell_gltf(true), "run `omis gen-assets assets`");
+}
+
+#[test]
+fn cornell_box_geometry_faces_inwards_and_has_one_light() {
+    let s = Scene::cornell();
+    assert_eq!(s.triangles.len(), 2 * (5 + 1 + 10));
+    assert!(s.warnings.is_empty(), "{:?}", s.warnings);
+    assert_eq!(s.emitters.len(), 2);
+    let c = s.bounds().center();
+    for t in &s.triangles {
+        let m = &s.materials[t.material as usize];
+        let n = t.cross().normalize();
+        if m.is_emissive() {
+            assert!(n.y < -0.99, "light faces down");
+        }
+        // Walls of the room face its centre.
+        let room = t.p.iter().all(|p| p.x.abs() > 0.999) || t.p.iter().all(|p| p.y < 1e-4 || p.y > 1.999) || t.p.iter().all(|p| p.z < -0.999);
+        if room && !m.is_emissive() {
+            assert!(n.dot(c - t.centroid()) > 0.0, "wall faces inwards");
+        }
+    }
+    // Camera: glTF node at (0, 1, 3.9) looking down −Z.
+    assert!((s.camera.position - Vec3::new(0.0, 1.0, 3.9)).length() < 1e-6);
+    assert!((s.camera.forward - Vec3::NEG_Z).length() < 1e-6);
+    assert_eq!(s.camera.image_size(None, None), (256, 256));
+}
+
+#[test]
+fn gltf_with_external_buffers_and_glb_agree() {
+    let a = load_gltf_file(&data("Box/glTF/Box.gltf")).unwrap();
+    let b = load_gltf_file(&data("Box/Box.glb")).unwrap();
+    assert_eq!(a.triangles.len(), 12);
+    assert_eq!(a.triangles, b.triangles);
+    assert!(a.warnings.iter().any(|w| w.contains("no emitters")));
+}
+
+#[test]
+fn negative_scale_flips_winding_so_faces_stay_outward() {
+    let s = load_gltf_file(&data("NegativeScaleTest/NegativeScaleTest.glb")).unwrap();
+    assert!(s.triangles.len() > 1000);
+    // For closed meshes the signed volume Σ p0·(p1×p2)/6 is positive when
+    // every face points outwards, mirrored instances included.
+    let vol: f64 = s
+        .triangles
+        .iter()
+        .map(|t| t.p[0].as_dvec3().dot(t.p[1].as_dvec3().cross(t.p[2].as_dvec3())) / 6.0)
+        .sum();
+    assert!(vol > 0.0, "signed volume {vol}");
+}
+
+#[test]
+fn gpu_instancing_expands_instances() {
+    let s = load_gltf_file(&data("SimpleInstancing/SimpleInstancing.glb")).unwrap();
+    // One 12-triangle box instanced 125 times.
+    assert_eq!(s.triangles.len(), 12 * 125);
+    let b = s.bounds();
+    assert!(b.extent().min_element() > 5.0, "instances are spread out: {:?}", b);
+}
+
+#[test]
+fn emissive_strength_scales_emission() {
+    let s = load_gltf_file(&data("EmissiveStrengthTest/EmissiveStrengthTest.glb")).unwrap();
+    let mut e: Vec<f32> = s.materials.iter().map(|m| m.emissive.max_element()).filter(|&x| x > 0.0).collect();
+    e.sort_by(f32::total_cmp);
+    e.dedup();
+    // emissiveFactor (0.1, 0.5, 0.9) × strength 1, 2, 4, 8, 16.
+    assert_eq!(e.len(), 5, "{e:?}");
+    for (k, want) in [1.0f32, 2.0, 4.0, 8.0, 16.0].iter().enumerate() {
+        assert!((e[k] - 0.9 * want).abs() < 1e-4, "strength {want} in {e:?}");
+    }
+    assert!(!s.emitters.is_empty());
+}
+
+#[test]
+fn materials_textures_and_double_sided_are_read() {
+    let s = load_gltf_file(&data("TwoSidedPlane/TwoSidedPlane.gltf")).unwrap();
+    assert!(s.materials[0].double_sided);
+    assert!(s.materials[0].base_color_tex.is_some() && s.materials[0].metallic_roughness_tex.is_some());
+    let t = &s.textures[s.materials[0].base_color_tex.unwrap() as usize];
+    assert!(t.srgb && t.width > 0);
+    let spec = load_gltf_file(&data("SpecularTest/SpecularTest.glb")).unwrap();
+    let mut f: Vec<f32> = spec.materials.iter().map(|m| m.specular).collect();
+    f.sort_by(f32::total_cmp);
+    assert!(f[0] < 0.01 && *f.last().unwrap() > 0.99, "specularFactor range {f:?}");
+}
+
+#[test]
+fn unsupported_extensions_warn_once_without_failing() {
+    let mut doc: serde_json::Value = serde_json::from_str(cornell::CORNELL_GLTF).unwrap();
+    doc["extensionsUsed"].as_array_mut().unwrap().extend([serde_json::json!("KHR_lights_punctual"), serde_json::json!("KHR_draco_mesh_compression")]);
+    doc["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": [{"type": "point"}]}});
+    doc["nodes"][0]["extensions"] = serde_json::json!({"KHR_lights_punctual": {"light": 0}});
+    let s = load_gltf_slice(doc.to_string().as_bytes(), "x").unwrap();
+    let w: Vec<_> = s.warnings.iter().filter(|w| w.contains("unsupported")).collect();
+    assert_eq!(w.len(), 1, "{:?}", s.warnings);
+    assert!(w[0].contains("KHR_lights_punctual") && w[0].contains("KHR_draco_mesh_compression"));
+}
+
+#[test]
+fn a_million_triangles_build_within_node_limits() {
+    let s = load_gltf_file(&data("MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb")).unwrap();
+    assert!(s.triangles.len() > 1_000_000);
+    assert!(s.bvh.depth <= omis::bvh::MAX_DEPTH);
+    // 32-byte nodes; fewer nodes than 2 per triangle.
+    assert!(s.bvh.nodes.len() < 2 * s.triangles.len());
+}
