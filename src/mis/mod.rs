@@ -8,7 +8,9 @@
 //! p_i = 1, the others 0, f = 0; a camera ray that misses gives p_k = 1 for all k.
 
 pub mod bsdf;
+pub mod canonical;
 pub mod light;
+pub mod optimal;
 
 use anyhow::{bail, Result};
 use glam::DVec3;
