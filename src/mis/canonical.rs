@@ -54,7 +54,8 @@ fn p_ramp(x: f64) -> f64 {
 
 /// Two bumps over a floor; techniques: one per bump and uniform (defensive).
 pub fn two_bumps() -> Problem {
-    Problem { name: "two bumps", f: |x| bump_a(x) + 0.5 * bump_b(x) + 0.1, p: [p_a, p_b, p_uniform] }
+    // Not in the span of the densities, so no α makes the variance vanish.
+    Problem { name: "two bumps", f: |x| bump_a(x) * (1.0 + x) + 0.5 * gauss(x, 0.75, 0.08) + 0.1 + 0.3 * x * x, p: [p_a, p_b, p_uniform] }
 }
 
 /// f ∝ p_1: technique 1 alone is exact; balance with two poor techniques is worse.
