@@ -9,6 +9,14 @@ const TECH_BSDF: u32 = 0u;
 const TECH_LIGHT_POWER: u32 = 1u;
 const WEIGHT_BALANCE: u32 = 0u;
 const WEIGHT_POWER: u32 = 1u;
+// Estimators (src/settings.rs Method).
+const EST_HEURISTIC: u32 = 0u;
+const EST_OPTIMAL: u32 = 1u;
+const EST_PROGRESSIVE: u32 = 2u;
+// Per-pixel sums layout (src/gpu/layout.rs): estimate RGB, M, then for the
+// optimal estimators Σ f S (3), Σ W (N), A (upper triangle, N(N+1)/2), b (3N).
+const SUM_FS: u32 = 4u;
+const SUM_W: u32 = 7u;
 
 struct Params {
     width: u32,
@@ -28,13 +36,19 @@ struct Params {
     n_samples: u32,
     // right · tan(yfov/2) · aspect
     cam_right: vec3f,
-    _pad1: f32,
+    estimator: u32,
     // up · tan(yfov/2)
     cam_up: vec3f,
-    _pad2: f32,
+    // Floats per pixel in the sums buffer.
+    stride: u32,
     // Technique tags and sample counts n_i, 8 lanes each.
     tech: array<vec4u, 2>,
     count: array<vec4u, 2>,
+    // Invocations per pixel (grid z); each draws `spp` camera samples.
+    slices: u32,
+    _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 struct BvhNode {

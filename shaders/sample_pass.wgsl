@@ -7,8 +7,80 @@
 // (technique i, f, p_1..p_N) — also when it contributes nothing (failed:
 // p_i = 1, others 0, f = 0) — which the estimator consumes.
 
-// Running per-pixel sums: (Σ estimate RGB, camera samples).
-@group(0) @binding(8) var<storage, read_write> accum: array<vec4f>;
+// Per pixel [F.rgb, cond, α (3N)] of the last solve (optimal-progressive
+// weights new samples with it).
+@group(0) @binding(9) var<storage, read> solved: array<f32>;
+
+fn solved_stride() -> u32 { return 4u + 3u * params.n_techniques; }
+fn alpha_at(pixel: u32, k: u32) -> vec3f {
+    let o = pixel * solved_stride() + 4u + 3u * k;
+    return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
+}
+// Index of A_jk (j ≤ k) in the packed upper triangle.
+fn a_index(j: u32, k: u32) -> u32 {
+    let n = params.n_techniques;
+    return SUM_W + n + j * n - (j * (j + 1u)) / 2u + k;
+}
+fn b_index(k: u32) -> u32 {
+    let n = params.n_techniques;
+    return SUM_W + n + (n * (n + 1u)) / 2u + 3u * k;
+}
+
+// Optimal MIS sums of one technique sample: Σ f S, Σ W, A = Σ W Wᵀ, b = Σ f S W.
+fn accumulate_record(base: u32, f: vec3f, p: array<f32, 8>) {
+    let n = params.n_techniques;
+    var d = 0.0;
+    for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
+    if (!(d > 0.0)) { return; }
+    let s = 1.0 / d;
+    let fs = f * s;
+    sum_add(base + SUM_FS, fs.x);
+    sum_add(base + SUM_FS + 1u, fs.y);
+    sum_add(base + SUM_FS + 2u, fs.z);
+    for (var j = 0u; j < n; j++) {
+        let wj = s * p[j];
+        if (wj == 0.0) { continue; }
+        sum_add(base + SUM_W + j, wj);
+        let bi = base + b_index(j);
+        sum_add(bi, fs.x * wj);
+        sum_add(bi + 1u, fs.y * wj);
+        sum_add(bi + 2u, fs.z * wj);
+        for (var k = j; k < n; k++) {
+            sum_add(base + a_index(j, k), wj * s * p[k]);
+        }
+    }
+}
+
+// A camera sample without a surface to shade: each of its Σn technique samples
+// has p_k = 1 for all k, so W_k = 1/Σn: Σ W_k += 1 and A_jk += 1/Σn.
+fn accumulate_miss(base: u32) {
+    let n = params.n_techniques;
+    let inv = 1.0 / f32(params.n_samples);
+    for (var j = 0u; j < n; j++) {
+        sum_add(base + SUM_W + j, 1.0);
+        for (var k = j; k < n; k++) { sum_add(base + a_index(j, k), inv); }
+    }
+}
+
+// Progressive estimator: a record's part of Eq. 16 with the previous α,
+// (f − α·p) S.
+fn progressive_term(pixel: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
+    let n = params.n_techniques;
+    var d = 0.0;
+    var ap = vec3f(0.0);
+    for (var k = 0u; k < n; k++) {
+        d += f32(technique_count(k)) * p[k];
+        if (p[k] != 0.0) { ap += alpha_at(pixel, k) * p[k]; }
+    }
+    if (!(d > 0.0)) { return vec3f(0.0); }
+    return (f - ap) / d;
+}
+
+fn sum_alpha(pixel: u32) -> vec3f {
+    var a = vec3f(0.0);
+    for (var k = 0u; k < params.n_techniques; k++) { a += alpha_at(pixel, k); }
+    return a;
+}
 
 struct Shading {
     x: vec3f,
@@ -65,9 +137,14 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
     return f * c;
 }
 
-// One camera sample: directly seen emission plus all technique samples.
+// One camera sample: what it adds to the pixel's estimate sum — emission seen
+// directly, plus the heuristic contributions (heuristics) or the progressive
+// Eq. 16 terms; the optimal sums go to the sums buffer.
 fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
     let pixel = py * params.width + px;
+    let base = pixel * params.stride;
+    let optimal = params.estimator != EST_HEURISTIC;
+    let progressive = params.estimator == EST_PROGRESSIVE;
     var total = vec3f(0.0);
     var sh: Shading;
     // Technique of the current job and samples left of it.
@@ -143,10 +220,17 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
         }
         if (job == 0u) {
             // The first hit: emission seen directly, then the shading frame.
-            if (ltri == NONE) { return total; }
+            if (ltri == NONE) {
+                if (optimal) { accumulate_miss(base); }
+                return total;
+            }
             total += le;
             let m = materials[tri_material(ltri)];
-            if (!front && m.mrsd.w == 0.0) { return total; }
+            if (!front && m.mrsd.w == 0.0) {
+                if (optimal) { accumulate_miss(base); }
+                return total;
+            }
+            if (progressive) { total += sum_alpha(pixel); }
             let ng = normalize(cross(tri_e1(ltri), tri_e2(ltri)));
             sh.x = tri_p0(ltri) + tri_e1(ltri) * lbary.x + tri_e2(ltri) * lbary.y;
             sh.n = select(-ng, ng, front);
@@ -170,20 +254,29 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
                 }
             }
         }
-        total += heuristic_contribution(ti, f, p);
+        if (optimal) {
+            accumulate_record(base, f, p);
+            if (progressive) { total += progressive_term(pixel, f, p); }
+        } else {
+            total += heuristic_contribution(ti, f, p);
+        }
     }
     return total;
 }
 
 @compute @workgroup_size(8, 8, 1)
 fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
-    if (gid.x >= params.width || gid.y >= params.height) { return; }
+    if (gid.x >= params.width || gid.y >= params.height || gid.z >= params.slices) { return; }
     var sum = vec3f(0.0);
+    let first = params.sample_base + gid.z * params.spp;
     for (var s = 0u; s < params.spp; s++) {
-        let e = camera_sample(gid.x, gid.y, params.sample_base + s);
+        let e = camera_sample(gid.x, gid.y, first + s);
         // A non-finite sample would poison the pixel forever: drop it.
         if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
     }
-    let idx = gid.y * params.width + gid.x;
-    accum[idx] = accum[idx] + vec4f(sum, f32(params.spp));
+    let base = (gid.y * params.width + gid.x) * params.stride;
+    sum_add(base, sum.x);
+    sum_add(base + 1u, sum.y);
+    sum_add(base + 2u, sum.z);
+    sum_add(base + 3u, f32(params.spp));
 }

@@ -5,7 +5,7 @@
 //! ray) — an upper bound, as failed technique samples trace nothing.
 
 use crate::cli::{load_scene, BenchArgs, GlobalArgs};
-use crate::gpu::{AdapterChoice, GpuContext, SamplePass};
+use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::render::Renderer;
 use crate::scene::{load_gltf_slice, Scene};
@@ -23,7 +23,7 @@ pub struct BenchRow {
 
 pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     let gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
-    let pass = SamplePass::new(&gpu)?;
+    let pass = Pipelines::new(&gpu)?;
     let mut scenes: Vec<Scene> = vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?];
     for p in &a.scenes {
         scenes.push(load_scene(Some(p))?);

@@ -1,7 +1,7 @@
 //! Command-line front end: parses flags into validated settings and runs the
 //! library. `main.rs` only calls [`run`] and prints errors.
 
-use crate::gpu::{AdapterChoice, GpuContext, SamplePass};
+use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
 use crate::output::{write_exr, write_png};
 use crate::render::Renderer;
 use crate::scene::{load_gltf_file, Scene};
@@ -53,9 +53,12 @@ pub struct RenderArgs {
     pub width: Option<u32>,
     #[arg(long)]
     pub height: Option<u32>,
-    /// bsdf | light | light-power | balance | power
-    #[arg(long, default_value = "power")]
+    /// bsdf | light | light-power | balance | power | optimal | optimal-progressive
+    #[arg(long, default_value = "optimal")]
     pub method: String,
+    /// optimal-progressive: re-solve α every K camera samples per pixel.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub update_step: u32,
     /// Samples per technique per camera sample, e.g. bsdf=1,light=1.
     #[arg(long, default_value = "bsdf=1,light=1")]
     pub samples: String,
@@ -167,7 +170,7 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
     }
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
-    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples: parse_samples(&a.samples)? };
+    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples: parse_samples(&a.samples)?, update_step: a.update_step };
     settings.validate()?;
     for p in [&a.out, &a.png] {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -177,7 +180,7 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
         }
     }
     let gpu = open_gpu(g)?;
-    let pass = SamplePass::new(&gpu)?;
+    let pass = Pipelines::new(&gpu)?;
     let renderer = Renderer::new(&gpu, &pass, &scene)?;
     let mut progress = Progress::new("render");
     let (img, secs) = renderer.render(&settings, &mut |d, t| progress.update(d, t))?;

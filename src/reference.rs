@@ -3,10 +3,11 @@
 //! Tests compare it statistically with the GPU image.
 
 use crate::mis::bsdf::Bsdf;
+use crate::mis::optimal::{OptimalSums, Solution};
 use crate::mis::{light, SampleRecord, Technique, TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::rng::{rand, technique_sample_dim};
 use crate::scene::{interpolate_uv, Scene};
-use crate::settings::Settings;
+use crate::settings::{Estimator, Settings};
 use anyhow::Result;
 use glam::{DVec2, DVec3, Vec2};
 
@@ -118,9 +119,9 @@ pub fn camera_ray(scene: &Scene, width: u32, height: u32, px: u32, py: u32, j: D
     (c.position.as_dvec3(), d.normalize())
 }
 
-/// One camera sample's estimate: emission seen directly plus the weighted
-/// technique samples, with the records handed to `sink` (for estimators
-/// that need them).
+/// One camera sample: emission seen directly (`.0`) and the heuristic-weighted
+/// technique samples (`.1`); every record goes to `sink` (camera misses too,
+/// as N·n records with all p_k = 1).
 pub fn camera_sample(
     scene: &Scene,
     s: &Settings,
@@ -130,7 +131,7 @@ pub fn camera_sample(
     py: u32,
     sample: u32,
     sink: &mut dyn FnMut(&SampleRecord),
-) -> DVec3 {
+) -> (DVec3, DVec3) {
     let pixel = py * s.width + px;
     let r = |dim: u32| rand(s.seed, pixel, sample, dim);
     let (o, d) = camera_ray(scene, s.width, s.height, px, py, DVec2::new(r(0) as f64, r(1) as f64));
@@ -146,7 +147,7 @@ pub fn camera_sample(
     };
     let Some(hit) = scene.bvh.intersect(&scene.triangles, o, d, f64::INFINITY) else {
         miss(sink);
-        return DVec3::ZERO;
+        return (DVec3::ZERO, DVec3::ZERO);
     };
     let tri = &scene.triangles[hit.tri];
     let c = tri.cross().as_dvec3();
@@ -157,14 +158,14 @@ pub fn camera_sample(
     let mat = &scene.materials[tri.material as usize];
     if !front && !mat.double_sided {
         miss(sink);
-        return le;
+        return (le, DVec3::ZERO);
     }
     let p0 = tri.p[0].as_dvec3();
     let x = p0 + (tri.p[1].as_dvec3() - p0) * hit.u + (tri.p[2].as_dvec3() - p0) * hit.v;
     let n = if front { ng } else { -ng };
     let params = mat.resolve(interpolate_uv(tri, bary), &scene.textures);
     let sh = Shading { scene, x, n, wo: -d, bsdf: Bsdf::new(&params), eps };
-    let mut total = le;
+    let mut total = DVec3::ZERO;
     let mut slot = 0;
     for (i, (_, count)) in set.techniques.iter().enumerate() {
         for _ in 0..*count {
@@ -175,7 +176,84 @@ pub fn camera_sample(
             slot += 1;
         }
     }
-    total
+    (le, total)
+}
+
+/// The CPU estimate of one pixel.
+pub struct PixelEstimate {
+    pub mean: DVec3,
+    /// Variance of the mean (per-camera-sample values with the final α for
+    /// the optimal estimators: the α-estimation noise is not included).
+    pub var_of_mean: DVec3,
+    /// Optimal-MIS sums (empty for heuristics).
+    pub sums: OptimalSums,
+    pub solution: Option<Solution>,
+}
+
+/// Render one pixel with the settings' method.
+pub fn pixel(scene: &Scene, s: &Settings, set: &TechniqueSet, eps: f64, px: u32, py: u32) -> PixelEstimate {
+    let counts = set.counts();
+    let n = set.len();
+    let nn = s.spp as f64;
+    let mut sums = OptimalSums::new(n);
+    let (mut sum, mut sum2) = (DVec3::ZERO, DVec3::ZERO);
+    let mut solution = None;
+    // Σα + Σ (f − α·p) S over a camera sample's records (Eq. 16 with fixed α).
+    let cv = |alpha: &[DVec3; MAX_TECHNIQUES], r: &SampleRecord| {
+        let ap: DVec3 = (0..n).map(|k| alpha[k] * r.p[k]).sum();
+        (r.f - ap) * r.s(&counts)
+    };
+    match s.method.estimator() {
+        Estimator::Heuristic => {
+            for smp in 0..s.spp {
+                let (le, h) = camera_sample(scene, s, set, eps, px, py, smp, &mut |_| {});
+                let e = le + h;
+                sum += e;
+                sum2 += e * e;
+            }
+        }
+        Estimator::Optimal => {
+            let mut le_sum = DVec3::ZERO;
+            for smp in 0..s.spp {
+                le_sum += camera_sample(scene, s, set, eps, px, py, smp, &mut |r| sums.add(r, &counts)).0;
+            }
+            sums.count = nn;
+            let sol = sums.solve();
+            let alpha = sol.alpha;
+            // Second pass (same random numbers) for the per-sample spread.
+            for smp in 0..s.spp {
+                let mut e = alpha[..n].iter().sum::<DVec3>();
+                let (le, _) = camera_sample(scene, s, set, eps, px, py, smp, &mut |r| e += cv(&alpha, r));
+                e += le;
+                sum += e;
+                sum2 += e * e;
+            }
+            // The mean is exactly Eq. 16 on the sums.
+            sum = le_sum + sums.estimate(&alpha) * nn;
+            solution = Some(sol);
+        }
+        Estimator::Progressive => {
+            let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
+            for smp in 0..s.spp {
+                let mut e = alpha[..n].iter().sum::<DVec3>();
+                let (le, _) = camera_sample(scene, s, set, eps, px, py, smp, &mut |r| {
+                    e += cv(&alpha, r);
+                    sums.add(r, &counts);
+                });
+                sums.count += 1.0;
+                e += le;
+                sum += e;
+                sum2 += e * e;
+                if (smp + 1) % s.update_step == 0 {
+                    let sol = sums.solve();
+                    alpha = sol.alpha;
+                    solution = Some(sol);
+                }
+            }
+        }
+    }
+    let var = if s.spp > 1 { (sum2 - sum * sum / nn) / (nn - 1.0) } else { DVec3::ZERO };
+    PixelEstimate { mean: sum / nn, var_of_mean: var.max(DVec3::ZERO) / nn, sums, solution }
 }
 
 /// Render the whole image on the CPU with all cores.
@@ -195,16 +273,9 @@ pub fn render(scene: &Scene, s: &Settings) -> Result<ReferenceImage> {
                 for (k, (m, v)) in m_rows.iter_mut().zip(v_rows.iter_mut()).enumerate() {
                     let idx = chunk * rows_per * w as usize + k;
                     let (px, py) = ((idx % w as usize) as u32, (idx / w as usize) as u32);
-                    let (mut sum, mut sum2) = (DVec3::ZERO, DVec3::ZERO);
-                    for smp in 0..s.spp {
-                        let e = camera_sample(scene, s, set, eps, px, py, smp, &mut |_| {});
-                        sum += e;
-                        sum2 += e * e;
-                    }
-                    let nn = s.spp as f64;
-                    *m = sum / nn;
-                    let sv = if s.spp > 1 { (sum2 - sum * sum / nn) / (nn - 1.0) } else { DVec3::ZERO };
-                    *v = sv.max(DVec3::ZERO) / nn;
+                    let e = pixel(scene, s, set, eps, px, py);
+                    *m = e.mean;
+                    *v = e.var_of_mean;
                 }
             });
         }

@@ -1,11 +1,13 @@
 //! The progressive renderer used by the CLI (and later the viewer): iterations
-//! add camera samples into per-pixel GPU sums; only `image()` reads back.
+//! add camera samples into per-pixel GPU sums; the solve pass turns optimal-MIS
+//! sums into α and F; only `image()` reads back.
 
-use crate::gpu::{params, GpuContext, Params, SampleBindings, SamplePass, SceneBuffers, PARAM_SLOTS};
+use crate::gpu::layout::{solved_stride, sums_stride};
+use crate::gpu::{params, GpuContext, Params, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, PARAM_SLOTS};
 use crate::mis::TechniqueSet;
 use crate::scene::Scene;
-use crate::settings::Settings;
-use anyhow::{anyhow, Result};
+use crate::settings::{Estimator, Settings};
+use anyhow::{anyhow, bail, Result};
 use std::time::Instant;
 
 /// A linear RGB image, first row = top.
@@ -21,35 +23,44 @@ pub struct Renderer<'a> {
     pub gpu: &'a GpuContext,
     pub scene: &'a Scene,
     pub buffers: SceneBuffers,
-    pub pass: &'a SamplePass,
+    pub pipelines: &'a Pipelines,
 }
 
 impl<'a> Renderer<'a> {
-    pub fn new(gpu: &'a GpuContext, pass: &'a SamplePass, scene: &'a Scene) -> Result<Renderer<'a>> {
-        Ok(Renderer { gpu, scene, buffers: SceneBuffers::new(gpu, scene)?, pass })
+    pub fn new(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene) -> Result<Renderer<'a>> {
+        Ok(Renderer { gpu, scene, buffers: SceneBuffers::new(gpu, scene)?, pipelines })
     }
 
-    /// Start a render: allocates the accumulation buffer, no samples yet.
-    pub fn start(&self, settings: &Settings) -> Result<Progressive<'_, 'a>> {
-        settings.validate()?;
-        let set = settings.technique_set()?;
-        let n = settings.width as u64 * settings.height as u64;
-        let bytes = n * 16;
-        if bytes > self.gpu.limits.max_storage_buffer_binding_size as u64 {
-            return Err(anyhow!("image of {}x{} exceeds the device's storage binding limit", settings.width, settings.height));
+    fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {
+        let bytes = (floats * 4).max(16);
+        if bytes > self.gpu.limits.max_storage_buffer_binding_size as u64 || bytes > self.gpu.limits.max_buffer_size {
+            bail!("{label} buffer of {:.1} MiB exceeds the device's storage binding limit (use a smaller image or fewer techniques)", bytes as f64 / 1048576.0);
         }
-        let accum = self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("accum"),
+        Ok(self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
             size: bytes,
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
-        });
-        let bindings = self.pass.bindings(self.gpu, &self.buffers, &accum);
-        let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), self.buffers.n_emitters);
-        Ok(Progressive { r: self, settings: settings.clone(), set, accum, bindings, base, spp_done: 0, gpu_seconds: 0.0 })
+        }))
     }
 
-    /// Render `settings.spp` samples and return the image.
+    /// Start a render: allocates the per-pixel buffers, no samples yet.
+    pub fn start(&self, settings: &Settings) -> Result<Progressive<'_, 'a>> {
+        settings.validate()?;
+        let set = settings.technique_set()?;
+        let estimator = settings.method.estimator();
+        let n = set.len();
+        let pixels = settings.width as u64 * settings.height as u64;
+        let sums = self.storage("sums", pixels * sums_stride(estimator, n) as u64)?;
+        let solved = self.storage("solved", if estimator == Estimator::Heuristic { 4 } else { pixels * solved_stride(n) as u64 })?;
+        let sample = self.pipelines.sample.bindings(self.gpu, &self.buffers, &sums, &solved);
+        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: sums_stride(estimator, n) as u32 };
+        let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved);
+        let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, self.buffers.n_emitters);
+        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0 })
+    }
+
+    /// Render `settings.spp` samples and return the image and the seconds taken.
     pub fn render(&self, settings: &Settings, progress: &mut dyn FnMut(u32, u32)) -> Result<(Image, f64)> {
         let mut p = self.start(settings)?;
         let t0 = Instant::now();
@@ -58,8 +69,8 @@ impl<'a> Renderer<'a> {
             p.step(k)?;
             progress(p.spp_done, settings.spp);
         }
-        let secs = t0.elapsed().as_secs_f64();
-        Ok((p.image()?, secs))
+        let img = p.image()?;
+        Ok((img, t0.elapsed().as_secs_f64()))
     }
 }
 
@@ -68,19 +79,30 @@ pub struct Progressive<'r, 'a> {
     r: &'r Renderer<'a>,
     pub settings: Settings,
     pub set: TechniqueSet,
-    accum: wgpu::Buffer,
-    bindings: SampleBindings,
+    pub estimator: Estimator,
+    sums: wgpu::Buffer,
+    solved: wgpu::Buffer,
+    sample: SampleBindings,
+    solve: SolveBindings,
     base: Params,
     pub spp_done: u32,
+    /// spp at the last solve.
+    solved_at: u32,
     pub gpu_seconds: f64,
 }
 
+/// Camera samples per dispatch we aim for (bounds one dispatch's run time
+/// while keeping enough invocations in flight).
+const TARGET_INVOCATIONS: u64 = 65536;
+
 impl Progressive<'_, '_> {
-    /// Camera samples per pixel in one dispatch (bounds a dispatch's run time).
+    fn pixels(&self) -> u64 {
+        self.settings.width as u64 * self.settings.height as u64
+    }
+
+    /// Camera samples per pixel in one dispatch.
     pub fn dispatch_spp(&self) -> u32 {
-        let px = self.settings.width as u64 * self.settings.height as u64;
-        // ~64k camera samples per dispatch at least, at most 16 spp.
-        ((65536 / px.max(1)) as u32).clamp(1, 16)
+        ((TARGET_INVOCATIONS / self.pixels().max(1)) as u32).clamp(1, 16)
     }
 
     /// Samples per submit (several dispatches batched).
@@ -88,41 +110,62 @@ impl Progressive<'_, '_> {
         self.dispatch_spp() * 8
     }
 
-    /// Add `spp` camera samples per pixel and wait for them.
+    /// Add `spp` camera samples per pixel and wait for them. The progressive
+    /// estimator re-solves α every `update_step` spp, between dispatches.
     pub fn step(&mut self, spp: u32) -> Result<()> {
-        let mut left = spp;
-        let per = self.dispatch_spp();
+        let gpu = self.r.gpu;
+        let pl = self.r.pipelines;
         let t0 = Instant::now();
-        while left > 0 {
-            let mut batch = Vec::new();
-            while left > 0 && (batch.len() as u64) < PARAM_SLOTS {
-                let k = left.min(per);
+        let max_slices = ((TARGET_INVOCATIONS / self.pixels().max(1)) as u32).max(1);
+        let target = self.spp_done + spp;
+        while self.spp_done < target {
+            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample pass") });
+            let mut slot = 0usize;
+            while self.spp_done < target && (slot as u64) < PARAM_SLOTS {
+                let mut n = (target - self.spp_done).min(self.dispatch_spp());
+                if self.estimator == Estimator::Progressive {
+                    // Never let one dispatch span an α update.
+                    let k = self.settings.update_step;
+                    let next = (self.solved_at / k + 1) * k;
+                    n = n.min(next - self.spp_done);
+                }
+                let slices = n.min(max_slices);
+                let per = n / slices;
                 let mut p = self.base;
                 p.sample_base = self.spp_done;
-                p.spp = k;
-                batch.push(p);
-                self.spp_done += k;
-                left -= k;
+                p.spp = per;
+                p.slices = slices;
+                pl.sample.write_params(gpu, &self.sample, slot, &p);
+                pl.sample.encode(&mut enc, &self.sample, slot, &p);
+                slot += 1;
+                self.spp_done += per * slices;
+                if self.estimator == Estimator::Progressive && self.spp_done % self.settings.update_step == 0 {
+                    pl.solve.encode(&mut enc, &self.solve);
+                    self.solved_at = self.spp_done;
+                }
             }
-            self.r.pass.dispatch(self.r.gpu, &self.bindings, &batch);
+            gpu.queue.submit([enc.finish()]);
         }
-        self.r.gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
+        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
         self.gpu_seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
 
-    /// Read back the running mean.
-    pub fn image(&self) -> Result<Image> {
+    /// Read back a whole buffer as f32.
+    fn read(&self, buf: &wgpu::Buffer, pre: Option<&dyn Fn(&mut wgpu::CommandEncoder)>) -> Result<Vec<f32>> {
         let gpu = self.r.gpu;
-        let size = self.accum.size();
+        let size = buf.size();
         let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("accum readback"),
+            label: Some("readback"),
             size,
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
-        enc.copy_buffer_to_buffer(&self.accum, 0, &staging, 0, size);
+        if let Some(f) = pre {
+            f(&mut enc);
+        }
+        enc.copy_buffer_to_buffer(buf, 0, &staging, 0, size);
         gpu.queue.submit([enc.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
         staging.map_async(wgpu::MapMode::Read, .., move |r| {
@@ -131,18 +174,45 @@ impl Progressive<'_, '_> {
         gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
         rx.recv().map_err(|_| anyhow!("readback lost"))?.map_err(|e| anyhow!("readback failed: {e}"))?;
         let view = staging.get_mapped_range(..).map_err(|e| anyhow!("readback failed: {e:?}"))?;
-        let sums: &[[f32; 4]] = bytemuck::cast_slice(&view);
-        let pixels = sums
-            .iter()
-            .map(|s| {
-                let n = s[3].max(1.0);
-                let v = [s[0] / n, s[1] / n, s[2] / n];
-                // Never hand out a NaN pixel.
-                v.map(|c| if c.is_finite() { c } else { 0.0 })
-            })
-            .collect();
+        let out = bytemuck::cast_slice::<u8, f32>(&view).to_vec();
         drop(view);
         staging.unmap();
-        Ok(Image { width: self.settings.width, height: self.settings.height, pixels })
+        Ok(out)
+    }
+
+    /// The raw per-pixel sums (layout in `gpu::layout`).
+    pub fn sums(&self) -> Result<Vec<f32>> {
+        self.read(&self.sums, None)
+    }
+
+    /// Solve (optimal estimators) and read back [F.rgb, cond, α] per pixel.
+    pub fn solved(&self) -> Result<Vec<f32>> {
+        let pl = self.r.pipelines;
+        let solve = |enc: &mut wgpu::CommandEncoder| pl.solve.encode(enc, &self.solve);
+        self.read(&self.solved, Some(&solve))
+    }
+
+    /// The current estimate.
+    pub fn image(&self) -> Result<Image> {
+        let (w, h) = (self.settings.width, self.settings.height);
+        let fin = |v: f32| if v.is_finite() { v } else { 0.0 };
+        let pixels = match self.estimator {
+            Estimator::Optimal => {
+                let s = self.solved()?;
+                let st = solved_stride(self.set.len());
+                (0..(w * h) as usize).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect()
+            }
+            e => {
+                let s = self.sums()?;
+                let st = sums_stride(e, self.set.len());
+                (0..(w * h) as usize)
+                    .map(|i| {
+                        let m = s[i * st + 3].max(1.0);
+                        [fin(s[i * st] / m), fin(s[i * st + 1] / m), fin(s[i * st + 2] / m)]
+                    })
+                    .collect()
+            }
+        };
+        Ok(Image { width: w, height: h, pixels })
     }
 }

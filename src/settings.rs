@@ -12,6 +12,19 @@ pub enum Method {
     Balance,
     /// Power heuristic (β = 2) over all techniques.
     Power,
+    /// Optimal MIS, direct estimator: α from all samples of the pixel so far.
+    Optimal,
+    /// Optimal MIS, progressive estimator: samples are weighted with the α
+    /// solved before them; α is re-solved every `Settings::update_step` spp.
+    OptimalProgressive,
+}
+
+/// Which per-pixel estimator the GPU runs (WGSL `EST_*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Estimator {
+    Heuristic = 0,
+    Optimal = 1,
+    Progressive = 2,
 }
 
 impl Method {
@@ -19,8 +32,10 @@ impl Method {
         Ok(match s {
             "balance" => Method::Balance,
             "power" => Method::Power,
+            "optimal" => Method::Optimal,
+            "optimal-progressive" => Method::OptimalProgressive,
             other => Method::Single(Technique::parse(other).with_context(|| {
-                format!("unknown method '{other}' (known: bsdf, light, light-power, balance, power)")
+                format!("unknown method '{other}' (known: bsdf, light, light-power, balance, power, optimal, optimal-progressive)")
             })?),
         })
     }
@@ -29,6 +44,15 @@ impl Method {
             Method::Single(t) => t.name().to_string(),
             Method::Balance => "balance".into(),
             Method::Power => "power".into(),
+            Method::Optimal => "optimal".into(),
+            Method::OptimalProgressive => "optimal-progressive".into(),
+        }
+    }
+    pub fn estimator(&self) -> Estimator {
+        match self {
+            Method::Optimal => Estimator::Optimal,
+            Method::OptimalProgressive => Estimator::Progressive,
+            _ => Estimator::Heuristic,
         }
     }
     pub fn weighting(&self) -> Weighting {
@@ -49,11 +73,13 @@ pub struct Settings {
     pub method: Method,
     /// n_i for every technique (`--samples bsdf=1,light=1`).
     pub samples: Vec<(Technique, u32)>,
+    /// optimal-progressive: re-solve α every K camera samples per pixel.
+    pub update_step: u32,
 }
 
 impl Settings {
     pub fn new(width: u32, height: u32, spp: u32, method: Method) -> Settings {
-        Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LightPower, 1)] }
+        Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LightPower, 1)], update_step: 1 }
     }
 
     /// The techniques the method actually samples, with their n_i.
@@ -73,6 +99,9 @@ impl Settings {
         }
         if self.spp == 0 {
             bail!("--spp must be at least 1");
+        }
+        if self.update_step == 0 {
+            bail!("--update-step must be at least 1");
         }
         self.technique_set()?;
         Ok(())

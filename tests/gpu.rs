@@ -105,21 +105,21 @@ fn image_is_a_pure_function_of_its_settings() {
     let scene = Scene::cornell();
     let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     let s = Settings::new(24, 16, 8, Method::Power);
+    // Atomic sums of several invocations per pixel add in any order: equal up
+    // to float rounding.
+    let close = |a: &omis::render::Image, b: &omis::render::Image| {
+        a.pixels.iter().zip(&b.pixels).all(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-5 * x[k].abs().max(1e-3)))
+    };
     let (a, _) = r.render(&s, &mut |_, _| {}).unwrap();
     let (b, _) = r.render(&s, &mut |_, _| {}).unwrap();
-    assert_eq!(a.pixels, b.pixels);
+    assert!(close(&a, &b));
     // Same samples split over differently sized steps: same image.
     let mut p = r.start(&s).unwrap();
     p.step(3).unwrap();
     p.step(5).unwrap();
-    let c = p.image().unwrap();
-    for (x, y) in a.pixels.iter().zip(&c.pixels) {
-        for k in 0..3 {
-            assert!((x[k] - y[k]).abs() <= 1e-5 * x[k].abs().max(1.0));
-        }
-    }
+    assert!(close(&a, &p.image().unwrap()));
     let (d, _) = r.render(&Settings { seed: 1, ..s.clone() }, &mut |_, _| {}).unwrap();
-    assert_ne!(a.pixels, d.pixels);
+    assert!(!close(&a, &d));
 }
 
 /// ~1M triangles (MetalRoughSpheresNoTextures) with an emitter added: fits

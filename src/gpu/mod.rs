@@ -1,8 +1,26 @@
-//! GPU side: context, scene buffers, the sample pass.
+//! GPU side: context, buffer layouts, scene buffers, the sample and solve passes.
 mod context;
+pub mod layout;
 mod sample_pass;
 mod scene_buffers;
+mod solve_pass;
 
 pub use context::{AdapterChoice, GpuContext, OPTIONAL_FEATURES};
-pub use sample_pass::{params, sample_pass_wgsl, Params, SampleBindings, SamplePass, PARAM_SLOTS};
+pub use sample_pass::{params, sample_pass_wgsl, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};
+pub use solve_pass::{SolveBindings, SolveParams, SolvePass};
+
+/// The pipelines of one device, built once and shared by every render.
+pub struct Pipelines {
+    pub sample: SamplePass,
+    pub solve: SolvePass,
+}
+
+impl Pipelines {
+    pub fn new(gpu: &GpuContext) -> anyhow::Result<Pipelines> {
+        Self::with_mode(gpu, AtomicMode::best(gpu))
+    }
+    pub fn with_mode(gpu: &GpuContext, mode: AtomicMode) -> anyhow::Result<Pipelines> {
+        Ok(Pipelines { sample: SamplePass::new(gpu, mode)?, solve: SolvePass::new(gpu)? })
+    }
+}

@@ -4,6 +4,7 @@
 use super::{GpuContext, SceneBuffers};
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
+use crate::settings::Estimator;
 use anyhow::{anyhow, Result};
 
 /// WGSL `Params`.
@@ -24,22 +25,47 @@ pub struct Params {
     /// Σ n_i: technique samples per camera sample.
     pub n_samples: u32,
     pub cam_right: [f32; 3],
-    pub _pad1: f32,
+    /// `Estimator` tag.
+    pub estimator: u32,
     pub cam_up: [f32; 3],
-    pub _pad2: f32,
+    /// Floats per pixel in the sums buffer.
+    pub stride: u32,
     pub tech: [u32; MAX_TECHNIQUES],
     pub count: [u32; MAX_TECHNIQUES],
+    /// Invocations per pixel (grid z); each draws `spp` camera samples.
+    pub slices: u32,
+    pub _pad: [u32; 3],
 }
-const _: () = assert!(std::mem::size_of::<Params>() == 160);
+const _: () = assert!(std::mem::size_of::<Params>() == 176);
+
+/// How the sample pass adds floats to the per-pixel sums.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AtomicMode {
+    /// Native `atomicAdd` on `atomic<f32>` (SHADER_FLOAT32_ATOMIC).
+    Float,
+    /// Portable compare-exchange loop on the u32 bits.
+    CompareExchange,
+}
+
+impl AtomicMode {
+    /// The fast path when the device has it.
+    pub fn best(gpu: &GpuContext) -> AtomicMode {
+        if gpu.features.contains(wgpu::Features::SHADER_FLOAT32_ATOMIC) { AtomicMode::Float } else { AtomicMode::CompareExchange }
+    }
+}
 
 /// Uniform slots at the dynamic-offset alignment: one per dispatch of a submit.
 pub const PARAM_SLOTS: u64 = 64;
 const SLOT_STRIDE: u64 = 256;
 
 /// The WGSL of the sample pass, composed from the modules in shaders/.
-pub fn sample_pass_wgsl() -> String {
+pub fn sample_pass_wgsl(mode: AtomicMode) -> String {
     [
         include_str!("../../shaders/common.wgsl"),
+        match mode {
+            AtomicMode::Float => include_str!("../../shaders/accum_float.wgsl"),
+            AtomicMode::CompareExchange => include_str!("../../shaders/accum_cas.wgsl"),
+        },
         include_str!("../../shaders/texture.wgsl"),
         include_str!("../../shaders/bvh.wgsl"),
         include_str!("../../shaders/bsdf.wgsl"),
@@ -53,6 +79,7 @@ pub fn sample_pass_wgsl() -> String {
 pub struct SamplePass {
     pipeline: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
+    pub mode: AtomicMode,
 }
 
 /// The per-render state of the sample pass: its parameter slots, the
@@ -72,12 +99,12 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 }
 
 impl SamplePass {
-    pub fn new(gpu: &GpuContext) -> Result<SamplePass> {
+    pub fn new(gpu: &GpuContext, mode: AtomicMode) -> Result<SamplePass> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("sample_pass.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl().into()),
+            source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl(mode).into()),
         });
         let mut entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
@@ -93,6 +120,7 @@ impl SamplePass {
             entries.push(storage(b, true));
         }
         entries.push(storage(8, false));
+        entries.push(storage(9, true));
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("sample pass"),
@@ -110,10 +138,10 @@ impl SamplePass {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("sample pass shader failed to build: {e}"));
         }
-        Ok(SamplePass { pipeline, layout })
+        Ok(SamplePass { pipeline, layout, mode })
     }
 
-    pub fn bindings(&self, gpu: &GpuContext, scene: &SceneBuffers, accum: &wgpu::Buffer) -> SampleBindings {
+    pub fn bindings(&self, gpu: &GpuContext, scene: &SceneBuffers, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> SampleBindings {
         let params = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sample pass params"),
             size: PARAM_SLOTS * SLOT_STRIDE,
@@ -142,33 +170,30 @@ impl SamplePass {
                 buf(5, &scene.emitters),
                 buf(6, &scene.tex_info),
                 buf(7, &scene.texels),
-                buf(8, accum),
+                buf(8, sums),
+                buf(9, solved),
             ],
         });
         SampleBindings { params, bind_group }
     }
 
-    /// Record `batches.len()` dispatches (one per params slot) into one submit.
-    pub fn dispatch(&self, gpu: &GpuContext, b: &SampleBindings, batches: &[Params]) {
-        assert!(batches.len() as u64 <= PARAM_SLOTS);
-        for (k, p) in batches.iter().enumerate() {
-            gpu.queue.write_buffer(&b.params, k as u64 * SLOT_STRIDE, bytemuck::bytes_of(p));
-        }
-        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample pass") });
-        {
-            let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: None });
-            pass.set_pipeline(&self.pipeline);
-            for (k, p) in batches.iter().enumerate() {
-                pass.set_bind_group(0, &b.bind_group, &[(k as u64 * SLOT_STRIDE) as u32]);
-                pass.dispatch_workgroups(p.width.div_ceil(8), p.height.div_ceil(8), 1);
-            }
-        }
-        gpu.queue.submit([enc.finish()]);
+    /// Write the parameters of dispatch `slot` (< PARAM_SLOTS) of the next submit.
+    pub fn write_params(&self, gpu: &GpuContext, b: &SampleBindings, slot: usize, p: &Params) {
+        assert!((slot as u64) < PARAM_SLOTS);
+        gpu.queue.write_buffer(&b.params, slot as u64 * SLOT_STRIDE, bytemuck::bytes_of(p));
+    }
+
+    /// Record one dispatch that uses parameter slot `slot`.
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SampleBindings, slot: usize, p: &Params) {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: None });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &b.bind_group, &[(slot as u64 * SLOT_STRIDE) as u32]);
+        pass.dispatch_workgroups(p.width.div_ceil(8), p.height.div_ceil(8), p.slices);
     }
 }
 
 /// Parameters of one dispatch.
-pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &TechniqueSet, weighting: Weighting, n_emitters: u32) -> Params {
+pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &TechniqueSet, weighting: Weighting, estimator: Estimator, n_emitters: u32) -> Params {
     let c = &scene.camera;
     let tan = (0.5 * c.yfov as f64).tan();
     let aspect = width as f64 / height as f64;
@@ -181,6 +206,9 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
         n_techniques: set.len() as u32,
         n_samples: set.total_samples(),
         weighting: weighting as u32,
+        estimator: estimator as u32,
+        stride: super::layout::sums_stride(estimator, set.len()) as u32,
+        slices: 1,
         n_emitters,
         cam_pos: c.position.to_array(),
         ray_eps: crate::reference::ray_epsilon(scene) as f32,
@@ -201,17 +229,25 @@ mod tests {
     /// The composed WGSL parses and validates with naga (no device needed).
     #[test]
     fn composed_wgsl_validates() {
-        let src = super::sample_pass_wgsl();
-        let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty())
-            .validate(&module)
-            .unwrap_or_else(|e| panic!("{e:?}"));
-        assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
+        for (mode, caps) in [
+            (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty()),
+            (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC),
+        ] {
+            let src = super::sample_pass_wgsl(mode);
+            let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
+                .validate(&module)
+                .unwrap_or_else(|e| panic!("{mode:?}: {e:?}"));
+            assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
+        }
+        let src = include_str!("../../shaders/solve.wgsl");
+        let module = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)));
+        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty()).validate(&module).unwrap();
     }
 
     #[test]
     fn params_twin_matches_wgsl_layout() {
-        let src = super::sample_pass_wgsl();
+        let src = super::sample_pass_wgsl(super::AtomicMode::CompareExchange);
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();

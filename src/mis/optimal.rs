@@ -161,8 +161,8 @@ pub fn solve(n: usize, a: &[[f64; MAX_TECHNIQUES]; MAX_TECHNIQUES], b: &[DVec3; 
     if !(0..n).all(|j| alpha[j].is_finite()) {
         return zero;
     }
-    let n_zero_diag = (0..n).filter(|&j| d[j] == 0.0).count();
-    Solution { alpha, cond: if dropped || n_zero_diag > 0 { f64::INFINITY } else { lmax / kept_min }, fallback: dropped }
+    let dropped = dropped || (0..n).any(|j| d[j] == 0.0);
+    Solution { alpha, cond: if dropped { f64::INFINITY } else { lmax / kept_min }, fallback: dropped }
 }
 
 /// Cyclic Jacobi eigenvalue algorithm: eigenvalues and eigenvectors (columns).

@@ -2,12 +2,13 @@
 //! per test binary (lavapipe JIT-compiles a pipeline at first use), statistics.
 #![allow(dead_code)]
 
-use omis::gpu::{AdapterChoice, GpuContext, SamplePass};
+use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
 use std::sync::OnceLock;
 
 pub struct Gpu {
     pub ctx: GpuContext,
-    pub pass: SamplePass,
+    /// Pipelines with the device's best atomics.
+    pub pass: Pipelines,
 }
 
 /// The shared device. With CI=true a missing adapter is a failure, never a skip.
@@ -26,7 +27,7 @@ pub fn gpu() -> &'static Gpu {
             unsafe { std::env::set_var("XDG_RUNTIME_DIR", &d) };
         }
         let ctx = GpuContext::new(&AdapterChoice::default()).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e:#}"));
-        let pass = SamplePass::new(&ctx).unwrap_or_else(|e| panic!("{e:#}"));
+        let pass = Pipelines::new(&ctx).unwrap_or_else(|e| panic!("{e:#}"));
         Gpu { ctx, pass }
     })
 }

@@ -1,0 +1,61 @@
+//! Per-pixel buffer layouts shared by the sample pass, the solve pass and the
+//! readback (WGSL `SUM_*` constants in shaders/common.wgsl).
+//!
+//! sums, per pixel: [0..3) estimate sum RGB (heuristics: Le + weighted
+//! contributions; optimal: Le; progressive: Le + Eq. 16 terms), [3] camera
+//! samples M; optimal estimators add Σ f S (3), Σ W (N), A as the packed upper
+//! triangle (N(N+1)/2, row-major) and b (3N, RGB per technique).
+//! solved, per pixel: [F.rgb, cond, α (3N)].
+
+use crate::settings::Estimator;
+
+pub const SUM_FS: usize = 4;
+pub const SUM_W: usize = 7;
+
+/// Floats per pixel in the sums buffer.
+pub fn sums_stride(e: Estimator, n: usize) -> usize {
+    match e {
+        Estimator::Heuristic => 4,
+        _ => SUM_W + n + n * (n + 1) / 2 + 3 * n,
+    }
+}
+
+/// Offset of A_jk (j ≤ k) within a pixel.
+pub fn a_index(n: usize, j: usize, k: usize) -> usize {
+    let (j, k) = if j <= k { (j, k) } else { (k, j) };
+    SUM_W + n + j * n - j * (j + 1) / 2 + k
+}
+
+/// Offset of b_k (RGB) within a pixel.
+pub fn b_index(n: usize, k: usize) -> usize {
+    SUM_W + n + n * (n + 1) / 2 + 3 * k
+}
+
+/// Floats per pixel in the solved buffer.
+pub fn solved_stride(n: usize) -> usize {
+    4 + 3 * n
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    #[test]
+    fn packed_triangle_is_dense_and_disjoint() {
+        for n in 1..=8 {
+            let mut seen = vec![false; sums_stride(Estimator::Optimal, n)];
+            for j in 0..n {
+                for k in j..n {
+                    let i = a_index(n, j, k);
+                    assert!(!seen[i]);
+                    seen[i] = true;
+                }
+                for c in 0..3 {
+                    assert!(!seen[b_index(n, j) + c]);
+                    seen[b_index(n, j) + c] = true;
+                }
+                seen[SUM_W + j] = true;
+            }
+            assert!(seen[SUM_W..].iter().all(|&s| s), "n = {n}");
+        }
+    }
+}

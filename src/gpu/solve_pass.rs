@@ -1,0 +1,93 @@
+//! The α solve pass (`shaders/solve.wgsl`): per pixel, A α = b from the sums
+//! buffer into the solved buffer [F.rgb, cond, α].
+
+use super::GpuContext;
+use anyhow::{anyhow, Result};
+
+/// WGSL `SolveParams`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, bytemuck::Pod, bytemuck::Zeroable)]
+pub struct SolveParams {
+    pub width: u32,
+    pub height: u32,
+    pub n: u32,
+    pub stride: u32,
+}
+
+pub struct SolvePass {
+    pipeline: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+}
+
+/// Per-render state: parameters and the bind group.
+pub struct SolveBindings {
+    bind_group: wgpu::BindGroup,
+    pixels: u32,
+}
+
+impl SolvePass {
+    pub fn new(gpu: &GpuContext) -> Result<SolvePass> {
+        let device = &gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("solve.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/solve.wgsl").into()),
+        });
+        let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
+            count: None,
+        };
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("solve"),
+            entries: &[
+                entry(0, wgpu::BufferBindingType::Uniform),
+                entry(1, wgpu::BufferBindingType::Storage { read_only: true }),
+                entry(2, wgpu::BufferBindingType::Storage { read_only: false }),
+            ],
+        });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("solve"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("solve"),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some("solve"),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(anyhow!("solve shader failed to build: {e}"));
+        }
+        Ok(SolvePass { pipeline, layout })
+    }
+
+    pub fn bindings(&self, gpu: &GpuContext, p: SolveParams, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> SolveBindings {
+        use wgpu::util::DeviceExt;
+        let params = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("solve params"),
+            contents: bytemuck::bytes_of(&p),
+            usage: wgpu::BufferUsages::UNIFORM,
+        });
+        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("solve"),
+            layout: &self.layout,
+            entries: &[
+                wgpu::BindGroupEntry { binding: 0, resource: params.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 1, resource: sums.as_entire_binding() },
+                wgpu::BindGroupEntry { binding: 2, resource: solved.as_entire_binding() },
+            ],
+        });
+        SolveBindings { bind_group, pixels: p.width * p.height }
+    }
+
+    /// Record the solve into `enc`.
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SolveBindings) {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("solve"), timestamp_writes: None });
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &b.bind_group, &[]);
+        let groups = b.pixels.div_ceil(64);
+        // Respect the per-dimension workgroup limit with a 2D grid.
+        pass.dispatch_workgroups(groups.min(65535), groups.div_ceil(65535), 1);
+    }
+}
