@@ -46,7 +46,8 @@ struct Params {
     count: array<vec4u, 2>,
     // Invocations per pixel (grid z); each draws `spp` camera samples.
     slices: u32,
-    _pad0: u32,
+    // 1: accumulate the AOV sums (technique images, weight statistics).
+    aov: u32,
     _pad1: u32,
     _pad2: u32,
 }

@@ -51,6 +51,28 @@ fn accumulate_record(base: u32, f: vec3f, p: array<f32, 8>) {
     }
 }
 
+// --aov sums of a record of technique i (src/gpu/layout.rs): technique i's
+// own estimate f / (n_i p_i) and its optimal-weight statistics.
+fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
+    let n = params.n_techniques;
+    let ni = f32(technique_count(i));
+    let fl = luminance(f);
+    if (fl <= 0.0 || !(p[i] > 0.0)) { return; }
+    let img = base + b_index(0u) + 3u * n + 3u * i;
+    let c = f / (ni * p[i]);
+    sum_add(img, c.x);
+    sum_add(img + 1u, c.y);
+    sum_add(img + 2u, c.z);
+    var d = 0.0;
+    for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
+    let w = ni * p[i] / d;
+    let ws = base + b_index(0u) + 6u * n + i * (n + 3u);
+    sum_add(ws, 1.0);
+    sum_add(ws + 1u, w);
+    sum_add(ws + 2u, p[i] / fl);
+    for (var k = 0u; k < n; k++) { sum_add(ws + 3u + k, w * p[k] / fl); }
+}
+
 // A camera sample without a surface to shade: each of its Σn technique samples
 // has p_k = 1 for all k, so W_k = 1/Σn: Σ W_k += 1 and A_jk += 1/Σn.
 fn accumulate_miss(base: u32) {
@@ -256,6 +278,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
         }
         if (optimal) {
             accumulate_record(base, f, p);
+            if (params.aov != 0u) { accumulate_aov(base, ti, f, p); }
             if (progressive) { total += progressive_term(pixel, f, p); }
         } else {
             total += heuristic_contribution(ti, f, p);

@@ -2,7 +2,7 @@
 //! library. `main.rs` only calls [`run`] and prints errors.
 
 use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
-use crate::output::{write_exr, write_png};
+use crate::output::{write_exr_layers, write_png};
 use crate::render::Renderer;
 use crate::scene::{load_gltf_file, Scene};
 use crate::settings::{parse_samples, Method, Settings};
@@ -59,6 +59,9 @@ pub struct RenderArgs {
     /// optimal-progressive: re-solve α every K camera samples per pixel.
     #[arg(long, default_value_t = 1, value_name = "K")]
     pub update_step: u32,
+    /// Add EXR layers: alpha.<tech>, weight.<tech>, cond, technique.<tech>.
+    #[arg(long)]
+    pub aov: bool,
     /// Samples per technique per camera sample, e.g. bsdf=1,light=1.
     #[arg(long, default_value = "bsdf=1,light=1")]
     pub samples: String,
@@ -170,7 +173,7 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
     }
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
-    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples: parse_samples(&a.samples)?, update_step: a.update_step };
+    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples: parse_samples(&a.samples)?, update_step: a.update_step, aov: a.aov };
     settings.validate()?;
     for p in [&a.out, &a.png] {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
@@ -183,8 +186,17 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
     let pass = Pipelines::new(&gpu)?;
     let renderer = Renderer::new(&gpu, &pass, &scene)?;
     let mut progress = Progress::new("render");
-    let (img, secs) = renderer.render(&settings, &mut |d, t| progress.update(d, t))?;
-    write_exr(&img, &a.out)?;
+    let mut run = renderer.start(&settings)?;
+    let t0 = Instant::now();
+    while run.spp_done < settings.spp {
+        let k = (settings.spp - run.spp_done).min(run.batch_spp());
+        run.step(k)?;
+        progress.update(run.spp_done, settings.spp);
+    }
+    let img = run.image()?;
+    let secs = t0.elapsed().as_secs_f64();
+    let layers = if settings.aov { run.aov_layers()? } else { Vec::new() };
+    write_exr_layers(&img, &layers, &a.out)?;
     write_png(&img, &a.png)?;
     let samples = width as f64 * height as f64 * settings.spp as f64;
     println!("spp={} seconds={:.3} msamples_per_s={:.2}", settings.spp, secs, samples / secs / 1e6);

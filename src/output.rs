@@ -5,6 +5,39 @@ use crate::render::Image;
 use anyhow::{anyhow, Context, Result};
 use std::path::Path;
 
+/// The image as R, G, B plus extra named float channels (e.g. `alpha.bsdf.R`),
+/// all in one EXR layer, first row = top.
+pub fn write_exr_layers(img: &Image, extra: &[(String, Vec<f32>)], path: &Path) -> Result<()> {
+    if extra.is_empty() {
+        return write_exr(img, path);
+    }
+    use exr::prelude::*;
+    let n = img.pixels.len();
+    let mut list: Vec<AnyChannel<FlatSamples>> = (0..3).map(|c| AnyChannel::new(["R", "G", "B"][c], FlatSamples::F32(img.pixels.iter().map(|p| p[c]).collect()))).collect();
+    for (name, data) in extra {
+        if data.len() != n {
+            return Err(anyhow!("layer {name} has {} values for {n} pixels", data.len()));
+        }
+        list.push(AnyChannel::new(name.as_str(), FlatSamples::F32(data.clone())));
+    }
+    let channels = AnyChannels::sort(SmallVec::from_vec(list));
+    let layer = Layer::new((img.width as usize, img.height as usize), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
+    Image::from_layer(layer).write().to_file(path).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))
+}
+
+/// Read every channel of the first layer of an EXR: (name, values) pairs.
+pub fn read_exr_channels(path: &Path) -> Result<Vec<(String, Vec<f32>)>> {
+    use exr::prelude::*;
+    let img = read().no_deep_data().largest_resolution_level().all_channels().first_valid_layer().all_attributes().from_file(path).map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
+    Ok(img
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect()))
+        .collect())
+}
+
 pub fn write_exr(img: &Image, path: &Path) -> Result<()> {
     let w = img.width as usize;
     exr::prelude::write_rgb_file(path, w, img.height as usize, |x, y| {
@@ -32,7 +65,7 @@ pub fn write_png(img: &Image, path: &Path) -> Result<()> {
 
 /// Read an RGB EXR (first layer) into an image.
 pub fn read_exr(path: &Path) -> Result<Image> {
-    use exr::prelude::*;
+    use exr::prelude::read_first_rgba_layer_from_file;
     let img = read_first_rgba_layer_from_file(
         path,
         |res, _| (res.width(), res.height(), vec![[0f32; 3]; res.width() * res.height()]),
@@ -40,5 +73,5 @@ pub fn read_exr(path: &Path) -> Result<Image> {
     )
     .map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
     let (w, h, pixels) = img.layer_data.channel_data.pixels;
-    Ok(crate::render::Image { width: w as u32, height: h as u32, pixels })
+    Ok(Image { width: w as u32, height: h as u32, pixels })
 }

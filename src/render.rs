@@ -2,7 +2,7 @@
 //! add camera samples into per-pixel GPU sums; the solve pass turns optimal-MIS
 //! sums into α and F; only `image()` reads back.
 
-use crate::gpu::layout::{solved_stride, sums_stride};
+use crate::gpu::layout::{solved_stride, sums_stride_aov};
 use crate::gpu::{params, GpuContext, Params, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, PARAM_SLOTS};
 use crate::mis::TechniqueSet;
 use crate::scene::Scene;
@@ -51,12 +51,13 @@ impl<'a> Renderer<'a> {
         let estimator = settings.method.estimator();
         let n = set.len();
         let pixels = settings.width as u64 * settings.height as u64;
-        let sums = self.storage("sums", pixels * sums_stride(estimator, n) as u64)?;
+        let stride = sums_stride_aov(estimator, n, settings.aov);
+        let sums = self.storage("sums", pixels * stride as u64)?;
         let solved = self.storage("solved", if estimator == Estimator::Heuristic { 4 } else { pixels * solved_stride(n) as u64 })?;
         let sample = self.pipelines.sample.bindings(self.gpu, &self.buffers, &sums, &solved);
-        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: sums_stride(estimator, n) as u32 };
+        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved);
-        let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, self.buffers.n_emitters);
+        let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
         Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0 })
     }
 
@@ -192,6 +193,56 @@ impl Progressive<'_, '_> {
         self.read(&self.solved, Some(&solve))
     }
 
+    /// `--aov` layers (README): alpha.<tech>.{R,G,B}, cond.Y, and with AOV sums
+    /// technique.<tech>.{R,G,B} and weight.<tech>.Y (mean optimal weight of
+    /// the technique's samples with f > 0; may be negative).
+    pub fn aov_layers(&self) -> Result<Vec<(String, Vec<f32>)>> {
+        use crate::gpu::layout::{technique_image_index, weight_stats_index};
+        if self.estimator == Estimator::Heuristic {
+            return Ok(Vec::new());
+        }
+        let n = self.set.len();
+        let px = (self.settings.width * self.settings.height) as usize;
+        let solved = self.solved()?;
+        let ss = solved_stride(n);
+        let fin = |v: f32| if v.is_finite() { v } else { 0.0 };
+        let mut out = Vec::new();
+        let lum = [0.2126f32, 0.7152, 0.0722];
+        for (i, (t, _)) in self.set.techniques.iter().enumerate() {
+            for (c, ch) in ["R", "G", "B"].iter().enumerate() {
+                out.push((format!("alpha.{}.{ch}", t.name()), (0..px).map(|p| fin(solved[p * ss + 4 + 3 * i + c])).collect()));
+            }
+        }
+        out.push(("cond.Y".to_string(), (0..px).map(|p| solved[p * ss + 3]).collect()));
+        if self.settings.aov {
+            let sums = self.sums()?;
+            let st = sums_stride_aov(self.estimator, n, true);
+            for (i, (t, _)) in self.set.techniques.iter().enumerate() {
+                for (c, ch) in ["R", "G", "B"].iter().enumerate() {
+                    let v = (0..px).map(|p| fin(sums[p * st + technique_image_index(n, i) + c] / sums[p * st + 3].max(1.0))).collect();
+                    out.push((format!("technique.{}.{ch}", t.name()), v));
+                }
+                let v = (0..px)
+                    .map(|p| {
+                        let w = &sums[p * st + weight_stats_index(n, i)..];
+                        if w[0] <= 0.0 {
+                            return 0.0;
+                        }
+                        let alpha_l = |k: usize| (0..3).map(|c| lum[c] * solved[p * ss + 4 + 3 * k + c]).sum::<f32>();
+                        // w_i = n_i p_i S + (α_i p_i − n_i p_i S α·p) / f  (luminance α)
+                        let mut m = w[1] + alpha_l(i) * w[2];
+                        for k in 0..n {
+                            m -= alpha_l(k) * w[3 + k];
+                        }
+                        fin(m / w[0])
+                    })
+                    .collect();
+                out.push((format!("weight.{}.Y", t.name()), v));
+            }
+        }
+        Ok(out)
+    }
+
     /// The current estimate.
     pub fn image(&self) -> Result<Image> {
         let (w, h) = (self.settings.width, self.settings.height);
@@ -204,7 +255,7 @@ impl Progressive<'_, '_> {
             }
             e => {
                 let s = self.sums()?;
-                let st = sums_stride(e, self.set.len());
+                let st = sums_stride_aov(e, self.set.len(), self.settings.aov);
                 (0..(w * h) as usize)
                     .map(|i| {
                         let m = s[i * st + 3].max(1.0);

@@ -75,11 +75,13 @@ pub struct Settings {
     pub samples: Vec<(Technique, u32)>,
     /// optimal-progressive: re-solve α every K camera samples per pixel.
     pub update_step: u32,
+    /// Accumulate the AOV sums (technique images, weight statistics).
+    pub aov: bool,
 }
 
 impl Settings {
     pub fn new(width: u32, height: u32, spp: u32, method: Method) -> Settings {
-        Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LightPower, 1)], update_step: 1 }
+        Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LightPower, 1)], update_step: 1, aov: false }
     }
 
     /// The techniques the method actually samples, with their n_i.
@@ -99,6 +101,9 @@ impl Settings {
         }
         if self.spp == 0 {
             bail!("--spp must be at least 1");
+        }
+        if self.aov && self.method.estimator() == Estimator::Heuristic {
+            bail!("--aov needs --method optimal or optimal-progressive (the AOVs are α, weights and A's condition)");
         }
         if self.update_step == 0 {
             bail!("--update-step must be at least 1");

@@ -185,3 +185,34 @@ fn default_scene_renders_top_row_first() {
     assert!(at / 32 < 8, "the light is in the top rows (row {})", at / 32);
     assert!(image::open(&png).is_ok());
 }
+
+/// `--aov` writes the documented layers; the techniques' own images and the
+/// optimal image estimate the same thing; the condition estimate is ≥ 1 where
+/// defined (−1 marks a fallback); the weight layers are finite and not all 0.
+#[test]
+fn aov_layers_are_written_and_consistent() {
+    let exr = tmp("aov.exr");
+    let png = tmp("aov.png");
+    let (c, _, e) = omis(&["render", "--aov", "--spp", "64", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    assert_eq!(c, 0, "{e}");
+    let ch = omis::output::read_exr_channels(&exr).unwrap();
+    let get = |n: &str| ch.iter().find(|c| c.0 == n).unwrap_or_else(|| panic!("layer {n} in {:?}", ch.iter().map(|c| &c.0).collect::<Vec<_>>())).1.clone();
+    for t in ["bsdf", "light-power"] {
+        for c in ["R", "G", "B"] {
+            for l in ["alpha", "technique"] {
+                assert!(get(&format!("{l}.{t}.{c}")).iter().all(|v| v.is_finite()));
+            }
+        }
+    }
+    let cond = get("cond.Y");
+    assert!(cond.iter().all(|&c| c >= 1.0 - 1e-3 || c == -1.0), "cond ≥ 1 or −1 (fallback)");
+    let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
+    let (img, tb, tl) = (mean(&get("R")), mean(&get("technique.bsdf.R")), mean(&get("technique.light-power.R")));
+    assert!((tb - tl).abs() < 0.2 * tl && tl < img * 1.01, "technique images {tb} {tl} vs image {img} (+ emission)");
+    let (wb, wl) = (get("weight.bsdf.Y"), get("weight.light-power.Y"));
+    assert!(wb.iter().chain(&wl).all(|v| v.is_finite()));
+    assert!(wl.iter().any(|&w| w != 0.0));
+    let (c2, _, e2) = omis(&["render", "--aov", "--method", "power", "--spp", "1"]);
+    assert_ne!(c2, 0);
+    assert!(e2.contains("--aov needs"), "{e2}");
+}

@@ -101,6 +101,8 @@ fn gpu_alpha_and_f_match_the_f64_solve_of_the_same_sums() {
         p.step(s.spp).unwrap();
         let sums = p.sums().unwrap();
         let solved = p.solved().unwrap();
+        // Raw buffers, before the readback's NaN guard: no NaN/Inf anywhere.
+        assert!(sums.iter().all(|v| v.is_finite()), "{}: non-finite sums", scene.name);
         let n = 2;
         let st = solved_stride(n);
         let mut checked = 0;

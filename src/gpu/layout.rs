@@ -12,12 +12,34 @@ use crate::settings::Estimator;
 pub const SUM_FS: usize = 4;
 pub const SUM_W: usize = 7;
 
-/// Floats per pixel in the sums buffer.
+/// Floats per pixel in the sums buffer (without AOV sums).
 pub fn sums_stride(e: Estimator, n: usize) -> usize {
     match e {
         Estimator::Heuristic => 4,
-        _ => SUM_W + n + n * (n + 1) / 2 + 3 * n,
+        _ => aov_base(n),
     }
+}
+
+/// Floats per pixel with `--aov`: after b, each technique's own image
+/// (Σ f / (n_i p_i) over its samples, RGB) and its weight statistics
+/// [samples with f_L > 0, Σ n_i p_i S, Σ p_i / f_L, Σ_k n_i p_i S p_k / f_L (N)].
+pub fn sums_stride_aov(e: Estimator, n: usize, aov: bool) -> usize {
+    if aov && e != Estimator::Heuristic { aov_base(n) + 3 * n + n * (n + 3) } else { sums_stride(e, n) }
+}
+
+/// Offset of the AOV sums.
+pub fn aov_base(n: usize) -> usize {
+    SUM_W + n + n * (n + 1) / 2 + 3 * n
+}
+
+/// Offset of technique i's own image (RGB).
+pub fn technique_image_index(n: usize, i: usize) -> usize {
+    aov_base(n) + 3 * i
+}
+
+/// Offset of technique i's weight statistics (N + 3 floats).
+pub fn weight_stats_index(n: usize, i: usize) -> usize {
+    aov_base(n) + 3 * n + i * (n + 3)
 }
 
 /// Offset of A_jk (j ≤ k) within a pixel.

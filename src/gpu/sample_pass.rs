@@ -34,7 +34,9 @@ pub struct Params {
     pub count: [u32; MAX_TECHNIQUES],
     /// Invocations per pixel (grid z); each draws `spp` camera samples.
     pub slices: u32,
-    pub _pad: [u32; 3],
+    /// 1: accumulate the AOV sums.
+    pub aov: u32,
+    pub _pad: [u32; 2],
 }
 const _: () = assert!(std::mem::size_of::<Params>() == 176);
 
@@ -193,7 +195,8 @@ impl SamplePass {
 }
 
 /// Parameters of one dispatch.
-pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &TechniqueSet, weighting: Weighting, estimator: Estimator, n_emitters: u32) -> Params {
+#[allow(clippy::too_many_arguments)]
+pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &TechniqueSet, weighting: Weighting, estimator: Estimator, aov: bool, n_emitters: u32) -> Params {
     let c = &scene.camera;
     let tan = (0.5 * c.yfov as f64).tan();
     let aspect = width as f64 / height as f64;
@@ -207,7 +210,8 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
         n_samples: set.total_samples(),
         weighting: weighting as u32,
         estimator: estimator as u32,
-        stride: super::layout::sums_stride(estimator, set.len()) as u32,
+        stride: super::layout::sums_stride_aov(estimator, set.len(), aov) as u32,
+        aov: (aov && estimator != Estimator::Heuristic) as u32,
         slices: 1,
         n_emitters,
         cam_pos: c.position.to_array(),
