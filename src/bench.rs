@@ -19,6 +19,8 @@ pub struct BenchRow {
     pub msamples_per_s: f64,
     pub mrays_per_s: f64,
     pub seconds: f64,
+    /// One solve pass (optimal estimators), milliseconds.
+    pub solve_ms: Option<f64>,
 }
 
 pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
@@ -28,7 +30,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     for p in &a.scenes {
         scenes.push(load_scene(Some(p))?);
     }
-    let methods = [Method::Single(Technique::Bsdf), Method::Single(Technique::LightPower), Method::Balance, Method::Power];
+    let methods = [Method::Single(Technique::Bsdf), Method::Single(Technique::LightPower), Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive];
     let mut rows = Vec::new();
     for scene in &scenes {
         let r = Renderer::new(&gpu, &pass, scene)?;
@@ -36,7 +38,15 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             let s = Settings { seed: 1, ..Settings::new(a.size, a.size, a.spp, m) };
             // Warm-up: pipeline JIT and caches.
             r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
-            let (_, secs) = r.render(&s, &mut |_, _| {})?;
+            let mut p = r.start(&s)?;
+            let t0 = std::time::Instant::now();
+            while p.spp_done < s.spp {
+                let k = (s.spp - p.spp_done).min(p.batch_spp());
+                p.step(k)?;
+            }
+            p.image()?;
+            let secs = t0.elapsed().as_secs_f64();
+            let solve_ms = if m.estimator() != crate::settings::Estimator::Heuristic { Some(p.time_solve()? * 1e3) } else { None };
             let samples = a.size as f64 * a.size as f64 * a.spp as f64;
             let rays = samples * (1 + s.technique_set()?.total_samples()) as f64;
             rows.push(BenchRow {
@@ -46,6 +56,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
                 msamples_per_s: samples / secs / 1e6,
                 mrays_per_s: rays / secs / 1e6,
                 seconds: secs,
+                solve_ms,
             });
         }
     }
@@ -53,14 +64,22 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     if a.json {
         let v: Vec<_> = rows
             .iter()
-            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "seconds": r.seconds}))
+            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "seconds": r.seconds, "solve_ms": r.solve_ms}))
             .collect();
         println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "results": v}))?);
     } else {
         println!("adapter: {adapter}; {}x{} at {} spp", a.size, a.size, a.spp);
-        println!("{:<20} {:>9} {:<12} {:>12} {:>10} {:>9}", "scene", "tris", "method", "Msamples/s", "Mrays/s", "seconds");
+        println!("{:<20} {:>9} {:<20} {:>12} {:>10} {:>9} {:>9}", "scene", "tris", "method", "Msamples/s", "Mrays/s", "seconds", "solve ms");
         for r in &rows {
-            println!("{:<20} {:>9} {:<12} {:>12.2} {:>10.2} {:>9.3}", r.scene, r.triangles, r.method, r.msamples_per_s, r.mrays_per_s, r.seconds);
+            let solve = r.solve_ms.map(|m| format!("{m:.2}")).unwrap_or_else(|| "-".into());
+            println!("{:<20} {:>9} {:<20} {:>12.2} {:>10.2} {:>9.3} {:>9}", r.scene, r.triangles, r.method, r.msamples_per_s, r.mrays_per_s, r.seconds, solve);
+        }
+        // Optimal-MIS overhead per sample against balance on the same scene.
+        for sc in scenes.iter().map(|s| &s.name) {
+            let t = |m: &str| rows.iter().find(|r| &r.scene == sc && r.method == m).map(|r| r.seconds);
+            if let (Some(b), Some(o)) = (t("balance"), t("optimal")) {
+                println!("{sc}: optimal time per sample vs balance: {:+.1} %", (o / b - 1.0) * 100.0);
+            }
         }
     }
     Ok(())

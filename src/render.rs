@@ -152,6 +152,17 @@ impl Progressive<'_, '_> {
         Ok(())
     }
 
+    /// Run the solve pass alone and wait: wall seconds (submit + wait).
+    pub fn time_solve(&self) -> Result<f64> {
+        let gpu = self.r.gpu;
+        let t0 = Instant::now();
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("solve") });
+        self.r.pipelines.solve.encode(&mut enc, &self.solve);
+        gpu.queue.submit([enc.finish()]);
+        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
+        Ok(t0.elapsed().as_secs_f64())
+    }
+
     /// Read back a whole buffer as f32.
     fn read(&self, buf: &wgpu::Buffer, pre: Option<&dyn Fn(&mut wgpu::CommandEncoder)>) -> Result<Vec<f32>> {
         let gpu = self.r.gpu;
