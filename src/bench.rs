@@ -21,6 +21,8 @@ pub struct BenchRow {
     pub seconds: f64,
     /// One solve pass (optimal estimators), milliseconds.
     pub solve_ms: Option<f64>,
+    /// GPU timestamps: one sample dispatch of 1 spp and one solve pass, ms.
+    pub gpu_ms: Option<(f64, f64)>,
 }
 
 pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
@@ -47,6 +49,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             p.image()?;
             let secs = t0.elapsed().as_secs_f64();
             let solve_ms = if m.estimator() != crate::settings::Estimator::Heuristic { Some(p.time_solve()? * 1e3) } else { None };
+            let gpu_ms = p.timed_passes(1)?;
             let samples = a.size as f64 * a.size as f64 * a.spp as f64;
             let rays = samples * (1 + s.technique_set()?.total_samples()) as f64;
             rows.push(BenchRow {
@@ -57,6 +60,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
                 mrays_per_s: rays / secs / 1e6,
                 seconds: secs,
                 solve_ms,
+                gpu_ms,
             });
         }
     }
@@ -64,15 +68,17 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     if a.json {
         let v: Vec<_> = rows
             .iter()
-            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "seconds": r.seconds, "solve_ms": r.solve_ms}))
+            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "seconds": r.seconds, "solve_ms": r.solve_ms, "gpu_sample_ms_1spp": r.gpu_ms.map(|g| g.0), "gpu_solve_ms": r.gpu_ms.map(|g| g.1)}))
             .collect();
         println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "results": v}))?);
     } else {
         println!("adapter: {adapter}; {}x{} at {} spp", a.size, a.size, a.spp);
-        println!("{:<20} {:>9} {:<20} {:>12} {:>10} {:>9} {:>9}", "scene", "tris", "method", "Msamples/s", "Mrays/s", "seconds", "solve ms");
+        println!("solve ms: wall time of one solve submit + wait; gpu ms: timestamps of one 1-spp sample dispatch / one solve pass");
+        println!("{:<20} {:>9} {:<20} {:>12} {:>10} {:>9} {:>9} {:>16}", "scene", "tris", "method", "Msamples/s", "Mrays/s", "seconds", "solve ms", "gpu ms smp/solve");
         for r in &rows {
             let solve = r.solve_ms.map(|m| format!("{m:.2}")).unwrap_or_else(|| "-".into());
-            println!("{:<20} {:>9} {:<20} {:>12.2} {:>10.2} {:>9.3} {:>9}", r.scene, r.triangles, r.method, r.msamples_per_s, r.mrays_per_s, r.seconds, solve);
+            let g = r.gpu_ms.map(|g| format!("{:.2}/{:.2}", g.0, g.1)).unwrap_or_else(|| "-".into());
+            println!("{:<20} {:>9} {:<20} {:>12.2} {:>10.2} {:>9.3} {:>9} {:>16}", r.scene, r.triangles, r.method, r.msamples_per_s, r.mrays_per_s, r.seconds, solve, g);
         }
         // Optimal-MIS overhead per sample against balance on the same scene.
         for sc in scenes.iter().map(|s| &s.name) {

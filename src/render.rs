@@ -137,11 +137,11 @@ impl Progressive<'_, '_> {
                 p.spp = per;
                 p.slices = slices;
                 pl.sample.write_params(gpu, &self.sample, slot, &p);
-                pl.sample.encode(&mut enc, &self.sample, slot, &p);
+                pl.sample.encode(&mut enc, &self.sample, slot, &p, None);
                 slot += 1;
                 self.spp_done += per * slices;
                 if self.estimator == Estimator::Progressive && self.spp_done % self.settings.update_step == 0 {
-                    pl.solve.encode(&mut enc, &self.solve);
+                    pl.solve.encode(&mut enc, &self.solve, None);
                     self.solved_at = self.spp_done;
                 }
             }
@@ -157,10 +157,47 @@ impl Progressive<'_, '_> {
         let gpu = self.r.gpu;
         let t0 = Instant::now();
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("solve") });
-        self.r.pipelines.solve.encode(&mut enc, &self.solve);
+        self.r.pipelines.solve.encode(&mut enc, &self.solve, None);
         gpu.queue.submit([enc.finish()]);
         gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
         Ok(t0.elapsed().as_secs_f64())
+    }
+
+    /// GPU time (timestamp queries) of one sample dispatch of `spp` camera
+    /// samples per pixel and of one solve pass, in milliseconds; None when
+    /// the adapter has no TIMESTAMP_QUERY. The samples are added to the render.
+    pub fn timed_passes(&mut self, spp: u32) -> Result<Option<(f64, f64)>> {
+        let gpu = self.r.gpu;
+        if !gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY) || spp == 0 {
+            return Ok(None);
+        }
+        let qs = gpu.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("timestamps"), ty: wgpu::QueryType::Timestamp, count: 4 });
+        let resolve = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("timestamps"),
+            size: 32,
+            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let pl = self.r.pipelines;
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed") });
+        let mut p = self.base;
+        p.sample_base = self.spp_done;
+        p.spp = spp;
+        p.slices = 1;
+        pl.sample.write_params(gpu, &self.sample, 0, &p);
+        let ts = |a: u32| wgpu::ComputePassTimestampWrites { query_set: &qs, beginning_of_pass_write_index: Some(a), end_of_pass_write_index: Some(a + 1) };
+        pl.sample.encode(&mut enc, &self.sample, 0, &p, Some(ts(0)));
+        self.spp_done += spp;
+        if self.estimator != Estimator::Heuristic {
+            pl.solve.encode(&mut enc, &self.solve, Some(ts(2)));
+        }
+        enc.resolve_query_set(&qs, 0..4, &resolve, 0);
+        gpu.queue.submit([enc.finish()]);
+        let raw = self.read(&resolve, None)?;
+        let t: &[u64] = bytemuck::cast_slice(&raw);
+        let ns = gpu.queue.get_timestamp_period() as f64;
+        let ms = |a: usize| t[a + 1].saturating_sub(t[a]) as f64 * ns * 1e-6;
+        Ok(Some((ms(0), if self.estimator != Estimator::Heuristic { ms(2) } else { 0.0 })))
     }
 
     /// Read back a whole buffer as f32.
@@ -200,7 +237,7 @@ impl Progressive<'_, '_> {
     /// Solve (optimal estimators) and read back [F.rgb, cond, α] per pixel.
     pub fn solved(&self) -> Result<Vec<f32>> {
         let pl = self.r.pipelines;
-        let solve = |enc: &mut wgpu::CommandEncoder| pl.solve.encode(enc, &self.solve);
+        let solve = |enc: &mut wgpu::CommandEncoder| pl.solve.encode(enc, &self.solve, None);
         self.read(&self.solved, Some(&solve))
     }
 

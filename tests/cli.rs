@@ -216,3 +216,23 @@ fn aov_layers_are_written_and_consistent() {
     assert_ne!(c2, 0);
     assert!(e2.contains("--aov needs"), "{e2}");
 }
+
+/// `omis bench --json` measures every method on both embedded boxes, with
+/// GPU timestamps where the adapter has them.
+#[test]
+fn bench_json_lists_every_method() {
+    let (c, out, e) = omis(&["bench", "--size", "16", "--spp", "2", "--json"]);
+    assert_eq!(c, 0, "{e}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|err| panic!("{err}: {out}"));
+    assert!(v["adapter"].as_str().is_some_and(|a| !a.is_empty()));
+    let rows = v["results"].as_array().unwrap();
+    for m in ["bsdf", "light-power", "balance", "power", "optimal", "optimal-progressive"] {
+        for sc in ["cornell", "cornell-glossy"] {
+            let r = rows.iter().find(|r| r["method"] == m && r["scene"] == sc).unwrap_or_else(|| panic!("{sc} {m}"));
+            assert!(r["msamples_per_s"].as_f64().unwrap() > 0.0);
+            if m.starts_with("optimal") {
+                assert!(r["solve_ms"].as_f64().unwrap() > 0.0);
+            }
+        }
+    }
+}

@@ -186,8 +186,8 @@ impl SamplePass {
     }
 
     /// Record one dispatch that uses parameter slot `slot`.
-    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SampleBindings, slot: usize, p: &Params) {
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: None });
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SampleBindings, slot: usize, p: &Params, ts: Option<wgpu::ComputePassTimestampWrites>) {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: ts });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &b.bind_group, &[(slot as u64 * SLOT_STRIDE) as u32]);
         pass.dispatch_workgroups(p.width.div_ceil(8), p.height.div_ceil(8), p.slices);

@@ -82,8 +82,8 @@ impl SolvePass {
     }
 
     /// Record the solve into `enc`.
-    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SolveBindings) {
-        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("solve"), timestamp_writes: None });
+    pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SolveBindings, ts: Option<wgpu::ComputePassTimestampWrites>) {
+        let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("solve"), timestamp_writes: ts });
         pass.set_pipeline(&self.pipeline);
         pass.set_bind_group(0, &b.bind_group, &[]);
         let groups = b.pixels.div_ceil(64);
