@@ -32,44 +32,31 @@ pub fn gpu() -> &'static Gpu {
     })
 }
 
-/// Mean of a channel-summed block of pixels.
-pub fn block_means(px: &[[f64; 3]], w: usize, h: usize, b: usize) -> Vec<f64> {
+/// Per b×b block: (Σ g(pixel), pixel count).
+fn blocks(w: usize, h: usize, b: usize, g: impl Fn(usize) -> f64) -> Vec<(f64, f64)> {
     let mut out = Vec::new();
     for by in (0..h).step_by(b) {
         for bx in (0..w).step_by(b) {
-            let mut s = 0.0;
-            let mut n = 0.0;
+            let (mut s, mut n) = (0.0, 0.0);
             for y in by..(by + b).min(h) {
                 for x in bx..(bx + b).min(w) {
-                    let p = px[y * w + x];
-                    s += p[0] + p[1] + p[2];
+                    s += g(y * w + x);
                     n += 1.0;
                 }
             }
-            out.push(s / n);
+            out.push((s, n));
         }
     }
     out
 }
 
+/// Mean of a channel-summed block of pixels.
+pub fn block_means(px: &[[f64; 3]], w: usize, h: usize, b: usize) -> Vec<f64> {
+    blocks(w, h, b, |i| px[i][0] + px[i][1] + px[i][2]).into_iter().map(|(s, n)| s / n).collect()
+}
+
 /// Variance of block means from per-pixel variances of the mean (channel sum,
 /// channels treated as fully correlated: conservative).
 pub fn block_vars(var: &[[f64; 3]], w: usize, h: usize, b: usize) -> Vec<f64> {
-    let mut out = Vec::new();
-    for by in (0..h).step_by(b) {
-        for bx in (0..w).step_by(b) {
-            let mut s = 0.0;
-            let mut n = 0.0;
-            for y in by..(by + b).min(h) {
-                for x in bx..(bx + b).min(w) {
-                    let v = var[y * w + x];
-                    let sd = v[0].sqrt() + v[1].sqrt() + v[2].sqrt();
-                    s += sd * sd;
-                    n += 1.0;
-                }
-            }
-            out.push(s / (n * n));
-        }
-    }
-    out
+    blocks(w, h, b, |i| (var[i][0].sqrt() + var[i][1].sqrt() + var[i][2].sqrt()).powi(2)).into_iter().map(|(s, n)| s / (n * n)).collect()
 }
