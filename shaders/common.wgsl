@@ -5,8 +5,12 @@
 const PI: f32 = 3.14159265358979;
 const MAX_TECHNIQUES: u32 = 8u;
 const NONE: u32 = 0xffffffffu;
+// Technique tags: 0 BSDF, 1 + SEL_* a light technique.
 const TECH_BSDF: u32 = 0u;
-const TECH_LIGHT_POWER: u32 = 1u;
+const SEL_POWER: u32 = 0u;
+const SEL_UNIFORM: u32 = 1u;
+const SEL_TRAINED: u32 = 2u;
+const SEL_NOMAX: u32 = 3u;
 const WEIGHT_BALANCE: u32 = 0u;
 const WEIGHT_POWER: u32 = 1u;
 // Estimators (src/settings.rs Method).
@@ -50,6 +54,12 @@ struct Params {
     aov: u32,
     _pad1: u32,
     _pad2: u32,
+    // Light-selection grid (src/scene/selection.rs).
+    grid_min: vec3f,
+    grid_cells: u32,
+    grid_inv_cell: vec3f,
+    _pad3: u32,
+    grid_dims: vec4u,
 }
 
 struct BvhNode {
@@ -70,13 +80,16 @@ struct Material {
 
 @group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> nodes: array<BvhNode>;
-// Per triangle 3 × vec4: (p0, material), (e1, light pmf), (e2, unused).
+// Per triangle 3 × vec4: (p0, material), (e1, pmf in its emitter), (e2, emitter).
 @group(0) @binding(2) var<storage, read> tris: array<vec4f>;
 // Per triangle 2 × vec4: (uv0, uv1), (uv2, -, -).
 @group(0) @binding(3) var<storage, read> tri_uv: array<vec4f>;
 @group(0) @binding(4) var<storage, read> materials: array<Material>;
-// Alias table: (q, alias, triangle, pmf) per emitter.
+// E headers (first entry, triangle count), then per emitter its triangles'
+// alias table (q, alias (local), triangle, pmf in emitter).
 @group(0) @binding(5) var<storage, read> emitters: array<vec4f>;
+// Selection distributions over emitters, E entries each: (q, alias, pmf, -).
+@group(0) @binding(10) var<storage, read> selection: array<vec4f>;
 // (texel offset, width, height, srgb) per texture.
 @group(0) @binding(6) var<storage, read> tex_info: array<vec4u>;
 @group(0) @binding(7) var<storage, read> texels: array<u32>;
@@ -100,7 +113,8 @@ fn tri_p0(t: u32) -> vec3f { return tris[3u * t].xyz; }
 fn tri_e1(t: u32) -> vec3f { return tris[3u * t + 1u].xyz; }
 fn tri_e2(t: u32) -> vec3f { return tris[3u * t + 2u].xyz; }
 fn tri_material(t: u32) -> u32 { return bitcast<u32>(tris[3u * t].w); }
-fn tri_light_pmf(t: u32) -> f32 { return tris[3u * t + 1u].w; }
+fn tri_pmf_in_emitter(t: u32) -> f32 { return tris[3u * t + 1u].w; }
+fn tri_emitter(t: u32) -> u32 { return bitcast<u32>(tris[3u * t + 2u].w); }
 fn tri_uv_at(t: u32, b: vec2f) -> vec2f {
     let a = tri_uv[2u * t];
     let c = tri_uv[2u * t + 1u];

@@ -195,9 +195,9 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
             }
             left--;
             tag = technique_tag(ti);
-            let dim = 2u + 3u * (job - 1u);
-            let u = vec3f(rand(params.seed, pixel, smp, dim), rand(params.seed, pixel, smp, dim + 1u),
-                          rand(params.seed, pixel, smp, dim + 2u));
+            let dim = 2u + 4u * (job - 1u);
+            let u = vec4f(rand(params.seed, pixel, smp, dim), rand(params.seed, pixel, smp, dim + 1u),
+                          rand(params.seed, pixel, smp, dim + 2u), rand(params.seed, pixel, smp, dim + 3u));
             o = sh.x + sh.n * params.ray_eps;
             if (tag == TECH_BSDF) {
                 wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
@@ -206,7 +206,10 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
             } else {
                 failed = params.n_emitters == 0u;
                 if (!failed) {
-                    lp = light_sample(u.x, u.y, u.z);
+                    lp = light_sample(tag - 1u, sh.x, u);
+                    failed = lp.tri == NONE;
+                }
+                if (!failed) {
                     wi = normalize(lp.y - sh.x);
                     d = lp.y - o;
                     tmax = 1.0 - 1e-3;
@@ -272,7 +275,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
                 if (technique_tag(k) == TECH_BSDF) {
                     p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
                 } else if (emitter != NONE) {
-                    p[k] = light_pdf(emitter, sh.x, y);
+                    p[k] = light_pdf(technique_tag(k) - 1u, emitter, sh.x, y);
                 }
             }
         }

@@ -32,7 +32,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     for p in &a.scenes {
         scenes.push(load_scene(Some(p))?);
     }
-    let methods = [Method::Single(Technique::Bsdf), Method::Single(Technique::LightPower), Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive];
+    let methods = [Method::Single(Technique::Bsdf), Method::Single(Technique::LIGHT_POWER), Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive];
     let mut rows = Vec::new();
     for scene in &scenes {
         let r = Renderer::new(&gpu, &pass, scene)?;

@@ -42,8 +42,8 @@ impl Shading<'_> {
     fn pdf(&self, t: Technique, wi: DVec3, land: Option<&Landing>) -> f64 {
         match t {
             Technique::Bsdf => self.bsdf.pdf(self.n, self.wo, wi),
-            Technique::LightPower => match land {
-                Some(l) if l.facing => light::pdf(self.scene, l.tri, self.x, l.y),
+            Technique::Light(sel) => match land {
+                Some(l) if l.facing => light::pdf(self.scene, sel, l.tri, self.x, l.y),
                 _ => 0.0,
             },
         }
@@ -58,7 +58,7 @@ impl Shading<'_> {
     }
 
     /// Draw one sample of technique `i` of `set` from uniforms `u`.
-    pub fn sample(&self, set: &TechniqueSet, i: usize, u: [f32; 3]) -> SampleRecord {
+    pub fn sample(&self, set: &TechniqueSet, i: usize, u: [f32; 4]) -> SampleRecord {
         let scene = self.scene;
         match set.techniques[i].0 {
             Technique::Bsdf => {
@@ -77,8 +77,8 @@ impl Shading<'_> {
                 let f = self.bsdf.eval(self.n, self.wo, wi) * le * self.n.dot(wi);
                 self.record(set, i, f, wi, Some(&Landing { tri: hit.tri, y, facing }))
             }
-            Technique::LightPower => {
-                let Some(lp) = light::sample(scene, u[0], u[1] as f64, u[2] as f64) else {
+            Technique::Light(sel) => {
+                let Some(lp) = light::sample(scene, sel, self.x, u) else {
                     return SampleRecord::failed(i);
                 };
                 let d = lp.y - self.x;
@@ -170,7 +170,7 @@ pub fn camera_sample(
     for (i, (_, count)) in set.techniques.iter().enumerate() {
         for _ in 0..*count {
             let dim = technique_sample_dim(slot);
-            let rec = sh.sample(set, i, [r(dim), r(dim + 1), r(dim + 2)]);
+            let rec = sh.sample(set, i, [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)]);
             total += rec.contribution(&counts, weighting);
             sink(&rec);
             slot += 1;

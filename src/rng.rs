@@ -20,7 +20,7 @@ pub fn rand(seed: u32, pixel: u32, sample: u32, dim: u32) -> f32 {
 /// Dimension layout of one camera sample: 2 for the pixel jitter, then
 /// `DIMS_PER_TECHNIQUE_SAMPLE` for every technique sample in order.
 pub const DIM_PIXEL: u32 = 0;
-pub const DIMS_PER_TECHNIQUE_SAMPLE: u32 = 3;
+pub const DIMS_PER_TECHNIQUE_SAMPLE: u32 = 4;
 pub fn technique_sample_dim(slot: u32) -> u32 {
     2 + DIMS_PER_TECHNIQUE_SAMPLE * slot
 }

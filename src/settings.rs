@@ -81,7 +81,7 @@ pub struct Settings {
 
 impl Settings {
     pub fn new(width: u32, height: u32, spp: u32, method: Method) -> Settings {
-        Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LightPower, 1)], update_step: 1, aov: false }
+        Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 1)], update_step: 1, aov: false }
     }
 
     /// The techniques the method actually samples, with their n_i.

@@ -10,7 +10,7 @@ use omis::render::Renderer;
 use omis::scene::{load_gltf_slice, Scene};
 use omis::settings::{Method, Settings};
 
-const METHODS: [Method; 4] = [Method::Single(Technique::Bsdf), Method::Single(Technique::LightPower), Method::Balance, Method::Power];
+const METHODS: [Method; 4] = [Method::Single(Technique::Bsdf), Method::Single(Technique::LIGHT_POWER), Method::Balance, Method::Power];
 
 fn glossy() -> Scene {
     load_gltf_slice(omis::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap()
@@ -136,7 +136,7 @@ fn a_million_triangles_render_like_the_reference() {
     let (c, e) = (b.center(), b.extent().max_element());
     let y = b.max.y + 0.5 * e;
     let mut tris = s.triangles.clone();
-    tris.push(Triangle { p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)), uv: [Vec2::ZERO; 3], material: mats.len() as u32 - 1 });
+    tris.push(Triangle { p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)), uv: [Vec2::ZERO; 3], material: mats.len() as u32 - 1, prim: u32::MAX });
     let scene = Scene::new("spheres".into(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap();
     assert!(scene.triangles.len() > 1_000_000);
     let g = gpu();

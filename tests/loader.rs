@@ -20,7 +20,8 @@ fn cornell_box_geometry_faces_inwards_and_has_one_light() {
     let s = Scene::cornell();
     assert_eq!(s.triangles.len(), 2 * (5 + 1 + 10));
     assert!(s.warnings.is_empty(), "{:?}", s.warnings);
-    assert_eq!(s.emitters.len(), 2);
+    assert_eq!(s.emitters.len(), 1, "one emitter: the light primitive");
+    assert_eq!(s.emitters.triangle_count(), 2);
     let c = s.bounds().center();
     for t in &s.triangles {
         let m = &s.materials[t.material as usize];

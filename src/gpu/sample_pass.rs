@@ -37,8 +37,14 @@ pub struct Params {
     /// 1: accumulate the AOV sums.
     pub aov: u32,
     pub _pad: [u32; 2],
+    /// Light-selection grid (scene::selection::Grid).
+    pub grid_min: [f32; 3],
+    pub grid_cells: u32,
+    pub grid_inv_cell: [f32; 3],
+    pub _pad3: u32,
+    pub grid_dims: [u32; 4],
 }
-const _: () = assert!(std::mem::size_of::<Params>() == 176);
+const _: () = assert!(std::mem::size_of::<Params>() == 224);
 
 /// How the sample pass adds floats to the per-pixel sums.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -123,6 +129,7 @@ impl SamplePass {
         }
         entries.push(storage(8, false));
         entries.push(storage(9, true));
+        entries.push(storage(10, true));
         let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
         let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("sample pass"),
@@ -174,6 +181,7 @@ impl SamplePass {
                 buf(7, &scene.texels),
                 buf(8, sums),
                 buf(9, solved),
+                buf(10, &scene.selection),
             ],
         });
         SampleBindings { params, bind_group }
@@ -212,6 +220,10 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
         estimator: estimator as u32,
         stride: super::layout::sums_stride_aov(estimator, set.len(), aov) as u32,
         aov: (aov && estimator != Estimator::Heuristic) as u32,
+        grid_min: scene.selection.grid.min.to_array(),
+        grid_cells: scene.selection.grid.cells() as u32,
+        grid_inv_cell: scene.selection.grid.inv_cell.to_array(),
+        grid_dims: [scene.selection.grid.dims[0], scene.selection.grid.dims[1], scene.selection.grid.dims[2], 0],
         slices: 1,
         n_emitters,
         cam_pos: c.position.to_array(),

@@ -28,6 +28,7 @@ pub struct SceneBuffers {
     pub tri_uv: wgpu::Buffer,
     pub materials: wgpu::Buffer,
     pub emitters: wgpu::Buffer,
+    pub selection: wgpu::Buffer,
     pub tex_info: wgpu::Buffer,
     pub texels: wgpu::Buffer,
     pub n_emitters: u32,
@@ -40,6 +41,7 @@ pub struct SceneArrays {
     pub tri_uv: Vec<[f32; 4]>,
     pub materials: Vec<MaterialGpu>,
     pub emitters: Vec<[f32; 4]>,
+    pub selection: Vec<[f32; 4]>,
     pub tex_info: Vec<[u32; 4]>,
     pub texels: Vec<u32>,
 }
@@ -52,8 +54,8 @@ impl SceneArrays {
             let e1 = t.p[1] - t.p[0];
             let e2 = t.p[2] - t.p[0];
             tris.push([t.p[0].x, t.p[0].y, t.p[0].z, f32::from_bits(t.material)]);
-            tris.push([e1.x, e1.y, e1.z, scene.emitters.pmf_of_triangle[i]]);
-            tris.push([e2.x, e2.y, e2.z, 0.0]);
+            tris.push([e1.x, e1.y, e1.z, scene.emitters.pmf_in_emitter[i]]);
+            tris.push([e2.x, e2.y, e2.z, f32::from_bits(scene.emitters.of_triangle[i])]);
             tri_uv.push([t.uv[0].x, t.uv[0].y, t.uv[1].x, t.uv[1].y]);
             tri_uv.push([t.uv[2].x, t.uv[2].y, 0.0, 0.0]);
         }
@@ -68,17 +70,34 @@ impl SceneArrays {
                 tex: [tex_id(m.base_color_tex), tex_id(m.metallic_roughness_tex), tex_id(m.emissive_tex), 0],
             })
             .collect();
+        // Emitters: E headers (first entry, triangle count), then per emitter its
+        // triangle alias table entries (q, alias (local), triangle, pmf).
         let e = &scene.emitters;
-        let emitters = (0..e.len())
-            .map(|k| [e.table.q[k], f32::from_bits(e.table.alias[k]), f32::from_bits(e.triangles[k]), e.table.pmf[k]])
-            .collect();
+        let mut emitters: Vec<[f32; 4]> = Vec::with_capacity(e.len() + e.triangle_count());
+        let mut first = e.len() as u32;
+        for em in &e.list {
+            emitters.push([f32::from_bits(first), f32::from_bits(em.triangles.len() as u32), 0.0, 0.0]);
+            first += em.triangles.len() as u32;
+        }
+        for em in &e.list {
+            for k in 0..em.triangles.len() {
+                emitters.push([em.table.q[k], f32::from_bits(em.table.alias[k]), f32::from_bits(em.triangles[k]), em.table.pmf[k]]);
+            }
+        }
+        // Selection distributions over emitters, E entries each: (q, alias, pmf, -).
+        let mut selection = Vec::with_capacity(scene.selection.dists.len() * e.len());
+        for d in &scene.selection.dists {
+            for k in 0..d.len() {
+                selection.push([d.q[k], f32::from_bits(d.alias[k]), d.pmf[k], 0.0]);
+            }
+        }
         let mut tex_info = Vec::new();
         let mut texels = Vec::new();
         for t in &scene.textures {
             tex_info.push([texels.len() as u32, t.width, t.height, t.srgb as u32]);
             texels.extend(t.texels.iter().map(|c| u32::from_le_bytes(*c)));
         }
-        SceneArrays { tris, tri_uv, materials, emitters, tex_info, texels }
+        SceneArrays { tris, tri_uv, materials, emitters, selection, tex_info, texels }
     }
 }
 
@@ -91,6 +110,7 @@ impl SceneArrays {
             ("triangle uvs", std::mem::size_of_val(&self.tri_uv[..]) as u64),
             ("materials", std::mem::size_of_val(&self.materials[..]) as u64),
             ("emitters", std::mem::size_of_val(&self.emitters[..]) as u64),
+            ("light selection", std::mem::size_of_val(&self.selection[..]) as u64),
             ("texture info", std::mem::size_of_val(&self.tex_info[..]) as u64),
             ("texels", std::mem::size_of_val(&self.texels[..]) as u64),
         ]
@@ -133,8 +153,9 @@ impl SceneBuffers {
         let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
         let materials = make("materials", bytemuck::cast_slice(&a.materials))?;
         let emitters = make("emitters", bytemuck::cast_slice(&a.emitters))?;
+        let selection = make("light selection", bytemuck::cast_slice(&a.selection))?;
         let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
-        Ok(SceneBuffers { nodes, tris, tri_uv, materials, emitters, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })
+        Ok(SceneBuffers { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })
     }
 }

@@ -1,9 +1,12 @@
-//! Light sampling: an emissive triangle chosen ∝ power with the alias table,
-//! then a uniform point on it (area pdf 1/A), converted to solid angle:
-//!   p_light(ω) = pmf(tri) / A · d² / |cos θ_l|.
+//! Light sampling: an emitter chosen by a selection distribution (power,
+//! uniform, trained, NoMax: `scene::selection`), a triangle inside it ∝ area ×
+//! radiance, then a uniform point on the triangle (area pdf 1/A), converted
+//! to solid angle:
+//!   p(ω) = P_sel(e | x) · P(t | e) / A_t · d² / |cos θ_l|.
 //! f64 reference of `shaders/light.wgsl`.
 
-use crate::scene::Scene;
+use super::Selection;
+use crate::scene::{LightSelection, Scene, NO_EMITTER};
 use glam::{DVec2, DVec3};
 
 /// A point sampled on an emitter.
@@ -21,22 +24,45 @@ pub fn uniform_triangle(u1: f64, u2: f64) -> DVec2 {
     DVec2::new(su * (1.0 - u2), su * u2)
 }
 
-pub fn sample(scene: &Scene, u0: f32, u1: f64, u2: f64) -> Option<LightPoint> {
+/// The selection distribution a technique uses at shading point `x`.
+pub fn distribution(scene: &Scene, sel: Selection, x: DVec3) -> usize {
+    let s = &scene.selection;
+    match sel {
+        Selection::Power => LightSelection::POWER,
+        Selection::Uniform => LightSelection::UNIFORM,
+        Selection::Trained => s.trained(s.grid.cell(x.as_vec3())),
+        Selection::NoMax => s.nomax(s.grid.cell(x.as_vec3())),
+    }
+}
+
+/// Sample a point from uniforms `u` (emitter, triangle, point ×2); None when
+/// the distribution is empty.
+pub fn sample(scene: &Scene, sel: Selection, x: DVec3, u: [f32; 4]) -> Option<LightPoint> {
     if scene.emitters.is_empty() {
         return None;
     }
-    let k = scene.emitters.table.sample(u0);
-    let tri = scene.emitters.triangles[k] as usize;
+    let d = &scene.selection.dists[distribution(scene, sel, x)];
+    let e = d.sample(u[0]);
+    if d.pmf[e] <= 0.0 {
+        return None;
+    }
+    let em = &scene.emitters.list[e];
+    let tri = em.triangles[em.table.sample(u[1])] as usize;
     let t = &scene.triangles[tri];
-    let bary = uniform_triangle(u1, u2);
+    let bary = uniform_triangle(u[2] as f64, u[3] as f64);
     let p0 = t.p[0].as_dvec3();
     let y = p0 + (t.p[1].as_dvec3() - p0) * bary.x + (t.p[2].as_dvec3() - p0) * bary.y;
     Some(LightPoint { tri, bary, y })
 }
 
 /// Solid-angle density at shading point `x` of choosing point `y` on `tri`.
-pub fn pdf(scene: &Scene, tri: usize, x: DVec3, y: DVec3) -> f64 {
-    let pmf = scene.emitters.pmf_of_triangle[tri] as f64;
+pub fn pdf(scene: &Scene, sel: Selection, tri: usize, x: DVec3, y: DVec3) -> f64 {
+    let e = scene.emitters.of_triangle[tri];
+    if e == NO_EMITTER {
+        return 0.0;
+    }
+    let p_sel = scene.selection.dists[distribution(scene, sel, x)].pmf[e as usize] as f64;
+    let pmf = p_sel * scene.emitters.pmf_in_emitter[tri] as f64;
     if pmf <= 0.0 {
         return 0.0;
     }

@@ -19,30 +19,61 @@ use std::fmt;
 /// Maximum number of techniques in one combination (A is N×N).
 pub const MAX_TECHNIQUES: usize = 8;
 
-/// A sampling technique. The `u32` tag is shared with WGSL.
+/// How a light technique chooses the emitter (WGSL `SEL_*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Selection {
+    /// ∝ emitted power.
+    Power = 0,
+    /// Uniform over emitters.
+    Uniform = 1,
+    /// The trained spatial distribution of the shading point's grid cell.
+    Trained = 2,
+    /// The trained distribution without the cell's strongest emitter.
+    NoMax = 3,
+}
+
+/// A sampling technique. The `u32` tag is shared with WGSL: 0 is BSDF
+/// sampling, 1 + selection a light technique.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Technique {
     /// BSDF sampling: cosine for the diffuse lobe, GGX visible normals for the specular lobe.
-    Bsdf = 0,
-    /// An emissive triangle chosen ∝ power, a uniform point on it.
-    LightPower = 1,
+    Bsdf,
+    /// An emitter chosen by the selection, a triangle in it ∝ area × radiance,
+    /// a uniform point on that triangle.
+    Light(Selection),
 }
 
 impl Technique {
+    pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
+    pub const ALL: [Technique; 5] = [
+        Technique::Bsdf,
+        Technique::Light(Selection::Power),
+        Technique::Light(Selection::Uniform),
+        Technique::Light(Selection::Trained),
+        Technique::Light(Selection::NoMax),
+    ];
+
     pub fn tag(self) -> u32 {
-        self as u32
+        match self {
+            Technique::Bsdf => 0,
+            Technique::Light(s) => 1 + s as u32,
+        }
     }
     pub fn name(self) -> &'static str {
         match self {
             Technique::Bsdf => "bsdf",
-            Technique::LightPower => "light-power",
+            Technique::Light(Selection::Power) => "light-power",
+            Technique::Light(Selection::Uniform) => "light-uniform",
+            Technique::Light(Selection::Trained) => "light-trained",
+            Technique::Light(Selection::NoMax) => "light-nomax",
         }
     }
     pub fn parse(s: &str) -> Result<Technique> {
-        Ok(match s {
-            "bsdf" => Technique::Bsdf,
-            "light" | "light-power" => Technique::LightPower,
-            other => bail!("unknown technique '{other}' (known: bsdf, light, light-power)"),
+        if s == "light" {
+            return Ok(Technique::LIGHT_POWER);
+        }
+        Technique::ALL.into_iter().find(|t| t.name() == s).ok_or_else(|| {
+            anyhow::anyhow!("unknown technique '{s}' (known: bsdf, light, light-power, light-uniform, light-trained, light-nomax)")
         })
     }
 }

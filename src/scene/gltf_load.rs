@@ -67,6 +67,8 @@ struct Ctx<'a> {
     camera: Option<Camera>,
     default_material: Option<u32>,
     n_materials: u32,
+    /// Primitive instances so far (the next one's id).
+    prims: u32,
 }
 
 fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, images: Vec<gltf::image::Data>) -> Result<Scene> {
@@ -148,6 +150,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         camera: None,
         default_material: None,
         n_materials: materials.len() as u32,
+        prims: 0,
     };
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("glTF has no scene"))?;
     for node in scene.nodes() {
@@ -276,6 +279,8 @@ fn add_mesh(ctx: &mut Ctx, mesh: &gltf::Mesh, world: Mat4) -> Result<()> {
             ctx.unsupported.insert(format!("primitive mode {:?}", prim.mode()));
             continue;
         }
+        let prim_id = ctx.prims;
+        ctx.prims += 1;
         let material = match prim.material().index() {
             Some(i) => i as u32,
             None => *ctx.default_material.get_or_insert(ctx.n_materials),
@@ -309,6 +314,7 @@ fn add_mesh(ctx: &mut Ctx, mesh: &gltf::Mesh, world: Mat4) -> Result<()> {
                 p: [positions[id[0]], positions[id[1]], positions[id[2]]],
                 uv: [uvs[id[0]], uvs[id[1]], uvs[id[2]]],
                 material,
+                prim: prim_id,
             });
         }
     }

@@ -10,11 +10,13 @@ mod camera;
 pub mod cornell;
 mod emitters;
 mod gltf_load;
+pub mod selection;
 pub mod material;
 mod texture;
 
 pub use camera::Camera;
-pub use emitters::{AliasTable, Emitters};
+pub use emitters::{AliasTable, Emitter, Emitters, NO_EMITTER};
+pub use selection::{Grid, LightSelection};
 pub use gltf_load::{load_gltf_file, load_gltf_slice};
 pub use material::Material;
 pub use texture::Texture;
@@ -29,6 +31,9 @@ pub struct Triangle {
     pub p: [Vec3; 3],
     pub uv: [Vec2; 3],
     pub material: u32,
+    /// The mesh primitive instance it came from: an emitter is the group of
+    /// emissive triangles of one primitive instance.
+    pub prim: u32,
 }
 
 impl Triangle {
@@ -86,6 +91,8 @@ pub struct Scene {
     pub textures: Vec<Texture>,
     pub camera: Camera,
     pub emitters: Emitters,
+    /// Emitter-selection distributions (power, uniform, trained, NoMax).
+    pub selection: LightSelection,
     /// Non-fatal problems found while loading (unsupported extensions, ...).
     pub warnings: Vec<String>,
     /// A short name for reports ("cornell", file stem, ...).
@@ -137,7 +144,10 @@ impl Scene {
         if emitters.is_empty() {
             warnings.push("scene has no emitters: direct illumination is black".into());
         }
-        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name })
+        let selection = LightSelection { grid: Grid::over(&bounds), dists: Vec::new() };
+        let mut scene = Scene { triangles, bvh, materials, textures, camera, emitters, selection, warnings, name };
+        scene.selection = LightSelection::train(&scene);
+        Ok(scene)
     }
 
     pub fn bounds(&self) -> Aabb {

@@ -1,0 +1,201 @@
+//! Light-selection distributions over emitters: power, uniform, and a
+//! spatially varying *trained* distribution on a voxel grid, plus its NoMax
+//! variant (Kondapaneni et al. 2019, Applications I and II).
+//!
+//! Training (what omis chose): like pbrt-v3's spatial light distribution, but
+//! with visibility. Points are drawn uniformly by area on the scene's
+//! surfaces and binned into the grid's cells; at every point each emitter's
+//! contribution Le |cos θ_s| cos θ_l / d² · V / p_area is estimated from a
+//! few light samples with shadow rays. A cell's trained distribution is the
+//! mean contribution per emitter, mixed with `FLOOR` of the uniform
+//! distribution so that no emitter (visible or not) gets probability 0; cells
+//! without training points use the power distribution. NoMax is the cell's
+//! trained distribution with its strongest emitter removed (empty when the
+//! scene has one emitter: its samples then fail).
+
+use super::{Aabb, Scene};
+use crate::rng::rand;
+use glam::{DVec3, Vec3};
+
+pub use super::emitters::AliasTable;
+
+/// Fraction of the uniform distribution mixed into every trained cell.
+pub const FLOOR: f64 = 0.05;
+/// Cells along the scene's longest axis.
+pub const GRID_LONGEST: u32 = 8;
+/// Shadow-ray budget of training (points × emitters × samples).
+pub const TRAINING_RAYS: usize = 600_000;
+const SAMPLES_PER_EMITTER: usize = 2;
+
+/// The voxel grid over the scene bounds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Grid {
+    pub min: Vec3,
+    /// Cells per unit length along each axis.
+    pub inv_cell: Vec3,
+    pub dims: [u32; 3],
+}
+
+impl Grid {
+    pub fn over(b: &Aabb) -> Grid {
+        let e = b.extent().max(Vec3::splat(1e-6));
+        let pad = e * 1e-3;
+        let (min, e) = (b.min - pad, e + 2.0 * pad);
+        let longest = e.max_element();
+        let dims = [0, 1, 2].map(|k| ((e[k] / longest * GRID_LONGEST as f32).ceil() as u32).clamp(1, GRID_LONGEST));
+        let inv_cell = Vec3::new(dims[0] as f32 / e.x, dims[1] as f32 / e.y, dims[2] as f32 / e.z);
+        Grid { min, inv_cell, dims }
+    }
+    pub fn cells(&self) -> usize {
+        (self.dims[0] * self.dims[1] * self.dims[2]) as usize
+    }
+    /// Cell of a point (clamped into the grid), same arithmetic as WGSL.
+    pub fn cell(&self, x: Vec3) -> usize {
+        let c = ((x - self.min) * self.inv_cell).floor();
+        let i = [0, 1, 2].map(|k| (c[k].max(0.0) as u32).min(self.dims[k] - 1));
+        (i[0] + self.dims[0] * (i[1] + self.dims[1] * i[2])) as usize
+    }
+}
+
+/// All selection distributions: `POWER`, `UNIFORM`, then the trained
+/// distribution of each cell, then the NoMax distribution of each cell.
+#[derive(Clone, Debug)]
+pub struct LightSelection {
+    pub grid: Grid,
+    pub dists: Vec<AliasTable>,
+}
+
+impl LightSelection {
+    pub const POWER: usize = 0;
+    pub const UNIFORM: usize = 1;
+
+    pub fn trained(&self, cell: usize) -> usize {
+        2 + cell
+    }
+    pub fn nomax(&self, cell: usize) -> usize {
+        2 + self.grid.cells() + cell
+    }
+
+    /// Power and uniform only, one cell whose trained distribution is power.
+    pub fn untrained(scene: &Scene) -> LightSelection {
+        let power: Vec<f64> = scene.emitters.list.iter().map(|e| e.power).collect();
+        let p = AliasTable::new(&power);
+        let u = AliasTable::new(&vec![1.0; power.len()]);
+        let grid = Grid { min: Vec3::ZERO, inv_cell: Vec3::ZERO, dims: [1, 1, 1] };
+        LightSelection { grid, dists: vec![p.clone(), u, p.clone(), nomax(&p)] }
+    }
+
+    /// Train the per-cell distributions (see the module documentation).
+    pub fn train(scene: &Scene) -> LightSelection {
+        let ne = scene.emitters.len();
+        if ne <= 1 {
+            return LightSelection::untrained(scene);
+        }
+        let grid = Grid::over(&scene.bounds());
+        let cells = grid.cells();
+        let points = (TRAINING_RAYS / (ne * SAMPLES_PER_EMITTER)).clamp(256, 16384);
+        // Surface points uniformly by area.
+        let areas: Vec<f64> = scene.triangles.iter().map(|t| t.area() as f64).collect();
+        let by_area = AliasTable::new(&areas);
+        let eps = crate::reference::ray_epsilon(scene);
+        let mut sums = vec![0.0f64; cells * ne];
+        let mut hits = vec![0u32; cells];
+        let work: Vec<(usize, Vec<f64>)> = {
+            let chunk = points.div_ceil(2);
+            std::thread::scope(|s| {
+                let handles: Vec<_> = (0..2)
+                    .map(|t| {
+                        let by_area = &by_area;
+                        let grid = grid;
+                        s.spawn(move || {
+                            (t * chunk..((t + 1) * chunk).min(points))
+                                .map(|i| train_point(scene, &grid, by_area, eps, i as u32, ne))
+                                .collect::<Vec<_>>()
+                        })
+                    })
+                    .collect();
+                handles.into_iter().flat_map(|h| h.join().expect("training thread")).collect()
+            })
+        };
+        for (cell, c) in work {
+            hits[cell] += 1;
+            for e in 0..ne {
+                sums[cell * ne + e] += c[e];
+            }
+        }
+        let power: Vec<f64> = scene.emitters.list.iter().map(|e| e.power).collect();
+        let p_power = AliasTable::new(&power);
+        let mut trained = Vec::with_capacity(cells);
+        for c in 0..cells {
+            let w = &sums[c * ne..(c + 1) * ne];
+            let total: f64 = w.iter().sum();
+            if hits[c] == 0 || total <= 0.0 {
+                trained.push(p_power.clone());
+                continue;
+            }
+            let mixed: Vec<f64> = w.iter().map(|x| (1.0 - FLOOR) * x / total + FLOOR / ne as f64).collect();
+            trained.push(AliasTable::new(&mixed));
+        }
+        let mut dists = vec![p_power, AliasTable::new(&vec![1.0; ne])];
+        let nomaxes: Vec<AliasTable> = trained.iter().map(nomax).collect();
+        dists.extend(trained);
+        dists.extend(nomaxes);
+        LightSelection { grid, dists }
+    }
+}
+
+/// The distribution without its most probable outcome.
+fn nomax(t: &AliasTable) -> AliasTable {
+    let mut w: Vec<f64> = t.pmf.iter().map(|&p| p as f64).collect();
+    if let Some((i, _)) = w.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) {
+        w[i] = 0.0;
+    }
+    AliasTable::new(&w)
+}
+
+/// One training point: its cell and every emitter's estimated contribution.
+fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u32, ne: usize) -> (usize, Vec<f64>) {
+    let r = |d: u32| rand(0x7a11, i, 0, d);
+    let t = by_area.sample(r(0));
+    let tri = &scene.triangles[t];
+    let b = crate::mis::light::uniform_triangle(r(1) as f64, r(2) as f64);
+    let p0 = tri.p[0].as_dvec3();
+    let x = p0 + (tri.p[1].as_dvec3() - p0) * b.x + (tri.p[2].as_dvec3() - p0) * b.y;
+    let n = tri.cross().as_dvec3().normalize();
+    let cell = grid.cell(x.as_vec3());
+    let mut c = vec![0.0; ne];
+    for (e, em) in scene.emitters.list.iter().enumerate() {
+        for s in 0..SAMPLES_PER_EMITTER as u32 {
+            let d = 3 + 4 * (e as u32 * SAMPLES_PER_EMITTER as u32 + s);
+            let k = em.table.sample(r(d));
+            let lt = em.triangles[k] as usize;
+            let ltri = &scene.triangles[lt];
+            let lb = crate::mis::light::uniform_triangle(r(d + 1) as f64, r(d + 2) as f64);
+            let q0 = ltri.p[0].as_dvec3();
+            let y = q0 + (ltri.p[1].as_dvec3() - q0) * lb.x + (ltri.p[2].as_dvec3() - q0) * lb.y;
+            let dv = y - x;
+            let d2 = dv.length_squared();
+            if d2 <= 0.0 {
+                continue;
+            }
+            let wi = dv / d2.sqrt();
+            let lc = ltri.cross().as_dvec3();
+            let area = 0.5 * lc.length();
+            let cos_l = -(lc / (2.0 * area)).dot(wi);
+            let le = scene.emission(lt, lb.as_vec2(), cos_l > 0.0).as_dvec3();
+            let cos_s = n.dot(wi);
+            if le == DVec3::ZERO || cos_s == 0.0 {
+                continue;
+            }
+            // Offset towards the side the light is on (both sides shade).
+            let o = x + n * eps * cos_s.signum();
+            if scene.bvh.occluded(&scene.triangles, o, y - o, 1.0 - 1e-3) {
+                continue;
+            }
+            let lum = 0.2126 * le.x + 0.7152 * le.y + 0.0722 * le.z;
+            let pdf_area = em.table.pmf[k] as f64 / area;
+            c[e] += lum * cos_s.abs() * cos_l.abs() / d2 / pdf_area / SAMPLES_PER_EMITTER as f64;
+        }
+    }
+    (cell, c)
+}
