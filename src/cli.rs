@@ -5,7 +5,7 @@ use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
 use crate::output::{write_exr_layers, write_png};
 use crate::render::Renderer;
 use crate::scene::{load_gltf_file, Scene};
-use crate::settings::{parse_samples, Method, Settings};
+use crate::settings::{resolve_techniques, Method, Settings};
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use std::io::{IsTerminal, Write};
@@ -62,9 +62,16 @@ pub struct RenderArgs {
     /// Add EXR layers: alpha.<tech>, weight.<tech>, cond, technique.<tech>.
     #[arg(long)]
     pub aov: bool,
-    /// Samples per technique per camera sample, e.g. bsdf=1,light=1.
-    #[arg(long, default_value = "bsdf=1,light=1")]
-    pub samples: String,
+    /// Samples per technique per camera sample, e.g. bsdf=1,light=1 (default 1 each).
+    #[arg(long)]
+    pub samples: Option<String>,
+    /// Techniques to combine, e.g. bsdf,light-trained,light-uniform (default:
+    /// bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for many).
+    #[arg(long, value_name = "LIST")]
+    pub techniques: Option<String>,
+    /// defensive (light-trained + light-uniform) or nomax (light-trained + light-nomax).
+    #[arg(long)]
+    pub preset: Option<String>,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// Linear float32 EXR output.
@@ -157,9 +164,10 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench(b)) => crate::bench::run(&cli.global, &b),
         Some(Command::GenAssets { dir }) => {
             std::fs::create_dir_all(&dir)?;
-            for (name, glossy) in [("cornell.gltf", false), ("cornell-glossy.gltf", true)] {
+            use crate::scene::{cornell::cornell_gltf, many_lights::many_lights_gltf};
+            for (name, text) in [("cornell.gltf", cornell_gltf(false)), ("cornell-glossy.gltf", cornell_gltf(true)), ("many-lights.gltf", many_lights_gltf())] {
                 let p = dir.join(name);
-                std::fs::write(&p, crate::scene::cornell::cornell_gltf(glossy)).with_context(|| format!("cannot write {}", p.display()))?;
+                std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
             }
             Ok(())
         }
@@ -173,8 +181,14 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
     }
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
-    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples: parse_samples(&a.samples)?, update_step: a.update_step, aov: a.aov };
+    let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov };
     settings.validate()?;
+    if g.verbose {
+        let set = settings.technique_set()?;
+        let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
+        eprintln!("method: {}, techniques: {}, {} emitters", settings.method.name(), list.join(","), scene.emitters.len());
+    }
     for p in [&a.out, &a.png] {
         if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
             if !dir.is_dir() {

@@ -34,8 +34,8 @@ impl Method {
             "power" => Method::Power,
             "optimal" => Method::Optimal,
             "optimal-progressive" => Method::OptimalProgressive,
-            other => Method::Single(Technique::parse(other).with_context(|| {
-                format!("unknown method '{other}' (known: bsdf, light, light-power, balance, power, optimal, optimal-progressive)")
+            other => Method::Single(Technique::parse(other).map_err(|_| {
+                anyhow::anyhow!("unknown method '{other}' (known: balance, power, optimal, optimal-progressive, or a technique: bsdf, light, light-power, light-uniform, light-trained, light-nomax)")
             })?),
         })
     }
@@ -111,6 +111,75 @@ impl Settings {
         self.technique_set()?;
         Ok(())
     }
+}
+
+/// A named technique set (the paper's two applications).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Preset {
+    /// Application I, defensive sampling: Trained + Uniform.
+    Defensive,
+    /// Application II, a new technique: Trained + NoMax.
+    NoMax,
+}
+
+impl Preset {
+    pub fn parse(s: &str) -> Result<Preset> {
+        match s {
+            "defensive" => Ok(Preset::Defensive),
+            "nomax" => Ok(Preset::NoMax),
+            other => bail!("unknown preset '{other}' (known: defensive, nomax)"),
+        }
+    }
+    pub fn techniques(self) -> Vec<Technique> {
+        use crate::mis::Selection::*;
+        match self {
+            Preset::Defensive => vec![Technique::Light(Trained), Technique::Light(Uniform)],
+            Preset::NoMax => vec![Technique::Light(Trained), Technique::Light(NoMax)],
+        }
+    }
+}
+
+/// The default technique set of a scene: BSDF + power-proportional light
+/// sampling for one emitter (selection is moot), BSDF + trained + uniform
+/// selection for many.
+pub fn default_techniques(n_emitters: usize) -> Vec<Technique> {
+    use crate::mis::Selection::*;
+    if n_emitters > 1 {
+        vec![Technique::Bsdf, Technique::Light(Trained), Technique::Light(Uniform)]
+    } else {
+        vec![Technique::Bsdf, Technique::Light(Power)]
+    }
+}
+
+/// Resolve `--preset`, `--techniques` and `--samples` into n_i per technique:
+/// the set is the preset's, else `--techniques`, else the techniques `--samples`
+/// names, else the scene's default; n_i comes from `--samples` (default 1).
+pub fn resolve_techniques(preset: Option<&str>, techniques: Option<&str>, samples: Option<&str>, n_emitters: usize) -> Result<Vec<(Technique, u32)>> {
+    let counts = samples.map(parse_samples).transpose()?;
+    let list: Vec<Technique> = match (preset, techniques) {
+        (Some(_), Some(_)) => bail!("give --preset or --techniques, not both"),
+        (Some(p), None) => Preset::parse(p)?.techniques(),
+        (None, Some(t)) => {
+            let mut v = Vec::new();
+            for name in t.split(',').filter(|x| !x.is_empty()) {
+                v.push(Technique::parse(name.trim())?);
+            }
+            if v.is_empty() {
+                bail!("--techniques is empty");
+            }
+            v
+        }
+        (None, None) => match &counts {
+            Some(c) => c.iter().map(|c| c.0).collect(),
+            None => default_techniques(n_emitters),
+        },
+    };
+    if let Some(c) = &counts {
+        if let Some(extra) = c.iter().find(|c| !list.contains(&c.0)) {
+            bail!("--samples names {} which is not among the techniques ({})", extra.0, list.iter().map(|t| t.name()).collect::<Vec<_>>().join(","));
+        }
+    }
+    Ok(list.iter().map(|t| (*t, counts.as_ref().and_then(|c| c.iter().find(|c| c.0 == *t)).map(|c| c.1).unwrap_or(1))).collect())
 }
 
 /// Parse `bsdf=1,light=2` into per-technique sample counts.

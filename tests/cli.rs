@@ -236,3 +236,39 @@ fn bench_json_lists_every_method() {
         }
     }
 }
+
+/// `--techniques`, `--preset`, `--samples` and technique names as methods;
+/// the default set depends on the number of emitters.
+#[test]
+fn technique_sets_presets_and_defaults() {
+    let out = |name: &str| (tmp(&format!("{name}.exr")), tmp(&format!("{name}.png")));
+    let run = |extra: &[&str], name: &str| {
+        let (e, p) = out(name);
+        let mut args = vec!["render", "-v", "--spp", "1", "--width", "8", "--height", "8", "--out", e.to_str().unwrap(), "--png", p.to_str().unwrap()];
+        args.extend_from_slice(extra);
+        omis(&args)
+    };
+    let ml = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/many-lights.gltf");
+    let ml = ml.to_str().unwrap();
+    let (c, _, e) = run(&[ml], "ml-default");
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("techniques: bsdf=1,light-trained=1,light-uniform=1"), "{e}");
+    let (c, _, e) = run(&[], "cb-default");
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("techniques: bsdf=1,light-power=1"), "{e}");
+    let (c, _, e) = run(&[ml, "--preset", "nomax", "--samples", "light-nomax=2"], "ml-nomax");
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("techniques: light-trained=1,light-nomax=2"), "{e}");
+    let (c, _, e) = run(&[ml, "--techniques", "light-trained,light-uniform", "--method", "power"], "ml-def");
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("method: power, techniques: light-trained=1,light-uniform=1"), "{e}");
+    let (c, _, e) = run(&[ml, "--method", "light-uniform"], "ml-uni");
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("techniques: light-uniform=1"), "{e}");
+    let (c, _, e) = run(&["--techniques", "bsdf,light-magic"], "bad1");
+    assert_one_line_error(c, &e, "unknown technique");
+    let (c, _, e) = run(&["--preset", "fancy"], "bad2");
+    assert_one_line_error(c, &e, "unknown preset");
+    let (c, _, e) = run(&["--techniques", "bsdf", "--samples", "light=1"], "bad3");
+    assert_one_line_error(c, &e, "not among the techniques");
+}

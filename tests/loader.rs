@@ -13,6 +13,12 @@ fn data(p: &str) -> std::path::PathBuf {
 fn shipped_cornell_boxes_equal_their_generator() {
     assert_eq!(cornell::CORNELL_GLTF, cornell::cornell_gltf(false), "run `omis gen-assets assets`");
     assert_eq!(cornell::CORNELL_GLOSSY_GLTF, cornell::cornell_gltf(true), "run `omis gen-assets assets`");
+    assert_eq!(cornell::MANY_LIGHTS_GLTF, omis::scene::many_lights::many_lights_gltf(), "run `omis gen-assets assets`");
+    let s = Scene::many_lights();
+    assert_eq!(s.emitters.len(), omis::scene::many_lights::LAMPS);
+    let p: Vec<f64> = s.emitters.list.iter().map(|e| e.power).collect();
+    let (lo, hi) = (p.iter().cloned().fold(f64::INFINITY, f64::min), p.iter().cloned().fold(0.0, f64::max));
+    assert!(hi / lo > 1e3, "powers span orders of magnitude: {lo}..{hi}");
 }
 
 #[test]

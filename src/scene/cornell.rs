@@ -11,20 +11,26 @@ use serde_json::{json, Value};
 
 pub const CORNELL_GLTF: &str = include_str!("../../assets/cornell.gltf");
 pub const CORNELL_GLOSSY_GLTF: &str = include_str!("../../assets/cornell-glossy.gltf");
+pub const MANY_LIGHTS_GLTF: &str = include_str!("../../assets/many-lights.gltf");
 
-type V3 = [f32; 3];
+pub(super) type V3 = [f32; 3];
 
-struct Builder {
-    bin: Vec<u8>,
-    accessors: Vec<Value>,
-    views: Vec<Value>,
-    meshes: Vec<Value>,
+/// A tiny glTF writer for the generated assets.
+pub(super) struct Builder {
+    pub bin: Vec<u8>,
+    pub accessors: Vec<Value>,
+    pub views: Vec<Value>,
+    pub meshes: Vec<Value>,
 }
 
 impl Builder {
+    pub fn new() -> Builder {
+        Builder { bin: Vec::new(), accessors: Vec::new(), views: Vec::new(), meshes: Vec::new() }
+    }
+
     /// Add a mesh made of quads, each given as 4 corners in order around the
     /// quad and the normal its front face must have.
-    fn mesh(&mut self, name: &str, quads: &[([V3; 4], V3)], material: usize) -> usize {
+    pub fn mesh(&mut self, name: &str, quads: &[([V3; 4], V3)], material: usize) -> usize {
         let mut pos: Vec<V3> = Vec::new();
         let mut uv: Vec<[f32; 2]> = Vec::new();
         let mut idx: Vec<u16> = Vec::new();
@@ -77,7 +83,7 @@ fn sub(a: V3, b: V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-fn base64(data: &[u8]) -> String {
+pub(super) fn base64(data: &[u8]) -> String {
     const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
     let mut s = String::with_capacity(data.len().div_ceil(3) * 4);
     for c in data.chunks(3) {
@@ -93,7 +99,7 @@ fn base64(data: &[u8]) -> String {
     s
 }
 
-fn lambert(name: &str, rgb: V3) -> Value {
+pub(super) fn lambert(name: &str, rgb: V3) -> Value {
     json!({
         "name": name,
         "pbrMetallicRoughness": { "baseColorFactor": [rgb[0], rgb[1], rgb[2], 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0 },
@@ -104,7 +110,7 @@ fn lambert(name: &str, rgb: V3) -> Value {
 /// The glTF text of the Cornell box (`glossy`: GGX metal blocks, a glossy back
 /// wall and a light of a quarter of the side at the same power).
 pub fn cornell_gltf(glossy: bool) -> String {
-    let mut b = Builder { bin: Vec::new(), accessors: Vec::new(), views: Vec::new(), meshes: Vec::new() };
+    let mut b = Builder::new();
     let mut materials = vec![
         lambert("white", [0.73, 0.73, 0.73]),
         lambert("red", [0.63, 0.065, 0.05]),

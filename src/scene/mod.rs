@@ -8,6 +8,7 @@
 
 mod camera;
 pub mod cornell;
+pub mod many_lights;
 mod emitters;
 mod gltf_load;
 pub mod selection;
@@ -152,6 +153,16 @@ impl Scene {
 
     pub fn bounds(&self) -> Aabb {
         bounds_of(&self.triangles)
+    }
+
+    /// The bundled many-light corridor (assets/many-lights.gltf).
+    pub fn many_lights() -> Scene {
+        load_gltf_slice(cornell::MANY_LIGHTS_GLTF.as_bytes(), "many-lights").expect("embedded many-light scene loads")
+    }
+
+    /// The glossy Cornell box (assets/cornell-glossy.gltf).
+    pub fn cornell_glossy() -> Scene {
+        load_gltf_slice(cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").expect("embedded glossy Cornell box loads")
     }
 
     /// The embedded Cornell box (assets/cornell.gltf).

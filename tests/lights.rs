@@ -1,0 +1,203 @@
+//! The many-light techniques: light-uniform / light-trained / light-nomax
+//! selection, their pdfs, GPU against CPU, and optimal MIS on the bundled
+//! many-light corridor.
+
+mod common;
+
+use common::{block_means, block_vars, gpu};
+use glam::{DVec3, Vec2, Vec3, Vec4};
+use omis::mis::{light, Selection, Technique};
+use omis::reference;
+use omis::render::Renderer;
+use omis::scene::{Material, Scene, Triangle};
+use omis::settings::{Method, Settings};
+
+const SELECTIONS: [Selection; 4] = [Selection::Power, Selection::Uniform, Selection::Trained, Selection::NoMax];
+
+fn px(img: &omis::render::Image) -> Vec<[f64; 3]> {
+    img.pixels.iter().map(|p| p.map(|c| c as f64)).collect()
+}
+
+/// Six emissive quads facing the origin from the faces of a cube, with
+/// strengths 1..32 and a small occluder-free interior.
+fn emitter_cube() -> Scene {
+    let mut mats = Vec::new();
+    let mut tris = Vec::new();
+    for f in 0..6u32 {
+        mats.push(Material { base_color: Vec4::ZERO, emissive: Vec3::splat(2f32.powi(f as i32)), specular: 0.0, metallic: 0.0, ..Material::default() });
+        let axis = (f / 2) as usize;
+        let s = if f % 2 == 0 { 1.0 } else { -1.0 };
+        let mut n = Vec3::ZERO;
+        n[axis] = -s; // facing the origin
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        let corner = |a: f32, b: f32| {
+            let mut p = Vec3::ZERO;
+            p[axis] = s;
+            p[u] = a * 0.6;
+            p[v] = b * 0.6;
+            p
+        };
+        let q = [corner(-1.0, -1.0), corner(1.0, -1.0), corner(1.0, 1.0), corner(-1.0, 1.0)];
+        for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            let flip = (t[1] - t[0]).cross(t[2] - t[0]).dot(n) < 0.0;
+            let p = if flip { [t[0], t[2], t[1]] } else { t };
+            tris.push(Triangle { p, uv: [Vec2::ZERO; 3], material: f, prim: f });
+        }
+    }
+    Scene::new("emitter-cube".into(), tris, mats, vec![], None, vec![]).unwrap()
+}
+
+/// Every light technique's solid-angle pdf integrates to 1 over the sphere of
+/// directions when nothing occludes its emitters (uniform-sphere Monte Carlo);
+/// sampling and pdf agree (E_sample[1/p] = visible solid angle).
+#[test]
+fn light_pdfs_integrate_to_one_without_occluders() {
+    let scene = emitter_cube();
+    assert_eq!(scene.emitters.len(), 6);
+    for x in [DVec3::ZERO, DVec3::new(0.3, -0.2, 0.1)] {
+        for sel in SELECTIONS {
+            let m = 400_000;
+            let mut integral = 0.0;
+            for i in 0..m {
+                let z = 1.0 - 2.0 * omis::rng::rand(3, i, 0, 0) as f64;
+                let phi = 2.0 * std::f64::consts::PI * omis::rng::rand(3, i, 0, 1) as f64;
+                let r = (1.0 - z * z).max(0.0).sqrt();
+                let w = DVec3::new(r * phi.cos(), r * phi.sin(), z);
+                if let Some(h) = scene.bvh.intersect(&scene.triangles, x, w, f64::INFINITY) {
+                    integral += light::pdf(&scene, sel, h.tri, x, x + w * h.t) * 4.0 * std::f64::consts::PI;
+                }
+            }
+            let integral = integral / m as f64;
+            assert!((integral - 1.0).abs() < 0.02, "{sel:?} at {x}: ∫ p dω = {integral}");
+            // Sampled points: the pdf the sampler reports is the evaluated one.
+            let mut ok = 0;
+            for i in 0..2000u32 {
+                let u = [0, 1, 2, 3].map(|d| omis::rng::rand(8, i, 0, d));
+                if let Some(lp) = light::sample(&scene, sel, x, u) {
+                    assert!(light::pdf(&scene, sel, lp.tri, x, lp.y) > 0.0);
+                    ok += 1;
+                }
+            }
+            assert!(ok > 1900, "{sel:?}: sampling succeeds");
+        }
+    }
+}
+
+/// NoMax never selects the emitter its cell's trained distribution prefers;
+/// trained keeps a floor on every emitter.
+#[test]
+fn nomax_drops_the_strongest_emitter_and_trained_keeps_a_floor() {
+    let s = Scene::many_lights();
+    assert!(s.emitters.len() >= 16);
+    let sel = &s.selection;
+    for c in 0..sel.grid.cells() {
+        let t = &sel.dists[sel.trained(c)].pmf;
+        let n = &sel.dists[sel.nomax(c)].pmf;
+        let (imax, _) = t.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)).unwrap();
+        assert_eq!(n[imax], 0.0);
+        assert!(t.iter().all(|&p| p > 0.0), "cell {c}: trained floor");
+        assert!((n.iter().sum::<f32>() - 1.0).abs() < 1e-4);
+    }
+    // Training matters: some cell's trained distribution differs strongly from power.
+    let power = &sel.dists[omis::scene::LightSelection::POWER].pmf;
+    let far = (0..sel.grid.cells()).any(|c| sel.dists[sel.trained(c)].pmf.iter().zip(power).map(|(a, b)| (a - b).abs()).sum::<f32>() > 0.5);
+    assert!(far, "trained distributions adapt to the cells");
+}
+
+/// Same random numbers: the GPU's light-uniform / light-trained / light-nomax
+/// and the presets match the CPU reference closely on the many-light scene.
+#[test]
+fn gpu_matches_cpu_for_every_light_technique() {
+    let g = gpu();
+    let scene = Scene::many_lights();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let sets: Vec<(Method, Vec<(Technique, u32)>)> = vec![
+        (Method::Single(Technique::Light(Selection::Uniform)), vec![]),
+        (Method::Single(Technique::Light(Selection::Trained)), vec![]),
+        (Method::Single(Technique::Light(Selection::NoMax)), vec![]),
+        (Method::Balance, vec![(Technique::Light(Selection::Trained), 1), (Technique::Light(Selection::NoMax), 1)]),
+        (Method::Power, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Trained), 1), (Technique::Light(Selection::Uniform), 1)]),
+    ];
+    for (m, samples) in sets {
+        let mut s = Settings { seed: 6, ..Settings::new(24, 16, 16, m) };
+        if !samples.is_empty() {
+            s.samples = samples;
+        }
+        let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+        let cpu = reference::render(&scene, &s).unwrap();
+        let gm = block_means(&px(&img), 24, 16, 4);
+        let cm = block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 24, 16, 4);
+        for k in 0..gm.len() {
+            assert!((gm[k] - cm[k]).abs() <= 0.02 * cm[k].abs() + 1e-4, "{} {:?} block {k}: GPU {} CPU {}", m.name(), s.samples, gm[k], cm[k]);
+        }
+    }
+}
+
+/// Each selection technique alone (except NoMax, which omits emitters by
+/// design) and the presets with optimal weights converge to the same image.
+#[test]
+fn light_techniques_are_unbiased() {
+    let g = gpu();
+    let scene = Scene::many_lights();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let (w, h) = (24, 16);
+    let base = Settings::new(w, h, 256, Method::Single(Technique::LIGHT_POWER));
+    let cpu = reference::render(&scene, &Settings { seed: 50, spp: 1024, ..base.clone() }).unwrap();
+    let rm = block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), w as usize, h as usize, 4);
+    let rv = block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), w as usize, h as usize, 4);
+    let defensive = vec![(Technique::Light(Selection::Trained), 1), (Technique::Light(Selection::Uniform), 1)];
+    let nomax = vec![(Technique::Light(Selection::Trained), 1), (Technique::Light(Selection::NoMax), 1)];
+    let runs: Vec<(Method, Vec<(Technique, u32)>)> = vec![
+        (Method::Single(Technique::Light(Selection::Uniform)), base.samples.clone()),
+        (Method::Single(Technique::Light(Selection::Trained)), base.samples.clone()),
+        (Method::Optimal, defensive),
+        (Method::Optimal, nomax),
+    ];
+    for (k, (m, samples)) in runs.into_iter().enumerate() {
+        let s = Settings { seed: 60 + k as u32, method: m, samples: samples.clone(), ..base.clone() };
+        let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+        // σ of this method from the CPU reference at the same spp.
+        let v = reference::render(&scene, &Settings { seed: 70 + k as u32, ..s.clone() }).unwrap();
+        let vars = block_vars(&v.var_of_mean.iter().map(|x| x.to_array()).collect::<Vec<_>>(), w as usize, h as usize, 4);
+        let gm = block_means(&px(&img), w as usize, h as usize, 4);
+        for b in 0..gm.len() {
+            // The reference's own noise counts too (power selection is noisy here).
+            let sigma = (vars[b] + rv[b]).sqrt();
+            assert!((gm[b] - rm[b]).abs() <= 5.0 * sigma + 3e-3 * rm[b] + 1e-4, "{} {:?} block {b}: {} vs reference {} (σ {sigma})", m.name(), samples, gm[b], rm[b]);
+        }
+    }
+}
+
+/// On the many-light corridor, optimal weights are never worse than the best
+/// single technique of the set with the same allocation (Theorem: weighting
+/// one technique by 1 is one admissible MIS weighting), by MSE of images
+/// clamped to 1 summed over seeds, with a 10 % noise allowance. (At equal
+/// *total* samples see the closing notes of issue 4.)
+#[test]
+fn optimal_is_never_worse_than_any_technique_of_its_allocation() {
+    let g = gpu();
+    let scene = Scene::many_lights();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let (w, h) = (24, 16);
+    let reference = reference::render(&scene, &Settings { seed: 99, ..Settings::new(w, h, 2048, Method::Balance) }).unwrap();
+    let set = omis::settings::default_techniques(scene.emitters.len());
+    let samples: Vec<(Technique, u32)> = set.iter().map(|t| (*t, 1)).collect();
+    let mse = |m: Method, spp: u32| {
+        let mut e = 0.0;
+        for seed in 0..3 {
+            let s = Settings { seed: 200 + seed, samples: samples.clone(), ..Settings::new(w, h, spp, m) };
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            for (p, q) in img.pixels.iter().zip(&reference.mean) {
+                for c in 0..3 {
+                    e += ((p[c] as f64).min(1.0) - q[c].min(1.0)).powi(2);
+                }
+            }
+        }
+        e
+    };
+    let optimal = mse(Method::Optimal, 16);
+    for t in &set {
+        let single = mse(Method::Single(*t), 16);
+        assert!(optimal <= 1.1 * single, "optimal {optimal} vs {} alone {single}", t.name());
+    }
+}
