@@ -1,7 +1,66 @@
 // Light sampling: an emitter from a selection distribution (power, uniform,
 // trained cell, NoMax cell), a triangle in it ∝ area × radiance, a uniform
-// point on it. Twin of src/mis/light.rs:
-//   p(ω) = P_sel(e | x) · P(t | e) / A · d² / |cos θ_l|.
+// point on it (by area, or in its solid angle: Arvo 1995). Twin of
+// src/mis/light.rs:  p(ω) = P_sel(e | x) · P(t | e) / A · d² / |cos θ_l|,
+// or P_sel · P(t | e) / Ω with solid-angle sampling where Ω ∈ [3e-4, 6.22].
+// `tech` is the technique tag: selection (tag − 1) & 3, solid angle tag ≥ 5.
+
+const MIN_SPHERICAL: f32 = 3e-4;
+const MAX_SPHERICAL: f32 = 6.22;
+
+fn light_selection(tech: u32) -> u32 { return (tech - 1u) & 3u; }
+fn light_spherical(tech: u32) -> bool { return tech >= 5u; }
+
+// Solid angle of triangle `tri` seen from x (Van Oosterom & Strackee).
+fn solid_angle(x: vec3f, tri: u32) -> f32 {
+    let p0 = tri_p0(tri);
+    let a = normalize(p0 - x);
+    let b = normalize(p0 + tri_e1(tri) - x);
+    let c = normalize(p0 + tri_e2(tri) - x);
+    let num = abs(dot(a, cross(b, c)));
+    let den = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
+    return 2.0 * atan2(num, den);
+}
+
+fn uses_spherical(tech: u32, omega: f32) -> bool {
+    return light_spherical(tech) && omega >= MIN_SPHERICAL && omega <= MAX_SPHERICAL;
+}
+
+fn gram_schmidt(v: vec3f, w: vec3f) -> vec3f {
+    let g = v - w * dot(v, w);
+    let l = length(g);
+    return select(vec3f(0.0), g / l, l > 0.0);
+}
+
+// Uniform direction in the spherical triangle (a, b, c); vec3f(0) if degenerate.
+fn sample_spherical_triangle(a: vec3f, b: vec3f, c: vec3f, u: vec2f) -> vec3f {
+    let nab0 = cross(a, b);
+    let nbc0 = cross(b, c);
+    let nca0 = cross(c, a);
+    if (dot(nab0, nab0) == 0.0 || dot(nbc0, nbc0) == 0.0 || dot(nca0, nca0) == 0.0) { return vec3f(0.0); }
+    let nab = normalize(nab0);
+    let nbc = normalize(nbc0);
+    let nca = normalize(nca0);
+    let alpha = acos(clamp(dot(nab, -nca), -1.0, 1.0));
+    let beta = acos(clamp(dot(nbc, -nab), -1.0, 1.0));
+    let gamma = acos(clamp(dot(nca, -nbc), -1.0, 1.0));
+    let ap_pi = PI + u.x * (alpha + beta + gamma - PI);
+    let sin_a = sin(alpha);
+    let cos_a = cos(alpha);
+    let sin_phi = sin(ap_pi) * cos_a - cos(ap_pi) * sin_a;
+    let cos_phi = cos(ap_pi) * cos_a + sin(ap_pi) * sin_a;
+    let k1 = cos_phi + cos_a;
+    let k2 = sin_phi - sin_a * dot(a, b);
+    let cos_bp = clamp((k2 + (k2 * cos_phi - k1 * sin_phi) * cos_a) / ((k2 * sin_phi + k1 * cos_phi) * sin_a), -1.0, 1.0);
+    let sin_bp = sqrt(max(1.0 - cos_bp * cos_bp, 0.0));
+    let cp = a * cos_bp + gram_schmidt(c, a) * sin_bp;
+    let cos_t = 1.0 - u.y * (1.0 - dot(cp, b));
+    let sin_t = sqrt(max(1.0 - cos_t * cos_t, 0.0));
+    let w = b * cos_t + gram_schmidt(cp, b) * sin_t;
+    let l = length(w);
+    if (!(l > 0.0) || !(l < 3.0e38)) { return vec3f(0.0); }
+    return w / l;
+}
 
 struct LightPoint {
     tri: u32,
@@ -25,7 +84,8 @@ fn light_dist(sel: u32, x: vec3f) -> u32 {
 }
 
 // tri == NONE when the distribution is empty (the sample fails).
-fn light_sample(sel: u32, x: vec3f, u: vec4f) -> LightPoint {
+fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
+    let sel = light_selection(tech);
     let n = params.n_emitters;
     let base = light_dist(sel, x) * n;
     let xs = u.x * f32(n);
@@ -43,17 +103,35 @@ fn light_sample(sel: u32, x: vec3f, u: vec4f) -> LightPoint {
     var k = j;
     if (xt - f32(j) >= t.x) { k = bitcast<u32>(t.y); }
     let tri = bitcast<u32>(emitters[first + k].z);
+    if (light_spherical(tech) && uses_spherical(tech, solid_angle(x, tri))) {
+        let p0 = tri_p0(tri);
+        let e1 = tri_e1(tri);
+        let e2 = tri_e2(tri);
+        let w = sample_spherical_triangle(normalize(p0 - x), normalize(p0 + e1 - x), normalize(p0 + e2 - x), u.zw);
+        let ng = cross(e1, e2);
+        let denom = dot(w, ng);
+        if (denom == 0.0) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0)); }
+        let y = x + w * (dot(p0 - x, ng) / denom);
+        let d = y - p0;
+        let n2 = dot(ng, ng);
+        let b = clamp(vec2f(dot(cross(d, e2), ng), dot(cross(e1, d), ng)) / n2, vec2f(0.0), vec2f(1.0));
+        return LightPoint(tri, b, y);
+    }
     let su = sqrt(u.z);
     let bary = vec2f(su * (1.0 - u.w), su * u.w);
     let y = tri_p0(tri) + tri_e1(tri) * bary.x + tri_e2(tri) * bary.y;
     return LightPoint(tri, bary, y);
 }
 
-fn light_pdf(sel: u32, tri: u32, x: vec3f, y: vec3f) -> f32 {
+fn light_pdf(tech: u32, tri: u32, x: vec3f, y: vec3f) -> f32 {
     let e = tri_emitter(tri);
     if (e == NONE) { return 0.0; }
-    let pmf = selection[light_dist(sel, x) * params.n_emitters + e].z * tri_pmf_in_emitter(tri);
+    let pmf = selection[light_dist(light_selection(tech), x) * params.n_emitters + e].z * tri_pmf_in_emitter(tri);
     if (pmf <= 0.0) { return 0.0; }
+    if (light_spherical(tech)) {
+        let omega = solid_angle(x, tri);
+        if (uses_spherical(tech, omega)) { return pmf / omega; }
+    }
     let c = cross(tri_e1(tri), tri_e2(tri));
     let len = length(c);
     let area = 0.5 * len;

@@ -206,7 +206,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
             } else {
                 failed = params.n_emitters == 0u;
                 if (!failed) {
-                    lp = light_sample(tag - 1u, sh.x, u);
+                    lp = light_sample(tag, sh.x, u);
                     failed = lp.tri == NONE;
                 }
                 if (!failed) {
@@ -275,7 +275,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
                 if (technique_tag(k) == TECH_BSDF) {
                     p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
                 } else if (emitter != NONE) {
-                    p[k] = light_pdf(technique_tag(k) - 1u, emitter, sh.x, y);
+                    p[k] = light_pdf(technique_tag(k), emitter, sh.x, y);
                 }
             }
         }

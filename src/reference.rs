@@ -40,12 +40,10 @@ struct Landing {
 
 impl Shading<'_> {
     fn pdf(&self, t: Technique, wi: DVec3, land: Option<&Landing>) -> f64 {
-        match t {
-            Technique::Bsdf => self.bsdf.pdf(self.n, self.wo, wi),
-            Technique::Light(sel) => match land {
-                Some(l) if l.facing => light::pdf(self.scene, sel, l.tri, self.x, l.y),
-                _ => 0.0,
-            },
+        match (t.light(), land) {
+            (None, _) => self.bsdf.pdf(self.n, self.wo, wi),
+            (Some((sel, point)), Some(l)) if l.facing => light::pdf(self.scene, sel, point, l.tri, self.x, l.y),
+            _ => 0.0,
         }
     }
 
@@ -60,8 +58,8 @@ impl Shading<'_> {
     /// Draw one sample of technique `i` of `set` from uniforms `u`.
     pub fn sample(&self, set: &TechniqueSet, i: usize, u: [f32; 4]) -> SampleRecord {
         let scene = self.scene;
-        match set.techniques[i].0 {
-            Technique::Bsdf => {
+        match set.techniques[i].0.light() {
+            None => {
                 let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)) else {
                     return SampleRecord::failed(i);
                 };
@@ -77,8 +75,8 @@ impl Shading<'_> {
                 let f = self.bsdf.eval(self.n, self.wo, wi) * le * self.n.dot(wi);
                 self.record(set, i, f, wi, Some(&Landing { tri: hit.tri, y, facing }))
             }
-            Technique::Light(sel) => {
-                let Some(lp) = light::sample(scene, sel, self.x, u) else {
+            Some((sel, point)) => {
+                let Some(lp) = light::sample(scene, sel, point, self.x, u) else {
                     return SampleRecord::failed(i);
                 };
                 let d = lp.y - self.x;

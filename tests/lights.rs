@@ -6,7 +6,7 @@ mod common;
 
 use common::{block_means, block_vars, gpu};
 use glam::{DVec3, Vec2, Vec3, Vec4};
-use omis::mis::{light, Selection, Technique};
+use omis::mis::{light, PointSampling, Selection, Technique};
 use omis::reference;
 use omis::render::Renderer;
 use omis::scene::{Material, Scene, Triangle};
@@ -55,7 +55,7 @@ fn light_pdfs_integrate_to_one_without_occluders() {
     let scene = emitter_cube();
     assert_eq!(scene.emitters.len(), 6);
     for x in [DVec3::ZERO, DVec3::new(0.3, -0.2, 0.1)] {
-        for sel in SELECTIONS {
+        for (sel, point) in SELECTIONS.iter().flat_map(|s| [(*s, PointSampling::Area), (*s, PointSampling::SolidAngle)]) {
             let m = 400_000;
             let mut integral = 0.0;
             for i in 0..m {
@@ -64,23 +64,59 @@ fn light_pdfs_integrate_to_one_without_occluders() {
                 let r = (1.0 - z * z).max(0.0).sqrt();
                 let w = DVec3::new(r * phi.cos(), r * phi.sin(), z);
                 if let Some(h) = scene.bvh.intersect(&scene.triangles, x, w, f64::INFINITY) {
-                    integral += light::pdf(&scene, sel, h.tri, x, x + w * h.t) * 4.0 * std::f64::consts::PI;
+                    integral += light::pdf(&scene, sel, point, h.tri, x, x + w * h.t) * 4.0 * std::f64::consts::PI;
                 }
             }
             let integral = integral / m as f64;
-            assert!((integral - 1.0).abs() < 0.02, "{sel:?} at {x}: ∫ p dω = {integral}");
+            assert!((integral - 1.0).abs() < 0.02, "{sel:?} {point:?} at {x}: ∫ p dω = {integral}");
             // Sampled points: the pdf the sampler reports is the evaluated one.
             let mut ok = 0;
             for i in 0..2000u32 {
                 let u = [0, 1, 2, 3].map(|d| omis::rng::rand(8, i, 0, d));
-                if let Some(lp) = light::sample(&scene, sel, x, u) {
-                    assert!(light::pdf(&scene, sel, lp.tri, x, lp.y) > 0.0);
+                if let Some(lp) = light::sample(&scene, sel, point, x, u) {
+                    assert!(light::pdf(&scene, sel, point, lp.tri, x, lp.y) > 0.0);
+                    // The point lies on the chosen triangle, seen along its direction.
+                    let h = scene.bvh.intersect(&scene.triangles, x, (lp.y - x).normalize(), f64::INFINITY).unwrap();
+                    assert_eq!(h.tri, lp.tri);
+                    assert!((x + (lp.y - x).normalize() * h.t - lp.y).length() < 1e-6);
                     ok += 1;
                 }
             }
             assert!(ok > 1900, "{sel:?}: sampling succeeds");
         }
     }
+}
+
+/// Spherical-triangle sampling is uniform in solid angle: E[g(ω)] over its
+/// samples equals the solid-angle average of g over the triangle.
+#[test]
+fn spherical_triangle_samples_are_uniform_in_solid_angle() {
+    let (a, b, c) = (DVec3::new(1.0, 0.2, 0.1).normalize(), DVec3::new(0.3, 1.0, -0.2).normalize(), DVec3::new(0.1, 0.3, 1.0).normalize());
+    let g = |w: DVec3| w.x * w.x + 0.5 * w.y;
+    let n = 200_000;
+    let mut sampled = 0.0;
+    for i in 0..n {
+        let w = light::sample_spherical_triangle(a, b, c, [omis::rng::rand(4, i, 0, 0) as f64, omis::rng::rand(4, i, 0, 1) as f64]).unwrap();
+        // Inside the spherical triangle: on the inner side of all three great circles.
+        let inside = a.cross(b).dot(w) * a.cross(b).dot(c) >= -1e-9 && b.cross(c).dot(w) * b.cross(c).dot(a) >= -1e-9 && c.cross(a).dot(w) * c.cross(a).dot(b) >= -1e-9;
+        assert!(inside, "sample {i} outside the triangle");
+        sampled += g(w);
+    }
+    // Reference: uniform sphere directions that fall inside the triangle.
+    let (mut s, mut k) = (0.0, 0);
+    for i in 0..4_000_000u32 {
+        let z = 1.0 - 2.0 * omis::rng::rand(5, i, 0, 0) as f64;
+        let phi = 2.0 * std::f64::consts::PI * omis::rng::rand(5, i, 0, 1) as f64;
+        let r = (1.0 - z * z).max(0.0).sqrt();
+        let w = DVec3::new(r * phi.cos(), r * phi.sin(), z);
+        if a.cross(b).dot(w) * a.cross(b).dot(c) >= 0.0 && b.cross(c).dot(w) * b.cross(c).dot(a) >= 0.0 && c.cross(a).dot(w) * c.cross(a).dot(b) >= 0.0 {
+            s += g(w);
+            k += 1;
+        }
+    }
+    let omega = light::solid_angle(DVec3::ZERO, [a, b, c]);
+    assert!((k as f64 / 4e6 * 4.0 * std::f64::consts::PI - omega).abs() < 0.01 * omega, "Ω {omega}");
+    assert!((sampled / n as f64 - s / k as f64).abs() < 0.005, "{} vs {}", sampled / n as f64, s / k as f64);
 }
 
 /// NoMax never selects the emitter its cell's trained distribution prefers;
@@ -117,6 +153,8 @@ fn gpu_matches_cpu_for_every_light_technique() {
         (Method::Single(Technique::Light(Selection::NoMax)), vec![]),
         (Method::Balance, vec![(Technique::Light(Selection::Trained), 1), (Technique::Light(Selection::NoMax), 1)]),
         (Method::Power, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Trained), 1), (Technique::Light(Selection::Uniform), 1)]),
+        (Method::Single(Technique::LightSolidAngle(Selection::Trained)), vec![]),
+        (Method::Optimal, vec![(Technique::LightSolidAngle(Selection::Power), 1), (Technique::Light(Selection::Power), 1)]),
     ];
     for (m, samples) in sets {
         let mut s = Settings { seed: 6, ..Settings::new(24, 16, 16, m) };
@@ -152,6 +190,7 @@ fn light_techniques_are_unbiased() {
         (Method::Single(Technique::Light(Selection::Trained)), base.samples.clone()),
         (Method::Optimal, defensive),
         (Method::Optimal, nomax),
+        (Method::Single(Technique::LightSolidAngle(Selection::Uniform)), base.samples.clone()),
     ];
     for (k, (m, samples)) in runs.into_iter().enumerate() {
         let s = Settings { seed: 60 + k as u32, method: m, samples: samples.clone(), ..base.clone() };

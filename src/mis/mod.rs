@@ -32,8 +32,19 @@ pub enum Selection {
     NoMax = 3,
 }
 
+/// How a light technique picks the point on the chosen triangle.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum PointSampling {
+    /// Uniform by area.
+    Area = 0,
+    /// Uniform in the solid angle the triangle subtends (Arvo 1995), where
+    /// that angle lies in [light::MIN_SPHERICAL, light::MAX_SPHERICAL];
+    /// by area otherwise.
+    SolidAngle = 1,
+}
+
 /// A sampling technique. The `u32` tag is shared with WGSL: 0 is BSDF
-/// sampling, 1 + selection a light technique.
+/// sampling, 1 + selection + 4·point-sampling a light technique.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Technique {
     /// BSDF sampling: cosine for the diffuse lobe, GGX visible normals for the specular lobe.
@@ -41,10 +52,13 @@ pub enum Technique {
     /// An emitter chosen by the selection, a triangle in it ∝ area × radiance,
     /// a uniform point on that triangle.
     Light(Selection),
+    /// As `Light`, with the point sampled in the triangle's solid angle.
+    LightSolidAngle(Selection),
 }
 
 impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
+    /// The area-sampling techniques (each light one also exists with solid-angle sampling).
     pub const ALL: [Technique; 5] = [
         Technique::Bsdf,
         Technique::Light(Selection::Power),
@@ -57,23 +71,47 @@ impl Technique {
         match self {
             Technique::Bsdf => 0,
             Technique::Light(s) => 1 + s as u32,
+            Technique::LightSolidAngle(s) => 5 + s as u32,
+        }
+    }
+    /// Selection and point sampling of a light technique.
+    pub fn light(self) -> Option<(Selection, PointSampling)> {
+        match self {
+            Technique::Bsdf => None,
+            Technique::Light(s) => Some((s, PointSampling::Area)),
+            Technique::LightSolidAngle(s) => Some((s, PointSampling::SolidAngle)),
         }
     }
     pub fn name(self) -> &'static str {
+        use Selection::*;
         match self {
             Technique::Bsdf => "bsdf",
-            Technique::Light(Selection::Power) => "light-power",
-            Technique::Light(Selection::Uniform) => "light-uniform",
-            Technique::Light(Selection::Trained) => "light-trained",
-            Technique::Light(Selection::NoMax) => "light-nomax",
+            Technique::Light(Power) => "light-power",
+            Technique::Light(Uniform) => "light-uniform",
+            Technique::Light(Trained) => "light-trained",
+            Technique::Light(NoMax) => "light-nomax",
+            Technique::LightSolidAngle(Power) => "light-power:solid-angle",
+            Technique::LightSolidAngle(Uniform) => "light-uniform:solid-angle",
+            Technique::LightSolidAngle(Trained) => "light-trained:solid-angle",
+            Technique::LightSolidAngle(NoMax) => "light-nomax:solid-angle",
         }
     }
+    /// `bsdf`, `light` (= `light-power`), `light-SEL`, `light-SEL:area`, `light-SEL:solid-angle`.
     pub fn parse(s: &str) -> Result<Technique> {
-        if s == "light" {
-            return Ok(Technique::LIGHT_POWER);
-        }
-        Technique::ALL.into_iter().find(|t| t.name() == s).ok_or_else(|| {
-            anyhow::anyhow!("unknown technique '{s}' (known: bsdf, light, light-power, light-uniform, light-trained, light-nomax)")
+        let (base, point) = match s.split_once(':') {
+            Some((b, "area")) => (b, PointSampling::Area),
+            Some((b, "solid-angle")) => (b, PointSampling::SolidAngle),
+            Some((_, p)) => anyhow::bail!("unknown point sampling '{p}' in '{s}' (known: area, solid-angle)"),
+            None => (s, PointSampling::Area),
+        };
+        let base = if base == "light" { "light-power" } else { base };
+        let t = Technique::ALL.into_iter().find(|t| t.name() == base).ok_or_else(|| {
+            anyhow::anyhow!("unknown technique '{s}' (known: bsdf, light, light-power, light-uniform, light-trained, light-nomax, each light one optionally :area or :solid-angle)")
+        })?;
+        Ok(match (t, point) {
+            (Technique::Light(sel), PointSampling::SolidAngle) => Technique::LightSolidAngle(sel),
+            (Technique::Bsdf, PointSampling::SolidAngle) => anyhow::bail!("bsdf has no point sampling ('{s}')"),
+            (t, _) => t,
         })
     }
 }
