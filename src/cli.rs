@@ -37,6 +37,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Measure Mrays/s and Msamples/s per method at a fixed size and spp.
     Bench(BenchArgs),
+    /// Merge accumulator files of renders with different seeds and solve once.
+    Merge(MergeArgs),
     /// Regenerate the Cornell boxes in DIR (assets/).
     #[command(hide = true)]
     GenAssets { dir: PathBuf },
@@ -80,6 +82,9 @@ pub struct RenderArgs {
     /// sRGB PNG preview.
     #[arg(long, default_value = "omis.png")]
     pub png: PathBuf,
+    /// Also write the raw per-pixel sums and settings (for `omis merge`).
+    #[arg(long, value_name = "FILE")]
+    pub accumulators: Option<PathBuf>,
 }
 
 impl Default for RenderArgs {
@@ -99,6 +104,24 @@ impl RenderArgs {
     fn parse_from<I: IntoIterator<Item = &'static str>>(it: I) -> RenderArgs {
         RenderOnly::parse_from(it).args
     }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct MergeArgs {
+    /// Accumulator files written by `omis render --accumulators`.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    #[arg(long)]
+    pub out: PathBuf,
+    #[arg(long)]
+    pub png: Option<PathBuf>,
+    /// Write the merged sums too (to merge further later).
+    #[arg(long, value_name = "MERGED")]
+    pub accumulators: Option<PathBuf>,
+    /// Add the AOV layers (alpha, cond; technique images and weights when the
+    /// inputs were rendered with --aov).
+    #[arg(long)]
+    pub aov: bool,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -162,6 +185,7 @@ pub fn run(cli: Cli) -> Result<()> {
         None => render(&cli.global, &RenderArgs::default()),
         Some(Command::Render(a)) => render(&cli.global, &a),
         Some(Command::Bench(b)) => crate::bench::run(&cli.global, &b),
+        Some(Command::Merge(m)) => merge(&m),
         Some(Command::GenAssets { dir }) => {
             std::fs::create_dir_all(&dir)?;
             use crate::scene::{cornell::cornell_gltf, many_lights::many_lights_gltf};
@@ -172,6 +196,23 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn merge(m: &MergeArgs) -> Result<()> {
+    use crate::accum::Accumulators;
+    let parts = m.files.iter().map(|f| Accumulators::read(f)).collect::<Result<Vec<_>>>()?;
+    let merged = Accumulators::merge(parts)?;
+    let (img, sols) = merged.solve()?;
+    let layers = if m.aov { merged.aov_layers(&sols)? } else { Vec::new() };
+    write_exr_layers(&img, &layers, &m.out)?;
+    if let Some(p) = &m.png {
+        write_png(&img, p)?;
+    }
+    if let Some(p) = &m.accumulators {
+        merged.write(p)?;
+    }
+    println!("merged {} files: spp={} seeds={:?}", m.files.len(), merged.header.spp, merged.header.seeds);
+    Ok(())
 }
 
 fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
@@ -211,6 +252,9 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
     let secs = t0.elapsed().as_secs_f64();
     let layers = if settings.aov { run.aov_layers()? } else { Vec::new() };
     write_exr_layers(&img, &layers, &a.out)?;
+    if let Some(p) = &a.accumulators {
+        run.accumulators()?.write(p)?;
+    }
     write_png(&img, &a.png)?;
     let samples = width as f64 * height as f64 * settings.spp as f64;
     println!("spp={} seconds={:.3} msamples_per_s={:.2}", settings.spp, secs, samples / secs / 1e6);

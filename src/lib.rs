@@ -11,3 +11,4 @@ pub mod render;
 pub mod output;
 pub mod bench;
 pub mod cli;
+pub mod accum;

@@ -241,54 +241,24 @@ impl Progressive<'_, '_> {
         self.read(&self.solved, Some(&solve))
     }
 
-    /// `--aov` layers (README): alpha.<tech>.{R,G,B}, cond.Y, and with AOV sums
-    /// technique.<tech>.{R,G,B} and weight.<tech>.Y (mean optimal weight of
-    /// the technique's samples with f > 0; may be negative).
+    /// `--aov` layers (README "AOV channels"): alpha.<tech>.{R,G,B}, cond.Y,
+    /// and with AOV sums technique.<tech>.{R,G,B} and weight.<tech>.Y.
     pub fn aov_layers(&self) -> Result<Vec<(String, Vec<f32>)>> {
-        use crate::gpu::layout::{technique_image_index, weight_stats_index};
         if self.estimator == Estimator::Heuristic {
             return Ok(Vec::new());
         }
-        let n = self.set.len();
         let px = (self.settings.width * self.settings.height) as usize;
-        let solved = self.solved()?;
-        let ss = solved_stride(n);
-        let fin = |v: f32| if v.is_finite() { v } else { 0.0 };
-        let mut out = Vec::new();
-        let lum = [0.2126f32, 0.7152, 0.0722];
-        for (i, (t, _)) in self.set.techniques.iter().enumerate() {
-            for (c, ch) in ["R", "G", "B"].iter().enumerate() {
-                out.push((format!("alpha.{}.{ch}", t.name()), (0..px).map(|p| fin(solved[p * ss + 4 + 3 * i + c])).collect()));
-            }
-        }
-        out.push(("cond.Y".to_string(), (0..px).map(|p| solved[p * ss + 3]).collect()));
-        if self.settings.aov {
-            let sums = self.sums()?;
-            let st = sums_stride_aov(self.estimator, n, true);
-            for (i, (t, _)) in self.set.techniques.iter().enumerate() {
-                for (c, ch) in ["R", "G", "B"].iter().enumerate() {
-                    let v = (0..px).map(|p| fin(sums[p * st + technique_image_index(n, i) + c] / sums[p * st + 3].max(1.0))).collect();
-                    out.push((format!("technique.{}.{ch}", t.name()), v));
-                }
-                let v = (0..px)
-                    .map(|p| {
-                        let w = &sums[p * st + weight_stats_index(n, i)..];
-                        if w[0] <= 0.0 {
-                            return 0.0;
-                        }
-                        let alpha_l = |k: usize| (0..3).map(|c| lum[c] * solved[p * ss + 4 + 3 * k + c]).sum::<f32>();
-                        // w_i = n_i p_i S + (α_i p_i − n_i p_i S α·p) / f  (luminance α)
-                        let mut m = w[1] + alpha_l(i) * w[2];
-                        for k in 0..n {
-                            m -= alpha_l(k) * w[3 + k];
-                        }
-                        fin(m / w[0])
-                    })
-                    .collect();
-                out.push((format!("weight.{}.Y", t.name()), v));
-            }
-        }
-        Ok(out)
+        let solved: Vec<f64> = self.solved()?.iter().map(|&v| v as f64).collect();
+        let sums: Vec<f64> = if self.settings.aov { self.sums()?.iter().map(|&v| v as f64).collect() } else { Vec::new() };
+        let st = sums_stride_aov(self.estimator, self.set.len(), true);
+        Ok(crate::accum::aov_layers(&self.set, px, &solved, if self.settings.aov { Some((&sums[..], st)) } else { None }))
+    }
+
+    /// The raw sums with the settings that produced them (`--accumulators`).
+    pub fn accumulators(&self) -> Result<crate::accum::Accumulators> {
+        let mut header = crate::accum::AccumHeader::new(self.r.scene, &self.settings, &self.set);
+        header.spp = self.spp_done;
+        Ok(crate::accum::Accumulators { header, data: self.sums()?.iter().map(|&v| v as f64).collect() })
     }
 
     /// The current estimate.

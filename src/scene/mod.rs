@@ -151,6 +151,46 @@ impl Scene {
         Ok(scene)
     }
 
+    /// FNV-1a 64 of everything that determines an image: geometry, materials,
+    /// textures, camera (accumulator files refuse to merge across scenes).
+    pub fn content_hash(&self) -> u64 {
+        let mut h: u64 = 0xcbf29ce484222325;
+        let mut eat = |bytes: &[u8]| {
+            for &b in bytes {
+                h ^= b as u64;
+                h = h.wrapping_mul(0x100000001b3);
+            }
+        };
+        for t in &self.triangles {
+            for p in t.p {
+                eat(bytemuck::bytes_of(&p.to_array()));
+            }
+            for u in t.uv {
+                eat(bytemuck::bytes_of(&u.to_array()));
+            }
+            eat(&t.material.to_le_bytes());
+        }
+        for m in &self.materials {
+            eat(bytemuck::bytes_of(&m.base_color.to_array()));
+            eat(bytemuck::bytes_of(&[m.metallic, m.roughness, m.specular]));
+            eat(bytemuck::bytes_of(&m.emissive.to_array()));
+            eat(&[m.double_sided as u8]);
+            for t in [m.base_color_tex, m.metallic_roughness_tex, m.emissive_tex] {
+                eat(&t.map_or(u32::MAX, |x| x).to_le_bytes());
+            }
+        }
+        for t in &self.textures {
+            eat(&t.width.to_le_bytes());
+            eat(&t.height.to_le_bytes());
+            eat(&[t.srgb as u8]);
+            eat(bytemuck::cast_slice(&t.texels));
+        }
+        let c = &self.camera;
+        eat(bytemuck::bytes_of(&[c.position.to_array(), c.forward.to_array(), c.up.to_array()]));
+        eat(&c.yfov.to_le_bytes());
+        h
+    }
+
     pub fn bounds(&self) -> Aabb {
         bounds_of(&self.triangles)
     }
