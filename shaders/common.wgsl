@@ -3,6 +3,15 @@
 // src/gpu/sample_pass.rs; the RNG is src/rng.rs.
 
 const PI: f32 = 3.14159265358979;
+
+// Scene/method specialisation (src/gpu/variant.rs): code a scene or method
+// does not need folds away.
+override HAS_GGX: bool = true;
+override HAS_TEXTURES: bool = true;
+override HAS_OPTIMAL: bool = true;
+override HAS_AOV: bool = true;
+// Number of techniques when fixed at pipeline build (loops unroll), 0 = any.
+override N_TECHNIQUES: u32 = 0u;
 const MAX_TECHNIQUES: u32 = 8u;
 const NONE: u32 = 0xffffffffu;
 // Technique tags: 0 BSDF, 1 + SEL_* a light technique.
@@ -88,12 +97,11 @@ struct Material {
 // E headers (first entry, triangle count), then per emitter its triangles'
 // alias table (q, alias (local), triangle, pmf in emitter).
 @group(0) @binding(5) var<storage, read> emitters: array<vec4f>;
-// Selection distributions over emitters, E entries each: (q, alias, pmf, -).
-@group(0) @binding(10) var<storage, read> selection: array<vec4f>;
 // (texel offset, width, height, srgb) per texture.
 @group(0) @binding(6) var<storage, read> tex_info: array<vec4u>;
 @group(0) @binding(7) var<storage, read> texels: array<u32>;
 
+fn n_tech() -> u32 { return select(params.n_techniques, N_TECHNIQUES, N_TECHNIQUES > 0u); }
 fn technique_tag(i: u32) -> u32 { return params.tech[i / 4u][i % 4u]; }
 fn technique_count(i: u32) -> u32 { return params.count[i / 4u][i % 4u]; }
 

@@ -68,32 +68,10 @@ struct LightPoint {
     y: vec3f,
 }
 
-fn grid_cell(x: vec3f) -> u32 {
-    let c = floor((x - params.grid_min) * params.grid_inv_cell);
-    let d = params.grid_dims.xyz;
-    let i = min(vec3u(max(c, vec3f(0.0))), d - vec3u(1u));
-    return i.x + d.x * (i.y + d.y * i.z);
-}
-
-// Index of the distribution technique `sel` uses at x.
-fn light_dist(sel: u32, x: vec3f) -> u32 {
-    if (sel <= SEL_UNIFORM) { return sel; }
-    let cell = grid_cell(x);
-    if (sel == SEL_TRAINED) { return 2u + cell; }
-    return 2u + params.grid_cells + cell;
-}
-
 // tri == NONE when the distribution is empty (the sample fails).
 fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
-    let sel = light_selection(tech);
-    let n = params.n_emitters;
-    let base = light_dist(sel, x) * n;
-    let xs = u.x * f32(n);
-    let i = min(u32(xs), n - 1u);
-    let s = selection[base + i];
-    var e = i;
-    if (xs - f32(i) >= s.x) { e = bitcast<u32>(s.y); }
-    if (selection[base + e].z <= 0.0) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0)); }
+    let e = select_emitter(light_selection(tech), x, u.x);
+    if (e == NONE) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0)); }
     let h = emitters[e];
     let first = bitcast<u32>(h.x);
     let count = bitcast<u32>(h.y);
@@ -126,7 +104,7 @@ fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
 fn light_pdf(tech: u32, tri: u32, x: vec3f, y: vec3f) -> f32 {
     let e = tri_emitter(tri);
     if (e == NONE) { return 0.0; }
-    let pmf = selection[light_dist(light_selection(tech), x) * params.n_emitters + e].z * tri_pmf_in_emitter(tri);
+    let pmf = selection_pmf(light_selection(tech), x, e) * tri_pmf_in_emitter(tri);
     if (pmf <= 0.0) { return 0.0; }
     if (light_spherical(tech)) {
         let omega = solid_angle(x, tri);

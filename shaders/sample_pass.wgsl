@@ -11,24 +11,24 @@
 // weights new samples with it).
 @group(0) @binding(9) var<storage, read> solved: array<f32>;
 
-fn solved_stride() -> u32 { return 4u + 3u * params.n_techniques; }
+fn solved_stride() -> u32 { return 4u + 3u * n_tech(); }
 fn alpha_at(pixel: u32, k: u32) -> vec3f {
     let o = pixel * solved_stride() + 4u + 3u * k;
     return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
 }
 // Index of A_jk (j ≤ k) in the packed upper triangle.
 fn a_index(j: u32, k: u32) -> u32 {
-    let n = params.n_techniques;
+    let n = n_tech();
     return SUM_W + n + j * n - (j * (j + 1u)) / 2u + k;
 }
 fn b_index(k: u32) -> u32 {
-    let n = params.n_techniques;
+    let n = n_tech();
     return SUM_W + n + (n * (n + 1u)) / 2u + 3u * k;
 }
 
 // Optimal MIS sums of one technique sample: Σ f S, Σ W, A = Σ W Wᵀ, b = Σ f S W.
 fn accumulate_record(base: u32, f: vec3f, p: array<f32, 8>) {
-    let n = params.n_techniques;
+    let n = n_tech();
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
     if (!(d > 0.0)) { return; }
@@ -54,7 +54,7 @@ fn accumulate_record(base: u32, f: vec3f, p: array<f32, 8>) {
 // --aov sums of a record of technique i (src/gpu/layout.rs): technique i's
 // own estimate f / (n_i p_i) and its optimal-weight statistics.
 fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
-    let n = params.n_techniques;
+    let n = n_tech();
     let ni = f32(technique_count(i));
     let fl = luminance(f);
     if (fl <= 0.0 || !(p[i] > 0.0)) { return; }
@@ -76,7 +76,7 @@ fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
 // A camera sample without a surface to shade: each of its Σn technique samples
 // has p_k = 1 for all k, so W_k = 1/Σn: Σ W_k += 1 and A_jk += 1/Σn.
 fn accumulate_miss(base: u32) {
-    let n = params.n_techniques;
+    let n = n_tech();
     let inv = 1.0 / f32(params.n_samples);
     for (var j = 0u; j < n; j++) {
         sum_add(base + SUM_W + j, 1.0);
@@ -87,7 +87,7 @@ fn accumulate_miss(base: u32) {
 // Progressive estimator: a record's part of Eq. 16 with the previous α,
 // (f − α·p) S.
 fn progressive_term(pixel: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
-    let n = params.n_techniques;
+    let n = n_tech();
     var d = 0.0;
     var ap = vec3f(0.0);
     for (var k = 0u; k < n; k++) {
@@ -100,7 +100,7 @@ fn progressive_term(pixel: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
 
 fn sum_alpha(pixel: u32) -> vec3f {
     var a = vec3f(0.0);
-    for (var k = 0u; k < params.n_techniques; k++) { a += alpha_at(pixel, k); }
+    for (var k = 0u; k < n_tech(); k++) { a += alpha_at(pixel, k); }
     return a;
 }
 
@@ -115,7 +115,7 @@ fn emission(tri: u32, bary: vec2f, front: bool) -> vec3f {
     let m = materials[tri_material(tri)];
     if (all(m.emissive.xyz == vec3f(0.0)) || !(front || m.mrsd.w != 0.0)) { return vec3f(0.0); }
     var e = m.emissive.xyz;
-    if (m.tex.z != NONE) { e *= texture_sample(m.tex.z, tri_uv_at(tri, bary)).xyz; }
+    if (HAS_TEXTURES && m.tex.z != NONE) { e *= texture_sample(m.tex.z, tri_uv_at(tri, bary)).xyz; }
     return e;
 }
 
@@ -125,7 +125,7 @@ fn shading_bsdf(tri: u32, bary: vec2f) -> Bsdf {
     var base = m.base_color.xyz;
     var metallic = m.mrsd.x;
     var roughness = m.mrsd.y;
-    if (m.tex.x != NONE || m.tex.y != NONE) {
+    if (HAS_TEXTURES && (m.tex.x != NONE || m.tex.y != NONE)) {
         let uv = tri_uv_at(tri, bary);
         for (var k = 0u; k < 2u; k++) {
             let id = m.tex[k];
@@ -144,13 +144,13 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
     var d = 0.0;
     var c = 0.0;
     if (params.weighting == WEIGHT_POWER) {
-        for (var k = 0u; k < params.n_techniques; k++) {
+        for (var k = 0u; k < n_tech(); k++) {
             let q = f32(technique_count(k)) * p[k];
             d += q * q;
         }
         c = f32(technique_count(i)) * p[i] / d;
     } else {
-        for (var k = 0u; k < params.n_techniques; k++) {
+        for (var k = 0u; k < n_tech(); k++) {
             d += f32(technique_count(k)) * p[k];
         }
         c = 1.0 / d;
@@ -165,8 +165,8 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
 fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
     let pixel = py * params.width + px;
     let base = pixel * params.stride;
-    let optimal = params.estimator != EST_HEURISTIC;
-    let progressive = params.estimator == EST_PROGRESSIVE;
+    let optimal = HAS_OPTIMAL && params.estimator != EST_HEURISTIC;
+    let progressive = HAS_OPTIMAL && params.estimator == EST_PROGRESSIVE;
     var total = vec3f(0.0);
     var sh: Shading;
     // Technique of the current job and samples left of it.
@@ -271,7 +271,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
         } else {
             f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
             let emitter = select(NONE, ltri, any(le != vec3f(0.0)));
-            for (var k = 0u; k < params.n_techniques; k++) {
+            for (var k = 0u; k < n_tech(); k++) {
                 if (technique_tag(k) == TECH_BSDF) {
                     p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
                 } else if (emitter != NONE) {
@@ -281,7 +281,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
         }
         if (optimal) {
             accumulate_record(base, f, p);
-            if (params.aov != 0u) { accumulate_aov(base, ti, f, p); }
+            if (HAS_AOV && params.aov != 0u) { accumulate_aov(base, ti, f, p); }
             if (progressive) { total += progressive_term(pixel, f, p); }
         } else {
             total += heuristic_contribution(ti, f, p);

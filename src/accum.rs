@@ -65,7 +65,7 @@ impl AccumHeader {
             method: s.method.name(),
             techniques,
             aov: s.aov,
-            stride: sums_stride_aov(s.method.estimator(), set.len(), s.aov),
+            stride: sums_stride_aov(s.estimator(), set.len(), s.aov),
             spp: s.spp,
             seeds: vec![s.seed],
         }
@@ -220,7 +220,8 @@ impl Accumulators {
             let s = &self.data[p * h.stride..];
             let m = s[3].max(1.0);
             let le = DVec3::new(s[0], s[1], s[2]) / m;
-            let (v, sol) = match method.estimator() {
+            let est = if n == 1 { Estimator::Heuristic } else { method.estimator() };
+            let (v, sol) = match est {
                 Estimator::Optimal => {
                     let o = self.pixel_sums(p, n);
                     let sol = o.solve();

@@ -201,7 +201,7 @@ pub fn pixel(scene: &Scene, s: &Settings, set: &TechniqueSet, eps: f64, px: u32,
         let ap: DVec3 = (0..n).map(|k| alpha[k] * r.p[k]).sum();
         (r.f - ap) * r.s(&counts)
     };
-    match s.method.estimator() {
+    match s.estimator() {
         Estimator::Heuristic => {
             for smp in 0..s.spp {
                 let (le, h) = camera_sample(scene, s, set, eps, px, py, smp, &mut |_| {});

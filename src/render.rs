@@ -3,7 +3,7 @@
 //! sums into α and F; only `image()` reads back.
 
 use crate::gpu::layout::{solved_stride, sums_stride_aov};
-use crate::gpu::{params, GpuContext, Params, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, PARAM_SLOTS};
+use crate::gpu::{params, GpuContext, Variant, Params, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, PARAM_SLOTS};
 use crate::mis::TechniqueSet;
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
@@ -44,17 +44,26 @@ impl<'a> Renderer<'a> {
         }))
     }
 
-    /// Start a render: allocates the per-pixel buffers, no samples yet.
+    /// Start a render with the kernel specialised for it.
     pub fn start(&self, settings: &Settings) -> Result<Progressive<'_, 'a>> {
+        self.start_with_variant(settings, Variant::for_render(self.scene, settings))
+    }
+
+    /// Start a render: allocates the per-pixel buffers, no samples yet.
+    /// `variant` must cover what the render needs (e.g. `Variant::GENERAL`).
+    pub fn start_with_variant(&self, settings: &Settings, variant: Variant) -> Result<Progressive<'_, 'a>> {
         settings.validate()?;
         let set = settings.technique_set()?;
-        let estimator = settings.method.estimator();
+        let estimator = settings.estimator();
+        if !variant.covers(&Variant::for_render(self.scene, settings)) {
+            bail!("kernel variant {variant} cannot run this render");
+        }
         let n = set.len();
         let pixels = settings.width as u64 * settings.height as u64;
         let stride = sums_stride_aov(estimator, n, settings.aov);
         let sums = self.storage("sums", pixels * stride as u64)?;
         let solved = self.storage("solved", if estimator == Estimator::Heuristic { 4 } else { pixels * solved_stride(n) as u64 })?;
-        let sample = self.pipelines.sample.bindings(self.gpu, &self.buffers, &sums, &solved);
+        let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved);
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);

@@ -95,6 +95,15 @@ impl Settings {
         }
     }
 
+    /// The estimator the GPU runs: one technique needs no α (its estimate is
+    /// the single-technique one), so it runs as a heuristic.
+    pub fn estimator(&self) -> Estimator {
+        match self.technique_set() {
+            Ok(s) if s.len() == 1 => Estimator::Heuristic,
+            _ => self.method.estimator(),
+        }
+    }
+
     pub fn validate(&self) -> Result<()> {
         if self.width == 0 || self.height == 0 || self.width > 16384 || self.height > 16384 {
             bail!("image size {}x{} is out of range (1..16384)", self.width, self.height);
@@ -102,8 +111,8 @@ impl Settings {
         if self.spp == 0 {
             bail!("--spp must be at least 1");
         }
-        if self.aov && self.method.estimator() == Estimator::Heuristic {
-            bail!("--aov needs --method optimal or optimal-progressive (the AOVs are α, weights and A's condition)");
+        if self.aov && self.estimator() == Estimator::Heuristic {
+            bail!("--aov needs --method optimal or optimal-progressive with at least two techniques (the AOVs are α, weights and A's condition)");
         }
         if self.update_step == 0 {
             bail!("--update-step must be at least 1");

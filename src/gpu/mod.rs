@@ -1,14 +1,17 @@
 //! GPU side: context, buffer layouts, scene buffers, the sample and solve passes.
 mod context;
 pub mod layout;
+mod pipeline_cache;
 mod sample_pass;
 mod scene_buffers;
 mod solve_pass;
+pub mod variant;
 
 pub use context::{AdapterChoice, GpuContext, OPTIONAL_FEATURES};
 pub use sample_pass::{params, sample_pass_wgsl, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};
 pub use solve_pass::{SolveBindings, SolveParams, SolvePass};
+pub use variant::Variant;
 
 /// The pipelines of one device, built once and shared by every render.
 pub struct Pipelines {

@@ -5,6 +5,9 @@ use super::{GpuContext, SceneBuffers};
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::Estimator;
+use super::variant::Variant;
+use std::collections::HashMap;
+use std::sync::Mutex;
 use anyhow::{anyhow, Result};
 
 /// WGSL `Params`.
@@ -66,8 +69,10 @@ impl AtomicMode {
 pub const PARAM_SLOTS: u64 = 64;
 const SLOT_STRIDE: u64 = 256;
 
-/// The WGSL of the sample pass, composed from the modules in shaders/.
-pub fn sample_pass_wgsl(mode: AtomicMode) -> String {
+/// The WGSL of the sample pass for a kernel variant, composed from the
+/// modules in shaders/: code a variant does not need is not in its source
+/// (GGX, selection tables), the rest folds away through override constants.
+pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant) -> String {
     [
         include_str!("../../shaders/common.wgsl"),
         match mode {
@@ -77,22 +82,30 @@ pub fn sample_pass_wgsl(mode: AtomicMode) -> String {
         include_str!("../../shaders/texture.wgsl"),
         include_str!("../../shaders/bvh.wgsl"),
         include_str!("../../shaders/bsdf.wgsl"),
+        if variant.ggx { include_str!("../../shaders/ggx.wgsl") } else { include_str!("../../shaders/ggx_none.wgsl") },
+        if variant.many_emitters { include_str!("../../shaders/light_select.wgsl") } else { include_str!("../../shaders/light_select_single.wgsl") },
         include_str!("../../shaders/light.wgsl"),
         include_str!("../../shaders/sample_pass.wgsl"),
     ]
     .join("\n")
 }
 
-/// The pipeline of the sample pass; shared by all renders of a device.
+/// The sample pass of a device: its shader module and one pipeline per
+/// kernel variant, each built once and shared by every render.
 pub struct SamplePass {
-    pipeline: wgpu::ComputePipeline,
+    modules: Mutex<HashMap<(bool, bool), wgpu::ShaderModule>>,
     layout: wgpu::BindGroupLayout,
+    pipeline_layout: wgpu::PipelineLayout,
     pub mode: AtomicMode,
+    variants: Mutex<HashMap<Variant, (wgpu::ComputePipeline, f64)>>,
+    cache: Option<wgpu::PipelineCache>,
 }
 
-/// The per-render state of the sample pass: its parameter slots, the
-/// accumulation buffer and the bind group over both and the scene.
+/// The per-render state of the sample pass: its pipeline (variant), its
+/// parameter slots and the bind group over the scene and per-pixel buffers.
 pub struct SampleBindings {
+    pipeline: wgpu::ComputePipeline,
+    pub variant: Variant,
     params: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
 }
@@ -110,10 +123,6 @@ impl SamplePass {
     pub fn new(gpu: &GpuContext, mode: AtomicMode) -> Result<SamplePass> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("sample_pass.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl(mode).into()),
-        });
         let mut entries = vec![wgpu::BindGroupLayoutEntry {
             binding: 0,
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -136,21 +145,67 @@ impl SamplePass {
             bind_group_layouts: &[Some(&layout)],
             immediate_size: 0,
         });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("sample pass"),
-            layout: Some(&pl),
-            module: &module,
-            entry_point: Some("sample_pass"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("sample pass shader failed to build: {e}"));
         }
-        Ok(SamplePass { pipeline, layout, mode })
+        let cache = super::pipeline_cache::open(gpu);
+        // Variants are built on first use (a JIT compile on lavapipe).
+        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layout, pipeline_layout: pl, mode, variants: Mutex::new(HashMap::new()), cache })
     }
 
-    pub fn bindings(&self, gpu: &GpuContext, scene: &SceneBuffers, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> SampleBindings {
+    /// The shader module of a variant's composition.
+    fn module(&self, gpu: &GpuContext, v: &Variant) -> wgpu::ShaderModule {
+        let key = (v.ggx, v.many_emitters);
+        self.modules
+            .lock()
+            .expect("modules")
+            .entry(key)
+            .or_insert_with(|| {
+                gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor {
+                    label: Some("sample_pass.wgsl"),
+                    source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl(self.mode, v).into()),
+                })
+            })
+            .clone()
+    }
+
+    /// The pipeline of `variant`, built on first use (and its build seconds).
+    pub fn pipeline_timed(&self, gpu: &GpuContext, variant: Variant) -> Result<(wgpu::ComputePipeline, f64)> {
+        if let Some(p) = self.variants.lock().expect("variants").get(&variant) {
+            return Ok(p.clone());
+        }
+        let t0 = std::time::Instant::now();
+        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = self.module(gpu, &variant);
+        let constants = variant.constants();
+        let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("sample pass"),
+            layout: Some(&self.pipeline_layout),
+            module: &module,
+            entry_point: Some("sample_pass"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+            cache: self.cache.as_ref(),
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(anyhow!("sample pass variant {variant} failed to build: {e}"));
+        }
+        let secs = t0.elapsed().as_secs_f64();
+        super::pipeline_cache::save(gpu, self.cache.as_ref());
+        self.variants.lock().expect("variants").insert(variant, (pipeline.clone(), secs));
+        Ok((pipeline, secs))
+    }
+
+    pub fn pipeline(&self, gpu: &GpuContext, variant: Variant) -> Result<wgpu::ComputePipeline> {
+        Ok(self.pipeline_timed(gpu, variant)?.0)
+    }
+
+    /// Variants built so far with their build seconds.
+    pub fn built_variants(&self) -> Vec<(Variant, f64)> {
+        self.variants.lock().expect("variants").iter().map(|(v, p)| (*v, p.1)).collect()
+    }
+
+    pub fn bindings(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> Result<SampleBindings> {
+        let pipeline = self.pipeline(gpu, variant)?;
         let params = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sample pass params"),
             size: PARAM_SLOTS * SLOT_STRIDE,
@@ -184,7 +239,7 @@ impl SamplePass {
                 buf(10, &scene.selection),
             ],
         });
-        SampleBindings { params, bind_group }
+        Ok(SampleBindings { pipeline, variant, params, bind_group })
     }
 
     /// Write the parameters of dispatch `slot` (< PARAM_SLOTS) of the next submit.
@@ -196,7 +251,7 @@ impl SamplePass {
     /// Record one dispatch that uses parameter slot `slot`.
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SampleBindings, slot: usize, p: &Params, ts: Option<wgpu::ComputePassTimestampWrites>) {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: ts });
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(&b.pipeline);
         pass.set_bind_group(0, &b.bind_group, &[(slot as u64 * SLOT_STRIDE) as u32]);
         pass.dispatch_workgroups(p.width.div_ceil(8), p.height.div_ceil(8), p.slices);
     }
@@ -242,14 +297,18 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
 
 #[cfg(test)]
 mod tests {
+    use super::Variant;
+
     /// The composed WGSL parses and validates with naga (no device needed).
     #[test]
     fn composed_wgsl_validates() {
-        for (mode, caps) in [
-            (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty()),
-            (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC),
+        let lean = Variant { ggx: false, many_emitters: false, ..Variant::GENERAL };
+        for (mode, caps, v) in [
+            (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty(), Variant::GENERAL),
+            (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, Variant::GENERAL),
+            (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, lean),
         ] {
-            let src = super::sample_pass_wgsl(mode);
+            let src = super::sample_pass_wgsl(mode, &v);
             let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
             naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
                 .validate(&module)
@@ -261,9 +320,33 @@ mod tests {
         naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty()).validate(&module).unwrap();
     }
 
+    /// A diffuse-only, single-light scene's kernel has no GGX code and no
+    /// light-selection table; a glossy many-light one has both.
+    #[test]
+    fn lean_variant_leaves_out_ggx_and_selection_tables() {
+        use crate::scene::Scene;
+        use crate::settings::{Method, Settings};
+        let cornell = Scene::cornell();
+        let v = Variant::for_render(&cornell, &Settings::new(8, 8, 1, Method::Power));
+        assert!(!v.ggx && !v.many_emitters && !v.optimal && !v.textures && v.n_techniques == 2, "{v}");
+        let src = super::sample_pass_wgsl(super::AtomicMode::Float, &v);
+        let module = naga::front::wgsl::parse_str(&src).unwrap();
+        let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
+        for absent in ["ggx_d", "smith_v", "smith_g1", "grid_cell", "light_dist"] {
+            assert!(!names.iter().any(|n| n == absent), "{absent} in the lean kernel");
+        }
+        assert!(!module.global_variables.iter().any(|(_, g)| g.name.as_deref() == Some("selection")), "no selection table binding");
+        let glossy = Scene::many_lights();
+        let v2 = Variant::for_render(&glossy, &Settings::new(8, 8, 1, Method::Optimal));
+        assert!(v2.ggx && v2.many_emitters && v2.optimal, "{v2}");
+        let module = naga::front::wgsl::parse_str(&super::sample_pass_wgsl(super::AtomicMode::Float, &v2)).unwrap();
+        let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
+        assert!(["ggx_d", "grid_cell"].iter().all(|f| names.iter().any(|n| n == f)));
+    }
+
     #[test]
     fn params_twin_matches_wgsl_layout() {
-        let src = super::sample_pass_wgsl(super::AtomicMode::CompareExchange);
+        let src = super::sample_pass_wgsl(super::AtomicMode::CompareExchange, &Variant::GENERAL);
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();

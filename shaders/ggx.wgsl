@@ -1,0 +1,70 @@
+// The GGX specular lobe of the glTF BRDF (twin of src/mis/bsdf.rs): D, Smith
+// V and G1, the full BRDF with Fresnel, and visible-normal sampling (Heitz 2018).
+
+fn ggx_d(m: Bsdf, n: vec3f, h: vec3f) -> f32 {
+    let a2 = m.alpha * m.alpha;
+    let c = dot(n, h);
+    let x = cross(n, h);
+    let t = c * c * a2 + dot(x, x);
+    return a2 / (PI * t * t);
+}
+
+fn smith_v(m: Bsdf, nl: f32, nv: f32) -> f32 {
+    let a2 = m.alpha * m.alpha;
+    let d = nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2);
+    return select(0.0, 0.5 / d, d > 0.0);
+}
+
+fn specular_probability(m: Bsdf, nv: f32) -> f32 {
+    if (!bsdf_has_specular(m)) { return 0.0; }
+    if (m.metallic >= 1.0) { return 1.0; }
+    let f = 0.04 + 0.96 * pow(1.0 - clamp(nv, 0.0, 1.0), 5.0);
+    let e_spec = m.metallic + (1.0 - m.metallic) * m.specular * f;
+    let e_diff = (1.0 - m.metallic) * (1.0 - m.specular * 0.04) * luminance(m.base_color);
+    if (e_diff <= 0.0) { return 1.0; }
+    return clamp(e_spec / (e_spec + e_diff), 0.1, 0.9);
+}
+
+fn smith_g1(m: Bsdf, nv: f32) -> f32 {
+    let a2 = m.alpha * m.alpha;
+    return 2.0 * nv / (nv + sqrt(a2 + (1.0 - a2) * nv * nv));
+}
+
+fn glossy_eval(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nl: f32, nv: f32) -> vec3f {
+    let c = m.base_color;
+    let diffuse = c / PI;
+    let h = normalize(wi + wo);
+    let vh = abs(dot(wo, h));
+    let fw = pow(1.0 - vh, 5.0);
+    let vd = smith_v(m, nl, nv) * ggx_d(m, n, h);
+    let f_d = 0.04 + 0.96 * fw;
+    let dielectric = diffuse * (1.0 - m.specular * f_d) + vec3f(m.specular * f_d * vd);
+    let metal = (c + (vec3f(1.0) - c) * fw) * vd;
+    return mix(dielectric, metal, m.metallic);
+}
+
+// Visible-normal pdf D_v(h) / (4 |wo·h|) = G1(wo) D(h) / (4 n·v).
+fn vndf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nv: f32) -> f32 {
+    let h = normalize(wi + wo);
+    return smith_g1(m, nv) * ggx_d(m, n, h) / (4.0 * nv);
+}
+
+fn vndf_sample(m: Bsdf, n: vec3f, wo: vec3f, t: vec3f, b: vec3f, nv: f32, u: vec2f) -> vec3f {
+    let a = m.alpha;
+    let vl = vec3f(dot(wo, t), dot(wo, b), nv);
+    let vh = normalize(vec3f(a * vl.x, a * vl.y, vl.z));
+    let lensq = vh.x * vh.x + vh.y * vh.y;
+    var t1 = vec3f(1.0, 0.0, 0.0);
+    if (lensq > 0.0) { t1 = vec3f(-vh.y, vh.x, 0.0) / sqrt(lensq); }
+    let t2 = cross(vh, t1);
+    let r = sqrt(u.x);
+    let phi = 2.0 * PI * u.y;
+    let p1 = r * cos(phi);
+    var p2 = r * sin(phi);
+    let s = 0.5 * (1.0 + vh.z);
+    p2 = (1.0 - s) * sqrt(max(1.0 - p1 * p1, 0.0)) + s * p2;
+    let nh = t1 * p1 + t2 * p2 + vh * sqrt(max(1.0 - p1 * p1 - p2 * p2, 0.0));
+    let ne = normalize(vec3f(a * nh.x, a * nh.y, max(nh.z, 0.0)));
+    let hw = t * ne.x + b * ne.y + n * ne.z;
+    return 2.0 * dot(wo, hw) * hw - wo;
+}

@@ -1,0 +1,38 @@
+// Emitter selection for scenes with several emitters: the power, uniform,
+// trained (per grid cell) and NoMax distributions of src/scene/selection.rs.
+
+// Selection distributions over emitters, E entries each: (q, alias, pmf, -).
+@group(0) @binding(10) var<storage, read> selection: array<vec4f>;
+
+fn grid_cell(x: vec3f) -> u32 {
+    let c = floor((x - params.grid_min) * params.grid_inv_cell);
+    let d = params.grid_dims.xyz;
+    let i = min(vec3u(max(c, vec3f(0.0))), d - vec3u(1u));
+    return i.x + d.x * (i.y + d.y * i.z);
+}
+
+// Index of the distribution selection `sel` uses at x.
+fn light_dist(sel: u32, x: vec3f) -> u32 {
+    if (sel <= SEL_UNIFORM) { return sel; }
+    let cell = grid_cell(x);
+    if (sel == SEL_TRAINED) { return 2u + cell; }
+    return 2u + params.grid_cells + cell;
+}
+
+// The emitter selection `sel` picks at x from u (alias method); NONE when
+// its distribution is empty.
+fn select_emitter(sel: u32, x: vec3f, u: f32) -> u32 {
+    let n = params.n_emitters;
+    let base = light_dist(sel, x) * n;
+    let xs = u * f32(n);
+    let i = min(u32(xs), n - 1u);
+    let s = selection[base + i];
+    var e = i;
+    if (xs - f32(i) >= s.x) { e = bitcast<u32>(s.y); }
+    if (selection[base + e].z <= 0.0) { return NONE; }
+    return e;
+}
+
+fn selection_pmf(sel: u32, x: vec3f, e: u32) -> f32 {
+    return selection[light_dist(sel, x) * params.n_emitters + e].z;
+}

@@ -1,0 +1,89 @@
+//! Kernel specialisation: the features a scene and method need, as WGSL
+//! pipeline-overridable constants (`override HAS_GGX`, … in
+//! shaders/common.wgsl). Code behind a `false` constant folds away when the
+//! pipeline is built; software rasterisers such as lavapipe execute every
+//! branch under a mask, so leaving code out is run time saved.
+
+use crate::scene::Scene;
+use crate::settings::{Estimator, Settings};
+use std::fmt;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Variant {
+    /// Some material has a specular lobe (metallic > 0 or specularFactor > 0).
+    pub ggx: bool,
+    /// Some material has a texture.
+    pub textures: bool,
+    /// More than one emitter: selection tables (light_select.wgsl) are needed.
+    pub many_emitters: bool,
+    /// The optimal-MIS sums (A, b, ΣW) are accumulated.
+    pub optimal: bool,
+    /// The AOV sums are accumulated.
+    pub aov: bool,
+    /// Techniques fixed at build time (0: any number, read from the parameters).
+    pub n_techniques: u32,
+}
+
+impl Variant {
+    /// Everything on: valid for every scene and method.
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, n_techniques: 0 };
+
+    /// Exactly what `settings` on `scene` needs.
+    pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
+        let est = settings.estimator();
+        Variant {
+            ggx: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
+            textures: scene.materials.iter().any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some()),
+            many_emitters: scene.emitters.len() > 1,
+            optimal: est != Estimator::Heuristic,
+            aov: settings.aov && est != Estimator::Heuristic,
+            n_techniques: settings.technique_set().map(|s| s.len() as u32).unwrap_or(0),
+        }
+    }
+
+    /// The pipeline-overridable constants.
+    pub fn constants(&self) -> [(&'static str, f64); 5] {
+        let b = |x: bool| if x { 1.0 } else { 0.0 };
+        [
+            ("HAS_GGX", b(self.ggx)),
+            ("HAS_TEXTURES", b(self.textures)),
+            ("HAS_OPTIMAL", b(self.optimal)),
+            ("HAS_AOV", b(self.aov)),
+            ("N_TECHNIQUES", self.n_techniques as f64),
+        ]
+    }
+
+    /// The WGSL modules composed for this variant (shaders/).
+    pub fn modules(&self) -> Vec<&'static str> {
+        vec![
+            if self.ggx { "ggx.wgsl" } else { "ggx_none.wgsl" },
+            if self.many_emitters { "light_select.wgsl" } else { "light_select_single.wgsl" },
+        ]
+    }
+
+    /// Whether this variant can run `other`'s renders (a superset of features).
+    pub fn covers(&self, other: &Variant) -> bool {
+        (self.ggx || !other.ggx)
+            && (self.textures || !other.textures)
+            && (self.many_emitters || !other.many_emitters)
+            && (self.optimal || !other.optimal)
+            && (self.aov || !other.aov)
+            && (self.n_techniques == 0 || self.n_techniques == other.n_techniques)
+    }
+}
+
+impl fmt::Display for Variant {
+    fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        let on = |b: bool| if b { "on" } else { "off" };
+        write!(
+            f,
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} techniques={}",
+            on(self.ggx),
+            on(self.textures),
+            on(self.many_emitters),
+            on(self.optimal),
+            on(self.aov),
+            if self.n_techniques == 0 { "any".to_string() } else { self.n_techniques.to_string() }
+        )
+    }
+}
