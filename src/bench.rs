@@ -28,7 +28,7 @@ pub struct BenchRow {
 pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     let gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
     let pass = Pipelines::new(&gpu)?;
-    let mut scenes: Vec<Scene> = vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?];
+    let mut scenes: Vec<Scene> = vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
     for p in &a.scenes {
         scenes.push(load_scene(Some(p))?);
     }
@@ -64,13 +64,36 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             });
         }
     }
+    // Specialised vs general kernel (same samples) on every scene.
+    let mut spec = Vec::new();
+    for scene in &scenes {
+        let r = Renderer::new(&gpu, &pass, scene)?;
+        for m in [Method::Power, Method::Optimal] {
+            let s = Settings { seed: 1, samples: crate::settings::default_techniques(scene.emitters.len()).into_iter().map(|t| (t, 1)).collect(), ..Settings::new(a.size, a.size, a.spp, m) };
+            let mut t = [0.0; 2];
+            for (k, v) in [crate::gpu::Variant::for_render(scene, &s), crate::gpu::Variant::GENERAL].into_iter().enumerate() {
+                let mut warm = r.start_with_variant(&Settings { spp: 1, ..s.clone() }, v)?;
+                warm.step(1)?;
+                let mut p = r.start_with_variant(&s, v)?;
+                let t0 = std::time::Instant::now();
+                while p.spp_done < s.spp {
+                    let k = (s.spp - p.spp_done).min(p.batch_spp());
+                    p.step(k)?;
+                }
+                t[k] = t0.elapsed().as_secs_f64();
+            }
+            let samples = a.size as f64 * a.size as f64 * a.spp as f64;
+            spec.push((scene.name.clone(), m.name(), samples / t[0] / 1e6, samples / t[1] / 1e6));
+        }
+    }
     let adapter = format!("{} ({:?})", gpu.info.name, gpu.info.backend);
     if a.json {
         let v: Vec<_> = rows
             .iter()
             .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "seconds": r.seconds, "solve_ms": r.solve_ms, "gpu_sample_ms_1spp": r.gpu_ms.map(|g| g.0), "gpu_solve_ms": r.gpu_ms.map(|g| g.1)}))
             .collect();
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "results": v}))?);
+        let sv: Vec<_> = spec.iter().map(|(sc, m, s, g)| serde_json::json!({"scene": sc, "method": m, "specialised_msamples_per_s": s, "general_msamples_per_s": g})).collect();
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "results": v, "specialisation": sv}))?);
     } else {
         println!("adapter: {adapter}; {}x{} at {} spp", a.size, a.size, a.spp);
         println!("solve ms: wall time of one solve submit + wait; gpu ms: timestamps of one 1-spp sample dispatch / one solve pass");
@@ -79,6 +102,10 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             let solve = r.solve_ms.map(|m| format!("{m:.2}")).unwrap_or_else(|| "-".into());
             let g = r.gpu_ms.map(|g| format!("{:.2}/{:.2}", g.0, g.1)).unwrap_or_else(|| "-".into());
             println!("{:<20} {:>9} {:<20} {:>12.2} {:>10.2} {:>9.3} {:>9} {:>16}", r.scene, r.triangles, r.method, r.msamples_per_s, r.mrays_per_s, r.seconds, solve, g);
+        }
+        println!("specialised vs general kernel (default technique set of each scene):");
+        for (sc, m, s, g) in &spec {
+            println!("  {sc:<20} {m:<10} specialised {s:.2} Msamples/s, general {g:.2} Msamples/s ({:.2}x)", s / g);
         }
         // Optimal-MIS overhead per sample against balance on the same scene.
         for sc in scenes.iter().map(|s| &s.name) {

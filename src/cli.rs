@@ -37,6 +37,8 @@ pub enum Command {
     Render(RenderArgs),
     /// Measure Mrays/s and Msamples/s per method at a fixed size and spp.
     Bench(BenchArgs),
+    /// Scene summary, the kernel variant a render would use, buffer sizes and compile times.
+    Info(InfoArgs),
     /// Merge accumulator files of renders with different seeds and solve once.
     Merge(MergeArgs),
     /// Regenerate the Cornell boxes in DIR (assets/).
@@ -104,6 +106,28 @@ impl RenderArgs {
     fn parse_from<I: IntoIterator<Item = &'static str>>(it: I) -> RenderArgs {
         RenderOnly::parse_from(it).args
     }
+}
+
+#[derive(Args, Debug, Clone)]
+pub struct InfoArgs {
+    pub scene: Option<PathBuf>,
+    #[arg(long, default_value = "optimal")]
+    pub method: String,
+    #[arg(long, value_name = "LIST")]
+    pub techniques: Option<String>,
+    #[arg(long)]
+    pub preset: Option<String>,
+    #[arg(long)]
+    pub samples: Option<String>,
+    #[arg(long)]
+    pub width: Option<u32>,
+    #[arg(long)]
+    pub height: Option<u32>,
+    #[arg(long)]
+    pub aov: bool,
+    /// Do not open a GPU (no compile times).
+    #[arg(long)]
+    pub no_gpu: bool,
 }
 
 #[derive(Args, Debug, Clone)]
@@ -186,6 +210,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Render(a)) => render(&cli.global, &a),
         Some(Command::Bench(b)) => crate::bench::run(&cli.global, &b),
         Some(Command::Merge(m)) => merge(&m),
+        Some(Command::Info(i)) => info(&cli.global, &i),
         Some(Command::GenAssets { dir }) => {
             std::fs::create_dir_all(&dir)?;
             use crate::scene::{cornell::cornell_gltf, many_lights::many_lights_gltf};
@@ -196,6 +221,66 @@ pub fn run(cli: Cli) -> Result<()> {
             Ok(())
         }
     }
+}
+
+fn mib(b: u64) -> String {
+    if b >= 1 << 20 { format!("{:.2} MiB", b as f64 / 1048576.0) } else { format!("{:.1} KiB", b as f64 / 1024.0) }
+}
+
+fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
+    use crate::gpu::{SceneArrays, Variant};
+    let scene = load_scene(a.scene.as_deref())?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    let (width, height) = scene.camera.image_size(a.width, a.height);
+    let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+    let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov };
+    settings.validate()?;
+    let set = settings.technique_set()?;
+    let b = &scene.bvh;
+    println!("scene: {} ({:016x})", scene.name, scene.content_hash());
+    println!("  triangles: {}, materials: {}, textures: {}", scene.triangles.len(), scene.materials.len(), scene.textures.len());
+    println!("  bvh: {} nodes (32 B), depth {}, SAH cost {:.2}", b.nodes.len(), b.depth, b.sah_cost());
+    println!("  emitters: {} ({} emissive triangles), selection grid {:?} ({} distributions)", scene.emitters.len(), scene.emitters.triangle_count(), scene.selection.grid.dims, scene.selection.dists.len());
+    let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
+    println!("render: {}x{}, method {}, techniques {}, estimator {:?}", width, height, settings.method.name(), list.join(","), settings.estimator());
+    let v = Variant::for_render(&scene, &settings);
+    println!("kernel variant: {v}");
+    println!("  composed modules: {}", v.modules().join(", "));
+    println!("buffers:");
+    let arrays = SceneArrays::new(&scene);
+    for (label, bytes) in arrays.sizes(&scene) {
+        println!("  {label:<16} {}", mib(bytes));
+    }
+    let (sums, solved) = Renderer::per_pixel_bytes(&settings)?;
+    println!("  {:<16} {} ({} floats per pixel){}", "sums", mib(sums), sums / 4 / (width as u64 * height as u64), if settings.estimator() == crate::settings::Estimator::Heuristic { ", no A/b" } else { "" });
+    println!("  {:<16} {}", "solved", mib(solved));
+    if !a.no_gpu {
+        let gpu = open_gpu(g)?;
+        let pl = Pipelines::new(&gpu)?;
+        let r = Renderer::new(&gpu, &pl, &scene)?;
+        let tiny = Settings { width: 1, height: 1, ..settings.clone() };
+        // Backends such as lavapipe compile at the first dispatch: time both.
+        let mut times = Vec::new();
+        for variant in [v, Variant::GENERAL] {
+            let (_, create) = pl.sample.pipeline_timed(&gpu, variant)?;
+            let t0 = std::time::Instant::now();
+            let mut p = r.start_with_variant(&tiny, variant)?;
+            p.step(1)?;
+            times.push((create, t0.elapsed().as_secs_f64()));
+        }
+        println!(
+            "compile ({}): this variant {:.2} s create + {:.2} s first dispatch; general kernel {:.2} s + {:.2} s; wgpu pipeline cache {}",
+            gpu.info.name,
+            times[0].0,
+            times[0].1,
+            times[1].0,
+            times[1].1,
+            if gpu.features.contains(wgpu::Features::PIPELINE_CACHE) { "on" } else { "unsupported" }
+        );
+    }
+    Ok(())
 }
 
 fn merge(m: &MergeArgs) -> Result<()> {

@@ -44,6 +44,18 @@ impl<'a> Renderer<'a> {
         }))
     }
 
+    /// Bytes of the per-pixel buffers a render allocates: (sums, solved).
+    /// Heuristic methods (and single techniques) keep only RGB + count per
+    /// pixel: no A, b, ΣW and no solved buffer (a 16-byte placeholder binding).
+    pub fn per_pixel_bytes(settings: &Settings) -> Result<(u64, u64)> {
+        let set = settings.technique_set()?;
+        let e = settings.estimator();
+        let px = settings.width as u64 * settings.height as u64;
+        let sums = px * sums_stride_aov(e, set.len(), settings.aov) as u64 * 4;
+        let solved = if e == Estimator::Heuristic { 16 } else { px * solved_stride(set.len()) as u64 * 4 };
+        Ok((sums, solved))
+    }
+
     /// Start a render with the kernel specialised for it.
     pub fn start(&self, settings: &Settings) -> Result<Progressive<'_, 'a>> {
         self.start_with_variant(settings, Variant::for_render(self.scene, settings))
@@ -59,10 +71,10 @@ impl<'a> Renderer<'a> {
             bail!("kernel variant {variant} cannot run this render");
         }
         let n = set.len();
-        let pixels = settings.width as u64 * settings.height as u64;
         let stride = sums_stride_aov(estimator, n, settings.aov);
-        let sums = self.storage("sums", pixels * stride as u64)?;
-        let solved = self.storage("solved", if estimator == Estimator::Heuristic { 4 } else { pixels * solved_stride(n) as u64 })?;
+        let (sums_bytes, solved_bytes) = Self::per_pixel_bytes(settings)?;
+        let sums = self.storage("sums", sums_bytes / 4)?;
+        let solved = self.storage("solved", solved_bytes / 4)?;
         let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved);

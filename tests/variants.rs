@@ -1,0 +1,67 @@
+//! Scene-specialised kernels: the same image as the general kernel, buffers
+//! sized for what is used, `omis info`.
+
+mod common;
+
+use common::gpu;
+use omis::gpu::Variant;
+use omis::render::Renderer;
+use omis::scene::Scene;
+use omis::settings::{Method, Settings};
+
+/// Specialised and general kernels give the same image within float noise
+/// (same random numbers; only the code that a scene does not need differs).
+#[test]
+fn specialised_and_general_kernels_agree() {
+    let g = gpu();
+    for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights()] {
+        let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        for m in [Method::Power, Method::Optimal] {
+            let s = Settings { seed: 3, samples: omis::settings::default_techniques(scene.emitters.len()).into_iter().map(|t| (t, 1)).collect(), ..Settings::new(24, 16, 8, m) };
+            let v = Variant::for_render(&scene, &s);
+            assert_ne!(v, Variant::GENERAL);
+            let run = |variant: Variant| {
+                let mut p = r.start_with_variant(&s, variant).unwrap();
+                p.step(s.spp).unwrap();
+                p.image().unwrap()
+            };
+            let (a, b) = (run(v), run(Variant::GENERAL));
+            for (x, y) in a.pixels.iter().zip(&b.pixels) {
+                for c in 0..3 {
+                    assert!((x[c] - y[c]).abs() <= 1e-4 * x[c].abs().max(y[c].abs()) + 1e-6, "{} {}: {x:?} vs {y:?}", scene.name, m.name());
+                }
+            }
+        }
+        // A variant that lacks a feature the render needs is refused.
+        let s = Settings::new(8, 8, 1, Method::Optimal);
+        let lean = Variant { optimal: false, ..Variant::for_render(&scene, &s) };
+        assert!(r.start_with_variant(&s, lean).is_err());
+    }
+}
+
+/// Heuristic methods and single techniques allocate no A/b/ΣW sums and no
+/// solved buffer; optimal sizes them for its N techniques.
+#[test]
+fn buffers_are_sized_for_what_is_used() {
+    let px = 32 * 32;
+    let (h, hs) = Renderer::per_pixel_bytes(&Settings::new(32, 32, 1, Method::Power)).unwrap();
+    assert_eq!((h, hs), (px * 16, 16));
+    let (o, os) = Renderer::per_pixel_bytes(&Settings::new(32, 32, 1, Method::Single(omis::mis::Technique::Bsdf))).unwrap();
+    assert_eq!((o, os), (px * 16, 16));
+    let mut s3 = Settings::new(32, 32, 1, Method::Optimal);
+    s3.samples = omis::settings::default_techniques(24).into_iter().map(|t| (t, 1)).collect();
+    let (o3, os3) = Renderer::per_pixel_bytes(&s3).unwrap();
+    // N = 3: 7 + 3 + 6 + 9 floats, solved 4 + 9.
+    assert_eq!((o3, os3), (px * 25 * 4, px * 13 * 4));
+}
+
+#[test]
+fn info_prints_the_variant_buffers_and_compile_times() {
+    let xdg = std::env::temp_dir();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_omis")).args(["info", "--method", "power"]).env("XDG_RUNTIME_DIR", &xdg).output().unwrap();
+    let s = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    for needle in ["triangles: 32", "SAH cost", "kernel variant: ggx=off textures=off selection-tables=off optimal-sums=off", "ggx_none.wgsl", "no A/b", "first dispatch"] {
+        assert!(s.contains(needle), "'{needle}' in:\n{s}");
+    }
+}
