@@ -10,6 +10,10 @@ override HAS_GGX: bool = true;
 override HAS_TEXTURES: bool = true;
 override HAS_OPTIMAL: bool = true;
 override HAS_AOV: bool = true;
+// Estimator fixed at pipeline build (EST_*), or ANY_ESTIMATOR: read the parameters.
+const ANY_ESTIMATOR: u32 = 99u;
+override FIXED_ESTIMATOR: u32 = 99u;
+fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY_ESTIMATOR); }
 // Number of techniques when fixed at pipeline build (loops unroll), 0 = any.
 override N_TECHNIQUES: u32 = 0u;
 const MAX_TECHNIQUES: u32 = 8u;

@@ -165,8 +165,8 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
 fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
     let pixel = py * params.width + px;
     let base = pixel * params.stride;
-    let optimal = HAS_OPTIMAL && params.estimator != EST_HEURISTIC;
-    let progressive = HAS_OPTIMAL && params.estimator == EST_PROGRESSIVE;
+    let optimal = HAS_OPTIMAL && estimator() != EST_HEURISTIC;
+    let progressive = HAS_OPTIMAL && estimator() == EST_PROGRESSIVE;
     var total = vec3f(0.0);
     var sh: Shading;
     // Technique of the current job and samples left of it.

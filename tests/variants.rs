@@ -61,7 +61,7 @@ fn info_prints_the_variant_buffers_and_compile_times() {
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_omis")).args(["info", "--method", "power"]).env("XDG_RUNTIME_DIR", &xdg).output().unwrap();
     let s = String::from_utf8_lossy(&out.stdout);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    for needle in ["triangles: 32", "SAH cost", "kernel variant: ggx=off textures=off selection-tables=off optimal-sums=off", "ggx_none.wgsl", "no A/b", "first dispatch"] {
+    for needle in ["triangles: 32", "SAH cost", "kernel variant: ggx=off textures=off selection-tables=off optimal-sums=off aov-sums=off estimator=heuristic techniques=2", "ggx_none.wgsl", "no A/b", "first dispatch"] {
         assert!(s.contains(needle), "'{needle}' in:\n{s}");
     }
 }

@@ -8,6 +8,9 @@ use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
 use std::fmt;
 
+/// `Variant::estimator` of a kernel that reads the estimator from its parameters.
+pub const ANY_ESTIMATOR: u32 = 99;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
     /// Some material has a specular lobe (metallic > 0 or specularFactor > 0).
@@ -20,13 +23,15 @@ pub struct Variant {
     pub optimal: bool,
     /// The AOV sums are accumulated.
     pub aov: bool,
+    /// The estimator (`Estimator as u32`), or `ANY_ESTIMATOR`.
+    pub estimator: u32,
     /// Techniques fixed at build time (0: any number, read from the parameters).
     pub n_techniques: u32,
 }
 
 impl Variant {
     /// Everything on: valid for every scene and method.
-    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, n_techniques: 0 };
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0 };
 
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
@@ -37,12 +42,13 @@ impl Variant {
             many_emitters: scene.emitters.len() > 1,
             optimal: est != Estimator::Heuristic,
             aov: settings.aov && est != Estimator::Heuristic,
+            estimator: est as u32,
             n_techniques: settings.technique_set().map(|s| s.len() as u32).unwrap_or(0),
         }
     }
 
     /// The pipeline-overridable constants.
-    pub fn constants(&self) -> [(&'static str, f64); 5] {
+    pub fn constants(&self) -> [(&'static str, f64); 6] {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         [
             ("HAS_GGX", b(self.ggx)),
@@ -50,6 +56,7 @@ impl Variant {
             ("HAS_OPTIMAL", b(self.optimal)),
             ("HAS_AOV", b(self.aov)),
             ("N_TECHNIQUES", self.n_techniques as f64),
+            ("FIXED_ESTIMATOR", self.estimator as f64),
         ]
     }
 
@@ -69,6 +76,7 @@ impl Variant {
             && (self.optimal || !other.optimal)
             && (self.aov || !other.aov)
             && (self.n_techniques == 0 || self.n_techniques == other.n_techniques)
+            && (self.estimator == ANY_ESTIMATOR || self.estimator == other.estimator)
     }
 }
 
@@ -77,12 +85,18 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} techniques={}",
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
             on(self.optimal),
             on(self.aov),
+            match self.estimator {
+                0 => "heuristic",
+                1 => "optimal",
+                2 => "progressive",
+                _ => "any",
+            },
             if self.n_techniques == 0 { "any".to_string() } else { self.n_techniques.to_string() }
         )
     }
