@@ -250,6 +250,15 @@ impl Progressive<'_, '_> {
         Ok(out)
     }
 
+    /// Overwrite the per-pixel sums (tests of the solve pass on chosen A, b).
+    pub fn write_sums(&self, data: &[f32]) -> Result<()> {
+        if (data.len() * 4) as u64 > self.sums.size() {
+            bail!("{} sums for a buffer of {} bytes", data.len(), self.sums.size());
+        }
+        self.r.gpu.queue.write_buffer(&self.sums, 0, bytemuck::cast_slice(data));
+        Ok(())
+    }
+
     /// The raw per-pixel sums (layout in `gpu::layout`).
     pub fn sums(&self) -> Result<Vec<f32>> {
         self.read(&self.sums, None)
