@@ -5,6 +5,10 @@
 // λ > EIGEN_REL_TOL·λ_max; non-finite input or output → α = 0 (balance).
 
 const EIGEN_REL_TOL: f32 = 1e-5;
+// α is fitted only once a pixel has this many camera samples per technique;
+// before, the direct estimator would fit α to a handful of samples (biased,
+// wildly noisy at 1 spp) and the balance estimate (α = 0) is used.
+const MIN_SAMPLES_PER_TECHNIQUE: f32 = 4.0;
 const JACOBI_SWEEPS: u32 = 12u;
 
 struct SolveParams {
@@ -37,7 +41,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     var v: array<f32, 64>;
     var d: array<f32, 8>;
     var b: array<vec3f, 8>;
-    var ok = count > 0.0;
+    var ok = count >= MIN_SAMPLES_PER_TECHNIQUE * f32(n);
     let bbase = base + 7u + n + (n * (n + 1u)) / 2u;
     for (var j = 0u; j < n; j++) {
         b[j] = vec3f(sums[bbase + 3u * j], sums[bbase + 3u * j + 1u], sums[bbase + 3u * j + 2u]);

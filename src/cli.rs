@@ -41,6 +41,16 @@ pub enum Command {
     Info(InfoArgs),
     /// Merge accumulator files of renders with different seeds and solve once.
     Merge(MergeArgs),
+    /// Every stress scene × method: NaN/Inf count, relMSE, fallback fraction.
+    Stress {
+        #[arg(long, default_value_t = 32)]
+        size: u32,
+        #[arg(long, default_value_t = 16)]
+        spp: u32,
+        /// spp of the CPU f64 reference.
+        #[arg(long, default_value_t = 512)]
+        reference_spp: u32,
+    },
     /// Regenerate the Cornell boxes in DIR (assets/).
     #[command(hide = true)]
     GenAssets { dir: PathBuf },
@@ -211,10 +221,21 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench(b)) => crate::bench::run(&cli.global, &b),
         Some(Command::Merge(m)) => merge(&m),
         Some(Command::Info(i)) => info(&cli.global, &i),
+        Some(Command::Stress { size, spp, reference_spp }) => {
+            let gpu = open_gpu(&cli.global)?;
+            let rows = crate::stress::run(&gpu, size, spp, reference_spp)?;
+            crate::stress::print(&rows);
+            Ok(())
+        }
         Some(Command::GenAssets { dir }) => {
             std::fs::create_dir_all(&dir)?;
             use crate::scene::{cornell::cornell_gltf, many_lights::many_lights_gltf};
-            for (name, text) in [("cornell.gltf", cornell_gltf(false)), ("cornell-glossy.gltf", cornell_gltf(true)), ("many-lights.gltf", many_lights_gltf())] {
+            let mut files = vec![("cornell.gltf".to_string(), cornell_gltf(false)), ("cornell-glossy.gltf".into(), cornell_gltf(true)), ("many-lights.gltf".into(), many_lights_gltf())];
+            std::fs::create_dir_all(dir.join("stress"))?;
+            for (name, text) in crate::scene::stress::stress_scenes() {
+                files.push((format!("stress/{name}.gltf"), text));
+            }
+            for (name, text) in files {
                 let p = dir.join(name);
                 std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
             }

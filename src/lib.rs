@@ -12,3 +12,4 @@ pub mod output;
 pub mod bench;
 pub mod cli;
 pub mod accum;
+pub mod stress;

@@ -7,7 +7,7 @@ mod common;
 use common::{block_means, block_vars, gpu};
 use omis::gpu::layout::{a_index, b_index, solved_stride, sums_stride, SUM_FS, SUM_W};
 use omis::gpu::{AtomicMode, Pipelines};
-use omis::mis::optimal::{solve, OptimalSums};
+use omis::mis::optimal::OptimalSums;
 use omis::mis::MAX_TECHNIQUES;
 use omis::reference;
 use omis::render::Renderer;
@@ -108,7 +108,7 @@ fn gpu_alpha_and_f_match_the_f64_solve_of_the_same_sums() {
         let mut checked = 0;
         for px in 0..(24 * 24) {
             let o = unpack(&sums, px, n);
-            let cpu = solve(n, &o.a, &o.b);
+            let cpu = o.solve();
             let out = &solved[px * st..(px + 1) * st];
             assert!(out.iter().all(|v| v.is_finite() || *v == 3.0e38), "pixel {px}: {out:?}");
             let ga: Vec<f64> = (0..3 * n).map(|i| out[4 + i] as f64).collect();

@@ -164,7 +164,7 @@ fn gpu_solve_on_stiff_and_extreme_systems() {
         let mut data = vec![0f32; all.len() * st];
         for (px, (_, _, a, b, _)) in all.iter().enumerate() {
             let d = &mut data[px * st..(px + 1) * st];
-            d[3] = 1.0;
+            d[3] = 1000.0;
             for j in 0..n {
                 for k in j..n {
                     d[a_index(n, j, k)] = a[j][k] as f32;

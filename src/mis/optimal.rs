@@ -16,7 +16,8 @@
 //! cyclic Jacobi eigen-decomposition Â = V Λ Vᵀ; pseudo-inverse that keeps
 //! eigenvalues λ > `EIGEN_REL_TOL` · λ_max; α = D V Λ⁺ Vᵀ D b. The condition
 //! estimate is λ_max / λ_min of Â (∞ when an eigenvalue was dropped).
-//! Non-finite sums or a non-finite α fall back to α = 0, the balance estimate.
+//! Non-finite sums or a non-finite α fall back to α = 0, the balance estimate,
+//! and so do pixels with fewer than 4 camera samples per technique.
 
 use super::{SampleRecord, MAX_TECHNIQUES};
 use glam::DVec3;
@@ -26,6 +27,10 @@ use glam::DVec3;
 pub const EIGEN_REL_TOL: f64 = 1e-5;
 /// Cyclic Jacobi sweeps (converges quadratically; 8×8 needs ≲ 8).
 pub const JACOBI_SWEEPS: usize = 12;
+/// α is fitted only once a pixel holds this many camera samples per
+/// technique (M ≥ 4 N); before, the balance estimate (α = 0) is used: fitted
+/// to a handful of samples the direct estimator is biased and very noisy.
+pub const MIN_SAMPLES_PER_TECHNIQUE: f64 = 4.0;
 
 /// Per-pixel sums of the optimal-MIS estimators.
 #[derive(Clone, Debug, PartialEq)]
@@ -85,8 +90,12 @@ impl OptimalSums {
         }
     }
 
-    /// The robust solve of A α = b (see the module documentation).
+    /// The robust solve of A α = b (see the module documentation), or the
+    /// balance fallback while M < `MIN_SAMPLES_PER_TECHNIQUE` · N.
     pub fn solve(&self) -> Solution {
+        if self.count < MIN_SAMPLES_PER_TECHNIQUE * self.n as f64 {
+            return Solution { alpha: [DVec3::ZERO; MAX_TECHNIQUES], cond: f64::INFINITY, fallback: true };
+        }
         solve(self.n, &self.a, &self.b)
     }
 

@@ -107,25 +107,57 @@ pub(super) fn lambert(name: &str, rgb: V3) -> Value {
     })
 }
 
+/// Parameters of a Cornell-box variant (the shipped boxes and the stress
+/// scenes of `scene::stress`).
+#[derive(Clone, Debug)]
+pub struct CornellOptions {
+    /// Half sizes of the light quad (x, z) and its emissive strength.
+    pub light_half: [f32; 2],
+    pub light_strength: f32,
+    /// GGX metal blocks and a glossy back wall, with the blocks' roughness.
+    pub glossy: Option<(f32, f32)>,
+    /// Camera node translation, rotation (quaternion) and vertical fov.
+    pub camera: ([f32; 3], [f32; 4], f32),
+    /// An emitter enclosed by the tall block: it lights nothing.
+    pub occluded_emitter: bool,
+}
+
+impl CornellOptions {
+    pub fn standard(glossy: bool) -> CornellOptions {
+        CornellOptions {
+            light_half: if glossy { [0.0625, 0.05] } else { [0.25, 0.2] },
+            light_strength: if glossy { 240.0 } else { 15.0 },
+            glossy: if glossy { Some((0.25, 0.1)) } else { None },
+            camera: ([0.0, 1.0, 3.9], [0.0, 0.0, 0.0, 1.0], 0.6911),
+            occluded_emitter: false,
+        }
+    }
+}
+
 /// The glTF text of the Cornell box (`glossy`: GGX metal blocks, a glossy back
 /// wall and a light of a quarter of the side at the same power).
 pub fn cornell_gltf(glossy: bool) -> String {
+    cornell_with(&CornellOptions::standard(glossy))
+}
+
+/// A Cornell-box variant.
+pub fn cornell_with(o: &CornellOptions) -> String {
     let mut b = Builder::new();
     let mut materials = vec![
         lambert("white", [0.73, 0.73, 0.73]),
         lambert("red", [0.63, 0.065, 0.05]),
         lambert("green", [0.14, 0.45, 0.091]),
     ];
-    let (half, strength) = if glossy { ([0.0625f32, 0.05f32], 240.0f32) } else { ([0.25, 0.2], 15.0) };
+    let (half, strength) = (o.light_half, o.light_strength);
     materials.push(json!({
         "name": "light",
         "pbrMetallicRoughness": { "baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0 },
         "emissiveFactor": [1.0, 0.85, 0.6],
         "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": strength }, "KHR_materials_specular": { "specularFactor": 0.0 } }
     }));
-    let block_materials = if glossy {
-        materials.push(json!({ "name": "gold", "pbrMetallicRoughness": { "baseColorFactor": [1.0, 0.78, 0.34, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.25 } }));
-        materials.push(json!({ "name": "steel", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.8, 0.85, 1.0], "metallicFactor": 1.0, "roughnessFactor": 0.1 } }));
+    let block_materials = if let Some((r_gold, r_steel)) = o.glossy {
+        materials.push(json!({ "name": "gold", "pbrMetallicRoughness": { "baseColorFactor": [1.0, 0.78, 0.34, 1.0], "metallicFactor": 1.0, "roughnessFactor": r_gold } }));
+        materials.push(json!({ "name": "steel", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.8, 0.85, 1.0], "metallicFactor": 1.0, "roughnessFactor": r_steel } }));
         materials.push(json!({ "name": "glossy-white", "pbrMetallicRoughness": { "baseColorFactor": [0.73, 0.73, 0.73, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.3 } }));
         (4, 5, 6)
     } else {
@@ -164,7 +196,24 @@ pub fn cornell_gltf(glossy: bool) -> String {
     }
     nodes.push(json!({ "name": "short", "mesh": short_block, "translation": [0.33, 0.3, 0.3], "rotation": rot_y(-17.0), "scale": [0.6, 0.6, 0.6] }));
     nodes.push(json!({ "name": "tall", "mesh": tall_block, "translation": [-0.33, 0.6, -0.3], "rotation": rot_y(17.0), "scale": [0.6, 1.2, 0.6] }));
-    nodes.push(json!({ "name": "camera", "camera": 0, "translation": [0.0, 1.0, 3.9] }));
+    if o.occluded_emitter {
+        // Under the tall block (which has no bottom face), facing up into it.
+        materials.push(json!({
+            "name": "hidden-light",
+            "pbrMetallicRoughness": { "baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0 },
+            "emissiveFactor": [1.0, 1.0, 1.0],
+            "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": 50.0 }, "KHR_materials_specular": { "specularFactor": 0.0 } }
+        }));
+        let (cx, cz, e) = (-0.33f32, -0.3f32, 0.1f32);
+        let m = b.mesh("hidden-light", &[([[cx - e, 0.01, cz - e], [cx + e, 0.01, cz - e], [cx + e, 0.01, cz + e], [cx - e, 0.01, cz + e]], up)], materials.len() - 1);
+        nodes.push(json!({ "mesh": m }));
+    }
+    let (ct, cr, _) = o.camera;
+    if cr == [0.0, 0.0, 0.0, 1.0] {
+        nodes.push(json!({ "name": "camera", "camera": 0, "translation": ct }));
+    } else {
+        nodes.push(json!({ "name": "camera", "camera": 0, "translation": ct, "rotation": cr }));
+    }
     let used = json!(["KHR_materials_emissive_strength", "KHR_materials_specular"]);
     let doc = json!({
         "asset": { "version": "2.0", "generator": "omis cornell generator (src/scene/cornell.rs)" },
@@ -172,7 +221,7 @@ pub fn cornell_gltf(glossy: bool) -> String {
         "scene": 0,
         "scenes": [{ "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
         "nodes": nodes,
-        "cameras": [{ "type": "perspective", "perspective": { "yfov": 0.6911, "aspectRatio": 1.0, "znear": 0.01 } }],
+        "cameras": [{ "type": "perspective", "perspective": { "yfov": o.camera.2 as f64, "aspectRatio": 1.0, "znear": 0.01 } }],
         "meshes": b.meshes,
         "materials": materials,
         "accessors": b.accessors,

@@ -12,12 +12,17 @@ use serde_json::json;
 
 pub const LAMPS: usize = 24;
 
-/// Strength of lamp k: 0.05 · 10^(4k/23), so 0.05 … 500.
-pub fn lamp_strength(k: usize) -> f32 {
-    0.05 * 10f32.powf(4.0 * k as f32 / (LAMPS - 1) as f32)
+/// Strength of lamp k of n: 0.05 · 10^(4k/(n−1)), so 0.05 … 500.
+pub fn lamp_strength(k: usize, n: usize) -> f32 {
+    0.05 * 10f32.powf(4.0 * k as f32 / (n - 1) as f32)
 }
 
 pub fn many_lights_gltf() -> String {
+    many_lights_with(LAMPS)
+}
+
+/// The corridor with `lamps` lamps (a multiple of 4: the same number per room).
+pub fn many_lights_with(lamps: usize) -> String {
     let mut b = Builder::new();
     let mut materials = vec![
         lambert("wall", [0.7, 0.7, 0.68]),
@@ -55,10 +60,12 @@ pub fn many_lights_gltf() -> String {
     // Lamps: 6 per room in two rows, strengths interleaved so every room
     // mixes bright and dim ones; one material and one primitive per lamp.
     let h = 0.09f32;
-    for k in 0..LAMPS {
-        let slot = (k * 7) % LAMPS;
-        let (room, i) = (slot / 6, slot % 6);
-        let x = room as f32 * 3.0 + 0.6 + (i / 2) as f32 * 0.9;
+    let per = lamps / 4;
+    let stride = (1..lamps).find(|s| gcd(*s, lamps) == 1 && *s >= 7).unwrap_or(1);
+    for k in 0..lamps {
+        let slot = (k * stride) % lamps;
+        let (room, i) = (slot / per, slot % per);
+        let x = room as f32 * 3.0 + 0.6 + (i / 2) as f32 * (1.8 / ((per / 2).max(2) - 1) as f32);
         let z = if i % 2 == 0 { -0.8 } else { 0.8 };
         let y = y1 - 0.02;
         let tint = [[1.0, 0.85, 0.6], [0.7, 0.8, 1.0], [1.0, 0.95, 0.9]][k % 3];
@@ -66,7 +73,7 @@ pub fn many_lights_gltf() -> String {
             "name": format!("lamp{k}"),
             "pbrMetallicRoughness": { "baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0 },
             "emissiveFactor": tint,
-            "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": lamp_strength(k) }, "KHR_materials_specular": { "specularFactor": 0.0 } }
+            "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": lamp_strength(k, lamps) }, "KHR_materials_specular": { "specularFactor": 0.0 } }
         }));
         let m = b.mesh(&format!("lamp{k}"), &[q([[x - h, y, z - h], [x + h, y, z - h], [x + h, y, z + h], [x - h, y, z + h]], down)], materials.len() - 1);
         nodes.push(json!({ "mesh": m }));
@@ -87,4 +94,8 @@ pub fn many_lights_gltf() -> String {
         "buffers": [{ "byteLength": b.bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&b.bin)) }],
     });
     serde_json::to_string_pretty(&doc).expect("json") + "\n"
+}
+
+fn gcd(a: usize, b: usize) -> usize {
+    if b == 0 { a } else { gcd(b, a % b) }
 }

@@ -12,6 +12,7 @@ pub mod many_lights;
 mod emitters;
 mod gltf_load;
 pub mod selection;
+pub mod stress;
 pub mod material;
 mod texture;
 
