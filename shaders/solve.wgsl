@@ -4,11 +4,15 @@
 // Jacobi scaling, cyclic Jacobi eigen-decomposition, pseudo-inverse keeping
 // λ > EIGEN_REL_TOL·λ_max; non-finite input or output → α = 0 (balance).
 
-const EIGEN_REL_TOL: f32 = 1e-5;
+// The solve's float type: f32 (portable default) or f64 where the adapter
+// has SHADER_F64 (src/gpu/solve_pass.rs swaps this line).
+alias real = f32;
+
+const EIGEN_REL_TOL: real = 1e-5;
 // α is fitted only once a pixel has this many camera samples per technique;
 // before, the direct estimator would fit α to a handful of samples (biased,
 // wildly noisy at 1 spp) and the balance estimate (α = 0) is used.
-const MIN_SAMPLES_PER_TECHNIQUE: f32 = 4.0;
+const MIN_SAMPLES_PER_TECHNIQUE: real = 4.0;
 const JACOBI_SWEEPS: u32 = 12u;
 
 struct SolveParams {
@@ -26,7 +30,7 @@ fn a_index(j: u32, k: u32) -> u32 {
     return 7u + sp.n + j * sp.n - (j * (j + 1u)) / 2u + k;
 }
 
-fn finite(x: f32) -> bool { return x == x && abs(x) < 3.0e38; }
+fn finite(x: real) -> bool { return x == x && abs(x) < 3.0e38; }
 
 @compute @workgroup_size(64, 1, 1)
 fn solve(@builtin(global_invocation_id) gid: vec3u) {
@@ -36,18 +40,18 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     let n = sp.n;
     let base = pixel * sp.stride;
     let out = pixel * (4u + 3u * n);
-    let count = sums[base + 3u];
-    var m: array<f32, 64>;
-    var v: array<f32, 64>;
-    var d: array<f32, 8>;
-    var b: array<vec3f, 8>;
-    var ok = count >= MIN_SAMPLES_PER_TECHNIQUE * f32(n);
+    let count = real(sums[base + 3u]);
+    var m: array<real, 64>;
+    var v: array<real, 64>;
+    var d: array<real, 8>;
+    var b: array<vec3<real>, 8>;
+    var ok = count >= MIN_SAMPLES_PER_TECHNIQUE * real(n);
     let bbase = base + 7u + n + (n * (n + 1u)) / 2u;
     for (var j = 0u; j < n; j++) {
-        b[j] = vec3f(sums[bbase + 3u * j], sums[bbase + 3u * j + 1u], sums[bbase + 3u * j + 2u]);
+        b[j] = vec3<real>(vec3f(sums[bbase + 3u * j], sums[bbase + 3u * j + 1u], sums[bbase + 3u * j + 2u]));
         ok = ok && finite(b[j].x) && finite(b[j].y) && finite(b[j].z);
         for (var k = j; k < n; k++) {
-            let a = sums[base + a_index(j, k)];
+            let a = real(sums[base + a_index(j, k)]);
             ok = ok && finite(a);
             m[j * 8u + k] = a;
             m[k * 8u + j] = a;
@@ -56,17 +60,17 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     // Jacobi scaling Â = D A D.
     for (var j = 0u; j < n; j++) {
         let ajj = m[j * 8u + j];
-        d[j] = select(0.0, inverseSqrt(ajj), ajj > 0.0);
+        d[j] = select(real(0.0), inverseSqrt(ajj), ajj > 0.0);
     }
     for (var j = 0u; j < n; j++) {
         for (var k = 0u; k < n; k++) {
             m[j * 8u + k] *= d[j] * d[k];
-            v[j * 8u + k] = select(0.0, 1.0, j == k);
+            v[j * 8u + k] = select(real(0.0), real(1.0), j == k);
         }
     }
     // Cyclic Jacobi eigenvalue algorithm.
     for (var sweep = 0u; sweep < JACOBI_SWEEPS; sweep++) {
-        var off = 0.0;
+        var off = real(0.0);
         for (var p = 0u; p < n; p++) {
             for (var q = p + 1u; q < n; q++) { off += m[p * 8u + q] * m[p * 8u + q]; }
         }
@@ -76,7 +80,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
                 let mpq = m[p * 8u + q];
                 if (mpq == 0.0) { continue; }
                 let theta = (m[q * 8u + q] - m[p * 8u + p]) / (2.0 * mpq);
-                var t = 1.0;
+                var t = real(1.0);
                 if (theta != 0.0) { t = sign(theta) / (abs(theta) + sqrt(theta * theta + 1.0)); }
                 let c = inverseSqrt(t * t + 1.0);
                 let s = t * c;
@@ -101,17 +105,17 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
             }
         }
     }
-    var lmax = 0.0;
+    var lmax = real(0.0);
     for (var j = 0u; j < n; j++) { lmax = max(lmax, m[j * 8u + j]); }
     ok = ok && lmax > 0.0;
-    var alpha: array<vec3f, 8>;
-    var kept_min = 3.0e38;
+    var alpha: array<vec3<real>, 8>;
+    var kept_min = real(3.0e38);
     var dropped = false;
     for (var e = 0u; e < n; e++) {
         let l = m[e * 8u + e];
         if (l <= EIGEN_REL_TOL * lmax) { dropped = true; continue; }
         kept_min = min(kept_min, l);
-        var proj = vec3f(0.0);
+        var proj = vec3<real>(0.0);
         for (var j = 0u; j < n; j++) { proj += b[j] * (d[j] * v[j * 8u + e]); }
         proj /= l;
         for (var j = 0u; j < n; j++) { alpha[j] += proj * (d[j] * v[j * 8u + e]); }
@@ -120,35 +124,35 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
         ok = ok && finite(alpha[j].x) && finite(alpha[j].y) && finite(alpha[j].z);
         if (d[j] == 0.0) { dropped = true; }
     }
-    var cond = -1.0;
+    var cond = real(-1.0);
     if (!ok) {
-        for (var j = 0u; j < n; j++) { alpha[j] = vec3f(0.0); }
+        for (var j = 0u; j < n; j++) { alpha[j] = vec3<real>(0.0); }
     } else if (dropped) {
         cond = 3.0e38;
     } else {
         cond = lmax / kept_min;
     }
     // Eq. 16: F = Σ Le / M + Σ α + (Σ f S − α·Σ W) / M.
-    var f = vec3f(0.0);
+    var f = vec3<real>(0.0);
     if (count > 0.0) {
-        var sa = vec3f(0.0);
-        var aw = vec3f(0.0);
+        var sa = vec3<real>(0.0);
+        var aw = vec3<real>(0.0);
         for (var j = 0u; j < n; j++) {
             sa += alpha[j];
-            aw += alpha[j] * sums[base + 7u + j];
+            aw += alpha[j] * real(sums[base + 7u + j]);
         }
-        let le = vec3f(sums[base], sums[base + 1u], sums[base + 2u]);
-        let fs = vec3f(sums[base + 4u], sums[base + 5u], sums[base + 6u]);
+        let le = vec3<real>(vec3f(sums[base], sums[base + 1u], sums[base + 2u]));
+        let fs = vec3<real>(vec3f(sums[base + 4u], sums[base + 5u], sums[base + 6u]));
         f = le / count + sa + (fs - aw) / count;
         if (!(finite(f.x) && finite(f.y) && finite(f.z))) { f = (le + fs) / count; cond = -1.0; }
     }
-    solved[out] = f.x;
-    solved[out + 1u] = f.y;
-    solved[out + 2u] = f.z;
-    solved[out + 3u] = cond;
+    solved[out] = f32(f.x);
+    solved[out + 1u] = f32(f.y);
+    solved[out + 2u] = f32(f.z);
+    solved[out + 3u] = f32(min(cond, real(3.0e38)));
     for (var j = 0u; j < n; j++) {
-        solved[out + 4u + 3u * j] = alpha[j].x;
-        solved[out + 5u + 3u * j] = alpha[j].y;
-        solved[out + 6u + 3u * j] = alpha[j].z;
+        solved[out + 4u + 3u * j] = f32(alpha[j].x);
+        solved[out + 5u + 3u * j] = f32(alpha[j].y);
+        solved[out + 6u + 3u * j] = f32(alpha[j].z);
     }
 }

@@ -148,6 +148,71 @@ fn cpu_solve_on_stiff_and_extreme_systems() {
     }
 }
 
+/// Run the GPU solve pass of `pipelines` on every case of size n; α per case.
+fn gpu_alphas(pipelines: &omis::gpu::Pipelines, n: usize) -> Vec<(String, Mat, Vecs, Option<Vecs>, Vecs, [f32; 4])> {
+    let g = gpu();
+    let scene = Scene::cornell();
+    let r = Renderer::new(&g.ctx, pipelines, &scene).unwrap();
+    let all: Vec<_> = cases().into_iter().filter(|c| c.1 == n).collect();
+    let mut s = Settings::new(all.len() as u32, 1, 1, Method::Optimal);
+    s.samples = vec![(Technique::LIGHT_POWER, 1); n];
+    let p = r.start(&s).unwrap();
+    let st = sums_stride(Estimator::Optimal, n);
+    let mut data = vec![0f32; all.len() * st];
+    for (px, (_, _, a, b, _)) in all.iter().enumerate() {
+        let d = &mut data[px * st..(px + 1) * st];
+        d[3] = 1000.0;
+        for j in 0..n {
+            for k in j..n {
+                d[a_index(n, j, k)] = a[j][k] as f32;
+            }
+            for c in 0..3 {
+                d[b_index(n, j) + c] = b[j][c] as f32;
+            }
+        }
+    }
+    p.write_sums(&data).unwrap();
+    let out = p.solved().unwrap();
+    all.into_iter()
+        .enumerate()
+        .map(|(px, (name, _, a, b, exact))| {
+            let o = &out[px * solved_stride(n)..];
+            let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
+            for j in 0..n {
+                alpha[j] = DVec3::new(o[4 + 3 * j] as f64, o[5 + 3 * j] as f64, o[6 + 3 * j] as f64);
+            }
+            (name, a, b, exact, alpha, [o[0], o[1], o[2], o[3]])
+        })
+        .collect()
+}
+
+/// Where the adapter has SHADER_F64: the f64 solve pass against the f32 one
+/// on the same (f32) sums. Both meet their bounds; f64 is never worse by more
+/// than rounding, and its gain is bounded by the f32 inputs (README).
+#[test]
+fn gpu_f64_solve_against_f32() {
+    let g = gpu();
+    if !g.ctx.features.contains(wgpu::Features::SHADER_F64) {
+        assert!(std::env::var("CI").is_err(), "lavapipe has SHADER_F64: the f64 solve must be tested in CI");
+        return;
+    }
+    let f64_pl = omis::gpu::Pipelines { sample: omis::gpu::SamplePass::new(&g.ctx, g.pass.sample.mode).unwrap(), solve: omis::gpu::SolvePass::with_precision(&g.ctx, true).unwrap() };
+    let n = 4;
+    let a32 = gpu_alphas(&g.pass, n);
+    let a64 = gpu_alphas(&f64_pl, n);
+    for ((name, a, b, exact, al32, _), (_, _, _, _, al64, f64out)) in a32.iter().zip(&a64) {
+        let cond = 10f64.powi(name[7..].parse().unwrap());
+        check(name, n, a, b, exact, al64, 2e-6 * cond.max(10.0), 1e3, cond);
+        assert!(f64out.iter().all(|v| v.is_finite()));
+        let x = exact.unwrap();
+        let err = |al: &Vecs| (0..n).map(|j| (al[j] - x[j]).abs().max_element()).fold(0.0, f64::max);
+        println!("{name}: |α − x| f32 solve {:.2e}, f64 solve {:.2e}", err(al32), err(al64));
+        if cond <= 1e4 {
+            assert!(err(al64) <= err(al32) * 1.5 + 1e-6, "{name}: f64 {} vs f32 {}", err(al64), err(al32));
+        }
+    }
+}
+
 /// The GPU solve pass on the same systems (written into the sums buffer).
 #[test]
 fn gpu_solve_on_stiff_and_extreme_systems() {

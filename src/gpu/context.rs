@@ -7,7 +7,8 @@ use anyhow::{anyhow, bail, Result};
 pub const OPTIONAL_FEATURES: wgpu::Features = wgpu::Features::SHADER_FLOAT32_ATOMIC
     .union(wgpu::Features::TIMESTAMP_QUERY)
     .union(wgpu::Features::SUBGROUP)
-    .union(wgpu::Features::PIPELINE_CACHE);
+    .union(wgpu::Features::PIPELINE_CACHE)
+    .union(wgpu::Features::SHADER_F64);
 
 pub struct GpuContext {
     pub adapter: wgpu::Adapter,
@@ -86,6 +87,7 @@ impl GpuContext {
             (wgpu::Features::TIMESTAMP_QUERY, "timestamps"),
             (wgpu::Features::SUBGROUP, "subgroups"),
             (wgpu::Features::PIPELINE_CACHE, "pipeline-cache"),
+            (wgpu::Features::SHADER_F64, "f64"),
         ] {
             if self.features.contains(flag) {
                 f.push(name);

@@ -10,7 +10,7 @@ pub mod variant;
 pub use context::{AdapterChoice, GpuContext, OPTIONAL_FEATURES};
 pub use sample_pass::{params, sample_pass_wgsl, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};
-pub use solve_pass::{SolveBindings, SolveParams, SolvePass};
+pub use solve_pass::{solve_wgsl, SolveBindings, SolveParams, SolvePass};
 pub use variant::Variant;
 
 /// The pipelines of one device, built once and shared by every render.

@@ -315,9 +315,11 @@ mod tests {
                 .unwrap_or_else(|e| panic!("{mode:?}: {e:?}"));
             assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
         }
-        let src = include_str!("../../shaders/solve.wgsl");
-        let module = naga::front::wgsl::parse_str(src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(src)));
-        naga::valid::Validator::new(naga::valid::ValidationFlags::all(), naga::valid::Capabilities::empty()).validate(&module).unwrap();
+        for (f64, caps) in [(false, naga::valid::Capabilities::empty()), (true, naga::valid::Capabilities::FLOAT64)] {
+            let src = crate::gpu::solve_wgsl(f64);
+            let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps).validate(&module).unwrap_or_else(|e| panic!("f64={f64}: {e:?}"));
+        }
     }
 
     /// A diffuse-only, single-light scene's kernel has no GGX code and no

@@ -25,13 +25,28 @@ pub struct SolveBindings {
     pixels: u32,
 }
 
+/// The solve's WGSL in f32 (portable) or f64 (`alias real = f64`).
+pub fn solve_wgsl(f64: bool) -> String {
+    let src = include_str!("../../shaders/solve.wgsl");
+    if f64 { src.replace("alias real = f32;", "alias real = f64;") } else { src.to_string() }
+}
+
 impl SolvePass {
+    /// The portable f32 solve.
     pub fn new(gpu: &GpuContext) -> Result<SolvePass> {
+        Self::with_precision(gpu, false)
+    }
+
+    /// `f64 = true` needs SHADER_F64 (tests compare both; f32 is the default).
+    pub fn with_precision(gpu: &GpuContext, f64: bool) -> Result<SolvePass> {
+        if f64 && !gpu.features.contains(wgpu::Features::SHADER_F64) {
+            return Err(anyhow!("the f64 solve needs SHADER_F64, which '{}' lacks", gpu.info.name));
+        }
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("solve.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(include_str!("../../shaders/solve.wgsl").into()),
+            source: wgpu::ShaderSource::Wgsl(solve_wgsl(f64).into()),
         });
         let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
             binding,
