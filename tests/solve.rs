@@ -216,41 +216,12 @@ fn gpu_f64_solve_against_f32() {
 /// The GPU solve pass on the same systems (written into the sums buffer).
 #[test]
 fn gpu_solve_on_stiff_and_extreme_systems() {
-    let g = gpu();
-    let scene = Scene::cornell();
-    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     for n in [3usize, 4] {
-        let all: Vec<_> = cases().into_iter().filter(|c| c.1 == n).collect();
-        let mut s = Settings::new(all.len() as u32, 1, 1, Method::Optimal);
-        s.samples = vec![(Technique::LIGHT_POWER, 1); n];
-        assert_eq!(s.estimator(), Estimator::Optimal);
-        let p = r.start(&s).unwrap();
-        let st = sums_stride(Estimator::Optimal, n);
-        let mut data = vec![0f32; all.len() * st];
-        for (px, (_, _, a, b, _)) in all.iter().enumerate() {
-            let d = &mut data[px * st..(px + 1) * st];
-            d[3] = 1000.0;
-            for j in 0..n {
-                for k in j..n {
-                    d[a_index(n, j, k)] = a[j][k] as f32;
-                }
-                for c in 0..3 {
-                    d[b_index(n, j) + c] = b[j][c] as f32;
-                }
-            }
-        }
-        p.write_sums(&data).unwrap();
-        let out = p.solved().unwrap();
-        for (px, (name, _, a, b, exact)) in all.iter().enumerate() {
-            let o = &out[px * solved_stride(n)..];
-            let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
-            for j in 0..n {
-                alpha[j] = DVec3::new(o[4 + 3 * j] as f64, o[5 + 3 * j] as f64, o[6 + 3 * j] as f64);
-            }
-            assert!(o[..3].iter().all(|v| v.is_finite()), "{name}: F finite");
+        for (name, a, b, exact, alpha, f) in gpu_alphas(&gpu().pass, n) {
+            assert!(f[..3].iter().all(|v| v.is_finite()), "{name}: F finite");
             let cond = if name.starts_with("cond 1e") { 10f64.powi(name[7..].parse().unwrap()) } else { f64::INFINITY };
             // f32: accurate to ~1e-6·cond up to cond 1e3.
-            check(name, n, a, b, exact, &alpha, 2e-6 * cond.max(10.0), 1e3, cond);
+            check(&name, n, &a, &b, &exact, &alpha, 2e-6 * cond.max(10.0), 1e3, cond);
         }
     }
 }

@@ -30,6 +30,24 @@ impl Builder {
 
     /// Add a mesh made of quads, each given as 4 corners in order around the
     /// quad and the normal its front face must have.
+    /// The finished glTF text: one scene of all `nodes`, one perspective camera.
+    pub fn document(self, generator: &str, nodes: Vec<Value>, materials: Vec<Value>, yfov: f64, aspect: f64) -> String {
+        let doc = json!({
+            "asset": { "version": "2.0", "generator": generator },
+            "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_materials_specular"],
+            "scene": 0,
+            "scenes": [{ "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
+            "nodes": nodes,
+            "cameras": [{ "type": "perspective", "perspective": { "yfov": yfov, "aspectRatio": aspect, "znear": 0.01 } }],
+            "meshes": self.meshes,
+            "materials": materials,
+            "accessors": self.accessors,
+            "bufferViews": self.views,
+            "buffers": [{ "byteLength": self.bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&self.bin)) }],
+        });
+        serde_json::to_string_pretty(&doc).expect("json") + "\n"
+    }
+
     pub fn mesh(&mut self, name: &str, quads: &[([V3; 4], V3)], material: usize) -> usize {
         let mut pos: Vec<V3> = Vec::new();
         let mut uv: Vec<[f32; 2]> = Vec::new();
@@ -214,19 +232,5 @@ pub fn cornell_with(o: &CornellOptions) -> String {
     } else {
         nodes.push(json!({ "name": "camera", "camera": 0, "translation": ct, "rotation": cr }));
     }
-    let used = json!(["KHR_materials_emissive_strength", "KHR_materials_specular"]);
-    let doc = json!({
-        "asset": { "version": "2.0", "generator": "omis cornell generator (src/scene/cornell.rs)" },
-        "extensionsUsed": used,
-        "scene": 0,
-        "scenes": [{ "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
-        "nodes": nodes,
-        "cameras": [{ "type": "perspective", "perspective": { "yfov": o.camera.2 as f64, "aspectRatio": 1.0, "znear": 0.01 } }],
-        "meshes": b.meshes,
-        "materials": materials,
-        "accessors": b.accessors,
-        "bufferViews": b.views,
-        "buffers": [{ "byteLength": b.bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&b.bin)) }],
-    });
-    serde_json::to_string_pretty(&doc).expect("json") + "\n"
+    b.document("omis cornell generator (src/scene/cornell.rs)", nodes, materials, o.camera.2 as f64, 1.0)
 }

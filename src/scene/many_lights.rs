@@ -7,7 +7,7 @@
 //! with a doorway z ∈ [−0.5, 0.5], y ∈ [0, 2.2]. The camera stands in the first
 //! room looking down the corridor (+x).
 
-use super::cornell::{base64, lambert, Builder, V3};
+use super::cornell::{lambert, Builder, V3};
 use serde_json::json;
 
 pub const LAMPS: usize = 24;
@@ -80,20 +80,7 @@ pub fn many_lights_with(lamps: usize) -> String {
     }
     let a = (-90f32).to_radians() * 0.5;
     nodes.push(json!({ "name": "camera", "camera": 0, "translation": [0.35, 1.5, 0.0], "rotation": [0.0, a.sin(), 0.0, a.cos()] }));
-    let doc = json!({
-        "asset": { "version": "2.0", "generator": "omis many-lights generator (src/scene/many_lights.rs)" },
-        "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_materials_specular"],
-        "scene": 0,
-        "scenes": [{ "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
-        "nodes": nodes,
-        "cameras": [{ "type": "perspective", "perspective": { "yfov": 1.0, "aspectRatio": 1.5, "znear": 0.01 } }],
-        "meshes": b.meshes,
-        "materials": materials,
-        "accessors": b.accessors,
-        "bufferViews": b.views,
-        "buffers": [{ "byteLength": b.bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&b.bin)) }],
-    });
-    serde_json::to_string_pretty(&doc).expect("json") + "\n"
+    b.document("omis many-lights generator (src/scene/many_lights.rs)", nodes, materials, 1.0, 1.5)
 }
 
 fn gcd(a: usize, b: usize) -> usize {
