@@ -11,7 +11,7 @@
 //! f64 so that merged files add without further rounding (the GPU sums are
 //! f32; an f64 file costs 2× the size of an f32 one and keeps merges exact).
 
-use crate::gpu::layout::{b_index, solved_stride, sums_stride_aov, technique_image_index, weight_stats_index, SUM_FS, SUM_W};
+use crate::gpu::layout::{solved_stride, sums_stride_aov, technique_image_index, weight_stats_index};
 use crate::mis::optimal::{OptimalSums, Solution};
 use crate::mis::TechniqueSet;
 use crate::render::Image;
@@ -192,19 +192,7 @@ impl Accumulators {
     }
 
     fn pixel_sums(&self, p: usize, n: usize) -> OptimalSums {
-        let s = &self.data[p * self.header.stride..];
-        let mut o = OptimalSums::new(n);
-        o.count = s[3];
-        o.sum_fs = DVec3::new(s[SUM_FS], s[SUM_FS + 1], s[SUM_FS + 2]);
-        for j in 0..n {
-            o.sum_w[j] = s[SUM_W + j];
-            let b = b_index(n, j);
-            o.b[j] = DVec3::new(s[b], s[b + 1], s[b + 2]);
-            for k in 0..n {
-                o.a[j][k] = s[crate::gpu::layout::a_index(n, j, k)];
-            }
-        }
-        o
+        crate::gpu::layout::optimal_sums(&self.data[p * self.header.stride..], n)
     }
 
     /// Per pixel: the estimate, and for the optimal estimator its solution (f64 solve).

@@ -42,10 +42,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
             let mut p = r.start(&s)?;
             let t0 = std::time::Instant::now();
-            while p.spp_done < s.spp {
-                let k = (s.spp - p.spp_done).min(p.batch_spp());
-                p.step(k)?;
-            }
+            p.finish(&mut |_, _| {})?;
             p.image()?;
             let secs = t0.elapsed().as_secs_f64();
             let solve_ms = if m.estimator() != crate::settings::Estimator::Heuristic { Some(p.time_solve()? * 1e3) } else { None };
@@ -69,17 +66,14 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     for scene in &scenes {
         let r = Renderer::new(&gpu, &pass, scene)?;
         for m in [Method::Power, Method::Optimal] {
-            let s = Settings { seed: 1, samples: crate::settings::default_techniques(scene.emitters.len()).into_iter().map(|t| (t, 1)).collect(), ..Settings::new(a.size, a.size, a.spp, m) };
+            let s = Settings { seed: 1, samples: crate::settings::default_samples(scene.emitters.len()), ..Settings::new(a.size, a.size, a.spp, m) };
             let mut t = [0.0; 2];
             for (k, v) in [crate::gpu::Variant::for_render(scene, &s), crate::gpu::Variant::GENERAL].into_iter().enumerate() {
                 let mut warm = r.start_with_variant(&Settings { spp: 1, ..s.clone() }, v)?;
                 warm.step(1)?;
                 let mut p = r.start_with_variant(&s, v)?;
                 let t0 = std::time::Instant::now();
-                while p.spp_done < s.spp {
-                    let k = (s.spp - p.spp_done).min(p.batch_spp());
-                    p.step(k)?;
-                }
+                p.finish(&mut |_, _| {})?;
                 t[k] = t0.elapsed().as_secs_f64();
             }
             let samples = a.size as f64 * a.size as f64 * a.spp as f64;

@@ -349,11 +349,7 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
     let mut progress = Progress::new("render");
     let mut run = renderer.start(&settings)?;
     let t0 = Instant::now();
-    while run.spp_done < settings.spp {
-        let k = (settings.spp - run.spp_done).min(run.batch_spp());
-        run.step(k)?;
-        progress.update(run.spp_done, settings.spp);
-    }
+    run.finish(&mut |d, t| progress.update(d, t))?;
     let img = run.image()?;
     let secs = t0.elapsed().as_secs_f64();
     let layers = if settings.aov { run.aov_layers()? } else { Vec::new() };

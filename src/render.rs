@@ -86,11 +86,7 @@ impl<'a> Renderer<'a> {
     pub fn render(&self, settings: &Settings, progress: &mut dyn FnMut(u32, u32)) -> Result<(Image, f64)> {
         let mut p = self.start(settings)?;
         let t0 = Instant::now();
-        while p.spp_done < settings.spp {
-            let k = (settings.spp - p.spp_done).min(p.batch_spp());
-            p.step(k)?;
-            progress(p.spp_done, settings.spp);
-        }
+        p.finish(progress)?;
         let img = p.image()?;
         Ok((img, t0.elapsed().as_secs_f64()))
     }
@@ -130,6 +126,18 @@ impl Progressive<'_, '_> {
     /// Samples per submit (several dispatches batched).
     pub fn batch_spp(&self) -> u32 {
         self.dispatch_spp() * 8
+    }
+
+    /// Step in submit-sized batches until `settings.spp` samples are in,
+    /// reporting (done, total) after each batch.
+    pub fn finish(&mut self, progress: &mut dyn FnMut(u32, u32)) -> Result<()> {
+        let total = self.settings.spp;
+        while self.spp_done < total {
+            let k = (total - self.spp_done).min(self.batch_spp());
+            self.step(k)?;
+            progress(self.spp_done, total);
+        }
+        Ok(())
     }
 
     /// Add `spp` camera samples per pixel and wait for them. The progressive

@@ -160,6 +160,11 @@ pub fn default_techniques(n_emitters: usize) -> Vec<Technique> {
     }
 }
 
+/// The default technique set with one sample each.
+pub fn default_samples(n_emitters: usize) -> Vec<(Technique, u32)> {
+    default_techniques(n_emitters).into_iter().map(|t| (t, 1)).collect()
+}
+
 /// Resolve `--preset`, `--techniques` and `--samples` into n_i per technique:
 /// the set is the preset's, else `--techniques`, else the techniques `--samples`
 /// names, else the scene's default; n_i comes from `--samples` (default 1).

@@ -9,7 +9,7 @@ use crate::mis::{Selection, Technique};
 use crate::reference;
 use crate::render::Renderer;
 use crate::scene::{load_gltf_slice, stress::stress_scenes};
-use crate::settings::{default_techniques, Estimator, Method, Settings};
+use crate::settings::{default_samples, Estimator, Method, Settings};
 use anyhow::Result;
 
 #[derive(Clone, Debug)]
@@ -28,7 +28,7 @@ pub struct StressRow {
 
 /// The method configurations of the suite: (label, method, techniques, spp factor).
 fn configs(n_emitters: usize) -> Vec<(String, Method, Vec<(Technique, u32)>, bool)> {
-    let set: Vec<(Technique, u32)> = default_techniques(n_emitters).into_iter().map(|t| (t, 1)).collect();
+    let set = default_samples(n_emitters);
     let dup = vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Power), 1), (Technique::Light(Selection::Power), 1)];
     vec![
         ("balance".into(), Method::Balance, set.clone(), false),
@@ -46,7 +46,7 @@ pub fn run(gpu: &GpuContext, size: u32, spp: u32, ref_spp: u32) -> Result<Vec<St
     for (name, text) in stress_scenes() {
         let scene = load_gltf_slice(text.as_bytes(), name)?;
         let r = Renderer::new(gpu, &pl, &scene)?;
-        let base = Settings { seed: 4242, samples: default_techniques(scene.emitters.len()).into_iter().map(|t| (t, 1)).collect(), ..Settings::new(size, size, ref_spp, Method::Balance) };
+        let base = Settings { seed: 4242, samples: default_samples(scene.emitters.len()), ..Settings::new(size, size, ref_spp, Method::Balance) };
         let reference = reference::render(&scene, &base)?;
         let ref_mean: f64 = reference.mean.iter().map(|p| p.x + p.y + p.z).sum::<f64>() / reference.mean.len() as f64;
         for (label, method, samples, one) in configs(scene.emitters.len()) {

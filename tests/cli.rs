@@ -1,33 +1,10 @@
 //! The `omis` binary on good and bad input: one-line errors, non-zero exit,
 //! never a panic, never a NaN pixel.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod common;
 
-fn omis(args: &[&str]) -> (i32, String, String) {
-    let xdg = std::env::temp_dir().join("omis-xdg");
-    let _ = std::fs::create_dir_all(&xdg);
-    let out = Command::new(env!("CARGO_BIN_EXE_omis")).args(args).env("XDG_RUNTIME_DIR", &xdg).output().expect("run omis");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("omis-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
-
-fn b64(data: &[u8]) -> String {
-    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for c in data.chunks(3) {
-        let n = (c[0] as u32) << 16 | (*c.get(1).unwrap_or(&0) as u32) << 8 | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            s.push(if k <= c.len() { T[(n >> (18 - 6 * k) & 63) as usize] as char } else { '=' });
-        }
-    }
-    s
-}
+use common::{omis, tmp};
+use std::path::Path;
 
 /// A one-mesh glTF with the given positions and indices (and an emissive material).
 fn mesh_gltf(pos: &[[f32; 3]], idx: &[u16], emissive: bool) -> String {
@@ -51,7 +28,7 @@ fn mesh_gltf(pos: &[[f32; 3]], idx: &[u16], emissive: bool) -> String {
         ioff,
         idx.len() * 2,
         bin.len(),
-        b64(&bin)
+        omis::scene::cornell::base64(&bin)
     )
 }
 

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::gpu;
+use common::{gpu, omis, tmp};
 use glam::DVec3;
 use omis::accum::Accumulators;
 use omis::mis::optimal::OptimalSums;
@@ -11,13 +11,6 @@ use omis::reference;
 use omis::render::Renderer;
 use omis::scene::Scene;
 use omis::settings::{Method, Settings};
-use std::process::Command;
-
-fn tmp(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("omis-merge-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
 
 fn accumulate(r: &Renderer, s: &Settings) -> Accumulators {
     let mut p = r.start(s).unwrap();
@@ -92,11 +85,6 @@ fn merged_mse_falls_like_one_over_total_samples() {
     let m8 = mse(8, 0);
     assert!(m1 / m2 > 1.4 && m1 / m2 < 3.0, "k=2: MSE ratio {}", m1 / m2);
     assert!(m1 / m8 > 4.0 && m1 / m8 < 16.0, "k=8: MSE ratio {}", m1 / m8);
-}
-
-fn omis(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_omis")).args(args).env("XDG_RUNTIME_DIR", std::env::temp_dir()).output().unwrap();
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 
 fn render_acc(name: &str, extra: &[&str]) -> std::path::PathBuf {

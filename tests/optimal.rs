@@ -5,7 +5,7 @@
 mod common;
 
 use common::{block_means, block_vars, gpu};
-use omis::gpu::layout::{a_index, b_index, solved_stride, sums_stride, SUM_FS, SUM_W};
+use omis::gpu::layout::{optimal_sums, solved_stride, sums_stride};
 use omis::gpu::{AtomicMode, Pipelines};
 use omis::mis::optimal::OptimalSums;
 use omis::mis::MAX_TECHNIQUES;
@@ -28,19 +28,8 @@ fn wide_cornell() -> Scene {
 
 fn unpack(sums: &[f32], pixel: usize, n: usize) -> OptimalSums {
     let st = sums_stride(Estimator::Optimal, n);
-    let p = &sums[pixel * st..(pixel + 1) * st];
-    let mut o = OptimalSums::new(n);
-    o.count = p[3] as f64;
-    o.sum_fs = DVec3::new(p[SUM_FS] as f64, p[SUM_FS + 1] as f64, p[SUM_FS + 2] as f64);
-    for j in 0..n {
-        o.sum_w[j] = p[SUM_W + j] as f64;
-        let b = b_index(n, j);
-        o.b[j] = DVec3::new(p[b] as f64, p[b + 1] as f64, p[b + 2] as f64);
-        for k in 0..n {
-            o.a[j][k] = p[a_index(n, j, k)] as f64;
-        }
-    }
-    o
+    let p: Vec<f64> = sums[pixel * st..(pixel + 1) * st].iter().map(|&v| v as f64).collect();
+    optimal_sums(&p, n)
 }
 
 fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {

@@ -20,10 +20,7 @@ fn f32_sums_after_1e5_samples_stay_close_to_f64() {
     let mut s = Settings { seed: 31, ..Settings::new(w, h, spp, Method::Optimal) };
     s.width = w;
     let mut p = r.start(&s).unwrap();
-    while p.spp_done < spp {
-        let k = (spp - p.spp_done).min(4096);
-        p.step(k).unwrap();
-    }
+    p.finish(&mut |_, _| {}).unwrap();
     let sums = p.sums().unwrap();
     let set = s.technique_set().unwrap();
     let n = set.len();

@@ -17,7 +17,7 @@ fn specialised_and_general_kernels_agree() {
     for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights()] {
         let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
         for m in [Method::Power, Method::Optimal] {
-            let s = Settings { seed: 3, samples: omis::settings::default_techniques(scene.emitters.len()).into_iter().map(|t| (t, 1)).collect(), ..Settings::new(24, 16, 8, m) };
+            let s = Settings { seed: 3, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(24, 16, 8, m) };
             let v = Variant::for_render(&scene, &s);
             assert_ne!(v, Variant::GENERAL);
             let run = |variant: Variant| {
@@ -49,7 +49,7 @@ fn buffers_are_sized_for_what_is_used() {
     let (o, os) = Renderer::per_pixel_bytes(&Settings::new(32, 32, 1, Method::Single(omis::mis::Technique::Bsdf))).unwrap();
     assert_eq!((o, os), (px * 16, 16));
     let mut s3 = Settings::new(32, 32, 1, Method::Optimal);
-    s3.samples = omis::settings::default_techniques(24).into_iter().map(|t| (t, 1)).collect();
+    s3.samples = omis::settings::default_samples(24);
     let (o3, os3) = Renderer::per_pixel_bytes(&s3).unwrap();
     // N = 3: 7 + 3 + 6 + 9 floats, solved 4 + 9.
     assert_eq!((o3, os3), (px * 25 * 4, px * 13 * 4));
@@ -57,10 +57,8 @@ fn buffers_are_sized_for_what_is_used() {
 
 #[test]
 fn info_prints_the_variant_buffers_and_compile_times() {
-    let xdg = std::env::temp_dir();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_omis")).args(["info", "--method", "power"]).env("XDG_RUNTIME_DIR", &xdg).output().unwrap();
-    let s = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let (code, s, err) = common::omis(&["info", "--method", "power"]);
+    assert_eq!(code, 0, "{err}");
     for needle in ["triangles: 32", "SAH cost", "kernel variant: ggx=off textures=off selection-tables=off optimal-sums=off aov-sums=off estimator=heuristic techniques=2", "ggx_none.wgsl", "no A/b", "first dispatch"] {
         assert!(s.contains(needle), "'{needle}' in:\n{s}");
     }

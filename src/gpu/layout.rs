@@ -53,6 +53,24 @@ pub fn b_index(n: usize, k: usize) -> usize {
     SUM_W + n + n * (n + 1) / 2 + 3 * k
 }
 
+/// The optimal-MIS sums of one pixel's values (`pixel` starts at the pixel).
+pub fn optimal_sums(pixel: &[f64], n: usize) -> crate::mis::optimal::OptimalSums {
+    use glam::DVec3;
+    let s = pixel;
+    let mut o = crate::mis::optimal::OptimalSums::new(n);
+    o.count = s[3];
+    o.sum_fs = DVec3::new(s[SUM_FS], s[SUM_FS + 1], s[SUM_FS + 2]);
+    for j in 0..n {
+        o.sum_w[j] = s[SUM_W + j];
+        let b = b_index(n, j);
+        o.b[j] = DVec3::new(s[b], s[b + 1], s[b + 2]);
+        for k in 0..n {
+            o.a[j][k] = s[a_index(n, j, k)];
+        }
+    }
+    o
+}
+
 /// Floats per pixel in the solved buffer.
 pub fn solved_stride(n: usize) -> usize {
     4 + 3 * n

@@ -5,6 +5,31 @@
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
 use std::sync::OnceLock;
 
+/// A 0700 runtime directory for Mesa (it warns about a missing or shared one).
+pub fn xdg_runtime_dir() -> std::path::PathBuf {
+    let d = std::env::temp_dir().join("omis-xdg");
+    let _ = std::fs::create_dir_all(&d);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let _ = std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o700));
+    }
+    d
+}
+
+/// Run the `omis` binary: (exit code, stdout, stderr).
+pub fn omis(args: &[&str]) -> (i32, String, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_omis")).args(args).env("XDG_RUNTIME_DIR", xdg_runtime_dir()).output().expect("run omis");
+    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+}
+
+/// A path in this test binary's own temporary directory.
+pub fn tmp(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("omis-{}-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
 pub struct Gpu {
     pub ctx: GpuContext,
     /// Pipelines with the device's best atomics.
@@ -16,13 +41,7 @@ pub fn gpu() -> &'static Gpu {
     static GPU: OnceLock<Gpu> = OnceLock::new();
     GPU.get_or_init(|| {
         if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
-            let d = std::env::temp_dir().join("omis-xdg");
-            let _ = std::fs::create_dir_all(&d);
-            #[cfg(unix)]
-            {
-                use std::os::unix::fs::PermissionsExt;
-                let _ = std::fs::set_permissions(&d, std::fs::Permissions::from_mode(0o700));
-            }
+            let d = xdg_runtime_dir();
             // SAFETY: set before any other thread of this binary uses the environment for Vulkan.
             unsafe { std::env::set_var("XDG_RUNTIME_DIR", &d) };
         }
