@@ -30,10 +30,6 @@ const WEIGHT_POWER: u32 = 1u;
 const EST_HEURISTIC: u32 = 0u;
 const EST_OPTIMAL: u32 = 1u;
 const EST_PROGRESSIVE: u32 = 2u;
-// Per-pixel sums layout (src/gpu/layout.rs): estimate RGB, M, then for the
-// optimal estimators Σ f S (3), Σ W (N), A (upper triangle, N(N+1)/2), b (3N).
-const SUM_FS: u32 = 4u;
-const SUM_W: u32 = 7u;
 
 struct Params {
     width: u32,

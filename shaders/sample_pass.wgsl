@@ -17,14 +17,8 @@ fn alpha_at(pixel: u32, k: u32) -> vec3f {
     return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
 }
 // Index of A_jk (j ≤ k) in the packed upper triangle.
-fn a_index(j: u32, k: u32) -> u32 {
-    let n = n_tech();
-    return SUM_W + n + j * n - (j * (j + 1u)) / 2u + k;
-}
-fn b_index(k: u32) -> u32 {
-    let n = n_tech();
-    return SUM_W + n + (n * (n + 1u)) / 2u + 3u * k;
-}
+fn a_index(j: u32, k: u32) -> u32 { return sums_a_index(n_tech(), j, k); }
+fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 
 // Optimal MIS sums of one technique sample: Σ f S, Σ W, A = Σ W Wᵀ, b = Σ f S W.
 fn accumulate_record(base: u32, f: vec3f, p: array<f32, 8>) {

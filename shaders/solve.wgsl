@@ -26,9 +26,7 @@ struct SolveParams {
 @group(0) @binding(1) var<storage, read> sums: array<f32>;
 @group(0) @binding(2) var<storage, read_write> solved: array<f32>;
 
-fn a_index(j: u32, k: u32) -> u32 {
-    return 7u + sp.n + j * sp.n - (j * (j + 1u)) / 2u + k;
-}
+fn a_index(j: u32, k: u32) -> u32 { return sums_a_index(sp.n, j, k); }
 
 fn finite(x: real) -> bool { return x == x && abs(x) < 3.0e38; }
 
@@ -46,7 +44,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     var d: array<real, 8>;
     var b: array<vec3<real>, 8>;
     var ok = count >= MIN_SAMPLES_PER_TECHNIQUE * real(n);
-    let bbase = base + 7u + n + (n * (n + 1u)) / 2u;
+    let bbase = base + sums_b_index(n, 0u);
     for (var j = 0u; j < n; j++) {
         b[j] = vec3<real>(vec3f(sums[bbase + 3u * j], sums[bbase + 3u * j + 1u], sums[bbase + 3u * j + 2u]));
         ok = ok && finite(b[j].x) && finite(b[j].y) && finite(b[j].z);
@@ -139,10 +137,10 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
         var aw = vec3<real>(0.0);
         for (var j = 0u; j < n; j++) {
             sa += alpha[j];
-            aw += alpha[j] * real(sums[base + 7u + j]);
+            aw += alpha[j] * real(sums[base + SUM_W + j]);
         }
         let le = vec3<real>(vec3f(sums[base], sums[base + 1u], sums[base + 2u]));
-        let fs = vec3<real>(vec3f(sums[base + 4u], sums[base + 5u], sums[base + 6u]));
+        let fs = vec3<real>(vec3f(sums[base + SUM_FS], sums[base + SUM_FS + 1u], sums[base + SUM_FS + 2u]));
         f = le / count + sa + (fs - aw) / count;
         if (!(finite(f.x) && finite(f.y) && finite(f.z))) { f = (le + fs) / count; cond = -1.0; }
     }

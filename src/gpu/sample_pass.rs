@@ -75,6 +75,7 @@ const SLOT_STRIDE: u64 = 256;
 pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant) -> String {
     [
         include_str!("../../shaders/common.wgsl"),
+        include_str!("../../shaders/layout.wgsl"),
         match mode {
             AtomicMode::Float => include_str!("../../shaders/accum_float.wgsl"),
             AtomicMode::CompareExchange => include_str!("../../shaders/accum_cas.wgsl"),

@@ -27,8 +27,8 @@ pub struct SolveBindings {
 
 /// The solve's WGSL in f32 (portable) or f64 (`alias real = f64`).
 pub fn solve_wgsl(f64: bool) -> String {
-    let src = include_str!("../../shaders/solve.wgsl");
-    if f64 { src.replace("alias real = f32;", "alias real = f64;") } else { src.to_string() }
+    let src = [include_str!("../../shaders/layout.wgsl"), include_str!("../../shaders/solve.wgsl")].join("\n");
+    if f64 { src.replace("alias real = f32;", "alias real = f64;") } else { src }
 }
 
 impl SolvePass {
