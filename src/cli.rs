@@ -37,6 +37,9 @@ pub enum Command {
     Render(RenderArgs),
     /// Measure Mrays/s and Msamples/s per method at a fixed size and spp.
     Bench(BenchArgs),
+    /// Error against run time: every method for the same time budget (and spp)
+    /// against a reference; CSV, plots, images and index.html in --out.
+    Compare(CompareArgs),
     /// Scene summary, the kernel variant a render would use, buffer sizes and compile times.
     Info(InfoArgs),
     /// Merge accumulator files of renders with different seeds and solve once.
@@ -141,6 +144,48 @@ pub struct InfoArgs {
 }
 
 #[derive(Args, Debug, Clone)]
+pub struct CompareArgs {
+    /// glTF/GLB file; without it the embedded Cornell box.
+    pub scene: Option<PathBuf>,
+    /// Comma-separated METHOD[:K][:TECHNIQUES], e.g.
+    /// power,balance,optimal,optimal-progressive:10,optimal:bsdf+light-trained=2.
+    /// `power` is added when missing (the baseline of the speed-ups).
+    #[arg(long, default_value = "power,balance,optimal,optimal-progressive:10")]
+    pub methods: String,
+    /// Time budget per method and repeat, seconds.
+    #[arg(long)]
+    pub time: f64,
+    /// Also render every method to this many spp (equal-sample comparison).
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Reference EXR (same size); without it omis renders one and caches it in --out.
+    #[arg(long, value_name = "REF.exr")]
+    pub reference: Option<PathBuf>,
+    /// spp of the reference omis renders.
+    #[arg(long, default_value_t = 4096)]
+    pub reference_spp: u32,
+    /// Seeds per method; the summary reports medians.
+    #[arg(long, default_value_t = 1)]
+    pub repeats: u32,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    #[arg(long)]
+    pub width: Option<u32>,
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Default technique set of the methods (as for `render`).
+    #[arg(long, value_name = "LIST")]
+    pub techniques: Option<String>,
+    #[arg(long)]
+    pub preset: Option<String>,
+    #[arg(long)]
+    pub samples: Option<String>,
+    /// Output directory (created).
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+#[derive(Args, Debug, Clone)]
 pub struct MergeArgs {
     /// Accumulator files written by `omis render --accumulators`.
     #[arg(required = true)]
@@ -197,20 +242,41 @@ impl Progress {
     pub fn new(label: &str) -> Progress {
         Progress { enabled: std::io::stderr().is_terminal(), start: Instant::now(), label: label.into() }
     }
+    pub fn set_label(&mut self, label: &str) {
+        self.label = label.into();
+        self.start = Instant::now();
+    }
+    fn bar(f: f64) -> String {
+        let w = 30;
+        let n = ((f.clamp(0.0, 1.0) * w as f64) as usize).min(w);
+        format!("[{}{}]", "#".repeat(n), " ".repeat(w - n))
+    }
     pub fn update(&mut self, done: u32, total: u32) {
         if !self.enabled || total == 0 {
             return;
         }
-        let w = 30;
         let f = done as f64 / total as f64;
-        let n = (f * w as f64) as usize;
         let el = self.start.elapsed().as_secs_f64();
         let eta = if f > 0.0 { el / f - el } else { 0.0 };
-        eprint!("\r{} [{}{}] {done}/{total} spp {el:.1}s eta {eta:.1}s ", self.label, "#".repeat(n), " ".repeat(w - n));
+        eprint!("\r{} {} {done}/{total} spp {el:.1}s eta {eta:.1}s \x1b[K", self.label, Self::bar(f));
         let _ = std::io::stderr().flush();
         if done >= total {
             eprintln!();
         }
+    }
+    /// A time-budgeted run: `seconds` of `budget` measured, `spp` so far.
+    pub fn update_time(&mut self, seconds: f64, budget: f64, spp: u32) {
+        if self.enabled {
+            eprint!("\r{} {} {seconds:.2}/{budget:.2} s {spp} spp \x1b[K", self.label, Self::bar(seconds / budget));
+            let _ = std::io::stderr().flush();
+        }
+    }
+    /// End the bar's line with a message (printed also when not a terminal).
+    pub fn finish_line(&mut self, msg: &str) {
+        if self.enabled {
+            eprint!("\r\x1b[K");
+        }
+        eprintln!("{msg}");
     }
 }
 
@@ -220,6 +286,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Render(a)) => render(&cli.global, &a),
         Some(Command::Bench(b)) => crate::bench::run(&cli.global, &b),
         Some(Command::Merge(m)) => merge(&m),
+        Some(Command::Compare(c)) => compare(&cli.global, &c),
         Some(Command::Info(i)) => info(&cli.global, &i),
         Some(Command::Stress { size, spp, reference_spp }) => {
             let gpu = open_gpu(&cli.global)?;
@@ -301,6 +368,39 @@ fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
             if gpu.features.contains(wgpu::Features::PIPELINE_CACHE) { "on" } else { "unsupported" }
         );
     }
+    Ok(())
+}
+
+fn compare(g: &GlobalArgs, a: &CompareArgs) -> Result<()> {
+    use crate::compare::{parse_methods, report, CompareOptions, MethodSpec};
+    let scene = load_scene(a.scene.as_deref())?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    let (width, height) = scene.camera.image_size(a.width, a.height);
+    let default_samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+    let mut methods = parse_methods(&a.methods, &default_samples, scene.emitters.len())?;
+    if !methods.iter().any(|m| m.method == Method::Power) {
+        eprintln!("adding method 'power' (the baseline of the speed-up columns)");
+        methods.insert(0, MethodSpec::parse("power", &default_samples, scene.emitters.len())?);
+    }
+    let gpu = open_gpu(g)?;
+    let o = CompareOptions {
+        methods,
+        width,
+        height,
+        time: a.time,
+        spp: a.spp,
+        reference: a.reference.clone(),
+        reference_spp: a.reference_spp,
+        repeats: a.repeats,
+        seed: a.seed,
+        out: a.out.clone(),
+        reference_samples: default_samples,
+    };
+    let c = crate::compare::run(&gpu, &scene, o)?;
+    print!("{}", report::summary_table(&c, &report::summary(&c)));
+    println!("wrote {}", c.options.out.join("index.html").display());
     Ok(())
 }
 

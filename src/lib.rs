@@ -10,6 +10,7 @@ pub mod gpu;
 pub mod render;
 pub mod output;
 pub mod bench;
+pub mod compare;
 pub mod cli;
 pub mod accum;
 pub mod stress;

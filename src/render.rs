@@ -3,7 +3,7 @@
 //! sums into α and F; only `image()` reads back.
 
 use crate::gpu::layout::{solved_stride, sums_stride_aov};
-use crate::gpu::{params, GpuContext, Variant, Params, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, PARAM_SLOTS};
+use crate::gpu::{params, GpuContext, PassTimer, Variant, Params, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, PARAM_SLOTS};
 use crate::mis::TechniqueSet;
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
@@ -79,7 +79,7 @@ impl<'a> Renderer<'a> {
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved);
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
-        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0 })
+        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0 })
     }
 
     /// Render `settings.spp` samples and return the image and the seconds taken.
@@ -106,7 +106,11 @@ pub struct Progressive<'r, 'a> {
     pub spp_done: u32,
     /// spp at the last solve.
     solved_at: u32,
+    /// Wall seconds of `step` (submit and wait).
     pub gpu_seconds: f64,
+    timer: Option<PassTimer>,
+    /// With GPU timing on: summed timestamp durations of every pass `step` ran.
+    pub pass_seconds: f64,
 }
 
 /// Camera samples per dispatch we aim for (bounds one dispatch's run time
@@ -140,6 +144,34 @@ impl Progressive<'_, '_> {
         Ok(())
     }
 
+    /// Time every pass of `step` with timestamp queries (into `pass_seconds`).
+    /// False when the adapter has no TIMESTAMP_QUERY (then only wall time).
+    pub fn enable_gpu_timing(&mut self) -> bool {
+        if self.timer.is_none() {
+            self.timer = PassTimer::new(self.r.gpu, 2 * PARAM_SLOTS as u32);
+        }
+        self.timer.is_some()
+    }
+
+    /// Seconds of one solve pass (what the direct optimal estimator adds to
+    /// produce an image): GPU timestamps when timing is on, else wall time.
+    pub fn solve_seconds(&self) -> Result<f64> {
+        if self.estimator == Estimator::Heuristic {
+            return Ok(0.0);
+        }
+        match &self.timer {
+            None => self.time_solve(),
+            Some(t) => {
+                let gpu = self.r.gpu;
+                let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed solve") });
+                self.r.pipelines.solve.encode(&mut enc, &self.solve, t.writes());
+                t.resolve(&mut enc);
+                gpu.queue.submit([enc.finish()]);
+                t.collect(gpu)
+            }
+        }
+    }
+
     /// Add `spp` camera samples per pixel and wait for them. The progressive
     /// estimator re-solves α every `update_step` spp, between dispatches.
     pub fn step(&mut self, spp: u32) -> Result<()> {
@@ -151,7 +183,7 @@ impl Progressive<'_, '_> {
         while self.spp_done < target {
             let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample pass") });
             let mut slot = 0usize;
-            while self.spp_done < target && (slot as u64) < PARAM_SLOTS {
+            while self.spp_done < target && (slot as u64) < PARAM_SLOTS && self.timer.as_ref().is_none_or(|t| t.has_room()) {
                 let mut n = (target - self.spp_done).min(self.dispatch_spp());
                 if self.estimator == Estimator::Progressive {
                     // Never let one dispatch span an α update.
@@ -166,15 +198,21 @@ impl Progressive<'_, '_> {
                 p.spp = per;
                 p.slices = slices;
                 pl.sample.write_params(gpu, &self.sample, slot, &p);
-                pl.sample.encode(&mut enc, &self.sample, slot, &p, None);
+                pl.sample.encode(&mut enc, &self.sample, slot, &p, self.timer.as_ref().and_then(|t| t.writes()));
                 slot += 1;
                 self.spp_done += per * slices;
                 if self.estimator == Estimator::Progressive && self.spp_done % self.settings.update_step == 0 {
-                    pl.solve.encode(&mut enc, &self.solve, None);
+                    pl.solve.encode(&mut enc, &self.solve, self.timer.as_ref().and_then(|t| t.writes()));
                     self.solved_at = self.spp_done;
                 }
             }
+            if let Some(t) = &self.timer {
+                t.resolve(&mut enc);
+            }
             gpu.queue.submit([enc.finish()]);
+            if let Some(t) = &self.timer {
+                self.pass_seconds += t.collect(gpu)?;
+            }
         }
         gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
         self.gpu_seconds += t0.elapsed().as_secs_f64();

@@ -5,12 +5,14 @@ mod pipeline_cache;
 mod sample_pass;
 mod scene_buffers;
 mod solve_pass;
+mod timer;
 pub mod variant;
 
 pub use context::{AdapterChoice, GpuContext, OPTIONAL_FEATURES};
 pub use sample_pass::{params, sample_pass_wgsl, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};
 pub use solve_pass::{solve_wgsl, SolveBindings, SolveParams, SolvePass};
+pub use timer::PassTimer;
 pub use variant::Variant;
 
 /// The pipelines of one device, built once and shared by every render.

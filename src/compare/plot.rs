@@ -1,0 +1,131 @@
+//! Log-log error curves (plotters, bitmap backend, egui's bundled font) and
+//! the false-colour error images.
+
+use anyhow::{anyhow, Context, Result};
+use plotters::prelude::*;
+use std::path::Path;
+use std::sync::OnceLock;
+
+/// One curve: a method's points (x, error) of one repeat.
+pub struct Curve {
+    pub label: String,
+    /// Index into the palette (one colour per method).
+    pub colour: usize,
+    /// Only the first curve of a method gets a legend entry.
+    pub legend: bool,
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The Tableau-10 colours.
+const PALETTE: [(u8, u8, u8); 10] = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)];
+
+fn register_font() -> Result<()> {
+    static DONE: OnceLock<bool> = OnceLock::new();
+    let ok = *DONE.get_or_init(|| plotters::style::register_font("sans-serif", FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT).is_ok());
+    if ok { Ok(()) } else { Err(anyhow!("cannot load the plot font")) }
+}
+
+/// A log-log line plot of `curves` written as PNG to `path`.
+pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, curves: &[Curve]) -> Result<()> {
+    register_font()?;
+    let (w, h) = (960u32, 600u32);
+    let pts = || curves.iter().flat_map(|c| c.points.iter()).filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite());
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts() {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if x0 > x1 {
+        (x0, x1, y0, y1) = (1.0, 10.0, 1.0, 10.0);
+    }
+    // Some room around the data (a factor in log space).
+    let (x0, x1, y0, y1) = (x0 / 1.2, x1 * 1.2, y0 / 1.5, y1 * 1.5);
+    let mut buf = vec![255u8; (w * h * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut buf, (w, h)).into_drawing_area();
+        let err = |e: &dyn std::fmt::Display| anyhow!("plot {}: {e}", path.display());
+        root.fill(&WHITE).map_err(|e| err(&e))?;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 24))
+            .margin(16)
+            .x_label_area_size(48)
+            .y_label_area_size(80)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(|e| err(&e))?;
+        chart
+            .configure_mesh()
+            .x_desc(x_label)
+            .y_desc(y_label)
+            .label_style(("sans-serif", 16))
+            .axis_desc_style(("sans-serif", 18))
+            .x_label_formatter(&|v| format!("{v:.3}"))
+            .y_label_formatter(&|v| format!("{v:.1e}"))
+            .draw()
+            .map_err(|e| err(&e))?;
+        for c in curves {
+            let (r, g, b) = PALETTE[c.colour % PALETTE.len()];
+            let colour = RGBColor(r, g, b);
+            let points: Vec<(f64, f64)> = c.points.iter().copied().filter(|p| p.0 > 0.0 && p.1 > 0.0 && p.0.is_finite() && p.1.is_finite()).collect();
+            let series = chart.draw_series(LineSeries::new(points, colour.stroke_width(2))).map_err(|e| err(&e))?;
+            if c.legend {
+                series.label(c.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 24, y)], colour.stroke_width(3)));
+            }
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .label_font(("sans-serif", 16))
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .draw()
+            .map_err(|e| err(&e))?;
+        root.present().map_err(|e| err(&e))?;
+    }
+    image::save_buffer(path, &buf, w, h, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The range of log10(relative squared error) the error images map to colour.
+pub const ERROR_LOG10_RANGE: (f64, f64) = (-5.0, 1.0);
+
+/// Inferno-like colour map, t in [0, 1].
+pub fn colour_map(t: f64) -> [u8; 3] {
+    const STOPS: [(f64, [f64; 3]); 6] = [(0.0, [0.0, 0.0, 4.0]), (0.2, [40.0, 11.0, 84.0]), (0.4, [101.0, 21.0, 110.0]), (0.6, [188.0, 55.0, 84.0]), (0.8, [249.0, 142.0, 9.0]), (1.0, [252.0, 255.0, 164.0])];
+    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 1.0 };
+    let i = STOPS.iter().position(|s| s.0 >= t).unwrap_or(STOPS.len() - 1).max(1);
+    let (a, b) = (STOPS[i - 1], STOPS[i]);
+    let u = (t - a.0) / (b.0 - a.0);
+    std::array::from_fn(|c| (a.1[c] + u * (b.1[c] - a.1[c])).round() as u8)
+}
+
+/// Per-pixel relative squared errors as a false-colour PNG on a fixed log scale
+/// (the same for every method, so images compare directly).
+pub fn error_png(path: &Path, width: u32, height: u32, rel_err: &[f64]) -> Result<()> {
+    let (lo, hi) = ERROR_LOG10_RANGE;
+    let buf: Vec<u8> = rel_err.iter().flat_map(|&e| colour_map((e.max(1e-30).log10() - lo) / (hi - lo))).collect();
+    image::save_buffer(path, &buf, width, height, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// The colour bar of the error images (left = 10^lo, right = 10^hi).
+pub fn colour_bar_png(path: &Path) -> Result<()> {
+    let (w, h) = (256u32, 16u32);
+    let buf: Vec<u8> = (0..h).flat_map(|_| (0..w).flat_map(|x| colour_map(x as f64 / (w - 1) as f64))).collect();
+    image::save_buffer(path, &buf, w, h, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn colour_map_ends_and_monotone_brightness() {
+        assert_eq!(colour_map(0.0), [0, 0, 4]);
+        assert_eq!(colour_map(1.0), [252, 255, 164]);
+        assert_eq!(colour_map(f64::NAN), [252, 255, 164]);
+        let lum = |c: [u8; 3]| c[0] as u32 * 3 + c[1] as u32 * 6 + c[2] as u32;
+        for k in 0..20 {
+            assert!(lum(colour_map(k as f64 / 20.0)) <= lum(colour_map((k + 1) as f64 / 20.0)));
+        }
+    }
+}
