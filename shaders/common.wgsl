@@ -61,8 +61,9 @@ struct Params {
     slices: u32,
     // 1: accumulate the AOV sums (technique images, weight statistics).
     aov: u32,
-    _pad1: u32,
-    _pad2: u32,
+    // This dispatch covers rows [row0, row0 + rows) (the viewer renders in bands).
+    row0: u32,
+    rows: u32,
     // Light-selection grid (src/scene/selection.rs).
     grid_min: vec3f,
     grid_cells: u32,

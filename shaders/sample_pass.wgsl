@@ -286,15 +286,16 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
 
 @compute @workgroup_size(8, 8, 1)
 fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
-    if (gid.x >= params.width || gid.y >= params.height || gid.z >= params.slices) { return; }
+    let py = gid.y + params.row0;
+    if (gid.x >= params.width || gid.y >= params.rows || py >= params.height || gid.z >= params.slices) { return; }
     var sum = vec3f(0.0);
     let first = params.sample_base + gid.z * params.spp;
     for (var s = 0u; s < params.spp; s++) {
-        let e = camera_sample(gid.x, gid.y, first + s);
+        let e = camera_sample(gid.x, py, first + s);
         // A non-finite sample would poison the pixel forever: drop it.
         if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
     }
-    let base = (gid.y * params.width + gid.x) * params.stride;
+    let base = (py * params.width + gid.x) * params.stride;
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);
     sum_add(base + 2u, sum.z);

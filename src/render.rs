@@ -79,7 +79,7 @@ impl<'a> Renderer<'a> {
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved);
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
-        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0 })
+        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0, band_row: 0 })
     }
 
     /// Render `settings.spp` samples and return the image and the seconds taken.
@@ -111,6 +111,8 @@ pub struct Progressive<'r, 'a> {
     timer: Option<PassTimer>,
     /// With GPU timing on: summed timestamp durations of every pass `step` ran.
     pub pass_seconds: f64,
+    /// `step_band`: first row of the next band (0 between full samples).
+    band_row: u32,
 }
 
 /// Camera samples per dispatch we aim for (bounds one dispatch's run time
@@ -175,6 +177,9 @@ impl Progressive<'_, '_> {
     /// Add `spp` camera samples per pixel and wait for them. The progressive
     /// estimator re-solves α every `update_step` spp, between dispatches.
     pub fn step(&mut self, spp: u32) -> Result<()> {
+        if self.band_row > 0 {
+            bail!("step while a banded sample is incomplete");
+        }
         let gpu = self.r.gpu;
         let pl = self.r.pipelines;
         let t0 = Instant::now();
@@ -217,6 +222,50 @@ impl Progressive<'_, '_> {
         gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
         self.gpu_seconds += t0.elapsed().as_secs_f64();
         Ok(())
+    }
+
+    /// Render from another camera (before the first sample: the sums of one
+    /// render must come from one camera).
+    pub fn set_camera(&mut self, camera: &crate::scene::Camera) -> Result<()> {
+        if self.spp_done > 0 || self.band_row > 0 {
+            bail!("set_camera after samples were taken");
+        }
+        crate::gpu::set_camera(&mut self.base, camera);
+        Ok(())
+    }
+
+    /// Add one camera sample to the next `rows` rows and wait: the viewer
+    /// renders a big image in bands so a frame stays short. Returns true when
+    /// the band completed a full sample of the image (`spp_done` grew).
+    pub fn step_band(&mut self, rows: u32) -> Result<bool> {
+        let gpu = self.r.gpu;
+        let pl = self.r.pipelines;
+        let t0 = Instant::now();
+        let h = self.settings.height;
+        let rows = rows.clamp(1, h - self.band_row);
+        let mut p = self.base;
+        p.sample_base = self.spp_done;
+        p.spp = 1;
+        p.slices = 1;
+        p.row0 = self.band_row;
+        p.rows = rows;
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample band") });
+        pl.sample.write_params(gpu, &self.sample, 0, &p);
+        pl.sample.encode(&mut enc, &self.sample, 0, &p, None);
+        self.band_row += rows;
+        let full = self.band_row >= h;
+        if full {
+            self.band_row = 0;
+            self.spp_done += 1;
+            if self.estimator == Estimator::Progressive && self.spp_done % self.settings.update_step == 0 {
+                pl.solve.encode(&mut enc, &self.solve, None);
+                self.solved_at = self.spp_done;
+            }
+        }
+        gpu.queue.submit([enc.finish()]);
+        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
+        self.gpu_seconds += t0.elapsed().as_secs_f64();
+        Ok(full)
     }
 
     /// Run the solve pass alone and wait: wall seconds (submit + wait).

@@ -163,3 +163,38 @@ fn scene_over_device_limits_is_refused() {
     assert!(e.contains("over device limits") && e.contains("MiB"), "{e}");
     assert!(arrays.check_fits(&scene, &gpu().ctx.limits).is_ok());
 }
+
+/// The viewer's banded rendering (`step_band`) takes the same samples as
+/// whole-image steps: with one invocation per pixel the sums are identical;
+/// `set_camera` with the scene's own camera changes nothing, another camera does.
+#[test]
+fn banded_rendering_and_camera_override_match_whole_steps() {
+    let g = gpu();
+    let scene = Scene::cornell();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    for m in [Method::Power, Method::Optimal, Method::OptimalProgressive] {
+        let s = Settings { seed: 5, update_step: 2, ..Settings::new(16, 13, 4, m) };
+        let mut whole = r.start(&s).unwrap();
+        for _ in 0..4 {
+            whole.step(1).unwrap();
+        }
+        let mut banded = r.start(&s).unwrap();
+        banded.set_camera(&scene.camera).unwrap();
+        let mut full = 0;
+        while banded.spp_done < 4 {
+            full += banded.step_band(5).unwrap() as u32;
+        }
+        assert_eq!(full, 4);
+        assert_eq!(whole.sums().unwrap(), banded.sums().unwrap(), "{m:?}");
+        assert!(banded.set_camera(&scene.camera).is_err());
+    }
+    let s = Settings { seed: 5, ..Settings::new(16, 13, 1, Method::Power) };
+    let mut moved = r.start(&s).unwrap();
+    let mut cam = scene.camera;
+    cam.position += cam.right() * 0.3;
+    moved.set_camera(&cam).unwrap();
+    moved.step(1).unwrap();
+    let mut same = r.start(&s).unwrap();
+    same.step(1).unwrap();
+    assert_ne!(moved.sums().unwrap(), same.sums().unwrap());
+}

@@ -188,7 +188,7 @@ pub fn index_html(c: &Comparison, rows: &[SummaryRow]) -> String {
     );
     let _ = writeln!(h, "<p>relMSE = mean over pixels and channels of (I−R)²/(R²+0.01). Speed-up vs power: at equal time (MSE·seconds)<sub>power</sub> / (MSE·seconds)<sub>method</sub>, at equal spp MSE<sub>power</sub> / MSE<sub>method</sub>. Data: <a href=\"errors.csv\">errors.csv</a>, <a href=\"summary.csv\">summary.csv</a>.</p>");
     h.push_str("<table><tr><th>method</th><th>techniques</th><th>iterations</th><th>spp</th><th>seconds</th><th>MSE</th><th>MSE clamped</th><th>relMSE</th><th>× vs power (time)</th>");
-    let _ = write!(h, "<th>MSE @ {0} spp</th><th>relMSE @ {0} spp</th><th>× vs power ({0} spp)</th><th>note</th></tr>\n", c.equal_spp);
+    let _ = writeln!(h, "<th>MSE @ {0} spp</th><th>relMSE @ {0} spp</th><th>× vs power ({0} spp)</th><th>note</th></tr>", c.equal_spp);
     for r in rows {
         let _ = writeln!(
             h,

@@ -9,7 +9,7 @@ mod timer;
 pub mod variant;
 
 pub use context::{AdapterChoice, GpuContext, OPTIONAL_FEATURES};
-pub use sample_pass::{params, sample_pass_wgsl, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
+pub use sample_pass::{params, sample_pass_wgsl, set_camera, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};
 pub use solve_pass::{solve_wgsl, SolveBindings, SolveParams, SolvePass};
 pub use timer::PassTimer;

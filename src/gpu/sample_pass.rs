@@ -39,7 +39,9 @@ pub struct Params {
     pub slices: u32,
     /// 1: accumulate the AOV sums.
     pub aov: u32,
-    pub _pad: [u32; 2],
+    /// The dispatch covers rows [row0, row0 + rows).
+    pub row0: u32,
+    pub rows: u32,
     /// Light-selection grid (scene::selection::Grid).
     pub grid_min: [f32; 3],
     pub grid_cells: u32,
@@ -254,21 +256,17 @@ impl SamplePass {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: ts });
         pass.set_pipeline(&b.pipeline);
         pass.set_bind_group(0, &b.bind_group, &[(slot as u64 * SLOT_STRIDE) as u32]);
-        pass.dispatch_workgroups(p.width.div_ceil(8), p.height.div_ceil(8), p.slices);
+        pass.dispatch_workgroups(p.width.div_ceil(8), p.rows.div_ceil(8), p.slices);
     }
 }
 
 /// Parameters of one dispatch.
 #[allow(clippy::too_many_arguments)]
 pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &TechniqueSet, weighting: Weighting, estimator: Estimator, aov: bool, n_emitters: u32) -> Params {
-    let c = &scene.camera;
-    let tan = (0.5 * c.yfov as f64).tan();
-    let aspect = width as f64 / height as f64;
-    let right = (c.right().as_dvec3() * tan * aspect).as_vec3();
-    let up = (c.up.as_dvec3() * tan).as_vec3();
     let mut p = Params {
         width,
         height,
+        rows: height,
         seed,
         n_techniques: set.len() as u32,
         n_samples: set.total_samples(),
@@ -282,18 +280,25 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
         grid_dims: [scene.selection.grid.dims[0], scene.selection.grid.dims[1], scene.selection.grid.dims[2], 0],
         slices: 1,
         n_emitters,
-        cam_pos: c.position.to_array(),
         ray_eps: crate::reference::ray_epsilon(scene) as f32,
-        cam_fwd: c.forward.to_array(),
-        cam_right: right.to_array(),
-        cam_up: up.to_array(),
         ..Default::default()
     };
+    set_camera(&mut p, &scene.camera);
     for (k, (t, n)) in set.techniques.iter().enumerate() {
         p.tech[k] = t.tag();
         p.count[k] = *n;
     }
     p
+}
+
+/// The pinhole camera's fields of `p` (for `p.width` × `p.height`).
+pub fn set_camera(p: &mut Params, c: &crate::scene::Camera) {
+    let tan = (0.5 * c.yfov as f64).tan();
+    let aspect = p.width as f64 / p.height as f64;
+    p.cam_pos = c.position.to_array();
+    p.cam_fwd = c.forward.to_array();
+    p.cam_right = (c.right().as_dvec3() * tan * aspect).as_vec3().to_array();
+    p.cam_up = (c.up.as_dvec3() * tan).as_vec3().to_array();
 }
 
 #[cfg(test)]
