@@ -40,6 +40,8 @@ pub enum Command {
     /// Error against run time: every method for the same time budget (and spp)
     /// against a reference; CSV, plots, images and index.html in --out.
     Compare(CompareArgs),
+    /// The interactive progressive viewer (egui).
+    View(crate::viewer::ViewArgs),
     /// Scene summary, the kernel variant a render would use, buffer sizes and compile times.
     Info(InfoArgs),
     /// Merge accumulator files of renders with different seeds and solve once.
@@ -287,6 +289,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::Bench(b)) => crate::bench::run(&cli.global, &b),
         Some(Command::Merge(m)) => merge(&m),
         Some(Command::Compare(c)) => compare(&cli.global, &c),
+        Some(Command::View(v)) => crate::viewer::run(AdapterChoice { name: cli.global.adapter.clone() }, cli.global.verbose, v),
         Some(Command::Info(i)) => info(&cli.global, &i),
         Some(Command::Stress { size, spp, reference_spp }) => {
             let gpu = open_gpu(&cli.global)?;

@@ -14,3 +14,4 @@ pub mod compare;
 pub mod cli;
 pub mod accum;
 pub mod stress;
+pub mod viewer;

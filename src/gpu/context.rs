@@ -34,48 +34,22 @@ impl GpuContext {
             backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()),
             ..wgpu::InstanceDescriptor::new_without_display_handle()
         });
-        let name = choice.name.clone().or_else(|| std::env::var("OMIS_ADAPTER").ok()).filter(|s| !s.is_empty());
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
-        let adapter = match &name {
-            Some(want) => {
-                let w = want.to_lowercase();
-                let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
-                adapters
-                    .into_iter()
-                    .find(|a| a.get_info().name.to_lowercase().contains(&w))
-                    .ok_or_else(|| anyhow!("no adapter matches '{want}' (available: {})", if names.is_empty() { "none".into() } else { names.join(", ") }))?
-            }
-            None => {
-                // Prefer discrete > integrated > virtual > CPU, Vulkan/Metal/DX12 over GL.
-                let rank = |a: &wgpu::Adapter| {
-                    let i = a.get_info();
-                    let t = match i.device_type {
-                        wgpu::DeviceType::DiscreteGpu => 0,
-                        wgpu::DeviceType::IntegratedGpu => 1,
-                        wgpu::DeviceType::VirtualGpu => 2,
-                        wgpu::DeviceType::Cpu => 3,
-                        wgpu::DeviceType::Other => 4,
-                    };
-                    (t, (i.backend == wgpu::Backend::Gl) as u32)
-                };
-                adapters.into_iter().min_by_key(rank).ok_or_else(|| anyhow!(NO_ADAPTER_HELP))?
-            }
-        };
+        let adapter = choose_adapter(adapters, choice)?;
         let info = adapter.get_info();
-        let features = adapter.features() & OPTIONAL_FEATURES;
-        let alimits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&device_descriptor(&adapter))).map_err(|e| anyhow!("cannot open device on '{}': {e}", info.name))?;
+        Self::from_parts(adapter, device, queue)
+    }
+
+    /// A context on a device opened elsewhere (the viewer's, from eframe)
+    /// with `device_descriptor`.
+    pub fn from_parts(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Result<GpuContext> {
+        let info = adapter.get_info();
         if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
             bail!("adapter '{}' has no compute shaders", info.name);
         }
-        // The kernels need large storage bindings: take what the adapter offers.
-        let limits = alimits;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("omis"),
-            required_features: features,
-            required_limits: limits.clone(),
-            ..Default::default()
-        }))
-        .map_err(|e| anyhow!("cannot open device on '{}': {e}", info.name))?;
+        let features = device.features() & OPTIONAL_FEATURES;
+        let limits = device.limits();
         Ok(GpuContext { adapter, device, queue, info, features, limits })
     }
 
@@ -101,4 +75,40 @@ impl GpuContext {
             if f.is_empty() { "none".into() } else { f.join(", ") }
         )
     }
+}
+
+/// The adapter `choice` names (`--adapter` / `OMIS_ADAPTER`), else the best:
+/// discrete > integrated > virtual > CPU, Vulkan/Metal/DX12 over GL.
+pub fn choose_adapter(adapters: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> Result<wgpu::Adapter> {
+    let name = choice.name.clone().or_else(|| std::env::var("OMIS_ADAPTER").ok()).filter(|s| !s.is_empty());
+    match &name {
+        Some(want) => {
+            let w = want.to_lowercase();
+            let names: Vec<String> = adapters.iter().map(|a| a.get_info().name).collect();
+            adapters
+                .into_iter()
+                .find(|a| a.get_info().name.to_lowercase().contains(&w))
+                .ok_or_else(|| anyhow!("no adapter matches '{want}' (available: {})", if names.is_empty() { "none".into() } else { names.join(", ") }))
+        }
+        None => {
+            let rank = |a: &wgpu::Adapter| {
+                let i = a.get_info();
+                let t = match i.device_type {
+                    wgpu::DeviceType::DiscreteGpu => 0,
+                    wgpu::DeviceType::IntegratedGpu => 1,
+                    wgpu::DeviceType::VirtualGpu => 2,
+                    wgpu::DeviceType::Cpu => 3,
+                    wgpu::DeviceType::Other => 4,
+                };
+                (t, (i.backend == wgpu::Backend::Gl) as u32)
+            };
+            adapters.into_iter().min_by_key(rank).ok_or_else(|| anyhow!(NO_ADAPTER_HELP))
+        }
+    }
+}
+
+/// The device the renderer needs: the optional features the adapter has and
+/// its own limits (the kernels want large storage bindings).
+pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
+    wgpu::DeviceDescriptor { label: Some("omis"), required_features: adapter.features() & OPTIONAL_FEATURES, required_limits: adapter.limits(), ..Default::default() }
 }

@@ -8,7 +8,7 @@ mod solve_pass;
 mod timer;
 pub mod variant;
 
-pub use context::{AdapterChoice, GpuContext, OPTIONAL_FEATURES};
+pub use context::{choose_adapter, device_descriptor, AdapterChoice, GpuContext, OPTIONAL_FEATURES};
 pub use sample_pass::{params, sample_pass_wgsl, set_camera, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};
 pub use solve_pass::{solve_wgsl, SolveBindings, SolveParams, SolvePass};

@@ -1,0 +1,616 @@
+//! The viewer's state and its egui frame.
+
+use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
+use super::ViewArgs;
+use crate::cli::load_scene;
+use crate::gpu::layout::{solved_stride, sums_stride_aov, SUM_FS};
+use crate::gpu::{GpuContext, Pipelines};
+use crate::mis::Technique;
+use crate::output::{read_exr, write_exr, write_png};
+use crate::render::{Image, Progressive, Renderer};
+use crate::scene::{Camera, Scene};
+use crate::settings::{parse_samples, resolve_techniques, Estimator, Method, Settings};
+use anyhow::{bail, Context, Result};
+use eframe::egui;
+use glam::{Quat, Vec3};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Instant;
+
+/// GPU work per frame we aim for (lavapipe at 256² stays responsive).
+const FRAME_BUDGET_S: f64 = 0.040;
+
+/// What can be checked before a window opens.
+pub struct Setup {
+    scene: Scene,
+    width: u32,
+    height: u32,
+    method: Method,
+    samples: Vec<(Technique, u32)>,
+    reference: Option<Image>,
+}
+
+impl Setup {
+    pub fn new(a: &ViewArgs) -> Result<Setup> {
+        let scene = load_scene(a.scene.as_deref())?;
+        for w in &scene.warnings {
+            eprintln!("warning: {w}");
+        }
+        let (width, height) = scene.camera.image_size(a.width, a.height);
+        let method = Method::parse(&a.method)?;
+        let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+        let s = Settings { width, height, spp: 1, seed: a.seed, method, samples: samples.clone(), update_step: a.update_step, aov: false };
+        s.validate()?;
+        let reference = match &a.reference {
+            None => None,
+            Some(p) => {
+                let r = read_exr(p)?;
+                if (r.width, r.height) != (width, height) {
+                    bail!("reference {} is {}x{} but the view renders {}x{} (pass --width/--height to match)", p.display(), r.width, r.height, width, height);
+                }
+                Some(r)
+            }
+        };
+        if a.spp_per_frame == 0 {
+            bail!("--spp-per-frame must be at least 1");
+        }
+        Ok(Setup { scene, width, height, method, samples, reference })
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+enum Mode {
+    Image,
+    Alpha(usize),
+    Weight(usize),
+    Condition,
+    Variance,
+}
+
+/// Orbit camera: yaw/pitch about the initial camera's up/right, a target and a distance.
+#[derive(Clone, Copy, Debug)]
+struct Orbit {
+    initial: Camera,
+    target: Vec3,
+    distance: f32,
+    yaw: f32,
+    pitch: f32,
+}
+
+impl Orbit {
+    fn new(c: Camera, scene: &Scene) -> Orbit {
+        let b = scene.bounds();
+        let d = (b.center() - c.position).dot(c.forward).max(1e-3);
+        Orbit { initial: c, target: c.position + c.forward * d, distance: d, yaw: 0.0, pitch: 0.0 }
+    }
+    fn camera(&self) -> Camera {
+        let c = self.initial;
+        let q = Quat::from_axis_angle(c.up, self.yaw) * Quat::from_axis_angle(c.right(), self.pitch);
+        let forward = (q * c.forward).normalize();
+        let up = (q * c.up).normalize();
+        Camera { position: self.target - forward * self.distance, forward, up, ..c }
+    }
+    fn moved(&self) -> bool {
+        self.camera() != self.initial
+    }
+}
+
+struct Curve {
+    label: String,
+    points: Vec<[f64; 2]>,
+}
+
+pub struct App {
+    gpu: &'static GpuContext,
+    renderer: &'static Renderer<'static>,
+    scene: &'static Scene,
+    args: ViewArgs,
+    width: u32,
+    height: u32,
+    method: Method,
+    update_step: u32,
+    samples: Vec<(Technique, u32)>,
+    samples_text: String,
+    spp_per_frame: u32,
+    exposure: f32,
+    mode: Mode,
+    paused: bool,
+    orbit: Orbit,
+    run: Option<Progressive<'static, 'static>>,
+    rows_per_band: u32,
+    texture: Option<egui::TextureHandle>,
+    dirty: bool,
+    last_refresh: Instant,
+    refreshed_spp: u32,
+    variance: BatchVariance,
+    legend: String,
+    reference: Option<Image>,
+    curves: Vec<Curve>,
+    restarts: u32,
+    frames: u32,
+    screenshot_requested: bool,
+    screenshot_done: Arc<AtomicBool>,
+    message: Option<String>,
+    /// (time, spp) at the start of the samples/s window.
+    rate_window: (Instant, u64),
+    samples_per_s: f64,
+    total_samples: u64,
+    started: Instant,
+    result: Arc<Mutex<Option<anyhow::Error>>>,
+    verbose: bool,
+}
+
+fn luminance(r: f64, g: f64, b: f64) -> f64 {
+    0.2126 * r + 0.7152 * g + 0.0722 * b
+}
+
+impl App {
+    pub fn new(cc: &eframe::CreationContext, s: Setup, args: ViewArgs, verbose: bool, result: Arc<Mutex<Option<anyhow::Error>>>) -> Result<App> {
+        let rs = cc.wgpu_render_state.as_ref().context("the viewer needs eframe's wgpu renderer")?;
+        let gpu: &'static GpuContext = Box::leak(Box::new(GpuContext::from_parts(rs.adapter.clone(), rs.device.clone(), rs.queue.clone())?));
+        if verbose {
+            eprintln!("{}", gpu.describe());
+        }
+        let pipelines: &'static Pipelines = Box::leak(Box::new(Pipelines::new(gpu)?));
+        let scene: &'static Scene = Box::leak(Box::new(s.scene));
+        let renderer: &'static Renderer<'static> = Box::leak(Box::new(Renderer::new(gpu, pipelines, scene)?));
+        let samples_text = s.samples.iter().map(|(t, n)| format!("{t}={n}")).collect::<Vec<_>>().join(",");
+        let mut app = App {
+            gpu,
+            renderer,
+            scene,
+            width: s.width,
+            height: s.height,
+            method: s.method,
+            update_step: args.update_step,
+            samples: s.samples,
+            samples_text,
+            spp_per_frame: args.spp_per_frame,
+            exposure: 0.0,
+            mode: Mode::Image,
+            paused: false,
+            orbit: Orbit::new(scene.camera, scene),
+            run: None,
+            rows_per_band: 8,
+            texture: None,
+            dirty: true,
+            last_refresh: Instant::now(),
+            refreshed_spp: 0,
+            variance: BatchVariance::default(),
+            legend: String::new(),
+            reference: s.reference,
+            curves: Vec::new(),
+            restarts: 0,
+            frames: 0,
+            screenshot_requested: false,
+            screenshot_done: Arc::new(AtomicBool::new(false)),
+            message: None,
+            rate_window: (Instant::now(), 0),
+            samples_per_s: 0.0,
+            total_samples: 0,
+            started: Instant::now(),
+            result,
+            verbose,
+            args,
+        };
+        app.restart();
+        Ok(app)
+    }
+
+    fn settings(&self) -> Settings {
+        let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator() != Estimator::Heuristic;
+        Settings { width: self.width, height: self.height, spp: u32::MAX, seed: self.args.seed, method: self.method, samples: self.samples.clone(), update_step: self.update_step.max(1), aov }
+    }
+
+    /// Start accumulating anew (method, techniques, camera or AOV changed).
+    fn restart(&mut self) {
+        self.run = None;
+        self.variance = BatchVariance::default();
+        self.refreshed_spp = 0;
+        self.dirty = true;
+        let s = self.settings();
+        let started = s.validate().and_then(|_| {
+            let mut p = self.renderer.start(&s)?;
+            p.set_camera(&self.orbit.camera())?;
+            Ok(p)
+        });
+        match started {
+            Ok(p) => {
+                self.run = Some(p);
+                self.message = None;
+                self.restarts += 1;
+                if self.reference.is_some() && !self.orbit.moved() {
+                    self.curves.retain(|c| !c.points.is_empty());
+                    let label = format!("{} #{}", self.method_label(), self.restarts);
+                    self.curves.push(Curve { label, points: Vec::new() });
+                }
+            }
+            Err(e) => self.message = Some(format!("{e:#}")),
+        }
+    }
+
+    fn method_label(&self) -> String {
+        match self.method {
+            Method::OptimalProgressive => format!("optimal-progressive K={}", self.update_step),
+            m => m.name(),
+        }
+    }
+
+    /// Sample for up to FRAME_BUDGET_S or `spp_per_frame` full samples, in
+    /// row bands sized from the measured time per row.
+    fn sample(&mut self) -> Result<()> {
+        let Some(run) = self.run.as_mut() else { return Ok(()) };
+        let t0 = Instant::now();
+        let mut full = 0;
+        loop {
+            let rows = self.rows_per_band.clamp(1, self.height);
+            let t = Instant::now();
+            if run.step_band(rows)? {
+                full += 1;
+            }
+            let dt = t.elapsed().as_secs_f64().max(1e-6);
+            self.total_samples += rows as u64 * self.width as u64;
+            // Half the budget per band: aim for at least two bands per frame.
+            let per_row = dt / rows as f64;
+            self.rows_per_band = ((0.5 * FRAME_BUDGET_S / per_row) as u32).clamp(1, self.height);
+            if t0.elapsed().as_secs_f64() + dt > FRAME_BUDGET_S || full >= self.spp_per_frame {
+                break;
+            }
+        }
+        let el = self.rate_window.0.elapsed().as_secs_f64();
+        if el > 0.5 {
+            self.samples_per_s = (self.total_samples - self.rate_window.1) as f64 / el;
+            self.rate_window = (Instant::now(), self.total_samples);
+        }
+        Ok(())
+    }
+
+    fn technique_index(&self, i: usize) -> usize {
+        i.min(self.samples.len().saturating_sub(1))
+    }
+
+    /// Read back and map what the display mode shows into the texture.
+    fn refresh(&mut self, ctx: &egui::Context) -> Result<()> {
+        let Some(run) = self.run.as_ref() else { return Ok(()) };
+        let (w, h) = (self.width as usize, self.height as usize);
+        let px = w * h;
+        let optimal = run.estimator != Estimator::Heuristic;
+        let img = run.image()?;
+        if let (Some(r), Some(c)) = (&self.reference, self.curves.last_mut()) {
+            if !self.orbit.moved() && run.spp_done > 0 {
+                let e = crate::compare::metrics::errors(&img, r);
+                c.points.push([run.gpu_seconds, e.relmse]);
+            }
+        }
+        let rgba: Vec<u8> = match self.mode {
+            Mode::Image => {
+                self.legend = format!("exposure {:+.1} EV", self.exposure);
+                tone_map(&img.pixels, self.exposure)
+            }
+            Mode::Alpha(_) | Mode::Condition if !optimal => {
+                self.legend = "α and cond need an optimal method with ≥ 2 techniques".into();
+                tone_map(&img.pixels, self.exposure)
+            }
+            Mode::Alpha(i) => {
+                let s = run.solved()?;
+                let st = solved_stride(self.samples.len());
+                let i = self.technique_index(i);
+                let v: Vec<f64> = (0..px).map(|p| { let a = &s[p * st + 4 + 3 * i..]; luminance(a[0] as f64, a[1] as f64, a[2] as f64) }).collect();
+                let (rgba, range) = signed_rgba(&v);
+                self.legend = format!("α {} (luminance): blue −{range:.3e} … white 0 … red +{range:.3e}", self.samples[i].0);
+                rgba
+            }
+            Mode::Condition => {
+                let s = run.solved()?;
+                let st = solved_stride(self.samples.len());
+                let v: Vec<f64> = (0..px).map(|p| s[p * st + 3] as f64).collect();
+                let (rgba, (lo, hi)) = log_rgba(&v);
+                self.legend = format!("condition number of A: 10^{lo:.1} (dark) … 10^{hi:.1} (bright)");
+                rgba
+            }
+            Mode::Weight(i) => {
+                let i = self.technique_index(i);
+                let name = format!("weight.{}.Y", self.samples[i].0.name());
+                let layers = if optimal && run.settings.aov { run.aov_layers()? } else { Vec::new() };
+                match layers.into_iter().find(|(n, _)| *n == name) {
+                    Some((_, v)) => {
+                        let v: Vec<f64> = v.iter().map(|&x| x as f64).collect();
+                        let (rgba, range) = signed_rgba(&v);
+                        self.legend = format!("mean optimal weight of {}: blue −{range:.2} … white 0 … red +{range:.2}", self.samples[i].0);
+                        rgba
+                    }
+                    None => {
+                        self.legend = "weights need an optimal method with ≥ 2 techniques".into();
+                        tone_map(&img.pixels, self.exposure)
+                    }
+                }
+            }
+            Mode::Variance => {
+                let e = run.estimator;
+                let st = sums_stride_aov(e, self.samples.len(), run.settings.aov);
+                let s = run.sums()?;
+                // Direct optimal: the per-sample estimate is not summed; use the
+                // balance estimate Le + Σ f S of the same samples.
+                let sum: Vec<f64> = (0..px)
+                    .map(|p| {
+                        let q = &s[p * st..];
+                        let mut l = luminance(q[0] as f64, q[1] as f64, q[2] as f64);
+                        if e == Estimator::Optimal {
+                            l += luminance(q[SUM_FS] as f64, q[SUM_FS + 1] as f64, q[SUM_FS + 2] as f64);
+                        }
+                        l
+                    })
+                    .collect();
+                let count: Vec<f64> = (0..px).map(|p| s[p * st + 3] as f64).collect();
+                self.variance.update(&sum, &count);
+                let (rgba, (lo, hi)) = log_rgba(&self.variance.variance());
+                let what = if e == Estimator::Optimal { " (of the balance estimate: the direct estimator's α is fitted to all samples)" } else { "" };
+                self.legend = format!("variance of the pixel mean from {} batches{what}: 10^{lo:.1} … 10^{hi:.1}", self.variance.batches());
+                rgba
+            }
+        };
+        let image = egui::ColorImage::from_rgba_unmultiplied([w, h], &rgba);
+        match &mut self.texture {
+            Some(t) => t.set(image, egui::TextureOptions::NEAREST),
+            None => self.texture = Some(ctx.load_texture("render", image, egui::TextureOptions::NEAREST)),
+        }
+        self.refreshed_spp = run.spp_done;
+        self.last_refresh = Instant::now();
+        self.dirty = false;
+        Ok(())
+    }
+
+    fn save(&mut self) {
+        let Some(run) = self.run.as_ref() else { return };
+        let r = run.image().and_then(|img| {
+            write_exr(&img, std::path::Path::new("omis-view.exr"))?;
+            write_png(&img, std::path::Path::new("omis-view.png"))
+        });
+        self.message = Some(match r {
+            Ok(()) => format!("saved omis-view.exr and omis-view.png ({} spp)", run.spp_done),
+            Err(e) => format!("{e:#}"),
+        });
+    }
+
+    fn side_panel(&mut self, ui: &mut egui::Ui) {
+        let mut restart = false;
+        ui.heading("omis");
+        ui.label("method");
+        let mut choices: Vec<Method> = self.samples.iter().map(|(t, _)| Method::Single(*t)).collect();
+        choices.extend([Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive]);
+        egui::ComboBox::from_id_salt("method").selected_text(self.method.name()).show_ui(ui, |ui| {
+            for m in choices {
+                if ui.selectable_value(&mut self.method, m, m.name()).changed() {
+                    restart = true;
+                }
+            }
+        });
+        if self.method == Method::OptimalProgressive {
+            restart |= ui.add(egui::DragValue::new(&mut self.update_step).range(1..=1000).prefix("K = ")).changed();
+        }
+        ui.label("techniques and allocation");
+        let edit = ui.text_edit_singleline(&mut self.samples_text);
+        let apply = ui.button("apply techniques").clicked() || (edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)));
+        ui.horizontal(|ui| {
+            for (label, text) in [("default", None), ("defensive", Some("light-trained=1,light-uniform=1")), ("nomax", Some("light-trained=1,light-nomax=1"))] {
+                if ui.small_button(label).clicked() {
+                    self.samples_text = match text {
+                        Some(t) => t.to_string(),
+                        None => crate::settings::default_samples(self.scene.emitters.len()).iter().map(|(t, n)| format!("{t}={n}")).collect::<Vec<_>>().join(","),
+                    };
+                    self.apply_samples(&mut restart);
+                }
+            }
+        });
+        if apply {
+            self.apply_samples(&mut restart);
+        }
+        ui.add(egui::DragValue::new(&mut self.spp_per_frame).range(1..=256).prefix("spp per frame ≤ "));
+        if ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure EV")).changed() {
+            self.dirty = true;
+        }
+        ui.separator();
+        ui.label("display");
+        let before = self.mode;
+        let n = self.samples.len();
+        let mode_name = |m: Mode, s: &[(Technique, u32)]| match m {
+            Mode::Image => "image".to_string(),
+            Mode::Alpha(i) => format!("α {}", s[i.min(s.len() - 1)].0),
+            Mode::Weight(i) => format!("weight {}", s[i.min(s.len() - 1)].0),
+            Mode::Condition => "condition number".into(),
+            Mode::Variance => "per-pixel variance".into(),
+        };
+        egui::ComboBox::from_id_salt("mode").selected_text(mode_name(self.mode, &self.samples)).show_ui(ui, |ui| {
+            let mut modes = vec![Mode::Image];
+            modes.extend((0..n).map(Mode::Alpha));
+            modes.extend((0..n).map(Mode::Weight));
+            modes.extend([Mode::Condition, Mode::Variance]);
+            for m in modes {
+                ui.selectable_value(&mut self.mode, m, mode_name(m, &self.samples));
+            }
+        });
+        if self.mode != before {
+            self.dirty = true;
+            // Weights need the AOV sums: a render with them.
+            if matches!(self.mode, Mode::Weight(_)) != matches!(before, Mode::Weight(_)) {
+                restart = true;
+            }
+            if self.mode == Mode::Variance {
+                self.variance = BatchVariance::default();
+            }
+        }
+        ui.label(egui::RichText::new(&self.legend).small());
+        ui.separator();
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.paused, "pause");
+            if ui.button("reset").clicked() {
+                restart = true;
+            }
+            if ui.button("save EXR/PNG").clicked() {
+                self.save();
+            }
+        });
+        ui.label(egui::RichText::new("drag: orbit · right/middle or shift-drag: pan · wheel: zoom").small());
+        if let Some(m) = &self.message {
+            ui.colored_label(egui::Color32::from_rgb(255, 140, 90), m);
+        }
+        if restart {
+            self.restart();
+        }
+    }
+
+    fn apply_samples(&mut self, restart: &mut bool) {
+        match parse_samples(&self.samples_text) {
+            Ok(s) => {
+                let old = std::mem::replace(&mut self.samples, s);
+                if let Method::Single(t) = self.method {
+                    if !self.samples.iter().any(|x| x.0 == t) {
+                        self.method = Method::Optimal;
+                    }
+                }
+                if self.settings().validate().is_err() {
+                    self.samples = old;
+                    self.message = Some("this technique set cannot run".into());
+                } else {
+                    self.mode = Mode::Image;
+                    *restart = true;
+                }
+            }
+            Err(e) => self.message = Some(format!("{e:#}")),
+        }
+    }
+
+    fn plot(&self, ui: &mut egui::Ui) {
+        use egui_plot::{Legend, Line, Plot, PlotPoints};
+        let note = if self.orbit.moved() { " (camera moved: the reference no longer matches; reset the view to compare)" } else { "" };
+        ui.label(format!("relMSE against render time (log10 both){note}"));
+        Plot::new("relmse")
+            .legend(Legend::default())
+            .x_axis_label("log10 seconds")
+            .y_axis_label("log10 relMSE")
+            .show(ui, |p| {
+                for c in &self.curves {
+                    let pts: Vec<[f64; 2]> = c.points.iter().filter(|q| q[0] > 0.0 && q[1] > 0.0).map(|q| [q[0].log10(), q[1].log10()]).collect();
+                    p.line(Line::new(c.label.clone(), PlotPoints::from(pts)));
+                }
+            });
+    }
+
+    fn image_panel(&mut self, ui: &mut egui::Ui) {
+        let Some(tex) = &self.texture else {
+            ui.label("compiling kernels…");
+            return;
+        };
+        let avail = ui.available_size();
+        let aspect = self.width as f32 / self.height as f32;
+        let size = if avail.x / avail.y > aspect { egui::vec2(avail.y * aspect, avail.y) } else { egui::vec2(avail.x, avail.x / aspect) };
+        let resp = ui.centered_and_justified(|ui| ui.add(egui::Image::new((tex.id(), size)).sense(egui::Sense::click_and_drag()))).inner;
+        let mut moved = false;
+        let d = resp.drag_delta();
+        let shift = ui.input(|i| i.modifiers.shift);
+        if d != egui::Vec2::ZERO {
+            if resp.dragged_by(egui::PointerButton::Primary) && !shift {
+                self.orbit.yaw -= d.x * 0.005;
+                self.orbit.pitch = (self.orbit.pitch - d.y * 0.005).clamp(-1.5, 1.5);
+                moved = true;
+            } else if resp.dragged() {
+                let c = self.orbit.camera();
+                let k = self.orbit.distance * 2.0 / size.y.max(1.0);
+                self.orbit.target += (-c.right() * d.x + c.up * d.y) * k;
+                moved = true;
+            }
+        }
+        if resp.hovered() {
+            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
+            if scroll != 0.0 {
+                self.orbit.distance = (self.orbit.distance * (-scroll * 0.002).exp()).max(1e-4);
+                moved = true;
+            }
+        }
+        if resp.double_clicked() {
+            self.orbit = Orbit::new(self.scene.camera, self.scene);
+            moved = true;
+        }
+        if moved {
+            self.restart();
+        }
+    }
+
+    fn status(&self) -> String {
+        let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
+        let band = self.run.as_ref().map(|r| r.gpu_seconds).unwrap_or(0.0);
+        format!(
+            "{} spp · {:.2} Msamples/s · {:.1} s rendering ({:.1} s since start) · {}x{} · {} · adapter {} ({:?})",
+            spp,
+            self.samples_per_s / 1e6,
+            band,
+            self.started.elapsed().as_secs_f64(),
+            self.width,
+            self.height,
+            self.method_label(),
+            self.gpu.info.name,
+            self.gpu.info.backend
+        )
+    }
+}
+
+impl eframe::App for App {
+    fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        if self.screenshot_done.load(Ordering::SeqCst) {
+            ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            return;
+        }
+        let fail = |app: &mut App, e: anyhow::Error| {
+            app.message = Some(format!("{e:#}"));
+            app.run = None;
+        };
+        if !self.paused {
+            if let Err(e) = self.sample() {
+                fail(self, e);
+            }
+        }
+        let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
+        let due = spp > self.refreshed_spp && self.last_refresh.elapsed().as_secs_f64() > 0.1;
+        let shooting = self.args.frames.is_some_and(|n| self.frames + 1 >= n) && !self.screenshot_requested;
+        if self.dirty || due || shooting {
+            if let Err(e) = self.refresh(&ctx) {
+                fail(self, e);
+            }
+        }
+        egui::Panel::bottom("status").show(ui, |ui| {
+            ui.label(self.status());
+        });
+        if self.reference.is_some() {
+            egui::Panel::bottom("plot").resizable(true).default_size(180.0).show(ui, |ui| self.plot(ui));
+        }
+        egui::Panel::left("controls").default_size(260.0).show(ui, |ui| self.side_panel(ui));
+        egui::CentralPanel::default().show(ui, |ui| self.image_panel(ui));
+        self.frames += 1;
+        if shooting {
+            if let Some(path) = self.args.screenshot.clone() {
+                self.screenshot_requested = true;
+                let done = self.screenshot_done.clone();
+                let result = self.result.clone();
+                let line = format!("screenshot {}: frames={} spp={} {}", path.display(), self.frames, spp, self.status());
+                let verbose = self.verbose;
+                let c2 = ctx.clone();
+                ctx.request_screenshot(move |img| {
+                    let rgba: Vec<u8> = img.pixels.iter().flat_map(|p| p.to_array()).collect();
+                    match image::save_buffer(&path, &rgba, img.size[0] as u32, img.size[1] as u32, image::ExtendedColorType::Rgba8) {
+                        Ok(()) => println!("{line}"),
+                        Err(e) => *result.lock().unwrap() = Some(anyhow::anyhow!("cannot write {}: {e}", path.display())),
+                    }
+                    if verbose {
+                        eprintln!("screenshot taken");
+                    }
+                    done.store(true, Ordering::SeqCst);
+                    c2.request_repaint();
+                });
+            }
+        }
+        if !self.paused || self.screenshot_requested {
+            ctx.request_repaint();
+        }
+    }
+}
