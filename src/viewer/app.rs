@@ -17,8 +17,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-/// GPU work per frame we aim for (lavapipe at 256² stays responsive).
-const FRAME_BUDGET_S: f64 = 0.040;
+/// The frame time we aim for: sampling gets what painting the window and
+/// refreshing the display leave of it (measured), within SAMPLE_BUDGET_S.
+const FRAME_TARGET_S: f64 = 0.050;
+const SAMPLE_BUDGET_S: (f64, f64) = (0.008, 0.040);
+/// Display refreshes (readback, solve, colour mapping) at most this often.
+const REFRESH_INTERVAL_S: f64 = 0.25;
 
 /// What can be checked before a window opens.
 pub struct Setup {
@@ -28,6 +32,7 @@ pub struct Setup {
     method: Method,
     samples: Vec<(Technique, u32)>,
     reference: Option<Image>,
+    mode: Mode,
 }
 
 impl Setup {
@@ -54,7 +59,8 @@ impl Setup {
         if a.spp_per_frame == 0 {
             bail!("--spp-per-frame must be at least 1");
         }
-        Ok(Setup { scene, width, height, method, samples, reference })
+        let mode = Mode::parse(&a.mode, samples.len())?;
+        Ok(Setup { scene, width, height, method, samples, reference, mode })
     }
 }
 
@@ -65,6 +71,26 @@ enum Mode {
     Weight(usize),
     Condition,
     Variance,
+}
+
+impl Mode {
+    fn parse(s: &str, n: usize) -> Result<Mode> {
+        let index = |v: &str| -> Result<usize> {
+            let i: usize = v.parse().with_context(|| format!("--mode: '{v}' is not a technique index"))?;
+            if i >= n {
+                bail!("--mode: technique index {i} out of range (0..{n})");
+            }
+            Ok(i)
+        };
+        Ok(match s.split_once(':') {
+            None if s == "image" => Mode::Image,
+            None if s == "cond" => Mode::Condition,
+            None if s == "variance" => Mode::Variance,
+            Some(("alpha", i)) => Mode::Alpha(index(i)?),
+            Some(("weight", i)) => Mode::Weight(index(i)?),
+            _ => bail!("--mode '{s}' is not one of image, alpha:I, weight:I, cond, variance"),
+        })
+    }
 }
 
 /// Orbit camera: yaw/pitch about the initial camera's up/right, a target and a distance.
@@ -138,6 +164,12 @@ pub struct App {
     started: Instant,
     result: Arc<Mutex<Option<anyhow::Error>>>,
     verbose: bool,
+    /// Frame intervals after the first full sample (kernels compiled): (count, sum, max) seconds.
+    frame_stats: (u32, f64, f64),
+    last_frame: Option<Instant>,
+    /// Seconds of the last frame's sampling, and the running mean of the rest of a frame.
+    last_sample_s: f64,
+    overhead_s: f64,
 }
 
 fn luminance(r: f64, g: f64, b: f64) -> f64 {
@@ -167,7 +199,7 @@ impl App {
             samples_text,
             spp_per_frame: args.spp_per_frame,
             exposure: 0.0,
-            mode: Mode::Image,
+            mode: s.mode,
             paused: false,
             orbit: Orbit::new(scene.camera, scene),
             run: None,
@@ -192,6 +224,10 @@ impl App {
             result,
             verbose,
             args,
+            frame_stats: (0, 0.0, 0.0),
+            last_frame: None,
+            last_sample_s: 0.0,
+            overhead_s: 0.02,
         };
         app.restart();
         Ok(app)
@@ -236,9 +272,10 @@ impl App {
         }
     }
 
-    /// Sample for up to FRAME_BUDGET_S or `spp_per_frame` full samples, in
+    /// Sample for what the frame target leaves (SAMPLE_BUDGET_S) or `spp_per_frame` full samples, in
     /// row bands sized from the measured time per row.
     fn sample(&mut self) -> Result<()> {
+        let budget = (FRAME_TARGET_S - self.overhead_s).clamp(SAMPLE_BUDGET_S.0, SAMPLE_BUDGET_S.1);
         let Some(run) = self.run.as_mut() else { return Ok(()) };
         let t0 = Instant::now();
         let mut full = 0;
@@ -252,11 +289,12 @@ impl App {
             self.total_samples += rows as u64 * self.width as u64;
             // Half the budget per band: aim for at least two bands per frame.
             let per_row = dt / rows as f64;
-            self.rows_per_band = ((0.5 * FRAME_BUDGET_S / per_row) as u32).clamp(1, self.height);
-            if t0.elapsed().as_secs_f64() + dt > FRAME_BUDGET_S || full >= self.spp_per_frame {
+            self.rows_per_band = ((0.5 * budget / per_row) as u32).clamp(1, self.height);
+            if t0.elapsed().as_secs_f64() + dt > budget || full >= self.spp_per_frame {
                 break;
             }
         }
+        self.last_sample_s = t0.elapsed().as_secs_f64();
         let el = self.rate_window.0.elapsed().as_secs_f64();
         if el > 0.5 {
             self.samples_per_s = (self.total_samples - self.rate_window.1) as f64 / el;
@@ -557,6 +595,14 @@ impl App {
 impl eframe::App for App {
     fn ui(&mut self, ui: &mut egui::Ui, _frame: &mut eframe::Frame) {
         let ctx = ui.ctx().clone();
+        let now = Instant::now();
+        if let Some(t) = self.last_frame {
+            let dt = (now - t).as_secs_f64();
+            self.frame_stats = (self.frame_stats.0 + 1, self.frame_stats.1 + dt, self.frame_stats.2.max(dt));
+            self.overhead_s = 0.8 * self.overhead_s + 0.2 * (dt - self.last_sample_s).max(0.0);
+        }
+        self.last_sample_s = 0.0;
+        self.last_frame = self.run.as_ref().filter(|r| r.spp_done > 0).map(|_| now);
         if self.screenshot_done.load(Ordering::SeqCst) {
             ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             return;
@@ -565,16 +611,16 @@ impl eframe::App for App {
             app.message = Some(format!("{e:#}"));
             app.run = None;
         };
-        if !self.paused {
-            if let Err(e) = self.sample() {
-                fail(self, e);
-            }
-        }
+        // A frame either refreshes the display or samples: each alone fits the frame target.
         let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
-        let due = spp > self.refreshed_spp && self.last_refresh.elapsed().as_secs_f64() > 0.1;
+        let due = spp > self.refreshed_spp && self.last_refresh.elapsed().as_secs_f64() > REFRESH_INTERVAL_S;
         let shooting = self.args.frames.is_some_and(|n| self.frames + 1 >= n) && !self.screenshot_requested;
         if self.dirty || due || shooting {
             if let Err(e) = self.refresh(&ctx) {
+                fail(self, e);
+            }
+        } else if !self.paused {
+            if let Err(e) = self.sample() {
                 fail(self, e);
             }
         }
@@ -592,7 +638,8 @@ impl eframe::App for App {
                 self.screenshot_requested = true;
                 let done = self.screenshot_done.clone();
                 let result = self.result.clone();
-                let line = format!("screenshot {}: frames={} spp={} {}", path.display(), self.frames, spp, self.status());
+                let (n, sum, max) = self.frame_stats;
+                let line = format!("screenshot {}: frames={} spp={} frame_ms_mean={:.1} frame_ms_max={:.1} {}", path.display(), self.frames, spp, 1e3 * sum / n.max(1) as f64, 1e3 * max, self.status());
                 let verbose = self.verbose;
                 let c2 = ctx.clone();
                 ctx.request_screenshot(move |img| {

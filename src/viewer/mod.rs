@@ -29,8 +29,8 @@ pub struct ViewArgs {
     pub preset: Option<String>,
     #[arg(long)]
     pub samples: Option<String>,
-    /// Full camera samples per pixel per frame at most (a frame also stops
-    /// after ~40 ms of GPU work).
+    /// Full camera samples per pixel per frame at most (sampling also stops
+    /// when the frame would exceed ~50 ms with painting included).
     #[arg(long, default_value_t = 4)]
     pub spp_per_frame: u32,
     #[arg(long, default_value_t = 0)]
@@ -44,10 +44,13 @@ pub struct ViewArgs {
     /// PNG of the window's contents after --frames frames.
     #[arg(long, value_name = "FILE.png")]
     pub screenshot: Option<PathBuf>,
+    /// Initial display: image, alpha:I, weight:I, cond, variance (I = technique index).
+    #[arg(long, default_value = "image")]
+    pub mode: String,
     /// Window size in logical pixels.
-    #[arg(long, default_value_t = 1000)]
+    #[arg(long, default_value_t = 900)]
     pub window_width: u32,
-    #[arg(long, default_value_t = 640)]
+    #[arg(long, default_value_t = 560)]
     pub window_height: u32,
 }
 
