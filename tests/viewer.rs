@@ -4,7 +4,12 @@
 mod common;
 use common::{omis, tmp, xdg_runtime_dir};
 
+/// One viewer at a time: parallel windows would share the two CPU cores with
+/// lavapipe and starve each other's frame budgets.
+static ONE_WINDOW: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn view(frames: u32, shot: &std::path::Path, extra: &[&str]) -> (u32, String) {
+    let _one = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let bin = env!("CARGO_BIN_EXE_omis");
     let f = frames.to_string();
     let mut args = vec!["-a", "-s", "-screen 0 1280x800x24", bin, "view", "--frames", &f, "--screenshot", shot.to_str().unwrap(), "--window-width", "900", "--window-height", "560"];
@@ -43,15 +48,17 @@ fn wall_pixels(img: &image::RgbaImage) -> (usize, usize) {
 fn screenshots_show_the_render_and_spp_grows() {
     let a = tmp("view-a.png");
     let b = tmp("view-b.png");
-    let (spp_a, line_a) = view(3, &a, &[]);
-    let (spp_b, line_b) = view(30, &b, &[]);
+    // 128²: one full sample takes a few frames' budgets on lavapipe.
+    let small = ["--width", "128", "--height", "128"];
+    let (spp_a, line_a) = view(15, &a, &small);
+    let (spp_b, line_b) = view(80, &b, &small);
     assert!(spp_b > spp_a, "spp did not grow: {line_a} / {line_b}");
     assert!(spp_b >= 2, "{line_b}");
     for p in [&a, &b] {
         let img = image::open(p).unwrap().to_rgba8();
         assert!(img.width() >= 800 && img.height() >= 500, "screenshot {}x{}", img.width(), img.height());
         let (red, green) = wall_pixels(&img);
-        assert!(red > 2000 && green > 2000, "{}: no rendered image (red {red}, green {green} wall pixels)", p.display());
+        assert!(red > 1000 && green > 1000, "{}: no rendered image (red {red}, green {green} wall pixels)", p.display());
         let distinct: std::collections::HashSet<[u8; 4]> = img.pixels().map(|p| p.0).collect();
         assert!(distinct.len() > 500, "{}: only {} colours", p.display(), distinct.len());
     }

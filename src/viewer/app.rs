@@ -661,3 +661,41 @@ impl eframe::App for App {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn orbit_keeps_the_target_and_distance() {
+        let scene = Scene::cornell();
+        let mut o = Orbit::new(scene.camera, &scene);
+        assert!(!o.moved());
+        let c0 = o.camera();
+        assert!((c0.position - scene.camera.position).length() < 1e-4);
+        o.yaw = 0.7;
+        o.pitch = -0.3;
+        let c = o.camera();
+        assert!(o.moved());
+        // Still looking at the target from the same distance, with an orthonormal frame.
+        assert!(((o.target - c.position).length() - o.distance).abs() < 1e-3 * o.distance);
+        assert!((c.forward - (o.target - c.position).normalize()).length() < 1e-4);
+        assert!(c.forward.dot(c.up).abs() < 1e-5 && (c.up.length() - 1.0).abs() < 1e-5);
+        // Yaw turns about the initial up: the height along it is unchanged at pitch 0.
+        o.pitch = 0.0;
+        let c = o.camera();
+        assert!((c.position.dot(c0.up) - c0.position.dot(c0.up)).abs() < 1e-3);
+    }
+
+    #[test]
+    fn display_modes_parse() {
+        assert_eq!(Mode::parse("image", 2).unwrap(), Mode::Image);
+        assert_eq!(Mode::parse("alpha:1", 2).unwrap(), Mode::Alpha(1));
+        assert_eq!(Mode::parse("weight:0", 2).unwrap(), Mode::Weight(0));
+        assert_eq!(Mode::parse("cond", 2).unwrap(), Mode::Condition);
+        assert_eq!(Mode::parse("variance", 2).unwrap(), Mode::Variance);
+        assert!(Mode::parse("alpha:2", 2).is_err());
+        assert!(Mode::parse("alpha:x", 2).is_err());
+        assert!(Mode::parse("sepia", 2).is_err());
+    }
+}

@@ -1,0 +1,177 @@
+#!/usr/bin/env python3
+"""omis against Mitsuba 3 on the same CPU: the same glTF scene (Lambertian
+materials and emitters) at the same size and spp, Mitsuba's `direct`
+integrator (1 emitter + 1 BSDF sample, power heuristic) against omis `power`
+with BSDF + uniform light selection (Mitsuba selects emitters uniformly).
+Prints both Msamples/s, the ratio, and the relMSE between the two images
+(both noisy: relMSE of two independent renders at equal spp is about twice
+each one's own), plus the ratio of their mean radiance (1 when they agree).
+
+Needs: pip install mitsuba==3.9.1 drjit==1.5.0; for the LLVM variant on
+Debian 12: apt-get install libllvm19 (the script sets DRJIT_LIBLLVM_PATH).
+Usage: benches/vs_mitsuba.py [SCENE.gltf] [--size 256] [--spp 64]
+       [--variant llvm_ad_rgb] [--omis target/release/omis] [--repeats 3]
+Only glTF files with embedded (data:) or side-by-side .bin buffers, no
+textures; node matrices / TRS are applied; the first camera is used.
+"""
+import argparse, base64, json, os, re, subprocess, sys, tempfile, time
+from pathlib import Path
+
+import numpy as np
+
+LLVM = "/usr/lib/x86_64-linux-gnu/libLLVM.so.19.1"
+
+
+def load_gltf(path):
+    g = json.loads(Path(path).read_text())
+    bufs = []
+    for b in g["buffers"]:
+        uri = b["uri"]
+        if uri.startswith("data:"):
+            bufs.append(base64.b64decode(uri.split(",", 1)[1]))
+        else:
+            bufs.append((Path(path).parent / uri).read_bytes())
+
+    def accessor(i):
+        a = g["accessors"][i]
+        v = g["bufferViews"][a["bufferView"]]
+        comps = {"SCALAR": 1, "VEC2": 2, "VEC3": 3, "VEC4": 4, "MAT4": 16}[a["type"]]
+        dtype = {5126: np.float32, 5125: np.uint32, 5123: np.uint16, 5121: np.uint8}[a["componentType"]]
+        off = v.get("byteOffset", 0) + a.get("byteOffset", 0)
+        stride = v.get("byteStride", 0)
+        item = np.dtype(dtype).itemsize * comps
+        raw = bufs[v["buffer"]]
+        if stride and stride != item:
+            rows = [np.frombuffer(raw, dtype, comps, off + k * stride) for k in range(a["count"])]
+            return np.array(rows)
+        return np.frombuffer(raw, dtype, a["count"] * comps, off).reshape(a["count"], comps) if comps > 1 else np.frombuffer(raw, dtype, a["count"], off)
+
+    def local(n):
+        if "matrix" in n:
+            return np.array(n["matrix"], dtype=np.float64).reshape(4, 4).T
+        t = np.array(n.get("translation", [0, 0, 0]), dtype=np.float64)
+        x, y, z, w = n.get("rotation", [0, 0, 0, 1])
+        r = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)], [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)], [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)]])
+        s = np.array(n.get("scale", [1, 1, 1]), dtype=np.float64)
+        m = np.eye(4)
+        m[:3, :3] = r * s
+        m[:3, 3] = t
+        return m
+
+    meshes, camera = [], None
+    scene = g["scenes"][g.get("scene", 0)]
+
+    def visit(i, parent):
+        nonlocal camera
+        n = g["nodes"][i]
+        m = parent @ local(n)
+        if "camera" in n and camera is None:
+            camera = (m, g["cameras"][n["camera"]]["perspective"])
+        if "mesh" in n:
+            for p in g["meshes"][n["mesh"]]["primitives"]:
+                pos = accessor(p["attributes"]["POSITION"]).astype(np.float64)
+                pos = (np.c_[pos, np.ones(len(pos))] @ m.T)[:, :3]
+                idx = accessor(p["indices"]).astype(np.uint32).reshape(-1, 3) if "indices" in p else np.arange(len(pos), dtype=np.uint32).reshape(-1, 3)
+                if np.linalg.det(m[:3, :3]) < 0:
+                    idx = idx[:, ::-1].copy()
+                mat = g["materials"][p["material"]] if "material" in p else {}
+                base = mat.get("pbrMetallicRoughness", {}).get("baseColorFactor", [1, 1, 1, 1])[:3]
+                emis = np.array(mat.get("emissiveFactor", [0, 0, 0])) * mat.get("extensions", {}).get("KHR_materials_emissive_strength", {}).get("emissiveStrength", 1.0)
+                meshes.append((pos.astype(np.float32), idx, base, emis))
+        for c in n.get("children", []):
+            visit(c, m)
+
+    for i in scene["nodes"]:
+        visit(i, np.eye(4))
+    if camera is None:
+        sys.exit("vs_mitsuba: the scene has no camera")
+    return meshes, camera
+
+
+def mitsuba_scene(mi, meshes, camera, size, spp):
+    m, persp = camera
+    # glTF cameras look down −Z with +Y up; Mitsuba's look down +Z: flip X and Z.
+    to_world = m @ np.diag([-1.0, 1.0, -1.0, 1.0])
+    d = {
+        "type": "scene",
+        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 1},
+        "sensor": {
+            "type": "perspective",
+            "fov_axis": "y",
+            "fov": float(np.degrees(persp["yfov"])),
+            "near_clip": float(persp.get("znear", 0.01)),
+            "to_world": mi.ScalarTransform4f(to_world.tolist()),
+            "film": {"type": "hdrfilm", "width": size, "height": size, "rfilter": {"type": "box"}, "pixel_format": "rgb"},
+            "sampler": {"type": "independent", "sample_count": spp},
+        },
+    }
+    tmp = Path(tempfile.mkdtemp())
+    for k, (pos, idx, base, emis) in enumerate(meshes):
+        # Binary PLY: the portable way to hand Mitsuba a triangle mesh with its BSDF and emitter.
+        ply = tmp / f"mesh{k}.ply"
+        header = f"ply\nformat binary_little_endian 1.0\nelement vertex {len(pos)}\nproperty float x\nproperty float y\nproperty float z\nelement face {len(idx)}\nproperty list uchar uint vertex_indices\nend_header\n"
+        faces = np.zeros(len(idx), dtype=[("n", "u1"), ("v", "<u4", 3)])
+        faces["n"] = 3
+        faces["v"] = idx
+        ply.write_bytes(header.encode() + pos.astype("<f4").tobytes() + faces.tobytes())
+        shape = {"type": "ply", "filename": str(ply), "face_normals": True, "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [float(c) for c in base]}}}
+        if emis.max() > 0:
+            shape["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": [float(c) for c in emis]}}
+        d[f"mesh{k}"] = shape
+    return mi.load_dict(d)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    root = Path(__file__).resolve().parent.parent
+    ap.add_argument("scene", nargs="?", default=str(root / "assets/cornell.gltf"))
+    ap.add_argument("--size", type=int, default=256)
+    ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument("--variant", default="llvm_ad_rgb")
+    ap.add_argument("--omis", default=str(root / "target/release/omis"))
+    ap.add_argument("--repeats", type=int, default=3, help="timed renders per renderer (best is reported)")
+    a = ap.parse_args()
+    if "llvm" in a.variant and Path(LLVM).exists():
+        os.environ.setdefault("DRJIT_LIBLLVM_PATH", LLVM)
+    try:
+        import mitsuba as mi
+    except ImportError:
+        sys.exit("vs_mitsuba: the mitsuba package is not installed (pip install mitsuba==3.9.1 drjit==1.5.0)")
+    mi.set_variant(a.variant)
+    meshes, camera = load_gltf(a.scene)
+    scene = mitsuba_scene(mi, meshes, camera, a.size, a.spp)
+    samples = a.size * a.size * a.spp
+    mi.render(scene, spp=a.spp, seed=0)  # JIT warm-up
+    times, img_mi = [], None
+    for r in range(a.repeats):
+        t0 = time.perf_counter()
+        img = mi.render(scene, spp=a.spp, seed=r + 1)
+        arr = np.array(img)  # forces evaluation
+        times.append(time.perf_counter() - t0)
+        img_mi = arr if img_mi is None else img_mi
+    t_mi = min(times)
+
+    tmp = Path(tempfile.mkdtemp())
+    times, img_om = [], None
+    for r in range(a.repeats + 1):  # the first run compiles the kernel
+        out = subprocess.run([a.omis, "render", a.scene, "--width", str(a.size), "--height", str(a.size), "--spp", str(a.spp), "--method", "power", "--techniques", "bsdf,light-uniform", "--seed", str(r + 1), "--out", str(tmp / "omis.exr"), "--png", str(tmp / "omis.png")], capture_output=True, text=True)
+        if out.returncode != 0:
+            sys.exit(f"vs_mitsuba: omis failed: {out.stderr.strip()}")
+        m = re.search(r"seconds=([0-9.]+)", out.stdout)
+        if r > 0:
+            times.append(float(m.group(1)))
+        if img_om is None:
+            img_om = np.array(mi.Bitmap(str(tmp / "omis.exr")), dtype=np.float64)[:, :, :3]
+    t_om = min(times)
+    img_mi = img_mi[:, :, :3].astype(np.float64)
+    relmse = float(np.mean((img_om - img_mi) ** 2 / (img_mi**2 + 0.01)))
+    mean_ratio = img_om.mean(axis=(0, 1)) / np.maximum(img_mi.mean(axis=(0, 1)), 1e-12)
+    print(f"scene {Path(a.scene).name}, {a.size}x{a.size}, {a.spp} spp, best of {a.repeats}")
+    print(f"mitsuba {mi.__version__} {a.variant} direct:        {samples / t_mi / 1e6:8.2f} Msamples/s ({t_mi:.3f} s)")
+    print(f"omis power (bsdf + light-uniform):        {samples / t_om / 1e6:8.2f} Msamples/s ({t_om:.3f} s, wall time of submit and wait)")
+    print(f"ratio omis / mitsuba: {t_mi / t_om:.3f}")
+    print(f"relMSE(omis, mitsuba) = {relmse:.4e}; mean radiance omis / mitsuba (R, G, B) = {mean_ratio[0]:.4f} {mean_ratio[1]:.4f} {mean_ratio[2]:.4f}")
+
+
+if __name__ == "__main__":
+    main()
