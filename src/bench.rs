@@ -1,8 +1,10 @@
 //! `omis bench`: Msamples/s and Mrays/s per method at a fixed size and spp.
 //!
-//! A sample is one camera ray with its technique samples. Rays counted: one
-//! camera ray per sample plus one ray per technique sample (BSDF or shadow
-//! ray) — an upper bound, as failed technique samples trace nothing.
+//! A sample is one camera ray with its technique samples. Rays per sample
+//! are counted by the CPU reference on a 32×32 image of the same scene with
+//! the same random numbers (camera rays: one per sample; BSDF and shadow rays
+//! per technique sample: failed samples trace nothing; the GPU also traces
+//! the shadow rays of back-facing emitter points, so these are lower bounds).
 
 use crate::cli::{load_scene, BenchArgs, GlobalArgs};
 use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
@@ -18,11 +20,31 @@ pub struct BenchRow {
     pub method: String,
     pub msamples_per_s: f64,
     pub mrays_per_s: f64,
+    /// Mrays/s by kind: camera, shadow (light samples), BSDF.
+    pub camera_mrays: f64,
+    pub shadow_mrays: f64,
+    pub bsdf_mrays: f64,
     pub seconds: f64,
     /// One solve pass (optimal estimators), milliseconds.
     pub solve_ms: Option<f64>,
     /// GPU timestamps: one sample dispatch of 1 spp and one solve pass, ms.
     pub gpu_ms: Option<(f64, f64)>,
+}
+
+/// Rays per technique sample, (BSDF, shadow), from the CPU reference with the
+/// scene's default technique set (power heuristic, 32×32, 4 spp).
+pub fn rays_per_technique_sample(scene: &Scene) -> Result<(f64, f64)> {
+    let samples = crate::settings::default_samples(scene.emitters.len());
+    let s = Settings { seed: 1, samples: samples.clone(), ..Settings::new(32, 32, 4, Method::Power) };
+    let (c0, s0) = crate::bvh::ray_counters();
+    crate::reference::render(scene, &s)?;
+    let (c1, s1) = crate::bvh::ray_counters();
+    let camera = (32 * 32 * 4) as f64;
+    let n_bsdf: u32 = samples.iter().filter(|t| t.0 == Technique::Bsdf).map(|t| t.1).sum();
+    let n_light: u32 = samples.iter().filter(|t| t.0 != Technique::Bsdf).map(|t| t.1).sum();
+    let bsdf = ((c1 - c0) as f64 - camera).max(0.0) / (camera * n_bsdf.max(1) as f64);
+    let shadow = (s1 - s0) as f64 / (camera * n_light.max(1) as f64);
+    Ok((bsdf, shadow))
 }
 
 pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
@@ -36,6 +58,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     let mut rows = Vec::new();
     for scene in &scenes {
         let r = Renderer::new(&gpu, &pass, scene)?;
+        let (bsdf_rate, shadow_rate) = rays_per_technique_sample(scene)?;
         for m in methods {
             let s = Settings { seed: 1, ..Settings::new(a.size, a.size, a.spp, m) };
             // Warm-up: pipeline JIT and caches.
@@ -48,13 +71,20 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             let solve_ms = if m.estimator() != crate::settings::Estimator::Heuristic { Some(p.time_solve()? * 1e3) } else { None };
             let gpu_ms = p.timed_passes(1)?;
             let samples = a.size as f64 * a.size as f64 * a.spp as f64;
-            let rays = samples * (1 + s.technique_set()?.total_samples()) as f64;
+            let set = s.technique_set()?;
+            let n_bsdf: u32 = set.techniques.iter().filter(|t| t.0 == Technique::Bsdf).map(|t| t.1).sum();
+            let n_light = set.total_samples() - n_bsdf;
+            let ms = samples / secs / 1e6;
+            let (cam, shadow, bsdf) = (ms, ms * shadow_rate * n_light as f64, ms * bsdf_rate * n_bsdf as f64);
             rows.push(BenchRow {
                 scene: scene.name.clone(),
                 triangles: scene.triangles.len(),
                 method: m.name(),
-                msamples_per_s: samples / secs / 1e6,
-                mrays_per_s: rays / secs / 1e6,
+                msamples_per_s: ms,
+                mrays_per_s: cam + shadow + bsdf,
+                camera_mrays: cam,
+                shadow_mrays: shadow,
+                bsdf_mrays: bsdf,
                 seconds: secs,
                 solve_ms,
                 gpu_ms,
@@ -84,18 +114,24 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     if a.json {
         let v: Vec<_> = rows
             .iter()
-            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "seconds": r.seconds, "solve_ms": r.solve_ms, "gpu_sample_ms_1spp": r.gpu_ms.map(|g| g.0), "gpu_solve_ms": r.gpu_ms.map(|g| g.1)}))
+            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "camera_mrays_per_s": r.camera_mrays, "shadow_mrays_per_s": r.shadow_mrays, "bsdf_mrays_per_s": r.bsdf_mrays, "seconds": r.seconds, "solve_ms": r.solve_ms, "gpu_sample_ms_1spp": r.gpu_ms.map(|g| g.0), "gpu_solve_ms": r.gpu_ms.map(|g| g.1)}))
             .collect();
         let sv: Vec<_> = spec.iter().map(|(sc, m, s, g)| serde_json::json!({"scene": sc, "method": m, "specialised_msamples_per_s": s, "general_msamples_per_s": g})).collect();
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "results": v, "specialisation": sv}))?);
+        let sc: Vec<_> = scenes.iter().map(|s| serde_json::json!({"name": s.name, "triangles": s.triangles.len(), "bvh_nodes": s.bvh.nodes.len(), "bvh_depth": s.bvh.depth, "sah_cost": s.bvh.sah_cost()})).collect();
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv}))?);
     } else {
         println!("adapter: {adapter}; {}x{} at {} spp", a.size, a.size, a.spp);
+        for s in &scenes {
+            println!("scene {}: {} triangles, BVH {} nodes (32 B), depth {}, SAH cost {:.2}", s.name, s.triangles.len(), s.bvh.nodes.len(), s.bvh.depth, s.bvh.sah_cost());
+        }
         println!("solve ms: wall time of one solve submit + wait; gpu ms: timestamps of one 1-spp sample dispatch / one solve pass");
-        println!("{:<20} {:>9} {:<20} {:>12} {:>10} {:>9} {:>9} {:>16}", "scene", "tris", "method", "Msamples/s", "Mrays/s", "seconds", "solve ms", "gpu ms smp/solve");
+        println!("Mrays/s: camera / shadow / BSDF rays (rays per sample counted by the CPU reference)");
+        println!("{:<20} {:>9} {:<20} {:>12} {:>22} {:>9} {:>9} {:>16}", "scene", "tris", "method", "Msamples/s", "Mrays/s cam/shd/bsdf", "seconds", "solve ms", "gpu ms smp/solve");
         for r in &rows {
             let solve = r.solve_ms.map(|m| format!("{m:.2}")).unwrap_or_else(|| "-".into());
             let g = r.gpu_ms.map(|g| format!("{:.2}/{:.2}", g.0, g.1)).unwrap_or_else(|| "-".into());
-            println!("{:<20} {:>9} {:<20} {:>12.2} {:>10.2} {:>9.3} {:>9} {:>16}", r.scene, r.triangles, r.method, r.msamples_per_s, r.mrays_per_s, r.seconds, solve, g);
+            let rays = format!("{:.2}/{:.2}/{:.2}", r.camera_mrays, r.shadow_mrays, r.bsdf_mrays);
+            println!("{:<20} {:>9} {:<20} {:>12.2} {:>22} {:>9.3} {:>9} {:>16}", r.scene, r.triangles, r.method, r.msamples_per_s, rays, r.seconds, solve, g);
         }
         println!("specialised vs general kernel (default technique set of each scene):");
         for (sc, m, s, g) in &spec {

@@ -6,6 +6,7 @@
 //! and its right child is `left_first`; a leaf (`count > 0`) holds triangles
 //! `left_first .. left_first + count` of the BVH-ordered triangle array.
 
+use std::sync::atomic::{AtomicU64, Ordering};
 use crate::scene::{Aabb, Triangle};
 use glam::{DVec3, Vec3};
 
@@ -90,11 +91,13 @@ impl Bvh {
 
     /// Closest hit along `o + t d`, t ∈ (0, tmax).
     pub fn intersect(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64) -> Option<Hit> {
+        CLOSEST_RAYS.fetch_add(1, Ordering::Relaxed);
         self.traverse(tris, o, d, tmax, false)
     }
 
     /// Any hit along `o + t d`, t ∈ (0, tmax): shadow rays exit early.
     pub fn occluded(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64) -> bool {
+        SHADOW_RAYS.fetch_add(1, Ordering::Relaxed);
         self.traverse(tris, o, d, tmax, true).is_some()
     }
 
@@ -160,6 +163,15 @@ fn slab(n: &BvhNode, o: DVec3, inv: DVec3, tmax: f64) -> Option<f64> {
 }
 
 /// Möller–Trumbore, two-sided. Returns (t, u, v) with t ∈ (0, tmax).
+static CLOSEST_RAYS: AtomicU64 = AtomicU64::new(0);
+static SHADOW_RAYS: AtomicU64 = AtomicU64::new(0);
+
+/// Rays traced by the CPU traversal since the process started, (closest-hit,
+/// shadow): `omis bench` counts the rays per sample of the CPU reference.
+pub fn ray_counters() -> (u64, u64) {
+    (CLOSEST_RAYS.load(Ordering::Relaxed), SHADOW_RAYS.load(Ordering::Relaxed))
+}
+
 pub fn intersect_triangle(tri: &Triangle, o: DVec3, d: DVec3, tmax: f64) -> Option<(f64, f64, f64)> {
     let p0 = tri.p[0].as_dvec3();
     let e1 = tri.p[1].as_dvec3() - p0;

@@ -203,10 +203,22 @@ fn bench_json_lists_every_method() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|err| panic!("{err}: {out}"));
     assert!(v["adapter"].as_str().is_some_and(|a| !a.is_empty()));
     let rows = v["results"].as_array().unwrap();
+    let scenes = v["scenes"].as_array().unwrap();
+    let cornell = scenes.iter().find(|s| s["name"] == "cornell").unwrap();
+    assert!(cornell["sah_cost"].as_f64().unwrap() > 0.0 && cornell["bvh_nodes"].as_u64().unwrap() > 1, "{cornell}");
     for m in ["bsdf", "light-power", "balance", "power", "optimal", "optimal-progressive"] {
         for sc in ["cornell", "cornell-glossy"] {
             let r = rows.iter().find(|r| r["method"] == m && r["scene"] == sc).unwrap_or_else(|| panic!("{sc} {m}"));
-            assert!(r["msamples_per_s"].as_f64().unwrap() > 0.0);
+            let ms = r["msamples_per_s"].as_f64().unwrap();
+            assert!(ms > 0.0);
+            let (cam, shd, bsdf) = (r["camera_mrays_per_s"].as_f64().unwrap(), r["shadow_mrays_per_s"].as_f64().unwrap(), r["bsdf_mrays_per_s"].as_f64().unwrap());
+            assert!((cam - ms).abs() < 1e-9 * ms.max(1.0), "{r}");
+            // BSDF sampling traces no shadow rays, light sampling no BSDF rays;
+            // every technique sample traces at most one ray.
+            assert_eq!(m == "bsdf", shd == 0.0, "{r}");
+            assert_eq!(m == "light-power", bsdf == 0.0, "{r}");
+            assert!(shd <= cam && bsdf <= cam, "{r}");
+            assert!((r["mrays_per_s"].as_f64().unwrap() - (cam + shd + bsdf)).abs() < 1e-6 * cam.max(1.0));
             if m.starts_with("optimal") {
                 assert!(r["solve_ms"].as_f64().unwrap() > 0.0);
             }
