@@ -47,9 +47,12 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
     var sp = 0u;
     var node = 0u;
     loop {
-        let n = nodes[node];
-        if (n.count > 0u) {
-            for (var i = n.left_first; i < n.left_first + n.count; i++) {
+        // Two words of the node, not its 32 bytes (storage loads cost per word
+        // and lane on software rasterisers).
+        let count = nodes[node].count;
+        let first = nodes[node].left_first;
+        if (count > 0u) {
+            for (var i = first; i < first + count; i++) {
                 let r = intersect_triangle(i, o, d, hit.t);
                 if (r.x > 0.0) {
                     hit = Hit(r.x, i, r.yz);
@@ -58,7 +61,7 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
             }
         } else {
             let l = node + 1u;
-            let r = n.left_first;
+            let r = first;
             let tl = slab(l, o, inv, hit.t);
             let tr = slab(r, o, inv, hit.t);
             let hl = tl < 3.0e38;

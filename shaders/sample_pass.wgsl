@@ -106,30 +106,39 @@ struct Shading {
 }
 
 fn emission(tri: u32, bary: vec2f, front: bool) -> vec3f {
-    let m = materials[tri_material(tri)];
-    if (all(m.emissive.xyz == vec3f(0.0)) || !(front || m.mrsd.w != 0.0)) { return vec3f(0.0); }
-    var e = m.emissive.xyz;
-    if (HAS_TEXTURES && m.tex.z != NONE) { e *= texture_sample(m.tex.z, tri_uv_at(tri, bary)).xyz; }
+    // Field loads, not the whole struct: a storage-buffer load costs per lane on
+    // software rasterisers (lavapipe loads each word of each lane separately).
+    let mi = tri_material(tri);
+    var e = materials[mi].emissive.xyz;
+    if (all(e == vec3f(0.0)) || !(front || materials[mi].mrsd.w != 0.0)) { return vec3f(0.0); }
+    if (HAS_TEXTURES) {
+        let tex = materials[mi].tex.z;
+        if (tex != NONE) { e *= texture_sample(tex, tri_uv_at(tri, bary)).xyz; }
+    }
     return e;
 }
 
 // The material at a surface point, textures applied.
 fn shading_bsdf(tri: u32, bary: vec2f) -> Bsdf {
-    let m = materials[tri_material(tri)];
-    var base = m.base_color.xyz;
-    var metallic = m.mrsd.x;
-    var roughness = m.mrsd.y;
-    if (HAS_TEXTURES && (m.tex.x != NONE || m.tex.y != NONE)) {
+    let mi = tri_material(tri);
+    var base = materials[mi].base_color.xyz;
+    let mrsd = materials[mi].mrsd;
+    var metallic = mrsd.x;
+    var roughness = mrsd.y;
+    if (HAS_TEXTURES) {
+        let tex = materials[mi].tex;
+        if (tex.x != NONE || tex.y != NONE) {
         let uv = tri_uv_at(tri, bary);
         for (var k = 0u; k < 2u; k++) {
-            let id = m.tex[k];
+            let id = tex[k];
             if (id == NONE) { continue; }
             let t = texture_sample(id, uv);
             if (k == 0u) { base *= t.xyz; } else { roughness *= t.y; metallic *= t.z; }
         }
+        }
     }
     let r = clamp(roughness, 0.0, 1.0);
-    return Bsdf(clamp(base, vec3f(0.0), vec3f(1.0)), clamp(metallic, 0.0, 1.0), max(r * r, ALPHA_MIN), clamp(m.mrsd.z, 0.0, 1.0));
+    return Bsdf(clamp(base, vec3f(0.0), vec3f(1.0)), clamp(metallic, 0.0, 1.0), max(r * r, ALPHA_MIN), clamp(mrsd.z, 0.0, 1.0));
 }
 
 // Heuristic weights: the weighted contribution w_i f / (n_i p_i) of a record.
@@ -244,8 +253,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
                 return total;
             }
             total += le;
-            let m = materials[tri_material(ltri)];
-            if (!front && m.mrsd.w == 0.0) {
+            if (!front && materials[tri_material(ltri)].mrsd.w == 0.0) {
                 if (optimal) { accumulate_miss(base); }
                 return total;
             }
