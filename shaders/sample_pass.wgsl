@@ -151,7 +151,9 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
             let q = f32(technique_count(k)) * p[k];
             d += q * q;
         }
-        c = f32(technique_count(i)) * p[i] / d;
+        var pi = 0.0;
+        for (var k = 0u; k < n_tech(); k++) { if (k == i) { pi = p[k]; } }
+        c = f32(technique_count(i)) * pi / d;
     } else {
         for (var k = 0u; k < n_tech(); k++) {
             d += f32(technique_count(k)) * p[k];
@@ -269,7 +271,9 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
         var p: array<f32, 8>;
         var f = vec3f(0.0);
         if (failed || (tag != TECH_BSDF && all(le == vec3f(0.0)))) {
-            p[ti] = 1.0;
+            // Constant indices only (the loop unrolls): a private array indexed
+            // by a variable lives in scratch memory on software rasterisers.
+            for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
         } else {
             f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
             let emitter = select(NONE, ltri, any(le != vec3f(0.0)));

@@ -1,0 +1,19 @@
+#!/bin/bash
+# Instructions per camera sample of the sample pass on lavapipe, counted by
+# callgrind (deterministic, unlike timings on a shared 2-core machine):
+# single-threaded llvmpipe, 64×64, the difference between 36 and 4 spp (the
+# fixed costs cancel; a first run fills Mesa's shader cache so no JIT is
+# counted).
+# usage: benches/instructions_per_sample.sh LABEL [ml] [optimal]
+#   (ml = the many-light corridor instead of the Cornell box; optimal instead of power)
+# needs: valgrind, cargo build --release --example perf_probe
+set -euo pipefail
+cd "$(dirname "$0")/.."
+export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/omis-xdg-$(id -u)} LP_NUM_THREADS=0
+mkdir -p -m 0700 "$XDG_RUNTIME_DIR"
+B=$(mktemp); cp target/release/examples/perf_probe "$B"
+set -- "$1" "${2:-cornell}" "${3:-power}"
+run() { valgrind --tool=callgrind --smc-check=all --callgrind-out-file=/dev/null $B 64 $1 $2 $3 2>&1 | grep "refs" | awk '{gsub(",","",$4); print $4}'; }
+run 1 $2 $3 >/dev/null   # fills Mesa's shader cache
+a=$(run 4 $2 $3); b=$(run 36 $2 $3)
+echo "$1 $2 $3: $(( (b - a) / (64*64*32) )) instructions per camera sample"

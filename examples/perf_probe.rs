@@ -1,0 +1,19 @@
+//! Instruction-count probe (run under callgrind): one render of SIZE² at SPP.
+use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
+use omis::render::Renderer;
+use omis::scene::Scene;
+use omis::settings::{Method, Settings};
+fn main() -> anyhow::Result<()> {
+    let a: Vec<String> = std::env::args().collect();
+    let size: u32 = a[1].parse()?;
+    let spp: u32 = a[2].parse()?;
+    let scene = if a.get(3).map(|s| s.as_str()) == Some("ml") { Scene::many_lights() } else { Scene::cornell() };
+    let m = if a.get(4).map(|s| s.as_str()) == Some("optimal") { Method::Optimal } else { Method::Power };
+    let gpu = GpuContext::new(&AdapterChoice::default())?;
+    let pl = Pipelines::new(&gpu)?;
+    let r = Renderer::new(&gpu, &pl, &scene)?;
+    let s = Settings { seed: 1, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
+    let (_, t) = r.render(&s, &mut |_, _| {})?;
+    println!("{t:.3}");
+    Ok(())
+}
