@@ -11,7 +11,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/omis-xdg-$(id -u)} LP_NUM_THREADS=0
 mkdir -p -m 0700 "$XDG_RUNTIME_DIR"
-B=$(mktemp); cp target/release/examples/perf_probe "$B"
+B=$(mktemp); cp target/release/examples/perf_probe "$B"; chmod +x "$B"
 set -- "$1" "${2:-cornell}" "${3:-power}"
 run() { valgrind --tool=callgrind --smc-check=all --callgrind-out-file=/dev/null $B 64 $1 $2 $3 2>&1 | grep "refs" | awk '{gsub(",","",$4); print $4}'; }
 run 1 $2 $3 >/dev/null   # fills Mesa's shader cache

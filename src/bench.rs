@@ -98,7 +98,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
         for m in [Method::Power, Method::Optimal] {
             let s = Settings { seed: 1, samples: crate::settings::default_samples(scene.emitters.len()), ..Settings::new(a.size, a.size, a.spp, m) };
             let mut t = [0.0; 2];
-            for (k, v) in [crate::gpu::Variant::for_render(scene, &s), crate::gpu::Variant::GENERAL].into_iter().enumerate() {
+            for (k, v) in [r.variant(&s), crate::gpu::Variant::GENERAL].into_iter().enumerate() {
                 let mut warm = r.start_with_variant(&Settings { spp: 1, ..s.clone() }, v)?;
                 warm.step(1)?;
                 let mut p = r.start_with_variant(&s, v)?;

@@ -58,7 +58,13 @@ impl<'a> Renderer<'a> {
 
     /// Start a render with the kernel specialised for it.
     pub fn start(&self, settings: &Settings) -> Result<Progressive<'_, 'a>> {
-        self.start_with_variant(settings, Variant::for_render(self.scene, settings))
+        self.start_with_variant(settings, self.variant(settings))
+    }
+
+    /// The kernel variant `start` uses: what the render needs, with the scene
+    /// memory (uniform or storage) of this renderer's buffers.
+    pub fn variant(&self, settings: &Settings) -> Variant {
+        Variant { uniform: self.buffers.uniform, ..Variant::for_render(self.scene, settings) }
     }
 
     /// Start a render: allocates the per-pixel buffers, no samples yet.
@@ -69,6 +75,9 @@ impl<'a> Renderer<'a> {
         let estimator = settings.estimator();
         if !variant.covers(&Variant::for_render(self.scene, settings)) {
             bail!("kernel variant {variant} cannot run this render");
+        }
+        if variant.uniform.is_some() && variant.uniform != self.buffers.uniform {
+            bail!("kernel variant {variant} expects other uniform scene arrays than this scene's");
         }
         let n = set.len();
         let stride = sums_stride_aov(estimator, n, settings.aov);

@@ -63,3 +63,35 @@ fn info_prints_the_variant_buffers_and_compile_times() {
         assert!(s.contains(needle), "'{needle}' in:\n{s}");
     }
 }
+
+/// On CPU adapters (lavapipe) small scenes are read from uniform buffers
+/// (one gather instead of a load per word and lane); the sums are the same
+/// as through storage buffers within float rounding (only the loads differ,
+/// but the two kernels compile to different instruction sequences).
+#[test]
+fn uniform_and_storage_scene_memory_agree() {
+    let g = gpu();
+    for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights()] {
+        let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        let s = Settings { seed: 9, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(16, 12, 4, Method::Optimal) };
+        let v = r.variant(&s);
+        if g.ctx.info.device_type == wgpu::DeviceType::Cpu {
+            let u = v.uniform.unwrap_or_else(|| panic!("{}: a CPU adapter reads this small scene from uniform buffers", scene.name));
+            assert!(u.nodes as usize >= scene.bvh.nodes.len() && u.nodes.is_power_of_two());
+        }
+        let sums = |variant: Variant| {
+            let mut p = r.start_with_variant(&s, variant).unwrap();
+            p.step(s.spp).unwrap();
+            p.sums().unwrap()
+        };
+        let (a, b) = (sums(v), sums(Variant { uniform: None, ..v }));
+        assert_eq!(a.len(), b.len());
+        let bad = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1e-4 * x.abs().max(y.abs()) + 1e-6).count();
+        assert!(bad <= a.len() / 1000, "{}: {bad} of {} sums differ", scene.name, a.len());
+        // A uniform variant for other array sizes is refused.
+        if let Some(u) = v.uniform {
+            let other = Variant { uniform: Some(omis::gpu::UniformScene { nodes: u.nodes * 2, ..u }), ..v };
+            assert!(r.start_with_variant(&s, other).is_err());
+        }
+    }
+}

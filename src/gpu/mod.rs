@@ -10,7 +10,7 @@ pub mod variant;
 
 pub use context::{choose_adapter, device_descriptor, AdapterChoice, GpuContext, OPTIONAL_FEATURES};
 pub use sample_pass::{params, sample_pass_wgsl, set_camera, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
-pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers};
+pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers, UniformScene};
 pub use solve_pass::{solve_wgsl, SolveBindings, SolveParams, SolvePass};
 pub use timer::PassTimer;
 pub use variant::Variant;

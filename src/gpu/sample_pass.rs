@@ -75,7 +75,7 @@ const SLOT_STRIDE: u64 = 256;
 /// modules in shaders/: code a variant does not need is not in its source
 /// (GGX, selection tables), the rest folds away through override constants.
 pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant) -> String {
-    [
+    let src = [
         include_str!("../../shaders/common.wgsl"),
         include_str!("../../shaders/layout.wgsl"),
         match mode {
@@ -90,15 +90,39 @@ pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant) -> String {
         include_str!("../../shaders/light.wgsl"),
         include_str!("../../shaders/sample_pass.wgsl"),
     ]
-    .join("\n")
+    .join("\n");
+    match variant.uniform {
+        None => src,
+        Some(u) => uniform_scene_wgsl(src, u),
+    }
 }
+
+/// Rebind the BVH, triangles, materials and emitters as fixed-size uniform
+/// arrays (`UniformScene`); the code reading them is unchanged.
+fn uniform_scene_wgsl(src: String, u: super::UniformScene) -> String {
+    let mut s = src;
+    for (storage, uniform) in [
+        ("@group(0) @binding(1) var<storage, read> nodes: array<BvhNode>;", format!("@group(0) @binding(1) var<uniform> nodes: array<BvhNode, {}>;", u.nodes)),
+        ("@group(0) @binding(2) var<storage, read> tris: array<vec4f>;", format!("@group(0) @binding(2) var<uniform> tris: array<vec4f, {}>;", u.tris)),
+        ("@group(0) @binding(4) var<storage, read> materials: array<Material>;", format!("@group(0) @binding(4) var<uniform> materials: array<Material, {}>;", u.materials)),
+        ("@group(0) @binding(5) var<storage, read> emitters: array<vec4f>;", format!("@group(0) @binding(5) var<uniform> emitters: array<vec4f, {}>;", u.emitters)),
+    ] {
+        assert!(s.contains(storage), "shaders/common.wgsl lost its declaration '{storage}'");
+        s = s.replace(storage, &uniform);
+    }
+    s
+}
+
+/// The bindings a variant reads through uniform buffers (`UniformScene`).
+const UNIFORM_SCENE_BINDINGS: [u32; 4] = [1, 2, 4, 5];
 
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
 pub struct SamplePass {
-    modules: Mutex<HashMap<(bool, bool), wgpu::ShaderModule>>,
-    layout: wgpu::BindGroupLayout,
-    pipeline_layout: wgpu::PipelineLayout,
+    modules: Mutex<HashMap<(bool, bool, Option<super::UniformScene>), wgpu::ShaderModule>>,
+    /// Bind-group and pipeline layouts: [storage scene, uniform scene].
+    layouts: [wgpu::BindGroupLayout; 2],
+    pipeline_layouts: [wgpu::PipelineLayout; 2],
     pub mode: AtomicMode,
     variants: Mutex<HashMap<Variant, (wgpu::ComputePipeline, f64)>>,
     cache: Option<wgpu::PipelineCache>,
@@ -126,39 +150,49 @@ impl SamplePass {
     pub fn new(gpu: &GpuContext, mode: AtomicMode) -> Result<SamplePass> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let mut entries = vec![wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: true,
-                min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
-            },
-            count: None,
-        }];
-        for b in 1..=7 {
-            entries.push(storage(b, true));
-        }
-        entries.push(storage(8, false));
-        entries.push(storage(9, true));
-        entries.push(storage(10, true));
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
-        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("sample pass"),
-            bind_group_layouts: &[Some(&layout)],
-            immediate_size: 0,
-        });
+        let make = |uniform_scene: bool| {
+            let mut entries = vec![wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+                },
+                count: None,
+            }];
+            for b in 1..=7 {
+                if uniform_scene && UNIFORM_SCENE_BINDINGS.contains(&b) {
+                    entries.push(wgpu::BindGroupLayoutEntry {
+                        binding: b,
+                        visibility: wgpu::ShaderStages::COMPUTE,
+                        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                        count: None,
+                    });
+                } else {
+                    entries.push(storage(b, true));
+                }
+            }
+            entries.push(storage(8, false));
+            entries.push(storage(9, true));
+            entries.push(storage(10, true));
+            let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
+            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("sample pass"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+            (layout, pl)
+        };
+        let (l0, p0) = make(false);
+        let (l1, p1) = make(true);
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("sample pass shader failed to build: {e}"));
         }
         let cache = super::pipeline_cache::open(gpu);
         // Variants are built on first use (a JIT compile on lavapipe).
-        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layout, pipeline_layout: pl, mode, variants: Mutex::new(HashMap::new()), cache })
+        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layouts: [l0, l1], pipeline_layouts: [p0, p1], mode, variants: Mutex::new(HashMap::new()), cache })
     }
 
     /// The shader module of a variant's composition.
     fn module(&self, gpu: &GpuContext, v: &Variant) -> wgpu::ShaderModule {
-        let key = (v.ggx, v.many_emitters);
+        let key = (v.ggx, v.many_emitters, v.uniform);
         self.modules
             .lock()
             .expect("modules")
@@ -183,7 +217,7 @@ impl SamplePass {
         let constants = variant.constants();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),
-            layout: Some(&self.pipeline_layout),
+            layout: Some(&self.pipeline_layouts[variant.uniform.is_some() as usize]),
             module: &module,
             entry_point: Some("sample_pass"),
             compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
@@ -220,7 +254,7 @@ impl SamplePass {
         }
         let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("sample pass"),
-            layout: &self.layout,
+            layout: &self.layouts[variant.uniform.is_some() as usize],
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,

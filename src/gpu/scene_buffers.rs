@@ -22,7 +22,50 @@ const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
 
 pub const NONE: u32 = u32::MAX;
 
+/// Element counts of the scene arrays a kernel reads through uniform buffers
+/// (BVH nodes, triangle vec4s, materials, emitter vec4s; each padded to a
+/// power of two so similar scenes share a shader). Software rasterisers
+/// (lavapipe) load a storage buffer word by word and lane by lane but a
+/// uniform buffer with one gather: measured 15.1k → 9.1k instructions per
+/// camera sample on the Cornell box (benches/instructions_per_sample.sh). On
+/// GPUs divergent uniform reads serialise, so only CPU adapters use it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct UniformScene {
+    pub nodes: u32,
+    pub tris: u32,
+    pub materials: u32,
+    pub emitters: u32,
+}
+
+impl UniformScene {
+    /// The uniform layout for this scene on this adapter, if it applies:
+    /// a CPU adapter (or `OMIS_UNIFORM_SCENE=1`; `=0` turns it off) and every
+    /// padded array within the uniform binding limit (at most 64 KiB).
+    pub fn choose(gpu: &GpuContext, scene: &Scene, a: &SceneArrays) -> Option<UniformScene> {
+        let wanted = match std::env::var("OMIS_UNIFORM_SCENE").as_deref() {
+            Ok("0") => false,
+            Ok("1") => true,
+            _ => gpu.info.device_type == wgpu::DeviceType::Cpu,
+        };
+        if !wanted {
+            return None;
+        }
+        let u = UniformScene {
+            nodes: (scene.bvh.nodes.len() as u32).max(1).next_power_of_two(),
+            tris: (a.tris.len() as u32).max(1).next_power_of_two(),
+            materials: (a.materials.len() as u32).max(1).next_power_of_two(),
+            emitters: (a.emitters.len() as u32).max(1).next_power_of_two(),
+        };
+        let limit = (gpu.limits.max_uniform_buffer_binding_size as u64).min(65536);
+        let fits = [u.nodes as u64 * 32, u.tris as u64 * 16, u.materials as u64 * 64, u.emitters as u64 * 16].iter().all(|&b| b <= limit);
+        fits.then_some(u)
+    }
+}
+
 pub struct SceneBuffers {
+    /// Some: nodes, tris, materials and emitters are also bound as uniform
+    /// buffers of these sizes (kernel variants with `uniform` set).
+    pub uniform: Option<UniformScene>,
     pub nodes: wgpu::Buffer,
     pub tris: wgpu::Buffer,
     pub tri_uv: wgpu::Buffer,
@@ -136,26 +179,28 @@ impl SceneBuffers {
     pub fn new(gpu: &GpuContext, scene: &Scene) -> Result<SceneBuffers> {
         let a = SceneArrays::new(scene);
         a.check_fits(scene, &gpu.limits)?;
+        let uniform = UniformScene::choose(gpu, scene, &a);
         let mut total = 0u64;
-        let mut make = |label: &str, bytes: &[u8]| -> Result<wgpu::Buffer> {
-            total += (bytes.len() as u64).max(16);
+        // `padded`: bytes the buffer must have (uniform arrays are fixed-size).
+        let mut make_padded = |label: &str, bytes: &[u8], padded: Option<u64>| -> Result<wgpu::Buffer> {
             // Storage bindings must not be empty.
-            let pad = [0u8; 16];
-            let contents = if bytes.is_empty() { &pad[..] } else { bytes };
-            Ok(gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-                label: Some(label),
-                contents,
-                usage: wgpu::BufferUsages::STORAGE,
-            }))
+            let size = (bytes.len() as u64).max(padded.unwrap_or(0)).max(16);
+            total += size;
+            let mut contents = bytes.to_vec();
+            contents.resize(size as usize, 0);
+            let usage = if padded.is_some() { wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::UNIFORM } else { wgpu::BufferUsages::STORAGE };
+            Ok(gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: &contents, usage }))
         };
-        let nodes = make("bvh nodes", bytemuck::cast_slice(&scene.bvh.nodes))?;
-        let tris = make("triangles", bytemuck::cast_slice(&a.tris))?;
+        let u = uniform;
+        let nodes = make_padded("bvh nodes", bytemuck::cast_slice(&scene.bvh.nodes), u.map(|u| u.nodes as u64 * 32))?;
+        let tris = make_padded("triangles", bytemuck::cast_slice(&a.tris), u.map(|u| u.tris as u64 * 16))?;
+        let materials = make_padded("materials", bytemuck::cast_slice(&a.materials), u.map(|u| u.materials as u64 * 64))?;
+        let emitters = make_padded("emitters", bytemuck::cast_slice(&a.emitters), u.map(|u| u.emitters as u64 * 16))?;
+        let mut make = |label: &str, bytes: &[u8]| make_padded(label, bytes, None);
         let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
-        let materials = make("materials", bytemuck::cast_slice(&a.materials))?;
-        let emitters = make("emitters", bytemuck::cast_slice(&a.emitters))?;
         let selection = make("light selection", bytemuck::cast_slice(&a.selection))?;
         let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
-        Ok(SceneBuffers { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })
+        Ok(SceneBuffers { uniform, nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })
     }
 }

@@ -27,11 +27,14 @@ pub struct Variant {
     pub estimator: u32,
     /// Techniques fixed at build time (0: any number, read from the parameters).
     pub n_techniques: u32,
+    /// Scene arrays read from uniform buffers of these sizes (CPU adapters;
+    /// set by the renderer from its `SceneBuffers`), else storage buffers.
+    pub uniform: Option<super::UniformScene>,
 }
 
 impl Variant {
     /// Everything on: valid for every scene and method.
-    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0 };
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0, uniform: None };
 
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
@@ -44,6 +47,7 @@ impl Variant {
             aov: settings.aov && est != Estimator::Heuristic,
             estimator: est as u32,
             n_techniques: settings.technique_set().map(|s| s.len() as u32).unwrap_or(0),
+            uniform: None,
         }
     }
 
@@ -68,7 +72,8 @@ impl Variant {
         ]
     }
 
-    /// Whether this variant can run `other`'s renders (a superset of features).
+    /// Whether this variant can run `other`'s renders (a superset of features;
+    /// the scene memory is checked against the buffers by the renderer).
     pub fn covers(&self, other: &Variant) -> bool {
         (self.ggx || !other.ggx)
             && (self.textures || !other.textures)
@@ -85,7 +90,7 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={}",
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} scene-memory={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
@@ -97,7 +102,11 @@ impl fmt::Display for Variant {
                 2 => "progressive",
                 _ => "any",
             },
-            if self.n_techniques == 0 { "any".to_string() } else { self.n_techniques.to_string() }
+            if self.n_techniques == 0 { "any".to_string() } else { self.n_techniques.to_string() },
+            match self.uniform {
+                None => "storage".to_string(),
+                Some(u) => format!("uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4)", u.nodes, u.tris, u.materials, u.emitters),
+            }
         )
     }
 }
