@@ -110,11 +110,12 @@ fn uniform_scene_wgsl(src: String, u: super::UniformScene) -> String {
         assert!(s.contains(storage), "shaders/common.wgsl lost its declaration '{storage}'");
         s = s.replace(storage, &uniform);
     }
-    s
+    // Only variants with several emitters declare the selection tables.
+    s.replace("@group(0) @binding(10) var<storage, read> selection: array<vec4f>;", &format!("@group(0) @binding(10) var<uniform> selection: array<vec4f, {}>;", u.selection))
 }
 
 /// The bindings a variant reads through uniform buffers (`UniformScene`).
-const UNIFORM_SCENE_BINDINGS: [u32; 4] = [1, 2, 4, 5];
+const UNIFORM_SCENE_BINDINGS: [u32; 5] = [1, 2, 4, 5, 10];
 
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
@@ -175,7 +176,11 @@ impl SamplePass {
             }
             entries.push(storage(8, false));
             entries.push(storage(9, true));
-            entries.push(storage(10, true));
+            entries.push(if uniform_scene {
+                wgpu::BindGroupLayoutEntry { binding: 10, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }, count: None }
+            } else {
+                storage(10, true)
+            });
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("sample pass"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
             (layout, pl)

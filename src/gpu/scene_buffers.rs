@@ -23,7 +23,7 @@ const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
 pub const NONE: u32 = u32::MAX;
 
 /// Element counts of the scene arrays a kernel reads through uniform buffers
-/// (BVH nodes, triangle vec4s, materials, emitter vec4s; each padded to a
+/// (BVH nodes, triangle vec4s, materials, emitter and selection vec4s; each padded to a
 /// power of two so similar scenes share a shader). Software rasterisers
 /// (lavapipe) load a storage buffer word by word and lane by lane but a
 /// uniform buffer with one gather: measured 15.1k → 9.1k instructions per
@@ -35,6 +35,8 @@ pub struct UniformScene {
     pub tris: u32,
     pub materials: u32,
     pub emitters: u32,
+    /// Light-selection table vec4s.
+    pub selection: u32,
 }
 
 impl UniformScene {
@@ -55,9 +57,10 @@ impl UniformScene {
             tris: (a.tris.len() as u32).max(1).next_power_of_two(),
             materials: (a.materials.len() as u32).max(1).next_power_of_two(),
             emitters: (a.emitters.len() as u32).max(1).next_power_of_two(),
+            selection: (a.selection.len() as u32).max(1).next_power_of_two(),
         };
         let limit = (gpu.limits.max_uniform_buffer_binding_size as u64).min(65536);
-        let fits = [u.nodes as u64 * 32, u.tris as u64 * 16, u.materials as u64 * 64, u.emitters as u64 * 16].iter().all(|&b| b <= limit);
+        let fits = [u.nodes as u64 * 32, u.tris as u64 * 16, u.materials as u64 * 64, u.emitters as u64 * 16, u.selection as u64 * 16].iter().all(|&b| b <= limit);
         fits.then_some(u)
     }
 }
@@ -196,9 +199,9 @@ impl SceneBuffers {
         let tris = make_padded("triangles", bytemuck::cast_slice(&a.tris), u.map(|u| u.tris as u64 * 16))?;
         let materials = make_padded("materials", bytemuck::cast_slice(&a.materials), u.map(|u| u.materials as u64 * 64))?;
         let emitters = make_padded("emitters", bytemuck::cast_slice(&a.emitters), u.map(|u| u.emitters as u64 * 16))?;
+        let selection = make_padded("light selection", bytemuck::cast_slice(&a.selection), u.map(|u| u.selection as u64 * 16))?;
         let mut make = |label: &str, bytes: &[u8]| make_padded(label, bytes, None);
         let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
-        let selection = make("light selection", bytemuck::cast_slice(&a.selection))?;
         let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
         Ok(SceneBuffers { uniform, nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })

@@ -105,7 +105,7 @@ impl fmt::Display for Variant {
             if self.n_techniques == 0 { "any".to_string() } else { self.n_techniques.to_string() },
             match self.uniform {
                 None => "storage".to_string(),
-                Some(u) => format!("uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4)", u.nodes, u.tris, u.materials, u.emitters),
+                Some(u) => format!("uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4)", u.nodes, u.tris, u.materials, u.emitters, u.selection),
             }
         )
     }
