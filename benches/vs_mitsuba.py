@@ -139,18 +139,7 @@ def main():
         sys.exit("vs_mitsuba: the mitsuba package is not installed (pip install mitsuba==3.9.1 drjit==1.5.0)")
     mi.set_variant(a.variant)
     meshes, camera = load_gltf(a.scene)
-    scene = mitsuba_scene(mi, meshes, camera, a.size, a.spp)
-    samples = a.size * a.size * a.spp
-    mi.render(scene, spp=a.spp, seed=0)  # JIT warm-up
-    times, img_mi = [], None
-    for r in range(a.repeats):
-        t0 = time.perf_counter()
-        img = mi.render(scene, spp=a.spp, seed=r + 1)
-        arr = np.array(img)  # forces evaluation
-        times.append(time.perf_counter() - t0)
-        img_mi = arr if img_mi is None else img_mi
-    t_mi = min(times)
-
+    # omis first: Dr.Jit's worker threads may still spin after Mitsuba's renders.
     tmp = Path(tempfile.mkdtemp())
     times, img_om = [], None
     for r in range(a.repeats + 1):  # the first run compiles the kernel
@@ -163,6 +152,18 @@ def main():
         if img_om is None:
             img_om = np.array(mi.Bitmap(str(tmp / "omis.exr")), dtype=np.float64)[:, :, :3]
     t_om = min(times)
+    scene = mitsuba_scene(mi, meshes, camera, a.size, a.spp)
+    samples = a.size * a.size * a.spp
+    mi.render(scene, spp=a.spp, seed=0)  # JIT warm-up
+    times, img_mi = [], None
+    for r in range(a.repeats):
+        t0 = time.perf_counter()
+        img = mi.render(scene, spp=a.spp, seed=r + 1)
+        arr = np.array(img)  # forces evaluation
+        times.append(time.perf_counter() - t0)
+        img_mi = arr if img_mi is None else img_mi
+    t_mi = min(times)
+
     img_mi = img_mi[:, :, :3].astype(np.float64)
     relmse = float(np.mean((img_om - img_mi) ** 2 / (img_mi**2 + 0.01)))
     mean_ratio = img_om.mean(axis=(0, 1)) / np.maximum(img_mi.mean(axis=(0, 1)), 1e-12)
