@@ -20,27 +20,50 @@ fn alpha_at(pixel: u32, k: u32) -> vec3f {
 fn a_index(j: u32, k: u32) -> u32 { return sums_a_index(n_tech(), j, k); }
 fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 
+// Optimal-MIS sums of this invocation's camera samples (one pixel), added to
+// the pixel's sums once per dispatch (`flush_optimal`) instead of once per
+// record: the reduction before the global atomics. Indices are loop
+// constants once N is fixed, so these stay in registers.
+var<private> acc_fs: vec3f;
+var<private> acc_w: array<f32, 8>;
+var<private> acc_a: array<f32, 36>;
+var<private> acc_b: array<vec3f, 8>;
+
+// Index of A_jk (j ≤ k) in the packed upper triangle, relative to its start.
+fn packed(j: u32, k: u32) -> u32 { return a_index(j, k) - a_index(0u, 0u); }
+
 // Optimal MIS sums of one technique sample: Σ f S, Σ W, A = Σ W Wᵀ, b = Σ f S W.
-fn accumulate_record(base: u32, f: vec3f, p: array<f32, 8>) {
+fn accumulate_record(f: vec3f, p: array<f32, 8>) {
     let n = n_tech();
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
     if (!(d > 0.0)) { return; }
     let s = 1.0 / d;
     let fs = f * s;
-    sum_add(base + SUM_FS, fs.x);
-    sum_add(base + SUM_FS + 1u, fs.y);
-    sum_add(base + SUM_FS + 2u, fs.z);
+    acc_fs += fs;
     for (var j = 0u; j < n; j++) {
         let wj = s * p[j];
-        if (wj == 0.0) { continue; }
-        sum_add(base + SUM_W + j, wj);
-        let bi = base + b_index(j);
-        sum_add(bi, fs.x * wj);
-        sum_add(bi + 1u, fs.y * wj);
-        sum_add(bi + 2u, fs.z * wj);
+        acc_w[j] += wj;
+        acc_b[j] += fs * wj;
         for (var k = j; k < n; k++) {
-            sum_add(base + a_index(j, k), wj * s * p[k]);
+            acc_a[packed(j, k)] += wj * s * p[k];
+        }
+    }
+}
+
+fn flush_optimal(base: u32) {
+    let n = n_tech();
+    sum_add(base + SUM_FS, acc_fs.x);
+    sum_add(base + SUM_FS + 1u, acc_fs.y);
+    sum_add(base + SUM_FS + 2u, acc_fs.z);
+    for (var j = 0u; j < n; j++) {
+        sum_add(base + SUM_W + j, acc_w[j]);
+        let bi = base + b_index(j);
+        sum_add(bi, acc_b[j].x);
+        sum_add(bi + 1u, acc_b[j].y);
+        sum_add(bi + 2u, acc_b[j].z);
+        for (var k = j; k < n; k++) {
+            sum_add(base + a_index(j, k), acc_a[packed(j, k)]);
         }
     }
 }
@@ -69,12 +92,12 @@ fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
 
 // A camera sample without a surface to shade: each of its Σn technique samples
 // has p_k = 1 for all k, so W_k = 1/Σn: Σ W_k += 1 and A_jk += 1/Σn.
-fn accumulate_miss(base: u32) {
+fn accumulate_miss() {
     let n = n_tech();
     let inv = 1.0 / f32(params.n_samples);
     for (var j = 0u; j < n; j++) {
-        sum_add(base + SUM_W + j, 1.0);
-        for (var k = j; k < n; k++) { sum_add(base + a_index(j, k), inv); }
+        acc_w[j] += 1.0;
+        for (var k = j; k < n; k++) { acc_a[packed(j, k)] += inv; }
     }
 }
 
@@ -251,12 +274,12 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
         if (job == 0u) {
             // The first hit: emission seen directly, then the shading frame.
             if (ltri == NONE) {
-                if (optimal) { accumulate_miss(base); }
+                if (optimal) { accumulate_miss(); }
                 return total;
             }
             total += le;
             if (!front && materials[tri_material(ltri)].mrsd.w == 0.0) {
-                if (optimal) { accumulate_miss(base); }
+                if (optimal) { accumulate_miss(); }
                 return total;
             }
             if (progressive) { total += sum_alpha(pixel); }
@@ -286,7 +309,7 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
             }
         }
         if (optimal) {
-            accumulate_record(base, f, p);
+            accumulate_record(f, p);
             if (HAS_AOV && params.aov != 0u) { accumulate_aov(base, ti, f, p); }
             if (progressive) { total += progressive_term(pixel, f, p); }
         } else {
@@ -308,6 +331,7 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
         if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
     }
     let base = (py * params.width + gid.x) * params.stride;
+    if (HAS_OPTIMAL && estimator() != EST_HEURISTIC) { flush_optimal(base); }
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);
     sum_add(base + 2u, sum.z);

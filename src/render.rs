@@ -127,6 +127,9 @@ pub struct Progressive<'r, 'a> {
 /// Camera samples per dispatch we aim for (bounds one dispatch's run time
 /// while keeping enough invocations in flight).
 const TARGET_INVOCATIONS: u64 = 65536;
+/// Camera samples one invocation takes when a dispatch has enough: its
+/// optimal-MIS sums are reduced in registers and added to the pixel once.
+const SPP_PER_INVOCATION: u32 = 4;
 
 impl Progressive<'_, '_> {
     fn pixels(&self) -> u64 {
@@ -135,7 +138,7 @@ impl Progressive<'_, '_> {
 
     /// Camera samples per pixel in one dispatch.
     pub fn dispatch_spp(&self) -> u32 {
-        ((TARGET_INVOCATIONS / self.pixels().max(1)) as u32).clamp(1, 16)
+        ((TARGET_INVOCATIONS * SPP_PER_INVOCATION as u64 / self.pixels().max(1)) as u32).clamp(1, 64)
     }
 
     /// Samples per submit (several dispatches batched).
@@ -205,7 +208,7 @@ impl Progressive<'_, '_> {
                     let next = (self.solved_at / k + 1) * k;
                     n = n.min(next - self.spp_done);
                 }
-                let slices = n.min(max_slices);
+                let slices = (n / SPP_PER_INVOCATION).clamp(1, max_slices);
                 let per = n / slices;
                 let mut p = self.base;
                 p.sample_base = self.spp_done;
