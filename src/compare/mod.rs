@@ -182,11 +182,15 @@ pub fn run(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Compari
             }
             let run_index = repeat * o.methods.len() as u32 + mi as u32;
             progress.set_label(&format!("[{}/{}] {} seed {}", run_index + 1, runs, m.label, seed));
-            let (mut seconds, mut iteration) = (0.0f64, 0u32);
+            let (mut seconds, mut iteration, mut solve) = (0.0f64, 0u32, 0.0f64);
             while let Some(target) = next_target(p.spp_done, seconds, o.time, o.spp) {
                 p.step(target - p.spp_done)?;
-                // The direct estimator needs one solve for its image.
-                let solve = if p.estimator == Estimator::Optimal { p.solve_seconds()? } else { 0.0 };
+                // The direct estimator needs one solve for its image: charged the
+                // longest solve measured so far in the run (solve times jitter;
+                // the curve's time must not go back).
+                if p.estimator == Estimator::Optimal {
+                    solve = solve.max(p.solve_seconds()?);
+                }
                 let sampling = if p.pass_seconds > 0.0 { p.pass_seconds } else { p.gpu_seconds };
                 seconds = sampling + solve;
                 iteration += 1;
