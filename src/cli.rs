@@ -81,16 +81,8 @@ pub struct RenderArgs {
     /// Add EXR layers: alpha.<tech>, weight.<tech>, cond, technique.<tech>.
     #[arg(long)]
     pub aov: bool,
-    /// Samples per technique per camera sample, e.g. bsdf=1,light=1 (default 1 each).
-    #[arg(long)]
-    pub samples: Option<String>,
-    /// Techniques to combine, e.g. bsdf,light-trained,light-uniform (default:
-    /// bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for many).
-    #[arg(long, value_name = "LIST")]
-    pub techniques: Option<String>,
-    /// defensive (light-trained + light-uniform) or nomax (light-trained + light-nomax).
-    #[arg(long)]
-    pub preset: Option<String>,
+    #[command(flatten)]
+    pub set: TechniqueArgs,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// Linear float32 EXR output.
@@ -123,17 +115,35 @@ impl RenderArgs {
     }
 }
 
+/// The technique set and allocation (`render`, `info`, `compare`, `view`).
+#[derive(Args, Debug, Clone, Default)]
+pub struct TechniqueArgs {
+    /// Techniques to combine, e.g. bsdf,light-trained,light-uniform (default:
+    /// bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for many).
+    #[arg(long, value_name = "LIST")]
+    pub techniques: Option<String>,
+    /// defensive (light-trained + light-uniform) or nomax (light-trained + light-nomax).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Samples per technique per camera sample, e.g. bsdf=1,light=1 (default 1 each).
+    #[arg(long)]
+    pub samples: Option<String>,
+}
+
+impl TechniqueArgs {
+    /// n_i per technique for a scene with `n_emitters` emitters.
+    pub fn resolve(&self, n_emitters: usize) -> Result<Vec<(crate::mis::Technique, u32)>> {
+        resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), n_emitters)
+    }
+}
+
 #[derive(Args, Debug, Clone)]
 pub struct InfoArgs {
     pub scene: Option<PathBuf>,
     #[arg(long, default_value = "optimal")]
     pub method: String,
-    #[arg(long, value_name = "LIST")]
-    pub techniques: Option<String>,
-    #[arg(long)]
-    pub preset: Option<String>,
-    #[arg(long)]
-    pub samples: Option<String>,
+    #[command(flatten)]
+    pub set: TechniqueArgs,
     #[arg(long)]
     pub width: Option<u32>,
     #[arg(long)]
@@ -176,12 +186,8 @@ pub struct CompareArgs {
     #[arg(long)]
     pub height: Option<u32>,
     /// Default technique set of the methods (as for `render`).
-    #[arg(long, value_name = "LIST")]
-    pub techniques: Option<String>,
-    #[arg(long)]
-    pub preset: Option<String>,
-    #[arg(long)]
-    pub samples: Option<String>,
+    #[command(flatten)]
+    pub set: TechniqueArgs,
     /// Output directory (created).
     #[arg(long)]
     pub out: PathBuf,
@@ -325,7 +331,7 @@ fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
         eprintln!("warning: {w}");
     }
     let (width, height) = scene.camera.image_size(a.width, a.height);
-    let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+    let samples = a.set.resolve(scene.emitters.len())?;
     let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov };
     settings.validate()?;
     let set = settings.technique_set()?;
@@ -383,7 +389,7 @@ fn compare(g: &GlobalArgs, a: &CompareArgs) -> Result<()> {
         eprintln!("warning: {w}");
     }
     let (width, height) = scene.camera.image_size(a.width, a.height);
-    let default_samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+    let default_samples = a.set.resolve(scene.emitters.len())?;
     let mut methods = parse_methods(&a.methods, &default_samples, scene.emitters.len())?;
     if !methods.iter().any(|m| m.method == Method::Power) {
         eprintln!("adding method 'power' (the baseline of the speed-up columns)");
@@ -433,7 +439,7 @@ fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
     }
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
-    let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+    let samples = a.set.resolve(scene.emitters.len())?;
     let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov };
     settings.validate()?;
     if g.verbose {

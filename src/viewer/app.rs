@@ -9,7 +9,7 @@ use crate::mis::Technique;
 use crate::output::{read_exr, write_exr, write_png};
 use crate::render::{Image, Progressive, Renderer};
 use crate::scene::{Camera, Scene};
-use crate::settings::{parse_samples, resolve_techniques, Estimator, Method, Settings};
+use crate::settings::{parse_samples, Estimator, Method, Settings};
 use anyhow::{bail, Context, Result};
 use eframe::egui;
 use glam::{Quat, Vec3};
@@ -43,7 +43,7 @@ impl Setup {
         }
         let (width, height) = scene.camera.image_size(a.width, a.height);
         let method = Method::parse(&a.method)?;
-        let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len())?;
+        let samples = a.set.resolve(scene.emitters.len())?;
         let s = Settings { width, height, spp: 1, seed: a.seed, method, samples: samples.clone(), update_step: a.update_step, aov: false };
         s.validate()?;
         let reference = match &a.reference {

@@ -23,12 +23,8 @@ pub struct ViewArgs {
     pub method: String,
     #[arg(long, default_value_t = 10, value_name = "K")]
     pub update_step: u32,
-    #[arg(long, value_name = "LIST")]
-    pub techniques: Option<String>,
-    #[arg(long)]
-    pub preset: Option<String>,
-    #[arg(long)]
-    pub samples: Option<String>,
+    #[command(flatten)]
+    pub set: crate::cli::TechniqueArgs,
     /// Full camera samples per pixel per frame at most (sampling also stops
     /// when the frame would exceed ~50 ms with painting included).
     #[arg(long, default_value_t = 4)]
