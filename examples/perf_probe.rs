@@ -8,7 +8,7 @@ fn main() -> anyhow::Result<()> {
     let size: u32 = a[1].parse()?;
     let spp: u32 = a[2].parse()?;
     let scene = if a.get(3).map(|s| s.as_str()) == Some("ml") { Scene::many_lights() } else { Scene::cornell() };
-    let m = if a.get(4).map(|s| s.as_str()) == Some("optimal") { Method::Optimal } else { Method::Power };
+    let m = match a.get(4).map(|s| s.as_str()) { Some("optimal") => Method::Optimal, Some("balance") => Method::Balance, _ => Method::Power };
     let gpu = GpuContext::new(&AdapterChoice::default())?;
     let pl = Pipelines::new(&gpu)?;
     let r = Renderer::new(&gpu, &pl, &scene)?;
