@@ -224,6 +224,15 @@ pub struct BenchArgs {
     pub json: bool,
 }
 
+/// `load_scene` for a command that renders it: the loader's warnings go to stderr.
+pub fn load_scene_warning(path: Option<&Path>) -> Result<Scene> {
+    let scene = load_scene(path)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
+}
+
 pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
     match path {
         None => Ok(Scene::cornell()),
@@ -326,10 +335,7 @@ fn mib(b: u64) -> String {
 
 fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
     use crate::gpu::{SceneArrays, Variant};
-    let scene = load_scene(a.scene.as_deref())?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
+    let scene = load_scene_warning(a.scene.as_deref())?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let samples = a.set.resolve(scene.emitters.len())?;
     let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov };
@@ -384,10 +390,7 @@ fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
 
 fn compare(g: &GlobalArgs, a: &CompareArgs) -> Result<()> {
     use crate::compare::{parse_methods, report, CompareOptions, MethodSpec};
-    let scene = load_scene(a.scene.as_deref())?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
+    let scene = load_scene_warning(a.scene.as_deref())?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let default_samples = a.set.resolve(scene.emitters.len())?;
     let mut methods = parse_methods(&a.methods, &default_samples, scene.emitters.len())?;
@@ -433,10 +436,7 @@ fn merge(m: &MergeArgs) -> Result<()> {
 }
 
 fn render(g: &GlobalArgs, a: &RenderArgs) -> Result<()> {
-    let scene = load_scene(a.scene.as_deref())?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
+    let scene = load_scene_warning(a.scene.as_deref())?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
     let samples = a.set.resolve(scene.emitters.len())?;

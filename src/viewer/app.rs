@@ -2,7 +2,7 @@
 
 use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
 use super::ViewArgs;
-use crate::cli::load_scene;
+use crate::cli::load_scene_warning;
 use crate::gpu::layout::{solved_stride, sums_stride_aov, SUM_FS};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
@@ -37,10 +37,7 @@ pub struct Setup {
 
 impl Setup {
     pub fn new(a: &ViewArgs) -> Result<Setup> {
-        let scene = load_scene(a.scene.as_deref())?;
-        for w in &scene.warnings {
-            eprintln!("warning: {w}");
-        }
+        let scene = load_scene_warning(a.scene.as_deref())?;
         let (width, height) = scene.camera.image_size(a.width, a.height);
         let method = Method::parse(&a.method)?;
         let samples = a.set.resolve(scene.emitters.len())?;
