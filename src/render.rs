@@ -378,6 +378,12 @@ impl Progressive<'_, '_> {
         self.read(&self.solved, Some(&solve))
     }
 
+    /// [F.rgb, cond, α] per pixel as the last solve left them (no new solve:
+    /// for callers that just ran one, e.g. a timed `solve_seconds`).
+    pub fn last_solved(&self) -> Result<Vec<f32>> {
+        self.read(&self.solved, None)
+    }
+
     /// `--aov` layers (README "AOV channels"): alpha.<tech>.{R,G,B}, cond.Y,
     /// and with AOV sums technique.<tech>.{R,G,B} and weight.<tech>.Y.
     pub fn aov_layers(&self) -> Result<Vec<(String, Vec<f32>)>> {
@@ -400,11 +406,17 @@ impl Progressive<'_, '_> {
 
     /// The current estimate.
     pub fn image(&self) -> Result<Image> {
+        self.image_with(true)
+    }
+
+    /// The current estimate; with `solve == false` the direct optimal
+    /// estimator's image comes from the last solve (the caller just ran one).
+    pub fn image_with(&self, solve: bool) -> Result<Image> {
         let (w, h) = (self.settings.width, self.settings.height);
         let fin = |v: f32| if v.is_finite() { v } else { 0.0 };
         let pixels = match self.estimator {
             Estimator::Optimal => {
-                let s = self.solved()?;
+                let s = if solve { self.solved()? } else { self.last_solved()? };
                 let st = solved_stride(self.set.len());
                 (0..(w * h) as usize).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect()
             }

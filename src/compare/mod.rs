@@ -194,7 +194,8 @@ pub fn run(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Compari
                 let sampling = if p.pass_seconds > 0.0 { p.pass_seconds } else { p.gpu_seconds };
                 seconds = sampling + solve;
                 iteration += 1;
-                let img = p.image()?;
+                // solve_seconds just solved: read its result, do not solve again.
+                let img = p.image_with(p.estimator != Estimator::Optimal)?;
                 rows.push(Row { method: mi, repeat, seed, iteration, spp: p.spp_done, seconds, errors: metrics::errors(&img, &reference.image) });
                 progress.update_time(seconds, o.time, p.spp_done);
                 if iteration > 100_000 {

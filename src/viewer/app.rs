@@ -327,7 +327,7 @@ impl App {
                 tone_map(&img.pixels, self.exposure)
             }
             Mode::Alpha(i) => {
-                let s = run.solved()?;
+                let s = run.last_solved()?; // image() above solved
                 let st = solved_stride(self.samples.len());
                 let i = self.technique_index(i);
                 let v: Vec<f64> = (0..px).map(|p| { let a = &s[p * st + 4 + 3 * i..]; luminance(a[0] as f64, a[1] as f64, a[2] as f64) }).collect();
@@ -336,7 +336,7 @@ impl App {
                 rgba
             }
             Mode::Condition => {
-                let s = run.solved()?;
+                let s = run.last_solved()?; // image() above solved
                 let st = solved_stride(self.samples.len());
                 let v: Vec<f64> = (0..px).map(|p| s[p * st + 3] as f64).collect();
                 let (rgba, (lo, hi)) = log_rgba(&v);
