@@ -102,17 +102,24 @@ fn next_target(spp: u32, seconds: f64, time: f64, spp_goal: Option<u32>) -> Opti
     Some(next.max(spp + 1))
 }
 
+/// A reference EXR of exactly `width`×`height` finite pixels (`user` names who
+/// renders at that size in the error, e.g. "the view").
+pub fn read_reference(path: &Path, width: u32, height: u32, user: &str) -> Result<Image> {
+    let image = read_exr(path)?;
+    if (image.width, image.height) != (width, height) {
+        bail!("reference {} is {}x{} but {user} renders {width}x{height} (pass --width/--height to match)", path.display(), image.width, image.height);
+    }
+    if image.pixels.iter().any(|p| p.iter().any(|c| !c.is_finite())) {
+        bail!("reference {} has NaN or infinite pixels", path.display());
+    }
+    Ok(image)
+}
+
 /// Reference: the given EXR, a cached one in `out`, or a new GPU render (two
 /// halves with their own seeds, averaged; their difference estimates its noise).
 fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut crate::cli::Progress) -> Result<Reference> {
     if let Some(p) = &o.reference {
-        let image = read_exr(p)?;
-        if (image.width, image.height) != (o.width, o.height) {
-            bail!("reference {} is {}x{} but the comparison renders {}x{} (pass --width/--height to match)", p.display(), image.width, image.height, o.width, o.height);
-        }
-        if image.pixels.iter().any(|p| p.iter().any(|c| !c.is_finite())) {
-            bail!("reference {} has NaN or infinite pixels", p.display());
-        }
+        let image = read_reference(p, o.width, o.height, "the comparison")?;
         return Ok(Reference { image, description: format!("{} (given)", p.display()), noise_mse: None, path: Some(p.clone()) });
     }
     let name = format!("reference-{:016x}-{}x{}-{}spp.exr", scene.content_hash(), o.width, o.height, o.reference_spp);

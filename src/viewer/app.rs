@@ -6,7 +6,7 @@ use crate::cli::load_scene_warning;
 use crate::gpu::layout::{solved_stride, sums_stride_aov, SUM_FS};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
-use crate::output::{read_exr, write_exr, write_png};
+use crate::output::{write_exr, write_png};
 use crate::render::{Image, Progressive, Renderer};
 use crate::scene::{Camera, Scene};
 use crate::settings::{parse_samples, Estimator, Method, Settings};
@@ -45,13 +45,7 @@ impl Setup {
         s.validate()?;
         let reference = match &a.reference {
             None => None,
-            Some(p) => {
-                let r = read_exr(p)?;
-                if (r.width, r.height) != (width, height) {
-                    bail!("reference {} is {}x{} but the view renders {}x{} (pass --width/--height to match)", p.display(), r.width, r.height, width, height);
-                }
-                Some(r)
-            }
+            Some(p) => Some(crate::compare::read_reference(p, width, height, "the view")?),
         };
         if a.spp_per_frame == 0 {
             bail!("--spp-per-frame must be at least 1");
