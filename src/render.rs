@@ -175,14 +175,7 @@ impl Progressive<'_, '_> {
         }
         match &self.timer {
             None => self.time_solve(),
-            Some(t) => {
-                let gpu = self.r.gpu;
-                let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed solve") });
-                self.r.pipelines.solve.encode(&mut enc, &self.solve, t.writes());
-                t.resolve(&mut enc);
-                gpu.queue.submit([enc.finish()]);
-                t.collect(gpu)
-            }
+            Some(t) => self.timed_solve(t),
         }
     }
 
@@ -296,16 +289,7 @@ impl Progressive<'_, '_> {
     /// the adapter has no TIMESTAMP_QUERY. The samples are added to the render.
     pub fn timed_passes(&mut self, spp: u32) -> Result<Option<(f64, f64)>> {
         let gpu = self.r.gpu;
-        if !gpu.features.contains(wgpu::Features::TIMESTAMP_QUERY) || spp == 0 {
-            return Ok(None);
-        }
-        let qs = gpu.device.create_query_set(&wgpu::QuerySetDescriptor { label: Some("timestamps"), ty: wgpu::QueryType::Timestamp, count: 4 });
-        let resolve = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("timestamps"),
-            size: 32,
-            usage: wgpu::BufferUsages::QUERY_RESOLVE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
+        let Some(t) = PassTimer::new(gpu, 1).filter(|_| spp > 0) else { return Ok(None) };
         let pl = self.r.pipelines;
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed") });
         let mut p = self.base;
@@ -313,19 +297,23 @@ impl Progressive<'_, '_> {
         p.spp = spp;
         p.slices = 1;
         pl.sample.write_params(gpu, &self.sample, 0, &p);
-        let ts = |a: u32| wgpu::ComputePassTimestampWrites { query_set: &qs, beginning_of_pass_write_index: Some(a), end_of_pass_write_index: Some(a + 1) };
-        pl.sample.encode(&mut enc, &self.sample, 0, &p, Some(ts(0)));
-        self.spp_done += spp;
-        if self.estimator != Estimator::Heuristic {
-            pl.solve.encode(&mut enc, &self.solve, Some(ts(2)));
-        }
-        enc.resolve_query_set(&qs, 0..4, &resolve, 0);
+        pl.sample.encode(&mut enc, &self.sample, 0, &p, t.writes());
+        t.resolve(&mut enc);
         gpu.queue.submit([enc.finish()]);
-        let raw = self.read(&resolve, None)?;
-        let t: &[u64] = bytemuck::cast_slice(&raw);
-        let ns = gpu.queue.get_timestamp_period() as f64;
-        let ms = |a: usize| t[a + 1].saturating_sub(t[a]) as f64 * ns * 1e-6;
-        Ok(Some((ms(0), if self.estimator != Estimator::Heuristic { ms(2) } else { 0.0 })))
+        let sample = t.collect(gpu)?;
+        self.spp_done += spp;
+        let solve = if self.estimator != Estimator::Heuristic { self.timed_solve(&t)? } else { 0.0 };
+        Ok(Some((sample * 1e3, solve * 1e3)))
+    }
+
+    /// One solve pass timed by `t` (GPU seconds).
+    fn timed_solve(&self, t: &PassTimer) -> Result<f64> {
+        let gpu = self.r.gpu;
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed solve") });
+        self.r.pipelines.solve.encode(&mut enc, &self.solve, t.writes());
+        t.resolve(&mut enc);
+        gpu.queue.submit([enc.finish()]);
+        t.collect(gpu)
     }
 
     /// Read back a whole buffer as f32.
