@@ -6,6 +6,7 @@
 //! and its right child is `left_first`; a leaf (`count > 0`) holds triangles
 //! `left_first .. left_first + count` of the BVH-ordered triangle array.
 
+use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 use crate::scene::{Aabb, Triangle};
 use glam::{DVec3, Vec3};
@@ -91,13 +92,13 @@ impl Bvh {
 
     /// Closest hit along `o + t d`, t ∈ (0, tmax).
     pub fn intersect(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64) -> Option<Hit> {
-        CLOSEST_RAYS.fetch_add(1, Ordering::Relaxed);
+        count_ray(0);
         self.traverse(tris, o, d, tmax, false)
     }
 
     /// Any hit along `o + t d`, t ∈ (0, tmax): shadow rays exit early.
     pub fn occluded(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64) -> bool {
-        SHADOW_RAYS.fetch_add(1, Ordering::Relaxed);
+        count_ray(1);
         self.traverse(tris, o, d, tmax, true).is_some()
     }
 
@@ -166,9 +167,33 @@ fn slab(n: &BvhNode, o: DVec3, inv: DVec3, tmax: f64) -> Option<f64> {
 static CLOSEST_RAYS: AtomicU64 = AtomicU64::new(0);
 static SHADOW_RAYS: AtomicU64 = AtomicU64::new(0);
 
-/// Rays traced by the CPU traversal since the process started, (closest-hit,
-/// shadow): `omis bench` counts the rays per sample of the CPU reference.
+thread_local! {
+    /// This thread's (closest-hit, shadow) rays not yet in the totals: a plain
+    /// cell on the hot path, no shared cache line between threads.
+    static RAYS: Cell<[u64; 2]> = const { Cell::new([0, 0]) };
+}
+
+fn count_ray(kind: usize) {
+    RAYS.with(|c| {
+        let mut v = c.get();
+        v[kind] += 1;
+        c.set(v);
+    });
+}
+
+/// Add this thread's ray counts to the process totals (worker threads call it
+/// when they finish).
+pub fn flush_ray_counts() {
+    let v = RAYS.with(|c| c.replace([0, 0]));
+    CLOSEST_RAYS.fetch_add(v[0], Ordering::Relaxed);
+    SHADOW_RAYS.fetch_add(v[1], Ordering::Relaxed);
+}
+
+/// Rays traced by the CPU traversal (closest-hit, shadow), over the threads
+/// that flushed and this one: `omis bench` counts the rays per sample of the
+/// CPU reference.
 pub fn ray_counters() -> (u64, u64) {
+    flush_ray_counts();
     (CLOSEST_RAYS.load(Ordering::Relaxed), SHADOW_RAYS.load(Ordering::Relaxed))
 }
 

@@ -275,6 +275,7 @@ pub fn render(scene: &Scene, s: &Settings) -> Result<ReferenceImage> {
                     *m = e.mean;
                     *v = e.var_of_mean;
                 }
+                crate::bvh::flush_ray_counts();
             });
         }
     });
