@@ -23,7 +23,12 @@ fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 // Optimal-MIS sums of this invocation's camera samples (one pixel), added to
 // the pixel's sums once per dispatch (`flush_optimal`) instead of once per
 // record: the reduction before the global atomics. Indices are loop
-// constants once N is fixed, so these stay in registers.
+// constants once N is fixed, so these stay in registers — provided every loop
+// over them has constant bounds: a loop `for k = j..N` is not unrolled (its
+// trip count is not constant until the outer loop is), and one indirect
+// access puts the whole array in scratch memory, per lane, on software
+// rasterisers (+27 % instructions per sample on lavapipe). Hence `for k =
+// 0..N` with `if (k >= j)`.
 var<private> acc_fs: vec3f;
 var<private> acc_w: array<f32, 8>;
 var<private> acc_a: array<f32, 36>;
@@ -45,8 +50,8 @@ fn accumulate_record(f: vec3f, p: array<f32, 8>) {
         let wj = s * p[j];
         acc_w[j] += wj;
         acc_b[j] += fs * wj;
-        for (var k = j; k < n; k++) {
-            acc_a[packed(j, k)] += wj * s * p[k];
+        for (var k = 0u; k < n; k++) {
+            if (k >= j) { acc_a[packed(j, k)] += wj * s * p[k]; }
         }
     }
 }
@@ -62,8 +67,8 @@ fn flush_optimal(base: u32) {
         sum_add(bi, acc_b[j].x);
         sum_add(bi + 1u, acc_b[j].y);
         sum_add(bi + 2u, acc_b[j].z);
-        for (var k = j; k < n; k++) {
-            sum_add(base + a_index(j, k), acc_a[packed(j, k)]);
+        for (var k = 0u; k < n; k++) {
+            if (k >= j) { sum_add(base + a_index(j, k), acc_a[packed(j, k)]); }
         }
     }
 }
@@ -97,7 +102,7 @@ fn accumulate_miss() {
     let inv = 1.0 / f32(params.n_samples);
     for (var j = 0u; j < n; j++) {
         acc_w[j] += 1.0;
-        for (var k = j; k < n; k++) { acc_a[packed(j, k)] += inv; }
+        for (var k = 0u; k < n; k++) { if (k >= j) { acc_a[packed(j, k)] += inv; } }
     }
 }
 
