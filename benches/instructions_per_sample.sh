@@ -6,6 +6,7 @@
 # counted).
 # usage: benches/instructions_per_sample.sh LABEL [cornell|ml] [power|balance|optimal]
 #   (ml = the many-light corridor instead of the Cornell box; optimal instead of power)
+#   SPP_FROM / SPP_TO (default 4 / 36): the two spp whose difference is counted
 # needs: valgrind, cargo build --release --example perf_probe
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -15,5 +16,5 @@ B=$(mktemp); cp target/release/examples/perf_probe "$B"; chmod +x "$B"
 set -- "$1" "${2:-cornell}" "${3:-power}"
 run() { valgrind --tool=callgrind --smc-check=all --callgrind-out-file=/dev/null $B 64 $1 $2 $3 2>&1 | grep "refs" | awk '{gsub(",","",$4); print $4}'; }
 run 1 $2 $3 >/dev/null   # fills Mesa's shader cache
-a=$(run 4 $2 $3); b=$(run 36 $2 $3)
-echo "$1 $2 $3: $(( (b - a) / (64*64*32) )) instructions per camera sample"
+a=$(run ${SPP_FROM:-4} $2 $3); b=$(run ${SPP_TO:-36} $2 $3)
+echo "$1 $2 $3: $(( (b - a) / (64*64*(${SPP_TO:-36}-${SPP_FROM:-4})) )) instructions per camera sample"

@@ -15,6 +15,13 @@ const EIGEN_REL_TOL: real = 1e-5;
 const MIN_SAMPLES_PER_TECHNIQUE: real = 4.0;
 const JACOBI_SWEEPS: u32 = 12u;
 
+// N fixed when the pipeline is built (0: read from SolveParams). With N fixed,
+// every loop over techniques has constant bounds (`for q = 0..N` with
+// `if (q > p)`, never `for q = p + 1..N`, which does not unroll), so the
+// matrices are indexed by constants and stay in registers instead of per-lane
+// scratch memory on software rasterisers.
+override N_FIXED: u32 = 0u;
+
 struct SolveParams {
     width: u32,
     height: u32,
@@ -26,8 +33,6 @@ struct SolveParams {
 @group(0) @binding(1) var<storage, read> sums: array<f32>;
 @group(0) @binding(2) var<storage, read_write> solved: array<f32>;
 
-fn a_index(j: u32, k: u32) -> u32 { return sums_a_index(sp.n, j, k); }
-
 fn finite(x: real) -> bool { return x == x && abs(x) < 3.0e38; }
 
 @compute @workgroup_size(64, 1, 1)
@@ -35,7 +40,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     // A 2D grid of 64-wide groups when one dimension cannot hold all pixels.
     let pixel = gid.x + gid.y * 65535u * 64u;
     if (pixel >= sp.width * sp.height) { return; }
-    let n = sp.n;
+    let n = select(sp.n, N_FIXED, N_FIXED > 0u);
     let base = pixel * sp.stride;
     let out = pixel * (4u + 3u * n);
     let count = real(sums[base + 3u]);
@@ -48,11 +53,13 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     for (var j = 0u; j < n; j++) {
         b[j] = vec3<real>(vec3f(sums[bbase + 3u * j], sums[bbase + 3u * j + 1u], sums[bbase + 3u * j + 2u]));
         ok = ok && finite(b[j].x) && finite(b[j].y) && finite(b[j].z);
-        for (var k = j; k < n; k++) {
-            let a = real(sums[base + a_index(j, k)]);
-            ok = ok && finite(a);
-            m[j * 8u + k] = a;
-            m[k * 8u + j] = a;
+        for (var k = 0u; k < n; k++) {
+            if (k >= j) {
+                let a = real(sums[base + sums_a_index(n, j, k)]);
+                ok = ok && finite(a);
+                m[j * 8u + k] = a;
+                m[k * 8u + j] = a;
+            }
         }
     }
     // Jacobi scaling Â = D A D.
@@ -70,35 +77,37 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     for (var sweep = 0u; sweep < JACOBI_SWEEPS; sweep++) {
         var off = real(0.0);
         for (var p = 0u; p < n; p++) {
-            for (var q = p + 1u; q < n; q++) { off += m[p * 8u + q] * m[p * 8u + q]; }
+            for (var q = 0u; q < n; q++) { if (q > p) { off += m[p * 8u + q] * m[p * 8u + q]; } }
         }
         if (off == 0.0 || !ok) { break; }
         for (var p = 0u; p < n; p++) {
-            for (var q = p + 1u; q < n; q++) {
-                let mpq = m[p * 8u + q];
-                if (mpq == 0.0) { continue; }
-                let theta = (m[q * 8u + q] - m[p * 8u + p]) / (2.0 * mpq);
-                var t = real(1.0);
-                if (theta != 0.0) { t = sign(theta) / (abs(theta) + sqrt(theta * theta + 1.0)); }
-                let c = inverseSqrt(t * t + 1.0);
-                let s = t * c;
-                for (var k = 0u; k < n; k++) {
-                    let mkp = m[k * 8u + p];
-                    let mkq = m[k * 8u + q];
-                    m[k * 8u + p] = c * mkp - s * mkq;
-                    m[k * 8u + q] = s * mkp + c * mkq;
-                }
-                for (var k = 0u; k < n; k++) {
-                    let mpk = m[p * 8u + k];
-                    let mqk = m[q * 8u + k];
-                    m[p * 8u + k] = c * mpk - s * mqk;
-                    m[q * 8u + k] = s * mpk + c * mqk;
-                }
-                for (var k = 0u; k < n; k++) {
-                    let vkp = v[k * 8u + p];
-                    let vkq = v[k * 8u + q];
-                    v[k * 8u + p] = c * vkp - s * vkq;
-                    v[k * 8u + q] = s * vkp + c * vkq;
+            for (var q = 0u; q < n; q++) {
+                // m[p][q] for q > p (the upper triangle); 0 when q ≤ p.
+                let mpq = select(real(0.0), m[p * 8u + q], q > p);
+                if (mpq != 0.0) {
+                    let theta = (m[q * 8u + q] - m[p * 8u + p]) / (2.0 * mpq);
+                    var t = real(1.0);
+                    if (theta != 0.0) { t = sign(theta) / (abs(theta) + sqrt(theta * theta + 1.0)); }
+                    let c = inverseSqrt(t * t + 1.0);
+                    let s = t * c;
+                    for (var k = 0u; k < n; k++) {
+                        let mkp = m[k * 8u + p];
+                        let mkq = m[k * 8u + q];
+                        m[k * 8u + p] = c * mkp - s * mkq;
+                        m[k * 8u + q] = s * mkp + c * mkq;
+                    }
+                    for (var k = 0u; k < n; k++) {
+                        let mpk = m[p * 8u + k];
+                        let mqk = m[q * 8u + k];
+                        m[p * 8u + k] = c * mpk - s * mqk;
+                        m[q * 8u + k] = s * mpk + c * mqk;
+                    }
+                    for (var k = 0u; k < n; k++) {
+                        let vkp = v[k * 8u + p];
+                        let vkq = v[k * 8u + q];
+                        v[k * 8u + p] = c * vkp - s * vkq;
+                        v[k * 8u + q] = s * vkp + c * vkq;
+                    }
                 }
             }
         }
@@ -111,12 +120,15 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     var dropped = false;
     for (var e = 0u; e < n; e++) {
         let l = m[e * 8u + e];
-        if (l <= EIGEN_REL_TOL * lmax) { dropped = true; continue; }
-        kept_min = min(kept_min, l);
-        var proj = vec3<real>(0.0);
-        for (var j = 0u; j < n; j++) { proj += b[j] * (d[j] * v[j * 8u + e]); }
-        proj /= l;
-        for (var j = 0u; j < n; j++) { alpha[j] += proj * (d[j] * v[j * 8u + e]); }
+        if (l <= EIGEN_REL_TOL * lmax) {
+            dropped = true;
+        } else {
+            kept_min = min(kept_min, l);
+            var proj = vec3<real>(0.0);
+            for (var j = 0u; j < n; j++) { proj += b[j] * (d[j] * v[j * 8u + e]); }
+            proj /= l;
+            for (var j = 0u; j < n; j++) { alpha[j] += proj * (d[j] * v[j * 8u + e]); }
+        }
     }
     for (var j = 0u; j < n; j++) {
         ok = ok && finite(alpha[j].x) && finite(alpha[j].y) && finite(alpha[j].z);

@@ -86,7 +86,7 @@ impl<'a> Renderer<'a> {
         let solved = self.storage("solved", solved_bytes / 4)?;
         let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
-        let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved);
+        let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
         Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0, band_row: 0 })
     }

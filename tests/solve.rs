@@ -225,3 +225,20 @@ fn gpu_solve_on_stiff_and_extreme_systems() {
         }
     }
 }
+
+/// The pipelines specialised to N (loops unrolled, matrices in registers) and
+/// the general one (N from the parameters) run the same algorithm: same α.
+#[test]
+fn gpu_specialised_solve_equals_general() {
+    let g = gpu();
+    let general = omis::gpu::Pipelines { sample: omis::gpu::SamplePass::new(&g.ctx, g.pass.sample.mode).unwrap(), solve: omis::gpu::SolvePass::with_options(&g.ctx, false, false).unwrap() };
+    for n in [3usize, 4] {
+        for ((name, _, _, _, sa, sf), (_, _, _, _, ga, gf)) in gpu_alphas(&g.pass, n).iter().zip(&gpu_alphas(&general, n)) {
+            let scale = (0..n).map(|j| ga[j].abs().max_element()).fold(1e-30, f64::max);
+            for j in 0..n {
+                assert!((sa[j] - ga[j]).abs().max_element() <= 1e-4 * scale, "{name}: α{j} specialised {:?} vs general {:?}", sa[j], ga[j]);
+            }
+            assert_eq!(sf[3].is_finite(), gf[3].is_finite(), "{name}: condition estimates agree on finiteness");
+        }
+    }
+}

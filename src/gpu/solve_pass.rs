@@ -3,6 +3,8 @@
 
 use super::GpuContext;
 use anyhow::{anyhow, Result};
+use std::collections::HashMap;
+use std::sync::Mutex;
 
 /// WGSL `SolveParams`.
 #[repr(C)]
@@ -14,13 +16,22 @@ pub struct SolveParams {
     pub stride: u32,
 }
 
+/// The solve pass of a device: one shader module, one pipeline per technique
+/// count N (`override N_FIXED`, built on first use), plus the general one
+/// (N read from the parameters) when specialisation is off.
 pub struct SolvePass {
-    pipeline: wgpu::ComputePipeline,
+    module: wgpu::ShaderModule,
+    pipeline_layout: wgpu::PipelineLayout,
     layout: wgpu::BindGroupLayout,
+    /// Build one pipeline per N (the default); false: one general pipeline
+    /// (tests compare the two).
+    specialise: bool,
+    pipelines: Mutex<HashMap<u32, wgpu::ComputePipeline>>,
 }
 
-/// Per-render state: parameters and the bind group.
+/// Per-render state: its pipeline, parameters and the bind group.
 pub struct SolveBindings {
+    pipeline: wgpu::ComputePipeline,
     bind_group: wgpu::BindGroup,
     pixels: u32,
 }
@@ -39,6 +50,11 @@ impl SolvePass {
 
     /// `f64 = true` needs SHADER_F64 (tests compare both; f32 is the default).
     pub fn with_precision(gpu: &GpuContext, f64: bool) -> Result<SolvePass> {
+        Self::with_options(gpu, f64, true)
+    }
+
+    /// `specialise = false`: every N runs the general pipeline.
+    pub fn with_options(gpu: &GpuContext, f64: bool, specialise: bool) -> Result<SolvePass> {
         if f64 && !gpu.features.contains(wgpu::Features::SHADER_F64) {
             return Err(anyhow!("the f64 solve needs SHADER_F64, which '{}' lacks", gpu.info.name));
         }
@@ -62,22 +78,42 @@ impl SolvePass {
                 entry(2, wgpu::BufferBindingType::Storage { read_only: false }),
             ],
         });
-        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("solve"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("solve"),
-            layout: Some(&pl),
-            module: &module,
-            entry_point: Some("solve"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("solve"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("solve shader failed to build: {e}"));
         }
-        Ok(SolvePass { pipeline, layout })
+        let pass = SolvePass { module, pipeline_layout, layout, specialise, pipelines: Mutex::new(HashMap::new()) };
+        // The general pipeline, built now so a broken shader fails here.
+        pass.pipeline(gpu, 0)?;
+        Ok(pass)
     }
 
-    pub fn bindings(&self, gpu: &GpuContext, p: SolveParams, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> SolveBindings {
+    /// The pipeline for N techniques (0: the general one).
+    fn pipeline(&self, gpu: &GpuContext, n: u32) -> Result<wgpu::ComputePipeline> {
+        let n = if self.specialise { n } else { 0 };
+        let mut map = self.pipelines.lock().map_err(|_| anyhow!("solve pipeline cache poisoned"))?;
+        if let Some(p) = map.get(&n) {
+            return Ok(p.clone());
+        }
+        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let constants = [("N_FIXED", n as f64)];
+        let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some("solve"),
+            layout: Some(&self.pipeline_layout),
+            module: &self.module,
+            entry_point: Some("solve"),
+            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(anyhow!("solve pipeline for N = {n} failed to build: {e}"));
+        }
+        map.insert(n, pipeline.clone());
+        Ok(pipeline)
+    }
+
+    pub fn bindings(&self, gpu: &GpuContext, p: SolveParams, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> Result<SolveBindings> {
+        let pipeline = self.pipeline(gpu, p.n)?;
         use wgpu::util::DeviceExt;
         let params = gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("solve params"),
@@ -93,13 +129,13 @@ impl SolvePass {
                 wgpu::BindGroupEntry { binding: 2, resource: solved.as_entire_binding() },
             ],
         });
-        SolveBindings { bind_group, pixels: p.width * p.height }
+        Ok(SolveBindings { pipeline, bind_group, pixels: p.width * p.height })
     }
 
     /// Record the solve into `enc`.
     pub fn encode(&self, enc: &mut wgpu::CommandEncoder, b: &SolveBindings, ts: Option<wgpu::ComputePassTimestampWrites>) {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("solve"), timestamp_writes: ts });
-        pass.set_pipeline(&self.pipeline);
+        pass.set_pipeline(&b.pipeline);
         pass.set_bind_group(0, &b.bind_group, &[]);
         let groups = b.pixels.div_ceil(64);
         // Respect the per-dimension workgroup limit with a 2D grid.

@@ -1,0 +1,27 @@
+//! Solve-pass timing probe: median GPU time of repeated solves of one render's
+//! sums (SIZE², N techniques from the many-light scene's light selections).
+//! usage: solve_probe SIZE N [general]
+use omis::gpu::{AdapterChoice, GpuContext, Pipelines, SamplePass, SolvePass};
+use omis::render::Renderer;
+use omis::scene::Scene;
+use omis::settings::{Method, Settings};
+fn main() -> anyhow::Result<()> {
+    let a: Vec<String> = std::env::args().collect();
+    let size: u32 = a[1].parse()?;
+    let n: usize = a[2].parse()?;
+    let general = a.get(3).map(|s| s == "general").unwrap_or(false);
+    let gpu = GpuContext::new(&AdapterChoice::default())?;
+    let sample = SamplePass::new(&gpu, omis::gpu::AtomicMode::best(&gpu))?;
+    let pl = Pipelines { sample, solve: SolvePass::with_options(&gpu, false, !general)? };
+    let scene = Scene::many_lights();
+    let r = Renderer::new(&gpu, &pl, &scene)?;
+    let techs = omis::settings::resolve_techniques(None, Some(&["bsdf", "light-uniform", "light-power", "light-trained", "light-nomax", "light-uniform:solid-angle", "light-power:solid-angle", "light-trained:solid-angle"][..n].join(",")), None, scene.emitters.len())?;
+    let s = Settings { seed: 1, samples: techs, ..Settings::new(size, size, 8, Method::Optimal) };
+    let mut p = r.start(&s)?;
+    p.enable_gpu_timing();
+    p.finish(&mut |_, _| {})?;
+    let mut t: Vec<f64> = (0..15).map(|_| p.solve_seconds()).collect::<anyhow::Result<_>>()?;
+    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
+    println!("N={n} {}: solve {:.2} ms median (min {:.2})", if general { "general" } else { "specialised" }, t[7] * 1e3, t[0] * 1e3);
+    Ok(())
+}
