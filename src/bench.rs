@@ -110,6 +110,32 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             spec.push((scene.name.clone(), m.name(), samples / t[0] / 1e6, samples / t[1] / 1e6));
         }
     }
+    // Optimal-MIS overhead against balance (issue goal ≤ 5 %): alternating
+    // pairs on the same samples, sample passes timed by GPU timestamps (wall
+    // time without them), plus the direct estimator's one solve per image.
+    let mut overhead = Vec::new();
+    for scene in &scenes {
+        let r = Renderer::new(&gpu, &pass, scene)?;
+        let mut pairs = Vec::new();
+        for k in 0..a.pairs.max(1) {
+            let mut t = [0.0; 2];
+            let mut solve = 0.0;
+            for (i, m) in [Method::Balance, Method::Optimal].into_iter().enumerate() {
+                let s = Settings { seed: 1 + k, ..Settings::new(a.size, a.size, a.spp, m) };
+                r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
+                let mut p = r.start(&s)?;
+                let timed = p.enable_gpu_timing();
+                let t0 = std::time::Instant::now();
+                p.finish(&mut |_, _| {})?;
+                t[i] = if timed { p.pass_seconds } else { t0.elapsed().as_secs_f64() };
+                if m == Method::Optimal {
+                    solve = p.solve_seconds()?;
+                }
+            }
+            pairs.push((t[0], t[1], solve));
+        }
+        overhead.push(Overhead::from_pairs(&scene.name, &pairs));
+    }
     let adapter = format!("{} ({:?})", gpu.info.name, gpu.info.backend);
     if a.json {
         let v: Vec<_> = rows
@@ -118,7 +144,8 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             .collect();
         let sv: Vec<_> = spec.iter().map(|(sc, m, s, g)| serde_json::json!({"scene": sc, "method": m, "specialised_msamples_per_s": s, "general_msamples_per_s": g})).collect();
         let sc: Vec<_> = scenes.iter().map(|s| serde_json::json!({"name": s.name, "triangles": s.triangles.len(), "bvh_nodes": s.bvh.nodes.len(), "bvh_depth": s.bvh.depth, "sah_cost": s.bvh.sah_cost()})).collect();
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv}))?);
+        let ov: Vec<_> = overhead.iter().map(|o| serde_json::json!({"scene": o.scene, "pairs": o.pairs, "balance_sample_s": o.balance_s, "optimal_sample_s": o.optimal_s, "solve_ms": o.solve_s * 1e3, "overhead_percent_median": o.median, "overhead_percent_min": o.min, "overhead_percent_max": o.max})).collect();
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov}))?);
     } else {
         println!("adapter: {adapter}; {}x{} at {} spp", a.size, a.size, a.spp);
         for s in &scenes {
@@ -137,13 +164,61 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
         for (sc, m, s, g) in &spec {
             println!("  {sc:<20} {m:<10} specialised {s:.2} Msamples/s, general {g:.2} Msamples/s ({:.2}x)", s / g);
         }
-        // Optimal-MIS overhead per sample against balance on the same scene.
-        for sc in scenes.iter().map(|s| &s.name) {
-            let t = |m: &str| rows.iter().find(|r| &r.scene == sc && r.method == m).map(|r| r.seconds);
-            if let (Some(b), Some(o)) = (t("balance"), t("optimal")) {
-                println!("{sc}: optimal time per sample vs balance: {:+.1} %", (o / b - 1.0) * 100.0);
-            }
+        println!("optimal vs balance ({} alternating pairs, sample passes by GPU timestamps, + one solve per image):", a.pairs.max(1));
+        for o in &overhead {
+            println!(
+                "  {:<20} balance {:.3} s, optimal {:.3} s + solve {:.2} ms: overhead {:+.1} % (median pair; range {:+.1} … {:+.1} %)",
+                o.scene, o.balance_s, o.optimal_s, o.solve_s * 1e3, o.median, o.min, o.max
+            );
         }
     }
     Ok(())
+}
+
+/// Optimal-MIS time per sample against balance over alternating pairs.
+struct Overhead {
+    scene: String,
+    pairs: usize,
+    /// Medians over the pairs (seconds for the whole render).
+    balance_s: f64,
+    optimal_s: f64,
+    solve_s: f64,
+    /// (optimal + solve) / balance − 1 in %: the median pair, min and max.
+    median: f64,
+    min: f64,
+    max: f64,
+}
+
+impl Overhead {
+    fn from_pairs(scene: &str, pairs: &[(f64, f64, f64)]) -> Overhead {
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            let n = v.len();
+            if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+        };
+        let pct: Vec<f64> = pairs.iter().map(|&(b, o, s)| ((o + s) / b - 1.0) * 100.0).collect();
+        Overhead {
+            scene: scene.to_string(),
+            pairs: pairs.len(),
+            balance_s: median(pairs.iter().map(|p| p.0).collect()),
+            optimal_s: median(pairs.iter().map(|p| p.1).collect()),
+            solve_s: median(pairs.iter().map(|p| p.2).collect()),
+            median: median(pct.clone()),
+            min: pct.iter().copied().fold(f64::INFINITY, f64::min),
+            max: pct.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Overhead;
+
+    #[test]
+    fn overhead_is_the_median_pair() {
+        // Pairs: +10 %, +0 %, +50 % (solve included in the last).
+        let o = Overhead::from_pairs("x", &[(1.0, 1.1, 0.0), (2.0, 2.0, 0.0), (1.0, 1.25, 0.25)]);
+        assert!((o.median - 10.0).abs() < 1e-9 && (o.min - 0.0).abs() < 1e-9 && (o.max - 50.0).abs() < 1e-9);
+        assert_eq!((o.balance_s, o.optimal_s, o.solve_s, o.pairs), (1.0, 1.25, 0.0, 3));
+    }
 }

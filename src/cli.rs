@@ -219,6 +219,10 @@ pub struct BenchArgs {
     pub size: u32,
     #[arg(long, default_value_t = 64)]
     pub spp: u32,
+    /// Alternating balance/optimal render pairs per scene for the optimal-MIS
+    /// overhead (GPU timestamps; the median pair is reported).
+    #[arg(long, default_value_t = 5)]
+    pub pairs: u32,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,

@@ -198,7 +198,7 @@ fn aov_layers_are_written_and_consistent() {
 /// GPU timestamps where the adapter has them.
 #[test]
 fn bench_json_lists_every_method() {
-    let (c, out, e) = omis(&["bench", "--size", "16", "--spp", "2", "--json"]);
+    let (c, out, e) = omis(&["bench", "--size", "16", "--spp", "2", "--pairs", "1", "--json"]);
     assert_eq!(c, 0, "{e}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|err| panic!("{err}: {out}"));
     assert!(v["adapter"].as_str().is_some_and(|a| !a.is_empty()));
@@ -223,6 +223,15 @@ fn bench_json_lists_every_method() {
                 assert!(r["solve_ms"].as_f64().unwrap() > 0.0);
             }
         }
+    }
+    let ov = v["optimal_overhead"].as_array().unwrap();
+    for sc in ["cornell", "cornell-glossy", "many-lights"] {
+        let o = ov.iter().find(|o| o["scene"] == sc).unwrap_or_else(|| panic!("overhead of {sc}: {ov:?}"));
+        assert_eq!(o["pairs"], 1);
+        let (b, op, s) = (o["balance_sample_s"].as_f64().unwrap(), o["optimal_sample_s"].as_f64().unwrap(), o["solve_ms"].as_f64().unwrap());
+        assert!(b > 0.0 && op > 0.0 && s > 0.0, "{o}");
+        let pct = o["overhead_percent_median"].as_f64().unwrap();
+        assert!((((op + s * 1e-3) / b - 1.0) * 100.0 - pct).abs() < 1e-6 * pct.abs().max(1.0), "{o}");
     }
 }
 
