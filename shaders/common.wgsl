@@ -103,7 +103,25 @@ struct Material {
 @group(0) @binding(7) var<storage, read> texels: array<u32>;
 
 fn n_tech() -> u32 { return select(params.n_techniques, N_TECHNIQUES, N_TECHNIQUES > 0u); }
-fn technique_tag(i: u32) -> u32 { return params.tech[i / 4u][i % 4u]; }
+// Technique tags fixed at pipeline build with N_TECHNIQUES (ANY_TAG: read
+// the parameters): technique_tag(k) of a loop constant k is a constant.
+const ANY_TAG: u32 = 99u;
+override TECH_TAG_0: u32 = 99u;
+override TECH_TAG_1: u32 = 99u;
+override TECH_TAG_2: u32 = 99u;
+override TECH_TAG_3: u32 = 99u;
+override TECH_TAG_4: u32 = 99u;
+override TECH_TAG_5: u32 = 99u;
+override TECH_TAG_6: u32 = 99u;
+override TECH_TAG_7: u32 = 99u;
+// Some technique samples points by solid angle (else that code folds away).
+override HAS_SPHERICAL: bool = true;
+fn technique_tag(i: u32) -> u32 {
+    if (N_TECHNIQUES == 0u || TECH_TAG_0 == ANY_TAG) { return params.tech[i / 4u][i % 4u]; }
+    let lo = select(select(TECH_TAG_2, TECH_TAG_3, i == 3u), select(TECH_TAG_0, TECH_TAG_1, i == 1u), i < 2u);
+    let hi = select(select(TECH_TAG_6, TECH_TAG_7, i == 7u), select(TECH_TAG_4, TECH_TAG_5, i == 5u), i < 6u);
+    return select(hi, lo, i < 4u);
+}
 fn technique_count(i: u32) -> u32 { return params.count[i / 4u][i % 4u]; }
 
 fn pcg(v: u32) -> u32 {

@@ -9,7 +9,7 @@ const MIN_SPHERICAL: f32 = 3e-4;
 const MAX_SPHERICAL: f32 = 6.22;
 
 fn light_selection(tech: u32) -> u32 { return (tech - 1u) & 3u; }
-fn light_spherical(tech: u32) -> bool { return tech >= 5u; }
+fn light_spherical(tech: u32) -> bool { return HAS_SPHERICAL && tech >= 5u; }
 
 // Solid angle of triangle `tri` seen from x (Van Oosterom & Strackee).
 fn solid_angle(x: vec3f, tri: u32) -> f32 {

@@ -219,7 +219,8 @@ impl SamplePass {
         let t0 = std::time::Instant::now();
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.module(gpu, &variant);
-        let constants = variant.constants();
+        let owned = variant.constants();
+        let constants: Vec<(&str, f64)> = owned.iter().map(|(k, v)| (k.as_str(), *v)).collect();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),
             layout: Some(&self.pipeline_layouts[variant.uniform.is_some() as usize]),
@@ -389,6 +390,24 @@ mod tests {
         let module = naga::front::wgsl::parse_str(&super::sample_pass_wgsl(super::AtomicMode::Float, &v2)).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
         assert!(["ggx_d", "grid_cell"].iter().all(|f| names.iter().any(|n| n == f)));
+    }
+
+    /// A fixed technique set fixes the tags; solid-angle code is kept only
+    /// when a technique uses it, and a variant covers only its own set.
+    #[test]
+    fn technique_tags_are_fixed_with_the_set() {
+        use crate::mis::{Selection, Technique};
+        use crate::scene::Scene;
+        use crate::settings::{Method, Settings};
+        let cornell = Scene::cornell();
+        let c = |v: &Variant, k: &str| v.constants().into_iter().find(|(n, _)| n == k).map(|(_, x)| x);
+        let area = Variant::for_render(&cornell, &Settings::new(8, 8, 1, Method::Power));
+        assert_eq!((c(&area, "HAS_SPHERICAL"), c(&area, "TECH_TAG_0"), c(&area, "TECH_TAG_1")), (Some(0.0), Some(0.0), Some(Technique::LIGHT_POWER.tag() as f64)));
+        let s = Settings { samples: vec![(Technique::Bsdf, 1), (Technique::LightSolidAngle(Selection::Power), 1)], ..Settings::new(8, 8, 1, Method::Power) };
+        let solid = Variant::for_render(&cornell, &s);
+        assert_eq!(c(&solid, "HAS_SPHERICAL"), Some(1.0));
+        assert!(!area.covers(&solid) && !solid.covers(&area) && area.covers(&area));
+        assert!(Variant::GENERAL.covers(&solid) && c(&Variant::GENERAL, "TECH_TAG_0").is_none() && c(&Variant::GENERAL, "HAS_SPHERICAL") == Some(1.0));
     }
 
     #[test]

@@ -10,6 +10,9 @@ use std::fmt;
 
 /// `Variant::estimator` of a kernel that reads the estimator from its parameters.
 pub const ANY_ESTIMATOR: u32 = 99;
+/// A tag slot not fixed (WGSL's default of `TECH_TAG_*`).
+pub const ANY_TAG: u32 = 99;
+const MAX_TAGS: usize = crate::mis::MAX_TECHNIQUES;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
@@ -27,6 +30,10 @@ pub struct Variant {
     pub estimator: u32,
     /// Techniques fixed at build time (0: any number, read from the parameters).
     pub n_techniques: u32,
+    /// With `n_techniques > 0`: the technique tags (`Technique::tag`), so a
+    /// pdf evaluation of technique k has only technique k's code and the
+    /// solid-angle sampling code is left out when no technique uses it.
+    pub tags: [u32; MAX_TAGS],
     /// Scene arrays read from uniform buffers of these sizes (CPU adapters;
     /// set by the renderer from its `SceneBuffers`), else storage buffers.
     pub uniform: Option<super::UniformScene>,
@@ -34,11 +41,17 @@ pub struct Variant {
 
 impl Variant {
     /// Everything on: valid for every scene and method.
-    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0, uniform: None };
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None };
 
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
         let est = settings.estimator();
+        let mut tags = [ANY_TAG; MAX_TAGS];
+        if let Ok(set) = settings.technique_set() {
+            for (k, (t, _)) in set.techniques.iter().enumerate().take(MAX_TAGS) {
+                tags[k] = t.tag();
+            }
+        }
         Variant {
             ggx: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
             textures: scene.materials.iter().any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some()),
@@ -47,21 +60,30 @@ impl Variant {
             aov: settings.aov && est != Estimator::Heuristic,
             estimator: est as u32,
             n_techniques: settings.technique_set().map(|s| s.len() as u32).unwrap_or(0),
+            tags,
             uniform: None,
         }
     }
 
     /// The pipeline-overridable constants.
-    pub fn constants(&self) -> [(&'static str, f64); 6] {
+    pub fn constants(&self) -> Vec<(String, f64)> {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
-        [
-            ("HAS_GGX", b(self.ggx)),
-            ("HAS_TEXTURES", b(self.textures)),
-            ("HAS_OPTIMAL", b(self.optimal)),
-            ("HAS_AOV", b(self.aov)),
-            ("N_TECHNIQUES", self.n_techniques as f64),
-            ("FIXED_ESTIMATOR", self.estimator as f64),
-        ]
+        let fixed = self.n_techniques > 0;
+        // Solid-angle light techniques have tags ≥ 5 (Technique::tag).
+        let spherical = !fixed || self.tags[..self.n_techniques as usize].iter().any(|&t| t >= 5);
+        let mut c: Vec<(String, f64)> = vec![
+            ("HAS_GGX".into(), b(self.ggx)),
+            ("HAS_TEXTURES".into(), b(self.textures)),
+            ("HAS_OPTIMAL".into(), b(self.optimal)),
+            ("HAS_AOV".into(), b(self.aov)),
+            ("HAS_SPHERICAL".into(), b(spherical)),
+            ("N_TECHNIQUES".into(), self.n_techniques as f64),
+            ("FIXED_ESTIMATOR".into(), self.estimator as f64),
+        ];
+        if fixed {
+            c.extend(self.tags.iter().enumerate().map(|(k, &t)| (format!("TECH_TAG_{k}"), t as f64)));
+        }
+        c
     }
 
     /// The WGSL modules composed for this variant (shaders/).
@@ -80,7 +102,7 @@ impl Variant {
             && (self.many_emitters || !other.many_emitters)
             && (self.optimal || !other.optimal)
             && (self.aov || !other.aov)
-            && (self.n_techniques == 0 || self.n_techniques == other.n_techniques)
+            && (self.n_techniques == 0 || (self.n_techniques == other.n_techniques && self.tags == other.tags))
             && (self.estimator == ANY_ESTIMATOR || self.estimator == other.estimator)
     }
 }
