@@ -15,5 +15,9 @@ fn main() -> anyhow::Result<()> {
     let s = Settings { seed: 1, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
     let (_, t) = r.render(&s, &mut |_, _| {})?;
     println!("{t:.3}");
+    // Keep the JIT code alive for a debugger (e.g. vgdb) to read.
+    if let Some(s) = std::env::var_os("OMIS_PROBE_PAUSE") {
+        std::thread::sleep(std::time::Duration::from_secs(s.to_string_lossy().parse().unwrap_or(60)));
+    }
     Ok(())
 }
