@@ -46,11 +46,10 @@ impl Variant {
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
         let est = settings.estimator();
+        let set = settings.technique_set().ok();
         let mut tags = [ANY_TAG; MAX_TAGS];
-        if let Ok(set) = settings.technique_set() {
-            for (k, (t, _)) in set.techniques.iter().enumerate().take(MAX_TAGS) {
-                tags[k] = t.tag();
-            }
+        for (k, (t, _)) in set.iter().flat_map(|s| &s.techniques).enumerate().take(MAX_TAGS) {
+            tags[k] = t.tag();
         }
         Variant {
             ggx: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
@@ -59,7 +58,7 @@ impl Variant {
             optimal: est != Estimator::Heuristic,
             aov: settings.aov && est != Estimator::Heuristic,
             estimator: est as u32,
-            n_techniques: settings.technique_set().map(|s| s.len() as u32).unwrap_or(0),
+            n_techniques: set.map(|s| s.len() as u32).unwrap_or(0),
             tags,
             uniform: None,
         }
@@ -69,8 +68,7 @@ impl Variant {
     pub fn constants(&self) -> Vec<(String, f64)> {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         let fixed = self.n_techniques > 0;
-        // Solid-angle light techniques have tags ≥ 5 (Technique::tag).
-        let spherical = !fixed || self.tags[..self.n_techniques as usize].iter().any(|&t| t >= 5);
+        let spherical = !fixed || self.tags[..self.n_techniques as usize].iter().any(|&t| t >= crate::mis::SOLID_ANGLE_TAGS);
         let mut c: Vec<(String, f64)> = vec![
             ("HAS_GGX".into(), b(self.ggx)),
             ("HAS_TEXTURES".into(), b(self.textures)),

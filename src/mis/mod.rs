@@ -56,6 +56,10 @@ pub enum Technique {
     LightSolidAngle(Selection),
 }
 
+/// `Technique::tag` of the first solid-angle light technique: tags from here
+/// on sample points by solid angle (WGSL's `light_spherical`).
+pub const SOLID_ANGLE_TAGS: u32 = 5;
+
 impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
     /// The area-sampling techniques (each light one also exists with solid-angle sampling).
@@ -71,7 +75,7 @@ impl Technique {
         match self {
             Technique::Bsdf => 0,
             Technique::Light(s) => 1 + s as u32,
-            Technique::LightSolidAngle(s) => 5 + s as u32,
+            Technique::LightSolidAngle(s) => SOLID_ANGLE_TAGS + s as u32,
         }
     }
     /// Selection and point sampling of a light technique.
