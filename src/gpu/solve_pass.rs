@@ -82,10 +82,8 @@ impl SolvePass {
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("solve shader failed to build: {e}"));
         }
-        let pass = SolvePass { module, pipeline_layout, layout, specialise, pipelines: Mutex::new(HashMap::new()) };
-        // The general pipeline, built now so a broken shader fails here.
-        pass.pipeline(gpu, 0)?;
-        Ok(pass)
+        // Pipelines are built on first use (`bindings`), one per N.
+        Ok(SolvePass { module, pipeline_layout, layout, specialise, pipelines: Mutex::new(HashMap::new()) })
     }
 
     /// The pipeline for N techniques (0: the general one).
