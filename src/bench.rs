@@ -55,9 +55,10 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
         scenes.push(load_scene(Some(p))?);
     }
     let methods = [Method::Single(Technique::Bsdf), Method::Single(Technique::LIGHT_POWER), Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive];
+    // One renderer (scene buffers) per scene, shared by every measurement.
+    let renderers = scenes.iter().map(|s| Renderer::new(&gpu, &pass, s)).collect::<Result<Vec<_>>>()?;
     let mut rows = Vec::new();
-    for scene in &scenes {
-        let r = Renderer::new(&gpu, &pass, scene)?;
+    for (scene, r) in scenes.iter().zip(&renderers) {
         let (bsdf_rate, shadow_rate) = rays_per_technique_sample(scene)?;
         for m in methods {
             let s = Settings { seed: 1, ..Settings::new(a.size, a.size, a.spp, m) };
@@ -93,8 +94,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     }
     // Specialised vs general kernel (same samples) on every scene.
     let mut spec = Vec::new();
-    for scene in &scenes {
-        let r = Renderer::new(&gpu, &pass, scene)?;
+    for (scene, r) in scenes.iter().zip(&renderers) {
         for m in [Method::Power, Method::Optimal] {
             let s = Settings { seed: 1, samples: crate::settings::default_samples(scene.emitters.len()), ..Settings::new(a.size, a.size, a.spp, m) };
             let mut t = [0.0; 2];
@@ -114,15 +114,17 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
     // pairs on the same samples, sample passes timed by GPU timestamps (wall
     // time without them), plus the direct estimator's one solve per image.
     let mut overhead = Vec::new();
-    for scene in &scenes {
-        let r = Renderer::new(&gpu, &pass, scene)?;
+    for (scene, r) in scenes.iter().zip(&renderers) {
         let mut pairs = Vec::new();
         for k in 0..a.pairs.max(1) {
             let mut t = [0.0; 2];
             let mut solve = 0.0;
             for (i, m) in [Method::Balance, Method::Optimal].into_iter().enumerate() {
                 let s = Settings { seed: 1 + k, ..Settings::new(a.size, a.size, a.spp, m) };
-                r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
+                if k == 0 {
+                    // Warm-up: pipeline JIT and caches.
+                    r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
+                }
                 let mut p = r.start(&s)?;
                 let timed = p.enable_gpu_timing();
                 let t0 = std::time::Instant::now();
