@@ -13,8 +13,10 @@ fn main() -> anyhow::Result<()> {
     let pl = Pipelines::new(&gpu)?;
     let r = Renderer::new(&gpu, &pl, &scene)?;
     let s = Settings { seed: 1, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
-    let (_, t) = r.render(&s, &mut |_, _| {})?;
-    println!("{t:.3}");
+    let (img, t) = r.render(&s, &mut |_, _| {})?;
+    // The mean radiance: an A/B of kernels must leave it unchanged (within noise).
+    let mean = img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).sum::<f64>() / img.pixels.len() as f64;
+    println!("{t:.3} s, mean {mean:.6}");
     // Keep the JIT code alive for a debugger (e.g. vgdb) to read.
     if let Some(s) = std::env::var_os("OMIS_PROBE_PAUSE") {
         std::thread::sleep(std::time::Duration::from_secs(s.to_string_lossy().parse().unwrap_or(60)));

@@ -1,8 +1,9 @@
 // The sample pass: one invocation per pixel draws `params.spp` camera samples.
-// Each camera sample is a sequence of ray jobs — job 0 the camera ray, then one
-// job per technique sample — so the kernel has a single trace, BSDF and light
-// call site each (software rasterisers such as lavapipe execute every inlined
-// copy under a mask, so code size is run time there).
+// Each camera sample traces its camera ray, then its technique samples. With
+// the technique set fixed at pipeline build, each technique's samples are an
+// inlined copy holding only that technique's code (software rasterisers such
+// as lavapipe execute every branch under a mask, so code that runs is code
+// that is there); otherwise one loop serves any set.
 // Twin of src/reference.rs: every technique sample yields a record
 // (technique i, f, p_1..p_N) — also when it contributes nothing (failed:
 // p_i = 1, others 0, f = 0) — which the estimator consumes.
@@ -192,134 +193,156 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
     return f * c;
 }
 
-// One camera sample: what it adds to the pixel's estimate sum — emission seen
-// directly, plus the heuristic contributions (heuristics) or the progressive
-// Eq. 16 terms; the optimal sums go to the sums buffer.
-fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
-    let pixel = py * params.width + px;
+// Technique sample j of a camera sample (technique ti, tag `tag`) from the
+// shading point: its record (f, p_1..p_N) goes to the estimator; returns what
+// it adds to the pixel's estimate sum (heuristic weights or the progressive
+// Eq. 16 term). With the tag a constant only its own sampling code remains.
+fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32) -> vec3f {
     let base = pixel * params.stride;
     let optimal = HAS_OPTIMAL && estimator() != EST_HEURISTIC;
     let progressive = HAS_OPTIMAL && estimator() == EST_PROGRESSIVE;
-    var total = vec3f(0.0);
+    let dim = 2u + 4u * j;
+    let u = vec4f(rand(params.seed, pixel, smp, dim), rand(params.seed, pixel, smp, dim + 1u),
+                  rand(params.seed, pixel, smp, dim + 2u), rand(params.seed, pixel, smp, dim + 3u));
+    let o = sh.x + sh.n * params.ray_eps;
+    var d: vec3f;
+    var wi: vec3f;
+    var tmax = 3.0e38;
+    var failed = false;
+    var lp: LightPoint;
+    if (tag == TECH_BSDF) {
+        wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
+        d = wi;
+        failed = all(wi == vec3f(0.0));
+    } else {
+        failed = params.n_emitters == 0u;
+        if (!failed) {
+            lp = light_sample(tag, sh.x, u);
+            failed = lp.tri == NONE;
+        }
+        if (!failed) {
+            wi = normalize(lp.y - sh.x);
+            d = lp.y - o;
+            tmax = 1.0 - 1e-3;
+            failed = dot(sh.n, wi) <= 0.0;
+        }
+    }
+    var hit = Hit(tmax, NONE, vec2f(0.0));
+    if (!failed) { hit = trace(o, d, tmax, tag != TECH_BSDF); }
+    // Where the ray lands: an emitter point facing the shading point, or none.
+    var ltri = NONE;
+    var lbary = vec2f(0.0);
+    var y = vec3f(0.0);
+    if (tag == TECH_BSDF) {
+        if (hit.tri != NONE) {
+            ltri = hit.tri;
+            lbary = hit.bary;
+            y = o + d * hit.t;
+        }
+    } else if (!failed) {
+        // A light sample is visible when the shadow ray hits nothing.
+        failed = hit.tri != NONE;
+        ltri = lp.tri;
+        lbary = lp.bary;
+        y = lp.y;
+    }
+    var le = vec3f(0.0);
+    if (ltri != NONE && !failed) {
+        let front = dot(cross(tri_e1(ltri), tri_e2(ltri)), wi) < 0.0;
+        le = emission(ltri, lbary, front);
+    }
+    // The record (f, p_1..p_N).
+    var p: array<f32, 8>;
+    var f = vec3f(0.0);
+    if (failed || (tag != TECH_BSDF && all(le == vec3f(0.0)))) {
+        // Constant indices only (the loop unrolls): a private array indexed
+        // by a variable lives in scratch memory on software rasterisers.
+        for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
+    } else {
+        f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
+        let emitter = select(NONE, ltri, any(le != vec3f(0.0)));
+        for (var k = 0u; k < n_tech(); k++) {
+            if (technique_tag(k) == TECH_BSDF) {
+                p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
+            } else if (emitter != NONE) {
+                p[k] = light_pdf(technique_tag(k), emitter, sh.x, y);
+            }
+        }
+    }
+    if (optimal) {
+        accumulate_record(f, p);
+        if (HAS_AOV && params.aov != 0u) { accumulate_aov(base, ti, f, p); }
+        if (progressive) { return progressive_term(pixel, f, p); }
+        return vec3f(0.0);
+    }
+    return heuristic_contribution(ti, f, p);
+}
+
+// The n_k samples of technique k (a constant), numbered from j; returns j
+// after them. Each call site is an inlined copy holding only technique k's
+// sampling code: software rasterisers run every branch under a mask, so a
+// single loop over techniques would pay for every technique's code each time.
+fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: ptr<function, vec3f>) -> u32 {
+    var j = j0;
+    for (var s = 0u; s < technique_count(k); s++) {
+        *total += technique_sample(sh, pixel, smp, j, k, technique_tag(k));
+        j++;
+    }
+    return j;
+}
+
+// One camera sample: what it adds to the pixel's estimate sum — emission seen
+// directly, plus what its technique samples add; the optimal sums go to the
+// private accumulators.
+fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
+    let pixel = py * params.width + px;
+    let optimal = HAS_OPTIMAL && estimator() != EST_HEURISTIC;
+    let progressive = HAS_OPTIMAL && estimator() == EST_PROGRESSIVE;
+    let jit = vec2f(rand(params.seed, pixel, smp, 0u), rand(params.seed, pixel, smp, 1u));
+    let sx = ((f32(px) + jit.x) / f32(params.width)) * 2.0 - 1.0;
+    let sy = 1.0 - ((f32(py) + jit.y) / f32(params.height)) * 2.0;
+    let d = normalize(params.cam_fwd + params.cam_right * sx + params.cam_up * sy);
+    let hit = trace(params.cam_pos, d, 3.0e38, false);
+    // The first hit: emission seen directly, then the shading frame.
+    if (hit.tri == NONE) {
+        if (optimal) { accumulate_miss(); }
+        return vec3f(0.0);
+    }
+    let tri = hit.tri;
+    let front = dot(cross(tri_e1(tri), tri_e2(tri)), d) < 0.0;
+    var total = emission(tri, hit.bary, front);
+    if (!front && materials[tri_material(tri)].mrsd.w == 0.0) {
+        if (optimal) { accumulate_miss(); }
+        return total;
+    }
+    if (progressive) { total += sum_alpha(pixel); }
     var sh: Shading;
-    // Technique of the current job and samples left of it.
-    var ti = 0u;
-    var left = technique_count(0u);
-    let n_jobs = 1u + params.n_samples;
-    for (var job = 0u; job < n_jobs; job++) {
-        var o = params.cam_pos;
-        var d: vec3f;
-        var wi: vec3f;
-        var tmax = 3.0e38;
-        var any_hit = false;
-        var failed = false;
-        var tag = TECH_BSDF;
-        var lp: LightPoint;
-        if (job == 0u) {
-            let j = vec2f(rand(params.seed, pixel, smp, 0u), rand(params.seed, pixel, smp, 1u));
-            let sx = ((f32(px) + j.x) / f32(params.width)) * 2.0 - 1.0;
-            let sy = 1.0 - ((f32(py) + j.y) / f32(params.height)) * 2.0;
-            d = normalize(params.cam_fwd + params.cam_right * sx + params.cam_up * sy);
-            wi = d;
-        } else {
+    let ng = normalize(cross(tri_e1(tri), tri_e2(tri)));
+    sh.x = tri_p0(tri) + tri_e1(tri) * hit.bary.x + tri_e2(tri) * hit.bary.y;
+    sh.n = select(-ng, ng, front);
+    sh.wo = -d;
+    sh.bsdf = shading_bsdf(tri, hit.bary);
+    if (N_TECHNIQUES == 0u) {
+        // Any technique set: one loop over the Σ n_i samples in technique order.
+        var ti = 0u;
+        var left = technique_count(0u);
+        for (var j = 0u; j < params.n_samples; j++) {
             while (left == 0u) {
                 ti++;
                 left = technique_count(ti);
             }
             left--;
-            tag = technique_tag(ti);
-            let dim = 2u + 4u * (job - 1u);
-            let u = vec4f(rand(params.seed, pixel, smp, dim), rand(params.seed, pixel, smp, dim + 1u),
-                          rand(params.seed, pixel, smp, dim + 2u), rand(params.seed, pixel, smp, dim + 3u));
-            o = sh.x + sh.n * params.ray_eps;
-            if (tag == TECH_BSDF) {
-                wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
-                d = wi;
-                failed = all(wi == vec3f(0.0));
-            } else {
-                failed = params.n_emitters == 0u;
-                if (!failed) {
-                    lp = light_sample(tag, sh.x, u);
-                    failed = lp.tri == NONE;
-                }
-                if (!failed) {
-                    wi = normalize(lp.y - sh.x);
-                    d = lp.y - o;
-                    tmax = 1.0 - 1e-3;
-                    any_hit = true;
-                    failed = dot(sh.n, wi) <= 0.0;
-                }
-            }
+            total += technique_sample(sh, pixel, smp, j, ti, technique_tag(ti));
         }
-        var hit = Hit(tmax, NONE, vec2f(0.0));
-        if (!failed) { hit = trace(o, d, tmax, any_hit); }
-        // Where the ray lands: an emitter point facing the shading point, or none.
-        var ltri = NONE;
-        var lbary = vec2f(0.0);
-        var y = vec3f(0.0);
-        if (tag == TECH_BSDF || job == 0u) {
-            if (hit.tri != NONE) {
-                ltri = hit.tri;
-                lbary = hit.bary;
-                y = o + d * hit.t;
-            }
-        } else if (!failed) {
-            // A light sample is visible when the shadow ray hits nothing.
-            failed = hit.tri != NONE;
-            ltri = lp.tri;
-            lbary = lp.bary;
-            y = lp.y;
-        }
-        var le = vec3f(0.0);
-        var front = false;
-        if (ltri != NONE && !failed) {
-            front = dot(cross(tri_e1(ltri), tri_e2(ltri)), wi) < 0.0;
-            le = emission(ltri, lbary, front);
-        }
-        if (job == 0u) {
-            // The first hit: emission seen directly, then the shading frame.
-            if (ltri == NONE) {
-                if (optimal) { accumulate_miss(); }
-                return total;
-            }
-            total += le;
-            if (!front && materials[tri_material(ltri)].mrsd.w == 0.0) {
-                if (optimal) { accumulate_miss(); }
-                return total;
-            }
-            if (progressive) { total += sum_alpha(pixel); }
-            let ng = normalize(cross(tri_e1(ltri), tri_e2(ltri)));
-            sh.x = tri_p0(ltri) + tri_e1(ltri) * lbary.x + tri_e2(ltri) * lbary.y;
-            sh.n = select(-ng, ng, front);
-            sh.wo = -d;
-            sh.bsdf = shading_bsdf(ltri, lbary);
-            continue;
-        }
-        // Technique sample ti: its record (f, p_1..p_N).
-        var p: array<f32, 8>;
-        var f = vec3f(0.0);
-        if (failed || (tag != TECH_BSDF && all(le == vec3f(0.0)))) {
-            // Constant indices only (the loop unrolls): a private array indexed
-            // by a variable lives in scratch memory on software rasterisers.
-            for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
-        } else {
-            f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
-            let emitter = select(NONE, ltri, any(le != vec3f(0.0)));
-            for (var k = 0u; k < n_tech(); k++) {
-                if (technique_tag(k) == TECH_BSDF) {
-                    p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
-                } else if (emitter != NONE) {
-                    p[k] = light_pdf(technique_tag(k), emitter, sh.x, y);
-                }
-            }
-        }
-        if (optimal) {
-            accumulate_record(f, p);
-            if (HAS_AOV && params.aov != 0u) { accumulate_aov(base, ti, f, p); }
-            if (progressive) { total += progressive_term(pixel, f, p); }
-        } else {
-            total += heuristic_contribution(ti, f, p);
-        }
+    } else {
+        var j = technique_samples(sh, pixel, smp, 0u, 0u, &total);
+        if (N_TECHNIQUES > 1u) { j = technique_samples(sh, pixel, smp, j, 1u, &total); }
+        if (N_TECHNIQUES > 2u) { j = technique_samples(sh, pixel, smp, j, 2u, &total); }
+        if (N_TECHNIQUES > 3u) { j = technique_samples(sh, pixel, smp, j, 3u, &total); }
+        if (N_TECHNIQUES > 4u) { j = technique_samples(sh, pixel, smp, j, 4u, &total); }
+        if (N_TECHNIQUES > 5u) { j = technique_samples(sh, pixel, smp, j, 5u, &total); }
+        if (N_TECHNIQUES > 6u) { j = technique_samples(sh, pixel, smp, j, 6u, &total); }
+        if (N_TECHNIQUES > 7u) { j = technique_samples(sh, pixel, smp, j, 7u, &total); }
     }
     return total;
 }
