@@ -28,13 +28,23 @@ fn intersect_triangle(t: u32, o: vec3f, d: vec3f, tmax: f32) -> vec3f {
     return select(vec3f(-1.0), vec3f(tt, u, v), ok);
 }
 
-// Entry distance into the node's box, or a huge value when missed.
-fn slab(n: u32, o: vec3f, inv: vec3f, tmax: f32) -> f32 {
-    let lo = (nodes[n].min - o) * inv;
-    let hi = (nodes[n].max - o) * inv;
-    let t0 = max(max(min(lo.x, hi.x), min(lo.y, hi.y)), max(min(lo.z, hi.z), 0.0));
-    let t1 = min(min(max(lo.x, hi.x), max(lo.y, hi.y)), min(max(lo.z, hi.z), tmax));
+// Entry distance into the box [lo, hi], or a huge value when missed.
+fn slab(lo: vec3f, hi: vec3f, o: vec3f, inv: vec3f, tmax: f32) -> f32 {
+    let t_lo = (lo - o) * inv;
+    let t_hi = (hi - o) * inv;
+    let t0 = max(max(min(t_lo.x, t_hi.x), min(t_lo.y, t_hi.y)), max(min(t_lo.z, t_hi.z), 0.0));
+    let t1 = min(min(max(t_lo.x, t_hi.x), max(t_lo.y, t_hi.y)), min(max(t_lo.z, t_hi.z), tmax));
     return select(3.0e38, t0, t0 <= t1);
+}
+
+// Plane bytes k, k+1, k+2 of a node's 12 (little-endian in b.yzw) as floats.
+fn plane_bytes(w: vec3u, k: u32) -> vec3f {
+    var q: vec3u;
+    for (var c = 0u; c < 3u; c++) {
+        let i = k + c;
+        q[c] = (w[i / 4u] >> (8u * (i % 4u))) & 255u;
+    }
+    return vec3f(q);
 }
 
 // Closest hit (any == false) or any hit (any == true) in (0, tmax).
@@ -54,15 +64,21 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
         var count = 0u;
         var first = 0u;
         loop {
-            // Two words of the node, not its 32 bytes (storage loads cost per
-            // word and lane on software rasterisers).
-            count = nodes[node].count;
-            first = nodes[node].left_first;
+            // Word by word, not the whole node: storage loads cost per word and
+            // lane on software rasterisers (8 words here, 14 with f32 boxes).
+            first = nodes[node].a.x;
+            let e = nodes[node].b.x;
+            count = e >> 24u;
             if (count > 0u) { break; }
+            // The children's boxes: planes org + q · s (exactly as
+            // src/gpu/compact_bvh.rs rounds them, outward).
+            let org = bitcast<vec3f>(nodes[node].a.yzw);
+            let s = bitcast<vec3f>((vec3u(e, e >> 8u, e >> 16u) & vec3u(255u)) << vec3u(23u));
+            let w = nodes[node].b.yzw;
             let l = node + 1u;
             let r = first;
-            let tl = slab(l, o, inv, hit.t);
-            let tr = slab(r, o, inv, hit.t);
+            let tl = slab(org + plane_bytes(w, 0u) * s, org + plane_bytes(w, 3u) * s, o, inv, hit.t);
+            let tr = slab(org + plane_bytes(w, 6u) * s, org + plane_bytes(w, 9u) * s, o, inv, hit.t);
             let hl = tl < 3.0e38;
             let hr = tr < 3.0e38;
             let swap = tr < tl;

@@ -72,11 +72,13 @@ struct Params {
     grid_dims: vec4u,
 }
 
+// A BVH node with its children's boxes quantised (src/gpu/compact_bvh.rs):
+// a.x right child (interior) or first triangle (leaf), a.yzw the box minimum
+// o, b.x the per-axis scale exponents (bytes 0–2) and the leaf's triangle
+// count (byte 3, 0 = interior), b.yzw the children's 8-bit planes.
 struct BvhNode {
-    min: vec3f,
-    left_first: u32,
-    max: vec3f,
-    count: u32,
+    a: vec4u,
+    b: vec4u,
 }
 
 struct Material {

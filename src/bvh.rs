@@ -1,6 +1,7 @@
 //! Bounding volume hierarchy: binned-SAH build on the CPU, flattened depth-first
 //! into 32-byte nodes (tinybvh's canonical layout), plus a CPU traversal (f64
-//! ray–triangle tests) that the WGSL traversal in `shaders/bvh.wgsl` mirrors.
+//! ray–triangle tests) that the WGSL traversal in `shaders/bvh.wgsl` mirrors
+//! (on the same tree, with child boxes quantised outward: `gpu::compact_bvh`).
 //!
 //! Layout: node 0 is the root; an interior node's left child is the next node
 //! and its right child is `left_first`; a leaf (`count > 0`) holds triangles
@@ -11,7 +12,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use crate::scene::{Aabb, Triangle};
 use glam::{DVec3, Vec3};
 
-/// One 32-byte node, identical to WGSL's `BvhNode`.
+/// One 32-byte node (the GPU reads it with quantised child boxes:
+/// `gpu::compact_bvh`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]
 pub struct BvhNode {

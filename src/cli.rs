@@ -357,7 +357,7 @@ fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
     println!("  composed modules: {}", v.modules().join(", "));
     println!("buffers:");
     let arrays = SceneArrays::new(&scene);
-    for (label, bytes) in arrays.sizes(&scene) {
+    for (label, bytes) in arrays.sizes() {
         println!("  {label:<16} {}", mib(bytes));
     }
     let (sums, solved) = Renderer::per_pixel_bytes(&settings)?;

@@ -420,7 +420,7 @@ mod tests {
             let want = match ty.name.as_deref() {
                 Some("Params") => std::mem::size_of::<super::Params>(),
                 Some("Material") => std::mem::size_of::<crate::gpu::MaterialGpu>(),
-                Some("BvhNode") => std::mem::size_of::<crate::bvh::BvhNode>(),
+                Some("BvhNode") => std::mem::size_of::<crate::gpu::compact_bvh::CompactNode>(),
                 _ => continue,
             };
             assert_eq!(layouter[h].size as usize, want, "{:?}", ty.name);

@@ -3,6 +3,7 @@
 
 use super::GpuContext;
 use crate::scene::Scene;
+use super::compact_bvh::{compact_nodes, CompactNode};
 use anyhow::{bail, Result};
 use wgpu::util::DeviceExt;
 
@@ -83,6 +84,9 @@ pub struct SceneBuffers {
 
 /// Host-side arrays before upload (also used by `omis info` and tests).
 pub struct SceneArrays {
+    /// The BVH with quantised child boxes (`compact_bvh`); empty when a leaf
+    /// is over the layout's limit (`check_fits` reports it).
+    pub nodes: Vec<CompactNode>,
     pub tris: Vec<[f32; 4]>,
     pub tri_uv: Vec<[f32; 4]>,
     pub materials: Vec<MaterialGpu>,
@@ -143,15 +147,16 @@ impl SceneArrays {
             tex_info.push([texels.len() as u32, t.width, t.height, t.srgb as u32]);
             texels.extend(t.texels.iter().map(|c| u32::from_le_bytes(*c)));
         }
-        SceneArrays { tris, tri_uv, materials, emitters, selection, tex_info, texels }
+        let nodes = compact_nodes(&scene.bvh).unwrap_or_default();
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels }
     }
 }
 
 impl SceneArrays {
     /// Byte sizes of the storage buffers, by label.
-    pub fn sizes(&self, scene: &Scene) -> Vec<(&'static str, u64)> {
+    pub fn sizes(&self) -> Vec<(&'static str, u64)> {
         vec![
-            ("bvh nodes", std::mem::size_of_val(&scene.bvh.nodes[..]) as u64),
+            ("bvh nodes", std::mem::size_of_val(&self.nodes[..]) as u64),
             ("triangles", std::mem::size_of_val(&self.tris[..]) as u64),
             ("triangle uvs", std::mem::size_of_val(&self.tri_uv[..]) as u64),
             ("materials", std::mem::size_of_val(&self.materials[..]) as u64),
@@ -164,8 +169,9 @@ impl SceneArrays {
 
     /// Every buffer must fit one storage binding of the device.
     pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits) -> Result<()> {
+        compact_nodes(&scene.bvh)?;
         let limit = (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size);
-        for (label, len) in self.sizes(scene) {
+        for (label, len) in self.sizes() {
             if len > limit {
                 bail!(
                     "scene over device limits: {label} need {:.1} MiB, the adapter binds at most {:.1} MiB per buffer",
@@ -195,7 +201,7 @@ impl SceneBuffers {
             Ok(gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: &contents, usage }))
         };
         let u = uniform;
-        let nodes = make_padded("bvh nodes", bytemuck::cast_slice(&scene.bvh.nodes), u.map(|u| u.nodes as u64 * 32))?;
+        let nodes = make_padded("bvh nodes", bytemuck::cast_slice(&a.nodes), u.map(|u| u.nodes as u64 * 32))?;
         let tris = make_padded("triangles", bytemuck::cast_slice(&a.tris), u.map(|u| u.tris as u64 * 16))?;
         let materials = make_padded("materials", bytemuck::cast_slice(&a.materials), u.map(|u| u.materials as u64 * 64))?;
         let emitters = make_padded("emitters", bytemuck::cast_slice(&a.emitters), u.map(|u| u.emitters as u64 * 16))?;
