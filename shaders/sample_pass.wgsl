@@ -347,7 +347,10 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
     return total;
 }
 
-@compute @workgroup_size(8, 8, 1)
+// The workgroup shape of the adapter class (src/gpu/workgroup.rs).
+override WG_X: u32 = 8u;
+override WG_Y: u32 = 8u;
+@compute @workgroup_size(WG_X, WG_Y, 1)
 fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     let py = gid.y + params.row0;
     if (gid.x >= params.width || gid.y >= params.rows || py >= params.height || gid.z >= params.slices) { return; }

@@ -139,6 +139,7 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
         overhead.push(Overhead::from_pairs(&scene.name, &pairs));
     }
     let adapter = format!("{} ({:?})", gpu.info.name, gpu.info.backend);
+    let workgroup = pass.sample.workgroup;
     if a.json {
         let v: Vec<_> = rows
             .iter()
@@ -147,9 +148,9 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
         let sv: Vec<_> = spec.iter().map(|(sc, m, s, g)| serde_json::json!({"scene": sc, "method": m, "specialised_msamples_per_s": s, "general_msamples_per_s": g})).collect();
         let sc: Vec<_> = scenes.iter().map(|s| serde_json::json!({"name": s.name, "triangles": s.triangles.len(), "bvh_nodes": s.bvh.nodes.len(), "bvh_depth": s.bvh.depth, "sah_cost": s.bvh.sah_cost()})).collect();
         let ov: Vec<_> = overhead.iter().map(|o| serde_json::json!({"scene": o.scene, "pairs": o.pairs, "balance_sample_s": o.balance_s, "optimal_sample_s": o.optimal_s, "solve_ms": o.solve_s * 1e3, "overhead_percent_median": o.median, "overhead_percent_min": o.min, "overhead_percent_max": o.max})).collect();
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov}))?);
+        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov}))?);
     } else {
-        println!("adapter: {adapter}; {}x{} at {} spp", a.size, a.size, a.spp);
+        println!("adapter: {adapter}; sample-pass workgroup {workgroup}; {}x{} at {} spp", a.size, a.size, a.spp);
         for s in &scenes {
             println!("scene {}: {} triangles, BVH {} nodes (32 B), depth {}, SAH cost {:.2}", s.name, s.triangles.len(), s.bvh.nodes.len(), s.bvh.depth, s.bvh.sah_cost());
         }

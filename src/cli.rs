@@ -369,7 +369,7 @@ fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
         let r = Renderer::new(&gpu, &pl, &scene)?;
         let tiny = Settings { width: 1, height: 1, ..settings.clone() };
         let v = r.variant(&settings);
-        println!("on {}: kernel variant {v}", gpu.info.name);
+        println!("on {}: kernel variant {v}, workgroup {}", gpu.info.name, pl.sample.workgroup);
         // Backends such as lavapipe compile at the first dispatch: time both.
         let mut times = Vec::new();
         for variant in [v, Variant::GENERAL] {

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{omis, tmp};
+use common::{omis, omis_env, tmp};
 use std::path::Path;
 
 /// A one-mesh glTF with the given positions and indices (and an emissive material).
@@ -163,6 +163,37 @@ fn default_scene_renders_top_row_first() {
     assert!(image::open(&png).is_ok());
 }
 
+/// The workgroup shape (chosen per adapter class, `OMIS_WORKGROUP` to
+/// override) changes only how pixels are grouped: a 21×13 image (not a
+/// multiple of either shape) renders the same; a malformed shape is a
+/// one-line error.
+#[test]
+fn workgroup_shape_leaves_the_image_unchanged() {
+    let a = tmp("wg-default.exr");
+    let b = tmp("wg-16x2.exr");
+    let args = |o: &Path| vec!["render".to_string(), "--spp".into(), "2".into(), "--width".into(), "21".into(), "--height".into(), "13".into(), "--out".into(), o.to_str().unwrap().into()];
+    let run = |o: &Path, env: &[(&str, &str)]| {
+        let v = args(o);
+        let v: Vec<&str> = v.iter().map(|s| s.as_str()).collect();
+        omis_env(&v, env)
+    };
+    let (c, _, e) = run(&a, &[]);
+    assert_eq!(c, 0, "{e}");
+    let (c, _, e) = run(&b, &[("OMIS_WORKGROUP", "16x2")]);
+    assert_eq!(c, 0, "{e}");
+    let (ia, ib) = (omis::output::read_exr(&a).unwrap(), omis::output::read_exr(&b).unwrap());
+    assert_eq!(ia.pixels.len(), 21 * 13);
+    let lit = ia.pixels.iter().filter(|p| p[0] > 0.0).count();
+    assert!(lit > 100, "the image is not empty ({lit} lit pixels)");
+    for (i, (p, q)) in ia.pixels.iter().zip(&ib.pixels).enumerate() {
+        for k in 0..3 {
+            assert!((p[k] - q[k]).abs() <= 1e-5 * p[k].abs().max(1.0), "pixel {i}: {p:?} vs {q:?}");
+        }
+    }
+    let (c, _, e) = run(&b, &[("OMIS_WORKGROUP", "0x8")]);
+    assert_one_line_error(c, &e, "omis_workgroup");
+}
+
 /// `--aov` writes the documented layers; the techniques' own images and the
 /// optimal image estimate the same thing; the condition estimate is ≥ 1 where
 /// defined (−1 marks a fallback); the weight layers are finite and not all 0.
@@ -202,6 +233,9 @@ fn bench_json_lists_every_method() {
     assert_eq!(c, 0, "{e}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|err| panic!("{err}: {out}"));
     assert!(v["adapter"].as_str().is_some_and(|a| !a.is_empty()));
+    // The workgroup chosen for the adapter class (lavapipe: 8 SIMD lanes × 8 rows).
+    let wg: Vec<u64> = v["workgroup"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
+    assert!(wg.len() == 2 && wg[0] * wg[1] >= 8 && wg[0] % 4 == 0, "{wg:?}");
     let rows = v["results"].as_array().unwrap();
     let scenes = v["scenes"].as_array().unwrap();
     let cornell = scenes.iter().find(|s| s["name"] == "cornell").unwrap();

@@ -8,6 +8,7 @@ mod scene_buffers;
 mod solve_pass;
 mod timer;
 pub mod variant;
+pub mod workgroup;
 
 pub use context::{choose_adapter, device_descriptor, AdapterChoice, GpuContext, OPTIONAL_FEATURES};
 pub use sample_pass::{params, sample_pass_wgsl, set_camera, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};

@@ -1,6 +1,7 @@
 //! The sample pass (`shaders/sample_pass.wgsl`): its pipeline, bind group,
 //! per-dispatch parameters and the per-pixel accumulation buffer.
 
+use super::workgroup::Workgroup;
 use super::{GpuContext, SceneBuffers};
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
@@ -127,6 +128,8 @@ pub struct SamplePass {
     pub mode: AtomicMode,
     variants: Mutex<HashMap<Variant, (wgpu::ComputePipeline, f64)>>,
     cache: Option<wgpu::PipelineCache>,
+    /// The workgroup shape of this adapter class (`WG_X`, `WG_Y`).
+    pub workgroup: Workgroup,
 }
 
 /// The per-render state of the sample pass: its pipeline (variant), its
@@ -149,6 +152,7 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 
 impl SamplePass {
     pub fn new(gpu: &GpuContext, mode: AtomicMode) -> Result<SamplePass> {
+        let workgroup = Workgroup::choose(&gpu.info, &gpu.limits)?;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let make = |uniform_scene: bool| {
@@ -192,7 +196,7 @@ impl SamplePass {
         }
         let cache = super::pipeline_cache::open(gpu);
         // Variants are built on first use (a JIT compile on lavapipe).
-        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layouts: [l0, l1], pipeline_layouts: [p0, p1], mode, variants: Mutex::new(HashMap::new()), cache })
+        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layouts: [l0, l1], pipeline_layouts: [p0, p1], mode, variants: Mutex::new(HashMap::new()), cache, workgroup })
     }
 
     /// The shader module of a variant's composition.
@@ -219,7 +223,8 @@ impl SamplePass {
         let t0 = std::time::Instant::now();
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.module(gpu, &variant);
-        let owned = variant.constants();
+        let mut owned = variant.constants();
+        owned.extend([("WG_X".to_string(), self.workgroup.x as f64), ("WG_Y".to_string(), self.workgroup.y as f64)]);
         let constants: Vec<(&str, f64)> = owned.iter().map(|(k, v)| (k.as_str(), *v)).collect();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),
@@ -296,7 +301,8 @@ impl SamplePass {
         let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("sample pass"), timestamp_writes: ts });
         pass.set_pipeline(&b.pipeline);
         pass.set_bind_group(0, &b.bind_group, &[(slot as u64 * SLOT_STRIDE) as u32]);
-        pass.dispatch_workgroups(p.width.div_ceil(8), p.rows.div_ceil(8), p.slices);
+        let (gx, gy) = self.workgroup.groups(p.width, p.rows);
+        pass.dispatch_workgroups(gx, gy, p.slices);
     }
 }
 
