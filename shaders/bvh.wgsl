@@ -47,6 +47,14 @@ fn plane_bytes(w: vec3u, k: u32) -> vec3f {
     return vec3f(q);
 }
 
+// The traversal stack. Module scope, not a local of `trace`: WGSL
+// zero-initialises a function's variables at every call, which software
+// rasterisers do lane by lane under the mask (50 words × 8 lanes × 3 traces
+// per camera sample was 12 % of all instructions on lavapipe); a private
+// variable is initialised once per invocation, and the traversal writes
+// every entry before it reads it.
+var<private> trace_stack: array<u32, STACK_SIZE>;
+
 // Closest hit (any == false) or any hit (any == true) in (0, tmax).
 // "While-while" (Aila & Laine 2009): descend interior nodes until every lane
 // stands at a leaf or is done, then test the leaves' triangles. Software
@@ -56,7 +64,6 @@ fn plane_bytes(w: vec3u, k: u32) -> vec3f {
 fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
     var hit = Hit(tmax, NONE, vec2f(0.0));
     let inv = 1.0 / d;
-    var stack: array<u32, STACK_SIZE>;
     var sp = 0u;
     var node = 0u;
     loop {
@@ -83,7 +90,7 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
             let hr = tr < 3.0e38;
             let swap = tr < tl;
             if (hl & hr & (sp < STACK_SIZE)) {
-                stack[sp] = select(r, l, swap);
+                trace_stack[sp] = select(r, l, swap);
                 sp++;
             }
             if (hl | hr) {
@@ -91,7 +98,7 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
             } else {
                 if (sp == 0u) { node = NONE; break; }
                 sp--;
-                node = stack[sp];
+                node = trace_stack[sp];
             }
         }
         if (node == NONE) { break; }
@@ -101,7 +108,7 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
         }
         if ((any && hit.tri != NONE) || sp == 0u) { break; }
         sp--;
-        node = stack[sp];
+        node = trace_stack[sp];
     }
     return hit;
 }
