@@ -28,12 +28,18 @@ fn intersect_triangle(t: u32, o: vec3f, d: vec3f, tmax: f32) -> vec3f {
     return select(vec3f(-1.0), vec3f(tt, u, v), ok);
 }
 
+// Minimum and maximum without NaN handling (a compare and a blend on
+// software rasterisers, not three instructions): slab operands are never NaN,
+// as `trace` keeps 1/d finite.
+fn min_f(a: f32, b: f32) -> f32 { return select(b, a, a < b); }
+fn max_f(a: f32, b: f32) -> f32 { return select(b, a, a > b); }
+
 // Entry distance into the box [lo, hi], or a huge value when missed.
 fn slab(lo: vec3f, hi: vec3f, o: vec3f, inv: vec3f, tmax: f32) -> f32 {
     let t_lo = (lo - o) * inv;
     let t_hi = (hi - o) * inv;
-    let t0 = max(max(min(t_lo.x, t_hi.x), min(t_lo.y, t_hi.y)), max(min(t_lo.z, t_hi.z), 0.0));
-    let t1 = min(min(max(t_lo.x, t_hi.x), max(t_lo.y, t_hi.y)), min(max(t_lo.z, t_hi.z), tmax));
+    let t0 = max_f(max_f(min_f(t_lo.x, t_hi.x), min_f(t_lo.y, t_hi.y)), max_f(min_f(t_lo.z, t_hi.z), 0.0));
+    let t1 = min_f(min_f(max_f(t_lo.x, t_hi.x), max_f(t_lo.y, t_hi.y)), min_f(max_f(t_lo.z, t_hi.z), tmax));
     return select(3.0e38, t0, t0 <= t1);
 }
 
@@ -63,7 +69,8 @@ var<private> trace_stack: array<u32, STACK_SIZE>;
 // interior node.
 fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
     var hit = Hit(tmax, NONE, vec2f(0.0));
-    let inv = 1.0 / d;
+    // 1/d finite (a zero component becomes 1e-30): no 0 · ∞ = NaN in `slab`.
+    let inv = 1.0 / select(d, vec3f(1e-30), abs(d) < vec3f(1e-30));
     var sp = 0u;
     var node = 0u;
     loop {
