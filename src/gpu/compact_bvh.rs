@@ -17,7 +17,7 @@
 //!   a plane is `o + q · s`, computed in f32 exactly as the shader does, and
 //!   never inside the child's exact box (min planes round down, max planes up).
 
-use crate::bvh::{Bvh, BvhNode};
+use crate::bvh::Bvh;
 use anyhow::{bail, Result};
 
 /// One node as the shader reads it (`BvhNode` in shaders/common.wgsl).
@@ -85,15 +85,21 @@ pub fn child_boxes(n: &CompactNode) -> [[f32; 3]; 4] {
     out
 }
 
+/// Whether every leaf's count fits the layout's 8 bits.
+pub fn check_leaves(bvh: &Bvh) -> Result<()> {
+    if let Some(n) = bvh.nodes.iter().find(|n| n.count > MAX_LEAF_COUNT) {
+        bail!("scene over device limits: a BVH leaf holds {} triangles, the GPU layout at most {MAX_LEAF_COUNT}", n.count);
+    }
+    Ok(())
+}
+
 /// The compact nodes of `bvh`, in its order.
 pub fn compact_nodes(bvh: &Bvh) -> Result<Vec<CompactNode>> {
+    check_leaves(bvh)?;
     let nodes = &bvh.nodes;
     let mut out = Vec::with_capacity(nodes.len());
     for (i, n) in nodes.iter().enumerate() {
         if n.is_leaf() {
-            if n.count > MAX_LEAF_COUNT {
-                bail!("scene over device limits: a BVH leaf holds {} triangles, the GPU layout at most {MAX_LEAF_COUNT}", n.count);
-            }
             out.push(CompactNode { a: [n.left_first, 0, 0, 0], b: [n.count << 24, 0, 0, 0] });
             continue;
         }
@@ -118,15 +124,16 @@ pub fn compact_nodes(bvh: &Bvh) -> Result<Vec<CompactNode>> {
     Ok(out)
 }
 
-/// Whether compact box `q` (min, max) contains exact box `b`.
-pub fn contains(min: [f32; 3], max: [f32; 3], b: &BvhNode) -> bool {
-    (0..3).all(|k| min[k] <= b.min[k] && max[k] >= b.max[k])
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::bvh::BvhNode;
     use crate::scene::Scene;
+
+    /// Whether the dequantised box (min, max) contains the exact box `b`.
+    fn contains(min: [f32; 3], max: [f32; 3], b: &BvhNode) -> bool {
+        (0..3).all(|k| min[k] <= b.min[k] && max[k] >= b.max[k])
+    }
 
     fn check(bvh: &Bvh) {
         let c = compact_nodes(bvh).unwrap();
@@ -157,6 +164,14 @@ mod tests {
         for scene in [Scene::cornell(), Scene::many_lights(), Scene::cornell_glossy()] {
             check(&scene.bvh);
         }
+    }
+
+    #[test]
+    fn a_leaf_over_the_count_limit_is_an_error() {
+        let leaf = |count| Bvh { nodes: vec![BvhNode { count, ..Default::default() }], ..Default::default() };
+        assert!(check_leaves(&leaf(MAX_LEAF_COUNT)).is_ok() && compact_nodes(&leaf(MAX_LEAF_COUNT)).is_ok());
+        let e = compact_nodes(&leaf(MAX_LEAF_COUNT + 1)).unwrap_err().to_string();
+        assert!(e.contains("scene over device limits") && check_leaves(&leaf(MAX_LEAF_COUNT + 1)).is_err(), "{e}");
     }
 
     #[test]

@@ -3,7 +3,7 @@
 
 use super::GpuContext;
 use crate::scene::Scene;
-use super::compact_bvh::{compact_nodes, CompactNode};
+use super::compact_bvh::{check_leaves, compact_nodes, CompactNode};
 use anyhow::{bail, Result};
 use wgpu::util::DeviceExt;
 
@@ -169,7 +169,7 @@ impl SceneArrays {
 
     /// Every buffer must fit one storage binding of the device.
     pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits) -> Result<()> {
-        compact_nodes(&scene.bvh)?;
+        check_leaves(&scene.bvh)?;
         let limit = (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size);
         for (label, len) in self.sizes() {
             if len > limit {
