@@ -14,6 +14,10 @@ override HAS_AOV: bool = true;
 const ANY_ESTIMATOR: u32 = 99u;
 override FIXED_ESTIMATOR: u32 = 99u;
 fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY_ESTIMATOR); }
+// The optimal-MIS sums are accumulated (direct or progressive estimator).
+fn optimal_sums() -> bool { return HAS_OPTIMAL && estimator() != EST_HEURISTIC; }
+// New samples are weighted with the last solve's α.
+fn progressive() -> bool { return HAS_OPTIMAL && estimator() == EST_PROGRESSIVE; }
 // Number of techniques when fixed at pipeline build (loops unroll), 0 = any.
 override N_TECHNIQUES: u32 = 0u;
 const MAX_TECHNIQUES: u32 = 8u;

@@ -199,8 +199,6 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
 // Eq. 16 term). With the tag a constant only its own sampling code remains.
 fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32) -> vec3f {
     let base = pixel * params.stride;
-    let optimal = HAS_OPTIMAL && estimator() != EST_HEURISTIC;
-    let progressive = HAS_OPTIMAL && estimator() == EST_PROGRESSIVE;
     let dim = 2u + 4u * j;
     let u = vec4f(rand(params.seed, pixel, smp, dim), rand(params.seed, pixel, smp, dim + 1u),
                   rand(params.seed, pixel, smp, dim + 2u), rand(params.seed, pixel, smp, dim + 3u));
@@ -269,10 +267,10 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
             }
         }
     }
-    if (optimal) {
+    if (optimal_sums()) {
         accumulate_record(f, p);
         if (HAS_AOV && params.aov != 0u) { accumulate_aov(base, ti, f, p); }
-        if (progressive) { return progressive_term(pixel, f, p); }
+        if (progressive()) { return progressive_term(pixel, f, p); }
         return vec3f(0.0);
     }
     return heuristic_contribution(ti, f, p);
@@ -296,8 +294,6 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 // private accumulators.
 fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
     let pixel = py * params.width + px;
-    let optimal = HAS_OPTIMAL && estimator() != EST_HEURISTIC;
-    let progressive = HAS_OPTIMAL && estimator() == EST_PROGRESSIVE;
     let jit = vec2f(rand(params.seed, pixel, smp, 0u), rand(params.seed, pixel, smp, 1u));
     let sx = ((f32(px) + jit.x) / f32(params.width)) * 2.0 - 1.0;
     let sy = 1.0 - ((f32(py) + jit.y) / f32(params.height)) * 2.0;
@@ -305,17 +301,17 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
     let hit = trace(params.cam_pos, d, 3.0e38, false);
     // The first hit: emission seen directly, then the shading frame.
     if (hit.tri == NONE) {
-        if (optimal) { accumulate_miss(); }
+        if (optimal_sums()) { accumulate_miss(); }
         return vec3f(0.0);
     }
     let tri = hit.tri;
     let front = dot(cross(tri_e1(tri), tri_e2(tri)), d) < 0.0;
     var total = emission(tri, hit.bary, front);
     if (!front && materials[tri_material(tri)].mrsd.w == 0.0) {
-        if (optimal) { accumulate_miss(); }
+        if (optimal_sums()) { accumulate_miss(); }
         return total;
     }
-    if (progressive) { total += sum_alpha(pixel); }
+    if (progressive()) { total += sum_alpha(pixel); }
     var sh: Shading;
     let ng = normalize(cross(tri_e1(tri), tri_e2(tri)));
     sh.x = tri_p0(tri) + tri_e1(tri) * hit.bary.x + tri_e2(tri) * hit.bary.y;
@@ -362,7 +358,7 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
         if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
     }
     let base = (py * params.width + gid.x) * params.stride;
-    if (HAS_OPTIMAL && estimator() != EST_HEURISTIC) { flush_optimal(base); }
+    if (optimal_sums()) { flush_optimal(base); }
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);
     sum_add(base + 2u, sum.z);
