@@ -171,12 +171,7 @@ fn default_scene_renders_top_row_first() {
 fn workgroup_shape_leaves_the_image_unchanged() {
     let a = tmp("wg-default.exr");
     let b = tmp("wg-16x2.exr");
-    let args = |o: &Path| vec!["render".to_string(), "--spp".into(), "2".into(), "--width".into(), "21".into(), "--height".into(), "13".into(), "--out".into(), o.to_str().unwrap().into()];
-    let run = |o: &Path, env: &[(&str, &str)]| {
-        let v = args(o);
-        let v: Vec<&str> = v.iter().map(|s| s.as_str()).collect();
-        omis_env(&v, env)
-    };
+    let run = |o: &Path, env: &[(&str, &str)]| omis_env(&["render", "--spp", "2", "--width", "21", "--height", "13", "--out", o.to_str().unwrap()], env);
     let (c, _, e) = run(&a, &[]);
     assert_eq!(c, 0, "{e}");
     let (c, _, e) = run(&b, &[("OMIS_WORKGROUP", "16x2")]);

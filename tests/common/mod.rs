@@ -19,8 +19,7 @@ pub fn xdg_runtime_dir() -> std::path::PathBuf {
 
 /// Run the `omis` binary: (exit code, stdout, stderr).
 pub fn omis(args: &[&str]) -> (i32, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_omis")).args(args).env("XDG_RUNTIME_DIR", xdg_runtime_dir()).output().expect("run omis");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
+    omis_env(args, &[])
 }
 
 /// Run the `omis` binary with extra environment variables.
