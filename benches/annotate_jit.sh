@@ -21,13 +21,19 @@ for _ in $(seq 1 300); do sleep 1; grep -q "mean" "$P.vg.log" && break; done
 sleep 1
 callgrind_control -d "$VP" >/dev/null   # counts so far, while the JIT code is alive
 sleep 2
-CG=$(ls -t "$P".cg* | head -1)
+CG="$P.cg.1"; [ -f "$CG" ] || CG="$P.cg"   # the dump made while the JIT code is alive
 # The hottest function (the JIT kernel) and its address range.
 read -r LO HI < <(python3 - "$CG" "$P.counts" <<'PY'
 import collections, sys, json
 cur = None; costs = collections.defaultdict(collections.Counter); last = 0; in_calls = False
+obs = {}; jit = False   # JIT code has no object file: callgrind's "???"
 for l in open(sys.argv[1]):
-    if l.startswith('fn='): cur = l.split()[0]; continue
+    if l.startswith(('ob=', 'cob=')):   # an object's name comes with its first id, either kind
+        k, _, name = l.split('=', 1)[1].strip().partition(' ')
+        if name: obs[k] = name
+        if l[0] == 'o': jit = obs.get(k, k) == '???'
+        continue
+    if l.startswith('fn='): cur = l.split()[0] if jit else None; continue
     if l.startswith('calls='): in_calls = True; continue
     if l and l[0] in '0123456789+-*':
         p = l.split(); a = p[0]
@@ -37,12 +43,13 @@ for l in open(sys.argv[1]):
         last = addr
         if in_calls: in_calls = False; continue
         if len(p) > 1: costs[cur][addr] += int(p[-1])
+costs.pop(None, None)
 f = max(costs, key=lambda k: sum(costs[k].values())); c = costs[f]
 json.dump({str(k): v for k, v in c.items()}, open(sys.argv[2], 'w'))
 print(hex((min(c) >> 12) << 12), hex(((max(c) >> 12) + 1) << 12))
 PY
 )
-gdb -batch -ex "target remote | vgdb --pid=$VP" -ex "dump binary memory $P.bin $LO $HI" -ex detach >/dev/null 2>&1 || true
+gdb -batch -ex "target remote | vgdb --pid=$VP" -ex "dump binary memory $P.bin $LO $HI" -ex detach > "$P.gdb.log" 2>&1 || true
 wait "$VP" || true
 objdump -D -b binary -m i386:x86-64 --adjust-vma="$LO" "$P.bin" > "$P.objdump"
 python3 - "$P" <<'PY'

@@ -13,9 +13,11 @@ struct Hit {
 // Branch-free: software rasterisers run both sides of a branch anyway, and
 // each early return costs mask bookkeeping.
 fn intersect_triangle(t: u32, o: vec3f, d: vec3f, tmax: f32) -> vec3f {
-    let p0 = tri_p0(t);
-    let e1 = tri_e1(t);
-    let e2 = tri_e2(t);
+    return intersect_triangle_at(tri_p0(t), tri_e1(t), tri_e2(t), o, d, tmax);
+}
+
+// The same for a triangle given by its corner p0 and edges e1, e2.
+fn intersect_triangle_at(p0: vec3f, e1: vec3f, e2: vec3f, o: vec3f, d: vec3f, tmax: f32) -> vec3f {
     let pv = cross(d, e2);
     let det = dot(e1, pv);
     let inv_det = 1.0 / det;
@@ -61,6 +63,60 @@ fn plane_bytes(w: vec3u, k: u32) -> vec3f {
 // every entry before it reads it.
 var<private> trace_stack: array<u32, STACK_SIZE>;
 
+// A leaf reached by `descend`: its node (NONE: nothing left to visit), first
+// triangle and triangle count.
+struct Leaf {
+    node: u32,
+    first: u32,
+    count: u32,
+}
+
+// From `node` down to a leaf, pushing the farther of two hit children and
+// popping when both are missed (NONE once the stack is empty). Every loop here
+// tests its exit at the bottom: software rasterisers run a loop until every
+// lane has left it, so an exit at the top runs the whole body once more under
+// an empty mask (one wasted slab step per descent on lavapipe).
+fn descend(start: u32, o: vec3f, inv: vec3f, tmax: f32, sp: ptr<function, u32>) -> Leaf {
+    var node = start;
+    var first = nodes[node].a.x;
+    var e = nodes[node].b.x;
+    if ((e >> 24u) == 0u) {
+        loop {
+            // The children's boxes: planes org + q · s (exactly as
+            // src/gpu/compact_bvh.rs rounds them, outward). Word by word, not
+            // the whole node: storage loads cost per word and lane on software
+            // rasterisers (8 words here, 14 with f32 boxes).
+            let org = bitcast<vec3f>(nodes[node].a.yzw);
+            let s = bitcast<vec3f>((vec3u(e, e >> 8u, e >> 16u) & vec3u(255u)) << vec3u(23u));
+            let w = nodes[node].b.yzw;
+            let l = node + 1u;
+            let r = first;
+            let tl = slab(org + plane_bytes(w, 0u) * s, org + plane_bytes(w, 3u) * s, o, inv, tmax);
+            let tr = slab(org + plane_bytes(w, 6u) * s, org + plane_bytes(w, 9u) * s, o, inv, tmax);
+            let hl = tl < 3.0e38;
+            let hr = tr < 3.0e38;
+            let swap = tr < tl;
+            if (hl & hr & (*sp < STACK_SIZE)) {
+                trace_stack[*sp] = select(r, l, swap);
+                *sp += 1u;
+            }
+            if (hl | hr) {
+                node = select(l, r, hr & (swap | !hl));
+            } else if (*sp == 0u) {
+                node = NONE;
+            } else {
+                *sp -= 1u;
+                node = trace_stack[*sp];
+            }
+            let n = select(node, 0u, node == NONE);
+            first = nodes[n].a.x;
+            e = nodes[n].b.x;
+            if (node == NONE || (e >> 24u) > 0u) { break; }
+        }
+    }
+    return Leaf(node, first, e >> 24u);
+}
+
 // Closest hit (any == false) or any hit (any == true) in (0, tmax).
 // "While-while" (Aila & Laine 2009): descend interior nodes until every lane
 // stands at a leaf or is done, then test the leaves' triangles. Software
@@ -72,50 +128,24 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
     // 1/d finite (a zero component becomes 1e-30): no 0 · ∞ = NaN in `slab`.
     let inv = 1.0 / select(d, vec3f(1e-30), abs(d) < vec3f(1e-30));
     var sp = 0u;
-    var node = 0u;
+    var leaf = descend(0u, o, inv, hit.t, &sp);
     loop {
-        // Descend to a leaf (node = NONE: nothing left to visit).
-        var count = 0u;
-        var first = 0u;
-        loop {
-            // Word by word, not the whole node: storage loads cost per word and
-            // lane on software rasterisers (8 words here, 14 with f32 boxes).
-            first = nodes[node].a.x;
-            let e = nodes[node].b.x;
-            count = e >> 24u;
-            if (count > 0u) { break; }
-            // The children's boxes: planes org + q · s (exactly as
-            // src/gpu/compact_bvh.rs rounds them, outward).
-            let org = bitcast<vec3f>(nodes[node].a.yzw);
-            let s = bitcast<vec3f>((vec3u(e, e >> 8u, e >> 16u) & vec3u(255u)) << vec3u(23u));
-            let w = nodes[node].b.yzw;
-            let l = node + 1u;
-            let r = first;
-            let tl = slab(org + plane_bytes(w, 0u) * s, org + plane_bytes(w, 3u) * s, o, inv, hit.t);
-            let tr = slab(org + plane_bytes(w, 6u) * s, org + plane_bytes(w, 9u) * s, o, inv, hit.t);
-            let hl = tl < 3.0e38;
-            let hr = tr < 3.0e38;
-            let swap = tr < tl;
-            if (hl & hr & (sp < STACK_SIZE)) {
-                trace_stack[sp] = select(r, l, swap);
-                sp++;
+        if (leaf.node != NONE) {
+            var i = leaf.first;
+            loop {
+                let r = intersect_triangle(i, o, d, hit.t);
+                if (r.x > 0.0) { hit = Hit(r.x, i, r.yz); }
+                i++;
+                if (i >= leaf.first + leaf.count) { break; }
             }
-            if (hl | hr) {
-                node = select(l, r, hr & (swap | !hl));
+            if ((any && hit.tri != NONE) || sp == 0u) {
+                leaf.node = NONE;
             } else {
-                if (sp == 0u) { node = NONE; break; }
                 sp--;
-                node = trace_stack[sp];
+                leaf = descend(trace_stack[sp], o, inv, hit.t, &sp);
             }
         }
-        if (node == NONE) { break; }
-        for (var i = first; i < first + count; i++) {
-            let r = intersect_triangle(i, o, d, hit.t);
-            if (r.x > 0.0) { hit = Hit(r.x, i, r.yz); }
-        }
-        if ((any && hit.tri != NONE) || sp == 0u) { break; }
-        sp--;
-        node = trace_stack[sp];
+        if (leaf.node == NONE) { break; }
     }
     return hit;
 }

@@ -282,9 +282,13 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
 // single loop over techniques would pay for every technique's code each time.
 fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: ptr<function, vec3f>) -> u32 {
     var j = j0;
-    for (var s = 0u; s < technique_count(k); s++) {
-        *total += technique_sample(sh, pixel, smp, j, k, technique_tag(k));
-        j++;
+    let n = technique_count(k);
+    if (n > 0u) {
+        loop {
+            *total += technique_sample(sh, pixel, smp, j, k, technique_tag(k));
+            j++;
+            if (j - j0 >= n) { break; }
+        }
     }
     return j;
 }
@@ -352,10 +356,16 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     if (gid.x >= params.width || gid.y >= params.rows || py >= params.height || gid.z >= params.slices) { return; }
     var sum = vec3f(0.0);
     let first = params.sample_base + gid.z * params.spp;
-    for (var s = 0u; s < params.spp; s++) {
-        let e = camera_sample(gid.x, py, first + s);
-        // A non-finite sample would poison the pixel forever: drop it.
-        if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
+    // Exit tested at the bottom (see `descend` in bvh.wgsl).
+    if (params.spp > 0u) {
+        var s = 0u;
+        loop {
+            let e = camera_sample(gid.x, py, first + s);
+            // A non-finite sample would poison the pixel forever: drop it.
+            if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
+            s++;
+            if (s >= params.spp) { break; }
+        }
     }
     let base = (py * params.width + gid.x) * params.stride;
     if (optimal_sums()) { flush_optimal(base); }
