@@ -4,7 +4,7 @@
 # single-threaded llvmpipe, 64×64, the difference between 36 and 4 spp (the
 # fixed costs cancel; a first run fills Mesa's shader cache so no JIT is
 # counted).
-# usage: benches/instructions_per_sample.sh LABEL [cornell|ml] [power|balance|optimal]
+# usage: benches/instructions_per_sample.sh LABEL [cornell|ml|SCENE.gltf] [power|balance|optimal]
 #   (ml = the many-light corridor instead of the Cornell box; optimal instead of power)
 #   SPP_FROM / SPP_TO (default 4 / 36): the two spp whose difference is counted
 # needs: valgrind, cargo build --release --example perf_probe

@@ -1,4 +1,5 @@
 //! Instruction-count probe (run under callgrind): one render of SIZE² at SPP.
+//! usage: perf_probe SIZE SPP [cornell|ml|SCENE.gltf] [power|balance|optimal]
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
 use omis::render::Renderer;
 use omis::scene::Scene;
@@ -7,7 +8,11 @@ fn main() -> anyhow::Result<()> {
     let a: Vec<String> = std::env::args().collect();
     let size: u32 = a[1].parse()?;
     let spp: u32 = a[2].parse()?;
-    let scene = if a.get(3).map(|s| s.as_str()) == Some("ml") { Scene::many_lights() } else { Scene::cornell() };
+    let scene = match a.get(3).map(|s| s.as_str()) {
+        Some("ml") => Scene::many_lights(),
+        Some(f) if f.ends_with(".gltf") => omis::cli::load_scene(Some(std::path::Path::new(f)))?,
+        _ => Scene::cornell(),
+    };
     let m = match a.get(4).map(|s| s.as_str()) { Some("optimal") => Method::Optimal, Some("balance") => Method::Balance, _ => Method::Power };
     let gpu = GpuContext::new(&AdapterChoice::default())?;
     let pl = Pipelines::new(&gpu)?;

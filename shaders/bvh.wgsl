@@ -13,11 +13,9 @@ struct Hit {
 // Branch-free: software rasterisers run both sides of a branch anyway, and
 // each early return costs mask bookkeeping.
 fn intersect_triangle(t: u32, o: vec3f, d: vec3f, tmax: f32) -> vec3f {
-    return intersect_triangle_at(tri_p0(t), tri_e1(t), tri_e2(t), o, d, tmax);
-}
-
-// The same for a triangle given by its corner p0 and edges e1, e2.
-fn intersect_triangle_at(p0: vec3f, e1: vec3f, e2: vec3f, o: vec3f, d: vec3f, tmax: f32) -> vec3f {
+    let p0 = tri_p0(t);
+    let e1 = tri_e1(t);
+    let e2 = tri_e2(t);
     let pv = cross(d, e2);
     let det = dot(e1, pv);
     let inv_det = 1.0 / det;

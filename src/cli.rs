@@ -373,7 +373,7 @@ fn info(g: &GlobalArgs, a: &InfoArgs) -> Result<()> {
         // Backends such as lavapipe compile at the first dispatch: time both.
         let mut times = Vec::new();
         for variant in [v, Variant::GENERAL] {
-            let (_, create) = pl.sample.pipeline_timed(&gpu, variant)?;
+            let (_, create) = pl.sample.pipeline_timed(&gpu, variant, &r.buffers)?;
             let t0 = std::time::Instant::now();
             let mut p = r.start_with_variant(&tiny, variant)?;
             p.step(1)?;

@@ -64,7 +64,7 @@ impl<'a> Renderer<'a> {
     /// The kernel variant `start` uses: what the render needs, with the scene
     /// memory (uniform or storage) of this renderer's buffers.
     pub fn variant(&self, settings: &Settings) -> Variant {
-        Variant { uniform: self.buffers.uniform, ..Variant::for_render(self.scene, settings) }
+        Variant { uniform: self.buffers.uniform, baked: self.buffers.baked.as_ref().map(|b| b.key), ..Variant::for_render(self.scene, settings) }
     }
 
     /// Start a render: allocates the per-pixel buffers, no samples yet.

@@ -95,3 +95,35 @@ fn uniform_and_storage_scene_memory_agree() {
         }
     }
 }
+
+/// On CPU adapters small scenes' triangles are compiled into the kernel
+/// (`omis::gpu::baked`): the sums match the BVH kernel's within float
+/// rounding (the two ray–triangle tests round differently), and a kernel
+/// baked for other geometry is refused.
+#[test]
+fn kernel_and_bvh_geometry_agree() {
+    let g = gpu();
+    for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights()] {
+        let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        let s = Settings { seed: 5, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(16, 12, 4, Method::Optimal) };
+        let v = r.variant(&s);
+        let small = scene.triangles.len() <= omis::gpu::baked::MAX_BAKED_TRIANGLES;
+        if g.ctx.info.device_type == wgpu::DeviceType::Cpu && std::env::var_os("OMIS_KERNEL_GEOMETRY").is_none() {
+            assert_eq!(v.baked.is_some(), small, "{}: a CPU adapter bakes scenes of at most {} triangles", scene.name, omis::gpu::baked::MAX_BAKED_TRIANGLES);
+        }
+        let Some(key) = v.baked else { continue };
+        assert_eq!(key.triangles as usize, scene.triangles.len());
+        let sums = |variant: Variant| {
+            let mut p = r.start_with_variant(&s, variant).unwrap();
+            p.step(s.spp).unwrap();
+            p.sums().unwrap()
+        };
+        let (a, b) = (sums(v), sums(Variant { baked: None, ..v }));
+        assert_eq!(a.len(), b.len());
+        let bad = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1e-4 * x.abs().max(y.abs()) + 1e-6).count();
+        assert!(bad <= a.len() / 200, "{}: {bad} of {} sums differ", scene.name, a.len());
+        let other = Variant { baked: Some(omis::gpu::baked::BakedKey { hash: key.hash ^ 1, ..key }), ..v };
+        let e = r.start_with_variant(&s, other).err().expect("a kernel baked for other geometry is refused");
+        assert!(e.to_string().contains("other geometry"), "{e}");
+    }
+}

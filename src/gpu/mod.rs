@@ -1,4 +1,5 @@
 //! GPU side: context, buffer layouts, scene buffers, the sample and solve passes.
+pub mod baked;
 pub mod compact_bvh;
 mod context;
 pub mod layout;

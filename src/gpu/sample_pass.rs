@@ -1,6 +1,7 @@
 //! The sample pass (`shaders/sample_pass.wgsl`): its pipeline, bind group,
 //! per-dispatch parameters and the per-pixel accumulation buffer.
 
+use super::baked::BakedKey;
 use super::workgroup::Workgroup;
 use super::{GpuContext, SceneBuffers};
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
@@ -9,7 +10,7 @@ use crate::settings::Estimator;
 use super::variant::Variant;
 use std::collections::HashMap;
 use std::sync::Mutex;
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Result};
 
 /// WGSL `Params`.
 #[repr(C)]
@@ -75,7 +76,8 @@ const SLOT_STRIDE: u64 = 256;
 /// The WGSL of the sample pass for a kernel variant, composed from the
 /// modules in shaders/: code a variant does not need is not in its source
 /// (GGX, selection tables), the rest folds away through override constants.
-pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant) -> String {
+/// `baked`: the scene's `fn trace` (`BakedGeometry`), replacing the BVH's.
+pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> String {
     let src = [
         include_str!("../../shaders/common.wgsl"),
         include_str!("../../shaders/layout.wgsl"),
@@ -92,11 +94,22 @@ pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant) -> String {
         include_str!("../../shaders/sample_pass.wgsl"),
     ]
     .join("\n");
+    let src = match baked {
+        Some(b) => {
+            assert!(src.contains(BVH_TRACE), "shaders/bvh.wgsl lost '{BVH_TRACE}'");
+            src.replace(BVH_TRACE, "fn trace_bvh(o: vec3f") + "\n" + b
+        }
+        None => src,
+    };
     match variant.uniform {
         None => src,
         Some(u) => uniform_scene_wgsl(src, u),
     }
 }
+
+/// The BVH's `trace` in shaders/bvh.wgsl, renamed (and unused) when the
+/// geometry is baked into the kernel.
+const BVH_TRACE: &str = "fn trace(o: vec3f";
 
 /// Rebind the BVH, triangles, materials and emitters as fixed-size uniform
 /// arrays (`UniformScene`); the code reading them is unchanged.
@@ -121,7 +134,7 @@ const UNIFORM_SCENE_BINDINGS: [u32; 5] = [1, 2, 4, 5, 10];
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
 pub struct SamplePass {
-    modules: Mutex<HashMap<(bool, bool, Option<super::UniformScene>), wgpu::ShaderModule>>,
+    modules: Mutex<HashMap<(bool, bool, Option<super::UniformScene>, Option<BakedKey>), wgpu::ShaderModule>>,
     /// Bind-group and pipeline layouts: [storage scene, uniform scene].
     layouts: [wgpu::BindGroupLayout; 2],
     pipeline_layouts: [wgpu::PipelineLayout; 2],
@@ -200,8 +213,8 @@ impl SamplePass {
     }
 
     /// The shader module of a variant's composition.
-    fn module(&self, gpu: &GpuContext, v: &Variant) -> wgpu::ShaderModule {
-        let key = (v.ggx, v.many_emitters, v.uniform);
+    fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
+        let key = (v.ggx, v.many_emitters, v.uniform, v.baked);
         self.modules
             .lock()
             .expect("modules")
@@ -209,20 +222,26 @@ impl SamplePass {
             .or_insert_with(|| {
                 gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor {
                     label: Some("sample_pass.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl(self.mode, v).into()),
+                    source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl(self.mode, v, baked).into()),
                 })
             })
             .clone()
     }
 
-    /// The pipeline of `variant`, built on first use (and its build seconds).
-    pub fn pipeline_timed(&self, gpu: &GpuContext, variant: Variant) -> Result<(wgpu::ComputePipeline, f64)> {
+    /// The pipeline of `variant` for `scene`, built on first use (and its build
+    /// seconds). A variant with baked geometry takes its source from `scene`.
+    pub fn pipeline_timed(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers) -> Result<(wgpu::ComputePipeline, f64)> {
         if let Some(p) = self.variants.lock().expect("variants").get(&variant) {
             return Ok(p.clone());
         }
+        let baked = match (variant.baked, &scene.baked) {
+            (None, _) => None,
+            (Some(k), Some(b)) if b.key == k => Some(b.wgsl.as_str()),
+            (Some(_), _) => bail!("kernel variant {variant} holds other geometry than this scene's"),
+        };
         let t0 = std::time::Instant::now();
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = self.module(gpu, &variant);
+        let module = self.module(gpu, &variant, baked);
         let mut owned = variant.constants();
         owned.extend([("WG_X".to_string(), self.workgroup.x as f64), ("WG_Y".to_string(), self.workgroup.y as f64)]);
         let constants: Vec<(&str, f64)> = owned.iter().map(|(k, v)| (k.as_str(), *v)).collect();
@@ -243,8 +262,8 @@ impl SamplePass {
         Ok((pipeline, secs))
     }
 
-    pub fn pipeline(&self, gpu: &GpuContext, variant: Variant) -> Result<wgpu::ComputePipeline> {
-        Ok(self.pipeline_timed(gpu, variant)?.0)
+    pub fn pipeline(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers) -> Result<wgpu::ComputePipeline> {
+        Ok(self.pipeline_timed(gpu, variant, scene)?.0)
     }
 
     /// Variants built so far with their build seconds.
@@ -253,7 +272,7 @@ impl SamplePass {
     }
 
     pub fn bindings(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> Result<SampleBindings> {
-        let pipeline = self.pipeline(gpu, variant)?;
+        let pipeline = self.pipeline(gpu, variant, scene)?;
         let params = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sample pass params"),
             size: PARAM_SLOTS * SLOT_STRIDE,
@@ -360,12 +379,19 @@ mod tests {
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, Variant::GENERAL),
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, lean),
         ] {
-            let src = super::sample_pass_wgsl(mode, &v);
-            let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
-            naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
-                .validate(&module)
-                .unwrap_or_else(|e| panic!("{mode:?}: {e:?}"));
-            assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
+            let cornell = crate::scene::Scene::cornell();
+            let baked = crate::gpu::baked::BakedGeometry::new(&crate::gpu::SceneArrays::new(&cornell).tris);
+            for geometry in [None, Some(baked.wgsl.as_str())] {
+                let src = super::sample_pass_wgsl(mode, &v, geometry);
+                let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
+                naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
+                    .validate(&module)
+                    .unwrap_or_else(|e| panic!("{mode:?}: {e:?}"));
+                assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
+                // Exactly one `trace`: the BVH's, or the baked one in its place.
+                assert_eq!(src.matches("fn trace(").count(), 1);
+                assert_eq!(src.contains("fn trace_bvh("), geometry.is_some());
+            }
         }
         for (f64, caps) in [(false, naga::valid::Capabilities::empty()), (true, naga::valid::Capabilities::FLOAT64)] {
             let src = crate::gpu::solve_wgsl(f64);
@@ -383,7 +409,7 @@ mod tests {
         let cornell = Scene::cornell();
         let v = Variant::for_render(&cornell, &Settings::new(8, 8, 1, Method::Power));
         assert!(!v.ggx && !v.many_emitters && !v.optimal && !v.textures && v.n_techniques == 2, "{v}");
-        let src = super::sample_pass_wgsl(super::AtomicMode::Float, &v);
+        let src = super::sample_pass_wgsl(super::AtomicMode::Float, &v, None);
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
         for absent in ["ggx_d", "smith_v", "smith_g1", "grid_cell", "light_dist"] {
@@ -393,7 +419,7 @@ mod tests {
         let glossy = Scene::many_lights();
         let v2 = Variant::for_render(&glossy, &Settings::new(8, 8, 1, Method::Optimal));
         assert!(v2.ggx && v2.many_emitters && v2.optimal, "{v2}");
-        let module = naga::front::wgsl::parse_str(&super::sample_pass_wgsl(super::AtomicMode::Float, &v2)).unwrap();
+        let module = naga::front::wgsl::parse_str(&super::sample_pass_wgsl(super::AtomicMode::Float, &v2, None)).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
         assert!(["ggx_d", "grid_cell"].iter().all(|f| names.iter().any(|n| n == f)));
     }
@@ -418,7 +444,7 @@ mod tests {
 
     #[test]
     fn params_twin_matches_wgsl_layout() {
-        let src = super::sample_pass_wgsl(super::AtomicMode::CompareExchange, &Variant::GENERAL);
+        let src = super::sample_pass_wgsl(super::AtomicMode::CompareExchange, &Variant::GENERAL, None);
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();

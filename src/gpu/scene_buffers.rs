@@ -3,6 +3,7 @@
 
 use super::GpuContext;
 use crate::scene::Scene;
+use super::baked::BakedGeometry;
 use super::compact_bvh::{check_leaves, compact_nodes, CompactNode};
 use anyhow::{bail, Result};
 use wgpu::util::DeviceExt;
@@ -70,6 +71,9 @@ pub struct SceneBuffers {
     /// Some: nodes, tris, materials and emitters are also bound as uniform
     /// buffers of these sizes (kernel variants with `uniform` set).
     pub uniform: Option<UniformScene>,
+    /// Some: the triangles are also compiled into the kernel (`baked`;
+    /// kernel variants with `baked` set trace them instead of the BVH).
+    pub baked: Option<BakedGeometry>,
     pub nodes: wgpu::Buffer,
     pub tris: wgpu::Buffer,
     pub tri_uv: wgpu::Buffer,
@@ -189,6 +193,7 @@ impl SceneBuffers {
         let a = SceneArrays::new(scene);
         a.check_fits(scene, &gpu.limits)?;
         let uniform = UniformScene::choose(gpu, scene, &a);
+        let baked = BakedGeometry::choose(gpu.info.device_type, scene, &a, BakedGeometry::env_override());
         let mut total = 0u64;
         // `padded`: bytes the buffer must have (uniform arrays are fixed-size).
         let mut make_padded = |label: &str, bytes: &[u8], padded: Option<u64>| -> Result<wgpu::Buffer> {
@@ -210,6 +215,6 @@ impl SceneBuffers {
         let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
         let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
-        Ok(SceneBuffers { uniform, nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })
+        Ok(SceneBuffers { uniform, baked, nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, n_emitters: scene.emitters.len() as u32, bytes: total })
     }
 }

@@ -37,11 +37,14 @@ pub struct Variant {
     /// Scene arrays read from uniform buffers of these sizes (CPU adapters;
     /// set by the renderer from its `SceneBuffers`), else storage buffers.
     pub uniform: Option<super::UniformScene>,
+    /// The scene's triangles compiled into `trace` (CPU adapters, small
+    /// scenes; set by the renderer from its `SceneBuffers`), else the BVH.
+    pub baked: Option<super::baked::BakedKey>,
 }
 
 impl Variant {
     /// Everything on: valid for every scene and method.
-    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None };
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None, baked: None };
 
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
@@ -61,6 +64,7 @@ impl Variant {
             n_techniques: set.map(|s| s.len() as u32).unwrap_or(0),
             tags,
             uniform: None,
+            baked: None,
         }
     }
 
@@ -110,7 +114,7 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} scene-memory={}",
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} scene-memory={} geometry={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
@@ -126,6 +130,10 @@ impl fmt::Display for Variant {
             match self.uniform {
                 None => "storage".to_string(),
                 Some(u) => format!("uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4)", u.nodes, u.tris, u.materials, u.emitters, u.selection),
+            },
+            match self.baked {
+                None => "bvh".to_string(),
+                Some(b) => format!("kernel({} triangles)", b.triangles),
             }
         )
     }
