@@ -148,6 +148,24 @@ fn tri_e2(t: u32) -> vec3f { return tris[3u * t + 2u].xyz; }
 fn tri_material(t: u32) -> u32 { return bitcast<u32>(tris[3u * t].w); }
 fn tri_pmf_in_emitter(t: u32) -> f32 { return tris[3u * t + 1u].w; }
 fn tri_emitter(t: u32) -> u32 { return bitcast<u32>(tris[3u * t + 2u].w); }
+// A triangle's three records read at once: on software rasterisers each word
+// read by a per-lane index is a gather (~20 instructions per 8 lanes) that
+// the compiler does not merge with an earlier read of the same word, so a
+// triangle used several times is read once (words never used are dropped).
+struct Tri {
+    p0: vec3f,
+    e1: vec3f,
+    e2: vec3f,
+    material: u32,
+    pmf_in_emitter: f32,
+    emitter: u32,
+}
+fn tri_at(t: u32) -> Tri {
+    let a = tris[3u * t];
+    let b = tris[3u * t + 1u];
+    let c = tris[3u * t + 2u];
+    return Tri(a.xyz, b.xyz, c.xyz, bitcast<u32>(a.w), b.w, bitcast<u32>(c.w));
+}
 fn tri_uv_at(t: u32, b: vec2f) -> vec2f {
     let a = tri_uv[2u * t];
     let c = tri_uv[2u * t + 1u];

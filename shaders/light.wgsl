@@ -12,11 +12,11 @@ fn light_selection(tech: u32) -> u32 { return (tech - 1u) & 3u; }
 fn light_spherical(tech: u32) -> bool { return HAS_SPHERICAL && tech >= 5u; }
 
 // Solid angle of triangle `tri` seen from x (Van Oosterom & Strackee).
-fn solid_angle(x: vec3f, tri: u32) -> f32 {
-    let p0 = tri_p0(tri);
+fn solid_angle(x: vec3f, g: Tri) -> f32 {
+    let p0 = g.p0;
     let a = normalize(p0 - x);
-    let b = normalize(p0 + tri_e1(tri) - x);
-    let c = normalize(p0 + tri_e2(tri) - x);
+    let b = normalize(p0 + g.e1 - x);
+    let c = normalize(p0 + g.e2 - x);
     let num = abs(dot(a, cross(b, c)));
     let den = 1.0 + dot(a, b) + dot(b, c) + dot(c, a);
     return 2.0 * atan2(num, den);
@@ -66,12 +66,14 @@ struct LightPoint {
     tri: u32,
     bary: vec2f,
     y: vec3f,
+    // The triangle's records (`tri_at`), for the caller's emission and pdfs.
+    g: Tri,
 }
 
 // tri == NONE when the distribution is empty (the sample fails).
 fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
     let e = select_emitter(light_selection(tech), x, u.x);
-    if (e == NONE) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0)); }
+    if (e == NONE) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0), Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE)); }
     let h = emitters[e];
     let first = bitcast<u32>(h.x);
     let count = bitcast<u32>(h.y);
@@ -81,36 +83,38 @@ fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
     var k = j;
     if (xt - f32(j) >= t.x) { k = bitcast<u32>(t.y); }
     let tri = bitcast<u32>(emitters[first + k].z);
-    if (light_spherical(tech) && uses_spherical(tech, solid_angle(x, tri))) {
-        let p0 = tri_p0(tri);
-        let e1 = tri_e1(tri);
-        let e2 = tri_e2(tri);
+    let g = tri_at(tri);
+    if (light_spherical(tech) && uses_spherical(tech, solid_angle(x, g))) {
+        let p0 = g.p0;
+        let e1 = g.e1;
+        let e2 = g.e2;
         let w = sample_spherical_triangle(normalize(p0 - x), normalize(p0 + e1 - x), normalize(p0 + e2 - x), u.zw);
         let ng = cross(e1, e2);
         let denom = dot(w, ng);
-        if (denom == 0.0) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0)); }
+        if (denom == 0.0) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0), Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE)); }
         let y = x + w * (dot(p0 - x, ng) / denom);
         let d = y - p0;
         let n2 = dot(ng, ng);
         let b = clamp(vec2f(dot(cross(d, e2), ng), dot(cross(e1, d), ng)) / n2, vec2f(0.0), vec2f(1.0));
-        return LightPoint(tri, b, y);
+        return LightPoint(tri, b, y, g);
     }
     let su = sqrt(u.z);
     let bary = vec2f(su * (1.0 - u.w), su * u.w);
-    let y = tri_p0(tri) + tri_e1(tri) * bary.x + tri_e2(tri) * bary.y;
-    return LightPoint(tri, bary, y);
+    let y = g.p0 + g.e1 * bary.x + g.e2 * bary.y;
+    return LightPoint(tri, bary, y, g);
 }
 
-fn light_pdf(tech: u32, tri: u32, x: vec3f, y: vec3f) -> f32 {
-    let e = tri_emitter(tri);
+// The pdf of technique `tech` for the point y of triangle g, seen from x.
+fn light_pdf(tech: u32, g: Tri, x: vec3f, y: vec3f) -> f32 {
+    let e = g.emitter;
     if (e == NONE) { return 0.0; }
-    let pmf = selection_pmf(light_selection(tech), x, e) * tri_pmf_in_emitter(tri);
+    let pmf = selection_pmf(light_selection(tech), x, e) * g.pmf_in_emitter;
     if (pmf <= 0.0) { return 0.0; }
     if (light_spherical(tech)) {
-        let omega = solid_angle(x, tri);
+        let omega = solid_angle(x, g);
         if (uses_spherical(tech, omega)) { return pmf / omega; }
     }
-    let c = cross(tri_e1(tri), tri_e2(tri));
+    let c = cross(g.e1, g.e2);
     let len = length(c);
     let area = 0.5 * len;
     let d = y - x;

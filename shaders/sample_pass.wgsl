@@ -134,12 +134,13 @@ struct Shading {
     bsdf: Bsdf,
 }
 
-fn emission(tri: u32, bary: vec2f, front: bool) -> vec3f {
+// The radiance material mi of triangle tri emits at bary, toward its front
+// side, or either side when double-sided.
+fn emission(mi: u32, tri: u32, bary: vec2f, front: bool, double_sided: bool) -> vec3f {
     // Field loads, not the whole struct: a storage-buffer load costs per lane on
     // software rasterisers (lavapipe loads each word of each lane separately).
-    let mi = tri_material(tri);
     var e = materials[mi].emissive.xyz;
-    if (all(e == vec3f(0.0)) || !(front || materials[mi].mrsd.w != 0.0)) { return vec3f(0.0); }
+    if (all(e == vec3f(0.0)) || !(front || double_sided)) { return vec3f(0.0); }
     if (HAS_TEXTURES) {
         let tex = materials[mi].tex.z;
         if (tex != NONE) { e *= texture_sample(tex, tri_uv_at(tri, bary)).xyz; }
@@ -147,11 +148,10 @@ fn emission(tri: u32, bary: vec2f, front: bool) -> vec3f {
     return e;
 }
 
-// The material at a surface point, textures applied.
-fn shading_bsdf(tri: u32, bary: vec2f) -> Bsdf {
-    let mi = tri_material(tri);
+// The material mi (its mrsd word already read) at a surface point of
+// triangle tri, textures applied.
+fn shading_bsdf(mi: u32, mrsd: vec4f, tri: u32, bary: vec2f) -> Bsdf {
     var base = materials[mi].base_color.xyz;
-    let mrsd = materials[mi].mrsd;
     var metallic = mrsd.x;
     var roughness = mrsd.y;
     if (HAS_TEXTURES) {
@@ -231,11 +231,13 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
     var ltri = NONE;
     var lbary = vec2f(0.0);
     var y = vec3f(0.0);
+    var g: Tri;
     if (tag == TECH_BSDF) {
         if (hit.tri != NONE) {
             ltri = hit.tri;
             lbary = hit.bary;
             y = o + d * hit.t;
+            g = tri_at(ltri);
         }
     } else if (!failed) {
         // A light sample is visible when the shadow ray hits nothing.
@@ -243,11 +245,12 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         ltri = lp.tri;
         lbary = lp.bary;
         y = lp.y;
+        g = lp.g;
     }
     var le = vec3f(0.0);
     if (ltri != NONE && !failed) {
-        let front = dot(cross(tri_e1(ltri), tri_e2(ltri)), wi) < 0.0;
-        le = emission(ltri, lbary, front);
+        let front = dot(cross(g.e1, g.e2), wi) < 0.0;
+        le = emission(g.material, ltri, lbary, front, materials[g.material].mrsd.w != 0.0);
     }
     // The record (f, p_1..p_N).
     var p: array<f32, 8>;
@@ -263,7 +266,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
             if (technique_tag(k) == TECH_BSDF) {
                 p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
             } else if (emitter != NONE) {
-                p[k] = light_pdf(technique_tag(k), emitter, sh.x, y);
+                p[k] = light_pdf(technique_tag(k), g, sh.x, y);
             }
         }
     }
@@ -309,19 +312,22 @@ fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
         return vec3f(0.0);
     }
     let tri = hit.tri;
-    let front = dot(cross(tri_e1(tri), tri_e2(tri)), d) < 0.0;
-    var total = emission(tri, hit.bary, front);
-    if (!front && materials[tri_material(tri)].mrsd.w == 0.0) {
+    let g = tri_at(tri);
+    let c = cross(g.e1, g.e2);
+    let front = dot(c, d) < 0.0;
+    let mrsd = materials[g.material].mrsd;
+    var total = emission(g.material, tri, hit.bary, front, mrsd.w != 0.0);
+    if (!front && mrsd.w == 0.0) {
         if (optimal_sums()) { accumulate_miss(); }
         return total;
     }
     if (progressive()) { total += sum_alpha(pixel); }
     var sh: Shading;
-    let ng = normalize(cross(tri_e1(tri), tri_e2(tri)));
-    sh.x = tri_p0(tri) + tri_e1(tri) * hit.bary.x + tri_e2(tri) * hit.bary.y;
+    let ng = normalize(c);
+    sh.x = g.p0 + g.e1 * hit.bary.x + g.e2 * hit.bary.y;
     sh.n = select(-ng, ng, front);
     sh.wo = -d;
-    sh.bsdf = shading_bsdf(tri, hit.bary);
+    sh.bsdf = shading_bsdf(g.material, mrsd, tri, hit.bary);
     if (N_TECHNIQUES == 0u) {
         // Any technique set: one loop over the Σ n_i samples in technique order.
         var ti = 0u;
