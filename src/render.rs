@@ -129,16 +129,28 @@ pub struct Progressive<'r, 'a> {
 const TARGET_INVOCATIONS: u64 = 65536;
 /// Camera samples one invocation takes when a dispatch has enough: its
 /// optimal-MIS sums are reduced in registers and added to the pixel once.
-const SPP_PER_INVOCATION: u32 = 4;
+/// GPUs want many invocations in flight; CPU adapters (lavapipe) have a few
+/// cores, and every per-pixel atomic add there is a loop over the 8 lanes
+/// (N = 2 optimal sums: 18 adds per flush), so they take 16 samples per
+/// flush (Cornell box on lavapipe, instructions per camera sample: balance
+/// 886 → 822, optimal 996 → 855, i.e. optimal's overhead 12.4 % → 4.0 %).
+fn spp_per_invocation(device_type: wgpu::DeviceType) -> u32 {
+    if device_type == wgpu::DeviceType::Cpu { 16 } else { 4 }
+}
 
 impl Progressive<'_, '_> {
     fn pixels(&self) -> u64 {
         self.settings.width as u64 * self.settings.height as u64
     }
 
+    /// Camera samples one invocation takes when a dispatch has enough.
+    pub fn spp_per_invocation(&self) -> u32 {
+        spp_per_invocation(self.r.gpu.info.device_type)
+    }
+
     /// Camera samples per pixel in one dispatch.
     pub fn dispatch_spp(&self) -> u32 {
-        ((TARGET_INVOCATIONS * SPP_PER_INVOCATION as u64 / self.pixels().max(1)) as u32).clamp(1, 64)
+        ((TARGET_INVOCATIONS * self.spp_per_invocation() as u64 / self.pixels().max(1)) as u32).clamp(1, 64)
     }
 
     /// Samples per submit (several dispatches batched).
@@ -201,7 +213,7 @@ impl Progressive<'_, '_> {
                     let next = (self.solved_at / k + 1) * k;
                     n = n.min(next - self.spp_done);
                 }
-                let slices = (n / SPP_PER_INVOCATION).clamp(1, max_slices);
+                let slices = (n / self.spp_per_invocation()).clamp(1, max_slices);
                 let per = n / slices;
                 let mut p = self.base;
                 p.sample_base = self.spp_done;
