@@ -14,6 +14,9 @@ override HAS_AOV: bool = true;
 const ANY_ESTIMATOR: u32 = 99u;
 override FIXED_ESTIMATOR: u32 = 99u;
 fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY_ESTIMATOR); }
+// The heuristic (WEIGHT_*) fixed at pipeline build, or 99: read the parameters.
+override FIXED_WEIGHTING: u32 = 99u;
+fn weighting() -> u32 { return select(params.weighting, FIXED_WEIGHTING, FIXED_WEIGHTING != 99u); }
 // The optimal-MIS sums are accumulated (direct or progressive estimator).
 fn optimal_sums() -> bool { return HAS_OPTIMAL && estimator() != EST_HEURISTIC; }
 // New samples are weighted with the last solve's α.

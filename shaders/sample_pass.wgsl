@@ -175,7 +175,7 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
     if (all(f == vec3f(0.0))) { return vec3f(0.0); }
     var d = 0.0;
     var c = 0.0;
-    if (params.weighting == WEIGHT_POWER) {
+    if (weighting() == WEIGHT_POWER) {
         for (var k = 0u; k < n_tech(); k++) {
             let q = f32(technique_count(k)) * p[k];
             d += q * q;

@@ -10,6 +10,8 @@ use std::fmt;
 
 /// `Variant::estimator` of a kernel that reads the estimator from its parameters.
 pub const ANY_ESTIMATOR: u32 = 99;
+/// `Variant::weighting` of a kernel that reads the heuristic from its parameters.
+pub const ANY_WEIGHTING: u32 = 99;
 /// A tag slot not fixed (WGSL's default of `TECH_TAG_*`).
 pub const ANY_TAG: u32 = 99;
 const MAX_TAGS: usize = crate::mis::MAX_TECHNIQUES;
@@ -28,6 +30,9 @@ pub struct Variant {
     pub aov: bool,
     /// The estimator (`Estimator as u32`), or `ANY_ESTIMATOR`.
     pub estimator: u32,
+    /// The heuristic of the heuristic estimator (`Weighting as u32`), or
+    /// `ANY_WEIGHTING` (also for the optimal estimators, which have none).
+    pub weighting: u32,
     /// Techniques fixed at build time (0: any number, read from the parameters).
     pub n_techniques: u32,
     /// With `n_techniques > 0`: the technique tags (`Technique::tag`), so a
@@ -44,7 +49,7 @@ pub struct Variant {
 
 impl Variant {
     /// Everything on: valid for every scene and method.
-    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None, baked: None };
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, weighting: ANY_WEIGHTING, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None, baked: None };
 
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
@@ -61,6 +66,7 @@ impl Variant {
             optimal: est != Estimator::Heuristic,
             aov: settings.aov && est != Estimator::Heuristic,
             estimator: est as u32,
+            weighting: if est == Estimator::Heuristic { settings.method.weighting() as u32 } else { ANY_WEIGHTING },
             n_techniques: set.map(|s| s.len() as u32).unwrap_or(0),
             tags,
             uniform: None,
@@ -81,6 +87,7 @@ impl Variant {
             ("HAS_SPHERICAL".into(), b(spherical)),
             ("N_TECHNIQUES".into(), self.n_techniques as f64),
             ("FIXED_ESTIMATOR".into(), self.estimator as f64),
+            ("FIXED_WEIGHTING".into(), self.weighting as f64),
         ];
         if fixed {
             c.extend(self.tags.iter().enumerate().map(|(k, &t)| (format!("TECH_TAG_{k}"), t as f64)));
@@ -106,6 +113,7 @@ impl Variant {
             && (self.aov || !other.aov)
             && (self.n_techniques == 0 || (self.n_techniques == other.n_techniques && self.tags == other.tags))
             && (self.estimator == ANY_ESTIMATOR || self.estimator == other.estimator)
+            && (self.weighting == ANY_WEIGHTING || self.weighting == other.weighting)
     }
 }
 
@@ -114,7 +122,7 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} scene-memory={} geometry={}",
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} weighting={} scene-memory={} geometry={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
@@ -127,6 +135,11 @@ impl fmt::Display for Variant {
                 _ => "any",
             },
             if self.n_techniques == 0 { "any".to_string() } else { self.n_techniques.to_string() },
+            match self.weighting {
+                0 => "balance",
+                1 => "power",
+                _ => "any",
+            },
             match self.uniform {
                 None => "storage".to_string(),
                 Some(u) => format!("uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4)", u.nodes, u.tris, u.materials, u.emitters, u.selection),
