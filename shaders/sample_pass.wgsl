@@ -299,13 +299,13 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 // One camera sample: what it adds to the pixel's estimate sum — emission seen
 // directly, plus what its technique samples add; the optimal sums go to the
 // private accumulators.
-fn camera_sample(px: u32, py: u32, smp: u32) -> vec3f {
+fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let pixel = py * params.width + px;
     let jit = vec2f(rand(params.seed, pixel, smp, 0u), rand(params.seed, pixel, smp, 1u));
     let sx = ((f32(px) + jit.x) / f32(params.width)) * 2.0 - 1.0;
     let sy = 1.0 - ((f32(py) + jit.y) / f32(params.height)) * 2.0;
     let d = normalize(params.cam_fwd + params.cam_right * sx + params.cam_up * sy);
-    let hit = trace(params.cam_pos, d, 3.0e38, false);
+    let hit = trace(cam, d, 3.0e38, false);
     // The first hit: emission seen directly, then the shading frame.
     if (hit.tri == NONE) {
         if (optimal_sums()) { accumulate_miss(); }
@@ -362,11 +362,15 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     if (gid.x >= params.width || gid.y >= params.rows || py >= params.height || gid.z >= params.slices) { return; }
     var sum = vec3f(0.0);
     let first = params.sample_base + gid.z * params.spp;
+    // The camera position read once, not per sample: a value the compiler
+    // sees is loop-invariant, so with the geometry in the kernel the camera
+    // ray's per-triangle terms in the origin are computed once per invocation.
+    let cam = params.cam_pos;
     // Exit tested at the bottom (see `descend` in bvh.wgsl).
     if (params.spp > 0u) {
         var s = 0u;
         loop {
-            let e = camera_sample(gid.x, py, first + s);
+            let e = camera_sample(gid.x, py, first + s, cam);
             // A non-finite sample would poison the pixel forever: drop it.
             if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
             s++;
