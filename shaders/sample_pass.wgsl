@@ -129,6 +129,8 @@ fn sum_alpha(pixel: u32) -> vec3f {
 
 struct Shading {
     x: vec3f,
+    // The technique samples' ray origin, x offset along n (shaders/ray_origin.wgsl).
+    ro: RayOrigin,
     n: vec3f,
     wo: vec3f,
     bsdf: Bsdf,
@@ -202,7 +204,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
     let dim = 2u + 4u * j;
     let u = vec4f(rand(params.seed, pixel, smp, dim), rand(params.seed, pixel, smp, dim + 1u),
                   rand(params.seed, pixel, smp, dim + 2u), rand(params.seed, pixel, smp, dim + 3u));
-    let o = sh.x + sh.n * params.ray_eps;
+    let o = sh.ro.o;
     var d: vec3f;
     var wi: vec3f;
     var tmax = 3.0e38;
@@ -226,7 +228,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         }
     }
     var hit = Hit(tmax, NONE, vec2f(0.0));
-    if (!failed) { hit = trace(o, d, tmax, tag != TECH_BSDF); }
+    if (!failed) { hit = trace_from(sh.ro, d, tmax, tag != TECH_BSDF); }
     // Where the ray lands: an emitter point facing the shading point, or none.
     var ltri = NONE;
     var lbary = vec2f(0.0);
@@ -327,6 +329,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     sh.x = g.p0 + g.e1 * hit.bary.x + g.e2 * hit.bary.y;
     sh.n = select(-ng, ng, front);
     sh.wo = -d;
+    sh.ro = ray_origin(sh.x + sh.n * params.ray_eps);
     sh.bsdf = shading_bsdf(g.material, mrsd, tri, hit.bary);
     if (N_TECHNIQUES == 0u) {
         // Any technique set: one loop over the Σ n_i samples in technique order.

@@ -87,6 +87,7 @@ pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>
         },
         include_str!("../../shaders/texture.wgsl"),
         include_str!("../../shaders/bvh.wgsl"),
+        if baked.is_some() { "" } else { include_str!("../../shaders/ray_origin.wgsl") },
         include_str!("../../shaders/bsdf.wgsl"),
         if variant.ggx { include_str!("../../shaders/ggx.wgsl") } else { include_str!("../../shaders/ggx_none.wgsl") },
         if variant.many_emitters { include_str!("../../shaders/light_select.wgsl") } else { include_str!("../../shaders/light_select_single.wgsl") },
