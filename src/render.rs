@@ -131,11 +131,12 @@ const TARGET_INVOCATIONS: u64 = 65536;
 /// optimal-MIS sums are reduced in registers and added to the pixel once.
 /// GPUs want many invocations in flight; CPU adapters (lavapipe) have a few
 /// cores, and every per-pixel atomic add there is a loop over the 8 lanes
-/// (N = 2 optimal sums: 18 adds per flush), so they take 16 samples per
-/// flush (Cornell box on lavapipe, instructions per camera sample: balance
-/// 886 → 822, optimal 996 → 855, i.e. optimal's overhead 12.4 % → 4.0 %).
+/// (N = 2 optimal sums: 18 adds per flush), so they take 32 samples per
+/// flush (Cornell box on lavapipe, instructions per camera sample, 4→36 spp:
+/// 4 → 16 took balance 886 → 822 and optimal 996 → 855; 4→68 spp: 16 → 32
+/// took optimal's overhead over power from 6.8 % to 3.5 %).
 fn spp_per_invocation(device_type: wgpu::DeviceType) -> u32 {
-    if device_type == wgpu::DeviceType::Cpu { 16 } else { 4 }
+    if device_type == wgpu::DeviceType::Cpu { 32 } else { 4 }
 }
 
 impl Progressive<'_, '_> {
