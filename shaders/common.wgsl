@@ -148,9 +148,6 @@ fn rand(seed: u32, pixel: u32, smp: u32, dim: u32) -> f32 {
 fn tri_p0(t: u32) -> vec3f { return tris[3u * t].xyz; }
 fn tri_e1(t: u32) -> vec3f { return tris[3u * t + 1u].xyz; }
 fn tri_e2(t: u32) -> vec3f { return tris[3u * t + 2u].xyz; }
-fn tri_material(t: u32) -> u32 { return bitcast<u32>(tris[3u * t].w); }
-fn tri_pmf_in_emitter(t: u32) -> f32 { return tris[3u * t + 1u].w; }
-fn tri_emitter(t: u32) -> u32 { return bitcast<u32>(tris[3u * t + 2u].w); }
 // A triangle's three records read at once: on software rasterisers each word
 // read by a per-lane index is a gather (~20 instructions per 8 lanes) that
 // the compiler does not merge with an earlier read of the same word, so a

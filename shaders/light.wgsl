@@ -70,10 +70,15 @@ struct LightPoint {
     g: Tri,
 }
 
+// A failed light sample.
+fn no_light_point() -> LightPoint {
+    return LightPoint(NONE, vec2f(0.0), vec3f(0.0), Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE));
+}
+
 // tri == NONE when the distribution is empty (the sample fails).
 fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
     let e = select_emitter(light_selection(tech), x, u.x);
-    if (e == NONE) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0), Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE)); }
+    if (e == NONE) { return no_light_point(); }
     let h = emitters[e];
     let first = bitcast<u32>(h.x);
     let count = bitcast<u32>(h.y);
@@ -91,7 +96,7 @@ fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
         let w = sample_spherical_triangle(normalize(p0 - x), normalize(p0 + e1 - x), normalize(p0 + e2 - x), u.zw);
         let ng = cross(e1, e2);
         let denom = dot(w, ng);
-        if (denom == 0.0) { return LightPoint(NONE, vec2f(0.0), vec3f(0.0), Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE)); }
+        if (denom == 0.0) { return no_light_point(); }
         let y = x + w * (dot(p0 - x, ng) / denom);
         let d = y - p0;
         let n2 = dot(ng, ng);

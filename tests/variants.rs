@@ -64,6 +64,19 @@ fn info_prints_the_variant_buffers_and_compile_times() {
     }
 }
 
+/// The per-pixel sums of one render of `s` with `variant`.
+fn sums(r: &Renderer, s: &Settings, variant: Variant) -> Vec<f32> {
+    let mut p = r.start_with_variant(s, variant).unwrap();
+    p.step(s.spp).unwrap();
+    p.sums().unwrap()
+}
+
+/// How many of two equally long sum arrays differ beyond float rounding.
+fn differing(a: &[f32], b: &[f32]) -> usize {
+    assert_eq!(a.len(), b.len());
+    a.iter().zip(b).filter(|(x, y)| (*x - *y).abs() > 1e-4 * x.abs().max(y.abs()) + 1e-6).count()
+}
+
 /// On CPU adapters (lavapipe) small scenes are read from uniform buffers
 /// (one gather instead of a load per word and lane); the sums are the same
 /// as through storage buffers within float rounding (only the loads differ,
@@ -79,14 +92,8 @@ fn uniform_and_storage_scene_memory_agree() {
             let u = v.uniform.unwrap_or_else(|| panic!("{}: a CPU adapter reads this small scene from uniform buffers", scene.name));
             assert!(u.nodes as usize >= scene.bvh.nodes.len() && u.nodes.is_power_of_two());
         }
-        let sums = |variant: Variant| {
-            let mut p = r.start_with_variant(&s, variant).unwrap();
-            p.step(s.spp).unwrap();
-            p.sums().unwrap()
-        };
-        let (a, b) = (sums(v), sums(Variant { uniform: None, ..v }));
-        assert_eq!(a.len(), b.len());
-        let bad = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1e-4 * x.abs().max(y.abs()) + 1e-6).count();
+        let (a, b) = (sums(&r, &s, v), sums(&r, &s, Variant { uniform: None, ..v }));
+        let bad = differing(&a, &b);
         assert!(bad <= a.len() / 1000, "{}: {bad} of {} sums differ", scene.name, a.len());
         // A uniform variant for other array sizes is refused.
         if let Some(u) = v.uniform {
@@ -113,14 +120,8 @@ fn kernel_and_bvh_geometry_agree() {
         }
         let Some(key) = v.baked else { continue };
         assert_eq!(key.triangles as usize, scene.triangles.len());
-        let sums = |variant: Variant| {
-            let mut p = r.start_with_variant(&s, variant).unwrap();
-            p.step(s.spp).unwrap();
-            p.sums().unwrap()
-        };
-        let (a, b) = (sums(v), sums(Variant { baked: None, ..v }));
-        assert_eq!(a.len(), b.len());
-        let bad = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1e-4 * x.abs().max(y.abs()) + 1e-6).count();
+        let (a, b) = (sums(&r, &s, v), sums(&r, &s, Variant { baked: None, ..v }));
+        let bad = differing(&a, &b);
         assert!(bad <= a.len() / 200, "{}: {bad} of {} sums differ", scene.name, a.len());
         let other = Variant { baked: Some(omis::gpu::baked::BakedKey { hash: key.hash ^ 1, ..key }), ..v };
         let e = r.start_with_variant(&s, other).err().expect("a kernel baked for other geometry is refused");

@@ -91,9 +91,11 @@ impl BakedGeometry {
                 linear(&m[1], "d")
             );
             n += 1;
-            // A ray parallel to the plane gives t = ±∞ or NaN: not in (0, tmax).
-            closest += &format!("{test}    if ((u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t > 0.0) & (t < hit.t)) {{ hit = Hit(t, {k}u, vec2f(u, v)); }}\n");
-            any += &format!("{test}    if ((u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t > 0.0) & (t < tmax)) {{ tri = {k}u; }}\n");
+            // Inside the triangle, at t in (0, limit). A ray parallel to the
+            // plane gives t = ±∞ or NaN: never in range.
+            let inside = |limit: &str| format!("(u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t > 0.0) & (t < {limit})");
+            closest += &format!("{test}    if ({}) {{ hit = Hit(t, {k}u, vec2f(u, v)); }}\n", inside("hit.t"));
+            any += &format!("{test}    if ({}) {{ tri = {k}u; }}\n", inside("tmax"));
         }
         let terms = (3 * n).max(1);
         let wgsl = format!(
