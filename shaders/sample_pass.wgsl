@@ -38,22 +38,28 @@ var<private> acc_b: array<vec3f, 8>;
 // Index of A_jk (j ≤ k) in the packed upper triangle, relative to its start.
 fn packed(j: u32, k: u32) -> u32 { return a_index(j, k) - a_index(0u, 0u); }
 
-// Optimal MIS sums of one technique sample: Σ f S, Σ W, A = Σ W Wᵀ, b = Σ f S W.
+// Optimal MIS sums of one technique sample: Σ f S, Σ W, A = Σ W Wᵀ, b = Σ f S W
+// with S = 1/Σ n_k p_k and W = S p. Most records have f = 0 (failed,
+// occluded, or a BSDF ray that hit no emitter): when every lane's does, the
+// f terms are skipped — the branch the heuristic weights take too.
 fn accumulate_record(f: vec3f, p: array<f32, 8>) {
     let n = n_tech();
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
     if (!(d > 0.0)) { return; }
     let s = 1.0 / d;
-    let fs = f * s;
-    acc_fs += fs;
+    var w: array<f32, 8>;
+    for (var k = 0u; k < n; k++) { w[k] = s * p[k]; }
     for (var j = 0u; j < n; j++) {
-        let wj = s * p[j];
-        acc_w[j] += wj;
-        acc_b[j] += fs * wj;
+        acc_w[j] += w[j];
         for (var k = 0u; k < n; k++) {
-            if (k >= j) { acc_a[packed(j, k)] += wj * s * p[k]; }
+            if (k >= j) { acc_a[packed(j, k)] += w[j] * w[k]; }
         }
+    }
+    if (any(f != vec3f(0.0))) {
+        let fs = f * s;
+        acc_fs += fs;
+        for (var j = 0u; j < n; j++) { acc_b[j] += fs * w[j]; }
     }
 }
 

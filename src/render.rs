@@ -64,7 +64,13 @@ impl<'a> Renderer<'a> {
     /// The kernel variant `start` uses: what the render needs, with the scene
     /// memory (uniform or storage) of this renderer's buffers.
     pub fn variant(&self, settings: &Settings) -> Variant {
-        Variant { uniform: self.buffers.uniform, baked: self.buffers.baked.as_ref().map(|b| b.key), ..Variant::for_render(self.scene, settings) }
+        let pixels = settings.width as u64 * settings.height as u64;
+        Variant {
+            uniform: self.buffers.uniform,
+            baked: self.buffers.baked.as_ref().map(|b| b.key),
+            owned_pixels: owned_pixels(self.gpu.info.device_type, pixels),
+            ..Variant::for_render(self.scene, settings)
+        }
     }
 
     /// Start a render: allocates the per-pixel buffers, no samples yet.
@@ -139,6 +145,21 @@ fn spp_per_invocation(device_type: wgpu::DeviceType) -> u32 {
     if device_type == wgpu::DeviceType::Cpu { 32 } else { 4 }
 }
 
+/// Invocations per pixel (grid z) a dispatch may use: enough to keep
+/// `TARGET_INVOCATIONS` in flight on small images.
+fn max_slices(pixels: u64) -> u32 {
+    ((TARGET_INVOCATIONS / pixels.max(1)) as u32).max(1)
+}
+
+/// Whether a render keeps one invocation per pixel in every dispatch, so its
+/// sums need no atomics (`Variant::owned_pixels`): always on CPU adapters,
+/// whose few cores are kept busy by any image's rows (an atomic add there is
+/// a locked compare-exchange loop per lane); on GPUs when the image alone
+/// fills `TARGET_INVOCATIONS`.
+pub fn owned_pixels(device_type: wgpu::DeviceType, pixels: u64) -> bool {
+    device_type == wgpu::DeviceType::Cpu || max_slices(pixels) == 1
+}
+
 impl Progressive<'_, '_> {
     fn pixels(&self) -> u64 {
         self.settings.width as u64 * self.settings.height as u64
@@ -201,7 +222,8 @@ impl Progressive<'_, '_> {
         let gpu = self.r.gpu;
         let pl = self.r.pipelines;
         let t0 = Instant::now();
-        let max_slices = ((TARGET_INVOCATIONS / self.pixels().max(1)) as u32).max(1);
+        // Sums without atomics need one invocation per pixel.
+        let max_slices = if self.sample.variant.owned_pixels { 1 } else { max_slices(self.pixels()) };
         let target = self.spp_done + spp;
         while self.spp_done < target {
             let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample pass") });
@@ -433,5 +455,22 @@ impl Progressive<'_, '_> {
             }
         };
         Ok(Image { width: w, height: h, pixels })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{max_slices, owned_pixels, TARGET_INVOCATIONS};
+    use wgpu::DeviceType;
+
+    /// CPU adapters always own their pixels; GPUs only when the image alone
+    /// fills a dispatch (else several invocations share a pixel: atomics).
+    #[test]
+    fn pixels_are_owned_when_one_slice_suffices() {
+        assert!(owned_pixels(DeviceType::Cpu, 1) && owned_pixels(DeviceType::Cpu, 1 << 20));
+        assert!(!owned_pixels(DeviceType::DiscreteGpu, 64 * 64));
+        assert_eq!(max_slices(TARGET_INVOCATIONS / 2), 2);
+        assert!(!owned_pixels(DeviceType::DiscreteGpu, TARGET_INVOCATIONS / 2));
+        assert!(owned_pixels(DeviceType::DiscreteGpu, TARGET_INVOCATIONS / 2 + 1) && owned_pixels(DeviceType::IntegratedGpu, 1920 * 1080));
     }
 }

@@ -38,7 +38,8 @@ fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {
 
 /// Same seed: the GPU's per-pixel A, b, ΣW, ΣfS equal the CPU's f64 sums of
 /// the same samples (f32 rounding; a few pixels may differ where f32 and f64
-/// take a different branch at a triangle edge), with both atomic paths.
+/// take a different branch at a triangle edge), with both atomic paths and
+/// with the plain adds of owned pixels (`Variant::owned_pixels`).
 #[test]
 fn gpu_sums_match_cpu_sums_with_float_and_cas_atomics() {
     let g = gpu();
@@ -50,10 +51,10 @@ fn gpu_sums_match_cpu_sums_with_float_and_cas_atomics() {
         assert!(std::env::var("CI").is_err(), "lavapipe has float atomics: the float path must be tested in CI");
     }
     let scene = wide_cornell();
-    for (pl, name) in modes {
+    for ((pl, name), owned) in modes.into_iter().flat_map(|m| [(m, false), (m, true)]) {
         let r = Renderer::new(&g.ctx, pl, &scene).unwrap();
         let s = Settings { seed: 4, ..Settings::new(16, 16, 16, Method::Optimal) };
-        let mut p = r.start(&s).unwrap();
+        let mut p = r.start_with_variant(&s, omis::gpu::Variant { owned_pixels: owned, ..r.variant(&s) }).unwrap();
         p.step(s.spp).unwrap();
         let sums = p.sums().unwrap();
         let set = s.technique_set().unwrap();
@@ -73,7 +74,7 @@ fn gpu_sums_match_cpu_sums_with_float_and_cas_atomics() {
             }
             bad += !ok as usize;
         }
-        assert!(bad <= 5, "{name}: {bad} of 256 pixels differ from the CPU sums");
+        assert!(bad <= 5, "{name}, owned pixels {owned}: {bad} of 256 pixels differ from the CPU sums");
     }
 }
 

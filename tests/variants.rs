@@ -128,3 +128,30 @@ fn kernel_and_bvh_geometry_agree() {
         assert!(e.to_string().contains("other geometry"), "{e}");
     }
 }
+
+/// On CPU adapters every dispatch keeps one invocation per pixel, so the
+/// sums are added without atomics (shaders/accum_owned.wgsl); the sums match
+/// the atomic kernel's, which here splits each dispatch's 64 samples of a
+/// pixel over two invocations (grid z = 2), within float rounding (the order
+/// of the adds differs). Two dispatches: the second adds to the first's sums.
+#[test]
+fn owned_and_atomic_sums_agree() {
+    let g = gpu();
+    let cpu = g.ctx.info.device_type == wgpu::DeviceType::Cpu;
+    for scene in [Scene::cornell(), Scene::many_lights()] {
+        let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        for m in [Method::Power, Method::Optimal] {
+            let s = Settings { seed: 7, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(16, 12, 128, m) };
+            let v = r.variant(&s);
+            assert_eq!(v.owned_pixels, cpu, "{v}");
+            assert!(v.to_string().ends_with(if cpu { "sums=owned" } else { "sums=atomic" }), "{v}");
+            let owned = Variant { owned_pixels: true, ..v };
+            let (a, b) = (sums(&r, &s, owned), sums(&r, &s, Variant { owned_pixels: false, ..v }));
+            // Every pixel got all its samples both ways (the count is exact).
+            let stride = a.len() / (16 * 12);
+            assert!((0..16 * 12).all(|i| a[i * stride + 3] == 128.0 && b[i * stride + 3] == 128.0));
+            let bad = differing(&a, &b);
+            assert!(bad <= a.len() / 1000, "{} {}: {bad} of {} sums differ", scene.name, m.name(), a.len());
+        }
+    }
+}

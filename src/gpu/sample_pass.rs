@@ -82,6 +82,7 @@ pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>
         include_str!("../../shaders/common.wgsl"),
         include_str!("../../shaders/layout.wgsl"),
         match mode {
+            _ if variant.owned_pixels => include_str!("../../shaders/accum_owned.wgsl"),
             AtomicMode::Float => include_str!("../../shaders/accum_float.wgsl"),
             AtomicMode::CompareExchange => include_str!("../../shaders/accum_cas.wgsl"),
         },
@@ -135,7 +136,7 @@ const UNIFORM_SCENE_BINDINGS: [u32; 5] = [1, 2, 4, 5, 10];
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
 pub struct SamplePass {
-    modules: Mutex<HashMap<(bool, bool, Option<super::UniformScene>, Option<BakedKey>), wgpu::ShaderModule>>,
+    modules: Mutex<HashMap<(bool, bool, Option<super::UniformScene>, Option<BakedKey>, bool), wgpu::ShaderModule>>,
     /// Bind-group and pipeline layouts: [storage scene, uniform scene].
     layouts: [wgpu::BindGroupLayout; 2],
     pipeline_layouts: [wgpu::PipelineLayout; 2],
@@ -215,7 +216,7 @@ impl SamplePass {
 
     /// The shader module of a variant's composition.
     fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
-        let key = (v.ggx, v.many_emitters, v.uniform, v.baked);
+        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels);
         self.modules
             .lock()
             .expect("modules")
@@ -243,9 +244,9 @@ impl SamplePass {
         let t0 = std::time::Instant::now();
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.module(gpu, &variant, baked);
-        let mut owned = variant.constants();
-        owned.extend([("WG_X".to_string(), self.workgroup.x as f64), ("WG_Y".to_string(), self.workgroup.y as f64)]);
-        let constants: Vec<(&str, f64)> = owned.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        let mut named = variant.constants();
+        named.extend([("WG_X".to_string(), self.workgroup.x as f64), ("WG_Y".to_string(), self.workgroup.y as f64)]);
+        let constants: Vec<(&str, f64)> = named.iter().map(|(k, v)| (k.as_str(), *v)).collect();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),
             layout: Some(&self.pipeline_layouts[variant.uniform.is_some() as usize]),
@@ -379,6 +380,8 @@ mod tests {
             (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty(), Variant::GENERAL),
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, Variant::GENERAL),
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, lean),
+            // Owned pixels: plain adds, no atomic capability needed.
+            (super::AtomicMode::Float, naga::valid::Capabilities::empty(), Variant { owned_pixels: true, ..lean }),
         ] {
             let cornell = crate::scene::Scene::cornell();
             let baked = crate::gpu::baked::BakedGeometry::new(&crate::gpu::SceneArrays::new(&cornell).tris);

@@ -45,11 +45,15 @@ pub struct Variant {
     /// The scene's triangles compiled into `trace` (CPU adapters, small
     /// scenes; set by the renderer from its `SceneBuffers`), else the BVH.
     pub baked: Option<super::baked::BakedKey>,
+    /// Every dispatch runs one invocation per pixel (grid z = 1), so the
+    /// sums are added by plain read-modify-write (shaders/accum_owned.wgsl)
+    /// instead of atomics; set by the renderer, which then keeps one slice.
+    pub owned_pixels: bool,
 }
 
 impl Variant {
     /// Everything on: valid for every scene and method.
-    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, weighting: ANY_WEIGHTING, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None, baked: None };
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, weighting: ANY_WEIGHTING, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None, baked: None, owned_pixels: false };
 
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
@@ -71,6 +75,7 @@ impl Variant {
             tags,
             uniform: None,
             baked: None,
+            owned_pixels: false,
         }
     }
 
@@ -122,7 +127,7 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} weighting={} scene-memory={} geometry={}",
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} weighting={} scene-memory={} geometry={} sums={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
@@ -147,7 +152,8 @@ impl fmt::Display for Variant {
             match self.baked {
                 None => "bvh".to_string(),
                 Some(b) => format!("kernel({} triangles)", b.triangles),
-            }
+            },
+            if self.owned_pixels { "owned" } else { "atomic" }
         )
     }
 }

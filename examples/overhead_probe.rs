@@ -1,0 +1,72 @@
+//! Optimal MIS against power by wall time, in one process (pipelines built
+//! once): PAIRS alternating renders of SIZE² at SPP, each timed as
+//! `Renderer::render` is (sample passes, then the image: solve and readback).
+//! The order alternates (P O, O P, …) so a drift in machine load hits both.
+//! usage: overhead_probe SIZE SPP [cornell|ml|SCENE.gltf] [PAIRS]
+use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
+use omis::render::Renderer;
+use omis::scene::Scene;
+use omis::settings::{Method, Settings};
+use std::time::Instant;
+
+fn main() -> anyhow::Result<()> {
+    let a: Vec<String> = std::env::args().collect();
+    let size: u32 = a.get(1).map_or(Ok(256), |s| s.parse())?;
+    let spp: u32 = a.get(2).map_or(Ok(64), |s| s.parse())?;
+    let scene = match a.get(3).map(|s| s.as_str()) {
+        Some("ml") => Scene::many_lights(),
+        Some(f) if f.ends_with(".gltf") => omis::cli::load_scene(Some(std::path::Path::new(f)))?,
+        _ => Scene::cornell(),
+    };
+    let pairs: usize = a.get(4).map_or(Ok(8), |s| s.parse())?;
+    let gpu = GpuContext::new(&AdapterChoice::default())?;
+    let pl = Pipelines::new(&gpu)?;
+    let r = Renderer::new(&gpu, &pl, &scene)?;
+    let settings = |m: Method, seed: u32| Settings { seed, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
+    // (wall, CPU, CPU of the image alone) seconds of one render.
+    let time = |m: Method, seed: u32| -> anyhow::Result<(f64, f64, f64)> {
+        let mut p = r.start(&settings(m, seed))?;
+        let c0 = cpu_seconds();
+        let t0 = Instant::now();
+        p.finish(&mut |_, _| {})?;
+        let c1 = cpu_seconds();
+        p.image()?;
+        let c2 = cpu_seconds();
+        Ok((t0.elapsed().as_secs_f64(), c2 - c0, c2 - c1))
+    };
+    for m in [Method::Power, Method::Optimal] {
+        time(m, 0)?; // warm-up: JIT, caches
+    }
+    println!("{} {size}x{size} {spp} spp on {}", scene.name, gpu.info.name);
+    let (mut wall, mut cpu) = (Vec::new(), Vec::new());
+    for k in 0..pairs {
+        let order = if k % 2 == 0 { [Method::Power, Method::Optimal] } else { [Method::Optimal, Method::Power] };
+        let mut t = [(0.0, 0.0, 0.0); 2];
+        for m in order {
+            t[(m == Method::Optimal) as usize] = time(m, 1 + k as u32)?;
+        }
+        println!(
+            "pair {k}: wall power {:.3} s, optimal {:.3} s, ratio {:.3}; cpu power {:.2} s, optimal {:.2} s (image {:.2} s), ratio {:.3}",
+            t[0].0, t[1].0, t[1].0 / t[0].0, t[0].1, t[1].1, t[1].2, t[1].1 / t[0].1
+        );
+        wall.push(t[1].0 / t[0].0);
+        cpu.push(t[1].1 / t[0].1);
+    }
+    for (name, mut v) in [("wall", wall), ("cpu", cpu)] {
+        v.sort_by(f64::total_cmp);
+        println!("optimal/power by {name} time: median {:.3}, min {:.3}, max {:.3}", v[v.len() / 2], v[0], v[v.len() - 1]);
+    }
+    Ok(())
+}
+
+/// User + system seconds of this process so far, all threads (Linux
+/// /proc/self/stat, 100 ticks/s): a CPU adapter's work without the time a
+/// shared machine's other tenants took (steal); 0 elsewhere.
+fn cpu_seconds() -> f64 {
+    let ticks = || -> Option<f64> {
+        let s = std::fs::read_to_string("/proc/self/stat").ok()?;
+        let f: Vec<&str> = s.rsplit_once(')')?.1.split_whitespace().collect();
+        Some(f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?)
+    };
+    ticks().unwrap_or(0.0) / 100.0
+}
