@@ -52,6 +52,23 @@ fn main() -> anyhow::Result<()> {
         wall.push(t[1].0 / t[0].0);
         cpu.push(t[1].1 / t[0].1);
     }
+    // Finer interleaving: one render per method, stepped alternately one
+    // dispatch-sized batch at a time, so load swings of a shared machine
+    // (seconds) fall on both; sample passes only.
+    let (mut p, mut o) = (r.start(&settings(Method::Power, 99))?, r.start(&settings(Method::Optimal, 99))?);
+    let step = p.dispatch_spp();
+    let mut t = [[0.0; 2]; 2];
+    let rounds = (pairs as u32 * spp / step).max(1);
+    for k in 0..rounds {
+        for i in [k % 2, 1 - k % 2] {
+            let pr = if i == 0 { &mut p } else { &mut o };
+            let (c0, t0) = (cpu_seconds(), Instant::now());
+            pr.step(step)?;
+            t[i as usize][0] += t0.elapsed().as_secs_f64();
+            t[i as usize][1] += cpu_seconds() - c0;
+        }
+    }
+    println!("interleaved, {rounds} batches of {step} spp each: optimal/power by wall time {:.3}, by cpu time {:.3}", t[1][0] / t[0][0], t[1][1] / t[0][1]);
     for (name, mut v) in [("wall", wall), ("cpu", cpu)] {
         v.sort_by(f64::total_cmp);
         println!("optimal/power by {name} time: median {:.3}, min {:.3}, max {:.3}", v[v.len() / 2], v[0], v[v.len() - 1]);

@@ -30,8 +30,10 @@ fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 // access puts the whole array in scratch memory, per lane, on software
 // rasterisers (+27 % instructions per sample on lavapipe). Hence `for k =
 // 0..N` with `if (k >= j)`.
-var<private> acc_fs: vec3f;
-var<private> acc_w: array<f32, 8>;
+// Only A and b are kept: every record's weights satisfy Σ_k n_k W_k = S Σ_k
+// n_k p_k = 1, so Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j — sums of
+// non-negative terms (no cancellation), formed once per flush instead of
+// added per record (fewer live registers across the traces, fewer adds).
 var<private> acc_a: array<f32, 36>;
 var<private> acc_b: array<vec3f, 8>;
 
@@ -48,28 +50,35 @@ fn accumulate_record(f: vec3f, p: array<f32, 8>) {
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
     if (!(d > 0.0)) { return; }
     let s = 1.0 / d;
-    var w: array<f32, 8>;
-    for (var k = 0u; k < n; k++) { w[k] = s * p[k]; }
     for (var j = 0u; j < n; j++) {
-        acc_w[j] += w[j];
+        let wj = s * p[j];
         for (var k = 0u; k < n; k++) {
-            if (k >= j) { acc_a[packed(j, k)] += w[j] * w[k]; }
+            if (k >= j) { acc_a[packed(j, k)] += wj * s * p[k]; }
         }
     }
     if (any(f != vec3f(0.0))) {
         let fs = f * s;
-        acc_fs += fs;
-        for (var j = 0u; j < n; j++) { acc_b[j] += fs * w[j]; }
+        for (var j = 0u; j < n; j++) { acc_b[j] += fs * (s * p[j]); }
     }
 }
 
 fn flush_optimal(base: u32) {
     let n = n_tech();
-    sum_add(base + SUM_FS, acc_fs.x);
-    sum_add(base + SUM_FS + 1u, acc_fs.y);
-    sum_add(base + SUM_FS + 2u, acc_fs.z);
+    var fs = vec3f(0.0);
     for (var j = 0u; j < n; j++) {
-        sum_add(base + SUM_W + j, acc_w[j]);
+        let nj = f32(technique_count(j));
+        fs += nj * acc_b[j];
+        // Σ W_j = Σ_k n_k A_jk (A symmetric, its upper triangle kept).
+        var wj = 0.0;
+        for (var k = 0u; k < n; k++) {
+            if (k >= j) { wj += f32(technique_count(k)) * acc_a[packed(j, k)]; } else { wj += f32(technique_count(k)) * acc_a[packed(k, j)]; }
+        }
+        sum_add(base + SUM_W + j, wj);
+    }
+    sum_add(base + SUM_FS, fs.x);
+    sum_add(base + SUM_FS + 1u, fs.y);
+    sum_add(base + SUM_FS + 2u, fs.z);
+    for (var j = 0u; j < n; j++) {
         let bi = base + b_index(j);
         sum_add(bi, acc_b[j].x);
         sum_add(bi + 1u, acc_b[j].y);
@@ -103,12 +112,12 @@ fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
 }
 
 // A camera sample without a surface to shade: each of its Σn technique samples
-// has p_k = 1 for all k, so W_k = 1/Σn: Σ W_k += 1 and A_jk += 1/Σn.
+// has p_k = 1 for all k, so W_k = 1/Σn: A_jk += 1/Σn (and Σ W_k += 1, which
+// the flush derives from A).
 fn accumulate_miss() {
     let n = n_tech();
     let inv = 1.0 / f32(params.n_samples);
     for (var j = 0u; j < n; j++) {
-        acc_w[j] += 1.0;
         for (var k = 0u; k < n; k++) { if (k >= j) { acc_a[packed(j, k)] += inv; } }
     }
 }

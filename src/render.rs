@@ -94,7 +94,8 @@ impl<'a> Renderer<'a> {
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
-        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0, band_row: 0 })
+        let spi = spp_per_invocation(self.gpu.info.device_type);
+        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0, band_row: 0, spi })
     }
 
     /// Render `settings.spp` samples and return the image and the seconds taken.
@@ -128,6 +129,8 @@ pub struct Progressive<'r, 'a> {
     pub pass_seconds: f64,
     /// `step_band`: first row of the next band (0 between full samples).
     band_row: u32,
+    /// Camera samples one invocation takes when a dispatch has enough.
+    spi: u32,
 }
 
 /// Camera samples per dispatch we aim for (bounds one dispatch's run time
@@ -136,11 +139,13 @@ const TARGET_INVOCATIONS: u64 = 65536;
 /// Camera samples one invocation takes when a dispatch has enough: its
 /// optimal-MIS sums are reduced in registers and added to the pixel once.
 /// GPUs want many invocations in flight; CPU adapters (lavapipe) have a few
-/// cores, and every per-pixel atomic add there is a loop over the 8 lanes
-/// (N = 2 optimal sums: 18 adds per flush), so they take 32 samples per
-/// flush (Cornell box on lavapipe, instructions per camera sample, 4→36 spp:
-/// 4 → 16 took balance 886 → 822 and optimal 996 → 855; 4→68 spp: 16 → 32
-/// took optimal's overhead over power from 6.8 % to 3.5 %).
+/// cores, and optimal MIS with N = 2 flushes 18 sums per invocation, each a
+/// per-lane load and store (an atomic loop over the lanes where pixels are
+/// shared), so they take 32 (Cornell box on lavapipe, instructions per camera
+/// sample, 4→36 spp: 4 → 16 took balance 886 → 822 and optimal 996 → 855;
+/// 4→68 spp: 16 → 32 took optimal's overhead over power from 6.8 % to 3.5 %).
+/// 64 and 128 measured no better by time on the shared VM (optimal/power
+/// 1.05–1.10 each, noise ±3 %).
 fn spp_per_invocation(device_type: wgpu::DeviceType) -> u32 {
     if device_type == wgpu::DeviceType::Cpu { 32 } else { 4 }
 }
@@ -167,12 +172,20 @@ impl Progressive<'_, '_> {
 
     /// Camera samples one invocation takes when a dispatch has enough.
     pub fn spp_per_invocation(&self) -> u32 {
-        spp_per_invocation(self.r.gpu.info.device_type)
+        self.spi
     }
 
-    /// Camera samples per pixel in one dispatch.
+    /// Override the camera samples per invocation (at least 1): a tuning
+    /// and test knob (e.g. to split a pixel over several invocations, which
+    /// the atomic sums allow).
+    pub fn set_spp_per_invocation(&mut self, spp: u32) {
+        self.spi = spp.max(1);
+    }
+
+    /// Camera samples per pixel in one dispatch (at most 64, or one
+    /// invocation's samples when that is more).
     pub fn dispatch_spp(&self) -> u32 {
-        ((TARGET_INVOCATIONS * self.spp_per_invocation() as u64 / self.pixels().max(1)) as u32).clamp(1, 64)
+        ((TARGET_INVOCATIONS * self.spi as u64 / self.pixels().max(1)) as u32).clamp(1, self.spi.max(64))
     }
 
     /// Samples per submit (several dispatches batched).

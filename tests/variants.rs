@@ -66,7 +66,15 @@ fn info_prints_the_variant_buffers_and_compile_times() {
 
 /// The per-pixel sums of one render of `s` with `variant`.
 fn sums(r: &Renderer, s: &Settings, variant: Variant) -> Vec<f32> {
+    sums_split(r, s, variant, None)
+}
+
+/// `sums`, with `spi` camera samples per invocation when given.
+fn sums_split(r: &Renderer, s: &Settings, variant: Variant, spi: Option<u32>) -> Vec<f32> {
     let mut p = r.start_with_variant(s, variant).unwrap();
+    if let Some(k) = spi {
+        p.set_spp_per_invocation(k);
+    }
     p.step(s.spp).unwrap();
     p.sums().unwrap()
 }
@@ -133,7 +141,7 @@ fn kernel_and_bvh_geometry_agree() {
 /// sums are added without atomics (shaders/accum_owned.wgsl); the sums match
 /// the atomic kernel's, which here splits each dispatch's 64 samples of a
 /// pixel over two invocations (grid z = 2), within float rounding (the order
-/// of the adds differs). Two dispatches: the second adds to the first's sums.
+/// of the adds differs). Several dispatches: later ones add to the sums.
 #[test]
 fn owned_and_atomic_sums_agree() {
     let g = gpu();
@@ -141,15 +149,16 @@ fn owned_and_atomic_sums_agree() {
     for scene in [Scene::cornell(), Scene::many_lights()] {
         let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
         for m in [Method::Power, Method::Optimal] {
-            let s = Settings { seed: 7, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(16, 12, 128, m) };
+            let s = Settings { seed: 7, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(16, 12, 256, m) };
             let v = r.variant(&s);
             assert_eq!(v.owned_pixels, cpu, "{v}");
             assert!(v.to_string().ends_with(if cpu { "sums=owned" } else { "sums=atomic" }), "{v}");
             let owned = Variant { owned_pixels: true, ..v };
-            let (a, b) = (sums(&r, &s, owned), sums(&r, &s, Variant { owned_pixels: false, ..v }));
+            // 32 samples per invocation: the atomic kernel gets 2 invocations per pixel.
+            let (a, b) = (sums(&r, &s, owned), sums_split(&r, &s, Variant { owned_pixels: false, ..v }, Some(32)));
             // Every pixel got all its samples both ways (the count is exact).
             let stride = a.len() / (16 * 12);
-            assert!((0..16 * 12).all(|i| a[i * stride + 3] == 128.0 && b[i * stride + 3] == 128.0));
+            assert!((0..16 * 12).all(|i| a[i * stride + 3] == 256.0 && b[i * stride + 3] == 256.0));
             let bad = differing(&a, &b);
             assert!(bad <= a.len() / 1000, "{} {}: {bad} of {} sums differ", scene.name, m.name(), a.len());
         }
