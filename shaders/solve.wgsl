@@ -14,6 +14,11 @@ const EIGEN_REL_TOL: real = 1e-5;
 // wildly noisy at 1 spp) and the balance estimate (α = 0) is used.
 const MIN_SAMPLES_PER_TECHNIQUE: real = 4.0;
 const JACOBI_SWEEPS: u32 = 12u;
+// A rotation is skipped when |m_pq| ≤ JACOBI_TOL·sqrt(|m_pp m_qq|): relative
+// to the diagonal it would move the eigenvalues by less than `real` rounds
+// (Rutishauser's test); a sweep without a rotation ends the iteration. The
+// unit roundoff of f32 (solve_pass.rs puts f64's in the f64 solve).
+const JACOBI_TOL: real = 1.1920929e-7;
 
 // N fixed when the pipeline is built (0: read from SolveParams). With N fixed,
 // every loop over techniques has constant bounds (`for q = 0..N` with
@@ -75,16 +80,14 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     }
     // Cyclic Jacobi eigenvalue algorithm.
     for (var sweep = 0u; sweep < JACOBI_SWEEPS; sweep++) {
-        var off = real(0.0);
-        for (var p = 0u; p < n; p++) {
-            for (var q = 0u; q < n; q++) { if (q > p) { off += m[p * 8u + q] * m[p * 8u + q]; } }
-        }
-        if (off == 0.0 || !ok) { break; }
+        if (!ok) { break; }
+        var rotated = false;
         for (var p = 0u; p < n; p++) {
             for (var q = 0u; q < n; q++) {
                 // m[p][q] for q > p (the upper triangle); 0 when q ≤ p.
                 let mpq = select(real(0.0), m[p * 8u + q], q > p);
-                if (mpq != 0.0) {
+                if (abs(mpq) > JACOBI_TOL * sqrt(abs(m[p * 8u + p] * m[q * 8u + q]))) {
+                    rotated = true;
                     let theta = (m[q * 8u + q] - m[p * 8u + p]) / (2.0 * mpq);
                     var t = real(1.0);
                     if (theta != 0.0) { t = sign(theta) / (abs(theta) + sqrt(theta * theta + 1.0)); }
@@ -111,6 +114,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
                 }
             }
         }
+        if (!rotated) { break; }
     }
     var lmax = real(0.0);
     for (var j = 0u; j < n; j++) { lmax = max(lmax, m[j * 8u + j]); }

@@ -36,10 +36,19 @@ pub struct SolveBindings {
     pixels: u32,
 }
 
-/// The solve's WGSL in f32 (portable) or f64 (`alias real = f64`).
+/// The Jacobi rotation threshold of shaders/solve.wgsl (f32's unit roundoff).
+const JACOBI_TOL_F32: &str = "const JACOBI_TOL: real = 1.1920929e-7;";
+
+/// The solve's WGSL in f32 (portable) or f64 (`alias real = f64`, f64's
+/// unit roundoff as the Jacobi threshold).
 pub fn solve_wgsl(f64: bool) -> String {
     let src = [include_str!("../../shaders/layout.wgsl"), include_str!("../../shaders/solve.wgsl")].join("\n");
-    if f64 { src.replace("alias real = f32;", "alias real = f64;") } else { src }
+    if f64 {
+        assert!(src.contains(JACOBI_TOL_F32), "shaders/solve.wgsl lost '{JACOBI_TOL_F32}'");
+        src.replace("alias real = f32;", "alias real = f64;").replace(JACOBI_TOL_F32, "const JACOBI_TOL: real = 2.220446049250313e-16;")
+    } else {
+        src
+    }
 }
 
 impl SolvePass {

@@ -13,7 +13,9 @@
 //!
 //! Solve rule (same thresholds on CPU and GPU): Jacobi scaling
 //! Â = D A D, D = diag(A)^{-1/2} (a technique with A_ii ≤ 0 gets α_i = 0);
-//! cyclic Jacobi eigen-decomposition Â = V Λ Vᵀ; pseudo-inverse that keeps
+//! cyclic Jacobi eigen-decomposition Â = V Λ Vᵀ (a rotation skipped when
+//! |m_pq| ≤ ε √|m_pp m_qq|, ε the unit roundoff: f64 here, f32 or f64 on the
+//! GPU; a sweep without one ends it); pseudo-inverse that keeps
 //! eigenvalues λ > `EIGEN_REL_TOL` · λ_max; α = D V Λ⁺ Vᵀ D b. The condition
 //! estimate is λ_max / λ_min of Â (∞ when an eigenvalue was dropped).
 //! Non-finite sums or a non-finite α fall back to α = 0, the balance estimate,
@@ -181,20 +183,15 @@ pub fn jacobi_eigen(n: usize, mut m: [[f64; MAX_TECHNIQUES]; MAX_TECHNIQUES]) ->
         row[j] = 1.0;
     }
     for _ in 0..JACOBI_SWEEPS {
-        let mut off = 0.0;
+        let mut rotated = false;
         for p in 0..n {
             for q in p + 1..n {
-                off += m[p][q] * m[p][q];
-            }
-        }
-        if off == 0.0 {
-            break;
-        }
-        for p in 0..n {
-            for q in p + 1..n {
-                if m[p][q] == 0.0 {
+                // Rutishauser's test: skip a rotation that would move the
+                // eigenvalues by less than f64 rounds (relative to the diagonal).
+                if m[p][q].abs() <= f64::EPSILON * (m[p][p] * m[q][q]).abs().sqrt() {
                     continue;
                 }
+                rotated = true;
                 // Rotation that zeroes m[p][q] (Golub & Van Loan 8.4).
                 let theta = (m[q][q] - m[p][p]) / (2.0 * m[p][q]);
                 let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
@@ -220,6 +217,9 @@ pub fn jacobi_eigen(n: usize, mut m: [[f64; MAX_TECHNIQUES]; MAX_TECHNIQUES]) ->
                     row[q] = s * vkp + c * vkq;
                 }
             }
+        }
+        if !rotated {
+            break;
         }
     }
     let mut lambda = [0.0; MAX_TECHNIQUES];
