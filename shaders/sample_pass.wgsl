@@ -68,11 +68,10 @@ fn flush_optimal(base: u32) {
     for (var j = 0u; j < n; j++) {
         let nj = f32(technique_count(j));
         fs += nj * acc_b[j];
-        // Σ W_j = Σ_k n_k A_jk (A symmetric, its upper triangle kept).
+        // Σ W_j = Σ_k n_k A_jk (A symmetric, its upper triangle kept; the
+        // indices fold to constants once the loops unroll).
         var wj = 0.0;
-        for (var k = 0u; k < n; k++) {
-            if (k >= j) { wj += f32(technique_count(k)) * acc_a[packed(j, k)]; } else { wj += f32(technique_count(k)) * acc_a[packed(k, j)]; }
-        }
+        for (var k = 0u; k < n; k++) { wj += f32(technique_count(k)) * acc_a[packed(min(j, k), max(j, k))]; }
         sum_add(base + SUM_W + j, wj);
     }
     sum_add(base + SUM_FS, fs.x);
