@@ -46,8 +46,8 @@ fn main() -> anyhow::Result<()> {
             t[(m == Method::Optimal) as usize] = time(m, 1 + k as u32)?;
         }
         println!(
-            "pair {k}: wall power {:.3} s, optimal {:.3} s, ratio {:.3}; cpu power {:.2} s, optimal {:.2} s (image {:.2} s), ratio {:.3}",
-            t[0].0, t[1].0, t[1].0 / t[0].0, t[0].1, t[1].1, t[1].2, t[1].1 / t[0].1
+            "pair {k}: wall power {:.3} s, optimal {:.3} s, ratio {:.3}; cpu power {:.2} s (image {:.3} s), optimal {:.2} s (image {:.3} s), ratio {:.3}",
+            t[0].0, t[1].0, t[1].0 / t[0].0, t[0].1, t[0].2, t[1].1, t[1].2, t[1].1 / t[0].1
         );
         wall.push(t[1].0 / t[0].0);
         cpu.push(t[1].1 / t[0].1);
@@ -58,17 +58,38 @@ fn main() -> anyhow::Result<()> {
     let (mut p, mut o) = (r.start(&settings(Method::Power, 99))?, r.start(&settings(Method::Optimal, 99))?);
     let step = p.dispatch_spp();
     let mut t = [[0.0; 2]; 2];
+    // Wall seconds of each batch, per method: a shared machine's other
+    // tenants only ever add time, so the fastest batches are the least
+    // disturbed.
+    let mut batches: [Vec<f64>; 2] = [Vec::new(), Vec::new()];
     let rounds = (pairs as u32 * spp / step).max(1);
     for k in 0..rounds {
         for i in [k % 2, 1 - k % 2] {
             let pr = if i == 0 { &mut p } else { &mut o };
             let (c0, t0) = (cpu_seconds(), Instant::now());
             pr.step(step)?;
-            t[i as usize][0] += t0.elapsed().as_secs_f64();
+            let dt = t0.elapsed().as_secs_f64();
+            t[i as usize][0] += dt;
             t[i as usize][1] += cpu_seconds() - c0;
+            batches[i as usize].push(dt);
         }
     }
     println!("interleaved, {rounds} batches of {step} spp each: optimal/power by wall time {:.3}, by cpu time {:.3}", t[1][0] / t[0][0], t[1][1] / t[0][1]);
+    for b in &mut batches {
+        b.sort_by(f64::total_cmp);
+    }
+    // Mean of the fastest quarter of each method's batches.
+    let fast = |b: &[f64]| {
+        let q = (b.len() / 4).max(1);
+        b[..q].iter().sum::<f64>() / q as f64
+    };
+    println!(
+        "fastest batch: power {:.4} s, optimal {:.4} s, ratio {:.3}; mean of the fastest quarter: ratio {:.3}",
+        batches[0][0],
+        batches[1][0],
+        batches[1][0] / batches[0][0],
+        fast(&batches[1]) / fast(&batches[0])
+    );
     for (name, mut v) in [("wall", wall), ("cpu", cpu)] {
         v.sort_by(f64::total_cmp);
         println!("optimal/power by {name} time: median {:.3}, min {:.3}, max {:.3}", v[v.len() / 2], v[0], v[v.len() - 1]);

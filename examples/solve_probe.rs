@@ -1,6 +1,6 @@
 //! Solve-pass timing probe: median GPU time of repeated solves of one render's
 //! sums (SIZE², N techniques from the many-light scene's light selections).
-//! usage: solve_probe SIZE N [general]
+//! usage: solve_probe SIZE N [general|specialised] [REPEATS]
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines, SamplePass, SolvePass};
 use omis::render::Renderer;
 use omis::scene::Scene;
@@ -20,8 +20,9 @@ fn main() -> anyhow::Result<()> {
     let mut p = r.start(&s)?;
     p.enable_gpu_timing();
     p.finish(&mut |_, _| {})?;
-    let mut t: Vec<f64> = (0..15).map(|_| p.solve_seconds()).collect::<anyhow::Result<_>>()?;
-    t.sort_by(|a, b| a.partial_cmp(b).unwrap());
-    println!("N={n} {}: solve {:.2} ms median (min {:.2})", if general { "general" } else { "specialised" }, t[7] * 1e3, t[0] * 1e3);
+    let repeats: usize = a.get(4).map_or(Ok(15), |s| s.parse())?;
+    let mut t: Vec<f64> = (0..repeats.max(1)).map(|_| p.solve_seconds()).collect::<anyhow::Result<_>>()?;
+    t.sort_by(f64::total_cmp);
+    println!("N={n} {}: solve {:.2} ms median (min {:.2})", if general { "general" } else { "specialised" }, t[t.len() / 2] * 1e3, t[0] * 1e3);
     Ok(())
 }

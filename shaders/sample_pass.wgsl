@@ -40,25 +40,24 @@ var<private> acc_b: array<vec3f, 8>;
 // Index of A_jk (j ≤ k) in the packed upper triangle, relative to its start.
 fn packed(j: u32, k: u32) -> u32 { return a_index(j, k) - a_index(0u, 0u); }
 
-// Optimal MIS sums of one technique sample: Σ f S, Σ W, A = Σ W Wᵀ, b = Σ f S W
-// with S = 1/Σ n_k p_k and W = S p. Most records have f = 0 (failed,
-// occluded, or a BSDF ray that hit no emitter): when every lane's does, the
-// f terms are skipped — the branch the heuristic weights take too.
+// Optimal MIS sums of one technique sample: A = Σ W Wᵀ and b = Σ f S W with
+// S = 1/Σ n_k p_k and W = S p. Branch-free: software rasterisers run both
+// sides of a branch under a mask, paying blends for every accumulator
+// written inside, and most records (f = 0: failed, occluded, a BSDF ray that
+// hit no emitter) would skip nothing on a lane that has f ≠ 0. A record whose
+// pdfs sum to 0 or overflow adds nothing (S = 0).
 fn accumulate_record(f: vec3f, p: array<f32, 8>) {
     let n = n_tech();
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
-    if (!(d > 0.0)) { return; }
-    let s = 1.0 / d;
+    let s = select(0.0, 1.0 / d, d > 0.0 && d < 3.0e38);
+    let fs = f * s;
     for (var j = 0u; j < n; j++) {
         let wj = s * p[j];
         for (var k = 0u; k < n; k++) {
-            if (k >= j) { acc_a[packed(j, k)] += wj * s * p[k]; }
+            if (k >= j) { acc_a[packed(j, k)] += wj * (s * p[k]); }
         }
-    }
-    if (any(f != vec3f(0.0))) {
-        let fs = f * s;
-        for (var j = 0u; j < n; j++) { acc_b[j] += fs * (s * p[j]); }
+        acc_b[j] += fs * wj;
     }
 }
 
@@ -268,20 +267,23 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         let front = dot(cross(g.e1, g.e2), wi) < 0.0;
         le = emission(g.material, ltri, lbary, front, materials[g.material].mrsd.w != 0.0);
     }
-    // The record (f, p_1..p_N).
+    // The record (f, p_1..p_N). A sample that lands on no emitter radiating
+    // toward x (le = 0: failed, a light sample's back face, or a BSDF ray
+    // that hit a non-emitter or nothing) is the failed record p = e_i, f = 0:
+    // no light technique has density there and the one BSDF technique's
+    // p_i cancels in W = S p = e_i / n_i, so its pdf and f need not be formed.
     var p: array<f32, 8>;
     var f = vec3f(0.0);
-    if (failed || (tag != TECH_BSDF && all(le == vec3f(0.0)))) {
+    if (failed || all(le == vec3f(0.0))) {
         // Constant indices only (the loop unrolls): a private array indexed
         // by a variable lives in scratch memory on software rasterisers.
         for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
     } else {
         f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
-        let emitter = select(NONE, ltri, any(le != vec3f(0.0)));
         for (var k = 0u; k < n_tech(); k++) {
             if (technique_tag(k) == TECH_BSDF) {
                 p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
-            } else if (emitter != NONE) {
+            } else {
                 p[k] = light_pdf(technique_tag(k), g, sh.x, y);
             }
         }

@@ -30,24 +30,26 @@ pub struct Shading<'a> {
     pub eps: f64,
 }
 
-/// Where a direction from the shading point lands, as the pdfs need it.
+/// The emitter point a direction from the shading point lands on, radiating
+/// towards x (front face, or double-sided), as the light pdfs need it.
 struct Landing {
     tri: usize,
     y: DVec3,
-    /// The emitter radiates towards x (front face, or double-sided).
-    facing: bool,
 }
 
 impl Shading<'_> {
-    fn pdf(&self, t: Technique, wi: DVec3, land: Option<&Landing>) -> f64 {
-        match (t.light(), land) {
-            (None, _) => self.bsdf.pdf(self.n, self.wo, wi),
-            (Some((sel, point)), Some(l)) if l.facing => light::pdf(self.scene, sel, point, l.tri, self.x, l.y),
-            _ => 0.0,
+    fn pdf(&self, t: Technique, wi: DVec3, land: &Landing) -> f64 {
+        match t.light() {
+            None => self.bsdf.pdf(self.n, self.wo, wi),
+            Some((sel, point)) => light::pdf(self.scene, sel, point, land.tri, self.x, land.y),
         }
     }
 
-    fn record(&self, set: &TechniqueSet, i: usize, f: DVec3, wi: DVec3, land: Option<&Landing>) -> SampleRecord {
+    /// The record of a sample of technique i landing on an emitter. One that
+    /// lands elsewhere is `SampleRecord::failed`: no light technique has
+    /// density there and the (single) BSDF technique's p_i cancels in
+    /// W = S p = e_i / n_i.
+    fn record(&self, set: &TechniqueSet, i: usize, f: DVec3, wi: DVec3, land: &Landing) -> SampleRecord {
         let mut p = [0.0; MAX_TECHNIQUES];
         for (k, (t, _)) in set.techniques.iter().enumerate() {
             p[k] = self.pdf(*t, wi, land);
@@ -65,15 +67,17 @@ impl Shading<'_> {
                 };
                 let o = self.x + self.n * self.eps;
                 let Some(hit) = scene.bvh.intersect(&scene.triangles, o, wi, f64::INFINITY) else {
-                    return self.record(set, i, DVec3::ZERO, wi, None);
+                    return SampleRecord::failed(i);
                 };
                 let t = &scene.triangles[hit.tri];
                 let y = o + wi * hit.t;
                 let front = t.cross().as_dvec3().dot(wi) < 0.0;
                 let le = scene.emission(hit.tri, Vec2::new(hit.u as f32, hit.v as f32), front).as_dvec3();
-                let facing = le != DVec3::ZERO;
+                if le == DVec3::ZERO {
+                    return SampleRecord::failed(i);
+                }
                 let f = self.bsdf.eval(self.n, self.wo, wi) * le * self.n.dot(wi);
-                self.record(set, i, f, wi, Some(&Landing { tri: hit.tri, y, facing }))
+                self.record(set, i, f, wi, &Landing { tri: hit.tri, y })
             }
             Some((sel, point)) => {
                 let Some(lp) = light::sample(scene, sel, point, self.x, u) else {
@@ -94,7 +98,7 @@ impl Shading<'_> {
                     return SampleRecord::failed(i);
                 }
                 let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
-                self.record(set, i, f, wi, Some(&Landing { tri: lp.tri, y: lp.y, facing: true }))
+                self.record(set, i, f, wi, &Landing { tri: lp.tri, y: lp.y })
             }
         }
     }
@@ -280,4 +284,38 @@ pub fn render(scene: &Scene, s: &Settings) -> Result<ReferenceImage> {
         }
     });
     Ok(ReferenceImage { width: w, height: h, mean, var_of_mean: var })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::Method;
+
+    /// Every record either lands on an emitter (f ≠ 0, every technique's pdf
+    /// positive on the Lambertian Cornell box) or is the failed record e_i —
+    /// BSDF rays that hit a wall included, whose own pdf cancels in W.
+    #[test]
+    fn records_off_the_emitters_are_failed_records() {
+        let scene = Scene::cornell();
+        let s = Settings { seed: 3, ..Settings::new(16, 16, 1, Method::Optimal) };
+        let set = s.technique_set().unwrap();
+        let eps = ray_epsilon(&scene);
+        let bsdf = set.techniques.iter().position(|(t, _)| t.light().is_none()).unwrap();
+        let (mut lit, mut failed_bsdf, mut lit_bsdf) = (0, 0, 0);
+        for smp in 0..4096 {
+            camera_sample(&scene, &s, &set, eps, 8, 14, smp, &mut |r| {
+                let p = &r.p[..set.len()];
+                if r.f != DVec3::ZERO {
+                    assert!(p.iter().all(|&q| q > 0.0), "lit record with a zero pdf: {p:?}");
+                    lit += 1;
+                    lit_bsdf += (r.technique == bsdf) as u32;
+                } else {
+                    let e: Vec<f64> = (0..set.len()).map(|k| (k == r.technique) as u32 as f64).collect();
+                    assert_eq!(p, &e[..], "unlit record of technique {} is not e_i", r.technique);
+                    failed_bsdf += (r.technique == bsdf) as u32;
+                }
+            });
+        }
+        assert!(lit > 0 && failed_bsdf > 0 && lit_bsdf > 0, "lit {lit}, failed BSDF {failed_bsdf}, lit BSDF {lit_bsdf}");
+    }
 }

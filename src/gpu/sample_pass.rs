@@ -222,10 +222,7 @@ impl SamplePass {
             .expect("modules")
             .entry(key)
             .or_insert_with(|| {
-                gpu.device.create_shader_module(wgpu::ShaderModuleDescriptor {
-                    label: Some("sample_pass.wgsl"),
-                    source: wgpu::ShaderSource::Wgsl(sample_pass_wgsl(self.mode, v, baked).into()),
-                })
+                gpu.shader_module("sample_pass.wgsl", sample_pass_wgsl(self.mode, v, baked))
             })
             .clone()
     }

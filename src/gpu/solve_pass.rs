@@ -69,10 +69,7 @@ impl SolvePass {
         }
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("solve.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(solve_wgsl(f64).into()),
-        });
+        let module = gpu.shader_module("solve.wgsl", solve_wgsl(f64));
         let entry = |binding: u32, ty: wgpu::BufferBindingType| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,

@@ -182,7 +182,8 @@ pub struct SampleRecord {
 }
 
 impl SampleRecord {
-    /// A sample of technique `i` that failed (occluded, back-facing, below the horizon).
+    /// A sample of technique `i` that failed (occluded, back-facing, below the
+    /// horizon) or landed on no emitter radiating toward the shading point.
     pub fn failed(i: usize) -> SampleRecord {
         let mut p = [0.0; MAX_TECHNIQUES];
         p[i] = 1.0;
