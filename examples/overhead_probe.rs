@@ -2,7 +2,9 @@
 //! once): PAIRS alternating renders of SIZE² at SPP, each timed as
 //! `Renderer::render` is (sample passes, then the image: solve and readback).
 //! The order alternates (P O, O P, …) so a drift in machine load hits both.
-//! usage: overhead_probe SIZE SPP [cornell|ml|SCENE.gltf] [PAIRS]
+//! A 5th argument `power` compares power with itself instead (an A/A run:
+//! what the machine's noise alone gives).
+//! usage: overhead_probe SIZE SPP [cornell|ml|SCENE.gltf] [PAIRS] [optimal|power]
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
 use omis::render::Renderer;
 use omis::scene::Scene;
@@ -19,35 +21,37 @@ fn main() -> anyhow::Result<()> {
         _ => Scene::cornell(),
     };
     let pairs: usize = a.get(4).map_or(Ok(8), |s| s.parse())?;
+    let other = if a.get(5).map(|s| s.as_str()) == Some("power") { Method::Power } else { Method::Optimal };
     let gpu = GpuContext::new(&AdapterChoice::default())?;
     let pl = Pipelines::new(&gpu)?;
     let r = Renderer::new(&gpu, &pl, &scene)?;
     let settings = |m: Method, seed: u32| Settings { seed, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
-    // (wall, CPU, CPU of the image alone) seconds of one render.
+    // (wall, CPU, wall of the image alone) seconds of one render.
     let time = |m: Method, seed: u32| -> anyhow::Result<(f64, f64, f64)> {
         let mut p = r.start(&settings(m, seed))?;
         let c0 = cpu_seconds();
         let t0 = Instant::now();
         p.finish(&mut |_, _| {})?;
-        let c1 = cpu_seconds();
+        let t1 = Instant::now();
         p.image()?;
         let c2 = cpu_seconds();
-        Ok((t0.elapsed().as_secs_f64(), c2 - c0, c2 - c1))
+        Ok((t0.elapsed().as_secs_f64(), c2 - c0, t1.elapsed().as_secs_f64()))
     };
     for m in [Method::Power, Method::Optimal] {
         time(m, 0)?; // warm-up: JIT, caches
     }
-    println!("{} {size}x{size} {spp} spp on {}", scene.name, gpu.info.name);
+    // Index 1 of each pair is `other`.
+    println!("{} {size}x{size} {spp} spp on {}; \"optimal\" below is {other:?}", scene.name, gpu.info.name);
     let (mut wall, mut cpu) = (Vec::new(), Vec::new());
     for k in 0..pairs {
-        let order = if k % 2 == 0 { [Method::Power, Method::Optimal] } else { [Method::Optimal, Method::Power] };
+        let order = if k % 2 == 0 { [0, 1] } else { [1, 0] };
         let mut t = [(0.0, 0.0, 0.0); 2];
-        for m in order {
-            t[(m == Method::Optimal) as usize] = time(m, 1 + k as u32)?;
+        for i in order {
+            t[i] = time([Method::Power, other][i], 1 + k as u32)?;
         }
         println!(
-            "pair {k}: wall power {:.3} s, optimal {:.3} s, ratio {:.3}; cpu power {:.2} s (image {:.3} s), optimal {:.2} s (image {:.3} s), ratio {:.3}",
-            t[0].0, t[1].0, t[1].0 / t[0].0, t[0].1, t[0].2, t[1].1, t[1].2, t[1].1 / t[0].1
+            "pair {k}: wall power {:.3} s, optimal {:.3} s, ratio {:.3}; cpu power {:.2} s, optimal {:.2} s, ratio {:.3}; image (wall) power {:.1} ms, optimal {:.1} ms",
+            t[0].0, t[1].0, t[1].0 / t[0].0, t[0].1, t[1].1, t[1].1 / t[0].1, t[0].2 * 1e3, t[1].2 * 1e3
         );
         wall.push(t[1].0 / t[0].0);
         cpu.push(t[1].1 / t[0].1);
@@ -55,7 +59,7 @@ fn main() -> anyhow::Result<()> {
     // Finer interleaving: one render per method, stepped alternately one
     // dispatch-sized batch at a time, so load swings of a shared machine
     // (seconds) fall on both; sample passes only.
-    let (mut p, mut o) = (r.start(&settings(Method::Power, 99))?, r.start(&settings(Method::Optimal, 99))?);
+    let (mut p, mut o) = (r.start(&settings(Method::Power, 99))?, r.start(&settings(other, 99))?);
     let step = p.dispatch_spp();
     let mut t = [[0.0; 2]; 2];
     // Wall seconds of each batch, per method: a shared machine's other

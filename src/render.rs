@@ -24,11 +24,14 @@ pub struct Renderer<'a> {
     pub scene: &'a Scene,
     pub buffers: SceneBuffers,
     pub pipelines: &'a Pipelines,
+    /// Staging buffers of readbacks, one per size read, reused by later reads
+    /// of this renderer's renders.
+    staging: std::sync::Mutex<Vec<wgpu::Buffer>>,
 }
 
 impl<'a> Renderer<'a> {
     pub fn new(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene) -> Result<Renderer<'a>> {
-        Ok(Renderer { gpu, scene, buffers: SceneBuffers::new(gpu, scene)?, pipelines })
+        Ok(Renderer { gpu, scene, buffers: SceneBuffers::new(gpu, scene)?, pipelines, staging: Default::default() })
     }
 
     fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {
@@ -96,6 +99,11 @@ impl<'a> Renderer<'a> {
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
         let spi = spp_per_invocation(self.gpu.info.device_type);
         Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0, band_row: 0, spi })
+    }
+
+    /// Staging buffers kept for readbacks (one per size read so far).
+    pub fn readback_buffers(&self) -> usize {
+        self.staging.lock().map_or(0, |k| k.len())
     }
 
     /// Render `settings.spp` samples and return the image and the seconds taken.
@@ -366,14 +374,34 @@ impl Progressive<'_, '_> {
 
     /// Read back a whole buffer as f32.
     fn read(&self, buf: &wgpu::Buffer, pre: Option<&dyn Fn(&mut wgpu::CommandEncoder)>) -> Result<Vec<f32>> {
+        self.read_with(buf, pre, |v| v.to_vec())
+    }
+
+    /// Read back a whole buffer and hand its f32s to `f`, through a staging
+    /// buffer the renderer keeps for later reads of that size: a fresh one
+    /// costs its allocation and page faults every time (README, "Optimal
+    /// against power").
+    fn read_with<T>(&self, buf: &wgpu::Buffer, pre: Option<&dyn Fn(&mut wgpu::CommandEncoder)>, f: impl FnOnce(&[f32]) -> T) -> Result<T> {
         let gpu = self.r.gpu;
         let size = buf.size();
-        let staging = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
+        let mut kept = self.r.staging.lock().map_err(|_| anyhow!("readback buffers poisoned"))?;
+        let staging = match kept.iter().find(|b| b.size() == size) {
+            Some(b) => b.clone(),
+            None => {
+                let b = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+                    label: Some("readback"),
+                    size,
+                    usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+                    mapped_at_creation: false,
+                });
+                // A few sizes (sums, solved, a resized viewer's): the oldest goes.
+                if kept.len() >= 4 {
+                    kept.remove(0);
+                }
+                kept.push(b.clone());
+                b
+            }
+        };
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
         if let Some(f) = pre {
             f(&mut enc);
@@ -387,7 +415,7 @@ impl Progressive<'_, '_> {
         gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
         rx.recv().map_err(|_| anyhow!("readback lost"))?.map_err(|e| anyhow!("readback failed: {e}"))?;
         let view = staging.get_mapped_range(..).map_err(|e| anyhow!("readback failed: {e:?}"))?;
-        let out = bytemuck::cast_slice::<u8, f32>(&view).to_vec();
+        let out = f(bytemuck::cast_slice::<u8, f32>(&view));
         drop(view);
         staging.unmap();
         Ok(out)
@@ -450,21 +478,26 @@ impl Progressive<'_, '_> {
     pub fn image_with(&self, solve: bool) -> Result<Image> {
         let (w, h) = (self.settings.width, self.settings.height);
         let fin = |v: f32| if v.is_finite() { v } else { 0.0 };
+        let px = (w * h) as usize;
         let pixels = match self.estimator {
             Estimator::Optimal => {
-                let s = if solve { self.solved()? } else { self.last_solved()? };
+                let pl = self.r.pipelines;
+                let solve_pass = |enc: &mut wgpu::CommandEncoder| pl.solve.encode(enc, &self.solve, None);
                 let st = solved_stride(self.set.len());
-                (0..(w * h) as usize).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect()
+                let rgb = |s: &[f32]| (0..px).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect();
+                self.read_with(&self.solved, if solve { Some(&solve_pass) } else { None }, rgb)?
             }
             e => {
-                let s = self.sums()?;
                 let st = sums_stride_aov(e, self.set.len(), self.settings.aov);
-                (0..(w * h) as usize)
-                    .map(|i| {
-                        let m = s[i * st + 3].max(1.0);
-                        [fin(s[i * st] / m), fin(s[i * st + 1] / m), fin(s[i * st + 2] / m)]
-                    })
-                    .collect()
+                let rgb = |s: &[f32]| {
+                    (0..px)
+                        .map(|i| {
+                            let m = s[i * st + 3].max(1.0);
+                            [fin(s[i * st] / m), fin(s[i * st + 1] / m), fin(s[i * st + 2] / m)]
+                        })
+                        .collect()
+                };
+                self.read_with(&self.sums, None, rgb)?
             }
         };
         Ok(Image { width: w, height: h, pixels })

@@ -120,6 +120,9 @@ fn image_is_a_pure_function_of_its_settings() {
     assert!(close(&a, &p.image().unwrap()));
     let (d, _) = r.render(&Settings { seed: 1, ..s.clone() }, &mut |_, _| {}).unwrap();
     assert!(!close(&a, &d));
+    // Every readback above went through one kept staging buffer (same size),
+    // and it handed each render its own sums (d differs from a).
+    assert_eq!(r.readback_buffers(), 1);
 }
 
 /// ~1M triangles (MetalRoughSpheresNoTextures) with an emitter added: fits
