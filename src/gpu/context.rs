@@ -55,17 +55,19 @@ impl GpuContext {
 
     /// A shader module of this crate's WGSL, compiled without the loop
     /// counter wgpu otherwise adds to every loop (`force_loop_bounding`: a
-    /// 64-bit count kept in two u32s, tested each iteration, which also keeps
-    /// the driver from unrolling loops of constant trip count). Bounds checks
-    /// stay on.
+    /// 64-bit count kept in two u32s, tested each iteration; README, "No
+    /// forced loop counter"). Bounds checks stay on.
     pub fn shader_module(&self, label: &str, wgsl: String) -> wgpu::ShaderModule {
         let checks = wgpu::ShaderRuntimeChecks { force_loop_bounding: false, ..wgpu::ShaderRuntimeChecks::checked() };
         let desc = wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Wgsl(wgsl.into()) };
         // SAFETY: only this crate's shaders come here, and each of their
-        // loops ends: counted loops have fixed or parameter bounds, BVH
-        // traversal pops a stack bounded by the tree's depth over a tree
-        // whose children follow their parent (src/bvh.rs), light selection
-        // searches a fixed-size table, and the Jacobi sweeps are capped.
+        // loops ends: counted loops have constant or parameter bounds (camera
+        // samples, technique samples, a leaf's triangles, techniques), the
+        // BVH traversal only moves to a child (whose index follows its
+        // parent's in the depth-first layout of src/bvh.rs) or pops its
+        // bounded stack, the Jacobi sweeps are capped, and the
+        // compare-exchange add retries only while another invocation's
+        // exchange succeeded.
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }
 
