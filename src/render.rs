@@ -257,7 +257,7 @@ impl Progressive<'_, '_> {
                     let next = (self.solved_at / k + 1) * k;
                     n = n.min(next - self.spp_done);
                 }
-                let slices = (n / self.spp_per_invocation()).clamp(1, max_slices);
+                let slices = (n / self.spi).clamp(1, max_slices);
                 let per = n / slices;
                 let mut p = self.base;
                 p.sample_base = self.spp_done;
@@ -437,15 +437,20 @@ impl Progressive<'_, '_> {
 
     /// Solve (optimal estimators) and read back [F.rgb, cond, α] per pixel.
     pub fn solved(&self) -> Result<Vec<f32>> {
-        let pl = self.r.pipelines;
-        let solve = |enc: &mut wgpu::CommandEncoder| pl.solve.encode(enc, &self.solve, None);
-        self.read(&self.solved, Some(&solve))
+        self.read_solved(true, |v| v.to_vec())
     }
 
     /// [F.rgb, cond, α] per pixel as the last solve left them (no new solve:
     /// for callers that just ran one, e.g. a timed `solve_seconds`).
     pub fn last_solved(&self) -> Result<Vec<f32>> {
-        self.read(&self.solved, None)
+        self.read_solved(false, |v| v.to_vec())
+    }
+
+    /// The solved buffer handed to `f`, after a new solve pass when `solve`.
+    fn read_solved<T>(&self, solve: bool, f: impl FnOnce(&[f32]) -> T) -> Result<T> {
+        let pl = self.r.pipelines;
+        let pass = |enc: &mut wgpu::CommandEncoder| pl.solve.encode(enc, &self.solve, None);
+        self.read_with(&self.solved, if solve { Some(&pass) } else { None }, f)
     }
 
     /// `--aov` layers (README "AOV channels"): alpha.<tech>.{R,G,B}, cond.Y,
@@ -481,11 +486,8 @@ impl Progressive<'_, '_> {
         let px = (w * h) as usize;
         let pixels = match self.estimator {
             Estimator::Optimal => {
-                let pl = self.r.pipelines;
-                let solve_pass = |enc: &mut wgpu::CommandEncoder| pl.solve.encode(enc, &self.solve, None);
                 let st = solved_stride(self.set.len());
-                let rgb = |s: &[f32]| (0..px).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect();
-                self.read_with(&self.solved, if solve { Some(&solve_pass) } else { None }, rgb)?
+                self.read_solved(solve, |s| (0..px).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect())?
             }
             e => {
                 let st = sums_stride_aov(e, self.set.len(), self.settings.aov);
