@@ -31,6 +31,8 @@ pub const MAX_BAKED_TRIANGLES: usize = 192;
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct BakedKey {
     pub triangles: u32,
+    /// Triangles the any-hit trace tests (the others are `hull_triangles`).
+    pub occluders: u32,
     pub hash: u64,
 }
 
@@ -67,6 +69,7 @@ impl BakedGeometry {
     /// The closest-hit and any-hit loops are two functions; `trace`'s `any`
     /// is a constant at every call site, so each keeps one.
     pub fn new(tris: &[[f32; 4]]) -> BakedGeometry {
+        let hull = hull_triangles(tris);
         let mut h = std::collections::hash_map::DefaultHasher::new();
         let mut origin = String::new();
         let mut closest = String::new();
@@ -95,7 +98,10 @@ impl BakedGeometry {
             // plane gives t = ±∞ or NaN: never in range.
             let inside = |limit: &str| format!("(u >= 0.0) & (v >= 0.0) & (u + v <= 1.0) & (t > 0.0) & (t < {limit})");
             closest += &format!("{test}    if ({}) {{ hit = Hit(t, {k}u, vec2f(u, v)); }}\n", inside("hit.t"));
-            any += &format!("{test}    if ({}) {{ tri = {k}u; }}\n", inside("tmax"));
+            // A hull triangle occludes no shadow ray (`hull_triangles`).
+            if !hull[k] {
+                any += &format!("{test}    if ({}) {{ tri = {k}u; }}\n", inside("tmax"));
+            }
         }
         let terms = (3 * n).max(1);
         let wgsl = format!(
@@ -110,8 +116,56 @@ impl BakedGeometry {
              fn trace_from(ro: RayOrigin, d: vec3f, tmax: f32, any: bool) -> Hit {{\n    if (any) {{ return trace_any(ro, d, tmax); }}\n    return trace_closest(ro, d, tmax);\n}}\n\
              fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {{ return trace_from(ray_origin(o), d, tmax, any); }}\n"
         );
-        BakedGeometry { key: BakedKey { triangles: (tris.len() / 3) as u32, hash: h.finish() }, wgsl }
+        BakedGeometry { key: BakedKey { triangles: (tris.len() / 3) as u32, occluders: hull.iter().filter(|&&h| !h).count() as u32, hash: h.finish() }, wgsl }
     }
+}
+
+/// Triangles that occlude no shadow ray: those with every vertex of the scene
+/// in one closed half-space of their plane (the walls, floor and ceiling of a
+/// room, a ground plane under everything). A shadow ray runs between two
+/// points of the scene's surfaces, x (the shading point) and y (on an
+/// emitter), both in that half-space; a segment with both ends in a closed
+/// half-space meets its boundary plane only if it lies in it, and a ray in a
+/// triangle's plane never hits it. The any-hit trace leaves them out; closest
+/// hits keep every triangle.
+///
+/// The ray starts at x + ε n, not at x: x within ε of such a plane, with n
+/// pointing out of the half-space, can put the origin outside it. For x on a
+/// surface in the plane itself facing out, y lies behind that surface and
+/// the sample has failed before it is traced (n · ω ≤ 0); otherwise the
+/// ray left out is one that only the offset made cross the plane, near a
+/// contact edge, and the answer without the offset is "not occluded".
+/// Vertices within `1e-6` of the scene's extent count as in the plane
+/// (rounding of coplanar f32 corners). `tris`: 3 vec4 per triangle, p0, e1,
+/// e2 in xyz.
+pub fn hull_triangles(tris: &[[f32; 4]]) -> Vec<bool> {
+    let v3 = |r: &[f32; 4]| glam::DVec3::new(r[0] as f64, r[1] as f64, r[2] as f64);
+    let corners: Vec<glam::DVec3> = tris
+        .chunks_exact(3)
+        .flat_map(|t| {
+            let p0 = v3(&t[0]);
+            [p0, p0 + v3(&t[1]), p0 + v3(&t[2])]
+        })
+        .collect();
+    let (lo, hi) = corners.iter().fold((glam::DVec3::splat(f64::MAX), glam::DVec3::splat(f64::MIN)), |(lo, hi), p| (lo.min(*p), hi.max(*p)));
+    let tol = 1e-6 * (hi - lo).length();
+    tris.chunks_exact(3)
+        .map(|t| {
+            let n = v3(&t[1]).cross(v3(&t[2]));
+            let len = n.length();
+            if !(len > 0.0) || !len.is_finite() {
+                return false;
+            }
+            let (n, p0) = (n / len, v3(&t[0]));
+            let (mut below, mut above) = (false, false);
+            for c in &corners {
+                let s = n.dot(*c - p0);
+                below |= s < -tol;
+                above |= s > tol;
+            }
+            !(below && above)
+        })
+        .collect()
 }
 
 /// Whether a scene of `triangles` is baked on an adapter of this type.
@@ -183,7 +237,8 @@ mod tests {
         let a = SceneArrays::new(&s);
         let b = BakedGeometry::new(&a.tris);
         assert_eq!(b.key.triangles as usize, s.triangles.len());
-        assert_eq!(b.wgsl.matches("    t = -ro.k[").count(), 2 * s.triangles.len());
+        let hull = hull_triangles(&a.tris).iter().filter(|&&h| h).count();
+        assert_eq!(b.wgsl.matches("    t = -ro.k[").count(), 2 * s.triangles.len() - hull);
         assert!(b.wgsl.contains(&format!("hit = Hit(t, {}u, vec2f(u, v))", s.triangles.len() - 1)));
         assert!(b.wgsl.contains(&format!("tri = {}u;", s.triangles.len() - 1)));
         let mut moved = a.tris.clone();
@@ -239,6 +294,39 @@ mod tests {
         let vv = dot(1, &o) + m[1][3] as f64 + tt * dot(1, &d);
         assert!((tt - 2.0).abs() < 1e-5 && (uu - u).abs() < 1e-5 && (vv - v).abs() < 1e-5, "{tt} {uu} {vv}");
         assert!(frame(&[[0.0; 4], [1.0, 0.0, 0.0, 0.0], [2.0, 0.0, 0.0, 0.0]]).is_none(), "collinear corners");
+    }
+
+    /// The Cornell box's floor, ceiling and three walls (10 triangles) have
+    /// the whole scene on one side; the light (under the ceiling) and the
+    /// blocks' faces do not. The any-hit trace tests only the 22 others.
+    #[test]
+    fn room_walls_are_hull_triangles_and_any_hit_skips_them() {
+        let s = Scene::cornell();
+        let a = SceneArrays::new(&s);
+        let hull = hull_triangles(&a.tris);
+        let walls: Vec<usize> = (0..hull.len()).filter(|&k| hull[k]).collect();
+        assert_eq!(walls.len(), 10, "{walls:?}");
+        for &k in &walls {
+            let t = &a.tris[3 * k..3 * k + 3];
+            let n = glam::Vec3::new(t[1][0], t[1][1], t[1][2]).cross(glam::Vec3::new(t[2][0], t[2][1], t[2][2]));
+            // Axis-aligned planes at the room's bounds.
+            assert_eq!((n.abs().cmpgt(glam::Vec3::ZERO)).bitmask().count_ones(), 1, "triangle {k}: {n}");
+            let axis = n.abs().max_position();
+            assert!([-1.0, 1.0, 0.0, 2.0].contains(&t[0][axis]), "triangle {k} at {}", t[0][axis]);
+        }
+        let b = BakedGeometry::new(&a.tris);
+        let any = b.wgsl.split("fn trace_any").nth(1).unwrap().split("fn trace_from").next().unwrap();
+        assert_eq!(any.matches("    t = -ro.k[").count(), s.triangles.len() - 10);
+        assert_eq!(b.key.occluders as usize, s.triangles.len() - 10);
+        for &k in &walls {
+            assert!(!any.contains(&format!("tri = {k}u;")), "wall {k} tested for shadow rays");
+        }
+        // Two faces of a tetrahedron: each has the other on one side.
+        let faces = [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0]];
+        assert_eq!(hull_triangles(&faces), [true, true]);
+        // A triangle piercing another's plane makes that one not a hull triangle.
+        let pierce = [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.2, -1.0, 0.0], [0.0, 0.0, 2.0, 0.0], [0.0, 0.5, 0.0, 0.0]];
+        assert_eq!(hull_triangles(&pierce), [false, true]);
     }
 
     #[test]

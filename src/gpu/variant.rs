@@ -151,7 +151,7 @@ impl fmt::Display for Variant {
             },
             match self.baked {
                 None => "bvh".to_string(),
-                Some(b) => format!("kernel({} triangles)", b.triangles),
+                Some(b) => format!("kernel({} triangles, {} occluders)", b.triangles, b.occluders),
             },
             if self.owned_pixels { "owned" } else { "atomic" }
         )
