@@ -131,7 +131,22 @@ fn technique_tag(i: u32) -> u32 {
     let hi = select(select(TECH_TAG_6, TECH_TAG_7, i == 7u), select(TECH_TAG_4, TECH_TAG_5, i == 5u), i < 6u);
     return select(hi, lo, i < 4u);
 }
-fn technique_count(i: u32) -> u32 { return params.count[i / 4u][i % 4u]; }
+// Samples per technique (n_k) fixed with the tags (0: read the parameters).
+override TECH_COUNT_0: u32 = 0u;
+override TECH_COUNT_1: u32 = 0u;
+override TECH_COUNT_2: u32 = 0u;
+override TECH_COUNT_3: u32 = 0u;
+override TECH_COUNT_4: u32 = 0u;
+override TECH_COUNT_5: u32 = 0u;
+override TECH_COUNT_6: u32 = 0u;
+override TECH_COUNT_7: u32 = 0u;
+fn counts_fixed() -> bool { return N_TECHNIQUES > 0u && TECH_COUNT_0 != 0u; }
+fn technique_count(i: u32) -> u32 {
+    if (!counts_fixed()) { return params.count[i / 4u][i % 4u]; }
+    let lo = select(select(TECH_COUNT_2, TECH_COUNT_3, i == 3u), select(TECH_COUNT_0, TECH_COUNT_1, i == 1u), i < 2u);
+    let hi = select(select(TECH_COUNT_6, TECH_COUNT_7, i == 7u), select(TECH_COUNT_4, TECH_COUNT_5, i == 5u), i < 6u);
+    return select(hi, lo, i < 4u);
+}
 
 fn pcg(v: u32) -> u32 {
     let state = v * 747796405u + 2891336453u;

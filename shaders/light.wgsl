@@ -79,16 +79,16 @@ fn no_light_point() -> LightPoint {
 fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
     let e = select_emitter(light_selection(tech), x, u.x);
     if (e == NONE) { return no_light_point(); }
-    let h = emitters[e];
+    let h = emitter_entry(e);
     let first = bitcast<u32>(h.x);
     let count = bitcast<u32>(h.y);
     let xt = u.y * f32(count);
     let j = min(u32(xt), count - 1u);
-    let t = emitters[first + j];
+    let t = emitter_entry(first + j);
     var k = j;
     if (xt - f32(j) >= t.x) { k = bitcast<u32>(t.y); }
-    let tri = bitcast<u32>(emitters[first + k].z);
-    let g = tri_at(tri);
+    let tri = bitcast<u32>(emitter_entry(first + k).z);
+    let g = emitter_tri(tri);
     if (light_spherical(tech) && uses_spherical(tech, solid_angle(x, g))) {
         let p0 = g.p0;
         let e1 = g.e1;

@@ -152,9 +152,7 @@ struct Shading {
 // The radiance material mi of triangle tri emits at bary, toward its front
 // side, or either side when double-sided.
 fn emission(mi: u32, tri: u32, bary: vec2f, front: bool, double_sided: bool) -> vec3f {
-    // Field loads, not the whole struct: a storage-buffer load costs per lane on
-    // software rasterisers (lavapipe loads each word of each lane separately).
-    var e = materials[mi].emissive.xyz;
+    var e = material_emissive(mi);
     if (all(e == vec3f(0.0)) || !(front || double_sided)) { return vec3f(0.0); }
     if (HAS_TEXTURES) {
         let tex = materials[mi].tex.z;
@@ -166,7 +164,7 @@ fn emission(mi: u32, tri: u32, bary: vec2f, front: bool, double_sided: bool) -> 
 // The material mi (its mrsd word already read) at a surface point of
 // triangle tri, textures applied.
 fn shading_bsdf(mi: u32, mrsd: vec4f, tri: u32, bary: vec2f) -> Bsdf {
-    var base = materials[mi].base_color.xyz;
+    var base = material_base(mi);
     var metallic = mrsd.x;
     var roughness = mrsd.y;
     if (HAS_TEXTURES) {
@@ -252,7 +250,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
             ltri = hit.tri;
             lbary = hit.bary;
             y = o + d * hit.t;
-            g = tri_at(ltri);
+            g = emitter_tri(ltri);
         }
     } else if (!failed) {
         // A light sample is visible when the shadow ray hits nothing.
@@ -265,7 +263,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
     var le = vec3f(0.0);
     if (ltri != NONE && !failed) {
         let front = dot(cross(g.e1, g.e2), wi) < 0.0;
-        le = emission(g.material, ltri, lbary, front, materials[g.material].mrsd.w != 0.0);
+        le = emitter_radiance(g, ltri, lbary, front);
     }
     // The record (f, p_1..p_N). A sample that lands on no emitter radiating
     // toward x (le = 0: failed, a light sample's back face, or a BSDF ray
@@ -301,9 +299,16 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
 // after them. Each call site is an inlined copy holding only technique k's
 // sampling code: software rasterisers run every branch under a mask, so a
 // single loop over techniques would pay for every technique's code each time.
+// With n_k fixed at pipeline build (TECH_COUNT_k), one sample is one copy
+// without a loop: a loop is a real loop on software rasterisers even when
+// it runs once (its mask bookkeeping, and the values live across it).
 fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: ptr<function, vec3f>) -> u32 {
-    var j = j0;
     let n = technique_count(k);
+    if (counts_fixed() && n == 1u) {
+        *total += technique_sample(sh, pixel, smp, j0, k, technique_tag(k));
+        return j0 + 1u;
+    }
+    var j = j0;
     if (n > 0u) {
         loop {
             *total += technique_sample(sh, pixel, smp, j, k, technique_tag(k));
@@ -333,7 +338,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let g = tri_at(tri);
     let c = cross(g.e1, g.e2);
     let front = dot(c, d) < 0.0;
-    let mrsd = materials[g.material].mrsd;
+    let mrsd = material_mrsd(g.material);
     var total = emission(g.material, tri, hit.bary, front, mrsd.w != 0.0);
     if (!front && mrsd.w == 0.0) {
         if (optimal_sums()) { accumulate_miss(); }

@@ -10,25 +10,36 @@ use omis::scene::Scene;
 use omis::settings::{Method, Settings};
 
 /// Specialised and general kernels give the same image within float noise
-/// (same random numbers; only the code that a scene does not need differs).
+/// (same random numbers; only the code that a scene does not need differs),
+/// with one sample per technique and with unequal counts (fixed at pipeline
+/// build or read from the parameters).
 #[test]
 fn specialised_and_general_kernels_agree() {
     let g = gpu();
     for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights()] {
         let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
-        for m in [Method::Power, Method::Optimal] {
-            let s = Settings { seed: 3, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(24, 16, 8, m) };
+        let unit = omis::settings::default_samples(scene.emitters.len());
+        let mut unequal = unit.clone();
+        unequal[0].1 = 2;
+        unequal[1].1 = 3;
+        for (m, samples) in [(Method::Power, &unit), (Method::Optimal, &unit), (Method::Power, &unequal), (Method::Optimal, &unequal)] {
+            let s = Settings { seed: 3, samples: samples.clone(), ..Settings::new(24, 16, 8, m) };
             let v = Variant::for_render(&scene, &s);
             assert_ne!(v, Variant::GENERAL);
+            let counts: Vec<u32> = samples.iter().map(|t| t.1).collect();
+            assert_eq!(&v.counts[..counts.len()], &counts[..], "{v}");
             let run = |variant: Variant| {
                 let mut p = r.start_with_variant(&s, variant).unwrap();
                 p.step(s.spp).unwrap();
                 p.image().unwrap()
             };
-            let (a, b) = (run(v), run(Variant::GENERAL));
-            for (x, y) in a.pixels.iter().zip(&b.pixels) {
-                for c in 0..3 {
-                    assert!((x[c] - y[c]).abs() <= 1e-4 * x[c].abs().max(y[c].abs()) + 1e-6, "{} {}: {x:?} vs {y:?}", scene.name, m.name());
+            let a = run(v);
+            for other in [Variant::GENERAL, Variant { counts: [0; 8], ..v }] {
+                let b = run(other);
+                for (x, y) in a.pixels.iter().zip(&b.pixels) {
+                    for c in 0..3 {
+                        assert!((x[c] - y[c]).abs() <= 1e-4 * x[c].abs().max(y[c].abs()) + 1e-6, "{} {} {counts:?} against {other}: {x:?} vs {y:?}", scene.name, m.name());
+                    }
                 }
             }
         }
@@ -112,13 +123,21 @@ fn uniform_and_storage_scene_memory_agree() {
 }
 
 /// On CPU adapters small scenes' triangles are compiled into the kernel
-/// (`omis::gpu::baked`): the sums match the BVH kernel's within float
+/// (`omis::gpu::baked`), with their few emitter triangles and materials as literals: the
+/// sums match the BVH kernel's (which reads the arrays) within float
 /// rounding (the two ray–triangle tests round differently), and a kernel
-/// baked for other geometry is refused.
+/// baked for other geometry is refused. The two-emitter box has a
+/// double-sided light (its back lights the ceiling) and a second emitter.
 #[test]
 fn kernel_and_bvh_geometry_agree() {
+    use omis::scene::cornell::{cornell_with, CornellOptions};
     let g = gpu();
-    for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights()] {
+    let two = omis::scene::load_gltf_slice(cornell_with(&CornellOptions { occluded_emitter: true, ..CornellOptions::standard(false) }).as_bytes(), "two-emitters").unwrap();
+    let mut mats = two.materials.clone();
+    mats.iter_mut().filter(|m| m.is_emissive()).for_each(|m| m.double_sided = true);
+    let two = Scene::new(two.name.clone(), two.triangles.clone(), mats, two.textures.clone(), Some(two.camera.clone()), vec![]).unwrap();
+    assert_eq!(two.emitters.len(), 2);
+    for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights(), two] {
         let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
         let s = Settings { seed: 5, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(16, 12, 4, Method::Optimal) };
         let v = r.variant(&s);
@@ -128,6 +147,10 @@ fn kernel_and_bvh_geometry_agree() {
         }
         let Some(key) = v.baked else { continue };
         assert_eq!(key.triangles as usize, scene.triangles.len());
+        let lights = scene.emitters.triangle_count();
+        assert_eq!(key.emitters as usize, if lights <= omis::gpu::baked::MAX_BAKED_EMITTER_TRIANGLES { lights } else { 0 }, "{}", scene.name);
+        let m = scene.materials.len();
+        assert_eq!(key.materials as usize, if m <= omis::gpu::baked::MAX_BAKED_MATERIALS { m } else { 0 }, "{}", scene.name);
         let (a, b) = (sums(&r, &s, v), sums(&r, &s, Variant { baked: None, ..v }));
         let bad = differing(&a, &b);
         assert!(bad <= a.len() / 200, "{}: {bad} of {} sums differ", scene.name, a.len());

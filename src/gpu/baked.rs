@@ -16,7 +16,7 @@
 //! as literals, `BakedGeometry::new`) gives the same (t, u, v) as the BVH's
 //! Möller–Trumbore up to rounding.
 
-use super::scene_buffers::SceneArrays;
+use super::scene_buffers::{MaterialGpu, SceneArrays};
 use crate::scene::Scene;
 use std::hash::{Hash, Hasher};
 
@@ -26,6 +26,16 @@ use std::hash::{Hash, Hasher};
 /// measured, and code size (JIT time) grows with the triangles.
 pub const MAX_BAKED_TRIANGLES: usize = 192;
 
+/// Most emitter triangles whose records are compiled into a kernel with
+/// baked geometry (`emitter_wgsl`): each call picks a triangle's 12 words
+/// by one compare and blend per emitter triangle, where reading them costs
+/// ~25 instructions per word and 8 lanes on lavapipe.
+pub const MAX_BAKED_EMITTER_TRIANGLES: usize = 8;
+
+/// Most materials whose fields are literals in a kernel with baked geometry
+/// (`material_wgsl`): a field costs one compare and blend per material.
+pub const MAX_BAKED_MATERIALS: usize = 8;
+
 /// Which baked geometry a kernel variant holds: its triangle count and a hash
 /// of the triangles' f32 data (so two scenes never share a pipeline).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -33,6 +43,12 @@ pub struct BakedKey {
     pub triangles: u32,
     /// Triangles the any-hit trace tests (the others are `hull_triangles`).
     pub occluders: u32,
+    /// Emitter triangles whose records are literals (`emitter_wgsl`; 0:
+    /// read from the scene arrays).
+    pub emitters: u32,
+    /// Materials whose fields are literals (`material_wgsl`; 0: read from
+    /// the scene arrays).
+    pub materials: u32,
     pub hash: u64,
 }
 
@@ -48,7 +64,7 @@ impl BakedGeometry {
     /// adapter and at most `MAX_BAKED_TRIANGLES` triangles, unless `force`
     /// (`env_override`) says off / on for any size.
     pub fn choose(device_type: wgpu::DeviceType, scene: &Scene, a: &SceneArrays, force: Option<bool>) -> Option<BakedGeometry> {
-        (wanted(device_type, scene.triangles.len(), force) && !a.tris.is_empty()).then(|| BakedGeometry::new(&a.tris))
+        (wanted(device_type, scene.triangles.len(), force) && !a.tris.is_empty()).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters))
     }
 
     /// `OMIS_KERNEL_GEOMETRY=0|1`: never / always (any size, any adapter).
@@ -67,10 +83,15 @@ impl BakedGeometry {
     /// Möller–Trumbore's; six dot products with literals, and terms whose
     /// coefficient is 0 are left out (walls parallel to the axes have many).
     /// The closest-hit and any-hit loops are two functions; `trace`'s `any`
-    /// is a constant at every call site, so each keeps one.
-    pub fn new(tris: &[[f32; 4]]) -> BakedGeometry {
+    /// is a constant at every call site, so each keeps one. With few emitter
+    /// triangles their records are literals too (`emitter_wgsl`).
+    pub fn new(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f32; 4]]) -> BakedGeometry {
         let hull = hull_triangles(tris);
         let mut h = std::collections::hash_map::DefaultHasher::new();
+        let lights = emitter_wgsl(tris, materials, emitters);
+        lights.as_ref().inspect(|(w, _)| w.hash(&mut h));
+        let mats = material_wgsl(materials);
+        mats.hash(&mut h);
         let mut origin = String::new();
         let mut closest = String::new();
         let mut any = String::new();
@@ -114,11 +135,100 @@ impl BakedGeometry {
              fn trace_any(ro: RayOrigin, d: vec3f, tmax: f32) -> Hit {{\n    var tri = NONE;\n    var t: f32;\n    var u: f32;\n    var v: f32;\n{any}    return Hit(tmax, tri, vec2f(0.0));\n}}\n\n\
              // Closest hit (any == false) or any hit (any == true) in (0, tmax).\n\
              fn trace_from(ro: RayOrigin, d: vec3f, tmax: f32, any: bool) -> Hit {{\n    if (any) {{ return trace_any(ro, d, tmax); }}\n    return trace_closest(ro, d, tmax);\n}}\n\
-             fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {{ return trace_from(ray_origin(o), d, tmax, any); }}\n"
+             fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {{ return trace_from(ray_origin(o), d, tmax, any); }}\n{}{}",
+            lights.as_ref().map_or(EMITTER_ARRAYS_WGSL, |(w, _)| w.as_str()),
+            mats.as_deref().unwrap_or(MATERIAL_ARRAYS_WGSL)
         );
-        BakedGeometry { key: BakedKey { triangles: (tris.len() / 3) as u32, occluders: hull.iter().filter(|&&h| !h).count() as u32, hash: h.finish() }, wgsl }
+        let key = BakedKey { triangles: (tris.len() / 3) as u32, occluders: hull.iter().filter(|&&h| !h).count() as u32, emitters: lights.map_or(0, |(_, n)| n), materials: if mats.is_some() { materials.len() as u32 } else { 0 }, hash: h.finish() };
+        BakedGeometry { key, wgsl }
     }
 }
+
+/// `emitter_entry`, `emitter_tri` and `emitter_radiance`
+/// (shaders/emitter_tri.wgsl) with the emitter table (`emitters`: a header
+/// per emitter and an alias entry per emitter triangle), the emitter
+/// triangles' records and their radiance as literals, and the count of
+/// those triangles; None (read the arrays) when there are more than
+/// `MAX_BAKED_EMITTER_TRIANGLES`, or when some triangle emits without being
+/// an emitter (no positive power, so no light technique samples it) or has
+/// an emissive texture: the literals then cover every triangle that emits.
+/// Any other triangle gets the empty record (`emitter` NONE) and no
+/// radiance, as the arrays give it: a BSDF sample landing there is failed.
+pub fn emitter_wgsl(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f32; 4]]) -> Option<(String, u32)> {
+    let bits = |x: f32| x.to_bits();
+    let (mut records, mut radiance) = (String::new(), String::new());
+    let mut n = 0;
+    for (k, t) in tris.chunks_exact(3).enumerate() {
+        let m = materials.get(bits(t[0][3]) as usize)?;
+        let emits = m.emissive[..3].iter().any(|&e| e != 0.0);
+        let emitter = bits(t[2][3]);
+        if emitter == u32::MAX {
+            if emits {
+                return None;
+            }
+            continue;
+        }
+        if m.tex[2] != u32::MAX {
+            return None;
+        }
+        n += 1;
+        if n > MAX_BAKED_EMITTER_TRIANGLES {
+            return None;
+        }
+        let v = |r: &[f32; 4]| format!("vec3f({}, {}, {})", literal(r[0]), literal(r[1]), literal(r[2]));
+        records += &format!("    if (t == {k}u) {{ g = Tri({}, {}, {}, {}u, {}, {emitter}u); }}\n", v(&t[0]), v(&t[1]), v(&t[2]), bits(t[0][3]), literal(t[1][3]));
+        let side = if m.mrsd[3] != 0.0 { String::new() } else { " && front".to_string() };
+        radiance += &format!("    if (t == {k}u{side}) {{ e = {}; }}\n", v(&m.emissive));
+    }
+    // The emitter table (headers, then alias entries: light.wgsl): one entry
+    // per emitter triangle and one header per emitter, so it is small too.
+    let mut table = String::new();
+    for (i, e) in emitters.iter().enumerate().skip(1) {
+        table += &format!("    if (i == {i}u) {{ v = vec4f({}, {}, {}, {}); }}\n", literal(e[0]), literal(e[1]), literal(e[2]), literal(e[3]));
+    }
+    let first = emitters.first().map_or("vec4f(0.0)".to_string(), |e| format!("vec4f({}, {}, {}, {})", literal(e[0]), literal(e[1]), literal(e[2]), literal(e[3])));
+    let wgsl = format!(
+        "// The emitter triangles' records and radiance, and the emitter table, as literals (src/gpu/baked.rs, `emitter_wgsl`).\n\
+         fn emitter_entry(i: u32) -> vec4f {{\n    var v = {first};\n{table}    return v;\n}}\n\
+         fn emitter_tri(t: u32) -> Tri {{\n    var g = Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE);\n{records}    return g;\n}}\n\
+         fn emitter_radiance(g: Tri, t: u32, bary: vec2f, front: bool) -> vec3f {{\n    var e = vec3f(0.0);\n{radiance}    return e;\n}}\n"
+    );
+    Some((wgsl, n as u32))
+}
+
+/// `material_base`, `material_mrsd` and `material_emissive`
+/// (shaders/material_arrays.wgsl) with every material's fields as
+/// literals: the first material's, replaced by one compare and blend per
+/// further material. None (read the arrays) for more than
+/// `MAX_BAKED_MATERIALS`. Textures are still read from the arrays.
+pub fn material_wgsl(materials: &[MaterialGpu]) -> Option<String> {
+    if materials.is_empty() || materials.len() > MAX_BAKED_MATERIALS {
+        return None;
+    }
+    let v3 = |r: &[f32; 4]| format!("vec3f({}, {}, {})", literal(r[0]), literal(r[1]), literal(r[2]));
+    let v4 = |r: &[f32; 4]| format!("vec4f({}, {}, {}, {})", literal(r[0]), literal(r[1]), literal(r[2]), literal(r[3]));
+    let field = |name: &str, ty: &str, f: &dyn Fn(&MaterialGpu) -> String| {
+        let mut w = format!("fn {name}(mi: u32) -> {ty} {{\n    var v = {};\n", f(&materials[0]));
+        for (k, m) in materials.iter().enumerate().skip(1) {
+            w += &format!("    if (mi == {k}u) {{ v = {}; }}\n", f(m));
+        }
+        w + "    return v;\n}\n"
+    };
+    Some(format!(
+        "// Every material's fields as literals (src/gpu/baked.rs, `material_wgsl`).\n{}{}{}",
+        field("material_base", "vec3f", &|m| v3(&m.base_color)),
+        field("material_mrsd", "vec4f", &|m| v4(&m.mrsd)),
+        field("material_emissive", "vec3f", &|m| v3(&m.emissive))
+    ))
+}
+
+/// The scene arrays' material fields, for kernels whose materials are not
+/// literals.
+pub const MATERIAL_ARRAYS_WGSL: &str = include_str!("../../shaders/material_arrays.wgsl");
+
+/// The scene arrays' `emitter_tri` and `emitter_radiance`, for kernels
+/// whose emitters are not literals.
+pub const EMITTER_ARRAYS_WGSL: &str = include_str!("../../shaders/emitter_tri.wgsl");
 
 /// Triangles that occlude no shadow ray: those with every vertex of the scene
 /// in one closed half-space of their plane (the walls, floor and ceiling of a
@@ -235,7 +345,7 @@ mod tests {
     fn one_test_per_triangle_and_keys_differ_by_geometry() {
         let s = Scene::cornell();
         let a = SceneArrays::new(&s);
-        let b = BakedGeometry::new(&a.tris);
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
         assert_eq!(b.key.triangles as usize, s.triangles.len());
         let hull = hull_triangles(&a.tris).iter().filter(|&&h| h).count();
         assert_eq!(b.wgsl.matches("    t = -ro.k[").count(), 2 * s.triangles.len() - hull);
@@ -243,10 +353,10 @@ mod tests {
         assert!(b.wgsl.contains(&format!("tri = {}u;", s.triangles.len() - 1)));
         let mut moved = a.tris.clone();
         moved[0][0] += 1e-3;
-        let c = BakedGeometry::new(&moved);
+        let c = BakedGeometry::new(&moved, &a.materials, &a.emitters);
         assert_eq!(c.key.triangles, b.key.triangles);
         assert_ne!(c.key.hash, b.key.hash);
-        assert_eq!(BakedGeometry::new(&a.tris).key, b.key);
+        assert_eq!(BakedGeometry::new(&a.tris, &a.materials, &a.emitters).key, b.key);
     }
 
     #[test]
@@ -314,7 +424,7 @@ mod tests {
             let axis = n.abs().max_position();
             assert!([-1.0, 1.0, 0.0, 2.0].contains(&t[0][axis]), "triangle {k} at {}", t[0][axis]);
         }
-        let b = BakedGeometry::new(&a.tris);
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
         let any = b.wgsl.split("fn trace_any").nth(1).unwrap().split("fn trace_from").next().unwrap();
         assert_eq!(any.matches("    t = -ro.k[").count(), s.triangles.len() - 10);
         assert_eq!(b.key.occluders as usize, s.triangles.len() - 10);
@@ -327,6 +437,79 @@ mod tests {
         // A triangle piercing another's plane makes that one not a hull triangle.
         let pierce = [[0.0, 0.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 1.0, 0.0, 0.0], [1.0, 0.2, -1.0, 0.0], [0.0, 0.0, 2.0, 0.0], [0.0, 0.5, 0.0, 0.0]];
         assert_eq!(hull_triangles(&pierce), [false, true]);
+    }
+
+    /// The Cornell box's two light triangles become literals (radiance toward
+    /// the front only, as its material is one-sided); a scene where some
+    /// triangle emits without being an emitter, has an emissive texture, or
+    /// has too many emitter triangles keeps reading the arrays.
+    #[test]
+    fn few_emitter_triangles_become_literals() {
+        let s = Scene::cornell();
+        let a = SceneArrays::new(&s);
+        let lights: Vec<usize> = (0..s.triangles.len()).filter(|&k| s.emitters.of_triangle[k] != u32::MAX).collect();
+        assert_eq!(lights.len(), 2);
+        let (w, n) = emitter_wgsl(&a.tris, &a.materials, &a.emitters).expect("two emitter triangles");
+        assert_eq!(n, 2);
+        for &k in &lights {
+            assert!(w.contains(&format!("if (t == {k}u) {{ g = Tri(")), "{w}");
+            assert!(w.contains(&format!("if (t == {k}u && front) {{ e = vec3f(")), "{w}");
+        }
+        assert_eq!(w.matches("g = Tri(").count(), 3, "the empty record and one per light triangle");
+        // The emitter table: one header, then one alias entry per triangle.
+        assert_eq!(a.emitters.len(), 3);
+        assert!(w.contains("fn emitter_entry(i: u32)") && w.contains("if (i == 2u)") && !w.contains("if (i == 3u)"), "{w}");
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
+        assert_eq!(b.key.emitters, 2);
+        assert!(b.wgsl.contains(&w) && !b.wgsl.contains("return tri_at(t)"));
+        // Double-sided: radiance toward both sides.
+        let mut two = a.materials.clone();
+        let mi = f32::to_bits(a.tris[3 * lights[0]][3]) as usize;
+        two[mi].mrsd[3] = 1.0;
+        let (w2, _) = emitter_wgsl(&a.tris, &two, &a.emitters).unwrap();
+        assert!(w2.contains(&format!("if (t == {}u) {{ e = vec3f(", lights[0])), "{w2}");
+        assert_ne!(BakedGeometry::new(&a.tris, &two, &a.emitters).key.hash, b.key.hash, "the radiance is part of the kernel");
+        // An emissive texture, or an emitting triangle outside the emitters.
+        let mut tex = a.materials.clone();
+        tex[mi].tex[2] = 0;
+        assert!(emitter_wgsl(&a.tris, &tex, &a.emitters).is_none());
+        let mut glow = a.materials.clone();
+        let wall = f32::to_bits(a.tris[0][3]) as usize;
+        assert!(a.tris[2][3].to_bits() == u32::MAX && wall != mi);
+        glow[wall].emissive = [0.5, 0.0, 0.0, 0.0];
+        assert!(emitter_wgsl(&a.tris, &glow, &a.emitters).is_none());
+        let fallback = BakedGeometry::new(&a.tris, &glow, &a.emitters);
+        assert!(fallback.key.emitters == 0 && fallback.wgsl.contains("return tri_at(t)"));
+        // The many-light corridor has more emitter triangles than are baked.
+        let ml = Scene::many_lights();
+        let am = SceneArrays::new(&ml);
+        assert!(ml.emitters.triangle_count() > MAX_BAKED_EMITTER_TRIANGLES);
+        assert!(emitter_wgsl(&am.tris, &am.materials, &am.emitters).is_none());
+    }
+
+    /// The Cornell box's 4 materials become literals (the first material's
+    /// fields, then one replacement per further material); past
+    /// `MAX_BAKED_MATERIALS` the arrays are read.
+    #[test]
+    fn few_materials_become_literals() {
+        let a = SceneArrays::new(&Scene::cornell());
+        assert_eq!(a.materials.len(), 4);
+        let w = material_wgsl(&a.materials).unwrap();
+        for f in ["material_base", "material_mrsd", "material_emissive"] {
+            assert!(w.contains(&format!("fn {f}(mi: u32)")), "{w}");
+        }
+        assert_eq!(w.matches("if (mi == 3u)").count(), 3);
+        assert!(!w.contains("if (mi == 0u)") && !w.contains("if (mi == 4u)"));
+        let light = &a.materials[3];
+        assert!(w.contains(&format!("v = vec3f({}, {}, {}); }}\n    return v;\n}}\n", literal(light.emissive[0]), literal(light.emissive[1]), literal(light.emissive[2]))), "{w}");
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
+        assert_eq!(b.key.materials, 4);
+        assert!(b.wgsl.contains(&w) && !b.wgsl.contains("materials[mi].mrsd"));
+        let many = vec![a.materials[0]; MAX_BAKED_MATERIALS + 1];
+        assert!(material_wgsl(&many).is_none());
+        let mut other = a.materials.clone();
+        other[1].base_color[0] = 0.5;
+        assert_ne!(BakedGeometry::new(&a.tris, &other, &a.emitters).key.hash, b.key.hash, "the materials are part of the kernel");
     }
 
     #[test]

@@ -89,6 +89,8 @@ pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>
         include_str!("../../shaders/texture.wgsl"),
         include_str!("../../shaders/bvh.wgsl"),
         if baked.is_some() { "" } else { include_str!("../../shaders/ray_origin.wgsl") },
+        if baked.is_some() { "" } else { super::baked::EMITTER_ARRAYS_WGSL },
+        if baked.is_some() { "" } else { super::baked::MATERIAL_ARRAYS_WGSL },
         include_str!("../../shaders/bsdf.wgsl"),
         if variant.ggx { include_str!("../../shaders/ggx.wgsl") } else { include_str!("../../shaders/ggx_none.wgsl") },
         if variant.many_emitters { include_str!("../../shaders/light_select.wgsl") } else { include_str!("../../shaders/light_select_single.wgsl") },
@@ -381,7 +383,7 @@ mod tests {
             (super::AtomicMode::Float, naga::valid::Capabilities::empty(), Variant { owned_pixels: true, ..lean }),
         ] {
             let cornell = crate::scene::Scene::cornell();
-            let baked = crate::gpu::baked::BakedGeometry::new(&crate::gpu::SceneArrays::new(&cornell).tris);
+            let baked = { let a = crate::gpu::SceneArrays::new(&cornell); crate::gpu::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters) };
             for geometry in [None, Some(baked.wgsl.as_str())] {
                 let src = super::sample_pass_wgsl(mode, &v, geometry);
                 let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
@@ -441,6 +443,17 @@ mod tests {
         assert_eq!(c(&solid, "HAS_SPHERICAL"), Some(1.0));
         assert!(!area.covers(&solid) && !solid.covers(&area) && area.covers(&area));
         assert!(Variant::GENERAL.covers(&solid) && c(&Variant::GENERAL, "TECH_TAG_0").is_none() && c(&Variant::GENERAL, "HAS_SPHERICAL") == Some(1.0));
+        // The samples per technique are fixed too; a variant with counts read
+        // from the parameters covers any counts.
+        assert_eq!((c(&area, "TECH_COUNT_0"), c(&area, "TECH_COUNT_1"), c(&area, "TECH_COUNT_2")), (Some(1.0), Some(1.0), Some(0.0)));
+        let s3 = Settings { samples: vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 3)], ..Settings::new(8, 8, 1, Method::Power) };
+        let three = Variant::for_render(&cornell, &s3);
+        assert_eq!(c(&three, "TECH_COUNT_1"), Some(3.0));
+        assert!(three.to_string().contains("techniques=2 samples=1,3 "), "{three}");
+        assert!(!area.covers(&three) && !three.covers(&area));
+        let any_counts = Variant { counts: [0; 8], ..area };
+        assert!(any_counts.covers(&three) && any_counts.covers(&area) && c(&any_counts, "TECH_COUNT_0").is_none());
+        assert!(any_counts.to_string().contains("techniques=2 samples=any "), "{any_counts}");
     }
 
     #[test]

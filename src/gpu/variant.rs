@@ -39,6 +39,11 @@ pub struct Variant {
     /// pdf evaluation of technique k has only technique k's code and the
     /// solid-angle sampling code is left out when no technique uses it.
     pub tags: [u32; MAX_TAGS],
+    /// With `n_techniques > 0`: each technique's samples per camera sample
+    /// (n_k; 0: read from the parameters), so a technique with one sample is
+    /// one inlined copy of its code, not a loop, and n_k is a constant in the
+    /// sums.
+    pub counts: [u32; MAX_TAGS],
     /// Scene arrays read from uniform buffers of these sizes (CPU adapters;
     /// set by the renderer from its `SceneBuffers`), else storage buffers.
     pub uniform: Option<super::UniformScene>,
@@ -53,15 +58,16 @@ pub struct Variant {
 
 impl Variant {
     /// Everything on: valid for every scene and method.
-    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, weighting: ANY_WEIGHTING, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], uniform: None, baked: None, owned_pixels: false };
+    pub const GENERAL: Variant = Variant { ggx: true, textures: true, many_emitters: true, optimal: true, aov: true, estimator: ANY_ESTIMATOR, weighting: ANY_WEIGHTING, n_techniques: 0, tags: [ANY_TAG; MAX_TAGS], counts: [0; MAX_TAGS], uniform: None, baked: None, owned_pixels: false };
 
     /// Exactly what `settings` on `scene` needs.
     pub fn for_render(scene: &Scene, settings: &Settings) -> Variant {
         let est = settings.estimator();
         let set = settings.technique_set().ok();
-        let mut tags = [ANY_TAG; MAX_TAGS];
-        for (k, (t, _)) in set.iter().flat_map(|s| &s.techniques).enumerate().take(MAX_TAGS) {
+        let (mut tags, mut counts) = ([ANY_TAG; MAX_TAGS], [0; MAX_TAGS]);
+        for (k, (t, n)) in set.iter().flat_map(|s| &s.techniques).enumerate().take(MAX_TAGS) {
             tags[k] = t.tag();
+            counts[k] = *n;
         }
         Variant {
             ggx: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
@@ -73,6 +79,7 @@ impl Variant {
             weighting: if est == Estimator::Heuristic { settings.method.weighting() as u32 } else { ANY_WEIGHTING },
             n_techniques: set.map(|s| s.len() as u32).unwrap_or(0),
             tags,
+            counts,
             uniform: None,
             baked: None,
             owned_pixels: false,
@@ -96,6 +103,9 @@ impl Variant {
         ];
         if fixed {
             c.extend(self.tags.iter().enumerate().map(|(k, &t)| (format!("TECH_TAG_{k}"), t as f64)));
+            if self.counts[0] > 0 {
+                c.extend(self.counts.iter().enumerate().map(|(k, &n)| (format!("TECH_COUNT_{k}"), n as f64)));
+            }
         }
         c
     }
@@ -116,7 +126,7 @@ impl Variant {
             && (self.many_emitters || !other.many_emitters)
             && (self.optimal || !other.optimal)
             && (self.aov || !other.aov)
-            && (self.n_techniques == 0 || (self.n_techniques == other.n_techniques && self.tags == other.tags))
+            && (self.n_techniques == 0 || (self.n_techniques == other.n_techniques && self.tags == other.tags && (self.counts[0] == 0 || self.counts == other.counts)))
             && (self.estimator == ANY_ESTIMATOR || self.estimator == other.estimator)
             && (self.weighting == ANY_WEIGHTING || self.weighting == other.weighting)
     }
@@ -127,7 +137,7 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} weighting={} scene-memory={} geometry={} sums={}",
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} geometry={} sums={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
@@ -140,6 +150,11 @@ impl fmt::Display for Variant {
                 _ => "any",
             },
             if self.n_techniques == 0 { "any".to_string() } else { self.n_techniques.to_string() },
+            if self.n_techniques == 0 || self.counts[0] == 0 {
+                "any".to_string()
+            } else {
+                self.counts[..self.n_techniques as usize].iter().map(|n| n.to_string()).collect::<Vec<_>>().join(",")
+            },
             match self.weighting {
                 0 => "balance",
                 1 => "power",
@@ -151,7 +166,7 @@ impl fmt::Display for Variant {
             },
             match self.baked {
                 None => "bvh".to_string(),
-                Some(b) => format!("kernel({} triangles, {} occluders)", b.triangles, b.occluders),
+                Some(b) => format!("kernel({} triangles, {} occluders, {} emitter triangles, {} materials)", b.triangles, b.occluders, b.emitters, b.materials),
             },
             if self.owned_pixels { "owned" } else { "atomic" }
         )
