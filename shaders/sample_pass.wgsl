@@ -32,8 +32,10 @@ fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 // 0..N` with `if (k >= j)`.
 // Only A and b are kept: every record's weights satisfy Σ_k n_k W_k = S Σ_k
 // n_k p_k = 1, so Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j — sums of
-// non-negative terms (no cancellation), formed once per flush instead of
-// added per record (fewer live registers across the traces, fewer adds).
+// non-negative terms (no cancellation). The sample pass does not even add
+// them to the pixel's sums (their slots stay 0): the solve pass and the
+// host's readback (`layout::fill_derived`) form them from A and b, which
+// spares the flush 3 + N per-lane read-modify-writes.
 var<private> acc_a: array<f32, 36>;
 var<private> acc_b: array<vec3f, 8>;
 
@@ -63,19 +65,6 @@ fn accumulate_record(f: vec3f, p: array<f32, 8>) {
 
 fn flush_optimal(base: u32) {
     let n = n_tech();
-    var fs = vec3f(0.0);
-    for (var j = 0u; j < n; j++) {
-        let nj = f32(technique_count(j));
-        fs += nj * acc_b[j];
-        // Σ W_j = Σ_k n_k A_jk (A symmetric, its upper triangle kept; the
-        // indices fold to constants once the loops unroll).
-        var wj = 0.0;
-        for (var k = 0u; k < n; k++) { wj += f32(technique_count(k)) * acc_a[packed(min(j, k), max(j, k))]; }
-        sum_add(base + SUM_W + j, wj);
-    }
-    sum_add(base + SUM_FS, fs.x);
-    sum_add(base + SUM_FS + 1u, fs.y);
-    sum_add(base + SUM_FS + 2u, fs.z);
     for (var j = 0u; j < n; j++) {
         let bi = base + b_index(j);
         sum_add(bi, acc_b[j].x);

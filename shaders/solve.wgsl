@@ -32,6 +32,8 @@ struct SolveParams {
     height: u32,
     n: u32,
     stride: u32,
+    // Samples per technique n_k per camera sample.
+    counts: array<vec4u, 2>,
 }
 
 @group(0) @binding(0) var<uniform> sp: SolveParams;
@@ -39,6 +41,7 @@ struct SolveParams {
 @group(0) @binding(2) var<storage, read_write> solved: array<f32>;
 
 fn finite(x: real) -> bool { return x == x && abs(x) < 3.0e38; }
+fn technique_count(k: u32) -> real { return real(sp.counts[k / 4u][k % 4u]); }
 
 @compute @workgroup_size(64, 1, 1)
 fn solve(@builtin(global_invocation_id) gid: vec3u) {
@@ -66,6 +69,16 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
                 m[k * 8u + j] = a;
             }
         }
+    }
+    // Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j: every record's weights
+    // have Σ_k n_k W_k = 1 (the sample pass leaves these slots at 0).
+    var sum_w: array<real, 8>;
+    var sum_fs = vec3<real>(0.0);
+    for (var j = 0u; j < n; j++) {
+        sum_fs += technique_count(j) * b[j];
+        var w = real(0.0);
+        for (var k = 0u; k < n; k++) { w += technique_count(k) * m[j * 8u + k]; }
+        sum_w[j] = w;
     }
     // Jacobi scaling Â = D A D.
     for (var j = 0u; j < n; j++) {
@@ -153,10 +166,10 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
         var aw = vec3<real>(0.0);
         for (var j = 0u; j < n; j++) {
             sa += alpha[j];
-            aw += alpha[j] * real(sums[base + SUM_W + j]);
+            aw += alpha[j] * sum_w[j];
         }
         let le = vec3<real>(vec3f(sums[base], sums[base + 1u], sums[base + 2u]));
-        let fs = vec3<real>(vec3f(sums[base + SUM_FS], sums[base + SUM_FS + 1u], sums[base + SUM_FS + 2u]));
+        let fs = sum_fs;
         f = le / count + sa + (fs - aw) / count;
         if (!(finite(f.x) && finite(f.y) && finite(f.z))) { f = (le + fs) / count; cond = -1.0; }
     }

@@ -94,7 +94,11 @@ impl<'a> Renderer<'a> {
         let sums = self.storage("sums", sums_bytes / 4)?;
         let solved = self.storage("solved", solved_bytes / 4)?;
         let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
-        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32 };
+        let mut counts = [[0; 4]; 2];
+        for (k, (_, c)) in set.techniques.iter().enumerate() {
+            counts[k / 4][k % 4] = *c;
+        }
+        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32, counts };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
         let spi = spp_per_invocation(self.gpu.info.device_type);
@@ -147,15 +151,16 @@ const TARGET_INVOCATIONS: u64 = 65536;
 /// Camera samples one invocation takes when a dispatch has enough: its
 /// optimal-MIS sums are reduced in registers and added to the pixel once.
 /// GPUs want many invocations in flight; CPU adapters (lavapipe) have a few
-/// cores, and optimal MIS with N = 2 flushes 18 sums per invocation, each a
-/// per-lane load and store (an atomic loop over the lanes where pixels are
-/// shared), so they take 32 (Cornell box on lavapipe, instructions per camera
-/// sample, 4→36 spp: 4 → 16 took balance 886 → 822 and optimal 996 → 855;
-/// 4→68 spp: 16 → 32 took optimal's overhead over power from 6.8 % to 3.5 %).
-/// 64 and 128 measured no better by time on the shared VM (optimal/power
-/// 1.05–1.10 each, noise ±3 %).
+/// cores, and optimal MIS with N = 2 flushes 13 sums per invocation, each a
+/// per-lane load and store (a loop over the active lanes on lavapipe, ~250
+/// instructions per sum and 8 lanes), so they take 64 (Cornell box on
+/// lavapipe, instructions per camera sample, 4→36 spp: 4 → 16 took balance
+/// 886 → 822 and optimal 996 → 855; 4→68 spp: 16 → 32 took optimal's
+/// overhead over power from 6.8 % to 3.5 %; once the rest of the kernel had
+/// shrunk, 32 → 64 took optimal/power by CPU time, 256², 64 spp, from
+/// 1.071, 1.071 to 1.033, 1.057 in two `overhead_probe` runs).
 fn spp_per_invocation(device_type: wgpu::DeviceType) -> u32 {
-    if device_type == wgpu::DeviceType::Cpu { 32 } else { 4 }
+    if device_type == wgpu::DeviceType::Cpu { 64 } else { 4 }
 }
 
 /// Invocations per pixel (grid z) a dispatch may use: enough to keep
@@ -430,9 +435,16 @@ impl Progressive<'_, '_> {
         Ok(())
     }
 
-    /// The raw per-pixel sums (layout in `gpu::layout`).
+    /// The per-pixel sums (layout in `gpu::layout`), with Σ f S and Σ W
+    /// formed from A and b (`layout::fill_derived`: the sample pass leaves
+    /// their slots at 0).
     pub fn sums(&self) -> Result<Vec<f32>> {
-        self.read(&self.sums, None)
+        let mut s = self.read(&self.sums, None)?;
+        if self.estimator != Estimator::Heuristic {
+            let counts: Vec<u32> = self.set.techniques.iter().map(|t| t.1).collect();
+            crate::gpu::layout::fill_derived(&mut s, sums_stride_aov(self.estimator, self.set.len(), self.settings.aov), &counts);
+        }
+        Ok(s)
     }
 
     /// Solve (optimal estimators) and read back [F.rgb, cond, α] per pixel.

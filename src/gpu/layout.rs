@@ -71,6 +71,27 @@ pub fn optimal_sums(pixel: &[f64], n: usize) -> crate::mis::optimal::OptimalSums
     o
 }
 
+/// Σ f S and Σ W of every pixel of `sums` (`stride` floats each), formed
+/// from its A and b: every record's weights have Σ_k n_k W_k = 1, so
+/// Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j (`counts`: n_k). The sample
+/// pass leaves these slots at 0 and the solve pass forms them the same way.
+pub fn fill_derived(sums: &mut [f32], stride: usize, counts: &[u32]) {
+    let n = counts.len();
+    for s in sums.chunks_exact_mut(stride) {
+        let mut fs = [0.0f64; 3];
+        for j in 0..n {
+            let b = b_index(n, j);
+            for c in 0..3 {
+                fs[c] += counts[j] as f64 * s[b + c] as f64;
+            }
+            s[SUM_W + j] = (0..n).map(|k| counts[k] as f64 * s[a_index(n, j, k)] as f64).sum::<f64>() as f32;
+        }
+        for c in 0..3 {
+            s[SUM_FS + c] = fs[c] as f32;
+        }
+    }
+}
+
 /// Floats per pixel in the solved buffer.
 pub fn solved_stride(n: usize) -> usize {
     4 + 3 * n
@@ -78,6 +99,47 @@ pub fn solved_stride(n: usize) -> usize {
 
 #[cfg(test)]
 mod tests {
+    /// Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j, for every pixel, from
+    /// records whose weights have Σ_k n_k W_k = 1.
+    #[test]
+    fn derived_sums_equal_the_record_sums() {
+        use super::*;
+        let counts = [1u32, 3];
+        let n = counts.len();
+        let stride = sums_stride(Estimator::Optimal, n);
+        let mut sums = vec![0.0f32; 2 * stride];
+        let (mut want_w, mut want_fs) = (vec![[0.0f64; 2]; 2], vec![[0.0f64; 3]; 2]);
+        for (px, recs) in [[(0.3, 1.0), (0.9, 0.5)], [(0.1, 2.0), (1.0, 0.0)]].iter().enumerate() {
+            let s = &mut sums[px * stride..(px + 1) * stride];
+            for &(w0, f) in recs {
+                // n_0 W_0 + n_1 W_1 = 1, f S = f.
+                let w = [w0, (1.0 - w0) / 3.0];
+                for j in 0..n {
+                    for k in j..n {
+                        s[a_index(n, j, k)] += (w[j] * w[k]) as f32;
+                    }
+                    for c in 0..3 {
+                        s[b_index(n, j) + c] += (f * (c + 1) as f64 * w[j]) as f32;
+                    }
+                    want_w[px][j] += w[j];
+                }
+                for c in 0..3 {
+                    want_fs[px][c] += f * (c + 1) as f64;
+                }
+            }
+        }
+        fill_derived(&mut sums, stride, &counts);
+        for px in 0..2 {
+            let o = optimal_sums(&sums[px * stride..].iter().map(|&v| v as f64).collect::<Vec<_>>(), n);
+            for j in 0..n {
+                assert!((o.sum_w[j] - want_w[px][j]).abs() < 1e-6, "pixel {px} W_{j}: {} vs {}", o.sum_w[j], want_w[px][j]);
+            }
+            for c in 0..3 {
+                assert!((o.sum_fs[c] - want_fs[px][c]).abs() < 1e-5, "pixel {px} fS[{c}]: {} vs {}", o.sum_fs[c], want_fs[px][c]);
+            }
+        }
+    }
+
     use super::*;
     #[test]
     fn packed_triangle_is_dense_and_disjoint() {
