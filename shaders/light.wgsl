@@ -87,7 +87,7 @@ fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
     let t = emitter_entry(first + j);
     var k = j;
     if (xt - f32(j) >= t.x) { k = bitcast<u32>(t.y); }
-    let tri = bitcast<u32>(emitter_entry(first + k).z);
+    let tri = emitter_triangle(first + k);
     let g = emitter_tri(tri);
     if (light_spherical(tech) && uses_spherical(tech, solid_angle(x, g))) {
         let p0 = g.p0;

@@ -144,7 +144,7 @@ impl BakedGeometry {
     }
 }
 
-/// `emitter_entry`, `emitter_tri` and `emitter_radiance`
+/// `emitter_entry`, `emitter_triangle`, `emitter_tri` and `emitter_radiance`
 /// (shaders/emitter_tri.wgsl) with the emitter table (`emitters`: a header
 /// per emitter and an alias entry per emitter triangle), the emitter
 /// triangles' records and their radiance as literals, and the count of
@@ -182,14 +182,17 @@ pub fn emitter_wgsl(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f
     }
     // The emitter table (headers, then alias entries: light.wgsl): one entry
     // per emitter triangle and one header per emitter, so it is small too.
-    let mut table = String::new();
+    let (mut table, mut triangle) = (String::new(), String::new());
     for (i, e) in emitters.iter().enumerate().skip(1) {
         table += &format!("    if (i == {i}u) {{ v = vec4f({}, {}, {}, {}); }}\n", literal(e[0]), literal(e[1]), literal(e[2]), literal(e[3]));
+        triangle += &format!("    if (i == {i}u) {{ v = {}u; }}\n", e[2].to_bits());
     }
+    let first_tri = emitters.first().map_or(0, |e| e[2].to_bits());
     let first = emitters.first().map_or("vec4f(0.0)".to_string(), |e| format!("vec4f({}, {}, {}, {})", literal(e[0]), literal(e[1]), literal(e[2]), literal(e[3])));
     let wgsl = format!(
         "// The emitter triangles' records and radiance, and the emitter table, as literals (src/gpu/baked.rs, `emitter_wgsl`).\n\
          fn emitter_entry(i: u32) -> vec4f {{\n    var v = {first};\n{table}    return v;\n}}\n\
+         fn emitter_triangle(i: u32) -> u32 {{\n    var v = {first_tri}u;\n{triangle}    return v;\n}}\n\
          fn emitter_tri(t: u32) -> Tri {{\n    var g = Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE);\n{records}    return g;\n}}\n\
          fn emitter_radiance(g: Tri, t: u32, bary: vec2f, front: bool) -> vec3f {{\n    var e = vec3f(0.0);\n{radiance}    return e;\n}}\n"
     );
@@ -459,6 +462,7 @@ mod tests {
         // The emitter table: one header, then one alias entry per triangle.
         assert_eq!(a.emitters.len(), 3);
         assert!(w.contains("fn emitter_entry(i: u32)") && w.contains("if (i == 2u)") && !w.contains("if (i == 3u)"), "{w}");
+        assert!(w.contains(&format!("if (i == 2u) {{ v = {}u; }}", a.emitters[2][2].to_bits())), "{w}");
         let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
         assert_eq!(b.key.emitters, 2);
         assert!(b.wgsl.contains(&w) && !b.wgsl.contains("return tri_at(t)"));
