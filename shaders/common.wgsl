@@ -125,11 +125,16 @@ override TECH_TAG_6: u32 = 99u;
 override TECH_TAG_7: u32 = 99u;
 // Some technique samples points by solid angle (else that code folds away).
 override HAS_SPHERICAL: bool = true;
+// Slot i of eight constants, by selects (a private array indexed by a
+// variable would live in per-lane scratch memory on software rasterisers).
+fn slot8(i: u32, c0: u32, c1: u32, c2: u32, c3: u32, c4: u32, c5: u32, c6: u32, c7: u32) -> u32 {
+    let lo = select(select(c2, c3, i == 3u), select(c0, c1, i == 1u), i < 2u);
+    let hi = select(select(c6, c7, i == 7u), select(c4, c5, i == 5u), i < 6u);
+    return select(hi, lo, i < 4u);
+}
 fn technique_tag(i: u32) -> u32 {
     if (N_TECHNIQUES == 0u || TECH_TAG_0 == ANY_TAG) { return params.tech[i / 4u][i % 4u]; }
-    let lo = select(select(TECH_TAG_2, TECH_TAG_3, i == 3u), select(TECH_TAG_0, TECH_TAG_1, i == 1u), i < 2u);
-    let hi = select(select(TECH_TAG_6, TECH_TAG_7, i == 7u), select(TECH_TAG_4, TECH_TAG_5, i == 5u), i < 6u);
-    return select(hi, lo, i < 4u);
+    return slot8(i, TECH_TAG_0, TECH_TAG_1, TECH_TAG_2, TECH_TAG_3, TECH_TAG_4, TECH_TAG_5, TECH_TAG_6, TECH_TAG_7);
 }
 // Samples per technique (n_k) fixed with the tags (0: read the parameters).
 override TECH_COUNT_0: u32 = 0u;
@@ -143,9 +148,7 @@ override TECH_COUNT_7: u32 = 0u;
 fn counts_fixed() -> bool { return N_TECHNIQUES > 0u && TECH_COUNT_0 != 0u; }
 fn technique_count(i: u32) -> u32 {
     if (!counts_fixed()) { return params.count[i / 4u][i % 4u]; }
-    let lo = select(select(TECH_COUNT_2, TECH_COUNT_3, i == 3u), select(TECH_COUNT_0, TECH_COUNT_1, i == 1u), i < 2u);
-    let hi = select(select(TECH_COUNT_6, TECH_COUNT_7, i == 7u), select(TECH_COUNT_4, TECH_COUNT_5, i == 5u), i < 6u);
-    return select(hi, lo, i < 4u);
+    return slot8(i, TECH_COUNT_0, TECH_COUNT_1, TECH_COUNT_2, TECH_COUNT_3, TECH_COUNT_4, TECH_COUNT_5, TECH_COUNT_6, TECH_COUNT_7);
 }
 
 fn pcg(v: u32) -> u32 {

@@ -94,13 +94,9 @@ impl<'a> Renderer<'a> {
         let sums = self.storage("sums", sums_bytes / 4)?;
         let solved = self.storage("solved", solved_bytes / 4)?;
         let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
-        let mut counts = [[0; 4]; 2];
-        for (k, (_, c)) in set.techniques.iter().enumerate() {
-            counts[k / 4][k % 4] = *c;
-        }
-        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32, counts };
-        let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
+        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32, counts: base.count };
+        let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let spi = spp_per_invocation(self.gpu.info.device_type);
         Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0, band_row: 0, spi })
     }
@@ -441,8 +437,7 @@ impl Progressive<'_, '_> {
     pub fn sums(&self) -> Result<Vec<f32>> {
         let mut s = self.read(&self.sums, None)?;
         if self.estimator != Estimator::Heuristic {
-            let counts: Vec<u32> = self.set.techniques.iter().map(|t| t.1).collect();
-            crate::gpu::layout::fill_derived(&mut s, sums_stride_aov(self.estimator, self.set.len(), self.settings.aov), &counts);
+            crate::gpu::layout::fill_derived(&mut s, sums_stride_aov(self.estimator, self.set.len(), self.settings.aov), &self.set.counts());
         }
         Ok(s)
     }

@@ -175,28 +175,39 @@ pub fn emitter_wgsl(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f
         if n > MAX_BAKED_EMITTER_TRIANGLES {
             return None;
         }
-        let v = |r: &[f32; 4]| format!("vec3f({}, {}, {})", literal(r[0]), literal(r[1]), literal(r[2]));
-        records += &format!("    if (t == {k}u) {{ g = Tri({}, {}, {}, {}u, {}, {emitter}u); }}\n", v(&t[0]), v(&t[1]), v(&t[2]), bits(t[0][3]), literal(t[1][3]));
+        records += &format!("    if (t == {k}u) {{ g = Tri({}, {}, {}, {}u, {}, {emitter}u); }}\n", vector(&t[0][..3]), vector(&t[1][..3]), vector(&t[2][..3]), bits(t[0][3]), literal(t[1][3]));
         let side = if m.mrsd[3] != 0.0 { String::new() } else { " && front".to_string() };
-        radiance += &format!("    if (t == {k}u{side}) {{ e = {}; }}\n", v(&m.emissive));
+        radiance += &format!("    if (t == {k}u{side}) {{ e = {}; }}\n", vector(&m.emissive[..3]));
     }
     // The emitter table (headers, then alias entries: light.wgsl): one entry
     // per emitter triangle and one header per emitter, so it is small too.
-    let (mut table, mut triangle) = (String::new(), String::new());
-    for (i, e) in emitters.iter().enumerate().skip(1) {
-        table += &format!("    if (i == {i}u) {{ v = vec4f({}, {}, {}, {}); }}\n", literal(e[0]), literal(e[1]), literal(e[2]), literal(e[3]));
-        triangle += &format!("    if (i == {i}u) {{ v = {}u; }}\n", e[2].to_bits());
-    }
-    let first_tri = emitters.first().map_or(0, |e| e[2].to_bits());
-    let first = emitters.first().map_or("vec4f(0.0)".to_string(), |e| format!("vec4f({}, {}, {}, {})", literal(e[0]), literal(e[1]), literal(e[2]), literal(e[3])));
+    let entries: Vec<String> = emitters.iter().map(|e| vector(e)).collect();
+    let triangles: Vec<String> = emitters.iter().map(|e| format!("{}u", e[2].to_bits())).collect();
     let wgsl = format!(
-        "// The emitter triangles' records and radiance, and the emitter table, as literals (src/gpu/baked.rs, `emitter_wgsl`).\n\
-         fn emitter_entry(i: u32) -> vec4f {{\n    var v = {first};\n{table}    return v;\n}}\n\
-         fn emitter_triangle(i: u32) -> u32 {{\n    var v = {first_tri}u;\n{triangle}    return v;\n}}\n\
+        "// The emitter triangles' records and radiance, and the emitter table, as literals (src/gpu/baked.rs, `emitter_wgsl`).\n{}{}\
          fn emitter_tri(t: u32) -> Tri {{\n    var g = Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE);\n{records}    return g;\n}}\n\
-         fn emitter_radiance(g: Tri, t: u32, bary: vec2f, front: bool) -> vec3f {{\n    var e = vec3f(0.0);\n{radiance}    return e;\n}}\n"
+         fn emitter_radiance(g: Tri, t: u32, bary: vec2f, front: bool) -> vec3f {{\n    var e = vec3f(0.0);\n{radiance}    return e;\n}}\n",
+        select_chain("emitter_entry", "i", "vec4f", &entries),
+        select_chain("emitter_triangle", "i", "u32", &triangles)
     );
     Some((wgsl, n as u32))
+}
+
+/// `fn NAME(ARG: u32) -> TY` returning `values[ARG]`: the first value,
+/// replaced by one compare and blend per further one (indices past the end
+/// give the first; no values give the zero value).
+fn select_chain(name: &str, arg: &str, ty: &str, values: &[String]) -> String {
+    let zero = format!("{ty}()");
+    let mut w = format!("fn {name}({arg}: u32) -> {ty} {{\n    var v = {};\n", values.first().unwrap_or(&zero));
+    for (k, v) in values.iter().enumerate().skip(1) {
+        w += &format!("    if ({arg} == {k}u) {{ v = {v}; }}\n");
+    }
+    w + "    return v;\n}\n"
+}
+
+/// `vec3f(…)` or `vec4f(…)` of these components, each with exactly its bits.
+fn vector(c: &[f32]) -> String {
+    format!("vec{}f({})", c.len(), c.iter().map(|&x| literal(x)).collect::<Vec<_>>().join(", "))
 }
 
 /// `material_base`, `material_mrsd` and `material_emissive`
@@ -208,20 +219,12 @@ pub fn material_wgsl(materials: &[MaterialGpu]) -> Option<String> {
     if materials.is_empty() || materials.len() > MAX_BAKED_MATERIALS {
         return None;
     }
-    let v3 = |r: &[f32; 4]| format!("vec3f({}, {}, {})", literal(r[0]), literal(r[1]), literal(r[2]));
-    let v4 = |r: &[f32; 4]| format!("vec4f({}, {}, {}, {})", literal(r[0]), literal(r[1]), literal(r[2]), literal(r[3]));
-    let field = |name: &str, ty: &str, f: &dyn Fn(&MaterialGpu) -> String| {
-        let mut w = format!("fn {name}(mi: u32) -> {ty} {{\n    var v = {};\n", f(&materials[0]));
-        for (k, m) in materials.iter().enumerate().skip(1) {
-            w += &format!("    if (mi == {k}u) {{ v = {}; }}\n", f(m));
-        }
-        w + "    return v;\n}\n"
-    };
+    let field = |name: &str, ty: &str, f: &dyn Fn(&MaterialGpu) -> String| select_chain(name, "mi", ty, &materials.iter().map(f).collect::<Vec<_>>());
     Some(format!(
         "// Every material's fields as literals (src/gpu/baked.rs, `material_wgsl`).\n{}{}{}",
-        field("material_base", "vec3f", &|m| v3(&m.base_color)),
-        field("material_mrsd", "vec4f", &|m| v4(&m.mrsd)),
-        field("material_emissive", "vec3f", &|m| v3(&m.emissive))
+        field("material_base", "vec3f", &|m| vector(&m.base_color[..3])),
+        field("material_mrsd", "vec4f", &|m| vector(&m.mrsd)),
+        field("material_emissive", "vec3f", &|m| vector(&m.emissive[..3]))
     ))
 }
 

@@ -75,16 +75,16 @@ pub fn optimal_sums(pixel: &[f64], n: usize) -> crate::mis::optimal::OptimalSums
 /// from its A and b: every record's weights have Σ_k n_k W_k = 1, so
 /// Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j (`counts`: n_k). The sample
 /// pass leaves these slots at 0 and the solve pass forms them the same way.
-pub fn fill_derived(sums: &mut [f32], stride: usize, counts: &[u32]) {
+pub fn fill_derived(sums: &mut [f32], stride: usize, counts: &[f64]) {
     let n = counts.len();
     for s in sums.chunks_exact_mut(stride) {
         let mut fs = [0.0f64; 3];
         for j in 0..n {
             let b = b_index(n, j);
             for c in 0..3 {
-                fs[c] += counts[j] as f64 * s[b + c] as f64;
+                fs[c] += counts[j] * s[b + c] as f64;
             }
-            s[SUM_W + j] = (0..n).map(|k| counts[k] as f64 * s[a_index(n, j, k)] as f64).sum::<f64>() as f32;
+            s[SUM_W + j] = (0..n).map(|k| counts[k] * s[a_index(n, j, k)] as f64).sum::<f64>() as f32;
         }
         for c in 0..3 {
             s[SUM_FS + c] = fs[c] as f32;
@@ -104,7 +104,7 @@ mod tests {
     #[test]
     fn derived_sums_equal_the_record_sums() {
         use super::*;
-        let counts = [1u32, 3];
+        let counts = [1.0, 3.0];
         let n = counts.len();
         let stride = sums_stride(Estimator::Optimal, n);
         let mut sums = vec![0.0f32; 2 * stride];

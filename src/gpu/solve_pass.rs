@@ -14,8 +14,9 @@ pub struct SolveParams {
     pub height: u32,
     pub n: u32,
     pub stride: u32,
-    /// Samples per technique n_k (Σ W and Σ f S are formed from A and b).
-    pub counts: [[u32; 4]; 2],
+    /// Samples per technique n_k (Σ W and Σ f S are formed from A and b),
+    /// as the sample pass's `Params::count`.
+    pub counts: [u32; crate::mis::MAX_TECHNIQUES],
 }
 
 /// The solve pass of a device: one shader module, one pipeline per technique
