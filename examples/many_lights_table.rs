@@ -21,11 +21,19 @@ fn main() -> anyhow::Result<()> {
     use Selection::*;
     let default_set = vec![(Technique::Bsdf, 1), (Technique::Light(Trained), 1), (Technique::Light(Uniform), 1)];
     let baseline = vec![(Technique::Bsdf, 1), (Technique::Light(Uniform), 1)];
-    let mut rows: Vec<(String, Method, Vec<(Technique, u32)>, u32)> = vec![];
+    // (label, method, techniques, spp factor)
+    type Row = (String, Method, Vec<(Technique, u32)>, u32);
+    let mut rows: Vec<Row> = vec![];
     for t in [Technique::Bsdf, Technique::Light(Trained), Technique::Light(Uniform)] {
         rows.push((format!("{} alone", t.name()), Method::Single(t), default_set.clone(), 1));
     }
-    for (name, m, k) in [("balance", Method::Balance, 1), ("power", Method::Power, 1), ("optimal", Method::Optimal, 1), ("optimal-progressive K=1", Method::OptimalProgressive, 1), ("optimal-progressive K=10", Method::OptimalProgressive, 10)] {
+    for (name, m, k) in [
+        ("balance", Method::Balance, 1),
+        ("power", Method::Power, 1),
+        ("optimal", Method::Optimal, 1),
+        ("optimal-progressive K=1", Method::OptimalProgressive, 1),
+        ("optimal-progressive K=10", Method::OptimalProgressive, 10),
+    ] {
         rows.push((name.to_string(), m, default_set.clone(), k));
     }
     rows.push(("baseline: power, bsdf+light-uniform".into(), Method::Power, baseline, 1));

@@ -17,7 +17,7 @@ fn main() -> anyhow::Result<()> {
     let spp: u32 = a.get(2).map_or(Ok(64), |s| s.parse())?;
     let scene = match a.get(3).map(|s| s.as_str()) {
         Some("ml") => Scene::many_lights(),
-        Some(f) if f.ends_with(".gltf") => omis::cli::load_scene(Some(std::path::Path::new(f)))?,
+        Some(f) if f.ends_with(".gltf") => omis::scene::Scene::load(Some(std::path::Path::new(f)))?,
         _ => Scene::cornell(),
     };
     let pairs: usize = a.get(4).map_or(Ok(8), |s| s.parse())?;
@@ -25,7 +25,8 @@ fn main() -> anyhow::Result<()> {
     let gpu = GpuContext::new(&AdapterChoice::default())?;
     let pl = Pipelines::new(&gpu)?;
     let r = Renderer::new(&gpu, &pl, &scene)?;
-    let settings = |m: Method, seed: u32| Settings { seed, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
+    let settings =
+        |m: Method, seed: u32| Settings { seed, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
     // (wall, CPU, wall of the image alone) seconds of one render.
     let time = |m: Method, seed: u32| -> anyhow::Result<(f64, f64, f64)> {
         let mut p = r.start(&settings(m, seed))?;

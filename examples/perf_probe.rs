@@ -10,10 +10,14 @@ fn main() -> anyhow::Result<()> {
     let spp: u32 = a[2].parse()?;
     let scene = match a.get(3).map(|s| s.as_str()) {
         Some("ml") => Scene::many_lights(),
-        Some(f) if f.ends_with(".gltf") => omis::cli::load_scene(Some(std::path::Path::new(f)))?,
+        Some(f) if f.ends_with(".gltf") => omis::scene::Scene::load(Some(std::path::Path::new(f)))?,
         _ => Scene::cornell(),
     };
-    let m = match a.get(4).map(|s| s.as_str()) { Some("optimal") => Method::Optimal, Some("balance") => Method::Balance, _ => Method::Power };
+    let m = match a.get(4).map(|s| s.as_str()) {
+        Some("optimal") => Method::Optimal,
+        Some("balance") => Method::Balance,
+        _ => Method::Power,
+    };
     let gpu = GpuContext::new(&AdapterChoice::default())?;
     let pl = Pipelines::new(&gpu)?;
     let r = Renderer::new(&gpu, &pl, &scene)?;

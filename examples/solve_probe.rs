@@ -11,11 +11,28 @@ fn main() -> anyhow::Result<()> {
     let n: usize = a[2].parse()?;
     let general = a.get(3).map(|s| s == "general").unwrap_or(false);
     let gpu = GpuContext::new(&AdapterChoice::default())?;
-    let sample = SamplePass::new(&gpu, omis::gpu::AtomicMode::best(&gpu))?;
+    let sample = SamplePass::new(&gpu, omis::gpu::AtomicMode::best(gpu.features))?;
     let pl = Pipelines { sample, solve: SolvePass::with_options(&gpu, false, !general)? };
     let scene = Scene::many_lights();
     let r = Renderer::new(&gpu, &pl, &scene)?;
-    let techs = omis::settings::resolve_techniques(None, Some(&["bsdf", "light-uniform", "light-power", "light-trained", "light-nomax", "light-uniform:solid-angle", "light-power:solid-angle", "light-trained:solid-angle"][..n].join(",")), None, scene.emitters.len())?;
+    let techs = omis::settings::resolve_techniques(
+        None,
+        Some(
+            &[
+                "bsdf",
+                "light-uniform",
+                "light-power",
+                "light-trained",
+                "light-nomax",
+                "light-uniform:solid-angle",
+                "light-power:solid-angle",
+                "light-trained:solid-angle",
+            ][..n]
+                .join(","),
+        ),
+        None,
+        scene.emitters.len(),
+    )?;
     let s = Settings { seed: 1, samples: techs, ..Settings::new(size, size, 8, Method::Optimal) };
     let mut p = r.start(&s)?;
     p.enable_gpu_timing();

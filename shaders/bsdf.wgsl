@@ -2,7 +2,7 @@
 // (see there for the equations). Pdfs are in solid angle. The specular (GGX)
 // lobe lives in ggx.wgsl; scenes without one compose ggx_none.wgsl instead.
 
-const ALPHA_MIN: f32 = 1e-4;
+// ALPHA_MIN: the generated prelude (mis::bsdf::ALPHA_MIN).
 
 struct Bsdf {
     base_color: vec3f,

@@ -1,7 +1,7 @@
 // Stack traversal of the depth-first BVH (src/bvh.rs): ordered closest hit for
 // camera and BSDF rays, any-hit early exit for shadow rays.
 
-const STACK_SIZE: u32 = 50u;
+// STACK_SIZE (the generated prelude) is the CPU traversal's: bvh::MAX_DEPTH + 2.
 
 struct Hit {
     t: f32,
@@ -113,37 +113,4 @@ fn descend(start: u32, o: vec3f, inv: vec3f, tmax: f32, sp: ptr<function, u32>) 
         }
     }
     return Leaf(node, first, e >> 24u);
-}
-
-// Closest hit (any == false) or any hit (any == true) in (0, tmax).
-// "While-while" (Aila & Laine 2009): descend interior nodes until every lane
-// stands at a leaf or is done, then test the leaves' triangles. Software
-// rasterisers run every branch under a mask and every loop body at least once,
-// so mixing leaf and interior work in one loop pays a triangle test per
-// interior node.
-fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
-    var hit = Hit(tmax, NONE, vec2f(0.0));
-    // 1/d finite (a zero component becomes 1e-30): no 0 · ∞ = NaN in `slab`.
-    let inv = 1.0 / select(d, vec3f(1e-30), abs(d) < vec3f(1e-30));
-    var sp = 0u;
-    var leaf = descend(0u, o, inv, hit.t, &sp);
-    loop {
-        if (leaf.node != NONE) {
-            var i = leaf.first;
-            loop {
-                let r = intersect_triangle(i, o, d, hit.t);
-                if (r.x > 0.0) { hit = Hit(r.x, i, r.yz); }
-                i++;
-                if (i >= leaf.first + leaf.count) { break; }
-            }
-            if ((any && hit.tri != NONE) || sp == 0u) {
-                leaf.node = NONE;
-            } else {
-                sp--;
-                leaf = descend(trace_stack[sp], o, inv, hit.t, &sp);
-            }
-        }
-        if (leaf.node == NONE) { break; }
-    }
-    return hit;
 }

@@ -10,33 +10,21 @@ override HAS_GGX: bool = true;
 override HAS_TEXTURES: bool = true;
 override HAS_OPTIMAL: bool = true;
 override HAS_AOV: bool = true;
-// Estimator fixed at pipeline build (EST_*), or ANY_ESTIMATOR: read the parameters.
-const ANY_ESTIMATOR: u32 = 99u;
-override FIXED_ESTIMATOR: u32 = 99u;
-fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY_ESTIMATOR); }
-// The heuristic (WEIGHT_*) fixed at pipeline build, or 99: read the parameters.
-override FIXED_WEIGHTING: u32 = 99u;
-fn weighting() -> u32 { return select(params.weighting, FIXED_WEIGHTING, FIXED_WEIGHTING != 99u); }
+// Estimator fixed at pipeline build (EST_*), or ANY: read the parameters.
+override FIXED_ESTIMATOR: u32 = ANY;
+fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY); }
+// The heuristic (WEIGHT_*) fixed at pipeline build, or ANY: read the parameters.
+override FIXED_WEIGHTING: u32 = ANY;
+fn weighting() -> u32 { return select(params.weighting, FIXED_WEIGHTING, FIXED_WEIGHTING != ANY); }
 // The optimal-MIS sums are accumulated (direct or progressive estimator).
 fn optimal_sums() -> bool { return HAS_OPTIMAL && estimator() != EST_HEURISTIC; }
 // New samples are weighted with the last solve's α.
 fn progressive() -> bool { return HAS_OPTIMAL && estimator() == EST_PROGRESSIVE; }
 // Number of techniques when fixed at pipeline build (loops unroll), 0 = any.
 override N_TECHNIQUES: u32 = 0u;
-const MAX_TECHNIQUES: u32 = 8u;
-const NONE: u32 = 0xffffffffu;
-// Technique tags: 0 BSDF, 1 + SEL_* a light technique.
-const TECH_BSDF: u32 = 0u;
-const SEL_POWER: u32 = 0u;
-const SEL_UNIFORM: u32 = 1u;
-const SEL_TRAINED: u32 = 2u;
-const SEL_NOMAX: u32 = 3u;
-const WEIGHT_BALANCE: u32 = 0u;
-const WEIGHT_POWER: u32 = 1u;
-// Estimators (src/settings.rs Method).
-const EST_HEURISTIC: u32 = 0u;
-const EST_OPTIMAL: u32 = 1u;
-const EST_PROGRESSIVE: u32 = 2u;
+// MAX_TECHNIQUES, NONE, ANY, the technique tags (TECH_BSDF; a light
+// technique is 1 + SEL_*, + 4 from SOLID_ANGLE_TAGS on), WEIGHT_* and EST_*
+// come from the generated prelude (src/gpu/wgsl_prelude.rs).
 
 struct Params {
     width: u32,
@@ -98,31 +86,20 @@ struct Material {
 }
 
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> nodes: array<BvhNode>;
-// Per triangle 3 × vec4: (p0, material), (e1, pmf in its emitter), (e2, emitter).
-@group(0) @binding(2) var<storage, read> tris: array<vec4f>;
-// Per triangle 2 × vec4: (uv0, uv1), (uv2, -, -).
-@group(0) @binding(3) var<storage, read> tri_uv: array<vec4f>;
-@group(0) @binding(4) var<storage, read> materials: array<Material>;
-// E headers (first entry, triangle count), then per emitter its triangles'
-// alias table (q, alias (local), triangle, pmf in emitter).
-@group(0) @binding(5) var<storage, read> emitters: array<vec4f>;
-// (texel offset, width, height, srgb) per texture.
-@group(0) @binding(6) var<storage, read> tex_info: array<vec4u>;
-@group(0) @binding(7) var<storage, read> texels: array<u32>;
+// The scene's bindings 1–7 and 10 (storage, or uniform arrays on CPU
+// adapters) are generated: src/gpu/sample_pass.rs `scene_bindings_wgsl`.
 
 fn n_tech() -> u32 { return select(params.n_techniques, N_TECHNIQUES, N_TECHNIQUES > 0u); }
-// Technique tags fixed at pipeline build with N_TECHNIQUES (ANY_TAG: read
-// the parameters): technique_tag(k) of a loop constant k is a constant.
-const ANY_TAG: u32 = 99u;
-override TECH_TAG_0: u32 = 99u;
-override TECH_TAG_1: u32 = 99u;
-override TECH_TAG_2: u32 = 99u;
-override TECH_TAG_3: u32 = 99u;
-override TECH_TAG_4: u32 = 99u;
-override TECH_TAG_5: u32 = 99u;
-override TECH_TAG_6: u32 = 99u;
-override TECH_TAG_7: u32 = 99u;
+// Technique tags fixed at pipeline build with N_TECHNIQUES (ANY: read the
+// parameters): technique_tag(k) of a loop constant k is a constant.
+override TECH_TAG_0: u32 = ANY;
+override TECH_TAG_1: u32 = ANY;
+override TECH_TAG_2: u32 = ANY;
+override TECH_TAG_3: u32 = ANY;
+override TECH_TAG_4: u32 = ANY;
+override TECH_TAG_5: u32 = ANY;
+override TECH_TAG_6: u32 = ANY;
+override TECH_TAG_7: u32 = ANY;
 // Some technique samples points by solid angle (else that code folds away).
 override HAS_SPHERICAL: bool = true;
 // Slot i of eight constants, by selects (a private array indexed by a
@@ -133,7 +110,7 @@ fn slot8(i: u32, c0: u32, c1: u32, c2: u32, c3: u32, c4: u32, c5: u32, c6: u32, 
     return select(hi, lo, i < 4u);
 }
 fn technique_tag(i: u32) -> u32 {
-    if (N_TECHNIQUES == 0u || TECH_TAG_0 == ANY_TAG) { return params.tech[i / 4u][i % 4u]; }
+    if (N_TECHNIQUES == 0u || TECH_TAG_0 == ANY) { return params.tech[i / 4u][i % 4u]; }
     return slot8(i, TECH_TAG_0, TECH_TAG_1, TECH_TAG_2, TECH_TAG_3, TECH_TAG_4, TECH_TAG_5, TECH_TAG_6, TECH_TAG_7);
 }
 // Samples per technique (n_k) fixed with the tags (0: read the parameters).

@@ -2,8 +2,7 @@
 // src/gpu/layout.rs): estimate RGB, M, then for the optimal estimators
 // Σ f S (3), Σ W (N), A (upper triangle, N(N+1)/2, row-major), b (3N).
 
-const SUM_FS: u32 = 4u;
-const SUM_W: u32 = 7u;
+// SUM_COUNT, SUM_FS, SUM_W and SOLVED_COND: the generated prelude.
 
 // Offset of A_jk (j ≤ k) for N = n techniques.
 fn sums_a_index(n: u32, j: u32, k: u32) -> u32 {

@@ -2,14 +2,12 @@
 // trained cell, NoMax cell), a triangle in it ∝ area × radiance, a uniform
 // point on it (by area, or in its solid angle: Arvo 1995). Twin of
 // src/mis/light.rs:  p(ω) = P_sel(e | x) · P(t | e) / A · d² / |cos θ_l|,
-// or P_sel · P(t | e) / Ω with solid-angle sampling where Ω ∈ [3e-4, 6.22].
-// `tech` is the technique tag: selection (tag − 1) & 3, solid angle tag ≥ 5.
-
-const MIN_SPHERICAL: f32 = 3e-4;
-const MAX_SPHERICAL: f32 = 6.22;
+// or P_sel · P(t | e) / Ω with solid-angle sampling where Ω ∈ [MIN_SPHERICAL, MAX_SPHERICAL].
+// `tech` is the technique tag: selection (tag − 1) & 3, solid angle from SOLID_ANGLE_TAGS on
+// (MIN_SPHERICAL, MAX_SPHERICAL: the generated prelude).
 
 fn light_selection(tech: u32) -> u32 { return (tech - 1u) & 3u; }
-fn light_spherical(tech: u32) -> bool { return HAS_SPHERICAL && tech >= 5u; }
+fn light_spherical(tech: u32) -> bool { return HAS_SPHERICAL && tech >= SOLID_ANGLE_TAGS; }
 
 // Solid angle of triangle `tri` seen from x (Van Oosterom & Strackee).
 fn solid_angle(x: vec3f, g: Tri) -> f32 {

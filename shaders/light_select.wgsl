@@ -1,8 +1,8 @@
 // Emitter selection for scenes with several emitters: the power, uniform,
 // trained (per grid cell) and NoMax distributions of src/scene/selection.rs.
 
-// Selection distributions over emitters, E entries each: (q, alias, pmf, -).
-@group(0) @binding(10) var<storage, read> selection: array<vec4f>;
+// `selection` (binding 10): the distributions over emitters, E entries each:
+// (q, alias, pmf, -).
 
 fn grid_cell(x: vec3f) -> u32 {
     let c = floor((x - params.grid_min) * params.grid_inv_cell);

@@ -12,9 +12,9 @@
 // weights new samples with it).
 @group(0) @binding(9) var<storage, read> solved: array<f32>;
 
-fn solved_stride() -> u32 { return 4u + 3u * n_tech(); }
+fn solved_stride() -> u32 { return SOLVED_COND + 1u + 3u * n_tech(); }
 fn alpha_at(pixel: u32, k: u32) -> vec3f {
-    let o = pixel * solved_stride() + 4u + 3u * k;
+    let o = pixel * solved_stride() + SOLVED_COND + 1u + 3u * k;
     return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
 }
 // Index of A_jk (j ≤ k) in the packed upper triangle.
@@ -395,5 +395,5 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);
     sum_add(base + 2u, sum.z);
-    sum_add(base + 3u, f32(params.spp));
+    sum_add(base + SUM_COUNT, f32(params.spp));
 }

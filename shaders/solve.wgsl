@@ -4,21 +4,13 @@
 // Jacobi scaling, cyclic Jacobi eigen-decomposition, pseudo-inverse keeping
 // λ > EIGEN_REL_TOL·λ_max; non-finite input or output → α = 0 (balance).
 
-// The solve's float type: f32 (portable default) or f64 where the adapter
-// has SHADER_F64 (src/gpu/solve_pass.rs swaps this line).
-alias real = f32;
-
-const EIGEN_REL_TOL: real = 1e-5;
-// α is fitted only once a pixel has this many camera samples per technique;
-// before, the direct estimator would fit α to a handful of samples (biased,
-// wildly noisy at 1 spp) and the balance estimate (α = 0) is used.
-const MIN_SAMPLES_PER_TECHNIQUE: real = 4.0;
-const JACOBI_SWEEPS: u32 = 12u;
-// A rotation is skipped when |m_pq| ≤ JACOBI_TOL·sqrt(|m_pp m_qq|): relative
-// to the diagonal it would move the eigenvalues by less than `real` rounds
-// (Rutishauser's test); a sweep without a rotation ends the iteration. The
-// unit roundoff of f32 (solve_pass.rs puts f64's in the f64 solve).
-const JACOBI_TOL: real = 1.1920929e-7;
+// The generated prelude (src/gpu/wgsl_prelude.rs) declares the float type
+// `real` (f32, portable default, or f64 where the adapter has SHADER_F64) and
+// the constants of src/mis/optimal.rs: EIGEN_REL_TOL; MIN_SAMPLES_PER_TECHNIQUE
+// (α is fitted only once a pixel has this many camera samples per technique;
+// before, the balance estimate α = 0 is used); JACOBI_SWEEPS; JACOBI_TOL (a
+// rotation is skipped when |m_pq| ≤ JACOBI_TOL·sqrt(|m_pp m_qq|), Rutishauser's
+// test: the unit roundoff of `real`).
 
 // N fixed when the pipeline is built (0: read from SolveParams). With N fixed,
 // every loop over techniques has constant bounds (`for q = 0..N` with
@@ -51,7 +43,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     let n = select(sp.n, N_FIXED, N_FIXED > 0u);
     let base = pixel * sp.stride;
     let out = pixel * (4u + 3u * n);
-    let count = real(sums[base + 3u]);
+    let count = real(sums[base + SUM_COUNT]);
     var m: array<real, 64>;
     var v: array<real, 64>;
     var d: array<real, 8>;
@@ -176,10 +168,11 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     solved[out] = f32(f.x);
     solved[out + 1u] = f32(f.y);
     solved[out + 2u] = f32(f.z);
-    solved[out + 3u] = f32(min(cond, real(3.0e38)));
+    solved[out + SOLVED_COND] = f32(min(cond, real(3.0e38)));
     for (var j = 0u; j < n; j++) {
-        solved[out + 4u + 3u * j] = f32(alpha[j].x);
-        solved[out + 5u + 3u * j] = f32(alpha[j].y);
-        solved[out + 6u + 3u * j] = f32(alpha[j].z);
+        let a = out + SOLVED_COND + 1u + 3u * j;
+        solved[a] = f32(alpha[j].x);
+        solved[a + 1u] = f32(alpha[j].y);
+        solved[a + 2u] = f32(alpha[j].z);
     }
 }

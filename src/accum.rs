@@ -11,11 +11,13 @@
 //! f64 so that merged files add without further rounding (the GPU sums are
 //! f32; an f64 file costs 2× the size of an f32 one and keeps merges exact).
 
-use crate::gpu::layout::{solved_stride, sums_stride_aov, technique_image_index, weight_stats_index};
+use crate::gpu::layout::{solved_alpha_index, solved_stride, sums_stride_aov, technique_image_index, weight_stats_index, SOLVED_COND, SUM_COUNT};
 use crate::mis::optimal::{OptimalSums, Solution};
 use crate::mis::TechniqueSet;
-use crate::render::Image;
 use crate::settings::{parse_samples, Estimator, Method, Settings};
+use crate::util::color::LUMINANCE;
+use crate::util::hash::Fnv1a;
+use crate::util::image::Image;
 use anyhow::{anyhow, bail, Context, Result};
 use glam::DVec3;
 use serde_json::json;
@@ -44,15 +46,6 @@ pub struct Accumulators {
     pub header: AccumHeader,
     pub data: Vec<f64>,
 }
-
-fn fnv1a(bytes: &[u8], mut h: u64) -> u64 {
-    for &b in bytes {
-        h ^= b as u64;
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
-}
-const FNV_OFFSET: u64 = 0xcbf29ce484222325;
 
 impl AccumHeader {
     pub fn new(scene: &crate::scene::Scene, s: &Settings, set: &TechniqueSet) -> AccumHeader {
@@ -118,7 +111,9 @@ impl Accumulators {
         for v in &self.data {
             out.extend_from_slice(&v.to_le_bytes());
         }
-        let sum = fnv1a(&out[8..], FNV_OFFSET);
+        let mut h = Fnv1a::new();
+        h.eat(&out[8..]);
+        let sum = h.finish();
         out.extend_from_slice(&sum.to_le_bytes());
         std::fs::write(path, out).with_context(|| format!("cannot write {}", path.display()))
     }
@@ -129,9 +124,7 @@ impl Accumulators {
     }
 
     fn parse(b: &[u8]) -> Result<Accumulators> {
-        let u64_at = |o: usize| -> Result<u64> {
-            b.get(o..o + 8).map(|s| u64::from_le_bytes(s.try_into().unwrap())).ok_or_else(|| anyhow!("truncated"))
-        };
+        let u64_at = |o: usize| -> Result<u64> { b.get(o..o + 8).map(|s| u64::from_le_bytes(s.try_into().unwrap())).ok_or_else(|| anyhow!("truncated")) };
         if b.len() < 8 || &b[..8] != MAGIC {
             bail!("wrong magic");
         }
@@ -144,7 +137,9 @@ impl Accumulators {
         if d_end + 8 != b.len() {
             bail!("trailing bytes");
         }
-        if fnv1a(&b[8..d_end], FNV_OFFSET) != u64_at(d_end)? {
+        let mut h = Fnv1a::new();
+        h.eat(&b[8..d_end]);
+        if h.finish() != u64_at(d_end)? {
             bail!("checksum mismatch (corrupted)");
         }
         if n != header.width as usize * header.height as usize * header.stride {
@@ -164,11 +159,9 @@ impl Accumulators {
         }
         for p in it {
             let (a, b) = (&acc.header, &p.header);
-            for (what, x, y) in [
-                ("scene", &a.scene_hash, &b.scene_hash),
-                ("method", &a.method, &b.method),
-                ("techniques/allocation", &a.techniques, &b.techniques),
-            ] {
+            for (what, x, y) in
+                [("scene", &a.scene_hash, &b.scene_hash), ("method", &a.method, &b.method), ("techniques/allocation", &a.techniques, &b.techniques)]
+            {
                 if x != y {
                     bail!("cannot merge: {what} differs ({x} vs {y})");
                 }
@@ -232,10 +225,10 @@ impl Accumulators {
         for (p, s) in sols.iter().enumerate() {
             let Some(s) = s else { return Ok(Vec::new()) };
             let o = &mut solved[p * solved_stride(n)..];
-            o[3] = if s.cond.is_finite() { s.cond } else { 3.0e38 };
+            o[SOLVED_COND] = if s.cond.is_finite() { s.cond } else { 3.0e38 };
             for j in 0..n {
                 for c in 0..3 {
-                    o[4 + 3 * j + c] = s.alpha[j][c];
+                    o[solved_alpha_index(j) + c] = s.alpha[j][c];
                 }
             }
         }
@@ -253,16 +246,16 @@ pub fn aov_layers(set: &TechniqueSet, px: usize, solved: &[f64], sums: Option<(&
     let mut out = Vec::new();
     for (i, (t, _)) in set.techniques.iter().enumerate() {
         for (c, ch) in ["R", "G", "B"].iter().enumerate() {
-            out.push((format!("alpha.{}.{ch}", t.name()), (0..px).map(|p| fin(solved[p * ss + 4 + 3 * i + c])).collect()));
+            out.push((format!("alpha.{}.{ch}", t.name()), (0..px).map(|p| fin(solved[p * ss + solved_alpha_index(i) + c])).collect()));
         }
     }
-    out.push(("cond.Y".to_string(), (0..px).map(|p| solved[p * ss + 3] as f32).collect()));
+    out.push(("cond.Y".to_string(), (0..px).map(|p| solved[p * ss + SOLVED_COND] as f32).collect()));
     let Some((sums, st)) = sums else { return out };
-    let lum = [0.2126, 0.7152, 0.0722];
-    let alpha_l = |p: usize, k: usize| (0..3).map(|c| lum[c] * solved[p * ss + 4 + 3 * k + c]).sum::<f64>();
+    let lum = LUMINANCE;
+    let alpha_l = |p: usize, k: usize| (0..3).map(|c| lum[c] * solved[p * ss + solved_alpha_index(k) + c]).sum::<f64>();
     for (i, (t, _)) in set.techniques.iter().enumerate() {
         for (c, ch) in ["R", "G", "B"].iter().enumerate() {
-            let v = (0..px).map(|p| fin(sums[p * st + technique_image_index(n, i) + c] / sums[p * st + 3].max(1.0))).collect();
+            let v = (0..px).map(|p| fin(sums[p * st + technique_image_index(n, i) + c] / sums[p * st + SUM_COUNT].max(1.0))).collect();
             out.push((format!("technique.{}.{ch}", t.name()), v));
         }
         let v = (0..px)

@@ -7,10 +7,10 @@
 //! and its right child is `left_first`; a leaf (`count > 0`) holds triangles
 //! `left_first .. left_first + count` of the BVH-ordered triangle array.
 
+use crate::util::geometry::{intersect_triangle, Aabb, Triangle};
+use glam::{DVec3, Vec3};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
-use crate::scene::{Aabb, Triangle};
-use glam::{DVec3, Vec3};
 
 /// One 32-byte node (the GPU reads it with quantised child boxes:
 /// `gpu::compact_bvh`).
@@ -87,7 +87,11 @@ impl Bvh {
             .iter()
             .map(|n| {
                 let a = n.aabb().half_area() / root;
-                if n.is_leaf() { a * n.count as f32 } else { a * TRAVERSAL_COST }
+                if n.is_leaf() {
+                    a * n.count as f32
+                } else {
+                    a * TRAVERSAL_COST
+                }
             })
             .sum()
     }
@@ -162,10 +166,13 @@ fn slab(n: &BvhNode, o: DVec3, inv: DVec3, tmax: f64) -> Option<f64> {
     let t0 = lo.min(hi).max_element().max(0.0);
     let t1 = lo.max(hi).min_element().min(tmax);
     // NaN (0 · ∞ on a box face) compares false: treat as a hit to stay conservative.
-    if t0 <= t1 * (1.0 + 1e-9) || t0.is_nan() || t1.is_nan() { Some(t0) } else { None }
+    if t0 <= t1 * (1.0 + 1e-9) || t0.is_nan() || t1.is_nan() {
+        Some(t0)
+    } else {
+        None
+    }
 }
 
-/// Möller–Trumbore, two-sided. Returns (t, u, v) with t ∈ (0, tmax).
 static CLOSEST_RAYS: AtomicU64 = AtomicU64::new(0);
 static SHADOW_RAYS: AtomicU64 = AtomicU64::new(0);
 
@@ -197,30 +204,6 @@ pub fn flush_ray_counts() {
 pub fn ray_counters() -> (u64, u64) {
     flush_ray_counts();
     (CLOSEST_RAYS.load(Ordering::Relaxed), SHADOW_RAYS.load(Ordering::Relaxed))
-}
-
-pub fn intersect_triangle(tri: &Triangle, o: DVec3, d: DVec3, tmax: f64) -> Option<(f64, f64, f64)> {
-    let p0 = tri.p[0].as_dvec3();
-    let e1 = tri.p[1].as_dvec3() - p0;
-    let e2 = tri.p[2].as_dvec3() - p0;
-    let pv = d.cross(e2);
-    let det = e1.dot(pv);
-    if det == 0.0 {
-        return None;
-    }
-    let inv_det = 1.0 / det;
-    let tv = o - p0;
-    let u = tv.dot(pv) * inv_det;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let qv = tv.cross(e1);
-    let v = d.dot(qv) * inv_det;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(qv) * inv_det;
-    if t > 0.0 && t < tmax { Some((t, u, v)) } else { None }
 }
 
 struct Builder<'a> {

@@ -1,17 +1,18 @@
 //! omis — a GPU-portable direct-illumination renderer implementing Optimal
 //! Multiple Importance Sampling (Kondapaneni et al., SIGGRAPH 2019).
-pub mod scene;
-pub mod bvh;
-pub mod mis;
-pub mod reference;
-pub mod rng;
-pub mod settings;
-pub mod gpu;
-pub mod render;
-pub mod output;
-pub mod bench;
-pub mod compare;
-pub mod cli;
+//!
+//! Layers, bottom to top (docs/ARCHITECTURE.md): `util` → `bvh` → `scene` →
+//! `mis` → `reference`, `settings` → `gpu` → `render`, `accum`, `output` →
+//! `cmd` (the commands; only `main.rs` uses it). No module imports one that
+//! imports it (tests/layers.rs).
 pub mod accum;
-pub mod stress;
-pub mod viewer;
+pub mod bvh;
+pub mod cmd;
+pub mod gpu;
+pub mod mis;
+pub mod output;
+pub mod reference;
+pub mod render;
+pub mod scene;
+pub mod settings;
+pub mod util;

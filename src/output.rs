@@ -1,7 +1,7 @@
 //! Writing images: linear float32 EXR (R, G, B; first row = top) and an sRGB
 //! tone-mapped PNG preview.
 
-use crate::render::Image;
+use crate::util::image::Image;
 use anyhow::{anyhow, Context, Result};
 use std::path::Path;
 
@@ -13,7 +13,8 @@ pub fn write_exr_layers(img: &Image, extra: &[(String, Vec<f32>)], path: &Path) 
     }
     use exr::prelude::*;
     let n = img.pixels.len();
-    let mut list: Vec<AnyChannel<FlatSamples>> = (0..3).map(|c| AnyChannel::new(["R", "G", "B"][c], FlatSamples::F32(img.pixels.iter().map(|p| p[c]).collect()))).collect();
+    let mut list: Vec<AnyChannel<FlatSamples>> =
+        (0..3).map(|c| AnyChannel::new(["R", "G", "B"][c], FlatSamples::F32(img.pixels.iter().map(|p| p[c]).collect()))).collect();
     for (name, data) in extra {
         if data.len() != n {
             return Err(anyhow!("layer {name} has {} values for {n} pixels", data.len()));
@@ -28,14 +29,15 @@ pub fn write_exr_layers(img: &Image, extra: &[(String, Vec<f32>)], path: &Path) 
 /// Read every channel of the first layer of an EXR: (name, values) pairs.
 pub fn read_exr_channels(path: &Path) -> Result<Vec<(String, Vec<f32>)>> {
     use exr::prelude::*;
-    let img = read().no_deep_data().largest_resolution_level().all_channels().first_valid_layer().all_attributes().from_file(path).map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
-    Ok(img
-        .layer_data
-        .channel_data
-        .list
-        .iter()
-        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect()))
-        .collect())
+    let img = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
+    Ok(img.layer_data.channel_data.list.iter().map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect())).collect())
 }
 
 pub fn write_exr(img: &Image, path: &Path) -> Result<()> {
@@ -59,8 +61,7 @@ pub fn write_png(img: &Image, path: &Path) -> Result<()> {
     for p in &img.pixels {
         buf.extend(p.iter().map(|&c| to_srgb8(c)));
     }
-    image::save_buffer(path, &buf, img.width, img.height, image::ExtendedColorType::Rgb8)
-        .with_context(|| format!("cannot write {}", path.display()))
+    image::save_buffer(path, &buf, img.width, img.height, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
 }
 
 /// Read an RGB EXR (first layer) into an image.

@@ -4,10 +4,12 @@
 
 use crate::mis::bsdf::Bsdf;
 use crate::mis::optimal::{OptimalSums, Solution};
+use crate::mis::selection::LightSelection;
 use crate::mis::{light, SampleRecord, Technique, TechniqueSet, Weighting, MAX_TECHNIQUES};
-use crate::rng::{rand, technique_sample_dim};
-use crate::scene::{interpolate_uv, Scene};
+use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
+use crate::util::geometry::{interpolate_uv, ray_epsilon};
+use crate::util::rng::{rand, technique_sample_dim};
 use anyhow::Result;
 use glam::{DVec2, DVec3, Vec2};
 
@@ -20,9 +22,18 @@ pub struct ReferenceImage {
     pub var_of_mean: Vec<DVec3>,
 }
 
+/// The CPU integrator of one scene: the scene, its light selection and the ray offset.
+pub struct Integrator<'a> {
+    pub scene: &'a Scene,
+    pub selection: LightSelection,
+    /// Ray offset (`util::geometry::ray_epsilon` of the scene's bounds).
+    pub eps: f64,
+}
+
 /// Shading context at the first hit.
 pub struct Shading<'a> {
     pub scene: &'a Scene,
+    pub selection: &'a LightSelection,
     pub x: DVec3,
     pub n: DVec3,
     pub wo: DVec3,
@@ -41,7 +52,7 @@ impl Shading<'_> {
     fn pdf(&self, t: Technique, wi: DVec3, land: &Landing) -> f64 {
         match t.light() {
             None => self.bsdf.pdf(self.n, self.wo, wi),
-            Some((sel, point)) => light::pdf(self.scene, sel, point, land.tri, self.x, land.y),
+            Some((sel, point)) => light::pdf(self.scene, self.selection, sel, point, land.tri, self.x, land.y),
         }
     }
 
@@ -80,7 +91,7 @@ impl Shading<'_> {
                 self.record(set, i, f, wi, &Landing { tri: hit.tri, y })
             }
             Some((sel, point)) => {
-                let Some(lp) = light::sample(scene, sel, point, self.x, u) else {
+                let Some(lp) = light::sample(scene, self.selection, sel, point, self.x, u) else {
                     return SampleRecord::failed(i);
                 };
                 let d = lp.y - self.x;
@@ -104,12 +115,6 @@ impl Shading<'_> {
     }
 }
 
-/// Ray offset used by both integrators, relative to the scene's size.
-pub fn ray_epsilon(scene: &Scene) -> f64 {
-    let b = scene.bounds();
-    1e-4 * (b.min.abs().max(b.max.abs()).max_element() as f64).max(b.extent().max_element() as f64).max(1e-3)
-}
-
 /// Camera ray through pixel (px, py) with jitter j ∈ [0,1)²: origin, unit direction.
 pub fn camera_ray(scene: &Scene, width: u32, height: u32, px: u32, py: u32, j: DVec2) -> (DVec3, DVec3) {
     let c = &scene.camera;
@@ -121,64 +126,160 @@ pub fn camera_ray(scene: &Scene, width: u32, height: u32, px: u32, py: u32, j: D
     (c.position.as_dvec3(), d.normalize())
 }
 
-/// One camera sample: emission seen directly (`.0`) and the heuristic-weighted
-/// technique samples (`.1`); every record goes to `sink` (camera misses too,
-/// as N·n records with all p_k = 1).
-pub fn camera_sample(
-    scene: &Scene,
-    s: &Settings,
-    set: &TechniqueSet,
-    eps: f64,
-    px: u32,
-    py: u32,
-    sample: u32,
-    sink: &mut dyn FnMut(&SampleRecord),
-) -> (DVec3, DVec3) {
-    let pixel = py * s.width + px;
-    let r = |dim: u32| rand(s.seed, pixel, sample, dim);
-    let (o, d) = camera_ray(scene, s.width, s.height, px, py, DVec2::new(r(0) as f64, r(1) as f64));
-    let nk = set.len();
-    let counts = set.counts();
-    let weighting: Weighting = s.method.weighting();
-    let miss = |sink: &mut dyn FnMut(&SampleRecord)| {
-        for (i, (_, n)) in set.techniques.iter().enumerate() {
-            for _ in 0..*n {
-                sink(&SampleRecord::camera_miss(i, nk));
+impl<'a> Integrator<'a> {
+    /// The integrator of `scene` with its trained light selection.
+    pub fn new(scene: &'a Scene) -> Integrator<'a> {
+        Integrator::with_selection(scene, LightSelection::train(scene))
+    }
+
+    pub fn with_selection(scene: &'a Scene, selection: LightSelection) -> Integrator<'a> {
+        Integrator { scene, selection, eps: ray_epsilon(&scene.bounds()) }
+    }
+
+    /// One camera sample: emission seen directly (`.0`) and the heuristic-weighted
+    /// technique samples (`.1`); every record goes to `sink` (camera misses too,
+    /// as N·n records with all p_k = 1).
+    pub fn camera_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(&SampleRecord)) -> (DVec3, DVec3) {
+        let (scene, eps) = (self.scene, self.eps);
+        let pixel = py * s.width + px;
+        let r = |dim: u32| rand(s.seed, pixel, sample, dim);
+        let (o, d) = camera_ray(scene, s.width, s.height, px, py, DVec2::new(r(0) as f64, r(1) as f64));
+        let nk = set.len();
+        let counts = set.counts();
+        let weighting: Weighting = s.method.weighting();
+        let miss = |sink: &mut dyn FnMut(&SampleRecord)| {
+            for (i, (_, n)) in set.techniques.iter().enumerate() {
+                for _ in 0..*n {
+                    sink(&SampleRecord::camera_miss(i, nk));
+                }
+            }
+        };
+        let Some(hit) = scene.bvh.intersect(&scene.triangles, o, d, f64::INFINITY) else {
+            miss(sink);
+            return (DVec3::ZERO, DVec3::ZERO);
+        };
+        let tri = &scene.triangles[hit.tri];
+        let c = tri.cross().as_dvec3();
+        let ng = c.normalize();
+        let front = ng.dot(d) < 0.0;
+        let bary = Vec2::new(hit.u as f32, hit.v as f32);
+        let le = scene.emission(hit.tri, bary, front).as_dvec3();
+        let mat = &scene.materials[tri.material as usize];
+        if !front && !mat.double_sided {
+            miss(sink);
+            return (le, DVec3::ZERO);
+        }
+        let p0 = tri.p[0].as_dvec3();
+        let x = p0 + (tri.p[1].as_dvec3() - p0) * hit.u + (tri.p[2].as_dvec3() - p0) * hit.v;
+        let n = if front { ng } else { -ng };
+        let params = mat.resolve(interpolate_uv(tri, bary), &scene.textures);
+        let sh = Shading { scene, selection: &self.selection, x, n, wo: -d, bsdf: Bsdf::new(&params), eps };
+        let mut total = DVec3::ZERO;
+        let mut slot = 0;
+        for (i, (_, count)) in set.techniques.iter().enumerate() {
+            for _ in 0..*count {
+                let dim = technique_sample_dim(slot);
+                let rec = sh.sample(set, i, [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)]);
+                total += rec.contribution(&counts, weighting);
+                sink(&rec);
+                slot += 1;
             }
         }
-    };
-    let Some(hit) = scene.bvh.intersect(&scene.triangles, o, d, f64::INFINITY) else {
-        miss(sink);
-        return (DVec3::ZERO, DVec3::ZERO);
-    };
-    let tri = &scene.triangles[hit.tri];
-    let c = tri.cross().as_dvec3();
-    let ng = c.normalize();
-    let front = ng.dot(d) < 0.0;
-    let bary = Vec2::new(hit.u as f32, hit.v as f32);
-    let le = scene.emission(hit.tri, bary, front).as_dvec3();
-    let mat = &scene.materials[tri.material as usize];
-    if !front && !mat.double_sided {
-        miss(sink);
-        return (le, DVec3::ZERO);
+        (le, total)
     }
-    let p0 = tri.p[0].as_dvec3();
-    let x = p0 + (tri.p[1].as_dvec3() - p0) * hit.u + (tri.p[2].as_dvec3() - p0) * hit.v;
-    let n = if front { ng } else { -ng };
-    let params = mat.resolve(interpolate_uv(tri, bary), &scene.textures);
-    let sh = Shading { scene, x, n, wo: -d, bsdf: Bsdf::new(&params), eps };
-    let mut total = DVec3::ZERO;
-    let mut slot = 0;
-    for (i, (_, count)) in set.techniques.iter().enumerate() {
-        for _ in 0..*count {
-            let dim = technique_sample_dim(slot);
-            let rec = sh.sample(set, i, [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)]);
-            total += rec.contribution(&counts, weighting);
-            sink(&rec);
-            slot += 1;
+
+    /// Render one pixel with the settings' method.
+    pub fn pixel(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32) -> PixelEstimate {
+        let counts = set.counts();
+        let n = set.len();
+        let nn = s.spp as f64;
+        let mut sums = OptimalSums::new(n);
+        let (mut sum, mut sum2) = (DVec3::ZERO, DVec3::ZERO);
+        let mut solution = None;
+        // Σα + Σ (f − α·p) S over a camera sample's records (Eq. 16 with fixed α).
+        let cv = |alpha: &[DVec3; MAX_TECHNIQUES], r: &SampleRecord| {
+            let ap: DVec3 = (0..n).map(|k| alpha[k] * r.p[k]).sum();
+            (r.f - ap) * r.s(&counts)
+        };
+        match s.estimator() {
+            Estimator::Heuristic => {
+                for smp in 0..s.spp {
+                    let (le, h) = self.camera_sample(s, set, px, py, smp, &mut |_| {});
+                    let e = le + h;
+                    sum += e;
+                    sum2 += e * e;
+                }
+            }
+            Estimator::Optimal => {
+                let mut le_sum = DVec3::ZERO;
+                for smp in 0..s.spp {
+                    le_sum += self.camera_sample(s, set, px, py, smp, &mut |r| sums.add(r, &counts)).0;
+                }
+                sums.count = nn;
+                let sol = sums.solve();
+                let alpha = sol.alpha;
+                // Second pass (same random numbers) for the per-sample spread.
+                for smp in 0..s.spp {
+                    let mut e = alpha[..n].iter().sum::<DVec3>();
+                    let (le, _) = self.camera_sample(s, set, px, py, smp, &mut |r| e += cv(&alpha, r));
+                    e += le;
+                    sum += e;
+                    sum2 += e * e;
+                }
+                // The mean is exactly Eq. 16 on the sums.
+                sum = le_sum + sums.estimate(&alpha) * nn;
+                solution = Some(sol);
+            }
+            Estimator::Progressive => {
+                let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
+                for smp in 0..s.spp {
+                    let mut e = alpha[..n].iter().sum::<DVec3>();
+                    let (le, _) = self.camera_sample(s, set, px, py, smp, &mut |r| {
+                        e += cv(&alpha, r);
+                        sums.add(r, &counts);
+                    });
+                    sums.count += 1.0;
+                    e += le;
+                    sum += e;
+                    sum2 += e * e;
+                    if (smp + 1) % s.update_step == 0 {
+                        let sol = sums.solve();
+                        alpha = sol.alpha;
+                        solution = Some(sol);
+                    }
+                }
+            }
         }
+        let var = if s.spp > 1 { (sum2 - sum * sum / nn) / (nn - 1.0) } else { DVec3::ZERO };
+        PixelEstimate { mean: sum / nn, var_of_mean: var.max(DVec3::ZERO) / nn, sums, solution }
     }
-    (le, total)
+
+    /// Render the whole image on the CPU with all cores.
+    pub fn render(&self, s: &Settings) -> Result<ReferenceImage> {
+        s.validate()?;
+        let set = s.technique_set()?;
+        let (w, h) = (s.width, s.height);
+        let mut mean = vec![DVec3::ZERO; (w * h) as usize];
+        let mut var = vec![DVec3::ZERO; (w * h) as usize];
+        let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(h as usize);
+        let rows_per = (h as usize).div_ceil(threads);
+        std::thread::scope(|sc| {
+            for (chunk, (m_rows, v_rows)) in mean.chunks_mut(rows_per * w as usize).zip(var.chunks_mut(rows_per * w as usize)).enumerate() {
+                let set = &set;
+                sc.spawn(move || {
+                    for (k, (m, v)) in m_rows.iter_mut().zip(v_rows.iter_mut()).enumerate() {
+                        let idx = chunk * rows_per * w as usize + k;
+                        let (px, py) = ((idx % w as usize) as u32, (idx / w as usize) as u32);
+                        let e = self.pixel(s, set, px, py);
+                        *m = e.mean;
+                        *v = e.var_of_mean;
+                    }
+                    crate::bvh::flush_ray_counts();
+                });
+            }
+        });
+        Ok(ReferenceImage { width: w, height: h, mean, var_of_mean: var })
+    }
 }
 
 /// The CPU estimate of one pixel.
@@ -192,98 +293,9 @@ pub struct PixelEstimate {
     pub solution: Option<Solution>,
 }
 
-/// Render one pixel with the settings' method.
-pub fn pixel(scene: &Scene, s: &Settings, set: &TechniqueSet, eps: f64, px: u32, py: u32) -> PixelEstimate {
-    let counts = set.counts();
-    let n = set.len();
-    let nn = s.spp as f64;
-    let mut sums = OptimalSums::new(n);
-    let (mut sum, mut sum2) = (DVec3::ZERO, DVec3::ZERO);
-    let mut solution = None;
-    // Σα + Σ (f − α·p) S over a camera sample's records (Eq. 16 with fixed α).
-    let cv = |alpha: &[DVec3; MAX_TECHNIQUES], r: &SampleRecord| {
-        let ap: DVec3 = (0..n).map(|k| alpha[k] * r.p[k]).sum();
-        (r.f - ap) * r.s(&counts)
-    };
-    match s.estimator() {
-        Estimator::Heuristic => {
-            for smp in 0..s.spp {
-                let (le, h) = camera_sample(scene, s, set, eps, px, py, smp, &mut |_| {});
-                let e = le + h;
-                sum += e;
-                sum2 += e * e;
-            }
-        }
-        Estimator::Optimal => {
-            let mut le_sum = DVec3::ZERO;
-            for smp in 0..s.spp {
-                le_sum += camera_sample(scene, s, set, eps, px, py, smp, &mut |r| sums.add(r, &counts)).0;
-            }
-            sums.count = nn;
-            let sol = sums.solve();
-            let alpha = sol.alpha;
-            // Second pass (same random numbers) for the per-sample spread.
-            for smp in 0..s.spp {
-                let mut e = alpha[..n].iter().sum::<DVec3>();
-                let (le, _) = camera_sample(scene, s, set, eps, px, py, smp, &mut |r| e += cv(&alpha, r));
-                e += le;
-                sum += e;
-                sum2 += e * e;
-            }
-            // The mean is exactly Eq. 16 on the sums.
-            sum = le_sum + sums.estimate(&alpha) * nn;
-            solution = Some(sol);
-        }
-        Estimator::Progressive => {
-            let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
-            for smp in 0..s.spp {
-                let mut e = alpha[..n].iter().sum::<DVec3>();
-                let (le, _) = camera_sample(scene, s, set, eps, px, py, smp, &mut |r| {
-                    e += cv(&alpha, r);
-                    sums.add(r, &counts);
-                });
-                sums.count += 1.0;
-                e += le;
-                sum += e;
-                sum2 += e * e;
-                if (smp + 1) % s.update_step == 0 {
-                    let sol = sums.solve();
-                    alpha = sol.alpha;
-                    solution = Some(sol);
-                }
-            }
-        }
-    }
-    let var = if s.spp > 1 { (sum2 - sum * sum / nn) / (nn - 1.0) } else { DVec3::ZERO };
-    PixelEstimate { mean: sum / nn, var_of_mean: var.max(DVec3::ZERO) / nn, sums, solution }
-}
-
-/// Render the whole image on the CPU with all cores.
+/// Render `scene` on the CPU (training its light selection first).
 pub fn render(scene: &Scene, s: &Settings) -> Result<ReferenceImage> {
-    s.validate()?;
-    let set = s.technique_set()?;
-    let eps = ray_epsilon(scene);
-    let (w, h) = (s.width, s.height);
-    let mut mean = vec![DVec3::ZERO; (w * h) as usize];
-    let mut var = vec![DVec3::ZERO; (w * h) as usize];
-    let threads = std::thread::available_parallelism().map(|n| n.get()).unwrap_or(1).min(h as usize);
-    let rows_per = (h as usize).div_ceil(threads);
-    std::thread::scope(|sc| {
-        for (chunk, (m_rows, v_rows)) in mean.chunks_mut(rows_per * w as usize).zip(var.chunks_mut(rows_per * w as usize)).enumerate() {
-            let set = &set;
-            sc.spawn(move || {
-                for (k, (m, v)) in m_rows.iter_mut().zip(v_rows.iter_mut()).enumerate() {
-                    let idx = chunk * rows_per * w as usize + k;
-                    let (px, py) = ((idx % w as usize) as u32, (idx / w as usize) as u32);
-                    let e = pixel(scene, s, set, eps, px, py);
-                    *m = e.mean;
-                    *v = e.var_of_mean;
-                }
-                crate::bvh::flush_ray_counts();
-            });
-        }
-    });
-    Ok(ReferenceImage { width: w, height: h, mean, var_of_mean: var })
+    Integrator::new(scene).render(s)
 }
 
 #[cfg(test)]
@@ -299,11 +311,11 @@ mod tests {
         let scene = Scene::cornell();
         let s = Settings { seed: 3, ..Settings::new(16, 16, 1, Method::Optimal) };
         let set = s.technique_set().unwrap();
-        let eps = ray_epsilon(&scene);
+        let cpu = Integrator::new(&scene);
         let bsdf = set.techniques.iter().position(|(t, _)| t.light().is_none()).unwrap();
         let (mut lit, mut failed_bsdf, mut lit_bsdf) = (0, 0, 0);
         for smp in 0..4096 {
-            camera_sample(&scene, &s, &set, eps, 8, 14, smp, &mut |r| {
+            cpu.camera_sample(&s, &set, 8, 14, smp, &mut |r| {
                 let p = &r.p[..set.len()];
                 if r.f != DVec3::ZERO {
                     assert!(p.iter().all(|&q| q > 0.0), "lit record with a zero pdf: {p:?}");

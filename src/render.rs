@@ -1,27 +1,26 @@
-//! The progressive renderer used by the CLI (and later the viewer): iterations
-//! add camera samples into per-pixel GPU sums; the solve pass turns optimal-MIS
-//! sums into α and F; only `image()` reads back.
+//! The renderer: a scene's GPU state (`Renderer`) and its render jobs
+//! (`RenderJob`): iterations add camera samples into per-pixel GPU sums; the
+//! solve pass turns optimal-MIS sums into α and F; only `image()` reads back.
 
-use crate::gpu::layout::{solved_stride, sums_stride_aov};
-use crate::gpu::{params, GpuContext, PassTimer, Variant, Params, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, PARAM_SLOTS};
+use crate::gpu::layout::{solved_stride, sums_stride_aov, SUM_COUNT};
+use crate::gpu::plan::{self, max_slices, KernelPlan, TARGET_INVOCATIONS};
+use crate::gpu::{
+    params, AtomicMode, GpuContext, Params, PassTimer, Pipelines, SampleBindings, SceneBuffers, SolveBindings, SolveParams, Variant, PARAM_SLOTS,
+};
+use crate::mis::selection::LightSelection;
 use crate::mis::TechniqueSet;
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
+use crate::util::image::Image;
 use anyhow::{anyhow, bail, Result};
 use std::time::Instant;
-
-/// A linear RGB image, first row = top.
-#[derive(Clone, Debug)]
-pub struct Image {
-    pub width: u32,
-    pub height: u32,
-    pub pixels: Vec<[f32; 3]>,
-}
 
 /// GPU state for one scene: its buffers and the (shared) pipelines.
 pub struct Renderer<'a> {
     pub gpu: &'a GpuContext,
     pub scene: &'a Scene,
+    /// The light-selection distributions the light techniques draw from.
+    pub selection: LightSelection,
     pub buffers: SceneBuffers,
     pub pipelines: &'a Pipelines,
     /// Staging buffers of readbacks, one per size read, reused by later reads
@@ -30,13 +29,19 @@ pub struct Renderer<'a> {
 }
 
 impl<'a> Renderer<'a> {
+    /// The renderer of `scene` with its trained light selection.
     pub fn new(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene) -> Result<Renderer<'a>> {
-        Ok(Renderer { gpu, scene, buffers: SceneBuffers::new(gpu, scene)?, pipelines, staging: Default::default() })
+        Self::with_selection(gpu, pipelines, scene, LightSelection::train(scene))
+    }
+
+    pub fn with_selection(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, selection: LightSelection) -> Result<Renderer<'a>> {
+        let buffers = SceneBuffers::new(gpu, scene, &selection)?;
+        Ok(Renderer { gpu, scene, selection, buffers, pipelines, staging: Default::default() })
     }
 
     fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {
         let bytes = (floats * 4).max(16);
-        if bytes > self.gpu.limits.max_storage_buffer_binding_size as u64 || bytes > self.gpu.limits.max_buffer_size {
+        if bytes > self.gpu.limits.max_storage_buffer_binding_size || bytes > self.gpu.limits.max_buffer_size {
             bail!("{label} buffer of {:.1} MiB exceeds the device's storage binding limit (use a smaller image or fewer techniques)", bytes as f64 / 1048576.0);
         }
         Ok(self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
@@ -60,29 +65,30 @@ impl<'a> Renderer<'a> {
     }
 
     /// Start a render with the kernel specialised for it.
-    pub fn start(&self, settings: &Settings) -> Result<Progressive<'_, 'a>> {
+    pub fn start(&self, settings: &Settings) -> Result<RenderJob<'_, 'a>> {
         self.start_with_variant(settings, self.variant(settings))
     }
 
-    /// The kernel variant `start` uses: what the render needs, with the scene
-    /// memory (uniform or storage) of this renderer's buffers.
+    /// The kernel plan of a render (`gpu::plan::choose`) on this renderer's
+    /// device, pipelines and scene buffers.
+    pub fn plan(&self, settings: &Settings) -> KernelPlan {
+        let adapter = plan::Adapter { float_atomics: self.pipelines.sample.mode == AtomicMode::Float, ..self.gpu.plan_adapter() };
+        let memory = plan::SceneMemory { uniform: self.buffers.uniform, kernel_geometry: self.buffers.baked.is_some() };
+        plan::choose(&adapter, &memory, self.buffers.baked.as_ref().map(|b| b.key), self.scene, settings, &self.gpu.tuning)
+    }
+
+    /// The kernel variant `start` uses (`plan(settings).variant`).
     pub fn variant(&self, settings: &Settings) -> Variant {
-        let pixels = settings.width as u64 * settings.height as u64;
-        Variant {
-            uniform: self.buffers.uniform,
-            baked: self.buffers.baked.as_ref().map(|b| b.key),
-            owned_pixels: owned_pixels(self.gpu.info.device_type, pixels),
-            ..Variant::for_render(self.scene, settings)
-        }
+        self.plan(settings).variant
     }
 
     /// Start a render: allocates the per-pixel buffers, no samples yet.
     /// `variant` must cover what the render needs (e.g. `Variant::GENERAL`).
-    pub fn start_with_variant(&self, settings: &Settings, variant: Variant) -> Result<Progressive<'_, 'a>> {
+    pub fn start_with_variant(&self, settings: &Settings, variant: Variant) -> Result<RenderJob<'_, 'a>> {
         settings.validate()?;
         let set = settings.technique_set()?;
         let estimator = settings.estimator();
-        if !variant.covers(&Variant::for_render(self.scene, settings)) {
+        if !variant.covers(&plan::features(self.scene, settings)) {
             bail!("kernel variant {variant} cannot run this render");
         }
         if variant.uniform.is_some() && variant.uniform != self.buffers.uniform {
@@ -94,11 +100,39 @@ impl<'a> Renderer<'a> {
         let sums = self.storage("sums", sums_bytes / 4)?;
         let solved = self.storage("solved", solved_bytes / 4)?;
         let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
-        let base = params(self.scene, settings.width, settings.height, settings.seed, &set, settings.method.weighting(), estimator, settings.aov, self.buffers.n_emitters);
+        let base = params(
+            self.scene,
+            &self.selection.grid,
+            settings.width,
+            settings.height,
+            settings.seed,
+            &set,
+            settings.method.weighting(),
+            estimator,
+            settings.aov,
+            self.buffers.n_emitters,
+        );
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32, counts: base.count };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
-        let spi = spp_per_invocation(self.gpu.info.device_type);
-        Ok(Progressive { r: self, settings: settings.clone(), set, estimator, sums, solved, sample, solve, base, spp_done: 0, solved_at: 0, gpu_seconds: 0.0, timer: None, pass_seconds: 0.0, band_row: 0, spi })
+        let spi = plan::spp_per_invocation(self.gpu.info.device_type);
+        Ok(RenderJob {
+            r: self,
+            settings: settings.clone(),
+            set,
+            estimator,
+            sums,
+            solved,
+            sample,
+            solve,
+            base,
+            spp_done: 0,
+            solved_at: 0,
+            wall_seconds: 0.0,
+            timer: None,
+            pass_seconds: 0.0,
+            band_row: 0,
+            spi,
+        })
     }
 
     /// Staging buffers kept for readbacks (one per size read so far).
@@ -117,7 +151,7 @@ impl<'a> Renderer<'a> {
 }
 
 /// One render in progress.
-pub struct Progressive<'r, 'a> {
+pub struct RenderJob<'r, 'a> {
     r: &'r Renderer<'a>,
     pub settings: Settings,
     pub set: TechniqueSet,
@@ -131,7 +165,7 @@ pub struct Progressive<'r, 'a> {
     /// spp at the last solve.
     solved_at: u32,
     /// Wall seconds of `step` (submit and wait).
-    pub gpu_seconds: f64,
+    pub wall_seconds: f64,
     timer: Option<PassTimer>,
     /// With GPU timing on: summed timestamp durations of every pass `step` ran.
     pub pass_seconds: f64,
@@ -141,47 +175,9 @@ pub struct Progressive<'r, 'a> {
     spi: u32,
 }
 
-/// Camera samples per dispatch we aim for (bounds one dispatch's run time
-/// while keeping enough invocations in flight).
-const TARGET_INVOCATIONS: u64 = 65536;
-/// Camera samples one invocation takes when a dispatch has enough: its
-/// optimal-MIS sums are reduced in registers and added to the pixel once.
-/// GPUs want many invocations in flight; CPU adapters (lavapipe) have a few
-/// cores, and optimal MIS with N = 2 flushes 13 sums per invocation, each a
-/// per-lane load and store (a loop over the active lanes on lavapipe, ~250
-/// instructions per sum and 8 lanes), so they take 64 (Cornell box on
-/// lavapipe, instructions per camera sample, 4→36 spp: 4 → 16 took balance
-/// 886 → 822 and optimal 996 → 855; 4→68 spp: 16 → 32 took optimal's
-/// overhead over power from 6.8 % to 3.5 %; once the rest of the kernel had
-/// shrunk, 32 → 64 took optimal/power by CPU time, 256², 64 spp, from
-/// 1.071, 1.071 to 1.033, 1.057 in two `overhead_probe` runs).
-fn spp_per_invocation(device_type: wgpu::DeviceType) -> u32 {
-    if device_type == wgpu::DeviceType::Cpu { 64 } else { 4 }
-}
-
-/// Invocations per pixel (grid z) a dispatch may use: enough to keep
-/// `TARGET_INVOCATIONS` in flight on small images.
-fn max_slices(pixels: u64) -> u32 {
-    ((TARGET_INVOCATIONS / pixels.max(1)) as u32).max(1)
-}
-
-/// Whether a render keeps one invocation per pixel in every dispatch, so its
-/// sums need no atomics (`Variant::owned_pixels`): always on CPU adapters,
-/// whose few cores are kept busy by any image's rows (an atomic add there is
-/// a locked compare-exchange loop per lane); on GPUs when the image alone
-/// fills `TARGET_INVOCATIONS`.
-pub fn owned_pixels(device_type: wgpu::DeviceType, pixels: u64) -> bool {
-    device_type == wgpu::DeviceType::Cpu || max_slices(pixels) == 1
-}
-
-impl Progressive<'_, '_> {
+impl RenderJob<'_, '_> {
     fn pixels(&self) -> u64 {
         self.settings.width as u64 * self.settings.height as u64
-    }
-
-    /// Camera samples one invocation takes when a dispatch has enough.
-    pub fn spp_per_invocation(&self) -> u32 {
-        self.spi
     }
 
     /// Override the camera samples per invocation (at least 1): a tuning
@@ -268,7 +264,7 @@ impl Progressive<'_, '_> {
                 pl.sample.encode(&mut enc, &self.sample, slot, &p, self.timer.as_ref().and_then(|t| t.writes()));
                 slot += 1;
                 self.spp_done += per * slices;
-                if self.estimator == Estimator::Progressive && self.spp_done % self.settings.update_step == 0 {
+                if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
                     pl.solve.encode(&mut enc, &self.solve, self.timer.as_ref().and_then(|t| t.writes()));
                     self.solved_at = self.spp_done;
                 }
@@ -281,8 +277,8 @@ impl Progressive<'_, '_> {
                 self.pass_seconds += t.collect(gpu)?;
             }
         }
-        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
-        self.gpu_seconds += t0.elapsed().as_secs_f64();
+        gpu.wait()?;
+        self.wall_seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
 
@@ -319,14 +315,14 @@ impl Progressive<'_, '_> {
         if full {
             self.band_row = 0;
             self.spp_done += 1;
-            if self.estimator == Estimator::Progressive && self.spp_done % self.settings.update_step == 0 {
+            if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
                 pl.solve.encode(&mut enc, &self.solve, None);
                 self.solved_at = self.spp_done;
             }
         }
         gpu.queue.submit([enc.finish()]);
-        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
-        self.gpu_seconds += t0.elapsed().as_secs_f64();
+        gpu.wait()?;
+        self.wall_seconds += t0.elapsed().as_secs_f64();
         Ok(full)
     }
 
@@ -337,7 +333,7 @@ impl Progressive<'_, '_> {
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("solve") });
         self.r.pipelines.solve.encode(&mut enc, &self.solve, None);
         gpu.queue.submit([enc.finish()]);
-        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
+        gpu.wait()?;
         Ok(t0.elapsed().as_secs_f64())
     }
 
@@ -380,8 +376,8 @@ impl Progressive<'_, '_> {
 
     /// Read back a whole buffer and hand its f32s to `f`, through a staging
     /// buffer the renderer keeps for later reads of that size: a fresh one
-    /// costs its allocation and page faults every time (README, "Optimal
-    /// against power").
+    /// costs its allocation and page faults every time (docs/performance.md, "omis
+    /// against Mitsuba 3, and optimal against power").
     fn read_with<T>(&self, buf: &wgpu::Buffer, pre: Option<&dyn Fn(&mut wgpu::CommandEncoder)>, f: impl FnOnce(&[f32]) -> T) -> Result<T> {
         let gpu = self.r.gpu;
         let size = buf.size();
@@ -413,7 +409,7 @@ impl Progressive<'_, '_> {
         staging.map_async(wgpu::MapMode::Read, .., move |r| {
             let _ = tx.send(r);
         });
-        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
+        gpu.wait()?;
         rx.recv().map_err(|_| anyhow!("readback lost"))?.map_err(|e| anyhow!("readback failed: {e}"))?;
         let view = staging.get_mapped_range(..).map_err(|e| anyhow!("readback failed: {e:?}"))?;
         let out = f(bytemuck::cast_slice::<u8, f32>(&view));
@@ -501,7 +497,7 @@ impl Progressive<'_, '_> {
                 let rgb = |s: &[f32]| {
                     (0..px)
                         .map(|i| {
-                            let m = s[i * st + 3].max(1.0);
+                            let m = s[i * st + SUM_COUNT].max(1.0);
                             [fin(s[i * st] / m), fin(s[i * st + 1] / m), fin(s[i * st + 2] / m)]
                         })
                         .collect()
@@ -515,7 +511,7 @@ impl Progressive<'_, '_> {
 
 #[cfg(test)]
 mod tests {
-    use super::{max_slices, owned_pixels, TARGET_INVOCATIONS};
+    use crate::gpu::plan::{max_slices, owned_pixels, TARGET_INVOCATIONS};
     use wgpu::DeviceType;
 
     /// CPU adapters always own their pixels; GPUs only when the image alone

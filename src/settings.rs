@@ -20,7 +20,7 @@ pub enum Method {
 }
 
 /// Which per-pixel estimator the GPU runs (WGSL `EST_*`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Estimator {
     Heuristic = 0,
     Optimal = 1,

@@ -4,7 +4,7 @@
 use omis::mis::canonical::{exact, one_perfect_technique, two_bumps, variance, Problem};
 use omis::mis::optimal::OptimalSums;
 use omis::mis::{SampleRecord, MAX_TECHNIQUES};
-use omis::rng::rand;
+use omis::util::rng::rand;
 
 #[test]
 fn optimal_variance_is_balance_minus_var_g_and_never_worse_than_any_technique() {
@@ -75,7 +75,16 @@ fn monte_carlo_direct_estimator_matches_the_exact_solution() {
             let r = SampleRecord { technique: i, f: glam::DVec3::splat((pr.f)(x)), p };
             one.add(&r, &counts);
         }
-        let alpha = [glam::DVec3::splat(e.alpha[0]), glam::DVec3::splat(e.alpha[1]), glam::DVec3::splat(e.alpha[2]), glam::DVec3::ZERO, glam::DVec3::ZERO, glam::DVec3::ZERO, glam::DVec3::ZERO, glam::DVec3::ZERO];
+        let alpha = [
+            glam::DVec3::splat(e.alpha[0]),
+            glam::DVec3::splat(e.alpha[1]),
+            glam::DVec3::splat(e.alpha[2]),
+            glam::DVec3::ZERO,
+            glam::DVec3::ZERO,
+            glam::DVec3::ZERO,
+            glam::DVec3::ZERO,
+            glam::DVec3::ZERO,
+        ];
         let v = one.estimate(&alpha).x;
         m1 += v;
         m2 += v * v;

@@ -11,7 +11,7 @@ fn mesh_gltf(pos: &[[f32; 3]], idx: &[u16], emissive: bool) -> String {
     let mut bin: Vec<u8> = pos.iter().flatten().flat_map(|f| f.to_le_bytes()).collect();
     let ioff = bin.len();
     bin.extend(idx.iter().flat_map(|i| i.to_le_bytes()));
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let em = if emissive { r#","emissiveFactor":[1,1,1]"# } else { "" };
@@ -115,7 +115,21 @@ fn bad_flags() {
     assert_one_line_error(c, &e, "samples");
     let (c, _, e) = omis(&["render", "--spp", "0"]);
     assert_one_line_error(c, &e, "spp");
-    let (c, _, e) = omis(&["render", "--adapter", "no-such-adapter-xyz", "--spp", "1", "--width", "4", "--height", "4", "--out", tmp("a.exr").to_str().unwrap(), "--png", tmp("a.png").to_str().unwrap()]);
+    let (c, _, e) = omis(&[
+        "render",
+        "--adapter",
+        "no-such-adapter-xyz",
+        "--spp",
+        "1",
+        "--width",
+        "4",
+        "--height",
+        "4",
+        "--out",
+        tmp("a.exr").to_str().unwrap(),
+        "--png",
+        tmp("a.png").to_str().unwrap(),
+    ]);
     assert_one_line_error(c, &e, "no adapter matches");
 }
 
@@ -128,7 +142,8 @@ fn renders_with_warnings_and_finite_pixels() {
     std::fs::write(&p, mesh_gltf(&pos, &[0, 1, 2, 0, 1, 3], false)).unwrap();
     let exr = tmp("mixed.exr");
     let png = tmp("mixed.png");
-    let (c, out, e) = omis(&["render", p.to_str().unwrap(), "--spp", "2", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    let (c, out, e) =
+        omis(&["render", p.to_str().unwrap(), "--spp", "2", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
     assert_eq!(c, 0, "{e}");
     assert!(e.contains("degenerate") && e.contains("no emitters"), "{e}");
     assert!(out.contains("spp=2 seconds="), "{out}");
@@ -196,7 +211,8 @@ fn workgroup_shape_leaves_the_image_unchanged() {
 fn aov_layers_are_written_and_consistent() {
     let exr = tmp("aov.exr");
     let png = tmp("aov.png");
-    let (c, _, e) = omis(&["render", "--aov", "--spp", "64", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    let (c, _, e) =
+        omis(&["render", "--aov", "--spp", "64", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
     assert_eq!(c, 0, "{e}");
     let ch = omis::output::read_exr_channels(&exr).unwrap();
     let get = |n: &str| ch.iter().find(|c| c.0 == n).unwrap_or_else(|| panic!("layer {n} in {:?}", ch.iter().map(|c| &c.0).collect::<Vec<_>>())).1.clone();
@@ -230,7 +246,7 @@ fn bench_json_lists_every_method() {
     assert!(v["adapter"].as_str().is_some_and(|a| !a.is_empty()));
     // The workgroup chosen for the adapter class (lavapipe: 8 SIMD lanes × 8 rows).
     let wg: Vec<u64> = v["workgroup"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
-    assert!(wg.len() == 2 && wg[0] * wg[1] >= 8 && wg[0] % 4 == 0, "{wg:?}");
+    assert!(wg.len() == 2 && wg[0] * wg[1] >= 8 && wg[0].is_multiple_of(4), "{wg:?}");
     let rows = v["results"].as_array().unwrap();
     let scenes = v["scenes"].as_array().unwrap();
     let cornell = scenes.iter().find(|s| s["name"] == "cornell").unwrap();
@@ -240,7 +256,8 @@ fn bench_json_lists_every_method() {
             let r = rows.iter().find(|r| r["method"] == m && r["scene"] == sc).unwrap_or_else(|| panic!("{sc} {m}"));
             let ms = r["msamples_per_s"].as_f64().unwrap();
             assert!(ms > 0.0);
-            let (cam, shd, bsdf) = (r["camera_mrays_per_s"].as_f64().unwrap(), r["shadow_mrays_per_s"].as_f64().unwrap(), r["bsdf_mrays_per_s"].as_f64().unwrap());
+            let (cam, shd, bsdf) =
+                (r["camera_mrays_per_s"].as_f64().unwrap(), r["shadow_mrays_per_s"].as_f64().unwrap(), r["bsdf_mrays_per_s"].as_f64().unwrap());
             assert!((cam - ms).abs() < 1e-9 * ms.max(1.0), "{r}");
             // BSDF sampling traces no shadow rays, light sampling no BSDF rays;
             // every technique sample traces at most one ray.

@@ -44,7 +44,25 @@ fn referenced_files(html: &str) -> Vec<String> {
 fn compare_writes_consistent_tables_plots_and_page() {
     let dir = tmp("cmp");
     let d = dir.to_str().unwrap();
-    let args = ["compare", "--width", "32", "--height", "32", "--methods", "optimal,optimal-progressive:4,bsdf", "--time", "0.25", "--spp", "64", "--reference-spp", "2048", "--repeats", "2", "--out", d];
+    let args = [
+        "compare",
+        "--width",
+        "32",
+        "--height",
+        "32",
+        "--methods",
+        "optimal,optimal-progressive:4,bsdf",
+        "--time",
+        "0.25",
+        "--spp",
+        "64",
+        "--reference-spp",
+        "2048",
+        "--repeats",
+        "2",
+        "--out",
+        d,
+    ];
     let (code, out, err) = omis(&args);
     assert_eq!(code, 0, "stdout: {out}\nstderr: {err}");
     assert!(err.contains("adding method 'power'"), "{err}");
@@ -99,7 +117,9 @@ fn compare_writes_consistent_tables_plots_and_page() {
 
     let html = std::fs::read_to_string(dir.join("index.html")).unwrap();
     let files = referenced_files(&html);
-    for f in ["error_vs_time.png", "error_vs_spp.png", "errors.csv", "summary.csv", "reference.png", "optimal.png", "optimal-error.png", "optimal.exr", "bsdf.png"] {
+    for f in
+        ["error_vs_time.png", "error_vs_spp.png", "errors.csv", "summary.csv", "reference.png", "optimal.png", "optimal-error.png", "optimal.exr", "bsdf.png"]
+    {
         assert!(files.iter().any(|x| x == f), "index.html does not reference {f}");
     }
     for f in &files {
@@ -112,7 +132,12 @@ fn compare_writes_consistent_tables_plots_and_page() {
     let coloured = plot.pixels().filter(|p| p.0.iter().max().unwrap() - p.0.iter().min().unwrap() > 60).count();
     assert!(coloured > 500, "error_vs_time.png has {coloured} coloured pixels");
     let ref_name = "reference-";
-    let cached: Vec<_> = std::fs::read_dir(&dir).unwrap().filter_map(|e| e.ok()).map(|e| e.file_name().to_string_lossy().to_string()).filter(|n| n.starts_with(ref_name) && n.ends_with("-32x32-2048spp.exr")).collect();
+    let cached: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .map(|e| e.file_name().to_string_lossy().to_string())
+        .filter(|n| n.starts_with(ref_name) && n.ends_with("-32x32-2048spp.exr"))
+        .collect();
     assert_eq!(cached.len(), 1, "cached reference with its spp in the name");
 
     // A second run reuses the cached reference.
@@ -121,7 +146,21 @@ fn compare_writes_consistent_tables_plots_and_page() {
     assert!(std::fs::read_to_string(dir.join("index.html")).unwrap().contains("(cached;"));
 
     // A reference of another size is refused with one clear line.
-    let (code, _, err) = omis(&["compare", "--width", "16", "--height", "16", "--methods", "power", "--time", "0.05", "--reference", dir.join(&cached[0]).to_str().unwrap(), "--out", d]);
+    let (code, _, err) = omis(&[
+        "compare",
+        "--width",
+        "16",
+        "--height",
+        "16",
+        "--methods",
+        "power",
+        "--time",
+        "0.05",
+        "--reference",
+        dir.join(&cached[0]).to_str().unwrap(),
+        "--out",
+        d,
+    ]);
     assert_ne!(code, 0);
     assert!(err.contains("is 32x32 but the comparison renders 16x16"), "{err}");
     assert_eq!(err.trim().lines().count(), 1, "{err}");

@@ -91,7 +91,13 @@ fn all_methods_converge_to_the_same_image_on_the_gpu() {
                 for k in 0..ma.len() {
                     let sigma = (va[k] + vb[k]).sqrt();
                     let d = (ma[k] - mb[k]).abs();
-                    assert!(d <= 4.5 * sigma + 2e-3 * ma[k].abs().max(mb[k].abs()) + 1e-4, "{}: {na} vs {nb} block {k}: {} vs {} (σ {sigma})", scene.name, ma[k], mb[k]);
+                    assert!(
+                        d <= 4.5 * sigma + 2e-3 * ma[k].abs().max(mb[k].abs()) + 1e-4,
+                        "{}: {na} vs {nb} block {k}: {} vs {} (σ {sigma})",
+                        scene.name,
+                        ma[k],
+                        mb[k]
+                    );
                 }
             }
         }
@@ -107,7 +113,7 @@ fn image_is_a_pure_function_of_its_settings() {
     let s = Settings::new(24, 16, 8, Method::Power);
     // Atomic sums of several invocations per pixel add in any order: equal up
     // to float rounding.
-    let close = |a: &omis::render::Image, b: &omis::render::Image| {
+    let close = |a: &omis::util::image::Image, b: &omis::util::image::Image| {
         a.pixels.iter().zip(&b.pixels).all(|(x, y)| (0..3).all(|k| (x[k] - y[k]).abs() <= 1e-5 * x[k].abs().max(1e-3)))
     };
     let (a, _) = r.render(&s, &mut |_, _| {}).unwrap();
@@ -130,7 +136,8 @@ fn image_is_a_pure_function_of_its_settings() {
 #[test]
 fn a_million_triangles_render_like_the_reference() {
     use glam::{Vec2, Vec3, Vec4};
-    use omis::scene::{Material, Triangle};
+    use omis::scene::Material;
+    use omis::util::geometry::Triangle;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb");
     let s = omis::scene::load_gltf_file(&path).unwrap();
     let mut mats = s.materials.clone();
@@ -139,7 +146,12 @@ fn a_million_triangles_render_like_the_reference() {
     let (c, e) = (b.center(), b.extent().max_element());
     let y = b.max.y + 0.5 * e;
     let mut tris = s.triangles.clone();
-    tris.push(Triangle { p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)), uv: [Vec2::ZERO; 3], material: mats.len() as u32 - 1, prim: u32::MAX });
+    tris.push(Triangle {
+        p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)),
+        uv: [Vec2::ZERO; 3],
+        material: mats.len() as u32 - 1,
+        prim: u32::MAX,
+    });
     let scene = Scene::new("spheres".into(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap();
     assert!(scene.triangles.len() > 1_000_000);
     let g = gpu();
@@ -160,7 +172,7 @@ fn a_million_triangles_render_like_the_reference() {
 #[test]
 fn scene_over_device_limits_is_refused() {
     let scene = Scene::cornell();
-    let arrays = omis::gpu::SceneArrays::new(&scene);
+    let arrays = omis::gpu::SceneArrays::new(&scene, &omis::mis::selection::LightSelection::untrained(&scene));
     let limits = wgpu::Limits { max_storage_buffer_binding_size: 512, ..wgpu::Limits::downlevel_defaults() };
     let e = arrays.check_fits(&scene, &limits).unwrap_err().to_string();
     assert!(e.contains("over device limits") && e.contains("MiB"), "{e}");

@@ -6,15 +6,18 @@ mod common;
 
 use common::{block_means, block_vars, gpu};
 use glam::{DVec3, Vec2, Vec3, Vec4};
+use omis::mis::selection::LightSelection;
 use omis::mis::{light, PointSampling, Selection, Technique};
 use omis::reference;
 use omis::render::Renderer;
-use omis::scene::{Material, Scene, Triangle};
+use omis::scene::{Material, Scene};
 use omis::settings::{Method, Settings};
+use omis::util::geometry::Triangle;
+use omis::util::sampling::{sample_spherical_triangle, solid_angle};
 
 const SELECTIONS: [Selection; 4] = [Selection::Power, Selection::Uniform, Selection::Trained, Selection::NoMax];
 
-fn px(img: &omis::render::Image) -> Vec<[f64; 3]> {
+fn px(img: &omis::util::image::Image) -> Vec<[f64; 3]> {
     img.pixels.iter().map(|p| p.map(|c| c as f64)).collect()
 }
 
@@ -54,17 +57,18 @@ fn emitter_cube() -> Scene {
 fn light_pdfs_integrate_to_one_without_occluders() {
     let scene = emitter_cube();
     assert_eq!(scene.emitters.len(), 6);
+    let selection = LightSelection::train(&scene);
     for x in [DVec3::ZERO, DVec3::new(0.3, -0.2, 0.1)] {
         for (sel, point) in SELECTIONS.iter().flat_map(|s| [(*s, PointSampling::Area), (*s, PointSampling::SolidAngle)]) {
             let m = 400_000;
             let mut integral = 0.0;
             for i in 0..m {
-                let z = 1.0 - 2.0 * omis::rng::rand(3, i, 0, 0) as f64;
-                let phi = 2.0 * std::f64::consts::PI * omis::rng::rand(3, i, 0, 1) as f64;
+                let z = 1.0 - 2.0 * omis::util::rng::rand(3, i, 0, 0) as f64;
+                let phi = 2.0 * std::f64::consts::PI * omis::util::rng::rand(3, i, 0, 1) as f64;
                 let r = (1.0 - z * z).max(0.0).sqrt();
                 let w = DVec3::new(r * phi.cos(), r * phi.sin(), z);
                 if let Some(h) = scene.bvh.intersect(&scene.triangles, x, w, f64::INFINITY) {
-                    integral += light::pdf(&scene, sel, point, h.tri, x, x + w * h.t) * 4.0 * std::f64::consts::PI;
+                    integral += light::pdf(&scene, &selection, sel, point, h.tri, x, x + w * h.t) * 4.0 * std::f64::consts::PI;
                 }
             }
             let integral = integral / m as f64;
@@ -72,9 +76,9 @@ fn light_pdfs_integrate_to_one_without_occluders() {
             // Sampled points: the pdf the sampler reports is the evaluated one.
             let mut ok = 0;
             for i in 0..2000u32 {
-                let u = [0, 1, 2, 3].map(|d| omis::rng::rand(8, i, 0, d));
-                if let Some(lp) = light::sample(&scene, sel, point, x, u) {
-                    assert!(light::pdf(&scene, sel, point, lp.tri, x, lp.y) > 0.0);
+                let u = [0, 1, 2, 3].map(|d| omis::util::rng::rand(8, i, 0, d));
+                if let Some(lp) = light::sample(&scene, &selection, sel, point, x, u) {
+                    assert!(light::pdf(&scene, &selection, sel, point, lp.tri, x, lp.y) > 0.0);
                     // The point lies on the chosen triangle, seen along its direction.
                     let h = scene.bvh.intersect(&scene.triangles, x, (lp.y - x).normalize(), f64::INFINITY).unwrap();
                     assert_eq!(h.tri, lp.tri);
@@ -96,17 +100,18 @@ fn spherical_triangle_samples_are_uniform_in_solid_angle() {
     let n = 200_000;
     let mut sampled = 0.0;
     for i in 0..n {
-        let w = light::sample_spherical_triangle(a, b, c, [omis::rng::rand(4, i, 0, 0) as f64, omis::rng::rand(4, i, 0, 1) as f64]).unwrap();
+        let w = sample_spherical_triangle(a, b, c, [omis::util::rng::rand(4, i, 0, 0) as f64, omis::util::rng::rand(4, i, 0, 1) as f64]).unwrap();
         // Inside the spherical triangle: on the inner side of all three great circles.
-        let inside = a.cross(b).dot(w) * a.cross(b).dot(c) >= -1e-9 && b.cross(c).dot(w) * b.cross(c).dot(a) >= -1e-9 && c.cross(a).dot(w) * c.cross(a).dot(b) >= -1e-9;
+        let inside =
+            a.cross(b).dot(w) * a.cross(b).dot(c) >= -1e-9 && b.cross(c).dot(w) * b.cross(c).dot(a) >= -1e-9 && c.cross(a).dot(w) * c.cross(a).dot(b) >= -1e-9;
         assert!(inside, "sample {i} outside the triangle");
         sampled += g(w);
     }
     // Reference: uniform sphere directions that fall inside the triangle.
     let (mut s, mut k) = (0.0, 0);
     for i in 0..4_000_000u32 {
-        let z = 1.0 - 2.0 * omis::rng::rand(5, i, 0, 0) as f64;
-        let phi = 2.0 * std::f64::consts::PI * omis::rng::rand(5, i, 0, 1) as f64;
+        let z = 1.0 - 2.0 * omis::util::rng::rand(5, i, 0, 0) as f64;
+        let phi = 2.0 * std::f64::consts::PI * omis::util::rng::rand(5, i, 0, 1) as f64;
         let r = (1.0 - z * z).max(0.0).sqrt();
         let w = DVec3::new(r * phi.cos(), r * phi.sin(), z);
         if a.cross(b).dot(w) * a.cross(b).dot(c) >= 0.0 && b.cross(c).dot(w) * b.cross(c).dot(a) >= 0.0 && c.cross(a).dot(w) * c.cross(a).dot(b) >= 0.0 {
@@ -114,7 +119,7 @@ fn spherical_triangle_samples_are_uniform_in_solid_angle() {
             k += 1;
         }
     }
-    let omega = light::solid_angle(DVec3::ZERO, [a, b, c]);
+    let omega = solid_angle(DVec3::ZERO, [a, b, c]);
     assert!((k as f64 / 4e6 * 4.0 * std::f64::consts::PI - omega).abs() < 0.01 * omega, "Ω {omega}");
     assert!((sampled / n as f64 - s / k as f64).abs() < 0.005, "{} vs {}", sampled / n as f64, s / k as f64);
 }
@@ -125,7 +130,7 @@ fn spherical_triangle_samples_are_uniform_in_solid_angle() {
 fn nomax_drops_the_strongest_emitter_and_trained_keeps_a_floor() {
     let s = Scene::many_lights();
     assert!(s.emitters.len() >= 16);
-    let sel = &s.selection;
+    let sel = &LightSelection::train(&s);
     for c in 0..sel.grid.cells() {
         let t = &sel.dists[sel.trained(c)].pmf;
         let n = &sel.dists[sel.nomax(c)].pmf;
@@ -135,7 +140,7 @@ fn nomax_drops_the_strongest_emitter_and_trained_keeps_a_floor() {
         assert!((n.iter().sum::<f32>() - 1.0).abs() < 1e-4);
     }
     // Training matters: some cell's trained distribution differs strongly from power.
-    let power = &sel.dists[omis::scene::LightSelection::POWER].pmf;
+    let power = &sel.dists[LightSelection::POWER].pmf;
     let far = (0..sel.grid.cells()).any(|c| sel.dists[sel.trained(c)].pmf.iter().zip(power).map(|(a, b)| (a - b).abs()).sum::<f32>() > 0.5);
     assert!(far, "trained distributions adapt to the cells");
 }
@@ -202,7 +207,14 @@ fn light_techniques_are_unbiased() {
         for b in 0..gm.len() {
             // The reference's own noise counts too (power selection is noisy here).
             let sigma = (vars[b] + rv[b]).sqrt();
-            assert!((gm[b] - rm[b]).abs() <= 5.0 * sigma + 3e-3 * rm[b] + 1e-4, "{} {:?} block {b}: {} vs reference {} (σ {sigma})", m.name(), samples, gm[b], rm[b]);
+            assert!(
+                (gm[b] - rm[b]).abs() <= 5.0 * sigma + 3e-3 * rm[b] + 1e-4,
+                "{} {:?} block {b}: {} vs reference {} (σ {sigma})",
+                m.name(),
+                samples,
+                gm[b],
+                rm[b]
+            );
         }
     }
 }

@@ -62,11 +62,7 @@ fn negative_scale_flips_winding_so_faces_stay_outward() {
     assert!(s.triangles.len() > 1000);
     // For closed meshes the signed volume Σ p0·(p1×p2)/6 is positive when
     // every face points outwards, mirrored instances included.
-    let vol: f64 = s
-        .triangles
-        .iter()
-        .map(|t| t.p[0].as_dvec3().dot(t.p[1].as_dvec3().cross(t.p[2].as_dvec3())) / 6.0)
-        .sum();
+    let vol: f64 = s.triangles.iter().map(|t| t.p[0].as_dvec3().dot(t.p[1].as_dvec3().cross(t.p[2].as_dvec3())) / 6.0).sum();
     assert!(vol > 0.0, "signed volume {vol}");
 }
 

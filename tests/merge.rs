@@ -29,18 +29,22 @@ fn merging_equals_one_estimate_of_all_samples() {
     let seeds = [10u32, 11, 12];
     let parts: Vec<Accumulators> = seeds.iter().map(|&seed| accumulate(&r, &Settings { seed, ..Settings::new(w, h, spp, Method::Optimal) })).collect();
     // Through the file format.
-    let files: Vec<_> = parts.iter().enumerate().map(|(i, a)| {
-        let p = tmp(&format!("part{i}.omisacc"));
-        a.write(&p).unwrap();
-        p
-    }).collect();
+    let files: Vec<_> = parts
+        .iter()
+        .enumerate()
+        .map(|(i, a)| {
+            let p = tmp(&format!("part{i}.omisacc"));
+            a.write(&p).unwrap();
+            p
+        })
+        .collect();
     let merged = Accumulators::merge(files.iter().map(|f| Accumulators::read(f).unwrap()).collect()).unwrap();
     assert_eq!(merged.header.spp, 3 * spp);
     let (img, _) = merged.solve().unwrap();
     // CPU: all samples of all seeds in one f64 accumulator per pixel.
     let set = Settings::new(w, h, spp, Method::Optimal).technique_set().unwrap();
     let counts = set.counts();
-    let eps = reference::ray_epsilon(&scene);
+    let cpu_integrator = reference::Integrator::new(&scene);
     let mut worst = 0.0f64;
     for py in 0..h {
         for px in 0..w {
@@ -49,7 +53,7 @@ fn merging_equals_one_estimate_of_all_samples() {
             for &seed in &seeds {
                 let s = Settings { seed, ..Settings::new(w, h, spp, Method::Optimal) };
                 for smp in 0..spp {
-                    le += reference::camera_sample(&scene, &s, &set, eps, px, py, smp, &mut |rec| sums.add(rec, &counts)).0;
+                    le += cpu_integrator.camera_sample(&s, &set, px, py, smp, &mut |rec| sums.add(rec, &counts)).0;
                 }
             }
             sums.count = (3 * spp) as f64;
@@ -77,7 +81,12 @@ fn merged_mse_falls_like_one_over_total_samples() {
         let (img, _) = m.solve().unwrap();
         // Pixels that see the light directly (reference > 1) are left out:
         // their partial coverage is a 0/15 coin flip, not a noise that averages down.
-        img.pixels.iter().zip(&reference.mean).filter(|(_, q)| q.max_element() < 1.0).map(|(p, q)| (0..3).map(|c| (p[c] as f64 - q[c]).powi(2)).sum::<f64>()).sum::<f64>()
+        img.pixels
+            .iter()
+            .zip(&reference.mean)
+            .filter(|(_, q)| q.max_element() < 1.0)
+            .map(|(p, q)| (0..3).map(|c| (p[c] as f64 - q[c]).powi(2)).sum::<f64>())
+            .sum::<f64>()
     };
     // Average the k = 1 and k = 2 errors over disjoint groups to tame noise.
     let m1 = (0..8).map(|i| mse(1, i)).sum::<f64>() / 8.0;
@@ -91,7 +100,8 @@ fn render_acc(name: &str, extra: &[&str]) -> std::path::PathBuf {
     let acc = tmp(&format!("{name}.omisacc"));
     let (e, p) = (tmp(&format!("{name}.exr")), tmp(&format!("{name}.png")));
     let wide = extra.contains(&"--width");
-    let mut args = vec!["render", "--spp", "2", "--height", "8", "--out", e.to_str().unwrap(), "--png", p.to_str().unwrap(), "--accumulators", acc.to_str().unwrap()];
+    let mut args =
+        vec!["render", "--spp", "2", "--height", "8", "--out", e.to_str().unwrap(), "--png", p.to_str().unwrap(), "--accumulators", acc.to_str().unwrap()];
     if !wide {
         args.extend(["--width", "8"]);
     }
@@ -121,7 +131,8 @@ fn merge_cli_round_trip_and_refusals() {
     let b = render_acc("b", &["--seed", "2"]);
     let out = tmp("ab.exr");
     let merged = tmp("ab.omisacc");
-    let (c, o, e) = omis(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", out.to_str().unwrap(), "--aov", "--accumulators", merged.to_str().unwrap()]);
+    let (c, o, e) =
+        omis(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", out.to_str().unwrap(), "--aov", "--accumulators", merged.to_str().unwrap()]);
     assert_eq!(c, 0, "{e}");
     assert!(o.contains("spp=4"), "{o}");
     let ch = omis::output::read_exr_channels(&out).unwrap();

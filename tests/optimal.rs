@@ -5,6 +5,7 @@
 mod common;
 
 use common::{block_means, block_vars, gpu};
+use glam::DVec3;
 use omis::gpu::layout::{optimal_sums, solved_stride, sums_stride};
 use omis::gpu::{AtomicMode, Pipelines};
 use omis::mis::optimal::OptimalSums;
@@ -13,7 +14,6 @@ use omis::reference;
 use omis::render::Renderer;
 use omis::scene::{load_gltf_slice, Scene};
 use omis::settings::{Estimator, Method, Settings};
-use glam::DVec3;
 
 fn glossy() -> Scene {
     load_gltf_slice(omis::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap()
@@ -58,11 +58,11 @@ fn gpu_sums_match_cpu_sums_with_float_and_cas_atomics() {
         p.step(s.spp).unwrap();
         let sums = p.sums().unwrap();
         let set = s.technique_set().unwrap();
-        let eps = reference::ray_epsilon(&scene);
+        let cpu_integrator = reference::Integrator::new(&scene);
         let n = set.len();
         let mut bad = 0;
         for px in 0..256usize {
-            let cpu = reference::pixel(&scene, &s, &set, eps, (px % 16) as u32, (px / 16) as u32).sums;
+            let cpu = cpu_integrator.pixel(&s, &set, (px % 16) as u32, (px / 16) as u32).sums;
             let gs = unpack(&sums, px, n);
             assert_eq!(gs.count, 16.0);
             let mut ok = close(gs.sum_fs.x, cpu.sum_fs.x, 1e-3, 1e-6);
@@ -106,7 +106,13 @@ fn gpu_alpha_and_f_match_the_f64_solve_of_the_same_sums() {
                 let scale = (0..n).map(|j| cpu.alpha[j].abs().max_element()).fold(1e-12, f64::max);
                 for j in 0..n {
                     for c in 0..3 {
-                        assert!((ga[3 * j + c] - cpu.alpha[j][c]).abs() <= 1e-3 * scale, "{} pixel {px} α{j}: GPU {} vs f64 {}", scene.name, ga[3 * j + c], cpu.alpha[j][c]);
+                        assert!(
+                            (ga[3 * j + c] - cpu.alpha[j][c]).abs() <= 1e-3 * scale,
+                            "{} pixel {px} α{j}: GPU {} vs f64 {}",
+                            scene.name,
+                            ga[3 * j + c],
+                            cpu.alpha[j][c]
+                        );
                     }
                 }
                 checked += 1;
@@ -166,7 +172,14 @@ fn optimal_and_progressive_match_balance_at_high_spp() {
             let om = block_means(&img.pixels.iter().map(|p| p.map(|c| c as f64)).collect::<Vec<_>>(), 16, 16, 4);
             for b in 0..om.len() {
                 let sigma = (2.0 * cv[b]).sqrt();
-                assert!((om[b] - bm[b]).abs() <= 4.5 * sigma + 2e-3 * bm[b].abs() + 1e-4, "{} {} K={k} block {b}: {} vs balance {} (σ {sigma})", scene.name, m.name(), om[b], bm[b]);
+                assert!(
+                    (om[b] - bm[b]).abs() <= 4.5 * sigma + 2e-3 * bm[b].abs() + 1e-4,
+                    "{} {} K={k} block {b}: {} vs balance {} (σ {sigma})",
+                    scene.name,
+                    m.name(),
+                    om[b],
+                    bm[b]
+                );
             }
         }
     }

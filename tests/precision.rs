@@ -25,10 +25,10 @@ fn f32_sums_after_1e5_samples_stay_close_to_f64() {
     let set = s.technique_set().unwrap();
     let n = set.len();
     let st = sums_stride(Estimator::Optimal, n);
-    let eps = reference::ray_epsilon(&scene);
+    let cpu_integrator = reference::Integrator::new(&scene);
     let mut worst: f64 = 0.0;
     for px in 0..(w * h) as usize {
-        let cpu = reference::pixel(&scene, &s, &set, eps, px as u32 % w, px as u32 / w).sums;
+        let cpu = cpu_integrator.pixel(&s, &set, px as u32 % w, px as u32 / w).sums;
         let gpu_px = &sums[px * st..(px + 1) * st];
         let mut pairs = vec![(gpu_px[3] as f64, cpu.count), (gpu_px[SUM_FS + 1] as f64, cpu.sum_fs.y)];
         for j in 0..n {

@@ -109,6 +109,7 @@ fn cases() -> Vec<(String, usize, Mat, Vecs, Option<Vecs>)> {
 /// well-conditioned (tolerance `rel(cond)`), else finite and no larger than the
 /// exact answer in A's scaled norm (the pseudo-inverse drops directions), and
 /// α = 0 (balance) for zero or non-finite systems.
+#[allow(clippy::too_many_arguments)]
 fn check(name: &str, n: usize, a: &Mat, b: &Vecs, exact: &Option<Vecs>, alpha: &Vecs, rel: f64, cond_ok: f64, cond: f64) {
     assert!((0..n).all(|j| alpha[j].is_finite()), "{name}: non-finite α {alpha:?}");
     let finite_input = (0..n).all(|j| b[j].is_finite() && (0..n).all(|k| a[j][k].is_finite()));
@@ -139,7 +140,7 @@ fn check(name: &str, n: usize, a: &Mat, b: &Vecs, exact: &Option<Vecs>, alpha: &
 fn cpu_solve_on_stiff_and_extreme_systems() {
     for (name, n, a, b, exact) in cases() {
         let s = solve(n, &a, &b);
-        let cond = if name.starts_with("cond 1e") { 10f64.powi(name[7..].parse().unwrap()) } else { f64::INFINITY };
+        let cond = name.strip_prefix("cond 1e").map_or(f64::INFINITY, |e| 10f64.powi(e.parse().unwrap()));
         // f64: accurate up to cond 1e4 (the pseudo-inverse threshold is 1e-5).
         check(&name, n, &a, &b, &exact, &s.alpha, 1e-6 * cond.max(1.0), 1e4, cond);
         if cond > 1e5 {
@@ -149,7 +150,10 @@ fn cpu_solve_on_stiff_and_extreme_systems() {
 }
 
 /// Run the GPU solve pass of `pipelines` on every case of size n; α per case.
-fn gpu_alphas(pipelines: &omis::gpu::Pipelines, n: usize) -> Vec<(String, Mat, Vecs, Option<Vecs>, Vecs, [f32; 4])> {
+/// (case name, A, b, exact α, GPU α, F and cond).
+type GpuCase = (String, Mat, Vecs, Option<Vecs>, Vecs, [f32; 4]);
+
+fn gpu_alphas(pipelines: &omis::gpu::Pipelines, n: usize) -> Vec<GpuCase> {
     let g = gpu();
     let scene = Scene::cornell();
     let r = Renderer::new(&g.ctx, pipelines, &scene).unwrap();
@@ -196,7 +200,10 @@ fn gpu_f64_solve_against_f32() {
         assert!(std::env::var("CI").is_err(), "lavapipe has SHADER_F64: the f64 solve must be tested in CI");
         return;
     }
-    let f64_pl = omis::gpu::Pipelines { sample: omis::gpu::SamplePass::new(&g.ctx, g.pass.sample.mode).unwrap(), solve: omis::gpu::SolvePass::with_precision(&g.ctx, true).unwrap() };
+    let f64_pl = omis::gpu::Pipelines {
+        sample: omis::gpu::SamplePass::new(&g.ctx, g.pass.sample.mode).unwrap(),
+        solve: omis::gpu::SolvePass::with_precision(&g.ctx, true).unwrap(),
+    };
     let n = 4;
     let a32 = gpu_alphas(&g.pass, n);
     let a64 = gpu_alphas(&f64_pl, n);
@@ -219,7 +226,7 @@ fn gpu_solve_on_stiff_and_extreme_systems() {
     for n in [3usize, 4] {
         for (name, a, b, exact, alpha, f) in gpu_alphas(&gpu().pass, n) {
             assert!(f[..3].iter().all(|v| v.is_finite()), "{name}: F finite");
-            let cond = if name.starts_with("cond 1e") { 10f64.powi(name[7..].parse().unwrap()) } else { f64::INFINITY };
+            let cond = name.strip_prefix("cond 1e").map_or(f64::INFINITY, |e| 10f64.powi(e.parse().unwrap()));
             // f32: accurate to ~1e-6·cond up to cond 1e3.
             check(&name, n, &a, &b, &exact, &alpha, 2e-6 * cond.max(10.0), 1e3, cond);
         }
@@ -231,7 +238,10 @@ fn gpu_solve_on_stiff_and_extreme_systems() {
 #[test]
 fn gpu_specialised_solve_equals_general() {
     let g = gpu();
-    let general = omis::gpu::Pipelines { sample: omis::gpu::SamplePass::new(&g.ctx, g.pass.sample.mode).unwrap(), solve: omis::gpu::SolvePass::with_options(&g.ctx, false, false).unwrap() };
+    let general = omis::gpu::Pipelines {
+        sample: omis::gpu::SamplePass::new(&g.ctx, g.pass.sample.mode).unwrap(),
+        solve: omis::gpu::SolvePass::with_options(&g.ctx, false, false).unwrap(),
+    };
     for n in [3usize, 4] {
         for ((name, _, _, _, sa, sf), (_, _, _, _, ga, gf)) in gpu_alphas(&g.pass, n).iter().zip(&gpu_alphas(&general, n)) {
             let scale = (0..n).map(|j| ga[j].abs().max_element()).fold(1e-30, f64::max);

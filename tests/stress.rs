@@ -7,8 +7,8 @@ use common::gpu;
 
 #[test]
 fn stress_scenes_have_no_nan_and_match_the_reference() {
-    let rows = omis::stress::run(&gpu().ctx, 24, 16, 256).unwrap();
-    omis::stress::print(&rows);
+    let rows = omis::cmd::stress::rows(&gpu().ctx, 24, 16, 256).unwrap();
+    omis::cmd::stress::print(&rows).unwrap();
     assert_eq!(rows.len(), 7 * 6);
     for r in &rows {
         assert_eq!(r.nan, 0, "{} {}: NaN/Inf in the raw buffers", r.scene, r.method);

@@ -24,28 +24,33 @@ fn specialised_and_general_kernels_agree() {
         unequal[1].1 = 3;
         for (m, samples) in [(Method::Power, &unit), (Method::Optimal, &unit), (Method::Power, &unequal), (Method::Optimal, &unequal)] {
             let s = Settings { seed: 3, samples: samples.clone(), ..Settings::new(24, 16, 8, m) };
-            let v = Variant::for_render(&scene, &s);
+            let v = omis::gpu::plan::features(&scene, &s);
             assert_ne!(v, Variant::GENERAL);
             let counts: Vec<u32> = samples.iter().map(|t| t.1).collect();
-            assert_eq!(&v.counts[..counts.len()], &counts[..], "{v}");
+            assert_eq!(&v.techniques.unwrap().counts.unwrap()[..counts.len()], &counts[..], "{v}");
             let run = |variant: Variant| {
                 let mut p = r.start_with_variant(&s, variant).unwrap();
                 p.step(s.spp).unwrap();
                 p.image().unwrap()
             };
             let a = run(v);
-            for other in [Variant::GENERAL, Variant { counts: [0; 8], ..v }] {
+            for other in [Variant::GENERAL, Variant { techniques: v.techniques.map(|f| omis::gpu::variant::FixedSet { counts: None, ..f }), ..v }] {
                 let b = run(other);
                 for (x, y) in a.pixels.iter().zip(&b.pixels) {
                     for c in 0..3 {
-                        assert!((x[c] - y[c]).abs() <= 1e-4 * x[c].abs().max(y[c].abs()) + 1e-6, "{} {} {counts:?} against {other}: {x:?} vs {y:?}", scene.name, m.name());
+                        assert!(
+                            (x[c] - y[c]).abs() <= 1e-4 * x[c].abs().max(y[c].abs()) + 1e-6,
+                            "{} {} {counts:?} against {other}: {x:?} vs {y:?}",
+                            scene.name,
+                            m.name()
+                        );
                     }
                 }
             }
         }
         // A variant that lacks a feature the render needs is refused.
         let s = Settings::new(8, 8, 1, Method::Optimal);
-        let lean = Variant { optimal: false, ..Variant::for_render(&scene, &s) };
+        let lean = Variant { optimal: false, ..omis::gpu::plan::features(&scene, &s) };
         assert!(r.start_with_variant(&s, lean).is_err());
     }
 }
@@ -70,7 +75,14 @@ fn buffers_are_sized_for_what_is_used() {
 fn info_prints_the_variant_buffers_and_compile_times() {
     let (code, s, err) = common::omis(&["info", "--method", "power"]);
     assert_eq!(code, 0, "{err}");
-    for needle in ["triangles: 32", "SAH cost", "kernel variant: ggx=off textures=off selection-tables=off optimal-sums=off aov-sums=off estimator=heuristic techniques=2", "ggx_none.wgsl", "no A/b", "first dispatch"] {
+    for needle in [
+        "triangles: 32",
+        "SAH cost",
+        "kernel variant: ggx=off textures=off selection-tables=off optimal-sums=off aov-sums=off estimator=heuristic techniques=2",
+        "ggx_none.wgsl",
+        "no A/b",
+        "first dispatch",
+    ] {
         assert!(s.contains(needle), "'{needle}' in:\n{s}");
     }
 }
@@ -132,10 +144,12 @@ fn uniform_and_storage_scene_memory_agree() {
 fn kernel_and_bvh_geometry_agree() {
     use omis::scene::cornell::{cornell_with, CornellOptions};
     let g = gpu();
-    let two = omis::scene::load_gltf_slice(cornell_with(&CornellOptions { occluded_emitter: true, ..CornellOptions::standard(false) }).as_bytes(), "two-emitters").unwrap();
+    let two =
+        omis::scene::load_gltf_slice(cornell_with(&CornellOptions { occluded_emitter: true, ..CornellOptions::standard(false) }).as_bytes(), "two-emitters")
+            .unwrap();
     let mut mats = two.materials.clone();
     mats.iter_mut().filter(|m| m.is_emissive()).for_each(|m| m.double_sided = true);
-    let two = Scene::new(two.name.clone(), two.triangles.clone(), mats, two.textures.clone(), Some(two.camera.clone()), vec![]).unwrap();
+    let two = Scene::new(two.name.clone(), two.triangles.clone(), mats, two.textures.clone(), Some(two.camera), vec![]).unwrap();
     assert_eq!(two.emitters.len(), 2);
     for scene in [Scene::cornell(), Scene::cornell_glossy(), Scene::many_lights(), two] {
         let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();

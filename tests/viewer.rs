@@ -12,7 +12,21 @@ fn view(frames: u32, shot: &std::path::Path, extra: &[&str]) -> (u32, String) {
     let _one = ONE_WINDOW.lock().unwrap_or_else(|e| e.into_inner());
     let bin = env!("CARGO_BIN_EXE_omis");
     let f = frames.to_string();
-    let mut args = vec!["-a", "-s", "-screen 0 1280x800x24", bin, "view", "--frames", &f, "--screenshot", shot.to_str().unwrap(), "--window-width", "900", "--window-height", "560"];
+    let mut args = vec![
+        "-a",
+        "-s",
+        "-screen 0 1280x800x24",
+        bin,
+        "view",
+        "--frames",
+        &f,
+        "--screenshot",
+        shot.to_str().unwrap(),
+        "--window-width",
+        "900",
+        "--window-height",
+        "560",
+    ];
     args.extend_from_slice(extra);
     let out = std::process::Command::new("xvfb-run")
         .args(&args)
@@ -70,7 +84,7 @@ fn screenshots_show_the_render_and_spp_grows() {
 #[test]
 fn view_rejects_bad_input_before_opening_a_window() {
     let small = tmp("ref-8.exr");
-    omis::output::write_exr(&omis::render::Image { width: 8, height: 8, pixels: vec![[0.5; 3]; 64] }, &small).unwrap();
+    omis::output::write_exr(&omis::util::image::Image { width: 8, height: 8, pixels: vec![[0.5; 3]; 64] }, &small).unwrap();
     let (code, _, err) = omis(&["view", "--reference", small.to_str().unwrap()]);
     assert_ne!(code, 0);
     assert!(err.contains("is 8x8 but the view renders 256x256"), "{err}");
@@ -92,7 +106,7 @@ fn alpha_display_uses_the_diverging_map() {
     let on_map = |p: [u8; 4]| {
         let p = p.map(|c| c as f32);
         (0..=40).any(|k| {
-            let c = omis::viewer::display::diverging(k as f64 / 20.0 - 1.0).map(|c| c as f32);
+            let c = omis::cmd::viewer::display::diverging(k as f64 / 20.0 - 1.0).map(|c| c as f32);
             (0..3).all(|i| (p[i] - c[i]).abs() < 8.0)
         })
     };

@@ -8,7 +8,7 @@
 //! per word), and a trace takes ~12 such steps on the 32-triangle Cornell box.
 //! A ray–triangle test on constants has no loads at all (~60 vector
 //! instructions per 8 lanes), so up to a few dozen triangles the brute force
-//! is cheaper (measured in README.md, "Geometry in the kernel"). GPUs keep the
+//! is cheaper (docs/performance.md, "Geometry in the kernel"). GPUs keep the
 //! BVH: their loads are cheap and their code size is not free.
 //!
 //! The triangles keep their indices (`Hit::tri`), so shading reads the same
@@ -16,13 +16,12 @@
 //! as literals, `BakedGeometry::new`) gives the same (t, u, v) as the BVH's
 //! Möller–Trumbore up to rounding.
 
-use super::scene_buffers::{MaterialGpu, SceneArrays};
-use crate::scene::Scene;
+use super::scene_arrays::{MaterialGpu, NONE};
 use std::hash::{Hash, Hasher};
 
-/// Most triangles compiled into a kernel (`OMIS_KERNEL_GEOMETRY=1` lifts it):
+/// Most triangles compiled into a kernel (`plan::scene_memory`; `OMIS_KERNEL_GEOMETRY=1` lifts it):
 /// baking won at every size measured on lavapipe, up to the 176-triangle
-/// stress scene (README.md, "Geometry in the kernel"); beyond that it is not
+/// stress scene (docs/performance.md, "Geometry in the kernel"); beyond that it is not
 /// measured, and code size (JIT time) grows with the triangles.
 pub const MAX_BAKED_TRIANGLES: usize = 192;
 
@@ -60,22 +59,6 @@ pub struct BakedGeometry {
 }
 
 impl BakedGeometry {
-    /// Baked geometry for this scene on this adapter, if it applies: a CPU
-    /// adapter and at most `MAX_BAKED_TRIANGLES` triangles, unless `force`
-    /// (`env_override`) says off / on for any size.
-    pub fn choose(device_type: wgpu::DeviceType, scene: &Scene, a: &SceneArrays, force: Option<bool>) -> Option<BakedGeometry> {
-        (wanted(device_type, scene.triangles.len(), force) && !a.tris.is_empty()).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters))
-    }
-
-    /// `OMIS_KERNEL_GEOMETRY=0|1`: never / always (any size, any adapter).
-    pub fn env_override() -> Option<bool> {
-        match std::env::var("OMIS_KERNEL_GEOMETRY").as_deref() {
-            Ok("0") => Some(false),
-            Ok("1") => Some(true),
-            _ => None,
-        }
-    }
-
     /// `fn trace` over the triangles of `tris` (3 vec4 each: p0, e1, e2 in
     /// xyz). Each triangle's test is written out with its affine frame
     /// (`frame`): the ray meets the plane w = 0 at t = −(m2·o + m2.w) / (m2·d),
@@ -104,7 +87,15 @@ impl BakedGeometry {
             let Some(m) = frame(t) else { continue };
             // The origin's terms (m2·o + m2.w, m0·o + m0.w, m1·o + m1.w), shared by
             // rays from one origin (`RayOrigin`), then the direction's.
-            origin += &format!("    r.k[{}] = {};\n    r.k[{}] = {};\n    r.k[{}] = {};\n", 3 * n, affine(&m[2], "o"), 3 * n + 1, affine(&m[0], "o"), 3 * n + 2, affine(&m[1], "o"));
+            origin += &format!(
+                "    r.k[{}] = {};\n    r.k[{}] = {};\n    r.k[{}] = {};\n",
+                3 * n,
+                affine(&m[2], "o"),
+                3 * n + 1,
+                affine(&m[0], "o"),
+                3 * n + 2,
+                affine(&m[1], "o")
+            );
             let test = format!(
                 "    t = -ro.k[{}] / ({});\n    u = ro.k[{}] + t * ({});\n    v = ro.k[{}] + t * ({});\n",
                 3 * n,
@@ -139,7 +130,13 @@ impl BakedGeometry {
             lights.as_ref().map_or(EMITTER_ARRAYS_WGSL, |(w, _)| w.as_str()),
             mats.as_deref().unwrap_or(MATERIAL_ARRAYS_WGSL)
         );
-        let key = BakedKey { triangles: (tris.len() / 3) as u32, occluders: hull.iter().filter(|&&h| !h).count() as u32, emitters: lights.map_or(0, |(_, n)| n), materials: if mats.is_some() { materials.len() as u32 } else { 0 }, hash: h.finish() };
+        let key = BakedKey {
+            triangles: (tris.len() / 3) as u32,
+            occluders: hull.iter().filter(|&&h| !h).count() as u32,
+            emitters: lights.map_or(0, |(_, n)| n),
+            materials: if mats.is_some() { materials.len() as u32 } else { 0 },
+            hash: h.finish(),
+        };
         BakedGeometry { key, wgsl }
     }
 }
@@ -162,20 +159,27 @@ pub fn emitter_wgsl(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f
         let m = materials.get(bits(t[0][3]) as usize)?;
         let emits = m.emissive[..3].iter().any(|&e| e != 0.0);
         let emitter = bits(t[2][3]);
-        if emitter == u32::MAX {
+        if emitter == NONE {
             if emits {
                 return None;
             }
             continue;
         }
-        if m.tex[2] != u32::MAX {
+        if m.tex[2] != NONE {
             return None;
         }
         n += 1;
         if n > MAX_BAKED_EMITTER_TRIANGLES {
             return None;
         }
-        records += &format!("    if (t == {k}u) {{ g = Tri({}, {}, {}, {}u, {}, {emitter}u); }}\n", vector(&t[0][..3]), vector(&t[1][..3]), vector(&t[2][..3]), bits(t[0][3]), literal(t[1][3]));
+        records += &format!(
+            "    if (t == {k}u) {{ g = Tri({}, {}, {}, {}u, {}, {emitter}u); }}\n",
+            vector(&t[0][..3]),
+            vector(&t[1][..3]),
+            vector(&t[2][..3]),
+            bits(t[0][3]),
+            literal(t[1][3])
+        );
         let side = if m.mrsd[3] != 0.0 { String::new() } else { " && front".to_string() };
         radiance += &format!("    if (t == {k}u{side}) {{ e = {}; }}\n", vector(&m.emissive[..3]));
     }
@@ -285,10 +289,6 @@ pub fn hull_triangles(tris: &[[f32; 4]]) -> Vec<bool> {
 }
 
 /// Whether a scene of `triangles` is baked on an adapter of this type.
-fn wanted(device_type: wgpu::DeviceType, triangles: usize, force: Option<bool>) -> bool {
-    force.unwrap_or(device_type == wgpu::DeviceType::Cpu && triangles <= MAX_BAKED_TRIANGLES)
-}
-
 /// `m.x * v.x + m.y * v.y + m.z * v.z` without its zero terms (and without
 /// the multiplications by 1).
 fn linear(m: &[f32; 4], v: &str) -> String {
@@ -298,13 +298,21 @@ fn linear(m: &[f32; 4], v: &str) -> String {
         .filter(|(_, &c)| c != 0.0)
         .map(|(axis, &c)| if c == 1.0 { format!("{v}.{axis}") } else { format!("{} * {v}.{axis}", literal(c)) })
         .collect();
-    if terms.is_empty() { "0.0".to_string() } else { terms.join(" + ") }
+    if terms.is_empty() {
+        "0.0".to_string()
+    } else {
+        terms.join(" + ")
+    }
 }
 
 /// `linear(m, v) + m.w`, without a zero offset.
 fn affine(m: &[f32; 4], v: &str) -> String {
     let l = linear(m, v);
-    if m[3] == 0.0 { l } else { format!("{l} + {}", literal(m[3])) }
+    if m[3] == 0.0 {
+        l
+    } else {
+        format!("{l} + {}", literal(m[3]))
+    }
 }
 
 /// Rows of [e1 e2 n]⁻¹ (n = e1 × e2) with offsets −row · p0, in f64 then
@@ -333,10 +341,12 @@ fn literal(x: f32) -> String {
     format!("bitcast<f32>({:#010x}u)", x.to_bits())
 }
 
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::gpu::scene_arrays::SceneArrays;
+    use crate::mis::selection::LightSelection;
+    use crate::scene::Scene;
 
     #[test]
     fn literals_keep_every_bit() {
@@ -350,7 +360,7 @@ mod tests {
     #[test]
     fn one_test_per_triangle_and_keys_differ_by_geometry() {
         let s = Scene::cornell();
-        let a = SceneArrays::new(&s);
+        let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
         let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
         assert_eq!(b.key.triangles as usize, s.triangles.len());
         let hull = hull_triangles(&a.tris).iter().filter(|&&h| h).count();
@@ -363,21 +373,6 @@ mod tests {
         assert_eq!(c.key.triangles, b.key.triangles);
         assert_ne!(c.key.hash, b.key.hash);
         assert_eq!(BakedGeometry::new(&a.tris, &a.materials, &a.emitters).key, b.key);
-    }
-
-    #[test]
-    fn chosen_for_small_scenes_on_cpu_adapters_only() {
-        let s = Scene::cornell();
-        let a = SceneArrays::new(&s);
-        assert!(s.triangles.len() <= MAX_BAKED_TRIANGLES);
-        assert!(BakedGeometry::choose(wgpu::DeviceType::Cpu, &s, &a, None).is_some());
-        assert!(BakedGeometry::choose(wgpu::DeviceType::DiscreteGpu, &s, &a, None).is_none());
-        assert!(BakedGeometry::choose(wgpu::DeviceType::DiscreteGpu, &s, &a, Some(true)).is_some());
-        assert!(BakedGeometry::choose(wgpu::DeviceType::Cpu, &s, &a, Some(false)).is_none());
-        assert!(wanted(wgpu::DeviceType::Cpu, MAX_BAKED_TRIANGLES, None));
-        assert!(!wanted(wgpu::DeviceType::Cpu, MAX_BAKED_TRIANGLES + 1, None));
-        assert!(wanted(wgpu::DeviceType::Cpu, 100_000, Some(true)));
-        assert!(!wanted(wgpu::DeviceType::IntegratedGpu, 8, None));
     }
 
     /// The frame maps the corners to (0,0,0), (1,0,0), (0,1,0) and a ray
@@ -418,7 +413,7 @@ mod tests {
     #[test]
     fn room_walls_are_hull_triangles_and_any_hit_skips_them() {
         let s = Scene::cornell();
-        let a = SceneArrays::new(&s);
+        let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
         let hull = hull_triangles(&a.tris);
         let walls: Vec<usize> = (0..hull.len()).filter(|&k| hull[k]).collect();
         assert_eq!(walls.len(), 10, "{walls:?}");
@@ -452,8 +447,8 @@ mod tests {
     #[test]
     fn few_emitter_triangles_become_literals() {
         let s = Scene::cornell();
-        let a = SceneArrays::new(&s);
-        let lights: Vec<usize> = (0..s.triangles.len()).filter(|&k| s.emitters.of_triangle[k] != u32::MAX).collect();
+        let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
+        let lights: Vec<usize> = (0..s.triangles.len()).filter(|&k| s.emitters.of_triangle[k].is_some()).collect();
         assert_eq!(lights.len(), 2);
         let (w, n) = emitter_wgsl(&a.tris, &a.materials, &a.emitters).expect("two emitter triangles");
         assert_eq!(n, 2);
@@ -482,14 +477,14 @@ mod tests {
         assert!(emitter_wgsl(&a.tris, &tex, &a.emitters).is_none());
         let mut glow = a.materials.clone();
         let wall = f32::to_bits(a.tris[0][3]) as usize;
-        assert!(a.tris[2][3].to_bits() == u32::MAX && wall != mi);
+        assert!(a.tris[2][3].to_bits() == NONE && wall != mi);
         glow[wall].emissive = [0.5, 0.0, 0.0, 0.0];
         assert!(emitter_wgsl(&a.tris, &glow, &a.emitters).is_none());
         let fallback = BakedGeometry::new(&a.tris, &glow, &a.emitters);
         assert!(fallback.key.emitters == 0 && fallback.wgsl.contains("return tri_at(t)"));
         // The many-light corridor has more emitter triangles than are baked.
         let ml = Scene::many_lights();
-        let am = SceneArrays::new(&ml);
+        let am = SceneArrays::new(&ml, &LightSelection::untrained(&ml));
         assert!(ml.emitters.triangle_count() > MAX_BAKED_EMITTER_TRIANGLES);
         assert!(emitter_wgsl(&am.tris, &am.materials, &am.emitters).is_none());
     }
@@ -499,7 +494,8 @@ mod tests {
     /// `MAX_BAKED_MATERIALS` the arrays are read.
     #[test]
     fn few_materials_become_literals() {
-        let a = SceneArrays::new(&Scene::cornell());
+        let c = Scene::cornell();
+        let a = SceneArrays::new(&c, &LightSelection::untrained(&c));
         assert_eq!(a.materials.len(), 4);
         let w = material_wgsl(&a.materials).unwrap();
         for f in ["material_base", "material_mrsd", "material_emissive"] {
@@ -508,7 +504,15 @@ mod tests {
         assert_eq!(w.matches("if (mi == 3u)").count(), 3);
         assert!(!w.contains("if (mi == 0u)") && !w.contains("if (mi == 4u)"));
         let light = &a.materials[3];
-        assert!(w.contains(&format!("v = vec3f({}, {}, {}); }}\n    return v;\n}}\n", literal(light.emissive[0]), literal(light.emissive[1]), literal(light.emissive[2]))), "{w}");
+        assert!(
+            w.contains(&format!(
+                "v = vec3f({}, {}, {}); }}\n    return v;\n}}\n",
+                literal(light.emissive[0]),
+                literal(light.emissive[1]),
+                literal(light.emissive[2])
+            )),
+            "{w}"
+        );
         let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
         assert_eq!(b.key.materials, 4);
         assert!(b.wgsl.contains(&w) && !b.wgsl.contains("materials[mi].mrsd"));

@@ -1,6 +1,8 @@
 //! GPU context: adapter selection on any backend, device with the optional
 //! features the kernels can use when present.
 
+use super::plan;
+use super::tuning::Tuning;
 use anyhow::{anyhow, bail, Result};
 
 /// Optional features the renderer uses when the adapter has them.
@@ -17,6 +19,8 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     pub features: wgpu::Features,
     pub limits: wgpu::Limits,
+    /// The environment's overrides of the kernel plan, read when the context opened.
+    pub tuning: Tuning,
 }
 
 /// How to choose an adapter.
@@ -26,18 +30,24 @@ pub struct AdapterChoice {
     pub name: Option<String>,
 }
 
+impl AdapterChoice {
+    /// This choice, or the environment's (`Tuning::adapter`) when it names none.
+    pub fn or_env(&self) -> Result<AdapterChoice> {
+        Ok(AdapterChoice { name: self.name.clone().filter(|s| !s.is_empty()).or(Tuning::from_env()?.adapter) })
+    }
+}
+
 const NO_ADAPTER_HELP: &str = "no GPU adapter found (on headless Linux install a software Vulkan driver: `apt-get install mesa-vulkan-drivers libvulkan1`)";
 
 impl GpuContext {
     pub fn new(choice: &AdapterChoice) -> Result<GpuContext> {
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
-            backends: wgpu::Backends::from_env().unwrap_or(wgpu::Backends::all()),
-            ..wgpu::InstanceDescriptor::new_without_display_handle()
-        });
+        let tuning = Tuning::from_env()?;
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor { backends: tuning.backends(), ..wgpu::InstanceDescriptor::new_without_display_handle() });
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
-        let adapter = choose_adapter(adapters, choice)?;
+        let adapter = choose_adapter(adapters, &choice.or_env()?)?;
         let info = adapter.get_info();
-        let (device, queue) = pollster::block_on(adapter.request_device(&device_descriptor(&adapter))).map_err(|e| anyhow!("cannot open device on '{}': {e}", info.name))?;
+        let (device, queue) =
+            pollster::block_on(adapter.request_device(&device_descriptor(&adapter))).map_err(|e| anyhow!("cannot open device on '{}': {e}", info.name))?;
         Self::from_parts(adapter, device, queue)
     }
 
@@ -50,12 +60,27 @@ impl GpuContext {
         }
         let features = device.features() & OPTIONAL_FEATURES;
         let limits = device.limits();
-        Ok(GpuContext { adapter, device, queue, info, features, limits })
+        Ok(GpuContext { adapter, device, queue, info, features, limits, tuning: Tuning::from_env()? })
+    }
+
+    /// Wait until the device has finished all submitted work.
+    pub fn wait(&self) -> Result<()> {
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map(|_| ()).map_err(|e| anyhow!("GPU wait failed: {e}"))
+    }
+
+    /// The adapter as the kernel plan reads it.
+    pub fn plan_adapter(&self) -> plan::Adapter {
+        plan::Adapter {
+            class: self.info.device_type,
+            simd: self.info.subgroup_max_size,
+            limits: self.limits.clone(),
+            float_atomics: self.features.contains(wgpu::Features::SHADER_FLOAT32_ATOMIC),
+        }
     }
 
     /// A shader module of this crate's WGSL, compiled without the loop
     /// counter wgpu otherwise adds to every loop (`force_loop_bounding`: a
-    /// 64-bit count kept in two u32s, tested each iteration; README, "No
+    /// 64-bit count kept in two u32s, tested each iteration; docs/performance.md, "No
     /// forced loop counter"). Bounds checks stay on.
     pub fn shader_module(&self, label: &str, wgsl: String) -> wgpu::ShaderModule {
         let checks = wgpu::ShaderRuntimeChecks { force_loop_bounding: false, ..wgpu::ShaderRuntimeChecks::checked() };
@@ -95,10 +120,10 @@ impl GpuContext {
     }
 }
 
-/// The adapter `choice` names (`--adapter` / `OMIS_ADAPTER`), else the best:
-/// discrete > integrated > virtual > CPU, Vulkan/Metal/DX12 over GL.
+/// The adapter `choice` names, else the best: discrete > integrated >
+/// virtual > CPU, Vulkan/Metal/DX12 over GL.
 pub fn choose_adapter(adapters: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> Result<wgpu::Adapter> {
-    let name = choice.name.clone().or_else(|| std::env::var("OMIS_ADAPTER").ok()).filter(|s| !s.is_empty());
+    let name = choice.name.clone().filter(|s| !s.is_empty());
     match &name {
         Some(want) => {
             let w = want.to_lowercase();
@@ -128,5 +153,10 @@ pub fn choose_adapter(adapters: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> R
 /// The device the renderer needs: the optional features the adapter has and
 /// its own limits (the kernels want large storage bindings).
 pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
-    wgpu::DeviceDescriptor { label: Some("omis"), required_features: adapter.features() & OPTIONAL_FEATURES, required_limits: adapter.limits(), ..Default::default() }
+    wgpu::DeviceDescriptor {
+        label: Some("omis"),
+        required_features: adapter.features() & OPTIONAL_FEATURES,
+        required_limits: adapter.limits(),
+        ..Default::default()
+    }
 }

@@ -9,8 +9,19 @@
 
 use crate::settings::Estimator;
 
+/// sums: camera samples M of the pixel (after the estimate's RGB).
+pub const SUM_COUNT: usize = 3;
+/// sums: Σ f S (RGB).
 pub const SUM_FS: usize = 4;
+/// sums: Σ W (N).
 pub const SUM_W: usize = 7;
+/// solved: the condition estimate (after F's RGB).
+pub const SOLVED_COND: usize = 3;
+
+/// solved: offset of α_i (RGB).
+pub fn solved_alpha_index(i: usize) -> usize {
+    SOLVED_COND + 1 + 3 * i
+}
 
 /// Floats per pixel in the sums buffer (without AOV sums).
 pub fn sums_stride(e: Estimator, n: usize) -> usize {
@@ -24,7 +35,11 @@ pub fn sums_stride(e: Estimator, n: usize) -> usize {
 /// (Σ f / (n_i p_i) over its samples, RGB) and its weight statistics
 /// [samples with f_L > 0, Σ n_i p_i S, Σ p_i / f_L, Σ_k n_i p_i S p_k / f_L (N)].
 pub fn sums_stride_aov(e: Estimator, n: usize, aov: bool) -> usize {
-    if aov && e != Estimator::Heuristic { aov_base(n) + 3 * n + n * (n + 3) } else { sums_stride(e, n) }
+    if aov && e != Estimator::Heuristic {
+        aov_base(n) + 3 * n + n * (n + 3)
+    } else {
+        sums_stride(e, n)
+    }
 }
 
 /// Offset of the AOV sums.
@@ -94,7 +109,7 @@ pub fn fill_derived(sums: &mut [f32], stride: usize, counts: &[f64]) {
 
 /// Floats per pixel in the solved buffer.
 pub fn solved_stride(n: usize) -> usize {
-    4 + 3 * n
+    solved_alpha_index(n)
 }
 
 #[cfg(test)]

@@ -1,20 +1,28 @@
-//! GPU side: context, buffer layouts, scene buffers, the sample and solve passes.
+//! GPU side: context, the kernel plan, WGSL composition, buffer layouts,
+//! scene buffers, the sample and solve passes.
 pub mod baked;
 pub mod compact_bvh;
+pub mod compose;
 mod context;
 pub mod layout;
 mod pipeline_cache;
+pub mod plan;
 mod sample_pass;
+mod scene_arrays;
 mod scene_buffers;
 mod solve_pass;
 mod timer;
+pub mod tuning;
 pub mod variant;
+pub mod wgsl_prelude;
 pub mod workgroup;
 
+pub use compose::{sample_pass_modules, sample_pass_wgsl, solve_wgsl, AtomicMode};
 pub use context::{choose_adapter, device_descriptor, AdapterChoice, GpuContext, OPTIONAL_FEATURES};
-pub use sample_pass::{params, sample_pass_wgsl, set_camera, AtomicMode, Params, SampleBindings, SamplePass, PARAM_SLOTS};
-pub use scene_buffers::{MaterialGpu, SceneArrays, SceneBuffers, UniformScene};
-pub use solve_pass::{solve_wgsl, SolveBindings, SolveParams, SolvePass};
+pub use sample_pass::{params, set_camera, Params, SampleBindings, SamplePass, PARAM_SLOTS};
+pub use scene_arrays::{MaterialGpu, SceneArrays, UniformScene, NONE};
+pub use scene_buffers::SceneBuffers;
+pub use solve_pass::{SolveBindings, SolveParams, SolvePass};
 pub use timer::PassTimer;
 pub use variant::Variant;
 
@@ -26,7 +34,7 @@ pub struct Pipelines {
 
 impl Pipelines {
     pub fn new(gpu: &GpuContext) -> anyhow::Result<Pipelines> {
-        Self::with_mode(gpu, AtomicMode::best(gpu))
+        Self::with_mode(gpu, AtomicMode::best(gpu.features))
     }
     pub fn with_mode(gpu: &GpuContext, mode: AtomicMode) -> anyhow::Result<Pipelines> {
         Ok(Pipelines { sample: SamplePass::new(gpu, mode)?, solve: SolvePass::new(gpu)? })

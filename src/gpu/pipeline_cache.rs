@@ -1,17 +1,13 @@
 //! wgpu's pipeline cache, persisted per adapter under $XDG_CACHE_HOME/omis
-//! (or ~/.cache/omis) where the backend supports it (PIPELINE_CACHE).
-//! `OMIS_NO_PIPELINE_CACHE=1` turns it off.
+//! (or ~/.cache/omis) where the backend supports it (PIPELINE_CACHE);
+//! `OMIS_NO_PIPELINE_CACHE=1` turns it off (`plan::Tuning`).
 
-use super::GpuContext;
+use super::context::GpuContext;
 use std::path::PathBuf;
 
 fn path(gpu: &GpuContext) -> Option<PathBuf> {
-    if std::env::var_os("OMIS_NO_PIPELINE_CACHE").is_some() {
-        return None;
-    }
     let key = wgpu::util::pipeline_cache_key(&gpu.info)?;
-    let base = std::env::var_os("XDG_CACHE_HOME").map(PathBuf::from).or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")))?;
-    Some(base.join("omis").join(key))
+    Some(gpu.tuning.pipeline_cache.as_ref()?.join(key))
 }
 
 pub fn open(gpu: &GpuContext) -> Option<wgpu::PipelineCache> {

@@ -2,15 +2,20 @@
 //! per-dispatch parameters and the per-pixel accumulation buffer.
 
 use super::baked::BakedKey;
+use super::compose::{sample_pass_wgsl, AtomicMode, UNIFORM_SCENE_BINDINGS};
+use super::context::GpuContext;
+use super::scene_arrays::UniformScene;
+use super::scene_buffers::SceneBuffers;
+use super::variant::Variant;
 use super::workgroup::Workgroup;
-use super::{GpuContext, SceneBuffers};
+use crate::mis::selection::Grid;
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::Estimator;
-use super::variant::Variant;
+use crate::util::geometry::ray_epsilon;
+use anyhow::{anyhow, bail, Result};
 use std::collections::HashMap;
 use std::sync::Mutex;
-use anyhow::{anyhow, bail, Result};
 
 /// WGSL `Params`.
 #[repr(C)]
@@ -44,7 +49,7 @@ pub struct Params {
     /// The dispatch covers rows [row0, row0 + rows).
     pub row0: u32,
     pub rows: u32,
-    /// Light-selection grid (scene::selection::Grid).
+    /// Light-selection grid (mis::selection::Grid).
     pub grid_min: [f32; 3],
     pub grid_cells: u32,
     pub grid_inv_cell: [f32; 3],
@@ -54,91 +59,18 @@ pub struct Params {
 const _: () = assert!(std::mem::size_of::<Params>() == 224);
 
 /// How the sample pass adds floats to the per-pixel sums.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum AtomicMode {
-    /// Native `atomicAdd` on `atomic<f32>` (SHADER_FLOAT32_ATOMIC).
-    Float,
-    /// Portable compare-exchange loop on the u32 bits.
-    CompareExchange,
-}
-
-impl AtomicMode {
-    /// The fast path when the device has it.
-    pub fn best(gpu: &GpuContext) -> AtomicMode {
-        if gpu.features.contains(wgpu::Features::SHADER_FLOAT32_ATOMIC) { AtomicMode::Float } else { AtomicMode::CompareExchange }
-    }
-}
-
 /// Uniform slots at the dynamic-offset alignment: one per dispatch of a submit.
 pub const PARAM_SLOTS: u64 = 64;
 const SLOT_STRIDE: u64 = 256;
 
-/// The WGSL of the sample pass for a kernel variant, composed from the
-/// modules in shaders/: code a variant does not need is not in its source
-/// (GGX, selection tables), the rest folds away through override constants.
-/// `baked`: the scene's `fn trace` (`BakedGeometry`), replacing the BVH's.
-pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> String {
-    let src = [
-        include_str!("../../shaders/common.wgsl"),
-        include_str!("../../shaders/layout.wgsl"),
-        match mode {
-            _ if variant.owned_pixels => include_str!("../../shaders/accum_owned.wgsl"),
-            AtomicMode::Float => include_str!("../../shaders/accum_float.wgsl"),
-            AtomicMode::CompareExchange => include_str!("../../shaders/accum_cas.wgsl"),
-        },
-        include_str!("../../shaders/texture.wgsl"),
-        include_str!("../../shaders/bvh.wgsl"),
-        if baked.is_some() { "" } else { include_str!("../../shaders/ray_origin.wgsl") },
-        if baked.is_some() { "" } else { super::baked::EMITTER_ARRAYS_WGSL },
-        if baked.is_some() { "" } else { super::baked::MATERIAL_ARRAYS_WGSL },
-        include_str!("../../shaders/bsdf.wgsl"),
-        if variant.ggx { include_str!("../../shaders/ggx.wgsl") } else { include_str!("../../shaders/ggx_none.wgsl") },
-        if variant.many_emitters { include_str!("../../shaders/light_select.wgsl") } else { include_str!("../../shaders/light_select_single.wgsl") },
-        include_str!("../../shaders/light.wgsl"),
-        include_str!("../../shaders/sample_pass.wgsl"),
-    ]
-    .join("\n");
-    let src = match baked {
-        Some(b) => {
-            assert!(src.contains(BVH_TRACE), "shaders/bvh.wgsl lost '{BVH_TRACE}'");
-            src.replace(BVH_TRACE, "fn trace_bvh(o: vec3f") + "\n" + b
-        }
-        None => src,
-    };
-    match variant.uniform {
-        None => src,
-        Some(u) => uniform_scene_wgsl(src, u),
-    }
-}
-
-/// The BVH's `trace` in shaders/bvh.wgsl, renamed (and unused) when the
-/// geometry is baked into the kernel.
-const BVH_TRACE: &str = "fn trace(o: vec3f";
-
-/// Rebind the BVH, triangles, materials and emitters as fixed-size uniform
-/// arrays (`UniformScene`); the code reading them is unchanged.
-fn uniform_scene_wgsl(src: String, u: super::UniformScene) -> String {
-    let mut s = src;
-    for (storage, uniform) in [
-        ("@group(0) @binding(1) var<storage, read> nodes: array<BvhNode>;", format!("@group(0) @binding(1) var<uniform> nodes: array<BvhNode, {}>;", u.nodes)),
-        ("@group(0) @binding(2) var<storage, read> tris: array<vec4f>;", format!("@group(0) @binding(2) var<uniform> tris: array<vec4f, {}>;", u.tris)),
-        ("@group(0) @binding(4) var<storage, read> materials: array<Material>;", format!("@group(0) @binding(4) var<uniform> materials: array<Material, {}>;", u.materials)),
-        ("@group(0) @binding(5) var<storage, read> emitters: array<vec4f>;", format!("@group(0) @binding(5) var<uniform> emitters: array<vec4f, {}>;", u.emitters)),
-    ] {
-        assert!(s.contains(storage), "shaders/common.wgsl lost its declaration '{storage}'");
-        s = s.replace(storage, &uniform);
-    }
-    // Only variants with several emitters declare the selection tables.
-    s.replace("@group(0) @binding(10) var<storage, read> selection: array<vec4f>;", &format!("@group(0) @binding(10) var<uniform> selection: array<vec4f, {}>;", u.selection))
-}
-
-/// The bindings a variant reads through uniform buffers (`UniformScene`).
-const UNIFORM_SCENE_BINDINGS: [u32; 5] = [1, 2, 4, 5, 10];
+/// What a variant's composed source depends on: (ggx, many emitters, uniform
+/// scene, baked geometry, owned pixels).
+type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool);
 
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
 pub struct SamplePass {
-    modules: Mutex<HashMap<(bool, bool, Option<super::UniformScene>, Option<BakedKey>, bool), wgpu::ShaderModule>>,
+    modules: Mutex<HashMap<ModuleKey, wgpu::ShaderModule>>,
     /// Bind-group and pipeline layouts: [storage scene, uniform scene].
     layouts: [wgpu::BindGroupLayout; 2],
     pipeline_layouts: [wgpu::PipelineLayout; 2],
@@ -169,7 +101,7 @@ fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
 
 impl SamplePass {
     pub fn new(gpu: &GpuContext, mode: AtomicMode) -> Result<SamplePass> {
-        let workgroup = Workgroup::choose(&gpu.info, &gpu.limits)?;
+        let workgroup = super::plan::workgroup(&gpu.plan_adapter(), &gpu.tuning)?;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let make = |uniform_scene: bool| {
@@ -198,12 +130,21 @@ impl SamplePass {
             entries.push(storage(8, false));
             entries.push(storage(9, true));
             entries.push(if uniform_scene {
-                wgpu::BindGroupLayoutEntry { binding: 10, visibility: wgpu::ShaderStages::COMPUTE, ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }, count: None }
+                wgpu::BindGroupLayoutEntry {
+                    binding: 10,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
+                    count: None,
+                }
             } else {
                 storage(10, true)
             });
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
-            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("sample pass"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+            let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+                label: Some("sample pass"),
+                bind_group_layouts: &[Some(&layout)],
+                immediate_size: 0,
+            });
             (layout, pl)
         };
         let (l0, p0) = make(false);
@@ -213,20 +154,21 @@ impl SamplePass {
         }
         let cache = super::pipeline_cache::open(gpu);
         // Variants are built on first use (a JIT compile on lavapipe).
-        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layouts: [l0, l1], pipeline_layouts: [p0, p1], mode, variants: Mutex::new(HashMap::new()), cache, workgroup })
+        Ok(SamplePass {
+            modules: Mutex::new(HashMap::new()),
+            layouts: [l0, l1],
+            pipeline_layouts: [p0, p1],
+            mode,
+            variants: Mutex::new(HashMap::new()),
+            cache,
+            workgroup,
+        })
     }
 
     /// The shader module of a variant's composition.
     fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
         let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels);
-        self.modules
-            .lock()
-            .expect("modules")
-            .entry(key)
-            .or_insert_with(|| {
-                gpu.shader_module("sample_pass.wgsl", sample_pass_wgsl(self.mode, v, baked))
-            })
-            .clone()
+        self.modules.lock().expect("modules").entry(key).or_insert_with(|| gpu.shader_module("sample_pass.wgsl", sample_pass_wgsl(self.mode, v, baked))).clone()
     }
 
     /// The pipeline of `variant` for `scene`, built on first use (and its build
@@ -265,11 +207,6 @@ impl SamplePass {
 
     pub fn pipeline(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers) -> Result<wgpu::ComputePipeline> {
         Ok(self.pipeline_timed(gpu, variant, scene)?.0)
-    }
-
-    /// Variants built so far with their build seconds.
-    pub fn built_variants(&self) -> Vec<(Variant, f64)> {
-        self.variants.lock().expect("variants").iter().map(|(v, p)| (*v, p.1)).collect()
     }
 
     pub fn bindings(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> Result<SampleBindings> {
@@ -328,7 +265,18 @@ impl SamplePass {
 
 /// Parameters of one dispatch.
 #[allow(clippy::too_many_arguments)]
-pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &TechniqueSet, weighting: Weighting, estimator: Estimator, aov: bool, n_emitters: u32) -> Params {
+pub fn params(
+    scene: &Scene,
+    grid: &Grid,
+    width: u32,
+    height: u32,
+    seed: u32,
+    set: &TechniqueSet,
+    weighting: Weighting,
+    estimator: Estimator,
+    aov: bool,
+    n_emitters: u32,
+) -> Params {
     let mut p = Params {
         width,
         height,
@@ -340,13 +288,13 @@ pub fn params(scene: &Scene, width: u32, height: u32, seed: u32, set: &Technique
         estimator: estimator as u32,
         stride: super::layout::sums_stride_aov(estimator, set.len(), aov) as u32,
         aov: (aov && estimator != Estimator::Heuristic) as u32,
-        grid_min: scene.selection.grid.min.to_array(),
-        grid_cells: scene.selection.grid.cells() as u32,
-        grid_inv_cell: scene.selection.grid.inv_cell.to_array(),
-        grid_dims: [scene.selection.grid.dims[0], scene.selection.grid.dims[1], scene.selection.grid.dims[2], 0],
+        grid_min: grid.min.to_array(),
+        grid_cells: grid.cells() as u32,
+        grid_inv_cell: grid.inv_cell.to_array(),
+        grid_dims: [grid.dims[0], grid.dims[1], grid.dims[2], 0],
         slices: 1,
         n_emitters,
-        ray_eps: crate::reference::ray_epsilon(scene) as f32,
+        ray_eps: ray_epsilon(&scene.bounds()) as f32,
         ..Default::default()
     };
     set_camera(&mut p, &scene.camera);
@@ -383,17 +331,19 @@ mod tests {
             (super::AtomicMode::Float, naga::valid::Capabilities::empty(), Variant { owned_pixels: true, ..lean }),
         ] {
             let cornell = crate::scene::Scene::cornell();
-            let baked = { let a = crate::gpu::SceneArrays::new(&cornell); crate::gpu::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters) };
+            let baked = {
+                let a = crate::gpu::SceneArrays::new(&cornell, &crate::mis::selection::LightSelection::train(&cornell));
+                crate::gpu::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters)
+            };
             for geometry in [None, Some(baked.wgsl.as_str())] {
                 let src = super::sample_pass_wgsl(mode, &v, geometry);
                 let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
-                naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps)
-                    .validate(&module)
-                    .unwrap_or_else(|e| panic!("{mode:?}: {e:?}"));
+                naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps).validate(&module).unwrap_or_else(|e| panic!("{mode:?}: {e:?}"));
                 assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
                 // Exactly one `trace`: the BVH's, or the baked one in its place.
-                assert_eq!(src.matches("fn trace(").count(), 1);
-                assert_eq!(src.contains("fn trace_bvh("), geometry.is_some());
+                assert!(module.functions.iter().filter(|(_, f)| f.name.as_deref() == Some("trace")).count() == 1);
+                let names: Vec<&str> = crate::gpu::compose::sample_pass_modules(mode, &v, geometry).iter().map(|m| m.0).collect();
+                assert_eq!(names.contains(&"bvh_trace.wgsl"), geometry.is_none(), "{names:?}");
             }
         }
         for (f64, caps) in [(false, naga::valid::Capabilities::empty()), (true, naga::valid::Capabilities::FLOAT64)] {
@@ -410,8 +360,8 @@ mod tests {
         use crate::scene::Scene;
         use crate::settings::{Method, Settings};
         let cornell = Scene::cornell();
-        let v = Variant::for_render(&cornell, &Settings::new(8, 8, 1, Method::Power));
-        assert!(!v.ggx && !v.many_emitters && !v.optimal && !v.textures && v.n_techniques == 2, "{v}");
+        let v = crate::gpu::plan::features(&cornell, &Settings::new(8, 8, 1, Method::Power));
+        assert!(!v.ggx && !v.many_emitters && !v.optimal && !v.textures && v.techniques.unwrap().n == 2, "{v}");
         let src = super::sample_pass_wgsl(super::AtomicMode::Float, &v, None);
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
@@ -420,7 +370,7 @@ mod tests {
         }
         assert!(!module.global_variables.iter().any(|(_, g)| g.name.as_deref() == Some("selection")), "no selection table binding");
         let glossy = Scene::many_lights();
-        let v2 = Variant::for_render(&glossy, &Settings::new(8, 8, 1, Method::Optimal));
+        let v2 = crate::gpu::plan::features(&glossy, &Settings::new(8, 8, 1, Method::Optimal));
         assert!(v2.ggx && v2.many_emitters && v2.optimal, "{v2}");
         let module = naga::front::wgsl::parse_str(&super::sample_pass_wgsl(super::AtomicMode::Float, &v2, None)).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
@@ -436,10 +386,13 @@ mod tests {
         use crate::settings::{Method, Settings};
         let cornell = Scene::cornell();
         let c = |v: &Variant, k: &str| v.constants().into_iter().find(|(n, _)| n == k).map(|(_, x)| x);
-        let area = Variant::for_render(&cornell, &Settings::new(8, 8, 1, Method::Power));
-        assert_eq!((c(&area, "HAS_SPHERICAL"), c(&area, "TECH_TAG_0"), c(&area, "TECH_TAG_1")), (Some(0.0), Some(0.0), Some(Technique::LIGHT_POWER.tag() as f64)));
+        let area = crate::gpu::plan::features(&cornell, &Settings::new(8, 8, 1, Method::Power));
+        assert_eq!(
+            (c(&area, "HAS_SPHERICAL"), c(&area, "TECH_TAG_0"), c(&area, "TECH_TAG_1")),
+            (Some(0.0), Some(0.0), Some(Technique::LIGHT_POWER.tag() as f64))
+        );
         let s = Settings { samples: vec![(Technique::Bsdf, 1), (Technique::LightSolidAngle(Selection::Power), 1)], ..Settings::new(8, 8, 1, Method::Power) };
-        let solid = Variant::for_render(&cornell, &s);
+        let solid = crate::gpu::plan::features(&cornell, &s);
         assert_eq!(c(&solid, "HAS_SPHERICAL"), Some(1.0));
         assert!(!area.covers(&solid) && !solid.covers(&area) && area.covers(&area));
         assert!(Variant::GENERAL.covers(&solid) && c(&Variant::GENERAL, "TECH_TAG_0").is_none() && c(&Variant::GENERAL, "HAS_SPHERICAL") == Some(1.0));
@@ -447,11 +400,11 @@ mod tests {
         // from the parameters covers any counts.
         assert_eq!((c(&area, "TECH_COUNT_0"), c(&area, "TECH_COUNT_1"), c(&area, "TECH_COUNT_2")), (Some(1.0), Some(1.0), Some(0.0)));
         let s3 = Settings { samples: vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 3)], ..Settings::new(8, 8, 1, Method::Power) };
-        let three = Variant::for_render(&cornell, &s3);
+        let three = crate::gpu::plan::features(&cornell, &s3);
         assert_eq!(c(&three, "TECH_COUNT_1"), Some(3.0));
         assert!(three.to_string().contains("techniques=2 samples=1,3 "), "{three}");
         assert!(!area.covers(&three) && !three.covers(&area));
-        let any_counts = Variant { counts: [0; 8], ..area };
+        let any_counts = Variant { techniques: area.techniques.map(|f| crate::gpu::variant::FixedSet { counts: None, ..f }), ..area };
         assert!(any_counts.covers(&three) && any_counts.covers(&area) && c(&any_counts, "TECH_COUNT_0").is_none());
         assert!(any_counts.to_string().contains("techniques=2 samples=any "), "{any_counts}");
     }

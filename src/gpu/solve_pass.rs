@@ -1,7 +1,8 @@
 //! The α solve pass (`shaders/solve.wgsl`): per pixel, A α = b from the sums
 //! buffer into the solved buffer [F.rgb, cond, α].
 
-use super::GpuContext;
+use super::compose::solve_wgsl;
+use super::context::GpuContext;
 use anyhow::{anyhow, Result};
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -39,21 +40,6 @@ pub struct SolveBindings {
     pixels: u32,
 }
 
-/// The Jacobi rotation threshold of shaders/solve.wgsl (f32's unit roundoff).
-const JACOBI_TOL_F32: &str = "const JACOBI_TOL: real = 1.1920929e-7;";
-
-/// The solve's WGSL in f32 (portable) or f64 (`alias real = f64`, f64's
-/// unit roundoff as the Jacobi threshold).
-pub fn solve_wgsl(f64: bool) -> String {
-    let src = [include_str!("../../shaders/layout.wgsl"), include_str!("../../shaders/solve.wgsl")].join("\n");
-    if f64 {
-        assert!(src.contains(JACOBI_TOL_F32), "shaders/solve.wgsl lost '{JACOBI_TOL_F32}'");
-        src.replace("alias real = f32;", "alias real = f64;").replace(JACOBI_TOL_F32, "const JACOBI_TOL: real = 2.220446049250313e-16;")
-    } else {
-        src
-    }
-}
-
 impl SolvePass {
     /// The portable f32 solve.
     pub fn new(gpu: &GpuContext) -> Result<SolvePass> {
@@ -87,7 +73,8 @@ impl SolvePass {
                 entry(2, wgpu::BufferBindingType::Storage { read_only: false }),
             ],
         });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("solve"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+        let pipeline_layout =
+            device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("solve"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("solve shader failed to build: {e}"));
         }

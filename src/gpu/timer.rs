@@ -1,7 +1,7 @@
 //! GPU pass timing with timestamp queries: every compute pass of a submit gets
 //! a begin/end pair; after the submit completes, the pass durations are summed.
 
-use super::GpuContext;
+use super::context::GpuContext;
 use anyhow::{anyhow, Result};
 use std::cell::Cell;
 
@@ -47,7 +47,11 @@ impl PassTimer {
             return None;
         }
         self.used.set(i + 1);
-        Some(wgpu::ComputePassTimestampWrites { query_set: &self.queries, beginning_of_pass_write_index: Some(2 * i), end_of_pass_write_index: Some(2 * i + 1) })
+        Some(wgpu::ComputePassTimestampWrites {
+            query_set: &self.queries,
+            beginning_of_pass_write_index: Some(2 * i),
+            end_of_pass_write_index: Some(2 * i + 1),
+        })
     }
 
     /// Encode the resolve and the copy to the readable buffer (end of the submit).
@@ -70,7 +74,7 @@ impl PassTimer {
         self.staging.map_async(wgpu::MapMode::Read, 0..bytes, move |r| {
             let _ = tx.send(r);
         });
-        gpu.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow!("GPU wait failed: {e}"))?;
+        gpu.wait()?;
         rx.recv().map_err(|_| anyhow!("timestamp readback lost"))?.map_err(|e| anyhow!("timestamp readback failed: {e}"))?;
         let ticks: u64 = {
             let view = self.staging.get_mapped_range(0..bytes).map_err(|e| anyhow!("timestamp readback failed: {e:?}"))?;

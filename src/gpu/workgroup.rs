@@ -3,16 +3,14 @@
 //!
 //! - CPU adapters (lavapipe, llvmpipe): a workgroup runs on one thread, its
 //!   invocations `subgroup_max_size` (the SIMD width, 8 with 256-bit vectors)
-//!   at a time along x, so rows are a multiple of the SIMD width. Measured on
-//!   lavapipe (`benches/instructions_per_sample.sh`, Cornell box, power;
-//!   instructions per camera sample): 8×8 5,593, 8×1 5,649, 8×4 5,615,
-//!   16×8 5,614, 8×16 5,612: the shape moves the cost by ≤ 1 %, and
-//!   SIMD × 8 is the least.
+//!   at a time along x, so rows are a multiple of the SIMD width; SIMD × 8
+//!   measured least on lavapipe (docs/performance.md).
 //! - GPUs (discrete, integrated, virtual, other): 8 × 8 = 64 invocations, two
 //!   NVIDIA warps, one AMD GCN wave64 or two RDNA wave32, square tiles for
 //!   coherent camera rays. Not measured here (no GPU was available).
 //!
-//! `OMIS_WORKGROUP=XxY` overrides the choice (for measurements).
+//! The choice is the kernel plan's (`plan::workgroup`); `OMIS_WORKGROUP=XxY`
+//! overrides it (for measurements).
 
 use anyhow::{bail, Result};
 use std::fmt;
@@ -30,16 +28,6 @@ impl fmt::Display for Workgroup {
 }
 
 impl Workgroup {
-    /// The shape for this adapter class, or `OMIS_WORKGROUP`'s.
-    pub fn choose(info: &wgpu::AdapterInfo, limits: &wgpu::Limits) -> Result<Workgroup> {
-        let wg = match std::env::var("OMIS_WORKGROUP") {
-            Ok(s) => Self::parse(&s)?,
-            Err(_) => Self::for_class(info.device_type, info.subgroup_max_size),
-        };
-        wg.check(limits)?;
-        Ok(wg)
-    }
-
     /// The default shape of an adapter class (`simd`: the adapter's largest
     /// subgroup size, 0 if unknown).
     pub fn for_class(class: wgpu::DeviceType, simd: u32) -> Workgroup {

@@ -13,6 +13,7 @@
 //! is the shading normal on the side of `wo`.
 
 use crate::scene::material::SurfaceParams;
+use crate::util::color::luminance_f64;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
 
@@ -33,10 +34,6 @@ pub fn basis(n: DVec3) -> (DVec3, DVec3) {
     let a = -1.0 / (sign + n.z);
     let b = n.x * n.y * a;
     (DVec3::new(1.0 + sign * n.x * n.x * a, sign * b, -sign * n.x), DVec3::new(b, sign + n.y * n.y * a, -n.y))
-}
-
-fn luminance(c: DVec3) -> f64 {
-    0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z
 }
 
 impl Bsdf {
@@ -68,7 +65,11 @@ impl Bsdf {
         let gv = nl * (nv * nv * (1.0 - a2) + a2).sqrt();
         let gl = nv * (nl * nl * (1.0 - a2) + a2).sqrt();
         let d = gv + gl;
-        if d > 0.0 { 0.5 / d } else { 0.0 }
+        if d > 0.0 {
+            0.5 / d
+        } else {
+            0.0
+        }
     }
 
     /// f(wo, wi), zero below either horizon.
@@ -103,7 +104,7 @@ impl Bsdf {
         }
         let f = 0.04 + 0.96 * (1.0 - nv.clamp(0.0, 1.0)).powi(5);
         let e_spec = self.metallic + (1.0 - self.metallic) * self.specular * f;
-        let e_diff = (1.0 - self.metallic) * (1.0 - self.specular * 0.04) * luminance(self.base_color);
+        let e_diff = (1.0 - self.metallic) * (1.0 - self.specular * 0.04) * luminance_f64(self.base_color);
         if e_diff <= 0.0 {
             return 1.0;
         }
@@ -166,14 +167,18 @@ impl Bsdf {
             let z = (1.0 - u.x).max(0.0).sqrt();
             t * (r * phi.cos()) + b * (r * phi.sin()) + n * z
         };
-        if n.dot(wi) <= 0.0 { None } else { Some(wi.normalize()) }
+        if n.dot(wi) <= 0.0 {
+            None
+        } else {
+            Some(wi.normalize())
+        }
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::rng::rand;
+    use crate::util::rng::rand;
 
     fn params(base: f32, metallic: f32, roughness: f32, specular: f32) -> SurfaceParams {
         SurfaceParams { base_color: glam::Vec3::splat(base), metallic, roughness, specular }

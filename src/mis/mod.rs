@@ -11,6 +11,7 @@ pub mod bsdf;
 pub mod canonical;
 pub mod light;
 pub mod optimal;
+pub mod selection;
 
 use anyhow::{bail, Result};
 use glam::DVec3;
@@ -63,7 +64,7 @@ pub const SOLID_ANGLE_TAGS: u32 = 5;
 impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
     /// The area-sampling techniques (each light one also exists with solid-angle sampling).
-    pub const ALL: [Technique; 5] = [
+    pub const AREA: [Technique; 5] = [
         Technique::Bsdf,
         Technique::Light(Selection::Power),
         Technique::Light(Selection::Uniform),
@@ -109,7 +110,7 @@ impl Technique {
             None => (s, PointSampling::Area),
         };
         let base = if base == "light" { "light-power" } else { base };
-        let t = Technique::ALL.into_iter().find(|t| t.name() == base).ok_or_else(|| {
+        let t = Technique::AREA.into_iter().find(|t| t.name() == base).ok_or_else(|| {
             anyhow::anyhow!("unknown technique '{s}' (known: bsdf, light, light-power, light-uniform, light-trained, light-nomax, each light one optionally :area or :solid-angle)")
         })?;
         Ok(match (t, point) {
@@ -127,7 +128,7 @@ impl fmt::Display for Technique {
 }
 
 /// How the samples of several techniques are weighted.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Weighting {
     /// w_i = n_i p_i / Σ_k n_k p_k.
     Balance = 0,
@@ -199,7 +200,11 @@ impl SampleRecord {
     /// S(x) = 1 / Σ_k n_k p_k(x).
     pub fn s(&self, n: &[f64]) -> f64 {
         let d: f64 = n.iter().zip(&self.p).map(|(n, p)| n * p).sum();
-        if d > 0.0 && d.is_finite() { 1.0 / d } else { 0.0 }
+        if d > 0.0 && d.is_finite() {
+            1.0 / d
+        } else {
+            0.0
+        }
     }
 
     /// The weighted contribution w_i(x) f(x) / (n_i p_i(x)) of this sample.
@@ -214,7 +219,11 @@ impl SampleRecord {
             Weighting::Power => {
                 let d: f64 = n.iter().zip(&self.p).map(|(n, p)| (n * p) * (n * p)).sum();
                 let i = self.technique;
-                if d > 0.0 && d.is_finite() { n[i] * self.p[i] / d } else { 0.0 }
+                if d > 0.0 && d.is_finite() {
+                    n[i] * self.p[i] / d
+                } else {
+                    0.0
+                }
             }
         };
         self.f * c

@@ -58,7 +58,14 @@ pub struct Solution {
 
 impl OptimalSums {
     pub fn new(n: usize) -> OptimalSums {
-        OptimalSums { n, count: 0.0, sum_fs: DVec3::ZERO, sum_w: [0.0; MAX_TECHNIQUES], a: [[0.0; MAX_TECHNIQUES]; MAX_TECHNIQUES], b: [DVec3::ZERO; MAX_TECHNIQUES] }
+        OptimalSums {
+            n,
+            count: 0.0,
+            sum_fs: DVec3::ZERO,
+            sum_w: [0.0; MAX_TECHNIQUES],
+            a: [[0.0; MAX_TECHNIQUES]; MAX_TECHNIQUES],
+            b: [DVec3::ZERO; MAX_TECHNIQUES],
+        }
     }
 
     /// Add one technique sample; `counts` are the n_k.
@@ -115,16 +122,6 @@ impl OptimalSums {
         }
         sum_alpha + (self.sum_fs - alpha_w) / self.count
     }
-
-    /// The balance-heuristic estimate from the same samples: Σ f S / M.
-    pub fn balance(&self) -> DVec3 {
-        if self.count > 0.0 { self.sum_fs / self.count } else { DVec3::ZERO }
-    }
-}
-
-/// Estimate of technique k's integral ∫ p_k from the per-pixel sums (→ 1).
-pub fn normalised_sum_w(s: &OptimalSums, k: usize) -> f64 {
-    s.sum_w[k] / s.count
 }
 
 /// Robust solve of the N×N symmetric system (shared by the CPU estimators).

@@ -1,6 +1,6 @@
 //! Pinhole camera with glTF conventions: looks down its local −Z, +Y is up.
 
-use super::Aabb;
+use crate::util::geometry::Aabb;
 use glam::{Mat4, Vec3};
 
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -81,7 +81,7 @@ impl Builder {
     }
 
     fn view_accessor(&mut self, bytes: &[u8], ctype: u32, count: usize, ty: &str, target: u32, minmax: Option<(V3, V3)>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let offset = self.bin.len();
@@ -162,11 +162,7 @@ pub fn cornell_gltf(glossy: bool) -> String {
 /// A Cornell-box variant.
 pub fn cornell_with(o: &CornellOptions) -> String {
     let mut b = Builder::new();
-    let mut materials = vec![
-        lambert("white", [0.73, 0.73, 0.73]),
-        lambert("red", [0.63, 0.065, 0.05]),
-        lambert("green", [0.14, 0.45, 0.091]),
-    ];
+    let mut materials = vec![lambert("white", [0.73, 0.73, 0.73]), lambert("red", [0.63, 0.065, 0.05]), lambert("green", [0.14, 0.45, 0.091])];
     let (half, strength) = (o.light_half, o.light_strength);
     materials.push(json!({
         "name": "light",
@@ -175,8 +171,12 @@ pub fn cornell_with(o: &CornellOptions) -> String {
         "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": strength }, "KHR_materials_specular": { "specularFactor": 0.0 } }
     }));
     let block_materials = if let Some((r_gold, r_steel)) = o.glossy {
-        materials.push(json!({ "name": "gold", "pbrMetallicRoughness": { "baseColorFactor": [1.0, 0.78, 0.34, 1.0], "metallicFactor": 1.0, "roughnessFactor": r_gold } }));
-        materials.push(json!({ "name": "steel", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.8, 0.85, 1.0], "metallicFactor": 1.0, "roughnessFactor": r_steel } }));
+        materials.push(
+            json!({ "name": "gold", "pbrMetallicRoughness": { "baseColorFactor": [1.0, 0.78, 0.34, 1.0], "metallicFactor": 1.0, "roughnessFactor": r_gold } }),
+        );
+        materials.push(
+            json!({ "name": "steel", "pbrMetallicRoughness": { "baseColorFactor": [0.8, 0.8, 0.85, 1.0], "metallicFactor": 1.0, "roughnessFactor": r_steel } }),
+        );
         materials.push(json!({ "name": "glossy-white", "pbrMetallicRoughness": { "baseColorFactor": [0.73, 0.73, 0.73, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.3 } }));
         (4, 5, 6)
     } else {
@@ -224,7 +224,11 @@ pub fn cornell_with(o: &CornellOptions) -> String {
             "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": 50.0 }, "KHR_materials_specular": { "specularFactor": 0.0 } }
         }));
         let (cx, cz, e) = (-0.33f32, -0.3f32, 0.1f32);
-        let m = b.mesh("hidden-light", &[([[cx - e, 0.01, cz - e], [cx + e, 0.01, cz - e], [cx + e, 0.01, cz + e], [cx - e, 0.01, cz + e]], up)], materials.len() - 1);
+        let m = b.mesh(
+            "hidden-light",
+            &[([[cx - e, 0.01, cz - e], [cx + e, 0.01, cz - e], [cx + e, 0.01, cz + e], [cx - e, 0.01, cz + e]], up)],
+            materials.len() - 1,
+        );
         nodes.push(json!({ "mesh": m }));
     }
     let (ct, cr, _) = o.camera;

@@ -6,7 +6,11 @@
 //! materials with KHR_materials_specular and KHR_materials_emissive_strength;
 //! the first perspective camera. Anything else is listed in one warning.
 
-use super::{Camera, Material, Scene, Texture, Triangle};
+use super::camera::Camera;
+use super::material::Material;
+use super::model::Scene;
+use super::texture::Texture;
+use crate::util::geometry::Triangle;
 use anyhow::{anyhow, bail, Context, Result};
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 use std::collections::BTreeSet;
@@ -20,8 +24,7 @@ pub fn load_gltf_file(path: &Path) -> Result<Scene> {
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
     let path = path.to_path_buf();
     guard(move || {
-        let (doc, buffers, images) =
-            gltf::import(&path).map_err(|e| anyhow!("cannot load glTF {}: {}", path.display(), one_line(&e)))?;
+        let (doc, buffers, images) = gltf::import(&path).map_err(|e| anyhow!("cannot load glTF {}: {}", path.display(), one_line(&e)))?;
         build(name, doc, buffers, images)
     })
 }
@@ -49,11 +52,7 @@ fn guard<F: FnOnce() -> Result<Scene> + std::panic::UnwindSafe>(f: F) -> Result<
     match r {
         Ok(r) => r,
         Err(p) => {
-            let msg = p
-                .downcast_ref::<String>()
-                .cloned()
-                .or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string()))
-                .unwrap_or_else(|| "unknown error".into());
+            let msg = p.downcast_ref::<String>().cloned().or_else(|| p.downcast_ref::<&str>().map(|s| s.to_string())).unwrap_or_else(|| "unknown error".into());
             bail!("malformed glTF: {}", msg.replace('\n', " "))
         }
     }
@@ -161,10 +160,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
     }
     let mut warnings = Vec::new();
     if !ctx.unsupported.is_empty() {
-        warnings.push(format!(
-            "ignoring unsupported glTF features: {}",
-            ctx.unsupported.iter().cloned().collect::<Vec<_>>().join(", ")
-        ));
+        warnings.push(format!("ignoring unsupported glTF features: {}", ctx.unsupported.iter().cloned().collect::<Vec<_>>().join(", ")));
     }
     Scene::new(name, ctx.triangles, materials, textures, ctx.camera, warnings)
 }
@@ -191,11 +187,9 @@ fn to_rgba8(d: &gltf::image::Data, srgb: bool) -> Result<Texture> {
 fn local_matrix(node: &gltf::Node) -> Mat4 {
     match node.transform() {
         gltf::scene::Transform::Matrix { matrix } => Mat4::from_cols_array_2d(&matrix),
-        gltf::scene::Transform::Decomposed { translation, rotation, scale } => Mat4::from_scale_rotation_translation(
-            Vec3::from(scale),
-            Quat::from_array(rotation).normalize(),
-            Vec3::from(translation),
-        ),
+        gltf::scene::Transform::Decomposed { translation, rotation, scale } => {
+            Mat4::from_scale_rotation_translation(Vec3::from(scale), Quat::from_array(rotation).normalize(), Vec3::from(translation))
+        }
     }
 }
 
@@ -239,11 +233,7 @@ fn instance_matrices(ctx: &mut Ctx, node: &gltf::Node) -> Result<Vec<Mat4>> {
     let t = doc_accessor("TRANSLATION").map(|i| read(ctx, i, 3)).transpose()?;
     let r = doc_accessor("ROTATION").map(|i| read(ctx, i, 4)).transpose()?;
     let s = doc_accessor("SCALE").map(|i| read(ctx, i, 3)).transpose()?;
-    let n = [t.as_ref().map(|v| v.len() / 3), r.as_ref().map(|v| v.len() / 4), s.as_ref().map(|v| v.len() / 3)]
-        .into_iter()
-        .flatten()
-        .min()
-        .unwrap_or(0);
+    let n = [t.as_ref().map(|v| v.len() / 3), r.as_ref().map(|v| v.len() / 4), s.as_ref().map(|v| v.len() / 3)].into_iter().flatten().min().unwrap_or(0);
     Ok((0..n)
         .map(|i| {
             let tr = t.as_ref().map(|v| Vec3::new(v[3 * i], v[3 * i + 1], v[3 * i + 2])).unwrap_or(Vec3::ZERO);

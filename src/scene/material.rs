@@ -1,7 +1,7 @@
 //! glTF metallic-roughness materials (+ KHR_materials_specular,
 //! KHR_materials_emissive_strength). The BRDF itself is in `mis::bsdf`.
 
-use super::Texture;
+use super::texture::Texture;
 use glam::{Vec2, Vec3, Vec4};
 
 #[derive(Clone, Copy, Debug, PartialEq)]

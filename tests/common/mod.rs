@@ -24,7 +24,12 @@ pub fn omis(args: &[&str]) -> (i32, String, String) {
 
 /// Run the `omis` binary with extra environment variables.
 pub fn omis_env(args: &[&str], env: &[(&str, &str)]) -> (i32, String, String) {
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_omis")).args(args).env("XDG_RUNTIME_DIR", xdg_runtime_dir()).envs(env.iter().copied()).output().expect("run omis");
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_omis"))
+        .args(args)
+        .env("XDG_RUNTIME_DIR", xdg_runtime_dir())
+        .envs(env.iter().copied())
+        .output()
+        .expect("run omis");
     (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 

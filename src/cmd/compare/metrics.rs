@@ -1,6 +1,6 @@
 //! Image error metrics against a reference (all in f64).
 
-use crate::render::Image;
+use crate::util::image::Image;
 
 /// The ε of relMSE = mean (I − R)² / (R² + ε): keeps dark pixels from dominating.
 pub const REL_EPS: f64 = 0.01;
@@ -47,7 +47,11 @@ pub fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(|a, b| a.total_cmp(b));
     let m = s.len() / 2;
-    if s.len() % 2 == 1 { s[m] } else { 0.5 * (s[m - 1] + s[m]) }
+    if s.len() % 2 == 1 {
+        s[m]
+    } else {
+        0.5 * (s[m - 1] + s[m])
+    }
 }
 
 #[cfg(test)]

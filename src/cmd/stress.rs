@@ -3,14 +3,32 @@
 //! image means, and the fraction of pixels whose solve dropped eigenvalues or
 //! fell back to balance.
 
-use crate::gpu::layout::solved_stride;
+use super::common::GpuOptions;
+use crate::gpu::layout::{solved_stride, SOLVED_COND};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::{Selection, Technique};
-use crate::reference;
+use crate::reference::Integrator;
 use crate::render::Renderer;
 use crate::scene::{load_gltf_slice, stress::stress_scenes};
 use crate::settings::{default_samples, Estimator, Method, Settings};
 use anyhow::Result;
+use clap::Args;
+
+#[derive(Args, Debug, Clone)]
+pub struct StressArgs {
+    #[arg(long, default_value_t = 32)]
+    pub size: u32,
+    #[arg(long, default_value_t = 16)]
+    pub spp: u32,
+    /// spp of the CPU f64 reference.
+    #[arg(long, default_value_t = 512)]
+    pub reference_spp: u32,
+}
+
+pub fn run(g: &GpuOptions, a: &StressArgs) -> Result<()> {
+    let gpu = g.open()?;
+    print(&rows(&gpu, a.size, a.spp, a.reference_spp)?)
+}
 
 #[derive(Clone, Debug)]
 pub struct StressRow {
@@ -27,7 +45,10 @@ pub struct StressRow {
 }
 
 /// The method configurations of the suite: (label, method, techniques, spp factor).
-fn configs(n_emitters: usize) -> Vec<(String, Method, Vec<(Technique, u32)>, bool)> {
+/// (label, method, techniques, one camera sample only).
+type Config = (String, Method, Vec<(Technique, u32)>, bool);
+
+fn configs(n_emitters: usize) -> Vec<Config> {
     let set = default_samples(n_emitters);
     let dup = vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Power), 1), (Technique::Light(Selection::Power), 1)];
     vec![
@@ -40,14 +61,15 @@ fn configs(n_emitters: usize) -> Vec<(String, Method, Vec<(Technique, u32)>, boo
     ]
 }
 
-pub fn run(gpu: &GpuContext, size: u32, spp: u32, ref_spp: u32) -> Result<Vec<StressRow>> {
+/// Every stress scene × method configuration, rendered and measured.
+pub fn rows(gpu: &GpuContext, size: u32, spp: u32, ref_spp: u32) -> Result<Vec<StressRow>> {
     let pl = Pipelines::new(gpu)?;
     let mut rows = Vec::new();
     for (name, text) in stress_scenes() {
         let scene = load_gltf_slice(text.as_bytes(), name)?;
         let r = Renderer::new(gpu, &pl, &scene)?;
         let base = Settings { seed: 4242, samples: default_samples(scene.emitters.len()), ..Settings::new(size, size, ref_spp, Method::Balance) };
-        let reference = reference::render(&scene, &base)?;
+        let reference = Integrator::with_selection(&scene, r.selection.clone()).render(&base)?;
         let ref_mean: f64 = reference.mean.iter().map(|p| p.x + p.y + p.z).sum::<f64>() / reference.mean.len() as f64;
         for (label, method, samples, one) in configs(scene.emitters.len()) {
             let s = Settings { seed: 7, spp: if one { 1 } else { spp }, method, samples, ..base.clone() };
@@ -61,7 +83,7 @@ pub fn run(gpu: &GpuContext, size: u32, spp: u32, ref_spp: u32) -> Result<Vec<St
                 nan += solved.iter().filter(|v| !v.is_finite()).count();
                 let st = solved_stride(s.technique_set()?.len());
                 let px = (size * size) as usize;
-                fallback = (0..px).filter(|&i| solved[i * st + 3] >= 3.0e38 || solved[i * st + 3] < 0.0).count() as f64 / px as f64;
+                fallback = (0..px).filter(|&i| solved[i * st + SOLVED_COND] >= 3.0e38 || solved[i * st + SOLVED_COND] < 0.0).count() as f64 / px as f64;
             }
             let img = p.image()?;
             let (mut rel, mut mean) = (0.0, 0.0);
@@ -73,15 +95,24 @@ pub fn run(gpu: &GpuContext, size: u32, spp: u32, ref_spp: u32) -> Result<Vec<St
                 }
             }
             let n = img.pixels.len() as f64;
-            rows.push(StressRow { scene: name.into(), method: label, spp: s.spp, nan, rel_mse: rel / (3.0 * n), mean_ratio: if ref_mean > 0.0 { mean / n / ref_mean } else { 1.0 }, fallback });
+            rows.push(StressRow {
+                scene: name.into(),
+                method: label,
+                spp: s.spp,
+                nan,
+                rel_mse: rel / (3.0 * n),
+                mean_ratio: if ref_mean > 0.0 { mean / n / ref_mean } else { 1.0 },
+                fallback,
+            });
         }
     }
     Ok(rows)
 }
 
-pub fn print(rows: &[StressRow]) {
-    println!("{:<18} {:<28} {:>5} {:>8} {:>10} {:>10} {:>9}", "scene", "method", "spp", "NaN/Inf", "relMSE", "mean/ref", "fallback");
+pub fn print(rows: &[StressRow]) -> Result<()> {
+    outln!("{:<18} {:<28} {:>5} {:>8} {:>10} {:>10} {:>9}", "scene", "method", "spp", "NaN/Inf", "relMSE", "mean/ref", "fallback");
     for r in rows {
-        println!("{:<18} {:<28} {:>5} {:>8} {:>10.3e} {:>10.3} {:>8.1}%", r.scene, r.method, r.spp, r.nan, r.rel_mse, r.mean_ratio, 100.0 * r.fallback);
+        outln!("{:<18} {:<28} {:>5} {:>8} {:>10.3e} {:>10.3} {:>8.1}%", r.scene, r.method, r.spp, r.nan, r.rel_mse, r.mean_ratio, 100.0 * r.fallback);
     }
+    Ok(())
 }

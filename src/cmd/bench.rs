@@ -6,13 +6,15 @@
 //! per technique sample: failed samples trace nothing; the GPU also traces
 //! the shadow rays of back-facing emitter points, so these are lower bounds).
 
-use crate::cli::{load_scene, BenchArgs, GlobalArgs};
+use super::common::{load_scene, GpuOptions};
 use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::render::Renderer;
 use crate::scene::{load_gltf_slice, Scene};
 use crate::settings::{Method, Settings};
 use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
 
 pub struct BenchRow {
     pub scene: String,
@@ -36,8 +38,10 @@ pub struct BenchRow {
 pub fn rays_per_technique_sample(scene: &Scene) -> Result<(f64, f64)> {
     let samples = crate::settings::default_samples(scene.emitters.len());
     let s = Settings { seed: 1, samples: samples.clone(), ..Settings::new(32, 32, 4, Method::Power) };
+    // Train before counting: only the render's rays count.
+    let cpu = crate::reference::Integrator::new(scene);
     let (c0, s0) = crate::bvh::ray_counters();
-    crate::reference::render(scene, &s)?;
+    cpu.render(&s)?;
     let (c1, s1) = crate::bvh::ray_counters();
     let camera = (32 * 32 * 4) as f64;
     let n_bsdf: u32 = samples.iter().filter(|t| t.0 == Technique::Bsdf).map(|t| t.1).sum();
@@ -47,14 +51,33 @@ pub fn rays_per_technique_sample(scene: &Scene) -> Result<(f64, f64)> {
     Ok((bsdf, shadow))
 }
 
-pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
+#[derive(Args, Debug, Clone)]
+pub struct BenchArgs {
+    /// Extra glTF scenes to measure besides the embedded Cornell boxes.
+    pub scenes: Vec<PathBuf>,
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    /// Alternating balance/optimal render pairs per scene for the optimal-MIS
+    /// overhead (GPU timestamps; the median pair is reported).
+    #[arg(long, default_value_t = 5)]
+    pub pairs: u32,
+    /// Print JSON instead of a table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
     let pass = Pipelines::new(&gpu)?;
-    let mut scenes: Vec<Scene> = vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
+    let mut scenes: Vec<Scene> =
+        vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
     for p in &a.scenes {
         scenes.push(load_scene(Some(p))?);
     }
-    let methods = [Method::Single(Technique::Bsdf), Method::Single(Technique::LIGHT_POWER), Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive];
+    let methods =
+        [Method::Single(Technique::Bsdf), Method::Single(Technique::LIGHT_POWER), Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive];
     // One renderer (scene buffers) per scene, shared by every measurement.
     let renderers = scenes.iter().map(|s| Renderer::new(&gpu, &pass, s)).collect::<Result<Vec<_>>>()?;
     let mut rows = Vec::new();
@@ -145,33 +168,64 @@ pub fn run(g: &GlobalArgs, a: &BenchArgs) -> Result<()> {
             .iter()
             .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "camera_mrays_per_s": r.camera_mrays, "shadow_mrays_per_s": r.shadow_mrays, "bsdf_mrays_per_s": r.bsdf_mrays, "seconds": r.seconds, "solve_ms": r.solve_ms, "gpu_sample_ms_1spp": r.gpu_ms.map(|g| g.0), "gpu_solve_ms": r.gpu_ms.map(|g| g.1)}))
             .collect();
-        let sv: Vec<_> = spec.iter().map(|(sc, m, s, g)| serde_json::json!({"scene": sc, "method": m, "specialised_msamples_per_s": s, "general_msamples_per_s": g})).collect();
+        let sv: Vec<_> = spec
+            .iter()
+            .map(|(sc, m, s, g)| serde_json::json!({"scene": sc, "method": m, "specialised_msamples_per_s": s, "general_msamples_per_s": g}))
+            .collect();
         let sc: Vec<_> = scenes.iter().map(|s| serde_json::json!({"name": s.name, "triangles": s.triangles.len(), "bvh_nodes": s.bvh.nodes.len(), "bvh_depth": s.bvh.depth, "sah_cost": s.bvh.sah_cost()})).collect();
         let ov: Vec<_> = overhead.iter().map(|o| serde_json::json!({"scene": o.scene, "pairs": o.pairs, "balance_sample_s": o.balance_s, "optimal_sample_s": o.optimal_s, "solve_ms": o.solve_s * 1e3, "overhead_percent_median": o.median, "overhead_percent_min": o.min, "overhead_percent_max": o.max})).collect();
-        println!("{}", serde_json::to_string_pretty(&serde_json::json!({"adapter": adapter, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov}))?);
+        outln!(
+            "{}",
+            serde_json::to_string_pretty(
+                &serde_json::json!({"adapter": adapter, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov})
+            )?
+        );
     } else {
-        println!("adapter: {adapter}; sample-pass workgroup {workgroup}; {}x{} at {} spp", a.size, a.size, a.spp);
+        outln!("adapter: {adapter}; sample-pass workgroup {workgroup}; {}x{} at {} spp", a.size, a.size, a.spp);
         for s in &scenes {
-            println!("scene {}: {} triangles, BVH {} nodes (32 B), depth {}, SAH cost {:.2}", s.name, s.triangles.len(), s.bvh.nodes.len(), s.bvh.depth, s.bvh.sah_cost());
+            outln!(
+                "scene {}: {} triangles, BVH {} nodes (32 B), depth {}, SAH cost {:.2}",
+                s.name,
+                s.triangles.len(),
+                s.bvh.nodes.len(),
+                s.bvh.depth,
+                s.bvh.sah_cost()
+            );
         }
-        println!("solve ms: wall time of one solve submit + wait; gpu ms: timestamps of one 1-spp sample dispatch / one solve pass");
-        println!("Mrays/s: camera / shadow / BSDF rays (rays per sample counted by the CPU reference)");
-        println!("{:<20} {:>9} {:<20} {:>12} {:>22} {:>9} {:>9} {:>16}", "scene", "tris", "method", "Msamples/s", "Mrays/s cam/shd/bsdf", "seconds", "solve ms", "gpu ms smp/solve");
+        outln!("solve ms: wall time of one solve submit + wait; gpu ms: timestamps of one 1-spp sample dispatch / one solve pass");
+        outln!("Mrays/s: camera / shadow / BSDF rays (rays per sample counted by the CPU reference)");
+        outln!(
+            "{:<20} {:>9} {:<20} {:>12} {:>22} {:>9} {:>9} {:>16}",
+            "scene",
+            "tris",
+            "method",
+            "Msamples/s",
+            "Mrays/s cam/shd/bsdf",
+            "seconds",
+            "solve ms",
+            "gpu ms smp/solve"
+        );
         for r in &rows {
             let solve = r.solve_ms.map(|m| format!("{m:.2}")).unwrap_or_else(|| "-".into());
             let g = r.gpu_ms.map(|g| format!("{:.2}/{:.2}", g.0, g.1)).unwrap_or_else(|| "-".into());
             let rays = format!("{:.2}/{:.2}/{:.2}", r.camera_mrays, r.shadow_mrays, r.bsdf_mrays);
-            println!("{:<20} {:>9} {:<20} {:>12.2} {:>22} {:>9.3} {:>9} {:>16}", r.scene, r.triangles, r.method, r.msamples_per_s, rays, r.seconds, solve, g);
+            outln!("{:<20} {:>9} {:<20} {:>12.2} {:>22} {:>9.3} {:>9} {:>16}", r.scene, r.triangles, r.method, r.msamples_per_s, rays, r.seconds, solve, g);
         }
-        println!("specialised vs general kernel (default technique set of each scene):");
+        outln!("specialised vs general kernel (default technique set of each scene):");
         for (sc, m, s, g) in &spec {
-            println!("  {sc:<20} {m:<10} specialised {s:.2} Msamples/s, general {g:.2} Msamples/s ({:.2}x)", s / g);
+            outln!("  {sc:<20} {m:<10} specialised {s:.2} Msamples/s, general {g:.2} Msamples/s ({:.2}x)", s / g);
         }
-        println!("optimal vs balance ({} alternating pairs, sample passes by GPU timestamps, + one solve per image):", a.pairs.max(1));
+        outln!("optimal vs balance ({} alternating pairs, sample passes by GPU timestamps, + one solve per image):", a.pairs.max(1));
         for o in &overhead {
-            println!(
+            outln!(
                 "  {:<20} balance {:.3} s, optimal {:.3} s + solve {:.2} ms: overhead {:+.1} % (median pair; range {:+.1} … {:+.1} %)",
-                o.scene, o.balance_s, o.optimal_s, o.solve_s * 1e3, o.median, o.min, o.max
+                o.scene,
+                o.balance_s,
+                o.optimal_s,
+                o.solve_s * 1e3,
+                o.median,
+                o.min,
+                o.max
             );
         }
     }
@@ -197,7 +251,11 @@ impl Overhead {
         let median = |mut v: Vec<f64>| {
             v.sort_by(f64::total_cmp);
             let n = v.len();
-            if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+            if n % 2 == 1 {
+                v[n / 2]
+            } else {
+                0.5 * (v[n / 2 - 1] + v[n / 2])
+            }
         };
         let pct: Vec<f64> = pairs.iter().map(|&(b, o, s)| ((o + s) / b - 1.0) * 100.0).collect();
         Overhead {

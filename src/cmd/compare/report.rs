@@ -1,12 +1,17 @@
 //! The outputs of `omis compare`: summary (medians over repeats), CSV files,
 //! plots and index.html.
 
+use super::engine::{Comparison, Row};
+use super::metrics;
 use super::metrics::median;
+use super::plot;
 use super::plot::{loglog_png, Curve, ERROR_LOG10_RANGE};
-use super::{method_files, write_images, Comparison, Row};
+use super::spec::MethodSpec;
+use crate::output::{write_exr, write_png};
 use crate::settings::Method;
 use anyhow::{Context, Result};
 use std::fmt::Write as _;
+use std::path::Path;
 
 /// A run's row at the time budget: the last with seconds ≤ 1.03·T (runs land
 /// within a few percent of T), else its first row.
@@ -95,7 +100,11 @@ fn opt(v: Option<f64>) -> String {
 
 /// CSV field: quoted when it holds a comma or quote.
 fn field(s: &str) -> String {
-    if s.contains([',', '"']) { format!("\"{}\"", s.replace('"', "\"\"")) } else { s.to_string() }
+    if s.contains([',', '"']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
 }
 
 pub const ERRORS_HEADER: &str = "method,techniques,repeat,seed,iteration,spp,seconds,mse,mse_clamped,relmse";
@@ -105,7 +114,20 @@ pub fn errors_csv(c: &Comparison) -> String {
     let mut s = format!("{ERRORS_HEADER}\n");
     for r in &c.rows {
         let m = &c.options.methods[r.method];
-        let _ = writeln!(s, "{},{},{},{},{},{},{:.6},{:.6e},{:.6e},{:.6e}", field(&m.label), field(&m.techniques_label()), r.repeat, r.seed, r.iteration, r.spp, r.seconds, r.errors.mse, r.errors.mse_clamped, r.errors.relmse);
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{:.6},{:.6e},{:.6e},{:.6e}",
+            field(&m.label),
+            field(&m.techniques_label()),
+            r.repeat,
+            r.seed,
+            r.iteration,
+            r.spp,
+            r.seconds,
+            r.errors.mse,
+            r.errors.mse_clamped,
+            r.errors.relmse
+        );
     }
     s
 }
@@ -144,7 +166,18 @@ pub fn summary_table(c: &Comparison, rows: &[SummaryRow]) -> String {
     );
     let _ = writeln!(s, "{:<34} {:>6} {:>8} {:>12} {:>12} {:>9} {:>12} {:>9}", "method", "spp", "seconds", "MSE", "relMSE", "x time", "MSE@spp", "x spp");
     for r in rows {
-        let _ = writeln!(s, "{:<34} {:>6} {:>8.3} {:>12.4e} {:>12.4e} {:>9} {:>12.4e} {:>9}", r.label, r.spp, r.seconds, r.mse, r.relmse, opt(r.speedup_equal_time), r.mse_equal_spp, opt(r.speedup_equal_spp));
+        let _ = writeln!(
+            s,
+            "{:<34} {:>6} {:>8.3} {:>12.4e} {:>12.4e} {:>9} {:>12.4e} {:>9}",
+            r.label,
+            r.spp,
+            r.seconds,
+            r.mse,
+            r.relmse,
+            opt(r.speedup_equal_time),
+            r.mse_equal_spp,
+            opt(r.speedup_equal_spp)
+        );
     }
     s
 }
@@ -241,12 +274,31 @@ pub fn write_all(c: &Comparison) -> Result<()> {
     Ok(())
 }
 
+/// Output file names of method `m` (relative to the output directory).
+pub fn method_files(m: &MethodSpec) -> [String; 3] {
+    let s = m.slug();
+    [format!("{s}.exr"), format!("{s}.png"), format!("{s}-error.png")]
+}
+
+fn write_images(dir: &Path, c: &Comparison) -> Result<()> {
+    write_png(&c.reference.image, &dir.join("reference.png"))?;
+    plot::colour_bar_png(&dir.join("error-colour-bar.png"))?;
+    for (m, img) in c.options.methods.iter().zip(&c.finals) {
+        let [exr, png, err] = method_files(m);
+        write_exr(img, &dir.join(exr))?;
+        write_png(img, &dir.join(png))?;
+        plot::error_png(&dir.join(err), img.width, img.height, &metrics::relative_error_map(img, &c.reference.image))?;
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::compare::metrics::Errors;
-    use crate::compare::{parse_methods, CompareOptions, Reference};
-    use crate::render::Image;
+    use crate::cmd::compare::engine::{CompareOptions, Reference};
+    use crate::cmd::compare::metrics::Errors;
+    use crate::cmd::compare::spec::parse_methods;
+    use crate::util::image::Image;
 
     fn comparison(rows: Vec<Row>) -> Comparison {
         let def = crate::settings::default_samples(1);
@@ -255,7 +307,19 @@ mod tests {
             scene: "test".into(),
             adapter: "none".into(),
             time_source: "wall",
-            options: CompareOptions { methods: parse_methods("power,optimal", &def, 1).unwrap(), width: 1, height: 1, time: 1.0, spp: None, reference: None, reference_spp: 1, repeats: 1, seed: 0, out: "/nonexistent".into(), reference_samples: def },
+            options: CompareOptions {
+                methods: parse_methods("power,optimal", &def, 1).unwrap(),
+                width: 1,
+                height: 1,
+                time: 1.0,
+                spp: None,
+                reference: None,
+                reference_spp: 1,
+                repeats: 1,
+                seed: 0,
+                out: "/nonexistent".into(),
+                reference_samples: def,
+            },
             reference: Reference { image: img.clone(), description: String::new(), noise_mse: None, path: None },
             rows,
             finals: vec![img.clone(), img],

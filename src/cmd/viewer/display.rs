@@ -2,7 +2,7 @@
 //! through a colour map (diverging for signed α and weights, log false colour
 //! for the condition number and the variance).
 
-use crate::compare::plot::colour_map;
+use crate::cmd::compare::plot::colour_map;
 use crate::output::to_srgb8;
 
 /// Linear RGB → sRGB8 RGBA with an exposure of 2^ev.
@@ -34,7 +34,16 @@ pub fn quantile(values: &[f64], q: f64) -> f64 {
 pub fn signed_rgba(values: &[f64]) -> (Vec<u8>, f64) {
     let abs: Vec<f64> = values.iter().map(|v| v.abs()).collect();
     let range = quantile(&abs, 0.99).max(1e-12);
-    (values.iter().flat_map(|&v| { let c = diverging(v / range); [c[0], c[1], c[2], 255] }).collect(), range)
+    (
+        values
+            .iter()
+            .flat_map(|&v| {
+                let c = diverging(v / range);
+                [c[0], c[1], c[2], 255]
+            })
+            .collect(),
+        range,
+    )
 }
 
 /// Positive values on a log10 false-colour scale between the 1st and 99th
@@ -43,7 +52,13 @@ pub fn log_rgba(values: &[f64]) -> (Vec<u8>, (f64, f64)) {
     let logs: Vec<f64> = values.iter().map(|&v| if v > 0.0 { v.log10() } else { f64::NAN }).collect();
     let (lo, hi) = (quantile(&logs, 0.01), quantile(&logs, 0.99));
     let span = (hi - lo).max(1e-6);
-    let px = logs.iter().flat_map(|&l| { let c = if l.is_finite() { colour_map((l - lo) / span) } else { [0, 0, 0] }; [c[0], c[1], c[2], 255] }).collect();
+    let px = logs
+        .iter()
+        .flat_map(|&l| {
+            let c = if l.is_finite() { colour_map((l - lo) / span) } else { [0, 0, 0] };
+            [c[0], c[1], c[2], 255]
+        })
+        .collect();
     (px, (lo, hi))
 }
 
@@ -62,7 +77,13 @@ impl BatchVariance {
     /// Feed the running sums (luminance) and sample counts of every pixel.
     pub fn update(&mut self, sum: &[f64], count: &[f64]) {
         if self.prev_sum.len() != sum.len() {
-            *self = BatchVariance { prev_sum: sum.to_vec(), prev_count: count.to_vec(), n: vec![0.0; sum.len()], mean: vec![0.0; sum.len()], m2: vec![0.0; sum.len()] };
+            *self = BatchVariance {
+                prev_sum: sum.to_vec(),
+                prev_count: count.to_vec(),
+                n: vec![0.0; sum.len()],
+                mean: vec![0.0; sum.len()],
+                m2: vec![0.0; sum.len()],
+            };
             return;
         }
         for i in 0..sum.len() {

@@ -1,22 +1,15 @@
-//! `omis compare`: error against run time. Every method renders for the same
-//! time budget (and, with `--spp`, to the same sample count) against a
-//! reference; after every iteration the errors are recorded. Outputs (README
-//! "omis compare"): errors.csv, summary.csv, error_vs_time.png,
-//! error_vs_spp.png, per-method EXR/PNG/error images, index.html.
+//! The measurement behind `omis compare` (module `cmd::compare`).
 
-pub mod metrics;
-pub mod plot;
-pub mod report;
-pub mod spec;
-
+use super::metrics::Errors;
+use super::spec::MethodSpec;
+use crate::cmd::common::Progress;
 use crate::gpu::{GpuContext, Pipelines};
-use crate::output::{read_exr, write_exr, write_png};
-use crate::render::{Image, Renderer};
+use crate::output::{read_exr, write_exr};
+use crate::render::Renderer;
 use crate::scene::Scene;
 use crate::settings::{Estimator, Method, Settings};
+use crate::util::image::Image;
 use anyhow::{bail, Context, Result};
-use metrics::Errors;
-pub use spec::{parse_methods, MethodSpec};
 use std::path::{Path, PathBuf};
 
 /// What `omis compare` needs besides the scene.
@@ -117,7 +110,7 @@ pub fn read_reference(path: &Path, width: u32, height: u32, user: &str) -> Resul
 
 /// Reference: the given EXR, a cached one in `out`, or a new GPU render (two
 /// halves with their own seeds, averaged; their difference estimates its noise).
-fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut crate::cli::Progress) -> Result<Reference> {
+fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Progress) -> Result<Reference> {
     if let Some(p) = &o.reference {
         let image = read_reference(p, o.width, o.height, "the comparison")?;
         return Ok(Reference { image, description: format!("{} (given)", p.display()), noise_mse: None, path: Some(p.clone()) });
@@ -127,14 +120,23 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut cra
     if path.is_file() {
         let image = read_exr(&path)?;
         if (image.width, image.height) == (o.width, o.height) {
-            return Ok(Reference { image, description: format!("{name} (cached; omis balance heuristic, {} spp)", o.reference_spp), noise_mse: None, path: Some(path) });
+            return Ok(Reference {
+                image,
+                description: format!("{name} (cached; omis balance heuristic, {} spp)", o.reference_spp),
+                noise_mse: None,
+                path: Some(path),
+            });
         }
     }
     let half = (o.reference_spp / 2).max(1);
     let mut halves = Vec::new();
     for k in 0..2u32 {
         // Seeds far from the methods' (seed + repeat) so the samples are independent.
-        let s = Settings { seed: 0x5EED_0000 ^ (o.seed.wrapping_add(k)), samples: o.reference_samples.clone(), ..Settings::new(o.width, o.height, half, Method::Balance) };
+        let s = Settings {
+            seed: 0x5EED_0000 ^ (o.seed.wrapping_add(k)),
+            samples: o.reference_samples.clone(),
+            ..Settings::new(o.width, o.height, half, Method::Balance)
+        };
         let mut p = r.start(&s)?;
         progress.set_label(&format!("reference {}/{}", k + 1, 2));
         p.finish(&mut |d, t| progress.update(d, t))?;
@@ -142,14 +144,15 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut cra
     }
     let pixels: Vec<[f32; 3]> = halves[0].pixels.iter().zip(&halves[1].pixels).map(|(a, b)| std::array::from_fn(|c| 0.5 * (a[c] + b[c]))).collect();
     // E|A − B|² = 2σ²/half → MSE of the mean ≈ σ²/(2·half) = |A − B|²/4.
-    let noise = metrics::errors(&halves[0], &halves[1]).mse / 4.0;
+    let noise = super::metrics::errors(&halves[0], &halves[1]).mse / 4.0;
     let image = Image { width: o.width, height: o.height, pixels };
     write_exr(&image, &path)?;
     Ok(Reference { image, description: format!("{name} (omis balance heuristic, {} spp, rendered now)", half * 2), noise_mse: Some(noise), path: Some(path) })
 }
 
 /// Run the comparison and write every output into `o.out`.
-pub fn run(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Comparison> {
+/// Run every method of `o` on `scene` (`report::write_all` writes the files).
+pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Comparison> {
     if !(o.time > 0.0 && o.time.is_finite()) {
         bail!("--time must be a positive number of seconds");
     }
@@ -161,16 +164,23 @@ pub fn run(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Compari
     }
     std::fs::create_dir_all(&o.out).with_context(|| format!("cannot create {}", o.out.display()))?;
     for m in &o.methods {
-        Settings { samples: m.samples.clone(), update_step: m.update_step, ..Settings::new(o.width, o.height, 1, m.method) }.validate().with_context(|| format!("method {}", m.label))?;
+        Settings { samples: m.samples.clone(), update_step: m.update_step, ..Settings::new(o.width, o.height, 1, m.method) }
+            .validate()
+            .with_context(|| format!("method {}", m.label))?;
     }
     let pl = Pipelines::new(gpu)?;
     let r = Renderer::new(gpu, &pl, scene)?;
-    let mut progress = crate::cli::Progress::new("reference");
+    let mut progress = Progress::new("reference");
     let reference = reference(&o, scene, &r, &mut progress)?;
     let mut rows = Vec::new();
     let mut time_source = "wall time around submit and wait";
     let runs = o.methods.len() as u32 * o.repeats;
-    let settings = |m: &MethodSpec, seed| Settings { seed, samples: m.samples.clone(), update_step: m.update_step, ..Settings::new(o.width, o.height, u32::MAX, m.method) };
+    let settings = |m: &MethodSpec, seed| Settings {
+        seed,
+        samples: m.samples.clone(),
+        update_step: m.update_step,
+        ..Settings::new(o.width, o.height, u32::MAX, m.method)
+    };
     // Warm-up: the first dispatch of a kernel compiles it on some drivers.
     for m in &o.methods {
         let mut w = r.start(&Settings { spp: 1, ..settings(m, o.seed) })?;
@@ -198,12 +208,12 @@ pub fn run(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Compari
                 if p.estimator == Estimator::Optimal {
                     solve = solve.max(p.solve_seconds()?);
                 }
-                let sampling = if p.pass_seconds > 0.0 { p.pass_seconds } else { p.gpu_seconds };
+                let sampling = if p.pass_seconds > 0.0 { p.pass_seconds } else { p.wall_seconds };
                 seconds = sampling + solve;
                 iteration += 1;
                 // solve_seconds just solved: read its result, do not solve again.
                 let img = p.image_with(p.estimator != Estimator::Optimal)?;
-                rows.push(Row { method: mi, repeat, seed, iteration, spp: p.spp_done, seconds, errors: metrics::errors(&img, &reference.image) });
+                rows.push(Row { method: mi, repeat, seed, iteration, spp: p.spp_done, seconds, errors: super::metrics::errors(&img, &reference.image) });
                 progress.update_time(seconds, o.time, p.spp_done);
                 if iteration > 100_000 {
                     bail!("method {} did not reach the time budget in 100000 iterations", m.label);
@@ -218,34 +228,28 @@ pub fn run(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Compari
     let finals: Vec<Image> = finals.into_iter().map(|f| f.expect("every method ran")).collect();
     // Equal spp: --spp, else the largest schedule point every run reached.
     let equal_spp = o.spp.unwrap_or_else(|| {
-        let reached = (0..o.methods.len()).flat_map(|mi| (0..o.repeats).map(move |rp| (mi, rp))).map(|(mi, rp)| rows.iter().filter(|r| r.method == mi && r.repeat == rp).map(|r| r.spp).max().unwrap_or(0)).min().unwrap_or(0);
+        let reached = (0..o.methods.len())
+            .flat_map(|mi| (0..o.repeats).map(move |rp| (mi, rp)))
+            .map(|(mi, rp)| rows.iter().filter(|r| r.method == mi && r.repeat == rp).map(|r| r.spp).max().unwrap_or(0))
+            .min()
+            .unwrap_or(0);
         let mut n = 1;
         while next_schedule_point(n) <= reached {
             n = next_schedule_point(n);
         }
         n
     });
-    let c = Comparison { scene: scene.name.clone(), adapter: format!("{} ({:?})", gpu.info.name, gpu.info.backend), time_source, options: o, reference, rows, finals, equal_spp };
-    report::write_all(&c)?;
+    let c = Comparison {
+        scene: scene.name.clone(),
+        adapter: format!("{} ({:?})", gpu.info.name, gpu.info.backend),
+        time_source,
+        options: o,
+        reference,
+        rows,
+        finals,
+        equal_spp,
+    };
     Ok(c)
-}
-
-/// Output file names of method `m` (relative to the output directory).
-pub fn method_files(m: &MethodSpec) -> [String; 3] {
-    let s = m.slug();
-    [format!("{s}.exr"), format!("{s}.png"), format!("{s}-error.png")]
-}
-
-pub(crate) fn write_images(dir: &Path, c: &Comparison) -> Result<()> {
-    write_png(&c.reference.image, &dir.join("reference.png"))?;
-    plot::colour_bar_png(&dir.join("error-colour-bar.png"))?;
-    for (m, img) in c.options.methods.iter().zip(&c.finals) {
-        let [exr, png, err] = method_files(m);
-        write_exr(img, &dir.join(exr))?;
-        write_png(img, &dir.join(png))?;
-        plot::error_png(&dir.join(err), img.width, img.height, &metrics::relative_error_map(img, &c.reference.image))?;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -95,7 +95,12 @@ mod tests {
     #[test]
     fn parses_the_documented_forms() {
         let def = vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 1)];
-        let m = parse_methods("power, optimal-progressive:10,optimal:bsdf+light-trained=2+light-uniform,optimal-progressive:4:bsdf+light-trained:solid-angle", &def, 3).unwrap();
+        let m = parse_methods(
+            "power, optimal-progressive:10,optimal:bsdf+light-trained=2+light-uniform,optimal-progressive:4:bsdf+light-trained:solid-angle",
+            &def,
+            3,
+        )
+        .unwrap();
         assert_eq!(m[0].method, Method::Power);
         assert_eq!(m[0].samples, def);
         assert_eq!((m[1].method, m[1].update_step), (Method::OptimalProgressive, 10));

@@ -17,12 +17,27 @@ pub struct Curve {
 }
 
 /// The Tableau-10 colours.
-const PALETTE: [(u8, u8, u8); 10] = [(31, 119, 180), (255, 127, 14), (44, 160, 44), (214, 39, 40), (148, 103, 189), (140, 86, 75), (227, 119, 194), (127, 127, 127), (188, 189, 34), (23, 190, 207)];
+const PALETTE: [(u8, u8, u8); 10] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+];
 
 fn register_font() -> Result<()> {
     static DONE: OnceLock<bool> = OnceLock::new();
     let ok = *DONE.get_or_init(|| plotters::style::register_font("sans-serif", FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT).is_ok());
-    if ok { Ok(()) } else { Err(anyhow!("cannot load the plot font")) }
+    if ok {
+        Ok(())
+    } else {
+        Err(anyhow!("cannot load the plot font"))
+    }
 }
 
 /// A log-log line plot of `curves` written as PNG to `path`.
@@ -91,7 +106,14 @@ pub const ERROR_LOG10_RANGE: (f64, f64) = (-5.0, 1.0);
 
 /// Inferno-like colour map, t in [0, 1].
 pub fn colour_map(t: f64) -> [u8; 3] {
-    const STOPS: [(f64, [f64; 3]); 6] = [(0.0, [0.0, 0.0, 4.0]), (0.2, [40.0, 11.0, 84.0]), (0.4, [101.0, 21.0, 110.0]), (0.6, [188.0, 55.0, 84.0]), (0.8, [249.0, 142.0, 9.0]), (1.0, [252.0, 255.0, 164.0])];
+    const STOPS: [(f64, [f64; 3]); 6] = [
+        (0.0, [0.0, 0.0, 4.0]),
+        (0.2, [40.0, 11.0, 84.0]),
+        (0.4, [101.0, 21.0, 110.0]),
+        (0.6, [188.0, 55.0, 84.0]),
+        (0.8, [249.0, 142.0, 9.0]),
+        (1.0, [252.0, 255.0, 164.0]),
+    ];
     let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 1.0 };
     let i = STOPS.iter().position(|s| s.0 >= t).unwrap_or(STOPS.len() - 1).max(1);
     let (a, b) = (STOPS[i - 1], STOPS[i]);

@@ -13,11 +13,13 @@
 //! trained distribution with its strongest emitter removed (empty when the
 //! scene has one emitter: its samples then fail).
 
-use super::{Aabb, Scene};
-use crate::rng::rand;
+use super::Selection;
+use crate::scene::Scene;
+use crate::util::color::luminance_f64;
+use crate::util::geometry::{ray_epsilon, Aabb};
+use crate::util::rng::rand;
+use crate::util::sampling::{uniform_triangle, AliasTable};
 use glam::{DVec3, Vec3};
-
-pub use super::emitters::AliasTable;
 
 /// Fraction of the uniform distribution mixed into every trained cell.
 pub const FLOOR: f64 = 0.05;
@@ -69,6 +71,22 @@ impl LightSelection {
     pub const POWER: usize = 0;
     pub const UNIFORM: usize = 1;
 
+    /// The distribution (index into `dists`) a technique with selection
+    /// `sel` uses at shading point `x`.
+    pub fn distribution(&self, sel: Selection, x: DVec3) -> usize {
+        match sel {
+            Selection::Power => Self::POWER,
+            Selection::Uniform => Self::UNIFORM,
+            Selection::Trained => self.trained(self.grid.cell(x.as_vec3())),
+            Selection::NoMax => self.nomax(self.grid.cell(x.as_vec3())),
+        }
+    }
+
+    /// P_sel(e | x): the probability of emitter `e` under selection `sel` at `x`.
+    pub fn pmf(&self, sel: Selection, x: DVec3, e: usize) -> f64 {
+        self.dists[self.distribution(sel, x)].pmf[e] as f64
+    }
+
     pub fn trained(&self, cell: usize) -> usize {
         2 + cell
     }
@@ -97,7 +115,7 @@ impl LightSelection {
         // Surface points uniformly by area.
         let areas: Vec<f64> = scene.triangles.iter().map(|t| t.area() as f64).collect();
         let by_area = AliasTable::new(&areas);
-        let eps = crate::reference::ray_epsilon(scene);
+        let eps = ray_epsilon(&scene.bounds());
         let mut sums = vec![0.0f64; cells * ne];
         let mut hits = vec![0u32; cells];
         let work: Vec<(usize, Vec<f64>)> = {
@@ -106,11 +124,8 @@ impl LightSelection {
                 let handles: Vec<_> = (0..2)
                     .map(|t| {
                         let by_area = &by_area;
-                        let grid = grid;
                         s.spawn(move || {
-                            (t * chunk..((t + 1) * chunk).min(points))
-                                .map(|i| train_point(scene, &grid, by_area, eps, i as u32, ne))
-                                .collect::<Vec<_>>()
+                            (t * chunk..((t + 1) * chunk).min(points)).map(|i| train_point(scene, &grid, by_area, eps, i as u32, ne)).collect::<Vec<_>>()
                         })
                     })
                     .collect();
@@ -158,7 +173,7 @@ fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u3
     let r = |d: u32| rand(0x7a11, i, 0, d);
     let t = by_area.sample(r(0));
     let tri = &scene.triangles[t];
-    let b = crate::mis::light::uniform_triangle(r(1) as f64, r(2) as f64);
+    let b = uniform_triangle(r(1) as f64, r(2) as f64);
     let p0 = tri.p[0].as_dvec3();
     let x = p0 + (tri.p[1].as_dvec3() - p0) * b.x + (tri.p[2].as_dvec3() - p0) * b.y;
     let n = tri.cross().as_dvec3().normalize();
@@ -170,7 +185,7 @@ fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u3
             let k = em.table.sample(r(d));
             let lt = em.triangles[k] as usize;
             let ltri = &scene.triangles[lt];
-            let lb = crate::mis::light::uniform_triangle(r(d + 1) as f64, r(d + 2) as f64);
+            let lb = uniform_triangle(r(d + 1) as f64, r(d + 2) as f64);
             let q0 = ltri.p[0].as_dvec3();
             let y = q0 + (ltri.p[1].as_dvec3() - q0) * lb.x + (ltri.p[2].as_dvec3() - q0) * lb.y;
             let dv = y - x;
@@ -192,7 +207,7 @@ fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u3
             if scene.bvh.occluded(&scene.triangles, o, y - o, 1.0 - 1e-3) {
                 continue;
             }
-            let lum = 0.2126 * le.x + 0.7152 * le.y + 0.0722 * le.z;
+            let lum = luminance_f64(le);
             let pdf_area = em.table.pmf[k] as f64 / area;
             c[e] += lum * cos_s.abs() * cos_l.abs() / d2 / pdf_area / SAMPLES_PER_EMITTER as f64;
         }

@@ -1,15 +1,17 @@
 //! The viewer's state and its egui frame.
 
 use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
-use super::ViewArgs;
-use crate::cli::load_scene_warning;
-use crate::gpu::layout::{solved_stride, sums_stride_aov, SUM_FS};
+use super::options::ViewArgs;
+use crate::cmd::common::load_scene;
+use crate::gpu::layout::{solved_alpha_index, solved_stride, sums_stride_aov, SOLVED_COND, SUM_COUNT, SUM_FS};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::output::{write_exr, write_png};
-use crate::render::{Image, Progressive, Renderer};
+use crate::render::{RenderJob, Renderer};
 use crate::scene::{Camera, Scene};
 use crate::settings::{parse_samples, Estimator, Method, Settings};
+use crate::util::color::luminance_f64;
+use crate::util::image::Image;
 use anyhow::{bail, Context, Result};
 use eframe::egui;
 use glam::{Quat, Vec3};
@@ -37,7 +39,7 @@ pub struct Setup {
 
 impl Setup {
     pub fn new(a: &ViewArgs) -> Result<Setup> {
-        let scene = load_scene_warning(a.scene.as_deref())?;
+        let scene = load_scene(a.scene.as_deref())?;
         let (width, height) = scene.camera.image_size(a.width, a.height);
         let method = Method::parse(&a.method)?;
         let samples = a.set.resolve(scene.emitters.len())?;
@@ -45,7 +47,7 @@ impl Setup {
         s.validate()?;
         let reference = match &a.reference {
             None => None,
-            Some(p) => Some(crate::compare::read_reference(p, width, height, "the view")?),
+            Some(p) => Some(crate::cmd::compare::engine::read_reference(p, width, height, "the view")?),
         };
         if a.spp_per_frame == 0 {
             bail!("--spp-per-frame must be at least 1");
@@ -133,7 +135,7 @@ pub struct App {
     mode: Mode,
     paused: bool,
     orbit: Orbit,
-    run: Option<Progressive<'static, 'static>>,
+    run: Option<RenderJob<'static, 'static>>,
     rows_per_band: u32,
     texture: Option<egui::TextureHandle>,
     dirty: bool,
@@ -161,10 +163,6 @@ pub struct App {
     /// Seconds of the last frame's sampling, and the running mean of the rest of a frame.
     last_sample_s: f64,
     overhead_s: f64,
-}
-
-fn luminance(r: f64, g: f64, b: f64) -> f64 {
-    0.2126 * r + 0.7152 * g + 0.0722 * b
 }
 
 impl App {
@@ -226,7 +224,16 @@ impl App {
 
     fn settings(&self) -> Settings {
         let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator() != Estimator::Heuristic;
-        Settings { width: self.width, height: self.height, spp: u32::MAX, seed: self.args.seed, method: self.method, samples: self.samples.clone(), update_step: self.update_step.max(1), aov }
+        Settings {
+            width: self.width,
+            height: self.height,
+            spp: u32::MAX,
+            seed: self.args.seed,
+            method: self.method,
+            samples: self.samples.clone(),
+            update_step: self.update_step.max(1),
+            aov,
+        }
     }
 
     /// Start accumulating anew (method, techniques, camera or AOV changed).
@@ -307,8 +314,8 @@ impl App {
         let img = run.image()?;
         if let (Some(r), Some(c)) = (&self.reference, self.curves.last_mut()) {
             if !self.orbit.moved() && run.spp_done > 0 {
-                let e = crate::compare::metrics::errors(&img, r);
-                c.points.push([run.gpu_seconds, e.relmse]);
+                let e = crate::cmd::compare::metrics::errors(&img, r);
+                c.points.push([run.wall_seconds, e.relmse]);
             }
         }
         let rgba: Vec<u8> = match self.mode {
@@ -324,7 +331,12 @@ impl App {
                 let s = run.last_solved()?; // image() above solved
                 let st = solved_stride(self.samples.len());
                 let i = self.technique_index(i);
-                let v: Vec<f64> = (0..px).map(|p| { let a = &s[p * st + 4 + 3 * i..]; luminance(a[0] as f64, a[1] as f64, a[2] as f64) }).collect();
+                let v: Vec<f64> = (0..px)
+                    .map(|p| {
+                        let a = &s[p * st + solved_alpha_index(i)..];
+                        luminance_f64(glam::DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64))
+                    })
+                    .collect();
                 let (rgba, range) = signed_rgba(&v);
                 self.legend = format!("α {} (luminance): blue −{range:.3e} … white 0 … red +{range:.3e}", self.samples[i].0);
                 rgba
@@ -332,7 +344,7 @@ impl App {
             Mode::Condition => {
                 let s = run.last_solved()?; // image() above solved
                 let st = solved_stride(self.samples.len());
-                let v: Vec<f64> = (0..px).map(|p| s[p * st + 3] as f64).collect();
+                let v: Vec<f64> = (0..px).map(|p| s[p * st + SOLVED_COND] as f64).collect();
                 let (rgba, (lo, hi)) = log_rgba(&v);
                 self.legend = format!("condition number of A: 10^{lo:.1} (dark) … 10^{hi:.1} (bright)");
                 rgba
@@ -363,14 +375,14 @@ impl App {
                 let sum: Vec<f64> = (0..px)
                     .map(|p| {
                         let q = &s[p * st..];
-                        let mut l = luminance(q[0] as f64, q[1] as f64, q[2] as f64);
+                        let mut l = luminance_f64(glam::DVec3::new(q[0] as f64, q[1] as f64, q[2] as f64));
                         if e == Estimator::Optimal {
-                            l += luminance(q[SUM_FS] as f64, q[SUM_FS + 1] as f64, q[SUM_FS + 2] as f64);
+                            l += luminance_f64(glam::DVec3::new(q[SUM_FS] as f64, q[SUM_FS + 1] as f64, q[SUM_FS + 2] as f64));
                         }
                         l
                     })
                     .collect();
-                let count: Vec<f64> = (0..px).map(|p| s[p * st + 3] as f64).collect();
+                let count: Vec<f64> = (0..px).map(|p| s[p * st + SUM_COUNT] as f64).collect();
                 self.variance.update(&sum, &count);
                 let (rgba, (lo, hi)) = log_rgba(&self.variance.variance());
                 let what = if e == Estimator::Optimal { " (of the balance estimate: the direct estimator's α is fitted to all samples)" } else { "" };
@@ -425,7 +437,9 @@ impl App {
                 if ui.small_button(label).clicked() {
                     self.samples_text = match text {
                         Some(t) => t.to_string(),
-                        None => crate::settings::default_samples(self.scene.emitters.len()).iter().map(|(t, n)| format!("{t}={n}")).collect::<Vec<_>>().join(","),
+                        None => {
+                            crate::settings::default_samples(self.scene.emitters.len()).iter().map(|(t, n)| format!("{t}={n}")).collect::<Vec<_>>().join(",")
+                        }
                     };
                     self.apply_samples(&mut restart);
                 }
@@ -513,16 +527,12 @@ impl App {
         use egui_plot::{Legend, Line, Plot, PlotPoints};
         let note = if self.orbit.moved() { " (camera moved: the reference no longer matches; reset the view to compare)" } else { "" };
         ui.label(format!("relMSE against render time (log10 both){note}"));
-        Plot::new("relmse")
-            .legend(Legend::default())
-            .x_axis_label("log10 seconds")
-            .y_axis_label("log10 relMSE")
-            .show(ui, |p| {
-                for c in &self.curves {
-                    let pts: Vec<[f64; 2]> = c.points.iter().filter(|q| q[0] > 0.0 && q[1] > 0.0).map(|q| [q[0].log10(), q[1].log10()]).collect();
-                    p.line(Line::new(c.label.clone(), PlotPoints::from(pts)));
-                }
-            });
+        Plot::new("relmse").legend(Legend::default()).x_axis_label("log10 seconds").y_axis_label("log10 relMSE").show(ui, |p| {
+            for c in &self.curves {
+                let pts: Vec<[f64; 2]> = c.points.iter().filter(|q| q[0] > 0.0 && q[1] > 0.0).map(|q| [q[0].log10(), q[1].log10()]).collect();
+                p.line(Line::new(c.label.clone(), PlotPoints::from(pts)));
+            }
+        });
     }
 
     fn image_panel(&mut self, ui: &mut egui::Ui) {
@@ -567,7 +577,7 @@ impl App {
 
     fn status(&self) -> String {
         let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
-        let band = self.run.as_ref().map(|r| r.gpu_seconds).unwrap_or(0.0);
+        let band = self.run.as_ref().map(|r| r.wall_seconds).unwrap_or(0.0);
         format!(
             "{} spp · {:.2} Msamples/s · {:.1} s rendering ({:.1} s since start) · {}x{} · {} · adapter {} ({:?})",
             spp,
@@ -630,7 +640,15 @@ impl eframe::App for App {
                 let done = self.screenshot_done.clone();
                 let result = self.result.clone();
                 let (n, sum, max) = self.frame_stats;
-                let line = format!("screenshot {}: frames={} spp={} frame_ms_mean={:.1} frame_ms_max={:.1} {}", path.display(), self.frames, spp, 1e3 * sum / n.max(1) as f64, 1e3 * max, self.status());
+                let line = format!(
+                    "screenshot {}: frames={} spp={} frame_ms_mean={:.1} frame_ms_max={:.1} {}",
+                    path.display(),
+                    self.frames,
+                    spp,
+                    1e3 * sum / n.max(1) as f64,
+                    1e3 * max,
+                    self.status()
+                );
                 let verbose = self.verbose;
                 let c2 = ctx.clone();
                 ctx.request_screenshot(move |img| {

@@ -1,0 +1,35 @@
+// `trace` through the BVH of bvh.wgsl (kernels with baked geometry compose
+// their own `trace` instead: src/gpu/baked.rs).
+
+// Closest hit (any == false) or any hit (any == true) in (0, tmax).
+// "While-while" (Aila & Laine 2009): descend interior nodes until every lane
+// stands at a leaf or is done, then test the leaves' triangles. Software
+// rasterisers run every branch under a mask and every loop body at least once,
+// so mixing leaf and interior work in one loop pays a triangle test per
+// interior node.
+fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
+    var hit = Hit(tmax, NONE, vec2f(0.0));
+    // 1/d finite (a zero component becomes 1e-30): no 0 · ∞ = NaN in `slab`.
+    let inv = 1.0 / select(d, vec3f(1e-30), abs(d) < vec3f(1e-30));
+    var sp = 0u;
+    var leaf = descend(0u, o, inv, hit.t, &sp);
+    loop {
+        if (leaf.node != NONE) {
+            var i = leaf.first;
+            loop {
+                let r = intersect_triangle(i, o, d, hit.t);
+                if (r.x > 0.0) { hit = Hit(r.x, i, r.yz); }
+                i++;
+                if (i >= leaf.first + leaf.count) { break; }
+            }
+            if ((any && hit.tri != NONE) || sp == 0u) {
+                leaf.node = NONE;
+            } else {
+                sp--;
+                leaf = descend(trace_stack[sp], o, inv, hit.t, &sp);
+            }
+        }
+        if (leaf.node == NONE) { break; }
+    }
+    return hit;
+}

@@ -1,0 +1,125 @@
+//! What the commands share: the GPU choice, the technique flags, loading a
+//! scene with its warnings on stderr, and the progress bar.
+
+use crate::gpu::{AdapterChoice, GpuContext};
+use crate::mis::Technique;
+use crate::scene::Scene;
+use crate::settings::resolve_techniques;
+use anyhow::Result;
+use clap::Args;
+use std::io::{IsTerminal, Write};
+use std::path::Path;
+use std::time::Instant;
+
+/// Flags of every command: the adapter and verbosity.
+#[derive(Args, Debug, Clone, Default)]
+pub struct GpuOptions {
+    /// Print the adapter, backend and optional features used.
+    #[arg(short, long, global = true)]
+    pub verbose: bool,
+    /// Use the adapter whose name contains this (case-insensitive); env OMIS_ADAPTER.
+    #[arg(long, global = true, value_name = "SUBSTRING")]
+    pub adapter: Option<String>,
+}
+
+impl GpuOptions {
+    pub fn choice(&self) -> AdapterChoice {
+        AdapterChoice { name: self.adapter.clone() }
+    }
+    /// Open the chosen adapter (described on stderr with `--verbose`).
+    pub fn open(&self) -> Result<GpuContext> {
+        let gpu = GpuContext::new(&self.choice())?;
+        if self.verbose {
+            eprintln!("{}", gpu.describe());
+        }
+        Ok(gpu)
+    }
+}
+
+/// The technique set and allocation (`render`, `info`, `compare`, `view`).
+#[derive(Args, Debug, Clone, Default)]
+pub struct TechniqueArgs {
+    /// Techniques to combine, e.g. bsdf,light-trained,light-uniform (default:
+    /// bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for many).
+    #[arg(long, value_name = "LIST")]
+    pub techniques: Option<String>,
+    /// defensive (light-trained + light-uniform) or nomax (light-trained + light-nomax).
+    #[arg(long)]
+    pub preset: Option<String>,
+    /// Samples per technique per camera sample, e.g. bsdf=1,light=1 (default 1 each).
+    #[arg(long)]
+    pub samples: Option<String>,
+}
+
+impl TechniqueArgs {
+    /// n_i per technique for a scene with `n_emitters` emitters.
+    pub fn resolve(&self, n_emitters: usize) -> Result<Vec<(Technique, u32)>> {
+        resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), n_emitters)
+    }
+}
+
+/// `Scene::load` for a command: the loader's warnings go to stderr.
+pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
+    let scene = Scene::load(path)?;
+    for w in &scene.warnings {
+        eprintln!("warning: {w}");
+    }
+    Ok(scene)
+}
+
+/// Progress bar on stderr (only when it is a terminal).
+pub struct Progress {
+    enabled: bool,
+    start: Instant,
+    label: String,
+}
+
+impl Progress {
+    pub fn new(label: &str) -> Progress {
+        Progress { enabled: std::io::stderr().is_terminal(), start: Instant::now(), label: label.into() }
+    }
+    pub fn set_label(&mut self, label: &str) {
+        self.label = label.into();
+        self.start = Instant::now();
+    }
+    fn bar(f: f64) -> String {
+        let w = 30;
+        let n = ((f.clamp(0.0, 1.0) * w as f64) as usize).min(w);
+        format!("[{}{}]", "#".repeat(n), " ".repeat(w - n))
+    }
+    pub fn update(&mut self, done: u32, total: u32) {
+        if !self.enabled || total == 0 {
+            return;
+        }
+        let f = done as f64 / total as f64;
+        let el = self.start.elapsed().as_secs_f64();
+        let eta = if f > 0.0 { el / f - el } else { 0.0 };
+        eprint!("\r{} {} {done}/{total} spp {el:.1}s eta {eta:.1}s \x1b[K", self.label, Self::bar(f));
+        let _ = std::io::stderr().flush();
+        if done >= total {
+            eprintln!();
+        }
+    }
+    /// A time-budgeted run: `seconds` of `budget` measured, `spp` so far.
+    pub fn update_time(&mut self, seconds: f64, budget: f64, spp: u32) {
+        if self.enabled {
+            eprint!("\r{} {} {seconds:.2}/{budget:.2} s {spp} spp \x1b[K", self.label, Self::bar(seconds / budget));
+            let _ = std::io::stderr().flush();
+        }
+    }
+    /// End the bar's line with a message (printed also when not a terminal).
+    pub fn finish_line(&mut self, msg: &str) {
+        if self.enabled {
+            eprint!("\r\x1b[K");
+        }
+        eprintln!("{msg}");
+    }
+}
+
+pub fn mib(b: u64) -> String {
+    if b >= 1 << 20 {
+        format!("{:.2} MiB", b as f64 / 1048576.0)
+    } else {
+        format!("{:.1} KiB", b as f64 / 1024.0)
+    }
+}

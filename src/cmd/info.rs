@@ -1,0 +1,99 @@
+//! `omis info`: the scene, the kernel a render would use, buffer sizes and compile times.
+
+use super::common::{load_scene, mib, GpuOptions, TechniqueArgs};
+use crate::gpu::plan;
+use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
+use crate::mis::selection::LightSelection;
+use crate::render::Renderer;
+use crate::settings::{Estimator, Method, Settings};
+use anyhow::Result;
+use clap::Args;
+use std::path::PathBuf;
+
+#[derive(Args, Debug, Clone)]
+pub struct InfoArgs {
+    pub scene: Option<PathBuf>,
+    #[arg(long, default_value = "optimal")]
+    pub method: String,
+    #[command(flatten)]
+    pub set: TechniqueArgs,
+    #[arg(long)]
+    pub width: Option<u32>,
+    #[arg(long)]
+    pub height: Option<u32>,
+    #[arg(long)]
+    pub aov: bool,
+    /// Do not open a GPU (no compile times).
+    #[arg(long)]
+    pub no_gpu: bool,
+}
+
+pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
+    let scene = load_scene(a.scene.as_deref())?;
+    let (width, height) = scene.camera.image_size(a.width, a.height);
+    let samples = a.set.resolve(scene.emitters.len())?;
+    let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov };
+    settings.validate()?;
+    let set = settings.technique_set()?;
+    let selection = LightSelection::train(&scene);
+    let b = &scene.bvh;
+    outln!("scene: {} ({:016x})", scene.name, scene.content_hash());
+    outln!("  triangles: {}, materials: {}, textures: {}", scene.triangles.len(), scene.materials.len(), scene.textures.len());
+    outln!("  bvh: {} nodes (32 B), depth {}, SAH cost {:.2}", b.nodes.len(), b.depth, b.sah_cost());
+    outln!(
+        "  emitters: {} ({} emissive triangles), selection grid {:?} ({} distributions)",
+        scene.emitters.len(),
+        scene.emitters.triangle_count(),
+        selection.grid.dims,
+        selection.dists.len()
+    );
+    let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
+    outln!("render: {}x{}, method {}, techniques {}, estimator {:?}", width, height, settings.method.name(), list.join(","), settings.estimator());
+    let v = plan::features(&scene, &settings);
+    outln!("kernel variant: {v}");
+    let modules: Vec<&str> = sample_pass_modules(AtomicMode::Float, &v, None).into_iter().map(|m| m.0).collect();
+    outln!("  composed modules (storage scene, BVH): {}", modules.join(", "));
+    outln!("buffers:");
+    let arrays = SceneArrays::new(&scene, &selection);
+    for (label, bytes) in arrays.sizes() {
+        outln!("  {label:<16} {}", mib(bytes));
+    }
+    let (sums, solved) = Renderer::per_pixel_bytes(&settings)?;
+    outln!(
+        "  {:<16} {} ({} floats per pixel){}",
+        "sums",
+        mib(sums),
+        sums / 4 / (width as u64 * height as u64),
+        if settings.estimator() == Estimator::Heuristic { ", no A/b" } else { "" }
+    );
+    outln!("  {:<16} {}", "solved", mib(solved));
+    if !a.no_gpu {
+        let gpu = g.open()?;
+        let pl = Pipelines::new(&gpu)?;
+        let r = Renderer::with_selection(&gpu, &pl, &scene, selection)?;
+        let tiny = Settings { width: 1, height: 1, ..settings.clone() };
+        let p = r.plan(&settings);
+        let v = p.variant;
+        outln!("on {}: kernel variant {v}, workgroup {}", gpu.info.name, p.workgroup);
+        outln!("  composed modules: {}", p.modules.join(", "));
+        // Backends such as lavapipe compile at the first dispatch: time both.
+        let mut times = Vec::new();
+        for variant in [v, Variant::GENERAL] {
+            let (_, create) = pl.sample.pipeline_timed(&gpu, variant, &r.buffers)?;
+            let t0 = std::time::Instant::now();
+            let mut p = r.start_with_variant(&tiny, variant)?;
+            p.step(1)?;
+            times.push((create, t0.elapsed().as_secs_f64()));
+        }
+        outln!(
+            "compile ({}): this variant {:.2} s create + {:.2} s first dispatch; general kernel {:.2} s + {:.2} s; wgpu pipeline cache {}",
+            gpu.info.name,
+            times[0].0,
+            times[0].1,
+            times[1].0,
+            times[1].1,
+            if gpu.features.contains(wgpu::Features::PIPELINE_CACHE) { "on" } else { "unsupported" }
+        );
+    }
+    Ok(())
+}

@@ -1,0 +1,104 @@
+//! `omis render`: one image to EXR (with AOV layers) and PNG.
+
+use super::common::{load_scene, GpuOptions, Progress, TechniqueArgs};
+use crate::gpu::Pipelines;
+use crate::output::{write_exr_layers, write_png};
+use crate::render::Renderer;
+use crate::settings::{Method, Settings};
+use anyhow::{bail, Result};
+use clap::{Args, Parser};
+use std::path::PathBuf;
+use std::time::Instant;
+
+#[derive(Args, Debug, Clone)]
+pub struct RenderArgs {
+    /// glTF/GLB file; without it the embedded Cornell box.
+    pub scene: Option<PathBuf>,
+    /// Camera samples per pixel.
+    #[arg(long, default_value_t = 64)]
+    pub spp: u32,
+    #[arg(long)]
+    pub width: Option<u32>,
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// bsdf | light | light-power | balance | power | optimal | optimal-progressive
+    #[arg(long, default_value = "optimal")]
+    pub method: String,
+    /// optimal-progressive: re-solve α every K camera samples per pixel.
+    #[arg(long, default_value_t = 1, value_name = "K")]
+    pub update_step: u32,
+    /// Add EXR layers: alpha.<tech>, weight.<tech>, cond, technique.<tech>.
+    #[arg(long)]
+    pub aov: bool,
+    #[command(flatten)]
+    pub set: TechniqueArgs,
+    #[arg(long, default_value_t = 0)]
+    pub seed: u32,
+    /// Linear float32 EXR output.
+    #[arg(long, default_value = "omis.exr")]
+    pub out: PathBuf,
+    /// sRGB PNG preview.
+    #[arg(long, default_value = "omis.png")]
+    pub png: PathBuf,
+    /// Also write the raw per-pixel sums and settings (for `omis merge`).
+    #[arg(long, value_name = "FILE")]
+    pub accumulators: Option<PathBuf>,
+}
+
+impl Default for RenderArgs {
+    fn default() -> Self {
+        RenderArgs::parse_from(["render"])
+    }
+}
+
+#[derive(Parser, Debug, Clone)]
+#[command(name = "render")]
+struct RenderOnly {
+    #[command(flatten)]
+    args: RenderArgs,
+}
+
+impl RenderArgs {
+    fn parse_from<I: IntoIterator<Item = &'static str>>(it: I) -> RenderArgs {
+        RenderOnly::parse_from(it).args
+    }
+}
+
+pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
+    let scene = load_scene(a.scene.as_deref())?;
+    let (width, height) = scene.camera.image_size(a.width, a.height);
+    let method = Method::parse(&a.method)?;
+    let samples = a.set.resolve(scene.emitters.len())?;
+    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov };
+    settings.validate()?;
+    if g.verbose {
+        let set = settings.technique_set()?;
+        let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
+        eprintln!("method: {}, techniques: {}, {} emitters", settings.method.name(), list.join(","), scene.emitters.len());
+    }
+    for p in [&a.out, &a.png] {
+        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                bail!("output directory {} does not exist", dir.display());
+            }
+        }
+    }
+    let gpu = g.open()?;
+    let pass = Pipelines::new(&gpu)?;
+    let renderer = Renderer::new(&gpu, &pass, &scene)?;
+    let mut progress = Progress::new("render");
+    let mut run = renderer.start(&settings)?;
+    let t0 = Instant::now();
+    run.finish(&mut |d, t| progress.update(d, t))?;
+    let img = run.image()?;
+    let secs = t0.elapsed().as_secs_f64();
+    let layers = if settings.aov { run.aov_layers()? } else { Vec::new() };
+    write_exr_layers(&img, &layers, &a.out)?;
+    if let Some(p) = &a.accumulators {
+        run.accumulators()?.write(p)?;
+    }
+    write_png(&img, &a.png)?;
+    let samples = width as f64 * height as f64 * settings.spp as f64;
+    outln!("spp={} seconds={:.3} msamples_per_s={:.2}", settings.spp, secs, samples / secs / 1e6);
+    Ok(())
+}

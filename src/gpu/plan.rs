@@ -1,0 +1,222 @@
+//! The kernel plan: every decision about which kernel a render runs, in one
+//! place. `choose` returns, for an adapter, a scene, the render's settings and
+//! the tuning overrides, the kernel variant (features, technique set,
+//! estimator), the scene memory (storage or uniform arrays), whether the
+//! geometry is compiled into the kernel, whether pixels are owned by one
+//! invocation, the workgroup shape and the exact list of WGSL modules.
+//!
+//! The scene's part (`scene_memory`) is decided once per scene when its
+//! buffers are uploaded (`SceneBuffers::new`), by the same rules.
+//!
+//! Environment overrides are read in one place (`tuning::Tuning::from_env`,
+//! table in docs/ARCHITECTURE.md) and reach the plan as `Tuning`.
+
+use super::baked::MAX_BAKED_TRIANGLES;
+use super::compose::{sample_pass_modules, AtomicMode};
+use super::scene_arrays::{SceneArrays, UniformScene};
+pub use super::tuning::Tuning;
+use super::variant::{FixedSet, Variant, MAX_TAGS};
+use super::workgroup::Workgroup;
+use crate::scene::Scene;
+use crate::settings::{Estimator, Settings};
+use anyhow::Result;
+
+/// What the plan reads of an adapter.
+#[derive(Clone, Debug)]
+pub struct Adapter {
+    pub class: wgpu::DeviceType,
+    /// Largest subgroup size (0 if unknown).
+    pub simd: u32,
+    pub limits: wgpu::Limits,
+    /// SHADER_FLOAT32_ATOMIC.
+    pub float_atomics: bool,
+}
+
+/// The scene's memory on an adapter: decided once per scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct SceneMemory {
+    /// Some: the BVH, triangles, materials, emitters and selection tables are
+    /// (also) uniform arrays of these sizes, else storage buffers only.
+    pub uniform: Option<UniformScene>,
+    /// The triangles are compiled into the kernel (`gpu::baked`), else traced through the BVH.
+    pub kernel_geometry: bool,
+}
+
+/// Uniform arrays: software rasterisers (lavapipe) load a storage buffer word
+/// by word and lane by lane but a uniform buffer with one gather; on GPUs
+/// divergent uniform reads serialise, so only CPU adapters use them, and only
+/// when every padded array fits the uniform binding (at most 64 KiB).
+/// Geometry in the kernel: CPU adapters, at most `MAX_BAKED_TRIANGLES`.
+pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &Tuning) -> SceneMemory {
+    let cpu = adapter.class == wgpu::DeviceType::Cpu;
+    let uniform = tuning.uniform_scene.unwrap_or(cpu).then(|| UniformScene {
+        nodes: (scene.bvh.nodes.len() as u32).max(1).next_power_of_two(),
+        tris: (a.tris.len() as u32).max(1).next_power_of_two(),
+        materials: (a.materials.len() as u32).max(1).next_power_of_two(),
+        emitters: (a.emitters.len() as u32).max(1).next_power_of_two(),
+        selection: (a.selection.len() as u32).max(1).next_power_of_two(),
+    });
+    let limit = adapter.limits.max_uniform_buffer_binding_size.min(65536);
+    let uniform = uniform.filter(|u| u.bytes().iter().all(|&b| b <= limit));
+    let kernel_geometry = kernel_geometry(adapter.class, scene.triangles.len(), tuning.kernel_geometry) && !a.tris.is_empty();
+    SceneMemory { uniform, kernel_geometry }
+}
+
+fn kernel_geometry(class: wgpu::DeviceType, triangles: usize, force: Option<bool>) -> bool {
+    force.unwrap_or(class == wgpu::DeviceType::Cpu && triangles <= MAX_BAKED_TRIANGLES)
+}
+
+/// The sample pass's workgroup: `OMIS_WORKGROUP`, else per adapter class
+/// (CPU adapters: rows of the SIMD width), within the device's limits.
+pub fn workgroup(adapter: &Adapter, tuning: &Tuning) -> Result<Workgroup> {
+    let wg = workgroup_shape(adapter, tuning);
+    wg.check(&adapter.limits)?;
+    Ok(wg)
+}
+
+fn workgroup_shape(adapter: &Adapter, tuning: &Tuning) -> Workgroup {
+    tuning.workgroup.unwrap_or_else(|| Workgroup::for_class(adapter.class, adapter.simd))
+}
+
+/// Camera samples per dispatch we aim for (bounds one dispatch's run time
+/// while keeping enough invocations in flight).
+pub const TARGET_INVOCATIONS: u64 = 65536;
+
+/// Invocations per pixel (grid z) a dispatch may use: enough to keep
+/// `TARGET_INVOCATIONS` in flight on small images.
+pub fn max_slices(pixels: u64) -> u32 {
+    ((TARGET_INVOCATIONS / pixels.max(1)) as u32).max(1)
+}
+
+/// Whether a render keeps one invocation per pixel in every dispatch, so its
+/// sums need no atomics: always on CPU adapters, whose few cores are kept
+/// busy by any image's rows (an atomic add there is a locked compare-exchange
+/// loop per lane); on GPUs when the image alone fills `TARGET_INVOCATIONS`.
+pub fn owned_pixels(class: wgpu::DeviceType, pixels: u64) -> bool {
+    class == wgpu::DeviceType::Cpu || max_slices(pixels) == 1
+}
+
+/// Camera samples one invocation takes when a dispatch has enough: its
+/// optimal-MIS sums are reduced in registers and added to the pixel once.
+/// GPUs want many invocations in flight; CPU adapters (lavapipe) have a few
+/// cores and pay per sum flushed, so they take 64 (docs/performance.md).
+pub fn spp_per_invocation(class: wgpu::DeviceType) -> u32 {
+    if class == wgpu::DeviceType::Cpu {
+        64
+    } else {
+        4
+    }
+}
+
+/// The features `settings` on `scene` need, nothing more: code behind a
+/// feature that is off folds away (GGX, textures, selection tables, the
+/// optimal-MIS and AOV sums), the estimator and heuristic are constants, and
+/// the technique set (tags and sample counts) is fixed.
+pub fn features(scene: &Scene, settings: &Settings) -> Variant {
+    let est = settings.estimator();
+    let techniques = settings.technique_set().ok().map(|set| {
+        let mut f = FixedSet { n: set.len() as u32, tags: [0; MAX_TAGS], counts: Some([0; MAX_TAGS]) };
+        for (k, (t, n)) in set.techniques.iter().enumerate().take(MAX_TAGS) {
+            f.tags[k] = t.tag();
+            if let Some(c) = f.counts.as_mut() {
+                c[k] = *n;
+            }
+        }
+        f
+    });
+    Variant {
+        ggx: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
+        textures: scene.materials.iter().any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some()),
+        many_emitters: scene.emitters.len() > 1,
+        optimal: est != Estimator::Heuristic,
+        aov: settings.aov && est != Estimator::Heuristic,
+        estimator: Some(est),
+        weighting: (est == Estimator::Heuristic).then(|| settings.method.weighting()),
+        techniques,
+        uniform: None,
+        baked: None,
+        owned_pixels: false,
+    }
+}
+
+/// Everything a render's kernels need.
+#[derive(Clone, Debug, PartialEq)]
+pub struct KernelPlan {
+    /// Features, technique set, estimator, scene memory, geometry and pixel
+    /// ownership: the pipeline's key.
+    pub variant: Variant,
+    pub workgroup: Workgroup,
+    pub atomics: AtomicMode,
+    /// Camera samples one invocation takes when a dispatch has enough.
+    pub spp_per_invocation: u32,
+    /// The WGSL modules composed, in order (files of shaders/ and generated text).
+    pub modules: Vec<&'static str>,
+}
+
+/// The kernel of a render of `scene` with `settings` on `adapter`, whose
+/// buffers were uploaded with `memory` (and `baked`, the key of its kernel
+/// geometry when `memory.kernel_geometry`).
+/// (The workgroup is checked against the device's limits when the sample
+/// pass is built: `workgroup`.)
+pub fn choose(
+    adapter: &Adapter,
+    memory: &SceneMemory,
+    baked: Option<super::baked::BakedKey>,
+    scene: &Scene,
+    settings: &Settings,
+    tuning: &Tuning,
+) -> KernelPlan {
+    let pixels = settings.width as u64 * settings.height as u64;
+    let variant = Variant { uniform: memory.uniform, baked, owned_pixels: owned_pixels(adapter.class, pixels), ..features(scene, settings) };
+    let atomics = if adapter.float_atomics { AtomicMode::Float } else { AtomicMode::CompareExchange };
+    let modules = sample_pass_modules(atomics, &variant, baked.map(|_| "")).into_iter().map(|m| m.0).collect();
+    KernelPlan { variant, workgroup: workgroup_shape(adapter, tuning), atomics, spp_per_invocation: spp_per_invocation(adapter.class), modules }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mis::selection::LightSelection;
+    use crate::settings::Method;
+
+    fn lavapipe() -> Adapter {
+        Adapter { class: wgpu::DeviceType::Cpu, simd: 8, limits: wgpu::Limits::default(), float_atomics: true }
+    }
+
+    #[test]
+    fn cpu_adapters_get_uniform_arrays_and_kernel_geometry_for_small_scenes() {
+        let s = Scene::cornell();
+        let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
+        let m = scene_memory(&lavapipe(), &s, &a, &Tuning::default());
+        assert!(m.uniform.is_some() && m.kernel_geometry, "{m:?}");
+        let gpu = Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, ..lavapipe() };
+        assert_eq!(scene_memory(&gpu, &s, &a, &Tuning::default()), SceneMemory { uniform: None, kernel_geometry: false });
+        let forced = Tuning { uniform_scene: Some(false), kernel_geometry: Some(false), ..Tuning::default() };
+        assert_eq!(scene_memory(&lavapipe(), &s, &a, &forced), SceneMemory { uniform: None, kernel_geometry: false });
+        let on = Tuning { uniform_scene: Some(true), kernel_geometry: Some(true), ..Tuning::default() };
+        assert!(scene_memory(&gpu, &s, &a, &on).kernel_geometry);
+        assert!(s.triangles.len() <= MAX_BAKED_TRIANGLES);
+        assert!(kernel_geometry(wgpu::DeviceType::Cpu, MAX_BAKED_TRIANGLES, None));
+        assert!(!kernel_geometry(wgpu::DeviceType::Cpu, MAX_BAKED_TRIANGLES + 1, None));
+        assert!(kernel_geometry(wgpu::DeviceType::Cpu, 100_000, Some(true)));
+        assert!(!kernel_geometry(wgpu::DeviceType::IntegratedGpu, 8, None));
+    }
+
+    #[test]
+    fn the_plan_lists_the_modules_it_composes() {
+        let s = Scene::cornell();
+        let st = Settings::new(64, 64, 1, Method::Optimal);
+        let m = SceneMemory { uniform: None, kernel_geometry: false };
+        let p = choose(&lavapipe(), &m, None, &s, &st, &Tuning::default());
+        assert!(p.variant.owned_pixels && p.workgroup == Workgroup { x: 8, y: 8 } && p.spp_per_invocation == 64);
+        for f in ["common.wgsl", "bvh_trace.wgsl", "ggx_none.wgsl", "light_select_single.wgsl", "accum_owned.wgsl", "sample_pass.wgsl"] {
+            assert!(p.modules.contains(&f), "{f} missing from {:?}", p.modules);
+        }
+        let gpu = Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, ..lavapipe() };
+        let p = choose(&gpu, &m, None, &Scene::many_lights(), &Settings::new(64, 64, 1, Method::Power), &Tuning::default());
+        assert!(!p.variant.owned_pixels && p.spp_per_invocation == 4);
+        assert!(p.modules.contains(&"accum_float.wgsl") && p.modules.contains(&"light_select.wgsl") && p.modules.contains(&"ggx.wgsl"), "{:?}", p.modules);
+        let bad = Tuning { workgroup: Some(Workgroup { x: 4096, y: 4096 }), ..Tuning::default() };
+        assert!(workgroup(&gpu, &bad).is_err() && workgroup(&gpu, &Tuning::default()).is_ok());
+    }
+}

@@ -1,0 +1,105 @@
+//! Environment overrides of the kernel plan, read in one place
+//! (`Tuning::from_env`; the table is in docs/ARCHITECTURE.md).
+
+use super::workgroup::Workgroup;
+use anyhow::Result;
+use std::path::PathBuf;
+
+/// Overrides of the plan's choices, from the environment (or set by tests
+/// and measurements). `None`: the plan decides.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Tuning {
+    /// `OMIS_ADAPTER`: a substring of the adapter name (`--adapter` wins).
+    pub adapter: Option<String>,
+    /// `OMIS_WORKGROUP=XxY`: the sample pass's workgroup shape.
+    pub workgroup: Option<Workgroup>,
+    /// `OMIS_UNIFORM_SCENE=0|1`: scene arrays in uniform buffers off / on.
+    pub uniform_scene: Option<bool>,
+    /// `OMIS_KERNEL_GEOMETRY=0|1`: geometry in the kernel never / always.
+    pub kernel_geometry: Option<bool>,
+    /// Where wgpu's pipeline cache persists: `$XDG_CACHE_HOME/omis`, else
+    /// `$HOME/.cache/omis`; `None` with `OMIS_NO_PIPELINE_CACHE` set.
+    pub pipeline_cache: Option<PathBuf>,
+    /// `WGPU_BACKEND` (wgpu's own variable, e.g. `vulkan`, `gl`): the
+    /// backends searched for adapters; all by default.
+    pub backends: Option<wgpu::Backends>,
+}
+
+/// The environment variables `Tuning::from_env` reads: (name, meaning).
+pub const ENVIRONMENT: [(&str, &str); 8] = [
+    ("OMIS_ADAPTER", "adapter whose name contains this (case-insensitive); `--adapter` wins"),
+    ("OMIS_WORKGROUP", "sample-pass workgroup shape XxY (default: 8x8, on CPU adapters SIMD width x 8)"),
+    ("OMIS_UNIFORM_SCENE", "0|1: scene arrays in uniform buffers off/on (default: on for CPU adapters when they fit 64 KiB)"),
+    ("OMIS_KERNEL_GEOMETRY", "0|1: triangles compiled into the kernel never/always (default: CPU adapters, <= 192 triangles)"),
+    ("OMIS_NO_PIPELINE_CACHE", "set: no persistent pipeline cache"),
+    ("XDG_CACHE_HOME", "the pipeline cache lives in $XDG_CACHE_HOME/omis"),
+    ("HOME", "else in $HOME/.cache/omis"),
+    ("WGPU_BACKEND", "backends searched for adapters (wgpu's variable: vulkan, metal, dx12, gl)"),
+];
+
+fn flag(name: &str) -> Option<bool> {
+    match std::env::var(name).as_deref() {
+        Ok("0") => Some(false),
+        Ok("1") => Some(true),
+        _ => None,
+    }
+}
+
+impl Tuning {
+    /// The backends to search: `backends`, else all.
+    pub fn backends(&self) -> wgpu::Backends {
+        self.backends.unwrap_or(wgpu::Backends::all())
+    }
+
+    /// The overrides in the environment; a malformed `OMIS_WORKGROUP` is an error.
+    pub fn from_env() -> Result<Tuning> {
+        let workgroup = match std::env::var("OMIS_WORKGROUP") {
+            Ok(s) => Some(Workgroup::parse(&s)?),
+            Err(_) => None,
+        };
+        let cache_home = std::env::var_os("XDG_CACHE_HOME").map(PathBuf::from).or_else(|| std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".cache")));
+        Ok(Tuning {
+            adapter: std::env::var("OMIS_ADAPTER").ok().filter(|s| !s.is_empty()),
+            workgroup,
+            uniform_scene: flag("OMIS_UNIFORM_SCENE"),
+            kernel_geometry: flag("OMIS_KERNEL_GEOMETRY"),
+            pipeline_cache: if std::env::var_os("OMIS_NO_PIPELINE_CACHE").is_some() { None } else { cache_home.map(|h| h.join("omis")) },
+            backends: wgpu::Backends::from_env(),
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ENVIRONMENT;
+
+    /// Every variable read here is in `ENVIRONMENT` and in the table of
+    /// docs/ARCHITECTURE.md, and no other file of src/ reads the environment.
+    #[test]
+    fn every_override_is_listed_and_read_here_only() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let file = std::fs::read_to_string(root.join("src/gpu/tuning.rs")).unwrap();
+        let here = file.split("#[cfg(test)]").next().unwrap();
+        let doc = std::fs::read_to_string(root.join("docs/ARCHITECTURE.md")).unwrap();
+        for (name, _) in ENVIRONMENT {
+            assert!(doc.contains(&format!("`{name}")), "{name} is missing from docs/ARCHITECTURE.md");
+        }
+        for read in here.split("env::var").skip(1) {
+            let name: String =
+                read.trim_start_matches("_os").trim_start_matches("(\"").chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
+            assert!(ENVIRONMENT.iter().any(|(n, _)| *n == name), "{name} read but not listed");
+        }
+        let mut stack = vec![root.join("src")];
+        while let Some(d) = stack.pop() {
+            for e in std::fs::read_dir(d).unwrap() {
+                let p = e.unwrap().path();
+                if p.is_dir() {
+                    stack.push(p);
+                } else if p.extension().is_some_and(|x| x == "rs") && !p.ends_with("gpu/tuning.rs") {
+                    let s = std::fs::read_to_string(&p).unwrap();
+                    assert!(!s.contains("env::var") && !s.contains("Backends::from_env"), "{} reads the environment", p.display());
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! The scene every integrator reads: world-space triangles in BVH order,
+//! materials, textures, the camera and the emitter table.
+
+use super::camera::Camera;
+use super::emitters::Emitters;
+use super::material::Material;
+use super::texture::Texture;
+use crate::bvh::Bvh;
+use crate::util::geometry::{bounds_of, interpolate_uv, Aabb, Triangle};
+use crate::util::hash::Fnv1a;
+use anyhow::{bail, Result};
+use glam::{Vec2, Vec3};
+
+/// A loaded scene: triangles, materials, textures, camera and the emitter table.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    /// Triangles in BVH order.
+    pub triangles: Vec<Triangle>,
+    pub bvh: Bvh,
+    pub materials: Vec<Material>,
+    pub textures: Vec<Texture>,
+    pub camera: Camera,
+    pub emitters: Emitters,
+    /// Non-fatal problems found while loading (unsupported extensions, ...).
+    pub warnings: Vec<String>,
+    /// A short name for reports ("cornell", file stem, ...).
+    pub name: String,
+}
+
+impl Scene {
+    /// Assemble a scene, dropping degenerate triangles and rejecting non-finite
+    /// input. `camera` of `None` frames the scene's bounds.
+    pub fn new(
+        name: String,
+        mut triangles: Vec<Triangle>,
+        materials: Vec<Material>,
+        textures: Vec<Texture>,
+        camera: Option<Camera>,
+        mut warnings: Vec<String>,
+    ) -> Result<Scene> {
+        if materials.is_empty() {
+            bail!("scene has no materials");
+        }
+        for (i, t) in triangles.iter().enumerate() {
+            if !t.p.iter().all(|p| p.is_finite()) {
+                bail!("triangle {i} has a non-finite (NaN or Inf) vertex position");
+            }
+            if !t.uv.iter().all(|p| p.is_finite()) {
+                bail!("triangle {i} has a non-finite texture coordinate");
+            }
+            if t.material as usize >= materials.len() {
+                bail!("triangle {i} refers to material {} of {}", t.material, materials.len());
+            }
+        }
+        let before = triangles.len();
+        triangles.retain(|t| {
+            let c = t.cross();
+            c.length_squared() > 0.0 && c.is_finite()
+        });
+        let dropped = before - triangles.len();
+        if dropped > 0 {
+            warnings.push(format!("dropped {dropped} degenerate (zero-area) triangle(s)"));
+        }
+        if triangles.is_empty() {
+            bail!("scene has no (non-degenerate) triangles");
+        }
+        let (bvh, order) = Bvh::build(&triangles);
+        let triangles: Vec<Triangle> = order.iter().map(|&i| triangles[i as usize]).collect();
+        let bounds = bounds_of(&triangles);
+        let camera = camera.unwrap_or_else(|| Camera::framing(&bounds));
+        let emitters = Emitters::build(&triangles, &materials, &textures);
+        if emitters.is_empty() {
+            warnings.push("scene has no emitters: direct illumination is black".into());
+        }
+        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name })
+    }
+
+    /// FNV-1a 64 of everything that determines an image: geometry, materials,
+    /// textures, camera (accumulator files refuse to merge across scenes).
+    pub fn content_hash(&self) -> u64 {
+        let mut h = Fnv1a::new();
+        let mut eat = |bytes: &[u8]| h.eat(bytes);
+        for t in &self.triangles {
+            for p in t.p {
+                eat(bytemuck::bytes_of(&p.to_array()));
+            }
+            for u in t.uv {
+                eat(bytemuck::bytes_of(&u.to_array()));
+            }
+            eat(&t.material.to_le_bytes());
+        }
+        for m in &self.materials {
+            eat(bytemuck::bytes_of(&m.base_color.to_array()));
+            eat(bytemuck::bytes_of(&[m.metallic, m.roughness, m.specular]));
+            eat(bytemuck::bytes_of(&m.emissive.to_array()));
+            eat(&[m.double_sided as u8]);
+            for t in [m.base_color_tex, m.metallic_roughness_tex, m.emissive_tex] {
+                // An absent texture hashes as index u32::MAX (file compatibility).
+                eat(&t.unwrap_or(u32::MAX).to_le_bytes());
+            }
+        }
+        for t in &self.textures {
+            eat(&t.width.to_le_bytes());
+            eat(&t.height.to_le_bytes());
+            eat(&[t.srgb as u8]);
+            eat(bytemuck::cast_slice(&t.texels));
+        }
+        let c = &self.camera;
+        eat(bytemuck::bytes_of(&[c.position.to_array(), c.forward.to_array(), c.up.to_array()]));
+        eat(&c.yfov.to_le_bytes());
+        h.finish()
+    }
+
+    pub fn bounds(&self) -> Aabb {
+        bounds_of(&self.triangles)
+    }
+
+    /// The bundled many-light corridor (assets/many-lights.gltf).
+    /// Emitted radiance of triangle `tri` at barycentric `uv`, seen from its
+    /// front (`front == true`) or back.
+    pub fn emission(&self, tri: usize, bary: Vec2, front: bool) -> Vec3 {
+        let t = &self.triangles[tri];
+        let m = &self.materials[t.material as usize];
+        if m.emissive == Vec3::ZERO || !(front || m.double_sided) {
+            return Vec3::ZERO;
+        }
+        let uv = interpolate_uv(t, bary);
+        m.emission(uv, &self.textures)
+    }
+}

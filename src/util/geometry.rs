@@ -1,0 +1,114 @@
+//! Geometry: world-space triangles, axis-aligned boxes, the ray offset and the
+//! ray–triangle test both integrators share (`shaders/common.wgsl` and
+//! `shaders/bvh.wgsl` are its WGSL twins).
+
+use glam::{DVec3, Vec2, Vec3};
+
+/// One world-space triangle. `p` is counter-clockwise seen from the front.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Triangle {
+    pub p: [Vec3; 3],
+    pub uv: [Vec2; 3],
+    pub material: u32,
+    /// The mesh primitive instance it came from: an emitter is the group of
+    /// emissive triangles of one primitive instance.
+    pub prim: u32,
+}
+
+impl Triangle {
+    /// Unnormalised geometric normal; its length is twice the area.
+    pub fn cross(&self) -> Vec3 {
+        (self.p[1] - self.p[0]).cross(self.p[2] - self.p[0])
+    }
+    pub fn area(&self) -> f32 {
+        0.5 * self.cross().length()
+    }
+    pub fn centroid(&self) -> Vec3 {
+        (self.p[0] + self.p[1] + self.p[2]) / 3.0
+    }
+}
+
+/// Axis-aligned bounding box.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+    pub fn grow(&mut self, p: Vec3) {
+        self.min = self.min.min(p);
+        self.max = self.max.max(p);
+    }
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+    pub fn is_empty(&self) -> bool {
+        self.min.x > self.max.x
+    }
+    pub fn extent(&self) -> Vec3 {
+        if self.is_empty() {
+            Vec3::ZERO
+        } else {
+            self.max - self.min
+        }
+    }
+    pub fn center(&self) -> Vec3 {
+        0.5 * (self.min + self.max)
+    }
+    /// Half the surface area (the SAH only needs ratios).
+    pub fn half_area(&self) -> f32 {
+        let e = self.extent();
+        e.x * e.y + e.y * e.z + e.z * e.x
+    }
+}
+
+pub fn interpolate_uv(t: &Triangle, bary: Vec2) -> Vec2 {
+    t.uv[0] * (1.0 - bary.x - bary.y) + t.uv[1] * bary.x + t.uv[2] * bary.y
+}
+
+pub fn bounds_of(tris: &[Triangle]) -> Aabb {
+    let mut b = Aabb::EMPTY;
+    for t in tris {
+        for p in t.p {
+            b.grow(p);
+        }
+    }
+    b
+}
+
+/// Ray offset used by both integrators, relative to the scene's size.
+pub fn ray_epsilon(bounds: &Aabb) -> f64 {
+    let b = bounds;
+    1e-4 * (b.min.abs().max(b.max.abs()).max_element() as f64).max(b.extent().max_element() as f64).max(1e-3)
+}
+
+/// Möller–Trumbore, two-sided. Returns (t, u, v) with t ∈ (0, tmax).
+pub fn intersect_triangle(tri: &Triangle, o: DVec3, d: DVec3, tmax: f64) -> Option<(f64, f64, f64)> {
+    let p0 = tri.p[0].as_dvec3();
+    let e1 = tri.p[1].as_dvec3() - p0;
+    let e2 = tri.p[2].as_dvec3() - p0;
+    let pv = d.cross(e2);
+    let det = e1.dot(pv);
+    if det == 0.0 {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let tv = o - p0;
+    let u = tv.dot(pv) * inv_det;
+    if !(0.0..=1.0).contains(&u) {
+        return None;
+    }
+    let qv = tv.cross(e1);
+    let v = d.dot(qv) * inv_det;
+    if v < 0.0 || u + v > 1.0 {
+        return None;
+    }
+    let t = e2.dot(qv) * inv_det;
+    if t > 0.0 && t < tmax {
+        Some((t, u, v))
+    } else {
+        None
+    }
+}
