@@ -84,10 +84,18 @@ mod tests {
         for (name, _) in ENVIRONMENT {
             assert!(doc.contains(&format!("`{name}")), "{name} is missing from docs/ARCHITECTURE.md");
         }
-        for read in here.split("env::var").skip(1) {
-            let name: String =
-                read.trim_start_matches("_os").trim_start_matches("(\"").chars().take_while(|c| c.is_ascii_alphanumeric() || *c == '_').collect();
-            assert!(ENVIRONMENT.iter().any(|(n, _)| *n == name), "{name} read but not listed");
+        // Every variable named in the code is listed, and every listed one is
+        // read (by the code after the table).
+        let table_end = here.find("pub const ENVIRONMENT").map(|i| i + here[i..].find("];").unwrap()).unwrap();
+        let code = &here[table_end..];
+        for lit in code.split('"').skip(1).step_by(2) {
+            if lit.starts_with("OMIS_") {
+                assert!(ENVIRONMENT.iter().any(|(n, _)| *n == lit), "{lit} is read but not listed");
+            }
+        }
+        for (name, _) in ENVIRONMENT {
+            let read = code.contains(&format!("\"{name}\"")) || (name == "WGPU_BACKEND" && code.contains("Backends::from_env"));
+            assert!(read, "{name} is listed but not read");
         }
         let mut stack = vec![root.join("src")];
         while let Some(d) = stack.pop() {
