@@ -9,8 +9,11 @@ each one's own), plus the ratio of their mean radiance (1 when they agree).
 
 Needs: pip install mitsuba==3.9.1 drjit==1.5.0; for the LLVM variant on
 Debian 12: apt-get install libllvm19 (the script sets DRJIT_LIBLLVM_PATH).
-Usage: benches/vs_mitsuba.py [SCENE.gltf] [--size 256] [--spp 64]
+Usage: benches/vs_mitsuba.py [SCENE.gltf ...] [--suite] [--size 256] [--spp 64]
        [--variant llvm_ad_rgb] [--omis target/release/omis] [--repeats 3]
+--suite measures the Cornell box, the many-light corridor, the staircase
+interior and the million-triangle hall (the last two from `omis gen-scene`)
+and prints one table with the adapter's driver.
 Only glTF files with embedded (data:) or side-by-side .bin buffers, no
 textures; node matrices / TRS are applied; the first camera is used.
 """
@@ -121,10 +124,43 @@ def mitsuba_scene(mi, meshes, camera, size, spp):
     return mi.load_dict(d)
 
 
+def measure(mi, omis, scene_path, size, spp, repeats, variant):
+    """(Mitsuba seconds, omis seconds, relMSE, mean ratio RGB) of one scene."""
+    meshes, camera = load_gltf(scene_path)
+    # omis first: Dr.Jit's worker threads may still spin after Mitsuba's renders.
+    tmp = Path(tempfile.mkdtemp())
+    times, img_om = [], None
+    for r in range(repeats + 1):  # the first run compiles the kernel
+        out = subprocess.run([omis, "render", scene_path, "--width", str(size), "--height", str(size), "--spp", str(spp), "--method", "power", "--techniques", "bsdf,light-uniform", "--seed", str(r + 1), "--out", str(tmp / "omis.exr"), "--png", str(tmp / "omis.png")], capture_output=True, text=True)
+        if out.returncode != 0:
+            sys.exit(f"vs_mitsuba: omis failed: {out.stderr.strip()}")
+        m = re.search(r"seconds=([0-9.]+)", out.stdout)
+        if r > 0:
+            times.append(float(m.group(1)))
+        if img_om is None:
+            img_om = np.array(mi.Bitmap(str(tmp / "omis.exr")), dtype=np.float64)[:, :, :3]
+    t_om = min(times)
+    scene = mitsuba_scene(mi, meshes, camera, size, spp)
+    mi.render(scene, spp=spp, seed=0)  # JIT warm-up
+    times, img_mi = [], None
+    for r in range(repeats):
+        t0 = time.perf_counter()
+        img = mi.render(scene, spp=spp, seed=r + 1)
+        arr = np.array(img)  # forces evaluation
+        times.append(time.perf_counter() - t0)
+        img_mi = arr if img_mi is None else img_mi
+    t_mi = min(times)
+    img_mi = img_mi[:, :, :3].astype(np.float64)
+    relmse = float(np.mean((img_om - img_mi) ** 2 / (img_mi**2 + 0.01)))
+    mean_ratio = img_om.mean(axis=(0, 1)) / np.maximum(img_mi.mean(axis=(0, 1)), 1e-12)
+    return t_mi, t_om, relmse, mean_ratio, sum(len(m[1]) for m in meshes)
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     root = Path(__file__).resolve().parent.parent
-    ap.add_argument("scene", nargs="?", default=str(root / "assets/cornell.gltf"))
+    ap.add_argument("scenes", nargs="*")
+    ap.add_argument("--suite", action="store_true", help="Cornell box, corridor, staircase, million")
     ap.add_argument("--size", type=int, default=256)
     ap.add_argument("--spp", type=int, default=64)
     ap.add_argument("--variant", default="llvm_ad_rgb")
@@ -138,40 +174,24 @@ def main():
     except ImportError:
         sys.exit("vs_mitsuba: the mitsuba package is not installed (pip install mitsuba==3.9.1 drjit==1.5.0)")
     mi.set_variant(a.variant)
-    meshes, camera = load_gltf(a.scene)
-    # omis first: Dr.Jit's worker threads may still spin after Mitsuba's renders.
-    tmp = Path(tempfile.mkdtemp())
-    times, img_om = [], None
-    for r in range(a.repeats + 1):  # the first run compiles the kernel
-        out = subprocess.run([a.omis, "render", a.scene, "--width", str(a.size), "--height", str(a.size), "--spp", str(a.spp), "--method", "power", "--techniques", "bsdf,light-uniform", "--seed", str(r + 1), "--out", str(tmp / "omis.exr"), "--png", str(tmp / "omis.png")], capture_output=True, text=True)
-        if out.returncode != 0:
-            sys.exit(f"vs_mitsuba: omis failed: {out.stderr.strip()}")
-        m = re.search(r"seconds=([0-9.]+)", out.stdout)
-        if r > 0:
-            times.append(float(m.group(1)))
-        if img_om is None:
-            img_om = np.array(mi.Bitmap(str(tmp / "omis.exr")), dtype=np.float64)[:, :, :3]
-    t_om = min(times)
-    scene = mitsuba_scene(mi, meshes, camera, a.size, a.spp)
+    scenes = list(a.scenes)
+    if a.suite:
+        gen = Path(tempfile.mkdtemp())
+        scenes += [str(root / "assets/cornell.gltf"), str(root / "assets/many-lights.gltf")]
+        for name in ["staircase", "million"]:
+            subprocess.run([a.omis, "gen-scene", name, str(gen / f"{name}.gltf")], check=True, capture_output=True)
+            scenes.append(str(gen / f"{name}.gltf"))
+    if not scenes:
+        scenes = [str(root / "assets/cornell.gltf")]
+    info = subprocess.run([a.omis, "info", scenes[0]], capture_output=True, text=True).stdout
+    driver = next((l.split("driver: ", 1)[1] for l in info.splitlines() if "driver: " in l), "unknown")
     samples = a.size * a.size * a.spp
-    mi.render(scene, spp=a.spp, seed=0)  # JIT warm-up
-    times, img_mi = [], None
-    for r in range(a.repeats):
-        t0 = time.perf_counter()
-        img = mi.render(scene, spp=a.spp, seed=r + 1)
-        arr = np.array(img)  # forces evaluation
-        times.append(time.perf_counter() - t0)
-        img_mi = arr if img_mi is None else img_mi
-    t_mi = min(times)
-
-    img_mi = img_mi[:, :, :3].astype(np.float64)
-    relmse = float(np.mean((img_om - img_mi) ** 2 / (img_mi**2 + 0.01)))
-    mean_ratio = img_om.mean(axis=(0, 1)) / np.maximum(img_mi.mean(axis=(0, 1)), 1e-12)
-    print(f"scene {Path(a.scene).name}, {a.size}x{a.size}, {a.spp} spp, best of {a.repeats}")
-    print(f"mitsuba {mi.__version__} {a.variant} direct:        {samples / t_mi / 1e6:8.2f} Msamples/s ({t_mi:.3f} s)")
-    print(f"omis power (bsdf + light-uniform):        {samples / t_om / 1e6:8.2f} Msamples/s ({t_om:.3f} s, wall time of submit and wait)")
-    print(f"ratio omis / mitsuba: {t_mi / t_om:.3f}")
-    print(f"relMSE(omis, mitsuba) = {relmse:.4e}; mean radiance omis / mitsuba (R, G, B) = {mean_ratio[0]:.4f} {mean_ratio[1]:.4f} {mean_ratio[2]:.4f}")
+    print(f"{a.size}x{a.size}, {a.spp} spp, best of {a.repeats}; omis power (bsdf + light-uniform) against Mitsuba {mi.__version__} {a.variant} direct; driver: {driver}")
+    print(f"| scene | triangles | Mitsuba Msamples/s | omis Msamples/s | omis / Mitsuba | relMSE | mean ratio (G) |")
+    print(f"|---|---|---|---|---|---|---|")
+    for sp in scenes:
+        t_mi, t_om, relmse, mean_ratio, tris = measure(mi, a.omis, sp, a.size, a.spp, a.repeats, a.variant)
+        print(f"| {Path(sp).stem} | {tris} | {samples / t_mi / 1e6:.2f} | {samples / t_om / 1e6:.2f} | {t_mi / t_om:.3f} | {relmse:.2e} | {mean_ratio[1]:.4f} |", flush=True)
 
 
 if __name__ == "__main__":

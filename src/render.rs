@@ -39,6 +39,14 @@ impl<'a> Renderer<'a> {
         Ok(Renderer { gpu, scene, selection, buffers, pipelines, staging: Default::default() })
     }
 
+    /// The renderer of `scene` with other overrides of its scene memory and
+    /// tracing than the context's (`--tracing`, tests).
+    pub fn with_tuning(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, tuning: &plan::Tuning) -> Result<Renderer<'a>> {
+        let selection = LightSelection::train(scene);
+        let buffers = SceneBuffers::with_tuning(gpu, scene, &selection, tuning)?;
+        Ok(Renderer { gpu, scene, selection, buffers, pipelines, staging: Default::default() })
+    }
+
     fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {
         let bytes = (floats * 4).max(16);
         if bytes > self.gpu.limits.max_storage_buffer_binding_size || bytes > self.gpu.limits.max_buffer_size {
@@ -73,7 +81,12 @@ impl<'a> Renderer<'a> {
     /// device, pipelines and scene buffers.
     pub fn plan(&self, settings: &Settings) -> KernelPlan {
         let adapter = plan::Adapter { float_atomics: self.pipelines.sample.mode == AtomicMode::Float, ..self.gpu.plan_adapter() };
-        let memory = plan::SceneMemory { uniform: self.buffers.uniform, kernel_geometry: self.buffers.baked.is_some() };
+        let tracing = match (&self.buffers.baked, &self.buffers.ray_query) {
+            (Some(_), _) => plan::Tracing::Kernel,
+            (None, Some(_)) => plan::Tracing::RayQuery,
+            (None, None) => plan::Tracing::Bvh,
+        };
+        let memory = plan::SceneMemory { uniform: self.buffers.uniform, tracing };
         plan::choose(&adapter, &memory, self.buffers.baked.as_ref().map(|b| b.key), self.scene, settings, &self.gpu.tuning)
     }
 

@@ -69,7 +69,8 @@ pub struct BenchArgs {
 }
 
 pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
-    let gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
+    let mut gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
+    g.apply(&mut gpu)?;
     let pass = Pipelines::new(&gpu)?;
     let mut scenes: Vec<Scene> =
         vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
@@ -162,6 +163,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
         overhead.push(Overhead::from_pairs(&scene.name, &pairs));
     }
     let adapter = format!("{} ({:?})", gpu.info.name, gpu.info.backend);
+    let driver = gpu.driver();
     let workgroup = pass.sample.workgroup;
     if a.json {
         let v: Vec<_> = rows
@@ -177,11 +179,11 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(
-                &serde_json::json!({"adapter": adapter, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov})
+                &serde_json::json!({"adapter": adapter, "driver": driver, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov})
             )?
         );
     } else {
-        outln!("adapter: {adapter}; sample-pass workgroup {workgroup}; {}x{} at {} spp", a.size, a.size, a.spp);
+        outln!("adapter: {adapter}; driver: {driver}; sample-pass workgroup {workgroup}; {}x{} at {} spp", a.size, a.size, a.spp);
         for s in &scenes {
             outln!(
                 "scene {}: {} triangles, BVH {} nodes (32 B), depth {}, SAH cost {:.2}",

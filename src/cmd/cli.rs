@@ -6,6 +6,7 @@ use super::bench::{self, BenchArgs};
 use super::common::GpuOptions;
 use super::compare::{self, CompareArgs};
 use super::gen_assets;
+use super::gen_scene::{self, GenSceneArgs};
 use super::info::{self, InfoArgs};
 use super::merge::{self, MergeArgs};
 use super::render::{self, RenderArgs};
@@ -41,6 +42,8 @@ pub enum Command {
     Merge(MergeArgs),
     /// Every stress scene × method: NaN/Inf count, relMSE, fallback fraction.
     Stress(StressArgs),
+    /// Write a generated benchmark scene (staircase, million) as OUT.gltf + OUT.bin.
+    GenScene(GenSceneArgs),
     /// Regenerate the Cornell boxes in DIR (assets/).
     #[command(hide = true)]
     GenAssets { dir: PathBuf },
@@ -57,6 +60,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Some(Command::View(a)) => viewer::run(g, a),
         Some(Command::Info(a)) => info::run(g, &a),
         Some(Command::Stress(a)) => stress::run(g, &a),
+        Some(Command::GenScene(a)) => gen_scene::run(&a),
         Some(Command::GenAssets { dir }) => gen_assets::run(&dir),
     }
 }

@@ -1,6 +1,7 @@
 //! What the commands share: the GPU choice, the technique flags, loading a
 //! scene with its warnings on stderr, and the progress bar.
 
+use crate::gpu::plan::Tracing;
 use crate::gpu::{AdapterChoice, GpuContext};
 use crate::mis::Technique;
 use crate::scene::Scene;
@@ -20,15 +21,28 @@ pub struct GpuOptions {
     /// Use the adapter whose name contains this (case-insensitive); env OMIS_ADAPTER.
     #[arg(long, global = true, value_name = "SUBSTRING")]
     pub adapter: Option<String>,
+    /// How rays are traced: ray-query, bvh or kernel (default: chosen per
+    /// adapter and scene); env OMIS_TRACING.
+    #[arg(long, global = true, value_name = "T")]
+    pub tracing: Option<String>,
 }
 
 impl GpuOptions {
     pub fn choice(&self) -> AdapterChoice {
         AdapterChoice { name: self.adapter.clone() }
     }
+    /// Apply the flags that override the kernel plan to a context.
+    pub fn apply(&self, gpu: &mut GpuContext) -> Result<()> {
+        if let Some(t) = &self.tracing {
+            gpu.tuning.tracing = Some(Tracing::parse(t).map_err(|e| anyhow::anyhow!("--tracing: {e}"))?);
+        }
+        Ok(())
+    }
+
     /// Open the chosen adapter (described on stderr with `--verbose`).
     pub fn open(&self) -> Result<GpuContext> {
-        let gpu = GpuContext::new(&self.choice())?;
+        let mut gpu = GpuContext::new(&self.choice())?;
+        self.apply(&mut gpu)?;
         if self.verbose {
             eprintln!("{}", gpu.describe());
         }

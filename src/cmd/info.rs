@@ -74,6 +74,7 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         let tiny = Settings { width: 1, height: 1, ..settings.clone() };
         let p = r.plan(&settings);
         let v = p.variant;
+        outln!("adapter: {} ({:?}), driver: {}", gpu.info.name, gpu.info.backend, gpu.driver());
         outln!("on {}: kernel variant {v}, workgroup {}", gpu.info.name, p.workgroup);
         outln!("  composed modules: {}", p.modules.join(", "));
         // Backends such as lavapipe compile at the first dispatch: time both.

@@ -25,6 +25,7 @@ pub mod cli;
 pub mod common;
 pub mod compare;
 pub mod gen_assets;
+pub mod gen_scene;
 pub mod info;
 pub mod merge;
 pub mod render;

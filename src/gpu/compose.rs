@@ -42,7 +42,12 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
             ($name, Borrowed(include_str!(concat!("../../shaders/", $name))))
         };
     }
-    let mut m: Vec<WgslModule> = vec![
+    let mut m: Vec<WgslModule> = Vec::new();
+    if variant.ray_query && baked.is_none() {
+        // An enable directive comes before every declaration.
+        m.push(("enable wgpu_ray_query (generated)", Borrowed("enable wgpu_ray_query;\n")));
+    }
+    m.extend([
         ("prelude (generated)", Owned(super::wgsl_prelude::sample_prelude())),
         file!("common.wgsl"),
         ("scene bindings (generated)", Owned(scene_bindings_wgsl(variant.uniform, variant.many_emitters))),
@@ -54,10 +59,10 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
         },
         file!("texture.wgsl"),
         file!("bvh.wgsl"),
-    ];
+    ]);
     if baked.is_none() {
+        m.push(if variant.ray_query { file!("rq_trace.wgsl") } else { file!("bvh_trace.wgsl") });
         m.extend([
-            file!("bvh_trace.wgsl"),
             file!("ray_origin.wgsl"),
             ("emitter_tri.wgsl", Borrowed(super::baked::EMITTER_ARRAYS_WGSL)),
             ("material_arrays.wgsl", Borrowed(super::baked::MATERIAL_ARRAYS_WGSL)),

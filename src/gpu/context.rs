@@ -10,7 +10,8 @@ pub const OPTIONAL_FEATURES: wgpu::Features = wgpu::Features::SHADER_FLOAT32_ATO
     .union(wgpu::Features::TIMESTAMP_QUERY)
     .union(wgpu::Features::SUBGROUP)
     .union(wgpu::Features::PIPELINE_CACHE)
-    .union(wgpu::Features::SHADER_F64);
+    .union(wgpu::Features::SHADER_F64)
+    .union(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
 
 pub struct GpuContext {
     pub adapter: wgpu::Adapter,
@@ -75,6 +76,7 @@ impl GpuContext {
             simd: self.info.subgroup_max_size,
             limits: self.limits.clone(),
             float_atomics: self.features.contains(wgpu::Features::SHADER_FLOAT32_ATOMIC),
+            ray_query: self.features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY),
         }
     }
 
@@ -96,7 +98,18 @@ impl GpuContext {
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }
 
-    /// One line: adapter, backend, optional features in use.
+    /// The driver and its version as the adapter reports them, e.g.
+    /// "llvmpipe, Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)".
+    pub fn driver(&self) -> String {
+        match (self.info.driver.trim(), self.info.driver_info.trim()) {
+            ("", "") => "unknown".into(),
+            (d, "") => d.into(),
+            ("", i) => i.into(),
+            (d, i) => format!("{d}, {i}"),
+        }
+    }
+
+    /// One line: adapter, backend, driver, optional features in use.
     pub fn describe(&self) -> String {
         let mut f = Vec::new();
         for (flag, name) in [
@@ -105,16 +118,18 @@ impl GpuContext {
             (wgpu::Features::SUBGROUP, "subgroups"),
             (wgpu::Features::PIPELINE_CACHE, "pipeline-cache"),
             (wgpu::Features::SHADER_F64, "f64"),
+            (wgpu::Features::EXPERIMENTAL_RAY_QUERY, "ray-query"),
         ] {
             if self.features.contains(flag) {
                 f.push(name);
             }
         }
         format!(
-            "adapter: {} ({:?}, {:?}), optional features: {}",
+            "adapter: {} ({:?}, {:?}), driver: {}, optional features: {}",
             self.info.name,
             self.info.backend,
             self.info.device_type,
+            self.driver(),
             if f.is_empty() { "none".into() } else { f.join(", ") }
         )
     }
@@ -153,10 +168,20 @@ pub fn choose_adapter(adapters: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> R
 /// The device the renderer needs: the optional features the adapter has and
 /// its own limits (the kernels want large storage bindings).
 pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
+    let features = adapter.features() & OPTIONAL_FEATURES;
     wgpu::DeviceDescriptor {
         label: Some("omis"),
-        required_features: adapter.features() & OPTIONAL_FEATURES,
+        required_features: features,
         required_limits: adapter.limits(),
+        experimental_features: if features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY) {
+            // SAFETY: wgpu's experimental ray queries are used only for
+            // opaque triangle geometry built once per scene (gpu::ray_query)
+            // and traced with the plain query loop; tests compare them with
+            // the BVH path and the CPU reference.
+            unsafe { wgpu::ExperimentalFeatures::enabled() }
+        } else {
+            wgpu::ExperimentalFeatures::disabled()
+        },
         ..Default::default()
     }
 }

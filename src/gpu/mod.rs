@@ -7,6 +7,7 @@ mod context;
 pub mod layout;
 mod pipeline_cache;
 pub mod plan;
+pub mod ray_query;
 mod sample_pass;
 mod scene_arrays;
 mod scene_buffers;

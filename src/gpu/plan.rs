@@ -21,6 +21,36 @@ use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
 use anyhow::Result;
 
+/// How a kernel traces rays.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Tracing {
+    /// The triangles compiled into the kernel (`gpu::baked`).
+    Kernel,
+    /// omis's own BVH (`shaders/bvh.wgsl`).
+    Bvh,
+    /// Ray queries against the driver's acceleration structures (`gpu::ray_query`).
+    RayQuery,
+}
+
+impl Tracing {
+    /// `kernel`, `bvh` or `ray-query`.
+    pub fn parse(s: &str) -> Result<Tracing> {
+        match s {
+            "kernel" => Ok(Tracing::Kernel),
+            "bvh" => Ok(Tracing::Bvh),
+            "ray-query" => Ok(Tracing::RayQuery),
+            _ => anyhow::bail!("unknown tracing '{s}' (known: ray-query, bvh, kernel)"),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Tracing::Kernel => "kernel",
+            Tracing::Bvh => "bvh",
+            Tracing::RayQuery => "ray-query",
+        }
+    }
+}
+
 /// What the plan reads of an adapter.
 #[derive(Clone, Debug)]
 pub struct Adapter {
@@ -30,6 +60,8 @@ pub struct Adapter {
     pub limits: wgpu::Limits,
     /// SHADER_FLOAT32_ATOMIC.
     pub float_atomics: bool,
+    /// EXPERIMENTAL_RAY_QUERY.
+    pub ray_query: bool,
 }
 
 /// The scene's memory on an adapter: decided once per scene.
@@ -38,15 +70,20 @@ pub struct SceneMemory {
     /// Some: the BVH, triangles, materials, emitters and selection tables are
     /// (also) uniform arrays of these sizes, else storage buffers only.
     pub uniform: Option<UniformScene>,
-    /// The triangles are compiled into the kernel (`gpu::baked`), else traced through the BVH.
-    pub kernel_geometry: bool,
+    /// How rays are traced: the triangles compiled into the kernel, the BVH
+    /// or ray queries.
+    pub tracing: Tracing,
 }
 
 /// Uniform arrays: software rasterisers (lavapipe) load a storage buffer word
 /// by word and lane by lane but a uniform buffer with one gather; on GPUs
 /// divergent uniform reads serialise, so only CPU adapters use them, and only
 /// when every padded array fits the uniform binding (at most 64 KiB).
-/// Geometry in the kernel: CPU adapters, at most `MAX_BAKED_TRIANGLES`.
+/// Tracing (`OMIS_TRACING` or `--tracing` forces one): the geometry in the
+/// kernel on CPU adapters for at most `MAX_BAKED_TRIANGLES` triangles; ray
+/// queries on GPUs that have them (ray-tracing hardware; not measured here);
+/// the BVH otherwise, also on lavapipe 25, where its ray queries traced no
+/// faster than the BVH (docs/performance.md).
 pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &Tuning) -> SceneMemory {
     let cpu = adapter.class == wgpu::DeviceType::Cpu;
     let uniform = tuning.uniform_scene.unwrap_or(cpu).then(|| UniformScene {
@@ -58,8 +95,17 @@ pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &
     });
     let limit = adapter.limits.max_uniform_buffer_binding_size.min(65536);
     let uniform = uniform.filter(|u| u.bytes().iter().all(|&b| b <= limit));
-    let kernel_geometry = kernel_geometry(adapter.class, scene.triangles.len(), tuning.kernel_geometry) && !a.tris.is_empty();
-    SceneMemory { uniform, kernel_geometry }
+    let tracing = tuning.tracing.unwrap_or_else(|| {
+        if kernel_geometry(adapter.class, scene.triangles.len(), tuning.kernel_geometry) {
+            Tracing::Kernel
+        } else if adapter.ray_query && !cpu {
+            Tracing::RayQuery
+        } else {
+            Tracing::Bvh
+        }
+    });
+    let tracing = if tracing == Tracing::Kernel && a.tris.is_empty() { Tracing::Bvh } else { tracing };
+    SceneMemory { uniform, tracing }
 }
 
 fn kernel_geometry(class: wgpu::DeviceType, triangles: usize, force: Option<bool>) -> bool {
@@ -135,6 +181,7 @@ pub fn features(scene: &Scene, settings: &Settings) -> Variant {
         techniques,
         uniform: None,
         baked: None,
+        ray_query: false,
         owned_pixels: false,
     }
 }
@@ -167,9 +214,15 @@ pub fn choose(
     tuning: &Tuning,
 ) -> KernelPlan {
     let pixels = settings.width as u64 * settings.height as u64;
-    let variant = Variant { uniform: memory.uniform, baked, owned_pixels: owned_pixels(adapter.class, pixels), ..features(scene, settings) };
+    let variant = Variant {
+        uniform: memory.uniform,
+        baked: baked.filter(|_| memory.tracing == Tracing::Kernel),
+        ray_query: memory.tracing == Tracing::RayQuery,
+        owned_pixels: owned_pixels(adapter.class, pixels),
+        ..features(scene, settings)
+    };
     let atomics = if adapter.float_atomics { AtomicMode::Float } else { AtomicMode::CompareExchange };
-    let modules = sample_pass_modules(atomics, &variant, baked.map(|_| "")).into_iter().map(|m| m.0).collect();
+    let modules = sample_pass_modules(atomics, &variant, variant.baked.map(|_| "")).into_iter().map(|m| m.0).collect();
     KernelPlan { variant, workgroup: workgroup_shape(adapter, tuning), atomics, spp_per_invocation: spp_per_invocation(adapter.class), modules }
 }
 
@@ -180,7 +233,7 @@ mod tests {
     use crate::settings::Method;
 
     fn lavapipe() -> Adapter {
-        Adapter { class: wgpu::DeviceType::Cpu, simd: 8, limits: wgpu::Limits::default(), float_atomics: true }
+        Adapter { class: wgpu::DeviceType::Cpu, simd: 8, limits: wgpu::Limits::default(), float_atomics: true, ray_query: false }
     }
 
     #[test]
@@ -188,13 +241,23 @@ mod tests {
         let s = Scene::cornell();
         let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
         let m = scene_memory(&lavapipe(), &s, &a, &Tuning::default());
-        assert!(m.uniform.is_some() && m.kernel_geometry, "{m:?}");
+        assert!(m.uniform.is_some() && m.tracing == Tracing::Kernel, "{m:?}");
         let gpu = Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, ..lavapipe() };
-        assert_eq!(scene_memory(&gpu, &s, &a, &Tuning::default()), SceneMemory { uniform: None, kernel_geometry: false });
+        assert_eq!(scene_memory(&gpu, &s, &a, &Tuning::default()), SceneMemory { uniform: None, tracing: Tracing::Bvh });
+        let rtx = Adapter { ray_query: true, ..gpu.clone() };
+        assert_eq!(scene_memory(&rtx, &s, &a, &Tuning::default()).tracing, Tracing::RayQuery);
+        let lavapipe25 = Adapter { ray_query: true, ..lavapipe() };
+        let ml = Scene::many_lights();
+        let aml = SceneArrays::new(&ml, &LightSelection::untrained(&ml));
+        assert_eq!(scene_memory(&lavapipe25, &ml, &aml, &Tuning::default()).tracing, Tracing::Kernel);
+        let no_kernel = Tuning { kernel_geometry: Some(false), ..Tuning::default() };
+        assert_eq!(scene_memory(&lavapipe25, &ml, &aml, &no_kernel).tracing, Tracing::Bvh);
+        let rq = Tuning { tracing: Some(Tracing::RayQuery), ..Tuning::default() };
+        assert_eq!(scene_memory(&lavapipe25, &s, &a, &rq).tracing, Tracing::RayQuery);
         let forced = Tuning { uniform_scene: Some(false), kernel_geometry: Some(false), ..Tuning::default() };
-        assert_eq!(scene_memory(&lavapipe(), &s, &a, &forced), SceneMemory { uniform: None, kernel_geometry: false });
+        assert_eq!(scene_memory(&lavapipe(), &s, &a, &forced), SceneMemory { uniform: None, tracing: Tracing::Bvh });
         let on = Tuning { uniform_scene: Some(true), kernel_geometry: Some(true), ..Tuning::default() };
-        assert!(scene_memory(&gpu, &s, &a, &on).kernel_geometry);
+        assert_eq!(scene_memory(&gpu, &s, &a, &on).tracing, Tracing::Kernel);
         assert!(s.triangles.len() <= MAX_BAKED_TRIANGLES);
         assert!(kernel_geometry(wgpu::DeviceType::Cpu, MAX_BAKED_TRIANGLES, None));
         assert!(!kernel_geometry(wgpu::DeviceType::Cpu, MAX_BAKED_TRIANGLES + 1, None));
@@ -206,7 +269,7 @@ mod tests {
     fn the_plan_lists_the_modules_it_composes() {
         let s = Scene::cornell();
         let st = Settings::new(64, 64, 1, Method::Optimal);
-        let m = SceneMemory { uniform: None, kernel_geometry: false };
+        let m = SceneMemory { uniform: None, tracing: Tracing::Bvh };
         let p = choose(&lavapipe(), &m, None, &s, &st, &Tuning::default());
         assert!(p.variant.owned_pixels && p.workgroup == Workgroup { x: 8, y: 8 } && p.spp_per_invocation == 64);
         for f in ["common.wgsl", "bvh_trace.wgsl", "ggx_none.wgsl", "light_select_single.wgsl", "accum_owned.wgsl", "sample_pass.wgsl"] {

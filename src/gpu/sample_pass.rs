@@ -64,16 +64,15 @@ pub const PARAM_SLOTS: u64 = 64;
 const SLOT_STRIDE: u64 = 256;
 
 /// What a variant's composed source depends on: (ggx, many emitters, uniform
-/// scene, baked geometry, owned pixels).
-type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool);
+/// scene, baked geometry, owned pixels, ray queries).
+type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool, bool);
 
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
 pub struct SamplePass {
     modules: Mutex<HashMap<ModuleKey, wgpu::ShaderModule>>,
-    /// Bind-group and pipeline layouts: [storage scene, uniform scene].
-    layouts: [wgpu::BindGroupLayout; 2],
-    pipeline_layouts: [wgpu::PipelineLayout; 2],
+    /// Bind-group and pipeline layouts by `layout_index`.
+    layouts: Vec<Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>>,
     pub mode: AtomicMode,
     variants: Mutex<HashMap<Variant, (wgpu::ComputePipeline, f64)>>,
     cache: Option<wgpu::PipelineCache>,
@@ -104,7 +103,7 @@ impl SamplePass {
         let workgroup = super::plan::workgroup(&gpu.plan_adapter(), &gpu.tuning)?;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let make = |uniform_scene: bool| {
+        let make = |uniform_scene: bool, ray_query: bool| {
             let mut entries = vec![wgpu::BindGroupLayoutEntry {
                 binding: 0,
                 visibility: wgpu::ShaderStages::COMPUTE,
@@ -139,6 +138,14 @@ impl SamplePass {
             } else {
                 storage(10, true)
             });
+            if ray_query {
+                entries.push(wgpu::BindGroupLayoutEntry {
+                    binding: 11,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::AccelerationStructure { vertex_return: false },
+                    count: None,
+                });
+            }
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("sample pass"),
@@ -147,27 +154,29 @@ impl SamplePass {
             });
             (layout, pl)
         };
-        let (l0, p0) = make(false);
-        let (l1, p1) = make(true);
+        // [storage, uniform] scene memory × [BVH or kernel, ray-query] tracing
+        // (the latter only on devices with ray queries).
+        let rq = gpu.features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+        let layouts: Vec<Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>> =
+            [(false, false), (true, false), (false, true), (true, true)].into_iter().map(|(u, r)| (!r || rq).then(|| make(u, r))).collect();
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("sample pass shader failed to build: {e}"));
         }
         let cache = super::pipeline_cache::open(gpu);
         // Variants are built on first use (a JIT compile on lavapipe).
-        Ok(SamplePass {
-            modules: Mutex::new(HashMap::new()),
-            layouts: [l0, l1],
-            pipeline_layouts: [p0, p1],
-            mode,
-            variants: Mutex::new(HashMap::new()),
-            cache,
-            workgroup,
-        })
+        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layouts, mode, variants: Mutex::new(HashMap::new()), cache, workgroup })
+    }
+
+    /// The layouts of a variant's scene memory and tracing.
+    fn layout(&self, v: &Variant) -> Result<&(wgpu::BindGroupLayout, wgpu::PipelineLayout)> {
+        self.layouts[v.uniform.is_some() as usize + 2 * v.ray_query as usize]
+            .as_ref()
+            .ok_or_else(|| anyhow!("kernel variant {v} needs ray queries, which this device lacks"))
     }
 
     /// The shader module of a variant's composition.
     fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
-        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels);
+        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels, v.ray_query);
         self.modules.lock().expect("modules").entry(key).or_insert_with(|| gpu.shader_module("sample_pass.wgsl", sample_pass_wgsl(self.mode, v, baked))).clone()
     }
 
@@ -190,7 +199,7 @@ impl SamplePass {
         let constants: Vec<(&str, f64)> = named.iter().map(|(k, v)| (k.as_str(), *v)).collect();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),
-            layout: Some(&self.pipeline_layouts[variant.uniform.is_some() as usize]),
+            layout: Some(&self.layout(&variant)?.1),
             module: &module,
             entry_point: Some("sample_pass"),
             compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
@@ -210,6 +219,9 @@ impl SamplePass {
     }
 
     pub fn bindings(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> Result<SampleBindings> {
+        if variant.ray_query && scene.ray_query.is_none() {
+            bail!("kernel variant {variant} traces ray queries, but this scene has no acceleration structures");
+        }
         let pipeline = self.pipeline(gpu, variant, scene)?;
         let params = gpu.device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("sample pass params"),
@@ -220,30 +232,31 @@ impl SamplePass {
         fn buf(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
             wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
         }
-        let bind_group = gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("sample pass"),
-            layout: &self.layouts[variant.uniform.is_some() as usize],
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
-                        buffer: &params,
-                        offset: 0,
-                        size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
-                    }),
-                },
-                buf(1, &scene.nodes),
-                buf(2, &scene.tris),
-                buf(3, &scene.tri_uv),
-                buf(4, &scene.materials),
-                buf(5, &scene.emitters),
-                buf(6, &scene.tex_info),
-                buf(7, &scene.texels),
-                buf(8, sums),
-                buf(9, solved),
-                buf(10, &scene.selection),
-            ],
-        });
+        let entries: Vec<wgpu::BindGroupEntry> = [
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &params,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+                }),
+            },
+            buf(1, &scene.nodes),
+            buf(2, &scene.tris),
+            buf(3, &scene.tri_uv),
+            buf(4, &scene.materials),
+            buf(5, &scene.emitters),
+            buf(6, &scene.tex_info),
+            buf(7, &scene.texels),
+            buf(8, sums),
+            buf(9, solved),
+            buf(10, &scene.selection),
+        ]
+        .into_iter()
+        .chain(scene.ray_query.as_ref().filter(|_| variant.ray_query).map(|r| wgpu::BindGroupEntry { binding: 11, resource: r.tlas.as_binding() }))
+        .collect();
+        let bind_group =
+            gpu.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("sample pass"), layout: &self.layout(&variant)?.0, entries: &entries });
         Ok(SampleBindings { pipeline, variant, params, bind_group })
     }
 
@@ -329,6 +342,12 @@ mod tests {
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, lean),
             // Owned pixels: plain adds, no atomic capability needed.
             (super::AtomicMode::Float, naga::valid::Capabilities::empty(), Variant { owned_pixels: true, ..lean }),
+            // Ray queries (the baked geometry, where given, replaces them).
+            (
+                super::AtomicMode::Float,
+                naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC | naga::valid::Capabilities::RAY_QUERY,
+                Variant { ray_query: true, ..Variant::GENERAL },
+            ),
         ] {
             let cornell = crate::scene::Scene::cornell();
             let baked = {
@@ -343,7 +362,8 @@ mod tests {
                 // Exactly one `trace`: the BVH's, or the baked one in its place.
                 assert!(module.functions.iter().filter(|(_, f)| f.name.as_deref() == Some("trace")).count() == 1);
                 let names: Vec<&str> = crate::gpu::compose::sample_pass_modules(mode, &v, geometry).iter().map(|m| m.0).collect();
-                assert_eq!(names.contains(&"bvh_trace.wgsl"), geometry.is_none(), "{names:?}");
+                assert_eq!(names.contains(&"bvh_trace.wgsl"), geometry.is_none() && !v.ray_query, "{names:?}");
+                assert_eq!(names.contains(&"rq_trace.wgsl"), geometry.is_none() && v.ray_query, "{names:?}");
             }
         }
         for (f64, caps) in [(false, naga::valid::Capabilities::empty()), (true, naga::valid::Capabilities::FLOAT64)] {

@@ -4,6 +4,7 @@
 use super::baked::BakedGeometry;
 use super::context::GpuContext;
 use super::plan;
+use super::ray_query::RayQueryScene;
 use super::scene_arrays::{SceneArrays, UniformScene};
 use crate::mis::selection::LightSelection;
 use crate::scene::Scene;
@@ -26,15 +27,23 @@ pub struct SceneBuffers {
     pub tex_info: wgpu::Buffer,
     pub texels: wgpu::Buffer,
     pub n_emitters: u32,
+    /// Some: the scene's acceleration structures (ray-query tracing).
+    pub ray_query: Option<RayQueryScene>,
 }
 
 impl SceneBuffers {
     pub fn new(gpu: &GpuContext, scene: &Scene, selection: &LightSelection) -> Result<SceneBuffers> {
+        Self::with_tuning(gpu, scene, selection, &gpu.tuning)
+    }
+
+    /// As `new`, with other overrides of the scene's memory and tracing than the context's.
+    pub fn with_tuning(gpu: &GpuContext, scene: &Scene, selection: &LightSelection, tuning: &plan::Tuning) -> Result<SceneBuffers> {
         let a = SceneArrays::new(scene, selection);
         a.check_fits(scene, &gpu.limits)?;
-        let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, &gpu.tuning);
+        let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, tuning);
         let uniform = memory.uniform;
-        let baked = memory.kernel_geometry.then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters));
+        let baked = (memory.tracing == plan::Tracing::Kernel).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters));
+        let ray_query = if memory.tracing == plan::Tracing::RayQuery { Some(RayQueryScene::new(gpu, scene)?) } else { None };
         // `padded`: bytes the buffer must have (uniform arrays are fixed-size).
         let make_padded = |label: &str, bytes: &[u8], padded: Option<u64>| -> Result<wgpu::Buffer> {
             // Storage bindings must not be empty.
@@ -54,6 +63,19 @@ impl SceneBuffers {
         let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
         let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
-        Ok(SceneBuffers { uniform, baked, nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, n_emitters: scene.emitters.len() as u32 })
+        Ok(SceneBuffers {
+            uniform,
+            baked,
+            nodes,
+            tris,
+            tri_uv,
+            materials,
+            emitters,
+            selection,
+            tex_info,
+            texels,
+            n_emitters: scene.emitters.len() as u32,
+            ray_query,
+        })
     }
 }

@@ -17,6 +17,8 @@ pub struct Tuning {
     pub uniform_scene: Option<bool>,
     /// `OMIS_KERNEL_GEOMETRY=0|1`: geometry in the kernel never / always.
     pub kernel_geometry: Option<bool>,
+    /// `OMIS_TRACING=ray-query|bvh|kernel` (or `--tracing`): how rays are traced.
+    pub tracing: Option<super::plan::Tracing>,
     /// Where wgpu's pipeline cache persists: `$XDG_CACHE_HOME/omis`, else
     /// `$HOME/.cache/omis`; `None` with `OMIS_NO_PIPELINE_CACHE` set.
     pub pipeline_cache: Option<PathBuf>,
@@ -26,11 +28,15 @@ pub struct Tuning {
 }
 
 /// The environment variables `Tuning::from_env` reads: (name, meaning).
-pub const ENVIRONMENT: [(&str, &str); 8] = [
+pub const ENVIRONMENT: [(&str, &str); 9] = [
     ("OMIS_ADAPTER", "adapter whose name contains this (case-insensitive); `--adapter` wins"),
     ("OMIS_WORKGROUP", "sample-pass workgroup shape XxY (default: 8x8, on CPU adapters SIMD width x 8)"),
     ("OMIS_UNIFORM_SCENE", "0|1: scene arrays in uniform buffers off/on (default: on for CPU adapters when they fit 64 KiB)"),
     ("OMIS_KERNEL_GEOMETRY", "0|1: triangles compiled into the kernel never/always (default: CPU adapters, <= 192 triangles)"),
+    (
+        "OMIS_TRACING",
+        "ray-query|bvh|kernel: how rays are traced (default: kernel for tiny scenes on CPU adapters, ray queries on GPUs that have them, else the BVH)",
+    ),
     ("OMIS_NO_PIPELINE_CACHE", "set: no persistent pipeline cache"),
     ("XDG_CACHE_HOME", "the pipeline cache lives in $XDG_CACHE_HOME/omis"),
     ("HOME", "else in $HOME/.cache/omis"),
@@ -63,6 +69,10 @@ impl Tuning {
             workgroup,
             uniform_scene: flag("OMIS_UNIFORM_SCENE"),
             kernel_geometry: flag("OMIS_KERNEL_GEOMETRY"),
+            tracing: match std::env::var("OMIS_TRACING") {
+                Ok(s) if !s.is_empty() => Some(super::plan::Tracing::parse(&s).map_err(|e| anyhow::anyhow!("OMIS_TRACING: {e}"))?),
+                _ => None,
+            },
             pipeline_cache: if std::env::var_os("OMIS_NO_PIPELINE_CACHE").is_some() { None } else { cache_home.map(|h| h.join("omis")) },
             backends: wgpu::Backends::from_env(),
         })
@@ -89,7 +99,7 @@ mod tests {
         let table_end = here.find("pub const ENVIRONMENT").map(|i| i + here[i..].find("];").unwrap()).unwrap();
         let code = &here[table_end..];
         for lit in code.split('"').skip(1).step_by(2) {
-            if lit.starts_with("OMIS_") {
+            if lit.starts_with("OMIS_") && lit.chars().all(|c| c.is_ascii_uppercase() || c == '_') {
                 assert!(ENVIRONMENT.iter().any(|(n, _)| *n == lit), "{lit} is read but not listed");
             }
         }

@@ -51,6 +51,9 @@ pub struct Variant {
     /// The scene's triangles compiled into `trace` (CPU adapters, small
     /// scenes; set by the kernel plan), else the BVH.
     pub baked: Option<super::baked::BakedKey>,
+    /// `trace` is a ray query against the scene's TLAS (`gpu::ray_query`;
+    /// set by the kernel plan), else the BVH or the baked geometry.
+    pub ray_query: bool,
     /// Every dispatch runs one invocation per pixel (grid z = 1), so the
     /// sums are added by plain read-modify-write (shaders/accum_owned.wgsl)
     /// instead of atomics; set by the kernel plan, and the renderer then keeps one slice.
@@ -70,6 +73,7 @@ impl Variant {
         techniques: None,
         uniform: None,
         baked: None,
+        ray_query: false,
         owned_pixels: false,
     };
 
@@ -124,7 +128,7 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} geometry={} sums={}",
+            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
@@ -150,7 +154,13 @@ impl fmt::Display for Variant {
                 None => "storage".to_string(),
                 Some(u) => format!("uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4)", u.nodes, u.tris, u.materials, u.emitters, u.selection),
             },
+            match (self.baked, self.ray_query) {
+                (Some(_), _) => "kernel",
+                (None, true) => "ray-query",
+                (None, false) => "bvh",
+            },
             match self.baked {
+                None if self.ray_query => "acceleration-structure".to_string(),
                 None => "bvh".to_string(),
                 Some(b) => format!("kernel({} triangles, {} occluders, {} emitter triangles, {} materials)", b.triangles, b.occluders, b.emitters, b.materials),
             },

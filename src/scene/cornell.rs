@@ -28,8 +28,6 @@ impl Builder {
         Builder { bin: Vec::new(), accessors: Vec::new(), views: Vec::new(), meshes: Vec::new() }
     }
 
-    /// Add a mesh made of quads, each given as 4 corners in order around the
-    /// quad and the normal its front face must have.
     /// The finished glTF text: one scene of all `nodes`, one perspective camera.
     pub fn document(self, generator: &str, nodes: Vec<Value>, materials: Vec<Value>, yfov: f64, aspect: f64) -> String {
         let doc = json!({
@@ -48,6 +46,42 @@ impl Builder {
         serde_json::to_string_pretty(&doc).expect("json") + "\n"
     }
 
+    /// The finished glTF text with its buffer in a separate file `bin_uri`
+    /// (for scenes of megabytes): (text, buffer bytes).
+    pub fn document_with_bin(self, generator: &str, nodes: Vec<Value>, materials: Vec<Value>, yfov: f64, aspect: f64, bin_uri: &str) -> (String, Vec<u8>) {
+        let doc = json!({
+            "asset": { "version": "2.0", "generator": generator },
+            "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_materials_specular"],
+            "scene": 0,
+            "scenes": [{ "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
+            "nodes": nodes,
+            "cameras": [{ "type": "perspective", "perspective": { "yfov": yfov, "aspectRatio": aspect, "znear": 0.01 } }],
+            "meshes": self.meshes,
+            "materials": materials,
+            "accessors": self.accessors,
+            "bufferViews": self.views,
+            "buffers": [{ "byteLength": self.bin.len(), "uri": bin_uri }],
+        });
+        (serde_json::to_string_pretty(&doc).expect("json") + "\n", self.bin)
+    }
+
+    /// Add an indexed triangle mesh (u32 indices, counter-clockwise = front).
+    pub fn mesh_indexed(&mut self, name: &str, pos: &[V3], idx: &[u32], material: usize) -> usize {
+        let (mut lo, mut hi) = ([f32::MAX; 3], [f32::MIN; 3]);
+        for p in pos {
+            for k in 0..3 {
+                lo[k] = lo[k].min(p[k]);
+                hi[k] = hi[k].max(p[k]);
+            }
+        }
+        let p_acc = self.view_accessor(bytemuck::cast_slice(pos), 5126, pos.len(), "VEC3", 34962, Some((lo, hi)));
+        let i_acc = self.view_accessor(bytemuck::cast_slice(idx), 5125, idx.len(), "SCALAR", 34963, None);
+        self.meshes.push(json!({ "name": name, "primitives": [{ "attributes": { "POSITION": p_acc }, "indices": i_acc, "material": material }] }));
+        self.meshes.len() - 1
+    }
+
+    /// Add a mesh made of quads, each given as 4 corners in order around the
+    /// quad and the normal its front face must have.
     pub fn mesh(&mut self, name: &str, quads: &[([V3; 4], V3)], material: usize) -> usize {
         let mut pos: Vec<V3> = Vec::new();
         let mut uv: Vec<[f32; 2]> = Vec::new();

@@ -11,6 +11,7 @@ mod camera;
 pub mod cornell;
 mod emitters;
 mod gltf_load;
+pub mod interior;
 pub mod many_lights;
 pub mod material;
 mod model;

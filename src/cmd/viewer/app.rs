@@ -2,7 +2,7 @@
 
 use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
 use super::options::ViewArgs;
-use crate::cmd::common::load_scene;
+use crate::cmd::common::{load_scene, GpuOptions};
 use crate::gpu::layout::{solved_alpha_index, solved_stride, sums_stride_aov, SOLVED_COND, SUM_COUNT, SUM_FS};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
@@ -166,9 +166,12 @@ pub struct App {
 }
 
 impl App {
-    pub fn new(cc: &eframe::CreationContext, s: Setup, args: ViewArgs, verbose: bool, result: Arc<Mutex<Option<anyhow::Error>>>) -> Result<App> {
+    pub fn new(cc: &eframe::CreationContext, s: Setup, args: ViewArgs, g: &GpuOptions, result: Arc<Mutex<Option<anyhow::Error>>>) -> Result<App> {
+        let verbose = g.verbose;
         let rs = cc.wgpu_render_state.as_ref().context("the viewer needs eframe's wgpu renderer")?;
-        let gpu: &'static GpuContext = Box::leak(Box::new(GpuContext::from_parts(rs.adapter.clone(), rs.device.clone(), rs.queue.clone())?));
+        let mut ctx = GpuContext::from_parts(rs.adapter.clone(), rs.device.clone(), rs.queue.clone())?;
+        g.apply(&mut ctx)?;
+        let gpu: &'static GpuContext = Box::leak(Box::new(ctx));
         if verbose {
             eprintln!("{}", gpu.describe());
         }

@@ -8,7 +8,8 @@ use anyhow::{anyhow, Result};
 use std::sync::Arc;
 
 pub fn run(g: &GpuOptions, a: ViewArgs) -> Result<()> {
-    let (adapter, verbose) = (g.choice().or_env()?, g.verbose);
+    let adapter = g.choice().or_env()?;
+    let g = g.clone();
     if a.screenshot.is_some() != a.frames.is_some() {
         anyhow::bail!("--screenshot and --frames go together");
     }
@@ -41,7 +42,7 @@ pub fn run(g: &GpuOptions, a: ViewArgs) -> Result<()> {
     eframe::run_native(
         "omis view",
         options,
-        Box::new(move |cc| match app::App::new(cc, setup, a, verbose, r2.clone()) {
+        Box::new(move |cc| match app::App::new(cc, setup, a, &g, r2.clone()) {
             Ok(app) => Ok(Box::new(app)),
             Err(e) => {
                 let msg = format!("{e:#}");
