@@ -13,6 +13,7 @@ mod scene_arrays;
 mod scene_buffers;
 mod solve_pass;
 mod timer;
+pub mod tracing;
 pub mod tuning;
 pub mod variant;
 pub mod wgsl_prelude;

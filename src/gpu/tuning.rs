@@ -18,7 +18,7 @@ pub struct Tuning {
     /// `OMIS_KERNEL_GEOMETRY=0|1`: geometry in the kernel never / always.
     pub kernel_geometry: Option<bool>,
     /// `OMIS_TRACING=ray-query|bvh|kernel` (or `--tracing`): how rays are traced.
-    pub tracing: Option<super::plan::Tracing>,
+    pub tracing: Option<super::tracing::Tracing>,
     /// Where wgpu's pipeline cache persists: `$XDG_CACHE_HOME/omis`, else
     /// `$HOME/.cache/omis`; `None` with `OMIS_NO_PIPELINE_CACHE` set.
     pub pipeline_cache: Option<PathBuf>,
@@ -70,7 +70,7 @@ impl Tuning {
             uniform_scene: flag("OMIS_UNIFORM_SCENE"),
             kernel_geometry: flag("OMIS_KERNEL_GEOMETRY"),
             tracing: match std::env::var("OMIS_TRACING") {
-                Ok(s) if !s.is_empty() => Some(super::plan::Tracing::parse(&s).map_err(|e| anyhow::anyhow!("OMIS_TRACING: {e}"))?),
+                Ok(s) if !s.is_empty() => Some(super::tracing::Tracing::parse(&s).map_err(|e| anyhow::anyhow!("OMIS_TRACING: {e}"))?),
                 _ => None,
             },
             pipeline_cache: if std::env::var_os("OMIS_NO_PIPELINE_CACHE").is_some() { None } else { cache_home.map(|h| h.join("omis")) },
