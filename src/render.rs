@@ -308,6 +308,11 @@ impl RenderJob<'_, '_> {
     /// Add one camera sample to the next `rows` rows and wait: the viewer
     /// renders a big image in bands so a frame stays short. Returns true when
     /// the band completed a full sample of the image (`spp_done` grew).
+    /// No band of a camera sample is pending (`step` may run).
+    pub fn at_sample_boundary(&self) -> bool {
+        self.band_row == 0
+    }
+
     pub fn step_band(&mut self, rows: u32) -> Result<bool> {
         let gpu = self.r.gpu;
         let pl = self.r.pipelines;

@@ -19,10 +19,19 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
 
-/// The frame time we aim for: sampling gets what painting the window and
-/// refreshing the display leave of it (measured), within SAMPLE_BUDGET_S.
+/// The frame time we aim for while the user interacts: sampling gets what
+/// painting the window and refreshing the display leave of it (measured),
+/// within SAMPLE_BUDGET_S.
 const FRAME_TARGET_S: f64 = 0.050;
 const SAMPLE_BUDGET_S: (f64, f64) = (0.008, 0.040);
+/// While nobody touches the window (no input for STILL_AFTER_S), sampling
+/// takes STILL_SHARE of the wall time: a frame samples for
+/// STILL_SHARE / (1 − STILL_SHARE) times what painting costs, at most
+/// STILL_BUDGET_MAX_S (painting the window takes ~35 ms on lavapipe, so
+/// frames stretch to ~5 per second while the image converges).
+const STILL_AFTER_S: f64 = 0.5;
+const STILL_SHARE: f64 = 0.9;
+const STILL_BUDGET_MAX_S: f64 = 0.25;
 /// Display refreshes (readback, solve, colour mapping) at most this often.
 const REFRESH_INTERVAL_S: f64 = 0.25;
 
@@ -163,6 +172,10 @@ pub struct App {
     /// Seconds of the last frame's sampling, and the running mean of the rest of a frame.
     last_sample_s: f64,
     overhead_s: f64,
+    /// The last frame with pointer, keyboard or scroll input.
+    last_input: Instant,
+    /// Seconds per row of one camera sample, as last measured.
+    row_s: f64,
 }
 
 impl App {
@@ -220,6 +233,8 @@ impl App {
             last_frame: None,
             last_sample_s: 0.0,
             overhead_s: 0.02,
+            last_input: Instant::now(),
+            row_s: 1e-3,
         };
         app.restart();
         Ok(app)
@@ -276,20 +291,38 @@ impl App {
     /// Sample for what the frame target leaves (SAMPLE_BUDGET_S) or `spp_per_frame` full samples, in
     /// row bands sized from the measured time per row.
     fn sample(&mut self) -> Result<()> {
-        let budget = (FRAME_TARGET_S - self.overhead_s).clamp(SAMPLE_BUDGET_S.0, SAMPLE_BUDGET_S.1);
+        let budget = if self.last_input.elapsed().as_secs_f64() > STILL_AFTER_S {
+            (self.overhead_s * STILL_SHARE / (1.0 - STILL_SHARE)).clamp(SAMPLE_BUDGET_S.0, STILL_BUDGET_MAX_S)
+        } else {
+            (FRAME_TARGET_S - self.overhead_s).clamp(SAMPLE_BUDGET_S.0, SAMPLE_BUDGET_S.1)
+        };
         let Some(run) = self.run.as_mut() else { return Ok(()) };
         let t0 = Instant::now();
         let mut full = 0;
         loop {
             let rows = self.rows_per_band.clamp(1, self.height);
             let t = Instant::now();
-            if run.step_band(rows)? {
+            // Whole images when a band would cover the image: as many camera
+            // samples per dispatch as the budget allows (the render's path,
+            // which takes several per invocation), else one row band.
+            let k = if rows >= self.height && run.at_sample_boundary() {
+                let left = (budget - t0.elapsed().as_secs_f64()).max(0.0);
+                ((0.5 * left / (self.row_s * self.height as f64).max(1e-6)) as u32).clamp(1, self.spp_per_frame.saturating_sub(full).max(1))
+            } else {
+                0
+            };
+            if k > 0 {
+                run.step(k)?;
+                full += k;
+            } else if run.step_band(rows)? {
                 full += 1;
             }
             let dt = t.elapsed().as_secs_f64().max(1e-6);
-            self.total_samples += rows as u64 * self.width as u64;
+            let done_rows = if k > 0 { k * self.height } else { rows };
+            self.total_samples += done_rows as u64 * self.width as u64;
             // Half the budget per band: aim for at least two bands per frame.
-            let per_row = dt / rows as f64;
+            let per_row = dt / done_rows as f64;
+            self.row_s = per_row;
             self.rows_per_band = ((0.5 * budget / per_row) as u32).clamp(1, self.height);
             if t0.elapsed().as_secs_f64() + dt > budget || full >= self.spp_per_frame {
                 break;
@@ -615,6 +648,9 @@ impl eframe::App for App {
             app.message = Some(format!("{e:#}"));
             app.run = None;
         };
+        if ctx.input(|i| i.pointer.any_down() || i.pointer.delta() != egui::Vec2::ZERO || !i.events.is_empty()) {
+            self.last_input = now;
+        }
         // A frame either refreshes the display or samples: each alone fits the frame target.
         let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
         let due = spp > self.refreshed_spp && self.last_refresh.elapsed().as_secs_f64() > REFRESH_INTERVAL_S;

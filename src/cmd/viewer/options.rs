@@ -19,8 +19,9 @@ pub struct ViewArgs {
     #[command(flatten)]
     pub set: TechniqueArgs,
     /// Full camera samples per pixel per frame at most (sampling also stops
-    /// when the frame would exceed ~50 ms with painting included).
-    #[arg(long, default_value_t = 4)]
+    /// when the frame's budget is spent: ~50 ms with painting while the
+    /// window is used, 80 % of the wall time while it is left alone).
+    #[arg(long, default_value_t = 64)]
     pub spp_per_frame: u32,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
