@@ -35,14 +35,16 @@ impl<'a> Renderer<'a> {
     }
 
     pub fn with_selection(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, selection: LightSelection) -> Result<Renderer<'a>> {
-        let buffers = SceneBuffers::new(gpu, scene, &selection)?;
-        Ok(Renderer { gpu, scene, selection, buffers, pipelines, staging: Default::default() })
+        Self::build(gpu, pipelines, scene, selection, &gpu.tuning)
     }
 
     /// The renderer of `scene` with other overrides of its scene memory and
     /// tracing than the context's (`--tracing`, tests).
     pub fn with_tuning(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, tuning: &plan::Tuning) -> Result<Renderer<'a>> {
-        let selection = LightSelection::train(scene);
+        Self::build(gpu, pipelines, scene, LightSelection::train(scene), tuning)
+    }
+
+    fn build(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, selection: LightSelection, tuning: &plan::Tuning) -> Result<Renderer<'a>> {
         let buffers = SceneBuffers::with_tuning(gpu, scene, &selection, tuning)?;
         Ok(Renderer { gpu, scene, selection, buffers, pipelines, staging: Default::default() })
     }

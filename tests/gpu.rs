@@ -135,24 +135,8 @@ fn image_is_a_pure_function_of_its_settings() {
 /// the device, and GPU traversal at scale agrees with the CPU reference.
 #[test]
 fn a_million_triangles_render_like_the_reference() {
-    use glam::{Vec2, Vec3, Vec4};
-    use omis::scene::Material;
-    use omis::util::geometry::Triangle;
     let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb");
-    let s = omis::scene::load_gltf_file(&path).unwrap();
-    let mut mats = s.materials.clone();
-    mats.push(Material { base_color: Vec4::ZERO, emissive: Vec3::splat(5.0), double_sided: true, ..Material::default() });
-    let b = s.bounds();
-    let (c, e) = (b.center(), b.extent().max_element());
-    let y = b.max.y + 0.5 * e;
-    let mut tris = s.triangles.clone();
-    tris.push(Triangle {
-        p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)),
-        uv: [Vec2::ZERO; 3],
-        material: mats.len() as u32 - 1,
-        prim: u32::MAX,
-    });
-    let scene = Scene::new("spheres".into(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap();
+    let scene = common::with_light(omis::scene::load_gltf_file(&path).unwrap(), 5.0);
     assert!(scene.triangles.len() > 1_000_000);
     let g = gpu();
     let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();

@@ -7,13 +7,11 @@
 mod common;
 
 use common::gpu;
-use glam::{Vec2, Vec3, Vec4};
 use omis::gpu::plan::{Tracing, Tuning};
 use omis::reference;
 use omis::render::Renderer;
-use omis::scene::{load_gltf_file, load_gltf_slice, Material, Scene};
+use omis::scene::{load_gltf_file, load_gltf_slice, Scene};
 use omis::settings::{Method, Settings};
-use omis::util::geometry::Triangle;
 
 fn has_ray_query() -> bool {
     let has = gpu().ctx.features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
@@ -24,23 +22,6 @@ fn has_ray_query() -> bool {
     has
 }
 
-/// A scene with a double-sided emitter added above it (for the glTF test models without lights).
-fn lit(s: Scene) -> Scene {
-    let mut mats = s.materials.clone();
-    mats.push(Material { base_color: Vec4::ZERO, emissive: Vec3::splat(4.0), double_sided: true, ..Material::default() });
-    let b = s.bounds();
-    let (c, e) = (b.center(), b.extent().max_element());
-    let y = b.max.y + 0.5 * e;
-    let mut tris = s.triangles.clone();
-    tris.push(Triangle {
-        p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)),
-        uv: [Vec2::ZERO; 3],
-        material: mats.len() as u32 - 1,
-        prim: u32::MAX,
-    });
-    Scene::new(s.name.clone(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap()
-}
-
 fn scenes() -> Vec<Scene> {
     let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
     let stress = omis::scene::stress::stress_scenes();
@@ -49,8 +30,8 @@ fn scenes() -> Vec<Scene> {
         Scene::cornell(),
         Scene::many_lights(),
         load_gltf_slice(occluded.as_bytes(), "occluded-emitter").unwrap(),
-        lit(load_gltf_file(&data.join("NegativeScaleTest/NegativeScaleTest.glb")).unwrap()),
-        lit(load_gltf_file(&data.join("SimpleInstancing/SimpleInstancing.glb")).unwrap()),
+        common::with_light(load_gltf_file(&data.join("NegativeScaleTest/NegativeScaleTest.glb")).unwrap(), 4.0),
+        common::with_light(load_gltf_file(&data.join("SimpleInstancing/SimpleInstancing.glb")).unwrap(), 4.0),
     ]
 }
 

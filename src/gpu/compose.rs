@@ -37,7 +37,7 @@ pub type WgslModule = (&'static str, Cow<'static, str>);
 /// override constants). `baked`: the scene's `fn trace` (`BakedGeometry`).
 pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> Vec<WgslModule> {
     use Cow::{Borrowed, Owned};
-    macro_rules! file {
+    macro_rules! shader {
         ($name:literal) => {
             ($name, Borrowed(include_str!(concat!("../../shaders/", $name))))
         };
@@ -49,30 +49,30 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     }
     m.extend([
         ("prelude (generated)", Owned(super::wgsl_prelude::sample_prelude())),
-        file!("common.wgsl"),
+        shader!("common.wgsl"),
         ("scene bindings (generated)", Owned(scene_bindings_wgsl(variant.uniform, variant.many_emitters))),
-        file!("layout.wgsl"),
+        shader!("layout.wgsl"),
         match mode {
-            _ if variant.owned_pixels => file!("accum_owned.wgsl"),
-            AtomicMode::Float => file!("accum_float.wgsl"),
-            AtomicMode::CompareExchange => file!("accum_cas.wgsl"),
+            _ if variant.owned_pixels => shader!("accum_owned.wgsl"),
+            AtomicMode::Float => shader!("accum_float.wgsl"),
+            AtomicMode::CompareExchange => shader!("accum_cas.wgsl"),
         },
-        file!("texture.wgsl"),
-        file!("bvh.wgsl"),
+        shader!("texture.wgsl"),
+        shader!("bvh.wgsl"),
     ]);
     if baked.is_none() {
-        m.push(if variant.ray_query { file!("rq_trace.wgsl") } else { file!("bvh_trace.wgsl") });
+        m.push(if variant.ray_query { shader!("rq_trace.wgsl") } else { shader!("bvh_trace.wgsl") });
         m.extend([
-            file!("ray_origin.wgsl"),
+            shader!("ray_origin.wgsl"),
             ("emitter_tri.wgsl", Borrowed(super::baked::EMITTER_ARRAYS_WGSL)),
             ("material_arrays.wgsl", Borrowed(super::baked::MATERIAL_ARRAYS_WGSL)),
         ]);
     }
-    m.push(file!("bsdf.wgsl"));
-    m.push(if variant.ggx { file!("ggx.wgsl") } else { file!("ggx_none.wgsl") });
-    m.push(if variant.many_emitters { file!("light_select.wgsl") } else { file!("light_select_single.wgsl") });
-    m.push(file!("light.wgsl"));
-    m.push(file!("sample_pass.wgsl"));
+    m.push(shader!("bsdf.wgsl"));
+    m.push(if variant.ggx { shader!("ggx.wgsl") } else { shader!("ggx_none.wgsl") });
+    m.push(if variant.many_emitters { shader!("light_select.wgsl") } else { shader!("light_select_single.wgsl") });
+    m.push(shader!("light.wgsl"));
+    m.push(shader!("sample_pass.wgsl"));
     if let Some(b) = baked {
         m.push(("baked geometry (generated)", Owned(b.to_string())));
     }

@@ -34,7 +34,12 @@ pub struct AdapterChoice {
 impl AdapterChoice {
     /// This choice, or the environment's (`Tuning::adapter`) when it names none.
     pub fn or_env(&self) -> Result<AdapterChoice> {
-        Ok(AdapterChoice { name: self.name.clone().filter(|s| !s.is_empty()).or(Tuning::from_env()?.adapter) })
+        Ok(self.or(&Tuning::from_env()?))
+    }
+
+    /// This choice, or `tuning`'s adapter when it names none.
+    pub fn or(&self, tuning: &Tuning) -> AdapterChoice {
+        AdapterChoice { name: self.name.clone().filter(|s| !s.is_empty()).or_else(|| tuning.adapter.clone()) }
     }
 }
 
@@ -45,23 +50,27 @@ impl GpuContext {
         let tuning = Tuning::from_env()?;
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor { backends: tuning.backends(), ..wgpu::InstanceDescriptor::new_without_display_handle() });
         let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
-        let adapter = choose_adapter(adapters, &choice.or_env()?)?;
+        let adapter = choose_adapter(adapters, &choice.or(&tuning))?;
         let info = adapter.get_info();
         let (device, queue) =
             pollster::block_on(adapter.request_device(&device_descriptor(&adapter))).map_err(|e| anyhow!("cannot open device on '{}': {e}", info.name))?;
-        Self::from_parts(adapter, device, queue)
+        Self::with_tuning(adapter, device, queue, tuning)
     }
 
     /// A context on a device opened elsewhere (the viewer's, from eframe)
     /// with `device_descriptor`.
     pub fn from_parts(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Result<GpuContext> {
+        Self::with_tuning(adapter, device, queue, Tuning::from_env()?)
+    }
+
+    fn with_tuning(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue, tuning: Tuning) -> Result<GpuContext> {
         let info = adapter.get_info();
         if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
             bail!("adapter '{}' has no compute shaders", info.name);
         }
         let features = device.features() & OPTIONAL_FEATURES;
         let limits = device.limits();
-        Ok(GpuContext { adapter, device, queue, info, features, limits, tuning: Tuning::from_env()? })
+        Ok(GpuContext { adapter, device, queue, info, features, limits, tuning })
     }
 
     /// Wait until the device has finished all submitted work.

@@ -28,26 +28,15 @@ impl Builder {
         Builder { bin: Vec::new(), accessors: Vec::new(), views: Vec::new(), meshes: Vec::new() }
     }
 
-    /// The finished glTF text: one scene of all `nodes`, one perspective camera.
+    /// The finished glTF text: one scene of all `nodes`, one perspective
+    /// camera, the buffer as a data URI.
     pub fn document(self, generator: &str, nodes: Vec<Value>, materials: Vec<Value>, yfov: f64, aspect: f64) -> String {
-        let doc = json!({
-            "asset": { "version": "2.0", "generator": generator },
-            "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_materials_specular"],
-            "scene": 0,
-            "scenes": [{ "nodes": (0..nodes.len()).collect::<Vec<_>>() }],
-            "nodes": nodes,
-            "cameras": [{ "type": "perspective", "perspective": { "yfov": yfov, "aspectRatio": aspect, "znear": 0.01 } }],
-            "meshes": self.meshes,
-            "materials": materials,
-            "accessors": self.accessors,
-            "bufferViews": self.views,
-            "buffers": [{ "byteLength": self.bin.len(), "uri": format!("data:application/octet-stream;base64,{}", base64(&self.bin)) }],
-        });
-        serde_json::to_string_pretty(&doc).expect("json") + "\n"
+        let uri = format!("data:application/octet-stream;base64,{}", base64(&self.bin));
+        self.document_with_bin(generator, nodes, materials, yfov, aspect, &uri).0
     }
 
-    /// The finished glTF text with its buffer in a separate file `bin_uri`
-    /// (for scenes of megabytes): (text, buffer bytes).
+    /// The finished glTF text with its buffer at `bin_uri` (a separate file
+    /// for scenes of megabytes): (text, buffer bytes).
     pub fn document_with_bin(self, generator: &str, nodes: Vec<Value>, materials: Vec<Value>, yfov: f64, aspect: f64, bin_uri: &str) -> (String, Vec<u8>) {
         let doc = json!({
             "asset": { "version": "2.0", "generator": generator },

@@ -89,3 +89,24 @@ pub fn block_means(px: &[[f64; 3]], w: usize, h: usize, b: usize) -> Vec<f64> {
 pub fn block_vars(var: &[[f64; 3]], w: usize, h: usize, b: usize) -> Vec<f64> {
     blocks(w, h, b, |i| (var[i][0].sqrt() + var[i][1].sqrt() + var[i][2].sqrt()).powi(2)).into_iter().map(|(s, n)| s / (n * n)).collect()
 }
+
+/// `s` with a double-sided emitter of radiance `le` added above it (for the
+/// glTF test models that carry no light).
+pub fn with_light(s: omis::scene::Scene, le: f32) -> omis::scene::Scene {
+    use glam::{Vec2, Vec3, Vec4};
+    use omis::scene::Material;
+    use omis::util::geometry::Triangle;
+    let mut mats = s.materials.clone();
+    mats.push(Material { base_color: Vec4::ZERO, emissive: Vec3::splat(le), double_sided: true, ..Material::default() });
+    let b = s.bounds();
+    let (c, e) = (b.center(), b.extent().max_element());
+    let y = b.max.y + 0.5 * e;
+    let mut tris = s.triangles.clone();
+    tris.push(Triangle {
+        p: [c + Vec3::new(-e, 0.0, -e), c + Vec3::new(e, 0.0, -e), c + Vec3::new(0.0, 0.0, e)].map(|p| Vec3::new(p.x, y, p.z)),
+        uv: [Vec2::ZERO; 3],
+        material: mats.len() as u32 - 1,
+        prim: u32::MAX,
+    });
+    omis::scene::Scene::new(s.name.clone(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap()
+}
