@@ -2,7 +2,8 @@
 # Per-instruction profile of the sample pass's JIT code on lavapipe: callgrind
 # counts laid onto a disassembly of the code llvmpipe generated, plus a
 # summary of the hot loops (cost per iteration, top opcodes).
-# usage: benches/annotate_jit.sh OUT_PREFIX [cornell|ml] [power|balance|optimal]
+# usage: benches/annotate_jit.sh OUT_PREFIX [cornell|ml|SCENE.gltf] [power|balance|optimal]
+#   TECHNIQUES (default: the scene's default set): as omis render --techniques
 #   writes OUT_PREFIX.asm (count, address, instruction per line) and prints the loops
 # needs: valgrind, gdb (vgdb), binutils objdump, python3,
 #        cargo build --release --example perf_probe
@@ -13,9 +14,9 @@ export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/omis-xdg-$(id -u)} LP_NUM_THREADS
 mkdir -p -m 0700 "$XDG_RUNTIME_DIR"
 P=$1; S=${2:-cornell}; M=${3:-power}
 B=$(mktemp); cp target/release/examples/perf_probe "$B"; chmod +x "$B"
-"$B" 16 1 "$S" "$M" >/dev/null 2>&1   # fills Mesa's shader cache: no JIT counted
+"$B" 16 1 "$S" "$M" ${TECHNIQUES:-} >/dev/null 2>&1   # fills Mesa's shader cache: no JIT counted
 rm -f "$P".cg*
-valgrind --tool=callgrind --dump-instr=yes --vgdb=yes --smc-check=all --callgrind-out-file="$P.cg" "$B" 64 8 "$S" "$M" > "$P.vg.log" 2>&1 &
+valgrind --tool=callgrind --dump-instr=yes --vgdb=yes --smc-check=all --callgrind-out-file="$P.cg" "$B" 64 8 "$S" "$M" ${TECHNIQUES:-} > "$P.vg.log" 2>&1 &
 VP=$!
 for _ in $(seq 1 300); do sleep 1; grep -q "mean" "$P.vg.log" && break; done
 sleep 1

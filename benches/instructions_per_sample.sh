@@ -6,15 +6,18 @@
 # counted).
 # usage: benches/instructions_per_sample.sh LABEL [cornell|ml|SCENE.gltf] [power|balance|optimal]
 #   (ml = the many-light corridor instead of the Cornell box; optimal instead of power)
+#   SIZE (default 64): the image is SIZE²
+#   PROBE (default target/release/examples/perf_probe): the probe binary (an A/B of two builds)
+#   TECHNIQUES (default: the scene's default set): as omis render --techniques, e.g. bsdf,light-uniform
 #   SPP_FROM / SPP_TO (default 4 / 36): the two spp whose difference is counted
 # needs: valgrind, cargo build --release --example perf_probe
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export XDG_RUNTIME_DIR=${XDG_RUNTIME_DIR:-/tmp/omis-xdg-$(id -u)} LP_NUM_THREADS=0
 mkdir -p -m 0700 "$XDG_RUNTIME_DIR"
-B=$(mktemp); cp target/release/examples/perf_probe "$B"; chmod +x "$B"
+B=$(mktemp); cp ${PROBE:-target/release/examples/perf_probe} "$B"; chmod +x "$B"
 set -- "$1" "${2:-cornell}" "${3:-power}"
-run() { valgrind --tool=callgrind --smc-check=all --callgrind-out-file=/dev/null $B 64 $1 $2 $3 2>&1 | grep "refs" | awk '{gsub(",","",$4); print $4}'; }
+run() { valgrind --tool=callgrind --smc-check=all --callgrind-out-file=/dev/null $B ${SIZE:-64} $1 $2 $3 ${TECHNIQUES:-} 2>&1 | grep "refs" | awk '{gsub(",","",$4); print $4}'; }
 run 1 $2 $3 >/dev/null   # fills Mesa's shader cache
 a=$(run ${SPP_FROM:-4} $2 $3); b=$(run ${SPP_TO:-36} $2 $3)
-echo "$1 $2 $3: $(( (b - a) / (64*64*(${SPP_TO:-36}-${SPP_FROM:-4})) )) instructions per camera sample"
+echo "$1 $2 $3: $(( (b - a) / (${SIZE:-64}*${SIZE:-64}*(${SPP_TO:-36}-${SPP_FROM:-4})) )) instructions per camera sample"

@@ -1,5 +1,6 @@
 //! Instruction-count probe (run under callgrind): one render of SIZE² at SPP.
-//! usage: perf_probe SIZE SPP [cornell|ml|SCENE.gltf] [power|balance|optimal]
+//! usage: perf_probe SIZE SPP [cornell|ml|SCENE.gltf] [power|balance|optimal] [TECHNIQUES]
+//! (TECHNIQUES as `omis render --techniques`, e.g. bsdf,light-uniform; default: the scene's default set)
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
 use omis::render::Renderer;
 use omis::scene::Scene;
@@ -21,7 +22,8 @@ fn main() -> anyhow::Result<()> {
     let gpu = GpuContext::new(&AdapterChoice::default())?;
     let pl = Pipelines::new(&gpu)?;
     let r = Renderer::new(&gpu, &pl, &scene)?;
-    let s = Settings { seed: 1, samples: omis::settings::default_samples(scene.emitters.len()), ..Settings::new(size, size, spp, m) };
+    let samples = omis::settings::resolve_techniques(None, a.get(5).map(|s| s.as_str()), None, scene.emitters.len())?;
+    let s = Settings { seed: 1, samples, ..Settings::new(size, size, spp, m) };
     let (img, t) = r.render(&s, &mut |_, _| {})?;
     // The mean radiance: an A/B of kernels must leave it unchanged (within noise).
     let mean = img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).sum::<f64>() / img.pixels.len() as f64;

@@ -1,7 +1,7 @@
-// Stack traversal of the depth-first BVH (src/bvh.rs): ordered closest hit for
-// camera and BSDF rays, any-hit early exit for shadow rays.
+// Stack traversal of the 4-wide BVH (src/gpu/compact_bvh.rs): ordered closest
+// hit for camera and BSDF rays, any-hit early exit for shadow rays.
 
-// STACK_SIZE (the generated prelude) is the CPU traversal's: bvh::MAX_DEPTH + 2.
+// STACK_SIZE (the generated prelude) holds 3 entries per level.
 
 struct Hit {
     t: f32,
@@ -43,8 +43,8 @@ fn slab(lo: vec3f, hi: vec3f, o: vec3f, inv: vec3f, tmax: f32) -> f32 {
     return select(3.0e38, t0, t0 <= t1);
 }
 
-// Plane bytes k, k+1, k+2 of a node's 12 (little-endian in b.yzw) as floats.
-fn plane_bytes(w: vec3u, k: u32) -> vec3f {
+// Plane bytes k, k+1, k+2 of a node's 24 (little-endian in w) as floats.
+fn plane_bytes(w: array<u32, 6>, k: u32) -> vec3f {
     var q: vec3u;
     for (var c = 0u; c < 3u; c++) {
         let i = k + c;
@@ -69,48 +69,75 @@ struct Leaf {
     count: u32,
 }
 
-// From `node` down to a leaf, pushing the farther of two hit children and
-// popping when both are missed (NONE once the stack is empty). Every loop here
-// tests its exit at the bottom: software rasterisers run a loop until every
-// lane has left it, so an exit at the top runs the whole body once more under
-// an empty mask (one wasted slab step per descent on lavapipe).
+// Child k's entry distance (3e38: missed, or no child k).
+fn child_t(w: array<u32, 6>, k: u32, n: u32, org: vec3f, s: vec3f, o: vec3f, inv: vec3f, tmax: f32) -> f32 {
+    let t = slab(org + plane_bytes(w, 6u * k) * s, org + plane_bytes(w, 6u * k + 3u) * s, o, inv, tmax);
+    return select(3.0e38, t, k < n);
+}
+
+// Sorts two (distance, entry) pairs: the nearer first.
+fn order(t: ptr<function, vec4f>, id: ptr<function, vec4u>, i: u32, j: u32) {
+    let ti = (*t)[i];
+    let tj = (*t)[j];
+    let ii = (*id)[i];
+    let ij = (*id)[j];
+    let sw = tj < ti;
+    (*t)[i] = select(ti, tj, sw);
+    (*t)[j] = select(tj, ti, sw);
+    (*id)[i] = select(ii, ij, sw);
+    (*id)[j] = select(ij, ii, sw);
+}
+
+// From `node` down to a leaf: at each interior node the hit children are
+// sorted near to far, the nearest is visited next and the others pushed
+// (the farthest first); when none is hit the stack is popped (NONE once it
+// is empty). Every loop here tests its exit at the bottom: software
+// rasterisers run a loop until every lane has left it, so an exit at the top
+// runs the whole body once more under an empty mask (one wasted step per
+// descent on lavapipe).
 fn descend(start: u32, o: vec3f, inv: vec3f, tmax: f32, sp: ptr<function, u32>) -> Leaf {
     var node = start;
-    var first = nodes[node].a.x;
-    var e = nodes[node].b.x;
-    if ((e >> 24u) == 0u) {
+    // The whole entry in one read: on software rasterisers each read
+    // statement costs per lane (its mask test, the buffer's base and size)
+    // on top of its words, so one read of a.xyzw beats a.x, then a.yzw.
+    var nd = nodes[node];
+    if ((nd.b.x >> 24u) == 0u) {
         loop {
+            let na = nd.a;
+            let nb = nd.b;
+            let nc = nd.c;
             // The children's boxes: planes org + q · s (exactly as
-            // src/gpu/compact_bvh.rs rounds them, outward). Word by word, not
-            // the whole node: storage loads cost per word and lane on software
-            // rasterisers (8 words here, 14 with f32 boxes).
-            let org = bitcast<vec3f>(nodes[node].a.yzw);
+            // src/gpu/compact_bvh.rs rounds them, outward).
+            let e = nb.x;
+            let org = bitcast<vec3f>(na.yzw);
             let s = bitcast<vec3f>((vec3u(e, e >> 8u, e >> 16u) & vec3u(255u)) << vec3u(23u));
-            let w = nodes[node].b.yzw;
-            let l = node + 1u;
-            let r = first;
-            let tl = slab(org + plane_bytes(w, 0u) * s, org + plane_bytes(w, 3u) * s, o, inv, tmax);
-            let tr = slab(org + plane_bytes(w, 6u) * s, org + plane_bytes(w, 9u) * s, o, inv, tmax);
-            let hl = tl < 3.0e38;
-            let hr = tr < 3.0e38;
-            let swap = tr < tl;
-            if (hl & hr & (*sp < STACK_SIZE)) {
-                trace_stack[*sp] = select(r, l, swap);
-                *sp += 1u;
-            }
-            if (hl | hr) {
-                node = select(l, r, hr & (swap | !hl));
+            let w = array<u32, 6>(nb.y, nb.z, nb.w, nc.x, nc.y, nc.z);
+            let n = nc.w;
+            var t = vec4f(child_t(w, 0u, n, org, s, o, inv, tmax), child_t(w, 1u, n, org, s, o, inv, tmax),
+                          child_t(w, 2u, n, org, s, o, inv, tmax), child_t(w, 3u, n, org, s, o, inv, tmax));
+            var id = vec4u(na.x) + vec4u(0u, 1u, 2u, 3u);
+            // A sorting network of 4.
+            order(&t, &id, 0u, 1u);
+            order(&t, &id, 2u, 3u);
+            order(&t, &id, 0u, 2u);
+            order(&t, &id, 1u, 3u);
+            order(&t, &id, 1u, 2u);
+            let room = STACK_SIZE - 3u;
+            if ((t.w < 3.0e38) & (*sp < room)) { trace_stack[*sp] = id.w; *sp += 1u; }
+            if ((t.z < 3.0e38) & (*sp < room)) { trace_stack[*sp] = id.z; *sp += 1u; }
+            if ((t.y < 3.0e38) & (*sp < room)) { trace_stack[*sp] = id.y; *sp += 1u; }
+            if (t.x < 3.0e38) {
+                node = id.x;
             } else if (*sp == 0u) {
                 node = NONE;
             } else {
                 *sp -= 1u;
                 node = trace_stack[*sp];
             }
-            let n = select(node, 0u, node == NONE);
-            first = nodes[n].a.x;
-            e = nodes[n].b.x;
-            if (node == NONE || (e >> 24u) > 0u) { break; }
+            let m = select(node, 0u, node == NONE);
+            nd = nodes[m];
+            if (node == NONE || (nd.b.x >> 24u) > 0u) { break; }
         }
     }
-    return Leaf(node, first, e >> 24u);
+    return Leaf(node, nd.a.x, nd.b.x >> 24u);
 }

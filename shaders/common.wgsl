@@ -67,13 +67,15 @@ struct Params {
     grid_dims: vec4u,
 }
 
-// A BVH node with its children's boxes quantised (src/gpu/compact_bvh.rs):
-// a.x right child (interior) or first triangle (leaf), a.yzw the box minimum
-// o, b.x the per-axis scale exponents (bytes 0–2) and the leaf's triangle
-// count (byte 3, 0 = interior), b.yzw the children's 8-bit planes.
+// A BVH entry (src/gpu/compact_bvh.rs): a.x the first child (interior; the
+// children are consecutive entries) or first triangle (leaf), a.yzw the box
+// minimum o, b.x the per-axis scale exponents (bytes 0–2) and the leaf's
+// triangle count (byte 3, 0 = interior), b.yzw and c.xyz the children's 8-bit
+// planes (6 bytes each), c.w the number of children.
 struct BvhNode {
     a: vec4u,
     b: vec4u,
+    c: vec4u,
 }
 
 struct Material {

@@ -1,7 +1,8 @@
 //! Bounding volume hierarchy: binned-SAH build on the CPU, flattened depth-first
 //! into 32-byte nodes (tinybvh's canonical layout), plus a CPU traversal (f64
 //! ray–triangle tests) that the WGSL traversal in `shaders/bvh.wgsl` mirrors
-//! (on the same tree, with child boxes quantised outward: `gpu::compact_bvh`).
+//! (on the same tree collapsed 4-wide, with child boxes quantised outward:
+//! `gpu::compact_bvh`).
 //!
 //! Layout: node 0 is the root; an interior node's left child is the next node
 //! and its right child is `left_first`; a leaf (`count > 0`) holds triangles
@@ -12,7 +13,7 @@ use glam::{DVec3, Vec3};
 use std::cell::Cell;
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// One 32-byte node (the GPU reads it with quantised child boxes:
+/// One 32-byte node (the GPU reads the tree 4-wide with quantised child boxes:
 /// `gpu::compact_bvh`).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, bytemuck::Pod, bytemuck::Zeroable)]

@@ -90,6 +90,23 @@ fn emissive_strength_scales_emission() {
 }
 
 #[test]
+fn emission_outside_the_specs_bounds_is_refused() {
+    for (key, value, want) in [
+        ("emissiveFactor", serde_json::json!([-1.0, 0.0, 0.0]), "emissiveFactor"),
+        ("emissiveFactor", serde_json::json!([2.0, 0.5, 0.5]), "outside [0, 1]"),
+        ("extensions", serde_json::json!({"KHR_materials_emissive_strength": {"emissiveStrength": -3.0}}), "emissiveStrength -3"),
+    ] {
+        let mut doc: serde_json::Value = serde_json::from_str(cornell::CORNELL_GLTF).unwrap();
+        doc["materials"][0][key] = value;
+        if key == "extensions" {
+            doc["materials"][0]["emissiveFactor"] = serde_json::json!([1.0, 1.0, 1.0]);
+        }
+        let e = load_gltf_slice(doc.to_string().as_bytes(), "x").map(|_| ()).unwrap_err().to_string();
+        assert!(e.contains(want) && e.contains("material 0") && !e.contains('\n'), "{e}");
+    }
+}
+
+#[test]
 fn materials_textures_and_double_sided_are_read() {
     let s = load_gltf_file(&data("TwoSidedPlane/TwoSidedPlane.gltf")).unwrap();
     assert!(s.materials[0].double_sided);

@@ -121,7 +121,7 @@ fn uniform_and_storage_scene_memory_agree() {
         let v = r.variant(&s);
         if g.ctx.info.device_type == wgpu::DeviceType::Cpu {
             let u = v.uniform.unwrap_or_else(|| panic!("{}: a CPU adapter reads this small scene from uniform buffers", scene.name));
-            assert!(u.nodes as usize >= scene.bvh.nodes.len() && u.nodes.is_power_of_two());
+            assert!(u.nodes as usize >= omis::gpu::compact_bvh::compact_nodes(&scene.bvh).unwrap().len() && u.nodes.is_power_of_two());
         }
         let (a, b) = (sums(&r, &s, v), sums(&r, &s, Variant { uniform: None, ..v }));
         let bad = differing(&a, &b);

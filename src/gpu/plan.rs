@@ -58,7 +58,7 @@ pub struct SceneMemory {
 pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &Tuning) -> SceneMemory {
     let cpu = adapter.class == wgpu::DeviceType::Cpu;
     let uniform = tuning.uniform_scene.unwrap_or(cpu).then(|| UniformScene {
-        nodes: (scene.bvh.nodes.len() as u32).max(1).next_power_of_two(),
+        nodes: (a.nodes.len() as u32).max(1).next_power_of_two(),
         tris: (a.tris.len() as u32).max(1).next_power_of_two(),
         materials: (a.materials.len() as u32).max(1).next_power_of_two(),
         emitters: (a.emitters.len() as u32).max(1).next_power_of_two(),

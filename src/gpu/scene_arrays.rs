@@ -24,7 +24,7 @@ pub struct UniformScene {
 impl UniformScene {
     /// Bytes of each padded array: nodes, triangles, materials, emitters, selection.
     pub fn bytes(&self) -> [u64; 5] {
-        [self.nodes as u64 * 32, self.tris as u64 * 16, self.materials as u64 * 64, self.emitters as u64 * 16, self.selection as u64 * 16]
+        [self.nodes as u64 * 48, self.tris as u64 * 16, self.materials as u64 * 64, self.emitters as u64 * 16, self.selection as u64 * 16]
     }
 }
 

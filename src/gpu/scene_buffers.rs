@@ -54,7 +54,7 @@ impl SceneBuffers {
             Ok(gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: &contents, usage }))
         };
         let u = uniform;
-        let nodes = make_padded("bvh nodes", bytemuck::cast_slice(&a.nodes), u.map(|u| u.nodes as u64 * 32))?;
+        let nodes = make_padded("bvh nodes", bytemuck::cast_slice(&a.nodes), u.map(|u| u.bytes()[0]))?;
         let tris = make_padded("triangles", bytemuck::cast_slice(&a.tris), u.map(|u| u.tris as u64 * 16))?;
         let materials = make_padded("materials", bytemuck::cast_slice(&a.materials), u.map(|u| u.materials as u64 * 64))?;
         let emitters = make_padded("emitters", bytemuck::cast_slice(&a.emitters), u.map(|u| u.emitters as u64 * 16))?;

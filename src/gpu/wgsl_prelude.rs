@@ -2,6 +2,7 @@
 //! the two cannot drift: every composed shader starts with one of these
 //! preludes, and no file in shaders/ declares these names itself (tested).
 
+use super::compact_bvh::WIDTH;
 use super::scene_arrays::NONE;
 use crate::bvh::MAX_DEPTH;
 use crate::mis::bsdf::ALPHA_MIN;
@@ -15,9 +16,10 @@ use std::fmt::Write;
 /// parameters (WGSL `ANY`: estimator, weighting, technique tags).
 pub const ANY: u32 = 99;
 
-/// The traversal stack of shaders/bvh.wgsl: one entry per level below the
-/// root, as the CPU traversal's (`bvh::Bvh::intersect`).
-pub const STACK_SIZE: usize = MAX_DEPTH + 2;
+/// The traversal stack of shaders/bvh.wgsl: up to `WIDTH − 1` entries per
+/// level of the compact tree, which is no deeper than the binary one
+/// (`gpu::compact_bvh::depth`).
+pub const STACK_SIZE: usize = (WIDTH - 1) * MAX_DEPTH + 2;
 
 /// A float as a WGSL abstract-float literal that rounds like the Rust value
 /// (the f64 value's shortest round-trip decimal; `as f32` and WGSL's
@@ -135,7 +137,7 @@ mod tests {
             assert_eq!(l.parse::<f64>().unwrap(), x, "{l}");
             assert!(l.contains(['.', 'e']), "{l} is not a float literal");
         }
-        assert!(sample_prelude().contains("const STACK_SIZE: u32 = 50u;"));
+        assert!(sample_prelude().contains("const STACK_SIZE: u32 = 146u;"));
         assert!(solve_prelude(true).contains("alias real = f64;") && solve_prelude(true).contains("const JACOBI_TOL: real = 2.220446049250313e-16;"));
         // f32::EPSILON exactly (2^-23).
         assert!(solve_prelude(false).contains("const JACOBI_TOL: real = 1.1920928955078125e-7;"), "{}", solve_prelude(false));

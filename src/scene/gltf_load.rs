@@ -114,7 +114,16 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
     for m in doc.materials() {
         let pbr = m.pbr_metallic_roughness();
         let strength = m.emissive_strength().unwrap_or(1.0);
-        let e = Vec3::from(m.emissive_factor()) * strength;
+        let factor = m.emissive_factor();
+        // The spec bounds emissiveFactor to [0, 1] and the strength to ≥ 0:
+        // a negative one would emit negative radiance (negative pixels).
+        if !factor.iter().all(|c| (0.0..=1.0).contains(c)) {
+            bail!("material {}: emissiveFactor {factor:?} is outside [0, 1] (brighter emitters: KHR_materials_emissive_strength)", m.index().unwrap_or(0));
+        }
+        if !(strength >= 0.0 && strength.is_finite()) {
+            bail!("material {}: emissiveStrength {strength} is not a finite number ≥ 0", m.index().unwrap_or(0));
+        }
+        let e = Vec3::from(factor) * strength;
         if m.transmission().is_some() {
             unsupported.insert("KHR_materials_transmission (rendered opaque)".into());
         }
