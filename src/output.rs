@@ -64,15 +64,4 @@ pub fn write_png(img: &Image, path: &Path) -> Result<()> {
     image::save_buffer(path, &buf, img.width, img.height, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
 }
 
-/// Read an RGB EXR (first layer) into an image.
-pub fn read_exr(path: &Path) -> Result<Image> {
-    use exr::prelude::read_first_rgba_layer_from_file;
-    let img = read_first_rgba_layer_from_file(
-        path,
-        |res, _| (res.width(), res.height(), vec![[0f32; 3]; res.width() * res.height()]),
-        |(w, _, px), pos, (r, g, b, _a): (f32, f32, f32, f32)| px[pos.y() * *w + pos.x()] = [r, g, b],
-    )
-    .map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
-    let (w, h, pixels) = img.layer_data.channel_data.pixels;
-    Ok(Image { width: w as u32, height: h as u32, pixels })
-}
+pub use crate::util::image::read_exr;

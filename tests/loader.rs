@@ -1,6 +1,7 @@
 //! glTF loading: transforms, negative scale, instancing, materials, emission,
 //! unsupported extensions, the shipped assets, large meshes.
 
+mod common;
 use glam::Vec3;
 use omis::scene::{cornell, load_gltf_file, load_gltf_slice, Scene};
 use std::path::Path;
@@ -138,4 +139,23 @@ fn a_million_triangles_build_within_node_limits() {
     assert!(s.bvh.depth <= omis::bvh::MAX_DEPTH);
     // 32-byte nodes; fewer nodes than 2 per triangle.
     assert!(s.bvh.nodes.len() < 2 * s.triangles.len());
+}
+
+#[test]
+fn environment_maps_load_from_exr_and_hdr() {
+    use omis::scene::Environment;
+    let (w, h) = (8u32, 4u32);
+    let pixels: Vec<[f32; 3]> = (0..w * h).map(|k| [0.25 + k as f32, 0.5, 2.0]).collect();
+    let img = omis::util::image::Image { width: w, height: h, pixels: pixels.clone() };
+    let exr = common::tmp("env.exr");
+    omis::output::write_exr(&img, &exr).unwrap();
+    let (e, warning) = Environment::load(&exr, 2.0, 0.0).unwrap();
+    assert!(warning.is_none() && (e.width, e.height) == (w, h));
+    assert!(e.texels.iter().zip(&pixels).all(|(t, p)| (*t - glam::Vec3::from(*p) * 2.0).abs().max_element() < 1e-6));
+    // RGBE keeps 8 bits of mantissa per channel.
+    let hdr = common::tmp("env.hdr");
+    let rgb: Vec<image::Rgb<f32>> = pixels.iter().map(|p| image::Rgb(*p)).collect();
+    image::codecs::hdr::HdrEncoder::new(std::fs::File::create(&hdr).unwrap()).encode(&rgb, w as usize, h as usize).unwrap();
+    let (e, _) = Environment::load(&hdr, 1.0, 0.0).unwrap();
+    assert!(e.texels.iter().zip(&pixels).all(|(t, p)| ((*t - glam::Vec3::from(*p)) / glam::Vec3::from(*p)).abs().max_element() < 0.02));
 }

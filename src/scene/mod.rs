@@ -10,6 +10,7 @@ mod bundled;
 mod camera;
 pub mod cornell;
 mod emitters;
+pub mod environment;
 mod gltf_load;
 pub mod interior;
 pub mod many_lights;
@@ -20,6 +21,7 @@ mod texture;
 
 pub use camera::Camera;
 pub use emitters::{Emitter, Emitters};
+pub use environment::Environment;
 pub use gltf_load::{load_gltf_file, load_gltf_slice};
 pub use material::Material;
 pub use model::Scene;
