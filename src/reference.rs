@@ -41,25 +41,46 @@ pub struct Shading<'a> {
     pub eps: f64,
 }
 
-/// The emitter point a direction from the shading point lands on, radiating
-/// towards x (front face, or double-sided), as the light pdfs need it.
-struct Landing {
-    tri: usize,
-    y: DVec3,
+/// Where a direction from the shading point lands, radiating towards x: an
+/// emitter point (front face, or double-sided), as the light pdfs need it,
+/// or the environment (the ray left the scene).
+enum Landing {
+    Emitter { tri: usize, y: DVec3 },
+    Environment,
 }
 
 impl Shading<'_> {
+    /// p_t(wi) per solid angle: the light techniques have density only on
+    /// emitters, `env` only where rays leave the scene.
     fn pdf(&self, t: Technique, wi: DVec3, land: &Landing) -> f64 {
-        match t.light() {
-            None => self.bsdf.pdf(self.n, self.wo, wi),
-            Some((sel, point)) => light::pdf(self.scene, self.selection, sel, point, land.tri, self.x, land.y),
+        match (t, land) {
+            (Technique::Bsdf, _) => self.bsdf.pdf(self.n, self.wo, wi),
+            (Technique::Env, Landing::Environment) => self.scene.environment.as_ref().map_or(0.0, |e| e.pdf(wi)),
+            (Technique::Env, Landing::Emitter { .. }) => 0.0,
+            (_, Landing::Emitter { tri, y }) => {
+                let (sel, point) = t.light().expect("a light technique");
+                light::pdf(self.scene, self.selection, sel, point, *tri, self.x, *y)
+            }
+            (_, Landing::Environment) => 0.0,
         }
     }
 
-    /// The record of a sample of technique i landing on an emitter. One that
-    /// lands elsewhere is `SampleRecord::failed`: no light technique has
-    /// density there and the (single) BSDF technique's p_i cancels in
-    /// W = S p = e_i / n_i.
+    /// The record of a sample of technique i toward the environment: f with
+    /// the radiance arriving from wi (failed when there is none).
+    fn environment_record(&self, set: &TechniqueSet, i: usize, wi: DVec3) -> SampleRecord {
+        let le = self.scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(wi).as_dvec3());
+        let cos_i = self.n.dot(wi);
+        if le == DVec3::ZERO || cos_i <= 0.0 {
+            return SampleRecord::failed(i);
+        }
+        let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
+        self.record(set, i, f, wi, &Landing::Environment)
+    }
+
+    /// The record of a sample of technique i landing on an emitter or the
+    /// environment. One that lands elsewhere is `SampleRecord::failed`: no
+    /// light or environment technique has density there and the (single)
+    /// BSDF technique's p_i cancels in W = S p = e_i / n_i.
     fn record(&self, set: &TechniqueSet, i: usize, f: DVec3, wi: DVec3, land: &Landing) -> SampleRecord {
         let mut p = [0.0; MAX_TECHNIQUES];
         for (k, (t, _)) in set.techniques.iter().enumerate() {
@@ -71,14 +92,25 @@ impl Shading<'_> {
     /// Draw one sample of technique `i` of `set` from uniforms `u`.
     pub fn sample(&self, set: &TechniqueSet, i: usize, u: [f32; 4]) -> SampleRecord {
         let scene = self.scene;
-        match set.techniques[i].0.light() {
+        let technique = set.techniques[i].0;
+        if technique == Technique::Env {
+            let Some((wi, _)) = scene.environment.as_ref().and_then(|e| e.sample(u)) else {
+                return SampleRecord::failed(i);
+            };
+            let o = self.x + self.n * self.eps;
+            if self.n.dot(wi) <= 0.0 || scene.bvh.occluded(&scene.triangles, o, wi, f64::INFINITY) {
+                return SampleRecord::failed(i);
+            }
+            return self.environment_record(set, i, wi);
+        }
+        match technique.light() {
             None => {
                 let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)) else {
                     return SampleRecord::failed(i);
                 };
                 let o = self.x + self.n * self.eps;
                 let Some(hit) = scene.bvh.intersect(&scene.triangles, o, wi, f64::INFINITY) else {
-                    return SampleRecord::failed(i);
+                    return self.environment_record(set, i, wi);
                 };
                 let t = &scene.triangles[hit.tri];
                 let y = o + wi * hit.t;
@@ -88,7 +120,7 @@ impl Shading<'_> {
                     return SampleRecord::failed(i);
                 }
                 let f = self.bsdf.eval(self.n, self.wo, wi) * le * self.n.dot(wi);
-                self.record(set, i, f, wi, &Landing { tri: hit.tri, y })
+                self.record(set, i, f, wi, &Landing::Emitter { tri: hit.tri, y })
             }
             Some((sel, point)) => {
                 let Some(lp) = light::sample(scene, self.selection, sel, point, self.x, u) else {
@@ -109,7 +141,7 @@ impl Shading<'_> {
                     return SampleRecord::failed(i);
                 }
                 let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
-                self.record(set, i, f, wi, &Landing { tri: lp.tri, y: lp.y })
+                self.record(set, i, f, wi, &Landing::Emitter { tri: lp.tri, y: lp.y })
             }
         }
     }
@@ -156,7 +188,8 @@ impl<'a> Integrator<'a> {
         };
         let Some(hit) = scene.bvh.intersect(&scene.triangles, o, d, f64::INFINITY) else {
             miss(sink);
-            return (DVec3::ZERO, DVec3::ZERO);
+            let seen = scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(d).as_dvec3());
+            return (seen, DVec3::ZERO);
         };
         let tri = &scene.triangles[hit.tri];
         let c = tri.cross().as_dvec3();
@@ -312,7 +345,7 @@ mod tests {
         let s = Settings { seed: 3, ..Settings::new(16, 16, 1, Method::Optimal) };
         let set = s.technique_set().unwrap();
         let cpu = Integrator::new(&scene);
-        let bsdf = set.techniques.iter().position(|(t, _)| t.light().is_none()).unwrap();
+        let bsdf = set.techniques.iter().position(|(t, _)| *t == Technique::Bsdf).unwrap();
         let (mut lit, mut failed_bsdf, mut lit_bsdf) = (0, 0, 0);
         for smp in 0..4096 {
             cpu.camera_sample(&s, &set, 8, 14, smp, &mut |r| {

@@ -55,11 +55,16 @@ pub enum Technique {
     Light(Selection),
     /// As `Light`, with the point sampled in the triangle's solid angle.
     LightSolidAngle(Selection),
+    /// A direction toward the environment map, ∝ its luminance × sin θ
+    /// (`scene::Environment`).
+    Env,
 }
 
 /// `Technique::tag` of the first solid-angle light technique: tags from here
 /// on sample points by solid angle (WGSL's `light_spherical`).
 pub const SOLID_ANGLE_TAGS: u32 = 5;
+/// `Technique::tag` of `Env`, after the solid-angle light techniques.
+pub const ENV_TAG: u32 = SOLID_ANGLE_TAGS + 4;
 
 impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
@@ -77,12 +82,13 @@ impl Technique {
             Technique::Bsdf => 0,
             Technique::Light(s) => 1 + s as u32,
             Technique::LightSolidAngle(s) => SOLID_ANGLE_TAGS + s as u32,
+            Technique::Env => ENV_TAG,
         }
     }
     /// Selection and point sampling of a light technique.
     pub fn light(self) -> Option<(Selection, PointSampling)> {
         match self {
-            Technique::Bsdf => None,
+            Technique::Bsdf | Technique::Env => None,
             Technique::Light(s) => Some((s, PointSampling::Area)),
             Technique::LightSolidAngle(s) => Some((s, PointSampling::SolidAngle)),
         }
@@ -99,10 +105,14 @@ impl Technique {
             Technique::LightSolidAngle(Uniform) => "light-uniform:solid-angle",
             Technique::LightSolidAngle(Trained) => "light-trained:solid-angle",
             Technique::LightSolidAngle(NoMax) => "light-nomax:solid-angle",
+            Technique::Env => "env",
         }
     }
-    /// `bsdf`, `light` (= `light-power`), `light-SEL`, `light-SEL:area`, `light-SEL:solid-angle`.
+    /// `bsdf`, `env`, `light` (= `light-power`), `light-SEL`, `light-SEL:area`, `light-SEL:solid-angle`.
     pub fn parse(s: &str) -> Result<Technique> {
+        if s == "env" {
+            return Ok(Technique::Env);
+        }
         let (base, point) = match s.split_once(':') {
             Some((b, "area")) => (b, PointSampling::Area),
             Some((b, "solid-angle")) => (b, PointSampling::SolidAngle),
@@ -111,7 +121,7 @@ impl Technique {
         };
         let base = if base == "light" { "light-power" } else { base };
         let t = Technique::AREA.into_iter().find(|t| t.name() == base).ok_or_else(|| {
-            anyhow::anyhow!("unknown technique '{s}' (known: bsdf, light, light-power, light-uniform, light-trained, light-nomax, each light one optionally :area or :solid-angle)")
+            anyhow::anyhow!("unknown technique '{s}' (known: bsdf, env, light, light-power, light-uniform, light-trained, light-nomax, each light one optionally :area or :solid-angle)")
         })?;
         Ok(match (t, point) {
             (Technique::Light(sel), PointSampling::SolidAngle) => Technique::LightSolidAngle(sel),

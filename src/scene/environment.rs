@@ -141,11 +141,14 @@ impl Environment {
         top * (1.0 - fy) + bottom * fy
     }
 
-    /// A world direction with its density per solid angle, from three
-    /// uniform numbers (the texel and its coin from the first, in f64).
-    pub fn sample(&self, u: [f64; 3]) -> Option<(DVec3, f64)> {
+    /// A world direction with its density per solid angle, from a technique
+    /// sample's four uniforms (multiples of 2⁻²⁴, `util::rng::rand`): the
+    /// first two make one 48-bit number that picks the texel and its alias
+    /// coin (24 bits would leave a million-texel table's bins unequal by
+    /// ~6 %, and its coins with 4 bits), the last two the point in the texel.
+    pub fn sample(&self, u: [f32; 4]) -> Option<(DVec3, f64)> {
         let n = self.table.len();
-        let x = u[0] * n as f64;
+        let x = (u[0] as f64 + u[1] as f64 / 16777216.0) * n as f64;
         let k = (x as usize).min(n - 1);
         let coin = x - k as f64;
         let t = if coin < self.table.q[k] as f64 { k } else { self.table.alias[k] as usize };
@@ -155,8 +158,8 @@ impl Environment {
         }
         let (w, h) = (self.width as usize, self.height as usize);
         let (i, j) = (t % w, t / w);
-        let uu = (i as f64 + u[1]) / w as f64;
-        let vv = (j as f64 + u[2]) / h as f64;
+        let uu = (i as f64 + u[2] as f64) / w as f64;
+        let vv = (j as f64 + u[3] as f64) / h as f64;
         let (theta, phi) = (PI * vv, 2.0 * PI * uu);
         let sin = theta.sin();
         if sin <= 0.0 {
@@ -201,15 +204,8 @@ mod tests {
         Environment::from_image(&Image { width: w, height: h, pixels }, 1.0, rotation).unwrap().0
     }
 
-    fn uniforms(n: usize) -> impl Iterator<Item = [f64; 3]> {
-        let mut x = 0x2545f4914f6cdd1du64;
-        let mut r = move || {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as f64 / (1u64 << 53) as f64
-        };
-        (0..n).map(move |_| [r(), r(), r()])
+    fn uniforms(n: usize) -> impl Iterator<Item = [f32; 4]> {
+        (0..n as u32).map(|k| std::array::from_fn(|d| crate::util::rng::rand(7, k, 0, d as u32)))
     }
 
     #[test]

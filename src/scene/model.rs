@@ -3,6 +3,7 @@
 
 use super::camera::Camera;
 use super::emitters::Emitters;
+use super::environment::Environment;
 use super::material::Material;
 use super::texture::Texture;
 use crate::bvh::Bvh;
@@ -11,7 +12,8 @@ use crate::util::hash::Fnv1a;
 use anyhow::{bail, Result};
 use glam::{Vec2, Vec3};
 
-/// A loaded scene: triangles, materials, textures, camera and the emitter table.
+/// A loaded scene: triangles, materials, textures, camera, the emitter table
+/// and optionally an environment map.
 #[derive(Clone, Debug)]
 pub struct Scene {
     /// Triangles in BVH order.
@@ -25,6 +27,8 @@ pub struct Scene {
     pub warnings: Vec<String>,
     /// A short name for reports ("cornell", file stem, ...).
     pub name: String,
+    /// Radiance from infinitely far away, where rays leave the scene.
+    pub environment: Option<Environment>,
 }
 
 impl Scene {
@@ -72,7 +76,13 @@ impl Scene {
         if emitters.is_empty() {
             warnings.push("scene has no emitters: direct illumination is black".into());
         }
-        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name })
+        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name, environment: None })
+    }
+
+    /// The scene under an environment map.
+    pub fn with_environment(mut self, env: Environment) -> Scene {
+        self.environment = Some(env);
+        self
     }
 
     /// FNV-1a 64 of everything that determines an image: geometry, materials,
@@ -108,6 +118,14 @@ impl Scene {
         let c = &self.camera;
         eat(bytemuck::bytes_of(&[c.position.to_array(), c.forward.to_array(), c.up.to_array()]));
         eat(&c.yfov.to_le_bytes());
+        // Scenes without an environment hash as before (file compatibility).
+        if let Some(e) = &self.environment {
+            eat(b"environment");
+            eat(&[e.width, e.height, e.rotation.to_bits()].map(u32::to_le_bytes).concat());
+            for t in &e.texels {
+                eat(bytemuck::bytes_of(&t.to_array()));
+            }
+        }
         h.finish()
     }
 
