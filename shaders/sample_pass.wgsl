@@ -214,6 +214,11 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
         d = wi;
         failed = all(wi == vec3f(0.0));
+    } else if (tag == TECH_ENV) {
+        let es = env_sample(u);
+        wi = es.d;
+        d = wi;
+        failed = !(es.pdf > 0.0) || dot(sh.n, wi) <= 0.0;
     } else {
         failed = params.n_emitters == 0u;
         if (!failed) {
@@ -229,18 +234,26 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
     }
     var hit = Hit(tmax, NONE, vec2f(0.0));
     if (!failed) { hit = trace_from(sh.ro, d, tmax, tag != TECH_BSDF); }
-    // Where the ray lands: an emitter point facing the shading point, or none.
+    // Where the ray lands: an emitter point facing the shading point, the
+    // environment (the ray left the scene), or none.
     var ltri = NONE;
     var lbary = vec2f(0.0);
     var y = vec3f(0.0);
     var g: Tri;
+    var to_env = false;
     if (tag == TECH_BSDF) {
         if (hit.tri != NONE) {
             ltri = hit.tri;
             lbary = hit.bary;
             y = o + d * hit.t;
             g = emitter_tri(ltri);
+        } else {
+            to_env = HAS_ENV && !failed;
         }
+    } else if (tag == TECH_ENV) {
+        // An env sample arrives when its ray hits nothing.
+        failed = failed || hit.tri != NONE;
+        to_env = !failed;
     } else if (!failed) {
         // A light sample is visible when the shadow ray hits nothing.
         failed = hit.tri != NONE;
@@ -250,15 +263,20 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         g = lp.g;
     }
     var le = vec3f(0.0);
-    if (ltri != NONE && !failed) {
+    if (to_env) {
+        le = env_radiance(wi);
+    } else if (ltri != NONE && !failed) {
         let front = dot(cross(g.e1, g.e2), wi) < 0.0;
         le = emitter_radiance(g, ltri, lbary, front);
     }
     // The record (f, p_1..p_N). A sample that lands on no emitter radiating
-    // toward x (le = 0: failed, a light sample's back face, or a BSDF ray
-    // that hit a non-emitter or nothing) is the failed record p = e_i, f = 0:
-    // no light technique has density there and the one BSDF technique's
-    // p_i cancels in W = S p = e_i / n_i, so its pdf and f need not be formed.
+    // toward x and not on a lit part of the environment (le = 0: failed, a
+    // light sample's back face, a BSDF ray that hit a non-emitter, or left a
+    // scene without a map) is the failed record p = e_i, f = 0: no light or
+    // env technique has density there and the one BSDF technique's p_i
+    // cancels in W = S p = e_i / n_i, so its pdf and f need not be formed.
+    // Light techniques have no density toward the environment, env none
+    // toward emitters.
     var p: array<f32, 8>;
     var f = vec3f(0.0);
     if (failed || all(le == vec3f(0.0))) {
@@ -270,7 +288,9 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         for (var k = 0u; k < n_tech(); k++) {
             if (technique_tag(k) == TECH_BSDF) {
                 p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
-            } else {
+            } else if (technique_tag(k) == TECH_ENV) {
+                if (to_env) { p[k] = env_pdf(wi); }
+            } else if (!to_env) {
                 p[k] = light_pdf(technique_tag(k), g, sh.x, y);
             }
         }
@@ -318,10 +338,11 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let sy = 1.0 - ((f32(py) + jit.y) / f32(params.height)) * 2.0;
     let d = normalize(params.cam_fwd + params.cam_right * sx + params.cam_up * sy);
     let hit = trace(cam, d, 3.0e38, false);
-    // The first hit: emission seen directly, then the shading frame.
+    // The first hit: emission seen directly, then the shading frame. A
+    // camera ray that leaves the scene sees the environment.
     if (hit.tri == NONE) {
         if (optimal_sums()) { accumulate_miss(); }
-        return vec3f(0.0);
+        return env_radiance(d);
     }
     let tri = hit.tri;
     let g = tri_at(tri);

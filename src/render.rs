@@ -102,9 +102,6 @@ impl<'a> Renderer<'a> {
     pub fn start_with_variant(&self, settings: &Settings, variant: Variant) -> Result<RenderJob<'_, 'a>> {
         settings.validate()?;
         let set = settings.technique_set()?;
-        if set.techniques.iter().any(|t| t.0 == crate::mis::Technique::Env) {
-            bail!("the env technique needs an environment map, which the GPU renderer does not take yet (the CPU reference does: reference::Integrator)");
-        }
         let estimator = settings.estimator();
         if !variant.covers(&plan::features(self.scene, settings)) {
             bail!("kernel variant {variant} cannot run this render");

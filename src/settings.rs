@@ -165,6 +165,16 @@ pub fn default_samples(n_emitters: usize) -> Vec<(Technique, u32)> {
     default_techniques(n_emitters).into_iter().map(|t| (t, 1)).collect()
 }
 
+/// The default set under an environment map: BSDF, env, then the scene's
+/// light techniques (`default_techniques`).
+pub fn default_techniques_with_env(n_emitters: usize) -> Vec<Technique> {
+    let mut v = vec![Technique::Bsdf, Technique::Env];
+    if n_emitters > 0 {
+        v.extend(default_techniques(n_emitters).into_iter().filter(|t| *t != Technique::Bsdf));
+    }
+    v
+}
+
 /// Resolve `--preset`, `--techniques` and `--samples` into n_i per technique:
 /// the set is the preset's, else `--techniques`, else the techniques `--samples`
 /// names, else the scene's default; n_i comes from `--samples` (default 1).

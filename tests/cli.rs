@@ -134,7 +134,8 @@ fn bad_flags() {
 }
 
 /// Degenerate triangles among good ones and a scene without emitters render
-/// (black + warning): documented behaviour, exit 0, finite pixels.
+/// (warnings): documented behaviour, exit 0, finite pixels; black with
+/// `--env none`, else under the built-in white environment.
 #[test]
 fn renders_with_warnings_and_finite_pixels() {
     let p = tmp("mixed.gltf");
@@ -142,15 +143,61 @@ fn renders_with_warnings_and_finite_pixels() {
     std::fs::write(&p, mesh_gltf(&pos, &[0, 1, 2, 0, 1, 3], false)).unwrap();
     let exr = tmp("mixed.exr");
     let png = tmp("mixed.png");
-    let (c, out, e) =
-        omis(&["render", p.to_str().unwrap(), "--spp", "2", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    let args = ["render", p.to_str().unwrap(), "--spp", "2", "--width", "16", "--height", "16", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()];
+    let (c, out, e) = omis(&[&args[..], &["--env", "none"]].concat());
     assert_eq!(c, 0, "{e}");
     assert!(e.contains("degenerate") && e.contains("no emitters"), "{e}");
     assert!(out.contains("spp=2 seconds="), "{out}");
     let img = omis::output::read_exr(&exr).unwrap();
     assert_eq!((img.width, img.height), (16, 16));
-    assert!(img.pixels.iter().flatten().all(|&v| v == 0.0), "no emitters: black");
+    assert!(img.pixels.iter().flatten().all(|&v| v == 0.0), "no emitters, --env none: black");
     assert!(png.exists());
+    let (c, _, e) = omis(&args);
+    assert_eq!(c, 0, "{e}");
+    assert!(e.contains("uniform white environment"), "{e}");
+    let img = omis::output::read_exr(&exr).unwrap();
+    // The background sees radiance 1; the triangles are lit by it.
+    assert!(img.pixels.iter().flatten().all(|v| v.is_finite() && *v >= 0.0));
+    assert!(img.pixels.iter().filter(|p| (p[0] - 1.0).abs() < 1e-6).count() > 16, "background of radiance 1");
+    assert!(img.pixels.iter().any(|p| p[0] > 0.0 && (p[0] - 1.0).abs() > 1e-3), "lit surfaces");
+}
+
+/// `--env` with a file that is missing, not an image or of another kind.
+#[test]
+fn bad_environment_maps_are_one_line_errors() {
+    let junk = tmp("junk.exr");
+    std::fs::write(&junk, b"not an exr").unwrap();
+    let txt = tmp("sky.txt");
+    std::fs::write(&txt, b"x").unwrap();
+    for (file, want) in [("/nonexistent/sky.hdr", "does not exist"), (junk.to_str().unwrap(), "cannot read"), (txt.to_str().unwrap(), ".exr or .hdr")] {
+        let (c, _, e) = omis(&["render", "--env", file, "--spp", "1", "--width", "8", "--height", "8"]);
+        assert_one_line_error(c, &e, want);
+    }
+    let sky = tmp("cli-sky.exr");
+    omis::output::write_exr(&omis::util::image::Image { width: 4, height: 2, pixels: vec![[1.0, 2.0, 3.0]; 8] }, &sky).unwrap();
+    let (c, _, e) = omis(&["render", "--env", sky.to_str().unwrap(), "--env-strength", "-1", "--spp", "1", "--width", "8", "--height", "8"]);
+    assert_one_line_error(c, &e, "--env-strength -1");
+    let out = tmp("cli-sky-out.exr");
+    let (c, _, e) = omis(&[
+        "render",
+        "--env",
+        sky.to_str().unwrap(),
+        "--env-rotation",
+        "-90",
+        "--spp",
+        "1",
+        "--width",
+        "8",
+        "--height",
+        "8",
+        "--out",
+        out.to_str().unwrap(),
+        "--png",
+        tmp("cli-sky-out.png").to_str().unwrap(),
+    ]);
+    assert_eq!(c, 0, "{e}");
+    let (c, _, e) = omis(&["info", "--no-gpu", "--techniques", "bsdf,env"]);
+    assert_eq!(c, 0, "{e}");
 }
 
 /// The default render: summary line, EXR with the light in the top rows

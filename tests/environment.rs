@@ -10,6 +10,8 @@ use omis::settings::{Method, Settings};
 use omis::util::geometry::Triangle;
 use omis::util::image::Image;
 
+mod common;
+
 /// A sky (blue at the zenith, pale at the horizon, dark below) with a sun.
 fn sky() -> Environment {
     let (w, h) = (64u32, 32u32);
@@ -96,13 +98,96 @@ fn weights_sum_to_one_per_camera_sample_with_env_records() {
     assert!(escaped > 50 && env_hits > 100, "BSDF rays that escaped {escaped}, env samples that arrived {env_hits}");
 }
 
+/// With the same seed the GPU and the CPU reference use the same random
+/// numbers: under the environment, with env among the techniques or not,
+/// every 4×4 block agrees within 2 % + half the CPU's noise (as tests/gpu.rs
+/// on the Cornell box; f32 against f64 flips a few decisions).
 #[test]
-fn the_gpu_refuses_env_until_it_has_the_map() {
-    let g = omis::gpu::GpuContext::new(&omis::gpu::AdapterChoice::default()).unwrap();
-    let pl = omis::gpu::Pipelines::new(&g).unwrap();
+fn gpu_matches_the_cpu_reference_under_the_environment() {
+    let g = common::gpu();
     let scene = ground_scene();
-    let r = omis::render::Renderer::new(&g, &pl, &scene).unwrap();
-    let s = Settings { samples: vec![(Technique::Bsdf, 1), (Technique::Env, 1)], ..Settings::new(8, 8, 1, Method::Optimal) };
-    let e = r.render(&s, &mut |_, _| {}).map(|_| ()).unwrap_err().to_string();
-    assert!(e.contains("env technique") && !e.contains('\n'), "{e}");
+    let bsdf_env = vec![(Technique::Bsdf, 1), (Technique::Env, 1)];
+    let cases = [
+        (Method::Optimal, bsdf_env.clone()),
+        (Method::Power, bsdf_env.clone()),
+        (Method::Balance, vec![(Technique::Bsdf, 2), (Technique::Env, 1)]),
+        (Method::Single(Technique::Env), bsdf_env.clone()),
+        (Method::Single(Technique::Bsdf), bsdf_env.clone()),
+        (Method::OptimalProgressive, bsdf_env),
+    ];
+    // The adapter's choice (geometry in the kernel on lavapipe: its any-hit
+    // test must let the ground occlude rays to the sky), the BVH, and ray
+    // queries where the adapter has them (tests/ray_query.rs makes them
+    // mandatory in CI).
+    let mut tracings = vec![None, Some(omis::gpu::plan::Tracing::Bvh)];
+    if g.ctx.features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY) {
+        tracings.push(Some(omis::gpu::plan::Tracing::RayQuery));
+    }
+    for tracing in tracings {
+        let r = omis::render::Renderer::with_tuning(&g.ctx, &g.pass, &scene, &omis::gpu::plan::Tuning { tracing, ..Default::default() }).unwrap();
+        for (m, samples) in cases.clone() {
+            let s = Settings { seed: 3, samples, ..Settings::new(32, 32, 16, m) };
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            let cpu = omis::reference::render(&scene, &s).unwrap();
+            let gpx: Vec<[f64; 3]> = img.pixels.iter().map(|p| p.map(|c| c as f64)).collect();
+            let gm = common::block_means(&gpx, 32, 32, 4);
+            let cm = common::block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
+            let cv = common::block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
+            let mut worst = 0.0f64;
+            for k in 0..gm.len() {
+                let tol = 0.02 * cm[k].abs() + 0.5 * cv[k].sqrt() + 1e-4;
+                worst = worst.max((gm[k] - cm[k]).abs() / tol);
+            }
+            assert!(worst <= 1.0, "{} ({tracing:?}): GPU and CPU differ by {worst:.2}× the tolerance", m.name());
+            assert!(img.pixels.iter().flatten().all(|c| c.is_finite()));
+            assert!(cm.iter().sum::<f64>() > 1.0, "the sky lights the image");
+        }
+    }
+}
+
+/// A scene without a map: env samples fail on both sides, misses are black.
+#[test]
+fn env_without_a_map_fails_its_samples_on_the_gpu_too() {
+    let g = common::gpu();
+    let mut scene = ground_scene();
+    scene.environment = None;
+    let scene = common::with_light(scene, 5.0);
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let s = Settings {
+        seed: 4,
+        samples: vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::LIGHT_POWER, 1)],
+        ..Settings::new(16, 16, 8, Method::Optimal)
+    };
+    let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+    let cpu = omis::reference::render(&scene, &s).unwrap();
+    let (gs, cs): (f64, f64) = (img.pixels.iter().flatten().map(|&c| c as f64).sum(), cpu.mean.iter().map(|c| c.x + c.y + c.z).sum());
+    assert!(gs > 0.0 && (gs - cs).abs() < 0.02 * cs, "GPU {gs} against CPU {cs}");
+}
+
+/// On the GPU too, Σ W_k / M estimates ∫ p_k = 1 for bsdf, env and a light
+/// technique under the environment (misses, escapes, occluded env samples).
+#[test]
+fn gpu_sum_w_estimates_one_with_env_records() {
+    use omis::gpu::layout::{optimal_sums, sums_stride};
+    let g = common::gpu();
+    let scene = common::with_light(ground_scene(), 3.0);
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let s = Settings {
+        seed: 8,
+        samples: vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::LIGHT_POWER, 1)],
+        ..Settings::new(16, 16, 256, Method::Optimal)
+    };
+    let mut p = r.start(&s).unwrap();
+    p.step(s.spp).unwrap();
+    let sums = p.sums().unwrap();
+    let st = sums_stride(omis::settings::Estimator::Optimal, 3);
+    for k in 0..3 {
+        let mut mean = 0.0;
+        for px in 0..256 {
+            let v: Vec<f64> = sums[px * st..(px + 1) * st].iter().map(|&x| x as f64).collect();
+            let o = optimal_sums(&v, 3);
+            mean += o.sum_w[k] / o.count / 256.0;
+        }
+        assert!((mean - 1.0).abs() < 0.02, "technique {k}: mean ΣW/M = {mean}");
+    }
 }

@@ -78,7 +78,9 @@ fn info_prints_the_variant_buffers_and_compile_times() {
     for needle in [
         "triangles: 32",
         "SAH cost",
-        "kernel variant: ggx=off textures=off selection-tables=off optimal-sums=off aov-sums=off estimator=heuristic techniques=2",
+        "kernel variant: ggx=off textures=off selection-tables=off environment=off optimal-sums=off aov-sums=off estimator=heuristic techniques=2",
+        "environment: none",
+        "4-wide entries",
         "ggx_none.wgsl",
         "no A/b",
         "first dispatch",

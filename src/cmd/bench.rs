@@ -6,7 +6,7 @@
 //! per technique sample: failed samples trace nothing; the GPU also traces
 //! the shadow rays of back-facing emitter points, so these are lower bounds).
 
-use super::common::{load_scene, GpuOptions};
+use super::common::{load_scene, EnvArgs, GpuOptions};
 use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::render::Renderer;
@@ -66,6 +66,9 @@ pub struct BenchArgs {
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
+    /// The environment of the scenes given here (not the embedded ones).
+    #[command(flatten)]
+    pub env: EnvArgs,
 }
 
 pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
@@ -75,7 +78,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let mut scenes: Vec<Scene> =
         vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
     for p in &a.scenes {
-        scenes.push(load_scene(Some(p))?);
+        scenes.push(load_scene(Some(p), &a.env)?);
     }
     let methods =
         [Method::Single(Technique::Bsdf), Method::Single(Technique::LIGHT_POWER), Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive];

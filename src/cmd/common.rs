@@ -1,15 +1,16 @@
-//! What the commands share: the GPU choice, the technique flags, loading a
-//! scene with its warnings on stderr, and the progress bar.
+//! What the commands share: the GPU choice, the technique and environment
+//! flags, loading a scene with its warnings on stderr, and the progress bar.
 
 use crate::gpu::plan::Tracing;
 use crate::gpu::{AdapterChoice, GpuContext};
 use crate::mis::Technique;
-use crate::scene::Scene;
-use crate::settings::resolve_techniques;
+use crate::scene::{Environment, Scene};
+use crate::settings::{default_techniques_with_env, resolve_techniques};
+use crate::util::image::Image;
 use anyhow::Result;
 use clap::Args;
 use std::io::{IsTerminal, Write};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Flags of every command: the adapter and verbosity.
@@ -66,17 +67,67 @@ pub struct TechniqueArgs {
 }
 
 impl TechniqueArgs {
-    /// n_i per technique for a scene with `n_emitters` emitters.
-    pub fn resolve(&self, n_emitters: usize) -> Result<Vec<(Technique, u32)>> {
-        resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), n_emitters)
+    /// n_i per technique for `scene` (its emitters and environment: the
+    /// default set under an environment is bsdf, env and the light techniques).
+    pub fn resolve(&self, scene: &Scene) -> Result<Vec<(Technique, u32)>> {
+        if scene.environment.is_some() && self.preset.is_none() && self.techniques.is_none() && self.samples.is_none() {
+            return Ok(default_techniques_with_env(scene.emitters.len()).into_iter().map(|t| (t, 1)).collect());
+        }
+        resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), scene.emitters.len())
     }
 }
 
-/// `Scene::load` for a command: the loader's warnings go to stderr.
-pub fn load_scene(path: Option<&Path>) -> Result<Scene> {
-    let scene = Scene::load(path)?;
+/// The environment flags (`render`, `view`, `compare`, `bench`, `info`).
+#[derive(Args, Debug, Clone)]
+pub struct EnvArgs {
+    /// Environment map (.exr or .hdr, equirectangular, linear RGB), or `none`
+    /// (default: none, except that a scene with no emitters gets a uniform
+    /// white environment of radiance 1)
+    #[arg(long, value_name = "FILE|none")]
+    pub env: Option<PathBuf>,
+    /// Scale of the environment's radiance
+    #[arg(long, default_value_t = 1.0, value_name = "S", allow_negative_numbers = true)]
+    pub env_strength: f32,
+    /// Rotation of the environment about +Y, in degrees
+    #[arg(long, default_value_t = 0.0, value_name = "DEG", allow_negative_numbers = true)]
+    pub env_rotation: f32,
+}
+
+impl Default for EnvArgs {
+    fn default() -> EnvArgs {
+        EnvArgs { env: None, env_strength: 1.0, env_rotation: 0.0 }
+    }
+}
+
+/// The built-in light of a scene without emitters and without `--env`:
+/// uniform white, radiance 1 (× `--env-strength`).
+pub fn default_environment(a: &EnvArgs) -> Result<Environment> {
+    let (w, h) = (32, 16);
+    let img = Image { width: w, height: h, pixels: vec![[1.0; 3]; (w * h) as usize] };
+    Ok(Environment::from_image(&img, a.env_strength, a.env_rotation)?.0)
+}
+
+/// `Scene::load` for a command, under the environment the flags give: the
+/// loader's warnings go to stderr.
+pub fn load_scene(path: Option<&Path>, env: &EnvArgs) -> Result<Scene> {
+    let mut scene = Scene::load(path)?;
     for w in &scene.warnings {
         eprintln!("warning: {w}");
+    }
+    match env.env.as_deref() {
+        Some(p) if p == Path::new("none") => {}
+        Some(p) => {
+            let (e, warning) = Environment::load(p, env.env_strength, env.env_rotation)?;
+            if let Some(w) = warning {
+                eprintln!("warning: {w}");
+            }
+            scene = scene.with_environment(e);
+        }
+        None if scene.emitters.is_empty() => {
+            eprintln!("warning: no emitters and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)");
+            scene = scene.with_environment(default_environment(env)?);
+        }
+        None => {}
     }
     Ok(scene)
 }

@@ -1,6 +1,6 @@
 //! `omis info`: the scene, the kernel a render would use, buffer sizes and compile times.
 
-use super::common::{load_scene, mib, GpuOptions, TechniqueArgs};
+use super::common::{load_scene, mib, EnvArgs, GpuOptions, TechniqueArgs};
 use crate::gpu::plan;
 use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
 use crate::mis::selection::LightSelection;
@@ -17,6 +17,8 @@ pub struct InfoArgs {
     pub method: String,
     #[command(flatten)]
     pub set: TechniqueArgs,
+    #[command(flatten)]
+    pub env: EnvArgs,
     #[arg(long)]
     pub width: Option<u32>,
     #[arg(long)]
@@ -29,9 +31,9 @@ pub struct InfoArgs {
 }
 
 pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
-    let scene = load_scene(a.scene.as_deref())?;
+    let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
-    let samples = a.set.resolve(scene.emitters.len())?;
+    let samples = a.set.resolve(&scene)?;
     let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov };
     settings.validate()?;
     let set = settings.technique_set()?;
@@ -39,7 +41,8 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     let b = &scene.bvh;
     outln!("scene: {} ({:016x})", scene.name, scene.content_hash());
     outln!("  triangles: {}, materials: {}, textures: {}", scene.triangles.len(), scene.materials.len(), scene.textures.len());
-    outln!("  bvh: {} nodes (32 B), depth {}, SAH cost {:.2}", b.nodes.len(), b.depth, b.sah_cost());
+    let wide = crate::gpu::compact_bvh::compact_nodes(b).map(|c| (c.len(), crate::gpu::compact_bvh::depth(&c))).unwrap_or((0, 0));
+    outln!("  bvh: {} nodes (32 B), depth {}, SAH cost {:.2}; GPU: {} 4-wide entries (48 B), depth {}", b.nodes.len(), b.depth, b.sah_cost(), wide.0, wide.1);
     outln!(
         "  emitters: {} ({} emissive triangles), selection grid {:?} ({} distributions)",
         scene.emitters.len(),
@@ -47,6 +50,16 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         selection.grid.dims,
         selection.dists.len()
     );
+    match &scene.environment {
+        Some(e) => outln!(
+            "  environment: {}x{} texels, mean radiance {:.4}, rotation {:.1}°",
+            e.width,
+            e.height,
+            e.texels.iter().map(|t| crate::util::color::luminance(*t) as f64).sum::<f64>() / e.texels.len() as f64,
+            e.rotation.to_degrees()
+        ),
+        None => outln!("  environment: none"),
+    }
     let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
     outln!("render: {}x{}, method {}, techniques {}, estimator {:?}", width, height, settings.method.name(), list.join(","), settings.estimator());
     let v = plan::features(&scene, &settings);

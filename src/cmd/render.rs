@@ -1,6 +1,6 @@
 //! `omis render`: one image to EXR (with AOV layers) and PNG.
 
-use super::common::{load_scene, GpuOptions, Progress, TechniqueArgs};
+use super::common::{load_scene, EnvArgs, GpuOptions, Progress, TechniqueArgs};
 use crate::gpu::Pipelines;
 use crate::output::{write_exr_layers, write_png};
 use crate::render::Renderer;
@@ -32,6 +32,8 @@ pub struct RenderArgs {
     pub aov: bool,
     #[command(flatten)]
     pub set: TechniqueArgs,
+    #[command(flatten)]
+    pub env: EnvArgs,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// Linear float32 EXR output.
@@ -65,10 +67,10 @@ impl RenderArgs {
 }
 
 pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
-    let scene = load_scene(a.scene.as_deref())?;
+    let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
-    let samples = a.set.resolve(scene.emitters.len())?;
+    let samples = a.set.resolve(&scene)?;
     let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov };
     settings.validate()?;
     if g.verbose {

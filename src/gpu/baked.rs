@@ -68,8 +68,11 @@ impl BakedGeometry {
     /// The closest-hit and any-hit loops are two functions; `trace`'s `any`
     /// is a constant at every call site, so each keeps one. With few emitter
     /// triangles their records are literals too (`emitter_wgsl`).
-    pub fn new(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f32; 4]]) -> BakedGeometry {
-        let hull = hull_triangles(tris);
+    /// `environment`: any-hit rays may go to infinity (env samples), so hull
+    /// triangles occlude too (`hull_triangles` holds for shadow rays between
+    /// two points of the scene only).
+    pub fn new(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f32; 4]], environment: bool) -> BakedGeometry {
+        let hull = if environment { vec![false; tris.len() / 3] } else { hull_triangles(tris) };
         let mut h = std::collections::hash_map::DefaultHasher::new();
         let lights = emitter_wgsl(tris, materials, emitters);
         lights.as_ref().inspect(|(w, _)| w.hash(&mut h));
@@ -361,7 +364,7 @@ mod tests {
     fn one_test_per_triangle_and_keys_differ_by_geometry() {
         let s = Scene::cornell();
         let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
-        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false);
         assert_eq!(b.key.triangles as usize, s.triangles.len());
         let hull = hull_triangles(&a.tris).iter().filter(|&&h| h).count();
         assert_eq!(b.wgsl.matches("    t = -ro.k[").count(), 2 * s.triangles.len() - hull);
@@ -369,10 +372,10 @@ mod tests {
         assert!(b.wgsl.contains(&format!("tri = {}u;", s.triangles.len() - 1)));
         let mut moved = a.tris.clone();
         moved[0][0] += 1e-3;
-        let c = BakedGeometry::new(&moved, &a.materials, &a.emitters);
+        let c = BakedGeometry::new(&moved, &a.materials, &a.emitters, false);
         assert_eq!(c.key.triangles, b.key.triangles);
         assert_ne!(c.key.hash, b.key.hash);
-        assert_eq!(BakedGeometry::new(&a.tris, &a.materials, &a.emitters).key, b.key);
+        assert_eq!(BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false).key, b.key);
     }
 
     /// The frame maps the corners to (0,0,0), (1,0,0), (0,1,0) and a ray
@@ -425,7 +428,7 @@ mod tests {
             let axis = n.abs().max_position();
             assert!([-1.0, 1.0, 0.0, 2.0].contains(&t[0][axis]), "triangle {k} at {}", t[0][axis]);
         }
-        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false);
         let any = b.wgsl.split("fn trace_any").nth(1).unwrap().split("fn trace_from").next().unwrap();
         assert_eq!(any.matches("    t = -ro.k[").count(), s.triangles.len() - 10);
         assert_eq!(b.key.occluders as usize, s.triangles.len() - 10);
@@ -461,7 +464,7 @@ mod tests {
         assert_eq!(a.emitters.len(), 3);
         assert!(w.contains("fn emitter_entry(i: u32)") && w.contains("if (i == 2u)") && !w.contains("if (i == 3u)"), "{w}");
         assert!(w.contains(&format!("if (i == 2u) {{ v = {}u; }}", a.emitters[2][2].to_bits())), "{w}");
-        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false);
         assert_eq!(b.key.emitters, 2);
         assert!(b.wgsl.contains(&w) && !b.wgsl.contains("return tri_at(t)"));
         // Double-sided: radiance toward both sides.
@@ -470,7 +473,7 @@ mod tests {
         two[mi].mrsd[3] = 1.0;
         let (w2, _) = emitter_wgsl(&a.tris, &two, &a.emitters).unwrap();
         assert!(w2.contains(&format!("if (t == {}u) {{ e = vec3f(", lights[0])), "{w2}");
-        assert_ne!(BakedGeometry::new(&a.tris, &two, &a.emitters).key.hash, b.key.hash, "the radiance is part of the kernel");
+        assert_ne!(BakedGeometry::new(&a.tris, &two, &a.emitters, false).key.hash, b.key.hash, "the radiance is part of the kernel");
         // An emissive texture, or an emitting triangle outside the emitters.
         let mut tex = a.materials.clone();
         tex[mi].tex[2] = 0;
@@ -480,7 +483,7 @@ mod tests {
         assert!(a.tris[2][3].to_bits() == NONE && wall != mi);
         glow[wall].emissive = [0.5, 0.0, 0.0, 0.0];
         assert!(emitter_wgsl(&a.tris, &glow, &a.emitters).is_none());
-        let fallback = BakedGeometry::new(&a.tris, &glow, &a.emitters);
+        let fallback = BakedGeometry::new(&a.tris, &glow, &a.emitters, false);
         assert!(fallback.key.emitters == 0 && fallback.wgsl.contains("return tri_at(t)"));
         // The many-light corridor has more emitter triangles than are baked.
         let ml = Scene::many_lights();
@@ -513,14 +516,14 @@ mod tests {
             )),
             "{w}"
         );
-        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters);
+        let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false);
         assert_eq!(b.key.materials, 4);
         assert!(b.wgsl.contains(&w) && !b.wgsl.contains("materials[mi].mrsd"));
         let many = vec![a.materials[0]; MAX_BAKED_MATERIALS + 1];
         assert!(material_wgsl(&many).is_none());
         let mut other = a.materials.clone();
         other[1].base_color[0] = 0.5;
-        assert_ne!(BakedGeometry::new(&a.tris, &other, &a.emitters).key.hash, b.key.hash, "the materials are part of the kernel");
+        assert_ne!(BakedGeometry::new(&a.tris, &other, &a.emitters, false).key.hash, b.key.hash, "the materials are part of the kernel");
     }
 
     #[test]

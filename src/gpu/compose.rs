@@ -50,7 +50,7 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     m.extend([
         ("prelude (generated)", Owned(super::wgsl_prelude::sample_prelude())),
         shader!("common.wgsl"),
-        ("scene bindings (generated)", Owned(scene_bindings_wgsl(variant.uniform, variant.many_emitters))),
+        ("scene bindings (generated)", Owned(scene_bindings_wgsl(variant.uniform, variant.many_emitters, variant.env))),
         shader!("layout.wgsl"),
         match mode {
             _ if variant.owned_pixels => shader!("accum_owned.wgsl"),
@@ -72,6 +72,7 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     m.push(if variant.ggx { shader!("ggx.wgsl") } else { shader!("ggx_none.wgsl") });
     m.push(if variant.many_emitters { shader!("light_select.wgsl") } else { shader!("light_select_single.wgsl") });
     m.push(shader!("light.wgsl"));
+    m.push(if variant.env { shader!("env.wgsl") } else { shader!("env_none.wgsl") });
     m.push(shader!("sample_pass.wgsl"));
     if let Some(b) = baked {
         m.push(("baked geometry (generated)", Owned(b.to_string())));
@@ -88,7 +89,7 @@ pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>
 /// triangles, materials, emitters and selection tables as fixed-size
 /// uniform arrays (`UniformScene`); the code reading them is the same. Only
 /// variants with several emitters declare the selection tables.
-fn scene_bindings_wgsl(uniform: Option<UniformScene>, selection: bool) -> String {
+fn scene_bindings_wgsl(uniform: Option<UniformScene>, selection: bool, env: bool) -> String {
     let decl = |binding: u32, name: &str, ty: &str, len: Option<u32>| match (UNIFORM_SCENE_BINDINGS.contains(&binding), uniform, len) {
         (true, Some(_), Some(n)) => format!("@group(0) @binding({binding}) var<uniform> {name}: array<{ty}, {n}>;\n"),
         _ => format!("@group(0) @binding({binding}) var<storage, read> {name}: array<{ty}>;\n"),
@@ -109,6 +110,10 @@ fn scene_bindings_wgsl(uniform: Option<UniformScene>, selection: bool) -> String
     if selection {
         s += "// Selection distributions over emitters, E entries each: (q, alias, pmf, -).\n";
         s += &decl(10, "selection", "vec4f", u(|u| u.selection));
+    }
+    if env {
+        s += "// The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/gpu/scene_arrays.rs).\n";
+        s += &decl(12, "env_map", "vec4f", None);
     }
     s
 }

@@ -145,6 +145,7 @@ pub fn features(scene: &Scene, settings: &Settings) -> Variant {
         ggx: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
         textures: scene.materials.iter().any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some()),
         many_emitters: scene.emitters.len() > 1,
+        env: scene.environment.is_some() || settings.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == crate::mis::Technique::Env)),
         optimal: est != Estimator::Heuristic,
         aov: settings.aov && est != Estimator::Heuristic,
         estimator: Some(est),

@@ -65,7 +65,7 @@ const SLOT_STRIDE: u64 = 256;
 
 /// What a variant's composed source depends on: (ggx, many emitters, uniform
 /// scene, baked geometry, owned pixels, ray queries).
-type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool, bool);
+type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool, bool, bool);
 
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
@@ -138,6 +138,7 @@ impl SamplePass {
             } else {
                 storage(10, true)
             });
+            entries.push(storage(12, true));
             if ray_query {
                 entries.push(wgpu::BindGroupLayoutEntry {
                     binding: 11,
@@ -176,7 +177,7 @@ impl SamplePass {
 
     /// The shader module of a variant's composition.
     fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
-        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels, v.ray_query);
+        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels, v.ray_query, v.env);
         self.modules.lock().expect("modules").entry(key).or_insert_with(|| gpu.shader_module("sample_pass.wgsl", sample_pass_wgsl(self.mode, v, baked))).clone()
     }
 
@@ -251,6 +252,7 @@ impl SamplePass {
             buf(8, sums),
             buf(9, solved),
             buf(10, &scene.selection),
+            buf(12, &scene.env),
         ]
         .into_iter()
         .chain(scene.ray_query.as_ref().filter(|_| variant.ray_query).map(|r| wgpu::BindGroupEntry { binding: 11, resource: r.tlas.as_binding() }))
@@ -352,7 +354,7 @@ mod tests {
             let cornell = crate::scene::Scene::cornell();
             let baked = {
                 let a = crate::gpu::SceneArrays::new(&cornell, &crate::mis::selection::LightSelection::train(&cornell));
-                crate::gpu::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters)
+                crate::gpu::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false)
             };
             for geometry in [None, Some(baked.wgsl.as_str())] {
                 let src = super::sample_pass_wgsl(mode, &v, geometry);

@@ -56,6 +56,11 @@ pub struct SceneArrays {
     pub selection: Vec<[f32; 4]>,
     pub tex_info: Vec<[u32; 4]>,
     pub texels: Vec<u32>,
+    /// The environment map (shaders/env.wgsl): (W, H, cos ρ, sin ρ), then per
+    /// texel (r, g, b, pmf), row-major, then its CDFs four floats per vec4:
+    /// over rows (H + 1), then per row over columns (W + 1 each). One zero
+    /// vec4 without a map.
+    pub env: Vec<[f32; 4]>,
 }
 
 impl SceneArrays {
@@ -111,7 +116,14 @@ impl SceneArrays {
             texels.extend(t.texels.iter().map(|c| u32::from_le_bytes(*c)));
         }
         let nodes = compact_nodes(&scene.bvh).unwrap_or_default();
-        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels }
+        let mut env = vec![[0.0; 4]];
+        if let Some(e) = &scene.environment {
+            env = vec![[e.width as f32, e.height as f32, e.rotation.cos(), e.rotation.sin()]];
+            env.extend(e.texels.iter().zip(&e.pmf).map(|(t, p)| [t.x, t.y, t.z, *p]));
+            let cdf: Vec<f32> = e.row_cdf.iter().chain(&e.col_cdf).copied().collect();
+            env.extend(cdf.chunks(4).map(|c| std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0))));
+        }
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, env }
     }
 }
 
@@ -127,6 +139,7 @@ impl SceneArrays {
             ("light selection", std::mem::size_of_val(&self.selection[..]) as u64),
             ("texture info", std::mem::size_of_val(&self.tex_info[..]) as u64),
             ("texels", std::mem::size_of_val(&self.texels[..]) as u64),
+            ("environment map", std::mem::size_of_val(&self.env[..]) as u64),
         ]
     }
 

@@ -26,6 +26,7 @@ pub struct SceneBuffers {
     pub selection: wgpu::Buffer,
     pub tex_info: wgpu::Buffer,
     pub texels: wgpu::Buffer,
+    pub env: wgpu::Buffer,
     pub n_emitters: u32,
     /// Some: the scene's acceleration structures (ray-query tracing).
     pub ray_query: Option<RayQueryScene>,
@@ -42,7 +43,7 @@ impl SceneBuffers {
         a.check_fits(scene, &gpu.limits)?;
         let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, tuning);
         let uniform = memory.uniform;
-        let baked = (memory.tracing == plan::Tracing::Kernel).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters));
+        let baked = (memory.tracing == plan::Tracing::Kernel).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.environment.is_some()));
         let ray_query = if memory.tracing == plan::Tracing::RayQuery { Some(RayQueryScene::new(gpu, scene)?) } else { None };
         // `padded`: bytes the buffer must have (uniform arrays are fixed-size).
         let make_padded = |label: &str, bytes: &[u8], padded: Option<u64>| -> Result<wgpu::Buffer> {
@@ -62,6 +63,7 @@ impl SceneBuffers {
         let make = |label: &str, bytes: &[u8]| make_padded(label, bytes, None);
         let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
         let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
+        let env = make("environment map", bytemuck::cast_slice(&a.env))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
         Ok(SceneBuffers {
             uniform,
@@ -73,6 +75,7 @@ impl SceneBuffers {
             emitters,
             selection,
             tex_info,
+            env,
             texels,
             n_emitters: scene.emitters.len() as u32,
             ray_query,

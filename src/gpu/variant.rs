@@ -34,6 +34,9 @@ pub struct Variant {
     pub textures: bool,
     /// More than one emitter: selection tables (light_select.wgsl) are needed.
     pub many_emitters: bool,
+    /// The scene has an environment map or a technique samples one: rays
+    /// that leave the scene read it (env.wgsl, else env_none.wgsl).
+    pub env: bool,
     /// The optimal-MIS sums (A, b, ΣW) are accumulated.
     pub optimal: bool,
     /// The AOV sums are accumulated.
@@ -66,6 +69,7 @@ impl Variant {
         ggx: true,
         textures: true,
         many_emitters: true,
+        env: true,
         optimal: true,
         aov: true,
         estimator: None,
@@ -115,6 +119,7 @@ impl Variant {
         (self.ggx || !other.ggx)
             && (self.textures || !other.textures)
             && (self.many_emitters || !other.many_emitters)
+            && (self.env || !other.env)
             && (self.optimal || !other.optimal)
             && (self.aov || !other.aov)
             && set
@@ -128,10 +133,11 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
+            "ggx={} textures={} selection-tables={} environment={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
+            on(self.env),
             on(self.optimal),
             on(self.aov),
             match self.estimator {

@@ -41,6 +41,7 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("NONE", format!("{NONE:#x}u"), "u32"),
         ("ANY", u(ANY), "u32"),
         ("TECH_BSDF", u(Technique::Bsdf.tag()), "u32"),
+        ("TECH_ENV", u(Technique::Env.tag()), "u32"),
         ("SOLID_ANGLE_TAGS", u(SOLID_ANGLE_TAGS), "u32"),
         ("SEL_POWER", u(Selection::Power as u32), "u32"),
         ("SEL_UNIFORM", u(Selection::Uniform as u32), "u32"),

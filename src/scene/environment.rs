@@ -14,11 +14,14 @@
 //! convex combination of those texels, so every direction of non-zero
 //! radiance has non-zero density), then a point uniform in the texel's (u, v)
 //! rectangle. Since dω = 2π² sin θ du dv, the density per solid angle is
-//! p(ω) = pmf(texel) · W · H / (2π² sin θ).
+//! p(ω) = pmf(texel) · W · H / (2π² sin θ). The texel is drawn by inverting
+//! a row CDF, then that row's column CDF (f32 tables, searched identically in
+//! WGSL): each inversion chooses among at most 8192 bins with a 24-bit
+//! uniform, so no bin's probability is off by more than 2⁻²⁴ (one table over
+//! a million texels would leave bins unequal by up to ~6 %).
 
 use crate::util::color::luminance;
 use crate::util::image::{read_exr, read_hdr, Image};
-use crate::util::sampling::AliasTable;
 use anyhow::{bail, Result};
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
@@ -32,8 +35,42 @@ pub struct Environment {
     pub texels: Vec<Vec3>,
     /// Rotation about +Y in radians.
     pub rotation: f32,
-    /// The texel distribution of the sampling density.
-    pub table: AliasTable,
+    /// pmf of each texel under the sampling density (row-major).
+    pub pmf: Vec<f32>,
+    /// CDF over rows, H + 1 entries from 0 to 1.
+    pub row_cdf: Vec<f32>,
+    /// Per row its CDF over columns, W + 1 entries from 0 to 1 (rows of zero
+    /// weight keep a uniform one: they are never chosen).
+    pub col_cdf: Vec<f32>,
+}
+
+/// The largest index k < n with cdf[k] ≤ u (cdf[0] = 0 ≤ u < cdf[n] = 1),
+/// by the same bisection as shaders/env.wgsl.
+pub fn invert_cdf(cdf: &[f32], n: usize, u: f32) -> usize {
+    let (mut lo, mut hi) = (0usize, n);
+    while hi - lo > 1 {
+        let mid = (lo + hi) / 2;
+        if cdf[mid] <= u {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    lo
+}
+
+/// A CDF of `w` in f32 from 0 to exactly 1 (uniform when all are 0).
+fn cdf_of(w: &[f64]) -> Vec<f32> {
+    let total: f64 = w.iter().sum();
+    let mut out = Vec::with_capacity(w.len() + 1);
+    let mut acc = 0.0;
+    out.push(0.0);
+    for (k, x) in w.iter().enumerate() {
+        acc += x;
+        out.push(if total > 0.0 { (acc / total) as f32 } else { (k + 1) as f32 / w.len() as f32 });
+    }
+    *out.last_mut().unwrap() = 1.0;
+    out
 }
 
 impl Environment {
@@ -99,7 +136,15 @@ impl Environment {
                 weights[(j * w as i64 + i) as usize] = sin * m as f64;
             }
         }
-        let env = Environment { width: w, height: h, texels, rotation: rotation_deg.to_radians(), table: AliasTable::new(&weights) };
+        if w > 8192 || h > 8192 {
+            bail!("{w}×{h} texels: at most 8192 per side");
+        }
+        let total: f64 = weights.iter().sum();
+        let pmf = weights.iter().map(|x| (x / total) as f32).collect();
+        let rows: Vec<f64> = weights.chunks(w as usize).map(|r| r.iter().sum()).collect();
+        let row_cdf = cdf_of(&rows);
+        let col_cdf = weights.chunks(w as usize).flat_map(cdf_of).collect();
+        let env = Environment { width: w, height: h, texels, rotation: rotation_deg.to_radians(), pmf, row_cdf, col_cdf };
         Ok((env, warning))
     }
 
@@ -142,22 +187,15 @@ impl Environment {
     }
 
     /// A world direction with its density per solid angle, from a technique
-    /// sample's four uniforms (multiples of 2⁻²⁴, `util::rng::rand`): the
-    /// first two make one 48-bit number that picks the texel and its alias
-    /// coin (24 bits would leave a million-texel table's bins unequal by
-    /// ~6 %, and its coins with 4 bits), the last two the point in the texel.
+    /// sample's four uniforms: the row, the column, the point in the texel.
     pub fn sample(&self, u: [f32; 4]) -> Option<(DVec3, f64)> {
-        let n = self.table.len();
-        let x = (u[0] as f64 + u[1] as f64 / 16777216.0) * n as f64;
-        let k = (x as usize).min(n - 1);
-        let coin = x - k as f64;
-        let t = if coin < self.table.q[k] as f64 { k } else { self.table.alias[k] as usize };
-        let pmf = self.table.pmf[t] as f64;
+        let (w, h) = (self.width as usize, self.height as usize);
+        let j = invert_cdf(&self.row_cdf, h, u[0]);
+        let i = invert_cdf(&self.col_cdf[j * (w + 1)..], w, u[1]);
+        let pmf = self.pmf[j * w + i] as f64;
         if pmf <= 0.0 {
             return None;
         }
-        let (w, h) = (self.width as usize, self.height as usize);
-        let (i, j) = (t % w, t / w);
         let uu = (i as f64 + u[2] as f64) / w as f64;
         let vv = (j as f64 + u[3] as f64) / h as f64;
         let (theta, phi) = (PI * vv, 2.0 * PI * uu);
@@ -179,7 +217,7 @@ impl Environment {
         if sin <= 0.0 {
             return 0.0;
         }
-        self.table.pmf[j * w + i] as f64 * (w * h) as f64 / (2.0 * PI * PI * sin)
+        self.pmf[j * w + i] as f64 * (w * h) as f64 / (2.0 * PI * PI * sin)
     }
 }
 

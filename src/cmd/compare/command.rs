@@ -3,7 +3,7 @@
 use super::engine::{compare, CompareOptions};
 use super::report;
 use super::spec::{parse_methods, MethodSpec};
-use crate::cmd::common::{load_scene, GpuOptions, TechniqueArgs};
+use crate::cmd::common::{load_scene, EnvArgs, GpuOptions, TechniqueArgs};
 use crate::settings::Method;
 use anyhow::Result;
 use clap::Args;
@@ -42,15 +42,17 @@ pub struct CompareArgs {
     /// Default technique set of the methods (as for `render`).
     #[command(flatten)]
     pub set: TechniqueArgs,
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Output directory (created).
     #[arg(long)]
     pub out: PathBuf,
 }
 
 pub fn run(g: &GpuOptions, a: &CompareArgs) -> Result<()> {
-    let scene = load_scene(a.scene.as_deref())?;
+    let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
-    let default_samples = a.set.resolve(scene.emitters.len())?;
+    let default_samples = a.set.resolve(&scene)?;
     let mut methods = parse_methods(&a.methods, &default_samples, scene.emitters.len())?;
     if !methods.iter().any(|m| m.method == Method::Power) {
         eprintln!("adding method 'power' (the baseline of the speed-up columns)");

@@ -48,10 +48,10 @@ pub struct Setup {
 
 impl Setup {
     pub fn new(a: &ViewArgs) -> Result<Setup> {
-        let scene = load_scene(a.scene.as_deref())?;
+        let scene = load_scene(a.scene.as_deref(), &a.env)?;
         let (width, height) = scene.camera.image_size(a.width, a.height);
         let method = Method::parse(&a.method)?;
-        let samples = a.set.resolve(scene.emitters.len())?;
+        let samples = a.set.resolve(&scene)?;
         let s = Settings { width, height, spp: 1, seed: a.seed, method, samples: samples.clone(), update_step: a.update_step, aov: false };
         s.validate()?;
         let reference = match &a.reference {

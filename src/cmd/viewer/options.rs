@@ -1,6 +1,6 @@
 //! The flags of `omis view`.
 
-use crate::cmd::common::TechniqueArgs;
+use crate::cmd::common::{EnvArgs, TechniqueArgs};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug, Clone)]
@@ -18,6 +18,8 @@ pub struct ViewArgs {
     pub update_step: u32,
     #[command(flatten)]
     pub set: TechniqueArgs,
+    #[command(flatten)]
+    pub env: EnvArgs,
     /// Full camera samples per pixel per frame at most (sampling also stops
     /// when the frame's budget is spent: ~50 ms with painting while the
     /// window is used, 80 % of the wall time while it is left alone).

@@ -1,0 +1,100 @@
+// The environment map (twin of src/scene/environment.rs): Mitsuba's envmap
+// convention, bilinear radiance between texel centres, and its sampling
+// density (a row CDF, then the row's column CDF, each inverted by the same
+// bisection as `environment::invert_cdf`; a point uniform in the texel).
+// Layout of `env_map` (src/gpu/scene_arrays.rs): [0] = (W, H, cos ρ, sin ρ),
+// [1 + j W + i] = (radiance, pmf) of texel (i, j), then the CDFs as floats.
+
+const HAS_ENV: bool = true;
+
+fn env_size() -> vec2u { return vec2u(env_map[0].xy); }
+
+// R(±ρ) d about +Y: `sign` −1 is world → map, +1 map → world.
+fn env_rotate(d: vec3f, sign: f32) -> vec3f {
+    let c = env_map[0].z;
+    let s = env_map[0].w * sign;
+    return vec3f(c * d.x + s * d.z, d.y, -s * d.x + c * d.z);
+}
+
+fn env_texel(i: i32, j: i32, wh: vec2u) -> vec4f {
+    let w = i32(wh.x);
+    let ii = ((i % w) + w) % w;
+    let jj = clamp(j, 0, i32(wh.y) - 1);
+    return env_map[1u + u32(jj) * wh.x + u32(ii)];
+}
+
+// (u, v) of a world direction.
+fn env_uv(d: vec3f) -> vec2f {
+    let m = env_rotate(normalize(d), -1.0);
+    let u = fract(atan2(m.x, -m.z) / (2.0 * PI) + 1.0);
+    return vec2f(u, acos(clamp(m.y, -1.0, 1.0)) / PI);
+}
+
+// Radiance arriving from world direction d.
+fn env_radiance(d: vec3f) -> vec3f {
+    let wh = env_size();
+    if (wh.x == 0u) { return vec3f(0.0); }
+    let uv = env_uv(d);
+    let x = uv.x * f32(wh.x) - 0.5;
+    let y = uv.y * f32(wh.y) - 0.5;
+    let i = i32(floor(x));
+    let j = i32(floor(y));
+    let fx = x - floor(x);
+    let fy = y - floor(y);
+    let top = env_texel(i, j, wh).xyz * (1.0 - fx) + env_texel(i + 1, j, wh).xyz * fx;
+    let bottom = env_texel(i, j + 1, wh).xyz * (1.0 - fx) + env_texel(i + 1, j + 1, wh).xyz * fx;
+    return top * (1.0 - fy) + bottom * fy;
+}
+
+fn env_cdf_at(k: u32) -> f32 {
+    let wh = env_size();
+    let f = 4u * (1u + wh.x * wh.y) + k;
+    return env_map[f / 4u][f % 4u];
+}
+
+// The largest k < n with cdf[base + k] ≤ u.
+fn env_invert(base: u32, n: u32, u: f32) -> u32 {
+    var lo = 0u;
+    var hi = n;
+    loop {
+        if (hi - lo <= 1u) { break; }
+        let mid = (lo + hi) / 2u;
+        if (env_cdf_at(base + mid) <= u) { lo = mid; } else { hi = mid; }
+    }
+    return lo;
+}
+
+// Density per solid angle of `env_sample` toward world direction d.
+fn env_pdf(d: vec3f) -> f32 {
+    let wh = env_size();
+    if (wh.x == 0u) { return 0.0; }
+    let uv = env_uv(d);
+    let i = min(u32(uv.x * f32(wh.x)), wh.x - 1u);
+    let j = min(u32(uv.y * f32(wh.y)), wh.y - 1u);
+    let s = sin(PI * uv.y);
+    if (!(s > 0.0)) { return 0.0; }
+    return env_map[1u + j * wh.x + i].w * f32(wh.x * wh.y) / (2.0 * PI * PI * s);
+}
+
+struct EnvSample {
+    d: vec3f,
+    // 0: failed.
+    pdf: f32,
+}
+
+fn env_sample(u: vec4f) -> EnvSample {
+    let wh = env_size();
+    // No map (a scene without one, `env` in the set): every sample fails.
+    if (wh.x == 0u) { return EnvSample(vec3f(0.0, 1.0, 0.0), 0.0); }
+    let j = env_invert(0u, wh.y, u.x);
+    let i = env_invert(wh.y + 1u + j * (wh.x + 1u), wh.x, u.y);
+    let pmf = env_map[1u + j * wh.x + i].w;
+    let uu = (f32(i) + u.z) / f32(wh.x);
+    let vv = (f32(j) + u.w) / f32(wh.y);
+    let theta = PI * vv;
+    let phi = 2.0 * PI * uu;
+    let s = sin(theta);
+    if (!(pmf > 0.0) || !(s > 0.0)) { return EnvSample(vec3f(0.0, 1.0, 0.0), 0.0); }
+    let m = vec3f(s * sin(phi), cos(theta), -s * cos(phi));
+    return EnvSample(env_rotate(m, 1.0), pmf * f32(wh.x * wh.y) / (2.0 * PI * PI * s));
+}
