@@ -159,3 +159,21 @@ fn environment_maps_load_from_exr_and_hdr() {
     let (e, _) = Environment::load(&hdr, 1.0, 0.0).unwrap();
     assert!(e.texels.iter().zip(&pixels).all(|(t, p)| ((*t - glam::Vec3::from(*p)) / glam::Vec3::from(*p)).abs().max_element() < 0.02));
 }
+
+#[test]
+fn shipped_spheres_and_sky_equal_their_generator() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(root.join("assets/spheres.gltf")).unwrap();
+    assert_eq!(text, omis::scene::spheres::spheres_gltf(), "regenerate with: omis gen-assets assets");
+    let s = load_gltf_slice(text.as_bytes(), "spheres").unwrap();
+    assert!(s.emitters.is_empty() && s.warnings.iter().all(|w| !w.contains("degenerate")), "{:?}", s.warnings);
+    let (w, h) = omis::scene::spheres::SKY_SIZE;
+    let sky = omis::output::read_exr(&root.join("assets/sky.exr")).unwrap();
+    let want = omis::scene::spheres::sky_with_sun(w, h);
+    assert_eq!((sky.width, sky.height), (w, h));
+    assert!(sky.pixels == want.pixels, "regenerate with: omis gen-assets assets");
+    // The sun is a few texels far brighter than the sky, above the horizon.
+    let (env, _) = omis::scene::Environment::load(&root.join("assets/sky.exr"), 1.0, 0.0).unwrap();
+    let sun = env.texels.iter().position(|t| t.x > 100.0).unwrap() as u32;
+    assert!(sun / w < h / 2, "the sun is in the upper half");
+}

@@ -110,26 +110,30 @@ pub fn default_environment(a: &EnvArgs) -> Result<Environment> {
 /// `Scene::load` for a command, under the environment the flags give: the
 /// loader's warnings go to stderr.
 pub fn load_scene(path: Option<&Path>, env: &EnvArgs) -> Result<Scene> {
-    let mut scene = Scene::load(path)?;
-    for w in &scene.warnings {
-        eprintln!("warning: {w}");
-    }
-    match env.env.as_deref() {
-        Some(p) if p == Path::new("none") => {}
+    let scene = Scene::load(path)?;
+    let (env, note) = match env.env.as_deref() {
+        Some(p) if p == Path::new("none") => (None, None),
         Some(p) => {
             let (e, warning) = Environment::load(p, env.env_strength, env.env_rotation)?;
-            if let Some(w) = warning {
-                eprintln!("warning: {w}");
-            }
-            scene = scene.with_environment(e);
+            (Some(e), warning)
         }
-        None if scene.emitters.is_empty() => {
-            eprintln!("warning: no emitters and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)");
-            scene = scene.with_environment(default_environment(env)?);
-        }
-        None => {}
+        None if scene.emitters.is_empty() => (
+            Some(default_environment(env)?),
+            Some("no emitters and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)".to_string()),
+        ),
+        None => (None, None),
+    };
+    // Under an environment the loader's "no emitters: black" does not hold.
+    for w in scene.warnings.iter().filter(|w| env.is_none() || !w.contains("no emitters")) {
+        eprintln!("warning: {w}");
     }
-    Ok(scene)
+    if let Some(n) = note {
+        eprintln!("warning: {n}");
+    }
+    Ok(match env {
+        Some(e) => scene.with_environment(e),
+        None => scene,
+    })
 }
 
 /// Progress bar on stderr (only when it is a terminal).

@@ -2,6 +2,7 @@
 
 use crate::scene::cornell::cornell_gltf;
 use crate::scene::many_lights::many_lights_gltf;
+use crate::scene::spheres::{sky_with_sun, spheres_gltf, SKY_SIZE};
 use crate::scene::stress::stress_scenes;
 use anyhow::{Context, Result};
 use std::path::Path;
@@ -12,6 +13,7 @@ pub fn run(dir: &Path) -> Result<()> {
         ("cornell.gltf".to_string(), cornell_gltf(false)),
         ("cornell-glossy.gltf".into(), cornell_gltf(true)),
         ("many-lights.gltf".into(), many_lights_gltf()),
+        ("spheres.gltf".into(), spheres_gltf()),
     ];
     std::fs::create_dir_all(dir.join("stress"))?;
     for (name, text) in stress_scenes() {
@@ -21,5 +23,5 @@ pub fn run(dir: &Path) -> Result<()> {
         let p = dir.join(name);
         std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
     }
-    Ok(())
+    crate::output::write_exr(&sky_with_sun(SKY_SIZE.0, SKY_SIZE.1), &dir.join("sky.exr"))
 }

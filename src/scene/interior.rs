@@ -68,6 +68,32 @@ impl Mesh {
         self.quad([[x1, y0, z0], [x1, y0, z1], [x1, y1, z1], [x1, y1, z0]], [1.0, 0.0, 0.0]);
     }
 
+    /// A sphere of radius `r` about `c`: `seg` sides, `rings` bands, the poles
+    /// single vertices (no degenerate triangles); faces outward.
+    pub fn sphere(&mut self, c: V3, r: f32, seg: usize, rings: usize) {
+        let north = self.vertex([c[0], c[1] + r, c[2]]);
+        let first = self.pos.len() as u32;
+        for k in 1..rings {
+            let th = std::f32::consts::PI * k as f32 / rings as f32;
+            for s in 0..seg {
+                let a = std::f32::consts::TAU * s as f32 / seg as f32;
+                self.vertex([c[0] + r * th.sin() * a.cos(), c[1] + r * th.cos(), c[2] + r * th.sin() * a.sin()]);
+            }
+        }
+        let south = self.vertex([c[0], c[1] - r, c[2]]);
+        let at = |k: usize, s: usize| first + (k * seg + s % seg) as u32;
+        for s in 0..seg {
+            // Counter-clockwise seen from outside.
+            self.idx.extend([north, at(0, s + 1), at(0, s)]);
+            self.idx.extend([south, at(rings - 2, s), at(rings - 2, s + 1)]);
+        }
+        for k in 0..rings - 2 {
+            for s in 0..seg {
+                self.idx.extend([at(k, s), at(k, s + 1), at(k + 1, s + 1), at(k, s), at(k + 1, s + 1), at(k + 1, s)]);
+            }
+        }
+    }
+
     /// A turned baluster: a surface of revolution about the vertical through
     /// `base`, radius `r(t)` for t ∈ [0, 1] over `height`, `seg` sides, `rings` bands.
     pub fn lathe(&mut self, base: V3, height: f32, seg: usize, rings: usize, r: impl Fn(f32) -> f32) {
@@ -145,7 +171,7 @@ fn emitter(name: &str, rgb: V3, strength: f32) -> Value {
 }
 
 /// A camera node at `eye` looking at `at` (+y up).
-fn camera_node(eye: V3, at: V3) -> Value {
+pub(super) fn camera_node(eye: V3, at: V3) -> Value {
     let f = normalize(sub(at, eye));
     let r = normalize(cross(f, [0.0, 1.0, 0.0]));
     let u = cross(r, f);

@@ -16,6 +16,7 @@ pub mod interior;
 pub mod many_lights;
 pub mod material;
 mod model;
+pub mod spheres;
 pub mod stress;
 mod texture;
 
