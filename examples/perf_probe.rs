@@ -22,7 +22,7 @@ fn main() -> anyhow::Result<()> {
     let gpu = GpuContext::new(&AdapterChoice::default())?;
     let pl = Pipelines::new(&gpu)?;
     let r = Renderer::new(&gpu, &pl, &scene)?;
-    let samples = omis::settings::resolve_techniques(None, a.get(5).map(|s| s.as_str()), None, scene.emitters.len())?;
+    let samples = omis::settings::resolve_techniques(None, a.get(5).map(|s| s.as_str()), None, scene.emitters.len(), scene.environment.is_some())?;
     let s = Settings { seed: 1, samples, ..Settings::new(size, size, spp, m) };
     let (img, t) = r.render(&s, &mut |_, _| {})?;
     // The mean radiance: an A/B of kernels must leave it unchanged (within noise).

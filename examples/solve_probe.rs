@@ -32,6 +32,7 @@ fn main() -> anyhow::Result<()> {
         ),
         None,
         scene.emitters.len(),
+        false,
     )?;
     let s = Settings { seed: 1, samples: techs, ..Settings::new(size, size, 8, Method::Optimal) };
     let mut p = r.start(&s)?;

@@ -133,7 +133,11 @@ struct Shading {
     x: vec3f,
     // The technique samples' ray origin, x offset along n (shaders/ray_origin.wgsl).
     ro: RayOrigin,
+    // The shading normal (shaders/normals.wgsl): the BSDF's frame and cosine.
     n: vec3f,
+    // The geometric normal on wo's side: the ray offset; a direction below
+    // it is a failed sample (no light through surfaces).
+    ng: vec3f,
     wo: vec3f,
     bsdf: Bsdf,
 }
@@ -170,6 +174,12 @@ fn shading_bsdf(mi: u32, mrsd: vec4f, tri: u32, bary: vec2f) -> Bsdf {
     }
     let r = clamp(roughness, 0.0, 1.0);
     return Bsdf(clamp(base, vec3f(0.0), vec3f(1.0)), clamp(metallic, 0.0, 1.0), max(r * r, ALPHA_MIN), clamp(mrsd.z, 0.0, 1.0));
+}
+
+// A direction below the geometric surface: with shading normals, one the
+// shading hemisphere admits can still point into the surface.
+fn below_surface(sh: Shading, wi: vec3f) -> bool {
+    return HAS_NORMALS && dot(sh.ng, wi) <= 0.0;
 }
 
 // Heuristic weights: the weighted contribution w_i f / (n_i p_i) of a record.
@@ -213,12 +223,12 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
     if (tag == TECH_BSDF) {
         wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
         d = wi;
-        failed = all(wi == vec3f(0.0));
+        failed = all(wi == vec3f(0.0)) || below_surface(sh, wi);
     } else if (tag == TECH_ENV) {
         let es = env_sample(u);
         wi = es.d;
         d = wi;
-        failed = !(es.pdf > 0.0) || dot(sh.n, wi) <= 0.0;
+        failed = !(es.pdf > 0.0) || dot(sh.n, wi) <= 0.0 || below_surface(sh, wi);
     } else {
         failed = params.n_emitters == 0u;
         if (!failed) {
@@ -229,7 +239,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
             wi = normalize(lp.y - sh.x);
             d = lp.y - o;
             tmax = 1.0 - 1e-3;
-            failed = dot(sh.n, wi) <= 0.0;
+            failed = dot(sh.n, wi) <= 0.0 || below_surface(sh, wi);
         }
     }
     var hit = Hit(tmax, NONE, vec2f(0.0));
@@ -329,7 +339,7 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 }
 
 // One camera sample: what it adds to the pixel's estimate sum — emission seen
-// directly, plus what its technique samples add; the optimal sums go to the
+// directly and the punctual lights, plus what its technique samples add; the optimal sums go to the
 // private accumulators.
 fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let pixel = py * params.width + px;
@@ -358,10 +368,12 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     var sh: Shading;
     let ng = normalize(c);
     sh.x = g.p0 + g.e1 * hit.bary.x + g.e2 * hit.bary.y;
-    sh.n = select(-ng, ng, front);
+    sh.ng = select(-ng, ng, front);
     sh.wo = -d;
-    sh.ro = ray_origin(sh.x + sh.n * params.ray_eps);
+    sh.n = shading_normal(tri, hit.bary, sh.ng, sh.wo, g.material);
+    sh.ro = ray_origin(sh.x + sh.ng * params.ray_eps);
     sh.bsdf = shading_bsdf(g.material, mrsd, tri, hit.bary);
+    if (HAS_PUNCTUAL) { total += punctual_direct(sh); }
     if (N_TECHNIQUES == 0u) {
         // Any technique set: one loop over the Σ n_i samples in technique order.
         var ti = 0u;

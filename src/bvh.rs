@@ -335,7 +335,7 @@ mod tests {
             .map(|_| {
                 let c = Vec3::new(r(), r(), r()) * 10.0;
                 let p = [c, c + Vec3::new(r(), r(), r()) - 0.5, c + Vec3::new(r(), r(), r()) - 0.5];
-                Triangle { p, uv: [Vec2::ZERO; 3], material: 0, prim: 0 }
+                Triangle { p, uv: [Vec2::ZERO; 3], material: 0, prim: 0, normals: None, tangents: None }
             })
             .collect()
     }
@@ -391,7 +391,7 @@ mod tests {
 
     #[test]
     fn identical_centroids_still_give_small_leaves() {
-        let t = Triangle { p: [Vec3::ZERO, Vec3::X, Vec3::Y], uv: [Vec2::ZERO; 3], material: 0, prim: 0 };
+        let t = Triangle { p: [Vec3::ZERO, Vec3::X, Vec3::Y], uv: [Vec2::ZERO; 3], material: 0, prim: 0, normals: None, tangents: None };
         let (bvh, _) = Bvh::build(&vec![t; 1000]);
         assert!(bvh.nodes.iter().filter(|n| n.is_leaf()).all(|n| n.count as usize <= MAX_LEAF));
     }

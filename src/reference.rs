@@ -8,7 +8,7 @@ use crate::mis::selection::LightSelection;
 use crate::mis::{light, SampleRecord, Technique, TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
-use crate::util::geometry::{interpolate_uv, ray_epsilon};
+use crate::util::geometry::{interpolate_uv, ray_epsilon, shading_normal};
 use crate::util::rng::{rand, technique_sample_dim};
 use anyhow::Result;
 use glam::{DVec2, DVec3, Vec2};
@@ -35,7 +35,12 @@ pub struct Shading<'a> {
     pub scene: &'a Scene,
     pub selection: &'a LightSelection,
     pub x: DVec3,
+    /// The shading normal (`util::geometry::shading_normal`): the BSDF's
+    /// frame and cosine.
     pub n: DVec3,
+    /// The geometric normal on wo's side: ray offsets, and a direction
+    /// below it is a failed sample.
+    pub ng: DVec3,
     pub wo: DVec3,
     pub bsdf: Bsdf,
     pub eps: f64,
@@ -70,7 +75,7 @@ impl Shading<'_> {
     fn environment_record(&self, set: &TechniqueSet, i: usize, wi: DVec3) -> SampleRecord {
         let le = self.scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(wi).as_dvec3());
         let cos_i = self.n.dot(wi);
-        if le == DVec3::ZERO || cos_i <= 0.0 {
+        if le == DVec3::ZERO || cos_i <= 0.0 || self.ng.dot(wi) <= 0.0 {
             return SampleRecord::failed(i);
         }
         let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
@@ -89,6 +94,31 @@ impl Shading<'_> {
         SampleRecord { technique: i, f, p }
     }
 
+    /// What the punctual lights add at x (`scene::punctual`): each one once,
+    /// with a shadow ray, outside the MIS combination (no technique has
+    /// density on a delta light).
+    pub fn punctual(&self) -> DVec3 {
+        let scene = self.scene;
+        let o = self.x + self.ng * self.eps;
+        let mut sum = DVec3::ZERO;
+        for l in &scene.punctual {
+            let Some(a) = l.arrival(self.x) else { continue };
+            let cos_i = self.n.dot(a.wi);
+            if cos_i <= 0.0 || self.ng.dot(a.wi) <= 0.0 {
+                continue;
+            }
+            let blocked = if a.distance.is_finite() {
+                scene.bvh.occluded(&scene.triangles, o, l.position.as_dvec3() - o, 1.0 - 1e-3)
+            } else {
+                scene.bvh.occluded(&scene.triangles, o, a.wi, f64::INFINITY)
+            };
+            if !blocked {
+                sum += self.bsdf.eval(self.n, self.wo, a.wi) * a.irradiance * cos_i;
+            }
+        }
+        sum
+    }
+
     /// Draw one sample of technique `i` of `set` from uniforms `u`.
     pub fn sample(&self, set: &TechniqueSet, i: usize, u: [f32; 4]) -> SampleRecord {
         let scene = self.scene;
@@ -97,18 +127,18 @@ impl Shading<'_> {
             let Some((wi, _)) = scene.environment.as_ref().and_then(|e| e.sample(u)) else {
                 return SampleRecord::failed(i);
             };
-            let o = self.x + self.n * self.eps;
-            if self.n.dot(wi) <= 0.0 || scene.bvh.occluded(&scene.triangles, o, wi, f64::INFINITY) {
+            let o = self.x + self.ng * self.eps;
+            if self.n.dot(wi) <= 0.0 || self.ng.dot(wi) <= 0.0 || scene.bvh.occluded(&scene.triangles, o, wi, f64::INFINITY) {
                 return SampleRecord::failed(i);
             }
             return self.environment_record(set, i, wi);
         }
         match technique.light() {
             None => {
-                let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)) else {
+                let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)).filter(|wi| self.ng.dot(*wi) > 0.0) else {
                     return SampleRecord::failed(i);
                 };
-                let o = self.x + self.n * self.eps;
+                let o = self.x + self.ng * self.eps;
                 let Some(hit) = scene.bvh.intersect(&scene.triangles, o, wi, f64::INFINITY) else {
                     return self.environment_record(set, i, wi);
                 };
@@ -133,10 +163,10 @@ impl Shading<'_> {
                 let front = t.cross().as_dvec3().dot(wi) < 0.0;
                 let le = scene.emission(lp.tri, lp.bary.as_vec2(), front).as_dvec3();
                 let cos_i = self.n.dot(wi);
-                if le == DVec3::ZERO || cos_i <= 0.0 {
+                if le == DVec3::ZERO || cos_i <= 0.0 || self.ng.dot(wi) <= 0.0 {
                     return SampleRecord::failed(i);
                 }
-                let o = self.x + self.n * self.eps;
+                let o = self.x + self.ng * self.eps;
                 if scene.bvh.occluded(&scene.triangles, o, lp.y - o, 1.0 - 1e-3) {
                     return SampleRecord::failed(i);
                 }
@@ -168,7 +198,7 @@ impl<'a> Integrator<'a> {
         Integrator { scene, selection, eps: ray_epsilon(&scene.bounds()) }
     }
 
-    /// One camera sample: emission seen directly (`.0`) and the heuristic-weighted
+    /// One camera sample: emission seen directly and the punctual lights (`.0`) and the heuristic-weighted
     /// technique samples (`.1`); every record goes to `sink` (camera misses too,
     /// as N·n records with all p_k = 1).
     pub fn camera_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(&SampleRecord)) -> (DVec3, DVec3) {
@@ -204,9 +234,13 @@ impl<'a> Integrator<'a> {
         }
         let p0 = tri.p[0].as_dvec3();
         let x = p0 + (tri.p[1].as_dvec3() - p0) * hit.u + (tri.p[2].as_dvec3() - p0) * hit.v;
-        let n = if front { ng } else { -ng };
-        let params = mat.resolve(interpolate_uv(tri, bary), &scene.textures);
-        let sh = Shading { scene, selection: &self.selection, x, n, wo: -d, bsdf: Bsdf::new(&params), eps };
+        let ng = if front { ng } else { -ng };
+        let uv = interpolate_uv(tri, bary);
+        let map = mat.normal_tex.map(|t| (scene.textures[t as usize].sample(uv).truncate(), mat.normal_scale));
+        let n = shading_normal(tri, bary, ng, -d, map);
+        let params = mat.resolve(uv, &scene.textures);
+        let sh = Shading { scene, selection: &self.selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps };
+        let le = le + sh.punctual();
         let mut total = DVec3::ZERO;
         let mut slot = 0;
         for (i, (_, count)) in set.techniques.iter().enumerate() {

@@ -177,8 +177,16 @@ pub fn default_techniques_with_env(n_emitters: usize) -> Vec<Technique> {
 
 /// Resolve `--preset`, `--techniques` and `--samples` into n_i per technique:
 /// the set is the preset's, else `--techniques`, else the techniques `--samples`
-/// names, else the scene's default; n_i comes from `--samples` (default 1).
-pub fn resolve_techniques(preset: Option<&str>, techniques: Option<&str>, samples: Option<&str>, n_emitters: usize) -> Result<Vec<(Technique, u32)>> {
+/// names, else the scene's default (`default_techniques`, or
+/// `default_techniques_with_env` under an environment); n_i comes from
+/// `--samples` (default 1).
+pub fn resolve_techniques(
+    preset: Option<&str>,
+    techniques: Option<&str>,
+    samples: Option<&str>,
+    n_emitters: usize,
+    env: bool,
+) -> Result<Vec<(Technique, u32)>> {
     let counts = samples.map(parse_samples).transpose()?;
     let list: Vec<Technique> = match (preset, techniques) {
         (Some(_), Some(_)) => bail!("give --preset or --techniques, not both"),
@@ -195,6 +203,7 @@ pub fn resolve_techniques(preset: Option<&str>, techniques: Option<&str>, sample
         }
         (None, None) => match &counts {
             Some(c) => c.iter().map(|c| c.0).collect(),
+            None if env => default_techniques_with_env(n_emitters),
             None => default_techniques(n_emitters),
         },
     };

@@ -34,7 +34,9 @@ fn sky() -> Environment {
 /// A diffuse ground quad with a glossy panel hovering over it (it casts a
 /// shadow and hides part of the sky), seen from above; no emitters.
 fn ground_scene() -> Scene {
-    let quad = |c: [Vec3; 4], material: u32| [[c[0], c[1], c[2]], [c[0], c[2], c[3]]].map(|p| Triangle { p, uv: [Vec2::ZERO; 3], material, prim: material });
+    let quad = |c: [Vec3; 4], material: u32| {
+        [[c[0], c[1], c[2]], [c[0], c[2], c[3]]].map(|p| Triangle { p, uv: [Vec2::ZERO; 3], material, prim: material, normals: None, tangents: None })
+    };
     let mut tris = Vec::new();
     tris.extend(quad([Vec3::new(-3.0, 0.0, 3.0), Vec3::new(3.0, 0.0, 3.0), Vec3::new(3.0, 0.0, -3.0), Vec3::new(-3.0, 0.0, -3.0)], 0));
     tris.extend(quad([Vec3::new(-0.6, 0.5, 0.6), Vec3::new(0.6, 0.7, 0.6), Vec3::new(0.6, 0.7, -0.6), Vec3::new(-0.6, 0.5, -0.6)], 1));

@@ -44,7 +44,7 @@ fn emitter_cube() -> Scene {
         for t in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
             let flip = (t[1] - t[0]).cross(t[2] - t[0]).dot(n) < 0.0;
             let p = if flip { [t[0], t[2], t[1]] } else { t };
-            tris.push(Triangle { p, uv: [Vec2::ZERO; 3], material: f, prim: f });
+            tris.push(Triangle { p, uv: [Vec2::ZERO; 3], material: f, prim: f, normals: None, tangents: None });
         }
     }
     Scene::new("emitter-cube".into(), tris, mats, vec![], None, vec![]).unwrap()

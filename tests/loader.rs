@@ -54,7 +54,7 @@ fn gltf_with_external_buffers_and_glb_agree() {
     let b = load_gltf_file(&data("Box/Box.glb")).unwrap();
     assert_eq!(a.triangles.len(), 12);
     assert_eq!(a.triangles, b.triangles);
-    assert!(a.warnings.iter().any(|w| w.contains("no emitters")));
+    assert!(a.is_unlit() && a.warnings.is_empty(), "{:?}", a.warnings);
 }
 
 #[test]
@@ -129,7 +129,9 @@ fn unsupported_extensions_warn_once_without_failing() {
     let s = load_gltf_slice(doc.to_string().as_bytes(), "x").unwrap();
     let w: Vec<_> = s.warnings.iter().filter(|w| w.contains("unsupported")).collect();
     assert_eq!(w.len(), 1, "{:?}", s.warnings);
-    assert!(w[0].contains("KHR_lights_punctual") && w[0].contains("KHR_draco_mesh_compression"));
+    // Punctual lights are supported now (tests/punctual.rs).
+    assert!(!w[0].contains("KHR_lights_punctual") && w[0].contains("KHR_draco_mesh_compression"), "{}", w[0]);
+    assert_eq!(s.punctual.len(), 1);
 }
 
 #[test]

@@ -5,7 +5,7 @@ use crate::gpu::plan::Tracing;
 use crate::gpu::{AdapterChoice, GpuContext};
 use crate::mis::Technique;
 use crate::scene::{Environment, Scene};
-use crate::settings::{default_techniques_with_env, resolve_techniques};
+use crate::settings::resolve_techniques;
 use crate::util::image::Image;
 use anyhow::Result;
 use clap::Args;
@@ -70,10 +70,7 @@ impl TechniqueArgs {
     /// n_i per technique for `scene` (its emitters and environment: the
     /// default set under an environment is bsdf, env and the light techniques).
     pub fn resolve(&self, scene: &Scene) -> Result<Vec<(Technique, u32)>> {
-        if scene.environment.is_some() && self.preset.is_none() && self.techniques.is_none() && self.samples.is_none() {
-            return Ok(default_techniques_with_env(scene.emitters.len()).into_iter().map(|t| (t, 1)).collect());
-        }
-        resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), scene.emitters.len())
+        resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), scene.emitters.len(), scene.environment.is_some())
     }
 }
 
@@ -81,7 +78,7 @@ impl TechniqueArgs {
 #[derive(Args, Debug, Clone)]
 pub struct EnvArgs {
     /// Environment map (.exr or .hdr, equirectangular, linear RGB), or `none`
-    /// (default: none, except that a scene with no emitters gets a uniform
+    /// (default: none, except that a scene with no emitters and no punctual lights gets a uniform
     /// white environment of radiance 1)
     #[arg(long, value_name = "FILE|none")]
     pub env: Option<PathBuf>,
@@ -117,23 +114,26 @@ pub fn load_scene(path: Option<&Path>, env: &EnvArgs) -> Result<Scene> {
             let (e, warning) = Environment::load(p, env.env_strength, env.env_rotation)?;
             (Some(e), warning)
         }
-        None if scene.emitters.is_empty() => (
+        None if scene.emitters.is_empty() && scene.punctual.is_empty() => (
             Some(default_environment(env)?),
-            Some("no emitters and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)".to_string()),
+            Some("no emitters, no punctual lights and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)".to_string()),
         ),
         None => (None, None),
     };
-    // Under an environment the loader's "no emitters: black" does not hold.
-    for w in scene.warnings.iter().filter(|w| env.is_none() || !w.contains("no emitters")) {
+    for w in &scene.warnings {
         eprintln!("warning: {w}");
     }
     if let Some(n) = note {
         eprintln!("warning: {n}");
     }
-    Ok(match env {
+    let scene = match env {
         Some(e) => scene.with_environment(e),
         None => scene,
-    })
+    };
+    if scene.is_unlit() {
+        eprintln!("warning: scene has no emitters, no punctual lights and no environment: direct illumination is black");
+    }
+    Ok(scene)
 }
 
 /// Progress bar on stderr (only when it is a terminal).

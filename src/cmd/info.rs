@@ -60,6 +60,13 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         ),
         None => outln!("  environment: none"),
     }
+    let kinds = ["point", "spot", "directional"];
+    let count = |k: &str| scene.punctual.iter().filter(|l| l.kind_name() == k).count();
+    let counts: Vec<String> = kinds.iter().map(|k| format!("{} {k}", count(k))).collect();
+    outln!("  punctual lights: {} ({}; one shadow ray each per camera sample)", scene.punctual.len(), counts.join(", "));
+    let smooth = scene.triangles.iter().filter(|t| t.normals.is_some()).count();
+    let mapped = scene.triangles.iter().filter(|t| t.tangents.is_some()).count();
+    outln!("  shading normals: {smooth} triangles with vertex normals, {mapped} normal-mapped; the rest flat");
     let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
     outln!("render: {}x{}, method {}, techniques {}, estimator {:?}", width, height, settings.method.name(), list.join(","), settings.estimator());
     let v = plan::features(&scene, &settings);

@@ -68,9 +68,10 @@ impl BakedGeometry {
     /// The closest-hit and any-hit loops are two functions; `trace`'s `any`
     /// is a constant at every call site, so each keeps one. With few emitter
     /// triangles their records are literals too (`emitter_wgsl`).
-    /// `environment`: any-hit rays may go to infinity (env samples), so hull
-    /// triangles occlude too (`hull_triangles` holds for shadow rays between
-    /// two points of the scene only).
+    /// `environment`: any-hit rays may leave the scene's hull (env samples,
+    /// directional lights, punctual lights outside it), so hull triangles
+    /// occlude too (`hull_triangles` holds for shadow rays between two
+    /// points of the scene only).
     pub fn new(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f32; 4]], environment: bool) -> BakedGeometry {
         let hull = if environment { vec![false; tris.len() / 3] } else { hull_triangles(tris) };
         let mut h = std::collections::hash_map::DefaultHasher::new();

@@ -257,7 +257,14 @@ mod tests {
         (0..n)
             .map(|_| {
                 let c = v() * 10.0;
-                crate::util::geometry::Triangle { p: [c, c + v() * 0.3, c + v() * 0.3], uv: [glam::Vec2::ZERO; 3], material: 0, prim: 0 }
+                crate::util::geometry::Triangle {
+                    p: [c, c + v() * 0.3, c + v() * 0.3],
+                    uv: [glam::Vec2::ZERO; 3],
+                    material: 0,
+                    prim: 0,
+                    normals: None,
+                    tangents: None,
+                }
             })
             .collect()
     }

@@ -34,7 +34,8 @@ pub type WgslModule = (&'static str, Cow<'static, str>);
 /// generated prelude and scene bindings, then whole files of shaders/ (code a
 /// variant does not need is not in its source: GGX, selection tables, the
 /// BVH's `trace` when the geometry is baked; the rest folds away through
-/// override constants). `baked`: the scene's `fn trace` (`BakedGeometry`).
+/// override constants; the environment, the punctual lights and the vertex
+/// normals when the scene has them). `baked`: the scene's `fn trace` (`BakedGeometry`).
 pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> Vec<WgslModule> {
     use Cow::{Borrowed, Owned};
     macro_rules! shader {
@@ -50,7 +51,7 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     m.extend([
         ("prelude (generated)", Owned(super::wgsl_prelude::sample_prelude())),
         shader!("common.wgsl"),
-        ("scene bindings (generated)", Owned(scene_bindings_wgsl(variant.uniform, variant.many_emitters, variant.env))),
+        ("scene bindings (generated)", Owned(scene_bindings_wgsl(variant))),
         shader!("layout.wgsl"),
         match mode {
             _ if variant.owned_pixels => shader!("accum_owned.wgsl"),
@@ -73,6 +74,8 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     m.push(if variant.many_emitters { shader!("light_select.wgsl") } else { shader!("light_select_single.wgsl") });
     m.push(shader!("light.wgsl"));
     m.push(if variant.env { shader!("env.wgsl") } else { shader!("env_none.wgsl") });
+    m.push(if variant.punctual { shader!("punctual.wgsl") } else { shader!("punctual_none.wgsl") });
+    m.push(if variant.normals { shader!("normals.wgsl") } else { shader!("normals_none.wgsl") });
     m.push(shader!("sample_pass.wgsl"));
     if let Some(b) = baked {
         m.push(("baked geometry (generated)", Owned(b.to_string())));
@@ -89,7 +92,8 @@ pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>
 /// triangles, materials, emitters and selection tables as fixed-size
 /// uniform arrays (`UniformScene`); the code reading them is the same. Only
 /// variants with several emitters declare the selection tables.
-fn scene_bindings_wgsl(uniform: Option<UniformScene>, selection: bool, env: bool) -> String {
+fn scene_bindings_wgsl(variant: &Variant) -> String {
+    let uniform = variant.uniform;
     let decl = |binding: u32, name: &str, ty: &str, len: Option<u32>| match (UNIFORM_SCENE_BINDINGS.contains(&binding), uniform, len) {
         (true, Some(_), Some(n)) => format!("@group(0) @binding({binding}) var<uniform> {name}: array<{ty}, {n}>;\n"),
         _ => format!("@group(0) @binding({binding}) var<storage, read> {name}: array<{ty}>;\n"),
@@ -107,13 +111,23 @@ fn scene_bindings_wgsl(uniform: Option<UniformScene>, selection: bool, env: bool
     s += "// (texel offset, width, height, srgb) per texture.\n";
     s += &decl(6, "tex_info", "vec4u", None);
     s += &decl(7, "texels", "u32", None);
-    if selection {
+    if variant.many_emitters {
         s += "// Selection distributions over emitters, E entries each: (q, alias, pmf, -).\n";
         s += &decl(10, "selection", "vec4f", u(|u| u.selection));
     }
-    if env {
+    if variant.env {
         s += "// The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/gpu/scene_arrays.rs).\n";
         s += &decl(12, "env_map", "vec4f", None);
+    }
+    if variant.normals {
+        s += "// Per triangle 3 × vec4: (n0, 1 | 0 = flat), (n1, -), (n2, -) (shaders/normals.wgsl).\n";
+        s += &decl(14, "tri_n", "vec4f", None);
+        s += "// Per triangle 3 × vec4: vertex tangents (t, w = ±1; 0: none) (shaders/normals.wgsl).\n";
+        s += &decl(15, "tri_t", "vec4f", None);
+    }
+    if variant.punctual {
+        s += "// Punctual lights: (count, -, -, -), then 4 × vec4 per light (shaders/punctual.wgsl).\n";
+        s += &decl(13, "punctual", "vec4f", None);
     }
     s
 }

@@ -4,7 +4,7 @@
 
 use super::compact_bvh::{check_leaves, compact_nodes, CompactNode};
 use crate::mis::selection::LightSelection;
-use crate::scene::Scene;
+use crate::scene::{PunctualKind, Scene};
 use anyhow::{bail, Result};
 
 /// Element counts of the scene arrays a kernel reads through uniform buffers
@@ -35,9 +35,9 @@ pub struct MaterialGpu {
     pub base_color: [f32; 4],
     /// metallic, roughness, specularFactor, doubleSided (0/1)
     pub mrsd: [f32; 4],
-    /// emitted radiance (w unused)
+    /// emitted radiance, normal-map scale
     pub emissive: [f32; 4],
-    /// baseColor, metallicRoughness, emissive texture ids (u32::MAX = none), unused
+    /// baseColor, metallicRoughness, emissive, normal texture ids (u32::MAX = none)
     pub tex: [u32; 4],
 }
 const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
@@ -61,6 +61,16 @@ pub struct SceneArrays {
     /// over rows (H + 1), then per row over columns (W + 1 each). One zero
     /// vec4 without a map.
     pub env: Vec<[f32; 4]>,
+    /// The punctual lights (shaders/punctual.wgsl): (count, -, -, -), then
+    /// per light (position, directional 0/1), (direction of travel, range
+    /// or 0), (intensity RGB, 0), (cone scale, cone offset, 0, 0).
+    pub punctual: Vec<[f32; 4]>,
+    /// Per triangle (n0, 1 | 0 = flat), (n1, 0), (n2, 0) when some triangle
+    /// has vertex normals (shaders/normals.wgsl); else one zero vec4.
+    pub tri_n: Vec<[f32; 4]>,
+    /// Per triangle its vertex tangents (t, w = ±1; w = 0: none) when some
+    /// triangle has them (normal maps, shaders/normals.wgsl); else one zero vec4.
+    pub tri_t: Vec<[f32; 4]>,
 }
 
 impl SceneArrays {
@@ -83,8 +93,8 @@ impl SceneArrays {
             .map(|m| MaterialGpu {
                 base_color: m.base_color.to_array(),
                 mrsd: [m.metallic, m.roughness, m.specular, m.double_sided as u32 as f32],
-                emissive: [m.emissive.x, m.emissive.y, m.emissive.z, 0.0],
-                tex: [tex_id(m.base_color_tex), tex_id(m.metallic_roughness_tex), tex_id(m.emissive_tex), 0],
+                emissive: [m.emissive.x, m.emissive.y, m.emissive.z, m.normal_scale],
+                tex: [tex_id(m.base_color_tex), tex_id(m.metallic_roughness_tex), tex_id(m.emissive_tex), tex_id(m.normal_tex)],
             })
             .collect();
         // Emitters: E headers (first entry, triangle count), then per emitter its
@@ -123,7 +133,30 @@ impl SceneArrays {
             let cdf: Vec<f32> = e.row_cdf.iter().chain(&e.col_cdf).copied().collect();
             env.extend(cdf.chunks(4).map(|c| std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0))));
         }
-        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, env }
+        let mut punctual = vec![[scene.punctual.len() as f32, 0.0, 0.0, 0.0]];
+        for l in &scene.punctual {
+            let (scale, offset) = l.cone_scale_offset();
+            let directional = (l.kind == PunctualKind::Directional) as u32 as f32;
+            punctual.push([l.position.x, l.position.y, l.position.z, directional]);
+            punctual.push([l.direction.x, l.direction.y, l.direction.z, l.range.unwrap_or(0.0)]);
+            punctual.push([l.intensity.x, l.intensity.y, l.intensity.z, 0.0]);
+            punctual.push([scale, offset, 0.0, 0.0]);
+        }
+        let mut tri_n = vec![[0.0; 4]];
+        if scene.triangles.iter().any(|t| t.normals.is_some()) {
+            tri_n = Vec::with_capacity(3 * scene.triangles.len());
+            for t in &scene.triangles {
+                let (n, has) = t.normals.map_or(([glam::Vec3::ZERO; 3], 0.0), |n| (n, 1.0));
+                tri_n.push([n[0].x, n[0].y, n[0].z, has]);
+                tri_n.push([n[1].x, n[1].y, n[1].z, 0.0]);
+                tri_n.push([n[2].x, n[2].y, n[2].z, 0.0]);
+            }
+        }
+        let mut tri_t = vec![[0.0; 4]];
+        if scene.triangles.iter().any(|t| t.tangents.is_some()) {
+            tri_t = scene.triangles.iter().flat_map(|t| t.tangents.map_or([[0.0; 4]; 3], |v| v.map(|v| v.to_array()))).collect();
+        }
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, env, punctual, tri_n, tri_t }
     }
 }
 
@@ -140,6 +173,9 @@ impl SceneArrays {
             ("texture info", std::mem::size_of_val(&self.tex_info[..]) as u64),
             ("texels", std::mem::size_of_val(&self.texels[..]) as u64),
             ("environment map", std::mem::size_of_val(&self.env[..]) as u64),
+            ("punctual lights", std::mem::size_of_val(&self.punctual[..]) as u64),
+            ("vertex normals", std::mem::size_of_val(&self.tri_n[..]) as u64),
+            ("vertex tangents", std::mem::size_of_val(&self.tri_t[..]) as u64),
         ]
     }
 

@@ -27,6 +27,9 @@ pub struct SceneBuffers {
     pub tex_info: wgpu::Buffer,
     pub texels: wgpu::Buffer,
     pub env: wgpu::Buffer,
+    pub punctual: wgpu::Buffer,
+    pub tri_n: wgpu::Buffer,
+    pub tri_t: wgpu::Buffer,
     pub n_emitters: u32,
     /// Some: the scene's acceleration structures (ray-query tracing).
     pub ray_query: Option<RayQueryScene>,
@@ -43,7 +46,8 @@ impl SceneBuffers {
         a.check_fits(scene, &gpu.limits)?;
         let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, tuning);
         let uniform = memory.uniform;
-        let baked = (memory.tracing == plan::Tracing::Kernel).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.environment.is_some()));
+        let baked = (memory.tracing == plan::Tracing::Kernel)
+            .then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.environment.is_some() || !scene.punctual.is_empty()));
         let ray_query = if memory.tracing == plan::Tracing::RayQuery { Some(RayQueryScene::new(gpu, scene)?) } else { None };
         // `padded`: bytes the buffer must have (uniform arrays are fixed-size).
         let make_padded = |label: &str, bytes: &[u8], padded: Option<u64>| -> Result<wgpu::Buffer> {
@@ -64,6 +68,9 @@ impl SceneBuffers {
         let tri_uv = make("triangle uvs", bytemuck::cast_slice(&a.tri_uv))?;
         let tex_info = make("texture info", bytemuck::cast_slice(&a.tex_info))?;
         let env = make("environment map", bytemuck::cast_slice(&a.env))?;
+        let punctual = make("punctual lights", bytemuck::cast_slice(&a.punctual))?;
+        let tri_n = make("vertex normals", bytemuck::cast_slice(&a.tri_n))?;
+        let tri_t = make("vertex tangents", bytemuck::cast_slice(&a.tri_t))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
         Ok(SceneBuffers {
             uniform,
@@ -76,6 +83,9 @@ impl SceneBuffers {
             selection,
             tex_info,
             env,
+            punctual,
+            tri_n,
+            tri_t,
             texels,
             n_emitters: scene.emitters.len() as u32,
             ray_query,

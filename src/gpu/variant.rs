@@ -37,6 +37,10 @@ pub struct Variant {
     /// The scene has an environment map or a technique samples one: rays
     /// that leave the scene read it (env.wgsl, else env_none.wgsl).
     pub env: bool,
+    /// The scene has punctual lights (shaders/punctual.wgsl, else punctual_none.wgsl).
+    pub punctual: bool,
+    /// Some triangle has vertex normals (shaders/normals.wgsl, else normals_none.wgsl).
+    pub normals: bool,
     /// The optimal-MIS sums (A, b, ΣW) are accumulated.
     pub optimal: bool,
     /// The AOV sums are accumulated.
@@ -70,6 +74,8 @@ impl Variant {
         textures: true,
         many_emitters: true,
         env: true,
+        punctual: true,
+        normals: true,
         optimal: true,
         aov: true,
         estimator: None,
@@ -120,6 +126,8 @@ impl Variant {
             && (self.textures || !other.textures)
             && (self.many_emitters || !other.many_emitters)
             && (self.env || !other.env)
+            && (self.punctual || !other.punctual)
+            && (self.normals || !other.normals)
             && (self.optimal || !other.optimal)
             && (self.aov || !other.aov)
             && set
@@ -133,11 +141,13 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} environment={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
+            "ggx={} textures={} selection-tables={} environment={} punctual={} normals={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
             on(self.env),
+            on(self.punctual),
+            on(self.normals),
             on(self.optimal),
             on(self.aov),
             match self.estimator {

@@ -4,11 +4,13 @@
 //! primitive of the default scene's node hierarchy; TRS and matrix transforms;
 //! negative scale (winding flips); EXT_mesh_gpu_instancing; metallic-roughness
 //! materials with KHR_materials_specular and KHR_materials_emissive_strength;
-//! the first perspective camera. Anything else is listed in one warning.
+//! KHR_lights_punctual (`scene::punctual`); the first perspective camera.
+//! Anything else is listed in one warning.
 
 use super::camera::Camera;
 use super::material::Material;
 use super::model::Scene;
+use super::punctual::{PunctualKind, PunctualLight};
 use super::texture::Texture;
 use crate::util::geometry::Triangle;
 use anyhow::{anyhow, bail, Context, Result};
@@ -64,6 +66,7 @@ struct Ctx<'a> {
     triangles: Vec<Triangle>,
     unsupported: BTreeSet<String>,
     camera: Option<Camera>,
+    lights: Vec<PunctualLight>,
     default_material: Option<u32>,
     n_materials: u32,
     /// Primitive instances so far (the next one's id).
@@ -76,7 +79,8 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         match ext {
             "KHR_materials_emissive_strength" | "KHR_materials_specular" | "EXT_mesh_gpu_instancing" => {}
             // Reported where they are used, with what omis does instead.
-            "KHR_lights_punctual" | "KHR_materials_transmission" => {}
+            "KHR_lights_punctual" => {}
+            "KHR_materials_transmission" => {}
             other => {
                 unsupported.insert(other.to_string());
             }
@@ -92,13 +96,13 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
     // Textures: decode images to RGBA8 once per (image, colour space).
     let mut textures = Vec::new();
     let mut tex_map = std::collections::HashMap::new();
-    let mut texture = |info: Option<gltf::texture::Info>, srgb: bool, unsupported: &mut BTreeSet<String>| -> Result<Option<u32>> {
-        let Some(info) = info else { return Ok(None) };
-        if info.tex_coord() != 0 {
+    // A texture by (image, texCoord set), decoded once per colour space.
+    let mut texture = |tex: Option<(usize, u32)>, srgb: bool, unsupported: &mut BTreeSet<String>| -> Result<Option<u32>> {
+        let Some((img, tex_coord)) = tex else { return Ok(None) };
+        if tex_coord != 0 {
             unsupported.insert("texCoord sets other than 0".into());
             return Ok(None);
         }
-        let img = info.texture().source().index();
         if let Some(&t) = tex_map.get(&(img, srgb)) {
             return Ok(Some(t));
         }
@@ -110,6 +114,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         Ok(Some(id))
     };
 
+    let info = |i: Option<gltf::texture::Info>| i.map(|i| (i.texture().source().index(), i.tex_coord()));
     let mut materials = Vec::new();
     for m in doc.materials() {
         let pbr = m.pbr_metallic_roughness();
@@ -138,10 +143,15 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
             specular,
             emissive: e,
             double_sided: m.double_sided(),
-            base_color_tex: texture(pbr.base_color_texture(), true, &mut unsupported)?,
-            metallic_roughness_tex: texture(pbr.metallic_roughness_texture(), false, &mut unsupported)?,
-            emissive_tex: if e.max_element() > 0.0 { texture(m.emissive_texture(), true, &mut unsupported)? } else { None },
+            base_color_tex: texture(info(pbr.base_color_texture()), true, &mut unsupported)?,
+            metallic_roughness_tex: texture(info(pbr.metallic_roughness_texture()), false, &mut unsupported)?,
+            emissive_tex: if e.max_element() > 0.0 { texture(info(m.emissive_texture()), true, &mut unsupported)? } else { None },
+            normal_tex: texture(m.normal_texture().map(|n| (n.texture().source().index(), n.tex_coord())), false, &mut unsupported)?,
+            normal_scale: m.normal_texture().map_or(1.0, |n| n.scale()),
         };
+        if !mat.normal_scale.is_finite() {
+            bail!("material {}: normalTexture scale {} is not finite", m.index().unwrap_or(0), mat.normal_scale);
+        }
         for v in [mat.base_color.to_array().as_slice(), &[mat.metallic, mat.roughness, mat.specular], &mat.emissive.to_array()] {
             if !v.iter().all(|x| x.is_finite()) {
                 bail!("material {} has a non-finite factor", m.index().unwrap_or(0));
@@ -156,6 +166,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         triangles: Vec::new(),
         unsupported,
         camera: None,
+        lights: Vec::new(),
         default_material: None,
         n_materials: materials.len() as u32,
         prims: 0,
@@ -171,7 +182,8 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
     if !ctx.unsupported.is_empty() {
         warnings.push(format!("ignoring unsupported glTF features: {}", ctx.unsupported.iter().cloned().collect::<Vec<_>>().join(", ")));
     }
-    Scene::new(name, ctx.triangles, materials, textures, ctx.camera, warnings)
+    let lights = std::mem::take(&mut ctx.lights);
+    Ok(Scene::new(name, ctx.triangles, materials, textures, ctx.camera, warnings)?.with_punctual(lights))
 }
 
 fn to_rgba8(d: &gltf::image::Data, srgb: bool) -> Result<Texture> {
@@ -218,8 +230,10 @@ fn visit(ctx: &mut Ctx, node: &gltf::Node, parent: Mat4, depth: u32) -> Result<(
             _ => {}
         }
     }
-    if node.light().is_some() {
-        ctx.unsupported.insert("KHR_lights_punctual (delta lights)".into());
+    if let Some(light) = node.light() {
+        if let Some(l) = punctual_light(&light, world).with_context(|| format!("node {}: light {}", node.index(), light.index()))? {
+            ctx.lights.push(l);
+        }
     }
     if let Some(mesh) = node.mesh() {
         let instances = instance_matrices(ctx, node)?;
@@ -231,6 +245,49 @@ fn visit(ctx: &mut Ctx, node: &gltf::Node, parent: Mat4, depth: u32) -> Result<(
         visit(ctx, &child, world, depth + 1)?;
     }
     Ok(())
+}
+
+/// A `KHR_lights_punctual` light placed by its node's world matrix (`None`
+/// when it emits nothing). The spec's bounds are enforced: colour in
+/// [0, 1], intensity ≥ 0, range > 0, 0 ≤ inner < outer ≤ π/2 (inner =
+/// outer is accepted: a hard-edged cone).
+fn punctual_light(light: &gltf::khr_lights_punctual::Light, world: Mat4) -> Result<Option<PunctualLight>> {
+    use gltf::khr_lights_punctual::Kind;
+    let color = light.color();
+    if !color.iter().all(|c| (0.0..=1.0).contains(c)) {
+        bail!("color {color:?} is outside [0, 1]");
+    }
+    let intensity = light.intensity();
+    if !(intensity >= 0.0 && intensity.is_finite()) {
+        bail!("intensity {intensity} is not a finite number ≥ 0");
+    }
+    let range = light.range();
+    if let Some(r) = range {
+        if !(r > 0.0 && r.is_finite()) {
+            bail!("range {r} is not a finite number > 0");
+        }
+    }
+    let kind = match light.kind() {
+        Kind::Point => PunctualKind::Point,
+        Kind::Directional => PunctualKind::Directional,
+        Kind::Spot { inner_cone_angle: inner, outer_cone_angle: outer } => {
+            let half_pi = std::f32::consts::FRAC_PI_2;
+            if !(outer > 0.0 && outer <= half_pi && inner >= 0.0 && inner <= outer) {
+                bail!("spot cone angles inner {inner}, outer {outer}: need 0 ≤ inner ≤ outer ≤ π/2 and outer > 0");
+            }
+            PunctualKind::Spot { inner_cone: inner, outer_cone: outer }
+        }
+    };
+    let position = world.transform_point3(Vec3::ZERO);
+    let direction = world.transform_vector3(Vec3::NEG_Z).normalize_or_zero();
+    if !position.is_finite() || (kind != PunctualKind::Point && direction == Vec3::ZERO) {
+        bail!("the node's transform places or orients it nowhere (zero scale or non-finite)");
+    }
+    let intensity = Vec3::from(color) * intensity;
+    if intensity == Vec3::ZERO {
+        return Ok(None);
+    }
+    Ok(Some(PunctualLight { kind, position, direction, intensity, range }))
 }
 
 /// EXT_mesh_gpu_instancing: one matrix per instance (identity when absent).
@@ -297,15 +354,41 @@ fn add_mesh(ctx: &mut Ctx, mesh: &gltf::Mesh, world: Mat4) -> Result<()> {
         if uvs.len() != positions.len() {
             bail!("mesh {}: TEXCOORD_0 count differs from POSITION count", mesh.index());
         }
+        // Normals transform by the inverse transpose; a vertex normal that is
+        // zero or not finite there makes its triangles flat.
+        let normal_matrix = glam::Mat3::from_mat4(world).inverse().transpose();
+        let normals: Option<Vec<Vec3>> = reader.read_normals().map(|n| n.map(|n| (normal_matrix * Vec3::from(n)).normalize_or_zero()).collect());
+        if normals.as_ref().is_some_and(|n| n.len() != positions.len()) {
+            bail!("mesh {}: NORMAL count differs from POSITION count", mesh.index());
+        }
         let indices: Vec<u32> = match reader.read_indices() {
             Some(i) => i.into_u32().collect(),
             None => (0..positions.len() as u32).collect(),
         };
+        if let Some(&bad) = indices.iter().find(|&&i| i as usize >= positions.len()) {
+            bail!("mesh {}: index {} out of range ({} vertices)", mesh.index(), bad, positions.len());
+        }
+        // A normal map needs a frame per vertex: the file's TANGENTs (w = ±1,
+        // the handedness, flips with a mirroring transform) or generated ones.
+        let normal_mapped = ctx.doc.materials().nth(material as usize).is_some_and(|m| m.normal_texture().is_some());
+        let mut tangents: Option<Vec<Vec4>> = None;
+        if normal_mapped {
+            let world3 = glam::Mat3::from_mat4(world);
+            let sign = if flip { -1.0 } else { 1.0 };
+            tangents = match reader.read_tangents() {
+                Some(t) => Some(t.map(|t| (world3 * Vec3::new(t[0], t[1], t[2])).normalize_or_zero().extend(if t[3] < 0.0 { -sign } else { sign })).collect()),
+                None if normals.is_some() => Some(generate_tangents(&positions, &uvs, normals.as_deref().unwrap_or_default(), &indices)),
+                None => None,
+            };
+            if tangents.as_ref().is_some_and(|t| t.len() != positions.len()) {
+                bail!("mesh {}: TANGENT count differs from POSITION count", mesh.index());
+            }
+            if normals.is_none() {
+                ctx.unsupported.insert("normal maps on primitives without NORMAL (shaded flat)".into());
+            }
+        }
         for tri in indices.chunks_exact(3) {
             let mut id = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
-            if let Some(&bad) = id.iter().find(|&&i| i >= positions.len()) {
-                bail!("mesh {}: index {} out of range ({} vertices)", mesh.index(), bad, positions.len());
-            }
             if flip {
                 id.swap(1, 2);
             }
@@ -314,8 +397,44 @@ fn add_mesh(ctx: &mut Ctx, mesh: &gltf::Mesh, world: Mat4) -> Result<()> {
                 uv: [uvs[id[0]], uvs[id[1]], uvs[id[2]]],
                 material,
                 prim: prim_id,
+                normals: normals.as_ref().map(|n| id.map(|i| n[i])).filter(|n| n.iter().all(|v| v.is_finite() && *v != Vec3::ZERO)),
+                tangents: tangents.as_ref().map(|t| id.map(|i| t[i])).filter(|t| t.iter().all(|v| v.is_finite() && v.truncate() != Vec3::ZERO)),
             });
         }
     }
     Ok(())
+}
+
+/// Per-vertex tangents from the texture coordinates (Lengyel 2001, the
+/// construction MikkTSpace refines): each triangle's ∂p/∂u and ∂p/∂v summed
+/// at its vertices, T made orthogonal to the vertex normal, w = ±1 the
+/// handedness of (T, N × T) against ∂p/∂v. Not bit-identical to MikkTSpace
+/// where tangents differ across a vertex's triangles. A vertex without a
+/// usable UV gradient gets any unit tangent orthogonal to its normal.
+fn generate_tangents(positions: &[Vec3], uvs: &[Vec2], normals: &[Vec3], indices: &[u32]) -> Vec<Vec4> {
+    let mut t = vec![Vec3::ZERO; positions.len()];
+    let mut b = vec![Vec3::ZERO; positions.len()];
+    for tri in indices.chunks_exact(3) {
+        let [i0, i1, i2] = [tri[0] as usize, tri[1] as usize, tri[2] as usize];
+        let (e1, e2) = (positions[i1] - positions[i0], positions[i2] - positions[i0]);
+        let (d1, d2) = (uvs[i1] - uvs[i0], uvs[i2] - uvs[i0]);
+        let det = d1.x * d2.y - d2.x * d1.y;
+        if det == 0.0 || !det.is_finite() {
+            continue;
+        }
+        let (tu, tv) = ((e1 * d2.y - e2 * d1.y) / det, (e2 * d1.x - e1 * d2.x) / det);
+        for i in [i0, i1, i2] {
+            t[i] += tu;
+            b[i] += tv;
+        }
+    }
+    (0..positions.len())
+        .map(|i| {
+            let n = normals[i];
+            let tt = (t[i] - n * n.dot(t[i])).normalize_or_zero();
+            let tt = if tt == Vec3::ZERO { n.any_orthonormal_vector() } else { tt };
+            let w = if n.cross(tt).dot(b[i]) < 0.0 { -1.0 } else { 1.0 };
+            tt.extend(w)
+        })
+        .collect()
 }

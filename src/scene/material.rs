@@ -19,6 +19,9 @@ pub struct Material {
     /// glTF packs roughness in G and metalness in B.
     pub metallic_roughness_tex: Option<u32>,
     pub emissive_tex: Option<u32>,
+    /// glTF normalTexture (tangent space, linear RGB) and its `scale`.
+    pub normal_tex: Option<u32>,
+    pub normal_scale: f32,
 }
 
 impl Default for Material {
@@ -34,6 +37,8 @@ impl Default for Material {
             base_color_tex: None,
             metallic_roughness_tex: None,
             emissive_tex: None,
+            normal_tex: None,
+            normal_scale: 1.0,
         }
     }
 }

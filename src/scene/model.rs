@@ -5,6 +5,7 @@ use super::camera::Camera;
 use super::emitters::Emitters;
 use super::environment::Environment;
 use super::material::Material;
+use super::punctual::{PunctualKind, PunctualLight};
 use super::texture::Texture;
 use crate::bvh::Bvh;
 use crate::util::geometry::{bounds_of, interpolate_uv, Aabb, Triangle};
@@ -29,6 +30,8 @@ pub struct Scene {
     pub name: String,
     /// Radiance from infinitely far away, where rays leave the scene.
     pub environment: Option<Environment>,
+    /// Point, spot and directional lights (glTF `KHR_lights_punctual`).
+    pub punctual: Vec<PunctualLight>,
 }
 
 impl Scene {
@@ -73,10 +76,18 @@ impl Scene {
         let bounds = bounds_of(&triangles);
         let camera = camera.unwrap_or_else(|| Camera::framing(&bounds));
         let emitters = Emitters::build(&triangles, &materials, &textures);
-        if emitters.is_empty() {
-            warnings.push("scene has no emitters: direct illumination is black".into());
-        }
-        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name, environment: None })
+        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name, environment: None, punctual: Vec::new() })
+    }
+
+    /// The scene with these punctual lights (replacing any it had).
+    pub fn with_punctual(mut self, lights: Vec<PunctualLight>) -> Scene {
+        self.punctual = lights;
+        self
+    }
+
+    /// No emitter, no punctual light and no environment: every pixel is black.
+    pub fn is_unlit(&self) -> bool {
+        self.emitters.is_empty() && self.punctual.is_empty() && self.environment.is_none()
     }
 
     /// The scene under an environment map.
@@ -98,6 +109,13 @@ impl Scene {
                 eat(bytemuck::bytes_of(&u.to_array()));
             }
             eat(&t.material.to_le_bytes());
+            // Flat triangles hash as before (file compatibility).
+            if let Some(n) = t.normals {
+                eat(bytemuck::cast_slice(&n.map(|v| v.to_array())));
+            }
+            if let Some(tg) = t.tangents {
+                eat(bytemuck::cast_slice(&tg.map(|v| v.to_array())));
+            }
         }
         for m in &self.materials {
             eat(bytemuck::bytes_of(&m.base_color.to_array()));
@@ -107,6 +125,10 @@ impl Scene {
             for t in [m.base_color_tex, m.metallic_roughness_tex, m.emissive_tex] {
                 // An absent texture hashes as index u32::MAX (file compatibility).
                 eat(&t.unwrap_or(u32::MAX).to_le_bytes());
+            }
+            if let Some(t) = m.normal_tex {
+                eat(&t.to_le_bytes());
+                eat(&m.normal_scale.to_le_bytes());
             }
         }
         for t in &self.textures {
@@ -125,6 +147,15 @@ impl Scene {
             for t in &e.texels {
                 eat(bytemuck::bytes_of(&t.to_array()));
             }
+        }
+        for l in &self.punctual {
+            let (inner, outer) = match l.kind {
+                PunctualKind::Spot { inner_cone, outer_cone } => (inner_cone, outer_cone),
+                _ => (0.0, 0.0),
+            };
+            eat(l.kind_name().as_bytes());
+            eat(bytemuck::cast_slice(&[l.position.to_array(), l.direction.to_array(), l.intensity.to_array()]));
+            eat(bytemuck::bytes_of(&[inner, outer, l.range.unwrap_or(0.0)]));
         }
         h.finish()
     }

@@ -107,6 +107,8 @@ pub fn with_light(s: omis::scene::Scene, le: f32) -> omis::scene::Scene {
         uv: [Vec2::ZERO; 3],
         material: mats.len() as u32 - 1,
         prim: u32::MAX,
+        normals: None,
+        tangents: None,
     });
     omis::scene::Scene::new(s.name.clone(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap()
 }

@@ -54,7 +54,7 @@ impl MethodSpec {
                 let names: Vec<&str> = items.iter().map(|i| i.split_once('=').map_or(*i, |(n, _)| n)).collect();
                 let counts: Vec<&str> = items.iter().copied().filter(|i| i.contains('=')).collect();
                 let counts = (!counts.is_empty()).then(|| counts.join(","));
-                resolve_techniques(None, Some(&names.join(",")), counts.as_deref(), n_emitters).with_context(|| format!("--methods entry '{entry}'"))?
+                resolve_techniques(None, Some(&names.join(",")), counts.as_deref(), n_emitters, false).with_context(|| format!("--methods entry '{entry}'"))?
             }
         };
         Ok(MethodSpec { label: entry.to_string(), method, update_step, samples })
