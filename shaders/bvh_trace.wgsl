@@ -18,7 +18,7 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
             var i = leaf.first;
             loop {
                 let r = intersect_triangle(i, o, d, hit.t);
-                if (r.x > 0.0) { hit = Hit(r.x, i, r.yz); }
+                if (r.x > 0.0 && (!HAS_ALPHA || alpha_passes(i, r.yz))) { hit = Hit(r.x, i, r.yz); }
                 i++;
                 if (i >= leaf.first + leaf.count) { break; }
             }

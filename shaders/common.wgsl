@@ -83,7 +83,7 @@ struct Material {
     // metallic, roughness, specularFactor, doubleSided (0/1)
     mrsd: vec4f,
     emissive: vec4f,
-    // baseColor, metallicRoughness, emissive texture ids (NONE = absent)
+    // baseColor, metallicRoughness, emissive, normal texture ids (NONE = absent)
     tex: vec4u,
 }
 

@@ -2,15 +2,22 @@
 // (src/gpu/ray_query.rs): one BLAS of the BVH-ordered world-space triangles,
 // so a hit's primitive index is the scene's triangle index and its
 // barycentrics those of p1 and p2, as with the BVH's Möller–Trumbore test.
-// Opaque and two-sided; shadow rays end at the first hit.
+// Two-sided; shadow rays end at the first hit. Opaque, except that with
+// alpha cutouts (shaders/alpha.wgsl) the BLAS is not, and each candidate
+// is confirmed where its surface exists.
 
 @group(0) @binding(11) var tlas: acceleration_structure;
 
 fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
     var rq: ray_query;
-    let flags = RAY_FLAG_FORCE_OPAQUE | select(0u, RAY_FLAG_TERMINATE_ON_FIRST_HIT, any);
+    let flags = select(RAY_FLAG_FORCE_OPAQUE, 0u, HAS_ALPHA) | select(0u, RAY_FLAG_TERMINATE_ON_FIRST_HIT, any);
     rayQueryInitialize(&rq, tlas, RayDesc(flags, 0xFFu, 0.0, tmax, o, d));
-    while (rayQueryProceed(&rq)) {}
+    while (rayQueryProceed(&rq)) {
+        if (HAS_ALPHA) {
+            let c = rayQueryGetCandidateIntersection(&rq);
+            if (alpha_passes(c.primitive_index, c.barycentrics)) { rayQueryConfirmIntersection(&rq); }
+        }
+    }
     let c = rayQueryGetCommittedIntersection(&rq);
     if (c.kind == RAY_QUERY_INTERSECTION_TRIANGLE) {
         return Hit(c.t, c.primitive_index, c.barycentrics);

@@ -99,17 +99,27 @@ impl Bvh {
 
     /// Closest hit along `o + t d`, t ∈ (0, tmax).
     pub fn intersect(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64) -> Option<Hit> {
-        count_ray(0);
-        self.traverse(tris, o, d, tmax, false)
+        self.intersect_where(tris, o, d, tmax, &|_, _, _| true)
     }
 
     /// Any hit along `o + t d`, t ∈ (0, tmax): shadow rays exit early.
     pub fn occluded(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64) -> bool {
-        count_ray(1);
-        self.traverse(tris, o, d, tmax, true).is_some()
+        self.occluded_where(tris, o, d, tmax, &|_, _, _| true)
     }
 
-    fn traverse(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, any: bool) -> Option<Hit> {
+    /// `intersect` counting only hits (triangle, u, v) that `accept` keeps (alpha cutouts).
+    pub fn intersect_where(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
+        count_ray(0);
+        self.traverse(tris, o, d, tmax, false, accept)
+    }
+
+    /// `occluded` counting only hits that `accept` keeps.
+    pub fn occluded_where(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> bool {
+        count_ray(1);
+        self.traverse(tris, o, d, tmax, true, accept).is_some()
+    }
+
+    fn traverse(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, any: bool, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
         let inv = DVec3::ONE / d;
         let mut best: Option<Hit> = None;
         let mut t_best = tmax;
@@ -120,7 +130,7 @@ impl Bvh {
             let n = &self.nodes[node as usize];
             if n.is_leaf() {
                 for i in n.left_first..n.left_first + n.count {
-                    if let Some((t, u, v)) = intersect_triangle(&tris[i as usize], o, d, t_best) {
+                    if let Some((t, u, v)) = intersect_triangle(&tris[i as usize], o, d, t_best).filter(|h| accept(i as usize, h.1, h.2)) {
                         t_best = t;
                         best = Some(Hit { t, tri: i as usize, u, v });
                         if any {

@@ -107,11 +107,8 @@ impl Shading<'_> {
             if cos_i <= 0.0 || self.ng.dot(a.wi) <= 0.0 {
                 continue;
             }
-            let blocked = if a.distance.is_finite() {
-                scene.bvh.occluded(&scene.triangles, o, l.position.as_dvec3() - o, 1.0 - 1e-3)
-            } else {
-                scene.bvh.occluded(&scene.triangles, o, a.wi, f64::INFINITY)
-            };
+            let blocked =
+                if a.distance.is_finite() { scene.occluded(o, l.position.as_dvec3() - o, 1.0 - 1e-3) } else { scene.occluded(o, a.wi, f64::INFINITY) };
             if !blocked {
                 sum += self.bsdf.eval(self.n, self.wo, a.wi) * a.irradiance * cos_i;
             }
@@ -128,7 +125,7 @@ impl Shading<'_> {
                 return SampleRecord::failed(i);
             };
             let o = self.x + self.ng * self.eps;
-            if self.n.dot(wi) <= 0.0 || self.ng.dot(wi) <= 0.0 || scene.bvh.occluded(&scene.triangles, o, wi, f64::INFINITY) {
+            if self.n.dot(wi) <= 0.0 || self.ng.dot(wi) <= 0.0 || scene.occluded(o, wi, f64::INFINITY) {
                 return SampleRecord::failed(i);
             }
             return self.environment_record(set, i, wi);
@@ -139,7 +136,7 @@ impl Shading<'_> {
                     return SampleRecord::failed(i);
                 };
                 let o = self.x + self.ng * self.eps;
-                let Some(hit) = scene.bvh.intersect(&scene.triangles, o, wi, f64::INFINITY) else {
+                let Some(hit) = scene.intersect(o, wi, f64::INFINITY) else {
                     return self.environment_record(set, i, wi);
                 };
                 let t = &scene.triangles[hit.tri];
@@ -167,7 +164,7 @@ impl Shading<'_> {
                     return SampleRecord::failed(i);
                 }
                 let o = self.x + self.ng * self.eps;
-                if scene.bvh.occluded(&scene.triangles, o, lp.y - o, 1.0 - 1e-3) {
+                if scene.occluded(o, lp.y - o, 1.0 - 1e-3) {
                     return SampleRecord::failed(i);
                 }
                 let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
@@ -216,7 +213,7 @@ impl<'a> Integrator<'a> {
                 }
             }
         };
-        let Some(hit) = scene.bvh.intersect(&scene.triangles, o, d, f64::INFINITY) else {
+        let Some(hit) = scene.intersect(o, d, f64::INFINITY) else {
             miss(sink);
             let seen = scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(d).as_dvec3());
             return (seen, DVec3::ZERO);

@@ -67,6 +67,8 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     let smooth = scene.triangles.iter().filter(|t| t.normals.is_some()).count();
     let mapped = scene.triangles.iter().filter(|t| t.tangents.is_some()).count();
     outln!("  shading normals: {smooth} triangles with vertex normals, {mapped} normal-mapped; the rest flat");
+    let cut = scene.materials.iter().filter(|m| m.alpha_cutoff.is_some()).count();
+    outln!("  alpha cutouts: {cut} of {} materials", scene.materials.len());
     let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
     outln!("render: {}x{}, method {}, techniques {}, estimator {:?}", width, height, settings.method.name(), list.join(","), settings.estimator());
     let v = plan::features(&scene, &settings);

@@ -34,8 +34,8 @@ pub type WgslModule = (&'static str, Cow<'static, str>);
 /// generated prelude and scene bindings, then whole files of shaders/ (code a
 /// variant does not need is not in its source: GGX, selection tables, the
 /// BVH's `trace` when the geometry is baked; the rest folds away through
-/// override constants; the environment, the punctual lights and the vertex
-/// normals when the scene has them). `baked`: the scene's `fn trace` (`BakedGeometry`).
+/// override constants; the environment, the punctual lights, the vertex
+/// normals and the alpha cutouts when the scene has them). `baked`: the scene's `fn trace` (`BakedGeometry`).
 pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> Vec<WgslModule> {
     use Cow::{Borrowed, Owned};
     macro_rules! shader {
@@ -76,6 +76,7 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     m.push(if variant.env { shader!("env.wgsl") } else { shader!("env_none.wgsl") });
     m.push(if variant.punctual { shader!("punctual.wgsl") } else { shader!("punctual_none.wgsl") });
     m.push(if variant.normals { shader!("normals.wgsl") } else { shader!("normals_none.wgsl") });
+    m.push(if variant.alpha { shader!("alpha.wgsl") } else { shader!("alpha_none.wgsl") });
     m.push(shader!("sample_pass.wgsl"));
     if let Some(b) = baked {
         m.push(("baked geometry (generated)", Owned(b.to_string())));
@@ -124,6 +125,10 @@ fn scene_bindings_wgsl(variant: &Variant) -> String {
         s += &decl(14, "tri_n", "vec4f", None);
         s += "// Per triangle 3 × vec4: vertex tangents (t, w = ±1; 0: none) (shaders/normals.wgsl).\n";
         s += &decl(15, "tri_t", "vec4f", None);
+    }
+    if variant.alpha {
+        s += "// Per material its alpha cutoff (< 0: opaque) (shaders/alpha.wgsl).\n";
+        s += &decl(16, "alpha_cutoff", "f32", None);
     }
     if variant.punctual {
         s += "// Punctual lights: (count, -, -, -), then 4 × vec4 per light (shaders/punctual.wgsl).\n";

@@ -75,7 +75,9 @@ pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &
             Tracing::Bvh
         }
     });
-    let tracing = if tracing == Tracing::Kernel && a.tris.is_empty() { Tracing::Bvh } else { tracing };
+    // The baked geometry has no alpha cutouts.
+    let alpha = scene.materials.iter().any(|m| m.alpha_cutoff.is_some());
+    let tracing = if tracing == Tracing::Kernel && (a.tris.is_empty() || alpha) { Tracing::Bvh } else { tracing };
     SceneMemory { uniform, tracing }
 }
 
@@ -151,6 +153,7 @@ pub fn features(scene: &Scene, settings: &Settings) -> Variant {
         env: scene.environment.is_some() || settings.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == crate::mis::Technique::Env)),
         punctual: !scene.punctual.is_empty(),
         normals: scene.triangles.iter().any(|t| t.normals.is_some()),
+        alpha: scene.materials.iter().any(|m| m.alpha_cutoff.is_some()),
         optimal: est != Estimator::Heuristic,
         aov: settings.aov && est != Estimator::Heuristic,
         estimator: Some(est),

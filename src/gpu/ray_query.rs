@@ -37,7 +37,12 @@ impl RayQueryScene {
             vertex_count: vertices.len() as u32,
             index_format: None,
             index_count: None,
-            flags: wgpu::AccelerationStructureGeometryFlags::OPAQUE,
+            // With alpha cutouts the shader confirms each candidate (shaders/rq_trace.wgsl).
+            flags: if scene.materials.iter().any(|m| m.alpha_cutoff.is_some()) {
+                wgpu::AccelerationStructureGeometryFlags::empty()
+            } else {
+                wgpu::AccelerationStructureGeometryFlags::OPAQUE
+            },
         };
         let blas = device.create_blas(
             &wgpu::CreateBlasDescriptor {

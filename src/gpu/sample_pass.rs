@@ -65,8 +65,8 @@ const SLOT_STRIDE: u64 = 256;
 
 /// What a variant's composed source depends on: (ggx, many emitters, uniform
 /// scene, baked geometry, owned pixels, ray queries, environment, punctual
-/// lights, vertex normals).
-type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool, bool, bool, bool, bool);
+/// lights, vertex normals, alpha cutouts).
+type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool, bool, bool, bool, bool, bool);
 
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
@@ -143,6 +143,7 @@ impl SamplePass {
             entries.push(storage(13, true));
             entries.push(storage(14, true));
             entries.push(storage(15, true));
+            entries.push(storage(16, true));
             if ray_query {
                 entries.push(wgpu::BindGroupLayoutEntry {
                     binding: 11,
@@ -181,7 +182,7 @@ impl SamplePass {
 
     /// The shader module of a variant's composition.
     fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
-        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels, v.ray_query, v.env, v.punctual, v.normals);
+        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels, v.ray_query, v.env, v.punctual, v.normals, v.alpha);
         self.modules.lock().expect("modules").entry(key).or_insert_with(|| gpu.shader_module("sample_pass.wgsl", sample_pass_wgsl(self.mode, v, baked))).clone()
     }
 
@@ -260,6 +261,7 @@ impl SamplePass {
             buf(13, &scene.punctual),
             buf(14, &scene.tri_n),
             buf(15, &scene.tri_t),
+            buf(16, &scene.alpha_cutoff),
         ]
         .into_iter()
         .chain(scene.ray_query.as_ref().filter(|_| variant.ray_query).map(|r| wgpu::BindGroupEntry { binding: 11, resource: r.tlas.as_binding() }))

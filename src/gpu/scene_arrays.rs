@@ -71,6 +71,8 @@ pub struct SceneArrays {
     /// Per triangle its vertex tangents (t, w = ±1; w = 0: none) when some
     /// triangle has them (normal maps, shaders/normals.wgsl); else one zero vec4.
     pub tri_t: Vec<[f32; 4]>,
+    /// Per material its alpha cutoff, −1 when opaque (shaders/alpha.wgsl).
+    pub alpha_cutoff: Vec<f32>,
 }
 
 impl SceneArrays {
@@ -156,7 +158,8 @@ impl SceneArrays {
         if scene.triangles.iter().any(|t| t.tangents.is_some()) {
             tri_t = scene.triangles.iter().flat_map(|t| t.tangents.map_or([[0.0; 4]; 3], |v| v.map(|v| v.to_array()))).collect();
         }
-        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, env, punctual, tri_n, tri_t }
+        let alpha_cutoff = scene.materials.iter().map(|m| m.alpha_cutoff.unwrap_or(-1.0)).collect();
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, env, punctual, tri_n, tri_t, alpha_cutoff }
     }
 }
 
@@ -176,6 +179,7 @@ impl SceneArrays {
             ("punctual lights", std::mem::size_of_val(&self.punctual[..]) as u64),
             ("vertex normals", std::mem::size_of_val(&self.tri_n[..]) as u64),
             ("vertex tangents", std::mem::size_of_val(&self.tri_t[..]) as u64),
+            ("alpha cutoffs", std::mem::size_of_val(&self.alpha_cutoff[..]) as u64),
         ]
     }
 

@@ -30,6 +30,7 @@ pub struct SceneBuffers {
     pub punctual: wgpu::Buffer,
     pub tri_n: wgpu::Buffer,
     pub tri_t: wgpu::Buffer,
+    pub alpha_cutoff: wgpu::Buffer,
     pub n_emitters: u32,
     /// Some: the scene's acceleration structures (ray-query tracing).
     pub ray_query: Option<RayQueryScene>,
@@ -71,6 +72,7 @@ impl SceneBuffers {
         let punctual = make("punctual lights", bytemuck::cast_slice(&a.punctual))?;
         let tri_n = make("vertex normals", bytemuck::cast_slice(&a.tri_n))?;
         let tri_t = make("vertex tangents", bytemuck::cast_slice(&a.tri_t))?;
+        let alpha_cutoff = make("alpha cutoffs", bytemuck::cast_slice(&a.alpha_cutoff))?;
         let texels = make("texels", bytemuck::cast_slice(&a.texels))?;
         Ok(SceneBuffers {
             uniform,
@@ -86,6 +88,7 @@ impl SceneBuffers {
             punctual,
             tri_n,
             tri_t,
+            alpha_cutoff,
             texels,
             n_emitters: scene.emitters.len() as u32,
             ray_query,

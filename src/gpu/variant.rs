@@ -41,6 +41,8 @@ pub struct Variant {
     pub punctual: bool,
     /// Some triangle has vertex normals (shaders/normals.wgsl, else normals_none.wgsl).
     pub normals: bool,
+    /// Some material has an alpha cutout (shaders/alpha.wgsl, else alpha_none.wgsl).
+    pub alpha: bool,
     /// The optimal-MIS sums (A, b, ΣW) are accumulated.
     pub optimal: bool,
     /// The AOV sums are accumulated.
@@ -76,6 +78,7 @@ impl Variant {
         env: true,
         punctual: true,
         normals: true,
+        alpha: true,
         optimal: true,
         aov: true,
         estimator: None,
@@ -128,6 +131,7 @@ impl Variant {
             && (self.env || !other.env)
             && (self.punctual || !other.punctual)
             && (self.normals || !other.normals)
+            && (self.alpha || !other.alpha)
             && (self.optimal || !other.optimal)
             && (self.aov || !other.aov)
             && set
@@ -141,13 +145,14 @@ impl fmt::Display for Variant {
         let on = |b: bool| if b { "on" } else { "off" };
         write!(
             f,
-            "ggx={} textures={} selection-tables={} environment={} punctual={} normals={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
+            "ggx={} textures={} selection-tables={} environment={} punctual={} normals={} alpha={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
             on(self.ggx),
             on(self.textures),
             on(self.many_emitters),
             on(self.env),
             on(self.punctual),
             on(self.normals),
+            on(self.alpha),
             on(self.optimal),
             on(self.aov),
             match self.estimator {

@@ -204,7 +204,7 @@ fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u3
             }
             // Offset towards the side the light is on (both sides shade).
             let o = x + n * eps * cos_s.signum();
-            if scene.bvh.occluded(&scene.triangles, o, y - o, 1.0 - 1e-3) {
+            if scene.occluded(o, y - o, 1.0 - 1e-3) {
                 continue;
             }
             let lum = luminance_f64(le);

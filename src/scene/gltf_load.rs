@@ -4,7 +4,8 @@
 //! primitive of the default scene's node hierarchy; TRS and matrix transforms;
 //! negative scale (winding flips); EXT_mesh_gpu_instancing; metallic-roughness
 //! materials with KHR_materials_specular and KHR_materials_emissive_strength;
-//! KHR_lights_punctual (`scene::punctual`); the first perspective camera.
+//! KHR_lights_punctual (`scene::punctual`); vertex normals, normal maps and
+//! alpha cutouts (MASK; BLEND as MASK at 0.5); the first perspective camera.
 //! Anything else is listed in one warning.
 
 use super::camera::Camera;
@@ -132,8 +133,23 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         if m.transmission().is_some() {
             unsupported.insert("KHR_materials_transmission (rendered opaque)".into());
         }
-        if m.alpha_mode() != gltf::material::AlphaMode::Opaque {
-            unsupported.insert("alpha blending/masking (rendered opaque)".into());
+        // MASK cuts the surface out where alpha < alphaCutoff; BLEND is
+        // rendered as MASK at 0.5. An emitter stays opaque: light sampling
+        // picks points by area, so a cut-out emitter would emit from its holes.
+        let alpha_cutoff = match m.alpha_mode() {
+            gltf::material::AlphaMode::Opaque => None,
+            _ if e.max_element() > 0.0 => {
+                unsupported.insert("alpha cutouts on emissive materials (rendered opaque)".into());
+                None
+            }
+            gltf::material::AlphaMode::Mask => Some(m.alpha_cutoff().unwrap_or(0.5)),
+            gltf::material::AlphaMode::Blend => {
+                unsupported.insert("alphaMode BLEND (rendered as MASK at 0.5)".into());
+                Some(0.5)
+            }
+        };
+        if alpha_cutoff.is_some_and(|c| !c.is_finite()) {
+            bail!("material {}: alphaCutoff is not finite", m.index().unwrap_or(0));
         }
         let specular = m.specular().map(|s| s.specular_factor()).unwrap_or(1.0);
         let mat = Material {
@@ -148,6 +164,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
             emissive_tex: if e.max_element() > 0.0 { texture(info(m.emissive_texture()), true, &mut unsupported)? } else { None },
             normal_tex: texture(m.normal_texture().map(|n| (n.texture().source().index(), n.tex_coord())), false, &mut unsupported)?,
             normal_scale: m.normal_texture().map_or(1.0, |n| n.scale()),
+            alpha_cutoff,
         };
         if !mat.normal_scale.is_finite() {
             bail!("material {}: normalTexture scale {} is not finite", m.index().unwrap_or(0), mat.normal_scale);

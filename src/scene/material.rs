@@ -22,6 +22,9 @@ pub struct Material {
     /// glTF normalTexture (tangent space, linear RGB) and its `scale`.
     pub normal_tex: Option<u32>,
     pub normal_scale: f32,
+    /// glTF alphaMode MASK: the surface exists where base colour alpha ×
+    /// the base texture's alpha ≥ this cutoff (`None`: opaque).
+    pub alpha_cutoff: Option<f32>,
 }
 
 impl Default for Material {
@@ -39,6 +42,7 @@ impl Default for Material {
             emissive_tex: None,
             normal_tex: None,
             normal_scale: 1.0,
+            alpha_cutoff: None,
         }
     }
 }
@@ -63,6 +67,16 @@ impl Material {
             e *= textures[t as usize].sample(uv).truncate();
         }
         e
+    }
+
+    /// Whether the surface exists at `uv` (alphaMode MASK; always when opaque).
+    pub fn alpha_passes(&self, uv: Vec2, textures: &[Texture]) -> bool {
+        let Some(cutoff) = self.alpha_cutoff else { return true };
+        let mut a = self.base_color.w;
+        if let Some(t) = self.base_color_tex {
+            a *= textures[t as usize].sample(uv).w;
+        }
+        a >= cutoff
     }
 
     pub fn resolve(&self, uv: Vec2, textures: &[Texture]) -> SurfaceParams {

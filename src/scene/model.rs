@@ -122,6 +122,10 @@ impl Scene {
             eat(bytemuck::bytes_of(&[m.metallic, m.roughness, m.specular]));
             eat(bytemuck::bytes_of(&m.emissive.to_array()));
             eat(&[m.double_sided as u8]);
+            if let Some(c) = m.alpha_cutoff {
+                eat(b"mask");
+                eat(&c.to_le_bytes());
+            }
             for t in [m.base_color_tex, m.metallic_roughness_tex, m.emissive_tex] {
                 // An absent texture hashes as index u32::MAX (file compatibility).
                 eat(&t.unwrap_or(u32::MAX).to_le_bytes());
@@ -158,6 +162,24 @@ impl Scene {
             eat(bytemuck::bytes_of(&[inner, outer, l.range.unwrap_or(0.0)]));
         }
         h.finish()
+    }
+
+    /// Whether the surface of triangle `tri` exists at barycentric (u, v)
+    /// (alphaMode MASK).
+    pub fn alpha_passes(&self, tri: usize, u: f64, v: f64) -> bool {
+        let t = &self.triangles[tri];
+        let m = &self.materials[t.material as usize];
+        m.alpha_cutoff.is_none() || m.alpha_passes(interpolate_uv(t, Vec2::new(u as f32, v as f32)), &self.textures)
+    }
+
+    /// Closest hit along `o + t d`, t ∈ (0, tmax), through alpha cutouts.
+    pub fn intersect(&self, o: glam::DVec3, d: glam::DVec3, tmax: f64) -> Option<crate::bvh::Hit> {
+        self.bvh.intersect_where(&self.triangles, o, d, tmax, &|i, u, v| self.alpha_passes(i, u, v))
+    }
+
+    /// Any hit along `o + t d`, t ∈ (0, tmax), through alpha cutouts.
+    pub fn occluded(&self, o: glam::DVec3, d: glam::DVec3, tmax: f64) -> bool {
+        self.bvh.occluded_where(&self.triangles, o, d, tmax, &|i, u, v| self.alpha_passes(i, u, v))
     }
 
     pub fn bounds(&self) -> Aabb {
