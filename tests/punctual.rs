@@ -214,3 +214,19 @@ fn commands_render_with_punctual_lights_and_no_default_environment() {
     assert_eq!(lum[0], 0.0, "no environment: the background is black");
     assert!(lum[12 * 24 + 12] > 0.05, "the ground under the lights: {}", lum[12 * 24 + 12]);
 }
+
+/// The default environment's rule: punctual lights and untextured emitters
+/// light a scene; emission through a texture alone (glowing decals) does not.
+#[test]
+fn textured_glow_is_not_a_light() {
+    use omis::scene::{Material, Texture};
+    use omis::util::geometry::Triangle;
+    assert!(Scene::cornell().has_lights() && scene().has_lights());
+    let tri = Triangle { p: [Vec3::ZERO, Vec3::X, Vec3::Y], uv: [Vec2::ZERO; 3], material: 0, prim: 0, normals: None, tangents: None };
+    let glow = Material { emissive: Vec3::ONE, emissive_tex: Some(0), ..Material::default() };
+    let tex = Texture { width: 1, height: 1, texels: vec![[255, 128, 0, 255]], srgb: true };
+    let decal = Scene::new("decal".into(), vec![tri], vec![glow], vec![tex], None, vec![]).unwrap();
+    assert!(!decal.emitters.is_empty() && !decal.has_lights());
+    let plain = Scene::new("lamp".into(), vec![tri], vec![Material { emissive_tex: None, ..glow }], vec![], None, vec![]).unwrap();
+    assert!(plain.has_lights());
+}

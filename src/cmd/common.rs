@@ -114,9 +114,12 @@ pub fn load_scene(path: Option<&Path>, env: &EnvArgs) -> Result<Scene> {
             let (e, warning) = Environment::load(p, env.env_strength, env.env_rotation)?;
             (Some(e), warning)
         }
-        None if scene.emitters.is_empty() && scene.punctual.is_empty() => (
+        None if !scene.has_lights() => (
             Some(default_environment(env)?),
-            Some("no emitters, no punctual lights and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)".to_string()),
+            Some(format!(
+                "no emitters{}, no punctual lights and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)",
+                if scene.emitters.is_empty() { "" } else { " but textured glow" }
+            )),
         ),
         None => (None, None),
     };

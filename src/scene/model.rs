@@ -85,6 +85,20 @@ impl Scene {
         self
     }
 
+    /// Whether the scene brings its own light: a punctual light, or an
+    /// emitter whose material has no emissive texture. Emission through a
+    /// texture alone is taken as glowing decals (the lamps of glTF's
+    /// DamagedHelmet), not as the scene's lighting: the commands add the
+    /// default environment to scenes without lights (`cmd::common::load_scene`).
+    pub fn has_lights(&self) -> bool {
+        !self.punctual.is_empty()
+            || self
+                .emitters
+                .list
+                .iter()
+                .any(|e| e.triangles.first().is_some_and(|&t| self.materials[self.triangles[t as usize].material as usize].emissive_tex.is_none()))
+    }
+
     /// No emitter, no punctual light and no environment: every pixel is black.
     pub fn is_unlit(&self) -> bool {
         self.emitters.is_empty() && self.punctual.is_empty() && self.environment.is_none()
