@@ -65,6 +65,10 @@ struct Params {
     grid_inv_cell: vec3f,
     _pad3: u32,
     grid_dims: vec4u,
+    // The buffers' pixels are the tile at (x0, y0) of a W × H image:
+    // (x0, y0, W, H). Random numbers and camera rays use image coordinates,
+    // so a tiled render draws what the whole image would (src/render.rs).
+    tile: vec4u,
 }
 
 // A BVH entry (src/gpu/compact_bvh.rs): a.x the first child (interior; the

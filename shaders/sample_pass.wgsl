@@ -133,6 +133,8 @@ struct Shading {
     x: vec3f,
     // The technique samples' ray origin, x offset along n (shaders/ray_origin.wgsl).
     ro: RayOrigin,
+    // The pixel's key for random numbers (its index in the whole image).
+    key: u32,
     // The shading normal (shaders/normals.wgsl): the BSDF's frame and cosine.
     n: vec3f,
     // The geometric normal on wo's side: the ray offset; a direction below
@@ -212,8 +214,8 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
 fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32) -> vec3f {
     let base = pixel * params.stride;
     let dim = 2u + 4u * j;
-    let u = vec4f(rand(params.seed, pixel, smp, dim), rand(params.seed, pixel, smp, dim + 1u),
-                  rand(params.seed, pixel, smp, dim + 2u), rand(params.seed, pixel, smp, dim + 3u));
+    let u = vec4f(rand(params.seed, sh.key, smp, dim), rand(params.seed, sh.key, smp, dim + 1u),
+                  rand(params.seed, sh.key, smp, dim + 2u), rand(params.seed, sh.key, smp, dim + 3u));
     let o = sh.ro.o;
     var d: vec3f;
     var wi: vec3f;
@@ -342,10 +344,14 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 // directly and the punctual lights, plus what its technique samples add; the optimal sums go to the
 // private accumulators.
 fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
+    // `pixel` indexes this render's buffers (the tile), `key` the whole image.
     let pixel = py * params.width + px;
-    let jit = vec2f(rand(params.seed, pixel, smp, 0u), rand(params.seed, pixel, smp, 1u));
-    let sx = ((f32(px) + jit.x) / f32(params.width)) * 2.0 - 1.0;
-    let sy = 1.0 - ((f32(py) + jit.y) / f32(params.height)) * 2.0;
+    let ix = px + params.tile.x;
+    let iy = py + params.tile.y;
+    let key = iy * params.tile.z + ix;
+    let jit = vec2f(rand(params.seed, key, smp, 0u), rand(params.seed, key, smp, 1u));
+    let sx = ((f32(ix) + jit.x) / f32(params.tile.z)) * 2.0 - 1.0;
+    let sy = 1.0 - ((f32(iy) + jit.y) / f32(params.tile.w)) * 2.0;
     let d = normalize(params.cam_fwd + params.cam_right * sx + params.cam_up * sy);
     let hit = trace(cam, d, 3.0e38, false);
     // The first hit: emission seen directly, then the shading frame. A
@@ -367,6 +373,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     if (progressive()) { total += sum_alpha(pixel); }
     var sh: Shading;
     let ng = normalize(c);
+    sh.key = key;
     sh.x = g.p0 + g.e1 * hit.bary.x + g.e2 * hit.bary.y;
     sh.ng = select(-ng, ng, front);
     sh.wo = -d;

@@ -1,6 +1,9 @@
 //! The renderer: a scene's GPU state (`Renderer`) and its render jobs
 //! (`RenderJob`): iterations add camera samples into per-pixel GPU sums; the
 //! solve pass turns optimal-MIS sums into α and F; only `image()` reads back.
+//! An image whose per-pixel buffers do not fit the device renders in tiles
+//! (`tiles`), each a small render of its pixels with the whole image's
+//! camera and random numbers, so the result is the untiled image.
 
 use crate::gpu::layout::{solved_stride, sums_stride_aov, SUM_COUNT};
 use crate::gpu::plan::{self, max_slices, KernelPlan, TARGET_INVOCATIONS};
@@ -14,6 +17,64 @@ use crate::settings::{Estimator, Settings};
 use crate::util::image::Image;
 use anyhow::{anyhow, bail, Result};
 use std::time::Instant;
+
+/// A rectangle of an image's pixels: first column and row, size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Tile {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Tile {
+    pub fn whole(settings: &Settings) -> Tile {
+        Tile { x: 0, y: 0, width: settings.width, height: settings.height }
+    }
+}
+
+/// The tiles of a render, row-major: `forced` (width × height, clipped at
+/// the image's edges) or else the whole image when its per-pixel buffers
+/// (each of `Renderer::per_pixel_bytes`) fit in `limit` bytes, else bands of
+/// as many full rows as fit, else pieces of one row.
+pub fn tiles(settings: &Settings, limit: u64, forced: Option<(u32, u32)>) -> Result<Vec<Tile>> {
+    let (w, h) = (settings.width, settings.height);
+    let one = Settings { width: 1, height: 1, ..settings.clone() };
+    let (s1, v1) = Renderer::per_pixel_bytes(&one)?;
+    let per_pixel = s1.max(if v1 > 16 { v1 } else { 0 }).max(1);
+    let (tw, th) = match forced {
+        Some((tw, th)) => {
+            if tw == 0 || th == 0 {
+                bail!("--tile {tw}x{th}: a tile needs at least one pixel");
+            }
+            if tw as u64 * th as u64 * per_pixel > limit {
+                bail!(
+                    "--tile {tw}x{th}: its buffers need {:.1} MiB, the device binds at most {:.1} MiB",
+                    (tw as u64 * th as u64 * per_pixel) as f64 / 1048576.0,
+                    limit as f64 / 1048576.0
+                );
+            }
+            (tw.min(w), th.min(h))
+        }
+        None => {
+            let fit = (limit / per_pixel).max(1);
+            if fit >= w as u64 * h as u64 {
+                (w, h)
+            } else if fit >= w as u64 {
+                (w, (fit / w as u64) as u32)
+            } else {
+                (fit as u32, 1)
+            }
+        }
+    };
+    let mut out = Vec::new();
+    for y in (0..h).step_by(th as usize) {
+        for x in (0..w).step_by(tw as usize) {
+            out.push(Tile { x, y, width: tw.min(w - x), height: th.min(h - y) });
+        }
+    }
+    Ok(out)
+}
 
 /// GPU state for one scene: its buffers and the (shared) pipelines.
 pub struct Renderer<'a> {
@@ -100,7 +161,29 @@ impl<'a> Renderer<'a> {
     /// Start a render: allocates the per-pixel buffers, no samples yet.
     /// `variant` must cover what the render needs (e.g. `Variant::GENERAL`).
     pub fn start_with_variant(&self, settings: &Settings, variant: Variant) -> Result<RenderJob<'_, 'a>> {
+        self.start_tile(settings, variant, Tile::whole(settings))
+    }
+
+    /// The largest per-pixel buffer a render may allocate on this device.
+    pub fn buffer_limit(&self) -> u64 {
+        self.gpu.limits.max_storage_buffer_binding_size.min(self.gpu.limits.max_buffer_size)
+    }
+
+    /// The tiles `render_tiled` uses (`tiles` with this device's limit).
+    pub fn tiles(&self, settings: &Settings, forced: Option<(u32, u32)>) -> Result<Vec<Tile>> {
+        tiles(settings, self.buffer_limit(), forced)
+    }
+
+    /// Start the render of one tile of `settings`' image: its buffers hold
+    /// the tile's pixels; its camera rays and random numbers are the whole
+    /// image's. The job's `settings` are the tile's size.
+    pub fn start_tile(&self, settings: &Settings, variant: Variant, tile: Tile) -> Result<RenderJob<'_, 'a>> {
         settings.validate()?;
+        if tile.width == 0 || tile.height == 0 || tile.x + tile.width > settings.width || tile.y + tile.height > settings.height {
+            bail!("tile {tile:?} is not inside the {}x{} image", settings.width, settings.height);
+        }
+        let image = settings;
+        let settings = &Settings { width: tile.width, height: tile.height, ..settings.clone() };
         let set = settings.technique_set()?;
         let estimator = settings.estimator();
         if !variant.covers(&plan::features(self.scene, settings)) {
@@ -115,11 +198,11 @@ impl<'a> Renderer<'a> {
         let sums = self.storage("sums", sums_bytes / 4)?;
         let solved = self.storage("solved", solved_bytes / 4)?;
         let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
-        let base = params(
+        let mut base = params(
             self.scene,
             &self.selection.grid,
-            settings.width,
-            settings.height,
+            image.width,
+            image.height,
             settings.seed,
             &set,
             settings.method.weighting(),
@@ -127,6 +210,10 @@ impl<'a> Renderer<'a> {
             settings.aov,
             self.buffers.n_emitters,
         );
+        base.tile = [tile.x, tile.y, image.width, image.height];
+        base.width = tile.width;
+        base.height = tile.height;
+        base.rows = tile.height;
         let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32, counts: base.count };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let spi = plan::spp_per_invocation(self.gpu.info.device_type);
@@ -155,12 +242,36 @@ impl<'a> Renderer<'a> {
         self.staging.lock().map_or(0, |k| k.len())
     }
 
-    /// Render `settings.spp` samples and return the image and the seconds taken.
+    /// Render `settings.spp` samples and return the image and the seconds
+    /// taken, in tiles when the image's buffers do not fit the device.
     pub fn render(&self, settings: &Settings, progress: &mut dyn FnMut(u32, u32)) -> Result<(Image, f64)> {
-        let mut p = self.start(settings)?;
+        self.render_tiled(settings, None, progress)
+    }
+
+    /// `render` in the tiles `tiles(settings, forced)` gives, one after the
+    /// other; `progress` counts camera samples of every tile (done, total).
+    pub fn render_tiled(&self, settings: &Settings, forced: Option<(u32, u32)>, progress: &mut dyn FnMut(u32, u32)) -> Result<(Image, f64)> {
+        let tiles = self.tiles(settings, forced)?;
         let t0 = Instant::now();
-        p.finish(progress)?;
-        let img = p.image()?;
+        if tiles == [Tile::whole(settings)] {
+            let mut p = self.start(settings)?;
+            p.finish(progress)?;
+            let img = p.image()?;
+            return Ok((img, t0.elapsed().as_secs_f64()));
+        }
+        let (w, n) = (settings.width as usize, tiles.len() as u32);
+        let mut img = Image { width: settings.width, height: settings.height, pixels: vec![[0.0; 3]; w * settings.height as usize] };
+        for (k, t) in tiles.iter().enumerate() {
+            let local = Settings { width: t.width, height: t.height, ..settings.clone() };
+            let mut p = self.start_tile(settings, self.variant(&local), *t)?;
+            let spp = settings.spp;
+            p.finish(&mut |d, _| progress(k as u32 * spp + d, n * spp))?;
+            let part = p.image()?;
+            for row in 0..t.height as usize {
+                let dst = (t.y as usize + row) * w + t.x as usize;
+                img.pixels[dst..dst + t.width as usize].copy_from_slice(&part.pixels[row * t.width as usize..(row + 1) * t.width as usize]);
+            }
+        }
         Ok((img, t0.elapsed().as_secs_f64()))
     }
 }

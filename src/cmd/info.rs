@@ -28,6 +28,9 @@ pub struct InfoArgs {
     /// Do not open a GPU (no compile times).
     #[arg(long)]
     pub no_gpu: bool,
+    /// The tile size `omis render --tile` would be given (WxH).
+    #[arg(long, value_name = "WxH", value_parser = crate::cmd::render::parse_tile)]
+    pub tile: Option<(u32, u32)>,
 }
 
 pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
@@ -98,6 +101,12 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         let v = p.variant;
         outln!("adapter: {} ({:?}), driver: {}", gpu.info.name, gpu.info.backend, gpu.driver());
         outln!("on {}: kernel variant {v}, workgroup {}", gpu.info.name, p.workgroup);
+        let tiles = r.tiles(&settings, a.tile)?;
+        match tiles.as_slice() {
+            [_] => outln!("tiling: none (the per-pixel buffers fit one {} binding)", mib(r.buffer_limit())),
+            [t, ..] => outln!("tiling: {} tiles of up to {}x{} (bindings of at most {})", tiles.len(), t.width, t.height, mib(r.buffer_limit())),
+            [] => {}
+        }
         outln!("  composed modules: {}", p.modules.join(", "));
         // Backends such as lavapipe compile at the first dispatch: time both.
         let mut times = Vec::new();

@@ -45,6 +45,17 @@ pub struct RenderArgs {
     /// Also write the raw per-pixel sums and settings (for `omis merge`).
     #[arg(long, value_name = "FILE")]
     pub accumulators: Option<PathBuf>,
+    /// Render in tiles of this size, e.g. 512x256 (default: tiles only when
+    /// the image's per-pixel buffers exceed the device's binding limit).
+    #[arg(long, value_name = "WxH", value_parser = parse_tile)]
+    pub tile: Option<(u32, u32)>,
+}
+
+/// `WxH` of `--tile`.
+pub fn parse_tile(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("'{s}' is not WxH (e.g. 512x256)"))?;
+    let n = |v: &str| v.trim().parse::<u32>().ok().filter(|&v| v > 0).ok_or_else(|| format!("'{s}' is not WxH with positive integers"));
+    Ok((n(w)?, n(h)?))
 }
 
 impl Default for RenderArgs {
@@ -89,6 +100,22 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     let pass = Pipelines::new(&gpu)?;
     let renderer = Renderer::new(&gpu, &pass, &scene)?;
     let mut progress = Progress::new("render");
+    let tiles = renderer.tiles(&settings, a.tile)?;
+    if tiles.len() > 1 {
+        if settings.aov || a.accumulators.is_some() {
+            bail!(
+                "a {width}x{height} render needs {} tiles here; --aov and --accumulators are not tiled yet (use a smaller image or fewer techniques)",
+                tiles.len()
+            );
+        }
+        progress.set_label(&format!("render ({} tiles)", tiles.len()));
+        let (img, secs) = renderer.render_tiled(&settings, a.tile, &mut |d, t| progress.update(d, t))?;
+        write_exr_layers(&img, &[], &a.out)?;
+        write_png(&img, &a.png)?;
+        let samples = width as f64 * height as f64 * settings.spp as f64;
+        outln!("spp={} seconds={:.3} msamples_per_s={:.2} tiles={}", settings.spp, secs, samples / secs / 1e6, tiles.len());
+        return Ok(());
+    }
     let mut run = renderer.start(&settings)?;
     let t0 = Instant::now();
     run.finish(&mut |d, t| progress.update(d, t))?;

@@ -55,8 +55,11 @@ pub struct Params {
     pub grid_inv_cell: [f32; 3],
     pub _pad3: u32,
     pub grid_dims: [u32; 4],
+    /// The buffers' pixels are the tile at (x0, y0) of a W × H image:
+    /// (x0, y0, W, H); random numbers and camera rays use image coordinates.
+    pub tile: [u32; 4],
 }
-const _: () = assert!(std::mem::size_of::<Params>() == 224);
+const _: () = assert!(std::mem::size_of::<Params>() == 240);
 
 /// How the sample pass adds floats to the per-pixel sums.
 /// Uniform slots at the dynamic-offset alignment: one per dispatch of a submit.
@@ -319,6 +322,7 @@ pub fn params(
         slices: 1,
         n_emitters,
         ray_eps: ray_epsilon(&scene.bounds()) as f32,
+        tile: [0, 0, width, height],
         ..Default::default()
     };
     set_camera(&mut p, &scene.camera);
@@ -329,10 +333,10 @@ pub fn params(
     p
 }
 
-/// The pinhole camera's fields of `p` (for `p.width` × `p.height`).
+/// The pinhole camera's fields of `p` (for its whole image, `p.tile`'s W × H).
 pub fn set_camera(p: &mut Params, c: &crate::scene::Camera) {
     let tan = (0.5 * c.yfov as f64).tan();
-    let aspect = p.width as f64 / p.height as f64;
+    let aspect = p.tile[2] as f64 / p.tile[3] as f64;
     p.cam_pos = c.position.to_array();
     p.cam_fwd = c.forward.to_array();
     p.cam_right = (c.right().as_dvec3() * tan * aspect).as_vec3().to_array();
