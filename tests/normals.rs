@@ -317,3 +317,50 @@ fn generated_tangents_and_the_gpu_agree_on_normal_maps() {
     let diff: f64 = a.mean.iter().zip(&b.mean).map(|(x, y)| (*x - *y).abs().element_sum()).sum();
     assert!(diff > 0.05 * b.mean.iter().map(|x| x.element_sum()).sum::<f64>(), "{diff}");
 }
+
+/// A file's TANGENTs are used as given, turned by the node's matrix; a
+/// mirroring transform flips their handedness w.
+#[test]
+fn file_tangents_follow_the_node_and_mirrors_flip_their_handedness() {
+    let pos: [[f32; 3]; 3] = [[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]];
+    let nrm: [[f32; 3]; 3] = [[0.0, 1.0, 0.0]; 3];
+    let tan: [[f32; 4]; 3] = [[0.0, 0.0, 2.0, 1.0]; 3];
+    let uv: [[f32; 2]; 3] = [[0.0, 0.0], [0.0, 1.0], [1.0, 0.0]];
+    let mut bytes: Vec<u8> = pos.iter().chain(&nrm).flatten().flat_map(|v| v.to_le_bytes()).collect();
+    bytes.extend(tan.iter().flatten().flat_map(|v| v.to_le_bytes()));
+    bytes.extend(uv.iter().flatten().flat_map(|v| v.to_le_bytes()));
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([128, 128, 255, 255])).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
+    let b64 = |b: &[u8]| omis::scene::cornell::base64(b);
+    let doc = json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "scenes": [{ "nodes": [0, 1] }],
+        "nodes": [{ "mesh": 0 }, { "mesh": 0, "scale": [-1.0, 1.0, 1.0], "translation": [0.0, 0.0, 3.0] }],
+        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "NORMAL": 1, "TANGENT": 2, "TEXCOORD_0": 3 }, "material": 0 }] }],
+        "materials": [{ "normalTexture": { "index": 0 } }],
+        "textures": [{ "source": 0 }],
+        "images": [{ "uri": format!("data:image/png;base64,{}", b64(&png)) }],
+        "accessors": [
+            { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 1.0] },
+            { "bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3" },
+            { "bufferView": 0, "byteOffset": 72, "componentType": 5126, "count": 3, "type": "VEC4" },
+            { "bufferView": 0, "byteOffset": 120, "componentType": 5126, "count": 3, "type": "VEC2" }
+        ],
+        "bufferViews": [{ "buffer": 0, "byteLength": bytes.len() }],
+        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&bytes)) }],
+    });
+    let path = common::tmp("tangents.gltf");
+    std::fs::write(&path, doc.to_string()).unwrap();
+    let s = omis::scene::load_gltf_file(&path).unwrap();
+    assert_eq!(s.triangles.len(), 2);
+    for t in &s.triangles {
+        let mirrored = t.p.iter().all(|p| p.z >= 2.0);
+        let want = if mirrored { Vec4::new(0.0, 0.0, 1.0, -1.0) } else { Vec4::new(0.0, 0.0, 1.0, 1.0) };
+        for v in t.tangents.expect("the file's tangents") {
+            assert!((v - want).length() < 1e-6, "mirrored {mirrored}: {v}");
+        }
+        // The normals stay +Y under the mirror (inverse transpose).
+        assert!(t.normals.unwrap().iter().all(|n| (*n - Vec3::Y).length() < 1e-6));
+    }
+}
