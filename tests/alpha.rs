@@ -96,15 +96,7 @@ fn gpu_matches_the_cpu_reference_through_cutouts() {
         let s = Settings { seed: 4, samples: samples.clone(), ..Settings::new(32, 32, 8, m) };
         let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
         let cpu = omis::reference::render(&s0, &s).unwrap();
-        let gpx: Vec<[f64; 3]> = img.pixels.iter().map(|p| p.map(|c| c as f64)).collect();
-        let gm = common::block_means(&gpx, 32, 32, 4);
-        let cm = common::block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
-        let cv = common::block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
-        let mut worst = 0.0f64;
-        for k in 0..gm.len() {
-            let tol = 0.02 * cm[k].abs() + 0.5 * cv[k].sqrt() + 1e-4;
-            worst = worst.max((gm[k] - cm[k]).abs() / tol);
-        }
+        let (worst, _) = common::block_gap(&img, &cpu, 0.02, 0.5);
         assert!(worst <= 1.0, "{} ({tracing:?}): GPU and CPU differ by {worst:.2}× the tolerance", m.name());
         assert!(img.pixels.iter().flatten().all(|c| c.is_finite()));
     }

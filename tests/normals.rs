@@ -182,15 +182,7 @@ fn gpu_matches_the_cpu_reference_with_shading_normals() {
             let s = Settings { seed: 9, samples: set.clone(), ..Settings::new(32, 32, 8, m) };
             let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
             let cpu = omis::reference::render(&smooth, &s).unwrap();
-            let gpx: Vec<[f64; 3]> = img.pixels.iter().map(|p| p.map(|c| c as f64)).collect();
-            let gm = common::block_means(&gpx, 32, 32, 4);
-            let cm = common::block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
-            let cv = common::block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
-            let mut worst = 0.0f64;
-            for k in 0..gm.len() {
-                let tol = 0.02 * cm[k].abs() + 0.5 * cv[k].sqrt() + 1e-4;
-                worst = worst.max((gm[k] - cm[k]).abs() / tol);
-            }
+            let (worst, _) = common::block_gap(&img, &cpu, 0.02, 0.5);
             assert!(worst <= 1.0, "{} ({tracing:?}): GPU and CPU differ by {worst:.2}× the tolerance", m.name());
             assert!(img.pixels.iter().flatten().all(|c| c.is_finite()));
         }
@@ -232,6 +224,40 @@ fn mapped_scene(tangents: bool) -> Scene {
     Scene::new("bumps".into(), tris, vec![mat], vec![tex], Some(camera), vec![]).unwrap().with_punctual(vec![light])
 }
 
+/// Load a one-mesh glTF of `bytes` (a data URI) with material 0 normal-mapped
+/// by a flat 1×1 PNG: `layout` gives `nodes` and `scenes`, the primitive's
+/// `attributes` and `accessors` index `bytes`, `normal_texture` is the
+/// material's normalTexture. Written to a file: images as data URIs need
+/// the file importer.
+fn load_normal_mapped(
+    name: &str,
+    bytes: &[u8],
+    layout: serde_json::Value,
+    attributes: serde_json::Value,
+    normal_texture: serde_json::Value,
+    accessors: serde_json::Value,
+) -> Scene {
+    let mut png = Vec::new();
+    image::RgbaImage::from_pixel(1, 1, image::Rgba([128, 128, 255, 255])).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
+    let b64 = omis::scene::cornell::base64;
+    let mut doc = json!({
+        "asset": { "version": "2.0" },
+        "scene": 0,
+        "meshes": [{ "primitives": [{ "attributes": attributes, "material": 0 }] }],
+        "materials": [{ "normalTexture": normal_texture }],
+        "textures": [{ "source": 0 }],
+        "images": [{ "uri": format!("data:image/png;base64,{}", b64(&png)) }],
+        "accessors": accessors,
+        "bufferViews": [{ "buffer": 0, "byteLength": bytes.len() }],
+        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(bytes)) }],
+    });
+    doc["nodes"] = layout["nodes"].clone();
+    doc["scenes"] = layout["scenes"].clone();
+    let path = common::tmp(&format!("{name}.gltf"));
+    std::fs::write(&path, doc.to_string()).unwrap();
+    omis::scene::load_gltf_file(&path).unwrap()
+}
+
 /// The tangent-space normal in the frame (T, w N × T, N), with `scale` on
 /// x and y; a flat texel gives N.
 #[test]
@@ -267,29 +293,18 @@ fn generated_tangents_and_the_gpu_agree_on_normal_maps() {
     let mut bytes: Vec<u8> = pos.iter().chain(&nrm).flatten().flat_map(|v| v.to_le_bytes()).collect();
     bytes.extend(uv.iter().flatten().flat_map(|v| v.to_le_bytes()));
     // The normal map: a flat 1×1 PNG as a data URI.
-    let mut png = Vec::new();
-    image::RgbaImage::from_pixel(1, 1, image::Rgba([128, 128, 255, 255])).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
-    let b64 = |b: &[u8]| omis::scene::cornell::base64(b);
-    let doc = json!({
-        "asset": { "version": "2.0" },
-        "scene": 0,
-        "scenes": [{ "nodes": [0] }],
-        "nodes": [{ "mesh": 0 }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2 }, "material": 0 }] }],
-        "materials": [{ "normalTexture": { "index": 0, "scale": 0.7 } }],
-        "textures": [{ "source": 0 }],
-        "images": [{ "uri": format!("data:image/png;base64,{}", b64(&png)) }],
-        "accessors": [
+    let s = load_normal_mapped(
+        "mapped",
+        &bytes,
+        json!({ "nodes": [{ "mesh": 0 }], "scenes": [{ "nodes": [0] }] }),
+        json!({ "POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2 }),
+        json!({ "index": 0, "scale": 0.7 }),
+        json!([
             { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 1.0] },
             { "bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3" },
             { "bufferView": 0, "byteOffset": 72, "componentType": 5126, "count": 3, "type": "VEC2" }
-        ],
-        "bufferViews": [{ "buffer": 0, "byteLength": bytes.len() }],
-        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&bytes)) }],
-    });
-    let path = common::tmp("mapped.gltf");
-    std::fs::write(&path, doc.to_string()).unwrap();
-    let s = omis::scene::load_gltf_file(&path).unwrap();
+        ]),
+    );
     assert_eq!((s.materials[0].normal_tex, s.materials[0].normal_scale), (Some(0), 0.7));
     assert!(!s.textures[0].srgb, "normal maps are linear");
     let t = s.triangles[0].tangents.expect("generated tangents");
@@ -303,10 +318,7 @@ fn generated_tangents_and_the_gpu_agree_on_normal_maps() {
         let s = Settings { seed: 2, samples: vec![(Technique::Bsdf, 1)], ..Settings::new(32, 32, 4, Method::Optimal) };
         let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
         let cpu = omis::reference::render(&scene, &s).unwrap();
-        let gpx: Vec<[f64; 3]> = img.pixels.iter().map(|p| p.map(|c| c as f64)).collect();
-        let gm = common::block_means(&gpx, 32, 32, 4);
-        let cm = common::block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
-        let worst = gm.iter().zip(&cm).map(|(g, c)| (g - c).abs() / (0.01 * c.abs() + 1e-4)).fold(0.0, f64::max);
+        let (worst, cm) = common::block_gap(&img, &cpu, 0.01, 0.0);
         assert!(worst <= 1.0, "GPU and CPU differ by {worst:.2}× the tolerance");
         let spread = cm.iter().cloned().fold(0.0, f64::max) / cm.iter().cloned().fold(f64::MAX, f64::min).max(1e-9);
         assert!(spread > 1.5, "a lit ground with or without bumps: {spread}");
@@ -329,30 +341,19 @@ fn file_tangents_follow_the_node_and_mirrors_flip_their_handedness() {
     let mut bytes: Vec<u8> = pos.iter().chain(&nrm).flatten().flat_map(|v| v.to_le_bytes()).collect();
     bytes.extend(tan.iter().flatten().flat_map(|v| v.to_le_bytes()));
     bytes.extend(uv.iter().flatten().flat_map(|v| v.to_le_bytes()));
-    let mut png = Vec::new();
-    image::RgbaImage::from_pixel(1, 1, image::Rgba([128, 128, 255, 255])).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
-    let b64 = |b: &[u8]| omis::scene::cornell::base64(b);
-    let doc = json!({
-        "asset": { "version": "2.0" },
-        "scene": 0,
-        "scenes": [{ "nodes": [0, 1] }],
-        "nodes": [{ "mesh": 0 }, { "mesh": 0, "scale": [-1.0, 1.0, 1.0], "translation": [0.0, 0.0, 3.0] }],
-        "meshes": [{ "primitives": [{ "attributes": { "POSITION": 0, "NORMAL": 1, "TANGENT": 2, "TEXCOORD_0": 3 }, "material": 0 }] }],
-        "materials": [{ "normalTexture": { "index": 0 } }],
-        "textures": [{ "source": 0 }],
-        "images": [{ "uri": format!("data:image/png;base64,{}", b64(&png)) }],
-        "accessors": [
+    let s = load_normal_mapped(
+        "tangents",
+        &bytes,
+        json!({ "nodes": [{ "mesh": 0 }, { "mesh": 0, "scale": [-1.0, 1.0, 1.0], "translation": [0.0, 0.0, 3.0] }], "scenes": [{ "nodes": [0, 1] }] }),
+        json!({ "POSITION": 0, "NORMAL": 1, "TANGENT": 2, "TEXCOORD_0": 3 }),
+        json!({ "index": 0 }),
+        json!([
             { "bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0.0, 0.0, 0.0], "max": [1.0, 0.0, 1.0] },
             { "bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3" },
             { "bufferView": 0, "byteOffset": 72, "componentType": 5126, "count": 3, "type": "VEC4" },
             { "bufferView": 0, "byteOffset": 120, "componentType": 5126, "count": 3, "type": "VEC2" }
-        ],
-        "bufferViews": [{ "buffer": 0, "byteLength": bytes.len() }],
-        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", b64(&bytes)) }],
-    });
-    let path = common::tmp("tangents.gltf");
-    std::fs::write(&path, doc.to_string()).unwrap();
-    let s = omis::scene::load_gltf_file(&path).unwrap();
+        ]),
+    );
     assert_eq!(s.triangles.len(), 2);
     for t in &s.triangles {
         let mirrored = t.p.iter().all(|p| p.z >= 2.0);

@@ -176,15 +176,7 @@ fn gpu_matches_the_cpu_reference_with_punctual_lights() {
             let s = Settings { seed: 6, samples: samples.clone(), ..Settings::new(32, 32, 8, *m) };
             let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
             let cpu = omis::reference::render(scene, &s).unwrap();
-            let gpx: Vec<[f64; 3]> = img.pixels.iter().map(|p| p.map(|c| c as f64)).collect();
-            let gm = common::block_means(&gpx, 32, 32, 4);
-            let cm = common::block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
-            let cv = common::block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), 32, 32, 4);
-            let mut worst = 0.0f64;
-            for k in 0..gm.len() {
-                let tol = 0.02 * cm[k].abs() + 0.5 * cv[k].sqrt() + 1e-4;
-                worst = worst.max((gm[k] - cm[k]).abs() / tol);
-            }
+            let (worst, cm) = common::block_gap(&img, &cpu, 0.02, 0.5);
             let label = format!("case {case}, {} ({tracing:?})", m.name());
             assert!(worst <= 1.0, "{label}: GPU and CPU differ by {worst:.2}× the tolerance");
             assert!(img.pixels.iter().flatten().all(|c| c.is_finite()), "{label}");

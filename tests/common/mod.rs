@@ -79,6 +79,20 @@ fn blocks(w: usize, h: usize, b: usize, g: impl Fn(usize) -> f64) -> Vec<(f64, f
     out
 }
 
+/// 4×4-block agreement of a GPU image with the CPU reference of the same
+/// settings: the worst |GPU − CPU| block mean in units of
+/// `rel`·|CPU| + `noise`·σ_CPU + 1e-4 (≤ 1: they agree), and the CPU's
+/// block means.
+pub fn block_gap(img: &omis::util::image::Image, cpu: &omis::reference::ReferenceImage, rel: f64, noise: f64) -> (f64, Vec<f64>) {
+    let (w, h) = (img.width as usize, img.height as usize);
+    let gpx: Vec<[f64; 3]> = img.pixels.iter().map(|p| p.map(|c| c as f64)).collect();
+    let gm = block_means(&gpx, w, h, 4);
+    let cm = block_means(&cpu.mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), w, h, 4);
+    let cv = block_vars(&cpu.var_of_mean.iter().map(|v| v.to_array()).collect::<Vec<_>>(), w, h, 4);
+    let worst = (0..gm.len()).map(|k| (gm[k] - cm[k]).abs() / (rel * cm[k].abs() + noise * cv[k].sqrt() + 1e-4)).fold(0.0, f64::max);
+    (worst, cm)
+}
+
 /// Mean of a channel-summed block of pixels.
 pub fn block_means(px: &[[f64; 3]], w: usize, h: usize, b: usize) -> Vec<f64> {
     blocks(w, h, b, |i| px[i][0] + px[i][1] + px[i][2]).into_iter().map(|(s, n)| s / n).collect()
