@@ -55,6 +55,13 @@ enum Landing {
 }
 
 impl Shading<'_> {
+    /// A direction below the geometric surface: with shading normals, one the
+    /// shading hemisphere admits can still point into the surface (twin of
+    /// `below_surface` in shaders/sample_pass.wgsl).
+    fn below_surface(&self, wi: DVec3) -> bool {
+        self.ng.dot(wi) <= 0.0
+    }
+
     /// p_t(wi) per solid angle: the light techniques have density only on
     /// emitters, `env` only where rays leave the scene.
     fn pdf(&self, t: Technique, wi: DVec3, land: &Landing) -> f64 {
@@ -75,7 +82,7 @@ impl Shading<'_> {
     fn environment_record(&self, set: &TechniqueSet, i: usize, wi: DVec3) -> SampleRecord {
         let le = self.scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(wi).as_dvec3());
         let cos_i = self.n.dot(wi);
-        if le == DVec3::ZERO || cos_i <= 0.0 || self.ng.dot(wi) <= 0.0 {
+        if le == DVec3::ZERO || cos_i <= 0.0 || self.below_surface(wi) {
             return SampleRecord::failed(i);
         }
         let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
@@ -104,7 +111,7 @@ impl Shading<'_> {
         for l in &scene.punctual {
             let Some(a) = l.arrival(self.x) else { continue };
             let cos_i = self.n.dot(a.wi);
-            if cos_i <= 0.0 || self.ng.dot(a.wi) <= 0.0 {
+            if cos_i <= 0.0 || self.below_surface(a.wi) {
                 continue;
             }
             let blocked =
@@ -125,14 +132,15 @@ impl Shading<'_> {
                 return SampleRecord::failed(i);
             };
             let o = self.x + self.ng * self.eps;
-            if self.n.dot(wi) <= 0.0 || self.ng.dot(wi) <= 0.0 || scene.occluded(o, wi, f64::INFINITY) {
+            if self.n.dot(wi) <= 0.0 || self.below_surface(wi) || scene.occluded(o, wi, f64::INFINITY) {
                 return SampleRecord::failed(i);
             }
             return self.environment_record(set, i, wi);
         }
         match technique.light() {
             None => {
-                let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)).filter(|wi| self.ng.dot(*wi) > 0.0) else {
+                let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)).filter(|wi| !self.below_surface(*wi))
+                else {
                     return SampleRecord::failed(i);
                 };
                 let o = self.x + self.ng * self.eps;
@@ -160,7 +168,7 @@ impl Shading<'_> {
                 let front = t.cross().as_dvec3().dot(wi) < 0.0;
                 let le = scene.emission(lp.tri, lp.bary.as_vec2(), front).as_dvec3();
                 let cos_i = self.n.dot(wi);
-                if le == DVec3::ZERO || cos_i <= 0.0 || self.ng.dot(wi) <= 0.0 {
+                if le == DVec3::ZERO || cos_i <= 0.0 || self.below_surface(wi) {
                     return SampleRecord::failed(i);
                 }
                 let o = self.x + self.ng * self.eps;
