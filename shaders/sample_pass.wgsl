@@ -32,10 +32,10 @@ fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 // 0..N` with `if (k >= j)`.
 // Only A and b are kept: every record's weights satisfy Σ_k n_k W_k = S Σ_k
 // n_k p_k = 1, so Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j — sums of
-// non-negative terms (no cancellation). The sample pass does not even add
-// them to the pixel's sums (their slots stay 0): the solve pass and the
-// host's readback (`layout::fill_derived`) form them from A and b, which
-// spares the flush 3 + N per-lane read-modify-writes.
+// non-negative terms (no cancellation). The pixel's sums have no slots for
+// them: the solve pass and the host (`layout::optimal_sums`) form them from
+// A and b, which spares the flush 3 + N per-lane read-modify-writes and the
+// buffer 12 + 4N bytes per pixel.
 var<private> acc_a: array<f32, 36>;
 var<private> acc_b: array<vec3f, 8>;
 

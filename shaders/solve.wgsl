@@ -63,7 +63,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
         }
     }
     // Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j: every record's weights
-    // have Σ_k n_k W_k = 1 (the sample pass leaves these slots at 0).
+    // have Σ_k n_k W_k = 1 (the sums have no slots for them).
     var sum_w: array<real, 8>;
     var sum_fs = vec3<real>(0.0);
     for (var j = 0u; j < n; j++) {

@@ -31,6 +31,16 @@ impl Tile {
     pub fn whole(settings: &Settings) -> Tile {
         Tile { x: 0, y: 0, width: settings.width, height: settings.height }
     }
+
+    /// Copy the tile's row-major `part` into its place in `image`, an
+    /// `image_width`-wide row-major array.
+    pub fn blit<T: Copy>(&self, image: &mut [T], image_width: u32, part: &[T]) {
+        let (w, tw) = (image_width as usize, self.width as usize);
+        for row in 0..self.height as usize {
+            let dst = (self.y as usize + row) * w + self.x as usize;
+            image[dst..dst + tw].copy_from_slice(&part[row * tw..(row + 1) * tw]);
+        }
+    }
 }
 
 /// The tiles of a render, row-major: `forced` (width × height, clipped at
@@ -74,6 +84,21 @@ pub fn tiles(settings: &Settings, limit: u64, forced: Option<(u32, u32)>) -> Res
         }
     }
     Ok(out)
+}
+
+/// The largest image of `settings`' aspect whose per-pixel buffers fit
+/// `limit` bytes in one piece (at least 1×1).
+pub fn largest_untiled(settings: &Settings, limit: u64) -> Result<(u32, u32)> {
+    let one = Settings { width: 1, height: 1, ..settings.clone() };
+    let (s1, v1) = Renderer::per_pixel_bytes(&one)?;
+    let per_pixel = s1.max(if v1 > 16 { v1 } else { 0 }).max(1);
+    let (w, h) = (settings.width as f64, settings.height as f64);
+    let scale = ((limit / per_pixel) as f64 / (w * h)).sqrt().min(1.0);
+    let mut fit = (((w * scale) as u32).max(1), ((h * scale) as u32).max(1));
+    while fit.0 as u64 * fit.1 as u64 * per_pixel > limit && fit.0.max(fit.1) > 1 {
+        fit = ((fit.0 - 1).max(1), (fit.1 - 1).max(1));
+    }
+    Ok(fit)
 }
 
 /// GPU state for one scene: its buffers and the (shared) pipelines.
@@ -251,28 +276,44 @@ impl<'a> Renderer<'a> {
     /// `render` in the tiles `tiles(settings, forced)` gives, one after the
     /// other; `progress` counts camera samples of every tile (done, total).
     pub fn render_tiled(&self, settings: &Settings, forced: Option<(u32, u32)>, progress: &mut dyn FnMut(u32, u32)) -> Result<(Image, f64)> {
+        self.render_tiles(settings, forced, progress, &mut |_, _| Ok(()))
+    }
+
+    /// `render_tiled`, handing each tile's finished job to `visit` (its AOV
+    /// layers, its sums) before the next tile starts; the seconds returned
+    /// leave out the time `visit` takes.
+    pub fn render_tiles(
+        &self,
+        settings: &Settings,
+        forced: Option<(u32, u32)>,
+        progress: &mut dyn FnMut(u32, u32),
+        visit: &mut dyn FnMut(Tile, &RenderJob) -> Result<()>,
+    ) -> Result<(Image, f64)> {
         let tiles = self.tiles(settings, forced)?;
         let t0 = Instant::now();
         if tiles == [Tile::whole(settings)] {
             let mut p = self.start(settings)?;
             p.finish(progress)?;
             let img = p.image()?;
-            return Ok((img, t0.elapsed().as_secs_f64()));
+            let secs = t0.elapsed().as_secs_f64();
+            visit(tiles[0], &p)?;
+            return Ok((img, secs));
         }
         let (w, n) = (settings.width as usize, tiles.len() as u32);
         let mut img = Image { width: settings.width, height: settings.height, pixels: vec![[0.0; 3]; w * settings.height as usize] };
+        let mut visiting = 0.0;
         for (k, t) in tiles.iter().enumerate() {
             let local = Settings { width: t.width, height: t.height, ..settings.clone() };
             let mut p = self.start_tile(settings, self.variant(&local), *t)?;
             let spp = settings.spp;
             p.finish(&mut |d, _| progress(k as u32 * spp + d, n * spp))?;
             let part = p.image()?;
-            for row in 0..t.height as usize {
-                let dst = (t.y as usize + row) * w + t.x as usize;
-                img.pixels[dst..dst + t.width as usize].copy_from_slice(&part.pixels[row * t.width as usize..(row + 1) * t.width as usize]);
-            }
+            t.blit(&mut img.pixels, settings.width, &part.pixels);
+            let v0 = Instant::now();
+            visit(*t, &p)?;
+            visiting += v0.elapsed().as_secs_f64();
         }
-        Ok((img, t0.elapsed().as_secs_f64()))
+        Ok((img, t0.elapsed().as_secs_f64() - visiting))
     }
 }
 
@@ -558,15 +599,10 @@ impl RenderJob<'_, '_> {
         Ok(())
     }
 
-    /// The per-pixel sums (layout in `gpu::layout`), with Σ f S and Σ W
-    /// formed from A and b (`layout::fill_derived`: the sample pass leaves
-    /// their slots at 0).
+    /// The per-pixel sums (layout in `gpu::layout`; `layout::optimal_sums`
+    /// forms a pixel's Σ W and Σ f S).
     pub fn sums(&self) -> Result<Vec<f32>> {
-        let mut s = self.read(&self.sums, None)?;
-        if self.estimator != Estimator::Heuristic {
-            crate::gpu::layout::fill_derived(&mut s, sums_stride_aov(self.estimator, self.set.len(), self.settings.aov), &self.set.counts());
-        }
-        Ok(s)
+        self.read(&self.sums, None)
     }
 
     /// Solve (optimal estimators) and read back [F.rgb, cond, α] per pixel.

@@ -179,7 +179,7 @@ fn gpu_sum_w_estimates_one_with_env_records() {
         let mut mean = 0.0;
         for px in 0..256 {
             let v: Vec<f64> = sums[px * st..(px + 1) * st].iter().map(|&x| x as f64).collect();
-            let o = optimal_sums(&v, 3);
+            let o = optimal_sums(&v, &[1.0; 3]);
             mean += o.sum_w[k] / o.count / 256.0;
         }
         assert!((mean - 1.0).abs() < 0.02, "technique {k}: mean ΣW/M = {mean}");

@@ -26,10 +26,11 @@ fn wide_cornell() -> Scene {
     s
 }
 
+/// One pixel's sums of `n` techniques taken once each per camera sample.
 fn unpack(sums: &[f32], pixel: usize, n: usize) -> OptimalSums {
     let st = sums_stride(Estimator::Optimal, n);
     let p: Vec<f64> = sums[pixel * st..(pixel + 1) * st].iter().map(|&v| v as f64).collect();
-    optimal_sums(&p, n)
+    optimal_sums(&p, &vec![1.0; n])
 }
 
 fn close(a: f64, b: f64, rel: f64, abs: f64) -> bool {

@@ -4,7 +4,7 @@
 mod common;
 
 use common::gpu;
-use omis::gpu::layout::{a_index, b_index, sums_stride, SUM_FS, SUM_W};
+use omis::gpu::layout::{a_index, b_index, optimal_sums, sums_stride};
 use omis::reference;
 use omis::render::Renderer;
 use omis::scene::Scene;
@@ -30,9 +30,10 @@ fn f32_sums_after_1e5_samples_stay_close_to_f64() {
     for px in 0..(w * h) as usize {
         let cpu = cpu_integrator.pixel(&s, &set, px as u32 % w, px as u32 / w).sums;
         let gpu_px = &sums[px * st..(px + 1) * st];
-        let mut pairs = vec![(gpu_px[3] as f64, cpu.count), (gpu_px[SUM_FS + 1] as f64, cpu.sum_fs.y)];
+        let derived = optimal_sums(&gpu_px.iter().map(|&v| v as f64).collect::<Vec<_>>(), &set.counts());
+        let mut pairs = vec![(gpu_px[3] as f64, cpu.count), (derived.sum_fs.y, cpu.sum_fs.y)];
         for j in 0..n {
-            pairs.push((gpu_px[SUM_W + j] as f64, cpu.sum_w[j]));
+            pairs.push((derived.sum_w[j], cpu.sum_w[j]));
             pairs.push((gpu_px[b_index(n, j) + 1] as f64, cpu.b[j].y));
             for k in j..n {
                 pairs.push((gpu_px[a_index(n, j, k)] as f64, cpu.a[j][k]));

@@ -113,3 +113,19 @@ fn alpha_display_uses_the_diverging_map() {
     let n = img.pixels().filter(|p| on_map(p.0)).count();
     assert!(n > 20_000, "{n} pixels on the diverging map ({line})");
 }
+
+/// An image whose sums do not fit the device in one piece (`--max-buffer 1`
+/// makes 256² too big) is rendered at the largest size of its aspect that
+/// fits, shown scaled up, and the status line says so.
+#[test]
+fn too_big_an_image_renders_smaller_and_says_so() {
+    let shot = tmp("view-small.png");
+    let (spp, line) = view(20, &shot, &["--width", "256", "--height", "256", "--max-buffer", "1"]);
+    assert!(spp >= 1, "{line}");
+    let size = line.split(" · ").find(|p| p.contains("(of 256x256")).unwrap_or_else(|| panic!("no reduced size in '{line}'"));
+    let (w, h) = size.split_whitespace().next().and_then(|s| s.split_once('x')).map(|(w, h)| (w.parse::<u32>().unwrap(), h.parse::<u32>().unwrap())).unwrap();
+    assert!(w == h && w > 32 && w < 256, "{size}");
+    let img = image::open(&shot).unwrap().to_rgba8();
+    let (red, green) = wall_pixels(&img);
+    assert!(red > 1000 && green > 1000, "no rendered image (red {red}, green {green} wall pixels)");
+}

@@ -26,6 +26,10 @@ pub struct GpuOptions {
     /// adapter and scene); env OMIS_TRACING.
     #[arg(long, global = true, value_name = "T")]
     pub tracing: Option<String>,
+    /// Bind storage buffers of at most this many MiB (default: the device's
+    /// limit); a smaller value makes large images render in more tiles.
+    #[arg(long, global = true, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..))]
+    pub max_buffer: Option<u64>,
 }
 
 impl GpuOptions {
@@ -36,6 +40,11 @@ impl GpuOptions {
     pub fn apply(&self, gpu: &mut GpuContext) -> Result<()> {
         if let Some(t) = &self.tracing {
             gpu.tuning.tracing = Some(Tracing::parse(t).map_err(|e| anyhow::anyhow!("--tracing: {e}"))?);
+        }
+        if let Some(mib) = self.max_buffer {
+            let l = &mut gpu.limits;
+            l.max_storage_buffer_binding_size = l.max_storage_buffer_binding_size.min(mib << 20);
+            l.max_buffer_size = l.max_buffer_size.min(mib << 20);
         }
         Ok(())
     }

@@ -1,6 +1,6 @@
 //! `omis merge`: accumulator files of several seeds, solved once.
 
-use crate::accum::Accumulators;
+use crate::accum::merge_files;
 use crate::output::{write_exr_layers, write_png};
 use anyhow::Result;
 use clap::Args;
@@ -25,16 +25,10 @@ pub struct MergeArgs {
 }
 
 pub fn run(m: &MergeArgs) -> Result<()> {
-    let parts = m.files.iter().map(|f| Accumulators::read(f)).collect::<Result<Vec<_>>>()?;
-    let merged = Accumulators::merge(parts)?;
-    let (img, sols) = merged.solve()?;
-    let layers = if m.aov { merged.aov_layers(&sols)? } else { Vec::new() };
-    write_exr_layers(&img, &layers, &m.out)?;
+    let merged = merge_files(&m.files, m.aov, m.accumulators.as_deref())?;
+    write_exr_layers(&merged.image, &merged.layers, &m.out)?;
     if let Some(p) = &m.png {
-        write_png(&img, p)?;
-    }
-    if let Some(p) = &m.accumulators {
-        merged.write(p)?;
+        write_png(&merged.image, p)?;
     }
     outln!("merged {} files: spp={} seeds={:?}", m.files.len(), merged.header.spp, merged.header.seeds);
     Ok(())

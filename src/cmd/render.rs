@@ -1,6 +1,7 @@
 //! `omis render`: one image to EXR (with AOV layers) and PNG.
 
 use super::common::{load_scene, EnvArgs, GpuOptions, Progress, TechniqueArgs};
+use crate::accum::{AccumHeader, AccumWriter};
 use crate::gpu::Pipelines;
 use crate::output::{write_exr_layers, write_png};
 use crate::render::Renderer;
@@ -8,7 +9,6 @@ use crate::settings::{Method, Settings};
 use anyhow::{bail, Result};
 use clap::{Args, Parser};
 use std::path::PathBuf;
-use std::time::Instant;
 
 #[derive(Args, Debug, Clone)]
 pub struct RenderArgs {
@@ -100,34 +100,37 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     let pass = Pipelines::new(&gpu)?;
     let renderer = Renderer::new(&gpu, &pass, &scene)?;
     let mut progress = Progress::new("render");
-    let tiles = renderer.tiles(&settings, a.tile)?;
-    if tiles.len() > 1 {
-        if settings.aov || a.accumulators.is_some() {
-            bail!(
-                "a {width}x{height} render needs {} tiles here; --aov and --accumulators are not tiled yet (use a smaller image or fewer techniques)",
-                tiles.len()
-            );
-        }
-        progress.set_label(&format!("render ({} tiles)", tiles.len()));
-        let (img, secs) = renderer.render_tiled(&settings, a.tile, &mut |d, t| progress.update(d, t))?;
-        write_exr_layers(&img, &[], &a.out)?;
-        write_png(&img, &a.png)?;
-        let samples = width as f64 * height as f64 * settings.spp as f64;
-        outln!("spp={} seconds={:.3} msamples_per_s={:.2} tiles={}", settings.spp, secs, samples / secs / 1e6, tiles.len());
-        return Ok(());
+    let tiles = renderer.tiles(&settings, a.tile)?.len();
+    if tiles > 1 {
+        progress.set_label(&format!("render ({tiles} tiles)"));
     }
-    let mut run = renderer.start(&settings)?;
-    let t0 = Instant::now();
-    run.finish(&mut |d, t| progress.update(d, t))?;
-    let img = run.image()?;
-    let secs = t0.elapsed().as_secs_f64();
-    let layers = if settings.aov { run.aov_layers()? } else { Vec::new() };
+    // The image and the AOV layers are the only full-size arrays: each
+    // tile's layers go into their place, its sums straight to the file.
+    let px = width as usize * height as usize;
+    let mut layers: Vec<(String, Vec<f32>)> = Vec::new();
+    let set = settings.technique_set()?;
+    let mut acc = a.accumulators.as_deref().map(|p| AccumWriter::create(p, &AccumHeader::new(&scene, &settings, &set))).transpose()?;
+    let (img, secs) = renderer.render_tiles(&settings, a.tile, &mut |d, t| progress.update(d, t), &mut |tile, job| {
+        if settings.aov {
+            for (k, (name, v)) in job.aov_layers()?.into_iter().enumerate() {
+                if k == layers.len() {
+                    layers.push((name, vec![0.0; px]));
+                }
+                tile.blit(&mut layers[k].1, width, &v);
+            }
+        }
+        if let Some(w) = &mut acc {
+            w.write_rect(tile.x, tile.y, tile.width, &job.accumulators()?.data)?;
+        }
+        Ok(())
+    })?;
     write_exr_layers(&img, &layers, &a.out)?;
-    if let Some(p) = &a.accumulators {
-        run.accumulators()?.write(p)?;
+    if let Some(w) = acc {
+        w.finish()?;
     }
     write_png(&img, &a.png)?;
     let samples = width as f64 * height as f64 * settings.spp as f64;
-    outln!("spp={} seconds={:.3} msamples_per_s={:.2}", settings.spp, secs, samples / secs / 1e6);
+    let tiled = if tiles > 1 { format!(" tiles={tiles}") } else { String::new() };
+    outln!("spp={} seconds={:.3} msamples_per_s={:.2}{tiled}", settings.spp, secs, samples / secs / 1e6);
     Ok(())
 }

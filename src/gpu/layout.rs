@@ -3,18 +3,19 @@
 //!
 //! sums, per pixel: [0..3) estimate sum RGB (heuristics: Le + weighted
 //! contributions; optimal: Le; progressive: Le + Eq. 16 terms), [3] camera
-//! samples M; optimal estimators add Σ f S (3), Σ W (N), A as the packed upper
-//! triangle (N(N+1)/2, row-major) and b (3N, RGB per technique).
+//! samples M; optimal estimators add A as the packed upper triangle
+//! (N(N+1)/2, row-major) and b (3N, RGB per technique). Σ W and Σ f S of
+//! Eq. 16 are not stored: every record's weights have Σ_k n_k W_k =
+//! S Σ_k n_k p_k = 1, so Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j
+//! (`optimal_sums`; the solve pass forms them the same way).
 //! solved, per pixel: [F.rgb, cond, α (3N)].
 
 use crate::settings::Estimator;
 
 /// sums: camera samples M of the pixel (after the estimate's RGB).
 pub const SUM_COUNT: usize = 3;
-/// sums: Σ f S (RGB).
-pub const SUM_FS: usize = 4;
-/// sums: Σ W (N).
-pub const SUM_W: usize = 7;
+/// sums: offset of A (the packed upper triangle), after M.
+pub const SUM_A: usize = 4;
 /// solved: the condition estimate (after F's RGB).
 pub const SOLVED_COND: usize = 3;
 
@@ -44,7 +45,7 @@ pub fn sums_stride_aov(e: Estimator, n: usize, aov: bool) -> usize {
 
 /// Offset of the AOV sums.
 pub fn aov_base(n: usize) -> usize {
-    SUM_W + n + n * (n + 1) / 2 + 3 * n
+    SUM_A + n * (n + 1) / 2 + 3 * n
 }
 
 /// Offset of technique i's own image (RGB).
@@ -60,51 +61,35 @@ pub fn weight_stats_index(n: usize, i: usize) -> usize {
 /// Offset of A_jk (j ≤ k) within a pixel.
 pub fn a_index(n: usize, j: usize, k: usize) -> usize {
     let (j, k) = if j <= k { (j, k) } else { (k, j) };
-    SUM_W + n + j * n - j * (j + 1) / 2 + k
+    SUM_A + j * n - j * (j + 1) / 2 + k
 }
 
 /// Offset of b_k (RGB) within a pixel.
 pub fn b_index(n: usize, k: usize) -> usize {
-    SUM_W + n + n * (n + 1) / 2 + 3 * k
+    SUM_A + n * (n + 1) / 2 + 3 * k
 }
 
-/// The optimal-MIS sums of one pixel's values (`pixel` starts at the pixel).
-pub fn optimal_sums(pixel: &[f64], n: usize) -> crate::mis::optimal::OptimalSums {
+/// The optimal-MIS sums of one pixel's values (`pixel` starts at the
+/// pixel; `counts`: n_k), with Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j
+/// formed in f64 (sums of non-negative terms: no cancellation).
+pub fn optimal_sums(pixel: &[f64], counts: &[f64]) -> crate::mis::optimal::OptimalSums {
     use glam::DVec3;
     let s = pixel;
+    let n = counts.len();
     let mut o = crate::mis::optimal::OptimalSums::new(n);
-    o.count = s[3];
-    o.sum_fs = DVec3::new(s[SUM_FS], s[SUM_FS + 1], s[SUM_FS + 2]);
+    o.count = s[SUM_COUNT];
     for j in 0..n {
-        o.sum_w[j] = s[SUM_W + j];
         let b = b_index(n, j);
         o.b[j] = DVec3::new(s[b], s[b + 1], s[b + 2]);
         for k in 0..n {
             o.a[j][k] = s[a_index(n, j, k)];
         }
     }
-    o
-}
-
-/// Σ f S and Σ W of every pixel of `sums` (`stride` floats each), formed
-/// from its A and b: every record's weights have Σ_k n_k W_k = 1, so
-/// Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j (`counts`: n_k). The sample
-/// pass leaves these slots at 0 and the solve pass forms them the same way.
-pub fn fill_derived(sums: &mut [f32], stride: usize, counts: &[f64]) {
-    let n = counts.len();
-    for s in sums.chunks_exact_mut(stride) {
-        let mut fs = [0.0f64; 3];
-        for j in 0..n {
-            let b = b_index(n, j);
-            for c in 0..3 {
-                fs[c] += counts[j] * s[b + c] as f64;
-            }
-            s[SUM_W + j] = (0..n).map(|k| counts[k] * s[a_index(n, j, k)] as f64).sum::<f64>() as f32;
-        }
-        for c in 0..3 {
-            s[SUM_FS + c] = fs[c] as f32;
-        }
+    for j in 0..n {
+        o.sum_w[j] = (0..n).map(|k| counts[k] * o.a[j][k]).sum();
+        o.sum_fs += counts[j] * o.b[j];
     }
+    o
 }
 
 /// Floats per pixel in the solved buffer.
@@ -122,7 +107,7 @@ mod tests {
         let counts = [1.0, 3.0];
         let n = counts.len();
         let stride = sums_stride(Estimator::Optimal, n);
-        let mut sums = vec![0.0f32; 2 * stride];
+        let mut sums = vec![0.0f64; 2 * stride];
         let (mut want_w, mut want_fs) = (vec![[0.0f64; 2]; 2], vec![[0.0f64; 3]; 2]);
         for (px, recs) in [[(0.3, 1.0), (0.9, 0.5)], [(0.1, 2.0), (1.0, 0.0)]].iter().enumerate() {
             let s = &mut sums[px * stride..(px + 1) * stride];
@@ -131,10 +116,10 @@ mod tests {
                 let w = [w0, (1.0 - w0) / 3.0];
                 for j in 0..n {
                     for k in j..n {
-                        s[a_index(n, j, k)] += (w[j] * w[k]) as f32;
+                        s[a_index(n, j, k)] += w[j] * w[k];
                     }
                     for c in 0..3 {
-                        s[b_index(n, j) + c] += (f * (c + 1) as f64 * w[j]) as f32;
+                        s[b_index(n, j) + c] += f * (c + 1) as f64 * w[j];
                     }
                     want_w[px][j] += w[j];
                 }
@@ -143,14 +128,13 @@ mod tests {
                 }
             }
         }
-        fill_derived(&mut sums, stride, &counts);
         for px in 0..2 {
-            let o = optimal_sums(&sums[px * stride..].iter().map(|&v| v as f64).collect::<Vec<_>>(), n);
+            let o = optimal_sums(&sums[px * stride..], &counts);
             for j in 0..n {
-                assert!((o.sum_w[j] - want_w[px][j]).abs() < 1e-6, "pixel {px} W_{j}: {} vs {}", o.sum_w[j], want_w[px][j]);
+                assert!((o.sum_w[j] - want_w[px][j]).abs() < 1e-12, "pixel {px} W_{j}: {} vs {}", o.sum_w[j], want_w[px][j]);
             }
             for c in 0..3 {
-                assert!((o.sum_fs[c] - want_fs[px][c]).abs() < 1e-5, "pixel {px} fS[{c}]: {} vs {}", o.sum_fs[c], want_fs[px][c]);
+                assert!((o.sum_fs[c] - want_fs[px][c]).abs() < 1e-12, "pixel {px} fS[{c}]: {} vs {}", o.sum_fs[c], want_fs[px][c]);
             }
         }
     }
@@ -170,9 +154,8 @@ mod tests {
                     assert!(!seen[b_index(n, j) + c]);
                     seen[b_index(n, j) + c] = true;
                 }
-                seen[SUM_W + j] = true;
             }
-            assert!(seen[SUM_W..].iter().all(|&s| s), "n = {n}");
+            assert!(seen[SUM_A..].iter().all(|&s| s), "n = {n}");
         }
     }
 }

@@ -61,11 +61,8 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
 
 /// The sums layout's fixed offsets (`gpu::layout`), shared by both passes.
 fn layout_constants() -> Vec<(&'static str, String, &'static str)> {
-    use super::layout::{SOLVED_COND, SUM_COUNT, SUM_FS, SUM_W};
-    [("SUM_COUNT", SUM_COUNT), ("SUM_FS", SUM_FS), ("SUM_W", SUM_W), ("SOLVED_COND", SOLVED_COND)]
-        .into_iter()
-        .map(|(n, v)| (n, format!("{v}u"), "u32"))
-        .collect()
+    use super::layout::{SOLVED_COND, SUM_A, SUM_COUNT};
+    [("SUM_COUNT", SUM_COUNT), ("SUM_A", SUM_A), ("SOLVED_COND", SOLVED_COND)].into_iter().map(|(n, v)| (n, format!("{v}u"), "u32")).collect()
 }
 
 /// The solve's constants in its float type `real` (f32, or f64 with SHADER_F64).

@@ -137,10 +137,9 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Pro
             samples: o.reference_samples.clone(),
             ..Settings::new(o.width, o.height, half, Method::Balance)
         };
-        let mut p = r.start(&s)?;
+        // In tiles when the image's sums do not fit the device in one piece.
         progress.set_label(&format!("reference {}/{}", k + 1, 2));
-        p.finish(&mut |d, t| progress.update(d, t))?;
-        halves.push(p.image()?);
+        halves.push(r.render(&s, &mut |d, t| progress.update(d, t))?.0);
     }
     let pixels: Vec<[f32; 3]> = halves[0].pixels.iter().zip(&halves[1].pixels).map(|(a, b)| std::array::from_fn(|c| 0.5 * (a[c] + b[c]))).collect();
     // E|A − B|² = 2σ²/half → MSE of the mean ≈ σ²/(2·half) = |A − B|²/4.
@@ -163,13 +162,23 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
         bail!("--spp must be at least 1");
     }
     std::fs::create_dir_all(&o.out).with_context(|| format!("cannot create {}", o.out.display()))?;
-    for m in &o.methods {
-        Settings { samples: m.samples.clone(), update_step: m.update_step, ..Settings::new(o.width, o.height, 1, m.method) }
-            .validate()
-            .with_context(|| format!("method {}", m.label))?;
-    }
     let pl = Pipelines::new(gpu)?;
     let r = Renderer::new(gpu, &pl, scene)?;
+    for m in &o.methods {
+        let s = Settings { samples: m.samples.clone(), update_step: m.update_step, ..Settings::new(o.width, o.height, 1, m.method) };
+        s.validate().with_context(|| format!("method {}", m.label))?;
+        // Error curves need one image per time step: a method runs untiled.
+        let tiles = r.tiles(&s, None)?.len();
+        if tiles > 1 {
+            let (fw, fh) = crate::render::largest_untiled(&s, r.buffer_limit())?;
+            bail!(
+                "method {}: a {}x{} image needs {tiles} tiles on this device, and compare runs each method in one piece (its error curve needs every step's image); use at most {fw}x{fh}",
+                m.label,
+                o.width,
+                o.height
+            );
+        }
+    }
     let mut progress = Progress::new("reference");
     let reference = reference(&o, scene, &r, &mut progress)?;
     let mut rows = Vec::new();

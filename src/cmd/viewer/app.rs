@@ -3,7 +3,7 @@
 use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
 use super::options::ViewArgs;
 use crate::cmd::common::{load_scene, GpuOptions};
-use crate::gpu::layout::{solved_alpha_index, solved_stride, sums_stride_aov, SOLVED_COND, SUM_COUNT, SUM_FS};
+use crate::gpu::layout::{b_index, solved_alpha_index, solved_stride, sums_stride_aov, SOLVED_COND, SUM_COUNT};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::output::{write_exr, write_png};
@@ -133,8 +133,11 @@ pub struct App {
     renderer: &'static Renderer<'static>,
     scene: &'static Scene,
     args: ViewArgs,
+    /// The render's size: `requested`, or the largest of its aspect whose
+    /// per-pixel buffers fit the device in one piece (shown scaled up).
     width: u32,
     height: u32,
+    requested: (u32, u32),
     method: Method,
     update_step: u32,
     samples: Vec<(Technique, u32)>,
@@ -198,6 +201,7 @@ impl App {
             scene,
             width: s.width,
             height: s.height,
+            requested: (s.width, s.height),
             method: s.method,
             update_step: args.update_step,
             samples: s.samples,
@@ -260,6 +264,12 @@ impl App {
         self.variance = BatchVariance::default();
         self.refreshed_spp = 0;
         self.dirty = true;
+        // The method and techniques set the bytes per pixel: a size that does
+        // not fit renders smaller (the viewer shows one job's buffers).
+        (self.width, self.height) = self.requested;
+        if let Ok(fit) = crate::render::largest_untiled(&self.settings(), self.renderer.buffer_limit()) {
+            (self.width, self.height) = fit;
+        }
         let s = self.settings();
         let started = s.validate().and_then(|_| {
             let mut p = self.renderer.start(&s)?;
@@ -349,7 +359,7 @@ impl App {
         let optimal = run.estimator != Estimator::Heuristic;
         let img = run.image()?;
         if let (Some(r), Some(c)) = (&self.reference, self.curves.last_mut()) {
-            if !self.orbit.moved() && run.spp_done > 0 {
+            if !self.orbit.moved() && run.spp_done > 0 && (img.width, img.height) == (r.width, r.height) {
                 let e = crate::cmd::compare::metrics::errors(&img, r);
                 c.points.push([run.wall_seconds, e.relmse]);
             }
@@ -406,14 +416,19 @@ impl App {
                 let e = run.estimator;
                 let st = sums_stride_aov(e, self.samples.len(), run.settings.aov);
                 let s = run.sums()?;
+                let counts = run.set.counts();
+                let n = counts.len();
                 // Direct optimal: the per-sample estimate is not summed; use the
-                // balance estimate Le + Σ f S of the same samples.
+                // balance estimate Le + Σ f S (= Σ_j n_j b_j) of the same samples.
                 let sum: Vec<f64> = (0..px)
                     .map(|p| {
                         let q = &s[p * st..];
                         let mut l = luminance_f64(glam::DVec3::new(q[0] as f64, q[1] as f64, q[2] as f64));
                         if e == Estimator::Optimal {
-                            l += luminance_f64(glam::DVec3::new(q[SUM_FS] as f64, q[SUM_FS + 1] as f64, q[SUM_FS + 2] as f64));
+                            for (j, nj) in counts.iter().enumerate() {
+                                let b = b_index(n, j);
+                                l += nj * luminance_f64(glam::DVec3::new(q[b] as f64, q[b + 1] as f64, q[b + 2] as f64));
+                            }
                         }
                         l
                     })
@@ -611,17 +626,27 @@ impl App {
         }
     }
 
+    /// The render's size, and the requested one when the device made it smaller.
+    fn size_label(&self) -> String {
+        let (w, h) = self.requested;
+        if (self.width, self.height) == (w, h) {
+            format!("{w}x{h}")
+        } else {
+            let note = if self.reference.is_some() { "; no error curve" } else { "" };
+            format!("{}x{} (of {w}x{h}: the device binds at most {} MiB{note})", self.width, self.height, self.renderer.buffer_limit() >> 20)
+        }
+    }
+
     fn status(&self) -> String {
         let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
         let band = self.run.as_ref().map(|r| r.wall_seconds).unwrap_or(0.0);
         format!(
-            "{} spp · {:.2} Msamples/s · {:.1} s rendering ({:.1} s since start) · {}x{} · {} · adapter {} ({:?})",
+            "{} spp · {:.2} Msamples/s · {:.1} s rendering ({:.1} s since start) · {} · {} · adapter {} ({:?})",
             spp,
             self.samples_per_s / 1e6,
             band,
             self.started.elapsed().as_secs_f64(),
-            self.width,
-            self.height,
+            self.size_label(),
             self.method_label(),
             self.gpu.info.name,
             self.gpu.info.backend
