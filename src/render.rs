@@ -12,6 +12,7 @@ use crate::gpu::{
 };
 use crate::mis::selection::LightSelection;
 use crate::mis::TechniqueSet;
+use crate::reference::training::{train_default, TrainingStats};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
 use crate::util::image::Image;
@@ -107,6 +108,8 @@ pub struct Renderer<'a> {
     pub scene: &'a Scene,
     /// The light-selection distributions the light techniques draw from.
     pub selection: LightSelection,
+    /// What training `selection` took.
+    pub training: TrainingStats,
     pub buffers: SceneBuffers,
     pub pipelines: &'a Pipelines,
     /// Staging buffers of readbacks, one per size read, reused by later reads
@@ -115,24 +118,55 @@ pub struct Renderer<'a> {
 }
 
 impl<'a> Renderer<'a> {
-    /// The renderer of `scene` with its trained light selection.
+    /// The renderer of `scene` with its light selection trained from the
+    /// camera (`reference::training::train_default`).
     pub fn new(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene) -> Result<Renderer<'a>> {
-        Self::with_selection(gpu, pipelines, scene, LightSelection::train(scene))
+        Self::with_tuning(gpu, pipelines, scene, &gpu.tuning)
     }
 
+    /// The renderer of `settings`' renders of `scene`: trained from the
+    /// camera when a technique uses the trained selection, else untrained
+    /// (no training time).
+    pub fn for_settings(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, settings: &Settings) -> Result<Renderer<'a>> {
+        if settings.technique_set()?.uses_trained_selection() {
+            Self::new(gpu, pipelines, scene)
+        } else {
+            Self::with_selection(gpu, pipelines, scene, LightSelection::untrained(scene))
+        }
+    }
+
+    /// The renderer of `scene` with a given selection (no training).
     pub fn with_selection(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, selection: LightSelection) -> Result<Renderer<'a>> {
-        Self::build(gpu, pipelines, scene, selection, &gpu.tuning)
+        Self::build(gpu, pipelines, scene, selection, TrainingStats::default(), &gpu.tuning)
     }
 
     /// The renderer of `scene` with other overrides of its scene memory and
     /// tracing than the context's (`--tracing`, tests).
     pub fn with_tuning(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, tuning: &plan::Tuning) -> Result<Renderer<'a>> {
-        Self::build(gpu, pipelines, scene, LightSelection::train(scene), tuning)
+        let (selection, training) = train_default(scene);
+        Self::build(gpu, pipelines, scene, selection, training, tuning)
     }
 
-    fn build(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, selection: LightSelection, tuning: &plan::Tuning) -> Result<Renderer<'a>> {
+    fn build(
+        gpu: &'a GpuContext,
+        pipelines: &'a Pipelines,
+        scene: &'a Scene,
+        selection: LightSelection,
+        training: TrainingStats,
+        tuning: &plan::Tuning,
+    ) -> Result<Renderer<'a>> {
         let buffers = SceneBuffers::with_tuning(gpu, scene, &selection, tuning)?;
-        Ok(Renderer { gpu, scene, selection, buffers, pipelines, staging: Default::default() })
+        Ok(Renderer { gpu, scene, selection, training, buffers, pipelines, staging: Default::default() })
+    }
+
+    /// Seconds the light-selection training took (0 for a given selection):
+    /// part of the render time of methods that use a trained technique.
+    pub fn training_seconds(&self, settings: &Settings) -> f64 {
+        if settings.technique_set().is_ok_and(|set| set.uses_trained_selection()) {
+            self.training.seconds
+        } else {
+            0.0
+        }
     }
 
     fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {

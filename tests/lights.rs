@@ -252,3 +252,68 @@ fn optimal_is_never_worse_than_any_technique_of_its_allocation() {
         assert!(optimal <= 1.1 * single, "optimal {optimal} vs {} alone {single}", t.name());
     }
 }
+
+/// The camera-trained selection: every cell's distribution sums to 1 and
+/// keeps the floor on every emitter; the grid spans what the camera sees
+/// (inside the scene); training is a function of the scene alone.
+#[test]
+fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
+    use omis::reference::training::{train_default, training_size, CameraTraining, FLOOR};
+    let scene = Scene::many_lights();
+    let ne = scene.emitters.len();
+    let (a, stats) = train_default(&scene);
+    let (b, _) = train_default(&scene);
+    let (tw, th) = training_size(&scene, CameraTraining::for_scene(&scene).points);
+    assert_eq!(stats.camera_rays, (tw * th) as usize);
+    assert!(stats.points > stats.camera_rays / 2 && stats.points <= stats.camera_rays, "{stats:?}");
+    assert_eq!(stats.shadow_rays, stats.points * ne);
+    assert_eq!(a.grid, b.grid);
+    let bounds = scene.bounds();
+    assert!(a.grid.min.cmpge(bounds.min - 1e-2).all(), "grid {:?} outside the scene {:?}", a.grid, bounds);
+    for (c, (x, y)) in a.dists.iter().zip(&b.dists).enumerate() {
+        assert_eq!(x.pmf, y.pmf, "distribution {c} differs between two trainings");
+    }
+    let mut adapted = 0;
+    for c in 0..a.grid.cells() {
+        let t = &a.dists[a.trained(c)].pmf;
+        assert!((t.iter().sum::<f32>() - 1.0).abs() < 1e-4, "cell {c}: Σ p = {}", t.iter().sum::<f32>());
+        assert!(t.iter().all(|&p| p as f64 >= 0.999 * FLOOR / ne as f64), "cell {c}: an emitter below the floor: {t:?}");
+        adapted += (t.iter().fold(0.0f32, |m, &p| m.max(p)) > 0.3) as usize;
+    }
+    assert!(adapted > 0, "no cell prefers an emitter");
+}
+
+/// Training from what the camera sees (with the BSDF and visibility) beats
+/// training on area-uniform surface points on the corridor: light-trained
+/// alone has clearly lower clamped MSE at equal spp over three seeds
+/// (measured 1.8× at 192×128; asserted ≥ 1.25× at 48×32).
+#[test]
+fn camera_training_beats_area_training_on_the_corridor() {
+    let g = gpu();
+    let scene = Scene::many_lights();
+    let (w, h) = (48, 32);
+    let reference_renderer = Renderer::with_selection(&g.ctx, &g.pass, &scene, LightSelection::untrained(&scene)).unwrap();
+    let rs = Settings {
+        seed: 900,
+        samples: vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Power), 1), (Technique::Light(Selection::Uniform), 1)],
+        ..Settings::new(w, h, 4096, Method::Power)
+    };
+    let (reference, _) = reference_renderer.render(&rs, &mut |_, _| {}).unwrap();
+    let mse = |r: &Renderer| {
+        let mut e = 0.0;
+        for seed in 0..3 {
+            let s = Settings { seed: 910 + seed, ..Settings::new(w, h, 64, Method::Single(Technique::Light(Selection::Trained))) };
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            for (p, q) in img.pixels.iter().zip(&reference.pixels) {
+                for c in 0..3 {
+                    e += ((p[c] as f64).min(1.0) - (q[c] as f64).min(1.0)).powi(2);
+                }
+            }
+        }
+        e
+    };
+    let camera = mse(&Renderer::new(&g.ctx, &g.pass, &scene).unwrap());
+    let area = mse(&Renderer::with_selection(&g.ctx, &g.pass, &scene, LightSelection::train(&scene)).unwrap());
+    println!("clamped MSE sums: area training {area:.4e}, camera training {camera:.4e} ({:.2}×)", area / camera);
+    assert!(area > 1.25 * camera, "clamped MSE: area training {area:.4e}, camera training {camera:.4e} ({:.2}×)", area / camera);
+}

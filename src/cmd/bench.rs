@@ -95,7 +95,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
             let t0 = std::time::Instant::now();
             p.finish(&mut |_, _| {})?;
             p.image()?;
-            let secs = t0.elapsed().as_secs_f64();
+            let secs = t0.elapsed().as_secs_f64() + r.training_seconds(&s);
             let solve_ms = if m.estimator() != crate::settings::Estimator::Heuristic { Some(p.time_solve()? * 1e3) } else { None };
             let gpu_ms = p.timed_passes(1)?;
             let samples = a.size as f64 * a.size as f64 * a.spp as f64;

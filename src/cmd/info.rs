@@ -4,6 +4,7 @@ use super::common::{load_scene, mib, EnvArgs, GpuOptions, TechniqueArgs};
 use crate::gpu::plan;
 use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
 use crate::mis::selection::LightSelection;
+use crate::reference::training::{train_default, training_size, CameraTraining};
 use crate::render::Renderer;
 use crate::settings::{Estimator, Method, Settings};
 use anyhow::Result;
@@ -40,7 +41,7 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov };
     settings.validate()?;
     let set = settings.technique_set()?;
-    let selection = LightSelection::train(&scene);
+    let (selection, training) = if set.uses_trained_selection() { train_default(&scene) } else { (LightSelection::untrained(&scene), Default::default()) };
     let b = &scene.bvh;
     outln!("scene: {} ({:016x})", scene.name, scene.content_hash());
     outln!("  triangles: {}, materials: {}, textures: {}", scene.triangles.len(), scene.materials.len(), scene.textures.len());
@@ -53,6 +54,16 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         selection.grid.dims,
         selection.dists.len()
     );
+    if training.camera_rays > 0 {
+        let (tw, th) = training_size(&scene, CameraTraining::for_scene(&scene).points);
+        outln!(
+            "  training: {} camera rays ({tw}x{th}, one per pixel), {} shading points, {} shadow rays (one per emitter per point), {:.3} s",
+            training.camera_rays,
+            training.points,
+            training.shadow_rays,
+            training.seconds
+        );
+    }
     match &scene.environment {
         Some(e) => outln!(
             "  environment: {}x{} texels, mean radiance {:.4}, rotation {:.1}°",

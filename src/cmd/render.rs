@@ -98,7 +98,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     }
     let gpu = g.open()?;
     let pass = Pipelines::new(&gpu)?;
-    let renderer = Renderer::new(&gpu, &pass, &scene)?;
+    let renderer = Renderer::for_settings(&gpu, &pass, &scene, &settings)?;
     let mut progress = Progress::new("render");
     let tiles = renderer.tiles(&settings, a.tile)?.len();
     if tiles > 1 {
@@ -124,6 +124,8 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         }
         Ok(())
     })?;
+    // The selection's training is part of the render.
+    let secs = secs + renderer.training_seconds(&settings);
     write_exr_layers(&img, &layers, &a.out)?;
     if let Some(w) = acc {
         w.finish()?;

@@ -179,6 +179,10 @@ impl TechniqueSet {
     pub fn counts(&self) -> Vec<f64> {
         self.techniques.iter().map(|t| t.1 as f64).collect()
     }
+    /// A technique selects emitters by the trained (or NoMax) distributions.
+    pub fn uses_trained_selection(&self) -> bool {
+        self.techniques.iter().any(|(t, _)| matches!(t.light(), Some((Selection::Trained | Selection::NoMax, _))))
+    }
 }
 
 /// One technique sample as the estimators see it.

@@ -2,16 +2,17 @@
 //! spatially varying *trained* distribution on a voxel grid, plus its NoMax
 //! variant (Kondapaneni et al. 2019, Applications I and II).
 //!
-//! Training (what omis chose): like pbrt-v3's spatial light distribution, but
-//! with visibility. Points are drawn uniformly by area on the scene's
-//! surfaces and binned into the grid's cells; at every point each emitter's
-//! contribution Le |cos θ_s| cos θ_l / d² · V / p_area is estimated from a
-//! few light samples with shadow rays. A cell's trained distribution is the
-//! mean contribution per emitter, mixed with `FLOOR` of the uniform
-//! distribution so that no emitter (visible or not) gets probability 0; cells
-//! without training points use the power distribution. NoMax is the cell's
-//! trained distribution with its strongest emitter removed (empty when the
-//! scene has one emitter: its samples then fail).
+//! `from_points` builds the grid's distributions from training points
+//! (each a cell and every emitter's estimated contribution there); renders
+//! train from the camera (`reference::training`). `train` is the older
+//! training on area-uniform surface points, kept for comparison: points are
+//! drawn uniformly by area on the scene's surfaces; at every point each
+//! emitter's contribution Le |cos θ_s| cos θ_l / d² · V / p_area is
+//! estimated from a few light samples with shadow rays, mixed with `FLOOR`
+//! of the uniform distribution; cells without training points use the power
+//! distribution. NoMax is the cell's trained distribution with its strongest
+//! emitter removed (empty when the scene has one emitter: its samples then
+//! fail).
 
 use super::Selection;
 use crate::scene::Scene;
@@ -21,7 +22,7 @@ use crate::util::rng::rand;
 use crate::util::sampling::{uniform_triangle, AliasTable};
 use glam::{DVec3, Vec3};
 
-/// Fraction of the uniform distribution mixed into every trained cell.
+/// Fraction of the uniform distribution mixed into every cell by `train`.
 pub const FLOOR: f64 = 0.05;
 /// Cells along the scene's longest axis.
 pub const GRID_LONGEST: u32 = 8;
@@ -40,11 +41,16 @@ pub struct Grid {
 
 impl Grid {
     pub fn over(b: &Aabb) -> Grid {
+        Grid::over_with(b, GRID_LONGEST)
+    }
+    /// The grid over `b` with `longest` cells along its longest axis.
+    pub fn over_with(b: &Aabb, longest_cells: u32) -> Grid {
+        let longest_cells = longest_cells.max(1);
         let e = b.extent().max(Vec3::splat(1e-6));
         let pad = e * 1e-3;
         let (min, e) = (b.min - pad, e + 2.0 * pad);
         let longest = e.max_element();
-        let dims = [0, 1, 2].map(|k| ((e[k] / longest * GRID_LONGEST as f32).ceil() as u32).clamp(1, GRID_LONGEST));
+        let dims = [0, 1, 2].map(|k| ((e[k] / longest * longest_cells as f32).ceil() as u32).clamp(1, longest_cells));
         let inv_cell = Vec3::new(dims[0] as f32 / e.x, dims[1] as f32 / e.y, dims[2] as f32 / e.z);
         Grid { min, inv_cell, dims }
     }
@@ -110,14 +116,11 @@ impl LightSelection {
             return LightSelection::untrained(scene);
         }
         let grid = Grid::over(&scene.bounds());
-        let cells = grid.cells();
         let points = (TRAINING_RAYS / (ne * SAMPLES_PER_EMITTER)).clamp(256, 16384);
         // Surface points uniformly by area.
         let areas: Vec<f64> = scene.triangles.iter().map(|t| t.area() as f64).collect();
         let by_area = AliasTable::new(&areas);
         let eps = ray_epsilon(&scene.bounds());
-        let mut sums = vec![0.0f64; cells * ne];
-        let mut hits = vec![0u32; cells];
         let work: Vec<(usize, Vec<f64>)> = {
             let chunk = points.div_ceil(2);
             std::thread::scope(|s| {
@@ -132,7 +135,20 @@ impl LightSelection {
                 handles.into_iter().flat_map(|h| h.join().expect("training thread")).collect()
             })
         };
-        for (cell, c) in work {
+        LightSelection::from_points(scene, grid, work.into_iter(), FLOOR, Fallback::Power)
+    }
+
+    /// The selection of per-cell sums of training contributions: each
+    /// point gives its cell and every emitter's contribution there. A
+    /// cell's distribution is its mean contribution per emitter mixed with
+    /// `floor` of the uniform distribution; a cell without points (or
+    /// without light) uses `empty`.
+    pub fn from_points(scene: &Scene, grid: Grid, points: impl Iterator<Item = (usize, Vec<f64>)>, floor: f64, empty: Fallback) -> LightSelection {
+        let ne = scene.emitters.len();
+        let cells = grid.cells();
+        let mut sums = vec![0.0f64; cells * ne];
+        let mut hits = vec![0u32; cells];
+        for (cell, c) in points {
             hits[cell] += 1;
             for e in 0..ne {
                 sums[cell * ne + e] += c[e];
@@ -140,23 +156,34 @@ impl LightSelection {
         }
         let power: Vec<f64> = scene.emitters.list.iter().map(|e| e.power).collect();
         let p_power = AliasTable::new(&power);
+        let p_uniform = AliasTable::new(&vec![1.0; ne]);
         let mut trained = Vec::with_capacity(cells);
         for c in 0..cells {
             let w = &sums[c * ne..(c + 1) * ne];
             let total: f64 = w.iter().sum();
             if hits[c] == 0 || total <= 0.0 {
-                trained.push(p_power.clone());
+                trained.push(match empty {
+                    Fallback::Power => p_power.clone(),
+                    Fallback::Uniform => p_uniform.clone(),
+                });
                 continue;
             }
-            let mixed: Vec<f64> = w.iter().map(|x| (1.0 - FLOOR) * x / total + FLOOR / ne as f64).collect();
+            let mixed: Vec<f64> = w.iter().map(|x| (1.0 - floor) * x / total + floor / ne as f64).collect();
             trained.push(AliasTable::new(&mixed));
         }
-        let mut dists = vec![p_power, AliasTable::new(&vec![1.0; ne])];
+        let mut dists = vec![p_power, p_uniform];
         let nomaxes: Vec<AliasTable> = trained.iter().map(nomax).collect();
         dists.extend(trained);
         dists.extend(nomaxes);
         LightSelection { grid, dists }
     }
+}
+
+/// The distribution of a trained cell that no training point reached.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Fallback {
+    Power,
+    Uniform,
 }
 
 /// The distribution without its most probable outcome.

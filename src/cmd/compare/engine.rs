@@ -218,7 +218,8 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
                     solve = solve.max(p.solve_seconds()?);
                 }
                 let sampling = if p.pass_seconds > 0.0 { p.pass_seconds } else { p.wall_seconds };
-                seconds = sampling + solve;
+                // Methods with a trained technique pay the selection's training.
+                seconds = sampling + solve + r.training_seconds(&p.settings);
                 iteration += 1;
                 // solve_seconds just solved: read its result, do not solve again.
                 let img = p.image_with(p.estimator != Estimator::Optimal)?;

@@ -1,0 +1,167 @@
+//! Light-selection training from what the camera sees (the paper's
+//! "selection according to estimated light contribution, shading point
+//! dependent").
+//!
+//! A pre-pass traces one camera ray per pixel of a training image (the
+//! scene camera's aspect, `CameraTraining::points` pixels) through the
+//! render's camera model. At every surface it finds, each emitter gets one
+//! light sample (a point by the emitter's area table) with a shadow ray:
+//! the luminance of f(wo, wi) · cos θ_i · Le · cos θ_l / d² / p_area, the
+//! BSDF, both cosines, visibility and the emitter's radiance included. The
+//! contributions summed per grid cell are the cells' distributions
+//! (`LightSelection::from_points`, with a floor of the uniform distribution
+//! so every emitter keeps a non-zero probability). The random numbers have
+//! a fixed key: the tables are a function of the scene alone, so renders of
+//! any seed share them (and merge).
+
+use crate::mis::selection::{Fallback, Grid, LightSelection};
+use crate::reference::shading::{camera_ray, first_hit, FirstHit};
+use crate::scene::Scene;
+use crate::util::color::luminance_f64;
+use crate::util::geometry::ray_epsilon;
+use crate::util::rng::rand;
+use crate::util::sampling::uniform_triangle;
+use glam::{DVec2, DVec3};
+use std::time::Instant;
+
+/// The random-number key of training (no render uses it).
+const TRAINING_KEY: u32 = 0x7ca3_e1a5;
+
+/// How the camera pre-pass trains.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraTraining {
+    /// Camera rays (one per pixel of the training image).
+    pub points: usize,
+    /// Fraction of the uniform distribution in every trained cell.
+    pub floor: f64,
+    /// Cells along the longest axis of the grid.
+    pub grid_cells: u32,
+    /// The grid spans the training points' bounds (else the scene's).
+    pub visible_bounds: bool,
+    /// What a cell no training point reached uses.
+    pub empty: Fallback,
+}
+
+/// The default floor: 1 % of the uniform distribution in every cell
+/// (docs/performance.md, "Trained selection from the camera": 5 % was
+/// noisier on the corridor, no better on the staircase).
+pub const FLOOR: f64 = 0.01;
+/// The default grid: 16 cells along the longest axis of the points' bounds.
+pub const GRID_CELLS: u32 = 16;
+
+/// Shadow rays the default budget allows (camera rays × emitters).
+pub const TRAINING_SHADOW_RAYS: usize = 1 << 20;
+/// Camera rays of the default budget: 1M shadow rays over the emitters,
+/// between 64² and 256² rays.
+pub fn default_points(emitters: usize) -> usize {
+    (TRAINING_SHADOW_RAYS / emitters.max(1)).clamp(64 * 64, 256 * 256)
+}
+
+impl CameraTraining {
+    pub fn for_scene(scene: &Scene) -> CameraTraining {
+        CameraTraining { points: default_points(scene.emitters.len()), floor: FLOOR, grid_cells: GRID_CELLS, visible_bounds: true, empty: Fallback::Uniform }
+    }
+}
+
+/// What a training pass did.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TrainingStats {
+    pub camera_rays: usize,
+    /// Camera rays that found a surface to shade.
+    pub points: usize,
+    pub shadow_rays: usize,
+    pub seconds: f64,
+}
+
+/// The training image: the scene camera's aspect, about `points` pixels.
+pub fn training_size(scene: &Scene, points: usize) -> (u32, u32) {
+    let (w, h) = scene.camera.image_size(None, None);
+    let aspect = w as f64 / h as f64;
+    let th = ((points as f64 / aspect).sqrt().round() as u32).max(1);
+    let tw = ((th as f64 * aspect).round() as u32).max(1);
+    (tw, th)
+}
+
+/// `train` with the default budget, floor and grid.
+pub fn train_default(scene: &Scene) -> (LightSelection, TrainingStats) {
+    train(scene, &CameraTraining::for_scene(scene))
+}
+
+/// Train the light selection of `scene` from its camera (see the module
+/// documentation). One emitter or none: the untrained selection.
+pub fn train(scene: &Scene, t: &CameraTraining) -> (LightSelection, TrainingStats) {
+    let t0 = Instant::now();
+    let ne = scene.emitters.len();
+    if ne <= 1 {
+        return (LightSelection::untrained(scene), TrainingStats { seconds: t0.elapsed().as_secs_f64(), ..Default::default() });
+    }
+    let (tw, th) = training_size(scene, t.points);
+    // The shading needs a selection; training samples each emitter itself.
+    let none = LightSelection::untrained(scene);
+    let eps = ray_epsilon(&scene.bounds());
+    let rays = (tw * th) as usize;
+    let threads = std::thread::available_parallelism().map_or(2, |n| n.get()).clamp(1, 16);
+    let chunk = rays.div_ceil(threads);
+    let work: Vec<(DVec3, Vec<f64>)> = std::thread::scope(|s| {
+        let handles: Vec<_> = (0..threads)
+            .map(|k| {
+                let none = &none;
+                s.spawn(move || (k * chunk..((k + 1) * chunk).min(rays)).filter_map(|i| train_pixel(scene, none, eps, tw, th, i as u32)).collect::<Vec<_>>())
+            })
+            .collect();
+        handles.into_iter().flat_map(|h| h.join().expect("training thread")).collect()
+    });
+    let bounds = if t.visible_bounds && !work.is_empty() {
+        let mut b = crate::util::geometry::Aabb::EMPTY;
+        for (x, _) in &work {
+            b.grow(x.as_vec3());
+        }
+        b
+    } else {
+        scene.bounds()
+    };
+    let grid = Grid::over_with(&bounds, t.grid_cells);
+    let stats = TrainingStats { camera_rays: rays, points: work.len(), shadow_rays: work.len() * ne, seconds: 0.0 };
+    let selection = LightSelection::from_points(scene, grid, work.into_iter().map(|(x, c)| (grid.cell(x.as_vec3()), c)), t.floor, t.empty);
+    (selection, TrainingStats { seconds: t0.elapsed().as_secs_f64(), ..stats })
+}
+
+/// One training pixel: the point its camera ray shades and every
+/// emitter's estimated contribution there (None: no surface to shade).
+fn train_pixel(scene: &Scene, none: &LightSelection, eps: f64, tw: u32, th: u32, pixel: u32) -> Option<(DVec3, Vec<f64>)> {
+    let r = |d: u32| rand(TRAINING_KEY, pixel, 0, d);
+    let (o, d) = camera_ray(scene, tw, th, pixel % tw, pixel / tw, DVec2::new(r(0) as f64, r(1) as f64));
+    let FirstHit::Surface(_, sh) = first_hit(scene, none, eps, o, d) else { return None };
+    let mut c = vec![0.0; scene.emitters.len()];
+    let origin = sh.x + sh.ng * sh.eps;
+    for (e, em) in scene.emitters.list.iter().enumerate() {
+        let dim = 2 + 3 * e as u32;
+        let k = em.table.sample(r(dim));
+        let lt = em.triangles[k] as usize;
+        let ltri = &scene.triangles[lt];
+        let lb = uniform_triangle(r(dim + 1) as f64, r(dim + 2) as f64);
+        let q0 = ltri.p[0].as_dvec3();
+        let y = q0 + (ltri.p[1].as_dvec3() - q0) * lb.x + (ltri.p[2].as_dvec3() - q0) * lb.y;
+        let dv = y - sh.x;
+        let d2 = dv.length_squared();
+        if d2 <= 0.0 {
+            continue;
+        }
+        let wi = dv / d2.sqrt();
+        let cos_i = sh.n.dot(wi);
+        if cos_i <= 0.0 || sh.ng.dot(wi) <= 0.0 {
+            continue;
+        }
+        let lc = ltri.cross().as_dvec3();
+        let area = 0.5 * lc.length();
+        let cos_l = -(lc / (2.0 * area)).dot(wi);
+        let le = scene.emission(lt, lb.as_vec2(), cos_l > 0.0).as_dvec3();
+        if le == DVec3::ZERO || scene.occluded(origin, y - origin, 1.0 - 1e-3) {
+            continue;
+        }
+        let f = sh.bsdf.eval(sh.n, sh.wo, wi) * le * cos_i;
+        let pdf_area = em.table.pmf[k] as f64 / area;
+        c[e] = luminance_f64(f) * cos_l.abs() / d2 / pdf_area;
+    }
+    Some((sh.x, c))
+}
