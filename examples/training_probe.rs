@@ -72,6 +72,18 @@ fn main() -> anyhow::Result<()> {
     );
     println!("{:<52} {:>9} {:>13} {:>13} {:>13} {:>10} {:>8}", "training", "train s", "trained alone", "optimal set", "power set", "optimal s", "memory");
     let default_set = vec![(Technique::Bsdf, 1), (Technique::Light(Trained), 1), (Technique::Light(Uniform), 1)];
+    // Mitsuba 3's `direct` (BSDF + uniform emitter selection, power heuristic) in omis.
+    let mut direct = 0.0;
+    for seed in 0..seeds {
+        let s = Settings { seed: 1 + seed, samples: vec![(Technique::Bsdf, 1), (Technique::Light(Uniform), 1)], ..Settings::new(w, h, spp, Method::Power) };
+        let (img, _) = base.render(&s, &mut |_, _| {})?;
+        for (p, q) in img.pixels.iter().zip(&reference.pixels) {
+            for c in 0..3 {
+                direct += ((p[c] as f64).min(1.0) - (q[c] as f64).min(1.0)).powi(2);
+            }
+        }
+    }
+    println!("{:<52} {:>9} {:>13} {:>13.4e}", "power, bsdf + light-uniform (Mitsuba's direct)", "-", "-", direct / (w * h * 3 * seeds) as f64);
     for (label, make) in &configs {
         let (sel, secs) = make();
         let r = Renderer::with_selection(&gpu, &pl, &scene, sel)?;

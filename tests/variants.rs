@@ -67,8 +67,8 @@ fn buffers_are_sized_for_what_is_used() {
     let mut s3 = Settings::new(32, 32, 1, Method::Optimal);
     s3.samples = omis::settings::default_samples(24);
     let (o3, os3) = Renderer::per_pixel_bytes(&s3).unwrap();
-    // N = 3: 7 + 3 + 6 + 9 floats, solved 4 + 9.
-    assert_eq!((o3, os3), (px * 25 * 4, px * 13 * 4));
+    // N = 3: RGB + M, A (6), b (9) floats (no Σ W, Σ f S); solved 4 + 9.
+    assert_eq!((o3, os3), (px * 19 * 4, px * 13 * 4));
 }
 
 #[test]
