@@ -254,8 +254,8 @@ fn optimal_is_never_worse_than_any_technique_of_its_allocation() {
 }
 
 /// The camera-trained selection: every cell's distribution sums to 1 and
-/// keeps the floor on every emitter; the grid spans what the camera sees
-/// (inside the scene); training is a function of the scene alone.
+/// keeps the floor on every emitter; the grid starts at the scene's bounds
+/// (padded by 1e-3 of their extent); training is a function of the scene alone.
 #[test]
 fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
     use omis::reference::training::{train_default, training_size, CameraTraining, FLOOR};
@@ -269,7 +269,7 @@ fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
     assert_eq!(stats.shadow_rays, stats.points * ne);
     assert_eq!(a.grid, b.grid);
     let bounds = scene.bounds();
-    assert!(a.grid.min.cmpge(bounds.min - 1e-2).all(), "grid {:?} outside the scene {:?}", a.grid, bounds);
+    assert!(a.grid.min.cmpge(bounds.min - bounds.extent() * 2e-3).all(), "grid {:?} outside the scene {:?}", a.grid, bounds);
     for (c, (x, y)) in a.dists.iter().zip(&b.dists).enumerate() {
         assert_eq!(x.pmf, y.pmf, "distribution {c} differs between two trainings");
     }
@@ -286,7 +286,7 @@ fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
 /// Training from what the camera sees (with the BSDF and visibility) beats
 /// training on area-uniform surface points on the corridor: light-trained
 /// alone has clearly lower clamped MSE at equal spp over three seeds
-/// (measured 1.8× at 192×128; asserted ≥ 1.25× at 48×32).
+/// (measured 2.1× at 192×128 and 1.6× here at 48×32; asserted ≥ 1.25×).
 #[test]
 fn camera_training_beats_area_training_on_the_corridor() {
     let g = gpu();

@@ -46,8 +46,11 @@ pub struct CameraTraining {
 /// (docs/performance.md, "Trained selection from the camera": 5 % was
 /// noisier on the corridor, no better on the staircase).
 pub const FLOOR: f64 = 0.01;
-/// The default grid: 16 cells along the longest axis of the points' bounds.
-pub const GRID_CELLS: u32 = 16;
+/// The default grid: 8 cells along the longest axis of the scene's bounds.
+/// 16 cells over the visible points' bounds were 8 % less noisy on the
+/// corridor, but their tables push small scenes out of uniform memory:
+/// 1.45× the render time there (docs/performance.md).
+pub const GRID_CELLS: u32 = 8;
 
 /// Shadow rays the default budget allows (camera rays × emitters).
 pub const TRAINING_SHADOW_RAYS: usize = 1 << 20;
@@ -59,7 +62,7 @@ pub fn default_points(emitters: usize) -> usize {
 
 impl CameraTraining {
     pub fn for_scene(scene: &Scene) -> CameraTraining {
-        CameraTraining { points: default_points(scene.emitters.len()), floor: FLOOR, grid_cells: GRID_CELLS, visible_bounds: true, empty: Fallback::Uniform }
+        CameraTraining { points: default_points(scene.emitters.len()), floor: FLOOR, grid_cells: GRID_CELLS, visible_bounds: false, empty: Fallback::Uniform }
     }
 }
 
