@@ -46,17 +46,20 @@ fn main() -> anyhow::Result<()> {
             (s, t.elapsed().as_secs_f64())
         }),
     )];
-    for (floor, grid, visible, empty) in [
-        (0.01, 8, false, Fallback::Uniform),
-        (0.05, 8, false, Fallback::Uniform),
-        (0.01, 8, true, Fallback::Uniform),
-        (0.01, 12, true, Fallback::Uniform),
-        (0.01, 16, true, Fallback::Uniform),
+    for (floor, grid, visible, empty, budget) in [
+        (0.01, 8, false, Fallback::Uniform, 1.0),
+        (0.01, 8, false, Fallback::Uniform, 0.25),
+        (0.01, 8, false, Fallback::Uniform, 4.0),
+        (0.05, 8, false, Fallback::Uniform, 1.0),
+        (0.01, 8, true, Fallback::Uniform, 1.0),
+        (0.01, 12, true, Fallback::Uniform, 1.0),
+        (0.01, 16, true, Fallback::Uniform, 1.0),
     ] {
-        let t = CameraTraining { floor, grid_cells: grid, visible_bounds: visible, empty, ..cam };
+        let points = (cam.points as f64 * budget) as usize;
+        let t = CameraTraining { floor, grid_cells: grid, visible_bounds: visible, empty, points };
         let sc = &scene;
         configs.push((
-            format!("camera, floor {:.0} %, grid {grid}{}, empty {:?}", floor * 100.0, if visible { " (visible)" } else { "" }, empty),
+            format!("camera {points} rays, floor {:.0} %, grid {grid}{}, empty {:?}", floor * 100.0, if visible { " (visible)" } else { "" }, empty),
             Box::new(move || {
                 let (s, st) = train(sc, &t);
                 (s, st.seconds)

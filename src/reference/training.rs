@@ -52,12 +52,14 @@ pub const FLOOR: f64 = 0.01;
 /// 1.45× the render time there (docs/performance.md).
 pub const GRID_CELLS: u32 = 8;
 
-/// Shadow rays the default budget allows (camera rays × emitters).
-pub const TRAINING_SHADOW_RAYS: usize = 1 << 20;
-/// Camera rays of the default budget: 1M shadow rays over the emitters,
-/// between 64² and 256² rays.
+/// Shadow rays the default budget allows (camera rays × emitters): a
+/// quarter and four times as many gave the same MSE on the corridor and
+/// the staircase (docs/performance.md).
+pub const TRAINING_SHADOW_RAYS: usize = 1 << 18;
+/// Camera rays of the default budget: `TRAINING_SHADOW_RAYS` over the
+/// emitters, between 32² and 128² rays.
 pub fn default_points(emitters: usize) -> usize {
-    (TRAINING_SHADOW_RAYS / emitters.max(1)).clamp(64 * 64, 256 * 256)
+    (TRAINING_SHADOW_RAYS / emitters.max(1)).clamp(32 * 32, 128 * 128)
 }
 
 impl CameraTraining {
