@@ -70,6 +70,8 @@ struct Ctx<'a> {
     lights: Vec<PunctualLight>,
     default_material: Option<u32>,
     n_materials: u32,
+    /// Per material: it has a normal map (its primitives need tangents).
+    normal_mapped: Vec<bool>,
     /// Primitive instances so far (the next one's id).
     prims: u32,
 }
@@ -186,6 +188,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         lights: Vec::new(),
         default_material: None,
         n_materials: materials.len() as u32,
+        normal_mapped: materials.iter().map(|m| m.normal_tex.is_some()).collect(),
         prims: 0,
     };
     let scene = doc.default_scene().or_else(|| doc.scenes().next()).ok_or_else(|| anyhow!("glTF has no scene"))?;
@@ -387,7 +390,7 @@ fn add_mesh(ctx: &mut Ctx, mesh: &gltf::Mesh, world: Mat4) -> Result<()> {
         }
         // A normal map needs a frame per vertex: the file's TANGENTs (w = ±1,
         // the handedness, flips with a mirroring transform) or generated ones.
-        let normal_mapped = ctx.doc.materials().nth(material as usize).is_some_and(|m| m.normal_texture().is_some());
+        let normal_mapped = ctx.normal_mapped.get(material as usize).copied().unwrap_or(false);
         let mut tangents: Option<Vec<Vec4>> = None;
         if normal_mapped {
             let world3 = glam::Mat3::from_mat4(world);
