@@ -179,3 +179,59 @@ fn shipped_spheres_and_sky_equal_their_generator() {
     let sun = env.texels.iter().position(|t| t.x > 100.0).unwrap() as u32;
     assert!(sun / w < h / 2, "the sun is in the upper half");
 }
+
+/// 200 deterministic mutations of a GLB (bytes of its JSON and binary
+/// chunks replaced, numbers in its JSON changed to other numbers, negative
+/// or huge ones, truncations) load or fail with an error, never panic, and
+/// what loads has finite triangles.
+#[test]
+fn mutated_files_never_panic() {
+    let original = std::fs::read(data("Box/Box.glb")).unwrap();
+    let json_end = 20 + u32::from_le_bytes(original[12..16].try_into().unwrap()) as usize;
+    let mut state = 0x9e37_79b9_7f4a_7c15u64;
+    let mut next = move || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let digits: Vec<usize> = (20..json_end).filter(|&i| original[i].is_ascii_digit()).collect();
+    let (mut loaded, mut refused) = (0, 0);
+    for case in 0..200u32 {
+        let mut b = original.clone();
+        match case % 4 {
+            0 => {
+                for _ in 0..1 + next() % 4 {
+                    let i = (next() as usize) % b.len();
+                    b[i] = next() as u8;
+                }
+            }
+            1 => {
+                let i = digits[(next() as usize) % digits.len()];
+                b[i] = b"0123456789-"[(next() % 11) as usize];
+            }
+            2 => {
+                // A number made huge or tiny without changing the chunk length.
+                let i = digits[(next() as usize) % digits.len()];
+                if i + 3 < json_end {
+                    b[i..i + 3].copy_from_slice(if next() % 2 == 0 { b"9e9" } else { b"1e-" });
+                }
+            }
+            _ => b.truncate((next() as usize) % b.len()),
+        }
+        let r = std::panic::catch_unwind(|| load_gltf_slice(&b, "fuzz"));
+        match r {
+            Err(_) => panic!("case {case}: the loader panicked"),
+            Ok(Ok(s)) => {
+                loaded += 1;
+                assert!(s.triangles.iter().all(|t| t.p.iter().all(|p| p.is_finite())), "case {case}: non-finite triangle");
+            }
+            Ok(Err(e)) => {
+                refused += 1;
+                assert!(!e.to_string().is_empty());
+            }
+        }
+    }
+    println!("{loaded} loaded, {refused} refused");
+    assert!(loaded > 0 && refused > 0, "{loaded} loaded, {refused} refused");
+}
