@@ -44,15 +44,22 @@ impl Tile {
     }
 }
 
+/// Bytes per pixel of a render's largest per-pixel buffer (sums, or the
+/// solved buffer when it is more than its 16-byte placeholder): what one
+/// binding must hold per pixel of a tile.
+fn binding_bytes_per_pixel(settings: &Settings) -> Result<u64> {
+    let one = Settings { width: 1, height: 1, ..settings.clone() };
+    let (s1, v1) = Renderer::per_pixel_bytes(&one)?;
+    Ok(s1.max(if v1 > 16 { v1 } else { 0 }).max(1))
+}
+
 /// The tiles of a render, row-major: `forced` (width × height, clipped at
 /// the image's edges) or else the whole image when its per-pixel buffers
 /// (each of `Renderer::per_pixel_bytes`) fit in `limit` bytes, else bands of
 /// as many full rows as fit, else pieces of one row.
 pub fn tiles(settings: &Settings, limit: u64, forced: Option<(u32, u32)>) -> Result<Vec<Tile>> {
     let (w, h) = (settings.width, settings.height);
-    let one = Settings { width: 1, height: 1, ..settings.clone() };
-    let (s1, v1) = Renderer::per_pixel_bytes(&one)?;
-    let per_pixel = s1.max(if v1 > 16 { v1 } else { 0 }).max(1);
+    let per_pixel = binding_bytes_per_pixel(settings)?;
     let (tw, th) = match forced {
         Some((tw, th)) => {
             if tw == 0 || th == 0 {
@@ -90,9 +97,7 @@ pub fn tiles(settings: &Settings, limit: u64, forced: Option<(u32, u32)>) -> Res
 /// The largest image of `settings`' aspect whose per-pixel buffers fit
 /// `limit` bytes in one piece (at least 1×1).
 pub fn largest_untiled(settings: &Settings, limit: u64) -> Result<(u32, u32)> {
-    let one = Settings { width: 1, height: 1, ..settings.clone() };
-    let (s1, v1) = Renderer::per_pixel_bytes(&one)?;
-    let per_pixel = s1.max(if v1 > 16 { v1 } else { 0 }).max(1);
+    let per_pixel = binding_bytes_per_pixel(settings)?;
     let (w, h) = (settings.width as f64, settings.height as f64);
     let scale = ((limit / per_pixel) as f64 / (w * h)).sqrt().min(1.0);
     let mut fit = (((w * scale) as u32).max(1), ((h * scale) as u32).max(1));

@@ -264,8 +264,9 @@ fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
     let (a, stats) = train_default(&scene);
     let (b, _) = train_default(&scene);
     let (tw, th) = training_size(&scene, CameraTraining::for_scene(&scene).points);
-    assert_eq!(stats.camera_rays, (tw * th) as usize);
-    assert!(stats.points > stats.camera_rays / 2 && stats.points <= stats.camera_rays, "{stats:?}");
+    assert_eq!(stats.image, (tw, th));
+    assert_eq!(stats.camera_rays(), (tw * th) as usize);
+    assert!(stats.points > stats.camera_rays() / 2 && stats.points <= stats.camera_rays(), "{stats:?}");
     assert_eq!(stats.shadow_rays, stats.points * ne);
     assert_eq!(a.grid, b.grid);
     let bounds = scene.bounds();

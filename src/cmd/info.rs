@@ -4,7 +4,7 @@ use super::common::{load_scene, mib, EnvArgs, GpuOptions, TechniqueArgs};
 use crate::gpu::plan;
 use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
 use crate::mis::selection::LightSelection;
-use crate::reference::training::{train_default, training_size, CameraTraining};
+use crate::reference::training::train_default;
 use crate::render::Renderer;
 use crate::settings::{Estimator, Method, Settings};
 use anyhow::Result;
@@ -54,11 +54,11 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         selection.grid.dims,
         selection.dists.len()
     );
-    if training.camera_rays > 0 {
-        let (tw, th) = training_size(&scene, CameraTraining::for_scene(&scene).points);
+    if training.camera_rays() > 0 {
+        let (tw, th) = training.image;
         outln!(
             "  training: {} camera rays ({tw}x{th}, one per pixel), {} shading points, {} shadow rays (one per emitter per point), {:.3} s",
-            training.camera_rays,
+            training.camera_rays(),
             training.points,
             training.shadow_rays,
             training.seconds

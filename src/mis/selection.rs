@@ -206,25 +206,19 @@ fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u3
     let n = tri.cross().as_dvec3().normalize();
     let cell = grid.cell(x.as_vec3());
     let mut c = vec![0.0; ne];
-    for (e, em) in scene.emitters.list.iter().enumerate() {
+    for e in 0..ne {
         for s in 0..SAMPLES_PER_EMITTER as u32 {
             let d = 3 + 4 * (e as u32 * SAMPLES_PER_EMITTER as u32 + s);
-            let k = em.table.sample(r(d));
-            let lt = em.triangles[k] as usize;
-            let ltri = &scene.triangles[lt];
-            let lb = uniform_triangle(r(d + 1) as f64, r(d + 2) as f64);
-            let q0 = ltri.p[0].as_dvec3();
-            let y = q0 + (ltri.p[1].as_dvec3() - q0) * lb.x + (ltri.p[2].as_dvec3() - q0) * lb.y;
+            let lp = scene.emitters.point_on(&scene.triangles, e, r(d), [r(d + 1), r(d + 2)]);
+            let y = lp.y;
             let dv = y - x;
             let d2 = dv.length_squared();
             if d2 <= 0.0 {
                 continue;
             }
             let wi = dv / d2.sqrt();
-            let lc = ltri.cross().as_dvec3();
-            let area = 0.5 * lc.length();
-            let cos_l = -(lc / (2.0 * area)).dot(wi);
-            let le = scene.emission(lt, lb.as_vec2(), cos_l > 0.0).as_dvec3();
+            let cos_l = -lp.normal.dot(wi);
+            let le = scene.emission(lp.tri, lp.bary.as_vec2(), cos_l > 0.0).as_dvec3();
             let cos_s = n.dot(wi);
             if le == DVec3::ZERO || cos_s == 0.0 {
                 continue;
@@ -235,8 +229,7 @@ fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u3
                 continue;
             }
             let lum = luminance_f64(le);
-            let pdf_area = em.table.pmf[k] as f64 / area;
-            c[e] += lum * cos_s.abs() * cos_l.abs() / d2 / pdf_area / SAMPLES_PER_EMITTER as f64;
+            c[e] += lum * cos_s.abs() * cos_l.abs() / d2 / lp.pdf_area / SAMPLES_PER_EMITTER as f64;
         }
     }
     (cell, c)

@@ -20,7 +20,6 @@ use crate::scene::Scene;
 use crate::util::color::luminance_f64;
 use crate::util::geometry::ray_epsilon;
 use crate::util::rng::rand;
-use crate::util::sampling::uniform_triangle;
 use glam::{DVec2, DVec3};
 use std::time::Instant;
 
@@ -71,11 +70,18 @@ impl CameraTraining {
 /// What a training pass did.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct TrainingStats {
-    pub camera_rays: usize,
+    /// The training image (one camera ray per pixel; 0×0: no training).
+    pub image: (u32, u32),
     /// Camera rays that found a surface to shade.
     pub points: usize,
     pub shadow_rays: usize,
     pub seconds: f64,
+}
+
+impl TrainingStats {
+    pub fn camera_rays(&self) -> usize {
+        self.image.0 as usize * self.image.1 as usize
+    }
 }
 
 /// The training image: the scene camera's aspect, about `points` pixels.
@@ -126,7 +132,7 @@ pub fn train(scene: &Scene, t: &CameraTraining) -> (LightSelection, TrainingStat
         scene.bounds()
     };
     let grid = Grid::over_with(&bounds, t.grid_cells);
-    let stats = TrainingStats { camera_rays: rays, points: work.len(), shadow_rays: work.len() * ne, seconds: 0.0 };
+    let stats = TrainingStats { image: (tw, th), points: work.len(), shadow_rays: work.len() * ne, seconds: 0.0 };
     let selection = LightSelection::from_points(scene, grid, work.into_iter().map(|(x, c)| (grid.cell(x.as_vec3()), c)), t.floor, t.empty);
     (selection, TrainingStats { seconds: t0.elapsed().as_secs_f64(), ..stats })
 }
@@ -139,14 +145,10 @@ fn train_pixel(scene: &Scene, none: &LightSelection, eps: f64, tw: u32, th: u32,
     let FirstHit::Surface(_, sh) = first_hit(scene, none, eps, o, d) else { return None };
     let mut c = vec![0.0; scene.emitters.len()];
     let origin = sh.x + sh.ng * sh.eps;
-    for (e, em) in scene.emitters.list.iter().enumerate() {
+    for e in 0..scene.emitters.len() {
         let dim = 2 + 3 * e as u32;
-        let k = em.table.sample(r(dim));
-        let lt = em.triangles[k] as usize;
-        let ltri = &scene.triangles[lt];
-        let lb = uniform_triangle(r(dim + 1) as f64, r(dim + 2) as f64);
-        let q0 = ltri.p[0].as_dvec3();
-        let y = q0 + (ltri.p[1].as_dvec3() - q0) * lb.x + (ltri.p[2].as_dvec3() - q0) * lb.y;
+        let lp = scene.emitters.point_on(&scene.triangles, e, r(dim), [r(dim + 1), r(dim + 2)]);
+        let y = lp.y;
         let dv = y - sh.x;
         let d2 = dv.length_squared();
         if d2 <= 0.0 {
@@ -157,16 +159,13 @@ fn train_pixel(scene: &Scene, none: &LightSelection, eps: f64, tw: u32, th: u32,
         if cos_i <= 0.0 || sh.ng.dot(wi) <= 0.0 {
             continue;
         }
-        let lc = ltri.cross().as_dvec3();
-        let area = 0.5 * lc.length();
-        let cos_l = -(lc / (2.0 * area)).dot(wi);
-        let le = scene.emission(lt, lb.as_vec2(), cos_l > 0.0).as_dvec3();
+        let cos_l = -lp.normal.dot(wi);
+        let le = scene.emission(lp.tri, lp.bary.as_vec2(), cos_l > 0.0).as_dvec3();
         if le == DVec3::ZERO || scene.occluded(origin, y - origin, 1.0 - 1e-3) {
             continue;
         }
         let f = sh.bsdf.eval(sh.n, sh.wo, wi) * le * cos_i;
-        let pdf_area = em.table.pmf[k] as f64 / area;
-        c[e] = luminance_f64(f) * cos_l.abs() / d2 / pdf_area;
+        c[e] = luminance_f64(f) * cos_l.abs() / d2 / lp.pdf_area;
     }
     Some((sh.x, c))
 }

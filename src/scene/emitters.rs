@@ -6,8 +6,8 @@ use super::material::Material;
 use super::texture::Texture;
 use crate::util::color::luminance;
 use crate::util::geometry::{interpolate_uv, Triangle};
-use crate::util::sampling::AliasTable;
-use glam::{Vec2, Vec3};
+use crate::util::sampling::{uniform_triangle, AliasTable};
+use glam::{DVec2, DVec3, Vec2, Vec3};
 
 /// One emitter: its triangles and the table choosing among them.
 #[derive(Clone, Debug)]
@@ -87,5 +87,35 @@ impl Emitters {
     /// Total emissive triangles.
     pub fn triangle_count(&self) -> usize {
         self.list.iter().map(|e| e.triangles.len()).sum()
+    }
+}
+
+/// A point drawn on one emitter by its own table (`Emitters::point_on`).
+#[derive(Clone, Copy, Debug)]
+pub struct EmitterPoint {
+    pub tri: usize,
+    /// Barycentrics (of p1, p2).
+    pub bary: DVec2,
+    pub y: DVec3,
+    /// Area density P(t | e) / A_t.
+    pub pdf_area: f64,
+    /// The triangle's unit geometric normal (its front side).
+    pub normal: DVec3,
+}
+
+impl Emitters {
+    /// A point on emitter `e`: a triangle ∝ area × radiance from `u_tri`
+    /// (the emitter's table), a uniform point on it from `u_point`.
+    pub fn point_on(&self, tris: &[Triangle], e: usize, u_tri: f32, u_point: [f32; 2]) -> EmitterPoint {
+        let em = &self.list[e];
+        let k = em.table.sample(u_tri);
+        let tri = em.triangles[k] as usize;
+        let t = &tris[tri];
+        let bary = uniform_triangle(u_point[0] as f64, u_point[1] as f64);
+        let q0 = t.p[0].as_dvec3();
+        let y = q0 + (t.p[1].as_dvec3() - q0) * bary.x + (t.p[2].as_dvec3() - q0) * bary.y;
+        let c = t.cross().as_dvec3();
+        let area = 0.5 * c.length();
+        EmitterPoint { tri, bary, y, pdf_area: em.table.pmf[k] as f64 / area, normal: c / (2.0 * area) }
     }
 }
