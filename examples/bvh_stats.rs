@@ -191,6 +191,21 @@ fn main() -> anyhow::Result<()> {
                 100.0 * t as f64 / mt.max(1) as f64
             );
         }
+        // The BSDF and shadow rays of a lane traced one after the other in
+        // one loop: it runs as long as the lane with the most steps of both.
+        let (mut apart, mut fused, mut work) = (0u64, 0u64, 0u64);
+        for (b, l) in per[1].chunks(8).zip(per[2].chunks(8)) {
+            apart += (b.iter().map(|c| c.steps).max().unwrap_or(0) + l.iter().map(|c| c.steps).max().unwrap_or(0)) * b.len() as u64;
+            fused += b.iter().zip(l).map(|(x, y)| x.steps + y.steps).max().unwrap_or(0) * b.len() as u64;
+            work += b.iter().zip(l).map(|(x, y)| x.steps + y.steps).sum::<u64>();
+        }
+        println!(
+            "bsdf+shadow: loop steps per lane {:.1} apart, {:.1} in one loop; busy {:.0} % → {:.0} %",
+            apart as f64 / per[1].len() as f64,
+            fused as f64 / per[1].len() as f64,
+            100.0 * work as f64 / apart.max(1) as f64,
+            100.0 * work as f64 / fused.max(1) as f64
+        );
     }
     Ok(())
 }
