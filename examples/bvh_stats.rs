@@ -3,13 +3,68 @@
 //! shaders/bvh.wgsl): interior steps and triangle tests per ray for camera
 //! rays, cosine BSDF rays and shadow rays to a uniformly chosen emitter, and
 //! the SIMD utilisation when 8 neighbouring pixels of a row share one loop
-//! (llvmpipe).
-//! usage: bvh_stats SCENE.gltf [SIZE]
+//! (llvmpipe). With SPLIT > 0 also the trees over triangle references
+//! pre-split (early split clipping, Ernst & Greiner 2007): a reference is
+//! halved at the middle of its box's longest axis, the triangle clipped to
+//! each half, while that axis is longer than the scene's longest / SPLIT.
+//! usage: bvh_stats SCENE.gltf [SIZE] [SPLIT]
 use glam::{DVec3, Vec3};
 use omis::bvh::Bvh;
 use omis::gpu::compact_bvh::{compact_nodes, CompactNode};
 use omis::scene::Scene;
-use omis::util::geometry::{intersect_triangle, Triangle};
+use omis::util::geometry::{intersect_triangle, Aabb, Triangle};
+
+/// The part of the polygon `poly` on one side of the plane x[axis] = pos
+/// (below: x ≤ pos), Sutherland–Hodgman.
+fn clip(poly: &[DVec3], axis: usize, pos: f64, below: bool) -> Vec<DVec3> {
+    let inside = |p: DVec3| if below { p[axis] <= pos } else { p[axis] >= pos };
+    let mut out = Vec::new();
+    for (k, &a) in poly.iter().enumerate() {
+        let b = poly[(k + 1) % poly.len()];
+        if inside(a) {
+            out.push(a);
+        }
+        if inside(a) != inside(b) {
+            let t = (pos - a[axis]) / (b[axis] - a[axis]);
+            out.push(a + (b - a) * t);
+        }
+    }
+    out
+}
+
+fn bounds_of(poly: &[DVec3]) -> Aabb {
+    let mut b = Aabb::EMPTY;
+    for p in poly {
+        b.grow(p.as_vec3());
+    }
+    b
+}
+
+/// Triangle references (triangle, clipped box), each box's longest axis at
+/// most `max_len` (or not split further once the box is degenerate).
+fn pre_split(tris: &[Triangle], max_len: f32) -> Vec<(usize, Aabb)> {
+    let mut refs = Vec::new();
+    for (i, t) in tris.iter().enumerate() {
+        let mut todo = vec![t.p.iter().map(|p| p.as_dvec3()).collect::<Vec<_>>()];
+        while let Some(poly) = todo.pop() {
+            let b = bounds_of(&poly);
+            let ext = b.extent();
+            let axis = ext.max_position();
+            if ext[axis] <= max_len || poly.len() < 3 {
+                refs.push((i, b));
+                continue;
+            }
+            let mid = 0.5 * (b.min[axis] + b.max[axis]) as f64;
+            for below in [true, false] {
+                let part = clip(&poly, axis, mid, below);
+                if part.len() >= 3 {
+                    todo.push(part);
+                }
+            }
+        }
+    }
+    refs
+}
 
 #[derive(Default, Clone, Copy)]
 struct Count {
@@ -120,13 +175,26 @@ fn main() -> anyhow::Result<()> {
     let emissive: Vec<usize> = (0..tris.len()).filter(|&i| scene.emitters.of_triangle[i].is_some()).collect();
     let wide = compact_nodes(bvh)?;
     println!("{} triangles, {} binary nodes (SAH {:.1}), {} 4-wide entries; {size}² camera rays", tris.len(), bvh.nodes.len(), bvh.sah_cost(), wide.len());
-    for tree in ["binary", "4-wide"] {
-        let tr = |o: DVec3, d: DVec3, tmax: f64, any: bool, c: &mut Count| {
-            if tree == "binary" {
-                trace(bvh, tris, o, d, tmax, any, c)
-            } else {
-                trace_wide(&wide, tris, o, d, tmax, any, c)
-            }
+    let split: f32 = a.get(3).map(|s| s.parse()).transpose()?.unwrap_or(0.0);
+    // The pre-split trees: references' triangles copied in BVH order.
+    let (bvh_s, tris_s) = if split > 0.0 {
+        let refs = pre_split(tris, scene.bounds().extent().max_element() / split);
+        let (b, order) = Bvh::build_over(&refs.iter().map(|r| r.1).collect::<Vec<_>>());
+        let t: Vec<Triangle> = order.iter().map(|&k| tris[refs[k as usize].0]).collect();
+        println!("pre-split at 1/{split} of the scene: {} references, {} binary nodes (SAH {:.1})", refs.len(), b.nodes.len(), b.sah_cost());
+        (b, t)
+    } else {
+        (Bvh::default(), Vec::new())
+    };
+    let wide_s = if split > 0.0 { compact_nodes(&bvh_s)? } else { Vec::new() };
+    let trees: &[&str] = if split > 0.0 { &["binary", "4-wide", "binary, pre-split", "4-wide, pre-split"] } else { &["binary", "4-wide"] };
+    for &tree in trees {
+        let tris = if tree.ends_with("pre-split") { &tris_s } else { tris };
+        let tr = |o: DVec3, d: DVec3, tmax: f64, any: bool, c: &mut Count| match tree {
+            "binary" => trace(bvh, tris, o, d, tmax, any, c),
+            "4-wide" => trace_wide(&wide, tris, o, d, tmax, any, c),
+            "binary, pre-split" => trace(&bvh_s, tris, o, d, tmax, any, c),
+            _ => trace_wide(&wide_s, tris, o, d, tmax, any, c),
         };
         let mut rng = 0x9e3779b9u64;
         let mut rnd = move || {
@@ -136,7 +204,7 @@ fn main() -> anyhow::Result<()> {
             (rng >> 11) as f64 / (1u64 << 53) as f64
         };
         // [kind][pixel]
-        let mut per = vec![vec![Count::default(); size * size]; 3];
+        let mut per = vec![vec![Count::default(); size * size]; 4];
         let eps = omis::util::geometry::ray_epsilon(&scene.bounds());
         for py in 0..size {
             for px in 0..size {
@@ -146,6 +214,9 @@ fn main() -> anyhow::Result<()> {
                 let o = cam.position.as_dvec3();
                 let i = py * size + px;
                 let Some((t, tri)) = tr(o, d, f64::INFINITY, false, &mut per[0][i]) else { continue };
+                // The same ray with tmax already at its hit (as a test of
+                // the previous sample's triangle would give it first).
+                tr(o, d, t * (1.0 + 1e-6), false, &mut per[3][i]);
                 let tt = &tris[tri];
                 let mut n = tt.cross().as_dvec3().normalize();
                 if n.dot(d) > 0.0 {
@@ -160,7 +231,7 @@ fn main() -> anyhow::Result<()> {
                 let wi = tng * r * phi.cos() + btg * r * phi.sin() + n * (1.0 - u1).max(0.0).sqrt();
                 tr(x, wi, f64::INFINITY, false, &mut per[1][i]);
                 if !emissive.is_empty() {
-                    let e = &tris[emissive[((rnd() * emissive.len() as f64) as usize).min(emissive.len() - 1)]];
+                    let e = &scene.triangles[emissive[((rnd() * emissive.len() as f64) as usize).min(emissive.len() - 1)]];
                     let (mut b1, mut b2) = (rnd(), rnd());
                     if b1 + b2 > 1.0 {
                         (b1, b2) = (1.0 - b1, 1.0 - b2);
@@ -173,7 +244,7 @@ fn main() -> anyhow::Result<()> {
             }
         }
         println!("{tree}:");
-        for (k, name) in ["camera", "bsdf", "shadow"].iter().enumerate() {
+        for (k, name) in ["camera", "bsdf", "shadow", "camera, tmax at its hit"].iter().enumerate() {
             let v = &per[k];
             let (s, t): (u64, u64) = v.iter().fold((0, 0), |a, c| (a.0 + c.steps, a.1 + c.tris));
             // Rows of 8 lanes: the loop runs as long as its longest lane.

@@ -62,19 +62,26 @@ impl Bvh {
     /// Build over `tris` and return the BVH with the triangle permutation
     /// (`order[i]` is the input index of BVH triangle `i`).
     pub fn build(tris: &[Triangle]) -> (Bvh, Vec<u32>) {
-        let n = tris.len();
-        let mut bounds = Vec::with_capacity(n);
-        let mut centroids = Vec::with_capacity(n);
-        for t in tris {
-            let mut b = Aabb::EMPTY;
-            for p in t.p {
-                b.grow(p);
-            }
-            bounds.push(b);
-            centroids.push(b.center());
-        }
+        let bounds: Vec<Aabb> = tris
+            .iter()
+            .map(|t| {
+                let mut b = Aabb::EMPTY;
+                for p in t.p {
+                    b.grow(p);
+                }
+                b
+            })
+            .collect();
+        Bvh::build_over(&bounds)
+    }
+
+    /// Build over items given by their boxes (binned on the boxes' centres)
+    /// and return the BVH with the item permutation, as `build` does.
+    pub fn build_over(bounds: &[Aabb]) -> (Bvh, Vec<u32>) {
+        let n = bounds.len();
+        let centroids: Vec<Vec3> = bounds.iter().map(|b| b.center()).collect();
         let mut order: Vec<u32> = (0..n as u32).collect();
-        let mut b = Builder { bounds: &bounds, centroids: &centroids, nodes: Vec::with_capacity(2 * n / MAX_LEAF.max(1) + 1), depth: 0 };
+        let mut b = Builder { bounds, centroids: &centroids, nodes: Vec::with_capacity(2 * n / MAX_LEAF.max(1) + 1), depth: 0 };
         b.node(&mut order, 0, 0);
         let depth = b.depth;
         (Bvh { nodes: b.nodes, depth }, order)
