@@ -198,7 +198,7 @@ impl AccumWriter {
 
     /// Write the pixels of `width`-wide rows from column `x`, row `y` on:
     /// `data` holds whole rows of `width` pixels of `stride` values each.
-    pub fn write_rect(&mut self, x: u32, y: u32, width: u32, data: &[f64]) -> Result<()> {
+    pub fn write_rect<T: Copy + Into<f64>>(&mut self, x: u32, y: u32, width: u32, data: &[T]) -> Result<()> {
         let (w, st) = (self.header.width as u64, self.header.stride as u64);
         let row_values = width as usize * st as usize;
         if width == 0 || !data.len().is_multiple_of(row_values) || x as u64 + width as u64 > w {
@@ -212,8 +212,8 @@ impl AccumWriter {
         for (r, row) in data.chunks_exact(row_values).enumerate() {
             let offset = self.data_start + ((y as u64 + r as u64) * w + x as u64) * st * 8;
             bytes.clear();
-            for v in row {
-                bytes.extend_from_slice(&v.to_le_bytes());
+            for &v in row {
+                bytes.extend_from_slice(&v.into().to_le_bytes());
             }
             if let Some((h, at)) = &mut self.hash {
                 if *at == offset {
@@ -535,37 +535,39 @@ pub fn merge_files_in_bands(paths: &[PathBuf], aov: bool, out: Option<&Path>, ba
 
 /// AOV layers from per-pixel solved values [F, cond, α] and optionally the
 /// AOV sums (README "AOV channels").
-pub fn aov_layers(set: &TechniqueSet, px: usize, solved: &[f64], sums: Option<(&[f64], usize)>) -> Vec<(String, Vec<f32>)> {
+pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, px: usize, solved: &[T], sums: Option<(&[T], usize)>) -> Vec<(String, Vec<f32>)> {
     let n = set.len();
     let ss = solved_stride(n);
     let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
+    let sv = |i: usize| -> f64 { solved[i].into() };
     let mut out = Vec::new();
     for (i, (t, _)) in set.techniques.iter().enumerate() {
         for (c, ch) in ["R", "G", "B"].iter().enumerate() {
-            out.push((format!("alpha.{}.{ch}", t.name()), (0..px).map(|p| fin(solved[p * ss + solved_alpha_index(i) + c])).collect()));
+            out.push((format!("alpha.{}.{ch}", t.name()), (0..px).map(|p| fin(sv(p * ss + solved_alpha_index(i) + c))).collect()));
         }
     }
-    out.push(("cond.Y".to_string(), (0..px).map(|p| solved[p * ss + SOLVED_COND] as f32).collect()));
+    out.push(("cond.Y".to_string(), (0..px).map(|p| sv(p * ss + SOLVED_COND) as f32).collect()));
     let Some((sums, st)) = sums else { return out };
+    let sm = |i: usize| -> f64 { sums[i].into() };
     let lum = LUMINANCE;
-    let alpha_l = |p: usize, k: usize| (0..3).map(|c| lum[c] * solved[p * ss + solved_alpha_index(k) + c]).sum::<f64>();
+    let alpha_l = |p: usize, k: usize| (0..3).map(|c| lum[c] * sv(p * ss + solved_alpha_index(k) + c)).sum::<f64>();
     for (i, (t, _)) in set.techniques.iter().enumerate() {
         for (c, ch) in ["R", "G", "B"].iter().enumerate() {
-            let v = (0..px).map(|p| fin(sums[p * st + technique_image_index(n, i) + c] / sums[p * st + SUM_COUNT].max(1.0))).collect();
+            let v = (0..px).map(|p| fin(sm(p * st + technique_image_index(n, i) + c) / sm(p * st + SUM_COUNT).max(1.0))).collect();
             out.push((format!("technique.{}.{ch}", t.name()), v));
         }
         let v = (0..px)
             .map(|p| {
-                let w = &sums[p * st + weight_stats_index(n, i)..];
-                if w[0] <= 0.0 {
+                let w = p * st + weight_stats_index(n, i);
+                if sm(w) <= 0.0 {
                     return 0.0;
                 }
                 // w_i = n_i p_i S + (α_i p_i − n_i p_i S α·p) / f  (luminance α)
-                let mut m = w[1] + alpha_l(p, i) * w[2];
+                let mut m = sm(w + 1) + alpha_l(p, i) * sm(w + 2);
                 for k in 0..n {
-                    m -= alpha_l(p, k) * w[3 + k];
+                    m -= alpha_l(p, k) * sm(w + 3 + k);
                 }
-                fin(m / w[0])
+                fin(m / sm(w))
             })
             .collect();
         out.push((format!("weight.{}.Y", t.name()), v));

@@ -665,14 +665,27 @@ impl RenderJob<'_, '_> {
     /// `--aov` layers (README "AOV channels"): alpha.<tech>.{R,G,B}, cond.Y,
     /// and with AOV sums technique.<tech>.{R,G,B} and weight.<tech>.Y.
     pub fn aov_layers(&self) -> Result<Vec<(String, Vec<f32>)>> {
+        let sums = if self.settings.aov && self.estimator != Estimator::Heuristic { self.sums()? } else { Vec::new() };
+        self.aov_layers_with(&sums)
+    }
+
+    /// `aov_layers` from the sums as `sums` read them (empty without `--aov`
+    /// sums), so a caller that also writes them reads them once. Layers
+    /// are formed from the f32 buffers as read back, the solved buffer
+    /// straight from its mapped view.
+    pub fn aov_layers_with(&self, sums: &[f32]) -> Result<Vec<(String, Vec<f32>)>> {
         if self.estimator == Estimator::Heuristic {
             return Ok(Vec::new());
         }
         let px = (self.settings.width * self.settings.height) as usize;
-        let solved: Vec<f64> = self.solved()?.iter().map(|&v| v as f64).collect();
-        let sums: Vec<f64> = if self.settings.aov { self.sums()?.iter().map(|&v| v as f64).collect() } else { Vec::new() };
         let st = sums_stride_aov(self.estimator, self.set.len(), true);
-        Ok(crate::accum::aov_layers(&self.set, px, &solved, if self.settings.aov { Some((&sums[..], st)) } else { None }))
+        let with_sums = self.settings.aov.then_some((sums, st));
+        if let Some((s, st)) = with_sums {
+            if s.len() != px * st {
+                bail!("{} sums are not the {px} pixels of {st} values of this render", s.len());
+            }
+        }
+        self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, px, solved, with_sums))
     }
 
     /// The raw sums with the settings that produced them (`--accumulators`).
