@@ -669,10 +669,10 @@ impl RenderJob<'_, '_> {
         self.aov_layers_with(&sums)
     }
 
-    /// `aov_layers` from the sums as `sums` read them (empty without `--aov`
-    /// sums), so a caller that also writes them reads them once. Layers
-    /// are formed from the f32 buffers as read back, the solved buffer
-    /// straight from its mapped view.
+    /// `aov_layers` from the sums that `sums()` returned (ignored without
+    /// `--aov` sums), so a caller that also writes them reads them once. The
+    /// layers are formed from the f32 values as read back, the solved
+    /// buffer's straight from its mapped view.
     pub fn aov_layers_with(&self, sums: &[f32]) -> Result<Vec<(String, Vec<f32>)>> {
         if self.estimator == Estimator::Heuristic {
             return Ok(Vec::new());
