@@ -22,7 +22,9 @@ pub fn write_exr_layers(img: &Image, extra: &[(String, Vec<f32>)], path: &Path) 
         list.push(AnyChannel::new(name.as_str(), FlatSamples::F32(data.clone())));
     }
     let channels = AnyChannels::sort(SmallVec::from_vec(list));
-    let layer = Layer::new((img.width as usize, img.height as usize), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, channels);
+    // RLE in 64² tiles, as `write_exr`: at 1920×1080 with 22 AOV layers
+    // 0.67 s and 88 MiB against ZIP16's 5.1 s and 78 MiB (docs/performance.md).
+    let layer = Layer::new((img.width as usize, img.height as usize), LayerAttributes::default(), Encoding::FAST_LOSSLESS, channels);
     Image::from_layer(layer).write().to_file(path).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))
 }
 
