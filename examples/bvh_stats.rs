@@ -177,16 +177,16 @@ fn main() -> anyhow::Result<()> {
     println!("{} triangles, {} binary nodes (SAH {:.1}), {} 4-wide entries; {size}² camera rays", tris.len(), bvh.nodes.len(), bvh.sah_cost(), wide.len());
     let split: f32 = a.get(3).map(|s| s.parse()).transpose()?.unwrap_or(0.0);
     // The pre-split trees: references' triangles copied in BVH order.
-    let (bvh_s, tris_s) = if split > 0.0 {
+    let (bvh_s, wide_s, tris_s) = if split > 0.0 {
         let refs = pre_split(tris, scene.bounds().extent().max_element() / split);
         let (b, order) = Bvh::build_over(&refs.iter().map(|r| r.1).collect::<Vec<_>>());
         let t: Vec<Triangle> = order.iter().map(|&k| tris[refs[k as usize].0]).collect();
         println!("pre-split at 1/{split} of the scene: {} references, {} binary nodes (SAH {:.1})", refs.len(), b.nodes.len(), b.sah_cost());
-        (b, t)
+        let w = compact_nodes(&b)?;
+        (b, w, t)
     } else {
-        (Bvh::default(), Vec::new())
+        (Bvh::default(), Vec::new(), Vec::new())
     };
-    let wide_s = if split > 0.0 { compact_nodes(&bvh_s)? } else { Vec::new() };
     let trees: &[&str] = if split > 0.0 { &["binary", "4-wide", "binary, pre-split", "4-wide, pre-split"] } else { &["binary", "4-wide"] };
     for &tree in trees {
         let tris = if tree.ends_with("pre-split") { &tris_s } else { tris };

@@ -2,10 +2,10 @@
 //! from a storage buffer of vec4u against textureLoad from an rgba32uint
 //! texture of the same words (the BVH's access pattern), uniform and
 //! workgroup memory; the same chain with a subgroup-uniform index
-//! (`from_buffer_uniform`); one 48-byte entry per step (`entry48`, a 4-wide
-//! BVH entry); one chain of 2·STEPS such reads against two independent
-//! chains of STEPS (`chain_one`, `chain_two`: whether the reads are bound by
-//! latency or by throughput). Prints ms per dispatch, best of REPEATS, and
+//! (`from_buffer_uniform`); one chain of 2·STEPS dependent reads of 48-byte
+//! entries (a 4-wide BVH entry) against two independent chains of STEPS
+//! (`chain_one`, `chain_two`: whether the reads are bound by latency or by
+//! throughput). Prints ms per dispatch, best of REPEATS, and
 //! 16-byte reads per second (counted per lane).
 //! usage: gather_probe [TEXELS_LOG2 = 20] [STEPS = 64] [REPEATS = 5]
 use omis::gpu::{AdapterChoice, GpuContext};
@@ -85,26 +85,18 @@ fn from_buffer_uniform(@builtin(global_invocation_id) g: vec3u) {
 }
 struct E32 { a: vec4u, b: vec4u, c: vec4u }
 @group(0) @binding(5) var<storage, read> ent32: array<E32>;
-@compute @workgroup_size(8, 8, 1)
-fn entry48(@builtin(global_invocation_id) g: vec3u) {
-    var i = (g.y * 1024u + g.x) * 2654435761u & (MASK / 4u);
-    var acc = 0u;
-    for (var s = 0u; s < STEPS; s++) {
-        let e = ent32[i];
-        acc += e.a.y ^ e.b.z ^ e.c.x ^ e.b.w;
-        i = (e.a.x ^ e.c.w ^ e.b.y ^ acc ^ e.a.z ^ e.a.w ^ e.b.x ^ e.c.y ^ e.c.z) & (MASK / 4u);
-    }
-    out[g.y * 1024u + g.x] = acc;
+// One step of a chain through 48-byte entries (a 4-wide BVH entry, read in
+// one statement): every word feeds the next index.
+fn entry_step(i: u32, acc: ptr<function, u32>) -> u32 {
+    let e = ent32[i];
+    *acc += e.a.y ^ e.b.z ^ e.c.x ^ e.b.w;
+    return (e.a.x ^ e.c.w ^ e.b.y ^ *acc ^ e.a.z ^ e.a.w ^ e.b.x ^ e.c.y ^ e.c.z) & (MASK / 4u);
 }
 @compute @workgroup_size(8, 8, 1)
 fn chain_one(@builtin(global_invocation_id) g: vec3u) {
     var i = (g.y * 1024u + g.x) * 2654435761u & (MASK / 4u);
     var acc = 0u;
-    for (var s = 0u; s < 2u * STEPS; s++) {
-        let e = ent32[i];
-        acc += e.a.y ^ e.b.z ^ e.c.x ^ e.b.w;
-        i = (e.a.x ^ e.c.w ^ e.b.y ^ acc ^ e.a.z ^ e.a.w ^ e.b.x ^ e.c.y ^ e.c.z) & (MASK / 4u);
-    }
+    for (var s = 0u; s < 2u * STEPS; s++) { i = entry_step(i, &acc); }
     out[g.y * 1024u + g.x] = acc;
 }
 @compute @workgroup_size(8, 8, 1)
@@ -114,12 +106,8 @@ fn chain_two(@builtin(global_invocation_id) g: vec3u) {
     var acc = 0u;
     var acc2 = 0u;
     for (var s = 0u; s < STEPS; s++) {
-        let e = ent32[i];
-        let f = ent32[j];
-        acc += e.a.y ^ e.b.z ^ e.c.x ^ e.b.w;
-        acc2 += f.a.y ^ f.b.z ^ f.c.x ^ f.b.w;
-        i = (e.a.x ^ e.c.w ^ e.b.y ^ acc ^ e.a.z ^ e.a.w ^ e.b.x ^ e.c.y ^ e.c.z) & (MASK / 4u);
-        j = (f.a.x ^ f.c.w ^ f.b.y ^ acc2 ^ f.a.z ^ f.a.w ^ f.b.x ^ f.c.y ^ f.c.z) & (MASK / 4u);
+        i = entry_step(i, &acc);
+        j = entry_step(j, &acc2);
     }
     out[g.y * 1024u + g.x] = acc + acc2;
 }
@@ -187,9 +175,7 @@ fn main() -> anyhow::Result<()> {
         }),
         usage: wgpu::BufferUsages::UNIFORM,
     });
-    for entry in
-        ["from_buffer", "from_buffer_uniform", "entry48", "chain_one", "chain_two", "from_buffer_2words", "from_texture", "from_uniform", "from_workgroup"]
-    {
+    for entry in ["from_buffer", "from_buffer_uniform", "chain_one", "chain_two", "from_buffer_2words", "from_texture", "from_uniform", "from_workgroup"] {
         if (entry == "from_uniform" && n > 4096) || (entry == "from_workgroup" && n > 2048) {
             continue;
         }
@@ -204,7 +190,7 @@ fn main() -> anyhow::Result<()> {
         let l = p.get_bind_group_layout(0);
         let entries: Vec<wgpu::BindGroupEntry> = if entry == "from_uniform" {
             vec![wgpu::BindGroupEntry { binding: 3, resource: ubo.as_entire_binding() }, wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() }]
-        } else if entry == "entry48" || entry.starts_with("chain") {
+        } else if entry.starts_with("chain") {
             vec![wgpu::BindGroupEntry { binding: 5, resource: buf.as_entire_binding() }, wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() }]
         } else if entry != "from_texture" {
             vec![wgpu::BindGroupEntry { binding: 0, resource: buf.as_entire_binding() }, wgpu::BindGroupEntry { binding: 2, resource: out.as_entire_binding() }]
@@ -229,7 +215,9 @@ fn main() -> anyhow::Result<()> {
             gpu.wait()?;
             best = best.min(t.elapsed().as_secs_f64());
         }
-        let reads = 256.0 * 256.0 * steps as f64 * 2.0;
+        // 16-byte reads per step: two, or two 48-byte entries for the chains.
+        let per_step = if entry.starts_with("chain") { 6.0 } else { 2.0 };
+        let reads = 256.0 * 256.0 * steps as f64 * per_step;
         println!("{entry:>12}: {:.2} ms, {:.1} M 16-byte reads/s", best * 1e3, reads / best / 1e6);
     }
     Ok(())

@@ -665,8 +665,14 @@ impl RenderJob<'_, '_> {
     /// `--aov` layers (README "AOV channels"): alpha.<tech>.{R,G,B}, cond.Y,
     /// and with AOV sums technique.<tech>.{R,G,B} and weight.<tech>.Y.
     pub fn aov_layers(&self) -> Result<Vec<(String, Vec<f32>)>> {
-        let sums = if self.settings.aov && self.estimator != Estimator::Heuristic { self.sums()? } else { Vec::new() };
+        let sums = if self.aov_layers_read_sums() { self.sums()? } else { Vec::new() };
         self.aov_layers_with(&sums)
+    }
+
+    /// Whether `aov_layers_with` reads its `sums` (`--aov` sums of an
+    /// optimal estimator; the heuristic estimator has no layers).
+    pub fn aov_layers_read_sums(&self) -> bool {
+        self.settings.aov && self.estimator != Estimator::Heuristic
     }
 
     /// `aov_layers` from the sums that `sums()` returned (ignored without

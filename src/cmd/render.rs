@@ -112,7 +112,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     let mut acc = a.accumulators.as_deref().map(|p| AccumWriter::create(p, &AccumHeader::new(&scene, &settings, &set))).transpose()?;
     let (img, secs) = renderer.render_tiles(&settings, a.tile, &mut |d, t| progress.update(d, t), &mut |tile, job| {
         // The tile's sums read back once, as f32, for both.
-        let sums = if (settings.aov && job.estimator != crate::settings::Estimator::Heuristic) || acc.is_some() { job.sums()? } else { Vec::new() };
+        let sums = if job.aov_layers_read_sums() || acc.is_some() { job.sums()? } else { Vec::new() };
         if settings.aov {
             for (k, (name, v)) in job.aov_layers_with(&sums)?.into_iter().enumerate() {
                 if k == layers.len() {
