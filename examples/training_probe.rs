@@ -92,7 +92,7 @@ fn main() -> anyhow::Result<()> {
         let r = Renderer::with_selection(&gpu, &pl, &scene, sel)?;
         let mut mse = [0.0f64; 3];
         let mut opt_secs = f64::INFINITY;
-        let memory = if r.buffers.uniform.is_some() { "uniform" } else { "storage" };
+        let memory = if r.buffers.uniform().is_some() { "uniform" } else { "storage" };
         for (k, m) in [Method::Single(Technique::Light(Trained)), Method::Optimal, Method::Power].into_iter().enumerate() {
             for seed in 0..seeds {
                 let s = Settings { seed: 1 + seed, samples: default_set.clone(), ..Settings::new(w, h, spp, m) };

@@ -1,5 +1,5 @@
 // Per-pixel sums, portable path: f32 add by a compare-exchange loop on u32 bits.
-@group(0) @binding(8) var<storage, read_write> sums: array<atomic<u32>>;
+// `sums: array<atomic<u32>>` is a generated binding (src/gpu/features.rs).
 
 fn sum_add(i: u32, v: f32) {
     if (v == 0.0) { return; }

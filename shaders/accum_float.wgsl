@@ -1,5 +1,5 @@
 // Per-pixel sums with native float atomics (SHADER_FLOAT32_ATOMIC).
-@group(0) @binding(8) var<storage, read_write> sums: array<atomic<f32>>;
+// `sums: array<atomic<f32>>` is a generated binding (src/gpu/features.rs).
 
 fn sum_add(i: u32, v: f32) {
     if (v != 0.0) { atomicAdd(&sums[i], v); }

@@ -1,6 +1,7 @@
-// Shared declarations of the sample pass: parameters, scene buffers, random
-// numbers. Twins of the Rust structs in src/gpu/scene_buffers.rs and
-// src/gpu/sample_pass.rs; the RNG is src/rng.rs.
+// Shared declarations of the sample pass: parameters, scene records, random
+// numbers. Twins of the Rust structs in src/gpu/scene_arrays.rs and
+// src/gpu/sample_pass.rs (the bindings: src/gpu/features.rs); the RNG is
+// src/util/rng.rs.
 
 const PI: f32 = 3.14159265358979;
 
@@ -22,9 +23,10 @@ fn optimal_sums() -> bool { return HAS_OPTIMAL && estimator() != EST_HEURISTIC; 
 fn progressive() -> bool { return HAS_OPTIMAL && estimator() == EST_PROGRESSIVE; }
 // Number of techniques when fixed at pipeline build (loops unroll), 0 = any.
 override N_TECHNIQUES: u32 = 0u;
-// MAX_TECHNIQUES, NONE, ANY, the technique tags (TECH_BSDF; a light
-// technique is 1 + SEL_*, + 4 from SOLID_ANGLE_TAGS on), WEIGHT_* and EST_*
-// come from the generated prelude (src/gpu/wgsl_prelude.rs).
+// MAX_TECHNIQUES, NONE, ANY, the technique tags (TECH_BSDF, TECH_ENV; a
+// light technique is LIGHT_TAGS + SEL_*, + SELECTIONS from SOLID_ANGLE_TAGS
+// on), WEIGHT_* and EST_* come from the generated prelude
+// (src/gpu/wgsl_prelude.rs, from src/mis/mod.rs).
 
 struct Params {
     width: u32,
@@ -59,7 +61,7 @@ struct Params {
     // This dispatch covers rows [row0, row0 + rows) (the viewer renders in bands).
     row0: u32,
     rows: u32,
-    // Light-selection grid (src/scene/selection.rs).
+    // Light-selection grid (src/mis/selection.rs).
     grid_min: vec3f,
     grid_cells: u32,
     grid_inv_cell: vec3f,
@@ -67,7 +69,7 @@ struct Params {
     grid_dims: vec4u,
     // The buffers' pixels are the tile at (x0, y0) of a W × H image:
     // (x0, y0, W, H). Random numbers and camera rays use image coordinates,
-    // so a tiled render draws what the whole image would (src/render.rs).
+    // so a tiled render draws what the whole image would (src/render/tiles.rs).
     tile: vec4u,
 }
 
@@ -91,9 +93,9 @@ struct Material {
     tex: vec4u,
 }
 
-@group(0) @binding(0) var<uniform> params: Params;
-// The scene's bindings 1–7 and 10 (storage, or uniform arrays on CPU
-// adapters) are generated: src/gpu/sample_pass.rs `scene_bindings_wgsl`.
+// `params`, the sums, the last solve and the scene's arrays (storage, or
+// uniform arrays on CPU adapters) are declared by the generated bindings
+// (src/gpu/features.rs, composed by src/gpu/compose.rs).
 
 fn n_tech() -> u32 { return select(params.n_techniques, N_TECHNIQUES, N_TECHNIQUES > 0u); }
 // Technique tags fixed at pipeline build with N_TECHNIQUES (ANY: read the

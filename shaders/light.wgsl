@@ -3,10 +3,10 @@
 // point on it (by area, or in its solid angle: Arvo 1995). Twin of
 // src/mis/light.rs:  p(ω) = P_sel(e | x) · P(t | e) / A · d² / |cos θ_l|,
 // or P_sel · P(t | e) / Ω with solid-angle sampling where Ω ∈ [MIN_SPHERICAL, MAX_SPHERICAL].
-// `tech` is the technique tag: selection (tag − 1) & 3, solid angle from SOLID_ANGLE_TAGS on
+// `tech` is the technique tag: selection (tag − LIGHT_TAGS) mod SELECTIONS, solid angle from SOLID_ANGLE_TAGS on
 // (MIN_SPHERICAL, MAX_SPHERICAL: the generated prelude).
 
-fn light_selection(tech: u32) -> u32 { return (tech - 1u) & 3u; }
+fn light_selection(tech: u32) -> u32 { return (tech - LIGHT_TAGS) % SELECTIONS; }
 fn light_spherical(tech: u32) -> bool { return HAS_SPHERICAL && tech >= SOLID_ANGLE_TAGS; }
 
 // Solid angle of triangle `tri` seen from x (Van Oosterom & Strackee).

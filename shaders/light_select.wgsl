@@ -1,5 +1,5 @@
 // Emitter selection for scenes with several emitters: the power, uniform,
-// trained (per grid cell) and NoMax distributions of src/scene/selection.rs.
+// trained (per grid cell) and NoMax distributions of src/mis/selection.rs.
 
 // `selection` (binding 10): the distributions over emitters, E entries each:
 // (q, alias, pmf, -).

@@ -6,7 +6,7 @@
 // alpha cutouts (shaders/alpha.wgsl) the BLAS is not, and each candidate
 // is confirmed where its surface exists.
 
-@group(0) @binding(11) var tlas: acceleration_structure;
+// `tlas` is a generated binding (src/gpu/features.rs).
 
 fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
     var rq: ray_query;

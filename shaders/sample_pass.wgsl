@@ -4,13 +4,12 @@
 // inlined copy holding only that technique's code (software rasterisers such
 // as lavapipe execute every branch under a mask, so code that runs is code
 // that is there); otherwise one loop serves any set.
-// Twin of src/reference.rs: every technique sample yields a record
+// Twin of src/reference/shading.rs: every technique sample yields a record
 // (technique i, f, p_1..p_N) — also when it contributes nothing (failed:
 // p_i = 1, others 0, f = 0) — which the estimator consumes.
 
-// Per pixel [F.rgb, cond, α (3N)] of the last solve (optimal-progressive
-// weights new samples with it).
-@group(0) @binding(9) var<storage, read> solved: array<f32>;
+// `solved`, per pixel [F.rgb, cond, α (3N)] of the last solve
+// (optimal-progressive weights new samples with it), is a generated binding.
 
 fn solved_stride() -> u32 { return SOLVED_COND + 1u + 3u * n_tech(); }
 fn alpha_at(pixel: u32, k: u32) -> vec3f {

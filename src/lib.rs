@@ -8,11 +8,14 @@
 pub mod accum;
 pub mod bvh;
 pub mod cmd;
+pub mod generate;
 pub mod gpu;
+pub mod metrics;
 pub mod mis;
 pub mod output;
 pub mod reference;
 pub mod render;
 pub mod scene;
 pub mod settings;
+pub mod stress;
 pub mod util;

@@ -35,7 +35,7 @@ impl Method {
             "optimal" => Method::Optimal,
             "optimal-progressive" => Method::OptimalProgressive,
             other => Method::Single(Technique::parse(other).map_err(|_| {
-                anyhow::anyhow!("unknown method '{other}' (known: balance, power, optimal, optimal-progressive, or a technique: bsdf, light, light-power, light-uniform, light-trained, light-nomax)")
+                anyhow::anyhow!("unknown method '{other}' (balance, power, optimal, optimal-progressive, or a technique alone; {})", Technique::known())
             })?),
         })
     }

@@ -64,7 +64,7 @@ fn rays_pass_through_the_cutouts_on_the_cpu() {
 
 #[test]
 fn alpha_modes_load_as_cutoffs() {
-    let mut doc: serde_json::Value = serde_json::from_str(omis::scene::cornell::CORNELL_GLTF).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(omis::scene::bundled::CORNELL_GLTF).unwrap();
     let mats = doc["materials"].as_array_mut().unwrap();
     mats[0]["alphaMode"] = json!("MASK");
     mats[0]["alphaCutoff"] = json!(0.3);

@@ -28,7 +28,7 @@ fn mesh_gltf(pos: &[[f32; 3]], idx: &[u16], emissive: bool) -> String {
         ioff,
         idx.len() * 2,
         bin.len(),
-        omis::scene::cornell::base64(&bin)
+        omis::generate::cornell::base64(&bin)
     )
 }
 

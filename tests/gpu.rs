@@ -13,7 +13,7 @@ use omis::settings::{Method, Settings};
 const METHODS: [Method; 4] = [Method::Single(Technique::Bsdf), Method::Single(Technique::LIGHT_POWER), Method::Balance, Method::Power];
 
 fn glossy() -> Scene {
-    load_gltf_slice(omis::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap()
+    load_gltf_slice(omis::scene::bundled::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap()
 }
 
 fn as_f64(px: &[[f32; 3]]) -> Vec<[f64; 3]> {

@@ -309,7 +309,7 @@ fn the_scan_sees_edges() {
     let m = |s: &str| s.split("::").map(String::from).collect::<Module>();
     assert!(edges[&m("main")].iter().any(|d| under(d, "cmd")), "main -> cmd: {:?}", edges[&m("main")]);
     assert!(edges[&m("bvh")].iter().any(|d| under(d, "util")), "bvh -> util: {:?}", edges[&m("bvh")]);
-    assert!(edges[&m("render")].iter().any(|d| under(d, "gpu")));
+    assert!(edges[&m("render::renderer")].iter().any(|d| under(d, "gpu")));
 }
 
 #[test]
@@ -338,6 +338,42 @@ fn the_library_never_prints() {
         for mac in ["println!", "eprintln!", "print!", "eprint!", "dbg!"] {
             let found = s.match_indices(mac).any(|(i, _)| i == 0 || !is_ident(s.as_bytes()[i - 1] as char));
             assert!(!found, "{} calls {mac}: output belongs to the commands (cmd/)", name(m));
+        }
+    }
+}
+
+/// Commands are independent: `cmd::X` (and its submodules) uses no other
+/// command `cmd::Y`; what several commands share lives in `cmd::common` or
+/// in the library. Only the dispatcher (`cmd::cli`, and `cmd` itself) names
+/// every command.
+#[test]
+fn no_command_uses_another() {
+    let (edges, _) = graph();
+    let command = |m: &Module| (m.len() >= 2 && m[0] == "cmd").then(|| m[1].clone());
+    let mut checked = 0;
+    for (m, deps) in &edges {
+        let Some(mine) = command(m) else { continue };
+        if mine == "cli" || mine == "common" {
+            continue;
+        }
+        checked += 1;
+        for d in deps {
+            if let Some(other) = command(d) {
+                assert!(other == mine || other == "common", "command {} uses command {}: move what they share to cmd::common or the library", name(m), name(d));
+            }
+        }
+    }
+    assert!(checked >= 10, "the scan found {checked} command modules");
+}
+
+/// The scene generators sit above the loader: `scene` never uses
+/// `generate` (the bundled scenes are the generated files, compiled in).
+#[test]
+fn the_loader_does_not_use_the_generators() {
+    let (edges, _) = graph();
+    for (m, deps) in &edges {
+        if under(m, "scene") {
+            assert!(!deps.iter().any(|d| under(d, "generate")), "{} uses the generators", name(m));
         }
     }
 }

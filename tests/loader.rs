@@ -3,7 +3,8 @@
 
 mod common;
 use glam::Vec3;
-use omis::scene::{cornell, load_gltf_file, load_gltf_slice, Scene};
+use omis::generate::cornell;
+use omis::scene::{bundled, load_gltf_file, load_gltf_slice, Scene};
 use std::path::Path;
 
 fn data(p: &str) -> std::path::PathBuf {
@@ -12,11 +13,11 @@ fn data(p: &str) -> std::path::PathBuf {
 
 #[test]
 fn shipped_cornell_boxes_equal_their_generator() {
-    assert_eq!(cornell::CORNELL_GLTF, cornell::cornell_gltf(false), "run `omis gen-assets assets`");
-    assert_eq!(cornell::CORNELL_GLOSSY_GLTF, cornell::cornell_gltf(true), "run `omis gen-assets assets`");
-    assert_eq!(cornell::MANY_LIGHTS_GLTF, omis::scene::many_lights::many_lights_gltf(), "run `omis gen-assets assets`");
+    assert_eq!(bundled::CORNELL_GLTF, cornell::cornell_gltf(false), "run `omis gen-assets assets`");
+    assert_eq!(bundled::CORNELL_GLOSSY_GLTF, cornell::cornell_gltf(true), "run `omis gen-assets assets`");
+    assert_eq!(bundled::MANY_LIGHTS_GLTF, omis::generate::many_lights::many_lights_gltf(), "run `omis gen-assets assets`");
     let s = Scene::many_lights();
-    assert_eq!(s.emitters.len(), omis::scene::many_lights::LAMPS);
+    assert_eq!(s.emitters.len(), omis::generate::many_lights::LAMPS);
     let p: Vec<f64> = s.emitters.list.iter().map(|e| e.power).collect();
     let (lo, hi) = (p.iter().cloned().fold(f64::INFINITY, f64::min), p.iter().cloned().fold(0.0, f64::max));
     assert!(hi / lo > 1e3, "powers span orders of magnitude: {lo}..{hi}");
@@ -97,7 +98,7 @@ fn emission_outside_the_specs_bounds_is_refused() {
         ("emissiveFactor", serde_json::json!([2.0, 0.5, 0.5]), "outside [0, 1]"),
         ("extensions", serde_json::json!({"KHR_materials_emissive_strength": {"emissiveStrength": -3.0}}), "emissiveStrength -3"),
     ] {
-        let mut doc: serde_json::Value = serde_json::from_str(cornell::CORNELL_GLTF).unwrap();
+        let mut doc: serde_json::Value = serde_json::from_str(bundled::CORNELL_GLTF).unwrap();
         doc["materials"][0][key] = value;
         if key == "extensions" {
             doc["materials"][0]["emissiveFactor"] = serde_json::json!([1.0, 1.0, 1.0]);
@@ -122,7 +123,7 @@ fn materials_textures_and_double_sided_are_read() {
 
 #[test]
 fn unsupported_extensions_warn_once_without_failing() {
-    let mut doc: serde_json::Value = serde_json::from_str(cornell::CORNELL_GLTF).unwrap();
+    let mut doc: serde_json::Value = serde_json::from_str(bundled::CORNELL_GLTF).unwrap();
     doc["extensionsUsed"].as_array_mut().unwrap().extend([serde_json::json!("KHR_lights_punctual"), serde_json::json!("KHR_draco_mesh_compression")]);
     doc["extensions"] = serde_json::json!({"KHR_lights_punctual": {"lights": [{"type": "point"}]}});
     doc["nodes"][0]["extensions"] = serde_json::json!({"KHR_lights_punctual": {"light": 0}});
@@ -166,12 +167,12 @@ fn environment_maps_load_from_exr_and_hdr() {
 fn shipped_spheres_and_sky_equal_their_generator() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(root.join("assets/spheres.gltf")).unwrap();
-    assert_eq!(text, omis::scene::spheres::spheres_gltf(), "regenerate with: omis gen-assets assets");
+    assert_eq!(text, omis::generate::spheres::spheres_gltf(), "regenerate with: omis gen-assets assets");
     let s = load_gltf_slice(text.as_bytes(), "spheres").unwrap();
     assert!(s.emitters.is_empty() && s.warnings.iter().all(|w| !w.contains("degenerate")), "{:?}", s.warnings);
-    let (w, h) = omis::scene::spheres::SKY_SIZE;
+    let (w, h) = omis::generate::spheres::SKY_SIZE;
     let sky = omis::output::read_exr(&root.join("assets/sky.exr")).unwrap();
-    let want = omis::scene::spheres::sky_with_sun(w, h);
+    let want = omis::generate::spheres::sky_with_sun(w, h);
     assert_eq!((sky.width, sky.height), (w, h));
     assert!(sky.pixels == want.pixels, "regenerate with: omis gen-assets assets");
     // The sun is a few texels far brighter than the sky, above the horizon.

@@ -72,7 +72,7 @@ fn scene() -> Scene {
             range: None,
         },
     ];
-    let sky = omis::cmd::common::default_environment(&omis::cmd::common::EnvArgs { env_strength: 0.3, ..Default::default() }).unwrap();
+    let sky = omis::scene::Environment::uniform_white(0.3, 0.0).unwrap();
     Scene::new("smooth".into(), tris, materials, vec![], Some(camera), vec![]).unwrap().with_punctual(lights).with_environment(sky)
 }
 
@@ -151,7 +151,7 @@ fn gltf_normals_follow_the_inverse_transpose() {
             { "bufferView": 0, "byteOffset": 36, "componentType": 5126, "count": 3, "type": "VEC3" }
         ],
         "bufferViews": [{ "buffer": 0, "byteLength": bytes.len() }],
-        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", omis::scene::cornell::base64(&bytes)) }],
+        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", omis::generate::cornell::base64(&bytes)) }],
     });
     let s = load_gltf_slice(doc.to_string().as_bytes(), "normals").unwrap();
     let smooth: Vec<_> = s.triangles.iter().filter(|t| t.normals.is_some()).collect();
@@ -239,7 +239,7 @@ fn load_normal_mapped(
 ) -> Scene {
     let mut png = Vec::new();
     image::RgbaImage::from_pixel(1, 1, image::Rgba([128, 128, 255, 255])).write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png).unwrap();
-    let b64 = omis::scene::cornell::base64;
+    let b64 = omis::generate::cornell::base64;
     let mut doc = json!({
         "asset": { "version": "2.0" },
         "scene": 0,

@@ -16,7 +16,7 @@ use omis::scene::{load_gltf_slice, Scene};
 use omis::settings::{Estimator, Method, Settings};
 
 fn glossy() -> Scene {
-    load_gltf_slice(omis::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap()
+    load_gltf_slice(omis::scene::bundled::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap()
 }
 
 /// The Cornell box seen with a 100° field of view: many camera rays miss.

@@ -41,7 +41,7 @@ fn gltf(lights: Value, light_nodes: Vec<Value>) -> String {
         ],
         "accessors": [accessor(0, [-4.0, 0.0, -4.0], [4.0, 0.0, 4.0]), accessor(72, [0.5, 1.0, -0.5], [1.5, 1.0, 0.5])],
         "bufferViews": [{ "buffer": 0, "byteLength": bytes.len() }],
-        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", omis::scene::cornell::base64(&bytes)) }],
+        "buffers": [{ "byteLength": bytes.len(), "uri": format!("data:application/octet-stream;base64,{}", omis::generate::cornell::base64(&bytes)) }],
     })
     .to_string()
 }
@@ -150,7 +150,7 @@ fn gpu_matches_the_cpu_reference_with_punctual_lights() {
     let g = common::gpu();
     let alone = scene();
     let lit = common::with_light(alone.clone(), 2.0).with_punctual(alone.punctual.clone());
-    let sky = omis::cmd::common::default_environment(&omis::cmd::common::EnvArgs { env_strength: 0.2, ..Default::default() }).unwrap();
+    let sky = omis::scene::Environment::uniform_white(0.2, 0.0).unwrap();
     let open = alone.clone().with_environment(sky);
     let mut tracings = vec![None, Some(omis::gpu::plan::Tracing::Bvh)];
     if g.ctx.features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY) {

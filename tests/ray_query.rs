@@ -24,7 +24,7 @@ fn has_ray_query() -> bool {
 
 fn scenes() -> Vec<Scene> {
     let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data");
-    let stress = omis::scene::stress::stress_scenes();
+    let stress = omis::generate::stress::stress_scenes();
     let occluded = &stress.iter().find(|s| s.0 == "occluded-emitter").unwrap().1;
     vec![
         Scene::cornell(),

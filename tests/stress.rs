@@ -7,7 +7,7 @@ use common::gpu;
 
 #[test]
 fn stress_scenes_have_no_nan_and_match_the_reference() {
-    let rows = omis::cmd::stress::rows(&gpu().ctx, 24, 16, 256).unwrap();
+    let rows = omis::stress::rows(&gpu().ctx, 24, 16, 256).unwrap();
     omis::cmd::stress::print(&rows).unwrap();
     assert_eq!(rows.len(), 7 * 6);
     for r in &rows {
@@ -31,7 +31,7 @@ fn stress_scenes_have_no_nan_and_match_the_reference() {
 
 #[test]
 fn shipped_stress_scenes_equal_their_generator() {
-    for (name, text) in omis::scene::stress::stress_scenes() {
+    for (name, text) in omis::generate::stress::stress_scenes() {
         let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("assets/stress/{name}.gltf"));
         assert_eq!(std::fs::read_to_string(&p).unwrap(), text, "run `omis gen-assets assets` ({name})");
     }

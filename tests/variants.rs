@@ -50,7 +50,7 @@ fn specialised_and_general_kernels_agree() {
         }
         // A variant that lacks a feature the render needs is refused.
         let s = Settings::new(8, 8, 1, Method::Optimal);
-        let lean = Variant { optimal: false, ..omis::gpu::plan::features(&scene, &s) };
+        let lean = omis::gpu::plan::features(&scene, &s).with(omis::gpu::features::Feature::OptimalSums, false);
         assert!(r.start_with_variant(&s, lean).is_err());
     }
 }
@@ -148,7 +148,7 @@ fn uniform_and_storage_scene_memory_agree() {
 /// double-sided light (its back lights the ceiling) and a second emitter.
 #[test]
 fn kernel_and_bvh_geometry_agree() {
-    use omis::scene::cornell::{cornell_with, CornellOptions};
+    use omis::generate::cornell::{cornell_with, CornellOptions};
     let g = gpu();
     let two =
         omis::scene::load_gltf_slice(cornell_with(&CornellOptions { occluded_emitter: true, ..CornellOptions::standard(false) }).as_bytes(), "two-emitters")

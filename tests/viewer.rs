@@ -106,7 +106,7 @@ fn alpha_display_uses_the_diverging_map() {
     let on_map = |p: [u8; 4]| {
         let p = p.map(|c| c as f32);
         (0..=40).any(|k| {
-            let c = omis::cmd::viewer::display::diverging(k as f64 / 20.0 - 1.0).map(|c| c as f32);
+            let c = omis::util::color::diverging(k as f64 / 20.0 - 1.0).map(|c| c as f32);
             (0..3).all(|i| (p[i] - c[i]).abs() < 8.0)
         })
     };

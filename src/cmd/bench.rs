@@ -76,7 +76,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     g.apply(&mut gpu)?;
     let pass = Pipelines::new(&gpu)?;
     let mut scenes: Vec<Scene> =
-        vec![Scene::cornell(), load_gltf_slice(crate::scene::cornell::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
+        vec![Scene::cornell(), load_gltf_slice(crate::scene::bundled::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
     for p in &a.scenes {
         scenes.push(load_scene(Some(p), &a.env)?);
     }

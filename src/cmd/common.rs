@@ -6,7 +6,6 @@ use crate::gpu::{AdapterChoice, GpuContext};
 use crate::mis::Technique;
 use crate::scene::{Environment, Scene};
 use crate::settings::resolve_techniques;
-use crate::util::image::Image;
 use anyhow::Result;
 use clap::Args;
 use std::io::{IsTerminal, Write};
@@ -63,9 +62,7 @@ impl GpuOptions {
 /// The technique set and allocation (`render`, `info`, `compare`, `view`).
 #[derive(Args, Debug, Clone, Default)]
 pub struct TechniqueArgs {
-    /// Techniques to combine, e.g. bsdf,light-trained,light-uniform (default:
-    /// bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for many).
-    #[arg(long, value_name = "LIST")]
+    #[arg(long, value_name = "LIST", help = techniques_help())]
     pub techniques: Option<String>,
     /// defensive (light-trained + light-uniform) or nomax (light-trained + light-nomax).
     #[arg(long)]
@@ -105,14 +102,6 @@ impl Default for EnvArgs {
     }
 }
 
-/// The built-in light of a scene without emitters and without `--env`:
-/// uniform white, radiance 1 (× `--env-strength`).
-pub fn default_environment(a: &EnvArgs) -> Result<Environment> {
-    let (w, h) = (32, 16);
-    let img = Image { width: w, height: h, pixels: vec![[1.0; 3]; (w * h) as usize] };
-    Ok(Environment::from_image(&img, a.env_strength, a.env_rotation)?.0)
-}
-
 /// `Scene::load` for a command, under the environment the flags give: the
 /// loader's warnings go to stderr.
 pub fn load_scene(path: Option<&Path>, env: &EnvArgs) -> Result<Scene> {
@@ -124,7 +113,7 @@ pub fn load_scene(path: Option<&Path>, env: &EnvArgs) -> Result<Scene> {
             (Some(e), warning)
         }
         None if !scene.has_lights() => (
-            Some(default_environment(env)?),
+            Some(Environment::uniform_white(env.env_strength, env.env_rotation)?),
             Some(format!(
                 "no emitters{}, no punctual lights and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)",
                 if scene.emitters.is_empty() { "" } else { " but textured glow" }
@@ -203,4 +192,24 @@ pub fn mib(b: u64) -> String {
     } else {
         format!("{:.1} KiB", b as f64 / 1024.0)
     }
+}
+
+/// `WxH` of `--tile`.
+pub fn parse_tile(s: &str) -> Result<(u32, u32), String> {
+    let (w, h) = s.split_once('x').ok_or_else(|| format!("'{s}' is not WxH (e.g. 512x256)"))?;
+    let n = |v: &str| v.trim().parse::<u32>().ok().filter(|&v| v > 0).ok_or_else(|| format!("'{s}' is not WxH with positive integers"));
+    Ok((n(w)?, n(h)?))
+}
+
+/// `--method`'s help, naming the techniques from `Technique::ALL`.
+pub fn method_help() -> String {
+    format!("balance, power, optimal, optimal-progressive, or one technique alone ({})", crate::mis::Technique::known())
+}
+
+/// `--techniques`' help, naming the techniques from `Technique::ALL`.
+pub fn techniques_help() -> String {
+    format!(
+        "Techniques to combine, e.g. bsdf,light-trained,light-uniform (default: bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for many); {}",
+        crate::mis::Technique::known()
+    )
 }

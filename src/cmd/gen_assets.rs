@@ -1,9 +1,9 @@
 //! `omis gen-assets DIR` (hidden): regenerate the bundled scenes of `assets/`.
 
-use crate::scene::cornell::cornell_gltf;
-use crate::scene::many_lights::many_lights_gltf;
-use crate::scene::spheres::{sky_with_sun, spheres_gltf, SKY_SIZE};
-use crate::scene::stress::stress_scenes;
+use crate::generate::cornell::cornell_gltf;
+use crate::generate::many_lights::many_lights_gltf;
+use crate::generate::spheres::{sky_with_sun, spheres_gltf, SKY_SIZE};
+use crate::generate::stress::stress_scenes;
 use anyhow::{Context, Result};
 use std::path::Path;
 

@@ -2,7 +2,7 @@
 //! scenes (`staircase`, `million`: `scene::interior`) as OUT.gltf with its
 //! buffer beside it (OUT.bin).
 
-use crate::scene::interior;
+use crate::generate::interior;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::path::PathBuf;

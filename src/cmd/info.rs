@@ -30,7 +30,7 @@ pub struct InfoArgs {
     #[arg(long)]
     pub no_gpu: bool,
     /// The tile size `omis render --tile` would be given (WxH).
-    #[arg(long, value_name = "WxH", value_parser = crate::cmd::render::parse_tile)]
+    #[arg(long, value_name = "WxH", value_parser = super::common::parse_tile)]
     pub tile: Option<(u32, u32)>,
 }
 

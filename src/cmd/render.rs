@@ -21,8 +21,7 @@ pub struct RenderArgs {
     pub width: Option<u32>,
     #[arg(long)]
     pub height: Option<u32>,
-    /// bsdf | light | light-power | balance | power | optimal | optimal-progressive
-    #[arg(long, default_value = "optimal")]
+    #[arg(long, default_value = "optimal", help = super::common::method_help())]
     pub method: String,
     /// optimal-progressive: re-solve α every K camera samples per pixel.
     #[arg(long, default_value_t = 1, value_name = "K")]
@@ -47,15 +46,8 @@ pub struct RenderArgs {
     pub accumulators: Option<PathBuf>,
     /// Render in tiles of this size, e.g. 512x256 (default: tiles only when
     /// the image's per-pixel buffers exceed the device's binding limit).
-    #[arg(long, value_name = "WxH", value_parser = parse_tile)]
+    #[arg(long, value_name = "WxH", value_parser = super::common::parse_tile)]
     pub tile: Option<(u32, u32)>,
-}
-
-/// `WxH` of `--tile`.
-pub fn parse_tile(s: &str) -> Result<(u32, u32), String> {
-    let (w, h) = s.split_once('x').ok_or_else(|| format!("'{s}' is not WxH (e.g. 512x256)"))?;
-    let n = |v: &str| v.trim().parse::<u32>().ok().filter(|&v| v > 0).ok_or_else(|| format!("'{s}' is not WxH with positive integers"));
-    Ok((n(w)?, n(h)?))
 }
 
 impl Default for RenderArgs {

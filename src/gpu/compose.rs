@@ -2,7 +2,7 @@
 //! generated prelude and scene bindings, then files of shaders/ chosen for
 //! the kernel variant. No text of a file is patched.
 
-use super::scene_arrays::UniformScene;
+use super::features::{scene_bindings, FEATURES};
 use super::variant::Variant;
 use std::borrow::Cow;
 
@@ -31,11 +31,12 @@ impl AtomicMode {
 pub type WgslModule = (&'static str, Cow<'static, str>);
 
 /// The modules of the sample pass for a kernel variant, in order: the
-/// generated prelude and scene bindings, then whole files of shaders/ (code a
-/// variant does not need is not in its source: GGX, selection tables, the
-/// BVH's `trace` when the geometry is baked; the rest folds away through
-/// override constants; the environment, the punctual lights, the vertex
-/// normals and the alpha cutouts when the scene has them). `baked`: the scene's `fn trace` (`BakedGeometry`).
+/// generated prelude and bindings, then whole files of shaders/ (code a
+/// variant does not need is not in its source: each feature of
+/// `features::FEATURES` that is off composes its `_none` twin, the BVH's
+/// `trace` is left out when the geometry is baked; the rest folds away
+/// through override constants). `baked`: the scene's `fn trace`
+/// (`BakedGeometry`).
 pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> Vec<WgslModule> {
     use Cow::{Borrowed, Owned};
     macro_rules! shader {
@@ -48,15 +49,20 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
         // An enable directive comes before every declaration.
         m.push(("enable wgpu_ray_query (generated)", Borrowed("enable wgpu_ray_query;\n")));
     }
+    let accum = match mode {
+        _ if variant.owned_pixels => Accumulation::Owned,
+        AtomicMode::Float => Accumulation::Float,
+        AtomicMode::CompareExchange => Accumulation::CompareExchange,
+    };
     m.extend([
         ("prelude (generated)", Owned(super::wgsl_prelude::sample_prelude())),
         shader!("common.wgsl"),
-        ("scene bindings (generated)", Owned(scene_bindings_wgsl(variant))),
+        ("bindings (generated)", Owned(bindings_wgsl(variant, accum, baked.is_none()))),
         shader!("layout.wgsl"),
-        match mode {
-            _ if variant.owned_pixels => shader!("accum_owned.wgsl"),
-            AtomicMode::Float => shader!("accum_float.wgsl"),
-            AtomicMode::CompareExchange => shader!("accum_cas.wgsl"),
+        match accum {
+            Accumulation::Owned => shader!("accum_owned.wgsl"),
+            Accumulation::Float => shader!("accum_float.wgsl"),
+            Accumulation::CompareExchange => shader!("accum_cas.wgsl"),
         },
         shader!("texture.wgsl"),
         shader!("bvh.wgsl"),
@@ -70,13 +76,13 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
         ]);
     }
     m.push(shader!("bsdf.wgsl"));
-    m.push(if variant.ggx { shader!("ggx.wgsl") } else { shader!("ggx_none.wgsl") });
-    m.push(if variant.many_emitters { shader!("light_select.wgsl") } else { shader!("light_select_single.wgsl") });
     m.push(shader!("light.wgsl"));
-    m.push(if variant.env { shader!("env.wgsl") } else { shader!("env_none.wgsl") });
-    m.push(if variant.punctual { shader!("punctual.wgsl") } else { shader!("punctual_none.wgsl") });
-    m.push(if variant.normals { shader!("normals.wgsl") } else { shader!("normals_none.wgsl") });
-    m.push(if variant.alpha { shader!("alpha.wgsl") } else { shader!("alpha_none.wgsl") });
+    for r in FEATURES {
+        if let Some((on, off)) = r.modules {
+            let (name, src) = if variant.has(r.feature) { on } else { off };
+            m.push((name, Borrowed(src)));
+        }
+    }
     m.push(shader!("sample_pass.wgsl"));
     if let Some(b) = baked {
         m.push(("baked geometry (generated)", Owned(b.to_string())));
@@ -84,61 +90,54 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     m
 }
 
+/// How the per-pixel sums are added (shaders/accum_*.wgsl).
+#[derive(Clone, Copy)]
+enum Accumulation {
+    /// One invocation per pixel: plain read-modify-write.
+    Owned,
+    Float,
+    CompareExchange,
+}
+
 /// The WGSL of the sample pass: `sample_pass_modules` joined.
 pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> String {
     sample_pass_modules(mode, variant, baked).iter().map(|(_, src)| src.as_ref()).collect::<Vec<_>>().join("\n")
 }
 
-/// The scene's bindings: storage buffers, or on CPU adapters the BVH,
-/// triangles, materials, emitters and selection tables as fixed-size
-/// uniform arrays (`UniformScene`); the code reading them is the same. Only
-/// variants with several emitters declare the selection tables.
-fn scene_bindings_wgsl(variant: &Variant) -> String {
-    let uniform = variant.uniform;
-    let decl = |binding: u32, name: &str, ty: &str, len: Option<u32>| match (UNIFORM_SCENE_BINDINGS.contains(&binding), uniform, len) {
-        (true, Some(_), Some(n)) => format!("@group(0) @binding({binding}) var<uniform> {name}: array<{ty}, {n}>;\n"),
-        _ => format!("@group(0) @binding({binding}) var<storage, read> {name}: array<{ty}>;\n"),
+/// The sample pass's bindings (`features`): its parameters, sums and last
+/// solve, the TLAS with ray queries, and the scene arrays of the core and
+/// of every feature that is on, as storage buffers or on CPU adapters as
+/// fixed-size uniform arrays (`UniformScene`); the code reading them is the
+/// same.
+fn bindings_wgsl(variant: &Variant, accum: Accumulation, traced: bool) -> String {
+    use super::features::pass;
+    let mut s = String::from("// Bindings (generated by src/gpu/compose.rs from src/gpu/features.rs).\n");
+    let sums = match accum {
+        Accumulation::Owned => "f32",
+        Accumulation::Float => "atomic<f32>",
+        Accumulation::CompareExchange => "atomic<u32>",
     };
-    let u = |f: fn(&UniformScene) -> u32| uniform.as_ref().map(f);
-    let mut s = String::from("// Scene bindings (generated by src/gpu/sample_pass.rs).\n");
-    s += &decl(1, "nodes", "BvhNode", u(|u| u.nodes));
-    s += "// Per triangle 3 × vec4: (p0, material), (e1, pmf in its emitter), (e2, emitter).\n";
-    s += &decl(2, "tris", "vec4f", u(|u| u.tris));
-    s += "// Per triangle 2 × vec4: (uv0, uv1), (uv2, -, -).\n";
-    s += &decl(3, "tri_uv", "vec4f", None);
-    s += &decl(4, "materials", "Material", u(|u| u.materials));
-    s += "// E headers (first entry, triangle count), then per emitter its triangles'\n// alias table (q, alias (local), triangle, pmf in emitter).\n";
-    s += &decl(5, "emitters", "vec4f", u(|u| u.emitters));
-    s += "// (texel offset, width, height, srgb) per texture.\n";
-    s += &decl(6, "tex_info", "vec4u", None);
-    s += &decl(7, "texels", "u32", None);
-    if variant.many_emitters {
-        s += "// Selection distributions over emitters, E entries each: (q, alias, pmf, -).\n";
-        s += &decl(10, "selection", "vec4f", u(|u| u.selection));
+    s += &format!("@group(0) @binding({}) var<uniform> params: Params;\n", pass::PARAMS);
+    s += &format!("@group(0) @binding({}) var<storage, read_write> sums: array<{sums}>;\n", pass::SUMS);
+    s += "// Per pixel [F.rgb, cond, α (3N)] of the last solve (optimal-progressive).\n";
+    s += &format!("@group(0) @binding({}) var<storage, read> solved: array<f32>;\n", pass::SOLVED);
+    if variant.ray_query && traced {
+        s += &format!("@group(0) @binding({}) var tlas: acceleration_structure;\n", pass::TLAS);
     }
-    if variant.env {
-        s += "// The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/gpu/scene_arrays.rs).\n";
-        s += &decl(12, "env_map", "vec4f", None);
-    }
-    if variant.normals {
-        s += "// Per triangle 3 × vec4: (n0, 1 | 0 = flat), (n1, -), (n2, -) (shaders/normals.wgsl).\n";
-        s += &decl(14, "tri_n", "vec4f", None);
-        s += "// Per triangle 3 × vec4: vertex tangents (t, w = ±1; 0: none) (shaders/normals.wgsl).\n";
-        s += &decl(15, "tri_t", "vec4f", None);
-    }
-    if variant.alpha {
-        s += "// Per material its alpha cutoff (< 0: opaque) (shaders/alpha.wgsl).\n";
-        s += &decl(16, "alpha_cutoff", "f32", None);
-    }
-    if variant.punctual {
-        s += "// Punctual lights: (count, -, -, -), then 4 × vec4 per light (shaders/punctual.wgsl).\n";
-        s += &decl(13, "punctual", "vec4f", None);
+    for (feature, b) in scene_bindings() {
+        if feature.is_some_and(|f| !variant.has(f)) {
+            continue;
+        }
+        if !b.doc.is_empty() {
+            s += &format!("// {}\n", b.doc);
+        }
+        s += &match (b.uniform, variant.uniform) {
+            (Some(len), Some(u)) => format!("@group(0) @binding({}) var<uniform> {}: array<{}, {}>;\n", b.slot, b.name, b.ty, len(&u)),
+            _ => format!("@group(0) @binding({}) var<storage, read> {}: array<{}>;\n", b.slot, b.name, b.ty),
+        };
     }
     s
 }
-
-/// The bindings a variant reads through uniform buffers (`UniformScene`).
-pub const UNIFORM_SCENE_BINDINGS: [u32; 5] = [1, 2, 4, 5, 10];
 
 /// The solve's WGSL in f32 (portable) or f64: the generated prelude (the
 /// float type `real` and the constants of `mis::optimal`), then

@@ -13,6 +13,7 @@
 
 use super::baked::MAX_BAKED_TRIANGLES;
 use super::compose::{sample_pass_modules, AtomicMode};
+use super::features::Features;
 use super::scene_arrays::{SceneArrays, UniformScene};
 pub use super::tracing::Tracing;
 pub use super::tuning::Tuning;
@@ -144,18 +145,7 @@ pub fn features(scene: &Scene, settings: &Settings) -> Variant {
         f
     });
     Variant {
-        ggx: scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
-        textures: scene
-            .materials
-            .iter()
-            .any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some() || m.normal_tex.is_some()),
-        many_emitters: scene.emitters.len() > 1,
-        env: scene.environment.is_some() || settings.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == crate::mis::Technique::Env)),
-        punctual: !scene.punctual.is_empty(),
-        normals: scene.triangles.iter().any(|t| t.normals.is_some()),
-        alpha: scene.materials.iter().any(|m| m.alpha_cutoff.is_some()),
-        optimal: est != Estimator::Heuristic,
-        aov: settings.aov && est != Estimator::Heuristic,
+        features: Features::needed(scene, settings),
         estimator: Some(est),
         weighting: (est == Estimator::Heuristic).then(|| settings.method.weighting()),
         techniques,

@@ -1,10 +1,9 @@
 //! The sample pass (`shaders/sample_pass.wgsl`): its pipeline, bind group,
 //! per-dispatch parameters and the per-pixel accumulation buffer.
 
-use super::baked::BakedKey;
-use super::compose::{sample_pass_wgsl, AtomicMode, UNIFORM_SCENE_BINDINGS};
+use super::compose::{sample_pass_modules, AtomicMode, WgslModule};
 use super::context::GpuContext;
-use super::scene_arrays::UniformScene;
+use super::features::{pass, scene_bindings};
 use super::scene_buffers::SceneBuffers;
 use super::variant::Variant;
 use super::workgroup::Workgroup;
@@ -66,10 +65,8 @@ const _: () = assert!(std::mem::size_of::<Params>() == 240);
 pub const PARAM_SLOTS: u64 = 64;
 const SLOT_STRIDE: u64 = 256;
 
-/// What a variant's composed source depends on: (ggx, many emitters, uniform
-/// scene, baked geometry, owned pixels, ray queries, environment, punctual
-/// lights, vertex normals, alpha cutouts).
-type ModuleKey = (bool, bool, Option<UniformScene>, Option<BakedKey>, bool, bool, bool, bool, bool, bool);
+/// A composed source: its module list (`compose::sample_pass_modules`).
+type ModuleKey = Vec<WgslModule>;
 
 /// The sample pass of a device: its shader module and one pipeline per
 /// kernel variant, each built once and shared by every render.
@@ -93,13 +90,46 @@ pub struct SampleBindings {
     bind_group: wgpu::BindGroup,
 }
 
-fn storage(binding: u32, read_only: bool) -> wgpu::BindGroupLayoutEntry {
+fn buffer_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLayoutEntry {
     wgpu::BindGroupLayoutEntry {
         binding,
         visibility: wgpu::ShaderStages::COMPUTE,
-        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only }, has_dynamic_offset: false, min_binding_size: None },
+        ty: wgpu::BindingType::Buffer { ty, has_dynamic_offset: false, min_binding_size: None },
         count: None,
     }
+}
+
+/// The bind group layout of the sample pass (`features`): its own bindings
+/// and every scene array (a kernel that declares fewer leaves the rest
+/// unused), uniform where the scene memory is and the array may be.
+fn layout_entries(uniform_scene: bool, ray_query: bool) -> Vec<wgpu::BindGroupLayoutEntry> {
+    use wgpu::BufferBindingType::{Storage, Uniform};
+    let mut entries = vec![
+        wgpu::BindGroupLayoutEntry {
+            binding: pass::PARAMS,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: Uniform,
+                has_dynamic_offset: true,
+                min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
+            },
+            count: None,
+        },
+        buffer_entry(pass::SUMS, Storage { read_only: false }),
+        buffer_entry(pass::SOLVED, Storage { read_only: true }),
+    ];
+    for (_, b) in scene_bindings() {
+        entries.push(buffer_entry(b.slot, if uniform_scene && b.uniform.is_some() { Uniform } else { Storage { read_only: true } }));
+    }
+    if ray_query {
+        entries.push(wgpu::BindGroupLayoutEntry {
+            binding: pass::TLAS,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::AccelerationStructure { vertex_return: false },
+            count: None,
+        });
+    }
+    entries
 }
 
 impl SamplePass {
@@ -108,53 +138,7 @@ impl SamplePass {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let make = |uniform_scene: bool, ray_query: bool| {
-            let mut entries = vec![wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::COMPUTE,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: true,
-                    min_binding_size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
-                },
-                count: None,
-            }];
-            for b in 1..=7 {
-                if uniform_scene && UNIFORM_SCENE_BINDINGS.contains(&b) {
-                    entries.push(wgpu::BindGroupLayoutEntry {
-                        binding: b,
-                        visibility: wgpu::ShaderStages::COMPUTE,
-                        ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
-                        count: None,
-                    });
-                } else {
-                    entries.push(storage(b, true));
-                }
-            }
-            entries.push(storage(8, false));
-            entries.push(storage(9, true));
-            entries.push(if uniform_scene {
-                wgpu::BindGroupLayoutEntry {
-                    binding: 10,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None },
-                    count: None,
-                }
-            } else {
-                storage(10, true)
-            });
-            entries.push(storage(12, true));
-            entries.push(storage(13, true));
-            entries.push(storage(14, true));
-            entries.push(storage(15, true));
-            entries.push(storage(16, true));
-            if ray_query {
-                entries.push(wgpu::BindGroupLayoutEntry {
-                    binding: 11,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::AccelerationStructure { vertex_return: false },
-                    count: None,
-                });
-            }
+            let entries = layout_entries(uniform_scene, ray_query);
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("sample pass"),
@@ -185,8 +169,13 @@ impl SamplePass {
 
     /// The shader module of a variant's composition.
     fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
-        let key = (v.ggx, v.many_emitters, v.uniform, v.baked, v.owned_pixels, v.ray_query, v.env, v.punctual, v.normals, v.alpha);
-        self.modules.lock().expect("modules").entry(key).or_insert_with(|| gpu.shader_module("sample_pass.wgsl", sample_pass_wgsl(self.mode, v, baked))).clone()
+        let key: ModuleKey = sample_pass_modules(self.mode, v, baked);
+        let mut modules = self.modules.lock().expect("modules");
+        if let Some(m) = modules.get(&key) {
+            return m.clone();
+        }
+        let src = key.iter().map(|(_, src)| src.as_ref()).collect::<Vec<_>>().join("\n");
+        modules.entry(key).or_insert_with(|| gpu.shader_module("sample_pass.wgsl", src)).clone()
     }
 
     /// The pipeline of `variant` for `scene`, built on first use (and its build
@@ -238,36 +227,21 @@ impl SamplePass {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        fn buf(binding: u32, b: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-            wgpu::BindGroupEntry { binding, resource: b.as_entire_binding() }
-        }
         let entries: Vec<wgpu::BindGroupEntry> = [
             wgpu::BindGroupEntry {
-                binding: 0,
+                binding: pass::PARAMS,
                 resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
                     buffer: &params,
                     offset: 0,
                     size: wgpu::BufferSize::new(std::mem::size_of::<Params>() as u64),
                 }),
             },
-            buf(1, &scene.nodes),
-            buf(2, &scene.tris),
-            buf(3, &scene.tri_uv),
-            buf(4, &scene.materials),
-            buf(5, &scene.emitters),
-            buf(6, &scene.tex_info),
-            buf(7, &scene.texels),
-            buf(8, sums),
-            buf(9, solved),
-            buf(10, &scene.selection),
-            buf(12, &scene.env),
-            buf(13, &scene.punctual),
-            buf(14, &scene.tri_n),
-            buf(15, &scene.tri_t),
-            buf(16, &scene.alpha_cutoff),
+            wgpu::BindGroupEntry { binding: pass::SUMS, resource: sums.as_entire_binding() },
+            wgpu::BindGroupEntry { binding: pass::SOLVED, resource: solved.as_entire_binding() },
         ]
         .into_iter()
-        .chain(scene.ray_query.as_ref().filter(|_| variant.ray_query).map(|r| wgpu::BindGroupEntry { binding: 11, resource: r.tlas.as_binding() }))
+        .chain(scene_bindings().zip(&scene.buffers).map(|((_, b), buf)| wgpu::BindGroupEntry { binding: b.slot, resource: buf.as_entire_binding() }))
+        .chain(scene.ray_query.as_ref().filter(|_| variant.ray_query).map(|r| wgpu::BindGroupEntry { binding: pass::TLAS, resource: r.tlas.as_binding() }))
         .collect();
         let bind_group =
             gpu.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("sample pass"), layout: &self.layout(&variant)?.0, entries: &entries });
@@ -346,11 +320,12 @@ pub fn set_camera(p: &mut Params, c: &crate::scene::Camera) {
 #[cfg(test)]
 mod tests {
     use super::Variant;
+    use crate::gpu::features::Feature;
 
     /// The composed WGSL parses and validates with naga (no device needed).
     #[test]
     fn composed_wgsl_validates() {
-        let lean = Variant { ggx: false, many_emitters: false, ..Variant::GENERAL };
+        let lean = Variant::GENERAL.with(Feature::Ggx, false).with(Feature::SelectionTables, false);
         for (mode, caps, v) in [
             (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty(), Variant::GENERAL),
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, Variant::GENERAL),
@@ -370,7 +345,7 @@ mod tests {
                 crate::gpu::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false)
             };
             for geometry in [None, Some(baked.wgsl.as_str())] {
-                let src = super::sample_pass_wgsl(mode, &v, geometry);
+                let src = crate::gpu::sample_pass_wgsl(mode, &v, geometry);
                 let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{}", e.emit_to_string(&src)));
                 naga::valid::Validator::new(naga::valid::ValidationFlags::all(), caps).validate(&module).unwrap_or_else(|e| panic!("{mode:?}: {e:?}"));
                 assert!(module.entry_points.iter().any(|e| e.name == "sample_pass"));
@@ -396,8 +371,15 @@ mod tests {
         use crate::settings::{Method, Settings};
         let cornell = Scene::cornell();
         let v = crate::gpu::plan::features(&cornell, &Settings::new(8, 8, 1, Method::Power));
-        assert!(!v.ggx && !v.many_emitters && !v.optimal && !v.textures && v.techniques.unwrap().n == 2, "{v}");
-        let src = super::sample_pass_wgsl(super::AtomicMode::Float, &v, None);
+        assert!(
+            !v.has(Feature::Ggx)
+                && !v.has(Feature::SelectionTables)
+                && !v.has(Feature::OptimalSums)
+                && !v.has(Feature::Textures)
+                && v.techniques.unwrap().n == 2,
+            "{v}"
+        );
+        let src = crate::gpu::sample_pass_wgsl(super::AtomicMode::Float, &v, None);
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
         for absent in ["ggx_d", "smith_v", "smith_g1", "grid_cell", "light_dist"] {
@@ -406,8 +388,8 @@ mod tests {
         assert!(!module.global_variables.iter().any(|(_, g)| g.name.as_deref() == Some("selection")), "no selection table binding");
         let glossy = Scene::many_lights();
         let v2 = crate::gpu::plan::features(&glossy, &Settings::new(8, 8, 1, Method::Optimal));
-        assert!(v2.ggx && v2.many_emitters && v2.optimal, "{v2}");
-        let module = naga::front::wgsl::parse_str(&super::sample_pass_wgsl(super::AtomicMode::Float, &v2, None)).unwrap();
+        assert!(v2.has(Feature::Ggx) && v2.has(Feature::SelectionTables) && v2.has(Feature::OptimalSums), "{v2}");
+        let module = naga::front::wgsl::parse_str(&crate::gpu::sample_pass_wgsl(super::AtomicMode::Float, &v2, None)).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
         assert!(["ggx_d", "grid_cell"].iter().all(|f| names.iter().any(|n| n == f)));
     }
@@ -446,7 +428,7 @@ mod tests {
 
     #[test]
     fn params_twin_matches_wgsl_layout() {
-        let src = super::sample_pass_wgsl(super::AtomicMode::CompareExchange, &Variant::GENERAL, None);
+        let src = crate::gpu::sample_pass_wgsl(super::AtomicMode::CompareExchange, &Variant::GENERAL, None);
         let module = naga::front::wgsl::parse_str(&src).unwrap();
         let mut layouter = naga::proc::Layouter::default();
         layouter.update(module.to_ctx()).unwrap();

@@ -2,10 +2,9 @@
 //! in `shaders/common.wgsl`), before upload; also read by `omis info` and
 //! the kernel generator for baked geometry.
 
-use super::compact_bvh::{check_leaves, compact_nodes, CompactNode};
+use super::compact_bvh::{compact_nodes, CompactNode};
 use crate::mis::selection::LightSelection;
 use crate::scene::{PunctualKind, Scene};
-use anyhow::{bail, Result};
 
 /// Element counts of the scene arrays a kernel reads through uniform buffers
 /// (BVH nodes, triangle vec4s, materials, emitter and selection vec4s; each
@@ -19,13 +18,6 @@ pub struct UniformScene {
     pub emitters: u32,
     /// Light-selection table vec4s.
     pub selection: u32,
-}
-
-impl UniformScene {
-    /// Bytes of each padded array: nodes, triangles, materials, emitters, selection.
-    pub fn bytes(&self) -> [u64; 5] {
-        [self.nodes as u64 * 48, self.tris as u64 * 16, self.materials as u64 * 64, self.emitters as u64 * 16, self.selection as u64 * 16]
-    }
 }
 
 /// WGSL `Material`.
@@ -160,42 +152,5 @@ impl SceneArrays {
         }
         let alpha_cutoff = scene.materials.iter().map(|m| m.alpha_cutoff.unwrap_or(-1.0)).collect();
         SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, env, punctual, tri_n, tri_t, alpha_cutoff }
-    }
-}
-
-impl SceneArrays {
-    /// Byte sizes of the storage buffers, by label.
-    pub fn sizes(&self) -> Vec<(&'static str, u64)> {
-        vec![
-            ("bvh nodes", std::mem::size_of_val(&self.nodes[..]) as u64),
-            ("triangles", std::mem::size_of_val(&self.tris[..]) as u64),
-            ("triangle uvs", std::mem::size_of_val(&self.tri_uv[..]) as u64),
-            ("materials", std::mem::size_of_val(&self.materials[..]) as u64),
-            ("emitters", std::mem::size_of_val(&self.emitters[..]) as u64),
-            ("light selection", std::mem::size_of_val(&self.selection[..]) as u64),
-            ("texture info", std::mem::size_of_val(&self.tex_info[..]) as u64),
-            ("texels", std::mem::size_of_val(&self.texels[..]) as u64),
-            ("environment map", std::mem::size_of_val(&self.env[..]) as u64),
-            ("punctual lights", std::mem::size_of_val(&self.punctual[..]) as u64),
-            ("vertex normals", std::mem::size_of_val(&self.tri_n[..]) as u64),
-            ("vertex tangents", std::mem::size_of_val(&self.tri_t[..]) as u64),
-            ("alpha cutoffs", std::mem::size_of_val(&self.alpha_cutoff[..]) as u64),
-        ]
-    }
-
-    /// Every buffer must fit one storage binding of the device.
-    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits) -> Result<()> {
-        check_leaves(&scene.bvh)?;
-        let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-        for (label, len) in self.sizes() {
-            if len > limit {
-                bail!(
-                    "scene over device limits: {label} need {:.1} MiB, the adapter binds at most {:.1} MiB per buffer",
-                    len as f64 / 1048576.0,
-                    limit as f64 / 1048576.0
-                );
-            }
-        }
-        Ok(())
     }
 }

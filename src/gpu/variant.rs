@@ -4,6 +4,7 @@
 //! pipeline is built; software rasterisers such as lavapipe execute every
 //! branch under a mask, so leaving code out is run time saved.
 
+use super::features::{Feature, Features, FEATURES};
 use super::wgsl_prelude::ANY;
 use crate::mis::Weighting;
 use crate::settings::Estimator;
@@ -28,25 +29,10 @@ pub struct FixedSet {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
-    /// Some material has a specular lobe (metallic > 0 or specularFactor > 0).
-    pub ggx: bool,
-    /// Some material has a texture.
-    pub textures: bool,
-    /// More than one emitter: selection tables (light_select.wgsl) are needed.
-    pub many_emitters: bool,
-    /// The scene has an environment map or a technique samples one: rays
-    /// that leave the scene read it (env.wgsl, else env_none.wgsl).
-    pub env: bool,
-    /// The scene has punctual lights (shaders/punctual.wgsl, else punctual_none.wgsl).
-    pub punctual: bool,
-    /// Some triangle has vertex normals (shaders/normals.wgsl, else normals_none.wgsl).
-    pub normals: bool,
-    /// Some material has an alpha cutout (shaders/alpha.wgsl, else alpha_none.wgsl).
-    pub alpha: bool,
-    /// The optimal-MIS sums (A, b, ΣW) are accumulated.
-    pub optimal: bool,
-    /// The AOV sums are accumulated.
-    pub aov: bool,
+    /// The kernel features on (`gpu::features::FEATURES`: GGX, textures,
+    /// selection tables, environment, punctual lights, vertex normals, alpha
+    /// cutouts, the optimal-MIS and AOV sums).
+    pub features: Features,
     /// The estimator; `None`: read from the parameters.
     pub estimator: Option<Estimator>,
     /// The heuristic of the heuristic estimator; `None`: read from the
@@ -72,15 +58,7 @@ pub struct Variant {
 impl Variant {
     /// Everything on: valid for every scene and method.
     pub const GENERAL: Variant = Variant {
-        ggx: true,
-        textures: true,
-        many_emitters: true,
-        env: true,
-        punctual: true,
-        normals: true,
-        alpha: true,
-        optimal: true,
-        aov: true,
+        features: Features::ALL,
         estimator: None,
         weighting: None,
         techniques: None,
@@ -95,15 +73,12 @@ impl Variant {
         let b = |x: bool| if x { 1.0 } else { 0.0 };
         let spherical = self.techniques.is_none_or(|f| f.tags[..f.n as usize].iter().any(|&t| t >= crate::mis::SOLID_ANGLE_TAGS));
         let mut c: Vec<(String, f64)> = vec![
-            ("HAS_GGX".into(), b(self.ggx)),
-            ("HAS_TEXTURES".into(), b(self.textures)),
-            ("HAS_OPTIMAL".into(), b(self.optimal)),
-            ("HAS_AOV".into(), b(self.aov)),
             ("HAS_SPHERICAL".into(), b(spherical)),
             ("N_TECHNIQUES".into(), self.techniques.map_or(0, |f| f.n) as f64),
             ("FIXED_ESTIMATOR".into(), self.estimator.map_or(ANY, |e| e as u32) as f64),
             ("FIXED_WEIGHTING".into(), self.weighting.map_or(ANY, |w| w as u32) as f64),
         ];
+        c.extend(FEATURES.iter().filter_map(|r| r.constant.map(|k| (k.to_string(), b(self.has(r.feature))))));
         if let Some(f) = self.techniques {
             c.extend((0..MAX_TAGS).map(|k| (format!("TECH_TAG_{k}"), if k < f.n as usize { f.tags[k] } else { ANY } as f64)));
             if let Some(counts) = f.counts {
@@ -111,6 +86,17 @@ impl Variant {
             }
         }
         c
+    }
+
+    /// Whether feature `f` is on.
+    pub fn has(&self, f: Feature) -> bool {
+        self.features.has(f)
+    }
+
+    /// This variant with feature `f` on or off.
+    #[must_use]
+    pub fn with(self, f: Feature, on: bool) -> Variant {
+        Variant { features: self.features.with(f, on), ..self }
     }
 
     /// Whether this variant can run `other`'s renders (a superset of features;
@@ -125,15 +111,7 @@ impl Variant {
             }
             (Some(_), None) => false,
         };
-        (self.ggx || !other.ggx)
-            && (self.textures || !other.textures)
-            && (self.many_emitters || !other.many_emitters)
-            && (self.env || !other.env)
-            && (self.punctual || !other.punctual)
-            && (self.normals || !other.normals)
-            && (self.alpha || !other.alpha)
-            && (self.optimal || !other.optimal)
-            && (self.aov || !other.aov)
+        self.features.contains(other.features)
             && set
             && (self.estimator.is_none() || self.estimator == other.estimator)
             && (self.weighting.is_none() || self.weighting == other.weighting)
@@ -142,19 +120,12 @@ impl Variant {
 
 impl fmt::Display for Variant {
     fn fmt(&self, f: &mut fmt::Formatter) -> fmt::Result {
-        let on = |b: bool| if b { "on" } else { "off" };
+        for r in FEATURES {
+            write!(f, "{}={} ", r.name, if self.has(r.feature) { "on" } else { "off" })?;
+        }
         write!(
             f,
-            "ggx={} textures={} selection-tables={} environment={} punctual={} normals={} alpha={} optimal-sums={} aov-sums={} estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
-            on(self.ggx),
-            on(self.textures),
-            on(self.many_emitters),
-            on(self.env),
-            on(self.punctual),
-            on(self.normals),
-            on(self.alpha),
-            on(self.optimal),
-            on(self.aov),
+            "estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
             match self.estimator {
                 Some(Estimator::Heuristic) => "heuristic",
                 Some(Estimator::Optimal) => "optimal",
@@ -173,7 +144,10 @@ impl fmt::Display for Variant {
             },
             match self.uniform {
                 None => "storage".to_string(),
-                Some(u) => format!("uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4)", u.nodes, u.tris, u.materials, u.emitters, u.selection),
+                Some(u) => format!(
+                    "uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4)",
+                    u.nodes, u.tris, u.materials, u.emitters, u.selection
+                ),
             },
             match (self.baked, self.ray_query) {
                 (Some(_), _) => "kernel",

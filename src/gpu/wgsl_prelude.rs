@@ -8,7 +8,7 @@ use crate::bvh::MAX_DEPTH;
 use crate::mis::bsdf::ALPHA_MIN;
 use crate::mis::light::{MAX_SPHERICAL, MIN_SPHERICAL};
 use crate::mis::optimal::{EIGEN_REL_TOL, JACOBI_SWEEPS, MIN_SAMPLES_PER_TECHNIQUE};
-use crate::mis::{Selection, Technique, Weighting, MAX_TECHNIQUES, SOLID_ANGLE_TAGS};
+use crate::mis::{Selection, Technique, Weighting, LIGHT_TAGS, MAX_TECHNIQUES, SELECTIONS, SOLID_ANGLE_TAGS};
 use crate::settings::Estimator;
 use std::fmt::Write;
 
@@ -42,6 +42,8 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("ANY", u(ANY), "u32"),
         ("TECH_BSDF", u(Technique::Bsdf.tag()), "u32"),
         ("TECH_ENV", u(Technique::Env.tag()), "u32"),
+        ("LIGHT_TAGS", u(LIGHT_TAGS), "u32"),
+        ("SELECTIONS", u(SELECTIONS), "u32"),
         ("SOLID_ANGLE_TAGS", u(SOLID_ANGLE_TAGS), "u32"),
         ("SEL_POWER", u(Selection::Power as u32), "u32"),
         ("SEL_UNIFORM", u(Selection::Uniform as u32), "u32"),

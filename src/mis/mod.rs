@@ -4,7 +4,7 @@
 //! camera sample; p_k(x) is technique k's solid-angle density for a direction;
 //! f(x) is the integrand (BRDF · Le · cos). Every sample produces a
 //! [`SampleRecord`] — also when it contributes nothing, because optimal MIS
-//! counts those samples (DEVELOPERS.md): a failed sample of technique i has
+//! counts those samples (docs/ARCHITECTURE.md, "The counting rules"): a failed sample of technique i has
 //! p_i = 1, the others 0, f = 0; a camera ray that misses gives p_k = 1 for all k.
 
 pub mod bsdf;
@@ -62,12 +62,32 @@ pub enum Technique {
 
 /// `Technique::tag` of the first solid-angle light technique: tags from here
 /// on sample points by solid angle (WGSL's `light_spherical`).
-pub const SOLID_ANGLE_TAGS: u32 = 5;
+pub const SOLID_ANGLE_TAGS: u32 = LIGHT_TAGS + SELECTIONS;
+/// `Technique::tag` of the first light technique: a light technique's tag is
+/// `LIGHT_TAGS + selection`, plus `SELECTIONS` with solid-angle points.
+pub const LIGHT_TAGS: u32 = 1;
+/// Emitter selections (`Selection`): the light tags' selection is
+/// `(tag − LIGHT_TAGS) mod SELECTIONS`.
+pub const SELECTIONS: u32 = 4;
 /// `Technique::tag` of `Env`, after the solid-angle light techniques.
 pub const ENV_TAG: u32 = SOLID_ANGLE_TAGS + 4;
 
 impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
+    /// Every technique, in tag order (`ALL[k].tag() == k`): the one table
+    /// names, help texts and "unknown technique" errors are made from.
+    pub const ALL: [Technique; 10] = [
+        Technique::Bsdf,
+        Technique::Light(Selection::Power),
+        Technique::Light(Selection::Uniform),
+        Technique::Light(Selection::Trained),
+        Technique::Light(Selection::NoMax),
+        Technique::LightSolidAngle(Selection::Power),
+        Technique::LightSolidAngle(Selection::Uniform),
+        Technique::LightSolidAngle(Selection::Trained),
+        Technique::LightSolidAngle(Selection::NoMax),
+        Technique::Env,
+    ];
     /// The area-sampling techniques (each light one also exists with solid-angle sampling).
     pub const AREA: [Technique; 5] = [
         Technique::Bsdf,
@@ -80,7 +100,7 @@ impl Technique {
     pub fn tag(self) -> u32 {
         match self {
             Technique::Bsdf => 0,
-            Technique::Light(s) => 1 + s as u32,
+            Technique::Light(s) => LIGHT_TAGS + s as u32,
             Technique::LightSolidAngle(s) => SOLID_ANGLE_TAGS + s as u32,
             Technique::Env => ENV_TAG,
         }
@@ -108,6 +128,11 @@ impl Technique {
             Technique::Env => "env",
         }
     }
+    /// The known technique names, for help texts and errors (from `ALL`).
+    pub fn known() -> String {
+        let names: Vec<&str> = Technique::ALL.iter().map(|t| t.name()).collect();
+        format!("known: {}; `light` is light-power, `:area` (the default) names a light technique's area sampling", names.join(", "))
+    }
     /// `bsdf`, `env`, `light` (= `light-power`), `light-SEL`, `light-SEL:area`, `light-SEL:solid-angle`.
     pub fn parse(s: &str) -> Result<Technique> {
         if s == "env" {
@@ -120,9 +145,7 @@ impl Technique {
             None => (s, PointSampling::Area),
         };
         let base = if base == "light" { "light-power" } else { base };
-        let t = Technique::AREA.into_iter().find(|t| t.name() == base).ok_or_else(|| {
-            anyhow::anyhow!("unknown technique '{s}' (known: bsdf, env, light, light-power, light-uniform, light-trained, light-nomax, each light one optionally :area or :solid-angle)")
-        })?;
+        let t = Technique::AREA.into_iter().find(|t| t.name() == base).ok_or_else(|| anyhow::anyhow!("unknown technique '{s}' ({})", Technique::known()))?;
         Ok(match (t, point) {
             (Technique::Light(sel), PointSampling::SolidAngle) => Technique::LightSolidAngle(sel),
             (Technique::Bsdf, PointSampling::SolidAngle) => anyhow::bail!("bsdf has no point sampling ('{s}')"),
@@ -241,5 +264,33 @@ impl SampleRecord {
             }
         };
         self.f * c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `Technique::ALL` is in tag order, its names are distinct and parse
+    /// back, and the tag encoding the WGSL prelude declares recovers each
+    /// light technique's selection and point sampling.
+    #[test]
+    fn the_technique_table_is_the_tag_encoding() {
+        for (k, t) in Technique::ALL.iter().enumerate() {
+            assert_eq!(t.tag(), k as u32, "{t}");
+            assert_eq!(Technique::parse(t.name()).unwrap(), *t);
+            assert!(Technique::known().contains(t.name()));
+            if let Some((sel, point)) = t.light() {
+                assert_eq!((t.tag() - LIGHT_TAGS) % SELECTIONS, sel as u32, "{t}");
+                assert_eq!(t.tag() >= SOLID_ANGLE_TAGS, point == PointSampling::SolidAngle, "{t}");
+            }
+        }
+        let mut names: Vec<&str> = Technique::ALL.iter().map(|t| t.name()).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), Technique::ALL.len());
+        assert_eq!(Technique::Env.tag(), ENV_TAG);
+        let e = Technique::parse("light-sideways").unwrap_err().to_string();
+        assert!(e.contains("env") && e.contains("light-nomax:solid-angle"), "{e}");
     }
 }

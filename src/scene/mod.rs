@@ -6,19 +6,14 @@
 //! counter-clockwise side (glTF's front face) is the side of
 //! `cross(p1 - p0, p2 - p0)`.
 
-mod bundled;
+pub mod bundled;
 mod camera;
-pub mod cornell;
 mod emitters;
 pub mod environment;
 mod gltf_load;
-pub mod interior;
-pub mod many_lights;
 pub mod material;
 mod model;
 pub mod punctual;
-pub mod spheres;
-pub mod stress;
 mod texture;
 
 pub use camera::Camera;

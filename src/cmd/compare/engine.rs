@@ -1,16 +1,16 @@
 //! The measurement behind `omis compare` (module `cmd::compare`).
 
-use super::metrics::Errors;
 use super::spec::MethodSpec;
 use crate::cmd::common::Progress;
 use crate::gpu::{GpuContext, Pipelines};
+use crate::metrics::{errors, read_reference, Errors};
 use crate::output::{read_exr, write_exr};
 use crate::render::Renderer;
 use crate::scene::Scene;
 use crate::settings::{Estimator, Method, Settings};
 use crate::util::image::Image;
 use anyhow::{bail, Context, Result};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// What `omis compare` needs besides the scene.
 #[derive(Clone, Debug)]
@@ -95,19 +95,6 @@ fn next_target(spp: u32, seconds: f64, time: f64, spp_goal: Option<u32>) -> Opti
     Some(next.max(spp + 1))
 }
 
-/// A reference EXR of exactly `width`×`height` finite pixels (`user` names who
-/// renders at that size in the error, e.g. "the view").
-pub fn read_reference(path: &Path, width: u32, height: u32, user: &str) -> Result<Image> {
-    let image = read_exr(path)?;
-    if (image.width, image.height) != (width, height) {
-        bail!("reference {} is {}x{} but {user} renders {width}x{height} (pass --width/--height to match)", path.display(), image.width, image.height);
-    }
-    if image.pixels.iter().any(|p| p.iter().any(|c| !c.is_finite())) {
-        bail!("reference {} has NaN or infinite pixels", path.display());
-    }
-    Ok(image)
-}
-
 /// Reference: the given EXR, a cached one in `out`, or a new GPU render (two
 /// halves with their own seeds, averaged; their difference estimates its noise).
 fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Progress) -> Result<Reference> {
@@ -143,7 +130,7 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Pro
     }
     let pixels: Vec<[f32; 3]> = halves[0].pixels.iter().zip(&halves[1].pixels).map(|(a, b)| std::array::from_fn(|c| 0.5 * (a[c] + b[c]))).collect();
     // E|A − B|² = 2σ²/half → MSE of the mean ≈ σ²/(2·half) = |A − B|²/4.
-    let noise = super::metrics::errors(&halves[0], &halves[1]).mse / 4.0;
+    let noise = errors(&halves[0], &halves[1]).mse / 4.0;
     let image = Image { width: o.width, height: o.height, pixels };
     write_exr(&image, &path)?;
     Ok(Reference { image, description: format!("{name} (omis balance heuristic, {} spp, rendered now)", half * 2), noise_mse: Some(noise), path: Some(path) })
@@ -223,7 +210,7 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
                 iteration += 1;
                 // solve_seconds just solved: read its result, do not solve again.
                 let img = p.image_with(p.estimator != Estimator::Optimal)?;
-                rows.push(Row { method: mi, repeat, seed, iteration, spp: p.spp_done, seconds, errors: super::metrics::errors(&img, &reference.image) });
+                rows.push(Row { method: mi, repeat, seed, iteration, spp: p.spp_done, seconds, errors: errors(&img, &reference.image) });
                 progress.update_time(seconds, o.time, p.spp_done);
                 if iteration > 100_000 {
                     bail!("method {} did not reach the time budget in 100000 iterations", m.label);

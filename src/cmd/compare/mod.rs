@@ -6,7 +6,6 @@
 
 mod command;
 pub mod engine;
-pub mod metrics;
 pub mod plot;
 pub mod report;
 pub mod spec;

@@ -1,6 +1,7 @@
 //! Log-log error curves (plotters, bitmap backend, egui's bundled font) and
 //! the false-colour error images.
 
+use crate::util::color::colour_map;
 use anyhow::{anyhow, Context, Result};
 use plotters::prelude::*;
 use std::path::Path;
@@ -104,23 +105,6 @@ pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, curves
 /// The range of log10(relative squared error) the error images map to colour.
 pub const ERROR_LOG10_RANGE: (f64, f64) = (-5.0, 1.0);
 
-/// Inferno-like colour map, t in [0, 1].
-pub fn colour_map(t: f64) -> [u8; 3] {
-    const STOPS: [(f64, [f64; 3]); 6] = [
-        (0.0, [0.0, 0.0, 4.0]),
-        (0.2, [40.0, 11.0, 84.0]),
-        (0.4, [101.0, 21.0, 110.0]),
-        (0.6, [188.0, 55.0, 84.0]),
-        (0.8, [249.0, 142.0, 9.0]),
-        (1.0, [252.0, 255.0, 164.0]),
-    ];
-    let t = if t.is_finite() { t.clamp(0.0, 1.0) } else { 1.0 };
-    let i = STOPS.iter().position(|s| s.0 >= t).unwrap_or(STOPS.len() - 1).max(1);
-    let (a, b) = (STOPS[i - 1], STOPS[i]);
-    let u = (t - a.0) / (b.0 - a.0);
-    std::array::from_fn(|c| (a.1[c] + u * (b.1[c] - a.1[c])).round() as u8)
-}
-
 /// Per-pixel relative squared errors as a false-colour PNG on a fixed log scale
 /// (the same for every method, so images compare directly).
 pub fn error_png(path: &Path, width: u32, height: u32, rel_err: &[f64]) -> Result<()> {
@@ -134,20 +118,4 @@ pub fn colour_bar_png(path: &Path) -> Result<()> {
     let (w, h) = (256u32, 16u32);
     let buf: Vec<u8> = (0..h).flat_map(|_| (0..w).flat_map(|x| colour_map(x as f64 / (w - 1) as f64))).collect();
     image::save_buffer(path, &buf, w, h, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn colour_map_ends_and_monotone_brightness() {
-        assert_eq!(colour_map(0.0), [0, 0, 4]);
-        assert_eq!(colour_map(1.0), [252, 255, 164]);
-        assert_eq!(colour_map(f64::NAN), [252, 255, 164]);
-        let lum = |c: [u8; 3]| c[0] as u32 * 3 + c[1] as u32 * 6 + c[2] as u32;
-        for k in 0..20 {
-            assert!(lum(colour_map(k as f64 / 20.0)) <= lum(colour_map((k + 1) as f64 / 20.0)));
-        }
-    }
 }

@@ -2,11 +2,10 @@
 //! plots and index.html.
 
 use super::engine::{Comparison, Row};
-use super::metrics;
-use super::metrics::median;
 use super::plot;
 use super::plot::{loglog_png, Curve, ERROR_LOG10_RANGE};
 use super::spec::MethodSpec;
+use crate::metrics::{self, median};
 use crate::output::{write_exr, write_png};
 use crate::settings::Method;
 use anyhow::{Context, Result};
@@ -296,8 +295,8 @@ fn write_images(dir: &Path, c: &Comparison) -> Result<()> {
 mod tests {
     use super::*;
     use crate::cmd::compare::engine::{CompareOptions, Reference};
-    use crate::cmd::compare::metrics::Errors;
     use crate::cmd::compare::spec::parse_methods;
+    use crate::metrics::Errors;
     use crate::util::image::Image;
 
     fn comparison(rows: Vec<Row>) -> Comparison {

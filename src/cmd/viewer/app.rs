@@ -1,20 +1,22 @@
 //! The viewer's state and its egui frame.
 
+mod panels;
+
 use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
 use super::options::ViewArgs;
+use super::orbit::Orbit;
 use crate::cmd::common::{load_scene, GpuOptions};
 use crate::gpu::layout::{b_index, solved_alpha_index, solved_stride, sums_stride_aov, SOLVED_COND, SUM_COUNT};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::output::{write_exr, write_png};
 use crate::render::{RenderJob, Renderer};
-use crate::scene::{Camera, Scene};
+use crate::scene::Scene;
 use crate::settings::{parse_samples, Estimator, Method, Settings};
 use crate::util::color::luminance_f64;
 use crate::util::image::Image;
 use anyhow::{bail, Context, Result};
 use eframe::egui;
-use glam::{Quat, Vec3};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Instant;
@@ -56,7 +58,7 @@ impl Setup {
         s.validate()?;
         let reference = match &a.reference {
             None => None,
-            Some(p) => Some(crate::cmd::compare::engine::read_reference(p, width, height, "the view")?),
+            Some(p) => Some(crate::metrics::read_reference(p, width, height, "the view")?),
         };
         if a.spp_per_frame == 0 {
             bail!("--spp-per-frame must be at least 1");
@@ -92,34 +94,6 @@ impl Mode {
             Some(("weight", i)) => Mode::Weight(index(i)?),
             _ => bail!("--mode '{s}' is not one of image, alpha:I, weight:I, cond, variance"),
         })
-    }
-}
-
-/// Orbit camera: yaw/pitch about the initial camera's up/right, a target and a distance.
-#[derive(Clone, Copy, Debug)]
-struct Orbit {
-    initial: Camera,
-    target: Vec3,
-    distance: f32,
-    yaw: f32,
-    pitch: f32,
-}
-
-impl Orbit {
-    fn new(c: Camera, scene: &Scene) -> Orbit {
-        let b = scene.bounds();
-        let d = (b.center() - c.position).dot(c.forward).max(1e-3);
-        Orbit { initial: c, target: c.position + c.forward * d, distance: d, yaw: 0.0, pitch: 0.0 }
-    }
-    fn camera(&self) -> Camera {
-        let c = self.initial;
-        let q = Quat::from_axis_angle(c.up, self.yaw) * Quat::from_axis_angle(c.right(), self.pitch);
-        let forward = (q * c.forward).normalize();
-        let up = (q * c.up).normalize();
-        Camera { position: self.target - forward * self.distance, forward, up, ..c }
-    }
-    fn moved(&self) -> bool {
-        self.camera() != self.initial
     }
 }
 
@@ -360,7 +334,7 @@ impl App {
         let img = run.image()?;
         if let (Some(r), Some(c)) = (&self.reference, self.curves.last_mut()) {
             if !self.orbit.moved() && run.spp_done > 0 && (img.width, img.height) == (r.width, r.height) {
-                let e = crate::cmd::compare::metrics::errors(&img, r);
+                let e = crate::metrics::errors(&img, r);
                 c.points.push([run.wall_seconds, e.relmse]);
             }
         }
@@ -463,195 +437,6 @@ impl App {
             Err(e) => format!("{e:#}"),
         });
     }
-
-    fn side_panel(&mut self, ui: &mut egui::Ui) {
-        let mut restart = false;
-        ui.heading("omis");
-        ui.label("method");
-        let mut choices: Vec<Method> = self.samples.iter().map(|(t, _)| Method::Single(*t)).collect();
-        choices.extend([Method::Balance, Method::Power, Method::Optimal, Method::OptimalProgressive]);
-        egui::ComboBox::from_id_salt("method").selected_text(self.method.name()).show_ui(ui, |ui| {
-            for m in choices {
-                if ui.selectable_value(&mut self.method, m, m.name()).changed() {
-                    restart = true;
-                }
-            }
-        });
-        if self.method == Method::OptimalProgressive {
-            restart |= ui.add(egui::DragValue::new(&mut self.update_step).range(1..=1000).prefix("K = ")).changed();
-        }
-        ui.label("techniques and allocation");
-        let edit = ui.text_edit_singleline(&mut self.samples_text);
-        let apply = ui.button("apply techniques").clicked() || (edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)));
-        ui.horizontal(|ui| {
-            for (label, text) in [("default", None), ("defensive", Some("light-trained=1,light-uniform=1")), ("nomax", Some("light-trained=1,light-nomax=1"))] {
-                if ui.small_button(label).clicked() {
-                    self.samples_text = match text {
-                        Some(t) => t.to_string(),
-                        None => {
-                            crate::settings::default_samples(self.scene.emitters.len()).iter().map(|(t, n)| format!("{t}={n}")).collect::<Vec<_>>().join(",")
-                        }
-                    };
-                    self.apply_samples(&mut restart);
-                }
-            }
-        });
-        if apply {
-            self.apply_samples(&mut restart);
-        }
-        ui.add(egui::DragValue::new(&mut self.spp_per_frame).range(1..=256).prefix("spp per frame ≤ "));
-        if ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure EV")).changed() {
-            self.dirty = true;
-        }
-        ui.separator();
-        ui.label("display");
-        let before = self.mode;
-        let n = self.samples.len();
-        let mode_name = |m: Mode, s: &[(Technique, u32)]| match m {
-            Mode::Image => "image".to_string(),
-            Mode::Alpha(i) => format!("α {}", s[i.min(s.len() - 1)].0),
-            Mode::Weight(i) => format!("weight {}", s[i.min(s.len() - 1)].0),
-            Mode::Condition => "condition number".into(),
-            Mode::Variance => "per-pixel variance".into(),
-        };
-        egui::ComboBox::from_id_salt("mode").selected_text(mode_name(self.mode, &self.samples)).show_ui(ui, |ui| {
-            let mut modes = vec![Mode::Image];
-            modes.extend((0..n).map(Mode::Alpha));
-            modes.extend((0..n).map(Mode::Weight));
-            modes.extend([Mode::Condition, Mode::Variance]);
-            for m in modes {
-                ui.selectable_value(&mut self.mode, m, mode_name(m, &self.samples));
-            }
-        });
-        if self.mode != before {
-            self.dirty = true;
-            // Weights need the AOV sums: a render with them.
-            if matches!(self.mode, Mode::Weight(_)) != matches!(before, Mode::Weight(_)) {
-                restart = true;
-            }
-            if self.mode == Mode::Variance {
-                self.variance = BatchVariance::default();
-            }
-        }
-        ui.label(egui::RichText::new(&self.legend).small());
-        ui.separator();
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut self.paused, "pause");
-            if ui.button("reset").clicked() {
-                restart = true;
-            }
-            if ui.button("save EXR/PNG").clicked() {
-                self.save();
-            }
-        });
-        ui.label(egui::RichText::new("drag: orbit · right/middle or shift-drag: pan · wheel: zoom").small());
-        if let Some(m) = &self.message {
-            ui.colored_label(egui::Color32::from_rgb(255, 140, 90), m);
-        }
-        if restart {
-            self.restart();
-        }
-    }
-
-    fn apply_samples(&mut self, restart: &mut bool) {
-        match parse_samples(&self.samples_text) {
-            Ok(s) => {
-                let old = std::mem::replace(&mut self.samples, s);
-                if let Method::Single(t) = self.method {
-                    if !self.samples.iter().any(|x| x.0 == t) {
-                        self.method = Method::Optimal;
-                    }
-                }
-                if self.settings().validate().is_err() {
-                    self.samples = old;
-                    self.message = Some("this technique set cannot run".into());
-                } else {
-                    self.mode = Mode::Image;
-                    *restart = true;
-                }
-            }
-            Err(e) => self.message = Some(format!("{e:#}")),
-        }
-    }
-
-    fn plot(&self, ui: &mut egui::Ui) {
-        use egui_plot::{Legend, Line, Plot, PlotPoints};
-        let note = if self.orbit.moved() { " (camera moved: the reference no longer matches; reset the view to compare)" } else { "" };
-        ui.label(format!("relMSE against render time (log10 both){note}"));
-        Plot::new("relmse").legend(Legend::default()).x_axis_label("log10 seconds").y_axis_label("log10 relMSE").show(ui, |p| {
-            for c in &self.curves {
-                let pts: Vec<[f64; 2]> = c.points.iter().filter(|q| q[0] > 0.0 && q[1] > 0.0).map(|q| [q[0].log10(), q[1].log10()]).collect();
-                p.line(Line::new(c.label.clone(), PlotPoints::from(pts)));
-            }
-        });
-    }
-
-    fn image_panel(&mut self, ui: &mut egui::Ui) {
-        let Some(tex) = &self.texture else {
-            ui.label("compiling kernels…");
-            return;
-        };
-        let avail = ui.available_size();
-        let aspect = self.width as f32 / self.height as f32;
-        let size = if avail.x / avail.y > aspect { egui::vec2(avail.y * aspect, avail.y) } else { egui::vec2(avail.x, avail.x / aspect) };
-        let resp = ui.centered_and_justified(|ui| ui.add(egui::Image::new((tex.id(), size)).sense(egui::Sense::click_and_drag()))).inner;
-        let mut moved = false;
-        let d = resp.drag_delta();
-        let shift = ui.input(|i| i.modifiers.shift);
-        if d != egui::Vec2::ZERO {
-            if resp.dragged_by(egui::PointerButton::Primary) && !shift {
-                self.orbit.yaw -= d.x * 0.005;
-                self.orbit.pitch = (self.orbit.pitch - d.y * 0.005).clamp(-1.5, 1.5);
-                moved = true;
-            } else if resp.dragged() {
-                let c = self.orbit.camera();
-                let k = self.orbit.distance * 2.0 / size.y.max(1.0);
-                self.orbit.target += (-c.right() * d.x + c.up * d.y) * k;
-                moved = true;
-            }
-        }
-        if resp.hovered() {
-            let scroll = ui.input(|i| i.smooth_scroll_delta.y);
-            if scroll != 0.0 {
-                self.orbit.distance = (self.orbit.distance * (-scroll * 0.002).exp()).max(1e-4);
-                moved = true;
-            }
-        }
-        if resp.double_clicked() {
-            self.orbit = Orbit::new(self.scene.camera, self.scene);
-            moved = true;
-        }
-        if moved {
-            self.restart();
-        }
-    }
-
-    /// The render's size, and the requested one when the device made it smaller.
-    fn size_label(&self) -> String {
-        let (w, h) = self.requested;
-        if (self.width, self.height) == (w, h) {
-            format!("{w}x{h}")
-        } else {
-            let note = if self.reference.is_some() { "; no error curve" } else { "" };
-            format!("{}x{} (of {w}x{h}: the device binds at most {} MiB{note})", self.width, self.height, self.renderer.buffer_limit() >> 20)
-        }
-    }
-
-    fn status(&self) -> String {
-        let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
-        let band = self.run.as_ref().map(|r| r.wall_seconds).unwrap_or(0.0);
-        format!(
-            "{} spp · {:.2} Msamples/s · {:.1} s rendering ({:.1} s since start) · {} · {} · adapter {} ({:?})",
-            spp,
-            self.samples_per_s / 1e6,
-            band,
-            self.started.elapsed().as_secs_f64(),
-            self.size_label(),
-            self.method_label(),
-            self.gpu.info.name,
-            self.gpu.info.backend
-        )
-    }
 }
 
 impl eframe::App for App {
@@ -738,27 +523,6 @@ impl eframe::App for App {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn orbit_keeps_the_target_and_distance() {
-        let scene = Scene::cornell();
-        let mut o = Orbit::new(scene.camera, &scene);
-        assert!(!o.moved());
-        let c0 = o.camera();
-        assert!((c0.position - scene.camera.position).length() < 1e-4);
-        o.yaw = 0.7;
-        o.pitch = -0.3;
-        let c = o.camera();
-        assert!(o.moved());
-        // Still looking at the target from the same distance, with an orthonormal frame.
-        assert!(((o.target - c.position).length() - o.distance).abs() < 1e-3 * o.distance);
-        assert!((c.forward - (o.target - c.position).normalize()).length() < 1e-4);
-        assert!(c.forward.dot(c.up).abs() < 1e-5 && (c.up.length() - 1.0).abs() < 1e-5);
-        // Yaw turns about the initial up: the height along it is unchanged at pitch 0.
-        o.pitch = 0.0;
-        let c = o.camera();
-        assert!((c.position.dot(c0.up) - c0.position.dot(c0.up)).abs() < 1e-3);
-    }
 
     #[test]
     fn display_modes_parse() {

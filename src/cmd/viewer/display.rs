@@ -2,21 +2,13 @@
 //! through a colour map (diverging for signed α and weights, log false colour
 //! for the condition number and the variance).
 
-use crate::cmd::compare::plot::colour_map;
 use crate::output::to_srgb8;
+use crate::util::color::{colour_map, diverging};
 
 /// Linear RGB → sRGB8 RGBA with an exposure of 2^ev.
 pub fn tone_map(pixels: &[[f32; 3]], ev: f32) -> Vec<u8> {
     let k = 2f32.powf(ev);
     pixels.iter().flat_map(|p| [to_srgb8(p[0] * k), to_srgb8(p[1] * k), to_srgb8(p[2] * k), 255]).collect()
-}
-
-/// Blue (−) – white (0) – red (+) for v / range in [−1, 1].
-pub fn diverging(t: f64) -> [u8; 3] {
-    let t = if t.is_finite() { t.clamp(-1.0, 1.0) } else { 0.0 };
-    let (lo, mid, hi) = ([59.0, 76.0, 192.0], [245.0, 245.0, 245.0], [180.0, 4.0, 38.0]);
-    let (a, b, u) = if t < 0.0 { (mid, lo, -t) } else { (mid, hi, t) };
-    std::array::from_fn(|c| (a[c] + u * (b[c] - a[c])).round() as u8)
 }
 
 /// The value below which `q` of the finite values lie (q in [0, 1]).

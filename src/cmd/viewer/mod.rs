@@ -5,6 +5,7 @@
 mod app;
 pub mod display;
 mod options;
+mod orbit;
 mod window;
 
 pub use options::ViewArgs;

@@ -38,7 +38,7 @@ pub fn spheres_gltf() -> String {
         nodes.push(json!({ "name": name, "mesh": id }));
     }
     nodes.push(camera_node([0.0, 2.2, 6.5], [0.0, 0.6, 0.0]));
-    b.document("omis spheres generator (src/scene/spheres.rs)", nodes, materials, 0.6, 1.5)
+    b.document("omis spheres generator (src/generate/spheres.rs)", nodes, materials, 0.6, 1.5)
 }
 
 /// The size of `assets/sky.exr`.

@@ -80,7 +80,7 @@ pub fn many_lights_with(lamps: usize) -> String {
     }
     let a = (-90f32).to_radians() * 0.5;
     nodes.push(json!({ "name": "camera", "camera": 0, "translation": [0.35, 1.5, 0.0], "rotation": [0.0, a.sin(), 0.0, a.cos()] }));
-    b.document("omis many-lights generator (src/scene/many_lights.rs)", nodes, materials, 1.0, 1.5)
+    b.document("omis many-lights generator (src/generate/many_lights.rs)", nodes, materials, 1.0, 1.5)
 }
 
 fn gcd(a: usize, b: usize) -> usize {

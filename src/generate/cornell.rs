@@ -9,10 +9,6 @@
 
 use serde_json::{json, Value};
 
-pub const CORNELL_GLTF: &str = include_str!("../../assets/cornell.gltf");
-pub const CORNELL_GLOSSY_GLTF: &str = include_str!("../../assets/cornell-glossy.gltf");
-pub const MANY_LIGHTS_GLTF: &str = include_str!("../../assets/many-lights.gltf");
-
 pub(super) type V3 = [f32; 3];
 
 /// A tiny glTF writer for the generated assets.
@@ -260,5 +256,5 @@ pub fn cornell_with(o: &CornellOptions) -> String {
     } else {
         nodes.push(json!({ "name": "camera", "camera": 0, "translation": ct, "rotation": cr }));
     }
-    b.document("omis cornell generator (src/scene/cornell.rs)", nodes, materials, o.camera.2 as f64, 1.0)
+    b.document("omis cornell generator (src/generate/cornell.rs)", nodes, materials, o.camera.2 as f64, 1.0)
 }

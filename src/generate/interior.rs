@@ -340,7 +340,7 @@ pub fn staircase(bin_uri: &str) -> (String, Vec<u8>) {
         nodes.push(json!({ "name": name, "mesh": id }));
     }
     nodes.push(camera_node([6.6, 4.2, 4.7], [2.6, 1.0, 1.4]));
-    b.document_with_bin("omis staircase generator (src/scene/interior.rs)", nodes, materials, 0.9, 1.0, bin_uri)
+    b.document_with_bin("omis staircase generator (src/generate/interior.rs)", nodes, materials, 0.9, 1.0, bin_uri)
 }
 
 /// The million-triangle hall: (glTF text, its .bin buffer).
@@ -387,7 +387,7 @@ pub fn million(bin_uri: &str) -> (String, Vec<u8>) {
         nodes.push(json!({ "name": name, "mesh": id }));
     }
     nodes.push(camera_node([18.5, 2.2, 18.5], [6.0, 0.0, 7.0]));
-    b.document_with_bin("omis million-triangle generator (src/scene/interior.rs)", nodes, materials, 0.9, 1.0, bin_uri)
+    b.document_with_bin("omis million-triangle generator (src/generate/interior.rs)", nodes, materials, 0.9, 1.0, bin_uri)
 }
 
 #[cfg(test)]

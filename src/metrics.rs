@@ -1,6 +1,9 @@
-//! Image error metrics against a reference (all in f64).
+//! Image error metrics against a reference (all in f64), and reading a
+//! reference image: what `compare`, the viewer and scripts measure with.
 
-use crate::util::image::Image;
+use crate::util::image::{read_exr, Image};
+use anyhow::{bail, Result};
+use std::path::Path;
 
 /// The ε of relMSE = mean (I − R)² / (R² + ε): keeps dark pixels from dominating.
 pub const REL_EPS: f64 = 0.01;
@@ -52,6 +55,19 @@ pub fn median(v: &[f64]) -> f64 {
     } else {
         0.5 * (s[m - 1] + s[m])
     }
+}
+
+/// A reference EXR of exactly `width`×`height` finite pixels (`user` names who
+/// renders at that size in the error, e.g. "the view").
+pub fn read_reference(path: &Path, width: u32, height: u32, user: &str) -> Result<Image> {
+    let image = read_exr(path)?;
+    if (image.width, image.height) != (width, height) {
+        bail!("reference {} is {}x{} but {user} renders {width}x{height} (pass --width/--height to match)", path.display(), image.width, image.height);
+    }
+    if image.pixels.iter().any(|p| p.iter().any(|c| !c.is_finite())) {
+        bail!("reference {} has NaN or infinite pixels", path.display());
+    }
+    Ok(image)
 }
 
 #[cfg(test)]

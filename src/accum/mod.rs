@@ -1,0 +1,115 @@
+//! Accumulator files: the raw per-pixel sums of a render and the settings
+//! that produced them, so renders with different seeds can be merged exactly
+//! (`omis render --accumulators`, `omis merge`).
+//!
+//! Format (little-endian), version 2:
+//!   8 bytes  magic `OMISACC1`
+//!   u64      header length H, then H bytes of JSON (`AccumHeader`)
+//!   u64      value count V = width · height · stride, then V × f64
+//!   u64      FNV-1a 64 of the header and value bytes
+//! Values are the sums of `gpu::layout` (per pixel `stride` values), stored as
+//! f64 so that merged files add without further rounding (the GPU sums are
+//! f32; an f64 file costs 2× the size of an f32 one and keeps merges exact).
+//! Version 1 also stored Σ f S (3) and Σ W (N) after M, which A and b
+//! determine; such files are read and their pixels converted.
+
+mod file;
+mod header;
+mod merge;
+mod solve;
+
+pub use file::{AccumReader, AccumWriter};
+pub use header::{AccumHeader, Accumulators};
+pub use merge::{merge_files, merge_files_in_bands, Merged};
+pub use solve::{aov_layers, aov_layers_of, solve_pixels, SolvedPixels};
+
+#[cfg(test)]
+mod tests {
+    use super::file::partial_path;
+    use super::header::MAGIC;
+    use super::*;
+    use crate::gpu::layout::{sums_stride_aov, SUM_COUNT};
+    use crate::settings::Estimator;
+    use crate::util::hash::Fnv1a;
+
+    fn header(stride: usize) -> AccumHeader {
+        AccumHeader {
+            scene_hash: "0123456789abcdef".into(),
+            scene_name: "test".into(),
+            width: 3,
+            height: 2,
+            method: "optimal".into(),
+            techniques: "bsdf=1,light-power=2".into(),
+            aov: false,
+            stride,
+            spp: 4,
+            seeds: vec![7],
+        }
+    }
+
+    /// A version-1 file (Σ f S and Σ W stored after M) reads as the version-2
+    /// sums of the same pixels; written again it is version 2.
+    #[test]
+    fn version_1_files_read_as_version_2() {
+        let n = 2;
+        let stride = sums_stride_aov(Estimator::Optimal, n, false);
+        let v2: Vec<f64> = (0..6 * stride).map(|i| 0.5 + i as f64).collect();
+        let mut v1 = Vec::new();
+        for px in v2.chunks_exact(stride) {
+            v1.extend_from_slice(&px[..SUM_COUNT + 1]);
+            v1.extend((0..3 + n).map(|k| -1.0 - k as f64));
+            v1.extend_from_slice(&px[SUM_COUNT + 1..]);
+        }
+        let json = header(stride + 3 + n).to_json().replace("\"version\":2", "\"version\":1");
+        assert!(json.contains("\"version\":1"), "{json}");
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend_from_slice(&(json.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(json.as_bytes());
+        bytes.extend_from_slice(&(v1.len() as u64).to_le_bytes());
+        for v in &v1 {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        let mut h = Fnv1a::new();
+        h.eat(&bytes[8..]);
+        bytes.extend_from_slice(&h.finish().to_le_bytes());
+        let dir = std::env::temp_dir().join(format!("omis-accum-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (p1, p2) = (dir.join("v1.omisacc"), dir.join("v2.omisacc"));
+        std::fs::write(&p1, &bytes).unwrap();
+        let a = Accumulators::read(&p1).unwrap();
+        assert_eq!(a.header.stride, stride);
+        assert_eq!(a.data, v2);
+        a.write(&p2).unwrap();
+        let b = Accumulators::read(&p2).unwrap();
+        assert_eq!((b.header, b.data), (a.header, a.data));
+        assert!(!partial_path(&p2).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
+    /// Rectangles written out of file order give the file one whole write
+    /// gives (the checksum then comes from reading the file back).
+    #[test]
+    fn rectangles_in_any_order_write_the_same_file() {
+        let stride = sums_stride_aov(Estimator::Optimal, 2, false);
+        let h = header(stride);
+        let data: Vec<f64> = (0..6 * stride).map(|i| i as f64 * 0.25).collect();
+        let dir = std::env::temp_dir().join(format!("omis-rect-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let (whole, parts) = (dir.join("whole.omisacc"), dir.join("parts.omisacc"));
+        Accumulators { header: h.clone(), data: data.clone() }.write(&whole).unwrap();
+        let mut w = AccumWriter::create(&parts, &h).unwrap();
+        let px = |x: usize, y: usize| &data[(y * 3 + x) * stride..(y * 3 + x + 1) * stride];
+        // The right column (2 rows), then the left 2x2 block.
+        w.write_rect(2, 0, 1, &[px(2, 0), px(2, 1)].concat()).unwrap();
+        w.write_rect(0, 0, 2, &[px(0, 0), px(1, 0), px(0, 1), px(1, 1)].concat()).unwrap();
+        assert!(partial_path(&parts).exists() && !parts.exists());
+        assert!(w.write_rect(2, 0, 2, px(0, 0)).is_err(), "outside the image");
+        w.finish().unwrap();
+        assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&parts).unwrap());
+        // Dropped unfinished: no file, no partial one.
+        let gone = dir.join("gone.omisacc");
+        drop(AccumWriter::create(&gone, &h).unwrap());
+        assert!(!gone.exists() && !partial_path(&gone).exists());
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}

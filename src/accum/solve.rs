@@ -1,0 +1,103 @@
+//! Solving accumulated sums per pixel (f64): the estimates, the solutions
+//! and the `--aov` layers.
+
+use super::header::AccumHeader;
+use crate::gpu::layout::{solved_alpha_index, solved_stride, technique_image_index, weight_stats_index, SOLVED_COND, SUM_COUNT};
+use crate::mis::optimal::Solution;
+use crate::mis::TechniqueSet;
+use crate::settings::Estimator;
+use crate::util::color::LUMINANCE;
+use anyhow::Result;
+use glam::DVec3;
+
+/// Solved pixels: the estimates and (optimal estimator) the solutions.
+pub type SolvedPixels = (Vec<[f32; 3]>, Vec<Option<Solution>>);
+
+/// Per pixel of `data` (whole pixels of `h.stride` values): the estimate,
+/// and for the optimal estimator its solution (f64 solve).
+pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
+    let set = h.technique_set()?;
+    let est = h.estimator()?;
+    let counts = set.counts();
+    let px = data.len() / h.stride;
+    let mut pixels = Vec::with_capacity(px);
+    let mut sols = Vec::with_capacity(px);
+    for s in data.chunks_exact(h.stride) {
+        let m = s[SUM_COUNT].max(1.0);
+        let le = DVec3::new(s[0], s[1], s[2]) / m;
+        let (v, sol) = match est {
+            Estimator::Optimal => {
+                let o = crate::gpu::layout::optimal_sums(s, &counts);
+                let sol = o.solve();
+                (le + o.estimate(&sol.alpha), Some(sol))
+            }
+            _ => (le, None),
+        };
+        pixels.push(v.to_array().map(|c| if c.is_finite() { c as f32 } else { 0.0 }));
+        sols.push(sol);
+    }
+    Ok((pixels, sols))
+}
+
+/// The `--aov` layers of the pixels of `data` and their solutions (none
+/// when a pixel has no solution: the heuristic estimators).
+pub fn aov_layers_of(h: &AccumHeader, data: &[f64], sols: &[Option<Solution>]) -> Result<Vec<(String, Vec<f32>)>> {
+    let set = h.technique_set()?;
+    let n = set.len();
+    let px = sols.len();
+    let mut solved = vec![0.0f64; px * solved_stride(n)];
+    for (p, s) in sols.iter().enumerate() {
+        let Some(s) = s else { return Ok(Vec::new()) };
+        let o = &mut solved[p * solved_stride(n)..];
+        o[SOLVED_COND] = if s.cond.is_finite() { s.cond } else { 3.0e38 };
+        for j in 0..n {
+            for c in 0..3 {
+                o[solved_alpha_index(j) + c] = s.alpha[j][c];
+            }
+        }
+    }
+    let sums = if h.aov { Some((data, h.stride)) } else { None };
+    Ok(aov_layers(&set, px, &solved, sums))
+}
+
+/// AOV layers from per-pixel solved values [F, cond, α] and optionally the
+/// AOV sums (README "AOV channels").
+pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, px: usize, solved: &[T], sums: Option<(&[T], usize)>) -> Vec<(String, Vec<f32>)> {
+    let n = set.len();
+    let ss = solved_stride(n);
+    let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
+    let sv = |i: usize| -> f64 { solved[i].into() };
+    let mut out = Vec::new();
+    for (i, (t, _)) in set.techniques.iter().enumerate() {
+        for (c, ch) in ["R", "G", "B"].iter().enumerate() {
+            out.push((format!("alpha.{}.{ch}", t.name()), (0..px).map(|p| fin(sv(p * ss + solved_alpha_index(i) + c))).collect()));
+        }
+    }
+    out.push(("cond.Y".to_string(), (0..px).map(|p| sv(p * ss + SOLVED_COND) as f32).collect()));
+    let Some((sums, st)) = sums else { return out };
+    let sm = |i: usize| -> f64 { sums[i].into() };
+    let lum = LUMINANCE;
+    let alpha_l = |p: usize, k: usize| (0..3).map(|c| lum[c] * sv(p * ss + solved_alpha_index(k) + c)).sum::<f64>();
+    for (i, (t, _)) in set.techniques.iter().enumerate() {
+        for (c, ch) in ["R", "G", "B"].iter().enumerate() {
+            let v = (0..px).map(|p| fin(sm(p * st + technique_image_index(n, i) + c) / sm(p * st + SUM_COUNT).max(1.0))).collect();
+            out.push((format!("technique.{}.{ch}", t.name()), v));
+        }
+        let v = (0..px)
+            .map(|p| {
+                let w = p * st + weight_stats_index(n, i);
+                if sm(w) <= 0.0 {
+                    return 0.0;
+                }
+                // w_i = n_i p_i S + (α_i p_i − n_i p_i S α·p) / f  (luminance α)
+                let mut m = sm(w + 1) + alpha_l(p, i) * sm(w + 2);
+                for k in 0..n {
+                    m -= alpha_l(p, k) * sm(w + 3 + k);
+                }
+                fin(m / sm(w))
+            })
+            .collect();
+        out.push((format!("weight.{}.Y", t.name()), v));
+    }
+    out
+}

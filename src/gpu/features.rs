@@ -1,0 +1,403 @@
+//! The kernel features and the sample pass's bindings: one row each, and
+//! the only place binding numbers are written. `Variant` (its flags,
+//! `GENERAL`, `covers`, `Display`, override constants), the composed module
+//! list (`compose`), the generated binding declarations, the bind group
+//! layouts and bind groups (`sample_pass`) and the scene's buffers
+//! (`scene_buffers`) are all derived from these tables.
+//!
+//! Adding a kernel feature: one `Feature` variant and one `FEATURES` row
+//! (its WGSL module and `_none` twin, the scene arrays it binds, the
+//! override constant it sets, when a render needs it), plus its arrays in
+//! `SceneArrays`.
+
+use super::compact_bvh::check_leaves;
+use super::scene_arrays::{SceneArrays, UniformScene};
+use crate::scene::Scene;
+use crate::settings::{Estimator, Settings};
+use anyhow::{bail, Result};
+
+/// A kernel feature: code and bindings a render has only when its scene or
+/// method needs them (software rasterisers run both sides of every branch,
+/// so code that is not there is run time saved).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Feature {
+    /// Some material has a specular lobe (metallic > 0 or specularFactor > 0).
+    Ggx,
+    /// Some material has a texture.
+    Textures,
+    /// More than one emitter: the light-selection tables.
+    SelectionTables,
+    /// The scene has an environment map or a technique samples one: rays
+    /// that leave the scene read it.
+    Environment,
+    /// The scene has punctual lights.
+    Punctual,
+    /// Some triangle has vertex normals.
+    Normals,
+    /// Some material has an alpha cutout.
+    Alpha,
+    /// The optimal-MIS sums (A, b) are accumulated.
+    OptimalSums,
+    /// The AOV sums are accumulated.
+    AovSums,
+}
+
+/// A WGSL file of shaders/: its name and text.
+pub type Shader = (&'static str, &'static str);
+
+macro_rules! shader {
+    ($name:literal) => {
+        ($name, include_str!(concat!("../../shaders/", $name)))
+    };
+}
+
+/// A scene array bound to the sample pass (read-only).
+pub struct SceneBinding {
+    pub slot: u32,
+    /// The WGSL variable.
+    pub name: &'static str,
+    /// The WGSL element type.
+    pub ty: &'static str,
+    /// The buffer's label, also in `omis info` and the over-limit error.
+    pub label: &'static str,
+    /// A comment on the layout, written above the declaration.
+    pub doc: &'static str,
+    /// Some: on CPU adapters it may be a fixed-size uniform array of this
+    /// many elements (`UniformScene`), else it is always a storage buffer.
+    pub uniform: Option<fn(&UniformScene) -> u32>,
+    /// Bytes per element (uniform arrays are padded to their length).
+    pub stride: u64,
+    /// Its host array.
+    pub bytes: fn(&SceneArrays) -> &[u8],
+}
+
+/// One kernel feature's row.
+pub struct FeatureRow {
+    pub feature: Feature,
+    /// Its name in `Variant`'s display (`name=on|off`).
+    pub name: &'static str,
+    /// The pipeline-overridable boolean (shaders/common.wgsl) that carries it.
+    pub constant: Option<&'static str>,
+    /// The module composed when it is on and its `_none` twin when it is off.
+    pub modules: Option<(Shader, Shader)>,
+    /// The scene arrays it binds (declared only when on).
+    pub bindings: &'static [SceneBinding],
+    /// Whether a render of `scene` with `settings` needs it.
+    pub needed: fn(&Scene, &Settings) -> bool,
+}
+
+fn cast<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
+    bytemuck::cast_slice(v)
+}
+
+/// The scene arrays every kernel binds.
+pub const CORE_BINDINGS: &[SceneBinding] = &[
+    SceneBinding { slot: 1, name: "nodes", ty: "BvhNode", label: "bvh nodes", doc: "", uniform: Some(|u| u.nodes), stride: 48, bytes: |a| cast(&a.nodes) },
+    SceneBinding {
+        slot: 2,
+        name: "tris",
+        ty: "vec4f",
+        label: "triangles",
+        doc: "Per triangle 3 × vec4: (p0, material), (e1, pmf in its emitter), (e2, emitter).",
+        uniform: Some(|u| u.tris),
+        stride: 16,
+        bytes: |a| cast(&a.tris),
+    },
+    SceneBinding {
+        slot: 3,
+        name: "tri_uv",
+        ty: "vec4f",
+        label: "triangle uvs",
+        doc: "Per triangle 2 × vec4: (uv0, uv1), (uv2, -, -).",
+        uniform: None,
+        stride: 16,
+        bytes: |a| cast(&a.tri_uv),
+    },
+    SceneBinding {
+        slot: 4,
+        name: "materials",
+        ty: "Material",
+        label: "materials",
+        doc: "",
+        uniform: Some(|u| u.materials),
+        stride: 64,
+        bytes: |a| cast(&a.materials),
+    },
+    SceneBinding {
+        slot: 5,
+        name: "emitters",
+        ty: "vec4f",
+        label: "emitters",
+        doc: "E headers (first entry, triangle count), then per emitter its triangles'\n// alias table (q, alias (local), triangle, pmf in emitter).",
+        uniform: Some(|u| u.emitters),
+        stride: 16,
+        bytes: |a| cast(&a.emitters),
+    },
+    SceneBinding {
+        slot: 6,
+        name: "tex_info",
+        ty: "vec4u",
+        label: "texture info",
+        doc: "(texel offset, width, height, srgb) per texture.",
+        uniform: None,
+        stride: 16,
+        bytes: |a| cast(&a.tex_info),
+    },
+    SceneBinding { slot: 7, name: "texels", ty: "u32", label: "texels", doc: "", uniform: None, stride: 4, bytes: |a| cast(&a.texels) },
+];
+
+/// Every kernel feature, in `Variant`'s display order.
+pub const FEATURES: &[FeatureRow] = &[
+    FeatureRow {
+        feature: Feature::Ggx,
+        name: "ggx",
+        constant: Some("HAS_GGX"),
+        modules: Some((shader!("ggx.wgsl"), shader!("ggx_none.wgsl"))),
+        bindings: &[],
+        needed: |scene, _| scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
+    },
+    FeatureRow {
+        feature: Feature::Textures,
+        name: "textures",
+        constant: Some("HAS_TEXTURES"),
+        modules: None,
+        bindings: &[],
+        needed: |scene, _| {
+            scene
+                .materials
+                .iter()
+                .any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some() || m.normal_tex.is_some())
+        },
+    },
+    FeatureRow {
+        feature: Feature::SelectionTables,
+        name: "selection-tables",
+        constant: None,
+        modules: Some((shader!("light_select.wgsl"), shader!("light_select_single.wgsl"))),
+        bindings: &[SceneBinding {
+            slot: 10,
+            name: "selection",
+            ty: "vec4f",
+            label: "light selection",
+            doc: "Selection distributions over emitters, E entries each: (q, alias, pmf, -).",
+            uniform: Some(|u| u.selection),
+            stride: 16,
+            bytes: |a| cast(&a.selection),
+        }],
+        needed: |scene, _| scene.emitters.len() > 1,
+    },
+    FeatureRow {
+        feature: Feature::Environment,
+        name: "environment",
+        constant: None,
+        modules: Some((shader!("env.wgsl"), shader!("env_none.wgsl"))),
+        bindings: &[SceneBinding {
+            slot: 12,
+            name: "env_map",
+            ty: "vec4f",
+            label: "environment map",
+            doc: "The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/gpu/scene_arrays.rs).",
+            uniform: None,
+            stride: 16,
+            bytes: |a| cast(&a.env),
+        }],
+        needed: |scene, settings| {
+            scene.environment.is_some() || settings.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == crate::mis::Technique::Env))
+        },
+    },
+    FeatureRow {
+        feature: Feature::Punctual,
+        name: "punctual",
+        constant: None,
+        modules: Some((shader!("punctual.wgsl"), shader!("punctual_none.wgsl"))),
+        bindings: &[SceneBinding {
+            slot: 13,
+            name: "punctual",
+            ty: "vec4f",
+            label: "punctual lights",
+            doc: "Punctual lights: (count, -, -, -), then 4 × vec4 per light (shaders/punctual.wgsl).",
+            uniform: None,
+            stride: 16,
+            bytes: |a| cast(&a.punctual),
+        }],
+        needed: |scene, _| !scene.punctual.is_empty(),
+    },
+    FeatureRow {
+        feature: Feature::Normals,
+        name: "normals",
+        constant: None,
+        modules: Some((shader!("normals.wgsl"), shader!("normals_none.wgsl"))),
+        bindings: &[
+            SceneBinding {
+                slot: 14,
+                name: "tri_n",
+                ty: "vec4f",
+                label: "vertex normals",
+                doc: "Per triangle 3 × vec4: (n0, 1 | 0 = flat), (n1, -), (n2, -) (shaders/normals.wgsl).",
+                uniform: None,
+                stride: 16,
+                bytes: |a| cast(&a.tri_n),
+            },
+            SceneBinding {
+                slot: 15,
+                name: "tri_t",
+                ty: "vec4f",
+                label: "vertex tangents",
+                doc: "Per triangle 3 × vec4: vertex tangents (t, w = ±1; 0: none) (shaders/normals.wgsl).",
+                uniform: None,
+                stride: 16,
+                bytes: |a| cast(&a.tri_t),
+            },
+        ],
+        needed: |scene, _| scene.triangles.iter().any(|t| t.normals.is_some()),
+    },
+    FeatureRow {
+        feature: Feature::Alpha,
+        name: "alpha",
+        constant: None,
+        modules: Some((shader!("alpha.wgsl"), shader!("alpha_none.wgsl"))),
+        bindings: &[SceneBinding {
+            slot: 16,
+            name: "alpha_cutoff",
+            ty: "f32",
+            label: "alpha cutoffs",
+            doc: "Per material its alpha cutoff (< 0: opaque) (shaders/alpha.wgsl).",
+            uniform: None,
+            stride: 4,
+            bytes: |a| cast(&a.alpha_cutoff),
+        }],
+        needed: |scene, _| scene.materials.iter().any(|m| m.alpha_cutoff.is_some()),
+    },
+    FeatureRow {
+        feature: Feature::OptimalSums,
+        name: "optimal-sums",
+        constant: Some("HAS_OPTIMAL"),
+        modules: None,
+        bindings: &[],
+        needed: |_, settings| settings.estimator() != Estimator::Heuristic,
+    },
+    FeatureRow {
+        feature: Feature::AovSums,
+        name: "aov-sums",
+        constant: Some("HAS_AOV"),
+        modules: None,
+        bindings: &[],
+        needed: |_, settings| settings.aov && settings.estimator() != Estimator::Heuristic,
+    },
+];
+
+/// The row of a feature.
+pub fn row(f: Feature) -> &'static FeatureRow {
+    FEATURES.iter().find(|r| r.feature == f).expect("every feature has a row")
+}
+
+/// Every scene binding with the feature that declares it (`None`: every
+/// kernel), in declaration order; `SceneBuffers` holds one buffer for each,
+/// in this order.
+pub fn scene_bindings() -> impl Iterator<Item = (Option<Feature>, &'static SceneBinding)> {
+    CORE_BINDINGS.iter().map(|b| (None, b)).chain(FEATURES.iter().flat_map(|r| r.bindings.iter().map(|b| (Some(r.feature), b))))
+}
+
+/// The sample pass's own bindings (not scene arrays).
+pub mod pass {
+    /// `params: Params`, a uniform with a dynamic offset (one slot per dispatch).
+    pub const PARAMS: u32 = 0;
+    /// The per-pixel sums, read-write (its element type by the accumulation mode).
+    pub const SUMS: u32 = 8;
+    /// The last solve's [F, cond, α] per pixel, read-only (optimal-progressive).
+    pub const SOLVED: u32 = 9;
+    /// The scene's TLAS (ray-query tracing only).
+    pub const TLAS: u32 = 11;
+}
+
+/// The set of features a kernel has (one bit per `Feature`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Features(u32);
+
+impl Features {
+    /// Every feature.
+    pub const ALL: Features = Features((1 << FEATURE_COUNT) - 1);
+    pub const NONE: Features = Features(0);
+
+    pub const fn has(self, f: Feature) -> bool {
+        self.0 & (1 << f as u32) != 0
+    }
+
+    /// This set with `f` on or off.
+    #[must_use]
+    pub const fn with(self, f: Feature, on: bool) -> Features {
+        if on {
+            Features(self.0 | 1 << f as u32)
+        } else {
+            Features(self.0 & !(1 << f as u32))
+        }
+    }
+
+    /// Every feature of `other` is in this set.
+    pub const fn contains(self, other: Features) -> bool {
+        other.0 & !self.0 == 0
+    }
+
+    /// The features a render of `scene` with `settings` needs, nothing more.
+    pub fn needed(scene: &Scene, settings: &Settings) -> Features {
+        FEATURES.iter().fold(Features::NONE, |s, r| s.with(r.feature, (r.needed)(scene, settings)))
+    }
+}
+
+const FEATURE_COUNT: usize = FEATURES.len();
+
+/// The scene arrays' sizes, from their bindings.
+impl SceneArrays {
+    /// Byte sizes of the storage buffers, by label (`scene_bindings`).
+    pub fn sizes(&self) -> Vec<(&'static str, u64)> {
+        scene_bindings().map(|(_, b)| (b.label, (b.bytes)(self).len() as u64)).collect()
+    }
+
+    /// Every buffer must fit one storage binding of the device.
+    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits) -> Result<()> {
+        check_leaves(&scene.bvh)?;
+        let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
+        for (label, len) in self.sizes() {
+            if len > limit {
+                bail!(
+                    "scene over device limits: {label} need {:.1} MiB, the adapter binds at most {:.1} MiB per buffer",
+                    len as f64 / 1048576.0,
+                    limit as f64 / 1048576.0
+                );
+            }
+        }
+        Ok(())
+    }
+}
+
+impl UniformScene {
+    /// Bytes of each padded array (the scene bindings that may be uniform).
+    pub fn bytes(&self) -> Vec<u64> {
+        scene_bindings().filter_map(|(_, b)| b.uniform.map(|len| len(self) as u64 * b.stride)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Slots are unique over the scene and pass bindings, every feature has
+    /// one row, and a feature's module and twin are distinct files.
+    #[test]
+    fn the_tables_are_consistent() {
+        let mut slots: Vec<u32> = scene_bindings().map(|(_, b)| b.slot).chain([pass::PARAMS, pass::SUMS, pass::SOLVED, pass::TLAS]).collect();
+        let n = slots.len();
+        slots.sort();
+        slots.dedup();
+        assert_eq!(slots.len(), n, "a binding slot is used twice");
+        for (k, r) in FEATURES.iter().enumerate() {
+            assert_eq!(r.feature as usize, k, "{}: rows follow the enum's order", r.name);
+            if let Some((on, off)) = r.modules {
+                assert!(on.0 != off.0 && off.0.contains("_none") || off.0.contains("single"), "{}", r.name);
+            }
+        }
+        assert!(Features::ALL.has(Feature::AovSums) && !Features::NONE.has(Feature::Ggx));
+        let s = Features::NONE.with(Feature::Ggx, true);
+        assert!(Features::ALL.contains(s) && !s.contains(Features::ALL) && !s.with(Feature::Ggx, false).has(Feature::Ggx));
+    }
+}

@@ -1,0 +1,210 @@
+//! A render in progress: its per-pixel buffers, bindings and dispatches;
+//! `step` adds camera samples, the progressive estimator re-solves between
+//! them.
+
+use super::renderer::RenderJob;
+use crate::gpu::plan::{max_slices, TARGET_INVOCATIONS};
+use crate::gpu::{PassTimer, PARAM_SLOTS};
+use crate::settings::Estimator;
+use anyhow::{bail, Result};
+use std::time::Instant;
+
+impl RenderJob<'_, '_> {
+    fn pixels(&self) -> u64 {
+        self.settings.width as u64 * self.settings.height as u64
+    }
+
+    /// Override the camera samples per invocation (at least 1): a tuning
+    /// and test knob (e.g. to split a pixel over several invocations, which
+    /// the atomic sums allow).
+    pub fn set_spp_per_invocation(&mut self, spp: u32) {
+        self.spi = spp.max(1);
+    }
+
+    /// Camera samples per pixel in one dispatch (at most 64, or one
+    /// invocation's samples when that is more).
+    pub fn dispatch_spp(&self) -> u32 {
+        ((TARGET_INVOCATIONS * self.spi as u64 / self.pixels().max(1)) as u32).clamp(1, self.spi.max(64))
+    }
+
+    /// Samples per submit (several dispatches batched).
+    pub fn batch_spp(&self) -> u32 {
+        self.dispatch_spp() * 8
+    }
+
+    /// Step in submit-sized batches until `settings.spp` samples are in,
+    /// reporting (done, total) after each batch.
+    pub fn finish(&mut self, progress: &mut dyn FnMut(u32, u32)) -> Result<()> {
+        let total = self.settings.spp;
+        while self.spp_done < total {
+            let k = (total - self.spp_done).min(self.batch_spp());
+            self.step(k)?;
+            progress(self.spp_done, total);
+        }
+        Ok(())
+    }
+
+    /// Time every pass of `step` with timestamp queries (into `pass_seconds`).
+    /// False when the adapter has no TIMESTAMP_QUERY (then only wall time).
+    pub fn enable_gpu_timing(&mut self) -> bool {
+        if self.timer.is_none() {
+            self.timer = PassTimer::new(self.r.gpu, 2 * PARAM_SLOTS as u32);
+        }
+        self.timer.is_some()
+    }
+
+    /// Seconds of one solve pass (what the direct optimal estimator adds to
+    /// produce an image): GPU timestamps when timing is on, else wall time.
+    pub fn solve_seconds(&self) -> Result<f64> {
+        if self.estimator == Estimator::Heuristic {
+            return Ok(0.0);
+        }
+        match &self.timer {
+            None => self.time_solve(),
+            Some(t) => self.timed_solve(t),
+        }
+    }
+
+    /// Add `spp` camera samples per pixel and wait for them. The progressive
+    /// estimator re-solves α every `update_step` spp, between dispatches.
+    pub fn step(&mut self, spp: u32) -> Result<()> {
+        if self.band_row > 0 {
+            bail!("step while a banded sample is incomplete");
+        }
+        let gpu = self.r.gpu;
+        let pl = self.r.pipelines;
+        let t0 = Instant::now();
+        // Sums without atomics need one invocation per pixel.
+        let max_slices = if self.sample.variant.owned_pixels { 1 } else { max_slices(self.pixels()) };
+        let target = self.spp_done + spp;
+        while self.spp_done < target {
+            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample pass") });
+            let mut slot = 0usize;
+            while self.spp_done < target && (slot as u64) < PARAM_SLOTS && self.timer.as_ref().is_none_or(|t| t.has_room()) {
+                let mut n = (target - self.spp_done).min(self.dispatch_spp());
+                if self.estimator == Estimator::Progressive {
+                    // Never let one dispatch span an α update.
+                    let k = self.settings.update_step;
+                    let next = (self.solved_at / k + 1) * k;
+                    n = n.min(next - self.spp_done);
+                }
+                let slices = (n / self.spi).clamp(1, max_slices);
+                let per = n / slices;
+                let mut p = self.base;
+                p.sample_base = self.spp_done;
+                p.spp = per;
+                p.slices = slices;
+                pl.sample.write_params(gpu, &self.sample, slot, &p);
+                pl.sample.encode(&mut enc, &self.sample, slot, &p, self.timer.as_ref().and_then(|t| t.writes()));
+                slot += 1;
+                self.spp_done += per * slices;
+                if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
+                    pl.solve.encode(&mut enc, &self.solve, self.timer.as_ref().and_then(|t| t.writes()));
+                    self.solved_at = self.spp_done;
+                }
+            }
+            if let Some(t) = &self.timer {
+                t.resolve(&mut enc);
+            }
+            gpu.queue.submit([enc.finish()]);
+            if let Some(t) = &self.timer {
+                self.pass_seconds += t.collect(gpu)?;
+            }
+        }
+        gpu.wait()?;
+        self.wall_seconds += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Render from another camera (before the first sample: the sums of one
+    /// render must come from one camera).
+    pub fn set_camera(&mut self, camera: &crate::scene::Camera) -> Result<()> {
+        if self.spp_done > 0 || self.band_row > 0 {
+            bail!("set_camera after samples were taken");
+        }
+        crate::gpu::set_camera(&mut self.base, camera);
+        Ok(())
+    }
+
+    /// Add one camera sample to the next `rows` rows and wait: the viewer
+    /// renders a big image in bands so a frame stays short. Returns true when
+    /// the band completed a full sample of the image (`spp_done` grew).
+    /// No band of a camera sample is pending (`step` may run).
+    pub fn at_sample_boundary(&self) -> bool {
+        self.band_row == 0
+    }
+
+    pub fn step_band(&mut self, rows: u32) -> Result<bool> {
+        let gpu = self.r.gpu;
+        let pl = self.r.pipelines;
+        let t0 = Instant::now();
+        let h = self.settings.height;
+        let rows = rows.clamp(1, h - self.band_row);
+        let mut p = self.base;
+        p.sample_base = self.spp_done;
+        p.spp = 1;
+        p.slices = 1;
+        p.row0 = self.band_row;
+        p.rows = rows;
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample band") });
+        pl.sample.write_params(gpu, &self.sample, 0, &p);
+        pl.sample.encode(&mut enc, &self.sample, 0, &p, None);
+        self.band_row += rows;
+        let full = self.band_row >= h;
+        if full {
+            self.band_row = 0;
+            self.spp_done += 1;
+            if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
+                pl.solve.encode(&mut enc, &self.solve, None);
+                self.solved_at = self.spp_done;
+            }
+        }
+        gpu.queue.submit([enc.finish()]);
+        gpu.wait()?;
+        self.wall_seconds += t0.elapsed().as_secs_f64();
+        Ok(full)
+    }
+
+    /// Run the solve pass alone and wait: wall seconds (submit + wait).
+    pub fn time_solve(&self) -> Result<f64> {
+        let gpu = self.r.gpu;
+        let t0 = Instant::now();
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("solve") });
+        self.r.pipelines.solve.encode(&mut enc, &self.solve, None);
+        gpu.queue.submit([enc.finish()]);
+        gpu.wait()?;
+        Ok(t0.elapsed().as_secs_f64())
+    }
+
+    /// GPU time (timestamp queries) of one sample dispatch of `spp` camera
+    /// samples per pixel and of one solve pass, in milliseconds; None when
+    /// the adapter has no TIMESTAMP_QUERY. The samples are added to the render.
+    pub fn timed_passes(&mut self, spp: u32) -> Result<Option<(f64, f64)>> {
+        let gpu = self.r.gpu;
+        let Some(t) = PassTimer::new(gpu, 1).filter(|_| spp > 0) else { return Ok(None) };
+        let pl = self.r.pipelines;
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed") });
+        let mut p = self.base;
+        p.sample_base = self.spp_done;
+        p.spp = spp;
+        p.slices = 1;
+        pl.sample.write_params(gpu, &self.sample, 0, &p);
+        pl.sample.encode(&mut enc, &self.sample, 0, &p, t.writes());
+        t.resolve(&mut enc);
+        gpu.queue.submit([enc.finish()]);
+        let sample = t.collect(gpu)?;
+        self.spp_done += spp;
+        let solve = if self.estimator != Estimator::Heuristic { self.timed_solve(&t)? } else { 0.0 };
+        Ok(Some((sample * 1e3, solve * 1e3)))
+    }
+
+    /// One solve pass timed by `t` (GPU seconds).
+    fn timed_solve(&self, t: &PassTimer) -> Result<f64> {
+        let gpu = self.r.gpu;
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("timed solve") });
+        self.r.pipelines.solve.encode(&mut enc, &self.solve, t.writes());
+        t.resolve(&mut enc);
+        gpu.queue.submit([enc.finish()]);
+        t.collect(gpu)
+    }
+}

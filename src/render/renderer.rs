@@ -1,0 +1,283 @@
+//! `Renderer`: one scene's GPU state (its buffers, light selection and the
+//! device's shared pipelines), which starts render jobs and renders whole
+//! images, in tiles when they do not fit; `RenderJob`: one render in
+//! progress (its methods: `job.rs` dispatches, `readback.rs` reads back).
+
+use super::tiles::{tiles, Tile};
+use crate::gpu::layout::sums_stride_aov;
+use crate::gpu::plan::{self, KernelPlan};
+use crate::gpu::{params, AtomicMode, GpuContext, Pipelines, SceneBuffers, SolveParams, Variant};
+use crate::gpu::{Params, PassTimer, SampleBindings, SolveBindings};
+use crate::mis::selection::LightSelection;
+use crate::mis::TechniqueSet;
+use crate::reference::training::{train_default, TrainingStats};
+use crate::scene::Scene;
+use crate::settings::{Estimator, Settings};
+use crate::util::image::Image;
+use anyhow::{bail, Result};
+use std::time::Instant;
+
+/// GPU state for one scene: its buffers and the (shared) pipelines.
+pub struct Renderer<'a> {
+    pub gpu: &'a GpuContext,
+    pub scene: &'a Scene,
+    /// The light-selection distributions the light techniques draw from.
+    pub selection: LightSelection,
+    /// What training `selection` took.
+    pub training: TrainingStats,
+    pub buffers: SceneBuffers,
+    pub pipelines: &'a Pipelines,
+    /// Staging buffers of readbacks, one per size read, reused by later reads
+    /// of this renderer's renders.
+    pub(super) staging: std::sync::Mutex<Vec<wgpu::Buffer>>,
+}
+
+impl<'a> Renderer<'a> {
+    /// The renderer of `scene` with its light selection trained from the
+    /// camera (`reference::training::train_default`).
+    pub fn new(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene) -> Result<Renderer<'a>> {
+        Self::with_tuning(gpu, pipelines, scene, &gpu.tuning)
+    }
+
+    /// The renderer of `settings`' renders of `scene`: trained from the
+    /// camera when a technique uses the trained selection, else untrained
+    /// (no training time).
+    pub fn for_settings(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, settings: &Settings) -> Result<Renderer<'a>> {
+        if settings.technique_set()?.uses_trained_selection() {
+            Self::new(gpu, pipelines, scene)
+        } else {
+            Self::with_selection(gpu, pipelines, scene, LightSelection::untrained(scene))
+        }
+    }
+
+    /// The renderer of `scene` with a given selection (no training).
+    pub fn with_selection(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, selection: LightSelection) -> Result<Renderer<'a>> {
+        Self::build(gpu, pipelines, scene, selection, TrainingStats::default(), &gpu.tuning)
+    }
+
+    /// The renderer of `scene` with other overrides of its scene memory and
+    /// tracing than the context's (`--tracing`, tests).
+    pub fn with_tuning(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, tuning: &plan::Tuning) -> Result<Renderer<'a>> {
+        let (selection, training) = train_default(scene);
+        Self::build(gpu, pipelines, scene, selection, training, tuning)
+    }
+
+    fn build(
+        gpu: &'a GpuContext,
+        pipelines: &'a Pipelines,
+        scene: &'a Scene,
+        selection: LightSelection,
+        training: TrainingStats,
+        tuning: &plan::Tuning,
+    ) -> Result<Renderer<'a>> {
+        let buffers = SceneBuffers::with_tuning(gpu, scene, &selection, tuning)?;
+        Ok(Renderer { gpu, scene, selection, training, buffers, pipelines, staging: Default::default() })
+    }
+
+    /// Seconds the light-selection training took (0 for a given selection):
+    /// part of the render time of methods that use a trained technique.
+    pub fn training_seconds(&self, settings: &Settings) -> f64 {
+        if settings.technique_set().is_ok_and(|set| set.uses_trained_selection()) {
+            self.training.seconds
+        } else {
+            0.0
+        }
+    }
+
+    fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {
+        let bytes = (floats * 4).max(16);
+        if bytes > self.gpu.limits.max_storage_buffer_binding_size || bytes > self.gpu.limits.max_buffer_size {
+            bail!("{label} buffer of {:.1} MiB exceeds the device's storage binding limit (use a smaller image or fewer techniques)", bytes as f64 / 1048576.0);
+        }
+        Ok(self.gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size: bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        }))
+    }
+
+    /// Bytes of the per-pixel buffers a render allocates: (sums, solved).
+    /// Heuristic methods (and single techniques) keep only RGB + count per
+    /// pixel: no A, b, ΣW and no solved buffer (a 16-byte placeholder binding).
+    pub fn per_pixel_bytes(settings: &Settings) -> Result<(u64, u64)> {
+        super::tiles::per_pixel_bytes(settings)
+    }
+
+    /// Start a render with the kernel specialised for it.
+    pub fn start(&self, settings: &Settings) -> Result<RenderJob<'_, 'a>> {
+        self.start_with_variant(settings, self.variant(settings))
+    }
+
+    /// The kernel plan of a render (`gpu::plan::choose`) on this renderer's
+    /// device, pipelines and scene buffers.
+    pub fn plan(&self, settings: &Settings) -> KernelPlan {
+        let adapter = plan::Adapter { float_atomics: self.pipelines.sample.mode == AtomicMode::Float, ..self.gpu.plan_adapter() };
+        plan::choose(&adapter, &self.buffers.memory, self.buffers.baked.as_ref().map(|b| b.key), self.scene, settings, &self.gpu.tuning)
+    }
+
+    /// The kernel variant `start` uses (`plan(settings).variant`).
+    pub fn variant(&self, settings: &Settings) -> Variant {
+        self.plan(settings).variant
+    }
+
+    /// Start a render: allocates the per-pixel buffers, no samples yet.
+    /// `variant` must cover what the render needs (e.g. `Variant::GENERAL`).
+    pub fn start_with_variant(&self, settings: &Settings, variant: Variant) -> Result<RenderJob<'_, 'a>> {
+        self.start_tile(settings, variant, Tile::whole(settings))
+    }
+
+    /// The largest per-pixel buffer a render may allocate on this device.
+    pub fn buffer_limit(&self) -> u64 {
+        self.gpu.limits.max_storage_buffer_binding_size.min(self.gpu.limits.max_buffer_size)
+    }
+
+    /// The tiles `render_tiled` uses (`tiles` with this device's limit).
+    pub fn tiles(&self, settings: &Settings, forced: Option<(u32, u32)>) -> Result<Vec<Tile>> {
+        tiles(settings, self.buffer_limit(), forced)
+    }
+
+    /// Start the render of one tile of `settings`' image: its buffers hold
+    /// the tile's pixels; its camera rays and random numbers are the whole
+    /// image's. The job's `settings` are the tile's size.
+    pub fn start_tile(&self, settings: &Settings, variant: Variant, tile: Tile) -> Result<RenderJob<'_, 'a>> {
+        settings.validate()?;
+        if tile.width == 0 || tile.height == 0 || tile.x + tile.width > settings.width || tile.y + tile.height > settings.height {
+            bail!("tile {tile:?} is not inside the {}x{} image", settings.width, settings.height);
+        }
+        let image = settings;
+        let settings = &Settings { width: tile.width, height: tile.height, ..settings.clone() };
+        let set = settings.technique_set()?;
+        let estimator = settings.estimator();
+        if !variant.covers(&plan::features(self.scene, settings)) {
+            bail!("kernel variant {variant} cannot run this render");
+        }
+        if variant.uniform.is_some() && variant.uniform != self.buffers.uniform() {
+            bail!("kernel variant {variant} expects other uniform scene arrays than this scene's");
+        }
+        let n = set.len();
+        let stride = sums_stride_aov(estimator, n, settings.aov);
+        let (sums_bytes, solved_bytes) = Self::per_pixel_bytes(settings)?;
+        let sums = self.storage("sums", sums_bytes / 4)?;
+        let solved = self.storage("solved", solved_bytes / 4)?;
+        let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
+        let mut base = params(
+            self.scene,
+            &self.selection.grid,
+            image.width,
+            image.height,
+            settings.seed,
+            &set,
+            settings.method.weighting(),
+            estimator,
+            settings.aov,
+            self.buffers.n_emitters,
+        );
+        base.tile = [tile.x, tile.y, image.width, image.height];
+        base.width = tile.width;
+        base.height = tile.height;
+        base.rows = tile.height;
+        let sp = SolveParams { width: settings.width, height: settings.height, n: n as u32, stride: stride as u32, counts: base.count };
+        let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
+        let spi = plan::spp_per_invocation(self.gpu.info.device_type);
+        Ok(RenderJob {
+            r: self,
+            settings: settings.clone(),
+            set,
+            estimator,
+            sums,
+            solved,
+            sample,
+            solve,
+            base,
+            spp_done: 0,
+            solved_at: 0,
+            wall_seconds: 0.0,
+            timer: None,
+            pass_seconds: 0.0,
+            band_row: 0,
+            spi,
+        })
+    }
+
+    /// Staging buffers kept for readbacks (one per size read so far).
+    pub fn readback_buffers(&self) -> usize {
+        self.staging.lock().map_or(0, |k| k.len())
+    }
+}
+
+impl Renderer<'_> {
+    /// Render `settings.spp` samples and return the image and the seconds
+    /// taken, in tiles when the image's buffers do not fit the device.
+    pub fn render(&self, settings: &Settings, progress: &mut dyn FnMut(u32, u32)) -> Result<(Image, f64)> {
+        self.render_tiled(settings, None, progress)
+    }
+
+    /// `render` in the tiles `tiles(settings, forced)` gives, one after the
+    /// other; `progress` counts camera samples of every tile (done, total).
+    pub fn render_tiled(&self, settings: &Settings, forced: Option<(u32, u32)>, progress: &mut dyn FnMut(u32, u32)) -> Result<(Image, f64)> {
+        self.render_tiles(settings, forced, progress, &mut |_, _| Ok(()))
+    }
+
+    /// `render_tiled`, handing each tile's finished job to `visit` (its AOV
+    /// layers, its sums) before the next tile starts; the seconds returned
+    /// leave out the time `visit` takes.
+    pub fn render_tiles(
+        &self,
+        settings: &Settings,
+        forced: Option<(u32, u32)>,
+        progress: &mut dyn FnMut(u32, u32),
+        visit: &mut dyn FnMut(Tile, &RenderJob) -> Result<()>,
+    ) -> Result<(Image, f64)> {
+        let tiles = self.tiles(settings, forced)?;
+        let t0 = Instant::now();
+        if tiles == [Tile::whole(settings)] {
+            let mut p = self.start(settings)?;
+            p.finish(progress)?;
+            let img = p.image()?;
+            let secs = t0.elapsed().as_secs_f64();
+            visit(tiles[0], &p)?;
+            return Ok((img, secs));
+        }
+        let (w, n) = (settings.width as usize, tiles.len() as u32);
+        let mut img = Image { width: settings.width, height: settings.height, pixels: vec![[0.0; 3]; w * settings.height as usize] };
+        let mut visiting = 0.0;
+        for (k, t) in tiles.iter().enumerate() {
+            let local = Settings { width: t.width, height: t.height, ..settings.clone() };
+            let mut p = self.start_tile(settings, self.variant(&local), *t)?;
+            let spp = settings.spp;
+            p.finish(&mut |d, _| progress(k as u32 * spp + d, n * spp))?;
+            let part = p.image()?;
+            t.blit(&mut img.pixels, settings.width, &part.pixels);
+            let v0 = Instant::now();
+            visit(*t, &p)?;
+            visiting += v0.elapsed().as_secs_f64();
+        }
+        Ok((img, t0.elapsed().as_secs_f64() - visiting))
+    }
+}
+
+/// One render in progress.
+pub struct RenderJob<'r, 'a> {
+    pub(super) r: &'r Renderer<'a>,
+    pub settings: Settings,
+    pub set: TechniqueSet,
+    pub estimator: Estimator,
+    pub(super) sums: wgpu::Buffer,
+    pub(super) solved: wgpu::Buffer,
+    pub(super) sample: SampleBindings,
+    pub(super) solve: SolveBindings,
+    pub(super) base: Params,
+    pub spp_done: u32,
+    /// spp at the last solve.
+    pub(super) solved_at: u32,
+    /// Wall seconds of `step` (submit and wait).
+    pub wall_seconds: f64,
+    pub(super) timer: Option<PassTimer>,
+    /// With GPU timing on: summed timestamp durations of every pass `step` ran.
+    pub pass_seconds: f64,
+    /// `step_band`: first row of the next band (0 between full samples).
+    pub(super) band_row: u32,
+    /// Camera samples one invocation takes when a dispatch has enough.
+    pub(super) spi: u32,
+}
