@@ -4,7 +4,7 @@
 //! Layers, bottom to top (docs/ARCHITECTURE.md): `util` → `bvh` → `scene` →
 //! `mis` → `reference`, `settings` → `gpu` → `render`, `accum`, `output` →
 //! `cmd` (the commands; only `main.rs` uses it). No module imports one that
-//! imports it (tests/layers.rs).
+//! imports it (tests/suite/layers.rs).
 pub mod accum;
 pub mod bvh;
 pub mod cmd;

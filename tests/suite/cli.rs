@@ -1,7 +1,7 @@
 //! The `omis` binary on good and bad input: one-line errors, non-zero exit,
 //! never a panic, never a NaN pixel.
 
-mod common;
+use crate::common;
 
 use common::{omis, omis_env, tmp};
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! the α solve, unbiasedness of the control variate (Σ W_k / M → 1),
 //! consistency with balance, noise against balance, both atomic paths.
 
-mod common;
+use crate::common;
 
 use common::{block_means, block_vars, gpu};
 use glam::DVec3;

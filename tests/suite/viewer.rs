@@ -1,7 +1,7 @@
 //! `omis view` under Xvfb on the test machine's adapter (lavapipe in CI): the
 //! screenshot shows the rendered Cornell box and spp grows with the frames.
 //! Needs `xvfb-run` (.ci/run installs it); a missing one fails, never skips.
-mod common;
+use crate::common;
 use common::{omis, tmp, xdg_runtime_dir};
 
 /// One viewer at a time: parallel windows would share the two CPU cores with

@@ -1,5 +1,5 @@
 //! Shared helpers for the integration tests: one GPU device and its pipelines
-//! per test binary (lavapipe JIT-compiles a pipeline at first use), statistics.
+//! for the whole suite (lavapipe JIT-compiles a pipeline at first use), statistics.
 #![allow(dead_code)]
 
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};

@@ -1,7 +1,7 @@
 //! glTF loading: transforms, negative scale, instancing, materials, emission,
 //! unsupported extensions, the shipped assets, large meshes.
 
-mod common;
+use crate::common;
 use glam::Vec3;
 use omis::generate::cornell;
 use omis::scene::{bundled, load_gltf_file, load_gltf_slice, Scene};

@@ -1,7 +1,7 @@
 //! Scene-specialised kernels: the same image as the general kernel, buffers
 //! sized for what is used, `omis info`.
 
-mod common;
+use crate::common;
 
 use common::gpu;
 use omis::gpu::Variant;

@@ -2,7 +2,7 @@
 //! pass): condition numbers 1e0 … 1e12, singular, rank 1, zero, NaN/Inf
 //! entries, b outside A's range.
 
-mod common;
+use crate::common;
 
 use common::gpu;
 use glam::DVec3;

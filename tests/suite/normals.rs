@@ -11,7 +11,7 @@ use omis::settings::{Method, Settings};
 use omis::util::geometry::{shading_normal, Triangle};
 use serde_json::json;
 
-mod common;
+use crate::common;
 
 /// A coarse UV sphere (`seg` × `rings`) with its exact normals as vertex normals.
 fn sphere(c: Vec3, r: f32, seg: usize, rings: usize, material: u32) -> Vec<Triangle> {

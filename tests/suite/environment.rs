@@ -10,7 +10,7 @@ use omis::settings::{Method, Settings};
 use omis::util::geometry::Triangle;
 use omis::util::image::Image;
 
-mod common;
+use crate::common;
 
 /// A sky (blue at the zenith, pale at the horizon, dark below) with a sun.
 fn sky() -> Environment {

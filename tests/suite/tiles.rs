@@ -7,7 +7,7 @@ use omis::render::{tiles, Tile};
 use omis::scene::Scene;
 use omis::settings::{Method, Settings};
 
-mod common;
+use crate::common;
 
 #[test]
 fn tiles_cover_the_image_once_and_fit_the_limit() {

@@ -4,7 +4,7 @@
 //! Devices without ray queries (Mesa 22.3.6) have nothing to test; `.ci/run`
 //! sets OMIS_REQUIRE_RAY_QUERY=1 with Mesa 25, and then their absence fails.
 
-mod common;
+use crate::common;
 
 use common::gpu;
 use omis::gpu::plan::{Tracing, Tuning};

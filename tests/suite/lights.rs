@@ -2,7 +2,7 @@
 //! selection, their pdfs, GPU against CPU, and optimal MIS on the bundled
 //! many-light corridor.
 
-mod common;
+use crate::common;
 
 use common::{block_means, block_vars, gpu};
 use glam::{DVec3, Vec2, Vec3, Vec4};

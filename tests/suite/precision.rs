@@ -1,7 +1,7 @@
 //! Accumulation precision: f32 atomic sums after 1e5 camera samples per
 //! pixel against f64 CPU sums of the same samples.
 
-mod common;
+use crate::common;
 
 use common::gpu;
 use omis::gpu::layout::{a_index, b_index, optimal_sums, sums_stride};

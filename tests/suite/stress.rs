@@ -1,7 +1,7 @@
 //! The stress suite (issue 6): every stress scene × method renders without a
 //! NaN/Inf in the raw GPU buffers and matches the CPU reference's mean.
 
-mod common;
+use crate::common;
 
 use common::gpu;
 

@@ -1,7 +1,7 @@
 //! `omis compare` on tiny images, through the binary: CSV columns and
 //! monotone time, MSE ∝ 1/spp, every file index.html references exists,
 //! reference caching and size checks.
-mod common;
+use crate::common;
 use common::{omis, tmp};
 use std::collections::HashMap;
 use std::path::Path;

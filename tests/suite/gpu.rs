@@ -1,7 +1,7 @@
 //! GPU renderer against the CPU f64 reference, and unbiasedness of every
 //! method. All GPU tests share one device (tests/common).
 
-mod common;
+use crate::common;
 
 use common::{block_means, block_vars, gpu};
 use omis::mis::Technique;

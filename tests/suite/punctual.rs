@@ -10,7 +10,7 @@ use omis::scene::{load_gltf_slice, PunctualKind, Scene};
 use omis::settings::{Method, Settings};
 use serde_json::{json, Value};
 
-mod common;
+use crate::common;
 
 /// A ground quad (diffuse 0.6, y = 0, |x|, |z| ≤ 4) and an occluder quad at
 /// y = 1 over x ∈ [0.5, 1.5], z ∈ [−0.5, 0.5], seen from above; `lights`
@@ -192,7 +192,8 @@ fn gpu_matches_the_cpu_reference_with_punctual_lights() {
 fn commands_render_with_punctual_lights_and_no_default_environment() {
     let p = common::tmp("punctual.gltf");
     std::fs::write(&p, three_lights()).unwrap();
-    let (c, out, e) = common::omis(&["info", p.to_str().unwrap()]);
+    // The scene's part of `info` (no kernel compiled: the GPU part is tested elsewhere).
+    let (c, out, e) = common::omis(&["info", "--no-gpu", p.to_str().unwrap()]);
     assert_eq!(c, 0, "{e}");
     assert!(out.contains("punctual lights: 3 (1 point, 1 spot, 1 directional"), "{out}");
     assert!(out.contains("environment: none") && !e.contains("warning"), "{out}\n{e}");

@@ -9,7 +9,7 @@ use omis::settings::{Method, Settings};
 use omis::util::geometry::Triangle;
 use serde_json::json;
 
-mod common;
+use crate::common;
 
 /// A ground quad under a checkerboard-cut panel (4 × 4 cells over
 /// x, z ∈ [−1, 1] at y = 1, alpha 1 and 0.2 alternating, cutoff 0.5), lit by

@@ -1,7 +1,7 @@
 //! Accumulator files and `omis merge`: an exact merge of renders with
 //! different seeds, refusal of incompatible or damaged files.
 
-mod common;
+use crate::common;
 
 use common::{gpu, omis, tmp};
 use glam::DVec3;

@@ -1,0 +1,27 @@
+//! The integration tests, one module per file, as one test binary: one link
+//! instead of one per file, and one GPU device whose pipelines every test
+//! shares (`common::gpu`), so a kernel variant is JIT-compiled once per run.
+//! `cargo test --release NAME` still picks tests by name (`cli::`, `tiles::`, …).
+
+mod common;
+
+mod alpha;
+mod canonical_1d;
+mod cli;
+mod compare;
+mod environment;
+mod gpu;
+mod layers;
+mod lights;
+mod loader;
+mod merge;
+mod normals;
+mod optimal;
+mod precision;
+mod punctual;
+mod ray_query;
+mod solve;
+mod stress;
+mod tiles;
+mod variants;
+mod viewer;
