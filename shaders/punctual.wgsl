@@ -1,5 +1,5 @@
 // Punctual lights (twin of src/scene/punctual.rs and `Shading::punctual` in
-// src/reference/shading.rs): each light once per camera sample, with a shadow ray,
+// src/reference/punctual.rs): each light once per camera sample, with a shadow ray,
 // added outside the MIS combination (no technique has density on a delta
 // light). The variant's `punctual` is on; else shaders/punctual_none.wgsl.
 // Layout (src/gpu/scene_arrays.rs): (count, -, -, -), then per light

@@ -68,12 +68,12 @@ impl BakedGeometry {
     /// The closest-hit and any-hit loops are two functions; `trace`'s `any`
     /// is a constant at every call site, so each keeps one. With few emitter
     /// triangles their records are literals too (`emitter_wgsl`).
-    /// `environment`: any-hit rays may leave the scene's hull (env samples,
-    /// directional lights, punctual lights outside it), so hull triangles
-    /// occlude too (`hull_triangles` holds for shadow rays between two
-    /// points of the scene only).
-    pub fn new(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f32; 4]], environment: bool) -> BakedGeometry {
-        let hull = if environment { vec![false; tris.len() / 3] } else { hull_triangles(tris) };
+    /// `open`: any-hit rays may leave the scene's hull
+    /// (`Scene::has_lights_off_surfaces`), so hull triangles occlude too
+    /// (`hull_triangles` holds for shadow rays between two points of the
+    /// scene only).
+    pub fn new(tris: &[[f32; 4]], materials: &[MaterialGpu], emitters: &[[f32; 4]], open: bool) -> BakedGeometry {
+        let hull = if open { vec![false; tris.len() / 3] } else { hull_triangles(tris) };
         let mut h = std::collections::hash_map::DefaultHasher::new();
         let lights = emitter_wgsl(tris, materials, emitters);
         lights.as_ref().inspect(|(w, _)| w.hash(&mut h));

@@ -37,8 +37,7 @@ impl SceneBuffers {
         let a = SceneArrays::new(scene, selection);
         a.check_fits(scene, &gpu.limits)?;
         let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, tuning);
-        let baked = (memory.tracing == plan::Tracing::Kernel)
-            .then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.environment.is_some() || !scene.punctual.is_empty()));
+        let baked = (memory.tracing == plan::Tracing::Kernel).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.has_lights_off_surfaces()));
         let ray_query = if memory.tracing == plan::Tracing::RayQuery { Some(RayQueryScene::new(gpu, scene)?) } else { None };
         let buffers = scene_bindings()
             .map(|(_, b)| {

@@ -1,8 +1,9 @@
-//! Kernel specialisation: the features a scene and method need, as WGSL
-//! pipeline-overridable constants (`override HAS_GGX`, … in
-//! shaders/common.wgsl). Code behind a `false` constant folds away when the
-//! pipeline is built; software rasterisers such as lavapipe execute every
-//! branch under a mask, so leaving code out is run time saved.
+//! Kernel specialisation: the features a scene and method need (whole
+//! modules swapped for their `_none` twins, or pipeline-overridable
+//! constants: `gpu::features`), the technique set, estimator and heuristic.
+//! Code behind a `false` constant folds away when the pipeline is built;
+//! software rasterisers such as lavapipe execute every branch under a mask,
+//! so leaving code out is run time saved.
 
 use super::features::{Feature, Features, FEATURES};
 use super::wgsl_prelude::ANY;
@@ -29,9 +30,7 @@ pub struct FixedSet {
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
-    /// The kernel features on (`gpu::features::FEATURES`: GGX, textures,
-    /// selection tables, environment, punctual lights, vertex normals, alpha
-    /// cutouts, the optimal-MIS and AOV sums).
+    /// The kernel features on (one bit per row of `gpu::features::FEATURES`).
     pub features: Features,
     /// The estimator; `None`: read from the parameters.
     pub estimator: Option<Estimator>,

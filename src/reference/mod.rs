@@ -2,6 +2,7 @@
 //! representation, the same random numbers and the same sample records.
 //! Tests compare it statistically with the GPU image.
 
+mod punctual;
 pub mod shading;
 pub mod training;
 

@@ -47,7 +47,7 @@ impl Shading<'_> {
     /// A direction below the geometric surface: with shading normals, one the
     /// shading hemisphere admits can still point into the surface (twin of
     /// `below_surface` in shaders/sample_pass.wgsl).
-    fn below_surface(&self, wi: DVec3) -> bool {
+    pub(super) fn below_surface(&self, wi: DVec3) -> bool {
         self.ng.dot(wi) <= 0.0
     }
 
@@ -88,28 +88,6 @@ impl Shading<'_> {
             p[k] = self.pdf(*t, wi, land);
         }
         SampleRecord { technique: i, f, p }
-    }
-
-    /// What the punctual lights add at x (`scene::punctual`): each one once,
-    /// with a shadow ray, outside the MIS combination (no technique has
-    /// density on a delta light).
-    pub fn punctual(&self) -> DVec3 {
-        let scene = self.scene;
-        let o = self.x + self.ng * self.eps;
-        let mut sum = DVec3::ZERO;
-        for l in &scene.punctual {
-            let Some(a) = l.arrival(self.x) else { continue };
-            let cos_i = self.n.dot(a.wi);
-            if cos_i <= 0.0 || self.below_surface(a.wi) {
-                continue;
-            }
-            let blocked =
-                if a.distance.is_finite() { scene.occluded(o, l.position.as_dvec3() - o, 1.0 - 1e-3) } else { scene.occluded(o, a.wi, f64::INFINITY) };
-            if !blocked {
-                sum += self.bsdf.eval(self.n, self.wo, a.wi) * a.irradiance * cos_i;
-            }
-        }
-        sum
     }
 
     /// Draw one sample of technique `i` of `set` from uniforms `u`.

@@ -90,8 +90,9 @@ impl Environment {
         Environment::from_image(&img, strength, rotation_deg).map_err(|e| anyhow::anyhow!("environment map {}: {e}", path.display()))
     }
 
-    /// The built-in light of a scene without emitters or punctual lights
-    /// when no map is given: uniform white, radiance `strength`.
+    /// The built-in light of a scene without lights of its own
+    /// (`Scene::has_lights`) when no map is given: uniform white, radiance
+    /// `strength`.
     pub fn uniform_white(strength: f32, rotation_deg: f32) -> Result<Environment> {
         let (w, h) = (32, 16);
         let img = Image { width: w, height: h, pixels: vec![[1.0; 3]; (w * h) as usize] };

@@ -99,6 +99,13 @@ impl Scene {
                 .any(|e| e.triangles.first().is_some_and(|&t| self.materials[self.triangles[t as usize].material as usize].emissive_tex.is_none()))
     }
 
+    /// Light arrives from outside the scene's surfaces (an environment) or
+    /// from points off them (punctual lights): shadow rays may leave the
+    /// scene's hull, so it is no occluder.
+    pub fn has_lights_off_surfaces(&self) -> bool {
+        self.environment.is_some() || !self.punctual.is_empty()
+    }
+
     /// No emitter, no punctual light and no environment: every pixel is black.
     pub fn is_unlit(&self) -> bool {
         self.emitters.is_empty() && self.punctual.is_empty() && self.environment.is_none()

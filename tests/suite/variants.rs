@@ -12,7 +12,9 @@ use omis::settings::{Method, Settings};
 /// Specialised and general kernels give the same image within float noise
 /// (same random numbers; only the code that a scene does not need differs),
 /// with one sample per technique and with unequal counts (fixed at pipeline
-/// build or read from the parameters).
+/// build or read from the parameters): power and optimal with both
+/// allocations on the Cornell box, optimal with one and power with unequal
+/// counts on the glossy box and the corridor.
 #[test]
 fn specialised_and_general_kernels_agree() {
     let g = gpu();
@@ -22,7 +24,11 @@ fn specialised_and_general_kernels_agree() {
         let mut unequal = unit.clone();
         unequal[0].1 = 2;
         unequal[1].1 = 3;
-        for (m, samples) in [(Method::Power, &unit), (Method::Optimal, &unit), (Method::Power, &unequal), (Method::Optimal, &unequal)] {
+        // Every method × allocation on the Cornell box; one of each on the
+        // others (each pair is two more kernels to JIT-compile on lavapipe).
+        let all = [(Method::Power, &unit), (Method::Optimal, &unit), (Method::Power, &unequal), (Method::Optimal, &unequal)];
+        let cases = if scene.name == "cornell" { &all[..] } else { &all[1..3] };
+        for &(m, samples) in cases {
             let s = Settings { seed: 3, samples: samples.clone(), ..Settings::new(24, 16, 8, m) };
             let v = omis::gpu::plan::features(&scene, &s);
             assert_ne!(v, Variant::GENERAL);

@@ -1,0 +1,29 @@
+//! Punctual lights on the CPU (twin of shaders/punctual.wgsl): each light
+//! once per camera sample with a shadow ray, outside the MIS combination.
+
+use super::shading::Shading;
+use glam::DVec3;
+
+impl Shading<'_> {
+    /// What the punctual lights add at x (`scene::punctual`): each one once,
+    /// with a shadow ray, outside the MIS combination (no technique has
+    /// density on a delta light).
+    pub fn punctual(&self) -> DVec3 {
+        let scene = self.scene;
+        let o = self.x + self.ng * self.eps;
+        let mut sum = DVec3::ZERO;
+        for l in &scene.punctual {
+            let Some(a) = l.arrival(self.x) else { continue };
+            let cos_i = self.n.dot(a.wi);
+            if cos_i <= 0.0 || self.below_surface(a.wi) {
+                continue;
+            }
+            let blocked =
+                if a.distance.is_finite() { scene.occluded(o, l.position.as_dvec3() - o, 1.0 - 1e-3) } else { scene.occluded(o, a.wi, f64::INFINITY) };
+            if !blocked {
+                sum += self.bsdf.eval(self.n, self.wo, a.wi) * a.irradiance * cos_i;
+            }
+        }
+        sum
+    }
+}
