@@ -101,7 +101,12 @@ enum Accumulation {
 
 /// The WGSL of the sample pass: `sample_pass_modules` joined.
 pub fn sample_pass_wgsl(mode: AtomicMode, variant: &Variant, baked: Option<&str>) -> String {
-    sample_pass_modules(mode, variant, baked).iter().map(|(_, src)| src.as_ref()).collect::<Vec<_>>().join("\n")
+    joined(&sample_pass_modules(mode, variant, baked))
+}
+
+/// The source of a composition: its modules' texts in order.
+pub fn joined(modules: &[WgslModule]) -> String {
+    modules.iter().map(|(_, src)| src.as_ref()).collect::<Vec<_>>().join("\n")
 }
 
 /// The sample pass's bindings (`features`): its parameters, sums and last

@@ -286,11 +286,6 @@ pub const FEATURES: &[FeatureRow] = &[
     },
 ];
 
-/// The row of a feature.
-pub fn row(f: Feature) -> &'static FeatureRow {
-    FEATURES.iter().find(|r| r.feature == f).expect("every feature has a row")
-}
-
 /// Every scene binding with the feature that declares it (`None`: every
 /// kernel), in declaration order; `SceneBuffers` holds one buffer for each,
 /// in this order.
@@ -393,7 +388,7 @@ mod tests {
         for (k, r) in FEATURES.iter().enumerate() {
             assert_eq!(r.feature as usize, k, "{}: rows follow the enum's order", r.name);
             if let Some((on, off)) = r.modules {
-                assert!(on.0 != off.0 && off.0.contains("_none") || off.0.contains("single"), "{}", r.name);
+                assert!(on.0 != off.0 && (off.0.contains("_none") || off.0.contains("single")), "{}", r.name);
             }
         }
         assert!(Features::ALL.has(Feature::AovSums) && !Features::NONE.has(Feature::Ggx));

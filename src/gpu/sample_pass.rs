@@ -1,7 +1,7 @@
 //! The sample pass (`shaders/sample_pass.wgsl`): its pipeline, bind group,
 //! per-dispatch parameters and the per-pixel accumulation buffer.
 
-use super::compose::{sample_pass_modules, AtomicMode, WgslModule};
+use super::compose::{joined, sample_pass_modules, AtomicMode, WgslModule};
 use super::context::GpuContext;
 use super::features::{pass, scene_bindings};
 use super::scene_buffers::SceneBuffers;
@@ -174,8 +174,9 @@ impl SamplePass {
         if let Some(m) = modules.get(&key) {
             return m.clone();
         }
-        let src = key.iter().map(|(_, src)| src.as_ref()).collect::<Vec<_>>().join("\n");
-        modules.entry(key).or_insert_with(|| gpu.shader_module("sample_pass.wgsl", src)).clone()
+        let m = gpu.shader_module("sample_pass.wgsl", joined(&key));
+        modules.insert(key, m.clone());
+        m
     }
 
     /// The pipeline of `variant` for `scene`, built on first use (and its build

@@ -11,7 +11,7 @@ mod renderer;
 mod tiles;
 
 pub use renderer::{RenderJob, Renderer};
-pub use tiles::{largest_untiled, per_pixel_bytes, tiles, Tile};
+pub use tiles::{largest_untiled, tiles, Tile};
 
 #[cfg(test)]
 mod tests {

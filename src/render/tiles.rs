@@ -35,7 +35,7 @@ impl Tile {
 /// Bytes of the per-pixel buffers a render allocates: (sums, solved).
 /// Heuristic methods (and single techniques) keep only RGB + count per
 /// pixel: no A, b, ΣW and no solved buffer (a 16-byte placeholder binding).
-pub fn per_pixel_bytes(settings: &Settings) -> Result<(u64, u64)> {
+pub(super) fn per_pixel_bytes(settings: &Settings) -> Result<(u64, u64)> {
     let set = settings.technique_set()?;
     let e = settings.estimator();
     let px = settings.width as u64 * settings.height as u64;
