@@ -1,5 +1,6 @@
 // glTF metallic-roughness BRDF and its sampling technique; twin of src/mis/bsdf.rs
-// (see there for the equations). Pdfs are in solid angle. The specular (GGX)
+// (see there for the equations), the technique's unit that of
+// src/reference/bsdf.rs. Pdfs are in solid angle. The specular (GGX)
 // lobe lives in ggx.wgsl; scenes without one compose ggx_none.wgsl instead.
 
 // ALPHA_MIN: the generated prelude (mis::bsdf::ALPHA_MIN).
@@ -63,4 +64,36 @@ fn bsdf_sample(m: Bsdf, n: vec3f, wo: vec3f, u0: f32, u: vec2f) -> vec3f {
     }
     if (dot(n, wi) <= 0.0) { return vec3f(0.0); }
     return normalize(wi);
+}
+
+// BSDF sampling as a technique, the unit the generated `technique_*`
+// switches call (twin of src/reference/bsdf.rs): a direction from the
+// BSDF, landing where its ray first hits (emitter or not: the caller's
+// emission test tells) or in the environment when it hits nothing.
+fn bsdf_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
+    var dr: Draw;
+    dr.wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
+    dr.d = dr.wi;
+    dr.tmax = 3.0e38;
+    dr.failed = all(dr.wi == vec3f(0.0)) || below_surface(sh, dr.wi);
+    return dr;
+}
+
+fn bsdf_technique_landing(sh: Shading, dr: Draw, hit: Hit) -> Landing {
+    var l: Landing;
+    l.failed = dr.failed;
+    l.tri = NONE;
+    if (hit.tri != NONE) {
+        l.tri = hit.tri;
+        l.bary = hit.bary;
+        l.y = sh.ro.o + dr.d * hit.t;
+        l.g = emitter_tri(hit.tri);
+    } else {
+        l.to_env = HAS_ENV && !dr.failed;
+    }
+    return l;
+}
+
+fn bsdf_technique_pdf(tag: u32, sh: Shading, wi: vec3f, l: Landing) -> f32 {
+    return bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
 }

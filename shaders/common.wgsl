@@ -23,10 +23,11 @@ fn optimal_sums() -> bool { return HAS_OPTIMAL && estimator() != EST_HEURISTIC; 
 fn progressive() -> bool { return HAS_OPTIMAL && estimator() == EST_PROGRESSIVE; }
 // Number of techniques when fixed at pipeline build (loops unroll), 0 = any.
 override N_TECHNIQUES: u32 = 0u;
-// MAX_TECHNIQUES, NONE, ANY, the technique tags (TECH_BSDF, TECH_ENV; a
-// light technique is LIGHT_TAGS + SEL_*, + SELECTIONS from SOLID_ANGLE_TAGS
-// on), WEIGHT_* and EST_* come from the generated prelude
-// (src/gpu/wgsl_prelude.rs, from src/mis/mod.rs).
+// MAX_TECHNIQUES, NONE, ANY, the light technique tags (LIGHT_TAGS + SEL_*,
+// + SELECTIONS from SOLID_ANGLE_TAGS on), WEIGHT_*, EST_* and the technique
+// families' dispatch (`technique_draw`, `technique_landing`,
+// `technique_pdf`) come from the generated prelude (src/gpu/wgsl_prelude.rs,
+// from src/mis/mod.rs).
 
 struct Params {
     width: u32,

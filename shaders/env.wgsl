@@ -2,7 +2,7 @@
 // convention, bilinear radiance between texel centres, and its sampling
 // density (a row CDF, then the row's column CDF, each inverted by the same
 // bisection as `environment::invert_cdf`; a point uniform in the texel).
-// Layout of `env_map` (src/gpu/scene_arrays.rs): [0] = (W, H, cos ρ, sin ρ),
+// Layout of `env_map` (`Environment::records`, src/scene/environment.rs): [0] = (W, H, cos ρ, sin ρ),
 // [1 + j W + i] = (radiance, pmf) of texel (i, j), then the CDFs as floats.
 
 const HAS_ENV: bool = true;
@@ -97,4 +97,31 @@ fn env_sample(u: vec4f) -> EnvSample {
     if (!(pmf > 0.0) || !(s > 0.0)) { return EnvSample(vec3f(0.0, 1.0, 0.0), 0.0); }
     let m = vec3f(s * sin(phi), cos(theta), -s * cos(phi));
     return EnvSample(env_rotate(m, 1.0), pmf * f32(wh.x * wh.y) / (2.0 * PI * PI * s));
+}
+
+// The environment as a technique, the unit the generated `technique_*`
+// switches call (twin of src/reference/env.rs): a direction from the map's
+// density; it arrives when its ray hits nothing.
+fn env_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
+    let es = env_sample(u);
+    var dr: Draw;
+    dr.wi = es.d;
+    dr.d = es.d;
+    dr.tmax = 3.0e38;
+    dr.shadow = true;
+    dr.failed = !(es.pdf > 0.0) || dot(sh.n, dr.wi) <= 0.0 || below_surface(sh, dr.wi);
+    return dr;
+}
+
+fn env_technique_landing(sh: Shading, dr: Draw, hit: Hit) -> Landing {
+    var l: Landing;
+    l.failed = dr.failed || hit.tri != NONE;
+    l.to_env = !l.failed;
+    l.tri = NONE;
+    return l;
+}
+
+fn env_technique_pdf(tag: u32, sh: Shading, wi: vec3f, l: Landing) -> f32 {
+    if (l.to_env) { return env_pdf(wi); }
+    return 0.0;
 }

@@ -126,3 +126,44 @@ fn light_pdf(tech: u32, g: Tri, x: vec3f, y: vec3f) -> f32 {
     if (cos_l <= 0.0) { return 0.0; }
     return pmf / area * d2 / cos_l;
 }
+
+// Light sampling as a technique, the unit the generated `technique_*`
+// switches call (twin of src/reference/light.rs): an emitter point, its
+// shadow ray ending just short of it; it lands there when nothing is in
+// between, and light techniques have no density toward the environment.
+fn light_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
+    var dr: Draw;
+    dr.tmax = 3.0e38;
+    dr.shadow = true;
+    dr.failed = params.n_emitters == 0u;
+    if (!dr.failed) {
+        dr.lp = light_sample(tag, sh.x, u);
+        dr.failed = dr.lp.tri == NONE;
+    }
+    if (!dr.failed) {
+        dr.wi = normalize(dr.lp.y - sh.x);
+        dr.d = dr.lp.y - sh.ro.o;
+        dr.tmax = 1.0 - 1e-3;
+        dr.failed = dot(sh.n, dr.wi) <= 0.0 || below_surface(sh, dr.wi);
+    }
+    return dr;
+}
+
+fn light_technique_landing(sh: Shading, dr: Draw, hit: Hit) -> Landing {
+    var l: Landing;
+    l.failed = dr.failed;
+    l.tri = NONE;
+    if (!dr.failed) {
+        l.failed = hit.tri != NONE;
+        l.tri = dr.lp.tri;
+        l.bary = dr.lp.bary;
+        l.y = dr.lp.y;
+        l.g = dr.lp.g;
+    }
+    return l;
+}
+
+fn light_technique_pdf(tag: u32, sh: Shading, wi: vec3f, l: Landing) -> f32 {
+    if (l.to_env) { return 0.0; }
+    return light_pdf(tag, l.g, sh.x, l.y);
+}

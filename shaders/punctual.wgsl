@@ -2,11 +2,9 @@
 // src/reference/punctual.rs): each light once per camera sample, with a shadow ray,
 // added outside the MIS combination (no technique has density on a delta
 // light). The variant's `punctual` is on; else shaders/punctual_none.wgsl.
-// Layout (src/gpu/scene_arrays.rs): (count, -, -, -), then per light
+// Layout (`records` in src/scene/punctual.rs): (count, -, -, -), then per light
 // (position, directional 0/1), (direction of travel, range or 0),
 // (intensity RGB, -), (cone scale, cone offset, -, -).
-
-const HAS_PUNCTUAL: bool = true;
 
 fn punctual_direct(sh: Shading) -> vec3f {
     var sum = vec3f(0.0);

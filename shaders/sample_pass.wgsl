@@ -4,7 +4,7 @@
 // inlined copy holding only that technique's code (software rasterisers such
 // as lavapipe execute every branch under a mask, so code that runs is code
 // that is there); otherwise one loop serves any set.
-// Twin of src/reference/shading.rs: every technique sample yields a record
+// Twin of src/reference/sample.rs: every technique sample yields a record
 // (technique i, f, p_1..p_N) — also when it contributes nothing (failed:
 // p_i = 1, others 0, f = 0) — which the estimator consumes.
 
@@ -206,79 +206,54 @@ fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
     return f * c;
 }
 
+// What a technique draws from the shading point (each family's
+// `X_technique_sample`): a direction, the ray that tests it from sh.ro (its
+// direction d, scaled to the point for a point, its extent, and whether any
+// hit ends it: a shadow ray), and for a light technique the emitter point.
+struct Draw {
+    wi: vec3f,
+    d: vec3f,
+    tmax: f32,
+    shadow: bool,
+    failed: bool,
+    lp: LightPoint,
+}
+
+// Where a technique's ray lands (each family's `X_technique_landing`): an
+// emitter point (tri ≠ NONE; whether it emits toward x is the caller's
+// test), the environment (the ray left the scene), or nothing (failed).
+struct Landing {
+    failed: bool,
+    to_env: bool,
+    tri: u32,
+    bary: vec2f,
+    y: vec3f,
+    g: Tri,
+}
+
 // Technique sample j of a camera sample (technique ti, tag `tag`) from the
 // shading point: its record (f, p_1..p_N) goes to the estimator; returns what
 // it adds to the pixel's estimate sum (heuristic weights or the progressive
-// Eq. 16 term). With the tag a constant only its own sampling code remains.
+// Eq. 16 term). The families' units (bsdf.wgsl, light.wgsl, env.wgsl) draw
+// the sample, say where it lands and give each technique's pdf there,
+// through the generated `technique_*` switches (src/gpu/wgsl_prelude.rs);
+// with the tag a constant only its own sampling code remains.
 fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32) -> vec3f {
     let base = pixel * params.stride;
     let dim = 2u + 4u * j;
     let u = vec4f(rand(params.seed, sh.key, smp, dim), rand(params.seed, sh.key, smp, dim + 1u),
                   rand(params.seed, sh.key, smp, dim + 2u), rand(params.seed, sh.key, smp, dim + 3u));
-    let o = sh.ro.o;
-    var d: vec3f;
-    var wi: vec3f;
-    var tmax = 3.0e38;
-    var failed = false;
-    var lp: LightPoint;
-    if (tag == TECH_BSDF) {
-        wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
-        d = wi;
-        failed = all(wi == vec3f(0.0)) || below_surface(sh, wi);
-    } else if (tag == TECH_ENV) {
-        let es = env_sample(u);
-        wi = es.d;
-        d = wi;
-        failed = !(es.pdf > 0.0) || dot(sh.n, wi) <= 0.0 || below_surface(sh, wi);
-    } else {
-        failed = params.n_emitters == 0u;
-        if (!failed) {
-            lp = light_sample(tag, sh.x, u);
-            failed = lp.tri == NONE;
-        }
-        if (!failed) {
-            wi = normalize(lp.y - sh.x);
-            d = lp.y - o;
-            tmax = 1.0 - 1e-3;
-            failed = dot(sh.n, wi) <= 0.0 || below_surface(sh, wi);
-        }
-    }
-    var hit = Hit(tmax, NONE, vec2f(0.0));
-    if (!failed) { hit = trace_from(sh.ro, d, tmax, tag != TECH_BSDF); }
-    // Where the ray lands: an emitter point facing the shading point, the
-    // environment (the ray left the scene), or none.
-    var ltri = NONE;
-    var lbary = vec2f(0.0);
-    var y = vec3f(0.0);
-    var g: Tri;
-    var to_env = false;
-    if (tag == TECH_BSDF) {
-        if (hit.tri != NONE) {
-            ltri = hit.tri;
-            lbary = hit.bary;
-            y = o + d * hit.t;
-            g = emitter_tri(ltri);
-        } else {
-            to_env = HAS_ENV && !failed;
-        }
-    } else if (tag == TECH_ENV) {
-        // An env sample arrives when its ray hits nothing.
-        failed = failed || hit.tri != NONE;
-        to_env = !failed;
-    } else if (!failed) {
-        // A light sample is visible when the shadow ray hits nothing.
-        failed = hit.tri != NONE;
-        ltri = lp.tri;
-        lbary = lp.bary;
-        y = lp.y;
-        g = lp.g;
-    }
+    let dr = technique_draw(tag, sh, u);
+    var hit = Hit(dr.tmax, NONE, vec2f(0.0));
+    if (!dr.failed) { hit = trace_from(sh.ro, dr.d, dr.tmax, dr.shadow); }
+    let land = technique_landing(tag, sh, dr, hit);
+    let wi = dr.wi;
     var le = vec3f(0.0);
-    if (to_env) {
+    if (land.to_env) {
         le = env_radiance(wi);
-    } else if (ltri != NONE && !failed) {
-        let front = dot(cross(g.e1, g.e2), wi) < 0.0;
-        le = emitter_radiance(g, ltri, lbary, front);
+    } else if (land.tri != NONE && !land.failed) {
+        let front = dot(cross(land.g.e1, land.g.e2), wi) < 0.0;
+        le = emitter_radiance(land.g, land.tri, land.bary, front);
     }
     // The record (f, p_1..p_N). A sample that lands on no emitter radiating
     // toward x and not on a lit part of the environment (le = 0: failed, a
@@ -286,25 +261,15 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
     // scene without a map) is the failed record p = e_i, f = 0: no light or
     // env technique has density there and the one BSDF technique's p_i
     // cancels in W = S p = e_i / n_i, so its pdf and f need not be formed.
-    // Light techniques have no density toward the environment, env none
-    // toward emitters.
     var p: array<f32, 8>;
     var f = vec3f(0.0);
-    if (failed || all(le == vec3f(0.0))) {
+    if (land.failed || all(le == vec3f(0.0))) {
         // Constant indices only (the loop unrolls): a private array indexed
         // by a variable lives in scratch memory on software rasterisers.
         for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
     } else {
         f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
-        for (var k = 0u; k < n_tech(); k++) {
-            if (technique_tag(k) == TECH_BSDF) {
-                p[k] = bsdf_pdf(sh.bsdf, sh.n, sh.wo, wi);
-            } else if (technique_tag(k) == TECH_ENV) {
-                if (to_env) { p[k] = env_pdf(wi); }
-            } else if (!to_env) {
-                p[k] = light_pdf(technique_tag(k), g, sh.x, y);
-            }
-        }
+        for (var k = 0u; k < n_tech(); k++) { p[k] = technique_pdf(technique_tag(k), sh, wi, land); }
     }
     if (optimal_sums()) {
         accumulate_record(f, p);
@@ -340,8 +305,9 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 }
 
 // One camera sample: what it adds to the pixel's estimate sum — emission seen
-// directly and the punctual lights, plus what its technique samples add; the optimal sums go to the
-// private accumulators.
+// directly and the light types no technique samples (the generated
+// `delta_lights`), plus what its technique samples add; the optimal sums go
+// to the private accumulators.
 fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     // `pixel` indexes this render's buffers (the tile), `key` the whole image.
     let pixel = py * params.width + px;
@@ -379,7 +345,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     sh.n = shading_normal(tri, hit.bary, sh.ng, sh.wo, g.material);
     sh.ro = ray_origin(sh.x + sh.ng * params.ray_eps);
     sh.bsdf = shading_bsdf(g.material, mrsd, tri, hit.bary);
-    if (HAS_PUNCTUAL) { total += punctual_direct(sh); }
+    if (HAS_DELTA_LIGHTS) { total += delta_lights(sh); }
     if (N_TECHNIQUES == 0u) {
         // Any technique set: one loop over the Σ n_i samples in technique order.
         var ti = 0u;

@@ -8,11 +8,13 @@
 //! Adding a kernel feature: one `Feature` variant and one `FEATURES` row
 //! (its WGSL module and `_none` twin, the scene arrays it binds, the
 //! override constant it sets, when a render needs it), plus its arrays in
-//! `SceneArrays`.
+//! `SceneArrays` — or, for a light type, packed by its scene file
+//! (`Source::Scene`).
 
 use super::compact_bvh::check_leaves;
 use super::scene_arrays::{SceneArrays, UniformScene};
-use crate::scene::Scene;
+use crate::mis::selection::LightSelection;
+use crate::scene::{punctual, Environment, Scene};
 use crate::settings::{Estimator, Settings};
 use anyhow::{bail, Result};
 
@@ -68,7 +70,26 @@ pub struct SceneBinding {
     /// Bytes per element (uniform arrays are padded to their length).
     pub stride: u64,
     /// Its host array.
-    pub bytes: fn(&SceneArrays) -> &[u8],
+    pub source: Source,
+}
+
+/// Where a scene binding's data comes from.
+pub enum Source {
+    /// An array of `SceneArrays` (src/gpu/scene_arrays.rs).
+    Arrays(fn(&SceneArrays) -> &[u8]),
+    /// Records a light type's scene file packs in the layout its WGSL
+    /// module reads (kept in `SceneArrays::packed`).
+    Scene(fn(&Scene) -> Vec<[f32; 4]>),
+}
+
+impl SceneBinding {
+    /// Its data in `a`.
+    pub fn bytes<'a>(&self, a: &'a SceneArrays) -> &'a [u8] {
+        match self.source {
+            Source::Arrays(f) => f(a),
+            Source::Scene(_) => a.packed.iter().find(|(slot, _)| *slot == self.slot).map_or(&[], |(_, v)| cast(v)),
+        }
+    }
 }
 
 /// One kernel feature's row.
@@ -82,6 +103,11 @@ pub struct FeatureRow {
     pub modules: Option<(Shader, Shader)>,
     /// The scene arrays it binds (declared only when on).
     pub bindings: &'static [SceneBinding],
+    /// A light type no technique samples (delta lights): the function of
+    /// its module that adds its light at a shading point, outside the MIS
+    /// combination (`fn f(sh: Shading) -> vec3f`), called through the
+    /// generated `delta_lights` (`compose`).
+    pub delta: Option<&'static str>,
     /// Whether a render of `scene` with `settings` needs it.
     pub needed: fn(&Scene, &Settings) -> bool,
 }
@@ -92,7 +118,16 @@ fn cast<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
 
 /// The scene arrays every kernel binds.
 pub const CORE_BINDINGS: &[SceneBinding] = &[
-    SceneBinding { slot: 1, name: "nodes", ty: "BvhNode", label: "bvh nodes", doc: "", uniform: Some(|u| u.nodes), stride: 48, bytes: |a| cast(&a.nodes) },
+    SceneBinding {
+        slot: 1,
+        name: "nodes",
+        ty: "BvhNode",
+        label: "bvh nodes",
+        doc: "",
+        uniform: Some(|u| u.nodes),
+        stride: 48,
+        source: Source::Arrays(|a| cast(&a.nodes)),
+    },
     SceneBinding {
         slot: 2,
         name: "tris",
@@ -101,7 +136,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         doc: "Per triangle 3 × vec4: (p0, material), (e1, pmf in its emitter), (e2, emitter).",
         uniform: Some(|u| u.tris),
         stride: 16,
-        bytes: |a| cast(&a.tris),
+        source: Source::Arrays(|a| cast(&a.tris)),
     },
     SceneBinding {
         slot: 3,
@@ -111,7 +146,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         doc: "Per triangle 2 × vec4: (uv0, uv1), (uv2, -, -).",
         uniform: None,
         stride: 16,
-        bytes: |a| cast(&a.tri_uv),
+        source: Source::Arrays(|a| cast(&a.tri_uv)),
     },
     SceneBinding {
         slot: 4,
@@ -121,7 +156,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         doc: "",
         uniform: Some(|u| u.materials),
         stride: 64,
-        bytes: |a| cast(&a.materials),
+        source: Source::Arrays(|a| cast(&a.materials)),
     },
     SceneBinding {
         slot: 5,
@@ -131,7 +166,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         doc: "E headers (first entry, triangle count), then per emitter its triangles'\n// alias table (q, alias (local), triangle, pmf in emitter).",
         uniform: Some(|u| u.emitters),
         stride: 16,
-        bytes: |a| cast(&a.emitters),
+        source: Source::Arrays(|a| cast(&a.emitters)),
     },
     SceneBinding {
         slot: 6,
@@ -141,9 +176,9 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         doc: "(texel offset, width, height, srgb) per texture.",
         uniform: None,
         stride: 16,
-        bytes: |a| cast(&a.tex_info),
+        source: Source::Arrays(|a| cast(&a.tex_info)),
     },
-    SceneBinding { slot: 7, name: "texels", ty: "u32", label: "texels", doc: "", uniform: None, stride: 4, bytes: |a| cast(&a.texels) },
+    SceneBinding { slot: 7, name: "texels", ty: "u32", label: "texels", doc: "", uniform: None, stride: 4, source: Source::Arrays(|a| cast(&a.texels)) },
 ];
 
 /// Every kernel feature, in `Variant`'s display order.
@@ -154,6 +189,7 @@ pub const FEATURES: &[FeatureRow] = &[
         constant: Some("HAS_GGX"),
         modules: Some((shader!("ggx.wgsl"), shader!("ggx_none.wgsl"))),
         bindings: &[],
+        delta: None,
         needed: |scene, _| scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
     },
     FeatureRow {
@@ -162,6 +198,7 @@ pub const FEATURES: &[FeatureRow] = &[
         constant: Some("HAS_TEXTURES"),
         modules: None,
         bindings: &[],
+        delta: None,
         needed: |scene, _| {
             scene
                 .materials
@@ -182,8 +219,9 @@ pub const FEATURES: &[FeatureRow] = &[
             doc: "Selection distributions over emitters, E entries each: (q, alias, pmf, -).",
             uniform: Some(|u| u.selection),
             stride: 16,
-            bytes: |a| cast(&a.selection),
+            source: Source::Arrays(|a| cast(&a.selection)),
         }],
+        delta: None,
         needed: |scene, _| scene.emitters.len() > 1,
     },
     FeatureRow {
@@ -196,11 +234,12 @@ pub const FEATURES: &[FeatureRow] = &[
             name: "env_map",
             ty: "vec4f",
             label: "environment map",
-            doc: "The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/gpu/scene_arrays.rs).",
+            doc: "The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/scene/environment.rs).",
             uniform: None,
             stride: 16,
-            bytes: |a| cast(&a.env),
+            source: Source::Scene(|s| Environment::records(s.environment.as_ref())),
         }],
+        delta: None,
         needed: |scene, settings| {
             scene.environment.is_some() || settings.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == crate::mis::Technique::Env))
         },
@@ -218,8 +257,9 @@ pub const FEATURES: &[FeatureRow] = &[
             doc: "Punctual lights: (count, -, -, -), then 4 × vec4 per light (shaders/punctual.wgsl).",
             uniform: None,
             stride: 16,
-            bytes: |a| cast(&a.punctual),
+            source: Source::Scene(|s| punctual::records(&s.punctual)),
         }],
+        delta: Some("punctual_direct"),
         needed: |scene, _| !scene.punctual.is_empty(),
     },
     FeatureRow {
@@ -236,7 +276,7 @@ pub const FEATURES: &[FeatureRow] = &[
                 doc: "Per triangle 3 × vec4: (n0, 1 | 0 = flat), (n1, -), (n2, -) (shaders/normals.wgsl).",
                 uniform: None,
                 stride: 16,
-                bytes: |a| cast(&a.tri_n),
+                source: Source::Arrays(|a| cast(&a.tri_n)),
             },
             SceneBinding {
                 slot: 15,
@@ -246,9 +286,10 @@ pub const FEATURES: &[FeatureRow] = &[
                 doc: "Per triangle 3 × vec4: vertex tangents (t, w = ±1; 0: none) (shaders/normals.wgsl).",
                 uniform: None,
                 stride: 16,
-                bytes: |a| cast(&a.tri_t),
+                source: Source::Arrays(|a| cast(&a.tri_t)),
             },
         ],
+        delta: None,
         needed: |scene, _| scene.triangles.iter().any(|t| t.normals.is_some()),
     },
     FeatureRow {
@@ -264,8 +305,9 @@ pub const FEATURES: &[FeatureRow] = &[
             doc: "Per material its alpha cutoff (< 0: opaque) (shaders/alpha.wgsl).",
             uniform: None,
             stride: 4,
-            bytes: |a| cast(&a.alpha_cutoff),
+            source: Source::Arrays(|a| cast(&a.alpha_cutoff)),
         }],
+        delta: None,
         needed: |scene, _| scene.materials.iter().any(|m| m.alpha_cutoff.is_some()),
     },
     FeatureRow {
@@ -274,6 +316,7 @@ pub const FEATURES: &[FeatureRow] = &[
         constant: Some("HAS_OPTIMAL"),
         modules: None,
         bindings: &[],
+        delta: None,
         needed: |_, settings| settings.estimator() != Estimator::Heuristic,
     },
     FeatureRow {
@@ -282,6 +325,7 @@ pub const FEATURES: &[FeatureRow] = &[
         constant: Some("HAS_AOV"),
         modules: None,
         bindings: &[],
+        delta: None,
         needed: |_, settings| settings.aov && settings.estimator() != Estimator::Heuristic,
     },
 ];
@@ -343,9 +387,16 @@ const FEATURE_COUNT: usize = FEATURES.len();
 
 /// The scene arrays' sizes, from their bindings.
 impl SceneArrays {
+    /// The host arrays of every scene binding of `scene`.
+    pub fn new(scene: &Scene, selection: &LightSelection) -> SceneArrays {
+        let mut a = SceneArrays::core(scene, selection);
+        a.packed = scene_bindings().filter_map(|(_, b)| if let Source::Scene(pack) = b.source { Some((b.slot, pack(scene))) } else { None }).collect();
+        a
+    }
+
     /// Byte sizes of the storage buffers, by label (`scene_bindings`).
     pub fn sizes(&self) -> Vec<(&'static str, u64)> {
-        scene_bindings().map(|(_, b)| (b.label, (b.bytes)(self).len() as u64)).collect()
+        scene_bindings().map(|(_, b)| (b.label, b.bytes(self).len() as u64)).collect()
     }
 
     /// Every buffer must fit one storage binding of the device.

@@ -4,7 +4,7 @@
 
 use super::compact_bvh::{compact_nodes, CompactNode};
 use crate::mis::selection::LightSelection;
-use crate::scene::{PunctualKind, Scene};
+use crate::scene::Scene;
 
 /// Element counts of the scene arrays a kernel reads through uniform buffers
 /// (BVH nodes, triangle vec4s, materials, emitter and selection vec4s; each
@@ -48,15 +48,9 @@ pub struct SceneArrays {
     pub selection: Vec<[f32; 4]>,
     pub tex_info: Vec<[u32; 4]>,
     pub texels: Vec<u32>,
-    /// The environment map (shaders/env.wgsl): (W, H, cos ρ, sin ρ), then per
-    /// texel (r, g, b, pmf), row-major, then its CDFs four floats per vec4:
-    /// over rows (H + 1), then per row over columns (W + 1 each). One zero
-    /// vec4 without a map.
-    pub env: Vec<[f32; 4]>,
-    /// The punctual lights (shaders/punctual.wgsl): (count, -, -, -), then
-    /// per light (position, directional 0/1), (direction of travel, range
-    /// or 0), (intensity RGB, 0), (cone scale, cone offset, 0, 0).
-    pub punctual: Vec<[f32; 4]>,
+    /// The records of the bindings a light type's scene file packs
+    /// (`features::Source::Scene`), by slot.
+    pub packed: Vec<(u32, Vec<[f32; 4]>)>,
     /// Per triangle (n0, 1 | 0 = flat), (n1, 0), (n2, 0) when some triangle
     /// has vertex normals (shaders/normals.wgsl); else one zero vec4.
     pub tri_n: Vec<[f32; 4]>,
@@ -68,7 +62,9 @@ pub struct SceneArrays {
 }
 
 impl SceneArrays {
-    pub fn new(scene: &Scene, selection: &LightSelection) -> SceneArrays {
+    /// The arrays of this file's layouts; `packed` is filled by
+    /// `SceneArrays::new` (src/gpu/features.rs) from the binding rows.
+    pub(super) fn core(scene: &Scene, selection: &LightSelection) -> SceneArrays {
         let mut tris = Vec::with_capacity(scene.triangles.len() * 3);
         let mut tri_uv = Vec::with_capacity(scene.triangles.len() * 2);
         for (i, t) in scene.triangles.iter().enumerate() {
@@ -120,22 +116,6 @@ impl SceneArrays {
             texels.extend(t.texels.iter().map(|c| u32::from_le_bytes(*c)));
         }
         let nodes = compact_nodes(&scene.bvh).unwrap_or_default();
-        let mut env = vec![[0.0; 4]];
-        if let Some(e) = &scene.environment {
-            env = vec![[e.width as f32, e.height as f32, e.rotation.cos(), e.rotation.sin()]];
-            env.extend(e.texels.iter().zip(&e.pmf).map(|(t, p)| [t.x, t.y, t.z, *p]));
-            let cdf: Vec<f32> = e.row_cdf.iter().chain(&e.col_cdf).copied().collect();
-            env.extend(cdf.chunks(4).map(|c| std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0))));
-        }
-        let mut punctual = vec![[scene.punctual.len() as f32, 0.0, 0.0, 0.0]];
-        for l in &scene.punctual {
-            let (scale, offset) = l.cone_scale_offset();
-            let directional = (l.kind == PunctualKind::Directional) as u32 as f32;
-            punctual.push([l.position.x, l.position.y, l.position.z, directional]);
-            punctual.push([l.direction.x, l.direction.y, l.direction.z, l.range.unwrap_or(0.0)]);
-            punctual.push([l.intensity.x, l.intensity.y, l.intensity.z, 0.0]);
-            punctual.push([scale, offset, 0.0, 0.0]);
-        }
         let mut tri_n = vec![[0.0; 4]];
         if scene.triangles.iter().any(|t| t.normals.is_some()) {
             tri_n = Vec::with_capacity(3 * scene.triangles.len());
@@ -151,6 +131,6 @@ impl SceneArrays {
             tri_t = scene.triangles.iter().flat_map(|t| t.tangents.map_or([[0.0; 4]; 3], |v| v.map(|v| v.to_array()))).collect();
         }
         let alpha_cutoff = scene.materials.iter().map(|m| m.alpha_cutoff.unwrap_or(-1.0)).collect();
-        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, env, punctual, tri_n, tri_t, alpha_cutoff }
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, alpha_cutoff }
     }
 }

@@ -43,7 +43,7 @@ impl SceneBuffers {
             .map(|(_, b)| {
                 // Uniform arrays are fixed-size: padded to their length.
                 let padded = memory.uniform.zip(b.uniform).map(|(u, len)| len(&u) as u64 * b.stride);
-                let bytes = (b.bytes)(&a);
+                let bytes = b.bytes(&a);
                 // Storage bindings must not be empty.
                 let size = (bytes.len() as u64).max(padded.unwrap_or(0)).max(16);
                 let mut contents = bytes.to_vec();

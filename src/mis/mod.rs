@@ -60,6 +60,35 @@ pub enum Technique {
     Env,
 }
 
+/// A technique family: one sampling unit each, with the same three entry
+/// points — draw a sample, say where its ray lands, give the pdf of a
+/// landing — in WGSL (`{name}_technique_sample`, `_landing`, `_pdf` in
+/// shaders/{name}.wgsl, called through switches the prelude generates) and
+/// on the CPU (`reference::{name}`). Adding a technique family is a variant
+/// here, its WGSL entry points and its CPU unit.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Family {
+    Bsdf,
+    Light,
+    Env,
+}
+
+impl Family {
+    pub const ALL: [Family; 3] = [Family::Bsdf, Family::Light, Family::Env];
+    /// The family's name: its WGSL file and entry-point prefix, its CPU unit's module.
+    pub fn name(self) -> &'static str {
+        match self {
+            Family::Bsdf => "bsdf",
+            Family::Light => "light",
+            Family::Env => "env",
+        }
+    }
+    /// The tags of the family's techniques.
+    pub fn tags(self) -> impl Iterator<Item = u32> {
+        Technique::ALL.into_iter().filter(move |t| t.family() == self).map(Technique::tag)
+    }
+}
+
 /// `Technique::tag` of the first solid-angle light technique: tags from here
 /// on sample points by solid angle (WGSL's `light_spherical`).
 pub const SOLID_ANGLE_TAGS: u32 = LIGHT_TAGS + SELECTIONS;
@@ -103,6 +132,14 @@ impl Technique {
             Technique::Light(s) => LIGHT_TAGS + s as u32,
             Technique::LightSolidAngle(s) => SOLID_ANGLE_TAGS + s as u32,
             Technique::Env => ENV_TAG,
+        }
+    }
+    /// The family whose unit draws this technique's samples.
+    pub fn family(self) -> Family {
+        match self {
+            Technique::Bsdf => Family::Bsdf,
+            Technique::Light(_) | Technique::LightSolidAngle(_) => Family::Light,
+            Technique::Env => Family::Env,
         }
     }
     /// Selection and point sampling of a light technique.
@@ -290,6 +327,10 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), Technique::ALL.len());
         assert_eq!(Technique::Env.tag(), ENV_TAG);
+        // Every technique belongs to one family, and every family has techniques.
+        let tags: usize = Family::ALL.iter().map(|f| f.tags().count()).sum();
+        assert_eq!(tags, Technique::ALL.len());
+        assert!(Family::ALL.iter().all(|f| f.tags().count() > 0));
         let e = Technique::parse("light-sideways").unwrap_err().to_string();
         assert!(e.contains("env") && e.contains("light-nomax:solid-angle"), "{e}");
     }

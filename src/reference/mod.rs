@@ -2,9 +2,14 @@
 //! representation, the same random numbers and the same sample records.
 //! Tests compare it statistically with the GPU image.
 
+mod bsdf;
+mod env;
+mod light;
 mod punctual;
+mod sample;
 pub mod shading;
 pub mod training;
+mod unit;
 
 use crate::mis::optimal::{OptimalSums, Solution};
 use crate::mis::selection::LightSelection;

@@ -1,9 +1,9 @@
-//! The shading context at a camera ray's first hit and the samples each
-//! technique draws there (the CPU twin of shaders/sample_pass.wgsl).
+//! The shading context at a camera ray's first hit (the CPU twin of the
+//! first hit in shaders/sample_pass.wgsl's `camera_sample`); the samples
+//! each technique draws there are `sample.rs`'s.
 
 use crate::mis::bsdf::Bsdf;
 use crate::mis::selection::LightSelection;
-use crate::mis::{light, SampleRecord, Technique, TechniqueSet, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::util::geometry::{interpolate_uv, shading_normal};
 use glam::{DVec2, DVec3, Vec2};
@@ -35,14 +35,6 @@ pub enum FirstHit<'a> {
     Surface(DVec3, Shading<'a>),
 }
 
-/// Where a direction from the shading point lands, radiating towards x: an
-/// emitter point (front face, or double-sided), as the light pdfs need it,
-/// or the environment (the ray left the scene).
-enum Landing {
-    Emitter { tri: usize, y: DVec3 },
-    Environment,
-}
-
 impl Shading<'_> {
     /// A direction below the geometric surface: with shading normals, one the
     /// shading hemisphere admits can still point into the surface (twin of
@@ -51,101 +43,9 @@ impl Shading<'_> {
         self.ng.dot(wi) <= 0.0
     }
 
-    /// p_t(wi) per solid angle: the light techniques have density only on
-    /// emitters, `env` only where rays leave the scene.
-    fn pdf(&self, t: Technique, wi: DVec3, land: &Landing) -> f64 {
-        match (t, land) {
-            (Technique::Bsdf, _) => self.bsdf.pdf(self.n, self.wo, wi),
-            (Technique::Env, Landing::Environment) => self.scene.environment.as_ref().map_or(0.0, |e| e.pdf(wi)),
-            (Technique::Env, Landing::Emitter { .. }) => 0.0,
-            (_, Landing::Emitter { tri, y }) => {
-                let (sel, point) = t.light().expect("a light technique");
-                light::pdf(self.scene, self.selection, sel, point, *tri, self.x, *y)
-            }
-            (_, Landing::Environment) => 0.0,
-        }
-    }
-
-    /// The record of a sample of technique i toward the environment: f with
-    /// the radiance arriving from wi (failed when there is none).
-    fn environment_record(&self, set: &TechniqueSet, i: usize, wi: DVec3) -> SampleRecord {
-        let le = self.scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(wi).as_dvec3());
-        let cos_i = self.n.dot(wi);
-        if le == DVec3::ZERO || cos_i <= 0.0 || self.below_surface(wi) {
-            return SampleRecord::failed(i);
-        }
-        let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
-        self.record(set, i, f, wi, &Landing::Environment)
-    }
-
-    /// The record of a sample of technique i landing on an emitter or the
-    /// environment. One that lands elsewhere is `SampleRecord::failed`: no
-    /// light or environment technique has density there and the (single)
-    /// BSDF technique's p_i cancels in W = S p = e_i / n_i.
-    fn record(&self, set: &TechniqueSet, i: usize, f: DVec3, wi: DVec3, land: &Landing) -> SampleRecord {
-        let mut p = [0.0; MAX_TECHNIQUES];
-        for (k, (t, _)) in set.techniques.iter().enumerate() {
-            p[k] = self.pdf(*t, wi, land);
-        }
-        SampleRecord { technique: i, f, p }
-    }
-
-    /// Draw one sample of technique `i` of `set` from uniforms `u`.
-    pub fn sample(&self, set: &TechniqueSet, i: usize, u: [f32; 4]) -> SampleRecord {
-        let scene = self.scene;
-        let technique = set.techniques[i].0;
-        if technique == Technique::Env {
-            let Some((wi, _)) = scene.environment.as_ref().and_then(|e| e.sample(u)) else {
-                return SampleRecord::failed(i);
-            };
-            let o = self.x + self.ng * self.eps;
-            if self.n.dot(wi) <= 0.0 || self.below_surface(wi) || scene.occluded(o, wi, f64::INFINITY) {
-                return SampleRecord::failed(i);
-            }
-            return self.environment_record(set, i, wi);
-        }
-        match technique.light() {
-            None => {
-                let Some(wi) = self.bsdf.sample(self.n, self.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)).filter(|wi| !self.below_surface(*wi))
-                else {
-                    return SampleRecord::failed(i);
-                };
-                let o = self.x + self.ng * self.eps;
-                let Some(hit) = scene.intersect(o, wi, f64::INFINITY) else {
-                    return self.environment_record(set, i, wi);
-                };
-                let t = &scene.triangles[hit.tri];
-                let y = o + wi * hit.t;
-                let front = t.cross().as_dvec3().dot(wi) < 0.0;
-                let le = scene.emission(hit.tri, Vec2::new(hit.u as f32, hit.v as f32), front).as_dvec3();
-                if le == DVec3::ZERO {
-                    return SampleRecord::failed(i);
-                }
-                let f = self.bsdf.eval(self.n, self.wo, wi) * le * self.n.dot(wi);
-                self.record(set, i, f, wi, &Landing::Emitter { tri: hit.tri, y })
-            }
-            Some((sel, point)) => {
-                let Some(lp) = light::sample(scene, self.selection, sel, point, self.x, u) else {
-                    return SampleRecord::failed(i);
-                };
-                let d = lp.y - self.x;
-                let dist = d.length();
-                let wi = d / dist;
-                let t = &scene.triangles[lp.tri];
-                let front = t.cross().as_dvec3().dot(wi) < 0.0;
-                let le = scene.emission(lp.tri, lp.bary.as_vec2(), front).as_dvec3();
-                let cos_i = self.n.dot(wi);
-                if le == DVec3::ZERO || cos_i <= 0.0 || self.below_surface(wi) {
-                    return SampleRecord::failed(i);
-                }
-                let o = self.x + self.ng * self.eps;
-                if scene.occluded(o, lp.y - o, 1.0 - 1e-3) {
-                    return SampleRecord::failed(i);
-                }
-                let f = self.bsdf.eval(self.n, self.wo, wi) * le * cos_i;
-                self.record(set, i, f, wi, &Landing::Emitter { tri: lp.tri, y: lp.y })
-            }
-        }
+    /// The origin of rays leaving x: offset along the geometric normal.
+    pub(super) fn origin(&self) -> DVec3 {
+        self.x + self.ng * self.eps
     }
 }
 

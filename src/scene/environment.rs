@@ -216,6 +216,19 @@ impl Environment {
         Some((self.to_world(m), pmf * (w * h) as f64 / (2.0 * PI * PI * sin)))
     }
 
+    /// The map as the GPU reads it (shaders/env.wgsl): (W, H, cos ρ, sin ρ),
+    /// then per texel (r, g, b, pmf), row-major, then its CDFs four floats
+    /// per vec4: over rows (H + 1), then per row over columns (W + 1 each).
+    /// One zero vec4 without a map.
+    pub fn records(env: Option<&Environment>) -> Vec<[f32; 4]> {
+        let Some(e) = env else { return vec![[0.0; 4]] };
+        let mut r = vec![[e.width as f32, e.height as f32, e.rotation.cos(), e.rotation.sin()]];
+        r.extend(e.texels.iter().zip(&e.pmf).map(|(t, p)| [t.x, t.y, t.z, *p]));
+        let cdf: Vec<f32> = e.row_cdf.iter().chain(&e.col_cdf).copied().collect();
+        r.extend(cdf.chunks(4).map(|c| std::array::from_fn(|k| c.get(k).copied().unwrap_or(0.0))));
+        r
+    }
+
     /// The density per solid angle of `sample` toward world direction d.
     pub fn pdf(&self, d: DVec3) -> f64 {
         let (u, v) = self.uv(d);

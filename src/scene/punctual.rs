@@ -48,6 +48,22 @@ pub struct PunctualLight {
     pub range: Option<f32>,
 }
 
+/// The lights as the GPU reads them (shaders/punctual.wgsl): (count, -, -,
+/// -), then per light (position, directional 0/1), (direction of travel,
+/// range or 0), (intensity RGB, 0), (cone scale, cone offset, 0, 0).
+pub fn records(lights: &[PunctualLight]) -> Vec<[f32; 4]> {
+    let mut r = vec![[lights.len() as f32, 0.0, 0.0, 0.0]];
+    for l in lights {
+        let (scale, offset) = l.cone_scale_offset();
+        let directional = (l.kind == PunctualKind::Directional) as u32 as f32;
+        r.push([l.position.x, l.position.y, l.position.z, directional]);
+        r.push([l.direction.x, l.direction.y, l.direction.z, l.range.unwrap_or(0.0)]);
+        r.push([l.intensity.x, l.intensity.y, l.intensity.z, 0.0]);
+        r.push([scale, offset, 0.0, 0.0]);
+    }
+    r
+}
+
 /// How a punctual light reaches a point: the unit direction toward the
 /// light, its distance (∞ for directional lights) and the irradiance
 /// perpendicular to that direction.

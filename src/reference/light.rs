@@ -1,0 +1,39 @@
+//! Light sampling as a technique on the CPU (twin of the
+//! `light_technique_*` entry points of shaders/light.wgsl): an emitter point
+//! from the technique's selection and point sampling (`mis::light`), which
+//! the sample reaches when its shadow ray, ending just short of it, is
+//! clear. Light techniques have no density toward the environment.
+
+use super::shading::Shading;
+use super::unit::{Draw, Landing, Unit};
+use crate::mis::{light, Technique};
+use glam::DVec3;
+
+pub(super) struct LightSampling;
+
+impl Unit for LightSampling {
+    fn sample(&self, sh: &Shading, t: Technique, u: [f32; 4]) -> Option<Draw> {
+        let (sel, point) = t.light()?;
+        let lp = light::sample(sh.scene, sh.selection, sel, point, sh.x, u)?;
+        let wi = (lp.y - sh.x).normalize();
+        if sh.n.dot(wi) <= 0.0 || sh.below_surface(wi) {
+            return None;
+        }
+        Some(Draw { wi, d: lp.y - sh.origin(), tmax: 1.0 - 1e-3, point: Some(lp) })
+    }
+
+    fn landing(&self, sh: &Shading, dr: &Draw) -> Option<Landing> {
+        let lp = dr.point?;
+        if sh.scene.occluded(sh.origin(), dr.d, dr.tmax) {
+            return None;
+        }
+        Some(Landing::Emitter { tri: lp.tri, bary: lp.bary.as_vec2(), y: lp.y })
+    }
+
+    fn pdf(&self, sh: &Shading, t: Technique, _: DVec3, land: &Landing) -> f64 {
+        let (Some((sel, point)), Landing::Emitter { tri, y, .. }) = (t.light(), land) else {
+            return 0.0;
+        };
+        light::pdf(sh.scene, sh.selection, sel, point, *tri, sh.x, *y)
+    }
+}
