@@ -393,11 +393,12 @@ mod tests {
         let module = naga::front::wgsl::parse_str(&crate::gpu::sample_pass_wgsl(super::AtomicMode::Float, &v2, None)).unwrap();
         let names: Vec<String> = module.functions.iter().filter_map(|(_, f)| f.name.clone()).collect();
         assert!(["ggx_d", "grid_cell"].iter().all(|f| names.iter().any(|n| n == f)));
-        // Delta lights: the generated sum calls punctual_direct only when the feature is on.
+        // Delta lights: the generated sum calls a light type's function only when its feature is on.
         let wgsl = |v: &Variant| crate::gpu::sample_pass_wgsl(super::AtomicMode::Float, v, None);
         assert!(wgsl(&v).contains("const HAS_DELTA_LIGHTS: bool = false;") && wgsl(&v).contains("{ return vec3f(0.0); }"));
-        let lit = wgsl(&v.with(Feature::Punctual, true));
-        assert!(lit.contains("const HAS_DELTA_LIGHTS: bool = true;") && lit.contains("{ return punctual_direct(sh); }"), "{lit}");
+        let delta = crate::gpu::features::FEATURES.iter().find(|r| r.delta.is_some()).unwrap();
+        let lit = wgsl(&v.with(delta.feature, true));
+        assert!(lit.contains("const HAS_DELTA_LIGHTS: bool = true;") && lit.contains(&format!("{{ return {}(sh); }}", delta.delta.unwrap())), "{lit}");
     }
 
     /// A fixed technique set fixes the tags; solid-angle code is kept only
