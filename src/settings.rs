@@ -84,6 +84,11 @@ impl Settings {
         Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 1)], update_step: 1, aov: false }
     }
 
+    /// Some technique the method samples draws from the environment map.
+    pub fn samples_environment(&self) -> bool {
+        self.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == Technique::Env))
+    }
+
     /// The techniques the method actually samples, with their n_i.
     pub fn technique_set(&self) -> Result<TechniqueSet> {
         match self.method {

@@ -29,6 +29,10 @@ pub struct InfoArgs {
     /// Do not open a GPU (no compile times).
     #[arg(long)]
     pub no_gpu: bool,
+    /// Also build the general kernel (any scene, any technique set) and time
+    /// its compile: 30-40 s on lavapipe
+    #[arg(long)]
+    pub general: bool,
     /// The tile size `omis render --tile` would be given (WxH).
     #[arg(long, value_name = "WxH", value_parser = super::common::parse_tile)]
     pub tile: Option<(u32, u32)>,
@@ -64,20 +68,9 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
             training.seconds
         );
     }
-    match &scene.environment {
-        Some(e) => outln!(
-            "  environment: {}x{} texels, mean radiance {:.4}, rotation {:.1}°",
-            e.width,
-            e.height,
-            e.texels.iter().map(|t| crate::util::color::luminance(*t) as f64).sum::<f64>() / e.texels.len() as f64,
-            e.rotation.to_degrees()
-        ),
-        None => outln!("  environment: none"),
+    for line in scene.light_summaries() {
+        outln!("  {line}");
     }
-    let kinds = ["point", "spot", "directional"];
-    let count = |k: &str| scene.punctual.iter().filter(|l| l.kind_name() == k).count();
-    let counts: Vec<String> = kinds.iter().map(|k| format!("{} {k}", count(k))).collect();
-    outln!("  punctual lights: {} ({}; one shadow ray each per camera sample)", scene.punctual.len(), counts.join(", "));
     let smooth = scene.triangles.iter().filter(|t| t.normals.is_some()).count();
     let mapped = scene.triangles.iter().filter(|t| t.tangents.is_some()).count();
     outln!("  shading normals: {smooth} triangles with vertex normals, {mapped} normal-mapped; the rest flat");
@@ -120,21 +113,24 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         }
         outln!("  composed modules: {}", p.modules.join(", "));
         // Backends such as lavapipe compile at the first dispatch: time both.
+        let variants: &[Variant] = if a.general { &[v, Variant::GENERAL] } else { &[v] };
         let mut times = Vec::new();
-        for variant in [v, Variant::GENERAL] {
+        for &variant in variants {
             let (_, create) = pl.sample.pipeline_timed(&gpu, variant, &r.buffers)?;
             let t0 = std::time::Instant::now();
             let mut p = r.start_with_variant(&tiny, variant)?;
             p.step(1)?;
             times.push((create, t0.elapsed().as_secs_f64()));
         }
+        let general = match times.get(1) {
+            Some((create, first)) => format!("general kernel {create:.2} s + {first:.2} s"),
+            None => "general kernel not built (--general)".to_string(),
+        };
         outln!(
-            "compile ({}): this variant {:.2} s create + {:.2} s first dispatch; general kernel {:.2} s + {:.2} s; wgpu pipeline cache {}",
+            "compile ({}): this variant {:.2} s create + {:.2} s first dispatch; {general}; wgpu pipeline cache {}",
             gpu.info.name,
             times[0].0,
             times[0].1,
-            times[1].0,
-            times[1].1,
             if gpu.features.contains(wgpu::Features::PIPELINE_CACHE) { "on" } else { "unsupported" }
         );
     }

@@ -240,9 +240,7 @@ pub const FEATURES: &[FeatureRow] = &[
             source: Source::Scene(|s| Environment::records(s.environment.as_ref())),
         }],
         delta: None,
-        needed: |scene, settings| {
-            scene.environment.is_some() || settings.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == crate::mis::Technique::Env))
-        },
+        needed: |scene, settings| scene.environment.is_some() || settings.samples_environment(),
     },
     FeatureRow {
         feature: Feature::Punctual,

@@ -216,6 +216,20 @@ impl Environment {
         Some((self.to_world(m), pmf * (w * h) as f64 / (2.0 * PI * PI * sin)))
     }
 
+    /// One line on the map for `omis info`.
+    pub fn summary(env: Option<&Environment>) -> String {
+        match env {
+            Some(e) => format!(
+                "environment: {}x{} texels, mean radiance {:.4}, rotation {:.1}°",
+                e.width,
+                e.height,
+                e.texels.iter().map(|t| luminance(*t) as f64).sum::<f64>() / e.texels.len() as f64,
+                e.rotation.to_degrees()
+            ),
+            None => "environment: none".to_string(),
+        }
+    }
+
     /// The map as the GPU reads it (shaders/env.wgsl): (W, H, cos ρ, sin ρ),
     /// then per texel (r, g, b, pmf), row-major, then its CDFs four floats
     /// per vec4: over rows (H + 1), then per row over columns (W + 1 each).

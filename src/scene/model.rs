@@ -106,6 +106,11 @@ impl Scene {
         self.environment.is_some() || !self.punctual.is_empty()
     }
 
+    /// One line per light type other than the emitters (`omis info`).
+    pub fn light_summaries(&self) -> Vec<String> {
+        vec![Environment::summary(self.environment.as_ref()), super::punctual::summary(&self.punctual)]
+    }
+
     /// No emitter, no punctual light and no environment: every pixel is black.
     pub fn is_unlit(&self) -> bool {
         self.emitters.is_empty() && self.punctual.is_empty() && self.environment.is_none()

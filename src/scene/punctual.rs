@@ -64,6 +64,13 @@ pub fn records(lights: &[PunctualLight]) -> Vec<[f32; 4]> {
     r
 }
 
+/// One line on the lights for `omis info`.
+pub fn summary(lights: &[PunctualLight]) -> String {
+    let counts: Vec<String> =
+        ["point", "spot", "directional"].iter().map(|k| format!("{} {k}", lights.iter().filter(|l| l.kind_name() == *k).count())).collect();
+    format!("punctual lights: {} ({}; one shadow ray each per camera sample)", lights.len(), counts.join(", "))
+}
+
 /// How a punctual light reaches a point: the unit direction toward the
 /// light, its distance (∞ for directional lights) and the irradiance
 /// perpendicular to that direction.

@@ -89,6 +89,8 @@ fn commands_take_a_tile_size() {
     let (c, out, e) = common::omis(&["info", "--width", "20", "--height", "12", "--tile", "8x5"]);
     assert_eq!(c, 0, "{e}");
     assert!(out.contains("tiling: 9 tiles of up to 8x5"), "{out}");
+    // Without --general only the render's own kernel is compiled.
+    assert!(out.contains("general kernel not built (--general)"), "{out}");
 }
 
 /// A tiled `--accumulators` file (tiles out of file order: 8x5 tiles of a

@@ -79,7 +79,7 @@ fn buffers_are_sized_for_what_is_used() {
 
 #[test]
 fn info_prints_the_variant_buffers_and_compile_times() {
-    let (code, s, err) = common::omis(&["info", "--method", "power"]);
+    let (code, s, err) = common::omis(&["info", "--method", "power", "--general"]);
     assert_eq!(code, 0, "{err}");
     for needle in [
         "triangles: 32",
@@ -93,10 +93,11 @@ fn info_prints_the_variant_buffers_and_compile_times() {
         "4-wide entries",
         "ggx_none.wgsl",
         "no A/b",
-        "first dispatch",
+        "first dispatch; general kernel ",
     ] {
         assert!(s.contains(needle), "'{needle}' in:\n{s}");
     }
+    assert!(!s.contains("not built"), "--general builds the general kernel:\n{s}");
 }
 
 /// The per-pixel sums of one render of `s` with `variant`.
