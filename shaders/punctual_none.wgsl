@@ -1,4 +1,3 @@
 // No punctual lights (the variant's `punctual` is off; twin of
-// shaders/punctual.wgsl).
-
-fn punctual_direct(sh: Shading) -> vec3f { return vec3f(0.0); }
+// shaders/punctual.wgsl): nothing to declare, as the generated
+// `delta_lights` (src/gpu/compose.rs) calls only the light types that are on.
