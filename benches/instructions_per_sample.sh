@@ -10,6 +10,7 @@
 #   PROBE (default target/release/examples/perf_probe): the probe binary (an A/B of two builds)
 #   TECHNIQUES (default: the scene's default set): as omis render --techniques, e.g. bsdf,light-uniform
 #   SPP_FROM / SPP_TO (default 4 / 36): the two spp whose difference is counted
+#   MAX_DEPTH / OPTIMAL_VERTICES (default 2 / 4): paths (per camera sample, all its vertices)
 # needs: valgrind, cargo build --release --example perf_probe
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -9,8 +9,14 @@ each one's own), plus the ratio of their mean radiance (1 when they agree).
 
 Needs: pip install mitsuba==3.9.1 drjit==1.5.0; for the LLVM variant on
 Debian 12: apt-get install libllvm19 (the script sets DRJIT_LIBLLVM_PATH).
+With --max-depth D (Mitsuba's convention: 1 = emitters seen, 2 = direct,
+-1 = unbounded) Mitsuba runs its `path` integrator (max_depth D, rr_depth
+--rr-depth, default 5) and omis renders `--max-depth D --rr-depth R`, both
+with the power heuristic; the worst 16x16 block's relative difference of
+the two images is printed too.
 Usage: benches/vs_mitsuba.py [SCENE.gltf ...] [--suite] [--size 256] [--spp 64]
        [--variant llvm_ad_rgb] [--omis target/release/omis] [--repeats 3]
+       [--max-depth D] [--rr-depth R]
 --suite measures the Cornell box, the many-light corridor, the staircase
 interior and the million-triangle hall (the last two from `omis gen-scene`)
 and prints one table with the adapter's driver.
@@ -91,13 +97,17 @@ def load_gltf(path):
     return meshes, camera
 
 
-def mitsuba_scene(mi, meshes, camera, size, spp):
+def mitsuba_scene(mi, meshes, camera, size, spp, max_depth=None, rr_depth=5):
     m, persp = camera
     # glTF cameras look down −Z with +Y up; Mitsuba's look down +Z: flip X and Z.
     to_world = m @ np.diag([-1.0, 1.0, -1.0, 1.0])
+    if max_depth is None:
+        integrator = {"type": "direct", "emitter_samples": 1, "bsdf_samples": 1}
+    else:
+        integrator = {"type": "path", "max_depth": max_depth, "rr_depth": rr_depth}
     d = {
         "type": "scene",
-        "integrator": {"type": "direct", "emitter_samples": 1, "bsdf_samples": 1},
+        "integrator": integrator,
         "sensor": {
             "type": "perspective",
             "fov_axis": "y",
@@ -124,14 +134,29 @@ def mitsuba_scene(mi, meshes, camera, size, spp):
     return mi.load_dict(d)
 
 
-def measure(mi, omis, scene_path, size, spp, repeats, variant):
-    """(Mitsuba seconds, omis seconds, relMSE, mean ratio RGB) of one scene."""
+def worst_block(a, b, n=16):
+    """The largest relative difference of n x n block means (luminance) of a against b."""
+    lum = lambda x: x @ np.array([0.2126, 0.7152, 0.0722])
+    la, lb = lum(a), lum(b)
+    h, w = la.shape
+    worst = 0.0
+    for y in range(0, h - n + 1, n):
+        for x in range(0, w - n + 1, n):
+            mb = lb[y : y + n, x : x + n].mean()
+            if mb > 1e-4:
+                worst = max(worst, abs(la[y : y + n, x : x + n].mean() / mb - 1.0))
+    return worst
+
+
+def measure(mi, omis, scene_path, size, spp, repeats, variant, max_depth=None, rr_depth=5):
+    """(Mitsuba seconds, omis seconds, relMSE, mean ratio RGB, triangles, worst block) of one scene."""
     meshes, camera = load_gltf(scene_path)
     # omis first: Dr.Jit's worker threads may still spin after Mitsuba's renders.
     tmp = Path(tempfile.mkdtemp())
     times, img_om = [], None
+    depth = [] if max_depth is None else ["--max-depth", str(max_depth), "--rr-depth", str(rr_depth)]
     for r in range(repeats + 1):  # the first run compiles the kernel
-        out = subprocess.run([omis, "render", scene_path, "--width", str(size), "--height", str(size), "--spp", str(spp), "--method", "power", "--techniques", "bsdf,light-uniform", "--seed", str(r + 1), "--out", str(tmp / "omis.exr"), "--png", str(tmp / "omis.png")], capture_output=True, text=True)
+        out = subprocess.run([omis, "render", scene_path, "--width", str(size), "--height", str(size), "--spp", str(spp), "--method", "power", "--techniques", "bsdf,light-uniform", "--seed", str(r + 1), "--out", str(tmp / "omis.exr"), "--png", str(tmp / "omis.png")] + depth, capture_output=True, text=True)
         if out.returncode != 0:
             sys.exit(f"vs_mitsuba: omis failed: {out.stderr.strip()}")
         m = re.search(r"seconds=([0-9.]+)", out.stdout)
@@ -140,7 +165,7 @@ def measure(mi, omis, scene_path, size, spp, repeats, variant):
         if img_om is None:
             img_om = np.array(mi.Bitmap(str(tmp / "omis.exr")), dtype=np.float64)[:, :, :3]
     t_om = min(times)
-    scene = mitsuba_scene(mi, meshes, camera, size, spp)
+    scene = mitsuba_scene(mi, meshes, camera, size, spp, max_depth, rr_depth)
     mi.render(scene, spp=spp, seed=0)  # JIT warm-up
     times, img_mi = [], None
     for r in range(repeats):
@@ -153,7 +178,7 @@ def measure(mi, omis, scene_path, size, spp, repeats, variant):
     img_mi = img_mi[:, :, :3].astype(np.float64)
     relmse = float(np.mean((img_om - img_mi) ** 2 / (img_mi**2 + 0.01)))
     mean_ratio = img_om.mean(axis=(0, 1)) / np.maximum(img_mi.mean(axis=(0, 1)), 1e-12)
-    return t_mi, t_om, relmse, mean_ratio, sum(len(m[1]) for m in meshes)
+    return t_mi, t_om, relmse, mean_ratio, sum(len(m[1]) for m in meshes), worst_block(img_om, img_mi)
 
 
 def main():
@@ -166,6 +191,8 @@ def main():
     ap.add_argument("--variant", default="llvm_ad_rgb")
     ap.add_argument("--omis", default=str(root / "target/release/omis"))
     ap.add_argument("--repeats", type=int, default=3, help="timed renders per renderer (best is reported)")
+    ap.add_argument("--max-depth", type=int, default=None, help="paths: Mitsuba `path` with this max_depth against omis --max-depth")
+    ap.add_argument("--rr-depth", type=int, default=5)
     a = ap.parse_args()
     if "llvm" in a.variant and Path(LLVM).exists():
         os.environ.setdefault("DRJIT_LIBLLVM_PATH", LLVM)
@@ -186,12 +213,13 @@ def main():
     info = subprocess.run([a.omis, "info", scenes[0]], capture_output=True, text=True).stdout
     driver = next((l.split("driver: ", 1)[1] for l in info.splitlines() if "driver: " in l), "unknown")
     samples = a.size * a.size * a.spp
-    print(f"{a.size}x{a.size}, {a.spp} spp, best of {a.repeats}; omis power (bsdf + light-uniform) against Mitsuba {mi.__version__} {a.variant} direct; driver: {driver}")
-    print(f"| scene | triangles | Mitsuba Msamples/s | omis Msamples/s | omis / Mitsuba | relMSE | mean ratio (G) |")
-    print(f"|---|---|---|---|---|---|---|")
+    what = "direct" if a.max_depth is None else f"path max_depth={a.max_depth} rr_depth={a.rr_depth}"
+    print(f"{a.size}x{a.size}, {a.spp} spp, best of {a.repeats}; omis power (bsdf + light-uniform) against Mitsuba {mi.__version__} {a.variant} {what}; driver: {driver}")
+    print(f"| scene | triangles | Mitsuba Msamples/s | omis Msamples/s | omis / Mitsuba | relMSE | mean ratio (G) | worst 16x16 block |")
+    print(f"|---|---|---|---|---|---|---|---|")
     for sp in scenes:
-        t_mi, t_om, relmse, mean_ratio, tris = measure(mi, a.omis, sp, a.size, a.spp, a.repeats, a.variant)
-        print(f"| {Path(sp).stem} | {tris} | {samples / t_mi / 1e6:.2f} | {samples / t_om / 1e6:.2f} | {t_mi / t_om:.3f} | {relmse:.2e} | {mean_ratio[1]:.4f} |", flush=True)
+        t_mi, t_om, relmse, mean_ratio, tris, worst = measure(mi, a.omis, sp, a.size, a.spp, a.repeats, a.variant, a.max_depth, a.rr_depth)
+        print(f"| {Path(sp).stem} | {tris} | {samples / t_mi / 1e6:.2f} | {samples / t_om / 1e6:.2f} | {t_mi / t_om:.3f} | {relmse:.2e} | {mean_ratio[1]:.4f} | {worst:.3f} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,8 @@ override HAS_GGX: bool = true;
 override HAS_TEXTURES: bool = true;
 override HAS_OPTIMAL: bool = true;
 override HAS_AOV: bool = true;
+// Paths longer than direct light (`--max-depth` ≠ 2): the vertex loop.
+override HAS_PATHS: bool = true;
 // Estimator fixed at pipeline build (EST_*), or ANY: read the parameters.
 override FIXED_ESTIMATOR: u32 = ANY;
 fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY); }
@@ -66,12 +68,16 @@ struct Params {
     grid_min: vec3f,
     grid_cells: u32,
     grid_inv_cell: vec3f,
-    _pad3: u32,
+    // The last shading vertex D − 1 (src/settings.rs `PathDepth`).
+    last_vertex: u32,
     grid_dims: vec4u,
     // The buffers' pixels are the tile at (x0, y0) of a W × H image:
     // (x0, y0, W, H). Random numbers and camera rays use image coordinates,
     // so a tiled render draws what the whole image would (src/render/tiles.rs).
     tile: vec4u,
+    // Paths: (Russian roulette from this vertex, optimal systems per pixel,
+    // offset of system 2 in a pixel's sums, floats per system).
+    path: vec4u,
 }
 
 // A BVH entry (src/gpu/compact_bvh.rs): a.x the first child (interior; the

@@ -11,9 +11,12 @@
 // `solved`, per pixel [F.rgb, cond, α (3N)] of the last solve
 // (optimal-progressive weights new samples with it), is a generated binding.
 
-fn solved_stride() -> u32 { return SOLVED_COND + 1u + 3u * n_tech(); }
+// `solved` holds α of every optimal system (one per path vertex up to
+// params.path.y): [F.rgb, cond, α_1 (3N), α_2 (3N), …].
+fn solved_stride() -> u32 { return SOLVED_COND + 1u + 3u * n_tech() * select(1u, params.path.y, HAS_PATHS); }
+// α_k of the current vertex's system (`path_sys`; 0 without paths).
 fn alpha_at(pixel: u32, k: u32) -> vec3f {
-    let o = pixel * solved_stride() + SOLVED_COND + 1u + 3u * k;
+    let o = pixel * solved_stride() + SOLVED_COND + 1u + 3u * (k + select(0u, path_sys * n_tech(), HAS_PATHS));
     return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
 }
 // Index of A_jk (j ≤ k) in the packed upper triangle.
@@ -37,6 +40,20 @@ fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 // buffer 12 + 4N bytes per pixel.
 var<private> acc_a: array<f32, 36>;
 var<private> acc_b: array<vec3f, 8>;
+
+// The path's state at its current vertex (HAS_PATHS; twin of
+// src/reference/path.rs): the throughput β, the vertex's first random
+// dimension (util::rng::vertex_dim), its optimal system (0-based), and the
+// continuation the BSDF technique's first sample leaves (`path_continue`).
+var<private> path_beta: vec3f;
+var<private> path_vertex: u32;
+var<private> path_dim: u32;
+var<private> path_sys: u32;
+var<private> cont_taken: bool;
+var<private> cont_ok: bool;
+var<private> cont_wi: vec3f;
+var<private> cont_w: vec3f;
+var<private> cont_hit: Hit;
 
 // Index of A_jk (j ≤ k) in the packed upper triangle, relative to its start.
 fn packed(j: u32, k: u32) -> u32 { return a_index(j, k) - a_index(0u, 0u); }
@@ -72,6 +89,39 @@ fn flush_optimal(base: u32) {
         for (var k = 0u; k < n; k++) {
             if (k >= j) { sum_add(base + a_index(j, k), acc_a[packed(j, k)]); }
         }
+    }
+}
+
+// Paths: a system's A_jk is at system_base(sys) + a_index(j, k), its b_j at
+// system_base(sys) + b_index(j); systems after the first also count their
+// vertex groups G at system_base(sys) + SUM_A − 1 (src/gpu/layout.rs).
+fn system_base(base: u32, sys: u32) -> u32 {
+    if (sys == 0u) { return base; }
+    return base + params.path.z + (sys - 1u) * params.path.w + 1u - SUM_A;
+}
+
+// Paths: the vertex's sums go to its system at the end of the vertex (the
+// next vertex may belong to another), and the private sums start afresh.
+fn flush_vertex(base: u32, sys: u32) {
+    let sb = system_base(base, sys);
+    flush_optimal(sb);
+    if (sys > 0u) { sum_add(sb + SUM_A - 1u, 1.0); }
+    for (var j = 0u; j < 8u; j++) { acc_b[j] = vec3f(0.0); }
+    for (var j = 0u; j < 36u; j++) { acc_a[j] = 0.0; }
+}
+
+// Paths: a path that ended before vertex k (1-based) gives every system it
+// did not reach, k … params.path.y, the camera-miss group (as
+// `accumulate_miss`), so each counts every camera sample.
+fn path_ended(base: u32, k: u32) {
+    let n = n_tech();
+    let inv = 1.0 / f32(params.n_samples);
+    for (var sys = k - 1u; sys < params.path.y; sys++) {
+        let sb = system_base(base, sys);
+        for (var j = 0u; j < n; j++) {
+            for (var q = 0u; q < n; q++) { if (q >= j) { sum_add(sb + a_index(j, q), inv); } }
+        }
+        if (sys > 0u) { sum_add(sb + SUM_A - 1u, 1.0); }
     }
 }
 
@@ -231,6 +281,26 @@ struct Landing {
     g: Tri,
 }
 
+// Paths: the next vertex from x along a BSDF sample dr whose ray found
+// `hit`, and its weight f cos / p (the BSDF's own pdf); the path ends when
+// the sample failed, left the scene or has no weight (cont_ok false).
+fn path_continue(sh: Shading, dr: Draw, hit: Hit) {
+    cont_taken = true;
+    let pdf = bsdf_pdf(sh.bsdf, sh.n, sh.wo, dr.wi);
+    let cos = dot(sh.n, dr.wi);
+    cont_w = bsdf_eval(sh.bsdf, sh.n, sh.wo, dr.wi) * (cos / pdf);
+    cont_ok = !dr.failed && hit.tri != NONE && pdf > 0.0 && cos > 0.0 && all(abs(cont_w) < vec3f(3.0e38));
+    cont_wi = dr.wi;
+    cont_hit = hit;
+}
+
+// Whether the set has BSDF sampling (a constant once the tags are fixed).
+fn set_has_bsdf() -> bool {
+    var has = false;
+    for (var k = 0u; k < n_tech(); k++) { if (technique_tag(k) == BSDF_TAG) { has = true; } }
+    return has;
+}
+
 // Technique sample j of a camera sample (technique ti, tag `tag`) from the
 // shading point: its record (f, p_1..p_N) goes to the estimator; returns what
 // it adds to the pixel's estimate sum (heuristic weights or the progressive
@@ -240,12 +310,14 @@ struct Landing {
 // with the tag a constant only its own sampling code remains.
 fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32) -> vec3f {
     let base = pixel * params.stride;
-    let dim = 2u + 4u * j;
+    let dim = select(2u, path_dim, HAS_PATHS) + 4u * j;
     let u = vec4f(rand(params.seed, sh.key, smp, dim), rand(params.seed, sh.key, smp, dim + 1u),
                   rand(params.seed, sh.key, smp, dim + 2u), rand(params.seed, sh.key, smp, dim + 3u));
     let dr = technique_draw(tag, sh, u);
     var hit = Hit(dr.tmax, NONE, vec2f(0.0));
     if (!dr.failed) { hit = trace_from(sh.ro, dr.d, dr.tmax, dr.shadow); }
+    // Paths continue from the BSDF technique's first sample.
+    if (HAS_PATHS && tag == BSDF_TAG && !cont_taken) { path_continue(sh, dr, hit); }
     let land = technique_landing(tag, sh, dr, hit);
     let wi = dr.wi;
     var le = vec3f(0.0);
@@ -269,11 +341,13 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
     } else {
         f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
+        if (HAS_PATHS) { f *= path_beta; }
         for (var k = 0u; k < n_tech(); k++) { p[k] = technique_pdf(technique_tag(k), sh, wi, land); }
     }
     if (optimal_sums()) {
         accumulate_record(f, p);
-        if (HAS_AOV && params.aov != 0u) { accumulate_aov(base, ti, f, p); }
+        // The AOV sums are the camera hit's (vertex 1).
+        if (HAS_AOV && params.aov != 0u && (!HAS_PATHS || path_vertex == 1u)) { accumulate_aov(base, ti, f, p); }
         if (progressive()) { return progressive_term(pixel, f, p); }
         return vec3f(0.0);
     }
@@ -304,10 +378,119 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
     return j;
 }
 
+// A shading vertex's own light, added to *total: what the light types no
+// technique samples add (the generated `delta_lights`), then what its
+// technique samples add; the optimal sums go to the private accumulators.
+fn vertex_samples(sh: Shading, pixel: u32, smp: u32, total: ptr<function, vec3f>) {
+    if (HAS_DELTA_LIGHTS) {
+        if (HAS_PATHS) { *total += path_beta * delta_lights(sh); } else { *total += delta_lights(sh); }
+    }
+    if (N_TECHNIQUES == 0u) {
+        // Any technique set: one loop over the Σ n_i samples in technique order.
+        var ti = 0u;
+        var left = technique_count(0u);
+        for (var j = 0u; j < params.n_samples; j++) {
+            while (left == 0u) {
+                ti++;
+                left = technique_count(ti);
+            }
+            left--;
+            *total += technique_sample(sh, pixel, smp, j, ti, technique_tag(ti));
+        }
+    } else {
+        var j = technique_samples(sh, pixel, smp, 0u, 0u, total);
+        if (N_TECHNIQUES > 1u) { j = technique_samples(sh, pixel, smp, j, 1u, total); }
+        if (N_TECHNIQUES > 2u) { j = technique_samples(sh, pixel, smp, j, 2u, total); }
+        if (N_TECHNIQUES > 3u) { j = technique_samples(sh, pixel, smp, j, 3u, total); }
+        if (N_TECHNIQUES > 4u) { j = technique_samples(sh, pixel, smp, j, 4u, total); }
+        if (N_TECHNIQUES > 5u) { j = technique_samples(sh, pixel, smp, j, 5u, total); }
+        if (N_TECHNIQUES > 6u) { j = technique_samples(sh, pixel, smp, j, 6u, total); }
+        if (N_TECHNIQUES > 7u) { j = technique_samples(sh, pixel, smp, j, 7u, total); }
+    }
+}
+
+// The shading frame at a surface hit of ray direction d, seen from its front
+// or a double-sided material's back (mrsd: the material's word).
+fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) -> Shading {
+    var sh: Shading;
+    let ng = normalize(cross(g.e1, g.e2));
+    sh.key = key;
+    sh.x = g.p0 + g.e1 * hit.bary.x + g.e2 * hit.bary.y;
+    sh.ng = select(-ng, ng, front);
+    sh.wo = -d;
+    sh.n = shading_normal(hit.tri, hit.bary, sh.ng, sh.wo, g.material);
+    sh.ro = ray_origin(sh.x + sh.ng * params.ray_eps);
+    sh.bsdf = shading_bsdf(g.material, mrsd, hit.tri, hit.bary);
+    return sh;
+}
+
+// Paths (twin of src/reference/path.rs): from the camera hit, vertex k = 1 …
+// D − 1 draws its technique samples with f × β_k into system
+// min(k, params.path.y), then continues from the BSDF technique's first
+// sample (or a BSDF sample of its own when the set has none: dimensions
+// after the vertex's technique samples), with Russian roulette from vertex
+// params.path.x on. Emission a continuation reaches is never added: it is
+// that sample's record at vertex k.
+fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
+    let base = pixel * params.stride;
+    var sh = sh0;
+    var total = vec3f(0.0);
+    path_beta = vec3f(1.0);
+    var k = 1u;
+    loop {
+        if (k > params.last_vertex) {
+            // D = 1: the camera hit is not shaded.
+            if (optimal_sums()) { path_ended(base, k); }
+            break;
+        }
+        path_vertex = k;
+        path_sys = min(k, params.path.y) - 1u;
+        path_dim = 2u + (k - 1u) * 4u * (params.n_samples + 1u);
+        cont_taken = false;
+        cont_ok = false;
+        if (progressive()) { total += sum_alpha(pixel); }
+        vertex_samples(sh, pixel, smp, &total);
+        if (optimal_sums()) { flush_vertex(base, path_sys); }
+        if (k >= params.last_vertex) { break; }
+        let cdim = path_dim + 4u * params.n_samples;
+        if (!set_has_bsdf()) {
+            let u = vec4f(rand(params.seed, sh.key, smp, cdim), rand(params.seed, sh.key, smp, cdim + 1u), rand(params.seed, sh.key, smp, cdim + 2u), 0.0);
+            let dr = bsdf_technique_sample(sh, BSDF_TAG, u);
+            var hit = Hit(dr.tmax, NONE, vec2f(0.0));
+            if (!dr.failed) { hit = trace_from(sh.ro, dr.d, dr.tmax, false); }
+            path_continue(sh, dr, hit);
+        }
+        var alive = cont_ok;
+        var g: Tri;
+        var front = false;
+        var mrsd = vec4f(0.0);
+        if (alive) {
+            g = tri_at(cont_hit.tri);
+            front = dot(cross(g.e1, g.e2), cont_wi) < 0.0;
+            mrsd = material_mrsd(g.material);
+            alive = front || mrsd.w != 0.0;
+        }
+        if (alive) {
+            path_beta *= cont_w;
+            if (k >= params.path.x) {
+                let q = min(max(path_beta.x, max(path_beta.y, path_beta.z)), 0.95);
+                alive = rand(params.seed, sh.key, smp, cdim + 3u) < q;
+                path_beta /= q;
+            }
+        }
+        if (!alive) {
+            if (optimal_sums()) { path_ended(base, k + 1u); }
+            break;
+        }
+        sh = shading_at(cont_hit, g, cont_wi, front, mrsd, sh.key);
+        k++;
+    }
+    return total;
+}
+
 // One camera sample: what it adds to the pixel's estimate sum — emission seen
-// directly and the light types no technique samples (the generated
-// `delta_lights`), plus what its technique samples add; the optimal sums go
-// to the private accumulators.
+// directly, plus the camera hit's own light (`vertex_samples`) or, for
+// paths, every vertex's (`path`).
 fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     // `pixel` indexes this render's buffers (the tile), `key` the whole image.
     let pixel = py * params.width + px;
@@ -322,7 +505,9 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     // The first hit: emission seen directly, then the shading frame. A
     // camera ray that leaves the scene sees the environment.
     if (hit.tri == NONE) {
-        if (optimal_sums()) { accumulate_miss(); }
+        if (optimal_sums()) {
+            if (HAS_PATHS) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
+        }
         return env_radiance(d);
     }
     let tri = hit.tri;
@@ -332,42 +517,15 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let mrsd = material_mrsd(g.material);
     var total = emission(g.material, tri, hit.bary, front, mrsd.w != 0.0);
     if (!front && mrsd.w == 0.0) {
-        if (optimal_sums()) { accumulate_miss(); }
+        if (optimal_sums()) {
+            if (HAS_PATHS) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
+        }
         return total;
     }
+    let sh = shading_at(hit, g, d, front, mrsd, key);
+    if (HAS_PATHS) { return total + path(sh, pixel, smp); }
     if (progressive()) { total += sum_alpha(pixel); }
-    var sh: Shading;
-    let ng = normalize(c);
-    sh.key = key;
-    sh.x = g.p0 + g.e1 * hit.bary.x + g.e2 * hit.bary.y;
-    sh.ng = select(-ng, ng, front);
-    sh.wo = -d;
-    sh.n = shading_normal(tri, hit.bary, sh.ng, sh.wo, g.material);
-    sh.ro = ray_origin(sh.x + sh.ng * params.ray_eps);
-    sh.bsdf = shading_bsdf(g.material, mrsd, tri, hit.bary);
-    if (HAS_DELTA_LIGHTS) { total += delta_lights(sh); }
-    if (N_TECHNIQUES == 0u) {
-        // Any technique set: one loop over the Σ n_i samples in technique order.
-        var ti = 0u;
-        var left = technique_count(0u);
-        for (var j = 0u; j < params.n_samples; j++) {
-            while (left == 0u) {
-                ti++;
-                left = technique_count(ti);
-            }
-            left--;
-            total += technique_sample(sh, pixel, smp, j, ti, technique_tag(ti));
-        }
-    } else {
-        var j = technique_samples(sh, pixel, smp, 0u, 0u, &total);
-        if (N_TECHNIQUES > 1u) { j = technique_samples(sh, pixel, smp, j, 1u, &total); }
-        if (N_TECHNIQUES > 2u) { j = technique_samples(sh, pixel, smp, j, 2u, &total); }
-        if (N_TECHNIQUES > 3u) { j = technique_samples(sh, pixel, smp, j, 3u, &total); }
-        if (N_TECHNIQUES > 4u) { j = technique_samples(sh, pixel, smp, j, 4u, &total); }
-        if (N_TECHNIQUES > 5u) { j = technique_samples(sh, pixel, smp, j, 5u, &total); }
-        if (N_TECHNIQUES > 6u) { j = technique_samples(sh, pixel, smp, j, 6u, &total); }
-        if (N_TECHNIQUES > 7u) { j = technique_samples(sh, pixel, smp, j, 7u, &total); }
-    }
+    vertex_samples(sh, pixel, smp, &total);
     return total;
 }
 
@@ -396,7 +554,8 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
         }
     }
     let base = (py * params.width + gid.x) * params.stride;
-    if (optimal_sums()) { flush_optimal(base); }
+    // Paths flush every vertex's sums as it ends (`flush_vertex`).
+    if (optimal_sums() && !HAS_PATHS) { flush_optimal(base); }
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);
     sum_add(base + 2u, sum.z);

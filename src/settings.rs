@@ -77,11 +77,102 @@ pub struct Settings {
     pub update_step: u32,
     /// Accumulate the AOV sums (technique images, weight statistics).
     pub aov: bool,
+    /// Path length, Russian roulette and the optimal systems per vertex.
+    pub path: PathDepth,
+}
+
+/// The longest path and how the optimal estimators keep its vertices apart
+/// (`--max-depth`, `--rr-depth`, `--optimal-vertices`).
+///
+/// Mitsuba 3's convention: `max_depth` counts segments from the camera, so
+/// 1 is the emission the camera sees, 2 direct illumination (the default:
+/// one shading vertex, the camera hit) and −1 unbounded. Shading vertices
+/// are k = 1 … D − 1. From vertex `rr_depth` on, a path continuing to the
+/// next vertex survives with q = min(max(β), 0.95) (β the path throughput
+/// after the continuation's BSDF weight) and divides β by q. The optimal
+/// estimators keep one system A_k, b_k per vertex k up to `vertices`;
+/// vertices beyond share the last.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PathDepth {
+    pub max_depth: i32,
+    pub rr_depth: u32,
+    pub vertices: u32,
+}
+
+/// The longest `--max-depth` accepted (a path of more segments is almost
+/// always a mistake for −1, which has no bound but Russian roulette).
+pub const MAX_DEPTH_LIMIT: i32 = 1024;
+/// The last vertex of an unbounded path (`PathDepth::last_vertex`).
+pub const UNBOUNDED_VERTICES: u32 = 1 << 16;
+/// The most optimal systems per pixel (`--optimal-vertices`).
+pub const MAX_OPTIMAL_VERTICES: u32 = 16;
+/// `--optimal-vertices` by default (docs/performance.md, "Systems per vertex").
+pub const DEFAULT_OPTIMAL_VERTICES: u32 = 4;
+
+impl Default for PathDepth {
+    fn default() -> PathDepth {
+        PathDepth { max_depth: 2, rr_depth: 5, vertices: DEFAULT_OPTIMAL_VERTICES }
+    }
+}
+
+impl PathDepth {
+    /// Direct light only (D = 2): the kernels without a vertex loop.
+    pub fn is_direct(&self) -> bool {
+        self.max_depth == 2
+    }
+    /// The last shading vertex D − 1 (0 for D = 1: no vertex is shaded;
+    /// `UNBOUNDED_VERTICES` for −1, a guard for the GPU's loop only: a path
+    /// gets there with probability below 0.95^65000).
+    pub fn last_vertex(&self) -> u32 {
+        if self.max_depth < 0 {
+            UNBOUNDED_VERTICES
+        } else {
+            (self.max_depth - 1) as u32
+        }
+    }
+    /// Optimal systems per pixel: one per vertex up to `vertices`, at least
+    /// one (D = 1 keeps the camera samples' empty system).
+    pub fn systems(&self) -> u32 {
+        self.last_vertex().clamp(1, self.vertices.max(1))
+    }
+    /// The system of vertex k (1-based): k, or the last one shared.
+    pub fn system_of(&self, k: u32) -> u32 {
+        k.min(self.systems())
+    }
+    pub fn label(&self) -> String {
+        if self.max_depth < 0 {
+            "unbounded".into()
+        } else {
+            self.max_depth.to_string()
+        }
+    }
+    pub fn validate(&self) -> Result<()> {
+        if self.max_depth == 0 || self.max_depth < -1 || self.max_depth > MAX_DEPTH_LIMIT {
+            bail!("--max-depth {} is out of range (-1 for unbounded, or 1..{MAX_DEPTH_LIMIT})", self.max_depth);
+        }
+        if self.rr_depth == 0 {
+            bail!("--rr-depth must be at least 1");
+        }
+        if self.vertices == 0 || self.vertices > MAX_OPTIMAL_VERTICES {
+            bail!("--optimal-vertices {} is out of range (1..{MAX_OPTIMAL_VERTICES})", self.vertices);
+        }
+        Ok(())
+    }
 }
 
 impl Settings {
     pub fn new(width: u32, height: u32, spp: u32, method: Method) -> Settings {
-        Settings { width, height, spp, seed: 0, method, samples: vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 1)], update_step: 1, aov: false }
+        Settings {
+            width,
+            height,
+            spp,
+            seed: 0,
+            method,
+            samples: vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 1)],
+            update_step: 1,
+            aov: false,
+            path: PathDepth::default(),
+        }
     }
 
     /// Some technique the method samples draws from the environment map.
@@ -122,6 +213,7 @@ impl Settings {
         if self.update_step == 0 {
             bail!("--update-step must be at least 1");
         }
+        self.path.validate()?;
         self.technique_set()?;
         Ok(())
     }

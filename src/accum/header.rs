@@ -1,9 +1,9 @@
 //! The accumulator file's header (`AccumHeader`: the settings that
 //! produced the sums) and a file's contents in memory (`Accumulators`).
 
-use crate::gpu::layout::sums_stride_aov;
+use crate::gpu::layout::sums_stride_systems;
 use crate::mis::TechniqueSet;
-use crate::settings::{parse_samples, Estimator, Method, Settings};
+use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings};
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::json;
 
@@ -23,6 +23,9 @@ pub struct AccumHeader {
     /// Camera samples per pixel in the file (sum over merged renders).
     pub spp: u32,
     pub seeds: Vec<u32>,
+    /// `--max-depth`, `--rr-depth`, `--optimal-vertices` (version 3; files
+    /// of version 1 and 2 are direct light, D = 2).
+    pub path: PathDepth,
 }
 
 #[derive(Clone, Debug)]
@@ -42,29 +45,38 @@ impl AccumHeader {
             method: s.method.name(),
             techniques,
             aov: s.aov,
-            stride: sums_stride_aov(s.estimator(), set.len(), s.aov),
+            stride: sums_stride_systems(s.estimator(), set.len(), s.aov, s.path.systems() as usize),
             spp: s.spp,
             seeds: vec![s.seed],
+            path: s.path,
         }
     }
+    /// Version 2 for direct light (what omis wrote before paths, so older
+    /// readers still read it), 3 with the path settings otherwise.
     pub(super) fn to_json(&self) -> String {
-        json!({
+        let mut v = json!({
             "format": "omis accumulators", "version": 2, "scene_hash": self.scene_hash, "scene_name": self.scene_name,
             "width": self.width, "height": self.height, "method": self.method, "techniques": self.techniques,
             "aov": self.aov, "stride": self.stride, "spp": self.spp, "seeds": self.seeds,
-        })
-        .to_string()
+        });
+        if !self.path.is_direct() {
+            v["version"] = json!(3);
+            v["max_depth"] = json!(self.path.max_depth);
+            v["rr_depth"] = json!(self.path.rr_depth);
+            v["optimal_vertices"] = json!(self.path.vertices);
+        }
+        v.to_string()
     }
-    /// The header and the file's format version (1 or 2).
+    /// The header and the file's format version (1, 2 or 3).
     pub(super) fn from_json(s: &str) -> Result<(AccumHeader, u64)> {
         let v: serde_json::Value = serde_json::from_str(s).context("header is not JSON")?;
         let str_of = |k: &str| v[k].as_str().map(str::to_string).ok_or_else(|| anyhow!("header lacks '{k}'"));
         let u_of = |k: &str| v[k].as_u64().ok_or_else(|| anyhow!("header lacks '{k}'"));
         let version = match v["version"].as_u64() {
-            Some(x @ (1 | 2)) => x,
+            Some(x @ (1..=3)) => x,
             _ => bail!("unsupported accumulator version {}", v["version"]),
         };
-        let header = AccumHeader {
+        let mut header = AccumHeader {
             scene_hash: str_of("scene_hash")?,
             scene_name: str_of("scene_name")?,
             width: u_of("width")? as u32,
@@ -75,7 +87,13 @@ impl AccumHeader {
             stride: u_of("stride")? as usize,
             spp: u_of("spp")? as u32,
             seeds: v["seeds"].as_array().ok_or_else(|| anyhow!("header lacks 'seeds'"))?.iter().map(|s| s.as_u64().unwrap_or(0) as u32).collect(),
+            path: PathDepth::default(),
         };
+        if version == 3 {
+            let i_of = |k: &str| v[k].as_i64().and_then(|x| i32::try_from(x).ok()).ok_or_else(|| anyhow!("header lacks '{k}'"));
+            header.path = PathDepth { max_depth: i_of("max_depth")?, rr_depth: i_of("rr_depth")? as u32, vertices: i_of("optimal_vertices")? as u32 };
+            header.path.validate()?;
+        }
         Ok((header, version))
     }
 
@@ -115,6 +133,17 @@ impl AccumHeader {
         }
         if (a.width, a.height) != (b.width, b.height) {
             bail!("cannot merge: size differs ({}x{} vs {}x{})", a.width, a.height, b.width, b.height);
+        }
+        if a.path != b.path {
+            bail!(
+                "cannot merge: path settings differ (--max-depth {} --rr-depth {} --optimal-vertices {} vs {} {} {})",
+                a.path.label(),
+                a.path.rr_depth,
+                a.path.vertices,
+                b.path.label(),
+                b.path.rr_depth,
+                b.path.vertices
+            );
         }
         if a.aov != b.aov || a.stride != b.stride {
             bail!("cannot merge: one file has --aov sums and the other not");

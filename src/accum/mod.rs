@@ -44,6 +44,7 @@ mod tests {
             stride,
             spp: 4,
             seeds: vec![7],
+            path: Default::default(),
         }
     }
 

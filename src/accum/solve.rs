@@ -2,10 +2,10 @@
 //! and the `--aov` layers.
 
 use super::header::AccumHeader;
-use crate::gpu::layout::{solved_alpha_index, solved_stride, technique_image_index, weight_stats_index, SOLVED_COND, SUM_COUNT};
+use crate::gpu::layout::{solved_alpha_index, solved_stride_systems, system_sums, technique_image_index, weight_stats_index, SOLVED_COND, SUM_COUNT};
 use crate::mis::optimal::Solution;
-use crate::mis::TechniqueSet;
-use crate::settings::Estimator;
+use crate::mis::{TechniqueSet, MAX_TECHNIQUES};
+use crate::settings::{Estimator, PathDepth};
 use crate::util::color::LUMINANCE;
 use anyhow::Result;
 use glam::DVec3;
@@ -29,7 +29,13 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
             Estimator::Optimal => {
                 let o = crate::gpu::layout::optimal_sums(s, &counts);
                 let sol = o.solve();
-                (le + o.estimate(&sol.alpha), Some(sol))
+                let mut v = le + o.estimate(&sol.alpha);
+                // Paths: every further vertex system's Eq. 16.
+                for sys in 1..h.path.systems() as usize {
+                    let o = crate::gpu::layout::system_sums(s, &counts, h.aov, sys);
+                    v += o.estimate(&o.solve().alpha);
+                }
+                (v, Some(sol))
             }
             _ => (le, None),
         };
@@ -45,26 +51,38 @@ pub fn aov_layers_of(h: &AccumHeader, data: &[f64], sols: &[Option<Solution>]) -
     let set = h.technique_set()?;
     let n = set.len();
     let px = sols.len();
-    let mut solved = vec![0.0f64; px * solved_stride(n)];
+    let systems = h.path.systems() as usize;
+    let ss = solved_stride_systems(n, systems);
+    let counts = set.counts();
+    let mut solved = vec![0.0f64; px * ss];
     for (p, s) in sols.iter().enumerate() {
         let Some(s) = s else { return Ok(Vec::new()) };
-        let o = &mut solved[p * solved_stride(n)..];
+        let o = &mut solved[p * ss..];
         o[SOLVED_COND] = if s.cond.is_finite() { s.cond } else { 3.0e38 };
-        for j in 0..n {
-            for c in 0..3 {
-                o[solved_alpha_index(j) + c] = s.alpha[j][c];
+        // Paths: the further systems' α (the estimate solved them too).
+        let mut alphas = vec![s.alpha];
+        for sys in 1..systems {
+            alphas.push(system_sums(&data[p * h.stride..(p + 1) * h.stride], &counts, h.aov, sys).solve().alpha);
+        }
+        for (k, alpha) in alphas.iter().enumerate() {
+            for j in 0..n {
+                for c in 0..3 {
+                    o[solved_alpha_index(j + k * n) + c] = alpha[j][c];
+                }
             }
         }
     }
     let sums = if h.aov { Some((data, h.stride)) } else { None };
-    Ok(aov_layers(&set, px, &solved, sums))
+    Ok(aov_layers(&set, &h.path, px, &solved, sums))
 }
 
-/// AOV layers from per-pixel solved values [F, cond, α] and optionally the
-/// AOV sums (README "AOV channels").
-pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, px: usize, solved: &[T], sums: Option<(&[T], usize)>) -> Vec<(String, Vec<f32>)> {
+/// AOV layers from per-pixel solved values [F, cond, α (per system)] and
+/// optionally the AOV sums (README "AOV channels"); paths add, with the
+/// sums, each vertex system's estimate and α (`path_layers`).
+pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, path: &PathDepth, px: usize, solved: &[T], sums: Option<(&[T], usize)>) -> Vec<(String, Vec<f32>)> {
     let n = set.len();
-    let ss = solved_stride(n);
+    let systems = path.systems() as usize;
+    let ss = solved_stride_systems(n, systems);
     let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
     let sv = |i: usize| -> f64 { solved[i].into() };
     let mut out = Vec::new();
@@ -98,6 +116,49 @@ pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, px: usize, solved: &[
             })
             .collect();
         out.push((format!("weight.{}.Y", t.name()), v));
+    }
+    if !path.is_direct() {
+        out.extend(path_layers(set, systems, px, solved, ss, sums, st));
+    }
+    out
+}
+
+/// Paths: per vertex system k = 1 … K its Eq. 16 estimate `direct.v<k>`
+/// (the light its vertices' technique samples estimate, weighted by β; the
+/// K-th holds every deeper vertex too) and its α, `alpha.v<k>.<tech>`.
+fn path_layers<T: Copy + Into<f64>>(set: &TechniqueSet, systems: usize, px: usize, solved: &[T], ss: usize, sums: &[T], st: usize) -> Vec<(String, Vec<f32>)> {
+    let n = set.len();
+    let counts = set.counts();
+    let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
+    let mut direct = vec![vec![[0.0f32; 3]; px]; systems];
+    let mut pixel = vec![0.0f64; st];
+    for p in 0..px {
+        for (k, v) in pixel.iter_mut().enumerate() {
+            *v = sums[p * st + k].into();
+        }
+        for (k, d) in direct.iter_mut().enumerate() {
+            let o = system_sums(&pixel, &counts, true, k);
+            let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
+            for (j, a) in alpha.iter_mut().enumerate().take(n) {
+                let i = p * ss + solved_alpha_index(j + k * n);
+                *a = DVec3::new(solved[i].into(), solved[i + 1].into(), solved[i + 2].into());
+            }
+            d[p] = o.estimate(&alpha).to_array().map(fin);
+        }
+    }
+    let mut out = Vec::new();
+    for (k, d) in direct.iter().enumerate() {
+        for (c, ch) in ["R", "G", "B"].iter().enumerate() {
+            out.push((format!("direct.v{}.{ch}", k + 1), d.iter().map(|v| v[c]).collect()));
+        }
+        for (i, (t, _)) in set.techniques.iter().enumerate() {
+            for (c, ch) in ["R", "G", "B"].iter().enumerate() {
+                out.push((
+                    format!("alpha.v{}.{}.{ch}", k + 1, t.name()),
+                    (0..px).map(|p| fin(solved[p * ss + solved_alpha_index(i + k * n) + c].into())).collect(),
+                ));
+            }
+        }
     }
     out
 }

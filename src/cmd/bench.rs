@@ -6,7 +6,7 @@
 //! per technique sample: failed samples trace nothing; the GPU also traces
 //! the shadow rays of back-facing emitter points, so these are lower bounds).
 
-use super::common::{load_scene, EnvArgs, GpuOptions};
+use super::common::{load_scene, EnvArgs, GpuOptions, PathArgs};
 use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::render::Renderer;
@@ -34,10 +34,11 @@ pub struct BenchRow {
 }
 
 /// Rays per technique sample, (BSDF, shadow), from the CPU reference with the
-/// scene's default technique set (power heuristic, 32×32, 4 spp).
-pub fn rays_per_technique_sample(scene: &Scene) -> Result<(f64, f64)> {
+/// scene's default technique set (power heuristic, 32×32, 4 spp), per camera
+/// sample (a path's vertices all count).
+pub fn rays_per_technique_sample(scene: &Scene, path: crate::settings::PathDepth) -> Result<(f64, f64)> {
     let samples = crate::settings::default_samples(scene.emitters.len());
-    let s = Settings { seed: 1, samples: samples.clone(), ..Settings::new(32, 32, 4, Method::Power) };
+    let s = Settings { seed: 1, samples: samples.clone(), path, ..Settings::new(32, 32, 4, Method::Power) };
     // Train before counting: only the render's rays count.
     let cpu = crate::reference::Integrator::new(scene);
     let (c0, s0) = crate::bvh::ray_counters();
@@ -69,12 +70,15 @@ pub struct BenchArgs {
     /// The environment of the scenes given here (not the embedded ones).
     #[command(flatten)]
     pub env: EnvArgs,
+    #[command(flatten)]
+    pub path: PathArgs,
 }
 
 pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let mut gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
     g.apply(&mut gpu)?;
     let pass = Pipelines::new(&gpu)?;
+    let path = a.path.depth()?;
     let mut scenes: Vec<Scene> =
         vec![Scene::cornell(), load_gltf_slice(crate::scene::bundled::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
     for p in &a.scenes {
@@ -86,9 +90,9 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let renderers = scenes.iter().map(|s| Renderer::new(&gpu, &pass, s)).collect::<Result<Vec<_>>>()?;
     let mut rows = Vec::new();
     for (scene, r) in scenes.iter().zip(&renderers) {
-        let (bsdf_rate, shadow_rate) = rays_per_technique_sample(scene)?;
+        let (bsdf_rate, shadow_rate) = rays_per_technique_sample(scene, path)?;
         for m in methods {
-            let s = Settings { seed: 1, ..Settings::new(a.size, a.size, a.spp, m) };
+            let s = Settings { seed: 1, path, ..Settings::new(a.size, a.size, a.spp, m) };
             // Warm-up: pipeline JIT and caches.
             r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
             let mut p = r.start(&s)?;
@@ -123,7 +127,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let mut spec = Vec::new();
     for (scene, r) in scenes.iter().zip(&renderers) {
         for m in [Method::Power, Method::Optimal] {
-            let s = Settings { seed: 1, samples: crate::settings::default_samples(scene.emitters.len()), ..Settings::new(a.size, a.size, a.spp, m) };
+            let s = Settings { seed: 1, samples: crate::settings::default_samples(scene.emitters.len()), path, ..Settings::new(a.size, a.size, a.spp, m) };
             let mut t = [0.0; 2];
             for (k, v) in [r.variant(&s), crate::gpu::Variant::GENERAL].into_iter().enumerate() {
                 let mut warm = r.start_with_variant(&Settings { spp: 1, ..s.clone() }, v)?;
@@ -147,7 +151,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
             let mut t = [0.0; 2];
             let mut solve = 0.0;
             for (i, m) in [Method::Balance, Method::Optimal].into_iter().enumerate() {
-                let s = Settings { seed: 1 + k, ..Settings::new(a.size, a.size, a.spp, m) };
+                let s = Settings { seed: 1 + k, path, ..Settings::new(a.size, a.size, a.spp, m) };
                 if k == 0 {
                     // Warm-up: pipeline JIT and caches.
                     r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;

@@ -5,7 +5,7 @@ use crate::gpu::plan::Tracing;
 use crate::gpu::{AdapterChoice, GpuContext};
 use crate::mis::Technique;
 use crate::scene::{Environment, Scene};
-use crate::settings::resolve_techniques;
+use crate::settings::{resolve_techniques, PathDepth};
 use anyhow::Result;
 use clap::Args;
 use std::io::{IsTerminal, Write};
@@ -77,6 +77,39 @@ impl TechniqueArgs {
     /// default set under an environment is bsdf, env and the light techniques).
     pub fn resolve(&self, scene: &Scene) -> Result<Vec<(Technique, u32)>> {
         resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), scene.emitters.len(), scene.environment.is_some())
+    }
+}
+
+/// The path flags (`render`, `view`, `compare`, `bench`, `info`):
+/// `settings::PathDepth`.
+#[derive(Args, Debug, Clone)]
+pub struct PathArgs {
+    /// Longest path in segments from the camera (Mitsuba 3's max_depth): 1 =
+    /// emitters seen directly, 2 = direct illumination, -1 = unbounded with
+    /// Russian roulette
+    #[arg(long, default_value_t = 2, value_name = "D", allow_negative_numbers = true)]
+    pub max_depth: i32,
+    /// Russian roulette from this vertex on: survive with min(max(β), 0.95), β /= that
+    #[arg(long, default_value_t = 5, value_name = "R")]
+    pub rr_depth: u32,
+    /// optimal estimators: one system A_k, b_k per vertex up to K; deeper vertices share the K-th
+    #[arg(long, default_value_t = crate::settings::DEFAULT_OPTIMAL_VERTICES, value_name = "K")]
+    pub optimal_vertices: u32,
+}
+
+impl Default for PathArgs {
+    fn default() -> PathArgs {
+        let d = PathDepth::default();
+        PathArgs { max_depth: d.max_depth, rr_depth: d.rr_depth, optimal_vertices: d.vertices }
+    }
+}
+
+impl PathArgs {
+    /// The validated path settings.
+    pub fn depth(&self) -> Result<PathDepth> {
+        let d = PathDepth { max_depth: self.max_depth, rr_depth: self.rr_depth, vertices: self.optimal_vertices };
+        d.validate()?;
+        Ok(d)
     }
 }
 

@@ -1,6 +1,6 @@
 //! `omis info`: the scene, the kernel a render would use, buffer sizes and compile times.
 
-use super::common::{load_scene, mib, EnvArgs, GpuOptions, TechniqueArgs};
+use super::common::{load_scene, mib, EnvArgs, GpuOptions, PathArgs, TechniqueArgs};
 use crate::gpu::plan;
 use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
 use crate::mis::selection::LightSelection;
@@ -20,6 +20,8 @@ pub struct InfoArgs {
     pub set: TechniqueArgs,
     #[command(flatten)]
     pub env: EnvArgs,
+    #[command(flatten)]
+    pub path: PathArgs,
     #[arg(long)]
     pub width: Option<u32>,
     #[arg(long)]
@@ -42,7 +44,7 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let samples = a.set.resolve(&scene)?;
-    let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov };
+    let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov, path: a.path.depth()? };
     settings.validate()?;
     let set = settings.technique_set()?;
     let (selection, training) = if set.uses_trained_selection() { train_default(&scene) } else { (LightSelection::untrained(&scene), Default::default()) };
@@ -78,6 +80,14 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     outln!("  alpha cutouts: {cut} of {} materials", scene.materials.len());
     let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
     outln!("render: {}x{}, method {}, techniques {}, estimator {:?}", width, height, settings.method.name(), list.join(","), settings.estimator());
+    let p = settings.path;
+    outln!(
+        "  path: max depth {}, Russian roulette from vertex {}, optimal systems {} (one per vertex up to {}, deeper vertices share the last)",
+        p.label(),
+        p.rr_depth,
+        if settings.estimator() == Estimator::Heuristic { 0 } else { p.systems() },
+        p.vertices
+    );
     let v = plan::features(&scene, &settings);
     outln!("kernel variant: {v}");
     let modules: Vec<&str> = sample_pass_modules(AtomicMode::Float, &v, None).into_iter().map(|m| m.0).collect();

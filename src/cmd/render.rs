@@ -1,6 +1,6 @@
 //! `omis render`: one image to EXR (with AOV layers) and PNG.
 
-use super::common::{load_scene, EnvArgs, GpuOptions, Progress, TechniqueArgs};
+use super::common::{load_scene, EnvArgs, GpuOptions, PathArgs, Progress, TechniqueArgs};
 use crate::accum::{AccumHeader, AccumWriter};
 use crate::gpu::Pipelines;
 use crate::output::{write_exr_layers, write_png};
@@ -33,6 +33,8 @@ pub struct RenderArgs {
     pub set: TechniqueArgs,
     #[command(flatten)]
     pub env: EnvArgs,
+    #[command(flatten)]
+    pub path: PathArgs,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// Linear float32 EXR output.
@@ -74,7 +76,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
     let samples = a.set.resolve(&scene)?;
-    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov };
+    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path: a.path.depth()? };
     settings.validate()?;
     if g.verbose {
         let set = settings.technique_set()?;

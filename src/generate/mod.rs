@@ -3,6 +3,7 @@
 //! glTF text; `scene` loads it and knows nothing of them.
 
 pub mod cornell;
+pub mod furnace;
 pub mod interior;
 pub mod many_lights;
 pub mod spheres;

@@ -42,6 +42,8 @@ pub enum Feature {
     OptimalSums,
     /// The AOV sums are accumulated.
     AovSums,
+    /// Paths beyond direct light (`--max-depth` ≠ 2): the vertex loop.
+    Paths,
 }
 
 /// A WGSL file of shaders/: its name and text.
@@ -325,6 +327,15 @@ pub const FEATURES: &[FeatureRow] = &[
         bindings: &[],
         delta: None,
         needed: |_, settings| settings.aov && settings.estimator() != Estimator::Heuristic,
+    },
+    FeatureRow {
+        feature: Feature::Paths,
+        name: "paths",
+        constant: Some("HAS_PATHS"),
+        modules: None,
+        bindings: &[],
+        delta: None,
+        needed: |_, settings| !settings.path.is_direct(),
     },
 ];
 

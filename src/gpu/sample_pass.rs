@@ -52,13 +52,17 @@ pub struct Params {
     pub grid_min: [f32; 3],
     pub grid_cells: u32,
     pub grid_inv_cell: [f32; 3],
-    pub _pad3: u32,
+    /// The last shading vertex D − 1 (`PathDepth::last_vertex`).
+    pub last_vertex: u32,
     pub grid_dims: [u32; 4],
     /// The buffers' pixels are the tile at (x0, y0) of a W × H image:
     /// (x0, y0, W, H); random numbers and camera rays use image coordinates.
     pub tile: [u32; 4],
+    /// Paths: (Russian roulette from this vertex, optimal systems per pixel,
+    /// offset of system 2 in a pixel's sums, floats per system).
+    pub path: [u32; 4],
 }
-const _: () = assert!(std::mem::size_of::<Params>() == 240);
+const _: () = assert!(std::mem::size_of::<Params>() == 256);
 
 /// How the sample pass adds floats to the per-pixel sums.
 /// Uniform slots at the dynamic-offset alignment: one per dispatch of a submit.
@@ -278,7 +282,10 @@ pub fn params(
     estimator: Estimator,
     aov: bool,
     n_emitters: u32,
+    path: &crate::settings::PathDepth,
 ) -> Params {
+    let n = set.len();
+    let systems = path.systems() as usize;
     let mut p = Params {
         width,
         height,
@@ -288,7 +295,9 @@ pub fn params(
         n_samples: set.total_samples(),
         weighting: weighting as u32,
         estimator: estimator as u32,
-        stride: super::layout::sums_stride_aov(estimator, set.len(), aov) as u32,
+        stride: super::layout::sums_stride_systems(estimator, n, aov, systems) as u32,
+        last_vertex: path.last_vertex(),
+        path: [path.rr_depth, systems as u32, super::layout::sums_stride_aov(estimator, n, aov) as u32, super::layout::system_floats(n) as u32],
         aov: (aov && estimator != Estimator::Heuristic) as u32,
         grid_min: grid.min.to_array(),
         grid_cells: grid.cells() as u32,

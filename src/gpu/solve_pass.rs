@@ -18,6 +18,9 @@ pub struct SolveParams {
     /// Samples per technique n_k (Σ W and Σ f S are formed from A and b),
     /// as the sample pass's `Params::count`.
     pub counts: [u32; crate::mis::MAX_TECHNIQUES],
+    /// Paths: (optimal systems, offset of system 2 in a pixel's sums,
+    /// floats per system, 0) (`layout::system_base`).
+    pub path: [u32; 4],
 }
 
 /// The solve pass of a device: one shader module, one pipeline per technique

@@ -43,6 +43,7 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("LIGHT_TAGS", u(LIGHT_TAGS), "u32"),
         ("SELECTIONS", u(SELECTIONS), "u32"),
         ("SOLID_ANGLE_TAGS", u(SOLID_ANGLE_TAGS), "u32"),
+        ("BSDF_TAG", u(crate::mis::Technique::Bsdf.tag()), "u32"),
         ("SEL_POWER", u(Selection::Power as u32), "u32"),
         ("SEL_UNIFORM", u(Selection::Uniform as u32), "u32"),
         ("SEL_TRAINED", u(Selection::Trained as u32), "u32"),

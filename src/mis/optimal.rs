@@ -40,6 +40,11 @@ pub struct OptimalSums {
     pub n: usize,
     /// Camera samples M.
     pub count: f64,
+    /// Vertex groups beyond M (`settings::PathDepth`: the last system of a
+    /// path renderer gathers every deeper vertex; 0 for the others). The
+    /// control variate of Eq. 16 subtracts Σ W − G per technique, G =
+    /// M + `extra_groups` the groups whose E[Σ W_k] is 1 each.
+    pub extra_groups: f64,
     pub sum_fs: DVec3,
     pub sum_w: [f64; MAX_TECHNIQUES],
     pub a: [[f64; MAX_TECHNIQUES]; MAX_TECHNIQUES],
@@ -61,6 +66,7 @@ impl OptimalSums {
         OptimalSums {
             n,
             count: 0.0,
+            extra_groups: 0.0,
             sum_fs: DVec3::ZERO,
             sum_w: [0.0; MAX_TECHNIQUES],
             a: [[0.0; MAX_TECHNIQUES]; MAX_TECHNIQUES],
@@ -89,6 +95,7 @@ impl OptimalSums {
     /// Add the sums of another pixel accumulator (exact merge).
     pub fn merge(&mut self, o: &OptimalSums) {
         self.count += o.count;
+        self.extra_groups += o.extra_groups;
         self.sum_fs += o.sum_fs;
         for j in 0..self.n {
             self.sum_w[j] += o.sum_w[j];
@@ -109,7 +116,8 @@ impl OptimalSums {
     }
 
     /// Eq. 16: Σ α + (Σ f S − α·Σ W) / M (the direct-lighting part; emission
-    /// seen directly is added separately).
+    /// seen directly is added separately), with Σ α · G / M when the system
+    /// holds G ≠ M vertex groups.
     pub fn estimate(&self, alpha: &[DVec3; MAX_TECHNIQUES]) -> DVec3 {
         if self.count <= 0.0 {
             return DVec3::ZERO;
@@ -119,6 +127,9 @@ impl OptimalSums {
         for k in 0..self.n {
             sum_alpha += alpha[k];
             alpha_w += alpha[k] * self.sum_w[k];
+        }
+        if self.extra_groups != 0.0 {
+            sum_alpha *= (self.count + self.extra_groups) / self.count;
         }
         sum_alpha + (self.sum_fs - alpha_w) / self.count
     }

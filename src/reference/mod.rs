@@ -5,6 +5,7 @@
 mod bsdf;
 mod env;
 mod light;
+mod path;
 mod punctual;
 mod sample;
 pub mod shading;
@@ -13,13 +14,13 @@ mod unit;
 
 use crate::mis::optimal::{OptimalSums, Solution};
 use crate::mis::selection::LightSelection;
-use crate::mis::{SampleRecord, TechniqueSet, Weighting, MAX_TECHNIQUES};
+use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
 use crate::util::geometry::ray_epsilon;
-use crate::util::rng::{rand, technique_sample_dim};
 use anyhow::Result;
-use glam::{DVec2, DVec3};
+use glam::DVec3;
+pub use path::PathEvent;
 pub use shading::{camera_ray, first_hit, FirstHit, Shading};
 
 /// A reference image: per-pixel mean and the variance of the mean.
@@ -55,67 +56,53 @@ impl<'a> Integrator<'a> {
         first_hit(self.scene, &self.selection, self.eps, o, d)
     }
 
-    /// One camera sample: emission seen directly and the punctual lights (`.0`) and the heuristic-weighted
-    /// technique samples (`.1`); every record goes to `sink` (camera misses too,
-    /// as N·n records with all p_k = 1).
-    pub fn camera_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(&SampleRecord)) -> (DVec3, DVec3) {
-        let scene = self.scene;
-        let pixel = py * s.width + px;
-        let r = |dim: u32| rand(s.seed, pixel, sample, dim);
-        let (o, d) = camera_ray(scene, s.width, s.height, px, py, DVec2::new(r(0) as f64, r(1) as f64));
-        let nk = set.len();
-        let counts = set.counts();
-        let weighting: Weighting = s.method.weighting();
-        let miss = |sink: &mut dyn FnMut(&SampleRecord)| {
-            for (i, (_, n)) in set.techniques.iter().enumerate() {
-                for _ in 0..*n {
-                    sink(&SampleRecord::camera_miss(i, nk));
-                }
-            }
-        };
-        let (le, sh) = match self.first_hit(o, d) {
-            FirstHit::Miss(seen) => {
-                miss(sink);
-                return (seen, DVec3::ZERO);
-            }
-            FirstHit::Back(le) => {
-                miss(sink);
-                return (le, DVec3::ZERO);
-            }
-            FirstHit::Surface(le, sh) => (le, sh),
-        };
-        let le = le + sh.punctual();
-        let mut total = DVec3::ZERO;
-        let mut slot = 0;
-        for (i, (_, count)) in set.techniques.iter().enumerate() {
-            for _ in 0..*count {
-                let dim = technique_sample_dim(slot);
-                let rec = sh.sample(set, i, [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)]);
-                total += rec.contribution(&counts, weighting);
-                sink(&rec);
-                slot += 1;
-            }
-        }
-        (le, total)
+    /// One camera sample's path (`path::PathScene::sample`): (emission seen
+    /// and the delta lights, weighted by β; the heuristic-weighted technique
+    /// samples of every vertex); every group and record goes to `sink`.
+    pub fn path_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(PathEvent)) -> (DVec3, DVec3) {
+        path::PathScene { scene: self.scene, selection: &self.selection, eps: self.eps }.sample(s, set, px, py, sample, sink)
     }
 
-    /// Render one pixel with the settings' method.
+    /// One camera sample of a direct-light render (D = 2): emission seen
+    /// directly and the punctual lights (`.0`) and the heuristic-weighted
+    /// technique samples (`.1`); the camera vertex's records go to `sink`
+    /// (camera misses too, as N·n records with all p_k = 1). Paths:
+    /// `path_sample`.
+    pub fn camera_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(&SampleRecord)) -> (DVec3, DVec3) {
+        self.path_sample(s, set, px, py, sample, &mut |e| {
+            if let PathEvent::Record(0, r) = e {
+                sink(r)
+            }
+        })
+    }
+
+    /// Render one pixel with the settings' method: the optimal estimators
+    /// keep one system per path vertex (`settings::PathDepth::systems`).
     pub fn pixel(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32) -> PixelEstimate {
         let counts = set.counts();
         let n = set.len();
         let nn = s.spp as f64;
-        let mut sums = OptimalSums::new(n);
+        let systems = s.path.systems() as usize;
+        let mut sums = vec![OptimalSums::new(n); systems];
+        let mut groups = vec![0.0f64; systems];
         let (mut sum, mut sum2) = (DVec3::ZERO, DVec3::ZERO);
-        let mut solution = None;
-        // Σα + Σ (f − α·p) S over a camera sample's records (Eq. 16 with fixed α).
+        let mut solutions: Vec<Option<Solution>> = vec![None; systems];
+        let sum_alpha = |alpha: &[DVec3; MAX_TECHNIQUES]| alpha[..n].iter().sum::<DVec3>();
+        // (f − α·p) S of a record (Eq. 16 with fixed α); each group adds Σα.
         let cv = |alpha: &[DVec3; MAX_TECHNIQUES], r: &SampleRecord| {
             let ap: DVec3 = (0..n).map(|k| alpha[k] * r.p[k]).sum();
             (r.f - ap) * r.s(&counts)
         };
+        let finish = |sums: &mut Vec<OptimalSums>, groups: &[f64], m: f64| {
+            for (o, g) in sums.iter_mut().zip(groups) {
+                o.count = m;
+                o.extra_groups = g - m;
+            }
+        };
         match s.estimator() {
             Estimator::Heuristic => {
                 for smp in 0..s.spp {
-                    let (le, h) = self.camera_sample(s, set, px, py, smp, &mut |_| {});
+                    let (le, h) = self.path_sample(s, set, px, py, smp, &mut |_| {});
                     let e = le + h;
                     sum += e;
                     sum2 += e * e;
@@ -124,45 +111,63 @@ impl<'a> Integrator<'a> {
             Estimator::Optimal => {
                 let mut le_sum = DVec3::ZERO;
                 for smp in 0..s.spp {
-                    le_sum += self.camera_sample(s, set, px, py, smp, &mut |r| sums.add(r, &counts)).0;
+                    le_sum += self
+                        .path_sample(s, set, px, py, smp, &mut |e| match e {
+                            PathEvent::Group(k) => groups[k] += 1.0,
+                            PathEvent::Record(k, r) => sums[k].add(r, &counts),
+                        })
+                        .0;
                 }
-                sums.count = nn;
-                let sol = sums.solve();
-                let alpha = sol.alpha;
+                finish(&mut sums, &groups, nn);
+                let sols: Vec<Solution> = sums.iter().map(|o| o.solve()).collect();
                 // Second pass (same random numbers) for the per-sample spread.
                 for smp in 0..s.spp {
-                    let mut e = alpha[..n].iter().sum::<DVec3>();
-                    let (le, _) = self.camera_sample(s, set, px, py, smp, &mut |r| e += cv(&alpha, r));
+                    let mut e = DVec3::ZERO;
+                    let (le, _) = self.path_sample(s, set, px, py, smp, &mut |ev| match ev {
+                        PathEvent::Group(k) => e += sum_alpha(&sols[k].alpha),
+                        PathEvent::Record(k, r) => e += cv(&sols[k].alpha, r),
+                    });
                     e += le;
                     sum += e;
                     sum2 += e * e;
                 }
-                // The mean is exactly Eq. 16 on the sums.
-                sum = le_sum + sums.estimate(&alpha) * nn;
-                solution = Some(sol);
+                // The mean is exactly Eq. 16 on the sums, per system.
+                sum = le_sum + sums.iter().zip(&sols).map(|(o, sol)| o.estimate(&sol.alpha)).sum::<DVec3>() * nn;
+                solutions = sols.into_iter().map(Some).collect();
             }
             Estimator::Progressive => {
-                let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
+                let mut alpha = vec![[DVec3::ZERO; MAX_TECHNIQUES]; systems];
                 for smp in 0..s.spp {
-                    let mut e = alpha[..n].iter().sum::<DVec3>();
-                    let (le, _) = self.camera_sample(s, set, px, py, smp, &mut |r| {
-                        e += cv(&alpha, r);
-                        sums.add(r, &counts);
+                    let mut e = DVec3::ZERO;
+                    let (le, _) = self.path_sample(s, set, px, py, smp, &mut |ev| match ev {
+                        PathEvent::Group(k) => {
+                            e += sum_alpha(&alpha[k]);
+                            groups[k] += 1.0;
+                        }
+                        PathEvent::Record(k, r) => {
+                            e += cv(&alpha[k], r);
+                            sums[k].add(r, &counts);
+                        }
                     });
-                    sums.count += 1.0;
                     e += le;
                     sum += e;
                     sum2 += e * e;
                     if (smp + 1) % s.update_step == 0 {
-                        let sol = sums.solve();
-                        alpha = sol.alpha;
-                        solution = Some(sol);
+                        finish(&mut sums, &groups, (smp + 1) as f64);
+                        for (k, o) in sums.iter().enumerate() {
+                            let sol = o.solve();
+                            alpha[k] = sol.alpha;
+                            solutions[k] = Some(sol);
+                        }
                     }
                 }
+                finish(&mut sums, &groups, nn);
             }
         }
         let var = if s.spp > 1 { (sum2 - sum * sum / nn) / (nn - 1.0) } else { DVec3::ZERO };
-        PixelEstimate { mean: sum / nn, var_of_mean: var.max(DVec3::ZERO) / nn, sums, solution }
+        let mut systems = sums.into_iter().zip(solutions);
+        let (sums, solution) = systems.next().expect("one system at least");
+        PixelEstimate { mean: sum / nn, var_of_mean: var.max(DVec3::ZERO) / nn, sums, solution, deeper: systems.collect() }
     }
 
     /// Render the whole image on the CPU with all cores.
@@ -202,6 +207,8 @@ pub struct PixelEstimate {
     /// Optimal-MIS sums (empty for heuristics).
     pub sums: OptimalSums,
     pub solution: Option<Solution>,
+    /// The systems of vertices 2 … K (optimal estimators of a path render).
+    pub deeper: Vec<(OptimalSums, Option<Solution>)>,
 }
 
 /// Render `scene` on the CPU (training its light selection first).

@@ -2,7 +2,7 @@
 //! accumulators, through staging buffers the renderer keeps.
 
 use super::renderer::RenderJob;
-use crate::gpu::layout::{solved_stride, sums_stride_aov, SUM_COUNT};
+use crate::gpu::layout::{solved_stride_systems, sums_stride_systems, SUM_COUNT};
 use crate::settings::Estimator;
 use crate::util::image::Image;
 use anyhow::{anyhow, bail, Result};
@@ -112,14 +112,14 @@ impl RenderJob<'_, '_> {
             return Ok(Vec::new());
         }
         let px = (self.settings.width * self.settings.height) as usize;
-        let st = sums_stride_aov(self.estimator, self.set.len(), true);
+        let st = sums_stride_systems(self.estimator, self.set.len(), true, self.settings.path.systems() as usize);
         let with_sums = self.settings.aov.then_some((sums, st));
         if let Some((s, st)) = with_sums {
             if s.len() != px * st {
                 bail!("{} sums are not the {px} pixels of {st} values of this render", s.len());
             }
         }
-        self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, px, solved, with_sums))
+        self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, &self.settings.path, px, solved, with_sums))
     }
 
     /// The raw sums with the settings that produced them (`--accumulators`).
@@ -142,11 +142,11 @@ impl RenderJob<'_, '_> {
         let px = (w * h) as usize;
         let pixels = match self.estimator {
             Estimator::Optimal => {
-                let st = solved_stride(self.set.len());
+                let st = solved_stride_systems(self.set.len(), self.settings.path.systems() as usize);
                 self.read_solved(solve, |s| (0..px).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect())?
             }
             e => {
-                let st = sums_stride_aov(e, self.set.len(), self.settings.aov);
+                let st = sums_stride_systems(e, self.set.len(), self.settings.aov, self.settings.path.systems() as usize);
                 let rgb = |s: &[f32]| {
                     (0..px)
                         .map(|i| {

@@ -25,6 +25,19 @@ pub fn technique_sample_dim(slot: u32) -> u32 {
     2 + DIMS_PER_TECHNIQUE_SAMPLE * slot
 }
 
+/// Dimensions of path vertex k (1-based) of a camera sample with `n_samples`
+/// technique samples per vertex: each vertex has its technique samples, then
+/// 3 for a continuation of its own (a set without BSDF sampling) and 1 for
+/// Russian roulette. Vertex 1 starts at `technique_sample_dim(0)`, so a
+/// direct-light render draws what it drew before paths.
+pub fn vertex_dim(k: u32, n_samples: u32) -> u32 {
+    2 + (k - 1).wrapping_mul(DIMS_PER_TECHNIQUE_SAMPLE * (n_samples + 1))
+}
+/// The continuation's 3 dimensions after a vertex's technique samples, then Russian roulette's.
+pub fn continuation_dim(k: u32, n_samples: u32) -> u32 {
+    vertex_dim(k, n_samples) + DIMS_PER_TECHNIQUE_SAMPLE * n_samples
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

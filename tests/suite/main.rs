@@ -17,6 +17,7 @@ mod loader;
 mod merge;
 mod normals;
 mod optimal;
+mod path;
 mod precision;
 mod punctual;
 mod ray_query;

@@ -3,7 +3,7 @@
 use super::engine::{compare, CompareOptions};
 use super::report;
 use super::spec::{parse_methods, MethodSpec};
-use crate::cmd::common::{load_scene, EnvArgs, GpuOptions, TechniqueArgs};
+use crate::cmd::common::{load_scene, EnvArgs, GpuOptions, PathArgs, TechniqueArgs};
 use crate::settings::Method;
 use anyhow::Result;
 use clap::Args;
@@ -44,6 +44,9 @@ pub struct CompareArgs {
     pub set: TechniqueArgs,
     #[command(flatten)]
     pub env: EnvArgs,
+    /// The path length of every method and of the reference.
+    #[command(flatten)]
+    pub path: PathArgs,
     /// Output directory (created).
     #[arg(long)]
     pub out: PathBuf,
@@ -53,6 +56,7 @@ pub fn run(g: &GpuOptions, a: &CompareArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let default_samples = a.set.resolve(&scene)?;
+    let path = a.path.depth()?;
     let mut methods = parse_methods(&a.methods, &default_samples, scene.emitters.len())?;
     if !methods.iter().any(|m| m.method == Method::Power) {
         eprintln!("adding method 'power' (the baseline of the speed-up columns)");
@@ -71,6 +75,7 @@ pub fn run(g: &GpuOptions, a: &CompareArgs) -> Result<()> {
         seed: a.seed,
         out: a.out.clone(),
         reference_samples: default_samples,
+        path,
     };
     let c = compare(&gpu, &scene, o)?;
     report::write_all(&c)?;

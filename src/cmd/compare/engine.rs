@@ -29,6 +29,8 @@ pub struct CompareOptions {
     pub out: PathBuf,
     /// Techniques of the reference render (the default set).
     pub reference_samples: Vec<(crate::mis::Technique, u32)>,
+    /// The path settings of every method and of the reference (`--max-depth`).
+    pub path: crate::settings::PathDepth,
 }
 
 /// One iteration of one run (a row of errors.csv).
@@ -102,7 +104,9 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Pro
         let image = read_reference(p, o.width, o.height, "the comparison")?;
         return Ok(Reference { image, description: format!("{} (given)", p.display()), noise_mse: None, path: Some(p.clone()) });
     }
-    let name = format!("reference-{:016x}-{}x{}-{}spp.exr", scene.content_hash(), o.width, o.height, o.reference_spp);
+    // Direct light keeps the cache name it always had; paths name their settings.
+    let depth = if o.path.is_direct() { String::new() } else { format!("-d{}-rr{}", o.path.label(), o.path.rr_depth) };
+    let name = format!("reference-{:016x}-{}x{}-{}spp{depth}.exr", scene.content_hash(), o.width, o.height, o.reference_spp);
     let path = o.out.join(&name);
     if path.is_file() {
         let image = read_exr(&path)?;
@@ -122,6 +126,7 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Pro
         let s = Settings {
             seed: 0x5EED_0000 ^ (o.seed.wrapping_add(k)),
             samples: o.reference_samples.clone(),
+            path: o.path,
             ..Settings::new(o.width, o.height, half, Method::Balance)
         };
         // In tiles when the image's sums do not fit the device in one piece.
@@ -152,7 +157,7 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
     let pl = Pipelines::new(gpu)?;
     let r = Renderer::new(gpu, &pl, scene)?;
     for m in &o.methods {
-        let s = Settings { samples: m.samples.clone(), update_step: m.update_step, ..Settings::new(o.width, o.height, 1, m.method) };
+        let s = Settings { samples: m.samples.clone(), update_step: m.update_step, path: o.path, ..Settings::new(o.width, o.height, 1, m.method) };
         s.validate().with_context(|| format!("method {}", m.label))?;
         // Error curves need one image per time step: a method runs untiled.
         let tiles = r.tiles(&s, None)?.len();
@@ -175,6 +180,7 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
         seed,
         samples: m.samples.clone(),
         update_step: m.update_step,
+        path: o.path,
         ..Settings::new(o.width, o.height, u32::MAX, m.method)
     };
     // Warm-up: the first dispatch of a kernel compiles it on some drivers.

@@ -318,6 +318,7 @@ mod tests {
                 seed: 0,
                 out: "/nonexistent".into(),
                 reference_samples: def,
+                path: Default::default(),
             },
             reference: Reference { image: img.clone(), description: String::new(), noise_mse: None, path: None },
             rows,

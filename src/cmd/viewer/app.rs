@@ -6,13 +6,13 @@ use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
 use super::options::ViewArgs;
 use super::orbit::Orbit;
 use crate::cmd::common::{load_scene, GpuOptions};
-use crate::gpu::layout::{b_index, solved_alpha_index, solved_stride, sums_stride_aov, SOLVED_COND, SUM_COUNT};
+use crate::gpu::layout::{b_index, solved_alpha_index, solved_stride_systems, sums_stride_systems, SOLVED_COND, SUM_COUNT};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::output::{write_exr, write_png};
 use crate::render::{RenderJob, Renderer};
 use crate::scene::Scene;
-use crate::settings::{parse_samples, Estimator, Method, Settings};
+use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings};
 use crate::util::color::luminance_f64;
 use crate::util::image::Image;
 use anyhow::{bail, Context, Result};
@@ -44,6 +44,7 @@ pub struct Setup {
     height: u32,
     method: Method,
     samples: Vec<(Technique, u32)>,
+    path: PathDepth,
     reference: Option<Image>,
     mode: Mode,
 }
@@ -54,7 +55,8 @@ impl Setup {
         let (width, height) = scene.camera.image_size(a.width, a.height);
         let method = Method::parse(&a.method)?;
         let samples = a.set.resolve(&scene)?;
-        let s = Settings { width, height, spp: 1, seed: a.seed, method, samples: samples.clone(), update_step: a.update_step, aov: false };
+        let s =
+            Settings { width, height, spp: 1, seed: a.seed, method, samples: samples.clone(), update_step: a.update_step, aov: false, path: a.path.depth()? };
         s.validate()?;
         let reference = match &a.reference {
             None => None,
@@ -64,7 +66,7 @@ impl Setup {
             bail!("--spp-per-frame must be at least 1");
         }
         let mode = Mode::parse(&a.mode, samples.len())?;
-        Ok(Setup { scene, width, height, method, samples, reference, mode })
+        Ok(Setup { scene, width, height, method, samples, path: s.path, reference, mode })
     }
 }
 
@@ -114,6 +116,10 @@ pub struct App {
     requested: (u32, u32),
     method: Method,
     update_step: u32,
+    /// The path depth (`--max-depth`; the side panel's depth control).
+    path: PathDepth,
+    /// The vertex (1-based) whose α the α display shows.
+    alpha_vertex: usize,
     samples: Vec<(Technique, u32)>,
     samples_text: String,
     spp_per_frame: u32,
@@ -178,6 +184,8 @@ impl App {
             requested: (s.width, s.height),
             method: s.method,
             update_step: args.update_step,
+            path: s.path,
+            alpha_vertex: 1,
             samples: s.samples,
             samples_text,
             spp_per_frame: args.spp_per_frame,
@@ -219,7 +227,7 @@ impl App {
     }
 
     fn settings(&self) -> Settings {
-        let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator() != Estimator::Heuristic;
+        let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator() != Estimator::Heuristic && self.path.is_direct();
         Settings {
             width: self.width,
             height: self.height,
@@ -229,6 +237,7 @@ impl App {
             samples: self.samples.clone(),
             update_step: self.update_step.max(1),
             aov,
+            path: self.path,
         }
     }
 
@@ -349,21 +358,29 @@ impl App {
             }
             Mode::Alpha(i) => {
                 let s = run.last_solved()?; // image() above solved
-                let st = solved_stride(self.samples.len());
+                let systems = run.settings.path.systems() as usize;
+                let st = solved_stride_systems(self.samples.len(), systems);
                 let i = self.technique_index(i);
+                // Paths: α of the chosen vertex's system (the last is shared by deeper vertices).
+                let k = self.alpha_vertex.clamp(1, systems) - 1;
                 let v: Vec<f64> = (0..px)
                     .map(|p| {
-                        let a = &s[p * st + solved_alpha_index(i)..];
+                        let a = &s[p * st + solved_alpha_index(i + k * self.samples.len())..];
                         luminance_f64(glam::DVec3::new(a[0] as f64, a[1] as f64, a[2] as f64))
                     })
                     .collect();
                 let (rgba, range) = signed_rgba(&v);
-                self.legend = format!("α {} (luminance): blue −{range:.3e} … white 0 … red +{range:.3e}", self.samples[i].0);
+                let at = if systems > 1 {
+                    format!(" at vertex {}{}", k + 1, if k + 1 == systems && run.settings.path.last_vertex() > systems as u32 { " and deeper" } else { "" })
+                } else {
+                    String::new()
+                };
+                self.legend = format!("α {}{at} (luminance): blue −{range:.3e} … white 0 … red +{range:.3e}", self.samples[i].0);
                 rgba
             }
             Mode::Condition => {
                 let s = run.last_solved()?; // image() above solved
-                let st = solved_stride(self.samples.len());
+                let st = solved_stride_systems(self.samples.len(), run.settings.path.systems() as usize);
                 let v: Vec<f64> = (0..px).map(|p| s[p * st + SOLVED_COND] as f64).collect();
                 let (rgba, (lo, hi)) = log_rgba(&v);
                 self.legend = format!("condition number of A: 10^{lo:.1} (dark) … 10^{hi:.1} (bright)");
@@ -388,7 +405,7 @@ impl App {
             }
             Mode::Variance => {
                 let e = run.estimator;
-                let st = sums_stride_aov(e, self.samples.len(), run.settings.aov);
+                let st = sums_stride_systems(e, self.samples.len(), run.settings.aov, run.settings.path.systems() as usize);
                 let s = run.sums()?;
                 let counts = run.set.counts();
                 let n = counts.len();

@@ -1,6 +1,6 @@
 //! The flags of `omis view`.
 
-use crate::cmd::common::{EnvArgs, TechniqueArgs};
+use crate::cmd::common::{EnvArgs, PathArgs, TechniqueArgs};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug, Clone)]
@@ -20,6 +20,8 @@ pub struct ViewArgs {
     pub set: TechniqueArgs,
     #[command(flatten)]
     pub env: EnvArgs,
+    #[command(flatten)]
+    pub path: PathArgs,
     /// Full camera samples per pixel per frame at most (sampling also stops
     /// when the frame's budget is spent: ~50 ms with painting while the
     /// window is used, 80 % of the wall time while it is left alone).

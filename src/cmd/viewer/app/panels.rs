@@ -20,6 +20,15 @@ impl App {
         if self.method == Method::OptimalProgressive {
             restart |= ui.add(egui::DragValue::new(&mut self.update_step).range(1..=1000).prefix("K = ")).changed();
         }
+        // The path depth: 1 … 16 segments, or unbounded (Russian roulette).
+        let depth_name = |d: i32| if d < 0 { "∞ (Russian roulette)".to_string() } else { format!("{d}") };
+        egui::ComboBox::from_label("max depth").selected_text(depth_name(self.path.max_depth)).show_ui(ui, |ui| {
+            for d in (1..=16).chain([-1]) {
+                if ui.selectable_value(&mut self.path.max_depth, d, depth_name(d)).changed() {
+                    restart = true;
+                }
+            }
+        });
         ui.label("techniques and allocation");
         let edit = ui.text_edit_singleline(&mut self.samples_text);
         let apply = ui.button("apply techniques").clicked() || (edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter)));
@@ -71,6 +80,13 @@ impl App {
             }
             if self.mode == Mode::Variance {
                 self.variance = BatchVariance::default();
+            }
+        }
+        let systems = self.path.systems() as usize;
+        if matches!(self.mode, Mode::Alpha(_)) && systems > 1 {
+            // Paths: the α of one vertex's system (the K-th also holds deeper vertices).
+            if ui.add(egui::DragValue::new(&mut self.alpha_vertex).range(1..=systems).prefix("α at vertex ")).changed() {
+                self.dirty = true;
             }
         }
         ui.label(egui::RichText::new(&self.legend).small());

@@ -1,0 +1,157 @@
+//! A camera sample's path on the CPU (twin of the vertex loop of
+//! shaders/sample_pass.wgsl's `camera_sample`): at every shading vertex
+//! k = 1 … D − 1 each technique draws its n_i samples of direct light as at
+//! the camera hit, with f multiplied by the path throughput β_k; the path
+//! continues from the BSDF technique's first sample (or a BSDF sample of
+//! its own when the set has none), so emission a continuation reaches is
+//! that record's f, never added on its own. Design: docs/gi-design.md.
+
+use super::bsdf::BsdfSampling;
+use super::shading::{camera_ray, first_hit, FirstHit, Shading};
+use super::unit::Unit;
+use crate::mis::selection::LightSelection;
+use crate::mis::{SampleRecord, Technique, TechniqueSet};
+use crate::scene::Scene;
+use crate::settings::Settings;
+use crate::util::rng::{continuation_dim, rand, vertex_dim, DIMS_PER_TECHNIQUE_SAMPLE};
+use glam::{DVec2, DVec3};
+
+/// What a camera sample's path gives the optimal estimators, per system
+/// (0-based: vertex k goes to `PathDepth::system_of(k) − 1`).
+pub enum PathEvent<'r> {
+    /// A vertex group of the system begins: a shaded vertex's records, or
+    /// the camera-miss records of a path that ended before the vertex
+    /// (every system below the shared one counts each camera sample once).
+    Group(usize),
+    /// One technique sample's record (f already multiplied by β_k).
+    Record(usize, &'r SampleRecord),
+}
+
+/// The scene a path samples: its light selection and ray offset
+/// (`reference::Integrator`'s).
+pub struct PathScene<'a> {
+    pub scene: &'a Scene,
+    pub selection: &'a LightSelection,
+    pub eps: f64,
+}
+
+impl PathScene<'_> {
+    fn first_hit(&self, o: DVec3, d: DVec3) -> FirstHit<'_> {
+        first_hit(self.scene, self.selection, self.eps, o, d)
+    }
+
+    /// One camera sample's path: (emission seen and what the delta lights
+    /// add, weighted by β; the heuristic-weighted technique samples of every
+    /// vertex). Every group and record goes to `sink`.
+    pub fn sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(PathEvent)) -> (DVec3, DVec3) {
+        let scene = self.scene;
+        let pixel = py * s.width + px;
+        let r = |dim: u32| rand(s.seed, pixel, sample, dim);
+        let depth = s.path;
+        let last = depth.last_vertex();
+        let systems = depth.systems();
+        let counts = set.counts();
+        let weighting = s.method.weighting();
+        let n_samples: u32 = set.techniques.iter().map(|t| t.1).sum();
+        let bsdf_slot = {
+            let mut slot = 0;
+            let mut found = None;
+            for (t, n) in &set.techniques {
+                if *t == Technique::Bsdf {
+                    found = Some(slot);
+                    break;
+                }
+                slot += n;
+            }
+            found
+        };
+        // Systems k..=systems a path ending before vertex k did not reach:
+        // each gets the camera-miss group (N·n records with all p = 1).
+        let ended = |k: u32, sink: &mut dyn FnMut(PathEvent)| {
+            for sys in k..=systems {
+                sink(PathEvent::Group(sys as usize - 1));
+                for (i, (_, n)) in set.techniques.iter().enumerate() {
+                    for _ in 0..*n {
+                        sink(PathEvent::Record(sys as usize - 1, &SampleRecord::camera_miss(i, set.len())));
+                    }
+                }
+            }
+        };
+        let (o, d) = camera_ray(scene, s.width, s.height, px, py, DVec2::new(r(0) as f64, r(1) as f64));
+        let (mut le, mut sh) = match self.first_hit(o, d) {
+            FirstHit::Miss(seen) | FirstHit::Back(seen) => {
+                ended(1, sink);
+                return (seen, DVec3::ZERO);
+            }
+            FirstHit::Surface(le, sh) => (le, sh),
+        };
+        let mut total = DVec3::ZERO;
+        let mut beta = DVec3::ONE;
+        let mut k = 1u32;
+        loop {
+            if k > last {
+                // D = 1: the camera hit is not shaded.
+                ended(k, sink);
+                break;
+            }
+            let sys = depth.system_of(k) as usize - 1;
+            sink(PathEvent::Group(sys));
+            le += beta * sh.punctual();
+            let base = vertex_dim(k, n_samples);
+            let u4 = |dim: u32| [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)];
+            let mut slot = 0;
+            for (i, (_, count)) in set.techniques.iter().enumerate() {
+                for _ in 0..*count {
+                    let mut rec = sh.sample(set, i, u4(base + DIMS_PER_TECHNIQUE_SAMPLE * slot));
+                    rec.f *= beta;
+                    total += rec.contribution(&counts, weighting);
+                    sink(PathEvent::Record(sys, &rec));
+                    slot += 1;
+                }
+            }
+            if k == last {
+                break;
+            }
+            // The continuation: the BSDF technique's first sample, or one of its own.
+            let cdim = continuation_dim(k, n_samples);
+            let u = match bsdf_slot {
+                Some(j) => u4(base + DIMS_PER_TECHNIQUE_SAMPLE * j),
+                None => [r(cdim), r(cdim + 1), r(cdim + 2), 0.0],
+            };
+            let Some(next) = continuation(&sh, u) else {
+                ended(k + 1, sink);
+                break;
+            };
+            let (w, wi) = next;
+            let FirstHit::Surface(_, next_sh) = self.first_hit(sh.origin(), wi) else {
+                ended(k + 1, sink);
+                break;
+            };
+            beta *= w;
+            if k >= depth.rr_depth {
+                let q = beta.max_element().min(0.95);
+                if !((r(cdim + 3) as f64) < q) {
+                    ended(k + 1, sink);
+                    break;
+                }
+                beta /= q;
+            }
+            sh = next_sh;
+            k += 1;
+        }
+        (le, total)
+    }
+}
+
+/// The path's next direction from x by BSDF sampling with uniforms `u` and
+/// its weight f cos / p (the BSDF's own pdf); `None` ends the path.
+fn continuation(sh: &Shading, u: [f32; 4]) -> Option<(DVec3, DVec3)> {
+    let dr = BsdfSampling.sample(sh, Technique::Bsdf, u)?;
+    let pdf = sh.bsdf.pdf(sh.n, sh.wo, dr.wi);
+    let cos = sh.n.dot(dr.wi);
+    if !(pdf > 0.0) || cos <= 0.0 {
+        return None;
+    }
+    let w = sh.bsdf.eval(sh.n, sh.wo, dr.wi) * (cos / pdf);
+    w.is_finite().then_some((w, dr.wi))
+}

@@ -1,0 +1,214 @@
+//! Paths (`--max-depth`): the white furnace's exact radiance for every
+//! method, CPU and GPU; GPU = CPU per method at D = 3; D = 2 as before.
+
+use omis::generate::furnace::{furnace_gltf, radiance};
+use omis::reference;
+use omis::scene::{load_gltf_slice, Scene};
+use omis::settings::{Method, PathDepth, Settings};
+
+pub fn furnace(le: f32, rho: f32) -> Scene {
+    load_gltf_slice(furnace_gltf(le, rho).as_bytes(), "furnace").unwrap()
+}
+
+pub const METHODS: [&str; 6] = ["balance", "power", "optimal", "optimal-progressive", "bsdf", "light-power"];
+
+/// Image mean and the standard error of it from per-pixel variances of the mean.
+fn mean_and_sigma(mean: &[glam::DVec3], var: &[glam::DVec3]) -> (f64, f64) {
+    let n = mean.len() as f64;
+    let m = mean.iter().map(|v| v.element_sum() / 3.0).sum::<f64>() / n;
+    let v = var.iter().map(|v| v.element_sum() / 3.0).sum::<f64>() / (n * n);
+    (m, v.sqrt())
+}
+
+fn depth(max_depth: i32) -> PathDepth {
+    PathDepth { max_depth, ..PathDepth::default() }
+}
+
+/// CPU: every method lands on Le Σ_{j<D} ρ^j (and Le / (1 − ρ) unbounded).
+#[test]
+fn cpu_furnace_is_exact_for_every_method_and_depth() {
+    let (le, rho) = (0.5, 0.5);
+    let scene = furnace(le, rho);
+    for d in [1, 2, 3, 6, -1] {
+        for m in METHODS {
+            let s = Settings { seed: 11, path: depth(d), update_step: 4, ..Settings::new(8, 8, 64, Method::parse(m).unwrap()) };
+            let img = reference::render(&scene, &s).unwrap();
+            let (mean, sigma) = mean_and_sigma(&img.mean, &img.var_of_mean);
+            let want = radiance(le as f64, rho as f64, d);
+            let tol = 5.0 * sigma + 2e-3 * want;
+            assert!((mean - want).abs() <= tol, "D = {d}, {m}: mean {mean:.5} vs exact {want:.5} (σ {sigma:.2e})");
+        }
+    }
+}
+
+/// GPU: every method lands on the furnace's exact radiance at D = 1, 3 and
+/// unbounded (within 5σ of the CPU estimate of the same settings).
+#[test]
+fn gpu_furnace_is_exact_for_every_method_and_depth() {
+    let g = super::common::gpu();
+    let (le, rho) = (0.5, 0.5);
+    let scene = furnace(le, rho);
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    for d in [1, 3, -1] {
+        for m in METHODS {
+            let s = Settings { seed: 5, path: depth(d), update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
+            let cpu = reference::render(&scene, &s).unwrap();
+            let (_, sigma) = mean_and_sigma(&cpu.mean, &cpu.var_of_mean);
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "D = {d}, {m}: a non-finite pixel");
+            let mean = img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).sum::<f64>() / img.pixels.len() as f64;
+            let want = radiance(le as f64, rho as f64, d);
+            assert!((mean - want).abs() <= 5.0 * sigma + 2e-3 * want, "D = {d}, {m}: GPU mean {mean:.5} vs exact {want:.5} (σ {sigma:.2e})");
+        }
+    }
+}
+
+/// GPU = CPU per method at D = 3 on the Cornell box (same seed: the same
+/// paths up to rounding; per 4×4 block).
+#[test]
+fn gpu_paths_match_the_cpu_per_method() {
+    let g = super::common::gpu();
+    let scene = Scene::cornell();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    for m in METHODS {
+        let s = Settings { seed: 9, path: depth(3), update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
+        let cpu = reference::render(&scene, &s).unwrap();
+        let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+        let (gap, _) = super::common::block_gap(&img, &cpu, 0.02, 4.0);
+        assert!(gap <= 1.0, "{m}: GPU and CPU differ at D = 3 (worst block {gap:.2} of the tolerance)");
+    }
+}
+
+/// Paths' accumulator files: version 3 with the path settings, read back
+/// equal; their f64 solve gives the GPU's image; files of other path
+/// settings do not merge; direct-light files stay version 2.
+#[test]
+fn path_accumulators_round_trip_and_solve_to_the_image() {
+    use omis::accum::Accumulators;
+    let g = super::common::gpu();
+    let scene = Scene::cornell();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let s = Settings { seed: 3, path: PathDepth { max_depth: 4, rr_depth: 2, vertices: 2 }, ..Settings::new(8, 8, 32, Method::Optimal) };
+    let mut job = r.start(&s).unwrap();
+    job.finish(&mut |_, _| {}).unwrap();
+    let img = job.image().unwrap();
+    let acc = job.accumulators().unwrap();
+    assert_eq!(acc.header.path, s.path);
+    let file = super::common::tmp("path-d4.omisacc");
+    acc.write(&file).unwrap();
+    let back = Accumulators::read(&file).unwrap();
+    assert_eq!(back.header, acc.header);
+    let text = std::fs::read(&file).unwrap();
+    assert!(String::from_utf8_lossy(&text[..400]).contains("\"version\":3"), "a path file is version 3");
+    let (solved, _) = back.solve().unwrap();
+    for (a, b) in solved.pixels.iter().zip(&img.pixels) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() <= 1e-3 * b[c].abs().max(0.05), "f64 solve {a:?} vs GPU {b:?}");
+        }
+    }
+    let direct = Settings { path: PathDepth::default(), ..s.clone() };
+    let mut job2 = r.start(&direct).unwrap();
+    job2.finish(&mut |_, _| {}).unwrap();
+    let acc2 = job2.accumulators().unwrap();
+    let f2 = super::common::tmp("path-d2.omisacc");
+    acc2.write(&f2).unwrap();
+    assert!(String::from_utf8_lossy(&std::fs::read(&f2).unwrap()[..400]).contains("\"version\":2"), "a direct-light file stays version 2");
+    let mut other = Accumulators::read(&f2).unwrap();
+    other.header.seeds = vec![99];
+    let err = Accumulators::merge(vec![back, other]).unwrap_err().to_string();
+    assert!(err.contains("path settings differ"), "{err}");
+}
+
+/// The Cornell box with everything a vertex can meet: a base-colour texture
+/// and a normal map on the white walls, a point light inside, and a sky
+/// through the open front.
+fn everything() -> Scene {
+    use glam::Vec3;
+    use omis::scene::{Environment, PunctualKind, PunctualLight, Texture};
+    let s = Scene::cornell();
+    let checker: Vec<[u8; 4]> = (0..64).map(|k| if (k % 8 + k / 8) % 2 == 0 { [230, 230, 230, 255] } else { [90, 140, 200, 255] }).collect();
+    let bumps: Vec<[u8; 4]> = (0..64)
+        .map(|k| {
+            let (x, y) = (0.4 * ((k % 8) as f32 * 0.9).sin(), 0.4 * ((k / 8) as f32 * 1.3).cos());
+            let z = (1.0 - x * x - y * y).sqrt();
+            let c = [x, y, z].map(|c| ((c * 0.5 + 0.5) * 255.0).round() as u8);
+            [c[0], c[1], c[2], 255]
+        })
+        .collect();
+    let textures = vec![Texture { width: 8, height: 8, texels: checker, srgb: true }, Texture { width: 8, height: 8, texels: bumps, srgb: false }];
+    let mut materials = s.materials.clone();
+    materials[0].base_color_tex = Some(0);
+    materials[0].normal_tex = Some(1);
+    materials[0].normal_scale = 0.8;
+    let light =
+        PunctualLight { kind: PunctualKind::Point, position: Vec3::new(-0.5, 1.2, 0.4), direction: Vec3::NEG_Z, intensity: Vec3::splat(1.5), range: None };
+    Scene::new("cornell-everything".into(), s.triangles.clone(), materials, textures, Some(s.camera), vec![])
+        .unwrap()
+        .with_punctual(vec![light])
+        .with_environment(Environment::uniform_white(0.4, 0.0).unwrap())
+}
+
+/// GPU = CPU per method at D = 6 with textures, a normal map, the
+/// environment (and the env technique) and a punctual light; paths there
+/// are brighter than direct light.
+#[test]
+fn gpu_paths_match_the_cpu_with_textures_normals_env_and_punctual_lights() {
+    use omis::mis::Technique;
+    let g = super::common::gpu();
+    let scene = everything();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let samples = vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 1), (Technique::Env, 1)];
+    let base = Settings { seed: 21, path: depth(6), update_step: 4, samples, ..Settings::new(16, 16, 32, Method::Optimal) };
+    for m in METHODS {
+        let s = Settings { method: Method::parse(m).unwrap(), ..base.clone() };
+        let cpu = reference::render(&scene, &s).unwrap();
+        let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+        assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{m}: a non-finite pixel");
+        let (gap, _) = super::common::block_gap(&img, &cpu, 0.02, 4.0);
+        assert!(gap <= 1.0, "{m}: GPU and CPU differ at D = 6 (worst block {gap:.2} of the tolerance)");
+    }
+    let direct = reference::render(&scene, &Settings { path: PathDepth::default(), method: Method::Power, ..base.clone() }).unwrap();
+    let paths = reference::render(&scene, &Settings { method: Method::Power, ..base.clone() }).unwrap();
+    let sum = |i: &reference::ReferenceImage| i.mean.iter().map(|v| v.element_sum()).sum::<f64>();
+    assert!(sum(&paths) > 1.08 * sum(&direct), "inter-reflection adds light: {} vs direct {}", sum(&paths), sum(&direct));
+}
+
+/// Paths' AOVs: `direct.v<k>` and `alpha.v<k>.<tech>` per vertex system;
+/// vertex 1's equal what a direct-light render of the same seed solves, and
+/// the image is the emission seen plus Σ_k direct.v<k>.
+#[test]
+fn per_vertex_aovs_sum_to_the_image() {
+    let g = super::common::gpu();
+    let scene = Scene::cornell();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let s = Settings { seed: 4, aov: true, path: PathDepth { max_depth: 5, rr_depth: 5, vertices: 2 }, ..Settings::new(8, 8, 32, Method::Optimal) };
+    let mut job = r.start(&s).unwrap();
+    job.finish(&mut |_, _| {}).unwrap();
+    let img = job.image().unwrap();
+    let layers = job.aov_layers().unwrap();
+    let layer = |name: &str| layers.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no layer {name}")).1.clone();
+    for k in 1..=2 {
+        for t in ["bsdf", "light-power"] {
+            layer(&format!("alpha.v{k}.{t}.G"));
+        }
+    }
+    assert!(!layers.iter().any(|(n, _)| n.starts_with("direct.v3")), "two systems, two vertex layers");
+    let direct = Settings { path: PathDepth::default(), ..s.clone() };
+    let mut job2 = r.start(&direct).unwrap();
+    job2.finish(&mut |_, _| {}).unwrap();
+    let d2 = job2.image().unwrap();
+    let (v1, v2) = (layer("direct.v1.G"), layer("direct.v2.G"));
+    let (a1, a) = (layer("alpha.v1.bsdf.G"), layer("alpha.bsdf.G"));
+    let mut unlit = 0;
+    for p in 0..64 {
+        let sum = v1[p] + v2[p];
+        assert!(img.pixels[p][1] >= sum - 1e-3 * sum.abs().max(0.1), "pixel {p}: image {} below Σ F_k {sum}", img.pixels[p][1]);
+        assert_eq!(a1[p], a[p], "alpha.v1 is alpha");
+        // Pixels that see no emitter: the image is Σ F_k, and vertex 1 is the direct-light render.
+        if (img.pixels[p][1] - sum).abs() <= 1e-3 * sum.abs().max(0.1) {
+            unlit += 1;
+            assert!((v1[p] - d2.pixels[p][1]).abs() <= 2e-3 * d2.pixels[p][1].abs().max(0.05), "pixel {p}: direct.v1 {} vs D = 2 {}", v1[p], d2.pixels[p][1]);
+        }
+    }
+    assert!(unlit >= 40, "{unlit} of 64 pixels are Σ F_k");
+}
