@@ -16,7 +16,9 @@ with the power heuristic; the worst 16x16 block's relative difference of
 the two images is printed too.
 Usage: benches/vs_mitsuba.py [SCENE.gltf ...] [--suite] [--size 256] [--spp 64]
        [--variant llvm_ad_rgb] [--omis target/release/omis] [--repeats 3]
-       [--max-depth D] [--rr-depth R]
+       [--max-depth D] [--rr-depth R] [--reference-spp N --seeds S]
+--reference-spp adds the clamped MSE at --spp of Mitsuba, omis power and
+omis optimal (the default technique set) against a Mitsuba reference.
 --suite measures the Cornell box, the many-light corridor, the staircase
 interior and the million-triangle hall (the last two from `omis gen-scene`)
 and prints one table with the adapter's driver.
@@ -181,6 +183,34 @@ def measure(mi, omis, scene_path, size, spp, repeats, variant, max_depth=None, r
     return t_mi, t_om, relmse, mean_ratio, sum(len(m[1]) for m in meshes), worst_block(img_om, img_mi)
 
 
+def omis_render(omis, scene_path, size, spp, seed, extra):
+    tmp = Path(tempfile.mkdtemp())
+    out = subprocess.run([omis, "render", scene_path, "--width", str(size), "--height", str(size), "--spp", str(spp), "--seed", str(seed), "--out", str(tmp / "o.exr"), "--png", str(tmp / "o.png")] + extra, capture_output=True, text=True)
+    if out.returncode != 0:
+        sys.exit(f"vs_mitsuba: omis failed: {out.stderr.strip()}")
+    return tmp / "o.exr"
+
+
+def errors_per_sample(mi, omis, scene_path, size, spp, ref_spp, seeds, max_depth, rr_depth):
+    """Clamped MSE at equal spp against a Mitsuba reference of ref_spp: (Mitsuba, omis power, omis optimal), means over seeds."""
+    meshes, camera = load_gltf(scene_path)
+    depth = [] if max_depth is None else ["--max-depth", str(max_depth), "--rr-depth", str(rr_depth)]
+    scene = mitsuba_scene(mi, meshes, camera, size, spp, max_depth, rr_depth)
+    ref = np.zeros((size, size, 3))
+    chunk = 1024
+    for k in range(max(ref_spp // chunk, 1)):  # in chunks: memory
+        ref += np.array(mi.render(scene, spp=min(chunk, ref_spp), seed=100000 + k), dtype=np.float64)[:, :, :3]
+    ref /= max(ref_spp // chunk, 1)
+    clamp = lambda x: np.clip(x, 0.0, 1.0)
+    mse = lambda img: float(np.mean((clamp(img) - clamp(ref)) ** 2))
+    out = np.zeros(3)
+    for s in range(1, seeds + 1):
+        out[0] += mse(np.array(mi.render(scene, spp=spp, seed=s), dtype=np.float64)[:, :, :3])
+        for j, extra in enumerate([["--method", "power", "--techniques", "bsdf,light-uniform"], ["--method", "optimal"]]):
+            out[1 + j] += mse(np.array(mi.Bitmap(str(omis_render(omis, scene_path, size, spp, s, extra + depth))), dtype=np.float64)[:, :, :3])
+    return out / seeds
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     root = Path(__file__).resolve().parent.parent
@@ -193,6 +223,8 @@ def main():
     ap.add_argument("--repeats", type=int, default=3, help="timed renders per renderer (best is reported)")
     ap.add_argument("--max-depth", type=int, default=None, help="paths: Mitsuba `path` with this max_depth against omis --max-depth")
     ap.add_argument("--rr-depth", type=int, default=5)
+    ap.add_argument("--reference-spp", type=int, default=None, help="also: clamped MSE at --spp against a Mitsuba reference of this many spp (Mitsuba, omis power, omis optimal with the default set)")
+    ap.add_argument("--seeds", type=int, default=2, help="seeds of the MSE comparison")
     a = ap.parse_args()
     if "llvm" in a.variant and Path(LLVM).exists():
         os.environ.setdefault("DRJIT_LIBLLVM_PATH", LLVM)
@@ -220,6 +252,13 @@ def main():
     for sp in scenes:
         t_mi, t_om, relmse, mean_ratio, tris, worst = measure(mi, a.omis, sp, a.size, a.spp, a.repeats, a.variant, a.max_depth, a.rr_depth)
         print(f"| {Path(sp).stem} | {tris} | {samples / t_mi / 1e6:.2f} | {samples / t_om / 1e6:.2f} | {t_mi / t_om:.3f} | {relmse:.2e} | {mean_ratio[1]:.4f} | {worst:.3f} |", flush=True)
+    if a.reference_spp:
+        print(f"\nclamped MSE at {a.spp} spp against Mitsuba {what} at {a.reference_spp} spp, mean of {a.seeds} seeds")
+        print("| scene | Mitsuba | omis power (bsdf + light-uniform) | omis optimal (default set) | Mitsuba / omis optimal |")
+        print("|---|---|---|---|---|")
+        for sp in scenes:
+            e = errors_per_sample(mi, a.omis, sp, a.size, a.spp, a.reference_spp, a.seeds, a.max_depth, a.rr_depth)
+            print(f"| {Path(sp).stem} | {e[0]:.3e} | {e[1]:.3e} | {e[2]:.3e} | {e[0] / e[2]:.2f} |", flush=True)
 
 
 if __name__ == "__main__":

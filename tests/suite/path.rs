@@ -212,3 +212,72 @@ fn per_vertex_aovs_sum_to_the_image() {
     }
     assert!(unlit >= 40, "{unlit} of 64 pixels are Σ F_k");
 }
+
+/// The command line: bad path flags are one-line errors; path renders
+/// write version-3 accumulators that `merge` combines, and refuses to mix
+/// with another depth.
+#[test]
+fn cli_path_flags_and_merge() {
+    use super::common::{omis, tmp};
+    for (flags, want) in [
+        (&["--max-depth", "0"][..], "--max-depth 0 is out of range"),
+        (&["--max-depth", "-2"][..], "--max-depth -2 is out of range"),
+        (&["--rr-depth", "0"][..], "--rr-depth must be at least 1"),
+        (&["--optimal-vertices", "17"][..], "--optimal-vertices 17 is out of range"),
+    ] {
+        let mut args = vec!["render", "--spp", "1", "--width", "4", "--height", "4"];
+        args.extend_from_slice(flags);
+        let (code, _, err) = omis(&args);
+        assert_ne!(code, 0, "{flags:?}");
+        assert!(err.contains(want) && err.trim().lines().count() == 1, "{flags:?}: {err}");
+    }
+    let part = |seed: &str, depth: &str| {
+        let acc = tmp(&format!("cli-path-{seed}-{depth}.omisacc"));
+        let (exr, png) = (tmp("cli-path.exr"), tmp("cli-path.png"));
+        let (code, _, err) = omis(&[
+            "render",
+            "--spp",
+            "8",
+            "--width",
+            "8",
+            "--height",
+            "8",
+            "--max-depth",
+            depth,
+            "--seed",
+            seed,
+            "--accumulators",
+            acc.to_str().unwrap(),
+            "--out",
+            exr.to_str().unwrap(),
+            "--png",
+            png.to_str().unwrap(),
+        ]);
+        assert_eq!(code, 0, "{err}");
+        acc
+    };
+    let (a, b, c) = (part("1", "3"), part("2", "3"), part("3", "2"));
+    let out = tmp("cli-path-merged.exr");
+    let (code, stdout, err) =
+        omis(&["merge", a.to_str().unwrap(), b.to_str().unwrap(), "--out", out.to_str().unwrap(), "--png", tmp("cli-path-merged.png").to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(stdout.contains("spp=16"), "{stdout}");
+    let (code, _, err) = omis(&["merge", a.to_str().unwrap(), c.to_str().unwrap(), "--out", out.to_str().unwrap()]);
+    assert_ne!(code, 0);
+    assert!(err.contains("path settings differ") && err.trim().lines().count() == 1, "{err}");
+}
+
+/// A path render in tiles equals the untiled one (each tile has the whole
+/// image's random numbers and every system of its pixels).
+#[test]
+fn a_tiled_path_render_equals_the_untiled_one() {
+    let g = super::common::gpu();
+    let scene = Scene::cornell();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let s = Settings { seed: 6, path: PathDepth { max_depth: 4, rr_depth: 2, vertices: 2 }, ..Settings::new(16, 12, 16, Method::Optimal) };
+    let (whole, _) = r.render(&s, &mut |_, _| {}).unwrap();
+    let (tiled, _) = r.render_tiled(&s, Some((7, 5)), &mut |_, _| {}).unwrap();
+    let peak = whole.pixels.iter().flatten().fold(0.0f32, |a, &b| a.max(b));
+    let worst = whole.pixels.iter().flatten().zip(tiled.pixels.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    assert!(peak > 0.1 && worst <= 1e-4 * peak, "tiled and whole differ by {worst} (peak {peak})");
+}

@@ -97,11 +97,13 @@ fn view_rejects_bad_input_before_opening_a_window() {
     assert!(err.contains("--screenshot and --frames go together"), "{err}");
 }
 
-/// `--mode alpha:1` shows α of the light technique through the diverging map.
+/// `--mode alpha:1` shows α of the light technique through the diverging
+/// map, here of a path render's camera vertex (`--max-depth 3`).
 #[test]
 fn alpha_display_uses_the_diverging_map() {
     let shot = tmp("view-alpha.png");
-    let (_, line) = view(12, &shot, &["--mode", "alpha:1", "--width", "128", "--height", "128"]);
+    let (_, line) = view(12, &shot, &["--mode", "alpha:1", "--width", "128", "--height", "128", "--max-depth", "3"]);
+    assert!(line.contains("max-depth=3"), "the status line names the depth: {line}");
     let img = image::open(&shot).unwrap().to_rgba8();
     let on_map = |p: [u8; 4]| {
         let p = p.map(|c| c as f32);

@@ -113,7 +113,7 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Pro
         if (image.width, image.height) == (o.width, o.height) {
             return Ok(Reference {
                 image,
-                description: format!("{name} (cached; omis balance heuristic, {} spp)", o.reference_spp),
+                description: format!("{name} (cached; omis balance heuristic, {} spp{})", o.reference_spp, depth_note(&o.path)),
                 noise_mse: None,
                 path: Some(path),
             });
@@ -138,7 +138,21 @@ fn reference(o: &CompareOptions, scene: &Scene, r: &Renderer, progress: &mut Pro
     let noise = errors(&halves[0], &halves[1]).mse / 4.0;
     let image = Image { width: o.width, height: o.height, pixels };
     write_exr(&image, &path)?;
-    Ok(Reference { image, description: format!("{name} (omis balance heuristic, {} spp, rendered now)", half * 2), noise_mse: Some(noise), path: Some(path) })
+    Ok(Reference {
+        image,
+        description: format!("{name} (omis balance heuristic, {} spp{}, rendered now)", half * 2, depth_note(&o.path)),
+        noise_mse: Some(noise),
+        path: Some(path),
+    })
+}
+
+/// ", max depth D" for paths (nothing for direct light).
+fn depth_note(p: &crate::settings::PathDepth) -> String {
+    if p.is_direct() {
+        String::new()
+    } else {
+        format!(", max depth {}", p.label())
+    }
 }
 
 /// Run the comparison and write every output into `o.out`.

@@ -275,9 +275,14 @@ impl App {
     }
 
     fn method_label(&self) -> String {
-        match self.method {
+        let m = match self.method {
             Method::OptimalProgressive => format!("optimal-progressive K={}", self.update_step),
             m => m.name(),
+        };
+        if self.path.is_direct() {
+            m
+        } else {
+            format!("{m} max-depth={}", self.path.label())
         }
     }
 
