@@ -76,7 +76,7 @@ struct Params {
     // so a tiled render draws what the whole image would (src/render/tiles.rs).
     tile: vec4u,
     // Paths: (Russian roulette from this vertex, optimal systems per pixel,
-    // offset of system 2 in a pixel's sums, floats per system).
+    // offset of the path block in a pixel's sums, floats per further system).
     path: vec4u,
 }
 

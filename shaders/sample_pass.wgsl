@@ -93,11 +93,16 @@ fn flush_optimal(base: u32) {
 }
 
 // Paths: a system's A_jk is at system_base(sys) + a_index(j, k), its b_j at
-// system_base(sys) + b_index(j); systems after the first also count their
-// vertex groups G at system_base(sys) + SUM_A − 1 (src/gpu/layout.rs).
+// system_base(sys) + b_index(j); every system counts its vertex groups G at
+// groups_index(sys) (src/gpu/layout.rs: G_1 first in the path block at
+// params.path.z, then [G, A, b] per further system).
 fn system_base(base: u32, sys: u32) -> u32 {
     if (sys == 0u) { return base; }
-    return base + params.path.z + (sys - 1u) * params.path.w + 1u - SUM_A;
+    return base + params.path.z + 1u + (sys - 1u) * params.path.w + 1u - SUM_A;
+}
+fn groups_index(base: u32, sys: u32) -> u32 {
+    if (sys == 0u) { return base + params.path.z; }
+    return base + params.path.z + 1u + (sys - 1u) * params.path.w;
 }
 
 // Paths: the vertex's sums go to its system at the end of the vertex (the
@@ -105,7 +110,7 @@ fn system_base(base: u32, sys: u32) -> u32 {
 fn flush_vertex(base: u32, sys: u32) {
     let sb = system_base(base, sys);
     flush_optimal(sb);
-    if (sys > 0u) { sum_add(sb + SUM_A - 1u, 1.0); }
+    sum_add(groups_index(base, sys), 1.0);
     for (var j = 0u; j < 8u; j++) { acc_b[j] = vec3f(0.0); }
     for (var j = 0u; j < 36u; j++) { acc_a[j] = 0.0; }
 }
@@ -121,7 +126,7 @@ fn path_ended(base: u32, k: u32) {
         for (var j = 0u; j < n; j++) {
             for (var q = 0u; q < n; q++) { if (q >= j) { sum_add(sb + a_index(j, q), inv); } }
         }
-        if (sys > 0u) { sum_add(sb + SUM_A - 1u, 1.0); }
+        sum_add(groups_index(base, sys), 1.0);
     }
 }
 

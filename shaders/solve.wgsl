@@ -26,8 +26,9 @@ struct SolveParams {
     stride: u32,
     // Samples per technique n_k per camera sample.
     counts: array<vec4u, 2>,
-    // Paths (src/gpu/layout.rs): (optimal systems per pixel, offset of
-    // system 2 in a pixel's sums, floats per system, 0).
+    // Paths (src/gpu/layout.rs): (optimal systems per pixel, offset of the
+    // path block [G_1, then G, A, b per further system] in a pixel's sums,
+    // floats per further system, 1 with paths).
     path: vec4u,
 }
 
@@ -51,13 +52,16 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     var f = vec3<real>(0.0);
     // One system per path vertex (one for direct light): system k ≥ 2 keeps
     // its A and b at the same offsets from its own base, its vertex groups
-    // G just before them (Eq. 16 with Σ α · G / M; G = M for the first).
+    // G just before them, G_1 starts the path block (Eq. 16 with Σ α · G / M;
+    // direct light: G = M).
     for (var sys = 0u; sys < systems; sys++) {
         var base = pixel_base;
         var groups = count;
         if (sys > 0u) {
-            base = pixel_base + sp.path.y + (sys - 1u) * sp.path.z + 1u - SUM_A;
+            base = pixel_base + sp.path.y + 1u + (sys - 1u) * sp.path.z + 1u - SUM_A;
             groups = real(sums[base + SUM_A - 1u]);
+        } else if (sp.path.w != 0u) {
+            groups = real(sums[pixel_base + sp.path.y]);
         }
         var m: array<real, 64>;
         var v: array<real, 64>;
@@ -178,7 +182,8 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
             let fs = sum_fs;
             if (sys == 0u) {
                 let le = vec3<real>(vec3f(sums[base], sums[base + 1u], sums[base + 2u]));
-                f = le / count + sa + (fs - aw) / count;
+                // groups / count is exactly 1 for direct light.
+            f = le / count + sa * (groups / count) + (fs - aw) / count;
                 if (!(finite(f.x) && finite(f.y) && finite(f.z))) { f = (le + fs) / count; cond = -1.0; }
             } else {
                 var fk = sa * (groups / count) + (fs - aw) / count;

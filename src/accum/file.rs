@@ -3,7 +3,7 @@
 
 use super::header::{AccumHeader, Accumulators, MAGIC};
 use super::solve::{aov_layers_of, solve_pixels};
-use crate::gpu::layout::{sums_stride_systems, SUM_COUNT};
+use crate::gpu::layout::{sums_stride_path, SUM_COUNT};
 use crate::mis::optimal::Solution;
 use crate::util::hash::Fnv1a;
 use crate::util::image::Image;
@@ -190,7 +190,7 @@ impl AccumReader {
                 header.stride.checked_sub(drop).filter(|&s| s > SUM_COUNT).ok_or_else(|| anyhow!("stride {} is too small for its techniques", file_stride))?;
         }
         let set = header.technique_set()?;
-        let want = sums_stride_systems(header.estimator()?, set.len(), header.aov, header.path.systems() as usize);
+        let want = sums_stride_path(header.estimator()?, set.len(), header.aov, &header.path);
         if header.stride != want {
             bail!("stride {} is not that of {} with {} ({want})", header.stride, header.method, header.techniques);
         }

@@ -1,7 +1,7 @@
 //! The accumulator file's header (`AccumHeader`: the settings that
 //! produced the sums) and a file's contents in memory (`Accumulators`).
 
-use crate::gpu::layout::sums_stride_systems;
+use crate::gpu::layout::sums_stride_path;
 use crate::mis::TechniqueSet;
 use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings};
 use anyhow::{anyhow, bail, Context, Result};
@@ -45,7 +45,7 @@ impl AccumHeader {
             method: s.method.name(),
             techniques,
             aov: s.aov,
-            stride: sums_stride_systems(s.estimator(), set.len(), s.aov, s.path.systems() as usize),
+            stride: sums_stride_path(s.estimator(), set.len(), s.aov, &s.path),
             spp: s.spp,
             seeds: vec![s.seed],
             path: s.path,

@@ -26,16 +26,22 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
         let m = s[SUM_COUNT].max(1.0);
         let le = DVec3::new(s[0], s[1], s[2]) / m;
         let (v, sol) = match est {
+            Estimator::Optimal if !h.path.is_direct() => {
+                // Paths: every vertex system's Eq. 16 (with its vertex groups).
+                let mut v = le;
+                let mut first = None;
+                for sys in 0..h.path.systems() as usize {
+                    let o = system_sums(s, &counts, h.aov, sys);
+                    let sol = o.solve();
+                    v += o.estimate(&sol.alpha);
+                    first = first.or(Some(sol));
+                }
+                (v, first)
+            }
             Estimator::Optimal => {
                 let o = crate::gpu::layout::optimal_sums(s, &counts);
                 let sol = o.solve();
-                let mut v = le + o.estimate(&sol.alpha);
-                // Paths: every further vertex system's Eq. 16.
-                for sys in 1..h.path.systems() as usize {
-                    let o = crate::gpu::layout::system_sums(s, &counts, h.aov, sys);
-                    v += o.estimate(&o.solve().alpha);
-                }
-                (v, Some(sol))
+                (le + o.estimate(&sol.alpha), Some(sol))
             }
             _ => (le, None),
         };

@@ -8,12 +8,14 @@
 //! Eq. 16 are not stored: every record's weights have Σ_k n_k W_k =
 //! S Σ_k n_k p_k = 1, so Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j
 //! (`optimal_sums`; the solve pass forms them the same way).
-//! Paths (`settings::PathDepth::systems` > 1) append, after the AOV sums,
-//! one block per further optimal system k = 2 … K: [G (its vertex groups),
-//! A, b] in the first system's packing.
+//! Paths (`--max-depth` ≠ 2) with an optimal estimator append, after the
+//! AOV sums, the first system's vertex groups G_1, then one block per
+//! further system k = 2 … K: [G_k, A, b] in the first system's packing
+//! (every system counts its groups: the last one, shared by the deeper
+//! vertices, holds more than M; with K = 1 that is the first).
 //! solved, per pixel: [F.rgb, cond, α (3N)], α repeated per system.
 
-use crate::settings::Estimator;
+use crate::settings::{Estimator, PathDepth};
 
 /// sums: camera samples M of the pixel (after the estimate's RGB).
 pub const SUM_COUNT: usize = 3;
@@ -110,39 +112,54 @@ pub fn system_floats(n: usize) -> usize {
     1 + n * (n + 1) / 2 + 3 * n
 }
 
-/// Floats per pixel in the sums buffer with `systems` optimal systems
-/// (the first where it always was, the others after the AOV sums).
-pub fn sums_stride_systems(e: Estimator, n: usize, aov: bool, systems: usize) -> usize {
-    match e {
-        Estimator::Heuristic => sums_stride(e, n),
-        _ => sums_stride_aov(e, n, aov) + systems.saturating_sub(1) * system_floats(n),
+/// Whether a render's sums have the path systems' block (paths with an
+/// optimal estimator).
+fn has_systems(e: Estimator, path: &PathDepth) -> bool {
+    e != Estimator::Heuristic && !path.is_direct()
+}
+
+/// Floats per pixel in the sums buffer of a render with `path` (the
+/// first system where it always was, the path block after the AOV sums).
+pub fn sums_stride_path(e: Estimator, n: usize, aov: bool, path: &PathDepth) -> usize {
+    if has_systems(e, path) {
+        sums_stride_aov(e, n, aov) + 1 + (path.systems() as usize - 1) * system_floats(n)
+    } else {
+        sums_stride_aov(e, n, aov)
     }
 }
 
 /// Offset of system `sys` (0-based) such that its A_jk is at this plus
-/// `a_index(n, j, k)` and its b_k at this plus `b_index(n, k)`; a system
-/// after the first has its vertex groups G at this plus `SUM_A − 1`.
+/// `a_index(n, j, k)` and its b_k at this plus `b_index(n, k)` (paths).
 pub fn system_base(n: usize, aov: bool, sys: usize) -> usize {
     if sys == 0 {
         0
     } else {
-        sums_stride_aov(Estimator::Optimal, n, aov) + (sys - 1) * system_floats(n) + 1 - SUM_A
+        sums_stride_aov(Estimator::Optimal, n, aov) + 1 + (sys - 1) * system_floats(n) + 1 - SUM_A
     }
 }
 
-/// The optimal sums of system `sys` of one pixel (`optimal_sums` of the
-/// system's block, with M from the pixel and G − M as `extra_groups`).
+/// Offset of system `sys`'s vertex groups G (paths).
+pub fn groups_index(n: usize, aov: bool, sys: usize) -> usize {
+    let path_block = sums_stride_aov(Estimator::Optimal, n, aov);
+    if sys == 0 {
+        path_block
+    } else {
+        path_block + 1 + (sys - 1) * system_floats(n)
+    }
+}
+
+/// The optimal sums of system `sys` of one pixel of a path render
+/// (`optimal_sums` of the system's block, with M from the pixel and
+/// G − M as `extra_groups`).
 pub fn system_sums(pixel: &[f64], counts: &[f64], aov: bool, sys: usize) -> crate::mis::optimal::OptimalSums {
     let n = counts.len();
     let sb = system_base(n, aov, sys);
     let mut v = vec![0.0; SUM_A + n * (n + 1) / 2 + 3 * n];
-    v[SUM_COUNT] = pixel[SUM_COUNT];
     let len = v.len();
+    v[SUM_COUNT] = pixel[SUM_COUNT];
     v[SUM_A..].copy_from_slice(&pixel[sb + SUM_A..sb + len]);
     let mut o = optimal_sums(&v, counts);
-    if sys > 0 {
-        o.extra_groups = pixel[sb + SUM_A - 1] - pixel[SUM_COUNT];
-    }
+    o.extra_groups = pixel[groups_index(n, aov, sys)] - pixel[SUM_COUNT];
     o
 }
 

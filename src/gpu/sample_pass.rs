@@ -59,7 +59,7 @@ pub struct Params {
     /// (x0, y0, W, H); random numbers and camera rays use image coordinates.
     pub tile: [u32; 4],
     /// Paths: (Russian roulette from this vertex, optimal systems per pixel,
-    /// offset of system 2 in a pixel's sums, floats per system).
+    /// offset of the path block in a pixel's sums, floats per further system).
     pub path: [u32; 4],
 }
 const _: () = assert!(std::mem::size_of::<Params>() == 256);
@@ -295,7 +295,7 @@ pub fn params(
         n_samples: set.total_samples(),
         weighting: weighting as u32,
         estimator: estimator as u32,
-        stride: super::layout::sums_stride_systems(estimator, n, aov, systems) as u32,
+        stride: super::layout::sums_stride_path(estimator, n, aov, path) as u32,
         last_vertex: path.last_vertex(),
         path: [path.rr_depth, systems as u32, super::layout::sums_stride_aov(estimator, n, aov) as u32, super::layout::system_floats(n) as u32],
         aov: (aov && estimator != Estimator::Heuristic) as u32,

@@ -18,8 +18,8 @@ pub struct SolveParams {
     /// Samples per technique n_k (Σ W and Σ f S are formed from A and b),
     /// as the sample pass's `Params::count`.
     pub counts: [u32; crate::mis::MAX_TECHNIQUES],
-    /// Paths: (optimal systems, offset of system 2 in a pixel's sums,
-    /// floats per system, 0) (`layout::system_base`).
+    /// Paths: (optimal systems, offset of the path block in a pixel's sums,
+    /// floats per further system, 1 with paths) (`layout::groups_index`).
     pub path: [u32; 4],
 }
 

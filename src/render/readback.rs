@@ -2,7 +2,7 @@
 //! accumulators, through staging buffers the renderer keeps.
 
 use super::renderer::RenderJob;
-use crate::gpu::layout::{solved_stride_systems, sums_stride_systems, SUM_COUNT};
+use crate::gpu::layout::{solved_stride_systems, sums_stride_path, SUM_COUNT};
 use crate::settings::Estimator;
 use crate::util::image::Image;
 use anyhow::{anyhow, bail, Result};
@@ -112,7 +112,7 @@ impl RenderJob<'_, '_> {
             return Ok(Vec::new());
         }
         let px = (self.settings.width * self.settings.height) as usize;
-        let st = sums_stride_systems(self.estimator, self.set.len(), true, self.settings.path.systems() as usize);
+        let st = sums_stride_path(self.estimator, self.set.len(), true, &self.settings.path);
         let with_sums = self.settings.aov.then_some((sums, st));
         if let Some((s, st)) = with_sums {
             if s.len() != px * st {
@@ -146,7 +146,7 @@ impl RenderJob<'_, '_> {
                 self.read_solved(solve, |s| (0..px).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect())?
             }
             e => {
-                let st = sums_stride_systems(e, self.set.len(), self.settings.aov, self.settings.path.systems() as usize);
+                let st = sums_stride_path(e, self.set.len(), self.settings.aov, &self.settings.path);
                 let rgb = |s: &[f32]| {
                     (0..px)
                         .map(|i| {

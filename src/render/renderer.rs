@@ -4,7 +4,7 @@
 //! progress (its methods: `job.rs` dispatches, `readback.rs` reads back).
 
 use super::tiles::{tiles, Tile};
-use crate::gpu::layout::sums_stride_systems;
+use crate::gpu::layout::sums_stride_path;
 use crate::gpu::plan::{self, KernelPlan};
 use crate::gpu::{params, AtomicMode, GpuContext, Pipelines, SceneBuffers, SolveParams, Variant};
 use crate::gpu::{Params, PassTimer, SampleBindings, SolveBindings};
@@ -156,7 +156,7 @@ impl<'a> Renderer<'a> {
             bail!("kernel variant {variant} expects other uniform scene arrays than this scene's");
         }
         let n = set.len();
-        let stride = sums_stride_systems(estimator, n, settings.aov, settings.path.systems() as usize);
+        let stride = sums_stride_path(estimator, n, settings.aov, &settings.path);
         let (sums_bytes, solved_bytes) = Self::per_pixel_bytes(settings)?;
         let sums = self.storage("sums", sums_bytes / 4)?;
         let solved = self.storage("solved", solved_bytes / 4)?;
@@ -184,7 +184,7 @@ impl<'a> Renderer<'a> {
             n: n as u32,
             stride: stride as u32,
             counts: base.count,
-            path: [base.path[1], base.path[2], base.path[3], 0],
+            path: [base.path[1], base.path[2], base.path[3], !settings.path.is_direct() as u32],
         };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let spi = plan::spp_per_invocation(self.gpu.info.device_type);

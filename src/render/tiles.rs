@@ -2,7 +2,7 @@
 //! limit renders as several small renders, each of one rectangle of its
 //! pixels with the whole image's camera rays and random numbers.
 
-use crate::gpu::layout::{solved_stride_systems, sums_stride_systems};
+use crate::gpu::layout::{solved_stride_systems, sums_stride_path};
 use crate::settings::Estimator;
 use crate::settings::Settings;
 use anyhow::{bail, Result};
@@ -40,7 +40,7 @@ pub(super) fn per_pixel_bytes(settings: &Settings) -> Result<(u64, u64)> {
     let e = settings.estimator();
     let px = settings.width as u64 * settings.height as u64;
     let systems = settings.path.systems() as usize;
-    let sums = px * sums_stride_systems(e, set.len(), settings.aov, systems) as u64 * 4;
+    let sums = px * sums_stride_path(e, set.len(), settings.aov, &settings.path) as u64 * 4;
     let solved = if e == Estimator::Heuristic { 16 } else { px * solved_stride_systems(set.len(), systems) as u64 * 4 };
     Ok((sums, solved))
 }

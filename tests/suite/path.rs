@@ -29,53 +29,60 @@ fn depth(max_depth: i32) -> PathDepth {
 fn cpu_furnace_is_exact_for_every_method_and_depth() {
     let (le, rho) = (0.5, 0.5);
     let scene = furnace(le, rho);
-    for d in [1, 2, 3, 6, -1] {
+    for (d, k) in [(1, 4), (2, 4), (3, 4), (6, 4), (-1, 4), (6, 1), (-1, 1)] {
         for m in METHODS {
-            let s = Settings { seed: 11, path: depth(d), update_step: 4, ..Settings::new(8, 8, 64, Method::parse(m).unwrap()) };
+            let path = PathDepth { vertices: k, ..depth(d) };
+            let s = Settings { seed: 11, path, update_step: 4, ..Settings::new(8, 8, 64, Method::parse(m).unwrap()) };
             let img = reference::render(&scene, &s).unwrap();
             let (mean, sigma) = mean_and_sigma(&img.mean, &img.var_of_mean);
             let want = radiance(le as f64, rho as f64, d);
             let tol = 5.0 * sigma + 2e-3 * want;
-            assert!((mean - want).abs() <= tol, "D = {d}, {m}: mean {mean:.5} vs exact {want:.5} (σ {sigma:.2e})");
+            assert!((mean - want).abs() <= tol, "D = {d}, K = {k}, {m}: mean {mean:.5} vs exact {want:.5} (σ {sigma:.2e})");
         }
     }
 }
 
 /// GPU: every method lands on the furnace's exact radiance at D = 1, 3 and
-/// unbounded (within 5σ of the CPU estimate of the same settings).
+/// unbounded, and with deeper vertices sharing the first or second system
+/// (`--optimal-vertices` 1 and 2; within 5σ of the CPU estimate of the
+/// same settings).
 #[test]
 fn gpu_furnace_is_exact_for_every_method_and_depth() {
     let g = super::common::gpu();
     let (le, rho) = (0.5, 0.5);
     let scene = furnace(le, rho);
     let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
-    for d in [1, 3, -1] {
+    for (d, k) in [(1, 4), (3, 4), (-1, 4), (6, 1), (-1, 2)] {
         for m in METHODS {
-            let s = Settings { seed: 5, path: depth(d), update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
+            let path = PathDepth { vertices: k, ..depth(d) };
+            let s = Settings { seed: 5, path, update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
             let cpu = reference::render(&scene, &s).unwrap();
             let (_, sigma) = mean_and_sigma(&cpu.mean, &cpu.var_of_mean);
             let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
             assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "D = {d}, {m}: a non-finite pixel");
             let mean = img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).sum::<f64>() / img.pixels.len() as f64;
             let want = radiance(le as f64, rho as f64, d);
-            assert!((mean - want).abs() <= 5.0 * sigma + 2e-3 * want, "D = {d}, {m}: GPU mean {mean:.5} vs exact {want:.5} (σ {sigma:.2e})");
+            assert!((mean - want).abs() <= 5.0 * sigma + 2e-3 * want, "D = {d}, K = {k}, {m}: GPU mean {mean:.5} vs exact {want:.5} (σ {sigma:.2e})");
         }
     }
 }
 
 /// GPU = CPU per method at D = 3 on the Cornell box (same seed: the same
-/// paths up to rounding; per 4×4 block).
+/// paths up to rounding; per 4×4 block), and the optimal estimators with
+/// every vertex in one system (D = 5, K = 1).
 #[test]
 fn gpu_paths_match_the_cpu_per_method() {
     let g = super::common::gpu();
     let scene = Scene::cornell();
     let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
-    for m in METHODS {
-        let s = Settings { seed: 9, path: depth(3), update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
+    let shared = PathDepth { vertices: 1, ..depth(5) };
+    let cases = METHODS.iter().map(|m| (*m, depth(3))).chain([("optimal", shared), ("optimal-progressive", shared)]);
+    for (m, path) in cases {
+        let s = Settings { seed: 9, path, update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
         let cpu = reference::render(&scene, &s).unwrap();
         let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
         let (gap, _) = super::common::block_gap(&img, &cpu, 0.02, 4.0);
-        assert!(gap <= 1.0, "{m}: GPU and CPU differ at D = 3 (worst block {gap:.2} of the tolerance)");
+        assert!(gap <= 1.0, "{m} ({path:?}): GPU and CPU differ (worst block {gap:.2} of the tolerance)");
     }
 }
 
@@ -117,6 +124,16 @@ fn path_accumulators_round_trip_and_solve_to_the_image() {
     other.header.seeds = vec![99];
     let err = Accumulators::merge(vec![back, other]).unwrap_err().to_string();
     assert!(err.contains("path settings differ"), "{err}");
+    // Every vertex in the first system (K = 1): its groups are counted too.
+    let one = Settings { path: PathDepth { vertices: 1, ..s.path }, ..s.clone() };
+    let mut job3 = r.start(&one).unwrap();
+    job3.finish(&mut |_, _| {}).unwrap();
+    let (img3, (solved3, _)) = (job3.image().unwrap(), job3.accumulators().unwrap().solve().unwrap());
+    for (a, b) in solved3.pixels.iter().zip(&img3.pixels) {
+        for c in 0..3 {
+            assert!((a[c] - b[c]).abs() <= 1e-3 * b[c].abs().max(0.05), "K = 1: f64 solve {a:?} vs GPU {b:?}");
+        }
+    }
 }
 
 /// The Cornell box with everything a vertex can meet: a base-colour texture
@@ -280,4 +297,23 @@ fn a_tiled_path_render_equals_the_untiled_one() {
     let peak = whole.pixels.iter().flatten().fold(0.0f32, |a, &b| a.max(b));
     let worst = whole.pixels.iter().flatten().zip(tiled.pixels.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
     assert!(peak > 0.1 && worst <= 1e-4 * peak, "tiled and whole differ by {worst} (peak {peak})");
+}
+
+/// Unbiased: every method estimates the same image at D = 4 on the glossy
+/// Cornell box (CPU, independent seeds, per 4×4 block against balance).
+#[test]
+fn every_method_agrees_at_depth_four() {
+    let scene = load_gltf_slice(omis::scene::bundled::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy").unwrap();
+    let base = Settings { path: depth(4), update_step: 8, ..Settings::new(8, 8, 512, Method::Balance) };
+    let bal = reference::render(&scene, &Settings { seed: 100, ..base.clone() }).unwrap();
+    let to_px = |v: &[glam::DVec3]| v.iter().map(|p| p.to_array()).collect::<Vec<_>>();
+    let (bm, bv) = (super::common::block_means(&to_px(&bal.mean), 8, 8, 4), super::common::block_vars(&to_px(&bal.var_of_mean), 8, 8, 4));
+    for (k, m) in METHODS.iter().enumerate() {
+        let img = reference::render(&scene, &Settings { seed: 200 + k as u32, method: Method::parse(m).unwrap(), ..base.clone() }).unwrap();
+        let (om, ov) = (super::common::block_means(&to_px(&img.mean), 8, 8, 4), super::common::block_vars(&to_px(&img.var_of_mean), 8, 8, 4));
+        for b in 0..bm.len() {
+            let sigma = (bv[b] + ov[b]).sqrt();
+            assert!((om[b] - bm[b]).abs() <= 4.5 * sigma + 0.01 * bm[b], "{m} block {b}: {} vs balance {} (σ {sigma:.2e})", om[b], bm[b]);
+        }
+    }
 }

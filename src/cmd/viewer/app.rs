@@ -6,7 +6,7 @@ use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
 use super::options::ViewArgs;
 use super::orbit::Orbit;
 use crate::cmd::common::{load_scene, GpuOptions};
-use crate::gpu::layout::{b_index, solved_alpha_index, solved_stride_systems, sums_stride_systems, SOLVED_COND, SUM_COUNT};
+use crate::gpu::layout::{b_index, solved_alpha_index, solved_stride_systems, sums_stride_path, SOLVED_COND, SUM_COUNT};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::output::{write_exr, write_png};
@@ -410,7 +410,7 @@ impl App {
             }
             Mode::Variance => {
                 let e = run.estimator;
-                let st = sums_stride_systems(e, self.samples.len(), run.settings.aov, run.settings.path.systems() as usize);
+                let st = sums_stride_path(e, self.samples.len(), run.settings.aov, &run.settings.path);
                 let s = run.sums()?;
                 let counts = run.set.counts();
                 let n = counts.len();
