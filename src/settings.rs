@@ -106,8 +106,10 @@ pub const MAX_DEPTH_LIMIT: i32 = 1024;
 pub const UNBOUNDED_VERTICES: u32 = 1 << 16;
 /// The most optimal systems per pixel (`--optimal-vertices`).
 pub const MAX_OPTIMAL_VERTICES: u32 = 16;
-/// `--optimal-vertices` by default (docs/performance.md, "Systems per vertex").
-pub const DEFAULT_OPTIMAL_VERTICES: u32 = 4;
+/// `--optimal-vertices` by default: on the staircase at D = 8 a second
+/// system lowers the MSE by 1.8 % and more systems by nothing measurable
+/// (docs/performance.md, "Paths").
+pub const DEFAULT_OPTIMAL_VERTICES: u32 = 2;
 
 impl Default for PathDepth {
     fn default() -> PathDepth {
