@@ -13,10 +13,10 @@
 
 // `solved` holds α of every optimal system (one per path vertex up to
 // params.path.y): [F.rgb, cond, α_1 (3N), α_2 (3N), …].
-fn solved_stride() -> u32 { return SOLVED_COND + 1u + 3u * n_tech() * select(1u, params.path.y, HAS_PATHS); }
+fn solved_stride() -> u32 { return SOLVED_COND + 1u + 3u * n_tech() * select(1u, params.path.y, paths()); }
 // α_k of the current vertex's system (`path_sys`; 0 without paths).
 fn alpha_at(pixel: u32, k: u32) -> vec3f {
-    let o = pixel * solved_stride() + SOLVED_COND + 1u + 3u * (k + select(0u, path_sys * n_tech(), HAS_PATHS));
+    let o = pixel * solved_stride() + SOLVED_COND + 1u + 3u * (k + select(0u, path_sys * n_tech(), paths()));
     return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
 }
 // Index of A_jk (j ≤ k) in the packed upper triangle.
@@ -41,7 +41,7 @@ fn b_index(k: u32) -> u32 { return sums_b_index(n_tech(), k); }
 var<private> acc_a: array<f32, 36>;
 var<private> acc_b: array<vec3f, 8>;
 
-// The path's state at its current vertex (HAS_PATHS; twin of
+// The path's state at its current vertex (paths(); twin of
 // src/reference/path.rs): the throughput β, the vertex's first random
 // dimension (util::rng::vertex_dim), its optimal system (0-based), and the
 // continuation the BSDF technique's first sample leaves (`path_continue`).
@@ -315,14 +315,14 @@ fn set_has_bsdf() -> bool {
 // with the tag a constant only its own sampling code remains.
 fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32) -> vec3f {
     let base = pixel * params.stride;
-    let dim = select(2u, path_dim, HAS_PATHS) + 4u * j;
+    let dim = select(2u, path_dim, paths()) + 4u * j;
     let u = vec4f(rand(params.seed, sh.key, smp, dim), rand(params.seed, sh.key, smp, dim + 1u),
                   rand(params.seed, sh.key, smp, dim + 2u), rand(params.seed, sh.key, smp, dim + 3u));
     let dr = technique_draw(tag, sh, u);
     var hit = Hit(dr.tmax, NONE, vec2f(0.0));
     if (!dr.failed) { hit = trace_from(sh.ro, dr.d, dr.tmax, dr.shadow); }
     // Paths continue from the BSDF technique's first sample.
-    if (HAS_PATHS && tag == BSDF_TAG && !cont_taken) { path_continue(sh, dr, hit); }
+    if (paths() && tag == BSDF_TAG && !cont_taken) { path_continue(sh, dr, hit); }
     let land = technique_landing(tag, sh, dr, hit);
     let wi = dr.wi;
     var le = vec3f(0.0);
@@ -346,13 +346,13 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
     } else {
         f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
-        if (HAS_PATHS) { f *= path_beta; }
+        if (paths()) { f *= path_beta; }
         for (var k = 0u; k < n_tech(); k++) { p[k] = technique_pdf(technique_tag(k), sh, wi, land); }
     }
     if (optimal_sums()) {
         accumulate_record(f, p);
         // The AOV sums are the camera hit's (vertex 1).
-        if (HAS_AOV && params.aov != 0u && (!HAS_PATHS || path_vertex == 1u)) { accumulate_aov(base, ti, f, p); }
+        if (HAS_AOV && params.aov != 0u && (!paths() || path_vertex == 1u)) { accumulate_aov(base, ti, f, p); }
         if (progressive()) { return progressive_term(pixel, f, p); }
         return vec3f(0.0);
     }
@@ -388,7 +388,7 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 // technique samples add; the optimal sums go to the private accumulators.
 fn vertex_samples(sh: Shading, pixel: u32, smp: u32, total: ptr<function, vec3f>) {
     if (HAS_DELTA_LIGHTS) {
-        if (HAS_PATHS) { *total += path_beta * delta_lights(sh); } else { *total += delta_lights(sh); }
+        if (paths()) { *total += path_beta * delta_lights(sh); } else { *total += delta_lights(sh); }
     }
     if (N_TECHNIQUES == 0u) {
         // Any technique set: one loop over the Σ n_i samples in technique order.
@@ -511,7 +511,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     // camera ray that leaves the scene sees the environment.
     if (hit.tri == NONE) {
         if (optimal_sums()) {
-            if (HAS_PATHS) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
+            if (paths()) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
         }
         return env_radiance(d);
     }
@@ -523,12 +523,12 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     var total = emission(g.material, tri, hit.bary, front, mrsd.w != 0.0);
     if (!front && mrsd.w == 0.0) {
         if (optimal_sums()) {
-            if (HAS_PATHS) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
+            if (paths()) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
         }
         return total;
     }
     let sh = shading_at(hit, g, d, front, mrsd, key);
-    if (HAS_PATHS) { return total + path(sh, pixel, smp); }
+    if (paths()) { return total + path(sh, pixel, smp); }
     if (progressive()) { total += sum_alpha(pixel); }
     vertex_samples(sh, pixel, smp, &total);
     return total;
@@ -560,7 +560,7 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     }
     let base = (py * params.width + gid.x) * params.stride;
     // Paths flush every vertex's sums as it ends (`flush_vertex`).
-    if (optimal_sums() && !HAS_PATHS) { flush_optimal(base); }
+    if (optimal_sums() && !paths()) { flush_optimal(base); }
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);
     sum_add(base + 2u, sum.z);

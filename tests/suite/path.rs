@@ -317,3 +317,58 @@ fn every_method_agrees_at_depth_four() {
         }
     }
 }
+
+/// `compare --max-depth` renders every method and the reference at that
+/// depth: the reference is cached under a name with the depth, and is
+/// brighter than the direct-light one; the paths kernel at D = 2 equals the
+/// direct-light kernel (the same samples, up to rounding).
+#[test]
+fn compare_takes_the_depth_and_the_paths_kernel_reproduces_direct_light() {
+    use super::common::{omis, tmp};
+    let dir = tmp("cmp-path");
+    let d = dir.to_str().unwrap();
+    for depth in ["2", "3"] {
+        let args = [
+            "compare",
+            "--width",
+            "16",
+            "--height",
+            "16",
+            "--methods",
+            "optimal",
+            "--time",
+            "0.2",
+            "--spp",
+            "16",
+            "--reference-spp",
+            "256",
+            "--max-depth",
+            depth,
+            "--out",
+            d,
+        ];
+        let (code, out, err) = omis(&args);
+        assert_eq!(code, 0, "stdout: {out}\nstderr: {err}");
+    }
+    let refs: Vec<_> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).filter(|p| p.file_name().unwrap().to_string_lossy().starts_with("reference-")).collect();
+    let find = |tag: &str| refs.iter().find(|p| p.to_string_lossy().ends_with(tag)).unwrap_or_else(|| panic!("no reference *{tag} in {refs:?}"));
+    let mean = |p: &std::path::Path| omis::output::read_exr(p).unwrap().pixels.iter().map(|c| (c[0] + c[1] + c[2]) as f64).sum::<f64>();
+    let (d2, d3) = (mean(find("256spp.exr")), mean(find("256spp-d3-rr5.exr")));
+    assert!(d3 > 1.1 * d2, "the D = 3 reference ({d3}) is brighter than the direct one ({d2})");
+
+    let g = super::common::gpu();
+    let scene = Scene::cornell();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    for m in [Method::Power, Method::Optimal] {
+        let s = Settings { seed: 8, ..Settings::new(16, 16, 16, m) };
+        let (direct, _) = r.render(&s, &mut |_, _| {}).unwrap();
+        let v = r.variant(&s).with(omis::gpu::features::Feature::Paths, true);
+        let mut job = r.start_with_variant(&s, v).unwrap();
+        job.finish(&mut |_, _| {}).unwrap();
+        let paths = job.image().unwrap();
+        let peak = direct.pixels.iter().flatten().fold(0.0f32, |a, &b| a.max(b));
+        let worst = direct.pixels.iter().flatten().zip(paths.pixels.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        assert!(worst <= 1e-5 * peak, "{}: the paths kernel at D = 2 differs by {worst} (peak {peak})", m.name());
+    }
+}

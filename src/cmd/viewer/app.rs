@@ -227,7 +227,7 @@ impl App {
     }
 
     fn settings(&self) -> Settings {
-        let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator() != Estimator::Heuristic && self.path.is_direct();
+        let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator() != Estimator::Heuristic;
         Settings {
             width: self.width,
             height: self.height,
