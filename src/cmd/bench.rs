@@ -75,10 +75,10 @@ pub struct BenchArgs {
 }
 
 pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
+    let path = a.path.depth()?;
     let mut gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
     g.apply(&mut gpu)?;
     let pass = Pipelines::new(&gpu)?;
-    let path = a.path.depth()?;
     let mut scenes: Vec<Scene> =
         vec![Scene::cornell(), load_gltf_slice(crate::scene::bundled::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];
     for p in &a.scenes {
@@ -186,11 +186,11 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(
-                &serde_json::json!({"adapter": adapter, "driver": driver, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov})
+                &serde_json::json!({"adapter": adapter, "driver": driver, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "max_depth": path.max_depth, "rr_depth": path.rr_depth, "optimal_vertices": path.vertices, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov})
             )?
         );
     } else {
-        outln!("adapter: {adapter}; driver: {driver}; sample-pass workgroup {workgroup}; {}x{} at {} spp", a.size, a.size, a.spp);
+        outln!("adapter: {adapter}; driver: {driver}; sample-pass workgroup {workgroup}; {}x{} at {} spp, max depth {}", a.size, a.size, a.spp, path.label());
         for s in &scenes {
             outln!(
                 "scene {}: {} triangles, BVH {} nodes (32 B), depth {}, SAH cost {:.2}",

@@ -290,6 +290,7 @@ fn bench_json_lists_every_method() {
     let (c, out, e) = omis(&["bench", "--size", "16", "--spp", "2", "--pairs", "1", "--json"]);
     assert_eq!(c, 0, "{e}");
     let v: serde_json::Value = serde_json::from_str(&out).unwrap_or_else(|err| panic!("{err}: {out}"));
+    assert_eq!(v["max_depth"], 2, "direct light unless --max-depth");
     assert!(v["adapter"].as_str().is_some_and(|a| !a.is_empty()));
     // The workgroup chosen for the adapter class (lavapipe: 8 SIMD lanes × 8 rows).
     let wg: Vec<u64> = v["workgroup"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();

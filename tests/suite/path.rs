@@ -236,6 +236,13 @@ fn per_vertex_aovs_sum_to_the_image() {
 #[test]
 fn cli_path_flags_and_merge() {
     use super::common::{omis, tmp};
+    // info prints the path settings; bench refuses a bad depth before any GPU work.
+    let (code, out, err) = omis(&["info", "--no-gpu", "--max-depth", "6", "--optimal-vertices", "3"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("path: max depth 6, Russian roulette from vertex 5, optimal systems 3"), "{out}");
+    let (code, _, err) = omis(&["bench", "--max-depth", "0"]);
+    assert_ne!(code, 0);
+    assert!(err.contains("--max-depth 0 is out of range") && err.trim().lines().count() == 1, "{err}");
     for (flags, want) in [
         (&["--max-depth", "0"][..], "--max-depth 0 is out of range"),
         (&["--max-depth", "-2"][..], "--max-depth -2 is out of range"),
