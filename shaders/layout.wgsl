@@ -14,3 +14,18 @@ fn sums_a_index(n: u32, j: u32, k: u32) -> u32 {
 fn sums_b_index(n: u32, k: u32) -> u32 {
     return SUM_A + (n * (n + 1u)) / 2u + 3u * k;
 }
+
+// Paths: the block after a pixel's first system and AOV sums at `block`
+// holds G_1, then [G, A, b] per further system of `floats` floats. The
+// vertex groups G of system `sys` (0-based) of the pixel at `pixel`:
+fn sums_groups_index(pixel: u32, block: u32, floats: u32, sys: u32) -> u32 {
+    if (sys == 0u) { return pixel + block; }
+    return pixel + block + 1u + (sys - 1u) * floats;
+}
+
+// The base of system `sys`: its A_jk at this + sums_a_index(n, j, k), its
+// b_k at this + sums_b_index(n, k) (the first system is the pixel's own).
+fn sums_system_base(pixel: u32, block: u32, floats: u32, sys: u32) -> u32 {
+    if (sys == 0u) { return pixel; }
+    return sums_groups_index(pixel, block, floats, sys) + 1u - SUM_A;
+}

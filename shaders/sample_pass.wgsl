@@ -94,16 +94,9 @@ fn flush_optimal(base: u32) {
 
 // Paths: a system's A_jk is at system_base(sys) + a_index(j, k), its b_j at
 // system_base(sys) + b_index(j); every system counts its vertex groups G at
-// groups_index(sys) (src/gpu/layout.rs: G_1 first in the path block at
-// params.path.z, then [G, A, b] per further system).
-fn system_base(base: u32, sys: u32) -> u32 {
-    if (sys == 0u) { return base; }
-    return base + params.path.z + 1u + (sys - 1u) * params.path.w + 1u - SUM_A;
-}
-fn groups_index(base: u32, sys: u32) -> u32 {
-    if (sys == 0u) { return base + params.path.z; }
-    return base + params.path.z + 1u + (sys - 1u) * params.path.w;
-}
+// groups_index(sys) (shaders/layout.wgsl; the path block at params.path.z).
+fn system_base(base: u32, sys: u32) -> u32 { return sums_system_base(base, params.path.z, params.path.w, sys); }
+fn groups_index(base: u32, sys: u32) -> u32 { return sums_groups_index(base, params.path.z, params.path.w, sys); }
 
 // Paths: the vertex's sums go to its system at the end of the vertex (the
 // next vertex may belong to another), and the private sums start afresh.
@@ -441,6 +434,8 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
     var sh = sh0;
     var total = vec3f(0.0);
     path_beta = vec3f(1.0);
+    // A set without BSDF sampling continues with a sample of its own.
+    let own_continuation = !set_has_bsdf();
     var k = 1u;
     loop {
         if (k > params.last_vertex) {
@@ -458,7 +453,7 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
         if (optimal_sums()) { flush_vertex(base, path_sys); }
         if (k >= params.last_vertex) { break; }
         let cdim = path_dim + 4u * params.n_samples;
-        if (!set_has_bsdf()) {
+        if (own_continuation) {
             let u = vec4f(rand(params.seed, sh.key, smp, cdim), rand(params.seed, sh.key, smp, cdim + 1u), rand(params.seed, sh.key, smp, cdim + 2u), 0.0);
             let dr = bsdf_technique_sample(sh, BSDF_TAG, u);
             var hit = Hit(dr.tmax, NONE, vec2f(0.0));

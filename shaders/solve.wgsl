@@ -55,14 +55,9 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     // G just before them, G_1 starts the path block (Eq. 16 with Σ α · G / M;
     // direct light: G = M).
     for (var sys = 0u; sys < systems; sys++) {
-        var base = pixel_base;
+        let base = sums_system_base(pixel_base, sp.path.y, sp.path.z, sys);
         var groups = count;
-        if (sys > 0u) {
-            base = pixel_base + sp.path.y + 1u + (sys - 1u) * sp.path.z + 1u - SUM_A;
-            groups = real(sums[base + SUM_A - 1u]);
-        } else if (sp.path.w != 0u) {
-            groups = real(sums[pixel_base + sp.path.y]);
-        }
+        if (sp.path.w != 0u) { groups = real(sums[sums_groups_index(pixel_base, sp.path.y, sp.path.z, sys)]); }
         var m: array<real, 64>;
         var v: array<real, 64>;
         var d: array<real, 8>;

@@ -78,16 +78,22 @@ pub fn b_index(n: usize, k: usize) -> usize {
 /// pixel; `counts`: n_k), with Σ W_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j
 /// formed in f64 (sums of non-negative terms: no cancellation).
 pub fn optimal_sums(pixel: &[f64], counts: &[f64]) -> crate::mis::optimal::OptimalSums {
+    optimal_sums_at(pixel, 0, counts)
+}
+
+/// `optimal_sums` of the system whose A and b are at `base` plus
+/// `a_index`/`b_index` (M from the pixel's own slot).
+fn optimal_sums_at(pixel: &[f64], base: usize, counts: &[f64]) -> crate::mis::optimal::OptimalSums {
     use glam::DVec3;
     let s = pixel;
     let n = counts.len();
     let mut o = crate::mis::optimal::OptimalSums::new(n);
     o.count = s[SUM_COUNT];
     for j in 0..n {
-        let b = b_index(n, j);
+        let b = base + b_index(n, j);
         o.b[j] = DVec3::new(s[b], s[b + 1], s[b + 2]);
         for k in 0..n {
-            o.a[j][k] = s[a_index(n, j, k)];
+            o.a[j][k] = s[base + a_index(n, j, k)];
         }
     }
     for j in 0..n {
@@ -134,7 +140,7 @@ pub fn system_base(n: usize, aov: bool, sys: usize) -> usize {
     if sys == 0 {
         0
     } else {
-        sums_stride_aov(Estimator::Optimal, n, aov) + 1 + (sys - 1) * system_floats(n) + 1 - SUM_A
+        groups_index(n, aov, sys) + 1 - SUM_A
     }
 }
 
@@ -153,12 +159,7 @@ pub fn groups_index(n: usize, aov: bool, sys: usize) -> usize {
 /// G − M as `extra_groups`).
 pub fn system_sums(pixel: &[f64], counts: &[f64], aov: bool, sys: usize) -> crate::mis::optimal::OptimalSums {
     let n = counts.len();
-    let sb = system_base(n, aov, sys);
-    let mut v = vec![0.0; SUM_A + n * (n + 1) / 2 + 3 * n];
-    let len = v.len();
-    v[SUM_COUNT] = pixel[SUM_COUNT];
-    v[SUM_A..].copy_from_slice(&pixel[sb + SUM_A..sb + len]);
-    let mut o = optimal_sums(&v, counts);
+    let mut o = optimal_sums_at(pixel, system_base(n, aov, sys), counts);
     o.extra_groups = pixel[groups_index(n, aov, sys)] - pixel[SUM_COUNT];
     o
 }

@@ -13,7 +13,7 @@ use crate::mis::selection::LightSelection;
 use crate::mis::{SampleRecord, Technique, TechniqueSet};
 use crate::scene::Scene;
 use crate::settings::Settings;
-use crate::util::rng::{continuation_dim, rand, vertex_dim, DIMS_PER_TECHNIQUE_SAMPLE};
+use crate::util::rng::{continuation_dim, rand, technique_sample_dim};
 use glam::{DVec2, DVec3};
 
 /// What a camera sample's path gives the optimal estimators, per system
@@ -52,19 +52,9 @@ impl PathScene<'_> {
         let systems = depth.systems();
         let counts = set.counts();
         let weighting = s.method.weighting();
-        let n_samples: u32 = set.techniques.iter().map(|t| t.1).sum();
-        let bsdf_slot = {
-            let mut slot = 0;
-            let mut found = None;
-            for (t, n) in &set.techniques {
-                if *t == Technique::Bsdf {
-                    found = Some(slot);
-                    break;
-                }
-                slot += n;
-            }
-            found
-        };
+        let n_samples = set.total_samples();
+        // The BSDF technique's first sample slot (the continuation's).
+        let bsdf_slot = set.techniques.iter().position(|t| t.0 == Technique::Bsdf).map(|i| set.techniques[..i].iter().map(|t| t.1).sum::<u32>());
         // Systems k..=systems a path ending before vertex k did not reach:
         // each gets the camera-miss group (N·n records with all p = 1).
         let ended = |k: u32, sink: &mut dyn FnMut(PathEvent)| {
@@ -97,12 +87,14 @@ impl PathScene<'_> {
             let sys = depth.system_of(k) as usize - 1;
             sink(PathEvent::Group(sys));
             le += beta * sh.punctual();
-            let base = vertex_dim(k, n_samples);
-            let u4 = |dim: u32| [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)];
+            let u4 = |slot: u32| {
+                let dim = technique_sample_dim(k, n_samples, slot);
+                [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)]
+            };
             let mut slot = 0;
             for (i, (_, count)) in set.techniques.iter().enumerate() {
                 for _ in 0..*count {
-                    let mut rec = sh.sample(set, i, u4(base + DIMS_PER_TECHNIQUE_SAMPLE * slot));
+                    let mut rec = sh.sample(set, i, u4(slot));
                     rec.f *= beta;
                     total += rec.contribution(&counts, weighting);
                     sink(PathEvent::Record(sys, &rec));
@@ -115,14 +107,13 @@ impl PathScene<'_> {
             // The continuation: the BSDF technique's first sample, or one of its own.
             let cdim = continuation_dim(k, n_samples);
             let u = match bsdf_slot {
-                Some(j) => u4(base + DIMS_PER_TECHNIQUE_SAMPLE * j),
+                Some(j) => u4(j),
                 None => [r(cdim), r(cdim + 1), r(cdim + 2), 0.0],
             };
-            let Some(next) = continuation(&sh, u) else {
+            let Some((w, wi)) = continuation(&sh, u) else {
                 ended(k + 1, sink);
                 break;
             };
-            let (w, wi) = next;
             let FirstHit::Surface(_, next_sh) = self.first_hit(sh.origin(), wi) else {
                 ended(k + 1, sink);
                 break;

@@ -17,21 +17,23 @@ pub fn rand(seed: u32, pixel: u32, sample: u32, dim: u32) -> f32 {
     (h >> 8) as f32 * (1.0 / 16777216.0)
 }
 
-/// Dimension layout of one camera sample: 2 for the pixel jitter, then
-/// `DIMS_PER_TECHNIQUE_SAMPLE` for every technique sample in order.
+/// Dimension layout of one camera sample: 2 for the pixel jitter, then per
+/// path vertex `DIMS_PER_TECHNIQUE_SAMPLE` for every technique sample in
+/// order (`technique_sample_dim`), then 3 for a continuation of its own (a
+/// set without BSDF sampling) and 1 for Russian roulette
+/// (`continuation_dim`). Vertex 1 starts at 2, so a direct-light render
+/// draws what it drew before paths.
 pub const DIM_PIXEL: u32 = 0;
 pub const DIMS_PER_TECHNIQUE_SAMPLE: u32 = 4;
-pub fn technique_sample_dim(slot: u32) -> u32 {
-    2 + DIMS_PER_TECHNIQUE_SAMPLE * slot
-}
 
-/// Dimensions of path vertex k (1-based) of a camera sample with `n_samples`
-/// technique samples per vertex: each vertex has its technique samples, then
-/// 3 for a continuation of its own (a set without BSDF sampling) and 1 for
-/// Russian roulette. Vertex 1 starts at `technique_sample_dim(0)`, so a
-/// direct-light render draws what it drew before paths.
+/// The first dimension of path vertex k (1-based) with `n_samples`
+/// technique samples per vertex.
 pub fn vertex_dim(k: u32, n_samples: u32) -> u32 {
     2 + (k - 1).wrapping_mul(DIMS_PER_TECHNIQUE_SAMPLE * (n_samples + 1))
+}
+/// The dimensions of technique sample `slot` at vertex k.
+pub fn technique_sample_dim(k: u32, n_samples: u32, slot: u32) -> u32 {
+    vertex_dim(k, n_samples) + DIMS_PER_TECHNIQUE_SAMPLE * slot
 }
 /// The continuation's 3 dimensions after a vertex's technique samples, then Russian roulette's.
 pub fn continuation_dim(k: u32, n_samples: u32) -> u32 {

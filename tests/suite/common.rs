@@ -93,6 +93,14 @@ pub fn block_gap(img: &omis::util::image::Image, cpu: &omis::reference::Referenc
     (worst, cm)
 }
 
+/// (largest |a − b| over every channel of every pixel, largest value of `a`):
+/// two renders that should agree up to float rounding.
+pub fn worst_and_peak(a: &omis::util::image::Image, b: &omis::util::image::Image) -> (f32, f32) {
+    let peak = a.pixels.iter().flatten().fold(0.0f32, |m, &v| m.max(v));
+    let worst = a.pixels.iter().flatten().zip(b.pixels.iter().flatten()).map(|(x, y)| (x - y).abs()).fold(0.0f32, f32::max);
+    (worst, peak)
+}
+
 /// Mean of a channel-summed block of pixels.
 pub fn block_means(px: &[[f64; 3]], w: usize, h: usize, b: usize) -> Vec<f64> {
     blocks(w, h, b, |i| px[i][0] + px[i][1] + px[i][2]).into_iter().map(|(s, n)| s / n).collect()

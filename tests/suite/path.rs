@@ -301,8 +301,7 @@ fn a_tiled_path_render_equals_the_untiled_one() {
     let s = Settings { seed: 6, path: PathDepth { max_depth: 4, rr_depth: 2, vertices: 2 }, ..Settings::new(16, 12, 16, Method::Optimal) };
     let (whole, _) = r.render(&s, &mut |_, _| {}).unwrap();
     let (tiled, _) = r.render_tiled(&s, Some((7, 5)), &mut |_, _| {}).unwrap();
-    let peak = whole.pixels.iter().flatten().fold(0.0f32, |a, &b| a.max(b));
-    let worst = whole.pixels.iter().flatten().zip(tiled.pixels.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+    let (worst, peak) = super::common::worst_and_peak(&whole, &tiled);
     assert!(peak > 0.1 && worst <= 1e-4 * peak, "tiled and whole differ by {worst} (peak {peak})");
 }
 
@@ -374,8 +373,7 @@ fn compare_takes_the_depth_and_the_paths_kernel_reproduces_direct_light() {
         let mut job = r.start_with_variant(&s, v).unwrap();
         job.finish(&mut |_, _| {}).unwrap();
         let paths = job.image().unwrap();
-        let peak = direct.pixels.iter().flatten().fold(0.0f32, |a, &b| a.max(b));
-        let worst = direct.pixels.iter().flatten().zip(paths.pixels.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let (worst, peak) = super::common::worst_and_peak(&direct, &paths);
         assert!(worst <= 1e-5 * peak, "{}: the paths kernel at D = 2 differs by {worst} (peak {peak})", m.name());
     }
 }

@@ -45,8 +45,7 @@ fn a_tiled_render_equals_the_untiled_one() {
         let mut last = (0, 0);
         let (tiled, _) = r.render_tiled(&s, Some((7, 5)), &mut |d, t| last = (d, t)).unwrap();
         assert_eq!(last, (16 * 16, 16 * 16), "progress counts every tile's samples");
-        let peak = whole.pixels.iter().flatten().fold(0.0f32, |a, &b| a.max(b));
-        let worst = whole.pixels.iter().flatten().zip(tiled.pixels.iter().flatten()).map(|(a, b)| (a - b).abs()).fold(0.0f32, f32::max);
+        let (worst, peak) = common::worst_and_peak(&whole, &tiled);
         assert!(peak > 0.1 && worst <= 1e-5 * peak, "{}: tiled and whole differ by {worst} (peak {peak})", m.name());
     }
 }
@@ -122,8 +121,7 @@ fn tiled_accumulators_merge_with_untiled_ones() {
     let (c, _, e) = common::omis(&["merge", whole.to_str().unwrap(), other.to_str().unwrap(), "--out", &f("acc_merged_whole.exr")]);
     assert_eq!(c, 0, "{e}");
     let (x, y) = (omis::output::read_exr(std::path::Path::new(&merged)).unwrap(), omis::output::read_exr(&common::tmp("acc_merged_whole.exr")).unwrap());
-    let peak = y.pixels.iter().flatten().fold(0.0f32, |m, &v| m.max(v));
-    let worst = x.pixels.iter().flatten().zip(y.pixels.iter().flatten()).map(|(p, q)| (p - q).abs()).fold(0.0f32, f32::max);
+    let (worst, peak) = common::worst_and_peak(&y, &x);
     assert!(peak > 0.1 && worst <= 1e-4 * peak, "merges of the tiled and the untiled file differ by {worst} (peak {peak})");
     // Bands of one row (and a merged file written band by band) = one band.
     let paths = [tiled.clone(), other.clone()];
