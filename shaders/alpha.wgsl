@@ -8,13 +8,13 @@
 const HAS_ALPHA: bool = true;
 
 fn alpha_passes(tri: u32, bary: vec2f) -> bool {
-    let mi = bitcast<u32>(tris[3u * tri].w);
-    let cutoff = alpha_cutoff[mi];
+    let mi = bitcast<u32>(tris_at(3u * tri).w);
+    let cutoff = alpha_cutoff_at(mi);
     if (cutoff < 0.0) { return true; }
-    var a = materials[mi].base_color.w;
+    var a = materials_at(mi).base_color.w;
     if (HAS_TEXTURES) {
-        let t = materials[mi].tex.x;
-        if (t != NONE) { a *= texture_sample(t, tri_uv_at(tri, bary)).w; }
+        let t = materials_at(mi).tex.x;
+        if (t != NONE) { a *= texture_sample(t, surface_uv(tri, bary)).w; }
     }
     return a >= cutoff;
 }

@@ -100,7 +100,7 @@ fn descend(start: u32, o: vec3f, inv: vec3f, tmax: f32, sp: ptr<function, u32>) 
     // The whole entry in one read: on software rasterisers each read
     // statement costs per lane (its mask test, the buffer's base and size)
     // on top of its words, so one read of a.xyzw beats a.x, then a.yzw.
-    var nd = nodes[node];
+    var nd = nodes_at(node);
     if ((nd.b.x >> 24u) == 0u) {
         loop {
             let na = nd.a;
@@ -135,7 +135,7 @@ fn descend(start: u32, o: vec3f, inv: vec3f, tmax: f32, sp: ptr<function, u32>) 
                 node = trace_stack[*sp];
             }
             let m = select(node, 0u, node == NONE);
-            nd = nodes[m];
+            nd = nodes_at(m);
             if (node == NONE || (nd.b.x >> 24u) > 0u) { break; }
         }
     }

@@ -159,9 +159,9 @@ fn rand(seed: u32, pixel: u32, smp: u32, dim: u32) -> f32 {
 }
 
 // Triangle accessors.
-fn tri_p0(t: u32) -> vec3f { return tris[3u * t].xyz; }
-fn tri_e1(t: u32) -> vec3f { return tris[3u * t + 1u].xyz; }
-fn tri_e2(t: u32) -> vec3f { return tris[3u * t + 2u].xyz; }
+fn tri_p0(t: u32) -> vec3f { return tris_at(3u * t).xyz; }
+fn tri_e1(t: u32) -> vec3f { return tris_at(3u * t + 1u).xyz; }
+fn tri_e2(t: u32) -> vec3f { return tris_at(3u * t + 2u).xyz; }
 // A triangle's three records read at once: on software rasterisers each word
 // read by a per-lane index is a gather (~20 instructions per 8 lanes) that
 // the compiler does not merge with an earlier read of the same word, so a
@@ -175,13 +175,13 @@ struct Tri {
     emitter: u32,
 }
 fn tri_at(t: u32) -> Tri {
-    let a = tris[3u * t];
-    let b = tris[3u * t + 1u];
-    let c = tris[3u * t + 2u];
+    let a = tris_at(3u * t);
+    let b = tris_at(3u * t + 1u);
+    let c = tris_at(3u * t + 2u);
     return Tri(a.xyz, b.xyz, c.xyz, bitcast<u32>(a.w), b.w, bitcast<u32>(c.w));
 }
-fn tri_uv_at(t: u32, b: vec2f) -> vec2f {
-    let a = tri_uv[2u * t];
-    let c = tri_uv[2u * t + 1u];
+fn surface_uv(t: u32, b: vec2f) -> vec2f {
+    let a = tri_uv_at(2u * t);
+    let c = tri_uv_at(2u * t + 1u);
     return a.xy * (1.0 - b.x - b.y) + a.zw * b.x + c.xy * b.y;
 }

@@ -7,12 +7,12 @@
 
 const HAS_ENV: bool = true;
 
-fn env_size() -> vec2u { return vec2u(env_map[0].xy); }
+fn env_size() -> vec2u { return vec2u(env_map_at(0).xy); }
 
 // R(±ρ) d about +Y: `sign` −1 is world → map, +1 map → world.
 fn env_rotate(d: vec3f, sign: f32) -> vec3f {
-    let c = env_map[0].z;
-    let s = env_map[0].w * sign;
+    let c = env_map_at(0).z;
+    let s = env_map_at(0).w * sign;
     return vec3f(c * d.x + s * d.z, d.y, -s * d.x + c * d.z);
 }
 
@@ -20,7 +20,7 @@ fn env_texel(i: i32, j: i32, wh: vec2u) -> vec4f {
     let w = i32(wh.x);
     let ii = ((i % w) + w) % w;
     let jj = clamp(j, 0, i32(wh.y) - 1);
-    return env_map[1u + u32(jj) * wh.x + u32(ii)];
+    return env_map_at(1u + u32(jj) * wh.x + u32(ii));
 }
 
 // (u, v) of a world direction.
@@ -49,7 +49,7 @@ fn env_radiance(d: vec3f) -> vec3f {
 fn env_cdf_at(k: u32) -> f32 {
     let wh = env_size();
     let f = 4u * (1u + wh.x * wh.y) + k;
-    return env_map[f / 4u][f % 4u];
+    return env_map_at(f / 4u)[f % 4u];
 }
 
 // The largest k < n with cdf[base + k] ≤ u.
@@ -73,7 +73,7 @@ fn env_pdf(d: vec3f) -> f32 {
     let j = min(u32(uv.y * f32(wh.y)), wh.y - 1u);
     let s = sin(PI * uv.y);
     if (!(s > 0.0)) { return 0.0; }
-    return env_map[1u + j * wh.x + i].w * f32(wh.x * wh.y) / (2.0 * PI * PI * s);
+    return env_map_at(1u + j * wh.x + i).w * f32(wh.x * wh.y) / (2.0 * PI * PI * s);
 }
 
 struct EnvSample {
@@ -88,7 +88,7 @@ fn env_sample(u: vec4f) -> EnvSample {
     if (wh.x == 0u) { return EnvSample(vec3f(0.0, 1.0, 0.0), 0.0); }
     let j = env_invert(0u, wh.y, u.x);
     let i = env_invert(wh.y + 1u + j * (wh.x + 1u), wh.x, u.y);
-    let pmf = env_map[1u + j * wh.x + i].w;
+    let pmf = env_map_at(1u + j * wh.x + i).w;
     let uu = (f32(i) + u.z) / f32(wh.x);
     let vv = (f32(j) + u.w) / f32(wh.y);
     let theta = PI * vv;

@@ -26,13 +26,13 @@ fn select_emitter(sel: u32, x: vec3f, u: f32) -> u32 {
     let base = light_dist(sel, x) * n;
     let xs = u * f32(n);
     let i = min(u32(xs), n - 1u);
-    let s = selection[base + i];
+    let s = selection_at(base + i);
     var e = i;
     if (xs - f32(i) >= s.x) { e = bitcast<u32>(s.y); }
-    if (selection[base + e].z <= 0.0) { return NONE; }
+    if (selection_at(base + e).z <= 0.0) { return NONE; }
     return e;
 }
 
 fn selection_pmf(sel: u32, x: vec3f, e: u32) -> f32 {
-    return selection[light_dist(sel, x) * params.n_emitters + e].z;
+    return selection_at(light_dist(sel, x) * params.n_emitters + e).z;
 }

@@ -10,24 +10,24 @@ const HAS_NORMALS: bool = true;
 
 fn shading_normal(tri: u32, bary: vec2f, ng: vec3f, wo: vec3f, mi: u32) -> vec3f {
     // Per triangle (n0, 1 = has normals | 0 = flat), (n1, -), (n2, -).
-    let n0 = tri_n[3u * tri];
+    let n0 = tri_n_at(3u * tri);
     if (n0.w == 0.0) { return ng; }
     let w = vec3f(1.0 - bary.x - bary.y, bary.x, bary.y);
-    var ns = n0.xyz * w.x + tri_n[3u * tri + 1u].xyz * w.y + tri_n[3u * tri + 2u].xyz * w.z;
+    var ns = n0.xyz * w.x + tri_n_at(3u * tri + 1u).xyz * w.y + tri_n_at(3u * tri + 2u).xyz * w.z;
     if (HAS_TEXTURES) {
-        let map = materials[mi].tex.w;
-        let t0 = tri_t[3u * tri];
+        let map = materials_at(mi).tex.w;
+        let t0 = tri_t_at(3u * tri);
         if (map != NONE && t0.w != 0.0) {
             let ln = length(ns);
             let nn = select(vec3f(0.0), ns / ln, ln > 0.0);
-            var t = t0.xyz * w.x + tri_t[3u * tri + 1u].xyz * w.y + tri_t[3u * tri + 2u].xyz * w.z;
+            var t = t0.xyz * w.x + tri_t_at(3u * tri + 1u).xyz * w.y + tri_t_at(3u * tri + 2u).xyz * w.z;
             t -= nn * dot(nn, t);
             let lt = length(t);
             if (lt > 0.0) {
                 t /= lt;
                 let b = cross(nn, t) * t0.w;
-                let scale = materials[mi].emissive.w;
-                let m = (texture_sample(map, tri_uv_at(tri, bary)).xyz * 2.0 - 1.0) * vec3f(scale, scale, 1.0);
+                let scale = materials_at(mi).emissive.w;
+                let m = (texture_sample(map, surface_uv(tri, bary)).xyz * 2.0 - 1.0) * vec3f(scale, scale, 1.0);
                 ns = t * m.x + b * m.y + nn * m.z;
             }
         }

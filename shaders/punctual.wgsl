@@ -8,13 +8,13 @@
 
 fn punctual_direct(sh: Shading) -> vec3f {
     var sum = vec3f(0.0);
-    let count = u32(punctual[0].x);
+    let count = u32(punctual_at(0).x);
     for (var i = 0u; i < count; i++) {
         let at = 1u + 4u * i;
-        let pos = punctual[at];
-        let axis = punctual[at + 1u];
-        var e = punctual[at + 2u].xyz;
-        let cone = punctual[at + 3u];
+        let pos = punctual_at(at);
+        let axis = punctual_at(at + 1u);
+        var e = punctual_at(at + 2u).xyz;
+        let cone = punctual_at(at + 3u);
         var wi = -axis.xyz;
         var d = wi;
         var tmax = 3.0e38;

@@ -197,8 +197,8 @@ fn emission(mi: u32, tri: u32, bary: vec2f, front: bool, double_sided: bool) -> 
     var e = material_emissive(mi);
     if (all(e == vec3f(0.0)) || !(front || double_sided)) { return vec3f(0.0); }
     if (HAS_TEXTURES) {
-        let tex = materials[mi].tex.z;
-        if (tex != NONE) { e *= texture_sample(tex, tri_uv_at(tri, bary)).xyz; }
+        let tex = materials_at(mi).tex.z;
+        if (tex != NONE) { e *= texture_sample(tex, surface_uv(tri, bary)).xyz; }
     }
     return e;
 }
@@ -210,9 +210,9 @@ fn shading_bsdf(mi: u32, mrsd: vec4f, tri: u32, bary: vec2f) -> Bsdf {
     var metallic = mrsd.x;
     var roughness = mrsd.y;
     if (HAS_TEXTURES) {
-        let tex = materials[mi].tex;
+        let tex = materials_at(mi).tex;
         if (tex.x != NONE || tex.y != NONE) {
-        let uv = tri_uv_at(tri, bary);
+        let uv = surface_uv(tri, bary);
         for (var k = 0u; k < 2u; k++) {
             let id = tex[k];
             if (id == NONE) { continue; }

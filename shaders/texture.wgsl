@@ -10,7 +10,7 @@ fn texel(info: vec4u, x: i32, y: i32) -> vec4f {
     let h = i32(info.z);
     let xi = ((x % w) + w) % w;
     let yi = ((y % h) + h) % h;
-    var c = unpack4x8unorm(texels[info.x + u32(yi * w + xi)]);
+    var c = unpack4x8unorm(texels_at(info.x + u32(yi * w + xi)));
     if (info.w != 0u) {
         c = vec4f(srgb_to_linear(c.x), srgb_to_linear(c.y), srgb_to_linear(c.z), c.w);
     }
@@ -18,7 +18,7 @@ fn texel(info: vec4u, x: i32, y: i32) -> vec4f {
 }
 
 fn texture_sample(id: u32, uv: vec2f) -> vec4f {
-    let info = tex_info[id];
+    let info = tex_info_at(id);
     let x = uv.x * f32(info.y) - 0.5;
     let y = uv.y * f32(info.z) - 0.5;
     let x0 = floor(x);

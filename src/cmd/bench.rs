@@ -7,7 +7,7 @@
 //! the shadow rays of back-facing emitter points, so these are lower bounds).
 
 use super::common::{load_scene, EnvArgs, GpuOptions, PathArgs};
-use crate::gpu::{AdapterChoice, GpuContext, Pipelines};
+use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::render::Renderer;
 use crate::scene::{load_gltf_slice, Scene};
@@ -76,7 +76,7 @@ pub struct BenchArgs {
 
 pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let path = a.path.depth()?;
-    let mut gpu = GpuContext::new(&AdapterChoice { name: g.adapter.clone() })?;
+    let mut gpu = GpuContext::new(&g.choice())?;
     g.apply(&mut gpu)?;
     let pass = Pipelines::new(&gpu)?;
     let mut scenes: Vec<Scene> =

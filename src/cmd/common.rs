@@ -2,7 +2,7 @@
 //! flags, loading a scene with its warnings on stderr, and the progress bar.
 
 use crate::gpu::plan::Tracing;
-use crate::gpu::{AdapterChoice, GpuContext};
+use crate::gpu::{AdapterChoice, DeviceLimits, GpuContext};
 use crate::mis::Technique;
 use crate::scene::{Environment, Scene};
 use crate::settings::{resolve_techniques, PathDepth};
@@ -29,11 +29,16 @@ pub struct GpuOptions {
     /// limit); a smaller value makes large images render in more tiles.
     #[arg(long, global = true, value_name = "MIB", value_parser = clap::value_parser!(u64).range(1..))]
     pub max_buffer: Option<u64>,
+    /// The device's limits and optional features: adapter (its own, the
+    /// default) or webgpu (WebGPU's default limits, no optional feature);
+    /// env OMIS_LIMITS.
+    #[arg(long, global = true, value_name = "L", value_parser = ["adapter", "webgpu"])]
+    pub limits: Option<String>,
 }
 
 impl GpuOptions {
     pub fn choice(&self) -> AdapterChoice {
-        AdapterChoice { name: self.adapter.clone() }
+        AdapterChoice { name: self.adapter.clone(), limits: self.limits.as_deref().and_then(|l| DeviceLimits::parse(l).ok()) }
     }
     /// Apply the flags that override the kernel plan to a context.
     pub fn apply(&self, gpu: &mut GpuContext) -> Result<()> {

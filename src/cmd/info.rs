@@ -38,9 +38,45 @@ pub struct InfoArgs {
     /// The tile size `omis render --tile` would be given (WxH).
     #[arg(long, value_name = "WxH", value_parser = super::common::parse_tile)]
     pub tile: Option<(u32, u32)>,
+    /// List every adapter wgpu finds (backend, driver, the limits that
+    /// matter, tracing paths, atomics) and exit.
+    #[arg(long)]
+    pub adapters: bool,
+    /// Write the composed WGSL of the kernels the render would use into DIR
+    /// (sample_pass.wgsl, solve.wgsl; with --general also sample_pass_general.wgsl).
+    #[arg(long, value_name = "DIR")]
+    pub wgsl: Option<PathBuf>,
+}
+
+/// `--adapters`: every adapter, one block each.
+fn list_adapters() -> Result<()> {
+    let adapters = crate::gpu::adapters(&crate::gpu::tuning::Tuning::from_env()?);
+    if adapters.is_empty() {
+        anyhow::bail!("no GPU adapter found");
+    }
+    for (k, a) in adapters.iter().enumerate() {
+        if k > 0 {
+            outln!();
+        }
+        for (name, value) in crate::gpu::adapter_report(a) {
+            outln!("{name:<16} {value}");
+        }
+    }
+    Ok(())
 }
 
 pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
+    if a.adapters {
+        return list_adapters();
+    }
+    if let Some(dir) = &a.wgsl {
+        if !dir.is_dir() {
+            anyhow::bail!("--wgsl: {} is not a directory", dir.display());
+        }
+        if a.no_gpu {
+            anyhow::bail!("--wgsl writes the kernels of an adapter: it needs the GPU (leave out --no-gpu)");
+        }
+    }
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let samples = a.set.resolve(&scene)?;
@@ -122,8 +158,23 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
             [] => {}
         }
         outln!("  composed modules: {}", p.modules.join(", "));
+        if let Some(dir) = &a.wgsl {
+            let general = Variant { packed: r.buffers.memory.packed, ..Variant::GENERAL };
+            let baked = |v: &Variant| v.baked.and(r.buffers.baked.as_ref()).map(|b| b.wgsl.as_str());
+            let mut files = vec![("sample_pass.wgsl", crate::gpu::sample_pass_wgsl(pl.sample.mode, &v, baked(&v)))];
+            if a.general {
+                files.push(("sample_pass_general.wgsl", crate::gpu::sample_pass_wgsl(pl.sample.mode, &general, None)));
+            }
+            files.push(("solve.wgsl", crate::gpu::solve_wgsl(pl.solve.f64)));
+            for (name, src) in files {
+                let path = dir.join(name);
+                std::fs::write(&path, src).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+                outln!("  wrote {}", path.display());
+            }
+        }
         // Backends such as lavapipe compile at the first dispatch: time both.
-        let variants: &[Variant] = if a.general { &[v, Variant::GENERAL] } else { &[v] };
+        let general = Variant { packed: r.buffers.memory.packed, ..Variant::GENERAL };
+        let variants: &[Variant] = if a.general { &[v, general] } else { &[v] };
         let mut times = Vec::new();
         for &variant in variants {
             let (_, create) = pl.sample.pipeline_timed(&gpu, variant, &r.buffers)?;

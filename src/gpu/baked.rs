@@ -519,7 +519,7 @@ mod tests {
         );
         let b = BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false);
         assert_eq!(b.key.materials, 4);
-        assert!(b.wgsl.contains(&w) && !b.wgsl.contains("materials[mi].mrsd"));
+        assert!(b.wgsl.contains(&w) && !b.wgsl.contains("materials_at(mi).mrsd"));
         let many = vec![a.materials[0]; MAX_BAKED_MATERIALS + 1];
         assert!(material_wgsl(&many).is_none());
         let mut other = a.materials.clone();

@@ -1,17 +1,11 @@
 //! GPU context: adapter selection on any backend, device with the optional
 //! features the kernels can use when present.
 
+use super::limits::DeviceLimits;
+pub use super::limits::OPTIONAL_FEATURES;
 use super::plan;
 use super::tuning::Tuning;
 use anyhow::{anyhow, bail, Result};
-
-/// Optional features the renderer uses when the adapter has them.
-pub const OPTIONAL_FEATURES: wgpu::Features = wgpu::Features::SHADER_FLOAT32_ATOMIC
-    .union(wgpu::Features::TIMESTAMP_QUERY)
-    .union(wgpu::Features::SUBGROUP)
-    .union(wgpu::Features::PIPELINE_CACHE)
-    .union(wgpu::Features::SHADER_F64)
-    .union(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
 
 pub struct GpuContext {
     pub adapter: wgpu::Adapter,
@@ -20,6 +14,8 @@ pub struct GpuContext {
     pub info: wgpu::AdapterInfo,
     pub features: wgpu::Features,
     pub limits: wgpu::Limits,
+    /// What the device was opened with: the adapter's limits and features, or WebGPU's.
+    pub device_limits: DeviceLimits,
     /// The environment's overrides of the kernel plan, read when the context opened.
     pub tuning: Tuning,
 }
@@ -29,6 +25,8 @@ pub struct GpuContext {
 pub struct AdapterChoice {
     /// Case-insensitive substring of the adapter name (`--adapter` / `OMIS_ADAPTER`).
     pub name: Option<String>,
+    /// The device's limits and optional features (`--limits` / `OMIS_LIMITS`; default: the adapter's).
+    pub limits: Option<DeviceLimits>,
 }
 
 impl AdapterChoice {
@@ -39,38 +37,110 @@ impl AdapterChoice {
 
     /// This choice, or `tuning`'s adapter when it names none.
     pub fn or(&self, tuning: &Tuning) -> AdapterChoice {
-        AdapterChoice { name: self.name.clone().filter(|s| !s.is_empty()).or_else(|| tuning.adapter.clone()) }
+        AdapterChoice { name: self.name.clone().filter(|s| !s.is_empty()).or_else(|| tuning.adapter.clone()), limits: self.limits.or(tuning.limits) }
+    }
+
+    /// The limits chosen (the adapter's unless WebGPU's are asked for).
+    pub fn device_limits(&self) -> DeviceLimits {
+        self.limits.unwrap_or_default()
     }
 }
 
 const NO_ADAPTER_HELP: &str = "no GPU adapter found (on headless Linux install a software Vulkan driver: `apt-get install mesa-vulkan-drivers libvulkan1`)";
 
+/// Every adapter wgpu finds on the backends `tuning` searches.
+pub fn adapters(tuning: &Tuning) -> Vec<wgpu::Adapter> {
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor { backends: tuning.backends(), ..wgpu::InstanceDescriptor::new_without_display_handle() });
+    pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()))
+}
+
+/// What omis would get on an adapter: its identity, the limits that matter
+/// to the kernels, the optional features, tracing paths and atomics (one
+/// `name: value` pair per line of `omis info --adapters`).
+pub fn adapter_report(adapter: &wgpu::Adapter) -> Vec<(&'static str, String)> {
+    let i = adapter.get_info();
+    let l = adapter.limits();
+    let f = adapter.features();
+    let has = |x: wgpu::Features| f.contains(x);
+    let mib = |b: u64| format!("{:.0} MiB", b as f64 / 1048576.0);
+    let packed = super::features::storage_buffers(false, false) > l.max_storage_buffers_per_shader_stage;
+    let mut tracing = vec!["bvh", "kernel"];
+    if has(wgpu::Features::EXPERIMENTAL_RAY_QUERY) {
+        tracing.insert(0, "ray-query");
+    }
+    let features: Vec<&str> = [
+        (wgpu::Features::SHADER_FLOAT32_ATOMIC, "float32-atomics"),
+        (wgpu::Features::SHADER_F64, "f64"),
+        (wgpu::Features::EXPERIMENTAL_RAY_QUERY, "ray-query"),
+        (wgpu::Features::TIMESTAMP_QUERY, "timestamps"),
+        (wgpu::Features::SUBGROUP, "subgroups"),
+        (wgpu::Features::PIPELINE_CACHE, "pipeline-cache"),
+    ]
+    .into_iter()
+    .filter(|(x, _)| has(*x))
+    .map(|(_, n)| n)
+    .collect();
+    vec![
+        ("adapter", i.name.clone()),
+        ("backend", format!("{:?}", i.backend)),
+        ("type", format!("{:?}", i.device_type)),
+        ("driver", format!("{} {}", i.driver, i.driver_info).trim().to_string()),
+        (
+            "storage buffers",
+            format!(
+                "{} per stage (omis binds {}: scene arrays {})",
+                l.max_storage_buffers_per_shader_stage,
+                super::features::storage_buffers(false, packed),
+                if packed { "packed" } else { "one buffer each" }
+            ),
+        ),
+        ("storage binding", format!("{} (buffer {})", mib(l.max_storage_buffer_binding_size), mib(l.max_buffer_size))),
+        ("uniform binding", format!("{} KiB, {} per stage", l.max_uniform_buffer_binding_size / 1024, l.max_uniform_buffers_per_shader_stage)),
+        (
+            "workgroup",
+            format!(
+                "{} invocations, {}x{}x{}",
+                l.max_compute_invocations_per_workgroup, l.max_compute_workgroup_size_x, l.max_compute_workgroup_size_y, l.max_compute_workgroup_size_z
+            ),
+        ),
+        ("features", if features.is_empty() { "none".into() } else { features.join(", ") }),
+        ("tracing", tracing.join(", ")),
+        ("atomics", if has(wgpu::Features::SHADER_FLOAT32_ATOMIC) { "float (atomicAdd on f32)" } else { "compare-exchange on u32" }.into()),
+        ("solve", if has(wgpu::Features::SHADER_F64) { "f64" } else { "f32" }.into()),
+        ("webgpu limits", DeviceLimits::WebGpu.shortfall(adapter).unwrap_or_else(|| "met (--limits webgpu opens)".into())),
+    ]
+}
+
 impl GpuContext {
     pub fn new(choice: &AdapterChoice) -> Result<GpuContext> {
         let tuning = Tuning::from_env()?;
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor { backends: tuning.backends(), ..wgpu::InstanceDescriptor::new_without_display_handle() });
-        let adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
-        let adapter = choose_adapter(adapters, &choice.or(&tuning))?;
+        let adapters = adapters(&tuning);
+        let choice = choice.or(&tuning);
+        let adapter = choose_adapter(adapters, &choice)?;
         let info = adapter.get_info();
-        let (device, queue) =
-            pollster::block_on(adapter.request_device(&device_descriptor(&adapter))).map_err(|e| anyhow!("cannot open device on '{}': {e}", info.name))?;
-        Self::with_tuning(adapter, device, queue, tuning)
+        let limits = choice.device_limits();
+        if let Some(why) = limits.shortfall(&adapter) {
+            bail!("{why}");
+        }
+        let (device, queue) = pollster::block_on(adapter.request_device(&device_descriptor(&adapter, limits)))
+            .map_err(|e| anyhow!("cannot open device on '{}': {e}", info.name))?;
+        Self::with_tuning(adapter, device, queue, tuning, limits)
     }
 
     /// A context on a device opened elsewhere (the viewer's, from eframe)
-    /// with `device_descriptor`.
-    pub fn from_parts(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue) -> Result<GpuContext> {
-        Self::with_tuning(adapter, device, queue, Tuning::from_env()?)
+    /// with `device_descriptor(adapter, limits)`.
+    pub fn from_parts(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue, limits: DeviceLimits) -> Result<GpuContext> {
+        Self::with_tuning(adapter, device, queue, Tuning::from_env()?, limits)
     }
 
-    fn with_tuning(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue, tuning: Tuning) -> Result<GpuContext> {
+    fn with_tuning(adapter: wgpu::Adapter, device: wgpu::Device, queue: wgpu::Queue, tuning: Tuning, device_limits: DeviceLimits) -> Result<GpuContext> {
         let info = adapter.get_info();
         if !adapter.get_downlevel_capabilities().flags.contains(wgpu::DownlevelFlags::COMPUTE_SHADERS) {
             bail!("adapter '{}' has no compute shaders", info.name);
         }
         let features = device.features() & OPTIONAL_FEATURES;
         let limits = device.limits();
-        Ok(GpuContext { adapter, device, queue, info, features, limits, tuning })
+        Ok(GpuContext { adapter, device, queue, info, features, limits, device_limits, tuning })
     }
 
     /// Wait until the device has finished all submitted work.
@@ -134,11 +204,12 @@ impl GpuContext {
             }
         }
         format!(
-            "adapter: {} ({:?}, {:?}), driver: {}, optional features: {}",
+            "adapter: {} ({:?}, {:?}), driver: {}, limits: {}, optional features: {}",
             self.info.name,
             self.info.backend,
             self.info.device_type,
             self.driver(),
+            self.device_limits.name(),
             if f.is_empty() { "none".into() } else { f.join(", ") }
         )
     }
@@ -174,14 +245,15 @@ pub fn choose_adapter(adapters: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> R
     }
 }
 
-/// The device the renderer needs: the optional features the adapter has and
-/// its own limits (the kernels want large storage bindings).
-pub fn device_descriptor(adapter: &wgpu::Adapter) -> wgpu::DeviceDescriptor<'static> {
-    let features = adapter.features() & OPTIONAL_FEATURES;
+/// The device the renderer needs: by default the optional features the
+/// adapter has and its own limits (the kernels want large storage
+/// bindings); with `DeviceLimits::WebGpu` WebGPU's defaults and none.
+pub fn device_descriptor(adapter: &wgpu::Adapter, limits: DeviceLimits) -> wgpu::DeviceDescriptor<'static> {
+    let features = limits.features(adapter.features());
     wgpu::DeviceDescriptor {
         label: Some("omis"),
         required_features: features,
-        required_limits: adapter.limits(),
+        required_limits: limits.limits(adapter),
         experimental_features: if features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY) {
             // SAFETY: wgpu's experimental ray queries are used only for
             // opaque triangle geometry built once per scene (gpu::ray_query)

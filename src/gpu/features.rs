@@ -73,7 +73,42 @@ pub struct SceneBinding {
     pub stride: u64,
     /// Its host array.
     pub source: Source,
+    /// The storage buffer that holds it when the scene's arrays are packed
+    /// (`plan::SceneMemory::packed`).
+    pub pack: Pack,
 }
+
+/// A storage buffer holding several scene arrays, each at a base (in
+/// 16-byte words) read from the uniform `scene_base`: the scene's arrays
+/// when the device binds too few storage buffers for one each (WebGPU's
+/// default limit is 8 per stage; `plan::SceneMemory::packed`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pack {
+    /// The BVH and the triangles' positions, normals and tangents.
+    Geometry,
+    /// Materials, uvs, alpha cutoffs and texture headers.
+    Shading,
+    /// The textures' texels.
+    Texels,
+    /// Emitters, selection tables, the environment map, punctual lights.
+    Lights,
+}
+
+/// One packed buffer: its slot, WGSL variable and label.
+pub struct PackRow {
+    pub pack: Pack,
+    pub slot: u32,
+    pub name: &'static str,
+    pub label: &'static str,
+}
+
+/// Every packed buffer, in `Pack`'s order.
+pub const PACKS: &[PackRow] = &[
+    PackRow { pack: Pack::Geometry, slot: 17, name: "packed_geometry", label: "packed geometry" },
+    PackRow { pack: Pack::Shading, slot: 18, name: "packed_shading", label: "packed shading" },
+    PackRow { pack: Pack::Texels, slot: 19, name: "packed_texels", label: "packed texels" },
+    PackRow { pack: Pack::Lights, slot: 20, name: "packed_lights", label: "packed lights" },
+];
 
 /// Where a scene binding's data comes from.
 pub enum Source {
@@ -123,6 +158,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
     SceneBinding {
         slot: 1,
         name: "nodes",
+        pack: Pack::Geometry,
         ty: "BvhNode",
         label: "bvh nodes",
         doc: "",
@@ -133,6 +169,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
     SceneBinding {
         slot: 2,
         name: "tris",
+        pack: Pack::Geometry,
         ty: "vec4f",
         label: "triangles",
         doc: "Per triangle 3 × vec4: (p0, material), (e1, pmf in its emitter), (e2, emitter).",
@@ -143,6 +180,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
     SceneBinding {
         slot: 3,
         name: "tri_uv",
+        pack: Pack::Shading,
         ty: "vec4f",
         label: "triangle uvs",
         doc: "Per triangle 2 × vec4: (uv0, uv1), (uv2, -, -).",
@@ -153,6 +191,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
     SceneBinding {
         slot: 4,
         name: "materials",
+        pack: Pack::Shading,
         ty: "Material",
         label: "materials",
         doc: "",
@@ -163,6 +202,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
     SceneBinding {
         slot: 5,
         name: "emitters",
+        pack: Pack::Lights,
         ty: "vec4f",
         label: "emitters",
         doc: "E headers (first entry, triangle count), then per emitter its triangles'\n// alias table (q, alias (local), triangle, pmf in emitter).",
@@ -173,6 +213,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
     SceneBinding {
         slot: 6,
         name: "tex_info",
+        pack: Pack::Shading,
         ty: "vec4u",
         label: "texture info",
         doc: "(texel offset, width, height, srgb) per texture.",
@@ -180,7 +221,17 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         stride: 16,
         source: Source::Arrays(|a| cast(&a.tex_info)),
     },
-    SceneBinding { slot: 7, name: "texels", ty: "u32", label: "texels", doc: "", uniform: None, stride: 4, source: Source::Arrays(|a| cast(&a.texels)) },
+    SceneBinding {
+        slot: 7,
+        name: "texels",
+        pack: Pack::Texels,
+        ty: "u32",
+        label: "texels",
+        doc: "",
+        uniform: None,
+        stride: 4,
+        source: Source::Arrays(|a| cast(&a.texels)),
+    },
 ];
 
 /// Every kernel feature, in `Variant`'s display order.
@@ -216,6 +267,7 @@ pub const FEATURES: &[FeatureRow] = &[
         bindings: &[SceneBinding {
             slot: 10,
             name: "selection",
+            pack: Pack::Lights,
             ty: "vec4f",
             label: "light selection",
             doc: "Selection distributions over emitters, E entries each: (q, alias, pmf, -).",
@@ -234,6 +286,7 @@ pub const FEATURES: &[FeatureRow] = &[
         bindings: &[SceneBinding {
             slot: 12,
             name: "env_map",
+            pack: Pack::Lights,
             ty: "vec4f",
             label: "environment map",
             doc: "The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/scene/environment.rs).",
@@ -252,6 +305,7 @@ pub const FEATURES: &[FeatureRow] = &[
         bindings: &[SceneBinding {
             slot: 13,
             name: "punctual",
+            pack: Pack::Lights,
             ty: "vec4f",
             label: "punctual lights",
             doc: "Punctual lights: (count, -, -, -), then 4 × vec4 per light (shaders/punctual.wgsl).",
@@ -271,6 +325,7 @@ pub const FEATURES: &[FeatureRow] = &[
             SceneBinding {
                 slot: 14,
                 name: "tri_n",
+                pack: Pack::Geometry,
                 ty: "vec4f",
                 label: "vertex normals",
                 doc: "Per triangle 3 × vec4: (n0, 1 | 0 = flat), (n1, -), (n2, -) (shaders/normals.wgsl).",
@@ -281,6 +336,7 @@ pub const FEATURES: &[FeatureRow] = &[
             SceneBinding {
                 slot: 15,
                 name: "tri_t",
+                pack: Pack::Geometry,
                 ty: "vec4f",
                 label: "vertex tangents",
                 doc: "Per triangle 3 × vec4: vertex tangents (t, w = ±1; 0: none) (shaders/normals.wgsl).",
@@ -300,6 +356,7 @@ pub const FEATURES: &[FeatureRow] = &[
         bindings: &[SceneBinding {
             slot: 16,
             name: "alpha_cutoff",
+            pack: Pack::Shading,
             ty: "f32",
             label: "alpha cutoffs",
             doc: "Per material its alpha cutoff (< 0: opaque) (shaders/alpha.wgsl).",
@@ -346,6 +403,18 @@ pub fn scene_bindings() -> impl Iterator<Item = (Option<Feature>, &'static Scene
     CORE_BINDINGS.iter().map(|b| (None, b)).chain(FEATURES.iter().flat_map(|r| r.bindings.iter().map(|b| (Some(r.feature), b))))
 }
 
+/// Storage buffers the sample pass binds: its sums and last solve, then one
+/// per scene array that is not uniform, or the packs.
+pub fn storage_buffers(uniform: bool, packed: bool) -> u32 {
+    let own = scene_bindings().filter(|(_, b)| !(uniform && b.uniform.is_some())).count();
+    2 + if packed { PACKS.len() } else { own } as u32
+}
+
+/// vec4u words of `scene_base`: one u32 per scene binding.
+pub fn scene_base_words() -> usize {
+    scene_bindings().count().div_ceil(4)
+}
+
 /// The sample pass's own bindings (not scene arrays).
 pub mod pass {
     /// `params: Params`, a uniform with a dynamic offset (one slot per dispatch).
@@ -356,6 +425,9 @@ pub mod pass {
     pub const SOLVED: u32 = 9;
     /// The scene's TLAS (ray-query tracing only).
     pub const TLAS: u32 = 11;
+    /// Packed scene arrays: each scene binding's base in its pack, in
+    /// 16-byte words (`array<vec4u, _>`, binding k at [k / 4][k % 4]).
+    pub const SCENE_BASE: u32 = 21;
 }
 
 /// The set of features a kernel has (one bit per `Feature`).
@@ -408,11 +480,35 @@ impl SceneArrays {
         scene_bindings().map(|(_, b)| (b.label, b.bytes(self).len() as u64)).collect()
     }
 
-    /// Every buffer must fit one storage binding of the device.
-    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits) -> Result<()> {
+    /// Each scene binding's base word (16 bytes) in its pack and the packs'
+    /// bytes, in `PACKS`' order; arrays that are uniform (`uniform`) are left out.
+    pub fn packs(&self, uniform: bool) -> (Vec<u32>, Vec<Vec<u8>>) {
+        let mut packs: Vec<Vec<u8>> = PACKS.iter().map(|_| Vec::new()).collect();
+        let mut base = vec![0u32; 4 * scene_base_words()];
+        for (k, (_, b)) in scene_bindings().enumerate() {
+            if uniform && b.uniform.is_some() {
+                continue;
+            }
+            let p = &mut packs[PACKS.iter().position(|r| r.pack == b.pack).expect("every pack has a row")];
+            base[k] = (p.len() / 16) as u32;
+            p.extend_from_slice(b.bytes(self));
+            p.resize(p.len().next_multiple_of(16), 0);
+        }
+        (base, packs)
+    }
+
+    /// Every buffer must fit one storage binding of the device (`packed`:
+    /// every pack, beside the uniform arrays when `uniform`).
+    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits, packed: bool, uniform: bool) -> Result<()> {
         check_leaves(&scene.bvh)?;
         let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-        for (label, len) in self.sizes() {
+        let sizes: Vec<(&str, u64)> = if packed {
+            let (_, packs) = self.packs(uniform);
+            PACKS.iter().zip(packs).map(|(r, p)| (r.label, p.len() as u64)).collect()
+        } else {
+            self.sizes()
+        };
+        for (label, len) in sizes {
             if len > limit {
                 bail!(
                     "scene over device limits: {label} need {:.1} MiB, the adapter binds at most {:.1} MiB per buffer",

@@ -6,6 +6,7 @@ pub mod compose;
 mod context;
 pub mod features;
 pub mod layout;
+pub mod limits;
 mod pipeline_cache;
 pub mod plan;
 pub mod ray_query;
@@ -21,7 +22,8 @@ pub mod wgsl_prelude;
 pub mod workgroup;
 
 pub use compose::{sample_pass_modules, sample_pass_wgsl, solve_wgsl, AtomicMode};
-pub use context::{choose_adapter, device_descriptor, AdapterChoice, GpuContext, OPTIONAL_FEATURES};
+pub use context::{adapter_report, adapters, choose_adapter, device_descriptor, AdapterChoice, GpuContext, OPTIONAL_FEATURES};
+pub use limits::DeviceLimits;
 pub use sample_pass::{params, set_camera, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_arrays::{MaterialGpu, SceneArrays, UniformScene, NONE};
 pub use scene_buffers::SceneBuffers;

@@ -42,9 +42,19 @@ pub struct SceneMemory {
     /// Some: the BVH, triangles, materials, emitters and selection tables are
     /// (also) uniform arrays of these sizes, else storage buffers only.
     pub uniform: Option<UniformScene>,
+    /// The storage arrays are packed into the buffers of `features::PACKS`
+    /// (`packed`), else one storage buffer each.
+    pub packed: bool,
     /// How rays are traced: the triangles compiled into the kernel, the BVH
     /// or ray queries.
     pub tracing: Tracing,
+}
+
+/// Whether the scene's storage arrays are packed (`OMIS_PACKED_SCENE`
+/// forces it): when the device binds fewer storage buffers per stage than
+/// one per array would need (WebGPU's default limit of 8, SwiftShader's 10).
+pub fn packed(adapter: &Adapter, uniform: bool, tuning: &Tuning) -> bool {
+    tuning.packed_scene.unwrap_or(super::features::storage_buffers(uniform, false) > adapter.limits.max_storage_buffers_per_shader_stage)
 }
 
 /// Uniform arrays: software rasterisers (lavapipe) load a storage buffer word
@@ -79,7 +89,7 @@ pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &
     // The baked geometry has no alpha cutouts.
     let alpha = scene.materials.iter().any(|m| m.alpha_cutoff.is_some());
     let tracing = if tracing == Tracing::Kernel && (a.tris.is_empty() || alpha) { Tracing::Bvh } else { tracing };
-    SceneMemory { uniform, tracing }
+    SceneMemory { uniform, packed: packed(adapter, uniform.is_some(), tuning), tracing }
 }
 
 fn kernel_geometry(class: wgpu::DeviceType, triangles: usize, force: Option<bool>) -> bool {
@@ -150,6 +160,7 @@ pub fn features(scene: &Scene, settings: &Settings) -> Variant {
         weighting: (est == Estimator::Heuristic).then(|| settings.method.weighting()),
         techniques,
         uniform: None,
+        packed: false,
         baked: None,
         ray_query: false,
         owned_pixels: false,
@@ -186,6 +197,7 @@ pub fn choose(
     let pixels = settings.width as u64 * settings.height as u64;
     let variant = Variant {
         uniform: memory.uniform,
+        packed: memory.packed,
         baked: baked.filter(|_| memory.tracing == Tracing::Kernel),
         ray_query: memory.tracing == Tracing::RayQuery,
         owned_pixels: owned_pixels(adapter.class, pixels),
@@ -196,6 +208,35 @@ pub fn choose(
     KernelPlan { variant, workgroup: workgroup_shape(adapter, tuning), atomics, spp_per_invocation: spp_per_invocation(adapter.class), modules }
 }
 
+/// A sample-pass kernel as a driver receives it: the composed WGSL and the
+/// pipeline's override constants (`Variant::constants` and the workgroup).
+pub struct ComposedKernel {
+    pub variant: Variant,
+    pub wgsl: String,
+    pub constants: Vec<(String, f64)>,
+}
+
+/// The kernel a render of `scene` with `settings` would run on `adapter`,
+/// composed without a device (the scene's memory and geometry decided as
+/// `SceneBuffers::new` does; `omis info --wgsl` writes the same text).
+pub fn compose_kernel(
+    adapter: &Adapter,
+    scene: &Scene,
+    selection: &crate::mis::selection::LightSelection,
+    settings: &Settings,
+    tuning: &Tuning,
+) -> ComposedKernel {
+    let a = SceneArrays::new(scene, selection);
+    let memory = scene_memory(adapter, scene, &a, tuning);
+    let baked =
+        (memory.tracing == Tracing::Kernel).then(|| super::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.has_lights_off_surfaces()));
+    let p = choose(adapter, &memory, baked.as_ref().map(|b| b.key), scene, settings, tuning);
+    let wgsl = super::compose::sample_pass_wgsl(p.atomics, &p.variant, baked.as_ref().filter(|_| p.variant.baked.is_some()).map(|b| b.wgsl.as_str()));
+    let mut constants = p.variant.constants();
+    constants.extend([("WG_X".to_string(), p.workgroup.x as f64), ("WG_Y".to_string(), p.workgroup.y as f64)]);
+    ComposedKernel { variant: p.variant, wgsl, constants }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -203,7 +244,31 @@ mod tests {
     use crate::settings::Method;
 
     fn lavapipe() -> Adapter {
-        Adapter { class: wgpu::DeviceType::Cpu, simd: 8, limits: wgpu::Limits::default(), float_atomics: true, ray_query: false }
+        let limits = wgpu::Limits { max_storage_buffers_per_shader_stage: 16, ..wgpu::Limits::default() };
+        Adapter { class: wgpu::DeviceType::Cpu, simd: 8, limits, float_atomics: true, ray_query: false }
+    }
+
+    /// Under WebGPU's default limits (8 storage buffers per stage) the scene's
+    /// arrays are packed and the sample pass binds no more than 8; with room
+    /// for one buffer per array they are not; `OMIS_PACKED_SCENE` forces it.
+    #[test]
+    fn webgpu_limits_pack_the_scene_arrays() {
+        let s = Scene::cornell();
+        let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
+        let webgpu = Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: wgpu::Limits::default(), float_atomics: false, ray_query: false };
+        let m = scene_memory(&webgpu, &s, &a, &Tuning::default());
+        assert!(m.packed && m.uniform.is_none(), "{m:?}");
+        let max = wgpu::Limits::default().max_storage_buffers_per_shader_stage;
+        use crate::gpu::features::storage_buffers;
+        assert!(storage_buffers(false, false) > max && storage_buffers(false, true) <= max && storage_buffers(true, true) <= max);
+        let cpu = Adapter { class: wgpu::DeviceType::Cpu, ..webgpu.clone() };
+        let m = scene_memory(&cpu, &s, &a, &Tuning::default());
+        assert!(m.packed && m.uniform.is_some(), "{m:?}");
+        assert!(!scene_memory(&lavapipe(), &s, &a, &Tuning::default()).packed);
+        let forced = Tuning { packed_scene: Some(true), ..Tuning::default() };
+        assert!(scene_memory(&lavapipe(), &s, &a, &forced).packed);
+        let p = choose(&webgpu, &m, None, &s, &Settings::new(8, 8, 1, Method::Optimal), &Tuning::default());
+        assert!(p.variant.packed && p.variant.to_string().contains("scene-memory=uniform(") && p.atomics == AtomicMode::CompareExchange, "{}", p.variant);
     }
 
     #[test]
@@ -213,7 +278,7 @@ mod tests {
         let m = scene_memory(&lavapipe(), &s, &a, &Tuning::default());
         assert!(m.uniform.is_some() && m.tracing == Tracing::Kernel, "{m:?}");
         let gpu = Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, ..lavapipe() };
-        assert_eq!(scene_memory(&gpu, &s, &a, &Tuning::default()), SceneMemory { uniform: None, tracing: Tracing::Bvh });
+        assert_eq!(scene_memory(&gpu, &s, &a, &Tuning::default()), SceneMemory { uniform: None, packed: false, tracing: Tracing::Bvh });
         let rtx = Adapter { ray_query: true, ..gpu.clone() };
         assert_eq!(scene_memory(&rtx, &s, &a, &Tuning::default()).tracing, Tracing::RayQuery);
         let lavapipe25 = Adapter { ray_query: true, ..lavapipe() };
@@ -225,7 +290,7 @@ mod tests {
         let rq = Tuning { tracing: Some(Tracing::RayQuery), ..Tuning::default() };
         assert_eq!(scene_memory(&lavapipe25, &s, &a, &rq).tracing, Tracing::RayQuery);
         let forced = Tuning { uniform_scene: Some(false), kernel_geometry: Some(false), ..Tuning::default() };
-        assert_eq!(scene_memory(&lavapipe(), &s, &a, &forced), SceneMemory { uniform: None, tracing: Tracing::Bvh });
+        assert_eq!(scene_memory(&lavapipe(), &s, &a, &forced), SceneMemory { uniform: None, packed: false, tracing: Tracing::Bvh });
         let on = Tuning { uniform_scene: Some(true), kernel_geometry: Some(true), ..Tuning::default() };
         assert_eq!(scene_memory(&gpu, &s, &a, &on).tracing, Tracing::Kernel);
         assert!(s.triangles.len() <= MAX_BAKED_TRIANGLES);
@@ -239,7 +304,7 @@ mod tests {
     fn the_plan_lists_the_modules_it_composes() {
         let s = Scene::cornell();
         let st = Settings::new(64, 64, 1, Method::Optimal);
-        let m = SceneMemory { uniform: None, tracing: Tracing::Bvh };
+        let m = SceneMemory { uniform: None, packed: false, tracing: Tracing::Bvh };
         let p = choose(&lavapipe(), &m, None, &s, &st, &Tuning::default());
         assert!(p.variant.owned_pixels && p.workgroup == Workgroup { x: 8, y: 8 } && p.spp_per_invocation == 64);
         for f in ["common.wgsl", "bvh_trace.wgsl", "ggx_none.wgsl", "light_select_single.wgsl", "accum_owned.wgsl", "sample_pass.wgsl"] {

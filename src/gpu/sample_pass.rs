@@ -3,7 +3,7 @@
 
 use super::compose::{joined, sample_pass_modules, AtomicMode, WgslModule};
 use super::context::GpuContext;
-use super::features::{pass, scene_bindings};
+use super::features::{pass, scene_bindings, PACKS};
 use super::scene_buffers::SceneBuffers;
 use super::variant::Variant;
 use super::workgroup::Workgroup;
@@ -105,8 +105,9 @@ fn buffer_entry(binding: u32, ty: wgpu::BufferBindingType) -> wgpu::BindGroupLay
 
 /// The bind group layout of the sample pass (`features`): its own bindings
 /// and every scene array (a kernel that declares fewer leaves the rest
-/// unused), uniform where the scene memory is and the array may be.
-fn layout_entries(uniform_scene: bool, ray_query: bool) -> Vec<wgpu::BindGroupLayoutEntry> {
+/// unused), uniform where the scene memory is and the array may be; with
+/// `packed` the storage arrays are the packs and their bases.
+fn layout_entries(uniform_scene: bool, ray_query: bool, packed: bool) -> Vec<wgpu::BindGroupLayoutEntry> {
     use wgpu::BufferBindingType::{Storage, Uniform};
     let mut entries = vec![
         wgpu::BindGroupLayoutEntry {
@@ -123,7 +124,14 @@ fn layout_entries(uniform_scene: bool, ray_query: bool) -> Vec<wgpu::BindGroupLa
         buffer_entry(pass::SOLVED, Storage { read_only: true }),
     ];
     for (_, b) in scene_bindings() {
-        entries.push(buffer_entry(b.slot, if uniform_scene && b.uniform.is_some() { Uniform } else { Storage { read_only: true } }));
+        let uniform = uniform_scene && b.uniform.is_some();
+        if uniform || !packed {
+            entries.push(buffer_entry(b.slot, if uniform { Uniform } else { Storage { read_only: true } }));
+        }
+    }
+    if packed {
+        entries.extend(PACKS.iter().map(|p| buffer_entry(p.slot, Storage { read_only: true })));
+        entries.push(buffer_entry(pass::SCENE_BASE, Uniform));
     }
     if ray_query {
         entries.push(wgpu::BindGroupLayoutEntry {
@@ -136,13 +144,18 @@ fn layout_entries(uniform_scene: bool, ray_query: bool) -> Vec<wgpu::BindGroupLa
     entries
 }
 
+/// The layouts' index: scene memory (uniform, packed) × tracing (ray queries).
+fn layout_index(uniform: bool, ray_query: bool, packed: bool) -> usize {
+    uniform as usize + 2 * ray_query as usize + 4 * packed as usize
+}
+
 impl SamplePass {
     pub fn new(gpu: &GpuContext, mode: AtomicMode) -> Result<SamplePass> {
         let workgroup = super::plan::workgroup(&gpu.plan_adapter(), &gpu.tuning)?;
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let make = |uniform_scene: bool, ray_query: bool| {
-            let entries = layout_entries(uniform_scene, ray_query);
+        let make = |uniform_scene: bool, ray_query: bool, packed: bool| {
+            let entries = layout_entries(uniform_scene, ray_query, packed);
             let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("sample pass"), entries: &entries });
             let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
                 label: Some("sample pass"),
@@ -152,10 +165,20 @@ impl SamplePass {
             (layout, pl)
         };
         // [storage, uniform] scene memory × [BVH or kernel, ray-query] tracing
-        // (the latter only on devices with ray queries).
+        // (the latter only on devices with ray queries) × [one buffer per
+        // array, packed]; only the layouts within the device's limits.
         let rq = gpu.features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
-        let layouts: Vec<Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>> =
-            [(false, false), (true, false), (false, true), (true, true)].into_iter().map(|(u, r)| (!r || rq).then(|| make(u, r))).collect();
+        let limits = &gpu.limits;
+        let mut layouts: Vec<Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>> = (0..8).map(|_| None).collect();
+        for k in 0..8 {
+            let (u, r, p) = (k & 1 == 1, k & 2 == 2, k & 4 == 4);
+            let uniforms = 1 + p as u32 + if u { scene_bindings().filter(|(_, b)| b.uniform.is_some()).count() as u32 } else { 0 };
+            let fits = super::features::storage_buffers(u, p) <= limits.max_storage_buffers_per_shader_stage
+                && uniforms <= limits.max_uniform_buffers_per_shader_stage;
+            if (!r || rq) && fits {
+                layouts[layout_index(u, r, p)] = Some(make(u, r, p));
+            }
+        }
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(anyhow!("sample pass shader failed to build: {e}"));
         }
@@ -166,9 +189,13 @@ impl SamplePass {
 
     /// The layouts of a variant's scene memory and tracing.
     fn layout(&self, v: &Variant) -> Result<&(wgpu::BindGroupLayout, wgpu::PipelineLayout)> {
-        self.layouts[v.uniform.is_some() as usize + 2 * v.ray_query as usize]
-            .as_ref()
-            .ok_or_else(|| anyhow!("kernel variant {v} needs ray queries, which this device lacks"))
+        self.layouts[layout_index(v.uniform.is_some(), v.ray_query, v.packed)].as_ref().ok_or_else(|| {
+            if v.ray_query {
+                anyhow!("kernel variant {v} needs ray queries, which this device lacks")
+            } else {
+                anyhow!("kernel variant {v} binds more buffers than this device allows")
+            }
+        })
     }
 
     /// The shader module of a variant's composition.
@@ -222,6 +249,9 @@ impl SamplePass {
     }
 
     pub fn bindings(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> Result<SampleBindings> {
+        if variant.packed != scene.memory.packed {
+            bail!("kernel variant {variant} expects other scene memory than this scene's");
+        }
         if variant.ray_query && scene.ray_query.is_none() {
             bail!("kernel variant {variant} traces ray queries, but this scene has no acceleration structures");
         }
@@ -245,7 +275,7 @@ impl SamplePass {
             wgpu::BindGroupEntry { binding: pass::SOLVED, resource: solved.as_entire_binding() },
         ]
         .into_iter()
-        .chain(scene_bindings().zip(&scene.buffers).map(|((_, b), buf)| wgpu::BindGroupEntry { binding: b.slot, resource: buf.as_entire_binding() }))
+        .chain(scene.buffers.iter().map(|(slot, buf)| wgpu::BindGroupEntry { binding: *slot, resource: buf.as_entire_binding() }))
         .chain(scene.ray_query.as_ref().filter(|_| variant.ray_query).map(|r| wgpu::BindGroupEntry { binding: pass::TLAS, resource: r.tlas.as_binding() }))
         .collect();
         let bind_group =
@@ -336,12 +366,17 @@ mod tests {
     #[test]
     fn composed_wgsl_validates() {
         let lean = Variant::GENERAL.with(Feature::Ggx, false).with(Feature::SelectionTables, false);
+        let uniform = crate::gpu::UniformScene { nodes: 8, tris: 64, materials: 4, emitters: 4, selection: 1 };
         for (mode, caps, v) in [
             (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty(), Variant::GENERAL),
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, Variant::GENERAL),
             (super::AtomicMode::Float, naga::valid::Capabilities::SHADER_FLOAT32_ATOMIC, lean),
             // Owned pixels: plain adds, no atomic capability needed.
             (super::AtomicMode::Float, naga::valid::Capabilities::empty(), Variant { owned_pixels: true, ..lean }),
+            // Packed scene arrays (WebGPU's limits: no optional capability),
+            // alone and beside the uniform ones.
+            (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty(), Variant { packed: true, ..Variant::GENERAL }),
+            (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty(), Variant { packed: true, uniform: Some(uniform), ..lean }),
             // Ray queries (the baked geometry, where given, replaces them).
             (
                 super::AtomicMode::Float,
@@ -440,6 +475,24 @@ mod tests {
         let any_counts = Variant { techniques: area.techniques.map(|f| crate::gpu::variant::FixedSet { counts: None, ..f }), ..area };
         assert!(any_counts.covers(&three) && any_counts.covers(&area) && c(&any_counts, "TECH_COUNT_0").is_none());
         assert!(any_counts.to_string().contains("techniques=2 samples=any "), "{any_counts}");
+    }
+
+    /// Packed, every scene array is read through its accessor from a pack
+    /// (no binding of its own), and the sample pass declares at most
+    /// WebGPU's 8 storage buffers.
+    #[test]
+    fn packed_kernels_bind_only_the_packs() {
+        let v = Variant { packed: true, ..Variant::GENERAL };
+        let src = crate::gpu::sample_pass_wgsl(super::AtomicMode::CompareExchange, &v, None);
+        let module = naga::front::wgsl::parse_str(&src).unwrap();
+        let storage = module.global_variables.iter().filter(|(_, g)| matches!(g.space, naga::AddressSpace::Storage { .. })).count();
+        assert!(storage as u32 <= wgpu::Limits::default().max_storage_buffers_per_shader_stage, "{storage} storage buffers");
+        for (_, b) in crate::gpu::features::scene_bindings() {
+            assert!(!module.global_variables.iter().any(|(_, g)| g.name.as_deref() == Some(b.name)), "{} is bound", b.name);
+            assert!(module.functions.iter().any(|(_, f)| f.name.as_deref() == Some(&format!("{}_at", b.name))), "{}_at", b.name);
+        }
+        let plain = crate::gpu::sample_pass_wgsl(super::AtomicMode::CompareExchange, &Variant::GENERAL, None);
+        assert!(!plain.contains("packed_geometry") && plain.contains("fn nodes_at(i: u32) -> BvhNode { return nodes[i]; }"));
     }
 
     #[test]

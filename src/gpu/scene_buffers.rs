@@ -1,10 +1,11 @@
 //! The scene uploaded: the host arrays of `scene_arrays` in GPU buffers, one
-//! per scene binding of `features` (storage, or on CPU adapters uniform),
+//! per scene binding of `features` (storage, or on CPU adapters uniform;
+//! on devices with few storage bindings packed into `features::PACKS`),
 //! and the baked geometry or acceleration structures if they apply.
 
 use super::baked::BakedGeometry;
 use super::context::GpuContext;
-use super::features::scene_bindings;
+use super::features::{pass, scene_bindings, PACKS};
 use super::plan::{self, SceneMemory};
 use super::ray_query::RayQueryScene;
 use super::scene_arrays::{SceneArrays, UniformScene};
@@ -20,8 +21,10 @@ pub struct SceneBuffers {
     /// Some: the triangles are also compiled into the kernel (`baked`;
     /// kernel variants with `baked` set trace them instead of the BVH).
     pub baked: Option<BakedGeometry>,
-    /// One buffer per `features::scene_bindings()`, in its order.
-    pub buffers: Vec<wgpu::Buffer>,
+    /// The sample pass's scene bindings: (slot, buffer), one per
+    /// `features::scene_bindings()`, or with packed memory the uniform
+    /// arrays, the packs of `features::PACKS` and their `scene_base`.
+    pub buffers: Vec<(u32, wgpu::Buffer)>,
     pub n_emitters: u32,
     /// Some: the scene's acceleration structures (ray-query tracing).
     pub ray_query: Option<RayQueryScene>,
@@ -35,23 +38,34 @@ impl SceneBuffers {
     /// As `new`, with other overrides of the scene's memory and tracing than the context's.
     pub fn with_tuning(gpu: &GpuContext, scene: &Scene, selection: &LightSelection, tuning: &plan::Tuning) -> Result<SceneBuffers> {
         let a = SceneArrays::new(scene, selection);
-        a.check_fits(scene, &gpu.limits)?;
         let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, tuning);
+        a.check_fits(scene, &gpu.limits, memory.packed, memory.uniform.is_some())?;
         let baked = (memory.tracing == plan::Tracing::Kernel).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.has_lights_off_surfaces()));
         let ray_query = if memory.tracing == plan::Tracing::RayQuery { Some(RayQueryScene::new(gpu, scene)?) } else { None };
-        let buffers = scene_bindings()
-            .map(|(_, b)| {
-                // Uniform arrays are fixed-size: padded to their length.
-                let padded = memory.uniform.zip(b.uniform).map(|(u, len)| len(&u) as u64 * b.stride);
-                let bytes = b.bytes(&a);
-                // Storage bindings must not be empty.
-                let size = (bytes.len() as u64).max(padded.unwrap_or(0)).max(16);
-                let mut contents = bytes.to_vec();
-                contents.resize(size as usize, 0);
-                let usage = if padded.is_some() { wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::UNIFORM } else { wgpu::BufferUsages::STORAGE };
-                gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(b.label), contents: &contents, usage })
-            })
-            .collect();
+        let make = |label: &str, mut contents: Vec<u8>, usage: wgpu::BufferUsages| {
+            // Storage bindings must not be empty.
+            contents.resize(contents.len().max(16), 0);
+            gpu.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents: &contents, usage })
+        };
+        let mut buffers = Vec::new();
+        for (_, b) in scene_bindings() {
+            // Uniform arrays are fixed-size: padded to their length.
+            let padded = memory.uniform.zip(b.uniform).map(|(u, len)| len(&u) as u64 * b.stride);
+            if memory.packed && padded.is_none() {
+                continue;
+            }
+            let mut contents = b.bytes(&a).to_vec();
+            contents.resize(contents.len().max(padded.unwrap_or(0) as usize), 0);
+            let usage = if padded.is_some() { wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::UNIFORM } else { wgpu::BufferUsages::STORAGE };
+            buffers.push((b.slot, make(b.label, contents, usage)));
+        }
+        if memory.packed {
+            let (base, packs) = a.packs(memory.uniform.is_some());
+            for (row, bytes) in PACKS.iter().zip(packs) {
+                buffers.push((row.slot, make(row.label, bytes, wgpu::BufferUsages::STORAGE)));
+            }
+            buffers.push((pass::SCENE_BASE, make("scene base", bytemuck::cast_slice(&base).to_vec(), wgpu::BufferUsages::UNIFORM)));
+        }
         Ok(SceneBuffers { memory, baked, buffers, n_emitters: scene.emitters.len() as u32, ray_query })
     }
 

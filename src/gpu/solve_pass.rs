@@ -33,6 +33,8 @@ pub struct SolvePass {
     /// Build one pipeline per N (the default); false: one general pipeline
     /// (tests compare the two).
     specialise: bool,
+    /// The solve is in f64 (else f32).
+    pub f64: bool,
     pipelines: Mutex<HashMap<u32, wgpu::ComputePipeline>>,
 }
 
@@ -82,7 +84,7 @@ impl SolvePass {
             return Err(anyhow!("solve shader failed to build: {e}"));
         }
         // Pipelines are built on first use (`bindings`), one per N.
-        Ok(SolvePass { module, pipeline_layout, layout, specialise, pipelines: Mutex::new(HashMap::new()) })
+        Ok(SolvePass { module, pipeline_layout, layout, specialise, f64, pipelines: Mutex::new(HashMap::new()) })
     }
 
     /// The pipeline for N techniques (0: the general one).

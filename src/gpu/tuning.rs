@@ -15,6 +15,10 @@ pub struct Tuning {
     pub workgroup: Option<Workgroup>,
     /// `OMIS_UNIFORM_SCENE=0|1`: scene arrays in uniform buffers off / on.
     pub uniform_scene: Option<bool>,
+    /// `OMIS_PACKED_SCENE=0|1`: scene arrays packed into a few storage buffers off / on.
+    pub packed_scene: Option<bool>,
+    /// `OMIS_LIMITS=adapter|webgpu` (`--limits` wins): the device's limits and optional features.
+    pub limits: Option<super::limits::DeviceLimits>,
     /// `OMIS_KERNEL_GEOMETRY=0|1`: geometry in the kernel never / always.
     pub kernel_geometry: Option<bool>,
     /// `OMIS_TRACING=ray-query|bvh|kernel` (or `--tracing`): how rays are traced.
@@ -28,10 +32,15 @@ pub struct Tuning {
 }
 
 /// The environment variables `Tuning::from_env` reads: (name, meaning).
-pub const ENVIRONMENT: [(&str, &str); 9] = [
+pub const ENVIRONMENT: [(&str, &str); 11] = [
     ("OMIS_ADAPTER", "adapter whose name contains this (case-insensitive); `--adapter` wins"),
     ("OMIS_WORKGROUP", "sample-pass workgroup shape XxY (default: 8x8, on CPU adapters SIMD width x 8)"),
     ("OMIS_UNIFORM_SCENE", "0|1: scene arrays in uniform buffers off/on (default: on for CPU adapters when they fit 64 KiB)"),
+    (
+        "OMIS_PACKED_SCENE",
+        "0|1: scene arrays packed into a few storage buffers off/on (default: on when the device binds too few storage buffers for one per array)",
+    ),
+    ("OMIS_LIMITS", "adapter|webgpu: open the device with the adapter's limits and optional features (default) or WebGPU's defaults and none"),
     ("OMIS_KERNEL_GEOMETRY", "0|1: triangles compiled into the kernel never/always (default: CPU adapters, <= 192 triangles)"),
     (
         "OMIS_TRACING",
@@ -68,9 +77,14 @@ impl Tuning {
             adapter: std::env::var("OMIS_ADAPTER").ok().filter(|s| !s.is_empty()),
             workgroup,
             uniform_scene: flag("OMIS_UNIFORM_SCENE"),
+            packed_scene: flag("OMIS_PACKED_SCENE"),
             kernel_geometry: flag("OMIS_KERNEL_GEOMETRY"),
             tracing: match std::env::var("OMIS_TRACING") {
                 Ok(s) if !s.is_empty() => Some(super::tracing::Tracing::parse(&s).map_err(|e| anyhow::anyhow!("OMIS_TRACING: {e}"))?),
+                _ => None,
+            },
+            limits: match std::env::var("OMIS_LIMITS") {
+                Ok(s) if !s.is_empty() => Some(super::limits::DeviceLimits::parse(&s).map_err(|e| anyhow::anyhow!("OMIS_LIMITS: {e}"))?),
                 _ => None,
             },
             pipeline_cache: if std::env::var_os("OMIS_NO_PIPELINE_CACHE").is_some() { None } else { cache_home.map(|h| h.join("omis")) },

@@ -42,6 +42,11 @@ pub struct Variant {
     /// Scene arrays read from uniform buffers of these sizes (CPU adapters;
     /// set by the kernel plan from the scene's buffers), else storage buffers.
     pub uniform: Option<super::scene_arrays::UniformScene>,
+    /// The scene's storage arrays are packed into the few buffers of
+    /// `features::PACKS` (devices that bind fewer storage buffers than the
+    /// scene has arrays: WebGPU's limits; set by the kernel plan from the
+    /// scene's buffers), else one storage buffer each.
+    pub packed: bool,
     /// The scene's triangles compiled into `trace` (CPU adapters, small
     /// scenes; set by the kernel plan), else the BVH.
     pub baked: Option<super::baked::BakedKey>,
@@ -62,6 +67,7 @@ impl Variant {
         weighting: None,
         techniques: None,
         uniform: None,
+        packed: false,
         baked: None,
         ray_query: false,
         owned_pixels: false,
@@ -142,10 +148,16 @@ impl fmt::Display for Variant {
                 None => "any",
             },
             match self.uniform {
+                None if self.packed => "packed".to_string(),
                 None => "storage".to_string(),
                 Some(u) => format!(
-                    "uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4)",
-                    u.nodes, u.tris, u.materials, u.emitters, u.selection
+                    "uniform({} nodes, {} tri vec4, {} materials, {} emitter vec4, {} selection vec4){}",
+                    u.nodes,
+                    u.tris,
+                    u.materials,
+                    u.emitters,
+                    u.selection,
+                    if self.packed { "+packed" } else { "" }
                 ),
             },
             match (self.baked, self.ray_query) {

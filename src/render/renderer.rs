@@ -122,7 +122,8 @@ impl<'a> Renderer<'a> {
     }
 
     /// Start a render: allocates the per-pixel buffers, no samples yet.
-    /// `variant` must cover what the render needs (e.g. `Variant::GENERAL`).
+    /// `variant` must cover what the render needs (e.g. `Variant::GENERAL`);
+    /// its `packed` is taken from the scene's buffers.
     pub fn start_with_variant(&self, settings: &Settings, variant: Variant) -> Result<RenderJob<'_, 'a>> {
         self.start_tile(settings, variant, Tile::whole(settings))
     }
@@ -147,6 +148,8 @@ impl<'a> Renderer<'a> {
         }
         let image = settings;
         let settings = &Settings { width: tile.width, height: tile.height, ..settings.clone() };
+        // Packed arrays are a property of the scene's buffers, not of what the kernel computes.
+        let variant = Variant { packed: self.buffers.memory.packed, ..variant };
         let set = settings.technique_set()?;
         let estimator = settings.estimator();
         if !variant.covers(&plan::features(self.scene, settings)) {

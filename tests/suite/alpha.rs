@@ -14,7 +14,7 @@ use crate::common;
 /// A ground quad under a checkerboard-cut panel (4 × 4 cells over
 /// x, z ∈ [−1, 1] at y = 1, alpha 1 and 0.2 alternating, cutoff 0.5), lit by
 /// a point light and an area emitter above, seen from an angle.
-fn scene() -> Scene {
+pub fn scene() -> Scene {
     let quad = |c: [Vec3; 4], uv: [Vec2; 4], material: u32| {
         [[0, 1, 2], [0, 2, 3]].map(|k| Triangle { p: k.map(|i| c[i]), uv: k.map(|i| uv[i]), material, prim: material, normals: None, tangents: None })
     };

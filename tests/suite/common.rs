@@ -134,3 +134,46 @@ pub fn with_light(s: omis::scene::Scene, le: f32) -> omis::scene::Scene {
     });
     omis::scene::Scene::new(s.name.clone(), tris, mats, s.textures.clone(), Some(s.camera), vec![]).unwrap()
 }
+
+/// The Cornell box with everything a vertex can meet: a base-colour texture
+/// and a normal map on the white walls, a point light inside, and a sky
+/// through the open front.
+pub fn everything() -> omis::scene::Scene {
+    use glam::Vec3;
+    use omis::scene::Scene;
+    use omis::scene::{Environment, PunctualKind, PunctualLight, Texture};
+    let s = Scene::cornell();
+    let checker: Vec<[u8; 4]> = (0..64).map(|k| if (k % 8 + k / 8) % 2 == 0 { [230, 230, 230, 255] } else { [90, 140, 200, 255] }).collect();
+    let bumps: Vec<[u8; 4]> = (0..64)
+        .map(|k| {
+            let (x, y) = (0.4 * ((k % 8) as f32 * 0.9).sin(), 0.4 * ((k / 8) as f32 * 1.3).cos());
+            let z = (1.0 - x * x - y * y).sqrt();
+            let c = [x, y, z].map(|c| ((c * 0.5 + 0.5) * 255.0).round() as u8);
+            [c[0], c[1], c[2], 255]
+        })
+        .collect();
+    let textures = vec![Texture { width: 8, height: 8, texels: checker, srgb: true }, Texture { width: 8, height: 8, texels: bumps, srgb: false }];
+    let mut materials = s.materials.clone();
+    materials[0].base_color_tex = Some(0);
+    materials[0].normal_tex = Some(1);
+    materials[0].normal_scale = 0.8;
+    let light =
+        PunctualLight { kind: PunctualKind::Point, position: Vec3::new(-0.5, 1.2, 0.4), direction: Vec3::NEG_Z, intensity: Vec3::splat(1.5), range: None };
+    Scene::new("cornell-everything".into(), s.triangles.clone(), materials, textures, Some(s.camera), vec![])
+        .unwrap()
+        .with_punctual(vec![light])
+        .with_environment(Environment::uniform_white(0.4, 0.0).unwrap())
+}
+
+/// The generated staircase interior (`omis gen-scene staircase`: ≈ 30k
+/// triangles, 14 emitters), loaded once per test run.
+pub fn staircase() -> &'static omis::scene::Scene {
+    static S: OnceLock<omis::scene::Scene> = OnceLock::new();
+    S.get_or_init(|| {
+        let (gltf, bin) = omis::generate::interior::staircase("staircase.bin");
+        let p = tmp("staircase.gltf");
+        std::fs::write(&p, gltf).unwrap();
+        std::fs::write(p.with_file_name("staircase.bin"), bin).unwrap();
+        omis::scene::load_gltf_file(&p).unwrap()
+    })
+}

@@ -18,6 +18,7 @@ mod merge;
 mod normals;
 mod optimal;
 mod path;
+mod portability;
 mod precision;
 mod punctual;
 mod ray_query;

@@ -136,35 +136,6 @@ fn path_accumulators_round_trip_and_solve_to_the_image() {
     }
 }
 
-/// The Cornell box with everything a vertex can meet: a base-colour texture
-/// and a normal map on the white walls, a point light inside, and a sky
-/// through the open front.
-fn everything() -> Scene {
-    use glam::Vec3;
-    use omis::scene::{Environment, PunctualKind, PunctualLight, Texture};
-    let s = Scene::cornell();
-    let checker: Vec<[u8; 4]> = (0..64).map(|k| if (k % 8 + k / 8) % 2 == 0 { [230, 230, 230, 255] } else { [90, 140, 200, 255] }).collect();
-    let bumps: Vec<[u8; 4]> = (0..64)
-        .map(|k| {
-            let (x, y) = (0.4 * ((k % 8) as f32 * 0.9).sin(), 0.4 * ((k / 8) as f32 * 1.3).cos());
-            let z = (1.0 - x * x - y * y).sqrt();
-            let c = [x, y, z].map(|c| ((c * 0.5 + 0.5) * 255.0).round() as u8);
-            [c[0], c[1], c[2], 255]
-        })
-        .collect();
-    let textures = vec![Texture { width: 8, height: 8, texels: checker, srgb: true }, Texture { width: 8, height: 8, texels: bumps, srgb: false }];
-    let mut materials = s.materials.clone();
-    materials[0].base_color_tex = Some(0);
-    materials[0].normal_tex = Some(1);
-    materials[0].normal_scale = 0.8;
-    let light =
-        PunctualLight { kind: PunctualKind::Point, position: Vec3::new(-0.5, 1.2, 0.4), direction: Vec3::NEG_Z, intensity: Vec3::splat(1.5), range: None };
-    Scene::new("cornell-everything".into(), s.triangles.clone(), materials, textures, Some(s.camera), vec![])
-        .unwrap()
-        .with_punctual(vec![light])
-        .with_environment(Environment::uniform_white(0.4, 0.0).unwrap())
-}
-
 /// GPU = CPU per method at D = 6 with textures, a normal map, the
 /// environment (and the env technique) and a punctual light; paths there
 /// are brighter than direct light.
@@ -172,7 +143,7 @@ fn everything() -> Scene {
 fn gpu_paths_match_the_cpu_with_textures_normals_env_and_punctual_lights() {
     use omis::mis::Technique;
     let g = super::common::gpu();
-    let scene = everything();
+    let scene = super::common::everything();
     let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     let samples = vec![(Technique::Bsdf, 1), (Technique::LIGHT_POWER, 1), (Technique::Env, 1)];
     let base = Settings { seed: 21, path: depth(6), update_step: 4, samples, ..Settings::new(16, 16, 32, Method::Optimal) };

@@ -165,7 +165,7 @@ impl App {
     pub fn new(cc: &eframe::CreationContext, s: Setup, args: ViewArgs, g: &GpuOptions, result: Arc<Mutex<Option<anyhow::Error>>>) -> Result<App> {
         let verbose = g.verbose;
         let rs = cc.wgpu_render_state.as_ref().context("the viewer needs eframe's wgpu renderer")?;
-        let mut ctx = GpuContext::from_parts(rs.adapter.clone(), rs.device.clone(), rs.queue.clone())?;
+        let mut ctx = GpuContext::from_parts(rs.adapter.clone(), rs.device.clone(), rs.queue.clone(), g.choice().or_env()?.device_limits())?;
         g.apply(&mut ctx)?;
         let gpu: &'static GpuContext = Box::leak(Box::new(ctx));
         if verbose {

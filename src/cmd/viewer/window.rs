@@ -25,8 +25,9 @@ pub fn run(g: &GpuOptions, a: ViewArgs) -> Result<()> {
     let choice = adapter.clone();
     wgpu_setup.native_adapter_selector =
         Some(Arc::new(move |adapters: &[wgpu::Adapter], _surface| choose_adapter(adapters.to_vec(), &choice).map_err(|e| e.to_string())));
-    wgpu_setup.device_descriptor = Arc::new(|adapter: &wgpu::Adapter| {
-        let mut d = device_descriptor(adapter);
+    let limits = adapter.device_limits();
+    wgpu_setup.device_descriptor = Arc::new(move |adapter: &wgpu::Adapter| {
+        let mut d = device_descriptor(adapter, limits);
         // egui's surface textures.
         d.required_limits.max_texture_dimension_2d = d.required_limits.max_texture_dimension_2d.max(2048);
         d
