@@ -9,6 +9,7 @@ pub mod layout;
 pub mod limits;
 mod pipeline_cache;
 pub mod plan;
+pub mod quirks;
 pub mod ray_query;
 mod sample_pass;
 mod scene_arrays;

@@ -210,3 +210,40 @@ fn every_composed_kernel_translates_to_spirv_msl_and_hlsl() {
         naga::back::hlsl::Writer::new(&mut out, &ho, &Default::default()).write(&module, &info, None).expect("f64 solve: HLSL");
     }
 }
+
+/// `omis info --adapters` lists the suite's adapter with the fields other
+/// tools read; `info --wgsl DIR` writes the kernels the render would run,
+/// which naga accepts, and under `--limits webgpu` they read the packs.
+#[test]
+fn info_lists_adapters_and_writes_the_kernels_wgsl() {
+    let (code, out, err) = common::omis(&["info", "--adapters"]);
+    assert_eq!(code, 0, "{err}");
+    let name = &gpu().ctx.info.name;
+    assert!(out.contains(name.as_str()), "{name} in:\n{out}");
+    for field in ["adapter", "backend", "driver", "storage buffers", "storage binding", "features", "tracing", "atomics", "solve", "webgpu limits"] {
+        assert!(out.lines().any(|l| l.starts_with(field)), "'{field}' in:\n{out}");
+    }
+    for (limits, packed) in [("adapter", false), ("webgpu", true)] {
+        let dir = common::tmp(&format!("wgsl-{limits}"));
+        std::fs::create_dir_all(&dir).unwrap();
+        let d = dir.to_string_lossy().into_owned();
+        let scene = common::tmp("wgsl-staircase.gltf");
+        let (gltf, bin) = omis::generate::interior::staircase("wgsl-staircase.bin");
+        std::fs::write(&scene, gltf).unwrap();
+        std::fs::write(scene.with_file_name("wgsl-staircase.bin"), bin).unwrap();
+        let (code, out, err) = common::omis(&["info", &scene.to_string_lossy(), "--method", "power", "--limits", limits, "--wgsl", &d]);
+        assert_eq!(code, 0, "{err}");
+        for f in ["sample_pass.wgsl", "solve.wgsl"] {
+            let src = std::fs::read_to_string(dir.join(f)).unwrap_or_else(|e| panic!("{f}: {e}\n{out}"));
+            let module = naga::front::wgsl::parse_str(&src).unwrap_or_else(|e| panic!("{f}: {}", e.emit_to_string(&src)));
+            assert!(!module.entry_points.is_empty(), "{f}");
+            if f == "sample_pass.wgsl" {
+                assert_eq!(src.contains("packed_geometry"), packed, "{limits}: packed arrays");
+                assert!(src.contains("fn nodes_at(") && src.contains("fn trace("), "the BVH kernel");
+            }
+        }
+        assert!(out.contains("wrote ") && out.contains("sample_pass.wgsl"), "{out}");
+    }
+    let (code, _, err) = common::omis(&["info", "--wgsl", "/nonexistent/dir"]);
+    assert!(code != 0 && err.contains("not a directory") && err.lines().count() == 1, "{err}");
+}
