@@ -38,7 +38,7 @@ pub struct GpuOptions {
 
 impl GpuOptions {
     pub fn choice(&self) -> AdapterChoice {
-        AdapterChoice { name: self.adapter.clone(), limits: self.limits.as_deref().and_then(|l| DeviceLimits::parse(l).ok()) }
+        AdapterChoice { name: self.adapter.clone(), limits: self.limits.as_deref().and_then(|l| DeviceLimits::parse(l).ok()), backend: None }
     }
     /// Apply the flags that override the kernel plan to a context.
     pub fn apply(&self, gpu: &mut GpuContext) -> Result<()> {

@@ -27,6 +27,8 @@ pub struct AdapterChoice {
     pub name: Option<String>,
     /// The device's limits and optional features (`--limits` / `OMIS_LIMITS`; default: the adapter's).
     pub limits: Option<DeviceLimits>,
+    /// Only adapters of this backend (GL's llvmpipe and Vulkan's share a name).
+    pub backend: Option<wgpu::Backend>,
 }
 
 impl AdapterChoice {
@@ -37,7 +39,11 @@ impl AdapterChoice {
 
     /// This choice, or `tuning`'s adapter when it names none.
     pub fn or(&self, tuning: &Tuning) -> AdapterChoice {
-        AdapterChoice { name: self.name.clone().filter(|s| !s.is_empty()).or_else(|| tuning.adapter.clone()), limits: self.limits.or(tuning.limits) }
+        AdapterChoice {
+            name: self.name.clone().filter(|s| !s.is_empty()).or_else(|| tuning.adapter.clone()),
+            limits: self.limits.or(tuning.limits),
+            backend: self.backend,
+        }
     }
 
     /// The limits chosen (the adapter's unless WebGPU's are asked for).
@@ -151,6 +157,7 @@ impl GpuContext {
     /// The adapter as the kernel plan reads it.
     pub fn plan_adapter(&self) -> plan::Adapter {
         plan::Adapter {
+            name: self.info.name.clone(),
             class: self.info.device_type,
             simd: self.info.subgroup_max_size,
             limits: self.limits.clone(),
@@ -216,8 +223,10 @@ impl GpuContext {
 }
 
 /// The adapter `choice` names, else the best: discrete > integrated >
-/// virtual > CPU, Vulkan/Metal/DX12 over GL.
+/// virtual > CPU, Vulkan/Metal/DX12 over GL, then the one with more of
+/// omis's optional features (lavapipe over SwiftShader).
 pub fn choose_adapter(adapters: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> Result<wgpu::Adapter> {
+    let adapters: Vec<wgpu::Adapter> = adapters.into_iter().filter(|a| choice.backend.is_none_or(|b| a.get_info().backend == b)).collect();
     let name = choice.name.clone().filter(|s| !s.is_empty());
     match &name {
         Some(want) => {
@@ -238,7 +247,8 @@ pub fn choose_adapter(adapters: Vec<wgpu::Adapter>, choice: &AdapterChoice) -> R
                     wgpu::DeviceType::Cpu => 3,
                     wgpu::DeviceType::Other => 4,
                 };
-                (t, (i.backend == wgpu::Backend::Gl) as u32)
+                let missing = (OPTIONAL_FEATURES - a.features()).iter().count();
+                (t, (i.backend == wgpu::Backend::Gl) as u32, missing)
             };
             adapters.into_iter().min_by_key(rank).ok_or_else(|| anyhow!(NO_ADAPTER_HELP))
         }

@@ -26,6 +26,8 @@ use anyhow::Result;
 /// What the plan reads of an adapter.
 #[derive(Clone, Debug)]
 pub struct Adapter {
+    /// Its name (drivers with quirks: `gpu::quirks`).
+    pub name: String,
     pub class: wgpu::DeviceType,
     /// Largest subgroup size (0 if unknown).
     pub simd: u32,
@@ -105,7 +107,7 @@ pub fn workgroup(adapter: &Adapter, tuning: &Tuning) -> Result<Workgroup> {
 }
 
 fn workgroup_shape(adapter: &Adapter, tuning: &Tuning) -> Workgroup {
-    tuning.workgroup.unwrap_or_else(|| Workgroup::for_class(adapter.class, adapter.simd))
+    tuning.workgroup.or_else(|| super::quirks::workgroup(&adapter.name)).unwrap_or_else(|| Workgroup::for_class(adapter.class, adapter.simd))
 }
 
 /// Camera samples per dispatch we aim for (bounds one dispatch's run time
@@ -245,7 +247,7 @@ mod tests {
 
     fn lavapipe() -> Adapter {
         let limits = wgpu::Limits { max_storage_buffers_per_shader_stage: 16, ..wgpu::Limits::default() };
-        Adapter { class: wgpu::DeviceType::Cpu, simd: 8, limits, float_atomics: true, ray_query: false }
+        Adapter { name: "llvmpipe".into(), class: wgpu::DeviceType::Cpu, simd: 8, limits, float_atomics: true, ray_query: false }
     }
 
     /// Under WebGPU's default limits (8 storage buffers per stage) the scene's
@@ -255,7 +257,14 @@ mod tests {
     fn webgpu_limits_pack_the_scene_arrays() {
         let s = Scene::cornell();
         let a = SceneArrays::new(&s, &LightSelection::untrained(&s));
-        let webgpu = Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: wgpu::Limits::default(), float_atomics: false, ray_query: false };
+        let webgpu = Adapter {
+            name: "a GPU".into(),
+            class: wgpu::DeviceType::DiscreteGpu,
+            simd: 32,
+            limits: wgpu::Limits::default(),
+            float_atomics: false,
+            ray_query: false,
+        };
         let m = scene_memory(&webgpu, &s, &a, &Tuning::default());
         assert!(m.packed && m.uniform.is_none(), "{m:?}");
         let max = wgpu::Limits::default().max_storage_buffers_per_shader_stage;

@@ -71,6 +71,7 @@ impl<'a> Renderer<'a> {
         tuning: &plan::Tuning,
     ) -> Result<Renderer<'a>> {
         let buffers = SceneBuffers::with_tuning(gpu, scene, &selection, tuning)?;
+        crate::gpu::quirks::check(&gpu.info.name, buffers.memory.tracing, pipelines.sample.workgroup)?;
         Ok(Renderer { gpu, scene, selection, training, buffers, pipelines, staging: Default::default() })
     }
 

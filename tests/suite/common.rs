@@ -40,6 +40,9 @@ pub fn tmp(name: &str) -> std::path::PathBuf {
     d.join(name)
 }
 
+/// SwiftShader's Vulkan driver manifest in Debian's `chromium` package.
+pub const SWIFTSHADER_ICD: &str = "/usr/lib/chromium/vk_swiftshader_icd.json";
+
 pub struct Gpu {
     pub ctx: GpuContext,
     /// Pipelines with the device's best atomics.
@@ -54,6 +57,13 @@ pub fn gpu() -> &'static Gpu {
             let d = xdg_runtime_dir();
             // SAFETY: set before any other thread of this binary uses the environment for Vulkan.
             unsafe { std::env::set_var("XDG_RUNTIME_DIR", &d) };
+        }
+        // SwiftShader (Debian's chromium) beside the other Vulkan drivers, for
+        // the drivers tests; the suite's own device stays the adapter with the
+        // most of omis's features (lavapipe).
+        if std::env::var_os("VK_ADD_DRIVER_FILES").is_none() && std::path::Path::new(SWIFTSHADER_ICD).exists() {
+            // SAFETY: as above, before the first Vulkan instance.
+            unsafe { std::env::set_var("VK_ADD_DRIVER_FILES", SWIFTSHADER_ICD) };
         }
         let ctx = GpuContext::new(&AdapterChoice::default()).unwrap_or_else(|e| panic!("GPU tests need an adapter: {e:#}"));
         let pass = Pipelines::new(&ctx).unwrap_or_else(|e| panic!("{e:#}"));

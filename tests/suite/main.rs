@@ -9,6 +9,7 @@ mod alpha;
 mod canonical_1d;
 mod cli;
 mod compare;
+mod drivers;
 mod environment;
 mod gpu;
 mod layers;

@@ -158,11 +158,18 @@ fn every_composed_kernel_translates_to_spirv_msl_and_hlsl() {
     use omis::settings::PathDepth;
     let big = wgpu::Limits { max_storage_buffers_per_shader_stage: 16, ..wgpu::Limits::default() };
     let adapters = [
-        Adapter { class: wgpu::DeviceType::Cpu, simd: 8, limits: big.clone(), float_atomics: true, ray_query: false },
-        Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: wgpu::Limits::default(), float_atomics: false, ray_query: false },
-        Adapter { class: wgpu::DeviceType::Cpu, simd: 4, limits: wgpu::Limits::default(), float_atomics: false, ray_query: false },
-        Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: big.clone(), float_atomics: true, ray_query: false },
-        Adapter { class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: big, float_atomics: true, ray_query: true },
+        Adapter { name: String::new(), class: wgpu::DeviceType::Cpu, simd: 8, limits: big.clone(), float_atomics: true, ray_query: false },
+        Adapter {
+            name: String::new(),
+            class: wgpu::DeviceType::DiscreteGpu,
+            simd: 32,
+            limits: wgpu::Limits::default(),
+            float_atomics: false,
+            ray_query: false,
+        },
+        Adapter { name: String::new(), class: wgpu::DeviceType::Cpu, simd: 4, limits: wgpu::Limits::default(), float_atomics: false, ray_query: false },
+        Adapter { name: String::new(), class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: big.clone(), float_atomics: true, ray_query: false },
+        Adapter { name: String::new(), class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: big, float_atomics: true, ray_query: true },
     ];
     let scenes = [Scene::cornell(), common::everything(), crate::alpha::scene(), common::staircase().clone(), Scene::many_lights()];
     let base = Settings::new(64, 64, 4, Method::Power);
