@@ -254,3 +254,86 @@ fn info_lists_adapters_and_writes_the_kernels_wgsl() {
     let (code, _, err) = common::omis(&["info", "--wgsl", "/nonexistent/dir"]);
     assert!(code != 0 && err.contains("not a directory") && err.lines().count() == 1, "{err}");
 }
+
+/// Every kernel omis composes under WebGPU's limits (no optional feature:
+/// packed scene arrays, compare-exchange sums or owned pixels, the f32
+/// solve), for the test scenes and methods on a GPU and on a CPU adapter,
+/// is accepted by a second WGSL compiler: headless Chromium's WebGPU (Tint)
+/// compiles each module with no message and builds its compute pipeline
+/// with the kernel's override constants (tests/webgpu/check.mjs). Needs
+/// Debian's chromium and `npm ci` in tests/webgpu (`.ci/run` does both);
+/// skipped elsewhere, a failure with CI=true.
+#[test]
+fn chromium_webgpu_accepts_every_kernel_composed_under_webgpu_limits() {
+    use omis::gpu::plan::{self, Adapter, Tuning};
+    use omis::mis::selection::LightSelection;
+    use omis::settings::PathDepth;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/webgpu");
+    let ci = std::env::var("CI").as_deref() == Ok("true");
+    let ready = root.join("node_modules/puppeteer-core").is_dir() && std::path::Path::new("/usr/bin/chromium").exists();
+    if !ready {
+        assert!(!ci, "the WebGPU check needs /usr/bin/chromium and `npm ci` in tests/webgpu");
+        eprintln!("chromium or tests/webgpu/node_modules missing: the WebGPU check is skipped");
+        return;
+    }
+    let dir = common::tmp("webgpu-kernels");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let limits = wgpu::Limits::default();
+    let adapters = [
+        Adapter { name: "webgpu".into(), class: wgpu::DeviceType::DiscreteGpu, simd: 32, limits: limits.clone(), float_atomics: false, ray_query: false },
+        Adapter { name: "webgpu-cpu".into(), class: wgpu::DeviceType::Cpu, simd: 4, limits, float_atomics: false, ray_query: false },
+    ];
+    // Each pipeline build is a JIT compile on Chromium's SwiftShader (~4 s):
+    // the set covers every module and override of the WebGPU plan — every
+    // feature (the everything box, the alpha panel, the staircase's
+    // selection tables), the three estimators, AOVs, paths, packed and
+    // uniform arrays, baked and BVH geometry, shared and owned pixels.
+    let base = Settings::new(64, 64, 4, Method::Power);
+    let paths = PathDepth { max_depth: 4, ..Default::default() };
+    let gpu_settings = [
+        base.clone(),
+        Settings { method: Method::Optimal, aov: true, ..base.clone() },
+        Settings { method: Method::OptimalProgressive, path: paths, ..base.clone() },
+    ];
+    let cpu_settings = [Settings { method: Method::Balance, ..base.clone() }, Settings { method: Method::Optimal, path: paths, ..base.clone() }];
+    let mut seen = std::collections::HashSet::new();
+    let mut write = |name: String, wgsl: String, entry: &str, constants: &[(String, f64)]| {
+        if !seen.insert((wgsl.clone(), format!("{constants:?}"))) {
+            return;
+        }
+        let c: serde_json::Map<String, serde_json::Value> = constants.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect();
+        let j = serde_json::json!({ "name": name, "wgsl": wgsl, "entry": entry, "constants": c });
+        std::fs::write(dir.join(format!("{:03}.json", seen.len())), j.to_string()).unwrap();
+    };
+    let gpu_scenes = [common::everything(), crate::alpha::scene(), common::staircase().clone()];
+    let cpu_scenes = [Scene::cornell(), common::everything()];
+    for (adapter, scenes, settings) in [(&adapters[0], &gpu_scenes[..], &gpu_settings[..]), (&adapters[1], &cpu_scenes[..], &cpu_settings[..])] {
+        for scene in scenes {
+            let selection = LightSelection::untrained(scene);
+            for s in settings {
+                let k = plan::compose_kernel(adapter, scene, &selection, s, &Tuning::default());
+                assert!(k.variant.packed || k.variant.uniform.is_some(), "{}: {}", scene.name, k.variant);
+                assert!(!k.wgsl.contains("atomic<f32>") && !k.wgsl.contains("enable "), "{}: an optional feature", scene.name);
+                write(format!("{} {} on {} ({})", scene.name, s.method.name(), adapter.name, k.variant), k.wgsl, "sample_pass", &k.constants);
+            }
+        }
+    }
+    for n in [2.0, 3.0, 4.0] {
+        write(format!("solve f32, N = {n}"), omis::gpu::solve_wgsl(false), "solve", &[("N_FIXED".to_string(), n)]);
+    }
+    let count = std::fs::read_dir(&dir).unwrap().count();
+    assert!(count >= 12, "{count} kernels");
+    let out = std::process::Command::new("node").arg(root.join("check.mjs")).arg(&dir).env("XDG_RUNTIME_DIR", common::xdg_runtime_dir()).output();
+    let out = match out {
+        Ok(o) => o,
+        Err(e) => {
+            assert!(!ci, "node: {e}");
+            eprintln!("node not found: the WebGPU check is skipped");
+            return;
+        }
+    };
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "Chromium's WebGPU refused a kernel:\n{stdout}\n{stderr}");
+    assert!(stdout.contains(&format!("{count} of {count} kernels accepted")), "{stdout}\n{stderr}");
+}
