@@ -23,11 +23,39 @@ fn env_texel(i: i32, j: i32, wh: vec2u) -> vec4f {
     return env_map_at(1u + u32(jj) * wh.x + u32(ii));
 }
 
+// atan2 from +, ×, / and sqrt only, the same on every driver (drivers'
+// own atan2 and acos differ by up to 2^-11: a direction near a texel's edge
+// then reads the neighbour on one driver and not another); the polynomial
+// (Abramowitz & Stegun 4.4.49) is within 1e-5 rad of atan.
+fn env_atan2(y: f32, x: f32) -> f32 {
+    let ax = abs(x);
+    let ay = abs(y);
+    let a = min(ax, ay) / max(max(ax, ay), 1e-30);
+    let s = a * a;
+    var r = a * (0.999866 + s * (-0.3302995 + s * (0.180141 + s * (-0.085133 + s * 0.0208351))));
+    r = select(r, 0.5 * PI - r, ay > ax);
+    r = select(r, PI - r, x < 0.0);
+    return select(r, -r, y < 0.0);
+}
+
+// sin from +, × only on [-π, π] after a reduction by 2π (Taylor to x^11,
+// within 4e-8 on [-π/2, π/2] after folding), the same on every driver.
+fn env_sin(x: f32) -> f32 {
+    var r = x - 2.0 * PI * round(x / (2.0 * PI));
+    r = select(r, PI - r, r > 0.5 * PI);
+    r = select(r, -PI - r, r < -0.5 * PI);
+    let q = r * r;
+    return r * (1.0 + q * (-1.0 / 6.0 + q * (1.0 / 120.0 + q * (-1.0 / 5040.0 + q * (1.0 / 362880.0 + q * (-1.0 / 39916800.0))))));
+}
+fn env_cos(x: f32) -> f32 { return env_sin(x + 0.5 * PI); }
+
 // (u, v) of a world direction.
 fn env_uv(d: vec3f) -> vec2f {
-    let m = env_rotate(normalize(d), -1.0);
-    let u = fract(atan2(m.x, -m.z) / (2.0 * PI) + 1.0);
-    return vec2f(u, acos(clamp(m.y, -1.0, 1.0)) / PI);
+    let m0 = env_rotate(d, -1.0);
+    let m = m0 / sqrt(dot(m0, m0));
+    let u = fract(env_atan2(m.x, -m.z) / (2.0 * PI) + 1.0);
+    let y = clamp(m.y, -1.0, 1.0);
+    return vec2f(u, env_atan2(sqrt(max(1.0 - y * y, 0.0)), y) / PI);
 }
 
 // Radiance arriving from world direction d.
@@ -71,7 +99,7 @@ fn env_pdf(d: vec3f) -> f32 {
     let uv = env_uv(d);
     let i = min(u32(uv.x * f32(wh.x)), wh.x - 1u);
     let j = min(u32(uv.y * f32(wh.y)), wh.y - 1u);
-    let s = sin(PI * uv.y);
+    let s = env_sin(PI * uv.y);
     if (!(s > 0.0)) { return 0.0; }
     return env_map_at(1u + j * wh.x + i).w * f32(wh.x * wh.y) / (2.0 * PI * PI * s);
 }
@@ -93,9 +121,9 @@ fn env_sample(u: vec4f) -> EnvSample {
     let vv = (f32(j) + u.w) / f32(wh.y);
     let theta = PI * vv;
     let phi = 2.0 * PI * uu;
-    let s = sin(theta);
+    let s = env_sin(theta);
     if (!(pmf > 0.0) || !(s > 0.0)) { return EnvSample(vec3f(0.0, 1.0, 0.0), 0.0); }
-    let m = vec3f(s * sin(phi), cos(theta), -s * cos(phi));
+    let m = vec3f(s * env_sin(phi), env_cos(theta), -s * env_cos(phi));
     return EnvSample(env_rotate(m, 1.0), pmf * f32(wh.x * wh.y) / (2.0 * PI * PI * s));
 }
 

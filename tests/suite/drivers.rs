@@ -89,11 +89,7 @@ fn matches_lavapipe_and_the_cpu(d: &Device, driver: &str) {
             eprintln!("drivers: {driver} {} {m}: {:.2} % of channels within 1e-3, worst block {:.4} %", scene.name, 100.0 * close, 100.0 * worst);
             assert!(a.pixels.iter().flatten().all(|v| v.is_finite()), "{driver} {} {m}: a non-finite pixel", scene.name);
             assert!(worst <= 0.01, "{driver} {} {m}: a 16×16 block is {:.2} % off lavapipe's", scene.name, 100.0 * worst);
-            // Transcendentals are the drivers' own (Vulkan allows 2^-11
-            // absolute for sin and cos): the environment's directions may
-            // land on a neighbouring texel, so that scene's pixels get 10 %.
-            let want = if scene.environment.is_some() && !scene.name.contains("everything") { 0.9 } else { 0.99 };
-            assert!(close >= want, "{driver} {} {m}: only {:.2} % of channels within 1e-3 of lavapipe's", scene.name, 100.0 * close);
+            assert!(close >= 0.99, "{driver} {} {m}: only {:.2} % of channels within 1e-3 of lavapipe's", scene.name, 100.0 * close);
         }
     }
     // GPU = CPU reference per method (the Cornell box and its glossy variant).
