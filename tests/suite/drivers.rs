@@ -56,10 +56,9 @@ fn agreement(a: &Image, b: &Image) -> (f64, f64) {
 /// Scenes with what a driver must get right: the Cornell box (kernel
 /// geometry), the staircase (the BVH, 14 emitters, selection tables), a
 /// textured glTF, textures + normal map + punctual light + environment,
-/// and spheres under an HDR sky; with their methods.
+/// and spheres under an HDR sky; every method on each.
 fn scenes() -> Vec<(Scene, Vec<&'static str>, Settings)> {
     let all = vec!["balance", "power", "optimal", "optimal-progressive", "bsdf", "light"];
-    let two = vec!["power", "optimal"];
     let small = Settings { seed: 4, ..Settings::new(16, 16, 4, Method::Power) };
     let cube = omis::scene::load_gltf_file(&std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/Cube/Cube.gltf")).unwrap();
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -67,10 +66,10 @@ fn scenes() -> Vec<(Scene, Vec<&'static str>, Settings)> {
     let spheres = load_gltf_slice(&std::fs::read(root.join("assets/spheres.gltf")).unwrap(), "spheres").unwrap().with_environment(sky);
     vec![
         (Scene::cornell(), all.clone(), Settings { seed: 3, ..Settings::new(32, 32, 16, Method::Power) }),
-        (common::staircase().clone(), vec!["power", "optimal", "bsdf"], Settings { height: 12, ..small.clone() }),
-        (common::with_light(cube, 4.0), two.clone(), small.clone()),
-        (common::everything(), two.clone(), small.clone()),
-        (spheres, two, small),
+        (common::staircase().clone(), all.clone(), Settings { height: 12, ..small.clone() }),
+        (common::with_light(cube, 4.0), all.clone(), small.clone()),
+        (common::everything(), all.clone(), small.clone()),
+        (spheres, all, small),
     ]
 }
 
