@@ -158,8 +158,8 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
             [] => {}
         }
         outln!("  composed modules: {}", p.modules.join(", "));
+        let general = Variant { packed: r.buffers.memory.packed, ..Variant::GENERAL };
         if let Some(dir) = &a.wgsl {
-            let general = Variant { packed: r.buffers.memory.packed, ..Variant::GENERAL };
             let baked = |v: &Variant| v.baked.and(r.buffers.baked.as_ref()).map(|b| b.wgsl.as_str());
             let mut files = vec![("sample_pass.wgsl", crate::gpu::sample_pass_wgsl(pl.sample.mode, &v, baked(&v)))];
             if a.general {
@@ -173,7 +173,6 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
             }
         }
         // Backends such as lavapipe compile at the first dispatch: time both.
-        let general = Variant { packed: r.buffers.memory.packed, ..Variant::GENERAL };
         let variants: &[Variant] = if a.general { &[v, general] } else { &[v] };
         let mut times = Vec::new();
         for &variant in variants {

@@ -147,18 +147,16 @@ fn bindings_wgsl(variant: &Variant, accum: Accumulation, traced: bool) -> String
             s += &format!("// {}\n", b.doc);
         }
         let (name, ty) = (b.name, b.ty);
-        s += &match (b.uniform, variant.uniform) {
-            (Some(len), Some(u)) => format!("@group(0) @binding({}) var<uniform> {name}: array<{ty}, {}>;\n", b.slot, len(&u)),
+        let own = match (b.uniform, variant.uniform) {
+            (Some(len), Some(u)) => format!("var<uniform> {name}: array<{ty}, {}>", len(&u)),
             _ if variant.packed => {
-                let words = PACKS.iter().find(|p| p.pack == b.pack).map_or("", |p| p.name);
-                let read = packed_element(ty, words).unwrap_or_else(|| panic!("{name}: no packed read for {ty}"));
-                format!("fn {name}_at(i: u32) -> {ty} {{ let k = scene_base[{}u][{}u]; {read} }}\n", k / 4, k % 4)
+                let read = packed_element(ty, b.pack_row().name).unwrap_or_else(|| panic!("{name}: no packed read for {ty}"));
+                s += &format!("fn {name}_at(i: u32) -> {ty} {{ let k = scene_base[{}u][{}u]; {read} }}\n", k / 4, k % 4);
+                continue;
             }
-            _ => format!("@group(0) @binding({}) var<storage, read> {name}: array<{ty}>;\n", b.slot),
+            _ => format!("var<storage, read> {name}: array<{ty}>"),
         };
-        if !(variant.packed && !(b.uniform.is_some() && variant.uniform.is_some())) {
-            s += &format!("fn {name}_at(i: u32) -> {ty} {{ return {name}[i]; }}\n");
-        }
+        s += &format!("@group(0) @binding({}) {own};\nfn {name}_at(i: u32) -> {ty} {{ return {name}[i]; }}\n", b.slot);
     }
     s
 }

@@ -1,8 +1,8 @@
 //! GPU context: adapter selection on any backend, device with the optional
 //! features the kernels can use when present.
 
-use super::limits::DeviceLimits;
 pub use super::limits::OPTIONAL_FEATURES;
+use super::limits::{feature_names, DeviceLimits};
 use super::plan;
 use super::tuning::Tuning;
 use anyhow::{anyhow, bail, Result};
@@ -69,23 +69,11 @@ pub fn adapter_report(adapter: &wgpu::Adapter) -> Vec<(&'static str, String)> {
     let f = adapter.features();
     let has = |x: wgpu::Features| f.contains(x);
     let mib = |b: u64| format!("{:.0} MiB", b as f64 / 1048576.0);
-    let packed = super::features::storage_buffers(false, false) > l.max_storage_buffers_per_shader_stage;
+    let packed = super::features::needs_packing(&l, false);
     let mut tracing = vec!["bvh", "kernel"];
     if has(wgpu::Features::EXPERIMENTAL_RAY_QUERY) {
         tracing.insert(0, "ray-query");
     }
-    let features: Vec<&str> = [
-        (wgpu::Features::SHADER_FLOAT32_ATOMIC, "float32-atomics"),
-        (wgpu::Features::SHADER_F64, "f64"),
-        (wgpu::Features::EXPERIMENTAL_RAY_QUERY, "ray-query"),
-        (wgpu::Features::TIMESTAMP_QUERY, "timestamps"),
-        (wgpu::Features::SUBGROUP, "subgroups"),
-        (wgpu::Features::PIPELINE_CACHE, "pipeline-cache"),
-    ]
-    .into_iter()
-    .filter(|(x, _)| has(*x))
-    .map(|(_, n)| n)
-    .collect();
     vec![
         ("adapter", i.name.clone()),
         ("backend", format!("{:?}", i.backend)),
@@ -109,7 +97,7 @@ pub fn adapter_report(adapter: &wgpu::Adapter) -> Vec<(&'static str, String)> {
                 l.max_compute_invocations_per_workgroup, l.max_compute_workgroup_size_x, l.max_compute_workgroup_size_y, l.max_compute_workgroup_size_z
             ),
         ),
-        ("features", if features.is_empty() { "none".into() } else { features.join(", ") }),
+        ("features", feature_names(f)),
         ("tracing", tracing.join(", ")),
         ("atomics", if has(wgpu::Features::SHADER_FLOAT32_ATOMIC) { "float (atomicAdd on f32)" } else { "compare-exchange on u32" }.into()),
         ("solve", if has(wgpu::Features::SHADER_F64) { "f64" } else { "f32" }.into()),
@@ -197,19 +185,6 @@ impl GpuContext {
 
     /// One line: adapter, backend, driver, optional features in use.
     pub fn describe(&self) -> String {
-        let mut f = Vec::new();
-        for (flag, name) in [
-            (wgpu::Features::SHADER_FLOAT32_ATOMIC, "float32-atomics"),
-            (wgpu::Features::TIMESTAMP_QUERY, "timestamps"),
-            (wgpu::Features::SUBGROUP, "subgroups"),
-            (wgpu::Features::PIPELINE_CACHE, "pipeline-cache"),
-            (wgpu::Features::SHADER_F64, "f64"),
-            (wgpu::Features::EXPERIMENTAL_RAY_QUERY, "ray-query"),
-        ] {
-            if self.features.contains(flag) {
-                f.push(name);
-            }
-        }
         format!(
             "adapter: {} ({:?}, {:?}), driver: {}, limits: {}, optional features: {}",
             self.info.name,
@@ -217,7 +192,7 @@ impl GpuContext {
             self.info.device_type,
             self.driver(),
             self.device_limits.name(),
-            if f.is_empty() { "none".into() } else { f.join(", ") }
+            feature_names(self.features)
         )
     }
 }

@@ -120,6 +120,16 @@ pub enum Source {
 }
 
 impl SceneBinding {
+    /// Whether it is a uniform array when the scene's memory has uniform arrays (`uniform_scene`).
+    pub fn is_uniform(&self, uniform_scene: bool) -> bool {
+        uniform_scene && self.uniform.is_some()
+    }
+
+    /// The row of the pack that holds it when the arrays are packed.
+    pub fn pack_row(&self) -> &'static PackRow {
+        &PACKS[self.pack as usize]
+    }
+
     /// Its data in `a`.
     pub fn bytes<'a>(&self, a: &'a SceneArrays) -> &'a [u8] {
         match self.source {
@@ -406,8 +416,21 @@ pub fn scene_bindings() -> impl Iterator<Item = (Option<Feature>, &'static Scene
 /// Storage buffers the sample pass binds: its sums and last solve, then one
 /// per scene array that is not uniform, or the packs.
 pub fn storage_buffers(uniform: bool, packed: bool) -> u32 {
-    let own = scene_bindings().filter(|(_, b)| !(uniform && b.uniform.is_some())).count();
+    let own = scene_bindings().filter(|(_, b)| !b.is_uniform(uniform)).count();
     2 + if packed { PACKS.len() } else { own } as u32
+}
+
+/// Uniform buffers the sample pass binds: its parameters, the uniform
+/// scene arrays, and with `packed` the packs' bases.
+pub fn uniform_buffers(uniform: bool, packed: bool) -> u32 {
+    1 + packed as u32 + scene_bindings().filter(|(_, b)| b.is_uniform(uniform)).count() as u32
+}
+
+/// Whether a device with `limits` binds too few storage buffers per stage
+/// for one per scene array (beside the uniform ones when `uniform`): the
+/// arrays are then packed (`plan::packed`).
+pub fn needs_packing(limits: &wgpu::Limits, uniform: bool) -> bool {
+    storage_buffers(uniform, false) > limits.max_storage_buffers_per_shader_stage
 }
 
 /// vec4u words of `scene_base`: one u32 per scene binding.
@@ -486,10 +509,10 @@ impl SceneArrays {
         let mut packs: Vec<Vec<u8>> = PACKS.iter().map(|_| Vec::new()).collect();
         let mut base = vec![0u32; 4 * scene_base_words()];
         for (k, (_, b)) in scene_bindings().enumerate() {
-            if uniform && b.uniform.is_some() {
+            if b.is_uniform(uniform) {
                 continue;
             }
-            let p = &mut packs[PACKS.iter().position(|r| r.pack == b.pack).expect("every pack has a row")];
+            let p = &mut packs[b.pack as usize];
             base[k] = (p.len() / 16) as u32;
             p.extend_from_slice(b.bytes(self));
             p.resize(p.len().next_multiple_of(16), 0);
@@ -536,7 +559,11 @@ mod tests {
     /// one row, and a feature's module and twin are distinct files.
     #[test]
     fn the_tables_are_consistent() {
-        let mut slots: Vec<u32> = scene_bindings().map(|(_, b)| b.slot).chain([pass::PARAMS, pass::SUMS, pass::SOLVED, pass::TLAS]).collect();
+        let mut slots: Vec<u32> = scene_bindings()
+            .map(|(_, b)| b.slot)
+            .chain(PACKS.iter().map(|p| p.slot))
+            .chain([pass::PARAMS, pass::SUMS, pass::SOLVED, pass::TLAS, pass::SCENE_BASE])
+            .collect();
         let n = slots.len();
         slots.sort();
         slots.dedup();
@@ -546,6 +573,9 @@ mod tests {
             if let Some((on, off)) = r.modules {
                 assert!(on.0 != off.0 && (off.0.contains("_none") || off.0.contains("single")), "{}", r.name);
             }
+        }
+        for (k, p) in PACKS.iter().enumerate() {
+            assert_eq!(p.pack as usize, k, "{}: PACKS follow Pack's order", p.name);
         }
         assert!(Features::ALL.has(Feature::AovSums) && !Features::NONE.has(Feature::Ggx));
         let s = Features::NONE.with(Feature::Ggx, true);

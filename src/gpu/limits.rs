@@ -6,13 +6,37 @@
 
 use anyhow::{bail, Result};
 
-/// Optional features the renderer uses when the adapter has them.
-pub const OPTIONAL_FEATURES: wgpu::Features = wgpu::Features::SHADER_FLOAT32_ATOMIC
-    .union(wgpu::Features::TIMESTAMP_QUERY)
-    .union(wgpu::Features::SUBGROUP)
-    .union(wgpu::Features::PIPELINE_CACHE)
-    .union(wgpu::Features::SHADER_F64)
-    .union(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+/// The optional features the renderer uses when the adapter has them, with
+/// the names `-v` and `omis info --adapters` print.
+pub const OPTIONAL_FEATURE_NAMES: [(wgpu::Features, &str); 6] = [
+    (wgpu::Features::SHADER_FLOAT32_ATOMIC, "float32-atomics"),
+    (wgpu::Features::TIMESTAMP_QUERY, "timestamps"),
+    (wgpu::Features::SUBGROUP, "subgroups"),
+    (wgpu::Features::PIPELINE_CACHE, "pipeline-cache"),
+    (wgpu::Features::SHADER_F64, "f64"),
+    (wgpu::Features::EXPERIMENTAL_RAY_QUERY, "ray-query"),
+];
+
+/// Every feature of `OPTIONAL_FEATURE_NAMES`.
+pub const OPTIONAL_FEATURES: wgpu::Features = {
+    let mut f = wgpu::Features::empty();
+    let mut k = 0;
+    while k < OPTIONAL_FEATURE_NAMES.len() {
+        f = f.union(OPTIONAL_FEATURE_NAMES[k].0);
+        k += 1;
+    }
+    f
+};
+
+/// The names of the optional features in `f`, in the table's order ("none" when there are none).
+pub fn feature_names(f: wgpu::Features) -> String {
+    let names: Vec<&str> = OPTIONAL_FEATURE_NAMES.iter().filter(|(x, _)| f.contains(*x)).map(|(_, n)| *n).collect();
+    if names.is_empty() {
+        "none".into()
+    } else {
+        names.join(", ")
+    }
+}
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum DeviceLimits {

@@ -56,7 +56,7 @@ pub struct SceneMemory {
 /// forces it): when the device binds fewer storage buffers per stage than
 /// one per array would need (WebGPU's default limit of 8, SwiftShader's 10).
 pub fn packed(adapter: &Adapter, uniform: bool, tuning: &Tuning) -> bool {
-    tuning.packed_scene.unwrap_or(super::features::storage_buffers(uniform, false) > adapter.limits.max_storage_buffers_per_shader_stage)
+    tuning.packed_scene.unwrap_or_else(|| super::features::needs_packing(&adapter.limits, uniform))
 }
 
 /// Uniform arrays: software rasterisers (lavapipe) load a storage buffer word
@@ -92,6 +92,11 @@ pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &
     let alpha = scene.materials.iter().any(|m| m.alpha_cutoff.is_some());
     let tracing = if tracing == Tracing::Kernel && (a.tris.is_empty() || alpha) { Tracing::Bvh } else { tracing };
     SceneMemory { uniform, packed: packed(adapter, uniform.is_some(), tuning), tracing }
+}
+
+/// The scene's triangles compiled into the kernel, when its memory traces them so.
+pub fn baked_geometry(memory: &SceneMemory, scene: &Scene, a: &SceneArrays) -> Option<super::baked::BakedGeometry> {
+    (memory.tracing == Tracing::Kernel).then(|| super::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.has_lights_off_surfaces()))
 }
 
 fn kernel_geometry(class: wgpu::DeviceType, triangles: usize, force: Option<bool>) -> bool {
@@ -230,12 +235,11 @@ pub fn compose_kernel(
 ) -> ComposedKernel {
     let a = SceneArrays::new(scene, selection);
     let memory = scene_memory(adapter, scene, &a, tuning);
-    let baked =
-        (memory.tracing == Tracing::Kernel).then(|| super::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.has_lights_off_surfaces()));
+    let baked = baked_geometry(&memory, scene, &a);
     let p = choose(adapter, &memory, baked.as_ref().map(|b| b.key), scene, settings, tuning);
     let wgsl = super::compose::sample_pass_wgsl(p.atomics, &p.variant, baked.as_ref().filter(|_| p.variant.baked.is_some()).map(|b| b.wgsl.as_str()));
     let mut constants = p.variant.constants();
-    constants.extend([("WG_X".to_string(), p.workgroup.x as f64), ("WG_Y".to_string(), p.workgroup.y as f64)]);
+    constants.extend(p.workgroup.constants());
     ComposedKernel { variant: p.variant, wgsl, constants }
 }
 

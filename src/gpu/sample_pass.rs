@@ -124,7 +124,7 @@ fn layout_entries(uniform_scene: bool, ray_query: bool, packed: bool) -> Vec<wgp
         buffer_entry(pass::SOLVED, Storage { read_only: true }),
     ];
     for (_, b) in scene_bindings() {
-        let uniform = uniform_scene && b.uniform.is_some();
+        let uniform = b.is_uniform(uniform_scene);
         if uniform || !packed {
             entries.push(buffer_entry(b.slot, if uniform { Uniform } else { Storage { read_only: true } }));
         }
@@ -172,9 +172,8 @@ impl SamplePass {
         let mut layouts: Vec<Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>> = (0..8).map(|_| None).collect();
         for k in 0..8 {
             let (u, r, p) = (k & 1 == 1, k & 2 == 2, k & 4 == 4);
-            let uniforms = 1 + p as u32 + if u { scene_bindings().filter(|(_, b)| b.uniform.is_some()).count() as u32 } else { 0 };
             let fits = super::features::storage_buffers(u, p) <= limits.max_storage_buffers_per_shader_stage
-                && uniforms <= limits.max_uniform_buffers_per_shader_stage;
+                && super::features::uniform_buffers(u, p) <= limits.max_uniform_buffers_per_shader_stage;
             if (!r || rq) && fits {
                 layouts[layout_index(u, r, p)] = Some(make(u, r, p));
             }
@@ -225,7 +224,7 @@ impl SamplePass {
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = self.module(gpu, &variant, baked);
         let mut named = variant.constants();
-        named.extend([("WG_X".to_string(), self.workgroup.x as f64), ("WG_Y".to_string(), self.workgroup.y as f64)]);
+        named.extend(self.workgroup.constants());
         let constants: Vec<(&str, f64)> = named.iter().map(|(k, v)| (k.as_str(), *v)).collect();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),

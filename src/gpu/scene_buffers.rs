@@ -40,7 +40,7 @@ impl SceneBuffers {
         let a = SceneArrays::new(scene, selection);
         let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, tuning);
         a.check_fits(scene, &gpu.limits, memory.packed, memory.uniform.is_some())?;
-        let baked = (memory.tracing == plan::Tracing::Kernel).then(|| BakedGeometry::new(&a.tris, &a.materials, &a.emitters, scene.has_lights_off_surfaces()));
+        let baked = plan::baked_geometry(&memory, scene, &a);
         let ray_query = if memory.tracing == plan::Tracing::RayQuery { Some(RayQueryScene::new(gpu, scene)?) } else { None };
         let make = |label: &str, mut contents: Vec<u8>, usage: wgpu::BufferUsages| {
             // Storage bindings must not be empty.

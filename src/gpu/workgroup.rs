@@ -28,6 +28,11 @@ impl fmt::Display for Workgroup {
 }
 
 impl Workgroup {
+    /// The sample pass's override constants for this shape.
+    pub fn constants(&self) -> [(String, f64); 2] {
+        [("WG_X".to_string(), self.x as f64), ("WG_Y".to_string(), self.y as f64)]
+    }
+
     /// The default shape of an adapter class (`simd`: the adapter's largest
     /// subgroup size, 0 if unknown).
     pub fn for_class(class: wgpu::DeviceType, simd: u32) -> Workgroup {

@@ -4,6 +4,7 @@
 //! as the adapter's own limits.
 
 use crate::common::{self, gpu, worst_and_peak};
+use omis::gpu::plan::{Adapter, ComposedKernel};
 use omis::gpu::{AdapterChoice, DeviceLimits, GpuContext, Pipelines};
 use omis::render::Renderer;
 use omis::scene::Scene;
@@ -114,8 +115,9 @@ fn limits_flag_renders_the_same_file() {
 
 /// One composed module through naga's other back ends: validated with the
 /// capabilities it needs, its overrides resolved, then written as SPIR-V,
-/// MSL (2.4, 3.0 with float atomics or ray queries) and, where Direct3D 12
-/// can run it (no float atomics, no ray queries in wgpu's DX12), HLSL SM 6.0.
+/// MSL (2.4, 3.0 with float atomics or ray queries; none with f64, which
+/// Metal lacks) and, where Direct3D 12 can run it (no float atomics, no ray
+/// queries in wgpu's DX12), HLSL SM 6.0.
 fn translate(name: &str, wgsl: &str, entry: &str, constants: &[(String, f64)], caps: naga::valid::Capabilities) {
     use naga::back::{hlsl, msl, spv};
     use naga::valid::Capabilities as C;
@@ -131,11 +133,13 @@ fn translate(name: &str, wgsl: &str, entry: &str, constants: &[(String, f64)], c
     let words = spv::write_vec(&module, &info, &spv::Options::default(), Some(&spv::PipelineOptions { shader_stage: stage, entry_point: entry.into() }))
         .unwrap_or_else(|e| panic!("{name}: SPIR-V: {e:?}"));
     assert!(words.len() > 100 && words[0] == 0x0723_0203, "{name}: not SPIR-V");
-    let metal3 = caps.intersects(C::SHADER_FLOAT32_ATOMIC | C::RAY_QUERY);
-    let mo = msl::Options { lang_version: if metal3 { (3, 0) } else { (2, 4) }, ..Default::default() };
-    let (src, _) = msl::write_string(&module, &info, &mo, &msl::PipelineOptions { entry_point: Some((stage, entry.into())), ..Default::default() })
-        .unwrap_or_else(|e| panic!("{name}: MSL: {e:?}"));
-    assert!(src.contains("kernel void"), "{name}: MSL without a kernel");
+    if !caps.contains(C::FLOAT64) {
+        let metal3 = caps.intersects(C::SHADER_FLOAT32_ATOMIC | C::RAY_QUERY);
+        let mo = msl::Options { lang_version: if metal3 { (3, 0) } else { (2, 4) }, ..Default::default() };
+        let (src, _) = msl::write_string(&module, &info, &mo, &msl::PipelineOptions { entry_point: Some((stage, entry.into())), ..Default::default() })
+            .unwrap_or_else(|e| panic!("{name}: MSL: {e:?}"));
+        assert!(src.contains("kernel void"), "{name}: MSL without a kernel");
+    }
     if !caps.intersects(C::SHADER_FLOAT32_ATOMIC | C::RAY_QUERY) {
         let ho = hlsl::Options { shader_model: hlsl::ShaderModel::V6_0, ..Default::default() };
         let po = hlsl::PipelineOptions { entry_point: Some((stage, entry.into())) };
@@ -143,6 +147,25 @@ fn translate(name: &str, wgsl: &str, entry: &str, constants: &[(String, f64)], c
         hlsl::Writer::new(&mut out, &ho, &po).write(&module, &info, None).unwrap_or_else(|e| panic!("{name}: HLSL: {e:?}"));
         assert!(out.contains("[numthreads("), "{name}: HLSL without a kernel");
     }
+}
+
+/// The distinct sample-pass kernels (text and override constants) the plan
+/// composes for each (adapter, scenes, settings) case, with a name for each.
+fn distinct_kernels(cases: &[(&Adapter, &[Scene], &[Settings])]) -> Vec<(String, ComposedKernel)> {
+    let mut seen = std::collections::HashSet::new();
+    let mut out = Vec::new();
+    for (adapter, scenes, settings) in cases {
+        for scene in *scenes {
+            let selection = omis::mis::selection::LightSelection::untrained(scene);
+            for s in *settings {
+                let k = omis::gpu::plan::compose_kernel(adapter, scene, &selection, s, &omis::gpu::plan::Tuning::default());
+                if seen.insert((k.wgsl.clone(), format!("{:?}", k.constants))) {
+                    out.push((format!("{} {} on {:?} {} ({})", scene.name, s.method.name(), adapter.class, adapter.name, k.variant), k));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Every kernel the plan composes for the test scenes and methods on five
@@ -153,8 +176,6 @@ fn translate(name: &str, wgsl: &str, entry: &str, constants: &[(String, f64)], c
 #[test]
 fn every_composed_kernel_translates_to_spirv_msl_and_hlsl() {
     use naga::valid::Capabilities as C;
-    use omis::gpu::plan::{self, Adapter, Tuning};
-    use omis::mis::selection::LightSelection;
     use omis::settings::PathDepth;
     let big = wgpu::Limits { max_storage_buffers_per_shader_stage: 16, ..wgpu::Limits::default() };
     let adapters = [
@@ -180,41 +201,24 @@ fn every_composed_kernel_translates_to_spirv_msl_and_hlsl() {
         Settings { method: Method::parse("bsdf").unwrap(), ..base.clone() },
         Settings { method: Method::Optimal, path: PathDepth { max_depth: 4, ..Default::default() }, ..base.clone() },
     ];
-    let mut seen = std::collections::HashSet::new();
-    for adapter in &adapters {
-        for scene in &scenes {
-            let selection = LightSelection::untrained(scene);
-            for s in &settings {
-                let k = plan::compose_kernel(adapter, scene, &selection, s, &Tuning::default());
-                if !seen.insert((k.wgsl.clone(), format!("{:?}", k.constants))) {
-                    continue;
-                }
-                let mut caps = C::empty();
-                if k.wgsl.contains("atomic<f32>") {
-                    caps |= C::SHADER_FLOAT32_ATOMIC;
-                }
-                if k.variant.ray_query {
-                    caps |= C::RAY_QUERY;
-                }
-                translate(&format!("{} {} on {:?}: {}", scene.name, s.method.name(), adapter.class, k.variant), &k.wgsl, "sample_pass", &k.constants, caps);
-            }
+    let cases: Vec<_> = adapters.iter().map(|a| (a, &scenes[..], &settings[..])).collect();
+    let kernels = distinct_kernels(&cases);
+    for (name, k) in &kernels {
+        let mut caps = C::empty();
+        if k.wgsl.contains("atomic<f32>") {
+            caps |= C::SHADER_FLOAT32_ATOMIC;
         }
+        if k.variant.ray_query {
+            caps |= C::RAY_QUERY;
+        }
+        translate(name, &k.wgsl, "sample_pass", &k.constants, caps);
     }
-    assert!(seen.len() >= 20, "{} kernels", seen.len());
+    assert!(kernels.len() >= 20, "{} kernels", kernels.len());
     for n in [2.0, 3.0] {
         let c = [("N_FIXED".to_string(), n)];
         translate("solve f32", &omis::gpu::solve_wgsl(false), "solve", &c, C::empty());
         // f64: SPIR-V and HLSL (MSL has none: the f32 solve is the one Metal runs).
-        let src = omis::gpu::solve_wgsl(true);
-        let module = naga::front::wgsl::parse_str(&src).unwrap();
-        let info = naga::valid::Validator::new(naga::valid::ValidationFlags::all(), C::FLOAT64).validate(&module).unwrap();
-        let mut pc = naga::back::PipelineConstants::default();
-        pc.insert("N_FIXED".into(), n);
-        let (module, info) = naga::back::pipeline_constants::process_overrides(&module, &info, Some((naga::ShaderStage::Compute, "solve")), &pc).unwrap();
-        naga::back::spv::write_vec(&module, &info, &Default::default(), None).expect("f64 solve: SPIR-V");
-        let mut out = String::new();
-        let ho = naga::back::hlsl::Options { shader_model: naga::back::hlsl::ShaderModel::V6_0, ..Default::default() };
-        naga::back::hlsl::Writer::new(&mut out, &ho, &Default::default()).write(&module, &info, None).expect("f64 solve: HLSL");
+        translate("solve f64", &omis::gpu::solve_wgsl(true), "solve", &c, C::FLOAT64);
     }
 }
 
@@ -265,8 +269,6 @@ fn info_lists_adapters_and_writes_the_kernels_wgsl() {
 /// skipped elsewhere, a failure with CI=true.
 #[test]
 fn chromium_webgpu_accepts_every_kernel_composed_under_webgpu_limits() {
-    use omis::gpu::plan::{self, Adapter, Tuning};
-    use omis::mis::selection::LightSelection;
     use omis::settings::PathDepth;
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/webgpu");
     let ci = std::env::var("CI").as_deref() == Ok("true");
@@ -297,27 +299,19 @@ fn chromium_webgpu_accepts_every_kernel_composed_under_webgpu_limits() {
         Settings { method: Method::OptimalProgressive, path: paths, ..base.clone() },
     ];
     let cpu_settings = [Settings { method: Method::Balance, ..base.clone() }, Settings { method: Method::Optimal, path: paths, ..base.clone() }];
-    let mut seen = std::collections::HashSet::new();
+    let mut written = 0;
     let mut write = |name: String, wgsl: String, entry: &str, constants: &[(String, f64)]| {
-        if !seen.insert((wgsl.clone(), format!("{constants:?}"))) {
-            return;
-        }
         let c: serde_json::Map<String, serde_json::Value> = constants.iter().map(|(k, v)| (k.clone(), serde_json::json!(v))).collect();
         let j = serde_json::json!({ "name": name, "wgsl": wgsl, "entry": entry, "constants": c });
-        std::fs::write(dir.join(format!("{:03}.json", seen.len())), j.to_string()).unwrap();
+        written += 1;
+        std::fs::write(dir.join(format!("{written:03}.json")), j.to_string()).unwrap();
     };
     let gpu_scenes = [common::everything(), crate::alpha::scene(), common::staircase().clone()];
     let cpu_scenes = [Scene::cornell(), common::everything()];
-    for (adapter, scenes, settings) in [(&adapters[0], &gpu_scenes[..], &gpu_settings[..]), (&adapters[1], &cpu_scenes[..], &cpu_settings[..])] {
-        for scene in scenes {
-            let selection = LightSelection::untrained(scene);
-            for s in settings {
-                let k = plan::compose_kernel(adapter, scene, &selection, s, &Tuning::default());
-                assert!(k.variant.packed || k.variant.uniform.is_some(), "{}: {}", scene.name, k.variant);
-                assert!(!k.wgsl.contains("atomic<f32>") && !k.wgsl.contains("enable "), "{}: an optional feature", scene.name);
-                write(format!("{} {} on {} ({})", scene.name, s.method.name(), adapter.name, k.variant), k.wgsl, "sample_pass", &k.constants);
-            }
-        }
+    for (name, k) in distinct_kernels(&[(&adapters[0], &gpu_scenes[..], &gpu_settings[..]), (&adapters[1], &cpu_scenes[..], &cpu_settings[..])]) {
+        assert!(k.variant.packed || k.variant.uniform.is_some(), "{name}");
+        assert!(!k.wgsl.contains("atomic<f32>") && !k.wgsl.contains("enable "), "{name}: an optional feature");
+        write(name, k.wgsl, "sample_pass", &k.constants);
     }
     for n in [2.0, 3.0, 4.0] {
         write(format!("solve f32, N = {n}"), omis::gpu::solve_wgsl(false), "solve", &[("N_FIXED".to_string(), n)]);
