@@ -504,14 +504,13 @@ impl SceneArrays {
     }
 
     /// Each scene binding's base word (16 bytes) in its pack and the packs'
-    /// bytes, in `PACKS`' order; arrays that are uniform (`uniform`) are left out.
-    pub fn packs(&self, uniform: bool) -> (Vec<u32>, Vec<Vec<u8>>) {
+    /// bytes, in `PACKS`' order. Every array is in its pack, also those a
+    /// scene with uniform arrays binds as uniforms (at most 64 KiB each), so
+    /// a variant without uniform arrays can read the same buffers.
+    pub fn packs(&self) -> (Vec<u32>, Vec<Vec<u8>>) {
         let mut packs: Vec<Vec<u8>> = PACKS.iter().map(|_| Vec::new()).collect();
         let mut base = vec![0u32; 4 * scene_base_words()];
         for (k, (_, b)) in scene_bindings().enumerate() {
-            if b.is_uniform(uniform) {
-                continue;
-            }
             let p = &mut packs[b.pack as usize];
             base[k] = (p.len() / 16) as u32;
             p.extend_from_slice(b.bytes(self));
@@ -521,12 +520,12 @@ impl SceneArrays {
     }
 
     /// Every buffer must fit one storage binding of the device (`packed`:
-    /// every pack, beside the uniform arrays when `uniform`).
-    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits, packed: bool, uniform: bool) -> Result<()> {
+    /// every pack).
+    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits, packed: bool) -> Result<()> {
         check_leaves(&scene.bvh)?;
         let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
         let sizes: Vec<(&str, u64)> = if packed {
-            let (_, packs) = self.packs(uniform);
+            let (_, packs) = self.packs();
             PACKS.iter().zip(packs).map(|(r, p)| (r.label, p.len() as u64)).collect()
         } else {
             self.sizes()

@@ -261,6 +261,9 @@ impl SamplePass {
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
+        // The scene's buffers of the variant's layout (a packed scene with
+        // uniform arrays also serves variants that read them from the packs).
+        let slots: Vec<u32> = layout_entries(variant.uniform.is_some(), variant.ray_query, variant.packed).iter().map(|e| e.binding).collect();
         let entries: Vec<wgpu::BindGroupEntry> = [
             wgpu::BindGroupEntry {
                 binding: pass::PARAMS,
@@ -274,11 +277,21 @@ impl SamplePass {
             wgpu::BindGroupEntry { binding: pass::SOLVED, resource: solved.as_entire_binding() },
         ]
         .into_iter()
-        .chain(scene.buffers.iter().map(|(slot, buf)| wgpu::BindGroupEntry { binding: *slot, resource: buf.as_entire_binding() }))
+        .chain(
+            scene
+                .buffers
+                .iter()
+                .filter(|(slot, _)| slots.contains(slot))
+                .map(|(slot, buf)| wgpu::BindGroupEntry { binding: *slot, resource: buf.as_entire_binding() }),
+        )
         .chain(scene.ray_query.as_ref().filter(|_| variant.ray_query).map(|r| wgpu::BindGroupEntry { binding: pass::TLAS, resource: r.tlas.as_binding() }))
         .collect();
+        let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let bind_group =
             gpu.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("sample pass"), layout: &self.layout(&variant)?.0, entries: &entries });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(anyhow!("kernel variant {variant} cannot bind this scene's buffers: {e}"));
+        }
         Ok(SampleBindings { pipeline, variant, params, bind_group })
     }
 

@@ -39,7 +39,7 @@ impl SceneBuffers {
     pub fn with_tuning(gpu: &GpuContext, scene: &Scene, selection: &LightSelection, tuning: &plan::Tuning) -> Result<SceneBuffers> {
         let a = SceneArrays::new(scene, selection);
         let memory = plan::scene_memory(&gpu.plan_adapter(), scene, &a, tuning);
-        a.check_fits(scene, &gpu.limits, memory.packed, memory.uniform.is_some())?;
+        a.check_fits(scene, &gpu.limits, memory.packed)?;
         let baked = plan::baked_geometry(&memory, scene, &a);
         let ray_query = if memory.tracing == plan::Tracing::RayQuery { Some(RayQueryScene::new(gpu, scene)?) } else { None };
         let make = |label: &str, mut contents: Vec<u8>, usage: wgpu::BufferUsages| {
@@ -60,7 +60,7 @@ impl SceneBuffers {
             buffers.push((b.slot, make(b.label, contents, usage)));
         }
         if memory.packed {
-            let (base, packs) = a.packs(memory.uniform.is_some());
+            let (base, packs) = a.packs();
             for (row, bytes) in PACKS.iter().zip(packs) {
                 buffers.push((row.slot, make(row.label, bytes, wgpu::BufferUsages::STORAGE)));
             }

@@ -158,13 +158,13 @@ fn scene_over_device_limits_is_refused() {
     let scene = Scene::cornell();
     let arrays = omis::gpu::SceneArrays::new(&scene, &omis::mis::selection::LightSelection::untrained(&scene));
     let limits = wgpu::Limits { max_storage_buffer_binding_size: 512, ..wgpu::Limits::downlevel_defaults() };
-    let e = arrays.check_fits(&scene, &limits, false, false).unwrap_err().to_string();
+    let e = arrays.check_fits(&scene, &limits, false).unwrap_err().to_string();
     assert!(e.contains("over device limits") && e.contains("MiB"), "{e}");
-    assert!(arrays.check_fits(&scene, &gpu().ctx.limits, false, false).is_ok());
+    assert!(arrays.check_fits(&scene, &gpu().ctx.limits, false).is_ok());
     // Packed, the packs are what must fit.
-    let e = arrays.check_fits(&scene, &limits, true, false).unwrap_err().to_string();
+    let e = arrays.check_fits(&scene, &limits, true).unwrap_err().to_string();
     assert!(e.contains("packed") && e.contains("over device limits"), "{e}");
-    assert!(arrays.check_fits(&scene, &gpu().ctx.limits, true, false).is_ok());
+    assert!(arrays.check_fits(&scene, &gpu().ctx.limits, true).is_ok());
 }
 
 /// The viewer's banded rendering (`step_band`) takes the same samples as

@@ -74,6 +74,25 @@ fn webgpu_limits_render_every_feature_like_the_adapter() {
     );
 }
 
+/// A packed scene with uniform arrays (a CPU adapter under WebGPU's limits)
+/// also serves a variant that reads every array from the packs (as the
+/// general kernel of `omis info --general` does): the adapter's image.
+#[test]
+fn webgpu_limits_serve_a_variant_without_uniform_arrays() {
+    let (wctx, wpass) = webgpu();
+    let g = gpu();
+    let scene = common::everything();
+    let w = Renderer::new(wctx, wpass, &scene).unwrap();
+    let s = Settings { seed: 8, ..Settings::new(12, 12, 4, Method::Power) };
+    let v = w.variant(&s);
+    assert!(v.packed && v.uniform.is_some(), "{v}");
+    let mut job = w.start_with_variant(&s, omis::gpu::Variant { uniform: None, ..v }).unwrap();
+    job.finish(&mut |_, _| {}).unwrap();
+    let (b, _) = Renderer::new(&g.ctx, &g.pass, &scene).unwrap().render(&s, &mut |_, _| {}).unwrap();
+    let (worst, peak) = worst_and_peak(&job.image().unwrap(), &b);
+    assert!(peak > 0.0 && worst <= 1e-5 * peak.max(1.0), "{worst} (peak {peak})");
+}
+
 /// `--limits webgpu` on the command line: the same EXR as the adapter's
 /// limits, `-v` says so, and a bad value is refused.
 #[test]
