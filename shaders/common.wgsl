@@ -47,7 +47,8 @@ struct Params {
     weighting: u32,
     n_emitters: u32,
     cam_pos: vec3f,
-    ray_eps: f32,
+    // Rays leaving a hit start this × max(|p0| + |e1| + |e2|) off its plane.
+    ray_offset: f32,
     cam_fwd: vec3f,
     // Σ n_i: technique samples per camera sample.
     n_samples: u32,

@@ -1,5 +1,6 @@
 // Light sampling: an emitter from a selection distribution (power, uniform,
-// trained cell, NoMax cell), a triangle in it ∝ area × radiance, a uniform
+// trained cell, NoMax cell), a triangle in it ∝ area × radiance (or the
+// triangle from the light BVH: shaders/light_bvh.wgsl), a uniform
 // point on it (by area, or in its solid angle: Arvo 1995). Twin of
 // src/mis/light.rs:  p(ω) = P_sel(e | x) · P(t | e) / A · d² / |cos θ_l|,
 // or P_sel · P(t | e) / Ω with solid-angle sampling where Ω ∈ [MIN_SPHERICAL, MAX_SPHERICAL].
@@ -73,10 +74,13 @@ fn no_light_point() -> LightPoint {
     return LightPoint(NONE, vec2f(0.0), vec3f(0.0), Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE));
 }
 
-// tri == NONE when the distribution is empty (the sample fails).
-fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
-    let e = select_emitter(light_selection(tech), x, u.x);
-    if (e == NONE) { return no_light_point(); }
+// The triangle selection `sel` picks at (x, n) from u: an emitter by its
+// distribution and a triangle by the emitter's alias table, or with SEL_BVH
+// a triangle by the light BVH (u.y unused); NONE when the distribution is empty.
+fn select_triangle(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {
+    if (HAS_LIGHT_BVH && sel == SEL_BVH) { return light_bvh_sample(x, n, u.x); }
+    let e = select_emitter(sel, x, u.x);
+    if (e == NONE) { return NONE; }
     let h = emitter_entry(e);
     let first = bitcast<u32>(h.x);
     let count = bitcast<u32>(h.y);
@@ -85,7 +89,21 @@ fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
     let t = emitter_entry(first + j);
     var k = j;
     if (xt - f32(j) >= t.x) { k = bitcast<u32>(t.y); }
-    let tri = emitter_triangle(first + k);
+    return emitter_triangle(first + k);
+}
+
+// P(t | x, n) of selection `sel` for triangle `tri` (records g).
+fn triangle_pmf(sel: u32, tri: u32, g: Tri, x: vec3f, n: vec3f) -> f32 {
+    if (HAS_LIGHT_BVH && sel == SEL_BVH) { return light_bvh_pmf(x, n, tri); }
+    let e = g.emitter;
+    if (e == NONE) { return 0.0; }
+    return selection_pmf(sel, x, e) * g.pmf_in_emitter;
+}
+
+// tri == NONE when the distribution is empty (the sample fails).
+fn light_sample(tech: u32, x: vec3f, n: vec3f, u: vec4f) -> LightPoint {
+    let tri = select_triangle(light_selection(tech), x, n, u.xy);
+    if (tri == NONE) { return no_light_point(); }
     let g = emitter_tri(tri);
     if (light_spherical(tech) && uses_spherical(tech, solid_angle(x, g))) {
         let p0 = g.p0;
@@ -107,11 +125,11 @@ fn light_sample(tech: u32, x: vec3f, u: vec4f) -> LightPoint {
     return LightPoint(tri, bary, y, g);
 }
 
-// The pdf of technique `tech` for the point y of triangle g, seen from x.
-fn light_pdf(tech: u32, g: Tri, x: vec3f, y: vec3f) -> f32 {
-    let e = g.emitter;
-    if (e == NONE) { return 0.0; }
-    let pmf = selection_pmf(light_selection(tech), x, e) * g.pmf_in_emitter;
+// The pdf of technique `tech` for the point y of triangle tri (records g),
+// seen from x with normal n.
+fn light_pdf(tech: u32, tri: u32, g: Tri, x: vec3f, n: vec3f, y: vec3f) -> f32 {
+    if (tri == NONE) { return 0.0; }
+    let pmf = triangle_pmf(light_selection(tech), tri, g, x, n);
     if (pmf <= 0.0) { return 0.0; }
     if (light_spherical(tech)) {
         let omega = solid_angle(x, g);
@@ -137,7 +155,7 @@ fn light_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
     dr.shadow = true;
     dr.failed = params.n_emitters == 0u;
     if (!dr.failed) {
-        dr.lp = light_sample(tag, sh.x, u);
+        dr.lp = light_sample(tag, sh.x, sh.n, u);
         dr.failed = dr.lp.tri == NONE;
     }
     if (!dr.failed) {
@@ -165,5 +183,5 @@ fn light_technique_landing(sh: Shading, dr: Draw, hit: Hit) -> Landing {
 
 fn light_technique_pdf(tag: u32, sh: Shading, wi: vec3f, l: Landing) -> f32 {
     if (l.to_env) { return 0.0; }
-    return light_pdf(tag, l.g, sh.x, l.y);
+    return light_pdf(tag, l.tri, l.g, sh.x, sh.n, l.y);
 }

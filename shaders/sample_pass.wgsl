@@ -417,7 +417,11 @@ fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) ->
     sh.ng = select(-ng, ng, front);
     sh.wo = -d;
     sh.n = shading_normal(hit.tri, hit.bary, sh.ng, sh.wo, g.material);
-    sh.ro = ray_origin(sh.x + sh.ng * params.ray_eps);
+    // Off the plane by a bound on the point's float error (twin of
+    // util::geometry::ray_offset), not by a fraction of the scene's size.
+    let m = abs(g.p0) + abs(g.e1) + abs(g.e2);
+    let off = params.ray_offset * max(m.x, max(m.y, m.z));
+    sh.ro = ray_origin(sh.x + sh.ng * off);
     sh.bsdf = shading_bsdf(g.material, mrsd, hit.tri, hit.bary);
     return sh;
 }

@@ -182,6 +182,11 @@ impl Settings {
         self.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == Technique::Env))
     }
 
+    /// Some light technique of the method selects by `sel`.
+    pub fn selects_by(&self, sel: crate::mis::Selection) -> bool {
+        self.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0.light().is_some_and(|(s, _)| s == sel)))
+    }
+
     /// The techniques the method actually samples, with their n_i.
     pub fn technique_set(&self) -> Result<TechniqueSet> {
         match self.method {

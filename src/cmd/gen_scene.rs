@@ -1,8 +1,12 @@
 //! `omis gen-scene NAME OUT.gltf`: write one of the generated benchmark
-//! scenes (`staircase`, `million`: `scene::interior`) as OUT.gltf with its
+//! scenes (`staircase`, `million`: `generate::interior`; `lights`:
+//! `generate::hall`) as OUT.gltf with its
 //! buffer beside it (OUT.bin), or the white furnace (`generate::furnace`).
 
-use crate::generate::interior;
+use crate::generate::{hall, interior};
+
+/// The most lights `gen-scene lights` writes.
+const MAX_LIGHTS: usize = 4_000_000;
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use std::path::PathBuf;
@@ -10,11 +14,19 @@ use std::path::PathBuf;
 #[derive(Args, Debug, Clone)]
 pub struct GenSceneArgs {
     /// staircase (≈ 30k triangles, 14 emitters), million (≥ 1M triangles, 3
-    /// emitters) or furnace (a closed emitting box of radiance 0.5 and
-    /// albedo 0.5: Le · Σ_{j<D} ρ^j at every pixel; no .bin).
+    /// emitters), lights (a 40 m hall with 49 pillars and --count small
+    /// lights under the ceiling, each its own emitter; --near-field) or
+    /// furnace (a closed emitting box of radiance 0.5 and albedo 0.5:
+    /// Le · Σ_{j<D} ρ^j at every pixel; no .bin).
     pub name: String,
     /// Output .gltf; the buffer goes to the same name with .bin.
     pub out: PathBuf,
+    /// lights: the number of emitters.
+    #[arg(long, default_value_t = 10_000)]
+    pub count: usize,
+    /// lights: hang the lights 1 cm under the ceiling, facing it.
+    #[arg(long)]
+    pub near_field: bool,
 }
 
 pub fn run(a: &GenSceneArgs) -> Result<()> {
@@ -32,7 +44,13 @@ pub fn run(a: &GenSceneArgs) -> Result<()> {
     let (text, bin) = match a.name.as_str() {
         "staircase" => interior::staircase(&bin_uri),
         "million" => interior::million(&bin_uri),
-        other => bail!("unknown scene '{other}' (known: staircase, million, furnace)"),
+        "lights" => {
+            if a.count == 0 || a.count > MAX_LIGHTS {
+                bail!("--count must be between 1 and {MAX_LIGHTS} (got {})", a.count);
+            }
+            hall::hall(&bin_uri, a.count, a.near_field)
+        }
+        other => bail!("unknown scene '{other}' (known: staircase, million, lights, furnace)"),
     };
     std::fs::write(&a.out, text).with_context(|| format!("cannot write {}", a.out.display()))?;
     std::fs::write(&bin_path, bin).with_context(|| format!("cannot write {}", bin_path.display()))?;

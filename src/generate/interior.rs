@@ -161,7 +161,7 @@ fn normalize(a: V3) -> V3 {
     scale(a, 1.0 / l)
 }
 
-fn emitter(name: &str, rgb: V3, strength: f32) -> Value {
+pub(super) fn emitter(name: &str, rgb: V3, strength: f32) -> Value {
     json!({
         "name": name,
         "pbrMetallicRoughness": { "baseColorFactor": [0.0, 0.0, 0.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 1.0 },

@@ -14,6 +14,7 @@
 use super::compact_bvh::check_leaves;
 use super::scene_arrays::{SceneArrays, UniformScene};
 use crate::mis::selection::LightSelection;
+use crate::mis::Selection;
 use crate::scene::{punctual, Environment, Scene};
 use crate::settings::{Estimator, Settings};
 use anyhow::{bail, Result};
@@ -29,6 +30,8 @@ pub enum Feature {
     Textures,
     /// More than one emitter: the light-selection tables.
     SelectionTables,
+    /// A technique selects triangles by the light BVH (`light-bvh`).
+    LightBvh,
     /// The scene has an environment map or a technique samples one: rays
     /// that leave the scene read it.
     Environment,
@@ -287,6 +290,25 @@ pub const FEATURES: &[FeatureRow] = &[
         }],
         delta: None,
         needed: |scene, _| scene.emitters.len() > 1,
+    },
+    FeatureRow {
+        feature: Feature::LightBvh,
+        name: "light-bvh",
+        constant: None,
+        modules: Some((shader!("light_bvh.wgsl"), shader!("light_bvh_none.wgsl"))),
+        bindings: &[SceneBinding {
+            slot: 22,
+            name: "light_tree",
+            pack: Pack::Lights,
+            ty: "vec4u",
+            label: "light bvh",
+            doc: "The light BVH: a header (leaf table base, nodes), 3 × vec4u per node, then per triangle its leaf, 4 to a vec4u (shaders/light_bvh.wgsl).",
+            uniform: None,
+            stride: 16,
+            source: Source::Arrays(|a| cast(&a.light_tree)),
+        }],
+        delta: None,
+        needed: |scene, settings| !scene.emitters.is_empty() && settings.selects_by(Selection::Bvh),
     },
     FeatureRow {
         feature: Feature::Environment,

@@ -11,7 +11,7 @@ use crate::mis::selection::Grid;
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::Estimator;
-use crate::util::geometry::ray_epsilon;
+use crate::util::geometry::RAY_OFFSET_REL;
 use anyhow::{anyhow, bail, Result};
 use std::collections::HashMap;
 use std::sync::Mutex;
@@ -29,7 +29,8 @@ pub struct Params {
     pub weighting: u32,
     pub n_emitters: u32,
     pub cam_pos: [f32; 3],
-    pub ray_eps: f32,
+    /// Rays leaving a hit start this × max(|p0| + |e1| + |e2|) off its plane (`util::geometry::ray_offset`).
+    pub ray_offset: f32,
     pub cam_fwd: [f32; 3],
     /// Σ n_i: technique samples per camera sample.
     pub n_samples: u32,
@@ -347,7 +348,7 @@ pub fn params(
         grid_dims: [grid.dims[0], grid.dims[1], grid.dims[2], 0],
         slices: 1,
         n_emitters,
-        ray_eps: ray_epsilon(&scene.bounds()) as f32,
+        ray_offset: RAY_OFFSET_REL as f32,
         tile: [0, 0, width, height],
         ..Default::default()
     };

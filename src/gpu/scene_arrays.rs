@@ -59,6 +59,10 @@ pub struct SceneArrays {
     pub tri_t: Vec<[f32; 4]>,
     /// Per material its alpha cutoff, −1 when opaque (shaders/alpha.wgsl).
     pub alpha_cutoff: Vec<f32>,
+    /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl): a header
+    /// (leaf table base, nodes), 3 vec4u per node, then per scene triangle its
+    /// leaf (`NONE`: no emitter), 4 to a vec4u; the header alone without emitters.
+    pub light_tree: Vec<[u32; 4]>,
 }
 
 impl SceneArrays {
@@ -102,6 +106,7 @@ impl SceneArrays {
             }
         }
         // Selection distributions over emitters, E entries each: (q, alias, pmf, -).
+        let bvh = selection.bvh.clone();
         let dists = &selection.dists;
         let mut selection = Vec::with_capacity(dists.len() * e.len());
         for d in dists {
@@ -131,6 +136,14 @@ impl SceneArrays {
             tri_t = scene.triangles.iter().flat_map(|t| t.tangents.map_or([[0.0; 4]; 3], |v| v.map(|v| v.to_array()))).collect();
         }
         let alpha_cutoff = scene.materials.iter().map(|m| m.alpha_cutoff.unwrap_or(-1.0)).collect();
-        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, alpha_cutoff }
+        // The light BVH: a header (leaf table base, nodes), 3 vec4u per node,
+        // then the per-triangle leaf table, 4 to a vec4u.
+        let base = 1 + 3 * bvh.nodes.len() as u32;
+        let mut light_tree: Vec<[u32; 4]> = vec![[base, bvh.nodes.len() as u32, 0, 0]];
+        light_tree.extend(bvh.nodes.iter().flat_map(|w| [0, 1, 2].map(|k| [w[4 * k], w[4 * k + 1], w[4 * k + 2], w[4 * k + 3]])));
+        if !bvh.is_empty() {
+            light_tree.extend(bvh.leaf_of.chunks(4).map(|c| [0, 1, 2, 3].map(|k| c.get(k).copied().unwrap_or(NONE))));
+        }
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, alpha_cutoff, light_tree }
     }
 }

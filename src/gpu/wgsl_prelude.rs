@@ -48,6 +48,7 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("SEL_UNIFORM", u(Selection::Uniform as u32), "u32"),
         ("SEL_TRAINED", u(Selection::Trained as u32), "u32"),
         ("SEL_NOMAX", u(Selection::NoMax as u32), "u32"),
+        ("SEL_BVH", u(Selection::Bvh as u32), "u32"),
         ("WEIGHT_BALANCE", u(Weighting::Balance as u32), "u32"),
         ("WEIGHT_POWER", u(Weighting::Power as u32), "u32"),
         ("EST_HEURISTIC", u(Estimator::Heuristic as u32), "u32"),

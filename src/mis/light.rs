@@ -1,7 +1,8 @@
 //! Light sampling: an emitter chosen by a selection distribution (power,
 //! uniform, trained, NoMax: `mis::selection`), a triangle inside it ∝ area ×
-//! radiance, then a uniform point on the triangle (area pdf 1/A), converted
-//! to solid angle:
+//! radiance — or the triangle directly by the light BVH (`mis::light_bvh`,
+//! P(t | x, n)) — then a uniform point on the triangle (area pdf 1/A),
+//! converted to solid angle:
 //!   p(ω) = P_sel(e | x) · P(t | e) / A_t · d² / |cos θ_l|.
 //! With `PointSampling::SolidAngle` the point is instead uniform in the
 //! spherical triangle the emitter triangle subtends from x (Arvo 1995), so
@@ -33,11 +34,15 @@ fn uses_spherical(point: PointSampling, omega: f64) -> bool {
     point == PointSampling::SolidAngle && (MIN_SPHERICAL..=MAX_SPHERICAL).contains(&omega)
 }
 
-/// Sample a point from uniforms `u` (emitter, triangle, point ×2); None when
-/// the distribution is empty.
-pub fn sample(scene: &Scene, selection: &LightSelection, sel: Selection, point: PointSampling, x: DVec3, u: [f32; 4]) -> Option<LightPoint> {
+/// The triangle selection `sel` picks at (x, n) from `u` (emitter, triangle):
+/// an emitter by its distribution and a triangle by the emitter's table, or
+/// with `Selection::Bvh` a triangle by the light BVH (`u[1]` unused).
+fn select_triangle(scene: &Scene, selection: &LightSelection, sel: Selection, x: DVec3, n: DVec3, u: [f32; 2]) -> Option<usize> {
     if scene.emitters.is_empty() {
         return None;
+    }
+    if sel == Selection::Bvh {
+        return selection.bvh.sample(x, n, u[0]).map(|(t, _)| t);
     }
     let d = &selection.dists[selection.distribution(sel, x)];
     let e = d.sample(u[0]);
@@ -45,7 +50,26 @@ pub fn sample(scene: &Scene, selection: &LightSelection, sel: Selection, point: 
         return None;
     }
     let em = &scene.emitters.list[e];
-    let tri = em.triangles[em.table.sample(u[1])] as usize;
+    Some(em.triangles[em.table.sample(u[1])] as usize)
+}
+
+/// P(t | x, n): the probability selection `sel` picks emitter triangle `tri`.
+pub fn triangle_pmf(scene: &Scene, selection: &LightSelection, sel: Selection, x: DVec3, n: DVec3, tri: usize) -> f64 {
+    if sel == Selection::Bvh {
+        return selection.bvh.pmf(x, n, tri);
+    }
+    let Some(e) = scene.emitters.of_triangle[tri] else {
+        return 0.0;
+    };
+    selection.pmf(sel, x, e as usize) * scene.emitters.pmf_in_emitter[tri] as f64
+}
+
+/// Sample a point from uniforms `u` (emitter, triangle, point ×2) at shading
+/// point x with normal n (the light BVH's importance; zero: none); None when
+/// the distribution is empty.
+#[allow(clippy::too_many_arguments)]
+pub fn sample(scene: &Scene, selection: &LightSelection, sel: Selection, point: PointSampling, x: DVec3, n: DVec3, u: [f32; 4]) -> Option<LightPoint> {
+    let tri = select_triangle(scene, selection, sel, x, n, [u[0], u[1]])?;
     let t = &scene.triangles[tri];
     let p = t.p.map(|v| v.as_dvec3());
     if point == PointSampling::SolidAngle && uses_spherical(point, solid_angle(x, p)) {
@@ -70,13 +94,10 @@ pub fn sample(scene: &Scene, selection: &LightSelection, sel: Selection, point: 
     Some(LightPoint { tri, bary, y })
 }
 
-/// Solid-angle density at shading point `x` of choosing point `y` on `tri`.
-pub fn pdf(scene: &Scene, selection: &LightSelection, sel: Selection, point: PointSampling, tri: usize, x: DVec3, y: DVec3) -> f64 {
-    let Some(e) = scene.emitters.of_triangle[tri] else {
-        return 0.0;
-    };
-    let p_sel = selection.pmf(sel, x, e as usize);
-    let pmf = p_sel * scene.emitters.pmf_in_emitter[tri] as f64;
+/// Solid-angle density at shading point `x` (normal `n`) of choosing point `y` on `tri`.
+#[allow(clippy::too_many_arguments)]
+pub fn pdf(scene: &Scene, selection: &LightSelection, sel: Selection, point: PointSampling, tri: usize, x: DVec3, n: DVec3, y: DVec3) -> f64 {
+    let pmf = triangle_pmf(scene, selection, sel, x, n, tri);
     if pmf <= 0.0 {
         return 0.0;
     }

@@ -10,6 +10,7 @@
 pub mod bsdf;
 pub mod canonical;
 pub mod light;
+pub mod light_bvh;
 pub mod optimal;
 pub mod selection;
 
@@ -31,6 +32,9 @@ pub enum Selection {
     Trained = 2,
     /// The trained distribution without the cell's strongest emitter.
     NoMax = 3,
+    /// A triangle by a stochastic descent of the light BVH, by each node's
+    /// importance at the shading point (`light_bvh`).
+    Bvh = 4,
 }
 
 /// How a light technique picks the point on the chosen triangle.
@@ -97,33 +101,36 @@ pub const SOLID_ANGLE_TAGS: u32 = LIGHT_TAGS + SELECTIONS;
 pub const LIGHT_TAGS: u32 = 1;
 /// Emitter selections (`Selection`): the light tags' selection is
 /// `(tag − LIGHT_TAGS) mod SELECTIONS`.
-pub const SELECTIONS: u32 = 4;
+pub const SELECTIONS: u32 = 5;
 /// `Technique::tag` of `Env`, after the solid-angle light techniques.
-pub const ENV_TAG: u32 = SOLID_ANGLE_TAGS + 4;
+pub const ENV_TAG: u32 = SOLID_ANGLE_TAGS + SELECTIONS;
 
 impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
     /// Every technique, in tag order (`ALL[k].tag() == k`): the one table
     /// names, help texts and "unknown technique" errors are made from.
-    pub const ALL: [Technique; 10] = [
+    pub const ALL: [Technique; 12] = [
         Technique::Bsdf,
         Technique::Light(Selection::Power),
         Technique::Light(Selection::Uniform),
         Technique::Light(Selection::Trained),
         Technique::Light(Selection::NoMax),
+        Technique::Light(Selection::Bvh),
         Technique::LightSolidAngle(Selection::Power),
         Technique::LightSolidAngle(Selection::Uniform),
         Technique::LightSolidAngle(Selection::Trained),
         Technique::LightSolidAngle(Selection::NoMax),
+        Technique::LightSolidAngle(Selection::Bvh),
         Technique::Env,
     ];
     /// The area-sampling techniques (each light one also exists with solid-angle sampling).
-    pub const AREA: [Technique; 5] = [
+    pub const AREA: [Technique; 6] = [
         Technique::Bsdf,
         Technique::Light(Selection::Power),
         Technique::Light(Selection::Uniform),
         Technique::Light(Selection::Trained),
         Technique::Light(Selection::NoMax),
+        Technique::Light(Selection::Bvh),
     ];
 
     pub fn tag(self) -> u32 {
@@ -158,10 +165,12 @@ impl Technique {
             Technique::Light(Uniform) => "light-uniform",
             Technique::Light(Trained) => "light-trained",
             Technique::Light(NoMax) => "light-nomax",
+            Technique::Light(Bvh) => "light-bvh",
             Technique::LightSolidAngle(Power) => "light-power:solid-angle",
             Technique::LightSolidAngle(Uniform) => "light-uniform:solid-angle",
             Technique::LightSolidAngle(Trained) => "light-trained:solid-angle",
             Technique::LightSolidAngle(NoMax) => "light-nomax:solid-angle",
+            Technique::LightSolidAngle(Bvh) => "light-bvh:solid-angle",
             Technique::Env => "env",
         }
     }

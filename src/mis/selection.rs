@@ -14,6 +14,7 @@
 //! emitter removed (empty when the scene has one emitter: its samples then
 //! fail).
 
+use super::light_bvh::LightBvh;
 use super::Selection;
 use crate::scene::Scene;
 use crate::util::color::luminance_f64;
@@ -21,6 +22,7 @@ use crate::util::geometry::{ray_epsilon, Aabb};
 use crate::util::rng::rand;
 use crate::util::sampling::{uniform_triangle, AliasTable};
 use glam::{DVec3, Vec3};
+use std::sync::Arc;
 
 /// Fraction of the uniform distribution mixed into every cell by `train`.
 pub const FLOOR: f64 = 0.05;
@@ -71,6 +73,8 @@ impl Grid {
 pub struct LightSelection {
     pub grid: Grid,
     pub dists: Vec<AliasTable>,
+    /// The light BVH over the emitter triangles (`Selection::Bvh`), shared by clones.
+    pub bvh: Arc<LightBvh>,
 }
 
 impl LightSelection {
@@ -85,6 +89,9 @@ impl LightSelection {
             Selection::Uniform => Self::UNIFORM,
             Selection::Trained => self.trained(self.grid.cell(x.as_vec3())),
             Selection::NoMax => self.nomax(self.grid.cell(x.as_vec3())),
+            // The light BVH picks triangles, not emitters (`mis::light`
+            // asks it directly); power stands in.
+            Selection::Bvh => Self::POWER,
         }
     }
 
@@ -106,7 +113,7 @@ impl LightSelection {
         let p = AliasTable::new(&power);
         let u = AliasTable::new(&vec![1.0; power.len()]);
         let grid = Grid { min: Vec3::ZERO, inv_cell: Vec3::ZERO, dims: [1, 1, 1] };
-        LightSelection { grid, dists: vec![p.clone(), u, p.clone(), nomax(&p)] }
+        LightSelection { grid, dists: vec![p.clone(), u, p.clone(), nomax(&p)], bvh: Arc::new(LightBvh::build(scene)) }
     }
 
     /// Train the per-cell distributions (see the module documentation).
@@ -135,15 +142,22 @@ impl LightSelection {
                 handles.into_iter().flat_map(|h| h.join().expect("training thread")).collect()
             })
         };
-        LightSelection::from_points(scene, grid, work.into_iter(), FLOOR, Fallback::Power)
+        LightSelection::from_points(scene, grid, work.into_iter(), FLOOR, Fallback::Power, Arc::new(LightBvh::build(scene)))
     }
 
     /// The selection of per-cell sums of training contributions: each
     /// point gives its cell and every emitter's contribution there. A
     /// cell's distribution is its mean contribution per emitter mixed with
     /// `floor` of the uniform distribution; a cell without points (or
-    /// without light) uses `empty`.
-    pub fn from_points(scene: &Scene, grid: Grid, points: impl Iterator<Item = (usize, Vec<f64>)>, floor: f64, empty: Fallback) -> LightSelection {
+    /// without light) uses `empty`. `bvh` is the scene's light BVH.
+    pub fn from_points(
+        scene: &Scene,
+        grid: Grid,
+        points: impl Iterator<Item = (usize, Vec<f64>)>,
+        floor: f64,
+        empty: Fallback,
+        bvh: Arc<LightBvh>,
+    ) -> LightSelection {
         let ne = scene.emitters.len();
         let cells = grid.cells();
         let mut sums = vec![0.0f64; cells * ne];
@@ -175,7 +189,7 @@ impl LightSelection {
         let nomaxes: Vec<AliasTable> = trained.iter().map(nomax).collect();
         dists.extend(trained);
         dists.extend(nomaxes);
-        LightSelection { grid, dists }
+        LightSelection { grid, dists, bvh }
     }
 }
 

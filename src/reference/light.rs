@@ -14,7 +14,7 @@ pub(super) struct LightSampling;
 impl Unit for LightSampling {
     fn sample(&self, sh: &Shading, t: Technique, u: [f32; 4]) -> Option<Draw> {
         let (sel, point) = t.light()?;
-        let lp = light::sample(sh.scene, sh.selection, sel, point, sh.x, u)?;
+        let lp = light::sample(sh.scene, sh.selection, sel, point, sh.x, sh.n, u)?;
         let wi = (lp.y - sh.x).normalize();
         if sh.n.dot(wi) <= 0.0 || sh.below_surface(wi) {
             return None;
@@ -34,6 +34,6 @@ impl Unit for LightSampling {
         let (Some((sel, point)), Landing::Emitter { tri, y, .. }) = (t.light(), land) else {
             return 0.0;
         };
-        light::pdf(sh.scene, sh.selection, sel, point, *tri, sh.x, *y)
+        light::pdf(sh.scene, sh.selection, sel, point, *tri, sh.x, sh.n, *y)
     }
 }

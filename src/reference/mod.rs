@@ -17,7 +17,6 @@ use crate::mis::selection::LightSelection;
 use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
-use crate::util::geometry::ray_epsilon;
 use anyhow::Result;
 use glam::DVec3;
 pub use path::PathEvent;
@@ -32,12 +31,10 @@ pub struct ReferenceImage {
     pub var_of_mean: Vec<DVec3>,
 }
 
-/// The CPU integrator of one scene: the scene, its light selection and the ray offset.
+/// The CPU integrator of one scene: the scene and its light selection.
 pub struct Integrator<'a> {
     pub scene: &'a Scene,
     pub selection: LightSelection,
-    /// Ray offset (`util::geometry::ray_epsilon` of the scene's bounds).
-    pub eps: f64,
 }
 
 impl<'a> Integrator<'a> {
@@ -48,19 +45,19 @@ impl<'a> Integrator<'a> {
     }
 
     pub fn with_selection(scene: &'a Scene, selection: LightSelection) -> Integrator<'a> {
-        Integrator { scene, selection, eps: ray_epsilon(&scene.bounds()) }
+        Integrator { scene, selection }
     }
 
     /// What the ray (o, d) from the camera finds first (`shading::first_hit`).
     pub fn first_hit(&self, o: DVec3, d: DVec3) -> FirstHit<'_> {
-        first_hit(self.scene, &self.selection, self.eps, o, d)
+        first_hit(self.scene, &self.selection, o, d)
     }
 
     /// One camera sample's path (`path::PathScene::sample`): (emission seen
     /// and the delta lights, weighted by β; the heuristic-weighted technique
     /// samples of every vertex); every group and record goes to `sink`.
     pub fn path_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(PathEvent)) -> (DVec3, DVec3) {
-        path::PathScene { scene: self.scene, selection: &self.selection, eps: self.eps }.sample(s, set, px, py, sample, sink)
+        path::PathScene { scene: self.scene, selection: &self.selection }.sample(s, set, px, py, sample, sink)
     }
 
     /// One camera sample of a direct-light render (D = 2): emission seen

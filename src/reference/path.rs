@@ -27,17 +27,15 @@ pub enum PathEvent<'r> {
     Record(usize, &'r SampleRecord),
 }
 
-/// The scene a path samples: its light selection and ray offset
-/// (`reference::Integrator`'s).
+/// The scene a path samples and its light selection (`reference::Integrator`'s).
 pub struct PathScene<'a> {
     pub scene: &'a Scene,
     pub selection: &'a LightSelection,
-    pub eps: f64,
 }
 
 impl PathScene<'_> {
     fn first_hit(&self, o: DVec3, d: DVec3) -> FirstHit<'_> {
-        first_hit(self.scene, self.selection, self.eps, o, d)
+        first_hit(self.scene, self.selection, o, d)
     }
 
     /// One camera sample's path: (emission seen and what the delta lights

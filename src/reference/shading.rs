@@ -5,7 +5,7 @@
 use crate::mis::bsdf::Bsdf;
 use crate::mis::selection::LightSelection;
 use crate::scene::Scene;
-use crate::util::geometry::{interpolate_uv, shading_normal};
+use crate::util::geometry::{interpolate_uv, ray_offset, shading_normal};
 use glam::{DVec2, DVec3, Vec2};
 
 /// Shading context at the first hit.
@@ -21,6 +21,7 @@ pub struct Shading<'a> {
     pub ng: DVec3,
     pub wo: DVec3,
     pub bsdf: Bsdf,
+    /// How far rays leaving x start along ng (`util::geometry::ray_offset`).
     pub eps: f64,
 }
 
@@ -62,7 +63,7 @@ pub fn camera_ray(scene: &Scene, width: u32, height: u32, px: u32, py: u32, j: D
 
 /// What the ray (o, d) from the camera finds first: the shading of
 /// `Integrator::camera_sample` and of the light-selection training.
-pub fn first_hit<'a>(scene: &'a Scene, selection: &'a LightSelection, eps: f64, o: DVec3, d: DVec3) -> FirstHit<'a> {
+pub fn first_hit<'a>(scene: &'a Scene, selection: &'a LightSelection, o: DVec3, d: DVec3) -> FirstHit<'a> {
     let Some(hit) = scene.intersect(o, d, f64::INFINITY) else {
         return FirstHit::Miss(scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(d).as_dvec3()));
     };
@@ -82,5 +83,6 @@ pub fn first_hit<'a>(scene: &'a Scene, selection: &'a LightSelection, eps: f64, 
     let map = mat.normal_tex.map(|t| (scene.textures[t as usize].sample(uv).truncate(), mat.normal_scale));
     let n = shading_normal(tri, bary, ng, -d, map);
     let params = mat.resolve(uv, &scene.textures);
+    let eps = ray_offset(tri);
     FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps })
 }

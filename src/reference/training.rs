@@ -18,7 +18,6 @@ use crate::mis::selection::{Fallback, Grid, LightSelection};
 use crate::reference::shading::{camera_ray, first_hit, FirstHit};
 use crate::scene::Scene;
 use crate::util::color::luminance_f64;
-use crate::util::geometry::ray_epsilon;
 use crate::util::rng::rand;
 use glam::{DVec2, DVec3};
 use std::time::Instant;
@@ -109,7 +108,6 @@ pub fn train(scene: &Scene, t: &CameraTraining) -> (LightSelection, TrainingStat
     let (tw, th) = training_size(scene, t.points);
     // The shading needs a selection; training samples each emitter itself.
     let none = LightSelection::untrained(scene);
-    let eps = ray_epsilon(&scene.bounds());
     let rays = (tw * th) as usize;
     let threads = std::thread::available_parallelism().map_or(2, |n| n.get()).clamp(1, 16);
     let chunk = rays.div_ceil(threads);
@@ -117,7 +115,7 @@ pub fn train(scene: &Scene, t: &CameraTraining) -> (LightSelection, TrainingStat
         let handles: Vec<_> = (0..threads)
             .map(|k| {
                 let none = &none;
-                s.spawn(move || (k * chunk..((k + 1) * chunk).min(rays)).filter_map(|i| train_pixel(scene, none, eps, tw, th, i as u32)).collect::<Vec<_>>())
+                s.spawn(move || (k * chunk..((k + 1) * chunk).min(rays)).filter_map(|i| train_pixel(scene, none, tw, th, i as u32)).collect::<Vec<_>>())
             })
             .collect();
         handles.into_iter().flat_map(|h| h.join().expect("training thread")).collect()
@@ -133,16 +131,16 @@ pub fn train(scene: &Scene, t: &CameraTraining) -> (LightSelection, TrainingStat
     };
     let grid = Grid::over_with(&bounds, t.grid_cells);
     let stats = TrainingStats { image: (tw, th), points: work.len(), shadow_rays: work.len() * ne, seconds: 0.0 };
-    let selection = LightSelection::from_points(scene, grid, work.into_iter().map(|(x, c)| (grid.cell(x.as_vec3()), c)), t.floor, t.empty);
+    let selection = LightSelection::from_points(scene, grid, work.into_iter().map(|(x, c)| (grid.cell(x.as_vec3()), c)), t.floor, t.empty, none.bvh.clone());
     (selection, TrainingStats { seconds: t0.elapsed().as_secs_f64(), ..stats })
 }
 
 /// One training pixel: the point its camera ray shades and every
 /// emitter's estimated contribution there (None: no surface to shade).
-fn train_pixel(scene: &Scene, none: &LightSelection, eps: f64, tw: u32, th: u32, pixel: u32) -> Option<(DVec3, Vec<f64>)> {
+fn train_pixel(scene: &Scene, none: &LightSelection, tw: u32, th: u32, pixel: u32) -> Option<(DVec3, Vec<f64>)> {
     let r = |d: u32| rand(TRAINING_KEY, pixel, 0, d);
     let (o, d) = camera_ray(scene, tw, th, pixel % tw, pixel / tw, DVec2::new(r(0) as f64, r(1) as f64));
-    let FirstHit::Surface(_, sh) = first_hit(scene, none, eps, o, d) else { return None };
+    let FirstHit::Surface(_, sh) = first_hit(scene, none, o, d) else { return None };
     let mut c = vec![0.0; scene.emitters.len()];
     let origin = sh.x + sh.ng * sh.eps;
     for e in 0..scene.emitters.len() {

@@ -5,9 +5,13 @@
 use super::material::Material;
 use super::texture::Texture;
 use crate::util::color::luminance;
-use crate::util::geometry::{interpolate_uv, Triangle};
+use crate::util::geometry::Triangle;
 use crate::util::sampling::{uniform_triangle, AliasTable};
-use glam::{DVec2, DVec3, Vec2, Vec3};
+use glam::{DVec2, DVec3, Vec3};
+
+/// An emissive-textured triangle's power is at least this fraction of what
+/// the texture's mean would give it (`Emitters::build`).
+pub const TEXTURE_FLOOR: f32 = 1e-3;
 
 /// One emitter: its triangles and the table choosing among them.
 #[derive(Clone, Debug)]
@@ -40,15 +44,17 @@ impl Emitters {
             if !m.is_emissive() {
                 continue;
             }
-            let mut e = m.emissive;
+            let mut lum = luminance(m.emissive);
             if let Some(ti) = m.emissive_tex {
-                let mt = *mean_tex[ti as usize].get_or_insert_with(|| textures[ti as usize].mean().truncate());
-                // Mean of the texture and its value at the centroid: positive
-                // wherever the texture is not black on average.
-                let c = textures[ti as usize].sample(interpolate_uv(t, Vec2::splat(1.0 / 3.0))).truncate();
-                e = 0.5 * m.emissive * mt + 0.5 * m.emissive * c;
+                let tex = &textures[ti as usize];
+                let mt = *mean_tex[ti as usize].get_or_insert_with(|| tex.mean().truncate());
+                // The texture's mean over the triangle's footprint, so black
+                // texels get no samples; at least TEXTURE_FLOOR of the whole
+                // texture's mean, so a triangle the quadrature saw as black
+                // keeps some probability (light techniques alone stay unbiased).
+                let over = luminance(m.emissive * tex.mean_over(t.uv).truncate());
+                lum = over.max(TEXTURE_FLOOR * luminance(m.emissive * mt));
             }
-            let lum = luminance(e);
             let sides = if m.double_sided { 2.0 } else { 1.0 };
             let p = lum as f64 * t.area() as f64 * sides * std::f64::consts::PI;
             if !(p > 0.0 && p.is_finite()) {

@@ -48,7 +48,27 @@ impl Texture {
         a.lerp(b, fy)
     }
 
-    /// Mean linear value (used to estimate emitter power).
+    /// Mean of `sample` over the triangle `uv` of texture space: the
+    /// midpoint rule on its n² congruent sub-triangles, n so that each covers
+    /// at most about one texel (n ∈ [2, 64]).
+    pub fn mean_over(&self, uv: [Vec2; 3]) -> Vec4 {
+        let (d1, d2) = (uv[1] - uv[0], uv[2] - uv[0]);
+        let texels = 0.5 * d1.perp_dot(d2).abs() * self.width as f32 * self.height as f32;
+        let n = (texels.sqrt().ceil() as u32).clamp(2, 64);
+        let mut s = Vec4::ZERO;
+        let at = |b1: f32, b2: f32| self.sample(uv[0] + d1 * b1 + d2 * b2);
+        for i in 0..n {
+            for j in 0..n - i {
+                s += at((i as f32 + 1.0 / 3.0) / n as f32, (j as f32 + 1.0 / 3.0) / n as f32);
+                if i + j + 1 < n {
+                    s += at((i as f32 + 2.0 / 3.0) / n as f32, (j as f32 + 2.0 / 3.0) / n as f32);
+                }
+            }
+        }
+        s / (n * n) as f32
+    }
+
+    /// Mean linear value.
     pub fn mean(&self) -> Vec4 {
         let mut s = Vec4::ZERO;
         for y in 0..self.height as i64 {

@@ -123,7 +123,28 @@ pub fn bounds_of(tris: &[Triangle]) -> Aabb {
     b
 }
 
-/// Ray offset used by both integrators, relative to the scene's size.
+/// The relative float error a ray origin's offset covers: 16 f32 unit
+/// roundoffs of the hit point's coordinates (`ray_offset`).
+pub const RAY_OFFSET_REL: f64 = 16.0 * f32::EPSILON as f64;
+
+/// How far a ray leaving a point of triangle `t` starts off its plane (along
+/// its geometric normal): a bound on the float error of the point
+/// p0 + e1·u + e2·v (f32 on the GPU) and of the ray–triangle test's t for
+/// a ray starting on the plane (which grows with the distance to p0, up to
+/// the triangle's size): `RAY_OFFSET_REL` × the largest component of
+/// |p0| + |e1| + |e2| (after Wächter & Binder, Ray Tracing Gems ch. 6, and
+/// pbrt-v4's error bounds). It scales with the coordinates and the
+/// triangle, not the scene's size, so light a centimetre away is seen from
+/// a centimetre away (issue 33: an offset of 1e-4 × the scene's size
+/// darkened near-contact light by 2.5 %).
+pub fn ray_offset(t: &Triangle) -> f64 {
+    let p0 = t.p[0].as_dvec3();
+    let (e1, e2) = ((t.p[1] - t.p[0]).as_dvec3(), (t.p[2] - t.p[0]).as_dvec3());
+    RAY_OFFSET_REL * (p0.abs() + e1.abs() + e2.abs()).max_element()
+}
+
+/// Ray offset of the scene-wide tests, relative to the scene's size (the
+/// area training of `LightSelection::train`).
 pub fn ray_epsilon(bounds: &Aabb) -> f64 {
     let b = bounds;
     1e-4 * (b.min.abs().max(b.max.abs()).max_element() as f64).max(b.extent().max_element() as f64).max(1e-3)

@@ -15,7 +15,7 @@ use omis::settings::{Method, Settings};
 use omis::util::geometry::Triangle;
 use omis::util::sampling::{sample_spherical_triangle, solid_angle};
 
-const SELECTIONS: [Selection; 4] = [Selection::Power, Selection::Uniform, Selection::Trained, Selection::NoMax];
+const SELECTIONS: [Selection; 5] = [Selection::Power, Selection::Uniform, Selection::Trained, Selection::NoMax, Selection::Bvh];
 
 fn px(img: &omis::util::image::Image) -> Vec<[f64; 3]> {
     img.pixels.iter().map(|p| p.map(|c| c as f64)).collect()
@@ -68,7 +68,7 @@ fn light_pdfs_integrate_to_one_without_occluders() {
                 let r = (1.0 - z * z).max(0.0).sqrt();
                 let w = DVec3::new(r * phi.cos(), r * phi.sin(), z);
                 if let Some(h) = scene.bvh.intersect(&scene.triangles, x, w, f64::INFINITY) {
-                    integral += light::pdf(&scene, &selection, sel, point, h.tri, x, x + w * h.t) * 4.0 * std::f64::consts::PI;
+                    integral += light::pdf(&scene, &selection, sel, point, h.tri, x, DVec3::ZERO, x + w * h.t) * 4.0 * std::f64::consts::PI;
                 }
             }
             let integral = integral / m as f64;
@@ -77,8 +77,8 @@ fn light_pdfs_integrate_to_one_without_occluders() {
             let mut ok = 0;
             for i in 0..2000u32 {
                 let u = [0, 1, 2, 3].map(|d| omis::util::rng::rand(8, i, 0, d));
-                if let Some(lp) = light::sample(&scene, &selection, sel, point, x, u) {
-                    assert!(light::pdf(&scene, &selection, sel, point, lp.tri, x, lp.y) > 0.0);
+                if let Some(lp) = light::sample(&scene, &selection, sel, point, x, DVec3::ZERO, u) {
+                    assert!(light::pdf(&scene, &selection, sel, point, lp.tri, x, DVec3::ZERO, lp.y) > 0.0);
                     // The point lies on the chosen triangle, seen along its direction.
                     let h = scene.bvh.intersect(&scene.triangles, x, (lp.y - x).normalize(), f64::INFINITY).unwrap();
                     assert_eq!(h.tri, lp.tri);
@@ -146,7 +146,8 @@ fn nomax_drops_the_strongest_emitter_and_trained_keeps_a_floor() {
 }
 
 /// Same random numbers: the GPU's light-uniform / light-trained / light-nomax
-/// and the presets match the CPU reference closely on the many-light scene.
+/// / light-bvh and the presets match the CPU reference closely on the
+/// many-light scene, with every estimator.
 #[test]
 fn gpu_matches_cpu_for_every_light_technique() {
     let g = gpu();
@@ -160,6 +161,12 @@ fn gpu_matches_cpu_for_every_light_technique() {
         (Method::Power, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Trained), 1), (Technique::Light(Selection::Uniform), 1)]),
         (Method::Single(Technique::LightSolidAngle(Selection::Trained)), vec![]),
         (Method::Optimal, vec![(Technique::LightSolidAngle(Selection::Power), 1), (Technique::Light(Selection::Power), 1)]),
+        (Method::Single(Technique::Light(Selection::Bvh)), vec![]),
+        (Method::Single(Technique::LightSolidAngle(Selection::Bvh)), vec![]),
+        (Method::Balance, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Bvh), 1)]),
+        (Method::Power, vec![(Technique::Bsdf, 1), (Technique::LightSolidAngle(Selection::Bvh), 1)]),
+        (Method::Optimal, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Bvh), 1), (Technique::Light(Selection::Uniform), 1)]),
+        (Method::OptimalProgressive, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Bvh), 2), (Technique::Light(Selection::Trained), 1)]),
     ];
     for (m, samples) in sets {
         let mut s = Settings { seed: 6, ..Settings::new(24, 16, 16, m) };
@@ -196,6 +203,9 @@ fn light_techniques_are_unbiased() {
         (Method::Optimal, defensive),
         (Method::Optimal, nomax),
         (Method::Single(Technique::LightSolidAngle(Selection::Uniform)), base.samples.clone()),
+        (Method::Single(Technique::Light(Selection::Bvh)), base.samples.clone()),
+        (Method::Single(Technique::LightSolidAngle(Selection::Bvh)), base.samples.clone()),
+        (Method::Optimal, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Bvh), 1)]),
     ];
     for (k, (m, samples)) in runs.into_iter().enumerate() {
         let s = Settings { seed: 60 + k as u32, method: m, samples: samples.clone(), ..base.clone() };
@@ -317,4 +327,76 @@ fn camera_training_beats_area_training_on_the_corridor() {
     let area = mse(&Renderer::with_selection(&g.ctx, &g.pass, &scene, LightSelection::train(&scene)).unwrap());
     println!("clamped MSE sums: area training {area:.4e}, camera training {camera:.4e} ({:.2}×)", area / camera);
     assert!(area > 1.25 * camera, "clamped MSE: area training {area:.4e}, camera training {camera:.4e} ({:.2}×)", area / camera);
+}
+
+/// A textured emitter is sampled by its texture: a 16 × 16 grid of quads
+/// under an emissive texture whose left half is black puts (almost) no light
+/// samples on black texels (each triangle's power is its texture mean over
+/// its footprint, `Texture::mean_over`; before, half the texture's mean and
+/// half its value at the centroid put 17.8 % there), and light sampling alone
+/// still matches BSDF sampling.
+#[test]
+fn textured_emitters_put_no_samples_on_black_texels() {
+    use omis::scene::Texture;
+    let texels = (0..64).map(|k| if k % 8 < 4 { [0, 0, 0, 255] } else { [255, 255, 255, 255] }).collect();
+    let tex = Texture { width: 8, height: 8, texels, srgb: false };
+    let floor = Material { base_color: Vec4::splat(0.5), specular: 0.0, metallic: 0.0, ..Material::default() };
+    let light = Material { base_color: Vec4::ZERO, emissive: Vec3::ONE, emissive_tex: Some(0), specular: 0.0, metallic: 0.0, ..Material::default() };
+    let mut tris = vec![
+        Triangle {
+            p: [Vec3::new(-2.0, 0.0, -2.0), Vec3::new(-2.0, 0.0, 2.0), Vec3::new(2.0, 0.0, 2.0)],
+            uv: [Vec2::ZERO; 3],
+            material: 0,
+            prim: 0,
+            normals: None,
+            tangents: None,
+        },
+        Triangle {
+            p: [Vec3::new(-2.0, 0.0, -2.0), Vec3::new(2.0, 0.0, 2.0), Vec3::new(2.0, 0.0, -2.0)],
+            uv: [Vec2::ZERO; 3],
+            material: 0,
+            prim: 0,
+            normals: None,
+            tangents: None,
+        },
+    ];
+    let n = 16;
+    for i in 0..n {
+        for j in 0..n {
+            let c = |a: usize, b: usize| {
+                (Vec3::new(-1.0 + 2.0 * a as f32 / n as f32, 1.0, -1.0 + 2.0 * b as f32 / n as f32), Vec2::new(a as f32 / n as f32, b as f32 / n as f32))
+            };
+            let q = [c(i, j), c(i + 1, j), c(i + 1, j + 1), c(i, j + 1)];
+            // Facing down (clockwise seen from above).
+            for k in [[0, 1, 2], [0, 2, 3]] {
+                tris.push(Triangle { p: k.map(|v| q[v].0), uv: k.map(|v| q[v].1), material: 1, prim: 1, normals: None, tangents: None });
+            }
+        }
+    }
+    let scene = Scene::new("textured-emitter".into(), tris, vec![floor, light], vec![tex], None, vec![]).unwrap();
+    assert_eq!(scene.emitters.len(), 1);
+    let selection = LightSelection::untrained(&scene);
+    let x = DVec3::new(0.1, 0.0, 0.2);
+    let (mut black, mut m) = (0, 0);
+    for i in 0..20_000u32 {
+        let u = [0, 1, 2, 3].map(|d| omis::util::rng::rand(21, i, 0, d));
+        for sel in [Selection::Power, Selection::Bvh] {
+            let lp = light::sample(&scene, &selection, sel, PointSampling::Area, x, DVec3::Y, u).unwrap_or_else(|| panic!("{sel:?} failed at {u:?}"));
+            m += 1;
+            black += (scene.emission(lp.tri, lp.bary.as_vec2(), true) == Vec3::ZERO) as u32;
+        }
+    }
+    assert!((black as f64) < 0.01 * m as f64, "{black} of {m} light samples on black texels");
+    // Unbiased: light-power and light-bvh alone give BSDF sampling's image.
+    let g = gpu();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let mean = |m: Method, seed: u32| {
+        let (img, _) = r.render(&Settings { seed, ..Settings::new(16, 16, 512, m) }, &mut |_, _| {}).unwrap();
+        img.pixels.iter().map(|p| p[0] as f64).sum::<f64>() / 256.0
+    };
+    let bsdf = (mean(Method::Single(Technique::Bsdf), 1) + mean(Method::Single(Technique::Bsdf), 2)) / 2.0;
+    for t in [Technique::Light(Selection::Power), Technique::Light(Selection::Bvh)] {
+        let l = mean(Method::Single(t), 3);
+        assert!((l / bsdf - 1.0).abs() < 0.02, "{t}: {l} vs BSDF {bsdf}");
+    }
 }

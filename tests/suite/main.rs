@@ -16,6 +16,7 @@ mod layers;
 mod lights;
 mod loader;
 mod merge;
+mod near_field;
 mod normals;
 mod optimal;
 mod path;

@@ -118,7 +118,7 @@ fn no_light_through_surfaces() {
             ng: DVec3::Y,
             wo: DVec3::Y,
             bsdf: Bsdf::new(&params),
-            eps: it.eps,
+            eps: omis::util::geometry::ray_epsilon(&s.bounds()),
         };
         sh.punctual()
     };
