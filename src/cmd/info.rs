@@ -96,6 +96,8 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         selection.grid.dims,
         selection.dists.len()
     );
+    let lb = &selection.bvh;
+    outln!("  light bvh: {} nodes (48 B), depth {}, built in {:.3} s", lb.nodes.len(), lb.depth(), lb.build_seconds);
     if training.camera_rays() > 0 {
         let (tw, th) = training.image;
         outln!(

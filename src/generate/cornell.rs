@@ -34,6 +34,12 @@ impl Builder {
     /// The finished glTF text with its buffer at `bin_uri` (a separate file
     /// for scenes of megabytes): (text, buffer bytes).
     pub fn document_with_bin(self, generator: &str, nodes: Vec<Value>, materials: Vec<Value>, yfov: f64, aspect: f64, bin_uri: &str) -> (String, Vec<u8>) {
+        let (doc, bin) = self.document_value(generator, nodes, materials, yfov, aspect, bin_uri);
+        (serde_json::to_string_pretty(&doc).expect("json") + "\n", bin)
+    }
+
+    /// The finished glTF document as JSON, with its buffer at `bin_uri`.
+    pub fn document_value(self, generator: &str, nodes: Vec<Value>, materials: Vec<Value>, yfov: f64, aspect: f64, bin_uri: &str) -> (Value, Vec<u8>) {
         let doc = json!({
             "asset": { "version": "2.0", "generator": generator },
             "extensionsUsed": ["KHR_materials_emissive_strength", "KHR_materials_specular"],
@@ -47,7 +53,7 @@ impl Builder {
             "bufferViews": self.views,
             "buffers": [{ "byteLength": self.bin.len(), "uri": bin_uri }],
         });
-        (serde_json::to_string_pretty(&doc).expect("json") + "\n", self.bin)
+        (doc, self.bin)
     }
 
     /// Add an indexed triangle mesh (u32 indices, counter-clockwise = front).

@@ -95,7 +95,9 @@ pub fn hall(bin_uri: &str, count: usize, near_field: bool) -> (String, Vec<u8>) 
     let (eye, at) = if near_field { ([12.5, 1.6, 12.5], [19.0, h, 17.5]) } else { ([2.5, 1.7, 2.5], [20.0, 1.0, 16.0]) };
     nodes.push(camera_node(eye, at));
     let what = if near_field { "near-field many-light hall" } else { "many-light hall" };
-    b.document_with_bin(&format!("omis {what} generator (src/generate/hall.rs), {count} lights"), nodes, materials, 1.0, 1.5, bin_uri)
+    // One line: a million nodes pretty-printed would be 250 MB.
+    let (doc, bin) = b.document_value(&format!("omis {what} generator (src/generate/hall.rs), {count} lights"), nodes, materials, 1.0, 1.5, bin_uri);
+    (serde_json::to_string(&doc).expect("json") + "\n", bin)
 }
 
 /// Edge of light i: 0.3–1 of 0.6 × the pitch, at most 0.4 m.

@@ -136,8 +136,10 @@ pub struct Node {
 pub struct LightBvh {
     /// Depth-first nodes, `NODE_WORDS` words each (the GPU's `light_tree`).
     pub nodes: Vec<[u32; NODE_WORDS]>,
-    /// Per scene triangle: its leaf node, `NO_LEAF` when it is no emitter (the GPU's `light_leaf`).
+    /// Per scene triangle: its leaf node, `NO_LEAF` when it is no emitter (the GPU's leaf table).
     pub leaf_of: Vec<u32>,
+    /// Seconds `build` took.
+    pub build_seconds: f64,
 }
 
 /// A leaf under construction.
@@ -152,6 +154,7 @@ impl LightBvh {
     /// The tree over every emitter triangle of `scene` (power φ: its share of
     /// its emitter's power, `Emitters::build`).
     pub fn build(scene: &Scene) -> LightBvh {
+        let t0 = std::time::Instant::now();
         let mut items = Vec::with_capacity(scene.emitters.triangle_count());
         for em in &scene.emitters.list {
             for (k, &t) in em.triangles.iter().enumerate() {
@@ -170,10 +173,11 @@ impl LightBvh {
                 items.push(Item { tri: t, centroid: tri.centroid(), b });
             }
         }
-        let mut bvh = LightBvh { nodes: Vec::with_capacity(2 * items.len()), leaf_of: vec![NO_LEAF; scene.triangles.len()] };
+        let mut bvh = LightBvh { nodes: Vec::with_capacity(2 * items.len()), leaf_of: vec![NO_LEAF; scene.triangles.len()], build_seconds: 0.0 };
         if !items.is_empty() {
             bvh.build_range(&mut items, 0);
         }
+        bvh.build_seconds = t0.elapsed().as_secs_f64();
         bvh
     }
 

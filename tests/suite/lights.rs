@@ -400,3 +400,34 @@ fn textured_emitters_put_no_samples_on_black_texels() {
         assert!((l / bsdf - 1.0).abs() < 0.02, "{t}: {l} vs BSDF {bsdf}");
     }
 }
+
+/// 100,000 emitters (200,000 emissive triangles; `omis gen-scene lights`)
+/// load and render with the default method, which samples them by the light
+/// BVH (trained tables over 100k emitters would need 198 MiB); the image is
+/// finite and lit.
+#[test]
+fn a_hall_of_100k_lights_renders_with_the_default_method() {
+    let (gltf, exr, png) = (common::tmp("hall100k.gltf"), common::tmp("hall100k.exr"), common::tmp("hall100k.png"));
+    let (code, _, err) = common::omis(&["gen-scene", "lights", gltf.to_str().unwrap(), "--count", "100000"]);
+    assert_eq!(code, 0, "{err}");
+    let (code, out, err) = common::omis(&[
+        "render",
+        gltf.to_str().unwrap(),
+        "--width",
+        "16",
+        "--height",
+        "12",
+        "--spp",
+        "2",
+        "-v",
+        "--out",
+        exr.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    assert!(format!("{out}{err}").contains("techniques: bsdf=1,light-bvh=1, 100000 emitters"), "{out}{err}");
+    let img = omis::output::read_exr(&exr).unwrap();
+    assert!(img.pixels.iter().flatten().all(|c| c.is_finite()));
+    assert!(img.pixels.iter().map(|p| p[0] as f64).sum::<f64>() > 0.0);
+}
