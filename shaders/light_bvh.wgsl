@@ -2,9 +2,11 @@
 // descent of a BVH over the emitter triangles, each child chosen ∝ its
 // importance at the shading point (x, n). Twin of src/mis/light_bvh.rs.
 // `light_tree` (binding 22): a header (leaf table base, nodes), then 3 ×
-// vec4u per depth-first node: (min, φ), (max, right child | leaf: triangle),
-// (axis, bits: cos θ_o in 15 bits, cos θ_e in the next 15, two-sided, leaf);
-// then per scene triangle its leaf node (NONE: not an emitter), 4 to a vec4u.
+// vec4u per depth-first node: (min, φ), (max, right child | leaf: its first
+// triangle), (axis (octahedral, 2 × 16 bits), leaf: its second triangle
+// (NONE: one) and P(first | leaf), bits: cos θ_o in 15 bits, cos θ_e in the
+// next 15, two-sided, leaf); then per scene triangle its leaf node (NONE:
+// not an emitter), 4 to a vec4u.
 
 const HAS_LIGHT_BVH: bool = true;
 
@@ -14,14 +16,31 @@ struct LightNode {
     hi: vec3f,
     child: u32,
     axis: vec3f,
+    second: u32,
+    split: f32,
     bits: u32,
+}
+
+fn sign_or_one(c: f32) -> f32 { return select(-1.0, 1.0, c >= 0.0); }
+
+// The unit vector of 2 × 16 bits (octahedral; twin of oct_decode in src/mis/light_bvh.rs).
+fn oct_decode(w: u32) -> vec3f {
+    var x = f32(w & 0xffffu) / 65535.0 * 2.0 - 1.0;
+    var y = f32(w >> 16u) / 65535.0 * 2.0 - 1.0;
+    let z = 1.0 - abs(x) - abs(y);
+    if (z < 0.0) {
+        let x0 = x;
+        x = (1.0 - abs(y)) * sign_or_one(x0);
+        y = (1.0 - abs(x0)) * sign_or_one(y);
+    }
+    return normalize(vec3f(x, y, z));
 }
 
 fn light_node(i: u32) -> LightNode {
     let a = light_tree_at(1u + 3u * i);
     let b = light_tree_at(2u + 3u * i);
     let c = light_tree_at(3u + 3u * i);
-    return LightNode(bitcast<vec3f>(a.xyz), bitcast<f32>(a.w), bitcast<vec3f>(b.xyz), b.w, bitcast<vec3f>(c.xyz), c.w);
+    return LightNode(bitcast<vec3f>(a.xyz), bitcast<f32>(a.w), bitcast<vec3f>(b.xyz), b.w, oct_decode(c.x), c.y, bitcast<f32>(c.z), c.w);
 }
 
 fn light_node_leaf(nd: LightNode) -> bool { return (nd.bits >> 31u) != 0u; }
@@ -75,8 +94,9 @@ fn light_bvh_sample(x: vec3f, n: vec3f, u0: f32) -> u32 {
     loop {
         let nd = light_node(i);
         if (light_node_leaf(nd)) {
-            if (i > 0u || light_importance(nd, x, n) > 0.0) { return nd.child; }
-            return NONE;
+            if (!(i > 0u || light_importance(nd, x, n) > 0.0)) { return NONE; }
+            if (nd.second == NONE || u < nd.split) { return nd.child; }
+            return nd.second;
         }
         let il = light_importance(light_node(i + 1u), x, n);
         let ir = light_importance(light_node(nd.child), x, n);
@@ -104,8 +124,9 @@ fn light_bvh_pmf(x: vec3f, n: vec3f, t: u32) -> f32 {
     loop {
         let nd = light_node(i);
         if (light_node_leaf(nd)) {
-            if (i > 0u || light_importance(nd, x, n) > 0.0) { return pmf; }
-            return 0.0;
+            if (!(i > 0u || light_importance(nd, x, n) > 0.0)) { return 0.0; }
+            if (nd.second == NONE) { return pmf; }
+            return pmf * select(1.0 - nd.split, nd.split, t == nd.child);
         }
         let il = light_importance(light_node(i + 1u), x, n);
         let ir = light_importance(light_node(nd.child), x, n);

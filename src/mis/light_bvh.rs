@@ -21,8 +21,14 @@ use crate::util::geometry::Aabb;
 use glam::{DVec3, Vec3};
 use std::f64::consts::PI;
 
-/// u32 words per node: (min, φ), (max, child), (axis, cos θ_o | cos θ_e | two-sided | leaf).
+/// u32 words per node: (min, φ), (max, child | first triangle), (axis
+/// (octahedral, 2 × 16 bits), second triangle, P(first | leaf), cos θ_o |
+/// cos θ_e | two-sided | leaf).
 pub const NODE_WORDS: usize = 12;
+/// Triangles per leaf at most (chosen inside it ∝ power).
+pub const LEAF_SIZE: usize = 2;
+/// Radians the stored cone is widened by, beyond the octahedral axis's error.
+const AXIS_SLACK: f64 = 1e-3;
 /// `leaf_of` of a triangle that is not in the tree (`gpu::scene_arrays::NONE`).
 pub const NO_LEAF: u32 = u32::MAX;
 /// Split buckets per axis.
@@ -84,6 +90,10 @@ impl LightBounds {
 
 /// The smallest cone of pbrt-v4's `DirectionCone::Union` around two cones.
 fn cone_union(a: DVec3, cos_a: f64, b: DVec3, cos_b: f64) -> (DVec3, f64) {
+    if a == b {
+        // One axis (emitters facing one way, the common case): no trigonometry.
+        return (a, cos_a.min(cos_b));
+    }
     let theta_a = cos_a.clamp(-1.0, 1.0).acos();
     let theta_b = cos_b.clamp(-1.0, 1.0).acos();
     let theta_d = a.angle_between(b);
@@ -122,8 +132,11 @@ pub struct Node {
     pub min: DVec3,
     pub max: DVec3,
     pub phi: f64,
-    /// Interior: the right child's index; leaf: the scene triangle.
+    /// Interior: the right child's index; leaf: its first scene triangle.
     pub child: u32,
+    /// Leaf: its second triangle (`NO_LEAF`: none) and P(first | leaf).
+    pub second: u32,
+    pub split: f64,
     pub axis: DVec3,
     pub cos_o: f64,
     pub cos_e: f64,
@@ -185,11 +198,16 @@ impl LightBvh {
     fn build_range(&mut self, items: &mut [Item], depth: u32) -> LightBounds {
         let at = self.nodes.len();
         self.nodes.push([0; NODE_WORDS]);
-        if items.len() == 1 {
-            let it = items[0];
-            self.leaf_of[it.tri as usize] = at as u32;
-            self.nodes[at] = encode(&it.b, it.tri, true);
-            return it.b;
+        if items.len() <= LEAF_SIZE {
+            let b = items.iter().fold(LightBounds::NONE, |b, it| b.union(&it.b));
+            for it in items.iter() {
+                self.leaf_of[it.tri as usize] = at as u32;
+            }
+            let (second, split) = if items.len() == 2 { (items[1].tri, items[0].b.phi / b.phi) } else { (NO_LEAF, 1.0) };
+            self.nodes[at] = encode(&b, items[0].tri, true);
+            self.nodes[at][9] = second;
+            self.nodes[at][10] = (split as f32).to_bits();
+            return b;
         }
         let mid = split(items, depth);
         let (l, r) = items.split_at_mut(mid);
@@ -215,7 +233,9 @@ impl LightBvh {
             phi: f(3),
             max: DVec3::new(f(4), f(5), f(6)),
             child: w[7],
-            axis: DVec3::new(f(8), f(9), f(10)),
+            second: w[9],
+            split: f(10),
+            axis: oct_decode(w[8]),
             cos_o: dequantise_cos(bits & 0x7fff),
             cos_e: dequantise_cos((bits >> 15) & 0x7fff),
             two_sided: bits & (1 << 30) != 0,
@@ -234,7 +254,13 @@ impl LightBvh {
         loop {
             let nd = self.node(i);
             if nd.leaf {
-                return (i > 0 || importance(&nd, x, n) > 0.0).then_some((nd.child as usize, pmf));
+                if !(i > 0 || importance(&nd, x, n) > 0.0) {
+                    return None;
+                }
+                if nd.second == NO_LEAF || u < nd.split {
+                    return Some((nd.child as usize, pmf * if nd.second == NO_LEAF { 1.0 } else { nd.split }));
+                }
+                return Some((nd.second as usize, pmf * (1.0 - nd.split)));
             }
             let (il, ir) = (importance(&self.node(i + 1), x, n), importance(&self.node(nd.child as usize), x, n));
             if il + ir <= 0.0 {
@@ -263,7 +289,16 @@ impl LightBvh {
         loop {
             let nd = self.node(i);
             if nd.leaf {
-                return if i > 0 || importance(&nd, x, n) > 0.0 { pmf } else { 0.0 };
+                if !(i > 0 || importance(&nd, x, n) > 0.0) {
+                    return 0.0;
+                }
+                return if nd.second == NO_LEAF {
+                    pmf
+                } else if tri as u32 == nd.child {
+                    pmf * nd.split
+                } else {
+                    pmf * (1.0 - nd.split)
+                };
             }
             let (il, ir) = (importance(&self.node(i + 1), x, n), importance(&self.node(nd.child as usize), x, n));
             let right = leaf >= nd.child;
@@ -296,10 +331,34 @@ impl LightBvh {
 
 fn encode(b: &LightBounds, child: u32, leaf: bool) -> [u32; NODE_WORDS] {
     let f = |x: f32| x.to_bits();
-    let a = b.axis.as_vec3();
-    let bits = quantise_cos(b.cos_o) | quantise_cos(b.cos_e) << 15 | (b.two_sided as u32) << 30 | (leaf as u32) << 31;
+    // The cone widened by the octahedral axis's error (and then some).
+    let cos_o = (b.cos_o.clamp(-1.0, 1.0).acos() + AXIS_SLACK).min(PI).cos();
+    let bits = quantise_cos(cos_o) | quantise_cos(b.cos_e) << 15 | (b.two_sided as u32) << 30 | (leaf as u32) << 31;
     let (lo, hi) = (b.bounds.min, b.bounds.max);
-    [f(lo.x), f(lo.y), f(lo.z), f(b.phi as f32), f(hi.x), f(hi.y), f(hi.z), child, f(a.x), f(a.y), f(a.z), bits]
+    [f(lo.x), f(lo.y), f(lo.z), f(b.phi as f32), f(hi.x), f(hi.y), f(hi.z), child, oct_encode(b.axis), 0, 0, bits]
+}
+
+/// A unit vector in 2 × 16 bits (octahedral map).
+fn oct_encode(v: DVec3) -> u32 {
+    let sign = |c: f64| if c >= 0.0 { 1.0 } else { -1.0 };
+    let l1 = v.x.abs() + v.y.abs() + v.z.abs();
+    let (mut x, mut y) = (v.x / l1, v.y / l1);
+    if v.z < 0.0 {
+        (x, y) = ((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y));
+    }
+    let q = |c: f64| ((c.clamp(-1.0, 1.0) * 0.5 + 0.5) * 65535.0).round() as u32;
+    q(x) | q(y) << 16
+}
+
+/// The unit vector of `oct_encode` (twin: `oct_decode` in shaders/light_bvh.wgsl).
+fn oct_decode(w: u32) -> DVec3 {
+    let sign = |c: f64| if c >= 0.0 { 1.0 } else { -1.0 };
+    let (mut x, mut y) = ((w & 0xffff) as f64 / 65535.0 * 2.0 - 1.0, (w >> 16) as f64 / 65535.0 * 2.0 - 1.0);
+    let z = 1.0 - x.abs() - y.abs();
+    if z < 0.0 {
+        (x, y) = ((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y));
+    }
+    DVec3::new(x, y, z).normalize()
 }
 
 /// Partitions `items` for two children and returns the first right one.
@@ -441,7 +500,7 @@ mod tests {
         let bvh = LightBvh::build(&scene);
         let tris: Vec<usize> = (0..scene.triangles.len()).filter(|&t| bvh.leaf_of[t] != NO_LEAF).collect();
         assert_eq!(tris.len(), scene.emitters.triangle_count());
-        assert_eq!(bvh.nodes.len(), 2 * tris.len() - 1);
+        assert!(bvh.nodes.len() < 2 * tris.len() && bvh.nodes.len() >= tris.len() - 1, "{} nodes for {} triangles", bvh.nodes.len(), tris.len());
         let b = scene.bounds();
         for (k, n) in [DVec3::ZERO, DVec3::Y, DVec3::new(0.3, -0.5, 0.8).normalize()].into_iter().enumerate() {
             let x = (b.min + b.extent() * Vec3::new(0.3 + 0.2 * k as f32, 0.4, 0.5)).as_dvec3();
@@ -465,7 +524,7 @@ mod tests {
                 count[t] += 1;
             }
             let f = failed as f64 / m as f64;
-            assert!((f - (1.0 - sum)).abs() <= 5.0 * (sum * (1.0 - sum) / m as f64).sqrt() + 1e-5, "failed {f} vs 1 − Σ pmf {}", 1.0 - sum);
+            assert!((f - (1.0 - sum)).abs() <= 5.0 * (sum * (1.0 - sum).max(0.0) / m as f64).sqrt() + 1e-5, "failed {f} vs 1 − Σ pmf {}", 1.0 - sum);
             for (j, &t) in tris.iter().enumerate() {
                 let f = count[t] as f64 / m as f64;
                 let sigma = (p[j] * (1.0 - p[j]) / m as f64).sqrt();
@@ -483,6 +542,8 @@ mod tests {
             max: DVec3::new(0.5, 1.0, 0.5),
             phi: 1.0,
             child: 0,
+            second: NO_LEAF,
+            split: 1.0,
             axis: -DVec3::Y,
             cos_o: 1.0,
             cos_e: 0.0,
@@ -501,7 +562,11 @@ mod tests {
         assert!((c - (PI / 4.0).cos()).abs() < 1e-12);
         assert!((w - DVec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-12);
         assert_eq!(cone_union(DVec3::X, 1.0, -DVec3::X, 1.0).1, -1.0);
+        assert_eq!(cone_union(DVec3::Y, 1.0, DVec3::Y, 0.5), (DVec3::Y, 0.5));
         assert_eq!(quantise_cos(1.0), 32767);
         assert!(dequantise_cos(quantise_cos(0.3)) <= 0.3);
+        for v in [DVec3::X, -DVec3::Y, DVec3::new(0.3, -0.5, -0.8).normalize(), DVec3::new(-0.6, 0.1, 0.79).normalize()] {
+            assert!(oct_decode(oct_encode(v)).angle_between(v) < AXIS_SLACK / 4.0, "{v}");
+        }
     }
 }
