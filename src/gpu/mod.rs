@@ -4,6 +4,7 @@ pub mod baked;
 pub mod compact_bvh;
 pub mod compose;
 mod context;
+pub mod feature_set;
 pub mod features;
 pub mod layout;
 pub mod limits;

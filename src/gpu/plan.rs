@@ -13,7 +13,7 @@
 
 use super::baked::MAX_BAKED_TRIANGLES;
 use super::compose::{sample_pass_modules, AtomicMode};
-use super::features::Features;
+use super::feature_set::Features;
 use super::scene_arrays::{SceneArrays, UniformScene};
 pub use super::tracing::Tracing;
 pub use super::tuning::Tuning;

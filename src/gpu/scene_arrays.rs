@@ -140,7 +140,7 @@ impl SceneArrays {
         // then the per-triangle leaf table, 4 to a vec4u.
         let base = 1 + 3 * bvh.nodes.len() as u32;
         let mut light_tree: Vec<[u32; 4]> = vec![[base, bvh.nodes.len() as u32, 0, 0]];
-        light_tree.extend(bvh.nodes.iter().flat_map(|w| [0, 1, 2].map(|k| [w[4 * k], w[4 * k + 1], w[4 * k + 2], w[4 * k + 3]])));
+        light_tree.extend_from_slice(bytemuck::cast_slice::<[u32; 12], [u32; 4]>(&bvh.nodes));
         if !bvh.is_empty() {
             light_tree.extend(bvh.leaf_of.chunks(4).map(|c| [0, 1, 2, 3].map(|k| c.get(k).copied().unwrap_or(NONE))));
         }

@@ -5,7 +5,8 @@
 //! software rasterisers such as lavapipe execute every branch under a mask,
 //! so leaving code out is run time saved.
 
-use super::features::{Feature, Features, FEATURES};
+use super::feature_set::Features;
+use super::features::{Feature, FEATURES};
 use super::wgsl_prelude::ANY;
 use crate::mis::Weighting;
 use crate::settings::Estimator;
