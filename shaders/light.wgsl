@@ -76,9 +76,11 @@ fn no_light_point() -> LightPoint {
 
 // The triangle selection `sel` picks at (x, n) from u: an emitter by its
 // distribution and a triangle by the emitter's alias table, or with SEL_BVH
-// a triangle by the light BVH (u.y unused); NONE when the distribution is empty.
+// a triangle by the light BVH (u.y unused), with SEL_BVH_TRAINED a node of
+// its trained cut and a triangle below it; NONE when the distribution is empty.
 fn select_triangle(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {
     if (HAS_LIGHT_BVH && sel == SEL_BVH) { return light_bvh_sample(x, n, u.x); }
+    if (HAS_LIGHT_BVH_TRAINED && sel == SEL_BVH_TRAINED) { return light_bvh_trained_sample(x, n, u); }
     let e = select_emitter(sel, x, u.x);
     if (e == NONE) { return NONE; }
     let h = emitter_entry(e);
@@ -95,6 +97,7 @@ fn select_triangle(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {
 // P(t | x, n) of selection `sel` for triangle `tri` (records g).
 fn triangle_pmf(sel: u32, tri: u32, g: Tri, x: vec3f, n: vec3f) -> f32 {
     if (HAS_LIGHT_BVH && sel == SEL_BVH) { return light_bvh_pmf(x, n, tri); }
+    if (HAS_LIGHT_BVH_TRAINED && sel == SEL_BVH_TRAINED) { return light_bvh_trained_pmf(x, n, tri); }
     let e = g.emitter;
     if (e == NONE) { return 0.0; }
     return selection_pmf(sel, x, e) * g.pmf_in_emitter;

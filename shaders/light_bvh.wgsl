@@ -1,8 +1,10 @@
 // The light BVH selection (`light-bvh`): an emitter triangle by a stochastic
 // descent of a BVH over the emitter triangles, each child chosen ∝ its
 // importance at the shading point (x, n). Twin of src/mis/light_bvh.rs.
-// `light_tree` (binding 22): a header (leaf table base, nodes), then 3 ×
-// vec4u per depth-first node: (min, φ), (max, right child | leaf: its first
+// `light_tree` (binding 22, `light_tree` in src/gpu/scene_arrays.rs): a
+// header of LIGHT_TREE_HEADER vec4u (the first: leaf table base, nodes; the
+// rest: the trained cut's, shaders/light_bvh_trained.wgsl), then 3 × vec4u
+// per depth-first node: (min, φ), (max, right child | leaf: its first
 // triangle), (axis (octahedral, 2 × 16 bits), leaf: its second triangle
 // (NONE: one) and P(first | leaf), bits: cos θ_o in 15 bits, cos θ_e in the
 // next 15, two-sided, leaf); then per scene triangle its leaf node (NONE:
@@ -37,9 +39,9 @@ fn oct_decode(w: u32) -> vec3f {
 }
 
 fn light_node(i: u32) -> LightNode {
-    let a = light_tree_at(1u + 3u * i);
-    let b = light_tree_at(2u + 3u * i);
-    let c = light_tree_at(3u + 3u * i);
+    let a = light_tree_at(LIGHT_TREE_HEADER + 3u * i);
+    let b = light_tree_at(LIGHT_TREE_HEADER + 1u + 3u * i);
+    let c = light_tree_at(LIGHT_TREE_HEADER + 2u + 3u * i);
     return LightNode(bitcast<vec3f>(a.xyz), bitcast<f32>(a.w), bitcast<vec3f>(b.xyz), b.w, oct_decode(c.x), c.y, bitcast<f32>(c.z), c.w);
 }
 
@@ -89,12 +91,17 @@ fn light_importance(nd: LightNode, x: vec3f, n: vec3f) -> f32 {
 // A triangle from u at (x, n): NONE when nothing has importance.
 fn light_bvh_sample(x: vec3f, n: vec3f, u0: f32) -> u32 {
     if (light_tree_at(0u).y == 0u) { return NONE; }
+    return light_bvh_sample_below(0u, x, n, u0);
+}
+
+// As light_bvh_sample, descending from node `start` (a leaf start needs importance).
+fn light_bvh_sample_below(start: u32, x: vec3f, n: vec3f, u0: f32) -> u32 {
     var u = u0;
-    var i = 0u;
+    var i = start;
     loop {
         let nd = light_node(i);
         if (light_node_leaf(nd)) {
-            if (!(i > 0u || light_importance(nd, x, n) > 0.0)) { return NONE; }
+            if (!(i != start || light_importance(nd, x, n) > 0.0)) { return NONE; }
             if (nd.second == NONE || u < nd.split) { return nd.child; }
             return nd.second;
         }
@@ -113,18 +120,29 @@ fn light_bvh_sample(x: vec3f, n: vec3f, u0: f32) -> u32 {
     return NONE;
 }
 
+// The leaf node of scene triangle t (NONE: no emitter).
+fn light_bvh_leaf(t: u32) -> u32 {
+    let h = light_tree_at(0u);
+    if (h.y == 0u) { return NONE; }
+    return light_tree_at(h.x + t / 4u)[t % 4u];
+}
+
 // P(t | x, n): the probability light_bvh_sample picks triangle t.
 fn light_bvh_pmf(x: vec3f, n: vec3f, t: u32) -> f32 {
-    let h = light_tree_at(0u);
-    if (h.y == 0u) { return 0.0; }
-    let leaf = light_tree_at(h.x + t / 4u)[t % 4u];
+    let leaf = light_bvh_leaf(t);
     if (leaf == NONE) { return 0.0; }
-    var i = 0u;
+    return light_bvh_pmf_below(0u, leaf, x, n, t);
+}
+
+// P(t | start, x, n): the probability light_bvh_sample_below(start) picks
+// triangle t of leaf `leaf` (under start).
+fn light_bvh_pmf_below(start: u32, leaf: u32, x: vec3f, n: vec3f, t: u32) -> f32 {
+    var i = start;
     var pmf = 1.0;
     loop {
         let nd = light_node(i);
         if (light_node_leaf(nd)) {
-            if (!(i > 0u || light_importance(nd, x, n) > 0.0)) { return 0.0; }
+            if (!(i != start || light_importance(nd, x, n) > 0.0)) { return 0.0; }
             if (nd.second == NONE) { return pmf; }
             return pmf * select(1.0 - nd.split, nd.split, t == nd.child);
         }

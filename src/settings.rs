@@ -252,20 +252,22 @@ impl Preset {
     }
 }
 
-/// Above this many emitters the default set samples lights by the light BVH
-/// instead of trained tables (docs/performance.md, "Many lights"): the
-/// tables grow as grid cells × emitters (≈ 2 KiB per emitter) and their
-/// training spends its budget on one shadow ray per emitter, so at 10,000
-/// emitters only 26 camera rays train them.
+/// Above this many emitters the default set samples lights by the trained
+/// cut of the light BVH instead of trained tables over emitters
+/// (docs/performance.md, "Many lights"): the tables grow as grid cells ×
+/// emitters (≈ 2 KiB per emitter) and their training spends its budget on
+/// one shadow ray per emitter, so at 10,000 emitters only 26 camera rays
+/// train them; the cut's tables and training do not grow with the emitters.
 pub const TRAINED_MAX_EMITTERS: usize = 4096;
 
 /// The default technique set of a scene: BSDF + power-proportional light
 /// sampling for one emitter (selection is moot), BSDF + trained + uniform
-/// selection for up to `TRAINED_MAX_EMITTERS`, BSDF + light BVH beyond.
+/// selection for up to `TRAINED_MAX_EMITTERS`, BSDF + the light BVH's
+/// trained cut beyond.
 pub fn default_techniques(n_emitters: usize) -> Vec<Technique> {
     use crate::mis::Selection::*;
     if n_emitters > TRAINED_MAX_EMITTERS {
-        vec![Technique::Bsdf, Technique::Light(Bvh)]
+        vec![Technique::Bsdf, Technique::Light(BvhTrained)]
     } else if n_emitters > 1 {
         vec![Technique::Bsdf, Technique::Light(Trained), Technique::Light(Uniform)]
     } else {
@@ -352,13 +354,13 @@ mod tests {
     use crate::mis::Selection;
 
     /// The default set by emitter count: power for one, trained + uniform up
-    /// to `TRAINED_MAX_EMITTERS`, the light BVH beyond (no tables to outgrow).
+    /// to `TRAINED_MAX_EMITTERS`, the light BVH's trained cut beyond (no tables to outgrow).
     #[test]
     fn the_default_set_follows_the_emitter_count() {
         assert_eq!(default_techniques(1), vec![Technique::Bsdf, Technique::Light(Selection::Power)]);
         assert_eq!(default_techniques(2)[1], Technique::Light(Selection::Trained));
         assert_eq!(default_techniques(TRAINED_MAX_EMITTERS)[1], Technique::Light(Selection::Trained));
-        assert_eq!(default_techniques(TRAINED_MAX_EMITTERS + 1), vec![Technique::Bsdf, Technique::Light(Selection::Bvh)]);
-        assert_eq!(default_techniques_with_env(100_000), vec![Technique::Bsdf, Technique::Env, Technique::Light(Selection::Bvh)]);
+        assert_eq!(default_techniques(TRAINED_MAX_EMITTERS + 1), vec![Technique::Bsdf, Technique::Light(Selection::BvhTrained)]);
+        assert_eq!(default_techniques_with_env(100_000), vec![Technique::Bsdf, Technique::Env, Technique::Light(Selection::BvhTrained)]);
     }
 }

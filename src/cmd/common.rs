@@ -247,7 +247,7 @@ pub fn method_help() -> String {
 /// `--techniques`' help, naming the techniques from `Technique::ALL`.
 pub fn techniques_help() -> String {
     format!(
-        "Techniques to combine, e.g. bsdf,light-trained,light-uniform (default: bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for up to {} emitters, bsdf,light-bvh for more); {}",
+        "Techniques to combine, e.g. bsdf,light-trained,light-uniform (default: bsdf,light-power for one emitter, bsdf,light-trained,light-uniform for up to {} emitters, bsdf,light-bvh-trained for more); {}",
         crate::settings::TRAINED_MAX_EMITTERS,
         crate::mis::Technique::known()
     )

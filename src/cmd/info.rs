@@ -4,7 +4,7 @@ use super::common::{load_scene, mib, EnvArgs, GpuOptions, PathArgs, TechniqueArg
 use crate::gpu::plan;
 use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
 use crate::mis::selection::LightSelection;
-use crate::reference::training::train_default;
+use crate::reference::training::train_default_parts;
 use crate::render::Renderer;
 use crate::settings::{Estimator, Method, Settings};
 use anyhow::Result;
@@ -83,7 +83,8 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov, path: a.path.depth()? };
     settings.validate()?;
     let set = settings.technique_set()?;
-    let (selection, training) = if set.uses_trained_selection() { train_default(&scene) } else { (LightSelection::untrained(&scene), Default::default()) };
+    let (selection, training) =
+        if set.uses_trained_selection() { train_default_parts(&scene, set.trains()) } else { (LightSelection::untrained(&scene), Default::default()) };
     let b = &scene.bvh;
     outln!("scene: {} ({:016x})", scene.name, scene.content_hash());
     outln!("  triangles: {}, materials: {}, textures: {}", scene.triangles.len(), scene.materials.len(), scene.textures.len());
@@ -97,11 +98,19 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         selection.dists.len()
     );
     let lb = &selection.bvh;
-    outln!("  light bvh: {} nodes (48 B), depth {}, built in {:.3} s", lb.nodes.len(), lb.depth(), lb.build_seconds);
+    let lc = &selection.cut;
+    outln!(
+        "  light bvh: {} nodes (48 B), depth {}, built in {:.3} s; cut of {} nodes, grid {:?}",
+        lb.nodes.len(),
+        lb.depth(),
+        lb.build_seconds,
+        lc.nodes.len(),
+        lc.grid.dims
+    );
     if training.camera_rays() > 0 {
         let (tw, th) = training.image;
         outln!(
-            "  training: {} camera rays ({tw}x{th}, one per pixel), {} shading points, {} shadow rays (one per emitter per point), {:.3} s",
+            "  training: {} camera rays ({tw}x{th}, one per pixel), {} shading points, {} shadow rays (one per emitter or cut node per point), {:.3} s",
             training.camera_rays(),
             training.points,
             training.shadow_rays,

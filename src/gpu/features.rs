@@ -30,8 +30,11 @@ pub enum Feature {
     Textures,
     /// More than one emitter: the light-selection tables.
     SelectionTables,
-    /// A technique selects triangles by the light BVH (`light-bvh`).
+    /// A technique selects triangles by the light BVH (`light-bvh`, or
+    /// below a node of its trained cut).
     LightBvh,
+    /// A technique selects a node of the light BVH's trained cut (`light-bvh-trained`).
+    LightBvhTrained,
     /// The scene has an environment map or a technique samples one: rays
     /// that leave the scene read it.
     Environment,
@@ -302,13 +305,23 @@ pub const FEATURES: &[FeatureRow] = &[
             pack: Pack::Lights,
             ty: "vec4u",
             label: "light bvh",
-            doc: "The light BVH: a header (leaf table base, nodes), 3 × vec4u per node, then per triangle its leaf, 4 to a vec4u (shaders/light_bvh.wgsl).",
+            doc: "The light BVH and its trained cut: a header, 3 × vec4u per node, per triangle its leaf, the cut's nodes, its tables (`light_tree` in src/gpu/scene_arrays.rs).",
             uniform: None,
             stride: 16,
             source: Source::Arrays(|a| cast(&a.light_tree)),
         }],
         delta: None,
-        needed: |scene, settings| !scene.emitters.is_empty() && settings.selects_by(Selection::Bvh),
+        needed: |scene, settings| !scene.emitters.is_empty() && (settings.selects_by(Selection::Bvh) || settings.selects_by(Selection::BvhTrained)),
+    },
+    FeatureRow {
+        feature: Feature::LightBvhTrained,
+        name: "light-bvh-trained",
+        constant: None,
+        modules: Some((shader!("light_bvh_trained.wgsl"), shader!("light_bvh_trained_none.wgsl"))),
+        // It reads the light-bvh row's `light_tree`.
+        bindings: &[],
+        delta: None,
+        needed: |scene, settings| !scene.emitters.is_empty() && settings.selects_by(Selection::BvhTrained),
     },
     FeatureRow {
         feature: Feature::Environment,

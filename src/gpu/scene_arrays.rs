@@ -3,6 +3,8 @@
 //! the kernel generator for baked geometry.
 
 use super::compact_bvh::{compact_nodes, CompactNode};
+use crate::mis::light_bvh::LightBvh;
+use crate::mis::light_bvh_trained::TrainedCut;
 use crate::mis::selection::LightSelection;
 use crate::scene::Scene;
 
@@ -59,9 +61,8 @@ pub struct SceneArrays {
     pub tri_t: Vec<[f32; 4]>,
     /// Per material its alpha cutoff, −1 when opaque (shaders/alpha.wgsl).
     pub alpha_cutoff: Vec<f32>,
-    /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl): a header
-    /// (leaf table base, nodes), 3 vec4u per node, then per scene triangle its
-    /// leaf (`NONE`: no emitter), 4 to a vec4u; the header alone without emitters.
+    /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl) and its
+    /// trained cut (`mis::light_bvh_trained`): `light_tree`'s layout.
     pub light_tree: Vec<[u32; 4]>,
 }
 
@@ -106,7 +107,7 @@ impl SceneArrays {
             }
         }
         // Selection distributions over emitters, E entries each: (q, alias, pmf, -).
-        let bvh = selection.bvh.clone();
+        let (bvh, cut) = (selection.bvh.clone(), selection.cut.clone());
         let dists = &selection.dists;
         let mut selection = Vec::with_capacity(dists.len() * e.len());
         for d in dists {
@@ -136,14 +137,43 @@ impl SceneArrays {
             tri_t = scene.triangles.iter().flat_map(|t| t.tangents.map_or([[0.0; 4]; 3], |v| v.map(|v| v.to_array()))).collect();
         }
         let alpha_cutoff = scene.materials.iter().map(|m| m.alpha_cutoff.unwrap_or(-1.0)).collect();
-        // The light BVH: a header (leaf table base, nodes), 3 vec4u per node,
-        // then the per-triangle leaf table, 4 to a vec4u.
-        let base = 1 + 3 * bvh.nodes.len() as u32;
-        let mut light_tree: Vec<[u32; 4]> = vec![[base, bvh.nodes.len() as u32, 0, 0]];
-        light_tree.extend_from_slice(bytemuck::cast_slice::<[u32; 12], [u32; 4]>(&bvh.nodes));
-        if !bvh.is_empty() {
-            light_tree.extend(bvh.leaf_of.chunks(4).map(|c| [0, 1, 2, 3].map(|k| c.get(k).copied().unwrap_or(NONE))));
-        }
+        let light_tree = light_tree(&bvh, &cut);
         SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, alpha_cutoff, light_tree }
     }
+}
+
+/// vec4u words of the light tree's header.
+pub const LIGHT_TREE_HEADER: u32 = 4;
+
+/// The light BVH and its cut as the GPU reads them: a header of
+/// `LIGHT_TREE_HEADER` vec4u — (leaf table base, nodes, cut base, cut
+/// nodes), (grid min, cells), (grid cells per unit, tables base), (grid
+/// dims, 0) — then 3 vec4u per node, the per-scene-triangle leaf table (its
+/// leaf, `NONE`: no emitter; 4 to a vec4u), the cut's nodes (4 to a vec4u)
+/// and per grid cell a distribution over them: (q, alias, pmf, 0) per node.
+/// The header alone without emitters.
+fn light_tree(bvh: &LightBvh, cut: &TrainedCut) -> Vec<[u32; 4]> {
+    let f = |x: f32| x.to_bits();
+    let nodes = bvh.nodes.len() as u32;
+    let leaves = if bvh.is_empty() { 0 } else { bvh.leaf_of.len().div_ceil(4) as u32 };
+    let k = cut.nodes.len() as u32;
+    let leaf_base = LIGHT_TREE_HEADER + 3 * nodes;
+    let cut_base = leaf_base + leaves;
+    let tables_base = cut_base + k.div_ceil(4);
+    let g = &cut.grid;
+    let mut w: Vec<[u32; 4]> = vec![
+        [leaf_base, nodes, cut_base, k],
+        [f(g.min.x), f(g.min.y), f(g.min.z), g.cells() as u32],
+        [f(g.inv_cell.x), f(g.inv_cell.y), f(g.inv_cell.z), tables_base],
+        [g.dims[0], g.dims[1], g.dims[2], 0],
+    ];
+    w.extend_from_slice(bytemuck::cast_slice::<[u32; 12], [u32; 4]>(&bvh.nodes));
+    if !bvh.is_empty() {
+        w.extend(bvh.leaf_of.chunks(4).map(|c| [0, 1, 2, 3].map(|k| c.get(k).copied().unwrap_or(NONE))));
+    }
+    w.extend(cut.nodes.chunks(4).map(|c| [0, 1, 2, 3].map(|k| c.get(k).copied().unwrap_or(NONE))));
+    for t in &cut.tables {
+        w.extend((0..t.len()).map(|i| [f(t.q[i]), t.alias[i], f(t.pmf[i]), 0]));
+    }
+    w
 }

@@ -49,6 +49,8 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("SEL_TRAINED", u(Selection::Trained as u32), "u32"),
         ("SEL_NOMAX", u(Selection::NoMax as u32), "u32"),
         ("SEL_BVH", u(Selection::Bvh as u32), "u32"),
+        ("SEL_BVH_TRAINED", u(Selection::BvhTrained as u32), "u32"),
+        ("LIGHT_TREE_HEADER", u(super::scene_arrays::LIGHT_TREE_HEADER), "u32"),
         ("WEIGHT_BALANCE", u(Weighting::Balance as u32), "u32"),
         ("WEIGHT_POWER", u(Weighting::Power as u32), "u32"),
         ("EST_HEURISTIC", u(Estimator::Heuristic as u32), "u32"),

@@ -36,13 +36,17 @@ fn uses_spherical(point: PointSampling, omega: f64) -> bool {
 
 /// The triangle selection `sel` picks at (x, n) from `u` (emitter, triangle):
 /// an emitter by its distribution and a triangle by the emitter's table, or
-/// with `Selection::Bvh` a triangle by the light BVH (`u[1]` unused).
+/// with `Selection::Bvh` a triangle by the light BVH (`u[1]` unused), with
+/// `Selection::BvhTrained` a cut node by the cell's table and a triangle below
+/// it by the light BVH.
 fn select_triangle(scene: &Scene, selection: &LightSelection, sel: Selection, x: DVec3, n: DVec3, u: [f32; 2]) -> Option<usize> {
     if scene.emitters.is_empty() {
         return None;
     }
-    if sel == Selection::Bvh {
-        return selection.bvh.sample(x, n, u[0]).map(|(t, _)| t);
+    match sel {
+        Selection::Bvh => return selection.bvh.sample(x, n, u[0]).map(|(t, _)| t),
+        Selection::BvhTrained => return selection.cut.sample(&selection.bvh, x, n, u).map(|(t, _)| t),
+        _ => {}
     }
     let d = &selection.dists[selection.distribution(sel, x)];
     let e = d.sample(u[0]);
@@ -55,8 +59,10 @@ fn select_triangle(scene: &Scene, selection: &LightSelection, sel: Selection, x:
 
 /// P(t | x, n): the probability selection `sel` picks emitter triangle `tri`.
 pub fn triangle_pmf(scene: &Scene, selection: &LightSelection, sel: Selection, x: DVec3, n: DVec3, tri: usize) -> f64 {
-    if sel == Selection::Bvh {
-        return selection.bvh.pmf(x, n, tri);
+    match sel {
+        Selection::Bvh => return selection.bvh.pmf(x, n, tri),
+        Selection::BvhTrained => return selection.cut.pmf(&selection.bvh, x, n, tri),
+        _ => {}
     }
     let Some(e) = scene.emitters.of_triangle[tri] else {
         return 0.0;

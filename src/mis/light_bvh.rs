@@ -11,15 +11,14 @@
 //! child index splits the leaf indices of its two subtrees). A triangle of
 //! zero importance at x is never chosen there and has P = 0.
 //!
-//! The tree is built here (binned split by pbrt's surface-area-orientation
+//! The tree is built by `build` (binned split by pbrt's surface-area-orientation
 //! cost), flattened into the words the GPU reads (`nodes`, 12 u32 per node),
 //! and the sampling below reads those same words in f64: this is the CPU twin
 //! of shaders/light_bvh.wgsl.
 
-use crate::scene::Scene;
-use crate::util::geometry::Aabb;
-use glam::{DVec3, Vec3};
-use std::f64::consts::PI;
+mod build;
+
+use glam::DVec3;
 
 /// u32 words per node: (min, φ), (max, child | first triangle), (axis
 /// (octahedral, 2 × 16 bits), second triangle, P(first | leaf), cos θ_o |
@@ -27,101 +26,10 @@ use std::f64::consts::PI;
 pub const NODE_WORDS: usize = 12;
 /// Triangles per leaf at most (chosen inside it ∝ power).
 pub const LEAF_SIZE: usize = 2;
-/// Radians the stored cone is widened by, beyond the octahedral axis's error.
-const AXIS_SLACK: f64 = 1e-3;
 /// `leaf_of` of a triangle that is not in the tree (`gpu::scene_arrays::NONE`).
 pub const NO_LEAF: u32 = u32::MAX;
-/// Split buckets per axis.
-const BUCKETS: usize = 12;
-/// Below this depth splits are by the cost; deeper ones at the median (a
-/// bounded depth whatever the triangles).
-const COST_DEPTH: u32 = 40;
 const ONE_MINUS_EPSILON: f64 = 1.0 - f32::EPSILON as f64 / 2.0;
 
-/// The bounds of a set of emitter triangles.
-#[derive(Clone, Copy, Debug)]
-struct LightBounds {
-    bounds: Aabb,
-    phi: f64,
-    axis: DVec3,
-    cos_o: f64,
-    cos_e: f64,
-    two_sided: bool,
-}
-
-impl LightBounds {
-    const NONE: LightBounds = LightBounds { bounds: Aabb::EMPTY, phi: 0.0, axis: DVec3::Z, cos_o: 1.0, cos_e: 1.0, two_sided: false };
-
-    fn union(&self, b: &LightBounds) -> LightBounds {
-        if self.phi == 0.0 {
-            return *b;
-        }
-        if b.phi == 0.0 {
-            return *self;
-        }
-        let (axis, cos_o) = cone_union(self.axis, self.cos_o, b.axis, b.cos_o);
-        LightBounds {
-            bounds: self.bounds.union(&b.bounds),
-            phi: self.phi + b.phi,
-            axis,
-            cos_o,
-            cos_e: self.cos_e.min(b.cos_e),
-            two_sided: self.two_sided || b.two_sided,
-        }
-    }
-
-    /// pbrt-v4's split cost: φ × the cone's solid-angle measure × the box's
-    /// area, times the parent's aspect along the split axis.
-    fn cost(&self, parent: &Aabb, dim: usize) -> f64 {
-        if self.phi == 0.0 {
-            return 0.0;
-        }
-        let theta_o = self.cos_o.clamp(-1.0, 1.0).acos();
-        let theta_e = self.cos_e.clamp(-1.0, 1.0).acos();
-        let theta_w = (theta_o + theta_e).min(PI);
-        let sin_o = (1.0 - self.cos_o * self.cos_o).max(0.0).sqrt();
-        let m_omega = 2.0 * PI * (1.0 - self.cos_o) + PI / 2.0 * (2.0 * theta_w * sin_o - (theta_o - 2.0 * theta_w).cos() - 2.0 * theta_o * sin_o + self.cos_o);
-        let e = parent.extent().as_dvec3();
-        let kr = if e[dim] > 0.0 { e.max_element() / e[dim] } else { 1.0 };
-        let b = self.bounds.extent().as_dvec3();
-        self.phi * m_omega * kr * 2.0 * (b.x * b.y + b.y * b.z + b.z * b.x)
-    }
-}
-
-/// The smallest cone of pbrt-v4's `DirectionCone::Union` around two cones.
-fn cone_union(a: DVec3, cos_a: f64, b: DVec3, cos_b: f64) -> (DVec3, f64) {
-    if a == b {
-        // One axis (emitters facing one way, the common case): no trigonometry.
-        return (a, cos_a.min(cos_b));
-    }
-    let theta_a = cos_a.clamp(-1.0, 1.0).acos();
-    let theta_b = cos_b.clamp(-1.0, 1.0).acos();
-    let theta_d = a.angle_between(b);
-    if (theta_d + theta_b).min(PI) <= theta_a {
-        return (a, cos_a);
-    }
-    if (theta_d + theta_a).min(PI) <= theta_b {
-        return (b, cos_b);
-    }
-    let theta_o = (theta_a + theta_d + theta_b) / 2.0;
-    if theta_o >= PI {
-        return (a, -1.0);
-    }
-    let theta_r = theta_o - theta_a;
-    let k = a.cross(b);
-    if k.length_squared() == 0.0 {
-        return (a, -1.0);
-    }
-    let k = k.normalize();
-    // Rotate a by θ_r about k (k ⟂ a).
-    let w = (a * theta_r.cos() + k.cross(a) * theta_r.sin()).normalize();
-    (w, theta_o.cos())
-}
-
-/// cos θ quantised down to 15 bits (a wider cone: conservative).
-fn quantise_cos(c: f64) -> u32 {
-    (((c.clamp(-1.0, 1.0) + 1.0) / 2.0 * 32767.0).floor() as u32).min(32767)
-}
 fn dequantise_cos(q: u32) -> f64 {
     q as f64 / 32767.0 * 2.0 - 1.0
 }
@@ -155,74 +63,7 @@ pub struct LightBvh {
     pub build_seconds: f64,
 }
 
-/// A leaf under construction.
-#[derive(Clone, Copy)]
-struct Item {
-    tri: u32,
-    centroid: Vec3,
-    b: LightBounds,
-}
-
 impl LightBvh {
-    /// The tree over every emitter triangle of `scene` (power φ: its share of
-    /// its emitter's power, `Emitters::build`).
-    pub fn build(scene: &Scene) -> LightBvh {
-        let t0 = std::time::Instant::now();
-        let mut items = Vec::with_capacity(scene.emitters.triangle_count());
-        for em in &scene.emitters.list {
-            for (k, &t) in em.triangles.iter().enumerate() {
-                let tri = &scene.triangles[t as usize];
-                let phi = em.power * em.table.pmf[k] as f64;
-                let c = tri.cross().as_dvec3();
-                if !(phi > 0.0) || c.length_squared() == 0.0 {
-                    continue;
-                }
-                let mut bounds = Aabb::EMPTY;
-                for p in tri.p {
-                    bounds.grow(p);
-                }
-                let two_sided = scene.materials[tri.material as usize].double_sided;
-                let b = LightBounds { bounds, phi, axis: c.normalize(), cos_o: 1.0, cos_e: 0.0, two_sided };
-                items.push(Item { tri: t, centroid: tri.centroid(), b });
-            }
-        }
-        let mut bvh = LightBvh { nodes: Vec::with_capacity(2 * items.len()), leaf_of: vec![NO_LEAF; scene.triangles.len()], build_seconds: 0.0 };
-        if !items.is_empty() {
-            bvh.build_range(&mut items, 0);
-        }
-        bvh.build_seconds = t0.elapsed().as_secs_f64();
-        bvh
-    }
-
-    /// Appends the subtree over `items` at the end of `nodes` and returns its bounds.
-    fn build_range(&mut self, items: &mut [Item], depth: u32) -> LightBounds {
-        let at = self.nodes.len();
-        self.nodes.push([0; NODE_WORDS]);
-        if items.len() <= LEAF_SIZE {
-            let b = items.iter().fold(LightBounds::NONE, |b, it| b.union(&it.b));
-            for it in items.iter() {
-                self.leaf_of[it.tri as usize] = at as u32;
-            }
-            let (second, split) = if items.len() == 2 { (items[1].tri, items[0].b.phi / b.phi) } else { (NO_LEAF, 1.0) };
-            self.nodes[at] = encode(&b, items[0].tri, true);
-            self.nodes[at][9] = second;
-            self.nodes[at][10] = (split as f32).to_bits();
-            return b;
-        }
-        let mid = split(items, depth);
-        let (l, r) = items.split_at_mut(mid);
-        let lb = self.build_range(l, depth + 1);
-        let right = self.nodes.len() as u32;
-        let rb = self.build_range(r, depth + 1);
-        let b = lb.union(&rb);
-        self.nodes[at] = encode(&b, right, false);
-        b
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.nodes.is_empty()
-    }
-
     /// Node `i`, decoded.
     pub fn node(&self, i: usize) -> Node {
         let w = &self.nodes[i];
@@ -249,12 +90,18 @@ impl LightBvh {
         if self.nodes.is_empty() {
             return None;
         }
+        self.sample_below(0, x, n, u)
+    }
+
+    /// As `sample`, descending from node `start` (its triangles only): the
+    /// probability is conditional on `start`. A leaf `start` needs importance.
+    pub fn sample_below(&self, start: usize, x: DVec3, n: DVec3, u: f32) -> Option<(usize, f64)> {
         let mut u = u as f64;
-        let (mut i, mut pmf) = (0usize, 1.0);
+        let (mut i, mut pmf) = (start, 1.0);
         loop {
             let nd = self.node(i);
             if nd.leaf {
-                if !(i > 0 || importance(&nd, x, n) > 0.0) {
+                if !(i != start || importance(&nd, x, n) > 0.0) {
                     return None;
                 }
                 if nd.second == NO_LEAF || u < nd.split {
@@ -281,15 +128,25 @@ impl LightBvh {
 
     /// P(t | x, n): the probability `sample` picks scene triangle `tri`.
     pub fn pmf(&self, x: DVec3, n: DVec3, tri: usize) -> f64 {
-        let leaf = self.leaf_of.get(tri).copied().unwrap_or(NO_LEAF);
-        if leaf == NO_LEAF {
-            return 0.0;
+        match self.leaf(tri) {
+            Some(leaf) => self.pmf_below(0, leaf, x, n, tri),
+            None => 0.0,
         }
-        let (mut i, mut pmf) = (0usize, 1.0);
+    }
+
+    /// The leaf node of scene triangle `tri` (None: no emitter).
+    pub fn leaf(&self, tri: usize) -> Option<u32> {
+        self.leaf_of.get(tri).copied().filter(|&l| l != NO_LEAF)
+    }
+
+    /// P(t | start, x, n): the probability `sample_below(start)` picks
+    /// triangle `tri` of leaf `leaf` (a leaf under `start`).
+    pub fn pmf_below(&self, start: usize, leaf: u32, x: DVec3, n: DVec3, tri: usize) -> f64 {
+        let (mut i, mut pmf) = (start, 1.0);
         loop {
             let nd = self.node(i);
             if nd.leaf {
-                if !(i > 0 || importance(&nd, x, n) > 0.0) {
+                if !(i != start || importance(&nd, x, n) > 0.0) {
                     return 0.0;
                 }
                 return if nd.second == NO_LEAF {
@@ -329,27 +186,6 @@ impl LightBvh {
     }
 }
 
-fn encode(b: &LightBounds, child: u32, leaf: bool) -> [u32; NODE_WORDS] {
-    let f = |x: f32| x.to_bits();
-    // The cone widened by the octahedral axis's error (and then some).
-    let cos_o = (b.cos_o.clamp(-1.0, 1.0).acos() + AXIS_SLACK).min(PI).cos();
-    let bits = quantise_cos(cos_o) | quantise_cos(b.cos_e) << 15 | (b.two_sided as u32) << 30 | (leaf as u32) << 31;
-    let (lo, hi) = (b.bounds.min, b.bounds.max);
-    [f(lo.x), f(lo.y), f(lo.z), f(b.phi as f32), f(hi.x), f(hi.y), f(hi.z), child, oct_encode(b.axis), 0, 0, bits]
-}
-
-/// A unit vector in 2 × 16 bits (octahedral map).
-fn oct_encode(v: DVec3) -> u32 {
-    let sign = |c: f64| if c >= 0.0 { 1.0 } else { -1.0 };
-    let l1 = v.x.abs() + v.y.abs() + v.z.abs();
-    let (mut x, mut y) = (v.x / l1, v.y / l1);
-    if v.z < 0.0 {
-        (x, y) = ((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y));
-    }
-    let q = |c: f64| ((c.clamp(-1.0, 1.0) * 0.5 + 0.5) * 65535.0).round() as u32;
-    q(x) | q(y) << 16
-}
-
 /// The unit vector of `oct_encode` (twin: `oct_decode` in shaders/light_bvh.wgsl).
 fn oct_decode(w: u32) -> DVec3 {
     let sign = |c: f64| if c >= 0.0 { 1.0 } else { -1.0 };
@@ -359,76 +195,6 @@ fn oct_decode(w: u32) -> DVec3 {
         (x, y) = ((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y));
     }
     DVec3::new(x, y, z).normalize()
-}
-
-/// Partitions `items` for two children and returns the first right one.
-fn split(items: &mut [Item], depth: u32) -> usize {
-    let mut cb = Aabb::EMPTY;
-    let mut bounds = Aabb::EMPTY;
-    for it in items.iter() {
-        cb.grow(it.centroid);
-        bounds = bounds.union(&it.b.bounds);
-    }
-    let e = cb.extent();
-    let median = |items: &mut [Item]| {
-        let dim = if e.x >= e.y && e.x >= e.z {
-            0
-        } else if e.y >= e.z {
-            1
-        } else {
-            2
-        };
-        let mid = items.len() / 2;
-        items.select_nth_unstable_by(mid, |a, b| a.centroid[dim].total_cmp(&b.centroid[dim]));
-        mid
-    };
-    if depth >= COST_DEPTH || e.max_element() <= 0.0 {
-        return median(items);
-    }
-    let mut best: Option<(f64, usize, usize)> = None; // (cost, dim, last left bucket)
-    for dim in 0..3 {
-        if e[dim] <= 0.0 {
-            continue;
-        }
-        let bucket = |c: Vec3| (((c[dim] - cb.min[dim]) / e[dim] * BUCKETS as f32) as usize).min(BUCKETS - 1);
-        let mut bs = [LightBounds::NONE; BUCKETS];
-        for it in items.iter() {
-            let k = bucket(it.centroid);
-            bs[k] = bs[k].union(&it.b);
-        }
-        let mut below = [LightBounds::NONE; BUCKETS];
-        let mut acc = LightBounds::NONE;
-        for k in 0..BUCKETS {
-            acc = acc.union(&bs[k]);
-            below[k] = acc;
-        }
-        let mut above = LightBounds::NONE;
-        for k in (0..BUCKETS - 1).rev() {
-            above = above.union(&bs[k + 1]);
-            if below[k].phi == 0.0 || above.phi == 0.0 {
-                continue;
-            }
-            let c = below[k].cost(&bounds, dim) + above.cost(&bounds, dim);
-            if best.is_none_or(|b| c < b.0) {
-                best = Some((c, dim, k));
-            }
-        }
-    }
-    let Some((_, dim, k)) = best else {
-        return median(items);
-    };
-    let threshold = |c: Vec3| (((c[dim] - cb.min[dim]) / e[dim] * BUCKETS as f32) as usize).min(BUCKETS - 1) <= k;
-    let mut mid = 0;
-    for j in 0..items.len() {
-        if threshold(items[j].centroid) {
-            items.swap(j, mid);
-            mid += 1;
-        }
-    }
-    if mid == 0 || mid == items.len() {
-        return median(items);
-    }
-    mid
 }
 
 /// cos(θ_a − θ_b), 1 when θ_a < θ_b.
@@ -488,7 +254,9 @@ pub fn importance(nd: &Node, x: DVec3, n: DVec3) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::Scene;
     use crate::util::rng::rand;
+    use glam::Vec3;
 
     /// The tree holds every emitter triangle once; at any point the pmf over
     /// the triangles sums to 1 without a normal (at most 1 with one: the
@@ -554,19 +322,5 @@ mod tests {
         assert_eq!(importance(&nd, DVec3::ZERO, -DVec3::Y), 0.0);
         assert_eq!(importance(&nd, DVec3::new(0.0, 2.0, 0.0), DVec3::ZERO), 0.0);
         assert!(importance(&Node { two_sided: true, ..nd }, DVec3::new(0.0, 2.0, 0.0), DVec3::ZERO) > 0.0);
-    }
-
-    #[test]
-    fn cones_union_to_cover_both() {
-        let (w, c) = cone_union(DVec3::X, 1.0, DVec3::Y, 1.0);
-        assert!((c - (PI / 4.0).cos()).abs() < 1e-12);
-        assert!((w - DVec3::new(1.0, 1.0, 0.0).normalize()).length() < 1e-12);
-        assert_eq!(cone_union(DVec3::X, 1.0, -DVec3::X, 1.0).1, -1.0);
-        assert_eq!(cone_union(DVec3::Y, 1.0, DVec3::Y, 0.5), (DVec3::Y, 0.5));
-        assert_eq!(quantise_cos(1.0), 32767);
-        assert!(dequantise_cos(quantise_cos(0.3)) <= 0.3);
-        for v in [DVec3::X, -DVec3::Y, DVec3::new(0.3, -0.5, -0.8).normalize(), DVec3::new(-0.6, 0.1, 0.79).normalize()] {
-            assert!(oct_decode(oct_encode(v)).angle_between(v) < AXIS_SLACK / 4.0, "{v}");
-        }
     }
 }

@@ -11,6 +11,7 @@ pub mod bsdf;
 pub mod canonical;
 pub mod light;
 pub mod light_bvh;
+pub mod light_bvh_trained;
 pub mod optimal;
 pub mod selection;
 
@@ -35,6 +36,9 @@ pub enum Selection {
     /// A triangle by a stochastic descent of the light BVH, by each node's
     /// importance at the shading point (`light_bvh`).
     Bvh = 4,
+    /// A node of a cut of the light BVH by the cell's trained distribution,
+    /// then a triangle below it by the BVH's importance (`light_bvh_trained`).
+    BvhTrained = 5,
 }
 
 /// How a light technique picks the point on the chosen triangle.
@@ -101,7 +105,7 @@ pub const SOLID_ANGLE_TAGS: u32 = LIGHT_TAGS + SELECTIONS;
 pub const LIGHT_TAGS: u32 = 1;
 /// Emitter selections (`Selection`): the light tags' selection is
 /// `(tag − LIGHT_TAGS) mod SELECTIONS`.
-pub const SELECTIONS: u32 = 5;
+pub const SELECTIONS: u32 = 6;
 /// `Technique::tag` of `Env`, after the solid-angle light techniques.
 pub const ENV_TAG: u32 = SOLID_ANGLE_TAGS + SELECTIONS;
 
@@ -109,28 +113,31 @@ impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
     /// Every technique, in tag order (`ALL[k].tag() == k`): the one table
     /// names, help texts and "unknown technique" errors are made from.
-    pub const ALL: [Technique; 12] = [
+    pub const ALL: [Technique; 14] = [
         Technique::Bsdf,
         Technique::Light(Selection::Power),
         Technique::Light(Selection::Uniform),
         Technique::Light(Selection::Trained),
         Technique::Light(Selection::NoMax),
         Technique::Light(Selection::Bvh),
+        Technique::Light(Selection::BvhTrained),
         Technique::LightSolidAngle(Selection::Power),
         Technique::LightSolidAngle(Selection::Uniform),
         Technique::LightSolidAngle(Selection::Trained),
         Technique::LightSolidAngle(Selection::NoMax),
         Technique::LightSolidAngle(Selection::Bvh),
+        Technique::LightSolidAngle(Selection::BvhTrained),
         Technique::Env,
     ];
     /// The area-sampling techniques (each light one also exists with solid-angle sampling).
-    pub const AREA: [Technique; 6] = [
+    pub const AREA: [Technique; 7] = [
         Technique::Bsdf,
         Technique::Light(Selection::Power),
         Technique::Light(Selection::Uniform),
         Technique::Light(Selection::Trained),
         Technique::Light(Selection::NoMax),
         Technique::Light(Selection::Bvh),
+        Technique::Light(Selection::BvhTrained),
     ];
 
     pub fn tag(self) -> u32 {
@@ -166,11 +173,13 @@ impl Technique {
             Technique::Light(Trained) => "light-trained",
             Technique::Light(NoMax) => "light-nomax",
             Technique::Light(Bvh) => "light-bvh",
+            Technique::Light(BvhTrained) => "light-bvh-trained",
             Technique::LightSolidAngle(Power) => "light-power:solid-angle",
             Technique::LightSolidAngle(Uniform) => "light-uniform:solid-angle",
             Technique::LightSolidAngle(Trained) => "light-trained:solid-angle",
             Technique::LightSolidAngle(NoMax) => "light-nomax:solid-angle",
             Technique::LightSolidAngle(Bvh) => "light-bvh:solid-angle",
+            Technique::LightSolidAngle(BvhTrained) => "light-bvh-trained:solid-angle",
             Technique::Env => "env",
         }
     }
@@ -248,9 +257,16 @@ impl TechniqueSet {
     pub fn counts(&self) -> Vec<f64> {
         self.techniques.iter().map(|t| t.1 as f64).collect()
     }
-    /// A technique selects emitters by the trained (or NoMax) distributions.
+    /// A technique selects emitters by the trained (or NoMax) distributions
+    /// or by the trained cut of the light BVH.
     pub fn uses_trained_selection(&self) -> bool {
-        self.techniques.iter().any(|(t, _)| matches!(t.light(), Some((Selection::Trained | Selection::NoMax, _))))
+        let t = self.trains();
+        t.emitters || t.cut
+    }
+    /// The trained distributions the techniques read.
+    pub fn trains(&self) -> selection::Trains {
+        let uses = |sels: &[Selection]| self.techniques.iter().any(|(t, _)| t.light().is_some_and(|(s, _)| sels.contains(&s)));
+        selection::Trains { emitters: uses(&[Selection::Trained, Selection::NoMax]), cut: uses(&[Selection::BvhTrained]) }
     }
 }
 

@@ -15,6 +15,7 @@
 //! fail).
 
 use super::light_bvh::LightBvh;
+use super::light_bvh_trained::TrainedCut;
 use super::Selection;
 use crate::scene::Scene;
 use crate::util::color::luminance_f64;
@@ -75,6 +76,21 @@ pub struct LightSelection {
     pub dists: Vec<AliasTable>,
     /// The light BVH over the emitter triangles (`Selection::Bvh`), shared by clones.
     pub bvh: Arc<LightBvh>,
+    /// The distributions over a cut of `bvh` (`Selection::BvhTrained`).
+    pub cut: Arc<TrainedCut>,
+}
+
+/// Which trained distributions a render reads (`TechniqueSet::trains`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Trains {
+    /// The per-cell distributions over emitters (light-trained, light-nomax).
+    pub emitters: bool,
+    /// The per-cell distributions over the light BVH's cut (light-bvh-trained).
+    pub cut: bool,
+}
+
+impl Trains {
+    pub const ALL: Trains = Trains { emitters: true, cut: true };
 }
 
 impl LightSelection {
@@ -91,7 +107,7 @@ impl LightSelection {
             Selection::NoMax => self.nomax(self.grid.cell(x.as_vec3())),
             // The light BVH picks triangles, not emitters (`mis::light`
             // asks it directly); power stands in.
-            Selection::Bvh => Self::POWER,
+            Selection::Bvh | Selection::BvhTrained => Self::POWER,
         }
     }
 
@@ -113,7 +129,9 @@ impl LightSelection {
         let p = AliasTable::new(&power);
         let u = AliasTable::new(&vec![1.0; power.len()]);
         let grid = Grid { min: Vec3::ZERO, inv_cell: Vec3::ZERO, dims: [1, 1, 1] };
-        LightSelection { grid, dists: vec![p.clone(), u, p.clone(), nomax(&p)], bvh: Arc::new(LightBvh::build(scene)) }
+        let bvh = Arc::new(LightBvh::build(scene));
+        let cut = Arc::new(TrainedCut::untrained(&bvh));
+        LightSelection { grid, dists: vec![p.clone(), u, p.clone(), nomax(&p)], bvh, cut }
     }
 
     /// Train the per-cell distributions (see the module documentation).
@@ -189,7 +207,8 @@ impl LightSelection {
         let nomaxes: Vec<AliasTable> = trained.iter().map(nomax).collect();
         dists.extend(trained);
         dists.extend(nomaxes);
-        LightSelection { grid, dists, bvh }
+        let cut = Arc::new(TrainedCut::untrained(&bvh));
+        LightSelection { grid, dists, bvh, cut }
     }
 }
 

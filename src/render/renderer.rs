@@ -9,8 +9,9 @@ use crate::gpu::plan::{self, KernelPlan};
 use crate::gpu::{params, AtomicMode, GpuContext, Pipelines, SceneBuffers, SolveParams, Variant};
 use crate::gpu::{Params, PassTimer, SampleBindings, SolveBindings};
 use crate::mis::selection::LightSelection;
+use crate::mis::selection::Trains;
 use crate::mis::TechniqueSet;
-use crate::reference::training::{train_default, TrainingStats};
+use crate::reference::training::{train_default_parts, TrainingStats};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
 use crate::util::image::Image;
@@ -34,7 +35,7 @@ pub struct Renderer<'a> {
 
 impl<'a> Renderer<'a> {
     /// The renderer of `scene` with its light selection trained from the
-    /// camera (`reference::training::train_default`).
+    /// camera (`reference::training`, the parts `default_training` names).
     pub fn new(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene) -> Result<Renderer<'a>> {
         Self::with_tuning(gpu, pipelines, scene, &gpu.tuning)
     }
@@ -43,11 +44,26 @@ impl<'a> Renderer<'a> {
     /// camera when a technique uses the trained selection, else untrained
     /// (no training time).
     pub fn for_settings(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, settings: &Settings) -> Result<Renderer<'a>> {
-        if settings.technique_set()?.uses_trained_selection() {
-            Self::new(gpu, pipelines, scene)
+        let set = settings.technique_set()?;
+        if set.uses_trained_selection() {
+            Self::with_training(gpu, pipelines, scene, set.trains())
         } else {
             Self::with_selection(gpu, pipelines, scene, LightSelection::untrained(scene))
         }
+    }
+
+    /// The renderer of `scene` with the distributions `what` trained from
+    /// the camera (the others untrained).
+    pub fn with_training(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, what: Trains) -> Result<Renderer<'a>> {
+        let (selection, training) = train_default_parts(scene, what);
+        Self::build(gpu, pipelines, scene, selection, training, &gpu.tuning)
+    }
+
+    /// What `new` trains: the light BVH's cut, and the emitter tables up to
+    /// `settings::TRAINED_MAX_EMITTERS` emitters (beyond, they outgrow
+    /// their training and the device; ask `with_training` for them).
+    pub fn default_training(scene: &Scene) -> Trains {
+        Trains { emitters: scene.emitters.len() <= crate::settings::TRAINED_MAX_EMITTERS, cut: true }
     }
 
     /// The renderer of `scene` with a given selection (no training).
@@ -58,7 +74,7 @@ impl<'a> Renderer<'a> {
     /// The renderer of `scene` with other overrides of its scene memory and
     /// tracing than the context's (`--tracing`, tests).
     pub fn with_tuning(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, tuning: &plan::Tuning) -> Result<Renderer<'a>> {
-        let (selection, training) = train_default(scene);
+        let (selection, training) = train_default_parts(scene, Self::default_training(scene));
         Self::build(gpu, pipelines, scene, selection, training, tuning)
     }
 
@@ -78,11 +94,7 @@ impl<'a> Renderer<'a> {
     /// Seconds the light-selection training took (0 for a given selection):
     /// part of the render time of methods that use a trained technique.
     pub fn training_seconds(&self, settings: &Settings) -> f64 {
-        if settings.technique_set().is_ok_and(|set| set.uses_trained_selection()) {
-            self.training.seconds
-        } else {
-            0.0
-        }
+        settings.technique_set().map_or(0.0, |set| if set.uses_trained_selection() { self.training.seconds_of(set.trains()) } else { 0.0 })
     }
 
     fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {

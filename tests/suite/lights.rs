@@ -15,7 +15,7 @@ use omis::settings::{Method, Settings};
 use omis::util::geometry::Triangle;
 use omis::util::sampling::{sample_spherical_triangle, solid_angle};
 
-const SELECTIONS: [Selection; 5] = [Selection::Power, Selection::Uniform, Selection::Trained, Selection::NoMax, Selection::Bvh];
+const SELECTIONS: [Selection; 6] = [Selection::Power, Selection::Uniform, Selection::Trained, Selection::NoMax, Selection::Bvh, Selection::BvhTrained];
 
 fn px(img: &omis::util::image::Image) -> Vec<[f64; 3]> {
     img.pixels.iter().map(|p| p.map(|c| c as f64)).collect()
@@ -146,7 +146,7 @@ fn nomax_drops_the_strongest_emitter_and_trained_keeps_a_floor() {
 }
 
 /// Same random numbers: the GPU's light-uniform / light-trained / light-nomax
-/// / light-bvh and the presets match the CPU reference closely on the
+/// / light-bvh / light-bvh-trained and the presets match the CPU reference closely on the
 /// many-light scene, with every estimator.
 #[test]
 fn gpu_matches_cpu_for_every_light_technique() {
@@ -167,6 +167,10 @@ fn gpu_matches_cpu_for_every_light_technique() {
         (Method::Power, vec![(Technique::Bsdf, 1), (Technique::LightSolidAngle(Selection::Bvh), 1)]),
         (Method::Optimal, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Bvh), 1), (Technique::Light(Selection::Uniform), 1)]),
         (Method::OptimalProgressive, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Bvh), 2), (Technique::Light(Selection::Trained), 1)]),
+        (Method::Single(Technique::Light(Selection::BvhTrained)), vec![]),
+        (Method::Single(Technique::LightSolidAngle(Selection::BvhTrained)), vec![]),
+        (Method::Optimal, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::BvhTrained), 1)]),
+        (Method::Power, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::BvhTrained), 1), (Technique::Light(Selection::Bvh), 1)]),
     ];
     for (m, samples) in sets {
         let mut s = Settings { seed: 6, ..Settings::new(24, 16, 16, m) };
@@ -206,6 +210,8 @@ fn light_techniques_are_unbiased() {
         (Method::Single(Technique::Light(Selection::Bvh)), base.samples.clone()),
         (Method::Single(Technique::LightSolidAngle(Selection::Bvh)), base.samples.clone()),
         (Method::Optimal, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::Bvh), 1)]),
+        (Method::Single(Technique::Light(Selection::BvhTrained)), base.samples.clone()),
+        (Method::Optimal, vec![(Technique::Bsdf, 1), (Technique::Light(Selection::BvhTrained), 1)]),
     ];
     for (k, (m, samples)) in runs.into_iter().enumerate() {
         let s = Settings { seed: 60 + k as u32, method: m, samples: samples.clone(), ..base.clone() };
@@ -263,16 +269,52 @@ fn optimal_is_never_worse_than_any_technique_of_its_allocation() {
     }
 }
 
+/// The trained cut of the light BVH: `CUT_SIZE` nodes, one shadow ray per
+/// node and training point (not per emitter), every cell's distribution a
+/// pmf with the floor of the cut's power on every node, some cell far from
+/// that power (training sees the pillars and walls); deterministic; the
+/// emitter tables stay untrained when only the cut is asked for.
+#[test]
+fn the_trained_cut_is_a_floored_pdf_per_cell_within_its_budget() {
+    use omis::mis::light_bvh_trained::CUT_SIZE;
+    use omis::mis::selection::Trains;
+    use omis::reference::training::{default_points, train_default_parts, FLOOR};
+    let scene = Scene::many_lights();
+    let cut_only = Trains { emitters: false, cut: true };
+    let (a, stats) = train_default_parts(&scene, cut_only);
+    let (b, _) = train_default_parts(&scene, cut_only);
+    let k = a.cut.nodes.len();
+    assert_eq!(k, CUT_SIZE.min(a.bvh.nodes.len().div_ceil(2)));
+    assert_eq!(a.dists.len(), 4, "emitter tables trained");
+    assert!(stats.points > 0 && stats.camera_rays() <= default_points(k) * 11 / 10, "{stats:?}");
+    assert_eq!(stats.shadow_rays, stats.points * k);
+    assert!(a.cut.grid.cells() > 1 && a.cut.tables.len() == a.cut.grid.cells());
+    let phi: Vec<f64> = a.cut.nodes.iter().map(|&i| a.bvh.node(i as usize).phi).collect();
+    let total: f64 = phi.iter().sum();
+    let mut far = 0;
+    for (c, (t, u)) in a.cut.tables.iter().zip(&b.cut.tables).enumerate() {
+        assert_eq!(t.pmf, u.pmf, "cell {c} differs between two trainings");
+        assert!((t.pmf.iter().sum::<f32>() - 1.0).abs() < 1e-4, "cell {c}");
+        for (p, f) in t.pmf.iter().zip(&phi) {
+            assert!(*p as f64 >= 0.999 * FLOOR * f / total, "cell {c}: a node below the floor");
+        }
+        far += (t.pmf.iter().zip(&phi).map(|(p, f)| (*p as f64 - f / total).abs()).sum::<f64>() > 0.5) as usize;
+    }
+    assert!(far > 0, "no cell's distribution differs from the power");
+}
+
 /// The camera-trained selection: every cell's distribution sums to 1 and
 /// keeps the floor on every emitter; the grid starts at the scene's bounds
 /// (padded by 1e-3 of their extent); training is a function of the scene alone.
 #[test]
 fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
-    use omis::reference::training::{train_default, training_size, CameraTraining, FLOOR};
+    use omis::mis::selection::Trains;
+    use omis::reference::training::{train_default_parts, training_size, CameraTraining, FLOOR};
     let scene = Scene::many_lights();
     let ne = scene.emitters.len();
-    let (a, stats) = train_default(&scene);
-    let (b, _) = train_default(&scene);
+    let emitters = Trains { emitters: true, cut: false };
+    let (a, stats) = train_default_parts(&scene, emitters);
+    let (b, _) = train_default_parts(&scene, emitters);
     let (tw, th) = training_size(&scene, CameraTraining::for_scene(&scene).points);
     assert_eq!(stats.image, (tw, th));
     assert_eq!(stats.camera_rays(), (tw * th) as usize);
@@ -426,7 +468,7 @@ fn a_hall_of_100k_lights_renders_with_the_default_method() {
         png.to_str().unwrap(),
     ]);
     assert_eq!(code, 0, "{err}");
-    assert!(format!("{out}{err}").contains("techniques: bsdf=1,light-bvh=1, 100000 emitters"), "{out}{err}");
+    assert!(format!("{out}{err}").contains("techniques: bsdf=1,light-bvh-trained=1, 100000 emitters"), "{out}{err}");
     let img = omis::output::read_exr(&exr).unwrap();
     assert!(img.pixels.iter().flatten().all(|c| c.is_finite()));
     assert!(img.pixels.iter().map(|p| p[0] as f64).sum::<f64>() > 0.0);

@@ -169,7 +169,15 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
     }
     std::fs::create_dir_all(&o.out).with_context(|| format!("cannot create {}", o.out.display()))?;
     let pl = Pipelines::new(gpu)?;
-    let r = Renderer::new(gpu, &pl, scene)?;
+    // Trained what some method reads (each pays its parts' training time).
+    let mut trains = crate::mis::selection::Trains { emitters: false, cut: false };
+    for m in &o.methods {
+        let t = Settings { samples: m.samples.clone(), ..Settings::new(o.width, o.height, 1, m.method) }.technique_set().map(|s| s.trains());
+        if let Ok(t) = t {
+            trains = crate::mis::selection::Trains { emitters: trains.emitters || t.emitters, cut: trains.cut || t.cut };
+        }
+    }
+    let r = Renderer::with_training(gpu, &pl, scene, trains)?;
     for m in &o.methods {
         let s = Settings { samples: m.samples.clone(), update_step: m.update_step, path: o.path, ..Settings::new(o.width, o.height, 1, m.method) };
         s.validate().with_context(|| format!("method {}", m.label))?;
