@@ -18,7 +18,9 @@ Usage: benches/vs_mitsuba.py [SCENE.gltf ...] [--suite] [--size 256] [--spp 64]
        [--variant llvm_ad_rgb] [--omis target/release/omis] [--repeats 3]
        [--max-depth D] [--rr-depth R] [--reference-spp N --seeds S]
 --reference-spp adds the clamped MSE at --spp of Mitsuba, omis power and
-omis optimal (the default technique set) against a Mitsuba reference.
+omis optimal (the default technique set) against a Mitsuba reference
+(--omis-method METHOD[:TECHNIQUES], repeatable, names other omis methods;
+--mse-only skips the timed renders).
 --suite measures the Cornell box, the many-light corridor, the staircase
 interior and the million-triangle hall (the last two from `omis gen-scene`)
 and prints one table with the adapter's driver.
@@ -191,8 +193,17 @@ def omis_render(omis, scene_path, size, spp, seed, extra):
     return tmp / "o.exr"
 
 
-def errors_per_sample(mi, omis, scene_path, size, spp, ref_spp, seeds, max_depth, rr_depth):
-    """Clamped MSE at equal spp against a Mitsuba reference of ref_spp: (Mitsuba, omis power, omis optimal), means over seeds."""
+def method_args(spec):
+    """omis arguments of a method spec METHOD[:TECHNIQUES] (e.g. power:bsdf,light-bvh)."""
+    method, _, techniques = spec.partition(":")
+    return ["--method", method] + (["--techniques", techniques] if techniques else [])
+
+
+DEFAULT_METHODS = ["power:bsdf,light-uniform", "optimal"]
+
+
+def errors_per_sample(mi, omis, scene_path, size, spp, ref_spp, seeds, max_depth, rr_depth, methods=DEFAULT_METHODS):
+    """Clamped MSE at equal spp against a Mitsuba reference of ref_spp: (Mitsuba, then each omis method), means over seeds."""
     meshes, camera = load_gltf(scene_path)
     depth = [] if max_depth is None else ["--max-depth", str(max_depth), "--rr-depth", str(rr_depth)]
     scene = mitsuba_scene(mi, meshes, camera, size, spp, max_depth, rr_depth)
@@ -203,10 +214,10 @@ def errors_per_sample(mi, omis, scene_path, size, spp, ref_spp, seeds, max_depth
     ref /= max(ref_spp // chunk, 1)
     clamp = lambda x: np.clip(x, 0.0, 1.0)
     mse = lambda img: float(np.mean((clamp(img) - clamp(ref)) ** 2))
-    out = np.zeros(3)
+    out = np.zeros(1 + len(methods))
     for s in range(1, seeds + 1):
         out[0] += mse(np.array(mi.render(scene, spp=spp, seed=s), dtype=np.float64)[:, :, :3])
-        for j, extra in enumerate([["--method", "power", "--techniques", "bsdf,light-uniform"], ["--method", "optimal"]]):
+        for j, extra in enumerate(method_args(m) for m in methods):
             out[1 + j] += mse(np.array(mi.Bitmap(str(omis_render(omis, scene_path, size, spp, s, extra + depth))), dtype=np.float64)[:, :, :3])
     return out / seeds
 
@@ -225,6 +236,8 @@ def main():
     ap.add_argument("--rr-depth", type=int, default=5)
     ap.add_argument("--reference-spp", type=int, default=None, help="also: clamped MSE at --spp against a Mitsuba reference of this many spp (Mitsuba, omis power, omis optimal with the default set)")
     ap.add_argument("--seeds", type=int, default=2, help="seeds of the MSE comparison")
+    ap.add_argument("--omis-method", action="append", default=None, help="METHOD[:TECHNIQUES] of the MSE comparison (repeatable; default power:bsdf,light-uniform and optimal with the default set)")
+    ap.add_argument("--mse-only", action="store_true", help="skip the timed renders (the MSE comparison alone)")
     a = ap.parse_args()
     if "llvm" in a.variant and Path(LLVM).exists():
         os.environ.setdefault("DRJIT_LIBLLVM_PATH", LLVM)
@@ -249,16 +262,17 @@ def main():
     print(f"{a.size}x{a.size}, {a.spp} spp, best of {a.repeats}; omis power (bsdf + light-uniform) against Mitsuba {mi.__version__} {a.variant} {what}; driver: {driver}")
     print(f"| scene | triangles | Mitsuba Msamples/s | omis Msamples/s | omis / Mitsuba | relMSE | mean ratio (G) | worst 16x16 block |")
     print(f"|---|---|---|---|---|---|---|---|")
-    for sp in scenes:
+    for sp in [] if a.mse_only else scenes:
         t_mi, t_om, relmse, mean_ratio, tris, worst = measure(mi, a.omis, sp, a.size, a.spp, a.repeats, a.variant, a.max_depth, a.rr_depth)
         print(f"| {Path(sp).stem} | {tris} | {samples / t_mi / 1e6:.2f} | {samples / t_om / 1e6:.2f} | {t_mi / t_om:.3f} | {relmse:.2e} | {mean_ratio[1]:.4f} | {worst:.3f} |", flush=True)
     if a.reference_spp:
         print(f"\nclamped MSE at {a.spp} spp against Mitsuba {what} at {a.reference_spp} spp, mean of {a.seeds} seeds")
-        print("| scene | Mitsuba | omis power (bsdf + light-uniform) | omis optimal (default set) | Mitsuba / omis optimal |")
-        print("|---|---|---|---|---|")
+        methods = a.omis_method or DEFAULT_METHODS
+        print("| scene | Mitsuba | " + " | ".join(f"omis {m}" for m in methods) + " | Mitsuba / omis " + methods[-1] + " |")
+        print("|---" * (len(methods) + 3) + "|")
         for sp in scenes:
-            e = errors_per_sample(mi, a.omis, sp, a.size, a.spp, a.reference_spp, a.seeds, a.max_depth, a.rr_depth)
-            print(f"| {Path(sp).stem} | {e[0]:.3e} | {e[1]:.3e} | {e[2]:.3e} | {e[0] / e[2]:.2f} |", flush=True)
+            e = errors_per_sample(mi, a.omis, sp, a.size, a.spp, a.reference_spp, a.seeds, a.max_depth, a.rr_depth, methods)
+            print(f"| {Path(sp).stem} | {e[0]:.3e} | " + " | ".join(f"{x:.3e}" for x in e[1:]) + f" | {e[0] / e[-1]:.2f} |", flush=True)
 
 
 if __name__ == "__main__":
