@@ -29,7 +29,15 @@ pub fn write_exr_layers(img: &Image, extra: &[(String, Vec<f32>)], path: &Path) 
 }
 
 /// Read every channel of the first layer of an EXR: (name, values) pairs.
-pub fn read_exr_channels(path: &Path) -> Result<Vec<(String, Vec<f32>)>> {
+pub fn read_exr_channels(path: &Path) -> Result<Channels> {
+    Ok(read_exr_sized(path)?.2)
+}
+
+/// Named channels of an image: (name, one value per pixel, first row = top).
+pub type Channels = Vec<(String, Vec<f32>)>;
+
+/// `read_exr_channels` with the layer's size: (width, height, channels).
+pub fn read_exr_sized(path: &Path) -> Result<(u32, u32, Channels)> {
     use exr::prelude::*;
     let img = read()
         .no_deep_data()
@@ -39,7 +47,9 @@ pub fn read_exr_channels(path: &Path) -> Result<Vec<(String, Vec<f32>)>> {
         .all_attributes()
         .from_file(path)
         .map_err(|e| anyhow!("cannot read {}: {e}", path.display()))?;
-    Ok(img.layer_data.channel_data.list.iter().map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect())).collect())
+    let size = img.layer_data.size;
+    let channels = img.layer_data.channel_data.list.iter().map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect())).collect();
+    Ok((size.width() as u32, size.height() as u32, channels))
 }
 
 pub fn write_exr(img: &Image, path: &Path) -> Result<()> {

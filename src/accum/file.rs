@@ -238,6 +238,33 @@ impl AccumReader {
 }
 
 impl Accumulators {
+    /// Zero sums for `header`'s image (filled tile by tile with `put_rect`).
+    pub fn zeros(header: AccumHeader) -> Accumulators {
+        let n = header.width as usize * header.height as usize * header.stride;
+        Accumulators { header, data: vec![0.0; n] }
+    }
+
+    /// `AccumWriter::write_rect` in memory: whole rows of `width` pixels from
+    /// column `x`, row `y` on (a tile's sums into the image's).
+    pub fn put_rect<T: Copy + Into<f64>>(&mut self, x: u32, y: u32, width: u32, data: &[T]) -> Result<()> {
+        let (w, st) = (self.header.width as usize, self.header.stride);
+        let row_values = width as usize * st;
+        if width == 0 || !data.len().is_multiple_of(row_values) || x as usize + width as usize > w {
+            bail!("{} values are not rows of {width} pixels inside the {w}-pixel-wide image", data.len());
+        }
+        let rows = data.len() / row_values;
+        if y as usize + rows > self.header.height as usize {
+            bail!("rows {y}..{} are outside the {}-row image", y as usize + rows, self.header.height);
+        }
+        for (r, row) in data.chunks_exact(row_values).enumerate() {
+            let at = ((y as usize + r) * w + x as usize) * st;
+            for (d, &v) in self.data[at..at + row_values].iter_mut().zip(row) {
+                *d = v.into();
+            }
+        }
+        Ok(())
+    }
+
     pub fn write(&self, path: &Path) -> Result<()> {
         let mut w = AccumWriter::create(path, &self.header)?;
         w.write_rect(0, 0, self.header.width, &self.data)?;

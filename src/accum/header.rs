@@ -53,7 +53,7 @@ impl AccumHeader {
     }
     /// Version 2 for direct light (what omis wrote before paths, so older
     /// readers still read it), 3 with the path settings otherwise.
-    pub(super) fn to_json(&self) -> String {
+    pub fn to_json(&self) -> String {
         let mut v = json!({
             "format": "omis accumulators", "version": 2, "scene_hash": self.scene_hash, "scene_name": self.scene_name,
             "width": self.width, "height": self.height, "method": self.method, "techniques": self.techniques,

@@ -4,7 +4,7 @@
 use crate::gpu::plan::Tracing;
 use crate::gpu::{AdapterChoice, DeviceLimits, GpuContext};
 use crate::mis::Technique;
-use crate::scene::{Environment, Scene};
+use crate::scene::{EnvChoice, Scene};
 use crate::settings::{resolve_techniques, PathDepth};
 use anyhow::Result;
 use clap::Args;
@@ -140,37 +140,17 @@ impl Default for EnvArgs {
     }
 }
 
-/// `Scene::load` for a command, under the environment the flags give: the
-/// loader's warnings go to stderr.
+impl EnvArgs {
+    pub fn choice(&self) -> EnvChoice {
+        EnvChoice { map: self.env.clone(), strength: self.env_strength, rotation: self.env_rotation }
+    }
+}
+
+/// `Scene::load_lit` for a command: the warnings go to stderr.
 pub fn load_scene(path: Option<&Path>, env: &EnvArgs) -> Result<Scene> {
-    let scene = Scene::load(path)?;
-    let (env, note) = match env.env.as_deref() {
-        Some(p) if p == Path::new("none") => (None, None),
-        Some(p) => {
-            let (e, warning) = Environment::load(p, env.env_strength, env.env_rotation)?;
-            (Some(e), warning)
-        }
-        None if !scene.has_lights() => (
-            Some(Environment::uniform_white(env.env_strength, env.env_rotation)?),
-            Some(format!(
-                "no emitters{}, no punctual lights and no --env: lit by a uniform white environment of radiance 1 (--env none renders black)",
-                if scene.emitters.is_empty() { "" } else { " but textured glow" }
-            )),
-        ),
-        None => (None, None),
-    };
-    for w in &scene.warnings {
+    let (scene, warnings) = Scene::load_lit(path, &env.choice())?;
+    for w in &warnings {
         eprintln!("warning: {w}");
-    }
-    if let Some(n) = note {
-        eprintln!("warning: {n}");
-    }
-    let scene = match env {
-        Some(e) => scene.with_environment(e),
-        None => scene,
-    };
-    if scene.is_unlit() {
-        eprintln!("warning: scene has no emitters, no punctual lights and no environment: direct illumination is black");
     }
     Ok(scene)
 }

@@ -244,6 +244,11 @@ impl SamplePass {
         Ok((pipeline, secs))
     }
 
+    /// Variants built so far (each once per pass).
+    pub fn compiled_variants(&self) -> usize {
+        self.variants.lock().map_or(0, |v| v.len())
+    }
+
     pub fn pipeline(&self, gpu: &GpuContext, variant: Variant, scene: &SceneBuffers) -> Result<wgpu::ComputePipeline> {
         Ok(self.pipeline_timed(gpu, variant, scene)?.0)
     }

@@ -13,8 +13,8 @@
 //! of node indices, so c is the last cut node (ascending) at or before the leaf.
 //! CPU (f64) twin of shaders/light_bvh_trained.wgsl.
 
+use super::grid::Grid;
 use super::light_bvh::LightBvh;
-use super::selection::Grid;
 use crate::util::sampling::AliasTable;
 use glam::{DVec3, Vec3};
 use std::cmp::Ordering;

@@ -9,6 +9,7 @@
 
 pub mod bsdf;
 pub mod canonical;
+pub mod grid;
 pub mod light;
 pub mod light_bvh;
 pub mod light_bvh_trained;
@@ -103,6 +104,19 @@ pub const SOLID_ANGLE_TAGS: u32 = LIGHT_TAGS + SELECTIONS;
 /// `Technique::tag` of the first light technique: a light technique's tag is
 /// `LIGHT_TAGS + selection`, plus `SELECTIONS` with solid-angle points.
 pub const LIGHT_TAGS: u32 = 1;
+/// Which trained distributions a render reads (`TechniqueSet::trains`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Trains {
+    /// The per-cell distributions over emitters (light-trained, light-nomax).
+    pub emitters: bool,
+    /// The per-cell distributions over the light BVH's cut (light-bvh-trained).
+    pub cut: bool,
+}
+
+impl Trains {
+    pub const ALL: Trains = Trains { emitters: true, cut: true };
+}
+
 /// Emitter selections (`Selection`): the light tags' selection is
 /// `(tag − LIGHT_TAGS) mod SELECTIONS`.
 pub const SELECTIONS: u32 = 6;
@@ -264,9 +278,9 @@ impl TechniqueSet {
         t.emitters || t.cut
     }
     /// The trained distributions the techniques read.
-    pub fn trains(&self) -> selection::Trains {
+    pub fn trains(&self) -> Trains {
         let uses = |sels: &[Selection]| self.techniques.iter().any(|(t, _)| t.light().is_some_and(|(s, _)| sels.contains(&s)));
-        selection::Trains { emitters: uses(&[Selection::Trained, Selection::NoMax]), cut: uses(&[Selection::BvhTrained]) }
+        Trains { emitters: uses(&[Selection::Trained, Selection::NoMax]), cut: uses(&[Selection::BvhTrained]) }
     }
 }
 

@@ -14,12 +14,14 @@
 //! emitter removed (empty when the scene has one emitter: its samples then
 //! fail).
 
+pub use super::grid::{Grid, GRID_LONGEST};
 use super::light_bvh::LightBvh;
 use super::light_bvh_trained::TrainedCut;
 use super::Selection;
+pub use super::Trains;
 use crate::scene::Scene;
 use crate::util::color::luminance_f64;
-use crate::util::geometry::{ray_epsilon, Aabb};
+use crate::util::geometry::ray_epsilon;
 use crate::util::rng::rand;
 use crate::util::sampling::{uniform_triangle, AliasTable};
 use glam::{DVec3, Vec3};
@@ -27,46 +29,9 @@ use std::sync::Arc;
 
 /// Fraction of the uniform distribution mixed into every cell by `train`.
 pub const FLOOR: f64 = 0.05;
-/// Cells along the scene's longest axis.
-pub const GRID_LONGEST: u32 = 8;
 /// Shadow-ray budget of training (points × emitters × samples).
 pub const TRAINING_RAYS: usize = 600_000;
 const SAMPLES_PER_EMITTER: usize = 2;
-
-/// The voxel grid over the scene bounds.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Grid {
-    pub min: Vec3,
-    /// Cells per unit length along each axis.
-    pub inv_cell: Vec3,
-    pub dims: [u32; 3],
-}
-
-impl Grid {
-    pub fn over(b: &Aabb) -> Grid {
-        Grid::over_with(b, GRID_LONGEST)
-    }
-    /// The grid over `b` with `longest` cells along its longest axis.
-    pub fn over_with(b: &Aabb, longest_cells: u32) -> Grid {
-        let longest_cells = longest_cells.max(1);
-        let e = b.extent().max(Vec3::splat(1e-6));
-        let pad = e * 1e-3;
-        let (min, e) = (b.min - pad, e + 2.0 * pad);
-        let longest = e.max_element();
-        let dims = [0, 1, 2].map(|k| ((e[k] / longest * longest_cells as f32).ceil() as u32).clamp(1, longest_cells));
-        let inv_cell = Vec3::new(dims[0] as f32 / e.x, dims[1] as f32 / e.y, dims[2] as f32 / e.z);
-        Grid { min, inv_cell, dims }
-    }
-    pub fn cells(&self) -> usize {
-        (self.dims[0] * self.dims[1] * self.dims[2]) as usize
-    }
-    /// Cell of a point (clamped into the grid), same arithmetic as WGSL.
-    pub fn cell(&self, x: Vec3) -> usize {
-        let c = ((x - self.min) * self.inv_cell).floor();
-        let i = [0, 1, 2].map(|k| (c[k].max(0.0) as u32).min(self.dims[k] - 1));
-        (i[0] + self.dims[0] * (i[1] + self.dims[1] * i[2])) as usize
-    }
-}
 
 /// All selection distributions: `POWER`, `UNIFORM`, then the trained
 /// distribution of each cell, then the NoMax distribution of each cell.
@@ -78,19 +43,6 @@ pub struct LightSelection {
     pub bvh: Arc<LightBvh>,
     /// The distributions over a cut of `bvh` (`Selection::BvhTrained`).
     pub cut: Arc<TrainedCut>,
-}
-
-/// Which trained distributions a render reads (`TechniqueSet::trains`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Trains {
-    /// The per-cell distributions over emitters (light-trained, light-nomax).
-    pub emitters: bool,
-    /// The per-cell distributions over the light BVH's cut (light-bvh-trained).
-    pub cut: bool,
-}
-
-impl Trains {
-    pub const ALL: Trains = Trains { emitters: true, cut: true };
 }
 
 impl LightSelection {

@@ -35,11 +35,20 @@ impl RenderJob<'_, '_> {
     /// Step in submit-sized batches until `settings.spp` samples are in,
     /// reporting (done, total) after each batch.
     pub fn finish(&mut self, progress: &mut dyn FnMut(u32, u32)) -> Result<()> {
+        self.finish_until(&mut |d, t| {
+            progress(d, t);
+            Ok(())
+        })
+    }
+
+    /// `finish`, stopped by the first error `progress` returns (a caller's
+    /// cancel: Ctrl-C in Python), which it returns.
+    pub fn finish_until(&mut self, progress: &mut dyn FnMut(u32, u32) -> Result<()>) -> Result<()> {
         let total = self.settings.spp;
         while self.spp_done < total {
             let k = (total - self.spp_done).min(self.batch_spp());
             self.step(k)?;
-            progress(self.spp_done, total);
+            progress(self.spp_done, total)?;
         }
         Ok(())
     }

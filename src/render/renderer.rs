@@ -66,6 +66,19 @@ impl<'a> Renderer<'a> {
         Trains { emitters: scene.emitters.len() <= crate::settings::TRAINED_MAX_EMITTERS, cut: true }
     }
 
+    /// The renderer of `scene` with a selection trained before and what its
+    /// training took (`training_seconds` reports it): a caller that keeps
+    /// `train_default_parts(scene, set.trains())` renders as `for_settings`.
+    pub fn with_trained(
+        gpu: &'a GpuContext,
+        pipelines: &'a Pipelines,
+        scene: &'a Scene,
+        selection: LightSelection,
+        training: TrainingStats,
+    ) -> Result<Renderer<'a>> {
+        Self::build(gpu, pipelines, scene, selection, training, &gpu.tuning)
+    }
+
     /// The renderer of `scene` with a given selection (no training).
     pub fn with_selection(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene, selection: LightSelection) -> Result<Renderer<'a>> {
         Self::build(gpu, pipelines, scene, selection, TrainingStats::default(), &gpu.tuning)
@@ -253,11 +266,26 @@ impl Renderer<'_> {
         progress: &mut dyn FnMut(u32, u32),
         visit: &mut dyn FnMut(Tile, &RenderJob) -> Result<()>,
     ) -> Result<(Image, f64)> {
+        let mut go_on = |d, t| {
+            progress(d, t);
+            Ok(())
+        };
+        self.render_tiles_until(settings, forced, &mut go_on, visit)
+    }
+
+    /// `render_tiles`, stopped by the first error `progress` returns.
+    pub fn render_tiles_until(
+        &self,
+        settings: &Settings,
+        forced: Option<(u32, u32)>,
+        progress: &mut dyn FnMut(u32, u32) -> Result<()>,
+        visit: &mut dyn FnMut(Tile, &RenderJob) -> Result<()>,
+    ) -> Result<(Image, f64)> {
         let tiles = self.tiles(settings, forced)?;
         let t0 = Instant::now();
         if tiles == [Tile::whole(settings)] {
             let mut p = self.start(settings)?;
-            p.finish(progress)?;
+            p.finish_until(progress)?;
             let img = p.image()?;
             let secs = t0.elapsed().as_secs_f64();
             visit(tiles[0], &p)?;
@@ -270,7 +298,7 @@ impl Renderer<'_> {
             let local = Settings { width: t.width, height: t.height, ..settings.clone() };
             let mut p = self.start_tile(settings, self.variant(&local), *t)?;
             let spp = settings.spp;
-            p.finish(&mut |d, _| progress(k as u32 * spp + d, n * spp))?;
+            p.finish_until(&mut |d, _| progress(k as u32 * spp + d, n * spp))?;
             let part = p.image()?;
             t.blit(&mut img.pixels, settings.width, &part.pixels);
             let v0 = Instant::now();

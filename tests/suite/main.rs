@@ -23,6 +23,7 @@ mod path;
 mod portability;
 mod precision;
 mod punctual;
+mod python;
 mod ray_query;
 mod solve;
 mod stress;
