@@ -29,7 +29,7 @@ try:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 except ImportError:
-    raise SystemExit("matplotlib is not installed: no plot")
+    raise SystemExit(print("matplotlib is not installed: no plot"))
 for m, e in err.items():
     plt.loglog(spps, e, marker="o", label=m)
 plt.xlabel("samples per pixel")
