@@ -1,6 +1,6 @@
 //! numpy arrays of images, EXR files and the error metrics `compare` uses.
 
-use crate::errors::{as_py, must_exist, Kind};
+use crate::errors::{as_py, guarded, must_exist, Kind};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyReadonlyArrayDyn, PyUntypedArrayMethods};
 use omis::util::image::Image;
@@ -66,7 +66,7 @@ pub fn metrics<'py>(py: Python<'py>, image: &Bound<'py, PyAny>, reference: &Boun
 #[pyo3(signature = (path, channels=false))]
 pub fn read_exr(py: Python<'_>, path: PathBuf, channels: bool) -> PyResult<Py<PyAny>> {
     must_exist(&path)?;
-    let (width, height, mut list) = py.detach(|| omis::output::read_exr_sized(&path)).map_err(as_py(Kind::File))?;
+    let (width, height, mut list) = py.detach(|| guarded(|| omis::output::read_exr_sized(&path).map_err(as_py(Kind::File))))?;
     let rank = |n: &str| ["R", "G", "B"].iter().position(|c| *c == n).unwrap_or(3);
     list.sort_by_key(|(n, _)| rank(n));
     let (w, h, c) = (width as usize, height as usize, list.len());
@@ -105,5 +105,5 @@ pub fn write_exr(py: Python<'_>, path: PathBuf, image: &Bound<'_, PyAny>, layers
             extra.push((name, arr.as_slice().map_err(|e| PyValueError::new_err(e.to_string()))?.to_vec()));
         }
     }
-    py.detach(|| omis::output::write_exr_layers(&img, &extra, &path)).map_err(as_py(Kind::File))
+    py.detach(|| guarded(|| omis::output::write_exr_layers(&img, &extra, &path).map_err(as_py(Kind::File))))
 }

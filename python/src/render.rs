@@ -222,27 +222,27 @@ impl Accumulators {
     #[staticmethod]
     fn read(py: Python<'_>, path: PathBuf) -> PyResult<Accumulators> {
         crate::errors::must_exist(&path)?;
-        let sums = py.detach(|| Sums::read(&path)).map_err(as_py(Kind::File))?;
+        let sums = py.detach(|| guarded(|| Sums::read(&path).map_err(as_py(Kind::File))))?;
         Ok(Accumulators { sums })
     }
 
     /// Write the sums to an accumulator file (`omis merge` reads it).
     fn write(&self, py: Python<'_>, path: PathBuf) -> PyResult<()> {
-        py.detach(|| self.sums.write(&path)).map_err(as_py(Kind::File))
+        py.detach(|| guarded(|| self.sums.write(&path).map_err(as_py(Kind::File))))
     }
 
     /// The estimate of the sums (optimal estimators: α solved per pixel in
     /// f64), numpy float32 (height, width, 3): what `omis merge` writes.
     #[getter]
     fn image(&self, py: Python<'_>) -> PyResult<Py<PyAny>> {
-        let (img, _) = py.detach(|| self.sums.solve()).map_err(as_py(Kind::Settings))?;
+        let (img, _) = py.detach(|| guarded(|| self.sums.solve().map_err(as_py(Kind::Settings))))?;
         image_array(py, &img)
     }
 
     /// The AOV layers of the sums (`omis merge --aov`), a dict as Render.aov.
     #[getter]
     fn aov(&self, py: Python<'_>) -> PyResult<Py<PyDict>> {
-        let layers = py.detach(|| self.sums.solve().and_then(|(_, sols)| self.sums.aov_layers(&sols))).map_err(as_py(Kind::Settings))?;
+        let layers = py.detach(|| guarded(|| self.sums.solve().and_then(|(_, sols)| self.sums.aov_layers(&sols)).map_err(as_py(Kind::Settings))))?;
         layers_dict(py, &layers, self.sums.header.width, self.sums.header.height)
     }
 
