@@ -92,7 +92,6 @@ pub fn run(py: Python<'_>, dev: &Device, scene: &Scene, a: &RenderArgs, progress
             }
             .map_err(as_py(Kind::Gpu))?;
             let (width, height) = (settings.width, settings.height);
-            let px = width as usize * height as usize;
             let mut layers: Vec<(String, Vec<f32>)> = Vec::new();
             let mut sums = a.accumulators.then(|| Sums::zeros(AccumHeader::new(sc, &settings, &set)));
             let mut on_batch = |done: u32, total: u32| -> anyhow::Result<()> {
@@ -110,14 +109,7 @@ pub fn run(py: Python<'_>, dev: &Device, scene: &Scene, a: &RenderArgs, progress
             };
             let mut visit = |tile: omis::render::Tile, job: &omis::render::RenderJob| -> anyhow::Result<()> {
                 let raw = if job.aov_layers_read_sums() || sums.is_some() { job.sums()? } else { Vec::new() };
-                if settings.aov {
-                    for (k, (name, v)) in job.aov_layers_with(&raw)?.into_iter().enumerate() {
-                        if k == layers.len() {
-                            layers.push((name, vec![0.0; px]));
-                        }
-                        tile.blit(&mut layers[k].1, width, &v);
-                    }
-                }
+                job.blit_aov_layers(tile, &raw, (width, height), &mut layers)?;
                 if let Some(s) = &mut sums {
                     s.put_rect(tile.x, tile.y, tile.width, &raw)?;
                 }

@@ -18,6 +18,18 @@ import omis
 ROOT = Path(__file__).resolve().parents[2]
 OMIS = os.environ.get("OMIS_BIN", str(ROOT / "target" / "release" / "omis"))
 W, H, SPP = 32, 24, 4
+ON_CPU = "Cpu)" in omis.Device().describe()
+
+
+def same(a, b):
+    """Equal bit for bit on a CPU adapter (each pixel's sums in one
+    invocation's order); on a GPU, whose atomic sums add in any order,
+    within 1e-5 of the peak."""
+    if a.shape != b.shape:
+        return False
+    if ON_CPU or a.size == 0:
+        return np.array_equal(a, b)
+    return np.abs(a - b).max() <= 1e-5 * max(np.abs(b).max(), 1e-30)
 
 
 def cli(*args, cwd=None):
@@ -47,7 +59,7 @@ def test_image_equals_the_cli_exr(device, cornell, tmp_path, method):
     r = device.render(cornell, spp=SPP, width=W, height=H, method=method, seed=3)
     ref = omis.read_exr(cli_render(tmp_path, method, "--spp", SPP, "--width", W, "--height", H, "--method", method, "--seed", 3))
     assert r.image.shape == (H, W, 3) and r.image.dtype == np.float32
-    assert np.array_equal(r.image, ref), f"max difference {np.abs(r.image - ref).max()}"
+    assert same(r.image, ref), f"max difference {np.abs(r.image - ref).max()}"
     assert r.image.mean() > 0.01, "the Cornell box is lit"
     assert (r.spp, r.width, r.height, r.seed, r.method) == (SPP, W, H, 3, method)
     assert r.seconds > 0 and r.msamples_per_s == pytest.approx(W * H * SPP / r.seconds / 1e6)
@@ -57,7 +69,7 @@ def test_techniques_and_samples_take_strings_lists_and_dicts(device, cornell):
     a = device.render(cornell, spp=2, width=16, height=12, techniques="bsdf,light-power", samples="bsdf=1,light-power=2")
     b = device.render(cornell, spp=2, width=16, height=12, techniques=["bsdf", "light-power"], samples={"bsdf": 1, "light-power": 2})
     assert a.techniques == b.techniques == "bsdf=1,light-power=2"
-    assert np.array_equal(a.image, b.image)
+    assert same(a.image, b.image)
 
 
 def test_aov_names_are_the_exr_channels(device, cornell, tmp_path):
@@ -81,9 +93,9 @@ def test_merge_of_two_seeds_equals_the_cli_merge(device, cornell, tmp_path, meth
         f = tmp_path / f"{s}.omisacc"
         cli_render(tmp_path, f"acc{s}", "--spp", SPP, "--width", W, "--height", H, "--method", method, "--seed", s, "--accumulators", f)
         files.append(f)
-        assert np.array_equal(omis.Accumulators.read(f).data, parts[s - 1].data), "the sums equal the CLI's file"
+        assert same(omis.Accumulators.read(f).data, parts[s - 1].data), "the sums equal the CLI's file"
     cli("merge", *files, "--out", tmp_path / "merged.exr", "--png", tmp_path / "merged.png")
-    assert np.array_equal(m.image, omis.read_exr(tmp_path / "merged.exr"))
+    assert same(m.image, omis.read_exr(tmp_path / "merged.exr"))
     if method == "power":
         # Heuristic sums: the merge is the mean of the two images.
         a, b = (p.image for p in parts)
@@ -226,7 +238,7 @@ def test_two_threads_render_on_two_devices(cornell):
         t.start()
     for t in threads:
         t.join()
-    assert all(np.array_equal(g, w) for g, w in zip(got, want))
+    assert all(same(g, w) for g, w in zip(got, want))
 
 
 def test_scene_info_and_adapters(cornell):
@@ -259,3 +271,11 @@ def test_scene_warnings_are_python_warnings():
     assert s.info()["environment"]
     with pytest.warns(UserWarning, match="black"):
         omis.Scene(ROOT / "assets" / "spheres.gltf", env="none")
+
+
+def test_a_tiled_render_equals_the_untiled_one(device, cornell):
+    kw = dict(spp=SPP, width=W, height=H, aov=True, accumulators=True, seed=5)
+    whole, tiled = device.render(cornell, **kw), device.render(cornell, tile=(16, 16), **kw)
+    assert same(tiled.image, whole.image)
+    assert sorted(tiled.aov) == sorted(whole.aov) and all(same(tiled.aov[k], whole.aov[k]) for k in whole.aov)
+    assert same(tiled.accumulators().data, whole.accumulators().data)

@@ -100,21 +100,13 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     }
     // The image and the AOV layers are the only full-size arrays: each
     // tile's layers go into their place, its sums straight to the file.
-    let px = width as usize * height as usize;
     let mut layers: Vec<(String, Vec<f32>)> = Vec::new();
     let set = settings.technique_set()?;
     let mut acc = a.accumulators.as_deref().map(|p| AccumWriter::create(p, &AccumHeader::new(&scene, &settings, &set))).transpose()?;
     let (img, secs) = renderer.render_tiles(&settings, a.tile, &mut |d, t| progress.update(d, t), &mut |tile, job| {
         // The tile's sums read back once, as f32, for both.
         let sums = if job.aov_layers_read_sums() || acc.is_some() { job.sums()? } else { Vec::new() };
-        if settings.aov {
-            for (k, (name, v)) in job.aov_layers_with(&sums)?.into_iter().enumerate() {
-                if k == layers.len() {
-                    layers.push((name, vec![0.0; px]));
-                }
-                tile.blit(&mut layers[k].1, width, &v);
-            }
-        }
+        job.blit_aov_layers(tile, &sums, (width, height), &mut layers)?;
         if let Some(w) = &mut acc {
             w.write_rect(tile.x, tile.y, tile.width, &sums)?;
         }

@@ -2,6 +2,7 @@
 //! accumulators, through staging buffers the renderer keeps.
 
 use super::renderer::RenderJob;
+use super::tiles::Tile;
 use crate::gpu::layout::{solved_stride_systems, sums_stride_path, SUM_COUNT};
 use crate::settings::Estimator;
 use crate::util::image::Image;
@@ -120,6 +121,24 @@ impl RenderJob<'_, '_> {
             }
         }
         self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, &self.settings.path, px, solved, with_sums))
+    }
+
+    /// `aov_layers_with(sums)` put in their place `tile` of the whole
+    /// image's layers (`image_width` × `image_height`; a layer is added at
+    /// its first tile): a tiled render's full-size AOV layers. Nothing
+    /// without `--aov`.
+    pub fn blit_aov_layers(&self, tile: Tile, sums: &[f32], (image_width, image_height): (u32, u32), layers: &mut Vec<(String, Vec<f32>)>) -> Result<()> {
+        if !self.settings.aov {
+            return Ok(());
+        }
+        let px = image_width as usize * image_height as usize;
+        for (k, (name, v)) in self.aov_layers_with(sums)?.into_iter().enumerate() {
+            if k == layers.len() {
+                layers.push((name, vec![0.0; px]));
+            }
+            tile.blit(&mut layers[k].1, image_width, &v);
+        }
+        Ok(())
     }
 
     /// The raw sums with the settings that produced them (`--accumulators`).
