@@ -75,6 +75,7 @@ fn bsdf_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
     dr.wi = bsdf_sample(sh.bsdf, sh.n, sh.wo, u.x, u.yz);
     dr.d = dr.wi;
     dr.tmax = 3.0e38;
+    dr.dst = NONE;
     dr.failed = all(dr.wi == vec3f(0.0)) || below_surface(sh, dr.wi);
     return dr;
 }

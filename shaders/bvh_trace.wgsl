@@ -7,7 +7,12 @@
 // rasterisers run every branch under a mask and every loop body at least once,
 // so mixing leaf and interior work in one loop pays a triangle test per
 // interior node.
-fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
+// Rays leaving a surface skip the triangle they leave (`skip`; NONE: none),
+// so their origins need no offset for the intersection test's error;
+// shadow rays also the triangle they end on (`skip2`).
+const TRACE_SKIPS_SOURCE: bool = true;
+fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit { return trace_skipping(o, d, tmax, any, NONE, NONE); }
+fn trace_skipping(o: vec3f, d: vec3f, tmax: f32, any: bool, skip: u32, skip2: u32) -> Hit {
     var hit = Hit(tmax, NONE, vec2f(0.0));
     // 1/d finite (a zero component becomes 1e-30): no 0 · ∞ = NaN in `slab`.
     let inv = 1.0 / select(d, vec3f(1e-30), abs(d) < vec3f(1e-30));
@@ -18,7 +23,7 @@ fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
             var i = leaf.first;
             loop {
                 let r = intersect_triangle(i, o, d, hit.t);
-                if (r.x > 0.0 && (!HAS_ALPHA || alpha_passes(i, r.yz))) { hit = Hit(r.x, i, r.yz); }
+                if (r.x > 0.0 && i != skip && i != skip2 && (!HAS_ALPHA || alpha_passes(i, r.yz))) { hit = Hit(r.x, i, r.yz); }
                 i++;
                 if (i >= leaf.first + leaf.count) { break; }
             }

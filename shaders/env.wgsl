@@ -137,6 +137,7 @@ fn env_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
     dr.d = es.d;
     dr.tmax = 3.0e38;
     dr.shadow = true;
+    dr.dst = NONE;
     dr.failed = !(es.pdf > 0.0) || dot(sh.n, dr.wi) <= 0.0 || below_surface(sh, dr.wi);
     return dr;
 }

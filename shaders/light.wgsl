@@ -150,16 +150,21 @@ fn light_pdf(tech: u32, tri: u32, g: Tri, x: vec3f, n: vec3f, y: vec3f) -> f32 {
 
 // Light sampling as a technique, the unit the generated `technique_*`
 // switches call (twin of src/reference/light.rs): an emitter point, its
-// shadow ray ending just short of it; it lands there when nothing is in
-// between, and light techniques have no density toward the environment.
+// shadow ray ending just short of it, through the sampled triangle; it
+// lands there when nothing is in between, and light techniques have no
+// density toward the environment.
 fn light_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
     var dr: Draw;
     dr.tmax = 3.0e38;
     dr.shadow = true;
+    dr.dst = NONE;
     dr.failed = params.n_emitters == 0u;
     if (!dr.failed) {
         dr.lp = light_sample(tag, sh.x, sh.n, u);
         dr.failed = dr.lp.tri == NONE;
+        // The shadow ray never stops on the sampled triangle itself: its
+        // end, rounded to f32, lies up to an ulp off that triangle's plane.
+        dr.dst = dr.lp.tri;
     }
     if (!dr.failed) {
         dr.wi = normalize(dr.lp.y - sh.x);

@@ -8,6 +8,11 @@
 
 // `tlas` is a generated binding (src/gpu/features.rs).
 
+// The driver's test neither skips the triangle a ray leaves nor has a known
+// error: rays leaving a surface start off it by the conservative offset
+// (util::geometry::ray_offset_conservative) instead.
+const TRACE_SKIPS_SOURCE: bool = false;
+fn trace_skipping(o: vec3f, d: vec3f, tmax: f32, any: bool, skip: u32, skip2: u32) -> Hit { return trace(o, d, tmax, any); }
 fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {
     var rq: ray_query;
     let flags = select(RAY_FLAG_FORCE_OPAQUE, 0u, HAS_ALPHA) | select(0u, RAY_FLAG_TERMINATE_ON_FIRST_HIT, any);

@@ -98,31 +98,6 @@ fn flush_optimal(base: u32) {
 fn system_base(base: u32, sys: u32) -> u32 { return sums_system_base(base, params.path.z, params.path.w, sys); }
 fn groups_index(base: u32, sys: u32) -> u32 { return sums_groups_index(base, params.path.z, params.path.w, sys); }
 
-// Paths: the vertex's sums go to its system at the end of the vertex (the
-// next vertex may belong to another), and the private sums start afresh.
-fn flush_vertex(base: u32, sys: u32) {
-    let sb = system_base(base, sys);
-    flush_optimal(sb);
-    sum_add(groups_index(base, sys), 1.0);
-    for (var j = 0u; j < 8u; j++) { acc_b[j] = vec3f(0.0); }
-    for (var j = 0u; j < 36u; j++) { acc_a[j] = 0.0; }
-}
-
-// Paths: a path that ended before vertex k (1-based) gives every system it
-// did not reach, k … params.path.y, the camera-miss group (as
-// `accumulate_miss`), so each counts every camera sample.
-fn path_ended(base: u32, k: u32) {
-    let n = n_tech();
-    let inv = 1.0 / f32(params.n_samples);
-    for (var sys = k - 1u; sys < params.path.y; sys++) {
-        let sb = system_base(base, sys);
-        for (var j = 0u; j < n; j++) {
-            for (var q = 0u; q < n; q++) { if (q >= j) { sum_add(sb + a_index(j, q), inv); } }
-        }
-        sum_add(groups_index(base, sys), 1.0);
-    }
-}
-
 // --aov sums of a record of technique i (src/gpu/layout.rs): technique i's
 // own estimate f / (n_i p_i) and its optimal-weight statistics.
 fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
@@ -263,6 +238,8 @@ struct Draw {
     d: vec3f,
     tmax: f32,
     shadow: bool,
+    // A shadow ray's end triangle, which never occludes it (NONE: none).
+    dst: u32,
     failed: bool,
     lp: LightPoint,
 }
@@ -277,19 +254,6 @@ struct Landing {
     bary: vec2f,
     y: vec3f,
     g: Tri,
-}
-
-// Paths: the next vertex from x along a BSDF sample dr whose ray found
-// `hit`, and its weight f cos / p (the BSDF's own pdf); the path ends when
-// the sample failed, left the scene or has no weight (cont_ok false).
-fn path_continue(sh: Shading, dr: Draw, hit: Hit) {
-    cont_taken = true;
-    let pdf = bsdf_pdf(sh.bsdf, sh.n, sh.wo, dr.wi);
-    let cos = dot(sh.n, dr.wi);
-    cont_w = bsdf_eval(sh.bsdf, sh.n, sh.wo, dr.wi) * (cos / pdf);
-    cont_ok = !dr.failed && hit.tri != NONE && pdf > 0.0 && cos > 0.0 && all(abs(cont_w) < vec3f(3.0e38));
-    cont_wi = dr.wi;
-    cont_hit = hit;
 }
 
 // Whether the set has BSDF sampling (a constant once the tags are fixed).
@@ -313,7 +277,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
                   rand(params.seed, sh.key, smp, dim + 2u), rand(params.seed, sh.key, smp, dim + 3u));
     let dr = technique_draw(tag, sh, u);
     var hit = Hit(dr.tmax, NONE, vec2f(0.0));
-    if (!dr.failed) { hit = trace_from(sh.ro, dr.d, dr.tmax, dr.shadow); }
+    if (!dr.failed) { hit = trace_through(sh.ro, dr.d, dr.tmax, dr.shadow, dr.dst); }
     // Paths continue from the BSDF technique's first sample.
     if (paths() && tag == BSDF_TAG && !cont_taken) { path_continue(sh, dr, hit); }
     let land = technique_landing(tag, sh, dr, hit);
@@ -417,79 +381,19 @@ fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) ->
     sh.ng = select(-ng, ng, front);
     sh.wo = -d;
     sh.n = shading_normal(hit.tri, hit.bary, sh.ng, sh.wo, g.material);
-    // Off the plane by a bound on the point's float error (twin of
-    // util::geometry::ray_offset), not by a fraction of the scene's size.
+    // Off the plane by the point's float error along ng (twin of
+    // util::geometry::ray_offset): 0 in a coordinate where both edges are
+    // 0 (x + 0·u is exact). Traces skip the triangle the rays leave; ray
+    // queries cannot, and start off it by the conservative bound instead.
     let m = abs(g.p0) + abs(g.e1) + abs(g.e2);
-    let off = params.ray_offset * max(m.x, max(m.y, m.z));
-    sh.ro = ray_origin(sh.x + sh.ng * off);
+    var off = params.ray_offset * max(m.x, max(m.y, m.z));
+    if (TRACE_SKIPS_SOURCE) {
+        let err = select(vec3f(0.0), POINT_ERROR_REL * m, (g.e1 != vec3f(0.0)) | (g.e2 != vec3f(0.0)));
+        off = dot(abs(sh.ng), err);
+    }
+    sh.ro = ray_origin(sh.x + sh.ng * off, hit.tri);
     sh.bsdf = shading_bsdf(g.material, mrsd, hit.tri, hit.bary);
     return sh;
-}
-
-// Paths (twin of src/reference/path.rs): from the camera hit, vertex k = 1 …
-// D − 1 draws its technique samples with f × β_k into system
-// min(k, params.path.y), then continues from the BSDF technique's first
-// sample (or a BSDF sample of its own when the set has none: dimensions
-// after the vertex's technique samples), with Russian roulette from vertex
-// params.path.x on. Emission a continuation reaches is never added: it is
-// that sample's record at vertex k.
-fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
-    let base = pixel * params.stride;
-    var sh = sh0;
-    var total = vec3f(0.0);
-    path_beta = vec3f(1.0);
-    // A set without BSDF sampling continues with a sample of its own.
-    let own_continuation = !set_has_bsdf();
-    var k = 1u;
-    loop {
-        if (k > params.last_vertex) {
-            // D = 1: the camera hit is not shaded.
-            if (optimal_sums()) { path_ended(base, k); }
-            break;
-        }
-        path_vertex = k;
-        path_sys = min(k, params.path.y) - 1u;
-        path_dim = 2u + (k - 1u) * 4u * (params.n_samples + 1u);
-        cont_taken = false;
-        cont_ok = false;
-        if (progressive()) { total += sum_alpha(pixel); }
-        vertex_samples(sh, pixel, smp, &total);
-        if (optimal_sums()) { flush_vertex(base, path_sys); }
-        if (k >= params.last_vertex) { break; }
-        let cdim = path_dim + 4u * params.n_samples;
-        if (own_continuation) {
-            let u = vec4f(rand(params.seed, sh.key, smp, cdim), rand(params.seed, sh.key, smp, cdim + 1u), rand(params.seed, sh.key, smp, cdim + 2u), 0.0);
-            let dr = bsdf_technique_sample(sh, BSDF_TAG, u);
-            var hit = Hit(dr.tmax, NONE, vec2f(0.0));
-            if (!dr.failed) { hit = trace_from(sh.ro, dr.d, dr.tmax, false); }
-            path_continue(sh, dr, hit);
-        }
-        var alive = cont_ok;
-        var g: Tri;
-        var front = false;
-        var mrsd = vec4f(0.0);
-        if (alive) {
-            g = tri_at(cont_hit.tri);
-            front = dot(cross(g.e1, g.e2), cont_wi) < 0.0;
-            mrsd = material_mrsd(g.material);
-            alive = front || mrsd.w != 0.0;
-        }
-        if (alive) {
-            path_beta *= cont_w;
-            if (k >= params.path.x) {
-                let q = min(max(path_beta.x, max(path_beta.y, path_beta.z)), 0.95);
-                alive = rand(params.seed, sh.key, smp, cdim + 3u) < q;
-                path_beta /= q;
-            }
-        }
-        if (!alive) {
-            if (optimal_sums()) { path_ended(base, k + 1u); }
-            break;
-        }
-        sh = shading_at(cont_hit, g, cont_wi, front, mrsd, sh.key);
-        k++;
-    }
-    return total;
 }
 
 // One camera sample: what it adds to the pixel's estimate sum — emission seen

@@ -81,9 +81,12 @@ class Accumulators:
 class Device:
     """One GPU device (wgpu adapter) and its compiled kernels, reused by every render on it."""
 
-    def __init__(self, adapter: Optional[str] = None, tracing: Optional[Literal["ray-query", "bvh", "kernel"]] = None, limits: Optional[Literal["adapter", "webgpu"]] = None) -> None:
+    def __init__(self, adapter: Optional[str] = None, tracing: Optional[Literal["ray-query", "bvh", "kernel"]] = None, limits: Optional[Literal["adapter", "webgpu"]] = None, self_test: bool = True) -> None:
         """adapter: substring of the adapter's name (default: the best, or env OMIS_ADAPTER);
-        tracing and limits as `omis --tracing`, `--limits`. Raises GpuError, ValueError."""
+        tracing and limits as `omis --tracing`, `--limits`; self_test=False (or env
+        OMIS_NO_SELF_TEST=1) skips the device's known-answer self-test, which refuses
+        a driver that renders wrong (once per driver, the verdict cached). Raises
+        GpuError, ValueError."""
     @staticmethod
     def adapters() -> List[Dict[str, str]]:
         """Every adapter wgpu finds, as `omis info --adapters` lists them."""

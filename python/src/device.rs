@@ -33,8 +33,8 @@ pub struct Device {
 #[pymethods]
 impl Device {
     #[new]
-    #[pyo3(signature = (adapter=None, tracing=None, limits=None))]
-    fn new(py: Python<'_>, adapter: Option<String>, tracing: Option<String>, limits: Option<String>) -> PyResult<Device> {
+    #[pyo3(signature = (adapter=None, tracing=None, limits=None, self_test=true))]
+    fn new(py: Python<'_>, adapter: Option<String>, tracing: Option<String>, limits: Option<String>, self_test: bool) -> PyResult<Device> {
         let limits = limits.as_deref().map(DeviceLimits::parse).transpose().map_err(as_py(Kind::Settings))?;
         let tracing = tracing.as_deref().map(Tracing::parse).transpose().map_err(|e| to_py(Kind::Settings, e.context("tracing")))?;
         let choice = AdapterChoice { name: adapter, limits, backend: None };
@@ -43,6 +43,9 @@ impl Device {
                 let mut gpu = GpuContext::new(&choice).map_err(as_py(Kind::Gpu))?;
                 if tracing.is_some() {
                     gpu.tuning.tracing = tracing;
+                }
+                if self_test {
+                    omis::render::self_test::ensure(&gpu).map_err(as_py(Kind::Gpu))?;
                 }
                 let pipelines = Pipelines::new(&gpu).map_err(as_py(Kind::Gpu))?;
                 Ok(Device { gpu, pipelines })

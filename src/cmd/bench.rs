@@ -78,6 +78,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let path = a.path.depth()?;
     let mut gpu = GpuContext::new(&g.choice())?;
     g.apply(&mut gpu)?;
+    g.self_test(&gpu)?;
     let pass = Pipelines::new(&gpu)?;
     let mut scenes: Vec<Scene> =
         vec![Scene::cornell(), load_gltf_slice(crate::scene::bundled::CORNELL_GLOSSY_GLTF.as_bytes(), "cornell-glossy")?, Scene::many_lights()];

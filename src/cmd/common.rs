@@ -34,6 +34,10 @@ pub struct GpuOptions {
     /// env OMIS_LIMITS.
     #[arg(long, global = true, value_name = "L", value_parser = ["adapter", "webgpu"])]
     pub limits: Option<String>,
+    /// Skip the device's known-answer self-test (a tiny render checked
+    /// against the CPU reference, once per driver; env OMIS_NO_SELF_TEST=1).
+    #[arg(long, global = true)]
+    pub no_self_test: bool,
 }
 
 impl GpuOptions {
@@ -53,14 +57,24 @@ impl GpuOptions {
         Ok(())
     }
 
-    /// Open the chosen adapter (described on stderr with `--verbose`).
+    /// Open the chosen adapter (described on stderr with `--verbose`),
+    /// refused when it fails the self-test (`render::self_test`).
     pub fn open(&self) -> Result<GpuContext> {
         let mut gpu = GpuContext::new(&self.choice())?;
         self.apply(&mut gpu)?;
         if self.verbose {
             eprintln!("{}", gpu.describe());
         }
+        self.self_test(&gpu)?;
         Ok(gpu)
+    }
+
+    /// The device's self-test unless `--no-self-test`.
+    pub fn self_test(&self, gpu: &GpuContext) -> Result<()> {
+        if self.no_self_test {
+            return Ok(());
+        }
+        crate::render::self_test::ensure(gpu)
     }
 }
 

@@ -61,6 +61,11 @@ fn list_adapters() -> Result<()> {
         for (name, value) in crate::gpu::adapter_report(a) {
             outln!("{name:<16} {value}");
         }
+        // The known-answer self-test on this adapter (cached per driver).
+        let info = a.get_info();
+        let choice = crate::gpu::AdapterChoice { name: Some(info.name.clone()), limits: None, backend: Some(info.backend) };
+        let verdict = crate::gpu::GpuContext::new(&choice).and_then(|g| crate::render::self_test::device_verdict(&g));
+        outln!("{:<16} {}", "self-test", verdict.map_or_else(|e| format!("not run: {e:#}"), |v| v.summary()));
     }
     Ok(())
 }
@@ -70,12 +75,15 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         return list_adapters();
     }
     if let Some(dir) = &a.wgsl {
-        if !dir.is_dir() {
-            anyhow::bail!("--wgsl: {} is not a directory", dir.display());
-        }
         if a.no_gpu {
             anyhow::bail!("--wgsl writes the kernels of an adapter: it needs the GPU (leave out --no-gpu)");
         }
+        // Created when missing, as --out creates its file; a path that is
+        // something else than a directory is refused.
+        if dir.exists() && !dir.is_dir() {
+            anyhow::bail!("--wgsl: {} is not a directory", dir.display());
+        }
+        std::fs::create_dir_all(dir).map_err(|e| anyhow::anyhow!("--wgsl: cannot create {}: {e}", dir.display()))?;
     }
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);

@@ -172,6 +172,14 @@ impl GpuContext {
         unsafe { self.device.create_shader_module_trusted(desc, checks) }
     }
 
+    /// `shader_module` of a module already in naga's IR (`gpu::specialize`).
+    pub fn shader_module_ir(&self, label: &str, module: naga::Module) -> wgpu::ShaderModule {
+        let checks = wgpu::ShaderRuntimeChecks { force_loop_bounding: false, ..wgpu::ShaderRuntimeChecks::checked() };
+        let desc = wgpu::ShaderModuleDescriptor { label: Some(label), source: wgpu::ShaderSource::Naga(std::borrow::Cow::Owned(module)) };
+        // SAFETY: as `shader_module`'s: the same loops, with constant branches cut.
+        unsafe { self.device.create_shader_module_trusted(desc, checks) }
+    }
+
     /// The driver and its version as the adapter reports them, e.g.
     /// "llvmpipe, Mesa 25.0.7-2~bpo12+1 (LLVM 15.0.6)".
     pub fn driver(&self) -> String {

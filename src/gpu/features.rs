@@ -434,7 +434,7 @@ pub const FEATURES: &[FeatureRow] = &[
         feature: Feature::Paths,
         name: "paths",
         constant: Some("HAS_PATHS"),
-        modules: None,
+        modules: Some((shader!("paths.wgsl"), shader!("paths_none.wgsl"))),
         bindings: &[],
         delta: None,
         needed: |_, settings| !settings.path.is_direct(),

@@ -16,6 +16,7 @@ mod sample_pass;
 mod scene_arrays;
 mod scene_buffers;
 mod solve_pass;
+pub mod specialize;
 mod timer;
 pub mod tracing;
 pub mod tuning;

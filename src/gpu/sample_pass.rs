@@ -1,7 +1,7 @@
 //! The sample pass (`shaders/sample_pass.wgsl`): its pipeline, bind group,
 //! per-dispatch parameters and the per-pixel accumulation buffer.
 
-use super::compose::{joined, sample_pass_modules, AtomicMode, WgslModule};
+use super::compose::{joined, sample_pass_modules, AtomicMode};
 use super::context::GpuContext;
 use super::features::{pass, scene_bindings, PACKS};
 use super::scene_buffers::SceneBuffers;
@@ -70,13 +70,10 @@ const _: () = assert!(std::mem::size_of::<Params>() == 256);
 pub const PARAM_SLOTS: u64 = 64;
 const SLOT_STRIDE: u64 = 256;
 
-/// A composed source: its module list (`compose::sample_pass_modules`).
-type ModuleKey = Vec<WgslModule>;
-
-/// The sample pass of a device: its shader module and one pipeline per
-/// kernel variant, each built once and shared by every render.
+/// The sample pass of a device: one pipeline per kernel variant (its
+/// module specialised for it: `gpu::specialize`), each built once and
+/// shared by every render.
 pub struct SamplePass {
-    modules: Mutex<HashMap<ModuleKey, wgpu::ShaderModule>>,
     /// Bind-group and pipeline layouts by `layout_index`.
     layouts: Vec<Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>>,
     pub mode: AtomicMode,
@@ -184,7 +181,7 @@ impl SamplePass {
         }
         let cache = super::pipeline_cache::open(gpu);
         // Variants are built on first use (a JIT compile on lavapipe).
-        Ok(SamplePass { modules: Mutex::new(HashMap::new()), layouts, mode, variants: Mutex::new(HashMap::new()), cache, workgroup })
+        Ok(SamplePass { layouts, mode, variants: Mutex::new(HashMap::new()), cache, workgroup })
     }
 
     /// The layouts of a variant's scene memory and tracing.
@@ -196,18 +193,6 @@ impl SamplePass {
                 anyhow!("kernel variant {v} binds more buffers than this device allows")
             }
         })
-    }
-
-    /// The shader module of a variant's composition.
-    fn module(&self, gpu: &GpuContext, v: &Variant, baked: Option<&str>) -> wgpu::ShaderModule {
-        let key: ModuleKey = sample_pass_modules(self.mode, v, baked);
-        let mut modules = self.modules.lock().expect("modules");
-        if let Some(m) = modules.get(&key) {
-            return m.clone();
-        }
-        let m = gpu.shader_module("sample_pass.wgsl", joined(&key));
-        modules.insert(key, m.clone());
-        m
     }
 
     /// The pipeline of `variant` for `scene`, built on first use (and its build
@@ -223,10 +208,13 @@ impl SamplePass {
         };
         let t0 = std::time::Instant::now();
         let scope = gpu.device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = self.module(gpu, &variant, baked);
         let mut named = variant.constants();
         named.extend(self.workgroup.constants());
-        let constants: Vec<(&str, f64)> = named.iter().map(|(k, v)| (k.as_str(), *v)).collect();
+        // The driver gets the kernel with its constants applied and their
+        // dead branches cut (`gpu::specialize`): nothing left to override.
+        let wgsl = joined(&sample_pass_modules(self.mode, &variant, baked));
+        let module = gpu.shader_module_ir("sample_pass.wgsl", super::specialize::specialize(&wgsl, &named)?);
+        let constants: Vec<(&str, f64)> = Vec::new();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),
             layout: Some(&self.layout(&variant)?.1),

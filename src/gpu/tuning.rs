@@ -26,13 +26,15 @@ pub struct Tuning {
     /// Where wgpu's pipeline cache persists: `$XDG_CACHE_HOME/omis`, else
     /// `$HOME/.cache/omis`; `None` with `OMIS_NO_PIPELINE_CACHE` set.
     pub pipeline_cache: Option<PathBuf>,
+    /// `OMIS_NO_SELF_TEST=1`: skip the device's self-test (`render::self_test`).
+    pub no_self_test: bool,
     /// `WGPU_BACKEND` (wgpu's own variable, e.g. `vulkan`, `gl`): the
     /// backends searched for adapters; all by default.
     pub backends: Option<wgpu::Backends>,
 }
 
 /// The environment variables `Tuning::from_env` reads: (name, meaning).
-pub const ENVIRONMENT: [(&str, &str); 11] = [
+pub const ENVIRONMENT: [(&str, &str); 12] = [
     ("OMIS_ADAPTER", "adapter whose name contains this (case-insensitive); `--adapter` wins"),
     ("OMIS_WORKGROUP", "sample-pass workgroup shape XxY (default: 8x8, on CPU adapters SIMD width x 8)"),
     ("OMIS_UNIFORM_SCENE", "0|1: scene arrays in uniform buffers off/on (default: on for CPU adapters when they fit 64 KiB)"),
@@ -47,6 +49,7 @@ pub const ENVIRONMENT: [(&str, &str); 11] = [
         "ray-query|bvh|kernel: how rays are traced (default: kernel for tiny scenes on CPU adapters, ray queries on GPUs that have them, else the BVH)",
     ),
     ("OMIS_NO_PIPELINE_CACHE", "set: no persistent pipeline cache"),
+    ("OMIS_NO_SELF_TEST", "1: skip the device's known-answer self-test (`--no-self-test`)"),
     ("XDG_CACHE_HOME", "the pipeline cache lives in $XDG_CACHE_HOME/omis"),
     ("HOME", "else in $HOME/.cache/omis"),
     ("WGPU_BACKEND", "backends searched for adapters (wgpu's variable: vulkan, metal, dx12, gl)"),
@@ -88,6 +91,7 @@ impl Tuning {
                 _ => None,
             },
             pipeline_cache: if std::env::var_os("OMIS_NO_PIPELINE_CACHE").is_some() { None } else { cache_home.map(|h| h.join("omis")) },
+            no_self_test: flag("OMIS_NO_SELF_TEST") == Some(true),
             backends: wgpu::Backends::from_env(),
         })
     }

@@ -19,7 +19,7 @@ impl Unit for BsdfSampling {
 
     fn landing(&self, sh: &Shading, dr: &Draw) -> Option<Landing> {
         let o = sh.origin();
-        Some(match sh.scene.intersect(o, dr.d, dr.tmax) {
+        Some(match sh.intersect(dr.d, dr.tmax) {
             Some(hit) => Landing::Emitter { tri: hit.tri, bary: Vec2::new(hit.u as f32, hit.v as f32), y: o + dr.d * hit.t },
             None => Landing::Environment,
         })

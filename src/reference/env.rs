@@ -20,7 +20,7 @@ impl Unit for EnvSampling {
     }
 
     fn landing(&self, sh: &Shading, dr: &Draw) -> Option<Landing> {
-        (!sh.scene.occluded(sh.origin(), dr.d, dr.tmax)).then_some(Landing::Environment)
+        (!sh.occluded(dr.d, dr.tmax)).then_some(Landing::Environment)
     }
 
     fn pdf(&self, sh: &Shading, _: Technique, wi: DVec3, land: &Landing) -> f64 {

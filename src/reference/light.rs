@@ -24,7 +24,7 @@ impl Unit for LightSampling {
 
     fn landing(&self, sh: &Shading, dr: &Draw) -> Option<Landing> {
         let lp = dr.point?;
-        if sh.scene.occluded(sh.origin(), dr.d, dr.tmax) {
+        if sh.occluded_through(dr.d, dr.tmax, lp.tri) {
             return None;
         }
         Some(Landing::Emitter { tri: lp.tri, bary: lp.bary.as_vec2(), y: lp.y })

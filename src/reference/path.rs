@@ -7,7 +7,7 @@
 //! that record's f, never added on its own. Design: docs/gi-design.md.
 
 use super::bsdf::BsdfSampling;
-use super::shading::{camera_ray, first_hit, FirstHit, Shading};
+use super::shading::{camera_ray, first_hit, first_hit_skipping, FirstHit, Shading};
 use super::unit::Unit;
 use crate::mis::selection::LightSelection;
 use crate::mis::{SampleRecord, Technique, TechniqueSet};
@@ -112,7 +112,7 @@ impl PathScene<'_> {
                 ended(k + 1, sink);
                 break;
             };
-            let FirstHit::Surface(_, next_sh) = self.first_hit(sh.origin(), wi) else {
+            let FirstHit::Surface(_, next_sh) = first_hit_skipping(self.scene, self.selection, sh.origin(), wi, sh.tri) else {
                 ended(k + 1, sink);
                 break;
             };

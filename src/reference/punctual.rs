@@ -10,7 +10,6 @@ impl Shading<'_> {
     /// density on a delta light).
     pub fn punctual(&self) -> DVec3 {
         let scene = self.scene;
-        let o = self.x + self.ng * self.eps;
         let mut sum = DVec3::ZERO;
         for l in &scene.punctual {
             let Some(a) = l.arrival(self.x) else { continue };
@@ -19,7 +18,7 @@ impl Shading<'_> {
                 continue;
             }
             let blocked =
-                if a.distance.is_finite() { scene.occluded(o, l.position.as_dvec3() - o, 1.0 - 1e-3) } else { scene.occluded(o, a.wi, f64::INFINITY) };
+                if a.distance.is_finite() { self.occluded(l.position.as_dvec3() - self.origin(), 1.0 - 1e-3) } else { self.occluded(a.wi, f64::INFINITY) };
             if !blocked {
                 sum += self.bsdf.eval(self.n, self.wo, a.wi) * a.irradiance * cos_i;
             }

@@ -2,6 +2,7 @@
 //! first hit in shaders/sample_pass.wgsl's `camera_sample`); the samples
 //! each technique draws there are `sample.rs`'s.
 
+use crate::bvh::Hit;
 use crate::mis::bsdf::Bsdf;
 use crate::mis::selection::LightSelection;
 use crate::scene::Scene;
@@ -23,6 +24,9 @@ pub struct Shading<'a> {
     pub bsdf: Bsdf,
     /// How far rays leaving x start along ng (`util::geometry::ray_offset`).
     pub eps: f64,
+    /// The triangle x lies on: rays leaving x never hit it (a plane is
+    /// crossed once; twin of `RayOrigin.src` in shaders/ray_origin.wgsl).
+    pub tri: usize,
 }
 
 /// What a camera ray finds first.
@@ -48,6 +52,25 @@ impl Shading<'_> {
     pub(super) fn origin(&self) -> DVec3 {
         self.x + self.ng * self.eps
     }
+
+    /// The closest hit of the ray from `origin()` along d, t ∈ (0, tmax),
+    /// never on x's own triangle.
+    pub(super) fn intersect(&self, d: DVec3, tmax: f64) -> Option<Hit> {
+        self.scene.intersect_skipping(self.origin(), d, tmax, self.tri)
+    }
+
+    /// Whether the ray from `origin()` along d hits anything in t ∈ (0,
+    /// tmax) but x's own triangle.
+    pub(super) fn occluded(&self, d: DVec3, tmax: f64) -> bool {
+        self.scene.occluded_skipping(self.origin(), d, tmax, self.tri, usize::MAX)
+    }
+
+    /// `occluded` of a shadow ray toward a point of triangle `dst`, which
+    /// never occludes it (the point, rounded to f32 on the GPU, lies up to
+    /// an ulp off dst's plane; twin of `Draw.dst` in shaders/sample_pass.wgsl).
+    pub(super) fn occluded_through(&self, d: DVec3, tmax: f64, dst: usize) -> bool {
+        self.scene.occluded_skipping(self.origin(), d, tmax, self.tri, dst)
+    }
 }
 
 /// Camera ray through pixel (px, py) with jitter j ∈ [0,1)²: origin, unit direction.
@@ -64,7 +87,13 @@ pub fn camera_ray(scene: &Scene, width: u32, height: u32, px: u32, py: u32, j: D
 /// What the ray (o, d) from the camera finds first: the shading of
 /// `Integrator::camera_sample` and of the light-selection training.
 pub fn first_hit<'a>(scene: &'a Scene, selection: &'a LightSelection, o: DVec3, d: DVec3) -> FirstHit<'a> {
-    let Some(hit) = scene.intersect(o, d, f64::INFINITY) else {
+    first_hit_skipping(scene, selection, o, d, usize::MAX)
+}
+
+/// `first_hit` of a ray leaving triangle `skip` (a path's continuation),
+/// which it never hits.
+pub fn first_hit_skipping<'a>(scene: &'a Scene, selection: &'a LightSelection, o: DVec3, d: DVec3, skip: usize) -> FirstHit<'a> {
+    let Some(hit) = scene.intersect_skipping(o, d, f64::INFINITY, skip) else {
         return FirstHit::Miss(scene.environment.as_ref().map_or(DVec3::ZERO, |e| e.radiance(d).as_dvec3()));
     };
     let tri = &scene.triangles[hit.tri];
@@ -83,6 +112,6 @@ pub fn first_hit<'a>(scene: &'a Scene, selection: &'a LightSelection, o: DVec3, 
     let map = mat.normal_tex.map(|t| (scene.textures[t as usize].sample(uv).truncate(), mat.normal_scale));
     let n = shading_normal(tri, bary, ng, -d, map);
     let params = mat.resolve(uv, &scene.textures);
-    let eps = ray_offset(tri);
-    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps })
+    let eps = ray_offset(tri, ng);
+    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps, tri: hit.tri })
 }

@@ -261,8 +261,7 @@ fn contribution(scene: &Scene, sh: &Shading, tri: usize, bary: DVec2, y: DVec3, 
     }
     let cos_l = -n_l.dot(wi);
     let le = scene.emission(tri, bary.as_vec2(), cos_l > 0.0).as_dvec3();
-    let origin = sh.x + sh.ng * sh.eps;
-    if le == DVec3::ZERO || scene.occluded(origin, y - origin, 1.0 - 1e-3) {
+    if le == DVec3::ZERO || sh.occluded_through(y - sh.origin(), 1.0 - 1e-3, tri) {
         return 0.0;
     }
     let f = sh.bsdf.eval(sh.n, sh.wo, wi) * le * cos_i;

@@ -105,10 +105,12 @@ impl RenderJob<'_, '_> {
                 p.slices = slices;
                 pl.sample.write_params(gpu, &self.sample, slot, &p);
                 pl.sample.encode(&mut enc, &self.sample, slot, &p, self.timer.as_ref().and_then(|t| t.writes()));
+                self.counts.sample_dispatches += 1;
                 slot += 1;
                 self.spp_done += per * slices;
                 if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
                     pl.solve.encode(&mut enc, &self.solve, self.timer.as_ref().and_then(|t| t.writes()));
+                    self.counts.solve_dispatches += 1;
                     self.solved_at = self.spp_done;
                 }
             }
@@ -116,11 +118,13 @@ impl RenderJob<'_, '_> {
                 t.resolve(&mut enc);
             }
             gpu.queue.submit([enc.finish()]);
+            self.counts.submits += 1;
             if let Some(t) = &self.timer {
                 self.pass_seconds += t.collect(gpu)?;
             }
         }
         gpu.wait()?;
+        self.counts.waits += 1;
         self.wall_seconds += t0.elapsed().as_secs_f64();
         Ok(())
     }
@@ -158,6 +162,7 @@ impl RenderJob<'_, '_> {
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("sample band") });
         pl.sample.write_params(gpu, &self.sample, 0, &p);
         pl.sample.encode(&mut enc, &self.sample, 0, &p, None);
+        self.counts.sample_dispatches += 1;
         self.band_row += rows;
         let full = self.band_row >= h;
         if full {
@@ -165,11 +170,14 @@ impl RenderJob<'_, '_> {
             self.spp_done += 1;
             if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
                 pl.solve.encode(&mut enc, &self.solve, None);
+                self.counts.solve_dispatches += 1;
                 self.solved_at = self.spp_done;
             }
         }
         gpu.queue.submit([enc.finish()]);
+        self.counts.submits += 1;
         gpu.wait()?;
+        self.counts.waits += 1;
         self.wall_seconds += t0.elapsed().as_secs_f64();
         Ok(full)
     }

@@ -10,7 +10,8 @@ mod readback;
 mod renderer;
 mod tiles;
 
-pub use renderer::{RenderJob, Renderer};
+pub mod self_test;
+pub use renderer::{DispatchCounts, RenderJob, Renderer};
 pub use tiles::{largest_untiled, tiles, Tile};
 
 #[cfg(test)]

@@ -234,6 +234,7 @@ impl<'a> Renderer<'a> {
             pass_seconds: 0.0,
             band_row: 0,
             spi,
+            counts: DispatchCounts::default(),
         })
     }
 
@@ -332,4 +333,16 @@ pub struct RenderJob<'r, 'a> {
     pub(super) band_row: u32,
     /// Camera samples one invocation takes when a dispatch has enough.
     pub(super) spi: u32,
+    /// What `step` and `step_band` submitted so far (the speed guard of
+    /// tests/suite/speed_guard.rs counts them).
+    pub counts: DispatchCounts,
+}
+
+/// Sample and solve dispatches, submits and waits of a render's steps.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct DispatchCounts {
+    pub sample_dispatches: u32,
+    pub solve_dispatches: u32,
+    pub submits: u32,
+    pub waits: u32,
 }

@@ -8,6 +8,7 @@
 
 pub mod bundled;
 mod camera;
+pub mod emitter_overlap;
 mod emitters;
 pub mod environment;
 mod gltf_load;

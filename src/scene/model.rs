@@ -76,6 +76,7 @@ impl Scene {
         let bounds = bounds_of(&triangles);
         let camera = camera.unwrap_or_else(|| Camera::framing(&bounds));
         let emitters = Emitters::build(&triangles, &materials, &textures);
+        warnings.extend(super::emitter_overlap::warning(&super::emitter_overlap::coplanar_overlaps(&triangles, &emitters)));
         Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name, environment: None, punctual: Vec::new() })
     }
 
@@ -206,6 +207,18 @@ impl Scene {
     /// Any hit along `o + t d`, t ∈ (0, tmax), through alpha cutouts.
     pub fn occluded(&self, o: glam::DVec3, d: glam::DVec3, tmax: f64) -> bool {
         self.bvh.occluded_where(&self.triangles, o, d, tmax, &|i, u, v| self.alpha_passes(i, u, v))
+    }
+
+    /// `intersect` of a ray leaving triangle `skip` (usize::MAX: none),
+    /// which it never hits (`util::geometry::ray_offset`).
+    pub fn intersect_skipping(&self, o: glam::DVec3, d: glam::DVec3, tmax: f64, skip: usize) -> Option<crate::bvh::Hit> {
+        self.bvh.intersect_where(&self.triangles, o, d, tmax, &|i, u, v| i != skip && self.alpha_passes(i, u, v))
+    }
+
+    /// `occluded` of a ray leaving triangle `skip` toward a point of
+    /// triangle `skip2` (usize::MAX: none), which never occlude it.
+    pub fn occluded_skipping(&self, o: glam::DVec3, d: glam::DVec3, tmax: f64, skip: usize, skip2: usize) -> bool {
+        self.bvh.occluded_where(&self.triangles, o, d, tmax, &|i, u, v| i != skip && i != skip2 && self.alpha_passes(i, u, v))
     }
 
     pub fn bounds(&self) -> Aabb {

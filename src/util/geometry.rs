@@ -123,21 +123,49 @@ pub fn bounds_of(tris: &[Triangle]) -> Aabb {
     b
 }
 
-/// The relative float error a ray origin's offset covers: 16 f32 unit
-/// roundoffs of the hit point's coordinates (`ray_offset`).
+/// The conservative offset's relative size: 16 f32 unit roundoffs of the
+/// hit point's coordinates (`ray_offset_conservative`).
 pub const RAY_OFFSET_REL: f64 = 16.0 * f32::EPSILON as f64;
 
-/// How far a ray leaving a point of triangle `t` starts off its plane (along
-/// its geometric normal): a bound on the float error of the point
-/// p0 + e1·u + e2·v (f32 on the GPU) and of the ray–triangle test's t for
-/// a ray starting on the plane (which grows with the distance to p0, up to
-/// the triangle's size): `RAY_OFFSET_REL` × the largest component of
-/// |p0| + |e1| + |e2| (after Wächter & Binder, Ray Tracing Gems ch. 6, and
-/// pbrt-v4's error bounds). It scales with the coordinates and the
-/// triangle, not the scene's size, so light a centimetre away is seen from
-/// a centimetre away (issue 33: an offset of 1e-4 × the scene's size
-/// darkened near-contact light by 2.5 %).
-pub fn ray_offset(t: &Triangle) -> f64 {
+/// The float error of a hit point, relative: the point p0 + e1·u + e2·v
+/// (u, v in [0, 1], f32 on the GPU) takes at most four roundings, each at
+/// most half an f32 epsilon of a partial sum no larger than |p0| + |e1| +
+/// |e2|; twice that for margin (`point_error`).
+pub const POINT_ERROR_REL: f64 = 4.0 * f32::EPSILON as f64;
+
+/// A bound on the float error of each coordinate of a point of triangle
+/// `t` computed as p0 + e1·u + e2·v in f32 (`POINT_ERROR_REL` × |p0| +
+/// |e1| + |e2|), exactly 0 where both edges have a zero component: then the
+/// coordinate is p0's, with no rounding at all (x + 0·u = x), so a point of
+/// a plane parallel to two axes lies exactly on it, however far from the
+/// origin (twin of `shading_at` in shaders/sample_pass.wgsl).
+pub fn point_error(t: &Triangle) -> DVec3 {
+    let (e1, e2) = (t.p[1] - t.p[0], t.p[2] - t.p[0]);
+    let m = (t.p[0].abs() + e1.abs() + e2.abs()).as_dvec3() * POINT_ERROR_REL;
+    DVec3::select(e1.cmpne(Vec3::ZERO) | e2.cmpne(Vec3::ZERO), m, DVec3::ZERO)
+}
+
+/// How far a ray leaving a point of triangle `t` starts off its plane,
+/// along its unit geometric normal `ng`: the point's float error
+/// (`point_error`) projected on the normal (pbrt-v4's `OffsetRayOrigin`),
+/// so that the origin is on ng's side of the plane. It depends on the
+/// coordinates, not on the triangle's size: a BSDF ray from a 40 m ceiling
+/// starts where a light sample's f is computed, and light a millimetre
+/// away is seen from there (issue 43: an offset of 16 ε × (|p0| + |e1| +
+/// |e2|), 0.24 mm on a 40 m triangle, made the BSDF technique 2.7 % dark
+/// at 1 cm). The triangle a ray leaves is never hit by it (traces skip
+/// it: a plane is crossed once), so the intersection test's own error,
+/// which grows with the triangle's size, needs no offset.
+pub fn ray_offset(t: &Triangle, ng: DVec3) -> f64 {
+    ng.abs().dot(point_error(t))
+}
+
+/// The offset of rays traced by ray queries, whose intersection test
+/// (the driver's) neither skips the triangle a ray leaves nor has a known
+/// error: `RAY_OFFSET_REL` × the largest component of |p0| + |e1| + |e2|
+/// (after Wächter & Binder, Ray Tracing Gems ch. 6), which bounds the error
+/// of a Möller–Trumbore t for a ray starting on the plane.
+pub fn ray_offset_conservative(t: &Triangle) -> f64 {
     let p0 = t.p[0].as_dvec3();
     let (e1, e2) = ((t.p[1] - t.p[0]).as_dvec3(), (t.p[2] - t.p[0]).as_dvec3());
     RAY_OFFSET_REL * (p0.abs() + e1.abs() + e2.abs()).max_element()

@@ -119,6 +119,7 @@ fn no_light_through_surfaces() {
             wo: DVec3::Y,
             bsdf: Bsdf::new(&params),
             eps: omis::util::geometry::ray_epsilon(&s.bounds()),
+            tri: usize::MAX,
         };
         sh.punctual()
     };

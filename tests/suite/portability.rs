@@ -254,8 +254,9 @@ fn info_lists_adapters_and_writes_the_kernels_wgsl() {
         assert!(out.lines().any(|l| l.starts_with(field)), "'{field}' in:\n{out}");
     }
     for (limits, packed) in [("adapter", false), ("webgpu", true)] {
-        let dir = common::tmp(&format!("wgsl-{limits}"));
-        std::fs::create_dir_all(&dir).unwrap();
+        // A directory that does not exist yet (two levels): info creates it.
+        let dir = common::tmp(&format!("wgsl-{limits}")).join("new");
+        let _ = std::fs::remove_dir_all(dir.parent().unwrap());
         let d = dir.to_string_lossy().into_owned();
         let scene = common::tmp("wgsl-staircase.gltf");
         let (gltf, bin) = omis::generate::interior::staircase("wgsl-staircase.bin");
@@ -274,8 +275,12 @@ fn info_lists_adapters_and_writes_the_kernels_wgsl() {
         }
         assert!(out.contains("wrote ") && out.contains("sample_pass.wgsl"), "{out}");
     }
-    let (code, _, err) = common::omis(&["info", "--wgsl", "/nonexistent/dir"]);
+    let file = common::tmp("wgsl-a-file");
+    std::fs::write(&file, "x").unwrap();
+    let (code, _, err) = common::omis(&["info", "--wgsl", &file.to_string_lossy()]);
     assert!(code != 0 && err.contains("not a directory") && err.lines().count() == 1, "{err}");
+    let (code, _, err) = common::omis(&["info", "--wgsl", "/proc/omis-cannot-create"]);
+    assert!(code != 0 && err.contains("cannot create") && err.lines().count() == 1, "{err}");
 }
 
 /// Every kernel omis composes under WebGPU's limits (no optional feature:

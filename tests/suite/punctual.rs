@@ -119,8 +119,18 @@ fn cpu_reference_adds_each_light_once_with_its_shadow() {
     let ground = s.materials[0].resolve(Vec2::ZERO, &s.textures);
     let bsdf = Bsdf::new(&ground);
     let at = |x: DVec3| {
-        Shading { scene: &s, selection: &it.selection, x, n: DVec3::Y, ng: DVec3::Y, wo: DVec3::Y, bsdf, eps: omis::util::geometry::ray_epsilon(&s.bounds()) }
-            .punctual()
+        Shading {
+            scene: &s,
+            selection: &it.selection,
+            x,
+            n: DVec3::Y,
+            ng: DVec3::Y,
+            wo: DVec3::Y,
+            bsdf,
+            eps: omis::util::geometry::ray_epsilon(&s.bounds()),
+            tri: usize::MAX,
+        }
+        .punctual()
     };
     // f · E · cos for light arriving from `to` (unnormalised) with irradiance e.
     let arrive = |to: DVec3, e: DVec3| {

@@ -167,6 +167,7 @@ impl App {
         let rs = cc.wgpu_render_state.as_ref().context("the viewer needs eframe's wgpu renderer")?;
         let mut ctx = GpuContext::from_parts(rs.adapter.clone(), rs.device.clone(), rs.queue.clone(), g.choice().or_env()?.device_limits())?;
         g.apply(&mut ctx)?;
+        g.self_test(&ctx)?;
         let gpu: &'static GpuContext = Box::leak(Box::new(ctx));
         if verbose {
             eprintln!("{}", gpu.describe());
