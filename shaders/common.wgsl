@@ -16,6 +16,10 @@ override HAS_OPTIMAL: bool = true;
 override HAS_AOV: bool = true;
 // Paths longer than direct light (`--max-depth` ≠ 2): the vertex loop.
 override HAS_PATHS: bool = true;
+// Emitters overlap in one plane: light samples count where their emitter is
+// the first surface toward them, coincident hits go to the lower triangle
+// index (src/scene/emitter_overlap.rs, Bvh::intersect_ties).
+override HAS_COINCIDENT: bool = true;
 // Estimator fixed at pipeline build (EST_*), or ANY: read the parameters.
 override FIXED_ESTIMATOR: u32 = ANY;
 fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY); }
@@ -79,6 +83,8 @@ struct Params {
     grid_inv_cell: vec3f,
     // The last shading vertex D − 1 (src/settings.rs `PathDepth`).
     last_vertex: u32,
+    // xyz: the grid's cells per axis; w: 1 when the scene's emitters overlap
+    // in a plane (the HAS_COINCIDENT rule applies).
     grid_dims: vec4u,
     // The buffers' pixels are the tile at (x0, y0) of a W × H image:
     // (x0, y0, W, H). Random numbers and camera rays use image coordinates,

@@ -170,6 +170,16 @@ fn light_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
         dr.wi = normalize(dr.lp.y - sh.x);
         dr.d = dr.lp.y - sh.ro.o;
         dr.tmax = 1.0 - 1e-3;
+        if (HAS_COINCIDENT) {
+            // Just past the point, closest hit: the sample counts where the
+            // first surface toward it is the sampled triangle, as a BSDF ray
+            // finds it (src/reference/light.rs).
+            if (params.grid_dims.w != 0u) {
+                dr.tmax = 1.0 + 1e-3;
+                dr.shadow = false;
+                dr.dst = NONE;
+            }
+        }
         dr.failed = dot(sh.n, dr.wi) <= 0.0 || below_surface(sh, dr.wi);
     }
     return dr;
@@ -181,6 +191,9 @@ fn light_technique_landing(sh: Shading, dr: Draw, hit: Hit) -> Landing {
     l.tri = NONE;
     if (!dr.failed) {
         l.failed = hit.tri != NONE;
+        if (HAS_COINCIDENT) {
+            if (params.grid_dims.w != 0u) { l.failed = hit.tri != dr.lp.tri; }
+        }
         l.tri = dr.lp.tri;
         l.bary = dr.lp.bary;
         l.y = dr.lp.y;

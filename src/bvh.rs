@@ -43,6 +43,11 @@ const MAX_LEAF: usize = 8;
 /// Depth bound; WGSL's traversal stack is sized from it.
 pub const MAX_DEPTH: usize = 48;
 
+/// Hits whose t differ by less than this × t are one surface seen twice
+/// (coincident or coplanar overlapping emitters): the lower triangle index
+/// is the one hit (`Bvh::intersect_ties`, HAS_COINCIDENT in WGSL).
+pub const TIE: f64 = 1e-5;
+
 #[derive(Clone, Debug, Default)]
 pub struct Bvh {
     pub nodes: Vec<BvhNode>,
@@ -118,6 +123,69 @@ impl Bvh {
     pub fn intersect_where(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
         count_ray(0);
         self.traverse(tris, o, d, tmax, false, accept)
+    }
+
+    /// `intersect_where` with coincident hits decided by the lower triangle
+    /// index: a hit within `TIE` × t of the best so far replaces it when its
+    /// index is lower (scenes with overlapping emitters; twin of
+    /// shaders/bvh_trace.wgsl with HAS_COINCIDENT).
+    pub fn intersect_ties(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
+        count_ray(0);
+        self.traverse_ties(tris, o, d, tmax, accept)
+    }
+
+    fn traverse_ties(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
+        let inv = DVec3::ONE / d;
+        let mut best: Option<Hit> = None;
+        let mut t_best = tmax;
+        let mut stack = [0u32; MAX_DEPTH + 2];
+        let mut sp = 0usize;
+        let mut node = 0u32;
+        loop {
+            let n = &self.nodes[node as usize];
+            let reach = t_best * (1.0 + TIE);
+            if n.is_leaf() {
+                for i in n.left_first..n.left_first + n.count {
+                    if let Some((t, u, v)) = intersect_triangle(&tris[i as usize], o, d, reach).filter(|h| accept(i as usize, h.1, h.2)) {
+                        let wins = match best {
+                            None => t < tmax,
+                            Some(b) => t < b.t * (1.0 - TIE) || (i as usize) < b.tri,
+                        };
+                        if wins {
+                            t_best = t.min(t_best);
+                            best = Some(Hit { t, tri: i as usize, u, v });
+                        }
+                    }
+                }
+            } else {
+                let (l, r) = (node + 1, n.left_first);
+                let tl = slab(&self.nodes[l as usize], o, inv, reach);
+                let tr = slab(&self.nodes[r as usize], o, inv, reach);
+                match (tl, tr) {
+                    (Some(a), Some(b)) => {
+                        let (near, far) = if a <= b { (l, r) } else { (r, l) };
+                        stack[sp] = far;
+                        sp += 1;
+                        node = near;
+                        continue;
+                    }
+                    (Some(_), None) => {
+                        node = l;
+                        continue;
+                    }
+                    (None, Some(_)) => {
+                        node = r;
+                        continue;
+                    }
+                    (None, None) => {}
+                }
+            }
+            if sp == 0 {
+                return best;
+            }
+            sp -= 1;
+            node = stack[sp];
+        }
     }
 
     /// `occluded` counting only hits that `accept` keeps.

@@ -50,6 +50,10 @@ pub enum Feature {
     AovSums,
     /// Paths beyond direct light (`--max-depth` ≠ 2): the vertex loop.
     Paths,
+    /// Emitters overlap in one plane (`Scene::overlapping_emitters`): light
+    /// samples count where their emitter is the first surface, ties to the
+    /// lower triangle index in every closest hit.
+    Coincident,
 }
 
 /// A WGSL file of shaders/: its name and text.
@@ -438,6 +442,15 @@ pub const FEATURES: &[FeatureRow] = &[
         bindings: &[],
         delta: None,
         needed: |_, settings| !settings.path.is_direct(),
+    },
+    FeatureRow {
+        feature: Feature::Coincident,
+        name: "coincident",
+        constant: Some("HAS_COINCIDENT"),
+        modules: None,
+        bindings: &[],
+        delta: None,
+        needed: |scene, _| !scene.overlapping_emitters.is_empty(),
     },
 ];
 

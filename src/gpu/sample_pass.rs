@@ -338,7 +338,9 @@ pub fn params(
         grid_min: grid.min.to_array(),
         grid_cells: grid.cells() as u32,
         grid_inv_cell: grid.inv_cell.to_array(),
-        grid_dims: [grid.dims[0], grid.dims[1], grid.dims[2], 0],
+        // w: the scene's emitters overlap (HAS_COINCIDENT's rule applies; a
+        // general kernel renders other scenes as their own kernels do).
+        grid_dims: [grid.dims[0], grid.dims[1], grid.dims[2], (!scene.overlapping_emitters.is_empty()) as u32],
         slices: 1,
         n_emitters,
         ray_offset: RAY_OFFSET_REL as f32,

@@ -60,6 +60,7 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("MAX_SPHERICAL", float(MAX_SPHERICAL), "f32"),
         ("STACK_SIZE", u(STACK_SIZE as u32), "u32"),
         ("ALPHA_MIN", float(ALPHA_MIN), "f32"),
+        ("TIE", float(crate::bvh::TIE), "f32"),
     ]
 }
 

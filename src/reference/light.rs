@@ -19,12 +19,20 @@ impl Unit for LightSampling {
         if sh.n.dot(wi) <= 0.0 || sh.below_surface(wi) {
             return None;
         }
-        Some(Draw { wi, d: lp.y - sh.origin(), tmax: 1.0 - 1e-3, point: Some(lp) })
+        // With overlapping emitters the ray goes just past the point: the
+        // sample counts where the first surface it hits is the sampled
+        // triangle (as a BSDF ray would find it; twin of shaders/light.wgsl).
+        let tmax = if sh.scene.overlapping_emitters.is_empty() { 1.0 - 1e-3 } else { 1.0 + 1e-3 };
+        Some(Draw { wi, d: lp.y - sh.origin(), tmax, point: Some(lp) })
     }
 
     fn landing(&self, sh: &Shading, dr: &Draw) -> Option<Landing> {
         let lp = dr.point?;
-        if sh.occluded_through(dr.d, dr.tmax, lp.tri) {
+        if !sh.scene.overlapping_emitters.is_empty() {
+            if sh.intersect(dr.d, dr.tmax).is_none_or(|h| h.tri != lp.tri) {
+                return None;
+            }
+        } else if sh.occluded_through(dr.d, dr.tmax, lp.tri) {
             return None;
         }
         Some(Landing::Emitter { tri: lp.tri, bary: lp.bary.as_vec2(), y: lp.y })

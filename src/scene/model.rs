@@ -32,6 +32,11 @@ pub struct Scene {
     pub environment: Option<Environment>,
     /// Point, spot and directional lights (glTF `KHR_lights_punctual`).
     pub punctual: Vec<PunctualLight>,
+    /// Pairs of emitters that overlap in one plane (`emitter_overlap`):
+    /// then a light sample counts only where its emitter is the first
+    /// surface toward it, coincident surfaces decided by the lower
+    /// triangle index, as BSDF rays decide them (the `coincident` feature).
+    pub overlapping_emitters: Vec<(u32, u32)>,
 }
 
 impl Scene {
@@ -76,8 +81,9 @@ impl Scene {
         let bounds = bounds_of(&triangles);
         let camera = camera.unwrap_or_else(|| Camera::framing(&bounds));
         let emitters = Emitters::build(&triangles, &materials, &textures);
-        warnings.extend(super::emitter_overlap::warning(&super::emitter_overlap::coplanar_overlaps(&triangles, &emitters)));
-        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name, environment: None, punctual: Vec::new() })
+        let overlapping_emitters = super::emitter_overlap::coplanar_overlaps(&triangles, &emitters);
+        warnings.extend(super::emitter_overlap::warning(&overlapping_emitters));
+        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name, environment: None, punctual: Vec::new(), overlapping_emitters })
     }
 
     /// The scene with these punctual lights (replacing any it had).
@@ -210,9 +216,16 @@ impl Scene {
     }
 
     /// `intersect` of a ray leaving triangle `skip` (usize::MAX: none),
-    /// which it never hits (`util::geometry::ray_offset`).
+    /// which it never hits (`util::geometry::ray_offset`). With overlapping
+    /// emitters, hits within `crate::bvh::TIE` of each other go to the
+    /// lower triangle index (twin of the `coincident` feature's trace).
     pub fn intersect_skipping(&self, o: glam::DVec3, d: glam::DVec3, tmax: f64, skip: usize) -> Option<crate::bvh::Hit> {
-        self.bvh.intersect_where(&self.triangles, o, d, tmax, &|i, u, v| i != skip && self.alpha_passes(i, u, v))
+        let accept = |i: usize, u: f64, v: f64| i != skip && self.alpha_passes(i, u, v);
+        if self.overlapping_emitters.is_empty() {
+            self.bvh.intersect_where(&self.triangles, o, d, tmax, &accept)
+        } else {
+            self.bvh.intersect_ties(&self.triangles, o, d, tmax, &accept)
+        }
     }
 
     /// `occluded` of a ray leaving triangle `skip` toward a point of

@@ -19,6 +19,7 @@ mod merge;
 mod near_field;
 mod normals;
 mod optimal;
+mod overlap;
 mod path;
 mod portability;
 mod precision;
