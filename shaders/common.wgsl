@@ -4,9 +4,6 @@
 // src/util/rng.rs.
 
 const PI: f32 = 3.14159265358979;
-// A hit point's float error per coordinate, relative to |p0| + |e1| + |e2|
-// (util::geometry::POINT_ERROR_REL: 4 f32 epsilons).
-const POINT_ERROR_REL: f32 = 4.76837158203125e-7;
 
 // Scene/method specialisation (src/gpu/variant.rs): code a scene or method
 // does not need folds away.
@@ -55,7 +52,7 @@ struct Params {
     n_emitters: u32,
     cam_pos: vec3f,
     // Ray queries: rays leaving a hit start this × max(|p0| + |e1| + |e2|)
-    // off its plane (util::geometry::ray_offset_conservative).
+    // off its plane (util::geometry::RAY_OFFSET_REL).
     ray_offset: f32,
     cam_fwd: vec3f,
     // Σ n_i: technique samples per camera sample.

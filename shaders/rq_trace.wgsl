@@ -10,7 +10,7 @@
 
 // The driver's test neither skips the triangle a ray leaves nor has a known
 // error: rays leaving a surface start off it by the conservative offset
-// (util::geometry::ray_offset_conservative) instead.
+// (util::geometry::RAY_OFFSET_REL) instead.
 const TRACE_SKIPS_SOURCE: bool = false;
 fn trace_skipping(o: vec3f, d: vec3f, tmax: f32, any: bool, skip: u32, skip2: u32) -> Hit { return trace(o, d, tmax, any); }
 fn trace(o: vec3f, d: vec3f, tmax: f32, any: bool) -> Hit {

@@ -122,7 +122,7 @@ impl Bvh {
     /// `intersect` counting only hits (triangle, u, v) that `accept` keeps (alpha cutouts).
     pub fn intersect_where(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
         count_ray(0);
-        self.traverse(tris, o, d, tmax, false, accept)
+        self.traverse(tris, o, d, tmax, Query::Closest, accept)
     }
 
     /// `intersect_where` with coincident hits decided by the lower triangle
@@ -131,92 +131,47 @@ impl Bvh {
     /// shaders/bvh_trace.wgsl with HAS_COINCIDENT).
     pub fn intersect_ties(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
         count_ray(0);
-        self.traverse_ties(tris, o, d, tmax, accept)
-    }
-
-    fn traverse_ties(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
-        let inv = DVec3::ONE / d;
-        let mut best: Option<Hit> = None;
-        let mut t_best = tmax;
-        let mut stack = [0u32; MAX_DEPTH + 2];
-        let mut sp = 0usize;
-        let mut node = 0u32;
-        loop {
-            let n = &self.nodes[node as usize];
-            let reach = t_best * (1.0 + TIE);
-            if n.is_leaf() {
-                for i in n.left_first..n.left_first + n.count {
-                    if let Some((t, u, v)) = intersect_triangle(&tris[i as usize], o, d, reach).filter(|h| accept(i as usize, h.1, h.2)) {
-                        let wins = match best {
-                            None => t < tmax,
-                            Some(b) => t < b.t * (1.0 - TIE) || (i as usize) < b.tri,
-                        };
-                        if wins {
-                            t_best = t.min(t_best);
-                            best = Some(Hit { t, tri: i as usize, u, v });
-                        }
-                    }
-                }
-            } else {
-                let (l, r) = (node + 1, n.left_first);
-                let tl = slab(&self.nodes[l as usize], o, inv, reach);
-                let tr = slab(&self.nodes[r as usize], o, inv, reach);
-                match (tl, tr) {
-                    (Some(a), Some(b)) => {
-                        let (near, far) = if a <= b { (l, r) } else { (r, l) };
-                        stack[sp] = far;
-                        sp += 1;
-                        node = near;
-                        continue;
-                    }
-                    (Some(_), None) => {
-                        node = l;
-                        continue;
-                    }
-                    (None, Some(_)) => {
-                        node = r;
-                        continue;
-                    }
-                    (None, None) => {}
-                }
-            }
-            if sp == 0 {
-                return best;
-            }
-            sp -= 1;
-            node = stack[sp];
-        }
+        self.traverse(tris, o, d, tmax, Query::Ties, accept)
     }
 
     /// `occluded` counting only hits that `accept` keeps.
     pub fn occluded_where(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, accept: &dyn Fn(usize, f64, f64) -> bool) -> bool {
         count_ray(1);
-        self.traverse(tris, o, d, tmax, true, accept).is_some()
+        self.traverse(tris, o, d, tmax, Query::Any, accept).is_some()
     }
 
-    fn traverse(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, any: bool, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
+    fn traverse(&self, tris: &[Triangle], o: DVec3, d: DVec3, tmax: f64, query: Query, accept: &dyn Fn(usize, f64, f64) -> bool) -> Option<Hit> {
         let inv = DVec3::ONE / d;
         let mut best: Option<Hit> = None;
+        // The nearest t so far; with ties, hits up to TIE × it beyond still count.
         let mut t_best = tmax;
         let mut stack = [0u32; MAX_DEPTH + 2];
         let mut sp = 0usize;
         let mut node = 0u32;
         loop {
             let n = &self.nodes[node as usize];
+            let reach = |t_best: f64| if query == Query::Ties { t_best * (1.0 + TIE) } else { t_best };
             if n.is_leaf() {
                 for i in n.left_first..n.left_first + n.count {
-                    if let Some((t, u, v)) = intersect_triangle(&tris[i as usize], o, d, t_best).filter(|h| accept(i as usize, h.1, h.2)) {
-                        t_best = t;
-                        best = Some(Hit { t, tri: i as usize, u, v });
-                        if any {
+                    if let Some((t, u, v)) = intersect_triangle(&tris[i as usize], o, d, reach(t_best)).filter(|h| accept(i as usize, h.1, h.2)) {
+                        let wins = match (query, best) {
+                            (Query::Ties, None) => t < tmax,
+                            (Query::Ties, Some(b)) => t < b.t * (1.0 - TIE) || (i as usize) < b.tri,
+                            _ => true,
+                        };
+                        if wins {
+                            t_best = t.min(t_best);
+                            best = Some(Hit { t, tri: i as usize, u, v });
+                        }
+                        if query == Query::Any && best.is_some() {
                             return best;
                         }
                     }
                 }
             } else {
                 let (l, r) = (node + 1, n.left_first);
-                let tl = slab(&self.nodes[l as usize], o, inv, t_best);
-                let tr = slab(&self.nodes[r as usize], o, inv, t_best);
+                let tl = slab(&self.nodes[l as usize], o, inv, reach(t_best));
+                let tr = slab(&self.nodes[r as usize], o, inv, reach(t_best));
                 match (tl, tr) {
                     (Some(a), Some(b)) => {
                         let (near, far) = if a <= b { (l, r) } else { (r, l) };
@@ -243,6 +198,16 @@ impl Bvh {
             node = stack[sp];
         }
     }
+}
+
+/// What a traversal looks for.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Query {
+    Closest,
+    /// Any hit: shadow rays exit early.
+    Any,
+    /// The closest hit, hits within `TIE` of it decided by the lower index.
+    Ties,
 }
 
 /// Entry distance of the ray into the node's box, if it enters before `tmax`.

@@ -214,13 +214,12 @@ impl SamplePass {
         // dead branches cut (`gpu::specialize`): nothing left to override.
         let wgsl = joined(&sample_pass_modules(self.mode, &variant, baked));
         let module = gpu.shader_module_ir("sample_pass.wgsl", super::specialize::specialize(&wgsl, &named)?);
-        let constants: Vec<(&str, f64)> = Vec::new();
         let pipeline = gpu.device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some("sample pass"),
             layout: Some(&self.layout(&variant)?.1),
             module: &module,
             entry_point: Some("sample_pass"),
-            compilation_options: wgpu::PipelineCompilationOptions { constants: &constants, ..Default::default() },
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
             cache: self.cache.as_ref(),
         });
         if let Some(e) = pollster::block_on(scope.pop()) {

@@ -62,9 +62,9 @@ pub fn specialize(wgsl: &str, constants: &[(String, f64)]) -> Result<naga::Modul
     // Names of `let`s are debug names only; a cut branch's would keep its
     // expressions (and the functions they call) alive.
     let specialise = |f: &mut naga::Function| {
-        let exprs = f.expressions.clone();
-        cut(&mut f.body, &|h| lit(&exprs, h));
-        f.named_expressions.clear();
+        let naga::Function { expressions, body, named_expressions, .. } = f;
+        cut(body, &|h| lit(expressions, h));
+        named_expressions.clear();
     };
     module.functions.iter_mut().for_each(|(_, f)| specialise(f));
     module.entry_points.iter_mut().for_each(|ep| specialise(&mut ep.function));

@@ -61,6 +61,7 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("STACK_SIZE", u(STACK_SIZE as u32), "u32"),
         ("ALPHA_MIN", float(ALPHA_MIN), "f32"),
         ("TIE", float(crate::bvh::TIE), "f32"),
+        ("POINT_ERROR_REL", float(crate::util::geometry::POINT_ERROR_REL), "f32"),
     ]
 }
 

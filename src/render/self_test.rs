@@ -80,9 +80,11 @@ pub fn cached(gpu: &GpuContext) -> Option<Verdict> {
 /// The self-test's verdict for this device: from the cache, else rendered
 /// (and cached).
 pub fn verdict(gpu: &GpuContext, pl: &Pipelines) -> Verdict {
-    if let Some(v) = cached(gpu) {
-        return v;
-    }
+    cached(gpu).unwrap_or_else(|| tested(gpu, pl))
+}
+
+/// The self-test rendered now, its verdict cached.
+fn tested(gpu: &GpuContext, pl: &Pipelines) -> Verdict {
     let file = cache_file(gpu);
     let t0 = std::time::Instant::now();
     let failure = check(gpu, pl).err().map(|e| format!("{e:#}").replace('\n', " "));
@@ -108,7 +110,7 @@ pub fn device_verdict(gpu: &GpuContext) -> Result<Verdict> {
     if let Some(v) = cached(gpu) {
         return Ok(v);
     }
-    Ok(verdict(gpu, &Pipelines::new(gpu)?))
+    Ok(tested(gpu, &Pipelines::new(gpu)?))
 }
 
 /// Refuse a device that fails the self-test, in one line naming it.

@@ -123,8 +123,12 @@ pub fn bounds_of(tris: &[Triangle]) -> Aabb {
     b
 }
 
-/// The conservative offset's relative size: 16 f32 unit roundoffs of the
-/// hit point's coordinates (`ray_offset_conservative`).
+/// The offset of rays traced by ray queries (shaders/sample_pass.wgsl's
+/// `shading_at`), whose intersection test (the driver's) neither skips the
+/// triangle a ray leaves nor has a known error: this × the largest
+/// component of |p0| + |e1| + |e2| (after Wächter & Binder, Ray Tracing Gems
+/// ch. 6), which bounds the error of a Möller–Trumbore t for a ray starting
+/// on the plane.
 pub const RAY_OFFSET_REL: f64 = 16.0 * f32::EPSILON as f64;
 
 /// The float error of a hit point, relative: the point p0 + e1·u + e2·v
@@ -158,17 +162,6 @@ pub fn point_error(t: &Triangle) -> DVec3 {
 /// which grows with the triangle's size, needs no offset.
 pub fn ray_offset(t: &Triangle, ng: DVec3) -> f64 {
     ng.abs().dot(point_error(t))
-}
-
-/// The offset of rays traced by ray queries, whose intersection test
-/// (the driver's) neither skips the triangle a ray leaves nor has a known
-/// error: `RAY_OFFSET_REL` × the largest component of |p0| + |e1| + |e2|
-/// (after Wächter & Binder, Ray Tracing Gems ch. 6), which bounds the error
-/// of a Möller–Trumbore t for a ray starting on the plane.
-pub fn ray_offset_conservative(t: &Triangle) -> f64 {
-    let p0 = t.p[0].as_dvec3();
-    let (e1, e2) = ((t.p[1] - t.p[0]).as_dvec3(), (t.p[2] - t.p[0]).as_dvec3());
-    RAY_OFFSET_REL * (p0.abs() + e1.abs() + e2.abs()).max_element()
 }
 
 /// Ray offset of the scene-wide tests, relative to the scene's size (the
