@@ -1,8 +1,11 @@
 //! Writing images: linear float32 EXR (R, G, B; first row = top) and an sRGB
-//! tone-mapped PNG preview.
+//! tone-mapped PNG preview, each encoded in memory and written atomically
+//! (`util::atomic_file`: an existing file is replaced only by a whole one).
 
+use crate::util::atomic_file::AtomicFile;
 use crate::util::image::Image;
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
+use std::io::{BufWriter, Write};
 use std::path::Path;
 
 /// The image as R, G, B plus extra named float channels (e.g. `alpha.bsdf.R`),
@@ -25,7 +28,9 @@ pub fn write_exr_layers(img: &Image, extra: &[(String, Vec<f32>)], path: &Path) 
     // RLE in 64² tiles, as `write_exr`: at 1920×1080 with 22 AOV layers
     // 0.67 s and 88 MiB against ZIP16's 5.1 s and 78 MiB (docs/performance.md).
     let layer = Layer::new((img.width as usize, img.height as usize), LayerAttributes::default(), Encoding::FAST_LOSSLESS, channels);
-    Image::from_layer(layer).write().to_file(path).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))
+    let mut f = AtomicFile::create(path)?;
+    Image::from_layer(layer).write().to_buffered(BufWriter::new(f.file())).map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
+    f.commit()
 }
 
 /// Read every channel of the first layer of an EXR: (name, values) pairs.
@@ -39,6 +44,7 @@ pub type Channels = Vec<(String, Vec<f32>)>;
 /// `read_exr_channels` with the layer's size: (width, height, channels).
 pub fn read_exr_sized(path: &Path) -> Result<(u32, u32, Channels)> {
     use exr::prelude::*;
+    crate::util::io_plan::readable_file(path)?;
     let img = read()
         .no_deep_data()
         .largest_resolution_level()
@@ -53,12 +59,18 @@ pub fn read_exr_sized(path: &Path) -> Result<(u32, u32, Channels)> {
 }
 
 pub fn write_exr(img: &Image, path: &Path) -> Result<()> {
+    use exr::prelude::*;
     let w = img.width as usize;
-    exr::prelude::write_rgb_file(path, w, img.height as usize, |x, y| {
-        let p = img.pixels[y * w + x];
-        (p[0], p[1], p[2])
-    })
-    .map_err(|e| anyhow!("cannot write {}: {e}", path.display()))
+    let channels = SpecificChannels::rgb(|p: Vec2<usize>| {
+        let c = img.pixels[p.y() * w + p.x()];
+        (c[0], c[1], c[2])
+    });
+    let mut f = AtomicFile::create(path)?;
+    Image::from_channels((w, img.height as usize), channels)
+        .write()
+        .to_buffered(BufWriter::new(f.file()))
+        .map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
+    f.commit()
 }
 
 /// Linear → sRGB 8-bit with clamping (no exposure).
@@ -69,11 +81,26 @@ pub fn to_srgb8(v: f32) -> u8 {
 }
 
 pub fn write_png(img: &Image, path: &Path) -> Result<()> {
-    let mut buf = Vec::with_capacity(img.pixels.len() * 3);
-    for p in &img.pixels {
-        buf.extend(p.iter().map(|&c| to_srgb8(c)));
+    let mut buf = crate::util::alloc::try_filled(img.pixels.len() * 3, 0u8, &format!("the {}x{} PNG", img.width, img.height))?;
+    for (o, p) in buf.chunks_exact_mut(3).zip(&img.pixels) {
+        for c in 0..3 {
+            o[c] = to_srgb8(p[c]);
+        }
     }
-    image::save_buffer(path, &buf, img.width, img.height, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+    write_png_rgb8(path, &buf, img.width, img.height)
+}
+
+/// 8-bit RGB rows (first row = top) as a PNG, written atomically.
+pub fn write_png_rgb8(path: &Path, rgb: &[u8], width: u32, height: u32) -> Result<()> {
+    use image::ImageEncoder;
+    let mut f = AtomicFile::create(path)?;
+    let mut w = BufWriter::new(f.file());
+    image::codecs::png::PngEncoder::new(&mut w)
+        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
+        .and_then(|_| w.flush().map_err(image::ImageError::IoError))
+        .map_err(|e| anyhow!("cannot write {}: {e}", path.display()))?;
+    drop(w);
+    f.commit()
 }
 
 pub use crate::util::image::read_exr;

@@ -63,6 +63,9 @@ impl Method {
     }
 }
 
+/// The longest side of an image, in pixels.
+pub const MAX_IMAGE_SIDE: u32 = 16384;
+
 #[derive(Clone, Debug, PartialEq)]
 pub struct Settings {
     pub width: u32,
@@ -208,8 +211,8 @@ impl Settings {
     }
 
     pub fn validate(&self) -> Result<()> {
-        if self.width == 0 || self.height == 0 || self.width > 16384 || self.height > 16384 {
-            bail!("image size {}x{} is out of range (1..16384)", self.width, self.height);
+        if self.width == 0 || self.height == 0 || self.width > MAX_IMAGE_SIDE || self.height > MAX_IMAGE_SIDE {
+            bail!("image size {}x{} is out of range (1..{MAX_IMAGE_SIDE})", self.width, self.height);
         }
         if self.spp == 0 {
             bail!("--spp must be at least 1");

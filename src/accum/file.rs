@@ -5,6 +5,7 @@ use super::header::{AccumHeader, Accumulators, MAGIC};
 use super::solve::{aov_layers_of, solve_pixels};
 use crate::gpu::layout::{sums_stride_path, SUM_COUNT};
 use crate::mis::optimal::Solution;
+use crate::util::atomic_file::AtomicFile;
 use crate::util::hash::Fnv1a;
 use crate::util::image::Image;
 use anyhow::{anyhow, bail, Context, Result};
@@ -12,34 +13,27 @@ use std::fs::File;
 use std::io::{BufReader, BufWriter, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
-/// The file name an `AccumWriter` writes before its last byte: renamed to
-/// the real name by `finish`, removed when the writer is dropped unfinished.
-pub(super) fn partial_path(path: &Path) -> PathBuf {
-    let mut p = path.as_os_str().to_owned();
-    p.push(".partial");
-    PathBuf::from(p)
-}
-
 /// An accumulator file written in rectangles of pixels (the tiles of a
 /// render, the bands of a merge), so no full-size array of sums is held.
 /// Rows written in file order are hashed as they go; otherwise `finish`
-/// reads the file back once for its checksum.
+/// reads the file back once for its checksum. The file is an `AtomicFile`:
+/// it has its name only once `finish` wrote its last byte; dropped
+/// unfinished, nothing is left and an older file of that name is untouched.
 pub struct AccumWriter {
     file: BufWriter<File>,
+    atomic: AtomicFile,
     path: PathBuf,
-    partial: PathBuf,
     header: AccumHeader,
     data_start: u64,
     /// The checksum so far and the file offset it reached, while writes
     /// come in file order.
     hash: Option<(Fnv1a, u64)>,
-    done: bool,
 }
 
 impl AccumWriter {
-    /// Create `path` (as `path.partial` until `finish`) for sums with `header`.
+    /// Create `path` (under a temporary name until `finish`) for sums with `header`.
     pub fn create(path: &Path, header: &AccumHeader) -> Result<AccumWriter> {
-        let partial = partial_path(path);
+        let mut atomic = AtomicFile::create(path)?;
         let json = header.to_json();
         let mut head = Vec::with_capacity(32 + json.len());
         head.extend_from_slice(MAGIC);
@@ -47,13 +41,13 @@ impl AccumWriter {
         head.extend_from_slice(json.as_bytes());
         head.extend_from_slice(&header.values().to_le_bytes());
         let data_start = head.len() as u64;
-        let file = File::create(&partial).with_context(|| format!("cannot write {}", path.display()))?;
+        let file = atomic.file().try_clone().with_context(|| format!("cannot write {}", path.display()))?;
         file.set_len(data_start + header.values() * 8 + 8).with_context(|| format!("cannot write {}", path.display()))?;
         let mut file = BufWriter::with_capacity(1 << 20, file);
         file.write_all(&head).with_context(|| format!("cannot write {}", path.display()))?;
         let mut h = Fnv1a::new();
         h.eat(&head[8..]);
-        Ok(AccumWriter { file, path: path.to_path_buf(), partial, header: header.clone(), data_start, hash: Some((h, data_start)), done: false })
+        Ok(AccumWriter { file, atomic, path: path.to_path_buf(), header: header.clone(), data_start, hash: Some((h, data_start)) })
     }
 
     /// Write the pixels of `width`-wide rows from column `x`, row `y` on:
@@ -99,7 +93,7 @@ impl AccumWriter {
         let sum = match self.hash {
             Some((h, at)) if at == end => h.finish(),
             _ => {
-                let mut f = BufReader::with_capacity(1 << 20, File::open(&self.partial).with_context(ctx)?);
+                let mut f = BufReader::with_capacity(1 << 20, self.atomic.file().try_clone().with_context(ctx)?);
                 let mut h = Fnv1a::new();
                 f.seek(SeekFrom::Start(8)).with_context(ctx)?;
                 let mut left = end - 8;
@@ -114,17 +108,7 @@ impl AccumWriter {
             }
         };
         self.file.seek(SeekFrom::Start(end)).and_then(|_| self.file.write_all(&sum.to_le_bytes())).and_then(|_| self.file.flush()).with_context(ctx)?;
-        std::fs::rename(&self.partial, &self.path).with_context(ctx)?;
-        self.done = true;
-        Ok(())
-    }
-}
-
-impl Drop for AccumWriter {
-    fn drop(&mut self) {
-        if !self.done {
-            let _ = std::fs::remove_file(&self.partial);
-        }
+        self.atomic.commit()
     }
 }
 
@@ -143,6 +127,7 @@ pub struct AccumReader {
 
 impl AccumReader {
     pub fn open(path: &Path) -> Result<AccumReader> {
+        crate::util::io_plan::readable_file(path)?;
         let file = File::open(path).with_context(|| format!("cannot read {}", path.display()))?;
         Self::start(file, path).with_context(|| format!("{} is not a valid omis accumulator file", path.display()))
     }

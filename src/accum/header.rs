@@ -3,7 +3,7 @@
 
 use crate::gpu::layout::sums_stride_path;
 use crate::mis::TechniqueSet;
-use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings};
+use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings, MAX_IMAGE_SIDE};
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::json;
 
@@ -71,7 +71,11 @@ impl AccumHeader {
     pub(super) fn from_json(s: &str) -> Result<(AccumHeader, u64)> {
         let v: serde_json::Value = serde_json::from_str(s).context("header is not JSON")?;
         let str_of = |k: &str| v[k].as_str().map(str::to_string).ok_or_else(|| anyhow!("header lacks '{k}'"));
-        let u_of = |k: &str| v[k].as_u64().ok_or_else(|| anyhow!("header lacks '{k}'"));
+        // A count: present, a whole number, within 1..=max.
+        let u_of = |k: &str, max: u64| match &v[k] {
+            serde_json::Value::Null => Err(anyhow!("header lacks '{k}'")),
+            x => x.as_u64().filter(|n| (1..=max).contains(n)).ok_or_else(|| anyhow!("header's '{k}' is {x}, not a whole number in 1..={max}")),
+        };
         let version = match v["version"].as_u64() {
             Some(x @ (1..=3)) => x,
             _ => bail!("unsupported accumulator version {}", v["version"]),
@@ -79,13 +83,13 @@ impl AccumHeader {
         let mut header = AccumHeader {
             scene_hash: str_of("scene_hash")?,
             scene_name: str_of("scene_name")?,
-            width: u_of("width")? as u32,
-            height: u_of("height")? as u32,
+            width: u_of("width", MAX_IMAGE_SIDE as u64)? as u32,
+            height: u_of("height", MAX_IMAGE_SIDE as u64)? as u32,
             method: str_of("method")?,
             techniques: str_of("techniques")?,
             aov: v["aov"].as_bool().unwrap_or(false),
-            stride: u_of("stride")? as usize,
-            spp: u_of("spp")? as u32,
+            stride: u_of("stride", 1 << 16)? as usize,
+            spp: u_of("spp", u32::MAX as u64)? as u32,
             seeds: v["seeds"].as_array().ok_or_else(|| anyhow!("header lacks 'seeds'"))?.iter().map(|s| s.as_u64().unwrap_or(0) as u32).collect(),
             path: PathDepth::default(),
         };

@@ -25,7 +25,6 @@ pub use solve::{aov_layers, aov_layers_of, solve_pixels, SolvedPixels};
 
 #[cfg(test)]
 mod tests {
-    use super::file::partial_path;
     use super::header::MAGIC;
     use super::*;
     use crate::gpu::layout::{sums_stride_aov, SUM_COUNT};
@@ -83,7 +82,7 @@ mod tests {
         a.write(&p2).unwrap();
         let b = Accumulators::read(&p2).unwrap();
         assert_eq!((b.header, b.data), (a.header, a.data));
-        assert!(!partial_path(&p2).exists());
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 2, "no temporary file left");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 
@@ -103,14 +102,18 @@ mod tests {
         // The right column (2 rows), then the left 2x2 block.
         w.write_rect(2, 0, 1, &[px(2, 0), px(2, 1)].concat()).unwrap();
         w.write_rect(0, 0, 2, &[px(0, 0), px(1, 0), px(0, 1), px(1, 1)].concat()).unwrap();
-        assert!(partial_path(&parts).exists() && !parts.exists());
+        assert!(!parts.exists(), "named only when finished");
         assert!(w.write_rect(2, 0, 2, px(0, 0)).is_err(), "outside the image");
         w.finish().unwrap();
         assert_eq!(std::fs::read(&whole).unwrap(), std::fs::read(&parts).unwrap());
-        // Dropped unfinished: no file, no partial one.
+        // Dropped unfinished: no file, no temporary one, an older one kept.
         let gone = dir.join("gone.omisacc");
         drop(AccumWriter::create(&gone, &h).unwrap());
-        assert!(!gone.exists() && !partial_path(&gone).exists());
+        assert!(!gone.exists());
+        std::fs::write(&gone, b"older").unwrap();
+        drop(AccumWriter::create(&gone, &h).unwrap());
+        assert_eq!(std::fs::read(&gone).unwrap(), b"older");
+        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 3, "no temporary file left");
         std::fs::remove_dir_all(&dir).unwrap();
     }
 }

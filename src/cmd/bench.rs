@@ -76,6 +76,8 @@ pub struct BenchArgs {
 
 pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let path = a.path.depth()?;
+    // The size and spp checked as a render checks them, before any work.
+    Settings { path, ..Settings::new(a.size, a.size, a.spp, Method::Power) }.validate().map_err(|e| anyhow::anyhow!("--size/--spp: {e}"))?;
     let mut gpu = GpuContext::new(&g.choice())?;
     g.apply(&mut gpu)?;
     g.self_test(&gpu)?;

@@ -6,7 +6,7 @@ use crate::gpu::{AdapterChoice, DeviceLimits, GpuContext};
 use crate::mis::Technique;
 use crate::scene::{EnvChoice, Scene};
 use crate::settings::{resolve_techniques, PathDepth};
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::Args;
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -94,9 +94,26 @@ pub struct TechniqueArgs {
 impl TechniqueArgs {
     /// n_i per technique for `scene` (its emitters and environment: the
     /// default set under an environment is bsdf, env and the light techniques).
+    /// A technique named twice is a warning (legal: A is then singular,
+    /// which the solve handles).
     pub fn resolve(&self, scene: &Scene) -> Result<Vec<(Technique, u32)>> {
-        resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), scene.emitters.len(), scene.environment.is_some())
+        let set =
+            resolve_techniques(self.preset.as_deref(), self.techniques.as_deref(), self.samples.as_deref(), scene.emitters.len(), scene.environment.is_some())?;
+        for (k, (t, _)) in set.iter().enumerate() {
+            if set[..k].iter().any(|(u, _)| u == t) {
+                eprintln!("warning: {t} is named twice in --techniques: its samples count twice and A is singular (--samples {t}=2 gives the same image at less cost)");
+            }
+        }
+        Ok(set)
     }
+}
+
+/// The env technique samples the environment: without one it is an error.
+pub fn needs_no_missing_environment(scene: &Scene, set: &[(Technique, u32)]) -> Result<()> {
+    if set.iter().any(|(t, _)| *t == Technique::Env) && scene.environment.is_none() {
+        bail!("the env technique needs an environment map (--env FILE); this scene has none");
+    }
+    Ok(())
 }
 
 /// The path flags (`render`, `view`, `compare`, `bench`, `info`):

@@ -4,7 +4,7 @@ use crate::generate::cornell::cornell_gltf;
 use crate::generate::many_lights::many_lights_gltf;
 use crate::generate::spheres::{sky_with_sun, spheres_gltf, SKY_SIZE};
 use crate::generate::stress::stress_scenes;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::path::Path;
 
 pub fn run(dir: &Path) -> Result<()> {
@@ -21,7 +21,7 @@ pub fn run(dir: &Path) -> Result<()> {
     }
     for (name, text) in files {
         let p = dir.join(name);
-        std::fs::write(&p, text).with_context(|| format!("cannot write {}", p.display()))?;
+        crate::util::atomic_file::write(&p, text.as_bytes())?;
     }
     crate::output::write_exr(&sky_with_sun(SKY_SIZE.0, SKY_SIZE.1), &dir.join("sky.exr"))
 }

@@ -27,6 +27,11 @@ pub struct GenSceneArgs {
     /// lights: hang the lights 1 cm under the ceiling, facing it.
     #[arg(long)]
     pub near_field: bool,
+    /// lights: the largest light's edge in metres (default 0.6 × the
+    /// grid's pitch, at most 0.4); sizes are 0.3–1 of it. Above the pitch,
+    /// neighbours overlap in their plane.
+    #[arg(long, value_name = "M")]
+    pub light_size: Option<f32>,
 }
 
 pub fn run(a: &GenSceneArgs) -> Result<()> {
@@ -34,10 +39,15 @@ pub fn run(a: &GenSceneArgs) -> Result<()> {
         bail!("gen-scene writes a .gltf file (got {})", a.out.display());
     }
     let bin_path = a.out.with_extension("bin");
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
+    }
+    let plan = crate::util::io_plan::IoPlan::new().output("OUT", &a.out, &["gltf"]);
+    if a.name == "furnace" { plan } else { plan.output("its buffer", &bin_path, &["bin"]) }.check()?;
     let bin_uri = bin_path.file_name().and_then(|n| n.to_str()).context("output file name is not UTF-8")?.to_string();
     if a.name == "furnace" {
         let text = crate::generate::furnace::furnace_gltf(crate::generate::furnace::LE, crate::generate::furnace::RHO);
-        std::fs::write(&a.out, text).with_context(|| format!("cannot write {}", a.out.display()))?;
+        crate::util::atomic_file::write(&a.out, text.as_bytes())?;
         outln!("wrote {}", a.out.display());
         return Ok(());
     }
@@ -48,12 +58,17 @@ pub fn run(a: &GenSceneArgs) -> Result<()> {
             if a.count == 0 || a.count > MAX_LIGHTS {
                 bail!("--count must be between 1 and {MAX_LIGHTS} (got {})", a.count);
             }
-            hall::hall(&bin_uri, a.count, a.near_field)
+            if let Some(m) = a.light_size {
+                if !(m.is_finite() && m > 0.0 && m <= 10.0) {
+                    bail!("--light-size must be a length in metres in (0, 10] (got {m})");
+                }
+            }
+            hall::hall(&bin_uri, a.count, a.near_field, a.light_size)
         }
         other => bail!("unknown scene '{other}' (known: staircase, million, lights, furnace)"),
     };
-    std::fs::write(&a.out, text).with_context(|| format!("cannot write {}", a.out.display()))?;
-    std::fs::write(&bin_path, bin).with_context(|| format!("cannot write {}", bin_path.display()))?;
+    crate::util::atomic_file::write(&a.out, text.as_bytes())?;
+    crate::util::atomic_file::write(&bin_path, &bin)?;
     outln!("wrote {} and {}", a.out.display(), bin_path.display());
     Ok(())
 }

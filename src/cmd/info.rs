@@ -187,7 +187,7 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
             files.push(("solve.wgsl", crate::gpu::solve_wgsl(pl.solve.f64)));
             for (name, src) in files {
                 let path = dir.join(name);
-                std::fs::write(&path, src).map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+                crate::util::atomic_file::write(&path, src.as_bytes())?;
                 outln!("  wrote {}", path.display());
             }
         }

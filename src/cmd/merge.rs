@@ -2,6 +2,7 @@
 
 use crate::accum::merge_files;
 use crate::output::{write_exr_layers, write_png};
+use crate::util::io_plan::IoPlan;
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -25,6 +26,14 @@ pub struct MergeArgs {
 }
 
 pub fn run(m: &MergeArgs) -> Result<()> {
+    let mut plan = IoPlan::new().inputs("an input of the merge", &m.files).output("--out", &m.out, &["exr"]);
+    if let Some(p) = &m.png {
+        plan = plan.output("--png", p, &["png"]);
+    }
+    if let Some(p) = &m.accumulators {
+        plan = plan.output("--accumulators", p, &[]);
+    }
+    plan.check()?;
     let merged = merge_files(&m.files, m.aov, m.accumulators.as_deref())?;
     write_exr_layers(&merged.image, &merged.layers, &m.out)?;
     if let Some(p) = &m.png {

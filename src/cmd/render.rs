@@ -6,7 +6,8 @@ use crate::gpu::Pipelines;
 use crate::output::{write_exr_layers, write_png};
 use crate::render::Renderer;
 use crate::settings::{Method, Settings};
-use anyhow::{bail, Result};
+use crate::util::io_plan::IoPlan;
+use anyhow::Result;
 use clap::{Args, Parser};
 use std::path::PathBuf;
 
@@ -71,24 +72,29 @@ impl RenderArgs {
     }
 }
 
+/// The files a render reads (`inputs`) and writes, checked before any work.
+fn io_plan<'a>(a: &RenderArgs, what: &str, inputs: impl IntoIterator<Item = &'a PathBuf>) -> IoPlan {
+    let plan = IoPlan::new().inputs(what, inputs).output("--out", &a.out, &["exr"]).output("--png", &a.png, &["png"]);
+    match &a.accumulators {
+        Some(p) => plan.output("--accumulators", p, &[]),
+        None => plan,
+    }
+}
+
 pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
+    io_plan(a, "the scene", &a.scene).inputs("the environment map", &a.env.env).check()?;
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
+    io_plan(a, "a file the scene was read from", &scene.sources).check()?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
     let samples = a.set.resolve(&scene)?;
     let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path: a.path.depth()? };
     settings.validate()?;
+    super::common::needs_no_missing_environment(&scene, &settings.technique_set()?.techniques)?;
     if g.verbose {
         let set = settings.technique_set()?;
         let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
         eprintln!("method: {}, techniques: {}, {} emitters", settings.method.name(), list.join(","), scene.emitters.len());
-    }
-    for p in [&a.out, &a.png] {
-        if let Some(dir) = p.parent().filter(|d| !d.as_os_str().is_empty()) {
-            if !dir.is_dir() {
-                bail!("output directory {} does not exist", dir.display());
-            }
-        }
     }
     let gpu = g.open()?;
     let pass = Pipelines::new(&gpu)?;

@@ -3,7 +3,10 @@
 //! pillars as occluders, and N small one-sided emissive squares under the
 //! ceiling in a √N × √N grid, each its own node (so its own emitter), of
 //! mixed sizes (0.3–1 of their share of the grid), six colours and four
-//! strengths; the total power does not depend on N. `near_field`: the
+//! strengths; the total power does not depend on N. `max_size` (metres)
+//! replaces the largest light's edge (0.6 × the grid's pitch, at most
+//! 0.4 m): above the pitch, neighbours overlap in their plane (issue 43's
+//! overlapping hall). `near_field`: the
 //! lights hang 1 cm under the ceiling and face it (they light the ceiling
 //! from 1 cm away; issue 33's near-contact case), the camera looks up.
 //!
@@ -33,7 +36,7 @@ fn hash01(i: u32, salt: u32) -> f32 {
 }
 
 /// The hall with `count` lights: (glTF text, its .bin buffer).
-pub fn hall(bin_uri: &str, count: usize, near_field: bool) -> (String, Vec<u8>) {
+pub fn hall(bin_uri: &str, count: usize, near_field: bool, max_size: Option<f32>) -> (String, Vec<u8>) {
     let mut b = Builder::new();
     let (s, h) = (SIZE, HEIGHT);
     let mut materials =
@@ -73,11 +76,12 @@ pub fn hall(bin_uri: &str, count: usize, near_field: bool) -> (String, Vec<u8>) 
     }
     let per_side = (count as f64).sqrt().ceil().max(1.0) as usize;
     let pitch = (s - 2.0) / per_side as f32;
+    let largest = max_size.unwrap_or((0.6 * pitch).min(0.4));
     // Radiance scale: total power ≈ that of 10,000 lights of 0.15 m at strength 1.
     let mean_area = {
         let mut a = 0.0f64;
         for i in 0..count {
-            a += (light_size(i as u32, pitch) as f64).powi(2) * STRENGTHS[(i * 7 + 3) % STRENGTHS.len()] as f64;
+            a += (light_size(i as u32, largest) as f64).powi(2) * STRENGTHS[(i * 7 + 3) % STRENGTHS.len()] as f64;
         }
         a / count.max(1) as f64
     };
@@ -87,7 +91,7 @@ pub fn hall(bin_uri: &str, count: usize, near_field: bool) -> (String, Vec<u8>) 
         let (gx, gz) = (i % per_side, i / per_side);
         let x = 1.0 + pitch * (gx as f32 + 0.5);
         let z = 1.0 + pitch * (gz as f32 + 0.5);
-        let w = light_size(i as u32, pitch);
+        let w = light_size(i as u32, largest);
         let m = meshes[(i * 5 + 1) % COLOURS.len() * STRENGTHS.len() + (i * 7 + 3) % STRENGTHS.len()];
         nodes.push(json!({ "mesh": m, "translation": [x, y, z], "scale": [w, 1.0, w] }));
     }
@@ -100,9 +104,9 @@ pub fn hall(bin_uri: &str, count: usize, near_field: bool) -> (String, Vec<u8>) 
     (serde_json::to_string(&doc).expect("json") + "\n", bin)
 }
 
-/// Edge of light i: 0.3–1 of 0.6 × the pitch, at most 0.4 m.
-fn light_size(i: u32, pitch: f32) -> f32 {
-    (0.6 * pitch).min(0.4) * (0.3 + 0.7 * hash01(i, 0x51))
+/// Edge of light i: 0.3–1 of the largest edge.
+fn light_size(i: u32, largest: f32) -> f32 {
+    largest * (0.3 + 0.7 * hash01(i, 0x51))
 }
 
 /// Scales the emissive strength of the light materials.
@@ -127,7 +131,7 @@ mod tests {
         let mut powers = Vec::new();
         for (count, near) in [(10usize, false), (300, false), (300, true)] {
             let path = dir.join(format!("hall-{count}-{near}.gltf"));
-            let (text, bin) = hall("hall.bin", count, near);
+            let (text, bin) = hall("hall.bin", count, near, None);
             std::fs::write(&path, text).unwrap();
             std::fs::write(dir.join("hall.bin"), bin).unwrap();
             let scene = Scene::load(Some(&path)).unwrap();

@@ -293,7 +293,9 @@ impl Renderer<'_> {
             return Ok((img, secs));
         }
         let (w, n) = (settings.width as usize, tiles.len() as u32);
-        let mut img = Image { width: settings.width, height: settings.height, pixels: vec![[0.0; 3]; w * settings.height as usize] };
+        let what = format!("the {}x{} image", settings.width, settings.height);
+        let mut img =
+            Image { width: settings.width, height: settings.height, pixels: crate::util::alloc::try_filled(w * settings.height as usize, [0.0; 3], &what)? };
         let mut visiting = 0.0;
         for (k, t) in tiles.iter().enumerate() {
             let local = Settings { width: t.width, height: t.height, ..settings.clone() };

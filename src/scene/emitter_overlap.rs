@@ -4,7 +4,9 @@
 //! point of one never tests the other, which lies in the same plane) while
 //! a BSDF ray sees the first surface it hits: the techniques estimate
 //! different integrals there and the image depends on the method. The
-//! loader finds such pairs and warns, naming them.
+//! loader finds such pairs and warns, naming them; such a scene renders
+//! with the tie-break rule (the `coincident` kernel feature: every
+//! technique sees the lower triangle index, traced through the BVH).
 //!
 //! Coplanar: normals alike (either orientation) and every vertex of one
 //! within 1e-6 × (1 + |p|) of the other's plane. Overlapping: the
@@ -136,7 +138,7 @@ pub fn warning(pairs: &[(u32, u32)]) -> Option<String> {
     let named = |(a, b): (u32, u32)| if a == b { format!("emitter {a} with itself") } else { format!("emitters {a} and {b}") };
     let more = if pairs.len() > 1 { format!(" (and {} more pair(s))", pairs.len() - 1) } else { String::new() };
     Some(format!(
-        "{}{more} overlap in one plane: where they overlap, light sampling adds both and BSDF sampling sees one, so the methods' images differ there (coincident or z-fighting emissive surfaces)",
+        "{}{more} overlap in one plane: where they overlap every technique sees the lower triangle index, traced through the BVH (a forced --tracing kernel or ray-query has no such rule: there light sampling adds both, BSDF sampling sees one)",
         named(*first)
     ))
 }

@@ -79,8 +79,14 @@ impl Environment {
     /// then black, a non-image or an unreadable file is an error.
     pub fn load(path: &Path, strength: f32, rotation_deg: f32) -> Result<(Environment, Option<String>)> {
         let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
-        if !path.is_file() {
+        if path.is_dir() {
+            bail!("environment map {} is a directory, not an image file", path.display());
+        }
+        if !path.exists() {
             bail!("environment map {} does not exist", path.display());
+        }
+        if !path.is_file() {
+            bail!("environment map {} is not a regular file", path.display());
         }
         let img = match ext.as_str() {
             "exr" => read_exr(path)?,

@@ -27,8 +27,10 @@ pub fn load_gltf_file(path: &Path) -> Result<Scene> {
     let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
     let path = path.to_path_buf();
     guard(move || {
-        let (doc, buffers, images) = gltf::import(&path).map_err(|e| anyhow!("cannot load glTF {}: {}", path.display(), one_line(&e)))?;
-        build(name, doc, buffers, images)
+        let i = super::gltf_files::import(&path).map_err(|e| anyhow!("cannot load glTF {}: {}", path.display(), one_line(&e)))?;
+        let mut scene = build(name, i.document, i.buffers, i.images)?;
+        scene.sources = i.files;
+        Ok(scene)
     })
 }
 
@@ -242,7 +244,18 @@ fn visit(ctx: &mut Ctx, node: &gltf::Node, parent: Mat4, depth: u32) -> Result<(
     if let Some(cam) = node.camera() {
         match cam.projection() {
             gltf::camera::Projection::Perspective(p) if ctx.camera.is_none() => {
-                ctx.camera = Some(Camera::from_world(world, p.yfov(), p.aspect_ratio()));
+                let (f, u) = (world.transform_vector3(-Vec3::Z), world.transform_vector3(Vec3::Y));
+                if !(f.is_finite() && u.is_finite()) || f.cross(u).length() <= 1e-6 * f.length() * u.length() {
+                    bail!("camera {}: its node's transform is degenerate (a zero scale or rotation quaternion, a singular matrix)", cam.index());
+                }
+                let yfov = p.yfov();
+                if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
+                    bail!("camera {}: yfov {yfov} is not an angle in (0, π)", cam.index());
+                }
+                if p.aspect_ratio().is_some_and(|a| !(a.is_finite() && a > 0.0)) {
+                    bail!("camera {}: aspectRatio {} is not a positive number", cam.index(), p.aspect_ratio().unwrap_or(0.0));
+                }
+                ctx.camera = Some(Camera::from_world(world, yfov, p.aspect_ratio()));
             }
             gltf::camera::Projection::Orthographic(_) => {
                 ctx.unsupported.insert("orthographic cameras".into());
@@ -334,6 +347,7 @@ fn instance_matrices(ctx: &mut Ctx, node: &gltf::Node) -> Result<Vec<Mat4>> {
 fn read_floats(ctx: &Ctx, idx: usize, comps: usize) -> Result<Vec<f32>> {
     use gltf::accessor::{DataType, Dimensions};
     let acc = ctx.doc.accessors().nth(idx).ok_or_else(|| anyhow!("instancing refers to missing accessor {idx}"))?;
+    super::gltf_accessors::check_in_bounds(&acc, ctx.buffers)?;
     let dims_ok = matches!((acc.dimensions(), comps), (Dimensions::Vec3, 3) | (Dimensions::Vec4, 4));
     if acc.data_type() != DataType::F32 || !dims_ok {
         bail!("EXT_mesh_gpu_instancing accessor {idx}: only float VEC3/VEC4 is supported");
@@ -362,6 +376,18 @@ fn add_mesh(ctx: &mut Ctx, mesh: &gltf::Mesh, world: Mat4) -> Result<()> {
             None => *ctx.default_material.get_or_insert(ctx.n_materials),
         };
         let buffers = ctx.buffers;
+        for (_, acc) in prim.attributes() {
+            super::gltf_accessors::check_in_bounds(&acc, buffers).map_err(|e| anyhow!("mesh {}: {e}", mesh.index()))?;
+        }
+        if let Some(acc) = prim.get(&gltf::Semantic::Positions) {
+            super::gltf_accessors::check_positions(&acc).map_err(|e| anyhow!("mesh {}: {e}", mesh.index()))?;
+        }
+        if let Some(acc) = prim.indices() {
+            super::gltf_accessors::check_indices(&acc).map_err(|e| anyhow!("mesh {}: {e}", mesh.index()))?;
+            super::gltf_accessors::check_in_bounds(&acc, buffers).map_err(|e| anyhow!("mesh {}: {e}", mesh.index()))?;
+        } else if prim.get(&gltf::Semantic::Positions).is_some_and(|p| !p.count().is_multiple_of(3)) {
+            bail!("mesh {}: a primitive without indices has a vertex count that is not a whole number of triangles", mesh.index());
+        }
         let reader = prim.reader(|b| buffers.get(b.index()).map(|d| &d.0[..]));
         let positions: Vec<Vec3> = match reader.read_positions() {
             Some(p) => p.map(|p| world.transform_point3(Vec3::from(p))).collect(),

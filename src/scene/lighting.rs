@@ -32,6 +32,7 @@ impl Scene {
     /// warnings (the loader's, then the environment's).
     pub fn load_lit(path: Option<&Path>, env: &EnvChoice) -> Result<(Scene, Vec<String>)> {
         let scene = Scene::load(path)?;
+        let env_file = env.map.clone().filter(|p| p != Path::new("none"));
         let mut warnings = scene.warnings.clone();
         let env = match env.map.as_deref() {
             Some(p) if p == Path::new("none") => None,
@@ -49,10 +50,11 @@ impl Scene {
             }
             None => None,
         };
-        let scene = match env {
+        let mut scene = match env {
             Some(e) => scene.with_environment(e),
             None => scene,
         };
+        scene.sources.extend(env_file);
         if scene.is_unlit() {
             warnings.push("scene has no emitters, no punctual lights and no environment: direct illumination is black".into());
         }

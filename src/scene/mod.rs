@@ -11,6 +11,8 @@ mod camera;
 pub mod emitter_overlap;
 mod emitters;
 pub mod environment;
+mod gltf_accessors;
+mod gltf_files;
 mod gltf_load;
 mod lighting;
 pub mod material;

@@ -37,7 +37,13 @@ pub struct Scene {
     /// surface toward it, coincident surfaces decided by the lower
     /// triangle index, as BSDF rays decide them (the `coincident` feature).
     pub overlapping_emitters: Vec<(u32, u32)>,
+    /// The files the scene was read from (the glTF, its external buffers
+    /// and images, the environment map): what a command must not write over.
+    pub sources: Vec<std::path::PathBuf>,
 }
+
+/// Radiance above which the GPU's f32 sums may overflow (a warning).
+const MAX_SAFE_RADIANCE: f32 = 1e30;
 
 impl Scene {
     /// Assemble a scene, dropping degenerate triangles and rejecting non-finite
@@ -81,9 +87,30 @@ impl Scene {
         let bounds = bounds_of(&triangles);
         let camera = camera.unwrap_or_else(|| Camera::framing(&bounds));
         let emitters = Emitters::build(&triangles, &materials, &textures);
+        // f32 sums: b = Σ f S W holds f times a pdf's inverse, so radiance
+        // near f32's range overflows to ±inf, and such pixels come out 0.
+        if let Some((i, m)) = materials.iter().enumerate().find(|(_, m)| m.emissive.max_element() > MAX_SAFE_RADIANCE) {
+            warnings.push(format!(
+                "material {i}'s emission {:.3e} is beyond {MAX_SAFE_RADIANCE:.0e}: the f32 sums overflow where it is seen or sampled, and those pixels come out 0 (scale the scene's radiance down)",
+                m.emissive.max_element()
+            ));
+        }
         let overlapping_emitters = super::emitter_overlap::coplanar_overlaps(&triangles, &emitters);
         warnings.extend(super::emitter_overlap::warning(&overlapping_emitters));
-        Ok(Scene { triangles, bvh, materials, textures, camera, emitters, warnings, name, environment: None, punctual: Vec::new(), overlapping_emitters })
+        Ok(Scene {
+            triangles,
+            bvh,
+            materials,
+            textures,
+            camera,
+            emitters,
+            warnings,
+            name,
+            environment: None,
+            punctual: Vec::new(),
+            overlapping_emitters,
+            sources: Vec::new(),
+        })
     }
 
     /// The scene with these punctual lights (replacing any it had).

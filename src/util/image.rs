@@ -11,6 +11,7 @@ pub struct Image {
 /// Read an RGB EXR (first layer) into an image.
 pub fn read_exr(path: &std::path::Path) -> anyhow::Result<Image> {
     use exr::prelude::read_first_rgba_layer_from_file;
+    super::io_plan::readable_file(path)?;
     let img = read_first_rgba_layer_from_file(
         path,
         |res, _| (res.width(), res.height(), vec![[0f32; 3]; res.width() * res.height()]),
@@ -23,6 +24,7 @@ pub fn read_exr(path: &std::path::Path) -> anyhow::Result<Image> {
 
 /// Read a Radiance RGBE (.hdr) file into an image.
 pub fn read_hdr(path: &std::path::Path) -> anyhow::Result<Image> {
+    super::io_plan::readable_file(path)?;
     let f = std::fs::File::open(path).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
     let img = image::load(std::io::BufReader::new(f), image::ImageFormat::Hdr).map_err(|e| anyhow::anyhow!("cannot read {}: {e}", path.display()))?;
     let rgb = img.into_rgb32f();

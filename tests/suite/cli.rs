@@ -32,7 +32,7 @@ fn mesh_gltf(pos: &[[f32; 3]], idx: &[u16], emissive: bool) -> String {
     )
 }
 
-fn assert_one_line_error(code: i32, err: &str, needle: &str) {
+pub fn assert_one_line_error(code: i32, err: &str, needle: &str) {
     assert_ne!(code, 0, "must fail: {err}");
     assert!(!err.contains("panicked"), "no panic: {err}");
     let lines: Vec<_> = err.lines().filter(|l| l.starts_with("error:")).collect();

@@ -12,6 +12,7 @@ mod compare;
 mod drivers;
 mod environment;
 mod gpu;
+mod hostile;
 mod layers;
 mod lights;
 mod loader;

@@ -56,6 +56,7 @@ pub fn run(g: &GpuOptions, a: &CompareArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let default_samples = a.set.resolve(&scene)?;
+    crate::cmd::common::needs_no_missing_environment(&scene, &default_samples)?;
     let path = a.path.depth()?;
     let mut methods = parse_methods(&a.methods, &default_samples, scene.emitters.len())?;
     if !methods.iter().any(|m| m.method == Method::Power) {

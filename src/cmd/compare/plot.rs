@@ -2,7 +2,7 @@
 //! the false-colour error images.
 
 use crate::util::color::colour_map;
-use anyhow::{anyhow, Context, Result};
+use anyhow::{anyhow, Result};
 use plotters::prelude::*;
 use std::path::Path;
 use std::sync::OnceLock;
@@ -99,7 +99,7 @@ pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, curves
             .map_err(|e| err(&e))?;
         root.present().map_err(|e| err(&e))?;
     }
-    image::save_buffer(path, &buf, w, h, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+    crate::output::write_png_rgb8(path, &buf, w, h)
 }
 
 /// The range of log10(relative squared error) the error images map to colour.
@@ -110,12 +110,12 @@ pub const ERROR_LOG10_RANGE: (f64, f64) = (-5.0, 1.0);
 pub fn error_png(path: &Path, width: u32, height: u32, rel_err: &[f64]) -> Result<()> {
     let (lo, hi) = ERROR_LOG10_RANGE;
     let buf: Vec<u8> = rel_err.iter().flat_map(|&e| colour_map((e.max(1e-30).log10() - lo) / (hi - lo))).collect();
-    image::save_buffer(path, &buf, width, height, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+    crate::output::write_png_rgb8(path, &buf, width, height)
 }
 
 /// The colour bar of the error images (left = 10^lo, right = 10^hi).
 pub fn colour_bar_png(path: &Path) -> Result<()> {
     let (w, h) = (256u32, 16u32);
     let buf: Vec<u8> = (0..h).flat_map(|_| (0..w).flat_map(|x| colour_map(x as f64 / (w - 1) as f64))).collect();
-    image::save_buffer(path, &buf, w, h, image::ExtendedColorType::Rgb8).with_context(|| format!("cannot write {}", path.display()))
+    crate::output::write_png_rgb8(path, &buf, w, h)
 }

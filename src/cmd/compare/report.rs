@@ -8,7 +8,7 @@ use super::spec::MethodSpec;
 use crate::metrics::{self, median};
 use crate::output::{write_exr, write_png};
 use crate::settings::Method;
-use anyhow::{Context, Result};
+use anyhow::Result;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -262,7 +262,7 @@ pub fn index_html(c: &Comparison, rows: &[SummaryRow]) -> String {
 pub fn write_all(c: &Comparison) -> Result<()> {
     let dir = &c.options.out;
     let rows = summary(c);
-    let w = |name: &str, text: String| std::fs::write(dir.join(name), text).with_context(|| format!("cannot write {}", dir.join(name).display()));
+    let w = |name: &str, text: String| crate::util::atomic_file::write(&dir.join(name), text.as_bytes());
     w("errors.csv", errors_csv(c))?;
     w("summary.csv", summary_csv(c, &rows))?;
     let title = |what: &str| format!("{}: relMSE vs {what} ({}x{})", c.scene, c.options.width, c.options.height);

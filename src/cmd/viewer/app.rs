@@ -55,6 +55,7 @@ impl Setup {
         let (width, height) = scene.camera.image_size(a.width, a.height);
         let method = Method::parse(&a.method)?;
         let samples = a.set.resolve(&scene)?;
+        crate::cmd::common::needs_no_missing_environment(&scene, &samples)?;
         let s =
             Settings { width, height, spp: 1, seed: a.seed, method, samples: samples.clone(), update_step: a.update_step, aov: false, path: a.path.depth()? };
         s.validate()?;
