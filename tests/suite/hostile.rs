@@ -167,21 +167,9 @@ fn sizes_bounded_and_devices_refused() {
     args.extend_from_slice(TINY);
     let (code, _, err) = omis(&args);
     assert_eq!(code, 0, "{err}");
-    for (field, bad) in [("\"width\":8", "\"width\":0"), ("\"spp\":1", "\"spp\":-1")] {
-        let bytes = std::fs::read(&acc).unwrap();
-        let hl = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
-        let json = std::str::from_utf8(&bytes[16..16 + hl]).unwrap();
-        assert!(json.contains(field), "{json}");
-        let json = json.replace(field, bad);
-        let mut out = bytes[..8].to_vec();
-        out.extend_from_slice(&(json.len() as u64).to_le_bytes());
-        out.extend_from_slice(json.as_bytes());
-        out.extend_from_slice(&bytes[16 + hl..bytes.len() - 8]);
-        let mut h = omis::util::hash::Fnv1a::new();
-        h.eat(&out[8..]);
-        out.extend_from_slice(&h.finish().to_le_bytes());
+    for (field, bad) in [("width", serde_json::json!(0)), ("spp", serde_json::json!(-1))] {
         let bad_acc = d.join("bad.acc");
-        std::fs::write(&bad_acc, &out).unwrap();
+        std::fs::write(&bad_acc, with_header_field(&std::fs::read(&acc).unwrap(), field, bad)).unwrap();
         refused(&d, &["merge", s(&bad_acc), "--out", s(&d.join("m.exr"))], "not a whole number in 1..=");
     }
     #[cfg(unix)]
@@ -199,6 +187,78 @@ fn sizes_bounded_and_devices_refused() {
         refused(&d, &["merge", s(&fifo), "--out", s(&d.join("m.exr"))], "not a regular file");
         refused(&d, &["render", "--env", s(&fifo), "--out", s(&d.join("o.exr")), "--png", s(&d.join("o.png"))], "not a regular file");
     }
+    std::fs::remove_dir_all(&d).ok();
+}
+
+/// An accumulator file with one header field set to `v`, its checksum
+/// made valid again.
+fn with_header_field(bytes: &[u8], field: &str, v: serde_json::Value) -> Vec<u8> {
+    let hl = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
+    let mut json: serde_json::Value = serde_json::from_slice(&bytes[16..16 + hl]).unwrap();
+    json[field] = v;
+    let json = json.to_string();
+    let mut out = bytes[..8].to_vec();
+    out.extend_from_slice(&(json.len() as u64).to_le_bytes());
+    out.extend_from_slice(json.as_bytes());
+    out.extend_from_slice(&bytes[16 + hl..bytes.len() - 8]);
+    let mut h = omis::util::hash::Fnv1a::new();
+    h.eat(&out[8..]);
+    out.extend_from_slice(&h.finish().to_le_bytes());
+    out
+}
+
+/// Every header field of an accumulator file set to hostile values (valid
+/// checksums): reading and merging it fails with a message or succeeds,
+/// never panics.
+#[test]
+fn hostile_accumulator_headers_never_panic() {
+    let d = dir("headers");
+    let acc = d.join("a.acc");
+    let mut args = vec!["render", "--method", "optimal", "--max-depth", "3", "--out"];
+    let (exr, png) = (d.join("a.exr"), d.join("a.png"));
+    args.extend_from_slice(&[s(&exr), "--png", s(&png), "--accumulators", s(&acc)]);
+    args.extend_from_slice(TINY);
+    let (code, _, err) = omis(&args);
+    assert_eq!(code, 0, "{err}");
+    let bytes = std::fs::read(&acc).unwrap();
+    let hl = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
+    let header: serde_json::Value = serde_json::from_slice(&bytes[16..16 + hl]).unwrap();
+    let fields: Vec<String> = header.as_object().unwrap().keys().cloned().collect();
+    assert!(fields.len() >= 12, "{fields:?}");
+    let values = [
+        serde_json::json!(0),
+        serde_json::json!(1),
+        serde_json::json!(-1),
+        serde_json::json!(1u64 << 32),
+        serde_json::json!(u64::MAX),
+        serde_json::json!(1.5),
+        serde_json::json!("x"),
+        serde_json::json!("bsdf=1,bsdf=1"),
+        serde_json::Value::Null,
+        serde_json::json!([]),
+        serde_json::json!([4294967296u64, -1]),
+        serde_json::json!({}),
+    ];
+    let (mut ok, mut refused, bad) = (0, 0, d.join("bad.acc"));
+    for f in &fields {
+        for v in &values {
+            std::fs::write(&bad, with_header_field(&bytes, f, v.clone())).unwrap();
+            let r = std::panic::catch_unwind(|| {
+                omis::accum::Accumulators::read(&bad)?;
+                omis::accum::merge_files(std::slice::from_ref(&bad), true, None)
+            });
+            match r {
+                Err(_) => panic!("header field {f} = {v}: panicked"),
+                Ok(Ok(_)) => ok += 1,
+                Ok(Err(e)) => {
+                    assert!(!e.to_string().is_empty());
+                    refused += 1
+                }
+            }
+        }
+    }
+    println!("{} cases: {ok} merged, {refused} refused", fields.len() * values.len());
+    assert!(refused > ok, "{ok} merged, {refused} refused");
     std::fs::remove_dir_all(&d).ok();
 }
 

@@ -220,19 +220,79 @@ fn mutated_files_never_panic() {
             }
             _ => b.truncate((next() as usize) % b.len()),
         }
-        let r = std::panic::catch_unwind(|| load_gltf_slice(&b, "fuzz"));
-        match r {
-            Err(_) => panic!("case {case}: the loader panicked"),
-            Ok(Ok(s)) => {
-                loaded += 1;
-                assert!(s.triangles.iter().all(|t| t.p.iter().all(|p| p.is_finite())), "case {case}: non-finite triangle");
-            }
-            Ok(Err(e)) => {
-                refused += 1;
-                assert!(!e.to_string().is_empty());
-            }
+        match outcome(&b, case) {
+            true => loaded += 1,
+            false => refused += 1,
         }
     }
     println!("{loaded} loaded, {refused} refused");
     assert!(loaded > 0 && refused > 0, "{loaded} loaded, {refused} refused");
+}
+
+/// Load `bytes`: true when it loaded (with finite triangles), false when
+/// refused with a message; a panic, also one the loader's guard caught
+/// inside a dependency ("malformed glTF: …"), fails the test.
+fn outcome(bytes: &[u8], case: impl std::fmt::Debug) -> bool {
+    match std::panic::catch_unwind(|| load_gltf_slice(bytes, "fuzz")) {
+        Err(_) => panic!("case {case:?}: the loader panicked"),
+        Ok(Ok(s)) => {
+            assert!(s.triangles.iter().all(|t| t.p.iter().all(|p| p.is_finite())), "case {case:?}: non-finite triangle");
+            true
+        }
+        Ok(Err(e)) => {
+            let e = e.to_string();
+            assert!(!e.is_empty());
+            assert!(!e.contains("malformed glTF"), "case {case:?}: a dependency panicked (caught): {e}");
+            false
+        }
+    }
+}
+
+/// The hostile classes of issue 44 on every accessor and buffer view of a
+/// glTF: strides, counts, offsets, lengths and component types set to 0,
+/// 1, 4, 255, 2^31, 2^63 and beyond, −1, and float where integers belong.
+#[test]
+fn hostile_accessors_and_views_never_panic() {
+    let mut original: serde_json::Value = serde_json::from_slice(&std::fs::read(data("Cube/Cube.gltf")).unwrap()).unwrap();
+    let bin = std::fs::read(data("Cube/Cube.bin")).unwrap();
+    // Self-contained: the buffer inline, the textures dropped.
+    original["buffers"][0]["uri"] = format!("data:application/octet-stream;base64,{}", cornell::base64(&bin)).into();
+    original["materials"] = serde_json::json!([{"emissiveFactor": [1.0, 1.0, 1.0]}]);
+    for k in ["images", "textures", "samplers"] {
+        original.as_object_mut().unwrap().remove(k);
+    }
+    assert!(outcome(original.to_string().as_bytes(), "unchanged"), "the unchanged cube loads");
+    let values: Vec<serde_json::Value> = [
+        serde_json::json!(0),
+        serde_json::json!(1),
+        serde_json::json!(4),
+        serde_json::json!(255),
+        serde_json::json!(1u64 << 31),
+        serde_json::json!(1u64 << 63),
+        serde_json::json!(u64::MAX),
+        serde_json::json!(-1),
+        serde_json::json!(1.5),
+    ]
+    .to_vec();
+    let fields: [(&str, &[&str]); 2] =
+        [("accessors", &["byteOffset", "count", "componentType"]), ("bufferViews", &["byteOffset", "byteLength", "byteStride", "buffer"])];
+    let (mut loaded, mut refused, mut cases) = (0, 0, 0);
+    for (array, keys) in fields {
+        let n = original[array].as_array().map(|a| a.len()).unwrap_or(0);
+        for i in 0..n {
+            for key in keys {
+                for v in &values {
+                    let mut doc = original.clone();
+                    doc[array][i][*key] = v.clone();
+                    cases += 1;
+                    match outcome(doc.to_string().as_bytes(), (array, i, key, v)) {
+                        true => loaded += 1,
+                        false => refused += 1,
+                    }
+                }
+            }
+        }
+    }
+    println!("{cases} cases: {loaded} loaded, {refused} refused");
+    assert!(cases > 100 && refused > loaded, "{cases} cases: {loaded} loaded, {refused} refused");
 }
