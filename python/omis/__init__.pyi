@@ -44,7 +44,9 @@ class Render:
     aov: Dict[str, _Image]
     """float32 (height, width) per EXR channel name of `omis render --aov` (alpha.<tech>.R, cond.Y, ...)."""
     seconds: float
-    """Wall time, the light selection's training included where a technique reads it."""
+    """The sampling's wall time (dispatches, the solve, the read-back), as the CLI's seconds=."""
+    setup_seconds: float
+    """The rest of the call: scene upload, training, the kernels' build and first run."""
     training_seconds: float
     msamples_per_s: float
     spp: int

@@ -121,9 +121,10 @@ impl Device {
     /// tile: (width, height) of the tiles to render in (default: tiles only
     ///     when the image's buffers exceed the device's binding limit).
     ///
-    /// The GIL is released while the GPU works. The seconds include the
-    /// light selection's training where a technique reads it (as the CLI's);
-    /// the scene keeps what it trained, so later renders do not train again.
+    /// The GIL is released while the GPU works. `Render.seconds` is the
+    /// sampling, `setup_seconds` the rest (training, kernels' first build
+    /// and run); the scene keeps what it trained and the device its
+    /// kernels, so later renders do not pay them again.
     /// Raises ValueError for bad settings, omis.GpuError for device failures.
     #[pyo3(signature = (scene, spp=64, width=None, height=None, method="optimal", techniques=None, samples=None, update_step=1, seed=0, max_depth=2, aov=false, progress=None, *, preset=None, rr_depth=5, optimal_vertices=omis::settings::DEFAULT_OPTIMAL_VERTICES, accumulators=false, tile=None))]
     #[allow(clippy::too_many_arguments)]

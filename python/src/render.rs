@@ -72,6 +72,7 @@ struct Output {
     layers: Vec<(String, Vec<f32>)>,
     sums: Option<Sums>,
     seconds: f64,
+    setup_seconds: f64,
     training_seconds: f64,
 }
 
@@ -81,6 +82,7 @@ pub fn run(py: Python<'_>, dev: &Device, scene: &Scene, a: &RenderArgs, progress
     let settings = settings(&scene.scene, a).map_err(as_py(Kind::Settings))?;
     let set = settings.technique_set().map_err(as_py(Kind::Settings))?;
     let mut stopped: Option<PyErr> = None;
+    let t0 = std::time::Instant::now();
     let out = py.detach(|| {
         guarded(|| {
             let (gpu, pl, sc) = (&dev.gpu, &dev.pipelines, &scene.scene);
@@ -122,7 +124,8 @@ pub fn run(py: Python<'_>, dev: &Device, scene: &Scene, a: &RenderArgs, progress
                 Err(e) => return Err(to_py(Kind::Gpu, e)),
             };
             let training_seconds = renderer.training_seconds(&settings);
-            Ok(Some(Output { image, layers, sums, seconds: seconds + training_seconds, training_seconds }))
+            let setup_seconds = (t0.elapsed().as_secs_f64() - seconds).max(0.0);
+            Ok(Some(Output { image, layers, sums, seconds, setup_seconds, training_seconds }))
         })
     })?;
     let Some(out) = out else {
@@ -134,6 +137,7 @@ pub fn run(py: Python<'_>, dev: &Device, scene: &Scene, a: &RenderArgs, progress
         image: image_array(py, &out.image)?,
         aov: layers_dict(py, &out.layers, out.image.width, out.image.height)?,
         seconds: out.seconds,
+        setup_seconds: out.setup_seconds,
         training_seconds: out.training_seconds,
         msamples_per_s: samples / out.seconds.max(1e-12) / 1e6,
         spp: settings.spp,
@@ -152,8 +156,11 @@ pub fn run(py: Python<'_>, dev: &Device, scene: &Scene, a: &RenderArgs, progress
 /// aov: dict of numpy float32 arrays (height, width), named as the EXR's
 ///     channels of `omis render --aov` (alpha.<tech>.R, cond.Y, ...); empty
 ///     without aov=True.
-/// seconds: the render's wall time, the light selection's training included
-///     where a technique reads it (training_seconds of it).
+/// seconds: the sampling's wall time (dispatches, the solve, the image read
+///     back), as `omis render`'s seconds=.
+/// setup_seconds: the rest of the call: scene upload, the light selection's
+///     training (training_seconds of it; 0 once the scene has trained), the
+///     kernels' build and first run (0 once this device ran them).
 /// msamples_per_s: width × height × spp / seconds / 1e6.
 #[pyclass(frozen, module = "omis")]
 pub struct Render {
@@ -163,6 +170,8 @@ pub struct Render {
     aov: Py<PyDict>,
     #[pyo3(get)]
     seconds: f64,
+    #[pyo3(get)]
+    setup_seconds: f64,
     #[pyo3(get)]
     training_seconds: f64,
     #[pyo3(get)]

@@ -129,14 +129,25 @@ impl AccumHeader {
     pub fn check_mergeable(&self, b: &AccumHeader) -> Result<()> {
         let a = self;
         a.check_merges()?;
-        for (what, x, y) in [("scene", &a.scene_hash, &b.scene_hash), ("method", &a.method, &b.method), ("techniques/allocation", &a.techniques, &b.techniques)]
-        {
+        if a.scene_hash != b.scene_hash {
+            bail!("cannot merge: the renders are of different scenes ({} vs {}, or the same file changed between them)", a.scene_name, b.scene_name);
+        }
+        for (what, flag, x, y) in [
+            ("method", "--method / method=", &a.method, &b.method),
+            ("techniques", "--techniques and --samples / techniques= and samples=", &a.techniques, &b.techniques),
+        ] {
             if x != y {
-                bail!("cannot merge: {what} differs ({x} vs {y})");
+                bail!("cannot merge: the renders used different {what} ({x} vs {y}); render every part with the same {flag}");
             }
         }
         if (a.width, a.height) != (b.width, b.height) {
-            bail!("cannot merge: size differs ({}x{} vs {}x{})", a.width, a.height, b.width, b.height);
+            bail!(
+                "cannot merge: the renders have different sizes ({}x{} vs {}x{}); render every part with the same --width/--height",
+                a.width,
+                a.height,
+                b.width,
+                b.height
+            );
         }
         if a.path != b.path {
             bail!(
@@ -150,7 +161,7 @@ impl AccumHeader {
             );
         }
         if a.aov != b.aov || a.stride != b.stride {
-            bail!("cannot merge: one file has --aov sums and the other not");
+            bail!("cannot merge: one render kept the AOV sums (--aov / aov=True) and the other did not; render every part alike");
         }
         if let Some(s) = b.seeds.iter().find(|s| a.seeds.contains(s)) {
             bail!("cannot merge: seed {s} appears twice (the same samples would count twice)");

@@ -27,6 +27,8 @@ pub struct BenchRow {
     pub shadow_mrays: f64,
     pub bsdf_mrays: f64,
     pub seconds: f64,
+    /// The light selection's training (set-up, not in `seconds`).
+    pub training_seconds: f64,
     /// One solve pass (optimal estimators), milliseconds.
     pub solve_ms: Option<f64>,
     /// GPU timestamps: one sample dispatch of 1 spp and one solve pass, ms.
@@ -56,14 +58,22 @@ pub fn rays_per_technique_sample(scene: &Scene, path: crate::settings::PathDepth
 pub struct BenchArgs {
     /// Extra glTF scenes to measure besides the embedded Cornell boxes.
     pub scenes: Vec<PathBuf>,
-    #[arg(long, default_value_t = 256)]
-    pub size: u32,
-    #[arg(long, default_value_t = 64)]
-    pub spp: u32,
+    /// Image side in pixels (default 128; 256 with --full).
+    #[arg(long)]
+    pub size: Option<u32>,
+    /// Camera samples per pixel (default 32; 64 with --full).
+    #[arg(long)]
+    pub spp: Option<u32>,
     /// Alternating balance/optimal render pairs per scene for the optimal-MIS
-    /// overhead (GPU timestamps; the median pair is reported).
-    #[arg(long, default_value_t = 5)]
-    pub pairs: u32,
+    /// overhead (GPU timestamps; the median pair is reported; default 3, 5
+    /// with --full).
+    #[arg(long)]
+    pub pairs: Option<u32>,
+    /// The long version: 256², 64 spp, 5 pairs, and the specialised kernels
+    /// against the general one (whose first build takes 30–40 s per scene
+    /// on lavapipe). Without it a bench takes about a minute on lavapipe.
+    #[arg(long)]
+    pub full: bool,
     /// Print JSON instead of a table.
     #[arg(long)]
     pub json: bool,
@@ -74,10 +84,18 @@ pub struct BenchArgs {
     pub path: PathArgs,
 }
 
+/// The sizes a bench runs at: (size, spp, pairs).
+fn sizes(a: &BenchArgs) -> (u32, u32, u32) {
+    let (size, spp, pairs) = if a.full { (256, 64, 5) } else { (128, 32, 3) };
+    (a.size.unwrap_or(size), a.spp.unwrap_or(spp), a.pairs.unwrap_or(pairs))
+}
+
 pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
+    let (size, spp, n_pairs) = sizes(a);
+    let a = &BenchArgs { size: Some(size), spp: Some(spp), pairs: Some(n_pairs), ..a.clone() };
     let path = a.path.depth()?;
     // The size and spp checked as a render checks them, before any work.
-    Settings { path, ..Settings::new(a.size, a.size, a.spp, Method::Power) }.validate().map_err(|e| anyhow::anyhow!("--size/--spp: {e}"))?;
+    Settings { path, ..Settings::new(size, size, spp, Method::Power) }.validate().map_err(|e| anyhow::anyhow!("--size/--spp: {e}"))?;
     let mut gpu = GpuContext::new(&g.choice())?;
     g.apply(&mut gpu)?;
     g.self_test(&gpu)?;
@@ -95,17 +113,19 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     for (scene, r) in scenes.iter().zip(&renderers) {
         let (bsdf_rate, shadow_rate) = rays_per_technique_sample(scene, path)?;
         for m in methods {
-            let s = Settings { seed: 1, path, ..Settings::new(a.size, a.size, a.spp, m) };
+            let s = Settings { seed: 1, path, ..Settings::new(size, size, spp, m) };
             // Warm-up: pipeline JIT and caches.
             r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
             let mut p = r.start(&s)?;
             let t0 = std::time::Instant::now();
             p.finish(&mut |_, _| {})?;
             p.image()?;
-            let secs = t0.elapsed().as_secs_f64() + r.training_seconds(&s);
+            // Sampling only (as render's seconds=); the training apart.
+            let secs = t0.elapsed().as_secs_f64();
+            let training = r.training_seconds(&s);
             let solve_ms = if m.estimator() != crate::settings::Estimator::Heuristic { Some(p.time_solve()? * 1e3) } else { None };
             let gpu_ms = p.timed_passes(1)?;
-            let samples = a.size as f64 * a.size as f64 * a.spp as f64;
+            let samples = size as f64 * size as f64 * spp as f64;
             let set = s.technique_set()?;
             let n_bsdf: u32 = set.techniques.iter().filter(|t| t.0 == Technique::Bsdf).map(|t| t.1).sum();
             let n_light = set.total_samples() - n_bsdf;
@@ -121,16 +141,17 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
                 shadow_mrays: shadow,
                 bsdf_mrays: bsdf,
                 seconds: secs,
+                training_seconds: training,
                 solve_ms,
                 gpu_ms,
             });
         }
     }
-    // Specialised vs general kernel (same samples) on every scene.
+    // Specialised vs general kernel (same samples) on every scene (--full).
     let mut spec = Vec::new();
-    for (scene, r) in scenes.iter().zip(&renderers) {
+    for (scene, r) in scenes.iter().zip(&renderers).filter(|_| a.full) {
         for m in [Method::Power, Method::Optimal] {
-            let s = Settings { seed: 1, samples: crate::settings::default_samples(scene.emitters.len()), path, ..Settings::new(a.size, a.size, a.spp, m) };
+            let s = Settings { seed: 1, samples: crate::settings::default_samples(scene.emitters.len()), path, ..Settings::new(size, size, spp, m) };
             let mut t = [0.0; 2];
             for (k, v) in [r.variant(&s), crate::gpu::Variant::GENERAL].into_iter().enumerate() {
                 let mut warm = r.start_with_variant(&Settings { spp: 1, ..s.clone() }, v)?;
@@ -140,7 +161,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
                 p.finish(&mut |_, _| {})?;
                 t[k] = t0.elapsed().as_secs_f64();
             }
-            let samples = a.size as f64 * a.size as f64 * a.spp as f64;
+            let samples = size as f64 * size as f64 * spp as f64;
             spec.push((scene.name.clone(), m.name(), samples / t[0] / 1e6, samples / t[1] / 1e6));
         }
     }
@@ -150,11 +171,11 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     let mut overhead = Vec::new();
     for (scene, r) in scenes.iter().zip(&renderers) {
         let mut pairs = Vec::new();
-        for k in 0..a.pairs.max(1) {
+        for k in 0..n_pairs.max(1) {
             let mut t = [0.0; 2];
             let mut solve = 0.0;
             for (i, m) in [Method::Balance, Method::Optimal].into_iter().enumerate() {
-                let s = Settings { seed: 1 + k, path, ..Settings::new(a.size, a.size, a.spp, m) };
+                let s = Settings { seed: 1 + k, path, ..Settings::new(size, size, spp, m) };
                 if k == 0 {
                     // Warm-up: pipeline JIT and caches.
                     r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
@@ -178,7 +199,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     if a.json {
         let v: Vec<_> = rows
             .iter()
-            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "camera_mrays_per_s": r.camera_mrays, "shadow_mrays_per_s": r.shadow_mrays, "bsdf_mrays_per_s": r.bsdf_mrays, "seconds": r.seconds, "solve_ms": r.solve_ms, "gpu_sample_ms_1spp": r.gpu_ms.map(|g| g.0), "gpu_solve_ms": r.gpu_ms.map(|g| g.1)}))
+            .map(|r| serde_json::json!({"scene": r.scene, "triangles": r.triangles, "method": r.method, "msamples_per_s": r.msamples_per_s, "mrays_per_s": r.mrays_per_s, "camera_mrays_per_s": r.camera_mrays, "shadow_mrays_per_s": r.shadow_mrays, "bsdf_mrays_per_s": r.bsdf_mrays, "seconds": r.seconds, "training_seconds": r.training_seconds, "solve_ms": r.solve_ms, "gpu_sample_ms_1spp": r.gpu_ms.map(|g| g.0), "gpu_solve_ms": r.gpu_ms.map(|g| g.1)}))
             .collect();
         let sv: Vec<_> = spec
             .iter()
@@ -189,11 +210,11 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
         outln!(
             "{}",
             serde_json::to_string_pretty(
-                &serde_json::json!({"adapter": adapter, "driver": driver, "workgroup": [workgroup.x, workgroup.y], "size": a.size, "spp": a.spp, "max_depth": path.max_depth, "rr_depth": path.rr_depth, "optimal_vertices": path.vertices, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov})
+                &serde_json::json!({"adapter": adapter, "driver": driver, "workgroup": [workgroup.x, workgroup.y], "size": size, "spp": spp, "full": a.full, "max_depth": path.max_depth, "rr_depth": path.rr_depth, "optimal_vertices": path.vertices, "scenes": sc, "results": v, "specialisation": sv, "optimal_overhead": ov})
             )?
         );
     } else {
-        outln!("adapter: {adapter}; driver: {driver}; sample-pass workgroup {workgroup}; {}x{} at {} spp, max depth {}", a.size, a.size, a.spp, path.label());
+        outln!("adapter: {adapter}; driver: {driver}; sample-pass workgroup {workgroup}; {}x{} at {} spp, max depth {}", size, size, spp, path.label());
         for s in &scenes {
             outln!(
                 "scene {}: {} triangles, BVH {} nodes (32 B), depth {}, SAH cost {:.2}",
@@ -223,11 +244,13 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
             let rays = format!("{:.2}/{:.2}/{:.2}", r.camera_mrays, r.shadow_mrays, r.bsdf_mrays);
             outln!("{:<20} {:>9} {:<20} {:>12.2} {:>22} {:>9.3} {:>9} {:>16}", r.scene, r.triangles, r.method, r.msamples_per_s, rays, r.seconds, solve, g);
         }
-        outln!("specialised vs general kernel (default technique set of each scene):");
-        for (sc, m, s, g) in &spec {
-            outln!("  {sc:<20} {m:<10} specialised {s:.2} Msamples/s, general {g:.2} Msamples/s ({:.2}x)", s / g);
+        if a.full {
+            outln!("specialised vs general kernel (default technique set of each scene):");
+            for (sc, m, s, g) in &spec {
+                outln!("  {sc:<20} {m:<10} specialised {s:.2} Msamples/s, general {g:.2} Msamples/s ({:.2}x)", s / g);
+            }
         }
-        outln!("optimal vs balance ({} alternating pairs, sample passes by GPU timestamps, + one solve per image):", a.pairs.max(1));
+        outln!("optimal vs balance ({} alternating pairs, sample passes by GPU timestamps, + one solve per image):", n_pairs.max(1));
         for o in &overhead {
             outln!(
                 "  {:<20} balance {:.3} s, optimal {:.3} s + solve {:.2} ms: overhead {:+.1} % (median pair; range {:+.1} … {:+.1} %)",
@@ -239,6 +262,9 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
                 o.min,
                 o.max
             );
+        }
+        if !a.full {
+            outln!("(the quick bench; `omis bench --full` is the long version: 256², 64 spp, 5 pairs, specialised against general kernels)");
         }
     }
     Ok(())

@@ -108,6 +108,15 @@ impl TechniqueArgs {
     }
 }
 
+/// A rate with three significant digits (never 0.00 for a finished render).
+pub fn rate(x: f64) -> String {
+    if !(x.is_finite() && x > 0.0) {
+        return format!("{x}");
+    }
+    let decimals = (2 - x.log10().floor() as i32).clamp(0, 12) as usize;
+    format!("{x:.decimals$}")
+}
+
 /// The env technique samples the environment: without one it is an error.
 pub fn needs_no_missing_environment(scene: &Scene, set: &[(Technique, u32)]) -> Result<()> {
     if set.iter().any(|(t, _)| *t == Technique::Env) && scene.environment.is_none() {

@@ -82,6 +82,7 @@ fn io_plan<'a>(a: &RenderArgs, what: &str, inputs: impl IntoIterator<Item = &'a 
 }
 
 pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
+    let t_start = std::time::Instant::now();
     io_plan(a, "the scene", &a.scene).inputs("the environment map", &a.env.env).check()?;
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
     io_plan(a, "a file the scene was read from", &scene.sources).check()?;
@@ -118,8 +119,9 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         }
         Ok(())
     })?;
-    // The selection's training is part of the render.
-    let secs = secs + renderer.training_seconds(&settings);
+    // Everything before the samples (device, scene upload, training, the
+    // kernels' build and first run) is the set-up, printed apart.
+    let setup = (t_start.elapsed().as_secs_f64() - secs).max(0.0);
     write_exr_layers(&img, &layers, &a.out)?;
     if let Some(w) = acc {
         w.finish()?;
@@ -127,6 +129,12 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     write_png(&img, &a.png)?;
     let samples = width as f64 * height as f64 * settings.spp as f64;
     let tiled = if tiles > 1 { format!(" tiles={tiles}") } else { String::new() };
-    outln!("spp={} seconds={:.3} msamples_per_s={:.2}{tiled}", settings.spp, secs, samples / secs / 1e6);
+    let training = renderer.training_seconds(&settings);
+    outln!(
+        "spp={} seconds={:.3} setup_seconds={setup:.3} training_seconds={training:.3} msamples_per_s={}{tiled}",
+        settings.spp,
+        secs,
+        super::common::rate(samples / secs.max(1e-9) / 1e6)
+    );
     Ok(())
 }

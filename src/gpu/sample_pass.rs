@@ -13,7 +13,7 @@ use crate::scene::Scene;
 use crate::settings::Estimator;
 use crate::util::geometry::RAY_OFFSET_REL;
 use anyhow::{anyhow, bail, Result};
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::sync::Mutex;
 
 /// WGSL `Params`.
@@ -78,6 +78,9 @@ pub struct SamplePass {
     layouts: Vec<Option<(wgpu::BindGroupLayout, wgpu::PipelineLayout)>>,
     pub mode: AtomicMode,
     variants: Mutex<HashMap<Variant, (wgpu::ComputePipeline, f64)>>,
+    /// Variants that ran once (`first_run`: drivers that compile at the
+    /// first dispatch have compiled them).
+    warmed: Mutex<HashSet<Variant>>,
     cache: Option<wgpu::PipelineCache>,
     /// The workgroup shape of this adapter class (`WG_X`, `WG_Y`).
     pub workgroup: Workgroup,
@@ -181,7 +184,7 @@ impl SamplePass {
         }
         let cache = super::pipeline_cache::open(gpu);
         // Variants are built on first use (a JIT compile on lavapipe).
-        Ok(SamplePass { layouts, mode, variants: Mutex::new(HashMap::new()), cache, workgroup })
+        Ok(SamplePass { layouts, mode, variants: Mutex::new(HashMap::new()), warmed: Mutex::new(HashSet::new()), cache, workgroup })
     }
 
     /// The layouts of a variant's scene memory and tracing.
@@ -229,6 +232,12 @@ impl SamplePass {
         super::pipeline_cache::save(gpu, self.cache.as_ref());
         self.variants.lock().expect("variants").insert(variant, (pipeline.clone(), secs));
         Ok((pipeline, secs))
+    }
+
+    /// True the first time it is asked for `variant` (its first dispatch is
+    /// then due: `RenderJob::warm_up`).
+    pub fn first_run(&self, variant: Variant) -> bool {
+        self.warmed.lock().map(|mut w| w.insert(variant)).unwrap_or(true)
     }
 
     /// Variants built so far (each once per pass).

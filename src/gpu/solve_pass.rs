@@ -36,6 +36,8 @@ pub struct SolvePass {
     /// The solve is in f64 (else f32).
     pub f64: bool,
     pipelines: Mutex<HashMap<u32, wgpu::ComputePipeline>>,
+    /// N whose pipeline ran once (`first_run`).
+    warmed: Mutex<std::collections::HashSet<u32>>,
 }
 
 /// Per-render state: its pipeline, parameters and the bind group.
@@ -84,7 +86,7 @@ impl SolvePass {
             return Err(anyhow!("solve shader failed to build: {e}"));
         }
         // Pipelines are built on first use (`bindings`), one per N.
-        Ok(SolvePass { module, pipeline_layout, layout, specialise, f64, pipelines: Mutex::new(HashMap::new()) })
+        Ok(SolvePass { module, pipeline_layout, layout, specialise, f64, pipelines: Mutex::new(HashMap::new()), warmed: Mutex::new(Default::default()) })
     }
 
     /// The pipeline for N techniques (0: the general one).
@@ -109,6 +111,12 @@ impl SolvePass {
         }
         map.insert(n, pipeline.clone());
         Ok(pipeline)
+    }
+
+    /// True the first time it is asked for N techniques' pipeline.
+    pub fn first_run(&self, n: u32) -> bool {
+        let n = if self.specialise { n } else { 0 };
+        self.warmed.lock().map(|mut w| w.insert(n)).unwrap_or(true)
     }
 
     pub fn bindings(&self, gpu: &GpuContext, p: SolveParams, sums: &wgpu::Buffer, solved: &wgpu::Buffer) -> Result<SolveBindings> {

@@ -53,6 +53,41 @@ impl RenderJob<'_, '_> {
         Ok(())
     }
 
+    /// Run this render's kernels once on nothing before its timed samples:
+    /// drivers that compile a pipeline at its first dispatch (lavapipe:
+    /// 1–55 s) do it here, in the set-up. The sample pass runs one
+    /// workgroup of zero samples (it adds 0 to the sums), the solve one
+    /// scratch pixel. Once per kernel and process; not in `counts`.
+    pub fn warm_up(&mut self) -> Result<()> {
+        let (gpu, pl) = (self.r.gpu, self.r.pipelines);
+        let sample = pl.sample.first_run(self.sample.variant);
+        let solve = self.estimator != Estimator::Heuristic && pl.solve.first_run(self.set.len() as u32);
+        if !sample && !solve {
+            return Ok(());
+        }
+        let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("warm-up") });
+        if sample {
+            let mut p = self.base;
+            (p.spp, p.slices, p.width, p.rows) = (0, 1, 1, 1);
+            pl.sample.write_params(gpu, &self.sample, 0, &p);
+            pl.sample.encode(&mut enc, &self.sample, 0, &p, None);
+        }
+        // The scratch buffers live until the wait below.
+        let mut scratch = Vec::new();
+        if solve {
+            let one = crate::settings::Settings { width: 1, height: 1, ..self.settings.clone() };
+            let (sums_bytes, solved_bytes) = super::Renderer::per_pixel_bytes(&one)?;
+            let (sums, solved) = (self.r.storage("warm-up sums", sums_bytes / 4)?, self.r.storage("warm-up solved", solved_bytes / 4)?);
+            let b = pl.solve.bindings(gpu, crate::gpu::SolveParams { width: 1, height: 1, ..self.solve_params }, &sums, &solved)?;
+            pl.solve.encode(&mut enc, &b, None);
+            scratch.push((sums, solved, b));
+        }
+        gpu.queue.submit([enc.finish()]);
+        gpu.wait()?;
+        drop(scratch);
+        Ok(())
+    }
+
     /// Time every pass of `step` with timestamp queries (into `pass_seconds`).
     /// False when the adapter has no TIMESTAMP_QUERY (then only wall time).
     pub fn enable_gpu_timing(&mut self) -> bool {

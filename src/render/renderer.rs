@@ -110,7 +110,7 @@ impl<'a> Renderer<'a> {
         settings.technique_set().map_or(0.0, |set| if set.uses_trained_selection() { self.training.seconds_of(set.trains()) } else { 0.0 })
     }
 
-    fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {
+    pub(super) fn storage(&self, label: &str, floats: u64) -> Result<wgpu::Buffer> {
         let bytes = (floats * 4).max(16);
         if bytes > self.gpu.limits.max_storage_buffer_binding_size || bytes > self.gpu.limits.max_buffer_size {
             bail!("{label} buffer of {:.1} MiB exceeds the device's storage binding limit (use a smaller image or fewer techniques)", bytes as f64 / 1048576.0);
@@ -226,6 +226,7 @@ impl<'a> Renderer<'a> {
             solved,
             sample,
             solve,
+            solve_params: sp,
             base,
             spp_done: 0,
             solved_at: 0,
@@ -283,9 +284,10 @@ impl Renderer<'_> {
         visit: &mut dyn FnMut(Tile, &RenderJob) -> Result<()>,
     ) -> Result<(Image, f64)> {
         let tiles = self.tiles(settings, forced)?;
-        let t0 = Instant::now();
         if tiles == [Tile::whole(settings)] {
             let mut p = self.start(settings)?;
+            p.warm_up()?;
+            let t0 = Instant::now();
             p.finish_until(progress)?;
             let img = p.image()?;
             let secs = t0.elapsed().as_secs_f64();
@@ -296,19 +298,20 @@ impl Renderer<'_> {
         let what = format!("the {}x{} image", settings.width, settings.height);
         let mut img =
             Image { width: settings.width, height: settings.height, pixels: crate::util::alloc::try_filled(w * settings.height as usize, [0.0; 3], &what)? };
-        let mut visiting = 0.0;
+        let mut secs = 0.0;
         for (k, t) in tiles.iter().enumerate() {
             let local = Settings { width: t.width, height: t.height, ..settings.clone() };
             let mut p = self.start_tile(settings, self.variant(&local), *t)?;
+            p.warm_up()?;
+            let t0 = Instant::now();
             let spp = settings.spp;
             p.finish_until(&mut |d, _| progress(k as u32 * spp + d, n * spp))?;
             let part = p.image()?;
+            secs += t0.elapsed().as_secs_f64();
             t.blit(&mut img.pixels, settings.width, &part.pixels);
-            let v0 = Instant::now();
             visit(*t, &p)?;
-            visiting += v0.elapsed().as_secs_f64();
         }
-        Ok((img, t0.elapsed().as_secs_f64() - visiting))
+        Ok((img, secs))
     }
 }
 
@@ -322,6 +325,7 @@ pub struct RenderJob<'r, 'a> {
     pub(super) solved: wgpu::Buffer,
     pub(super) sample: SampleBindings,
     pub(super) solve: SolveBindings,
+    pub(super) solve_params: SolveParams,
     pub(super) base: Params,
     pub spp_done: u32,
     /// spp at the last solve.

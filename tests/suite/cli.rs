@@ -364,3 +364,31 @@ fn technique_sets_presets_and_defaults() {
     let (c, _, e) = run(&["--techniques", "bsdf", "--samples", "light=1"], "bad3");
     assert_one_line_error(c, &e, "not among the techniques");
 }
+
+/// `render` is the default command, flags and scene included; usage
+/// errors exit 2 with one `error:` line (and clap's usage hint), input
+/// errors 1; seconds= is the sampling, the set-up printed apart, and a
+/// finished render's rate is never 0.00.
+#[test]
+fn the_default_command_and_the_error_contract() {
+    let (exr, png) = (tmp("default-cmd.exr"), tmp("default-cmd.png"));
+    let (code, out, err) = omis(&["--width", "8", "--height", "8", "--spp", "1", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let line = out.lines().find(|l| l.starts_with("spp=1 seconds=")).unwrap_or_else(|| panic!("{out}"));
+    assert!(line.contains(" setup_seconds=") && line.contains(" training_seconds="), "{line}");
+    let rate: f64 = line.split("msamples_per_s=").nth(1).unwrap().split_whitespace().next().unwrap().parse().unwrap();
+    assert!(rate > 0.0, "{line}");
+    let scene = tmp("default-cmd.gltf");
+    let (code, _, err) = omis(&["gen-scene", "furnace", scene.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, _, err) = omis(&[scene.to_str().unwrap(), "--width", "8", "--spp", "1", "--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    assert_eq!(code, 0, "a scene without a command renders: {err}");
+    for args in [&["--widht", "8"][..], &["render", "--spp", "abc"], &["render", "--tile", "0x0"], &["info", "--bogus"]] {
+        let (code, _, err) = omis(args);
+        assert_eq!(code, 2, "{args:?}: {err}");
+        assert_eq!(err.lines().filter(|l| l.starts_with("error:")).count(), 1, "{args:?}: {err}");
+    }
+    let (code, _, err) = omis(&["render", "no-such-scene.gltf"]);
+    assert_eq!(code, 1, "{err}");
+    assert_eq!(err.lines().count(), 1, "{err}");
+}

@@ -16,6 +16,7 @@ mod hostile;
 mod layers;
 mod lights;
 mod loader;
+mod manual;
 mod merge;
 mod near_field;
 mod normals;

@@ -139,9 +139,9 @@ fn merge_cli_round_trip_and_refusals() {
     assert!(ch.iter().any(|c| c.0 == "alpha.bsdf.R") && ch.iter().any(|c| c.0 == "cond.Y"));
     assert_eq!(Accumulators::read(&merged).unwrap().header.seeds, vec![1, 2]);
     refused(&[&a, &render_acc("a2", &["--seed", "1"])], "seed 1 appears twice");
-    refused(&[&a, &render_acc("c", &["--seed", "3", "--method", "balance"])], "method differs");
-    refused(&[&a, &render_acc("d", &["--seed", "4", "--samples", "bsdf=2,light=1"])], "techniques/allocation differs");
-    refused(&[&a, &render_acc("e", &["--seed", "5", "--width", "4"])], "size differs");
+    refused(&[&a, &render_acc("c", &["--seed", "3", "--method", "balance"])], "different method");
+    refused(&[&a, &render_acc("d", &["--seed", "4", "--samples", "bsdf=2,light=1"])], "different techniques");
+    refused(&[&a, &render_acc("e", &["--seed", "5", "--width", "4"])], "different sizes");
     let p1 = render_acc("p1", &["--seed", "6", "--method", "optimal-progressive"]);
     refused(&[&p1, &render_acc("p2", &["--seed", "7", "--method", "optimal-progressive"])], "cannot be merged");
     let bytes = std::fs::read(&a).unwrap();
