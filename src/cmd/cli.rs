@@ -45,9 +45,9 @@ pub enum Command {
     Info(InfoArgs),
     /// Merge accumulator files of renders with different seeds and solve once.
     Merge(MergeArgs),
-    /// Every stress scene × method: NaN/Inf count, relMSE, fallback fraction.
+    /// Every stress scene × MIS method: NaN/Inf count, relMSE, fallback fraction.
     Stress(StressArgs),
-    /// Write a generated benchmark scene (staircase, million) as OUT.gltf + OUT.bin.
+    /// Write a generated scene (staircase, million, lights, furnace) as OUT.gltf (+ OUT.bin).
     GenScene(GenSceneArgs),
     /// Regenerate the Cornell boxes in DIR (assets/).
     #[command(hide = true)]
