@@ -1,5 +1,5 @@
 // Per-pixel sums layout, shared by the sample and solve passes (twin of
-// src/gpu/layout.rs): estimate RGB, M, then for the optimal estimators
+// src/pixel_layout.rs): estimate RGB, M, then for the optimal estimators
 // A (upper triangle, N(N+1)/2, row-major) and b (3N). Σ W and Σ f S are
 // formed from them (Σ W_j = Σ_k n_k A_jk, Σ f S = Σ_j n_j b_j).
 
@@ -13,6 +13,24 @@ fn sums_a_index(n: u32, j: u32, k: u32) -> u32 {
 // Offset of b_k (RGB).
 fn sums_b_index(n: u32, k: u32) -> u32 {
     return SUM_A + (n * (n + 1u)) / 2u + 3u * k;
+}
+
+// --aov, after b: technique i's own image (RGB), then each technique's
+// weight statistics (N + 3 floats: pixel_layout::weight_stats_index).
+fn sums_technique_image_index(n: u32, i: u32) -> u32 {
+    return sums_b_index(n, 0u) + 3u * n + 3u * i;
+}
+fn sums_weight_stats_index(n: u32, i: u32) -> u32 {
+    return sums_b_index(n, 0u) + 6u * n + i * (n + 3u);
+}
+
+// solved, per pixel: [F.rgb, cond, α (3N) per system] (PixelLayout::solved_stride).
+fn solved_stride_of(n: u32, systems: u32) -> u32 {
+    return SOLVED_COND + 1u + 3u * n * systems;
+}
+// Offset of α_j (RGB) of system `sys` in a pixel's solved values.
+fn solved_alpha_index(n: u32, sys: u32, j: u32) -> u32 {
+    return SOLVED_COND + 1u + 3u * (j + sys * n);
 }
 
 // Paths: the block after a pixel's first system and AOV sums at `block`

@@ -13,10 +13,10 @@
 
 // `solved` holds α of every optimal system (one per path vertex up to
 // params.path.y): [F.rgb, cond, α_1 (3N), α_2 (3N), …].
-fn solved_stride() -> u32 { return SOLVED_COND + 1u + 3u * n_tech() * select(1u, params.path.y, paths()); }
 // α_k of the current vertex's system (`path_sys`; 0 without paths).
 fn alpha_at(pixel: u32, k: u32) -> vec3f {
-    let o = pixel * solved_stride() + SOLVED_COND + 1u + 3u * (k + select(0u, path_sys * n_tech(), paths()));
+    let n = n_tech();
+    let o = pixel * solved_stride_of(n, select(1u, params.path.y, paths())) + solved_alpha_index(n, select(0u, path_sys, paths()), k);
     return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
 }
 // Index of A_jk (j ≤ k) in the packed upper triangle.
@@ -98,14 +98,14 @@ fn flush_optimal(base: u32) {
 fn system_base(base: u32, sys: u32) -> u32 { return sums_system_base(base, params.path.z, params.path.w, sys); }
 fn groups_index(base: u32, sys: u32) -> u32 { return sums_groups_index(base, params.path.z, params.path.w, sys); }
 
-// --aov sums of a record of technique i (src/gpu/layout.rs): technique i's
+// --aov sums of a record of technique i (src/pixel_layout.rs): technique i's
 // own estimate f / (n_i p_i) and its optimal-weight statistics.
 fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
     let n = n_tech();
     let ni = f32(technique_count(i));
     let fl = luminance(f);
     if (fl <= 0.0 || !(p[i] > 0.0)) { return; }
-    let img = base + b_index(0u) + 3u * n + 3u * i;
+    let img = base + sums_technique_image_index(n, i);
     let c = f / (ni * p[i]);
     sum_add(img, c.x);
     sum_add(img + 1u, c.y);
@@ -113,7 +113,7 @@ fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
     let w = ni * p[i] / d;
-    let ws = base + b_index(0u) + 6u * n + i * (n + 3u);
+    let ws = base + sums_weight_stats_index(n, i);
     sum_add(ws, 1.0);
     sum_add(ws + 1u, w);
     sum_add(ws + 2u, p[i] / fl);

@@ -26,7 +26,7 @@ struct SolveParams {
     stride: u32,
     // Samples per technique n_k per camera sample.
     counts: array<vec4u, 2>,
-    // Paths (src/gpu/layout.rs): (optimal systems per pixel, offset of the
+    // Paths (src/pixel_layout.rs): (optimal systems per pixel, offset of the
     // path block [G_1, then G, A, b per further system] in a pixel's sums,
     // floats per further system, 1 with paths).
     path: vec4u,
@@ -47,7 +47,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     let n = select(sp.n, N_FIXED, N_FIXED > 0u);
     let pixel_base = pixel * sp.stride;
     let systems = max(sp.path.x, 1u);
-    let out = pixel * (4u + 3u * n * systems);
+    let out = pixel * solved_stride_of(n, systems);
     let count = real(sums[pixel_base + SUM_COUNT]);
     var f = vec3<real>(0.0);
     // One system per path vertex (one for direct light): system k ≥ 2 keeps
@@ -188,7 +188,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
         }
         if (sys == 0u) { solved[out + SOLVED_COND] = f32(min(cond, real(3.0e38))); }
         for (var j = 0u; j < n; j++) {
-            let a = out + SOLVED_COND + 1u + 3u * (j + sys * n);
+            let a = out + solved_alpha_index(n, sys, j);
             solved[a] = f32(alpha[j].x);
             solved[a + 1u] = f32(alpha[j].y);
             solved[a + 2u] = f32(alpha[j].z);

@@ -13,6 +13,7 @@ pub mod gpu;
 pub mod metrics;
 pub mod mis;
 pub mod output;
+pub mod pixel_layout;
 pub mod reference;
 pub mod render;
 pub mod scene;

@@ -4,9 +4,9 @@
 //! solve dropped eigenvalues or fell back to balance.
 
 use crate::generate::stress::stress_scenes;
-use crate::gpu::layout::{solved_stride, SOLVED_COND};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::{Selection, Technique};
+use crate::pixel_layout::{PixelLayout, SOLVED_COND};
 use crate::reference::Integrator;
 use crate::render::Renderer;
 use crate::scene::load_gltf_slice;
@@ -64,7 +64,7 @@ pub fn rows(gpu: &GpuContext, size: u32, spp: u32, ref_spp: u32) -> Result<Vec<S
             if s.estimator() != Estimator::Heuristic {
                 let solved = p.solved()?;
                 nan += solved.iter().filter(|v| !v.is_finite()).count();
-                let st = solved_stride(s.technique_set()?.len());
+                let st = PixelLayout::of(&s)?.solved_stride();
                 let px = (size * size) as usize;
                 fallback = (0..px).filter(|&i| solved[i * st + SOLVED_COND] >= 3.0e38 || solved[i * st + SOLVED_COND] < 0.0).count() as f64 / px as f64;
             }

@@ -166,6 +166,6 @@ impl Device {
             accumulators,
             tile,
         };
-        render::run(py, self, scene.get(), &args, progress)
+        render::run(py, &self.gpu, &self.pipelines, scene.get(), &args, progress)
     }
 }

@@ -2,10 +2,10 @@
 //! `omis.Accumulators` and `omis.merge`.
 
 use crate::arrays::{image_array, layers_dict};
-use crate::device::Device;
 use crate::errors::{as_py, guarded, to_py, Kind};
 use crate::scene::Scene;
 use omis::accum::{AccumHeader, Accumulators as Sums};
+use omis::gpu::{GpuContext, Pipelines};
 use omis::mis::selection::LightSelection;
 use omis::render::Renderer;
 use omis::settings::{resolve_techniques, Method, PathDepth, Settings};
@@ -78,14 +78,16 @@ struct Output {
 
 /// Render on `dev` with the GIL released; `progress` (and Ctrl-C) checked
 /// after each batch of samples, with the GIL taken back for it.
-pub fn run(py: Python<'_>, dev: &Device, scene: &Scene, a: &RenderArgs, progress: Option<Py<PyAny>>) -> PyResult<Render> {
+/// (The device's context and pipelines, not `Device`: this module is below
+/// `device`, which calls it.)
+pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scene, a: &RenderArgs, progress: Option<Py<PyAny>>) -> PyResult<Render> {
     let settings = settings(&scene.scene, a).map_err(as_py(Kind::Settings))?;
     let set = settings.technique_set().map_err(as_py(Kind::Settings))?;
     let mut stopped: Option<PyErr> = None;
     let t0 = std::time::Instant::now();
     let out = py.detach(|| {
         guarded(|| {
-            let (gpu, pl, sc) = (&dev.gpu, &dev.pipelines, &scene.scene);
+            let (pl, sc) = (pipelines, &scene.scene);
             let renderer = if set.uses_trained_selection() {
                 let (selection, training) = scene.trained(set.trains());
                 Renderer::with_trained(gpu, pl, sc, selection, training)

@@ -3,8 +3,8 @@
 
 use super::header::{AccumHeader, Accumulators, MAGIC};
 use super::solve::{aov_layers_of, solve_pixels};
-use crate::gpu::layout::{sums_stride_path, SUM_COUNT};
 use crate::mis::optimal::Solution;
+use crate::pixel_layout::SUM_COUNT;
 use crate::util::atomic_file::AtomicFile;
 use crate::util::hash::Fnv1a;
 use crate::util::image::Image;
@@ -174,8 +174,7 @@ impl AccumReader {
             header.stride =
                 header.stride.checked_sub(drop).filter(|&s| s > SUM_COUNT).ok_or_else(|| anyhow!("stride {} is too small for its techniques", file_stride))?;
         }
-        let set = header.technique_set()?;
-        let want = sums_stride_path(header.estimator()?, set.len(), header.aov, &header.path);
+        let want = header.layout()?.sums_stride();
         if header.stride != want {
             bail!("stride {} is not that of {} with {} ({want})", header.stride, header.method, header.techniques);
         }

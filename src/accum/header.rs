@@ -1,8 +1,8 @@
 //! The accumulator file's header (`AccumHeader`: the settings that
 //! produced the sums) and a file's contents in memory (`Accumulators`).
 
-use crate::gpu::layout::sums_stride_path;
 use crate::mis::TechniqueSet;
+use crate::pixel_layout::PixelLayout;
 use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings, MAX_IMAGE_SIDE};
 use anyhow::{anyhow, bail, Context, Result};
 use serde_json::json;
@@ -45,7 +45,7 @@ impl AccumHeader {
             method: s.method.name(),
             techniques,
             aov: s.aov,
-            stride: sums_stride_path(s.estimator(), set.len(), s.aov, &s.path),
+            stride: PixelLayout::new(s.estimator(), set.len(), s.aov, s.path).sums_stride(),
             spp: s.spp,
             seeds: vec![s.seed],
             path: s.path,
@@ -106,6 +106,10 @@ impl AccumHeader {
     }
     pub fn technique_set(&self) -> Result<TechniqueSet> {
         TechniqueSet::new(parse_samples(&self.techniques)?)
+    }
+    /// The layout its sums were written in.
+    pub fn layout(&self) -> Result<PixelLayout> {
+        Ok(PixelLayout::new(self.estimator()?, self.technique_set()?.len(), self.aov, self.path))
     }
     /// The estimator of the sums (one technique: the heuristic's layout).
     pub fn estimator(&self) -> Result<Estimator> {

@@ -7,7 +7,7 @@
 //!   u64      header length H, then H bytes of JSON (`AccumHeader`)
 //!   u64      value count V = width · height · stride, then V × f64
 //!   u64      FNV-1a 64 of the header and value bytes
-//! Values are the sums of `gpu::layout` (per pixel `stride` values), stored as
+//! Values are the sums of `pixel_layout` (per pixel `stride` values), stored as
 //! f64 so that merged files add without further rounding (the GPU sums are
 //! f32; an f64 file costs 2× the size of an f32 one and keeps merges exact).
 //! Version 1 also stored Σ f S (3) and Σ W (N) after M, which A and b
@@ -27,7 +27,7 @@ pub use solve::{aov_layers, aov_layers_of, solve_pixels, SolvedPixels};
 mod tests {
     use super::header::MAGIC;
     use super::*;
-    use crate::gpu::layout::{sums_stride_aov, SUM_COUNT};
+    use crate::pixel_layout::{PixelLayout, SUM_COUNT};
     use crate::settings::Estimator;
     use crate::util::hash::Fnv1a;
 
@@ -52,7 +52,7 @@ mod tests {
     #[test]
     fn version_1_files_read_as_version_2() {
         let n = 2;
-        let stride = sums_stride_aov(Estimator::Optimal, n, false);
+        let stride = PixelLayout::direct(Estimator::Optimal, n).sums_stride();
         let v2: Vec<f64> = (0..6 * stride).map(|i| 0.5 + i as f64).collect();
         let mut v1 = Vec::new();
         for px in v2.chunks_exact(stride) {
@@ -90,7 +90,7 @@ mod tests {
     /// gives (the checksum then comes from reading the file back).
     #[test]
     fn rectangles_in_any_order_write_the_same_file() {
-        let stride = sums_stride_aov(Estimator::Optimal, 2, false);
+        let stride = PixelLayout::direct(Estimator::Optimal, 2).sums_stride();
         let h = header(stride);
         let data: Vec<f64> = (0..6 * stride).map(|i| i as f64 * 0.25).collect();
         let dir = std::env::temp_dir().join(format!("omis-rect-{}", std::process::id()));

@@ -2,9 +2,9 @@
 //! and the `--aov` layers.
 
 use super::header::AccumHeader;
-use crate::gpu::layout::{solved_alpha_index, solved_stride_systems, system_sums, technique_image_index, weight_stats_index, SOLVED_COND, SUM_COUNT};
 use crate::mis::optimal::Solution;
 use crate::mis::{TechniqueSet, MAX_TECHNIQUES};
+use crate::pixel_layout::{solved_alpha_index, system_sums, technique_image_index, weight_stats_index, PixelLayout, SOLVED_COND, SUM_COUNT};
 use crate::settings::{Estimator, PathDepth};
 use crate::util::color::LUMINANCE;
 use anyhow::Result;
@@ -39,7 +39,7 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
                 (v, first)
             }
             Estimator::Optimal => {
-                let o = crate::gpu::layout::optimal_sums(s, &counts);
+                let o = crate::pixel_layout::optimal_sums(s, &counts);
                 let sol = o.solve();
                 (le + o.estimate(&sol.alpha), Some(sol))
             }
@@ -57,8 +57,8 @@ pub fn aov_layers_of(h: &AccumHeader, data: &[f64], sols: &[Option<Solution>]) -
     let set = h.technique_set()?;
     let n = set.len();
     let px = sols.len();
-    let systems = h.path.systems() as usize;
-    let ss = solved_stride_systems(n, systems);
+    let layout = h.layout()?;
+    let (systems, ss) = (layout.systems(), layout.solved_stride());
     let counts = set.counts();
     let mut solved = vec![0.0f64; px * ss];
     for (p, s) in sols.iter().enumerate() {
@@ -87,8 +87,9 @@ pub fn aov_layers_of(h: &AccumHeader, data: &[f64], sols: &[Option<Solution>]) -
 /// sums, each vertex system's estimate and α (`path_layers`).
 pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, path: &PathDepth, px: usize, solved: &[T], sums: Option<(&[T], usize)>) -> Vec<(String, Vec<f32>)> {
     let n = set.len();
-    let systems = path.systems() as usize;
-    let ss = solved_stride_systems(n, systems);
+    // The solved values' layout is the optimal estimator's.
+    let layout = PixelLayout::new(crate::settings::Estimator::Optimal, n, sums.is_some(), *path);
+    let (systems, ss) = (layout.systems(), layout.solved_stride());
     let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
     let sv = |i: usize| -> f64 { solved[i].into() };
     let mut out = Vec::new();

@@ -6,7 +6,6 @@ pub mod compose;
 mod context;
 pub mod feature_set;
 pub mod features;
-pub mod layout;
 pub mod limits;
 mod pipeline_cache;
 pub mod plan;

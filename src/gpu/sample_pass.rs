@@ -10,7 +10,6 @@ use super::workgroup::Workgroup;
 use crate::mis::selection::Grid;
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
-use crate::settings::Estimator;
 use crate::util::geometry::RAY_OFFSET_REL;
 use anyhow::{anyhow, bail, Result};
 use std::collections::{HashMap, HashSet};
@@ -313,7 +312,7 @@ impl SamplePass {
     }
 }
 
-/// Parameters of one dispatch.
+/// Parameters of one dispatch; strides and offsets from `layout`.
 #[allow(clippy::too_many_arguments)]
 pub fn params(
     scene: &Scene,
@@ -323,13 +322,10 @@ pub fn params(
     seed: u32,
     set: &TechniqueSet,
     weighting: Weighting,
-    estimator: Estimator,
-    aov: bool,
+    layout: &crate::pixel_layout::PixelLayout,
     n_emitters: u32,
-    path: &crate::settings::PathDepth,
 ) -> Params {
-    let n = set.len();
-    let systems = path.systems() as usize;
+    let (estimator, path) = (layout.estimator, &layout.path);
     let mut p = Params {
         width,
         height,
@@ -339,10 +335,10 @@ pub fn params(
         n_samples: set.total_samples(),
         weighting: weighting as u32,
         estimator: estimator as u32,
-        stride: super::layout::sums_stride_path(estimator, n, aov, path) as u32,
+        stride: layout.sums_stride() as u32,
         last_vertex: path.last_vertex(),
-        path: [path.rr_depth, systems as u32, super::layout::sums_stride_aov(estimator, n, aov) as u32, super::layout::system_floats(n) as u32],
-        aov: (aov && estimator != Estimator::Heuristic) as u32,
+        path: [path.rr_depth, layout.systems() as u32, layout.path_block() as u32, layout.system_floats() as u32],
+        aov: layout.has_aov() as u32,
         grid_min: grid.min.to_array(),
         grid_cells: grid.cells() as u32,
         grid_inv_cell: grid.inv_cell.to_array(),

@@ -19,7 +19,7 @@ pub struct SolveParams {
     /// as the sample pass's `Params::count`.
     pub counts: [u32; crate::mis::MAX_TECHNIQUES],
     /// Paths: (optimal systems, offset of the path block in a pixel's sums,
-    /// floats per further system, 1 with paths) (`layout::groups_index`).
+    /// floats per further system, 1 with paths) (`pixel_layout::groups_index`).
     pub path: [u32; 4],
 }
 

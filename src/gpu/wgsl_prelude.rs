@@ -65,9 +65,9 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
     ]
 }
 
-/// The sums layout's fixed offsets (`gpu::layout`), shared by both passes.
+/// The sums layout's fixed offsets (`pixel_layout`), shared by both passes.
 fn layout_constants() -> Vec<(&'static str, String, &'static str)> {
-    use super::layout::{SOLVED_COND, SUM_A, SUM_COUNT};
+    use crate::pixel_layout::{SOLVED_COND, SUM_A, SUM_COUNT};
     [("SUM_COUNT", SUM_COUNT), ("SUM_A", SUM_A), ("SOLVED_COND", SOLVED_COND)].into_iter().map(|(n, v)| (n, format!("{v}u"), "u32")).collect()
 }
 

@@ -3,7 +3,7 @@
 
 use super::renderer::RenderJob;
 use super::tiles::Tile;
-use crate::gpu::layout::{solved_stride_systems, sums_stride_path, SUM_COUNT};
+use crate::pixel_layout::SUM_COUNT;
 use crate::settings::Estimator;
 use crate::util::image::Image;
 use anyhow::{anyhow, bail, Result};
@@ -67,7 +67,7 @@ impl RenderJob<'_, '_> {
         Ok(())
     }
 
-    /// The per-pixel sums (layout in `gpu::layout`; `layout::optimal_sums`
+    /// The per-pixel sums (layout in `pixel_layout`; `layout::optimal_sums`
     /// forms a pixel's Σ W and Σ f S).
     pub fn sums(&self) -> Result<Vec<f32>> {
         self.read(&self.sums, None)
@@ -113,8 +113,8 @@ impl RenderJob<'_, '_> {
             return Ok(Vec::new());
         }
         let px = (self.settings.width * self.settings.height) as usize;
-        let st = sums_stride_path(self.estimator, self.set.len(), true, &self.settings.path);
-        let with_sums = self.settings.aov.then_some((sums, st));
+        let st = self.layout.sums_stride();
+        let with_sums = self.layout.has_aov().then_some((sums, st));
         if let Some((s, st)) = with_sums {
             if s.len() != px * st {
                 bail!("{} sums are not the {px} pixels of {st} values of this render", s.len());
@@ -161,11 +161,11 @@ impl RenderJob<'_, '_> {
         let px = (w * h) as usize;
         let pixels = match self.estimator {
             Estimator::Optimal => {
-                let st = solved_stride_systems(self.set.len(), self.settings.path.systems() as usize);
+                let st = self.layout.solved_stride();
                 self.read_solved(solve, |s| (0..px).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect())?
             }
-            e => {
-                let st = sums_stride_path(e, self.set.len(), self.settings.aov, &self.settings.path);
+            _ => {
+                let st = self.layout.sums_stride();
                 let rgb = |s: &[f32]| {
                     (0..px)
                         .map(|i| {

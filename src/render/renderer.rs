@@ -4,13 +4,13 @@
 //! progress (its methods: `job.rs` dispatches, `readback.rs` reads back).
 
 use super::tiles::{tiles, Tile};
-use crate::gpu::layout::sums_stride_path;
 use crate::gpu::plan::{self, KernelPlan};
 use crate::gpu::{params, AtomicMode, GpuContext, Pipelines, SceneBuffers, SolveParams, Variant};
 use crate::gpu::{Params, PassTimer, SampleBindings, SolveBindings};
 use crate::mis::selection::LightSelection;
 use crate::mis::selection::Trains;
 use crate::mis::TechniqueSet;
+use crate::pixel_layout::PixelLayout;
 use crate::reference::training::{train_default_parts, TrainingStats};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
@@ -185,7 +185,8 @@ impl<'a> Renderer<'a> {
             bail!("kernel variant {variant} expects other uniform scene arrays than this scene's");
         }
         let n = set.len();
-        let stride = sums_stride_path(estimator, n, settings.aov, &settings.path);
+        let layout = PixelLayout::new(estimator, n, settings.aov, settings.path);
+        let stride = layout.sums_stride();
         let (sums_bytes, solved_bytes) = Self::per_pixel_bytes(settings)?;
         let sums = self.storage("sums", sums_bytes / 4)?;
         let solved = self.storage("solved", solved_bytes / 4)?;
@@ -198,10 +199,8 @@ impl<'a> Renderer<'a> {
             settings.seed,
             &set,
             settings.method.weighting(),
-            estimator,
-            settings.aov,
+            &layout,
             self.buffers.n_emitters,
-            &settings.path,
         );
         base.tile = [tile.x, tile.y, image.width, image.height];
         base.width = tile.width;
@@ -222,6 +221,7 @@ impl<'a> Renderer<'a> {
             settings: settings.clone(),
             set,
             estimator,
+            layout,
             sums,
             solved,
             sample,
@@ -321,6 +321,8 @@ pub struct RenderJob<'r, 'a> {
     pub settings: Settings,
     pub set: TechniqueSet,
     pub estimator: Estimator,
+    /// Strides and offsets of this render's buffers.
+    pub layout: PixelLayout,
     pub(super) sums: wgpu::Buffer,
     pub(super) solved: wgpu::Buffer,
     pub(super) sample: SampleBindings,

@@ -2,8 +2,7 @@
 //! limit renders as several small renders, each of one rectangle of its
 //! pixels with the whole image's camera rays and random numbers.
 
-use crate::gpu::layout::{solved_stride_systems, sums_stride_path};
-use crate::settings::Estimator;
+use crate::pixel_layout::PixelLayout;
 use crate::settings::Settings;
 use anyhow::{bail, Result};
 
@@ -36,13 +35,7 @@ impl Tile {
 /// Heuristic methods (and single techniques) keep only RGB + count per
 /// pixel: no A, b, ΣW and no solved buffer (a 16-byte placeholder binding).
 pub(super) fn per_pixel_bytes(settings: &Settings) -> Result<(u64, u64)> {
-    let set = settings.technique_set()?;
-    let e = settings.estimator();
-    let px = settings.width as u64 * settings.height as u64;
-    let systems = settings.path.systems() as usize;
-    let sums = px * sums_stride_path(e, set.len(), settings.aov, &settings.path) as u64 * 4;
-    let solved = if e == Estimator::Heuristic { 16 } else { px * solved_stride_systems(set.len(), systems) as u64 * 4 };
-    Ok((sums, solved))
+    Ok(PixelLayout::of(settings)?.bytes(settings.width as u64 * settings.height as u64))
 }
 
 /// Bytes per pixel of a render's largest per-pixel buffer (sums, or the

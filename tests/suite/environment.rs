@@ -162,7 +162,7 @@ fn env_without_a_map_fails_its_samples_on_the_gpu_too() {
 /// technique under the environment (misses, escapes, occluded env samples).
 #[test]
 fn gpu_sum_w_estimates_one_with_env_records() {
-    use omis::gpu::layout::{optimal_sums, sums_stride};
+    use omis::pixel_layout::{optimal_sums, PixelLayout};
     let g = common::gpu();
     let scene = common::with_light(ground_scene(), 3.0);
     let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
@@ -174,7 +174,7 @@ fn gpu_sum_w_estimates_one_with_env_records() {
     let mut p = r.start(&s).unwrap();
     p.step(s.spp).unwrap();
     let sums = p.sums().unwrap();
-    let st = sums_stride(omis::settings::Estimator::Optimal, 3);
+    let st = PixelLayout::direct(omis::settings::Estimator::Optimal, 3).sums_stride();
     for k in 0..3 {
         let mut mean = 0.0;
         for px in 0..256 {

@@ -176,8 +176,13 @@ fn use_tree(s: &[char], mut i: usize) -> (Vec<Vec<String>>, usize) {
 }
 
 fn graph() -> (BTreeMap<Module, BTreeSet<Module>>, BTreeMap<Module, String>) {
+    graph_at("src")
+}
+
+/// The module graph of the crate whose sources are `dir` (relative to the repository).
+fn graph_at(dir: &str) -> (BTreeMap<Module, BTreeSet<Module>>, BTreeMap<Module, String>) {
     let mut mods = BTreeMap::new();
-    modules(&Path::new(env!("CARGO_MANIFEST_DIR")).join("src"), &Vec::new(), &mut mods);
+    modules(&Path::new(env!("CARGO_MANIFEST_DIR")).join(dir), &Vec::new(), &mut mods);
     let keys: BTreeSet<Module> = mods.keys().cloned().collect();
     let mut edges = BTreeMap::new();
     for (m, src) in &mods {
@@ -300,6 +305,17 @@ fn no_module_imports_one_that_imports_it() {
     assert!(edges.len() > 30, "the scan found {} modules", edges.len());
     let cycles: Vec<String> = sccs(&edges).iter().map(|c| c.iter().map(name).collect::<Vec<_>>().join(" ")).collect();
     assert!(cycles.is_empty(), "modules that import each other (directly or through others):\n{}", cycles.join("\n"));
+}
+
+/// The Python crate too: its modules form no circle (issue 46: device ↔ render was one).
+#[test]
+fn the_python_crate_has_no_circle() {
+    let (edges, _) = graph_at("python/src");
+    assert!(edges.len() >= 5, "the scan found {} modules", edges.len());
+    let m = |s: &str| s.split("::").map(String::from).collect::<Module>();
+    assert!(edges[&m("device")].contains(&m("render")), "device -> render: {:?}", edges[&m("device")]);
+    let cycles: Vec<String> = sccs(&edges).iter().map(|c| c.iter().map(name).collect::<Vec<_>>().join(" ")).collect();
+    assert!(cycles.is_empty(), "Python modules that import each other:\n{}", cycles.join("\n"));
 }
 
 #[test]

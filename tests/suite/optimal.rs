@@ -6,10 +6,10 @@ use crate::common;
 
 use common::{block_means, block_vars, gpu};
 use glam::DVec3;
-use omis::gpu::layout::{optimal_sums, solved_stride, sums_stride};
 use omis::gpu::{AtomicMode, Pipelines};
 use omis::mis::optimal::OptimalSums;
 use omis::mis::MAX_TECHNIQUES;
+use omis::pixel_layout::{optimal_sums, PixelLayout};
 use omis::reference;
 use omis::render::Renderer;
 use omis::scene::{load_gltf_slice, Scene};
@@ -28,7 +28,7 @@ fn wide_cornell() -> Scene {
 
 /// One pixel's sums of `n` techniques taken once each per camera sample.
 fn unpack(sums: &[f32], pixel: usize, n: usize) -> OptimalSums {
-    let st = sums_stride(Estimator::Optimal, n);
+    let st = PixelLayout::direct(Estimator::Optimal, n).sums_stride();
     let p: Vec<f64> = sums[pixel * st..(pixel + 1) * st].iter().map(|&v| v as f64).collect();
     optimal_sums(&p, &vec![1.0; n])
 }
@@ -95,7 +95,7 @@ fn gpu_alpha_and_f_match_the_f64_solve_of_the_same_sums() {
         // Raw buffers, before the readback's NaN guard: no NaN/Inf anywhere.
         assert!(sums.iter().all(|v| v.is_finite()), "{}: non-finite sums", scene.name);
         let n = 2;
-        let st = solved_stride(n);
+        let st = PixelLayout::direct(Estimator::Optimal, n).solved_stride();
         let mut checked = 0;
         for px in 0..(24 * 24) {
             let o = unpack(&sums, px, n);
@@ -122,7 +122,7 @@ fn gpu_alpha_and_f_match_the_f64_solve_of_the_same_sums() {
             for j in 0..n {
                 alpha[j] = DVec3::new(ga[3 * j], ga[3 * j + 1], ga[3 * j + 2]);
             }
-            let le = DVec3::new(sums[px * sums_stride(Estimator::Optimal, n)] as f64, 0.0, 0.0) / o.count;
+            let le = DVec3::new(sums[px * PixelLayout::direct(Estimator::Optimal, n).sums_stride()] as f64, 0.0, 0.0) / o.count;
             let f = le.x + o.estimate(&alpha).x;
             assert!(close(out[0] as f64, f, 1e-3, 1e-5), "pixel {px}: F {} vs Eq. 16 {f}", out[0]);
         }

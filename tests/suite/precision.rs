@@ -4,7 +4,7 @@
 use crate::common;
 
 use common::gpu;
-use omis::gpu::layout::{a_index, b_index, optimal_sums, sums_stride};
+use omis::pixel_layout::{a_index, b_index, optimal_sums, PixelLayout};
 use omis::reference;
 use omis::render::Renderer;
 use omis::scene::Scene;
@@ -24,7 +24,7 @@ fn f32_sums_after_1e5_samples_stay_close_to_f64() {
     let sums = p.sums().unwrap();
     let set = s.technique_set().unwrap();
     let n = set.len();
-    let st = sums_stride(Estimator::Optimal, n);
+    let st = PixelLayout::direct(Estimator::Optimal, n).sums_stride();
     let cpu_integrator = reference::Integrator::new(&scene);
     let mut worst: f64 = 0.0;
     for px in 0..(w * h) as usize {

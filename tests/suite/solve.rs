@@ -6,9 +6,9 @@ use crate::common;
 
 use common::gpu;
 use glam::DVec3;
-use omis::gpu::layout::{a_index, b_index, solved_stride, sums_stride};
 use omis::mis::optimal::solve;
 use omis::mis::{Technique, MAX_TECHNIQUES};
+use omis::pixel_layout::{a_index, b_index, PixelLayout};
 use omis::render::Renderer;
 use omis::scene::Scene;
 use omis::settings::{Estimator, Method, Settings};
@@ -161,7 +161,7 @@ fn gpu_alphas(pipelines: &omis::gpu::Pipelines, n: usize) -> Vec<GpuCase> {
     let mut s = Settings::new(all.len() as u32, 1, 1, Method::Optimal);
     s.samples = vec![(Technique::LIGHT_POWER, 1); n];
     let p = r.start(&s).unwrap();
-    let st = sums_stride(Estimator::Optimal, n);
+    let st = PixelLayout::direct(Estimator::Optimal, n).sums_stride();
     let mut data = vec![0f32; all.len() * st];
     for (px, (_, _, a, b, _)) in all.iter().enumerate() {
         let d = &mut data[px * st..(px + 1) * st];
@@ -180,7 +180,7 @@ fn gpu_alphas(pipelines: &omis::gpu::Pipelines, n: usize) -> Vec<GpuCase> {
     all.into_iter()
         .enumerate()
         .map(|(px, (name, _, a, b, exact))| {
-            let o = &out[px * solved_stride(n)..];
+            let o = &out[px * PixelLayout::direct(Estimator::Optimal, n).solved_stride()..];
             let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
             for j in 0..n {
                 alpha[j] = DVec3::new(o[4 + 3 * j] as f64, o[5 + 3 * j] as f64, o[6 + 3 * j] as f64);

@@ -6,10 +6,10 @@ use super::display::{log_rgba, signed_rgba, tone_map, BatchVariance};
 use super::options::ViewArgs;
 use super::orbit::Orbit;
 use crate::cmd::common::{load_scene, GpuOptions};
-use crate::gpu::layout::{b_index, solved_alpha_index, solved_stride_systems, sums_stride_path, SOLVED_COND, SUM_COUNT};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::output::{write_exr, write_png};
+use crate::pixel_layout::{b_index, solved_alpha_index, SOLVED_COND, SUM_COUNT};
 use crate::render::{RenderJob, Renderer};
 use crate::scene::Scene;
 use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings};
@@ -365,8 +365,7 @@ impl App {
             }
             Mode::Alpha(i) => {
                 let s = run.last_solved()?; // image() above solved
-                let systems = run.settings.path.systems() as usize;
-                let st = solved_stride_systems(self.samples.len(), systems);
+                let (systems, st) = (run.layout.systems(), run.layout.solved_stride());
                 let i = self.technique_index(i);
                 // Paths: α of the chosen vertex's system (the last is shared by deeper vertices).
                 let k = self.alpha_vertex.clamp(1, systems) - 1;
@@ -387,7 +386,7 @@ impl App {
             }
             Mode::Condition => {
                 let s = run.last_solved()?; // image() above solved
-                let st = solved_stride_systems(self.samples.len(), run.settings.path.systems() as usize);
+                let st = run.layout.solved_stride();
                 let v: Vec<f64> = (0..px).map(|p| s[p * st + SOLVED_COND] as f64).collect();
                 let (rgba, (lo, hi)) = log_rgba(&v);
                 self.legend = format!("condition number of A: 10^{lo:.1} (dark) … 10^{hi:.1} (bright)");
@@ -412,7 +411,7 @@ impl App {
             }
             Mode::Variance => {
                 let e = run.estimator;
-                let st = sums_stride_path(e, self.samples.len(), run.settings.aov, &run.settings.path);
+                let st = run.layout.sums_stride();
                 let s = run.sums()?;
                 let counts = run.set.counts();
                 let n = counts.len();

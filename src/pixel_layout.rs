@@ -1,5 +1,9 @@
-//! Per-pixel buffer layouts shared by the sample pass, the solve pass and the
-//! readback (WGSL `SUM_*` constants in shaders/common.wgsl).
+//! The per-pixel layout of a render's buffers: `PixelLayout`, built once
+//! per render (from its settings, or an accumulator file's header), is what
+//! the renderer, its tiles and read-back, the accumulator files, the viewer,
+//! the stress suite and the kernels' parameters take their strides and byte
+//! counts from; the free functions below are its arithmetic, the WGSL's
+//! fixed offsets (`SUM_*`) come from the generated prelude.
 //!
 //! sums, per pixel: [0..3) estimate sum RGB (heuristics: Le + weighted
 //! contributions; optimal: Le; progressive: Le + Eq. 16 terms), [3] camera
@@ -15,7 +19,78 @@
 //! vertices, holds more than M; with K = 1 that is the first).
 //! solved, per pixel: [F.rgb, cond, α (3N)], α repeated per system.
 
-use crate::settings::{Estimator, PathDepth};
+use crate::settings::{Estimator, PathDepth, Settings};
+
+/// The layout of one render's per-pixel sums and solved values.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PixelLayout {
+    /// What the sums hold: RGB + M only (heuristics, one technique) or A and b too.
+    pub estimator: Estimator,
+    /// Techniques N.
+    pub n: usize,
+    /// The AOV sums (technique images, weight statistics) after b.
+    pub aov: bool,
+    /// Paths with an optimal estimator add one system per vertex up to K.
+    pub path: PathDepth,
+}
+
+impl PixelLayout {
+    pub fn new(estimator: Estimator, n: usize, aov: bool, path: PathDepth) -> PixelLayout {
+        PixelLayout { estimator, n, aov, path }
+    }
+
+    /// Direct light without the AOV sums (as tests build by hand).
+    pub fn direct(estimator: Estimator, n: usize) -> PixelLayout {
+        PixelLayout::new(estimator, n, false, PathDepth::default())
+    }
+
+    /// The layout of a render with `settings`.
+    pub fn of(settings: &Settings) -> anyhow::Result<PixelLayout> {
+        Ok(PixelLayout::new(settings.estimator(), settings.technique_set()?.len(), settings.aov, settings.path))
+    }
+
+    /// The sums hold A and b (optimal estimators with two or more techniques).
+    pub fn has_ab(&self) -> bool {
+        self.estimator != Estimator::Heuristic
+    }
+
+    /// The AOV sums are there (`--aov` with A and b).
+    pub fn has_aov(&self) -> bool {
+        self.aov && self.has_ab()
+    }
+
+    /// Optimal systems per pixel (1 for direct light).
+    pub fn systems(&self) -> usize {
+        self.path.systems() as usize
+    }
+
+    /// Floats per pixel of the sums.
+    pub fn sums_stride(&self) -> usize {
+        sums_stride_path(self.estimator, self.n, self.aov, &self.path)
+    }
+
+    /// Offset of the path block (after the first system and the AOV sums).
+    pub fn path_block(&self) -> usize {
+        sums_stride_aov(self.estimator, self.n, self.aov)
+    }
+
+    /// Floats of each system after the first.
+    pub fn system_floats(&self) -> usize {
+        system_floats(self.n)
+    }
+
+    /// Floats per pixel of the solved values [F.rgb, cond, α per system].
+    pub fn solved_stride(&self) -> usize {
+        solved_stride_systems(self.n, self.systems())
+    }
+
+    /// Bytes of the per-pixel buffers for `pixels`: (sums, solved). Without
+    /// A and b there is no solved buffer: a 16-byte placeholder binding.
+    pub fn bytes(&self, pixels: u64) -> (u64, u64) {
+        let solved = if self.has_ab() { pixels * self.solved_stride() as u64 * 4 } else { 16 };
+        (pixels * self.sums_stride() as u64 * 4, solved)
+    }
+}
 
 /// sums: camera samples M of the pixel (after the estimate's RGB).
 pub const SUM_COUNT: usize = 3;
@@ -30,7 +105,7 @@ pub fn solved_alpha_index(i: usize) -> usize {
 }
 
 /// Floats per pixel in the sums buffer (without AOV sums).
-pub fn sums_stride(e: Estimator, n: usize) -> usize {
+fn sums_stride(e: Estimator, n: usize) -> usize {
     match e {
         Estimator::Heuristic => 4,
         _ => aov_base(n),
@@ -40,7 +115,7 @@ pub fn sums_stride(e: Estimator, n: usize) -> usize {
 /// Floats per pixel with `--aov`: after b, each technique's own image
 /// (Σ f / (n_i p_i) over its samples, RGB) and its weight statistics
 /// [samples with f_L > 0, Σ n_i p_i S, Σ p_i / f_L, Σ_k n_i p_i S p_k / f_L (N)].
-pub fn sums_stride_aov(e: Estimator, n: usize, aov: bool) -> usize {
+fn sums_stride_aov(e: Estimator, n: usize, aov: bool) -> usize {
     if aov && e != Estimator::Heuristic {
         aov_base(n) + 3 * n + n * (n + 3)
     } else {
@@ -103,18 +178,13 @@ fn optimal_sums_at(pixel: &[f64], base: usize, counts: &[f64]) -> crate::mis::op
     o
 }
 
-/// Floats per pixel in the solved buffer.
-pub fn solved_stride(n: usize) -> usize {
-    solved_alpha_index(n)
-}
-
 /// Floats per pixel in the solved buffer with `systems` optimal systems.
-pub fn solved_stride_systems(n: usize, systems: usize) -> usize {
+fn solved_stride_systems(n: usize, systems: usize) -> usize {
     solved_alpha_index(n * systems.max(1))
 }
 
 /// Floats of each optimal system after the first: [G, A, b].
-pub fn system_floats(n: usize) -> usize {
+fn system_floats(n: usize) -> usize {
     1 + n * (n + 1) / 2 + 3 * n
 }
 
@@ -126,7 +196,7 @@ fn has_systems(e: Estimator, path: &PathDepth) -> bool {
 
 /// Floats per pixel in the sums buffer of a render with `path` (the
 /// first system where it always was, the path block after the AOV sums).
-pub fn sums_stride_path(e: Estimator, n: usize, aov: bool, path: &PathDepth) -> usize {
+fn sums_stride_path(e: Estimator, n: usize, aov: bool, path: &PathDepth) -> usize {
     if has_systems(e, path) {
         sums_stride_aov(e, n, aov) + 1 + (path.systems() as usize - 1) * system_floats(n)
     } else {
@@ -224,5 +294,55 @@ mod tests {
             }
             assert!(seen[SUM_A..].iter().all(|&s| s), "n = {n}");
         }
+    }
+
+    /// Layout arithmetic lives here and in its WGSL twin only: no other
+    /// file spells out the sizes of A (N(N+1)/2), the solved values (3N per
+    /// system after F and cond) or the AOV blocks, or calls a stride
+    /// function (those are private here; `PixelLayout` is the way in).
+    #[test]
+    fn no_other_file_derives_the_layout() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        let patterns = [
+            "(n + 1) / 2",
+            "(n + 1u)) / 2u",
+            "n * (n + 3",
+            "3u * n * systems",
+            "SOLVED_COND + 1u + 3u",
+            "b_index(0u) + 3u * n",
+            "b_index(0u) + 6u * n",
+            "sums_stride_path(",
+            "solved_stride_systems(",
+            "sums_stride_aov(",
+        ];
+        let mut files = Vec::new();
+        for dir in ["src", "shaders", "python/src"] {
+            let mut stack = vec![root.join(dir)];
+            while let Some(d) = stack.pop() {
+                for e in std::fs::read_dir(&d).unwrap() {
+                    let p = e.unwrap().path();
+                    if p.is_dir() {
+                        stack.push(p);
+                    } else if p.extension().is_some_and(|x| x == "rs" || x == "wgsl") {
+                        files.push(p);
+                    }
+                }
+            }
+        }
+        let own = [root.join("src/pixel_layout.rs"), root.join("shaders/layout.wgsl")];
+        let mut found = Vec::new();
+        for f in files.iter().filter(|f| !own.contains(f)) {
+            let text = std::fs::read_to_string(f).unwrap();
+            for (k, line) in text.lines().enumerate() {
+                let code = line.split("//").next().unwrap_or("");
+                for p in patterns {
+                    if code.contains(p) {
+                        found.push(format!("{}:{}: {}", f.strip_prefix(root).unwrap().display(), k + 1, line.trim()));
+                    }
+                }
+            }
+        }
+        assert!(files.len() > 50, "{} files", files.len());
+        assert!(found.is_empty(), "layout arithmetic outside src/pixel_layout.rs and shaders/layout.wgsl:\n{}", found.join("\n"));
     }
 }
