@@ -102,6 +102,15 @@ fn outputs_never_clobber_inputs_or_each_other() {
     refused(&d, &["merge", s(&acc), "--out", s(&acc)], "expected a .exr file");
     refused(&d, &["merge", s(&acc), "--out", s(&p("m.exr")), "--accumulators", s(&acc)], "is an input of the merge");
     refused(&d, &["merge", s(&acc), "--out", s(&p("m.exr")), "--png", s(&p("m.png")), "--accumulators", s(&p("m.png"))], "are the same file");
+    // compare: a --reference that is one of its own outputs.
+    let cmp = p("cmp");
+    let (code, _, err) = omis(&["compare", "--width", "8", "--height", "8", "--time", "0.05", "--reference-spp", "16", "--methods", "power", "--out", s(&cmp)]);
+    assert_eq!(code, 0, "{err}");
+    let before = snapshot(&cmp);
+    let (code, _, err) =
+        omis(&["compare", "--width", "8", "--height", "8", "--time", "0.05", "--methods", "power", "--reference", s(&cmp.join("power.exr")), "--out", s(&cmp)]);
+    assert_one_line_error(code, &err, "is the reference");
+    assert_eq!(snapshot(&cmp), before, "compare changed its reference");
     // gen-scene creates its directory (the manual's `big/staircase.gltf`).
     let (code, _, err) = omis(&["gen-scene", "furnace", s(&p("new/dir/f.gltf"))]);
     assert_eq!(code, 0, "{err}");

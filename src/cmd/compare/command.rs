@@ -5,6 +5,7 @@ use super::report;
 use super::spec::{parse_methods, MethodSpec};
 use crate::cmd::common::{load_scene, EnvArgs, GpuOptions, PathArgs, TechniqueArgs};
 use crate::settings::Method;
+use crate::util::io_plan::IoPlan;
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -62,6 +63,18 @@ pub fn run(g: &GpuOptions, a: &CompareArgs) -> Result<()> {
     if !methods.iter().any(|m| m.method == Method::Power) {
         eprintln!("adding method 'power' (the baseline of the speed-up columns)");
         methods.insert(0, MethodSpec::parse("power", &default_samples, scene.emitters.len())?);
+    }
+    // The files it will write, checked against its inputs before any work
+    // (a --reference inside --out named like a method's image, say).
+    let mut plan = IoPlan::new().inputs("a file the scene was read from", &scene.sources);
+    if let Some(r) = &a.reference {
+        plan = plan.input("the reference", r);
+    }
+    for name in report::fixed_files().into_iter().chain(methods.iter().flat_map(report::method_files)) {
+        plan = plan.output("--out", &a.out.join(&name), &[]);
+    }
+    if a.out.is_dir() {
+        plan.check()?;
     }
     let gpu = g.open()?;
     let o = CompareOptions {

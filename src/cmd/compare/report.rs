@@ -279,6 +279,11 @@ pub fn method_files(m: &MethodSpec) -> [String; 3] {
     [format!("{s}.exr"), format!("{s}.png"), format!("{s}-error.png")]
 }
 
+/// The files `write_all` writes whatever the methods.
+pub fn fixed_files() -> Vec<String> {
+    ["errors.csv", "summary.csv", "error_vs_time.png", "error_vs_spp.png", "reference.png", "error-colour-bar.png", "index.html"].map(String::from).to_vec()
+}
+
 fn write_images(dir: &Path, c: &Comparison) -> Result<()> {
     write_png(&c.reference.image, &dir.join("reference.png"))?;
     plot::colour_bar_png(&dir.join("error-colour-bar.png"))?;
