@@ -6,7 +6,8 @@ set -e
 cd "$(dirname "$0")/.."
 omis=${1:-target/release/omis}
 tmp=$(mktemp -d)
-"$omis" --spp 256 --width 160 --height 160 --out "$tmp/a.exr" --png docs/gallery-direct.png
-"$omis" --max-depth -1 --spp 256 --width 160 --height 160 --out "$tmp/b.exr" --png docs/gallery-paths.png
-"$omis" assets/spheres.gltf --env assets/sky.exr --spp 256 --height 160 --out "$tmp/c.exr" --png docs/gallery-env.png
+# Each exactly as README shows it, with --out/--png naming where it goes.
+"$omis" --spp 256 --out "$tmp/a.exr" --png docs/gallery-direct.png
+"$omis" --max-depth -1 --spp 256 --out "$tmp/b.exr" --png docs/gallery-paths.png
+"$omis" assets/spheres.gltf --env assets/sky.exr --spp 256 --out "$tmp/c.exr" --png docs/gallery-env.png
 rm -rf "$tmp"
