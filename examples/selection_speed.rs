@@ -2,7 +2,7 @@
 //! camera-trained selection, alternating (best of R):
 //! `cargo run --release --example selection_speed -- [SCENE.gltf] [WIDTH] [SPP] [R]`
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
-use omis::mis::selection::LightSelection;
+use omis::mis::light_select::LightSelection;
 use omis::render::Renderer;
 use omis::scene::Scene;
 use omis::settings::{Method, Settings};

@@ -5,7 +5,7 @@
 //! (no scene: the bundled many-light corridor). The reference is the power
 //! heuristic of bsdf + light-power + light-uniform, which no training touches.
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
-use omis::mis::selection::{Fallback, LightSelection};
+use omis::mis::light_select::{Fallback, LightSelection};
 use omis::mis::{Selection, Technique};
 use omis::reference::training::{train, CameraTraining};
 use omis::render::Renderer;

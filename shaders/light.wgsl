@@ -74,33 +74,20 @@ fn no_light_point() -> LightPoint {
     return LightPoint(NONE, vec2f(0.0), vec3f(0.0), Tri(vec3f(0.0), vec3f(0.0), vec3f(0.0), NONE, 0.0, NONE));
 }
 
-// The triangle selection `sel` picks at (x, n) from u: an emitter by its
-// distribution and a triangle by the emitter's alias table, or with SEL_BVH
-// a triangle by the light BVH (u.y unused), with SEL_BVH_TRAINED a node of
-// its trained cut and a triangle below it; NONE when the distribution is empty.
-fn select_triangle(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {
-    if (HAS_LIGHT_BVH && sel == SEL_BVH) { return light_bvh_sample(x, n, u.x); }
-    if (HAS_LIGHT_BVH_TRAINED && sel == SEL_BVH_TRAINED) { return light_bvh_trained_sample(x, n, u); }
-    let e = select_emitter(sel, x, u.x);
-    if (e == NONE) { return NONE; }
+// A triangle of emitter e by the emitter's alias table from u (the
+// selections of shaders/light_select*.wgsl pick the emitter). The
+// selection's module picks the triangle: `select_triangle` and
+// `triangle_pmf`, generated from mis::Selection::TABLE (the prelude).
+fn triangle_in_emitter(e: u32, u: f32) -> u32 {
     let h = emitter_entry(e);
     let first = bitcast<u32>(h.x);
     let count = bitcast<u32>(h.y);
-    let xt = u.y * f32(count);
+    let xt = u * f32(count);
     let j = min(u32(xt), count - 1u);
     let t = emitter_entry(first + j);
     var k = j;
     if (xt - f32(j) >= t.x) { k = bitcast<u32>(t.y); }
     return emitter_triangle(first + k);
-}
-
-// P(t | x, n) of selection `sel` for triangle `tri` (records g).
-fn triangle_pmf(sel: u32, tri: u32, g: Tri, x: vec3f, n: vec3f) -> f32 {
-    if (HAS_LIGHT_BVH && sel == SEL_BVH) { return light_bvh_pmf(x, n, tri); }
-    if (HAS_LIGHT_BVH_TRAINED && sel == SEL_BVH_TRAINED) { return light_bvh_trained_pmf(x, n, tri); }
-    let e = g.emitter;
-    if (e == NONE) { return 0.0; }
-    return selection_pmf(sel, x, e) * g.pmf_in_emitter;
 }
 
 // tri == NONE when the distribution is empty (the sample fails).

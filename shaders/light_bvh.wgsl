@@ -88,10 +88,10 @@ fn light_importance(nd: LightNode, x: vec3f, n: vec3f) -> f32 {
     return max(imp, 0.0);
 }
 
-// A triangle from u at (x, n): NONE when nothing has importance.
-fn light_bvh_sample(x: vec3f, n: vec3f, u0: f32) -> u32 {
+// A triangle from u.x at (x, n): NONE when nothing has importance.
+fn light_bvh_sample(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {
     if (light_tree_at(0u).y == 0u) { return NONE; }
-    return light_bvh_sample_below(0u, x, n, u0);
+    return light_bvh_sample_below(0u, x, n, u.x);
 }
 
 // As light_bvh_sample, descending from node `start` (a leaf start needs importance).
@@ -128,7 +128,7 @@ fn light_bvh_leaf(t: u32) -> u32 {
 }
 
 // P(t | x, n): the probability light_bvh_sample picks triangle t.
-fn light_bvh_pmf(x: vec3f, n: vec3f, t: u32) -> f32 {
+fn light_bvh_pmf(sel: u32, t: u32, g: Tri, x: vec3f, n: vec3f) -> f32 {
     let leaf = light_bvh_leaf(t);
     if (leaf == NONE) { return 0.0; }
     return light_bvh_pmf_below(0u, leaf, x, n, t);

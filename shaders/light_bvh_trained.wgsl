@@ -23,7 +23,7 @@ fn light_cut_node(h: vec4u, k: u32) -> u32 { return light_tree_at(h.z + k / 4u)[
 
 // A triangle from u (cut node, descent) at (x, n); NONE when the cell gives
 // the node no probability or nothing below it has importance.
-fn light_bvh_trained_sample(x: vec3f, n: vec3f, u: vec2f) -> u32 {
+fn light_bvh_trained_sample(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {
     let h = light_tree_at(0u);
     let k_count = h.w;
     if (k_count == 0u) { return NONE; }
@@ -38,7 +38,7 @@ fn light_bvh_trained_sample(x: vec3f, n: vec3f, u: vec2f) -> u32 {
 }
 
 // P(t | x, n): the probability light_bvh_trained_sample picks triangle t.
-fn light_bvh_trained_pmf(x: vec3f, n: vec3f, t: u32) -> f32 {
+fn light_bvh_trained_pmf(sel: u32, t: u32, g: Tri, x: vec3f, n: vec3f) -> f32 {
     let h = light_tree_at(0u);
     let k_count = h.w;
     let leaf = light_bvh_leaf(t);

@@ -3,5 +3,5 @@
 
 const HAS_LIGHT_BVH_TRAINED: bool = false;
 
-fn light_bvh_trained_sample(x: vec3f, n: vec3f, u: vec2f) -> u32 { return NONE; }
-fn light_bvh_trained_pmf(x: vec3f, n: vec3f, t: u32) -> f32 { return 0.0; }
+fn light_bvh_trained_sample(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 { return NONE; }
+fn light_bvh_trained_pmf(sel: u32, t: u32, g: Tri, x: vec3f, n: vec3f) -> f32 { return 0.0; }

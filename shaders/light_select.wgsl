@@ -1,5 +1,6 @@
 // Emitter selection for scenes with several emitters: the power, uniform,
-// trained (per grid cell) and NoMax distributions of src/mis/selection.rs.
+// trained (per grid cell) and NoMax distributions of src/mis/light_select.rs
+// (the selections of mis::Selection::TABLE whose module this is).
 
 // `selection` (binding 10): the distributions over emitters, E entries each:
 // (q, alias, pmf, -).
@@ -35,4 +36,19 @@ fn select_emitter(sel: u32, x: vec3f, u: f32) -> u32 {
 
 fn selection_pmf(sel: u32, x: vec3f, e: u32) -> f32 {
     return selection_at(light_dist(sel, x) * params.n_emitters + e).z;
+}
+
+// The selection's emitter triangle at (x, n) from u (emitter, triangle);
+// NONE when the distribution is empty.
+fn light_select_sample(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {
+    let e = select_emitter(sel, x, u.x);
+    if (e == NONE) { return NONE; }
+    return triangle_in_emitter(e, u.y);
+}
+
+// P(t | x): the probability the selection picks triangle tri (records g).
+fn light_select_pmf(sel: u32, tri: u32, g: Tri, x: vec3f, n: vec3f) -> f32 {
+    let e = g.emitter;
+    if (e == NONE) { return 0.0; }
+    return selection_pmf(sel, x, e) * g.pmf_in_emitter;
 }

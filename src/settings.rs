@@ -185,9 +185,10 @@ impl Settings {
         self.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0 == Technique::Env))
     }
 
-    /// Some light technique of the method selects by `sel`.
-    pub fn selects_by(&self, sel: crate::mis::Selection) -> bool {
-        self.technique_set().is_ok_and(|t| t.techniques.iter().any(|t| t.0.light().is_some_and(|(s, _)| s == sel)))
+    /// Some light technique of the method selects by a selection that needs
+    /// kernel feature `feature` (`mis::selection::SelectionRow::features`).
+    pub fn selections_need(&self, feature: &str) -> bool {
+        self.technique_set().is_ok_and(|t| t.selections_need(feature))
     }
 
     /// The techniques the method actually samples, with their n_i.

@@ -6,7 +6,7 @@ use crate::errors::{as_py, guarded, to_py, Kind};
 use crate::scene::Scene;
 use omis::accum::{AccumHeader, Accumulators as Sums};
 use omis::gpu::{GpuContext, Pipelines};
-use omis::mis::selection::LightSelection;
+use omis::mis::light_select::LightSelection;
 use omis::render::Renderer;
 use omis::settings::{resolve_techniques, Method, PathDepth, Settings};
 use omis::util::image::Image;

@@ -2,7 +2,8 @@
 //! with the light selections trained for it kept for later renders.
 
 use crate::errors::{as_py, guarded, must_exist, Kind};
-use omis::mis::selection::{LightSelection, Trains};
+use omis::mis::light_select::LightSelection;
+use omis::mis::Trains;
 use omis::reference::training::{train_default_parts, TrainingStats};
 use omis::scene::EnvChoice;
 use pyo3::exceptions::PyUserWarning;

@@ -3,7 +3,7 @@
 use super::common::{load_scene, mib, EnvArgs, GpuOptions, PathArgs, TechniqueArgs};
 use crate::gpu::plan;
 use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
-use crate::mis::selection::LightSelection;
+use crate::mis::light_select::LightSelection;
 use crate::reference::training::train_default_parts;
 use crate::render::Renderer;
 use crate::settings::{Estimator, Method, Settings};

@@ -350,7 +350,7 @@ fn literal(x: f32) -> String {
 mod tests {
     use super::*;
     use crate::gpu::scene_arrays::SceneArrays;
-    use crate::mis::selection::LightSelection;
+    use crate::mis::light_select::LightSelection;
     use crate::scene::Scene;
 
     #[test]

@@ -13,8 +13,7 @@
 
 use super::compact_bvh::check_leaves;
 use super::scene_arrays::{SceneArrays, UniformScene};
-use crate::mis::selection::LightSelection;
-use crate::mis::Selection;
+use crate::mis::light_select::LightSelection;
 use crate::scene::{punctual, Environment, Scene};
 use crate::settings::{Estimator, Settings};
 use anyhow::{bail, Result};
@@ -169,6 +168,11 @@ pub struct FeatureRow {
     pub needed: fn(&Scene, &Settings) -> bool,
 }
 
+/// The kernel feature whose row composes WGSL module `stem` (`shaders/{stem}.wgsl`).
+pub fn feature_module(stem: &str) -> Option<&'static FeatureRow> {
+    FEATURES.iter().find(|r| r.modules.is_some_and(|(on, _)| on.0.strip_suffix(".wgsl") == Some(stem)))
+}
+
 fn cast<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
     bytemuck::cast_slice(v)
 }
@@ -315,7 +319,7 @@ pub const FEATURES: &[FeatureRow] = &[
             source: Source::Arrays(|a| cast(&a.light_tree)),
         }],
         delta: None,
-        needed: |scene, settings| !scene.emitters.is_empty() && (settings.selects_by(Selection::Bvh) || settings.selects_by(Selection::BvhTrained)),
+        needed: |scene, settings| !scene.emitters.is_empty() && settings.selections_need("light-bvh"),
     },
     FeatureRow {
         feature: Feature::LightBvhTrained,
@@ -325,7 +329,7 @@ pub const FEATURES: &[FeatureRow] = &[
         // It reads the light-bvh row's `light_tree`.
         bindings: &[],
         delta: None,
-        needed: |scene, settings| !scene.emitters.is_empty() && settings.selects_by(Selection::BvhTrained),
+        needed: |scene, settings| !scene.emitters.is_empty() && settings.selections_need("light-bvh-trained"),
     },
     FeatureRow {
         feature: Feature::Environment,

@@ -231,7 +231,7 @@ pub struct ComposedKernel {
 pub fn compose_kernel(
     adapter: &Adapter,
     scene: &Scene,
-    selection: &crate::mis::selection::LightSelection,
+    selection: &crate::mis::light_select::LightSelection,
     settings: &Settings,
     tuning: &Tuning,
 ) -> ComposedKernel {
@@ -248,7 +248,7 @@ pub fn compose_kernel(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::mis::selection::LightSelection;
+    use crate::mis::light_select::LightSelection;
     use crate::settings::Method;
 
     fn lavapipe() -> Adapter {

@@ -7,7 +7,7 @@ use super::features::{pass, scene_bindings, PACKS};
 use super::scene_buffers::SceneBuffers;
 use super::variant::Variant;
 use super::workgroup::Workgroup;
-use crate::mis::selection::Grid;
+use crate::mis::light_select::Grid;
 use crate::mis::{TechniqueSet, Weighting, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::util::geometry::RAY_OFFSET_REL;
@@ -48,7 +48,7 @@ pub struct Params {
     /// The dispatch covers rows [row0, row0 + rows).
     pub row0: u32,
     pub rows: u32,
-    /// Light-selection grid (mis::selection::Grid).
+    /// Light-selection grid (mis::light_select::Grid).
     pub grid_min: [f32; 3],
     pub grid_cells: u32,
     pub grid_inv_cell: [f32; 3],
@@ -398,7 +398,7 @@ mod tests {
         ] {
             let cornell = crate::scene::Scene::cornell();
             let baked = {
-                let a = crate::gpu::SceneArrays::new(&cornell, &crate::mis::selection::LightSelection::train(&cornell));
+                let a = crate::gpu::SceneArrays::new(&cornell, &crate::mis::light_select::LightSelection::train(&cornell));
                 crate::gpu::baked::BakedGeometry::new(&a.tris, &a.materials, &a.emitters, false)
             };
             for geometry in [None, Some(baked.wgsl.as_str())] {

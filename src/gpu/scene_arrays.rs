@@ -5,7 +5,7 @@
 use super::compact_bvh::{compact_nodes, CompactNode};
 use crate::mis::light_bvh::LightBvh;
 use crate::mis::light_bvh_trained::TrainedCut;
-use crate::mis::selection::LightSelection;
+use crate::mis::light_select::LightSelection;
 use crate::scene::Scene;
 
 /// Element counts of the scene arrays a kernel reads through uniform buffers

@@ -9,7 +9,7 @@ use super::features::{pass, scene_bindings, PACKS};
 use super::plan::{self, SceneMemory};
 use super::ray_query::RayQueryScene;
 use super::scene_arrays::{SceneArrays, UniformScene};
-use crate::mis::selection::LightSelection;
+use crate::mis::light_select::LightSelection;
 use crate::scene::Scene;
 use anyhow::Result;
 use wgpu::util::DeviceExt;

@@ -1,5 +1,6 @@
 //! Light sampling: an emitter chosen by a selection distribution (power,
-//! uniform, trained, NoMax: `mis::selection`), a triangle inside it ∝ area ×
+//! uniform, trained, NoMax: `mis::light_select`; the rows of
+//! `mis::selection`), a triangle inside it ∝ area ×
 //! radiance — or the triangle directly by the light BVH (`mis::light_bvh`,
 //! P(t | x, n)) — then a uniform point on the triangle (area pdf 1/A),
 //! converted to solid angle:
@@ -11,8 +12,9 @@
 //! keep area sampling, decided the same way in `sample` and `pdf`.
 //! f64 reference of `shaders/light.wgsl` (warps: `util::sampling`).
 
-use super::selection::LightSelection;
-use super::{PointSampling, Selection};
+use super::light_select::LightSelection;
+use super::selection::Selection;
+use super::PointSampling;
 use crate::scene::Scene;
 use crate::util::sampling::{sample_spherical_triangle, solid_angle, uniform_triangle};
 use glam::{DVec2, DVec3};
@@ -34,48 +36,12 @@ fn uses_spherical(point: PointSampling, omega: f64) -> bool {
     point == PointSampling::SolidAngle && (MIN_SPHERICAL..=MAX_SPHERICAL).contains(&omega)
 }
 
-/// The triangle selection `sel` picks at (x, n) from `u` (emitter, triangle):
-/// an emitter by its distribution and a triangle by the emitter's table, or
-/// with `Selection::Bvh` a triangle by the light BVH (`u[1]` unused), with
-/// `Selection::BvhTrained` a cut node by the cell's table and a triangle below
-/// it by the light BVH.
-fn select_triangle(scene: &Scene, selection: &LightSelection, sel: Selection, x: DVec3, n: DVec3, u: [f32; 2]) -> Option<usize> {
-    if scene.emitters.is_empty() {
-        return None;
-    }
-    match sel {
-        Selection::Bvh => return selection.bvh.sample(x, n, u[0]).map(|(t, _)| t),
-        Selection::BvhTrained => return selection.cut.sample(&selection.bvh, x, n, u).map(|(t, _)| t),
-        _ => {}
-    }
-    let d = &selection.dists[selection.distribution(sel, x)];
-    let e = d.sample(u[0]);
-    if d.pmf[e] <= 0.0 {
-        return None;
-    }
-    let em = &scene.emitters.list[e];
-    Some(em.triangles[em.table.sample(u[1])] as usize)
-}
-
-/// P(t | x, n): the probability selection `sel` picks emitter triangle `tri`.
-pub fn triangle_pmf(scene: &Scene, selection: &LightSelection, sel: Selection, x: DVec3, n: DVec3, tri: usize) -> f64 {
-    match sel {
-        Selection::Bvh => return selection.bvh.pmf(x, n, tri),
-        Selection::BvhTrained => return selection.cut.pmf(&selection.bvh, x, n, tri),
-        _ => {}
-    }
-    let Some(e) = scene.emitters.of_triangle[tri] else {
-        return 0.0;
-    };
-    selection.pmf(sel, x, e as usize) * scene.emitters.pmf_in_emitter[tri] as f64
-}
-
 /// Sample a point from uniforms `u` (emitter, triangle, point ×2) at shading
 /// point x with normal n (the light BVH's importance; zero: none); None when
 /// the distribution is empty.
 #[allow(clippy::too_many_arguments)]
 pub fn sample(scene: &Scene, selection: &LightSelection, sel: Selection, point: PointSampling, x: DVec3, n: DVec3, u: [f32; 4]) -> Option<LightPoint> {
-    let tri = select_triangle(scene, selection, sel, x, n, [u[0], u[1]])?;
+    let tri = sel.sample(selection, scene, x, n, [u[0], u[1]])?;
     let t = &scene.triangles[tri];
     let p = t.p.map(|v| v.as_dvec3());
     if point == PointSampling::SolidAngle && uses_spherical(point, solid_angle(x, p)) {
@@ -103,7 +69,7 @@ pub fn sample(scene: &Scene, selection: &LightSelection, sel: Selection, point: 
 /// Solid-angle density at shading point `x` (normal `n`) of choosing point `y` on `tri`.
 #[allow(clippy::too_many_arguments)]
 pub fn pdf(scene: &Scene, selection: &LightSelection, sel: Selection, point: PointSampling, tri: usize, x: DVec3, n: DVec3, y: DVec3) -> f64 {
-    let pmf = triangle_pmf(scene, selection, sel, x, n, tri);
+    let pmf = sel.pmf(selection, scene, x, n, tri);
     if pmf <= 0.0 {
         return 0.0;
     }

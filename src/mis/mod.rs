@@ -13,6 +13,7 @@ pub mod grid;
 pub mod light;
 pub mod light_bvh;
 pub mod light_bvh_trained;
+pub mod light_select;
 pub mod optimal;
 pub mod selection;
 
@@ -23,24 +24,7 @@ use std::fmt;
 /// Maximum number of techniques in one combination (A is N×N).
 pub const MAX_TECHNIQUES: usize = 8;
 
-/// How a light technique chooses the emitter (WGSL `SEL_*`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Selection {
-    /// ∝ emitted power.
-    Power = 0,
-    /// Uniform over emitters.
-    Uniform = 1,
-    /// The trained spatial distribution of the shading point's grid cell.
-    Trained = 2,
-    /// The trained distribution without the cell's strongest emitter.
-    NoMax = 3,
-    /// A triangle by a stochastic descent of the light BVH, by each node's
-    /// importance at the shading point (`light_bvh`).
-    Bvh = 4,
-    /// A node of a cut of the light BVH by the cell's trained distribution,
-    /// then a triangle below it by the BVH's importance (`light_bvh_trained`).
-    BvhTrained = 5,
-}
+pub use selection::{Selection, Training, Trains};
 
 /// How a light technique picks the point on the chosen triangle.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -104,55 +88,40 @@ pub const SOLID_ANGLE_TAGS: u32 = LIGHT_TAGS + SELECTIONS;
 /// `Technique::tag` of the first light technique: a light technique's tag is
 /// `LIGHT_TAGS + selection`, plus `SELECTIONS` with solid-angle points.
 pub const LIGHT_TAGS: u32 = 1;
-/// Which trained distributions a render reads (`TechniqueSet::trains`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Trains {
-    /// The per-cell distributions over emitters (light-trained, light-nomax).
-    pub emitters: bool,
-    /// The per-cell distributions over the light BVH's cut (light-bvh-trained).
-    pub cut: bool,
-}
-
-impl Trains {
-    pub const ALL: Trains = Trains { emitters: true, cut: true };
-}
-
 /// Emitter selections (`Selection`): the light tags' selection is
 /// `(tag − LIGHT_TAGS) mod SELECTIONS`.
-pub const SELECTIONS: u32 = 6;
+pub const SELECTIONS: u32 = Selection::TABLE.len() as u32;
 /// `Technique::tag` of `Env`, after the solid-angle light techniques.
 pub const ENV_TAG: u32 = SOLID_ANGLE_TAGS + SELECTIONS;
 
 impl Technique {
     pub const LIGHT_POWER: Technique = Technique::Light(Selection::Power);
-    /// Every technique, in tag order (`ALL[k].tag() == k`): the one table
-    /// names, help texts and "unknown technique" errors are made from.
-    pub const ALL: [Technique; 14] = [
-        Technique::Bsdf,
-        Technique::Light(Selection::Power),
-        Technique::Light(Selection::Uniform),
-        Technique::Light(Selection::Trained),
-        Technique::Light(Selection::NoMax),
-        Technique::Light(Selection::Bvh),
-        Technique::Light(Selection::BvhTrained),
-        Technique::LightSolidAngle(Selection::Power),
-        Technique::LightSolidAngle(Selection::Uniform),
-        Technique::LightSolidAngle(Selection::Trained),
-        Technique::LightSolidAngle(Selection::NoMax),
-        Technique::LightSolidAngle(Selection::Bvh),
-        Technique::LightSolidAngle(Selection::BvhTrained),
-        Technique::Env,
-    ];
+    /// Every technique, in tag order (`ALL[k].tag() == k`): BSDF, the light
+    /// selections (`Selection::TABLE`) with area points, then with
+    /// solid-angle points, the environment. Names, help texts and "unknown
+    /// technique" errors are made from it.
+    pub const ALL: [Technique; 2 + 2 * Selection::ALL.len()] = {
+        let n = Selection::ALL.len();
+        let mut a = [Technique::Bsdf; 2 + 2 * Selection::ALL.len()];
+        let mut i = 0;
+        while i < n {
+            a[1 + i] = Technique::Light(Selection::ALL[i]);
+            a[1 + n + i] = Technique::LightSolidAngle(Selection::ALL[i]);
+            i += 1;
+        }
+        a[1 + 2 * n] = Technique::Env;
+        a
+    };
     /// The area-sampling techniques (each light one also exists with solid-angle sampling).
-    pub const AREA: [Technique; 7] = [
-        Technique::Bsdf,
-        Technique::Light(Selection::Power),
-        Technique::Light(Selection::Uniform),
-        Technique::Light(Selection::Trained),
-        Technique::Light(Selection::NoMax),
-        Technique::Light(Selection::Bvh),
-        Technique::Light(Selection::BvhTrained),
-    ];
+    pub const AREA: [Technique; 1 + Selection::ALL.len()] = {
+        let mut a = [Technique::Bsdf; 1 + Selection::ALL.len()];
+        let mut i = 0;
+        while i < Selection::ALL.len() {
+            a[1 + i] = Technique::Light(Selection::ALL[i]);
+            i += 1;
+        }
+        a
+    };
 
     pub fn tag(self) -> u32 {
         match self {
@@ -179,21 +148,10 @@ impl Technique {
         }
     }
     pub fn name(self) -> &'static str {
-        use Selection::*;
         match self {
             Technique::Bsdf => "bsdf",
-            Technique::Light(Power) => "light-power",
-            Technique::Light(Uniform) => "light-uniform",
-            Technique::Light(Trained) => "light-trained",
-            Technique::Light(NoMax) => "light-nomax",
-            Technique::Light(Bvh) => "light-bvh",
-            Technique::Light(BvhTrained) => "light-bvh-trained",
-            Technique::LightSolidAngle(Power) => "light-power:solid-angle",
-            Technique::LightSolidAngle(Uniform) => "light-uniform:solid-angle",
-            Technique::LightSolidAngle(Trained) => "light-trained:solid-angle",
-            Technique::LightSolidAngle(NoMax) => "light-nomax:solid-angle",
-            Technique::LightSolidAngle(Bvh) => "light-bvh:solid-angle",
-            Technique::LightSolidAngle(BvhTrained) => "light-bvh-trained:solid-angle",
+            Technique::Light(s) => s.row().technique,
+            Technique::LightSolidAngle(s) => s.row().solid_angle,
             Technique::Env => "env",
         }
     }
@@ -277,10 +235,17 @@ impl TechniqueSet {
         let t = self.trains();
         t.emitters || t.cut
     }
-    /// The trained distributions the techniques read.
+    /// The selections of its light techniques.
+    pub fn selections(&self) -> impl Iterator<Item = Selection> + '_ {
+        self.techniques.iter().filter_map(|(t, _)| t.light().map(|(s, _)| s))
+    }
+    /// The trained distributions the techniques read (their rows' `training`).
     pub fn trains(&self) -> Trains {
-        let uses = |sels: &[Selection]| self.techniques.iter().any(|(t, _)| t.light().is_some_and(|(s, _)| sels.contains(&s)));
-        Trains { emitters: uses(&[Selection::Trained, Selection::NoMax]), cut: uses(&[Selection::BvhTrained]) }
+        self.selections().fold(Trains::default(), |t, s| t.with(s.row().training))
+    }
+    /// Whether a technique's selection needs kernel feature `feature` (`SelectionRow::features`).
+    pub fn selections_need(&self, feature: &str) -> bool {
+        self.selections().any(|s| s.row().features.contains(&feature))
     }
 }
 

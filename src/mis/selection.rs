@@ -1,221 +1,205 @@
-//! Light-selection distributions over emitters: power, uniform, and a
-//! spatially varying *trained* distribution on a voxel grid, plus its NoMax
-//! variant (Kondapaneni et al. 2019, Applications I and II).
+//! The light selections, one row each: how a light technique picks the
+//! emitter triangle (its point on it is `PointSampling`'s). From this table
+//! come the technique list and names (`Technique::ALL`: `light-{name}` and
+//! `light-{name}:solid-angle` per row), the tags, the WGSL constants and
+//! the WGSL dispatch (`select_triangle`, `triangle_pmf`:
+//! `gpu::wgsl_prelude`), the CPU dispatch (`Selection::sample`,
+//! `Selection::pmf`), the kernel features a render needs for it and what
+//! its camera training trains (`Trains`).
 //!
-//! `from_points` builds the grid's distributions from training points
-//! (each a cell and every emitter's estimated contribution there); renders
-//! train from the camera (`reference::training`). `train` is the older
-//! training on area-uniform surface points, kept for comparison: points are
-//! drawn uniformly by area on the scene's surfaces; at every point each
-//! emitter's contribution Le |cos θ_s| cos θ_l / d² · V / p_area is
-//! estimated from a few light samples with shadow rays, mixed with `FLOOR`
-//! of the uniform distribution; cells without training points use the power
-//! distribution. NoMax is the cell's trained distribution with its strongest
-//! emitter removed (empty when the scene has one emitter: its samples then
-//! fail).
+//! Adding a selection: a `Selection` variant and its row; its WGSL module
+//! `shaders/{module}.wgsl` defining `{module}_sample(sel, x, n, u) -> u32`
+//! and `{module}_pmf(sel, tri, g, x, n) -> f32`, and `HAS_{MODULE}` when it
+//! is a kernel feature's module (its `_none` twin says false); its CPU twin
+//! `src/mis/{module}.rs`, whose functions the row's `sample` and `pmf` call
+//! (the test below checks the three are there). The module is composed into
+//! the sample pass from the row, or by its kernel feature's row when its
+//! data is a feature (`gpu::features`: then it also has a `_none` twin).
 
-pub use super::grid::{Grid, GRID_LONGEST};
-use super::light_bvh::LightBvh;
-use super::light_bvh_trained::TrainedCut;
-use super::Selection;
-pub use super::Trains;
+use super::light_select::LightSelection;
 use crate::scene::Scene;
-use crate::util::color::luminance_f64;
-use crate::util::geometry::ray_epsilon;
-use crate::util::rng::rand;
-use crate::util::sampling::{uniform_triangle, AliasTable};
-use glam::{DVec3, Vec3};
-use std::sync::Arc;
+use glam::DVec3;
 
-/// Fraction of the uniform distribution mixed into every cell by `train`.
-pub const FLOOR: f64 = 0.05;
-/// Shadow-ray budget of training (points × emitters × samples).
-pub const TRAINING_RAYS: usize = 600_000;
-const SAMPLES_PER_EMITTER: usize = 2;
-
-/// All selection distributions: `POWER`, `UNIFORM`, then the trained
-/// distribution of each cell, then the NoMax distribution of each cell.
-#[derive(Clone, Debug)]
-pub struct LightSelection {
-    pub grid: Grid,
-    pub dists: Vec<AliasTable>,
-    /// The light BVH over the emitter triangles (`Selection::Bvh`), shared by clones.
-    pub bvh: Arc<LightBvh>,
-    /// The distributions over a cut of `bvh` (`Selection::BvhTrained`).
-    pub cut: Arc<TrainedCut>,
+/// How a light technique chooses the emitter triangle (WGSL `SEL_*`; the
+/// number is the row of `Selection::TABLE`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Selection {
+    Power = 0,
+    Uniform = 1,
+    Trained = 2,
+    NoMax = 3,
+    Bvh = 4,
+    BvhTrained = 5,
 }
 
-impl LightSelection {
-    pub const POWER: usize = 0;
-    pub const UNIFORM: usize = 1;
-
-    /// The distribution (index into `dists`) a technique with selection
-    /// `sel` uses at shading point `x`.
-    pub fn distribution(&self, sel: Selection, x: DVec3) -> usize {
-        match sel {
-            Selection::Power => Self::POWER,
-            Selection::Uniform => Self::UNIFORM,
-            Selection::Trained => self.trained(self.grid.cell(x.as_vec3())),
-            Selection::NoMax => self.nomax(self.grid.cell(x.as_vec3())),
-            // The light BVH picks triangles, not emitters (`mis::light`
-            // asks it directly); power stands in.
-            Selection::Bvh | Selection::BvhTrained => Self::POWER,
-        }
-    }
-
-    /// P_sel(e | x): the probability of emitter `e` under selection `sel` at `x`.
-    pub fn pmf(&self, sel: Selection, x: DVec3, e: usize) -> f64 {
-        self.dists[self.distribution(sel, x)].pmf[e] as f64
-    }
-
-    pub fn trained(&self, cell: usize) -> usize {
-        2 + cell
-    }
-    pub fn nomax(&self, cell: usize) -> usize {
-        2 + self.grid.cells() + cell
-    }
-
-    /// Power and uniform only, one cell whose trained distribution is power.
-    pub fn untrained(scene: &Scene) -> LightSelection {
-        let power: Vec<f64> = scene.emitters.list.iter().map(|e| e.power).collect();
-        let p = AliasTable::new(&power);
-        let u = AliasTable::new(&vec![1.0; power.len()]);
-        let grid = Grid { min: Vec3::ZERO, inv_cell: Vec3::ZERO, dims: [1, 1, 1] };
-        let bvh = Arc::new(LightBvh::build(scene));
-        let cut = Arc::new(TrainedCut::untrained(&bvh));
-        LightSelection { grid, dists: vec![p.clone(), u, p.clone(), nomax(&p)], bvh, cut }
-    }
-
-    /// Train the per-cell distributions (see the module documentation).
-    pub fn train(scene: &Scene) -> LightSelection {
-        let ne = scene.emitters.len();
-        if ne <= 1 {
-            return LightSelection::untrained(scene);
-        }
-        let grid = Grid::over(&scene.bounds());
-        let points = (TRAINING_RAYS / (ne * SAMPLES_PER_EMITTER)).clamp(256, 16384);
-        // Surface points uniformly by area.
-        let areas: Vec<f64> = scene.triangles.iter().map(|t| t.area() as f64).collect();
-        let by_area = AliasTable::new(&areas);
-        let eps = ray_epsilon(&scene.bounds());
-        let work: Vec<(usize, Vec<f64>)> = {
-            let chunk = points.div_ceil(2);
-            std::thread::scope(|s| {
-                let handles: Vec<_> = (0..2)
-                    .map(|t| {
-                        let by_area = &by_area;
-                        s.spawn(move || {
-                            (t * chunk..((t + 1) * chunk).min(points)).map(|i| train_point(scene, &grid, by_area, eps, i as u32, ne)).collect::<Vec<_>>()
-                        })
-                    })
-                    .collect();
-                handles.into_iter().flat_map(|h| h.join().expect("training thread")).collect()
-            })
-        };
-        LightSelection::from_points(scene, grid, work.into_iter(), FLOOR, Fallback::Power, Arc::new(LightBvh::build(scene)))
-    }
-
-    /// The selection of per-cell sums of training contributions: each
-    /// point gives its cell and every emitter's contribution there. A
-    /// cell's distribution is its mean contribution per emitter mixed with
-    /// `floor` of the uniform distribution; a cell without points (or
-    /// without light) uses `empty`. `bvh` is the scene's light BVH.
-    pub fn from_points(
-        scene: &Scene,
-        grid: Grid,
-        points: impl Iterator<Item = (usize, Vec<f64>)>,
-        floor: f64,
-        empty: Fallback,
-        bvh: Arc<LightBvh>,
-    ) -> LightSelection {
-        let ne = scene.emitters.len();
-        let cells = grid.cells();
-        let mut sums = vec![0.0f64; cells * ne];
-        let mut hits = vec![0u32; cells];
-        for (cell, c) in points {
-            hits[cell] += 1;
-            for e in 0..ne {
-                sums[cell * ne + e] += c[e];
-            }
-        }
-        let power: Vec<f64> = scene.emitters.list.iter().map(|e| e.power).collect();
-        let p_power = AliasTable::new(&power);
-        let p_uniform = AliasTable::new(&vec![1.0; ne]);
-        let mut trained = Vec::with_capacity(cells);
-        for c in 0..cells {
-            let w = &sums[c * ne..(c + 1) * ne];
-            let total: f64 = w.iter().sum();
-            if hits[c] == 0 || total <= 0.0 {
-                trained.push(match empty {
-                    Fallback::Power => p_power.clone(),
-                    Fallback::Uniform => p_uniform.clone(),
-                });
-                continue;
-            }
-            let mixed: Vec<f64> = w.iter().map(|x| (1.0 - floor) * x / total + floor / ne as f64).collect();
-            trained.push(AliasTable::new(&mixed));
-        }
-        let mut dists = vec![p_power, p_uniform];
-        let nomaxes: Vec<AliasTable> = trained.iter().map(nomax).collect();
-        dists.extend(trained);
-        dists.extend(nomaxes);
-        let cut = Arc::new(TrainedCut::untrained(&bvh));
-        LightSelection { grid, dists, bvh, cut }
-    }
-}
-
-/// The distribution of a trained cell that no training point reached.
+/// What a selection reads that the camera pre-pass trains (`reference::training`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Fallback {
-    Power,
-    Uniform,
+pub enum Training {
+    None,
+    /// The per-cell distributions over emitters (`light_select`).
+    Emitters,
+    /// The per-cell distributions over the light BVH's cut (`light_bvh_trained`).
+    Cut,
 }
 
-/// The distribution without its most probable outcome.
-fn nomax(t: &AliasTable) -> AliasTable {
-    let mut w: Vec<f64> = t.pmf.iter().map(|&p| p as f64).collect();
-    if let Some((i, _)) = w.iter().enumerate().max_by(|a, b| a.1.total_cmp(b.1)) {
-        w[i] = 0.0;
-    }
-    AliasTable::new(&w)
+/// Which trained distributions a render reads (`TechniqueSet::trains`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Trains {
+    /// The per-cell distributions over emitters (light-trained, light-nomax).
+    pub emitters: bool,
+    /// The per-cell distributions over the light BVH's cut (light-bvh-trained).
+    pub cut: bool,
 }
 
-/// One training point: its cell and every emitter's estimated contribution.
-fn train_point(scene: &Scene, grid: &Grid, by_area: &AliasTable, eps: f64, i: u32, ne: usize) -> (usize, Vec<f64>) {
-    let r = |d: u32| rand(0x7a11, i, 0, d);
-    let t = by_area.sample(r(0));
-    let tri = &scene.triangles[t];
-    let b = uniform_triangle(r(1) as f64, r(2) as f64);
-    let p0 = tri.p[0].as_dvec3();
-    let x = p0 + (tri.p[1].as_dvec3() - p0) * b.x + (tri.p[2].as_dvec3() - p0) * b.y;
-    let n = tri.cross().as_dvec3().normalize();
-    let cell = grid.cell(x.as_vec3());
-    let mut c = vec![0.0; ne];
-    for e in 0..ne {
-        for s in 0..SAMPLES_PER_EMITTER as u32 {
-            let d = 3 + 4 * (e as u32 * SAMPLES_PER_EMITTER as u32 + s);
-            let lp = scene.emitters.point_on(&scene.triangles, e, r(d), [r(d + 1), r(d + 2)]);
-            let y = lp.y;
-            let dv = y - x;
-            let d2 = dv.length_squared();
-            if d2 <= 0.0 {
-                continue;
-            }
-            let wi = dv / d2.sqrt();
-            let cos_l = -lp.normal.dot(wi);
-            let le = scene.emission(lp.tri, lp.bary.as_vec2(), cos_l > 0.0).as_dvec3();
-            let cos_s = n.dot(wi);
-            if le == DVec3::ZERO || cos_s == 0.0 {
-                continue;
-            }
-            // Offset towards the side the light is on (both sides shade).
-            let o = x + n * eps * cos_s.signum();
-            if scene.occluded(o, y - o, 1.0 - 1e-3) {
-                continue;
-            }
-            let lum = luminance_f64(le);
-            c[e] += lum * cos_s.abs() * cos_l.abs() / d2 / lp.pdf_area / SAMPLES_PER_EMITTER as f64;
+impl Trains {
+    pub const ALL: Trains = Trains { emitters: true, cut: true };
+    /// These and what `t` trains.
+    #[must_use]
+    pub fn with(self, t: Training) -> Trains {
+        match t {
+            Training::None => self,
+            Training::Emitters => Trains { emitters: true, ..self },
+            Training::Cut => Trains { cut: true, ..self },
         }
     }
-    (cell, c)
+}
+
+/// One light selection.
+pub struct SelectionRow {
+    pub selection: Selection,
+    /// Its name after `light-`.
+    pub name: &'static str,
+    /// Its technique names with area and solid-angle points.
+    pub technique: &'static str,
+    pub solid_angle: &'static str,
+    /// The WGSL constant of its number (generated into the prelude).
+    pub constant: &'static str,
+    /// What it reads that training trains.
+    pub training: Training,
+    /// Its WGSL module `shaders/{module}.wgsl` and CPU twin `src/mis/{module}.rs`.
+    pub module: &'static str,
+    /// The module's text: composed into every sample pass unless a kernel
+    /// feature's row composes it (`gpu::compose`).
+    pub wgsl: &'static str,
+    /// The kernel features (`gpu::features` names) a render selecting by it
+    /// needs when the scene has emitters.
+    pub features: &'static [&'static str],
+    /// The emitter triangle picked at (x, n) from u (emitter, triangle);
+    /// None when the distribution is empty. Twin of `{module}_sample`.
+    pub sample: fn(&LightSelection, &Scene, DVec3, DVec3, [f32; 2]) -> Option<usize>,
+    /// P(t | x, n) of emitter triangle t. Twin of `{module}_pmf`.
+    pub pmf: fn(&LightSelection, &Scene, DVec3, DVec3, usize) -> f64,
+    pub doc: &'static str,
+}
+
+macro_rules! row {
+    ($sel:ident, $name:literal, $constant:literal, $training:ident, $module:literal, $features:expr, $sample:expr, $pmf:expr, $doc:literal) => {
+        SelectionRow {
+            selection: Selection::$sel,
+            name: $name,
+            technique: concat!("light-", $name),
+            solid_angle: concat!("light-", $name, ":solid-angle"),
+            constant: $constant,
+            training: Training::$training,
+            module: $module,
+            wgsl: include_str!(concat!("../../shaders/", $module, ".wgsl")),
+            features: $features,
+            sample: $sample,
+            pmf: $pmf,
+            doc: $doc,
+        }
+    };
+}
+
+impl Selection {
+    /// Every selection, in `Selection`'s order.
+    #[rustfmt::skip]
+    pub const TABLE: [SelectionRow; 6] = [
+        row!(Power, "power", "SEL_POWER", None, "light_select", &[],
+            |s, sc, _, _, u| s.sample_triangle(sc, LightSelection::POWER, u),
+            |s, sc, _, _, t| s.triangle_pmf(sc, LightSelection::POWER, t),
+            "∝ emitted power"),
+        row!(Uniform, "uniform", "SEL_UNIFORM", None, "light_select", &[],
+            |s, sc, _, _, u| s.sample_triangle(sc, LightSelection::UNIFORM, u),
+            |s, sc, _, _, t| s.triangle_pmf(sc, LightSelection::UNIFORM, t),
+            "uniform over emitters"),
+        row!(Trained, "trained", "SEL_TRAINED", Emitters, "light_select", &[],
+            |s, sc, x, _, u| s.sample_triangle(sc, s.trained_at(x), u),
+            |s, sc, x, _, t| s.triangle_pmf(sc, s.trained_at(x), t),
+            "the trained distribution over emitters of the shading point's grid cell"),
+        row!(NoMax, "nomax", "SEL_NOMAX", Emitters, "light_select", &[],
+            |s, sc, x, _, u| s.sample_triangle(sc, s.nomax_at(x), u),
+            |s, sc, x, _, t| s.triangle_pmf(sc, s.nomax_at(x), t),
+            "the cell's trained distribution without its strongest emitter"),
+        row!(Bvh, "bvh", "SEL_BVH", None, "light_bvh", &["light-bvh"],
+            |s, _, x, n, u| s.bvh.sample(x, n, u[0]).map(|(t, _)| t),
+            |s, _, x, n, t| s.bvh.pmf(x, n, t),
+            "a triangle by a stochastic descent of the light BVH, by each node's importance at the shading point"),
+        row!(BvhTrained, "bvh-trained", "SEL_BVH_TRAINED", Cut, "light_bvh_trained", &["light-bvh", "light-bvh-trained"],
+            |s, _, x, n, u| s.cut.sample(&s.bvh, x, n, u).map(|(t, _)| t),
+            |s, _, x, n, t| s.cut.pmf(&s.bvh, x, n, t),
+            "a node of a trained cut of the light BVH by the cell's distribution, then a triangle below it by the BVH's importance"),
+    ];
+    /// Every selection, in table order.
+    pub const ALL: [Selection; Self::TABLE.len()] = {
+        let mut a = [Selection::Power; Self::TABLE.len()];
+        let mut i = 0;
+        while i < a.len() {
+            a[i] = Self::TABLE[i].selection;
+            i += 1;
+        }
+        a
+    };
+
+    /// Its row.
+    pub fn row(self) -> &'static SelectionRow {
+        &Self::TABLE[self as usize]
+    }
+
+    /// The emitter triangle this selection picks at (x, n) from `u`
+    /// (emitter, triangle); None when the scene has no emitters or the
+    /// distribution is empty.
+    pub fn sample(self, ls: &LightSelection, scene: &Scene, x: DVec3, n: DVec3, u: [f32; 2]) -> Option<usize> {
+        if scene.emitters.is_empty() {
+            return None;
+        }
+        (self.row().sample)(ls, scene, x, n, u)
+    }
+
+    /// P(t | x, n): the probability this selection picks emitter triangle `tri`.
+    pub fn pmf(self, ls: &LightSelection, scene: &Scene, x: DVec3, n: DVec3, tri: usize) -> f64 {
+        (self.row().pmf)(ls, scene, x, n, tri)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Rows in `Selection`'s order, with distinct names and constants, and
+    /// each row's module in shaders/ with its two entry points and its CPU
+    /// twin in src/mis/ by the same name.
+    #[test]
+    fn every_selection_is_its_row_its_wgsl_module_and_its_twin() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+        for (k, r) in Selection::TABLE.iter().enumerate() {
+            assert_eq!(r.selection as usize, k, "{}", r.name);
+            assert_eq!(Selection::ALL[k], r.selection);
+            assert_eq!(r.constant, format!("SEL_{}", r.name.replace('-', "_").to_uppercase()));
+            let wgsl = std::fs::read_to_string(root.join(format!("shaders/{}.wgsl", r.module))).unwrap_or_else(|e| panic!("{}: {e}", r.module));
+            // The module and its alternatives (`_none`: its feature off; `_single`: one emitter).
+            let alternatives = ["_none", "_single"].map(|a| root.join(format!("shaders/{}{a}.wgsl", r.module)));
+            let texts = std::iter::once(wgsl).chain(alternatives.iter().filter_map(|p| std::fs::read_to_string(p).ok()));
+            for (i, w) in texts.enumerate() {
+                for f in ["sample", "pmf"] {
+                    assert!(w.contains(&format!("fn {}_{f}(sel: u32", r.module)), "shaders/{}* ({i}) has no {}_{f}(sel: u32, …)", r.module, r.module);
+                }
+            }
+            assert!(root.join(format!("src/mis/{}.rs", r.module)).is_file(), "no CPU twin src/mis/{}.rs", r.module);
+        }
+        let mut names: Vec<_> = Selection::TABLE.iter().map(|r| r.name).collect();
+        names.sort();
+        names.dedup();
+        assert_eq!(names.len(), Selection::TABLE.len());
+    }
 }

@@ -12,8 +12,8 @@ pub mod shading;
 pub mod training;
 mod unit;
 
+use crate::mis::light_select::LightSelection;
 use crate::mis::optimal::{OptimalSums, Solution};
-use crate::mis::selection::LightSelection;
 use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};

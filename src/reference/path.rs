@@ -9,7 +9,7 @@
 use super::bsdf::BsdfSampling;
 use super::shading::{camera_ray, first_hit, first_hit_skipping, FirstHit, Shading};
 use super::unit::Unit;
-use crate::mis::selection::LightSelection;
+use crate::mis::light_select::LightSelection;
 use crate::mis::{SampleRecord, Technique, TechniqueSet};
 use crate::scene::Scene;
 use crate::settings::Settings;

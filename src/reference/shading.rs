@@ -4,7 +4,7 @@
 
 use crate::bvh::Hit;
 use crate::mis::bsdf::Bsdf;
-use crate::mis::selection::LightSelection;
+use crate::mis::light_select::LightSelection;
 use crate::scene::Scene;
 use crate::util::geometry::{interpolate_uv, ray_offset, shading_normal};
 use glam::{DVec2, DVec3, Vec2};

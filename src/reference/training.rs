@@ -19,7 +19,8 @@
 //! alone, so renders of any seed share them (and merge).
 
 use crate::mis::light_bvh_trained::{self, TrainedCut};
-use crate::mis::selection::{Fallback, Grid, LightSelection, Trains};
+use crate::mis::light_select::{Fallback, Grid, LightSelection};
+use crate::mis::Trains;
 use crate::reference::shading::{camera_ray, first_hit, FirstHit, Shading};
 use crate::scene::Scene;
 use crate::util::color::luminance_f64;

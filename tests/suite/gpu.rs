@@ -156,7 +156,7 @@ fn a_million_triangles_render_like_the_reference() {
 #[test]
 fn scene_over_device_limits_is_refused() {
     let scene = Scene::cornell();
-    let arrays = omis::gpu::SceneArrays::new(&scene, &omis::mis::selection::LightSelection::untrained(&scene));
+    let arrays = omis::gpu::SceneArrays::new(&scene, &omis::mis::light_select::LightSelection::untrained(&scene));
     let limits = wgpu::Limits { max_storage_buffer_binding_size: 512, ..wgpu::Limits::downlevel_defaults() };
     let e = arrays.check_fits(&scene, &limits, false).unwrap_err().to_string();
     assert!(e.contains("over device limits") && e.contains("MiB"), "{e}");

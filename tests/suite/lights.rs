@@ -6,7 +6,7 @@ use crate::common;
 
 use common::{block_means, block_vars, gpu};
 use glam::{DVec3, Vec2, Vec3, Vec4};
-use omis::mis::selection::LightSelection;
+use omis::mis::light_select::LightSelection;
 use omis::mis::{light, PointSampling, Selection, Technique};
 use omis::reference;
 use omis::render::Renderer;
@@ -277,7 +277,7 @@ fn optimal_is_never_worse_than_any_technique_of_its_allocation() {
 #[test]
 fn the_trained_cut_is_a_floored_pdf_per_cell_within_its_budget() {
     use omis::mis::light_bvh_trained::CUT_SIZE;
-    use omis::mis::selection::Trains;
+    use omis::mis::Trains;
     use omis::reference::training::{default_points, train_default_parts, FLOOR};
     let scene = Scene::many_lights();
     let cut_only = Trains { emitters: false, cut: true };
@@ -308,7 +308,7 @@ fn the_trained_cut_is_a_floored_pdf_per_cell_within_its_budget() {
 /// (padded by 1e-3 of their extent); training is a function of the scene alone.
 #[test]
 fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
-    use omis::mis::selection::Trains;
+    use omis::mis::Trains;
     use omis::reference::training::{train_default_parts, training_size, CameraTraining, FLOOR};
     let scene = Scene::many_lights();
     let ne = scene.emitters.len();

@@ -175,7 +175,7 @@ fn distinct_kernels(cases: &[(&Adapter, &[Scene], &[Settings])]) -> Vec<(String,
     let mut out = Vec::new();
     for (adapter, scenes, settings) in cases {
         for scene in *scenes {
-            let selection = omis::mis::selection::LightSelection::untrained(scene);
+            let selection = omis::mis::light_select::LightSelection::untrained(scene);
             for s in *settings {
                 let k = omis::gpu::plan::compose_kernel(adapter, scene, &selection, s, &omis::gpu::plan::Tuning::default());
                 if seen.insert((k.wgsl.clone(), format!("{:?}", k.constants))) {

@@ -52,7 +52,7 @@ fn measure() -> Vec<(String, u64)> {
     ];
     let mut out = Vec::new();
     for (name, scene, s) in &kernels {
-        let selection = omis::mis::selection::LightSelection::untrained(scene);
+        let selection = omis::mis::light_select::LightSelection::untrained(scene);
         let k = omis::gpu::plan::compose_kernel(&lavapipe, scene, &selection, s, &omis::gpu::plan::Tuning::default());
         let m = omis::gpu::specialize::specialize(&k.wgsl, &k.constants).unwrap();
         let uncut = naga::front::wgsl::parse_str(&omis::gpu::specialize::with_constants(&k.wgsl, &k.constants).unwrap()).unwrap();

@@ -170,11 +170,11 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
     std::fs::create_dir_all(&o.out).with_context(|| format!("cannot create {}", o.out.display()))?;
     let pl = Pipelines::new(gpu)?;
     // Trained what some method reads (each pays its parts' training time).
-    let mut trains = crate::mis::selection::Trains { emitters: false, cut: false };
+    let mut trains = crate::mis::Trains { emitters: false, cut: false };
     for m in &o.methods {
         let t = Settings { samples: m.samples.clone(), ..Settings::new(o.width, o.height, 1, m.method) }.technique_set().map(|s| s.trains());
         if let Ok(t) = t {
-            trains = crate::mis::selection::Trains { emitters: trains.emitters || t.emitters, cut: trains.cut || t.cut };
+            trains = crate::mis::Trains { emitters: trains.emitters || t.emitters, cut: trains.cut || t.cut };
         }
     }
     let r = Renderer::with_training(gpu, &pl, scene, trains)?;
