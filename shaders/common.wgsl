@@ -90,6 +90,8 @@ struct Params {
     // Paths: (Russian roulette from this vertex, optimal systems per pixel,
     // offset of the path block in a pixel's sums, floats per further system).
     path: vec4u,
+    // Floats per pixel in the solved buffer (PixelLayout::solved_stride).
+    solved_stride: u32,
 }
 
 // A BVH entry (src/gpu/compact_bvh.rs): a.x the first child (interior; the

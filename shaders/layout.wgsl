@@ -24,10 +24,8 @@ fn sums_weight_stats_index(n: u32, i: u32) -> u32 {
     return sums_b_index(n, 0u) + 6u * n + i * (n + 3u);
 }
 
-// solved, per pixel: [F.rgb, cond, α (3N) per system] (PixelLayout::solved_stride).
-fn solved_stride_of(n: u32, systems: u32) -> u32 {
-    return SOLVED_COND + 1u + 3u * n * systems;
-}
+// solved, per pixel: [F.rgb, cond, α (3N) per system]; its stride is the
+// parameters' `solved_stride` (PixelLayout::solved_stride).
 // Offset of α_j (RGB) of system `sys` in a pixel's solved values.
 fn solved_alpha_index(n: u32, sys: u32, j: u32) -> u32 {
     return SOLVED_COND + 1u + 3u * (j + sys * n);

@@ -16,7 +16,7 @@
 // α_k of the current vertex's system (`path_sys`; 0 without paths).
 fn alpha_at(pixel: u32, k: u32) -> vec3f {
     let n = n_tech();
-    let o = pixel * solved_stride_of(n, select(1u, params.path.y, paths())) + solved_alpha_index(n, select(0u, path_sys, paths()), k);
+    let o = pixel * params.solved_stride + solved_alpha_index(n, select(0u, path_sys, paths()), k);
     return vec3f(solved[o], solved[o + 1u], solved[o + 2u]);
 }
 // Index of A_jk (j ≤ k) in the packed upper triangle.

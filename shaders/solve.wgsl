@@ -30,6 +30,8 @@ struct SolveParams {
     // path block [G_1, then G, A, b per further system] in a pixel's sums,
     // floats per further system, 1 with paths).
     path: vec4u,
+    // Floats per pixel in the solved buffer (PixelLayout::solved_stride).
+    solved_stride: u32,
 }
 
 @group(0) @binding(0) var<uniform> sp: SolveParams;
@@ -47,7 +49,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
     let n = select(sp.n, N_FIXED, N_FIXED > 0u);
     let pixel_base = pixel * sp.stride;
     let systems = max(sp.path.x, 1u);
-    let out = pixel * solved_stride_of(n, systems);
+    let out = pixel * sp.solved_stride;
     let count = real(sums[pixel_base + SUM_COUNT]);
     var f = vec3<real>(0.0);
     // One system per path vertex (one for direct light): system k ≥ 2 keeps

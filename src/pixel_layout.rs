@@ -299,7 +299,9 @@ mod tests {
     /// Layout arithmetic lives here and in its WGSL twin only: no other
     /// file spells out the sizes of A (N(N+1)/2), the solved values (3N per
     /// system after F and cond) or the AOV blocks, or calls a stride
-    /// function (those are private here; `PixelLayout` is the way in).
+    /// function (those are private here; `PixelLayout` is the way in); the
+    /// kernels read both strides from their parameters (`Params::stride`,
+    /// `solved_stride`), so the WGSL twin has index functions only.
     #[test]
     fn no_other_file_derives_the_layout() {
         let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
@@ -314,6 +316,7 @@ mod tests {
             "sums_stride_path(",
             "solved_stride_systems(",
             "sums_stride_aov(",
+            "solved_stride_of(",
         ];
         let mut files = Vec::new();
         for dir in ["src", "shaders", "python/src"] {
@@ -342,6 +345,8 @@ mod tests {
                 }
             }
         }
+        let twin = std::fs::read_to_string(&own[1]).unwrap();
+        assert!(!twin.lines().any(|l| l.starts_with("fn ") && l.contains("stride")), "shaders/layout.wgsl derives a stride");
         assert!(files.len() > 50, "{} files", files.len());
         assert!(found.is_empty(), "layout arithmetic outside src/pixel_layout.rs and shaders/layout.wgsl:\n{}", found.join("\n"));
     }

@@ -61,13 +61,16 @@ pub struct Params {
     /// Paths: (Russian roulette from this vertex, optimal systems per pixel,
     /// offset of the path block in a pixel's sums, floats per further system).
     pub path: [u32; 4],
+    /// Floats per pixel in the solved buffer (`PixelLayout::solved_stride`).
+    pub solved_stride: u32,
+    pub _pad: [u32; 3],
 }
-const _: () = assert!(std::mem::size_of::<Params>() == 256);
 
 /// How the sample pass adds floats to the per-pixel sums.
 /// Uniform slots at the dynamic-offset alignment: one per dispatch of a submit.
 pub const PARAM_SLOTS: u64 = 64;
-const SLOT_STRIDE: u64 = 256;
+/// `Params`' size rounded up to the dynamic-offset alignment (256 bytes).
+const SLOT_STRIDE: u64 = (std::mem::size_of::<Params>() as u64).div_ceil(256) * 256;
 
 /// The sample pass of a device: one pipeline per kernel variant (its
 /// module specialised for it: `gpu::specialize`), each built once and
@@ -336,6 +339,7 @@ pub fn params(
         weighting: weighting as u32,
         estimator: estimator as u32,
         stride: layout.sums_stride() as u32,
+        solved_stride: layout.solved_stride() as u32,
         last_vertex: path.last_vertex(),
         path: [path.rr_depth, layout.systems() as u32, layout.path_block() as u32, layout.system_floats() as u32],
         aov: layout.has_aov() as u32,
@@ -522,5 +526,10 @@ mod tests {
             };
             assert_eq!(layouter[h].size as usize, want, "{:?}", ty.name);
         }
+        let solve = naga::front::wgsl::parse_str(&crate::gpu::compose::solve_wgsl(false)).unwrap();
+        let mut layouter = naga::proc::Layouter::default();
+        layouter.update(solve.to_ctx()).unwrap();
+        let (h, _) = solve.types.iter().find(|(_, t)| t.name.as_deref() == Some("SolveParams")).unwrap();
+        assert_eq!(layouter[h].size as usize, std::mem::size_of::<crate::gpu::SolveParams>());
     }
 }

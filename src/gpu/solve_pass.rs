@@ -21,6 +21,9 @@ pub struct SolveParams {
     /// Paths: (optimal systems, offset of the path block in a pixel's sums,
     /// floats per further system, 1 with paths) (`pixel_layout::groups_index`).
     pub path: [u32; 4],
+    /// Floats per pixel in the solved buffer (`PixelLayout::solved_stride`).
+    pub solved_stride: u32,
+    pub _pad: [u32; 3],
 }
 
 /// The solve pass of a device: one shader module, one pipeline per technique

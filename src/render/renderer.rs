@@ -213,6 +213,8 @@ impl<'a> Renderer<'a> {
             stride: stride as u32,
             counts: base.count,
             path: [base.path[1], base.path[2], base.path[3], !settings.path.is_direct() as u32],
+            solved_stride: base.solved_stride,
+            _pad: [0; 3],
         };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let spi = plan::spp_per_invocation(self.gpu.info.device_type);

@@ -1,12 +1,13 @@
 //! The manual works as written (issue 45): every fenced `sh` and `python`
 //! block of README.md and docs/*.md runs, in order, from a fresh directory
-//! that holds the repository's `assets/` (and nothing else of it), with this
-//! build's `omis` first on PATH and the Python of `OMIS_PYTHON` as `python`. CI shrinks
-//! only values: `--width`, `--height` and `--size` by 8 (at least 8),
-//! `--spp`/`spp=` to at most 4, `--reference-spp` to 16, `--time` to 0.2 s,
-//! `--repeats` to 1; `omis view` gets `--frames 2 --screenshot` and runs under
-//! Xvfb. A block right after `<!-- manual test: not run (why) -->` is left
-//! out (the two CI itself runs). A broken example fails the build.
+//! that holds the repository's `assets/` and `docs/slurm/` (scripts) and
+//! nothing else of it, with this build's `omis` first on PATH and the Python
+//! of `OMIS_PYTHON` as `python`. CI shrinks only values: `--width`,
+//! `--height` and `--size` by 8 (at least 8), `--spp`/`spp=` to at most 4,
+//! `--reference-spp` to 16, `--time` to 0.2 s, `--repeats` to 1; `omis view`
+//! gets `--frames 2 --screenshot` and runs under Xvfb. A block right after
+//! `<!-- manual test: not run (why) -->` is left out (what CI itself runs,
+//! what needs a Slurm cluster). A broken example fails the build.
 
 use crate::common::{tmp, xdg_runtime_dir};
 use std::path::{Path, PathBuf};
@@ -121,7 +122,10 @@ fn every_example_in_the_manual_runs_as_written() {
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
         #[cfg(unix)]
-        std::os::unix::fs::symlink(repo().join("assets"), dir.join("assets")).unwrap();
+        for d in ["assets", "docs/slurm"] {
+            std::fs::create_dir_all(dir.join(d).parent().unwrap()).unwrap();
+            std::os::unix::fs::symlink(repo().join(d), dir.join(d)).unwrap();
+        }
         for b in blocks(file) {
             let script = for_ci(&b);
             let mut cmd = match b.lang.as_str() {
