@@ -101,7 +101,7 @@ class Device:
     def render(
         self,
         scene: Scene,
-        spp: int = 64,
+        spp: Optional[int] = None,
         width: Optional[int] = None,
         height: Optional[int] = None,
         method: str = "optimal",
@@ -118,6 +118,7 @@ class Device:
         optimal_vertices: int = 2,
         accumulators: bool = False,
         tile: Optional[Tuple[int, int]] = None,
+        seconds: Optional[float] = None,
     ) -> Render:
         """Render `scene` as `omis render` does (the same flags; see help(omis.Device.render)).
         progress(done, total) is called after each batch; an exception it raises, or Ctrl-C,

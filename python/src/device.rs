@@ -96,7 +96,8 @@ impl Device {
 
     /// Render `scene` as `omis render` does and return the Render.
     ///
-    /// spp: camera samples per pixel.
+    /// spp: camera samples per pixel (default 64; with seconds, at most
+    ///     this many, default no limit).
     /// width, height: image size (default: 256 high at the camera's aspect;
     ///     one of them alone keeps the aspect).
     /// method: "balance", "power", "optimal", "optimal-progressive", or one
@@ -120,19 +121,22 @@ impl Device {
     /// accumulators: keep the per-pixel sums (`Render.accumulators()`).
     /// tile: (width, height) of the tiles to render in (default: tiles only
     ///     when the image's buffers exceed the device's binding limit).
+    /// seconds: sample until this many seconds have passed, as `--seconds`
+    ///     (one tile only; `Render.spp` is the spp reached; progress is
+    ///     called as progress(done, 0)).
     ///
     /// The GIL is released while the GPU works. `Render.seconds` is the
     /// sampling, `setup_seconds` the rest (training, kernels' first build
     /// and run); the scene keeps what it trained and the device its
     /// kernels, so later renders do not pay them again.
     /// Raises ValueError for bad settings, omis.GpuError for device failures.
-    #[pyo3(signature = (scene, spp=64, width=None, height=None, method="optimal", techniques=None, samples=None, update_step=1, seed=0, max_depth=2, aov=false, progress=None, *, preset=None, rr_depth=5, optimal_vertices=omis::settings::DEFAULT_OPTIMAL_VERTICES, accumulators=false, tile=None))]
+    #[pyo3(signature = (scene, spp=None, width=None, height=None, method="optimal", techniques=None, samples=None, update_step=1, seed=0, max_depth=2, aov=false, progress=None, *, preset=None, rr_depth=5, optimal_vertices=omis::settings::DEFAULT_OPTIMAL_VERTICES, accumulators=false, tile=None, seconds=None))]
     #[allow(clippy::too_many_arguments)]
     fn render(
         &self,
         py: Python<'_>,
         scene: Py<Scene>,
-        spp: u32,
+        spp: Option<u32>,
         width: Option<u32>,
         height: Option<u32>,
         method: &str,
@@ -148,9 +152,11 @@ impl Device {
         optimal_vertices: u32,
         accumulators: bool,
         tile: Option<(u32, u32)>,
+        seconds: Option<f64>,
     ) -> PyResult<Render> {
         let args = RenderArgs {
             spp,
+            seconds,
             width,
             height,
             method: method.to_string(),

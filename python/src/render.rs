@@ -17,7 +17,10 @@ use std::path::PathBuf;
 
 /// `Device.render`'s arguments, named as `omis render`'s flags.
 pub struct RenderArgs {
-    pub spp: u32,
+    /// None: 64, or with `seconds` no limit.
+    pub spp: Option<u32>,
+    /// Sample until this many seconds have passed (`omis render --seconds`).
+    pub seconds: Option<f64>,
     pub width: Option<u32>,
     pub height: Option<u32>,
     pub method: String,
@@ -61,7 +64,13 @@ fn settings(scene: &omis::scene::Scene, a: &RenderArgs) -> anyhow::Result<Settin
     let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len(), scene.environment.is_some())?;
     let path = PathDepth { max_depth: a.max_depth, rr_depth: a.rr_depth, vertices: a.optimal_vertices };
     path.validate()?;
-    let s = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path };
+    if let Some(s) = a.seconds {
+        if !(s > 0.0 && s <= 1e7) {
+            anyhow::bail!("seconds must be a positive number of seconds (at most 10^7), not {s}");
+        }
+    }
+    let spp = a.spp.unwrap_or(if a.seconds.is_some() { u32::MAX } else { 64 });
+    let s = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path };
     s.validate()?;
     Ok(s)
 }
@@ -71,6 +80,7 @@ struct Output {
     image: Image,
     layers: Vec<(String, Vec<f32>)>,
     sums: Option<Sums>,
+    spp: u32,
     seconds: f64,
     setup_seconds: f64,
     training_seconds: f64,
@@ -97,7 +107,9 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
             .map_err(as_py(Kind::Gpu))?;
             let (width, height) = (settings.width, settings.height);
             let mut layers: Vec<(String, Vec<f32>)> = Vec::new();
-            let mut sums = a.accumulators.then(|| Sums::zeros(AccumHeader::new(sc, &settings, &set)));
+            // With `seconds` the sums' header (its spp) is known once the samples are in.
+            let header = |spp| AccumHeader::new(sc, &Settings { spp, ..settings.clone() }, &set);
+            let mut sums: Option<Sums> = None;
             let mut on_batch = |done: u32, total: u32| -> anyhow::Result<()> {
                 Python::attach(|py| -> PyResult<()> {
                     py.check_signals()?;
@@ -112,6 +124,9 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
                 })
             };
             let mut visit = |tile: omis::render::Tile, job: &omis::render::RenderJob| -> anyhow::Result<()> {
+                if a.accumulators && sums.is_none() {
+                    sums = Some(Sums::zeros(header(job.spp_done)));
+                }
                 let raw = if job.aov_layers_read_sums() || sums.is_some() { job.sums()? } else { Vec::new() };
                 job.blit_aov_layers(tile, &raw, (width, height), &mut layers)?;
                 if let Some(s) = &mut sums {
@@ -119,21 +134,25 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
                 }
                 Ok(())
             };
-            let r = renderer.render_tiles_until(&settings, a.tile, &mut on_batch, &mut visit);
-            let (image, seconds) = match r {
+            let r = match a.seconds {
+                // progress(done, 0): no total is known in advance.
+                Some(budget) => renderer.render_seconds(&settings, a.tile, budget, &mut |_, done| on_batch(done, 0), &mut visit),
+                None => renderer.render_tiles_until(&settings, a.tile, &mut on_batch, &mut visit).map(|(i, s)| (i, s, settings.spp)),
+            };
+            let (image, seconds, spp) = match r {
                 Ok(v) => v,
                 Err(_) if stopped.is_some() => return Ok(None),
                 Err(e) => return Err(to_py(Kind::Gpu, e)),
             };
             let training_seconds = renderer.training_seconds(&settings);
             let setup_seconds = (t0.elapsed().as_secs_f64() - seconds).max(0.0);
-            Ok(Some(Output { image, layers, sums, seconds, setup_seconds, training_seconds }))
+            Ok(Some(Output { image, layers, sums, spp, seconds, setup_seconds, training_seconds }))
         })
     })?;
     let Some(out) = out else {
         return Err(stopped.unwrap_or_else(|| PyValueError::new_err("render stopped")));
     };
-    let samples = settings.width as f64 * settings.height as f64 * settings.spp as f64;
+    let samples = settings.width as f64 * settings.height as f64 * out.spp as f64;
     let techniques = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect::<Vec<_>>().join(",");
     Ok(Render {
         image: image_array(py, &out.image)?,
@@ -142,7 +161,7 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
         setup_seconds: out.setup_seconds,
         training_seconds: out.training_seconds,
         msamples_per_s: samples / out.seconds.max(1e-12) / 1e6,
-        spp: settings.spp,
+        spp: out.spp,
         width: settings.width,
         height: settings.height,
         seed: settings.seed,

@@ -279,3 +279,16 @@ def test_a_tiled_render_equals_the_untiled_one(device, cornell):
     assert same(tiled.image, whole.image)
     assert sorted(tiled.aov) == sorted(whole.aov) and all(same(tiled.aov[k], whole.aov[k]) for k in whole.aov)
     assert same(tiled.accumulators().data, whole.accumulators().data)
+
+
+def test_a_render_for_seconds_stops_at_the_budget_and_records_its_spp(device, cornell):
+    calls = []
+    r = device.render(cornell, seconds=0.3, width=16, height=16, accumulators=True, progress=lambda d, t: calls.append((d, t)))
+    # It stops once less than a sample's time is left: at least half the budget passed.
+    assert r.spp >= 1 and r.seconds >= 0.15, r
+    assert r.accumulators().spp == r.spp and calls[-1] == (r.spp, 0)
+    assert np.isfinite(r.image).all()
+    assert device.render(cornell, seconds=100.0, spp=3, width=16, height=16).spp == 3
+    for bad in (0.0, -1.0, float("nan"), 1e9):
+        with pytest.raises(ValueError, match="seconds"):
+            device.render(cornell, seconds=bad, width=16, height=16)

@@ -4,10 +4,10 @@ use super::common::{load_scene, EnvArgs, GpuOptions, PathArgs, Progress, Techniq
 use crate::accum::{AccumHeader, AccumWriter};
 use crate::gpu::Pipelines;
 use crate::output::{write_exr_layers, write_png};
-use crate::render::Renderer;
+use crate::render::{RenderJob, Renderer, Tile};
 use crate::settings::{Method, Settings};
 use crate::util::io_plan::IoPlan;
-use anyhow::Result;
+use anyhow::{bail, Result};
 use clap::{Args, Parser};
 use std::path::PathBuf;
 
@@ -15,9 +15,14 @@ use std::path::PathBuf;
 pub struct RenderArgs {
     /// glTF/GLB file; without it the embedded Cornell box.
     pub scene: Option<PathBuf>,
-    /// Camera samples per pixel.
-    #[arg(long, default_value_t = 64)]
-    pub spp: u32,
+    /// Camera samples per pixel [default: 64; with --seconds, at most this
+    /// many, default no limit].
+    #[arg(long)]
+    pub spp: Option<u32>,
+    /// Render until S seconds of sampling have passed (after the set-up),
+    /// then solve and write; prints the spp reached.
+    #[arg(long, value_name = "S")]
+    pub seconds: Option<f64>,
     #[arg(long)]
     pub width: Option<u32>,
     #[arg(long)]
@@ -89,7 +94,13 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
     let samples = a.set.resolve(&scene)?;
-    let settings = Settings { width, height, spp: a.spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path: a.path.depth()? };
+    if let Some(s) = a.seconds {
+        if !(s > 0.0 && s <= 1e7) {
+            bail!("--seconds must be a positive number of seconds (at most 10^7), not {s}");
+        }
+    }
+    let spp = a.spp.unwrap_or(if a.seconds.is_some() { u32::MAX } else { 64 });
+    let settings = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path: a.path.depth()? };
     settings.validate()?;
     super::common::needs_no_missing_environment(&scene, &settings.technique_set()?.techniques)?;
     if g.verbose {
@@ -109,8 +120,16 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     // tile's layers go into their place, its sums straight to the file.
     let mut layers: Vec<(String, Vec<f32>)> = Vec::new();
     let set = settings.technique_set()?;
-    let mut acc = a.accumulators.as_deref().map(|p| AccumWriter::create(p, &AccumHeader::new(&scene, &settings, &set))).transpose()?;
-    let (img, secs) = renderer.render_tiles(&settings, a.tile, &mut |d, t| progress.update(d, t), &mut |tile, job| {
+    // With --seconds the file's header (its spp) is known once the samples are in.
+    let header = |spp| AccumHeader::new(&scene, &Settings { spp, ..settings.clone() }, &set);
+    let mut acc = match (&a.accumulators, a.seconds) {
+        (Some(p), None) => Some(AccumWriter::create(p, &header(settings.spp))?),
+        _ => None,
+    };
+    let mut visit = |tile: Tile, job: &RenderJob| {
+        if let (Some(p), None) = (&a.accumulators, &acc) {
+            acc = Some(AccumWriter::create(p, &header(job.spp_done))?);
+        }
         // The tile's sums read back once, as f32, for both.
         let sums = if job.aov_layers_read_sums() || acc.is_some() { job.sums()? } else { Vec::new() };
         job.blit_aov_layers(tile, &sums, (width, height), &mut layers)?;
@@ -118,7 +137,23 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
             w.write_rect(tile.x, tile.y, tile.width, &sums)?;
         }
         Ok(())
-    })?;
+    };
+    let (img, secs, spp) = match a.seconds {
+        Some(budget) => renderer.render_seconds(
+            &settings,
+            a.tile,
+            budget,
+            &mut |s, spp| {
+                progress.update_time(s, budget, spp);
+                Ok(())
+            },
+            &mut visit,
+        )?,
+        None => {
+            let (img, secs) = renderer.render_tiles(&settings, a.tile, &mut |d, t| progress.update(d, t), &mut visit)?;
+            (img, secs, settings.spp)
+        }
+    };
     // Everything before the samples (device, scene upload, training, the
     // kernels' build and first run) is the set-up, printed apart.
     let setup = (t_start.elapsed().as_secs_f64() - secs).max(0.0);
@@ -127,12 +162,11 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         w.finish()?;
     }
     write_png(&img, &a.png)?;
-    let samples = width as f64 * height as f64 * settings.spp as f64;
+    let samples = width as f64 * height as f64 * spp as f64;
     let tiled = if tiles > 1 { format!(" tiles={tiles}") } else { String::new() };
     let training = renderer.training_seconds(&settings);
     outln!(
-        "spp={} seconds={:.3} setup_seconds={setup:.3} training_seconds={training:.3} msamples_per_s={}{tiled}",
-        settings.spp,
+        "spp={spp} seconds={:.3} setup_seconds={setup:.3} training_seconds={training:.3} msamples_per_s={}{tiled}",
         secs,
         super::common::rate(samples / secs.max(1e-9) / 1e6)
     );

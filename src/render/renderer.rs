@@ -277,6 +277,51 @@ impl Renderer<'_> {
         self.render_tiles_until(settings, forced, &mut go_on, visit)
     }
 
+    /// `render_tiles` for a time budget: camera samples in batches until
+    /// `seconds` of sampling (after the warm-up) have passed or
+    /// `settings.spp` are in: batches double (so the rate is measured on at
+    /// least half the samples) up to what the rate so far fits in the time
+    /// left; the image in one tile only. Stopped by the first error
+    /// `progress` (seconds so far, spp so far) returns. The spp reached is the
+    /// job's `spp_done` (what `visit` sees, what the image holds).
+    pub fn render_seconds(
+        &self,
+        settings: &Settings,
+        forced: Option<(u32, u32)>,
+        seconds: f64,
+        progress: &mut dyn FnMut(f64, u32) -> Result<()>,
+        visit: &mut dyn FnMut(Tile, &RenderJob) -> Result<()>,
+    ) -> Result<(Image, f64, u32)> {
+        let tiles = self.tiles(settings, forced)?;
+        if tiles != [Tile::whole(settings)] {
+            bail!("--seconds renders the image as one tile; this one takes {} (give --spp instead, or a smaller image)", tiles.len());
+        }
+        let mut p = self.start(settings)?;
+        p.warm_up()?;
+        let t0 = Instant::now();
+        let mut elapsed = 0.0;
+        while p.spp_done < settings.spp {
+            let k = if p.spp_done == 0 {
+                1
+            } else {
+                // What fits in the time left at the rate so far; none when less than a sample does.
+                let fits = (seconds - elapsed) * p.spp_done as f64 / elapsed.max(1e-9);
+                fits.floor().clamp(0.0, p.spp_done.min(p.batch_spp()) as f64) as u32
+            };
+            let k = k.min(settings.spp - p.spp_done);
+            if k == 0 {
+                break;
+            }
+            p.step(k)?;
+            elapsed = t0.elapsed().as_secs_f64();
+            progress(elapsed, p.spp_done)?;
+        }
+        let img = p.image()?;
+        let secs = t0.elapsed().as_secs_f64();
+        visit(tiles[0], &p)?;
+        Ok((img, secs, p.spp_done))
+    }
+
     /// `render_tiles`, stopped by the first error `progress` returns.
     pub fn render_tiles_until(
         &self,

@@ -392,3 +392,42 @@ fn the_default_command_and_the_error_contract() {
     assert_eq!(code, 1, "{err}");
     assert_eq!(err.lines().count(), 1, "{err}");
 }
+
+/// `render --seconds S` samples until S seconds have passed (after the
+/// set-up), prints the spp reached, and its accumulators record that spp;
+/// `--spp` caps it; a bad budget and a tiled image are one-line errors.
+#[test]
+fn render_for_seconds_stops_at_the_budget_and_records_its_spp() {
+    let field = |out: &str, key: &str| -> f64 {
+        let v = out.split_whitespace().find_map(|w| w.strip_prefix(key)).unwrap_or_else(|| panic!("no {key} in {out}"));
+        v.parse().unwrap_or_else(|_| panic!("{key}{v}"))
+    };
+    let (exr, png, acc, merged) = (tmp("sec.exr"), tmp("sec.png"), tmp("sec.omisacc"), tmp("sec-m.exr"));
+    let files = ["--out", exr.to_str().unwrap(), "--png", png.to_str().unwrap()];
+    let mut args = vec!["render", "--seconds", "0.4", "--width", "16", "--height", "16", "--accumulators", acc.to_str().unwrap()];
+    args.extend(files);
+    let (c, out, e) = omis(&args);
+    assert_eq!(c, 0, "{e}");
+    let (spp, secs) = (field(&out, "spp="), field(&out, "seconds="));
+    // It stops once less than a sample's time is left: at least half the budget passed.
+    assert!(spp >= 1.0 && secs >= 0.2, "{out}");
+    let mpng = tmp("sec-m.png");
+    let (c, out, e) = omis(&["merge", acc.to_str().unwrap(), "--out", merged.to_str().unwrap(), "--png", mpng.to_str().unwrap()]);
+    assert_eq!(c, 0, "{e}");
+    assert_eq!(field(&out, "spp="), spp, "{out}");
+    // --spp caps the samples long before 100 s.
+    let mut args = vec!["render", "--seconds", "100", "--spp", "3", "--width", "16", "--height", "16"];
+    args.extend(files);
+    let (c, out, e) = omis(&args);
+    assert_eq!(c, 0, "{e}");
+    assert_eq!(field(&out, "spp="), 3.0, "{out}");
+    for (budget, extra, needle) in [("0", None, "--seconds"), ("nan", None, "--seconds"), ("1e9", None, "--seconds"), ("1", Some("8x8"), "one tile")] {
+        let mut args = vec!["render", "--seconds", budget, "--width", "16", "--height", "16"];
+        if let Some(t) = extra {
+            args.extend(["--tile", t]);
+        }
+        args.extend(files);
+        let (c, _, e) = omis(&args);
+        assert_one_line_error(c, &e, needle);
+    }
+}
