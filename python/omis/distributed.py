@@ -46,22 +46,36 @@ _OWN = ("spp", "seed", "accumulators", "progress", "seconds")
 
 @dataclass
 class Render:
-    """A distributed render: the merged image and what the parts took."""
+    """A distributed render: omis.Render's attributes for the merged image,
+    and what the parts took."""
 
     image: np.ndarray
     """float32 (height, width, 3), as Device.render's."""
     aov: Dict[str, np.ndarray]
     """The merged AOV layers (aov=True), as Device.render's."""
-    spp: int
-    seeds: List[int]
     seconds: float
     """Wall time of the whole call (scheduling, set-up, sampling, merge)."""
-    part_seconds: List[float]
-    """Each part's sampling seconds (Render.seconds of its Device.render), in seed order."""
+    setup_seconds: float
+    """The longest set-up of a part (device, upload, training, kernels)."""
+    training_seconds: float
+    """The longest training of a part."""
     msamples_per_s: float
     """Summed over the parts: Σ width × height × spp_i / seconds_i / 1e6."""
-    accumulators: "omis.Accumulators"
-    """The merged sums (write them with .write, merge them further)."""
+    spp: int
+    width: int
+    height: int
+    seed: int
+    """The first part's seed (part i: seed + i)."""
+    method: str
+    techniques: str
+    seeds: List[int]
+    part_seconds: List[float]
+    """Each part's sampling seconds (omis.Render.seconds of its part), in seed order."""
+    merged: "omis.Accumulators"
+
+    def accumulators(self) -> "omis.Accumulators":
+        """The merged per-pixel sums (as omis.Render.accumulators())."""
+        return self.merged
 
 
 def _ray():
@@ -118,7 +132,8 @@ def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name
     with tempfile.TemporaryDirectory(prefix="omis-part-") as t:
         p = Path(t) / "part.omisacc"
         r.accumulators().write(p)
-        return p.read_bytes(), r.seconds, r.width * r.height * spp
+        about = {k: getattr(r, k) for k in ("seconds", "setup_seconds", "training_seconds", "width", "height", "method", "techniques")}
+        return p.read_bytes(), about
 
 
 def render(
@@ -186,15 +201,22 @@ def render(
             p.write_bytes(results[r][0])
             accs.append(omis.Accumulators.read(p))
         merged = omis.merge(accs) if len(accs) > 1 else accs[0]
-    part_seconds = [results[r][1] for r in refs]
-    rate = sum(results[r][2] / max(results[r][1], 1e-12) for r in refs) / 1e6
+    about = [results[r][1] for r in refs]
+    rate = sum(a["width"] * a["height"] * n / max(a["seconds"], 1e-12) for a, n in zip(about, spps)) / 1e6
     return Render(
         image=merged.image,
         aov=merged.aov if kw.get("aov") else {},
-        spp=merged.spp,
-        seeds=merged.seeds,
         seconds=time.perf_counter() - t0,
-        part_seconds=part_seconds,
+        setup_seconds=max(a["setup_seconds"] for a in about),
+        training_seconds=max(a["training_seconds"] for a in about),
         msamples_per_s=rate,
-        accumulators=merged,
+        spp=merged.spp,
+        width=about[0]["width"],
+        height=about[0]["height"],
+        seed=seed,
+        method=about[0]["method"],
+        techniques=about[0]["techniques"],
+        seeds=merged.seeds,
+        part_seconds=[a["seconds"] for a in about],
+        merged=merged,
     )

@@ -59,6 +59,8 @@ def test_the_distributed_image_is_the_merge_of_the_same_seeds(cluster, tmp_path)
     assert np.array_equal(r.image, ref.image), np.abs(r.image - ref.image).max()
     assert r.image.shape == (32, 32, 3) and np.isfinite(r.image).all()
     assert len(r.part_seconds) == 2 and r.msamples_per_s > 0
+    assert (r.width, r.height, r.seed, r.method) == (32, 32, 3, "optimal") and r.techniques == "bsdf=1,light-power=1"
+    assert r.accumulators().spp == 8 and r.accumulators().seeds == [3, 4]
     # Unequal parts: 5 spp in 2 parts are 3 + 2.
     assert od.render(path, spp=5, parts=2, **KW).spp == 5
 
