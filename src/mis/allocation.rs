@@ -1,0 +1,195 @@
+//! Sample allocation from pilot samples (issue 47, its prediction): how
+//! good other technique counts n′ would be, judged from samples already
+//! drawn with counts n, for the multi-sample balance heuristic
+//!   F = Σ_i Σ_{j<n′_i} f(X_ij) / Σ_k n′_k p_k(X_ij),   X_ij ~ p_i.
+//! Technique i draws from p_i whatever the counts; only the weight changes.
+//! So each technique's own pilot samples estimate, for any n′,
+//!   Var F = Σ_i n′_i Var_{p_i}[h],   h = f / Σ_k n′_k p_k,
+//! from the (f, p_1..p_N) every sample records for the optimal-MIS sums.
+//! A count of 0 is only judged safe where the pilot shows no sample with
+//! f ≠ 0 that the remaining techniques cannot reach (Σ_k n′_k p_k = 0):
+//! such counts are refused, never predicted (they would bias the image).
+//! Efficiency is 1 / (variance × cost), cost = camera + Σ n′_i c_i.
+
+/// One pilot sample: the technique that drew it, its contribution f (a
+/// scalar, e.g. the luminance of f / its pdf's numerator) and every
+/// technique's pdf at its point.
+#[derive(Clone, Copy, Debug)]
+pub struct PilotSample<'a> {
+    pub technique: usize,
+    pub f: f64,
+    pub p: &'a [f64],
+}
+
+/// The variance per camera sample of the balance-heuristic estimator with
+/// `counts`, predicted from `samples`; None when the counts cannot be
+/// judged (a technique with n′_i > 0 has no pilot sample) or would leave a
+/// contribution the pilot saw uncovered (a sample with f ≠ 0 and
+/// Σ_k n′_k p_k = 0), or when no technique is drawn.
+pub fn predicted_variance(samples: &[PilotSample], counts: &[u32]) -> Option<f64> {
+    let n = counts.len();
+    if counts.iter().all(|&c| c == 0) {
+        return None;
+    }
+    // Per technique: Σ h, Σ h², samples.
+    let mut moments = vec![(0.0f64, 0.0f64, 0u64); n];
+    for s in samples {
+        let mix: f64 = counts.iter().zip(s.p).map(|(&c, &p)| c as f64 * p).sum();
+        if s.f != 0.0 && mix <= 0.0 {
+            return None;
+        }
+        if counts[s.technique] == 0 {
+            continue;
+        }
+        let h = if s.f == 0.0 { 0.0 } else { s.f / mix };
+        let m = &mut moments[s.technique];
+        m.0 += h;
+        m.1 += h * h;
+        m.2 += 1;
+    }
+    let mut var = 0.0;
+    for (i, &(sum, sum2, k)) in moments.iter().enumerate() {
+        if counts[i] == 0 {
+            continue;
+        }
+        if k == 0 {
+            return None;
+        }
+        let mean = sum / k as f64;
+        var += counts[i] as f64 * (sum2 / k as f64 - mean * mean).max(0.0);
+    }
+    Some(var)
+}
+
+/// Cost of one camera sample with `counts`: `camera` plus Σ n′_i c_i.
+pub fn cost(counts: &[u32], camera: f64, technique: &[f64]) -> f64 {
+    camera + counts.iter().zip(technique).map(|(&c, &t)| c as f64 * t).sum::<f64>()
+}
+
+/// The entry of `menu` with the highest predicted efficiency 1 / (variance
+/// × cost) (ties: the cheaper); None when no entry can be judged.
+pub fn best(samples: &[PilotSample], menu: &[Vec<u32>], camera: f64, technique: &[f64]) -> Option<usize> {
+    let mut best: Option<(usize, f64, f64)> = None;
+    for (k, counts) in menu.iter().enumerate() {
+        let Some(v) = predicted_variance(samples, counts) else { continue };
+        let c = cost(counts, camera, technique);
+        let work = v * c;
+        if best.is_none_or(|(_, w, bc)| work < w || (work == w && c < bc)) {
+            best = Some((k, work, c));
+        }
+    }
+    best.map(|(k, _, _)| k)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 1D problem on [0, 1] with tabulated densities (inverse CDFs by table).
+    struct Problem {
+        f: fn(f64) -> f64,
+        p: Vec<fn(f64) -> f64>,
+    }
+
+    const GRID: usize = 200_000;
+
+    fn grid(i: usize) -> f64 {
+        (i as f64 + 0.5) / GRID as f64
+    }
+
+    /// Stratified samples of density p: x_j = CDF⁻¹((j + 0.5) / m).
+    fn stratified(p: fn(f64) -> f64, m: usize) -> Vec<f64> {
+        let mut cdf = Vec::with_capacity(GRID);
+        let mut acc = 0.0;
+        for i in 0..GRID {
+            acc += p(grid(i)) / GRID as f64;
+            cdf.push(acc);
+        }
+        (0..m).map(|j| (j as f64 + 0.5) / m as f64 * acc).map(|u| grid(cdf.partition_point(|&c| c < u).min(GRID - 1))).collect()
+    }
+
+    /// Var by quadrature: Σ_i n_i (∫ p_i h² − (∫ p_i h)²).
+    fn exact(pr: &Problem, counts: &[u32]) -> f64 {
+        let mut var = 0.0;
+        for (i, &c) in counts.iter().enumerate() {
+            if c == 0 {
+                continue;
+            }
+            let (mut m1, mut m2) = (0.0, 0.0);
+            for g in 0..GRID {
+                let x = grid(g);
+                let mix: f64 = counts.iter().zip(&pr.p).map(|(&c, p)| c as f64 * p(x)).sum();
+                let h = (pr.f)(x) / mix;
+                m1 += pr.p[i](x) * h / GRID as f64;
+                m2 += pr.p[i](x) * h * h / GRID as f64;
+            }
+            var += c as f64 * (m2 - m1 * m1);
+        }
+        var
+    }
+
+    /// `m` stratified pilot samples of every technique: (technique, f, p_1..p_N).
+    fn pilot(pr: &Problem, m: usize) -> Vec<(usize, f64, Vec<f64>)> {
+        let mut out = Vec::new();
+        for (i, &p) in pr.p.iter().enumerate() {
+            for x in stratified(p, m) {
+                out.push((i, (pr.f)(x), pr.p.iter().map(|q| q(x)).collect()));
+            }
+        }
+        out
+    }
+
+    fn view(v: &[(usize, f64, Vec<f64>)]) -> Vec<PilotSample<'_>> {
+        v.iter().map(|(t, f, p)| PilotSample { technique: *t, f: *f, p }).collect()
+    }
+
+    fn bump(x: f64) -> f64 {
+        (-0.5 * ((x - 0.3) / 0.08).powi(2)).exp()
+    }
+    fn p_bump(x: f64) -> f64 {
+        static N: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+        bump(x) / *N.get_or_init(|| (0..GRID).map(|i| bump(grid(i))).sum::<f64>() / GRID as f64)
+    }
+
+    /// The prediction from pilot samples of every technique matches the
+    /// variance by quadrature for counts other than the pilot's.
+    #[test]
+    fn predicts_the_balance_variance_of_other_counts() {
+        let pr = Problem { f: |x| bump(x) * (1.0 + x) + 0.2 + 0.3 * x * x, p: vec![p_bump, |_| 1.0, |x| 2.0 * x] };
+        let samples = pilot(&pr, 20_000);
+        let s = view(&samples);
+        for counts in [[1, 1, 1], [2, 1, 1], [1, 2, 0], [0, 1, 0], [1, 1, 3], [4, 1, 0]] {
+            let want = exact(&pr, &counts);
+            let got = predicted_variance(&s, &counts).unwrap();
+            assert!((got - want).abs() <= 0.01 * want + 1e-9, "{counts:?}: predicted {got}, exact {want}");
+        }
+    }
+
+    /// A technique whose samples never find light is dropped where it costs
+    /// rays; the technique that alone covers the light is never dropped.
+    #[test]
+    fn drops_a_useless_technique_and_keeps_the_one_that_covers_the_light() {
+        // Light on [0, 0.5); technique 0 samples it, technique 1 samples [0.5, 1).
+        let pr = Problem { f: |x| if x < 0.5 { 1.0 + x } else { 0.0 }, p: vec![|x| if x < 0.5 { 2.0 } else { 0.0 }, |x| if x >= 0.5 { 2.0 } else { 0.0 }] };
+        let samples = pilot(&pr, 5_000);
+        let s = view(&samples);
+        assert_eq!(predicted_variance(&s, &[0, 1]), None, "technique 1 alone leaves the light uncovered");
+        assert_eq!(predicted_variance(&s, &[0, 0]), None);
+        let menu = vec![vec![1, 1], vec![0, 1], vec![1, 0], vec![2, 1]];
+        // Same variance with or without technique 1: the cheaper (1, 0) wins.
+        assert!((predicted_variance(&s, &[1, 1]).unwrap() - predicted_variance(&s, &[1, 0]).unwrap()).abs() < 1e-12);
+        assert_eq!(best(&s, &menu, 1.0, &[1.0, 1.0]), Some(2));
+        // With rays cheap against the camera ray, two light samples pay.
+        let menu = vec![vec![1, 0], vec![2, 0], vec![2, 1]];
+        assert_eq!(best(&s, &menu, 10.0, &[0.1, 0.1]), Some(1));
+    }
+
+    /// A technique the pilot never drew cannot be judged.
+    #[test]
+    fn counts_of_an_undrawn_technique_are_not_judged() {
+        let p = [1.0, 1.0];
+        let s = [PilotSample { technique: 0, f: 1.0, p: &p }];
+        assert_eq!(predicted_variance(&s, &[1, 1]), None);
+        assert_eq!(predicted_variance(&s, &[1, 0]), Some(0.0));
+    }
+}
