@@ -1,5 +1,6 @@
 // `trace` through the BVH of bvh.wgsl (kernels with baked geometry compose
-// their own `trace` instead: src/gpu/baked.rs).
+// their own `trace` instead: src/gpu/baked.rs); twin of the CPU traversal
+// in src/bvh.rs.
 
 // Closest hit (any == false) or any hit (any == true) in (0, tmax).
 // "While-while" (Aila & Laine 2009): descend interior nodes until every lane

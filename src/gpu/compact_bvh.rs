@@ -2,7 +2,7 @@
 //! collapsed to at most 4 children per node (Wald et al. 2008; Ylitie et al.
 //! 2017 go to 8), with the children's boxes quantised to 8 bits per plane
 //! relative to the node's own box (Mahovsky 2005; Ylitie et al. quantise the
-//! same way).
+//! same way). Its WGSL twin, which decodes the nodes: shaders/bvh.wgsl.
 //!
 //! On CPU adapters every read statement costs per lane (its mask test, the
 //! buffer's base and size) on top of ~7 instructions per word and lane, and

@@ -1,7 +1,8 @@
 //! The glTF 2.0 metallic-roughness BRDF (specification Appendix B) with
 //! KHR_materials_specular's specularFactor s, and its sampling technique:
 //! a mixture of cosine sampling (diffuse lobe) and GGX visible-normal sampling
-//! (Heitz 2018, specular lobe). f64 reference of `shaders/bsdf.wgsl`.
+//! (Heitz 2018, specular lobe). f64 reference of `shaders/bsdf.wgsl` (its
+//! GGX lobe: `shaders/ggx.wgsl`).
 //!
 //!   α = roughness², D = α² / (π ((n·h)²(α²−1) + 1)²)
 //!   V = 0.5 / (n·l √((n·v)²(1−α²)+α²) + n·v √((n·l)²(1−α²)+α²))

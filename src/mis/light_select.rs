@@ -1,6 +1,8 @@
 //! Light-selection distributions over emitters: power, uniform, and a
 //! spatially varying *trained* distribution on a voxel grid, plus its NoMax
-//! variant (Kondapaneni et al. 2019, Applications I and II).
+//! variant (Kondapaneni et al. 2019, Applications I and II). WGSL twins:
+//! shaders/light_select.wgsl, and shaders/light_select_single.wgsl for a
+//! scene of one emitter.
 //!
 //! `from_points` builds the grid's distributions from training points
 //! (each a cell and every emitter's estimated contribution there); renders

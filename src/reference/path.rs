@@ -1,7 +1,8 @@
 //! A camera sample's path on the CPU (twin of the vertex loop of
-//! shaders/sample_pass.wgsl's `camera_sample`): at every shading vertex
-//! k = 1 … D − 1 each technique draws its n_i samples of direct light as at
-//! the camera hit, with f multiplied by the path throughput β_k; the path
+//! shaders/sample_pass.wgsl's `camera_sample` and of shaders/paths.wgsl):
+//! at every shading vertex k = 1 … D − 1 each technique draws its n_i
+//! samples of direct light as at the camera hit, with f multiplied by the
+//! path throughput β_k; the path
 //! continues from the BSDF technique's first sample (or a BSDF sample of
 //! its own when the set has none), so emission a continuation reaches is
 //! that record's f, never added on its own. Design: docs/gi-design.md.

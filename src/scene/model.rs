@@ -225,7 +225,7 @@ impl Scene {
     }
 
     /// Whether the surface of triangle `tri` exists at barycentric (u, v)
-    /// (alphaMode MASK).
+    /// (alphaMode MASK; twin of shaders/alpha.wgsl).
     pub fn alpha_passes(&self, tri: usize, u: f64, v: f64) -> bool {
         let t = &self.triangles[tri];
         let m = &self.materials[t.material as usize];

@@ -33,5 +33,6 @@ mod solve;
 mod speed_guard;
 mod stress;
 mod tiles;
+mod twins;
 mod variants;
 mod viewer;
