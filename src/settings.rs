@@ -165,6 +165,21 @@ impl PathDepth {
     }
 }
 
+/// Camera samples per pixel of a render without a time budget or `--spp`.
+pub const DEFAULT_SPP: u32 = 64;
+
+/// The spp a render asks for: `spp`, else 64 without a time budget and no
+/// limit with one; a budget must be in (0, 10^7] seconds (`flag` names it
+/// in the error: `--seconds`, `seconds`).
+pub fn spp_within_budget(spp: Option<u32>, seconds: Option<f64>, flag: &str) -> Result<u32> {
+    if let Some(s) = seconds {
+        if !(s > 0.0 && s <= 1e7) {
+            bail!("{flag} must be a positive number of seconds (at most 10^7), not {s}");
+        }
+    }
+    Ok(spp.unwrap_or(if seconds.is_some() { u32::MAX } else { DEFAULT_SPP }))
+}
+
 impl Settings {
     pub fn new(width: u32, height: u32, spp: u32, method: Method) -> Settings {
         Settings {

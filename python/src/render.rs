@@ -8,7 +8,7 @@ use omis::accum::{AccumHeader, Accumulators as Sums};
 use omis::gpu::{GpuContext, Pipelines};
 use omis::mis::light_select::LightSelection;
 use omis::render::Renderer;
-use omis::settings::{resolve_techniques, Method, PathDepth, Settings};
+use omis::settings::{resolve_techniques, spp_within_budget, Method, PathDepth, Settings};
 use omis::util::image::Image;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -64,12 +64,7 @@ fn settings(scene: &omis::scene::Scene, a: &RenderArgs) -> anyhow::Result<Settin
     let samples = resolve_techniques(a.preset.as_deref(), a.techniques.as_deref(), a.samples.as_deref(), scene.emitters.len(), scene.environment.is_some())?;
     let path = PathDepth { max_depth: a.max_depth, rr_depth: a.rr_depth, vertices: a.optimal_vertices };
     path.validate()?;
-    if let Some(s) = a.seconds {
-        if !(s > 0.0 && s <= 1e7) {
-            anyhow::bail!("seconds must be a positive number of seconds (at most 10^7), not {s}");
-        }
-    }
-    let spp = a.spp.unwrap_or(if a.seconds.is_some() { u32::MAX } else { 64 });
+    let spp = spp_within_budget(a.spp, a.seconds, "seconds")?;
     let s = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path };
     s.validate()?;
     Ok(s)

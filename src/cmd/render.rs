@@ -5,9 +5,9 @@ use crate::accum::{AccumHeader, AccumWriter};
 use crate::gpu::Pipelines;
 use crate::output::{write_exr_layers, write_png};
 use crate::render::{RenderJob, Renderer, Tile};
-use crate::settings::{Method, Settings};
+use crate::settings::{spp_within_budget, Method, Settings};
 use crate::util::io_plan::IoPlan;
-use anyhow::{bail, Result};
+use anyhow::Result;
 use clap::{Args, Parser};
 use std::path::PathBuf;
 
@@ -94,12 +94,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let method = Method::parse(&a.method)?;
     let samples = a.set.resolve(&scene)?;
-    if let Some(s) = a.seconds {
-        if !(s > 0.0 && s <= 1e7) {
-            bail!("--seconds must be a positive number of seconds (at most 10^7), not {s}");
-        }
-    }
-    let spp = a.spp.unwrap_or(if a.seconds.is_some() { u32::MAX } else { 64 });
+    let spp = spp_within_budget(a.spp, a.seconds, "--seconds")?;
     let settings = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path: a.path.depth()? };
     settings.validate()?;
     super::common::needs_no_missing_environment(&scene, &settings.technique_set()?.techniques)?;

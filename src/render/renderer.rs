@@ -296,29 +296,44 @@ impl Renderer<'_> {
         if tiles != [Tile::whole(settings)] {
             bail!("--seconds renders the image as one tile; this one takes {} (give --spp instead, or a smaller image)", tiles.len());
         }
+        self.render_whole(settings, visit, &mut |p, t0| {
+            let mut elapsed = 0.0;
+            while p.spp_done < settings.spp {
+                let k = if p.spp_done == 0 {
+                    1
+                } else {
+                    // What fits in the time left at the rate so far; none when less than a sample does.
+                    let fits = (seconds - elapsed) * p.spp_done as f64 / elapsed.max(1e-9);
+                    fits.floor().clamp(0.0, p.spp_done.min(p.batch_spp()) as f64) as u32
+                };
+                let k = k.min(settings.spp - p.spp_done);
+                if k == 0 {
+                    break;
+                }
+                p.step(k)?;
+                elapsed = t0.elapsed().as_secs_f64();
+                progress(elapsed, p.spp_done)?;
+            }
+            Ok(())
+        })
+    }
+
+    /// The image as one tile: the job started and warmed up, `sample` run
+    /// on it (with the time its sampling started), the image solved; the
+    /// seconds from the warm-up's end to the image, and the spp done.
+    fn render_whole(
+        &self,
+        settings: &Settings,
+        visit: &mut dyn FnMut(Tile, &RenderJob) -> Result<()>,
+        sample: &mut dyn FnMut(&mut RenderJob, Instant) -> Result<()>,
+    ) -> Result<(Image, f64, u32)> {
         let mut p = self.start(settings)?;
         p.warm_up()?;
         let t0 = Instant::now();
-        let mut elapsed = 0.0;
-        while p.spp_done < settings.spp {
-            let k = if p.spp_done == 0 {
-                1
-            } else {
-                // What fits in the time left at the rate so far; none when less than a sample does.
-                let fits = (seconds - elapsed) * p.spp_done as f64 / elapsed.max(1e-9);
-                fits.floor().clamp(0.0, p.spp_done.min(p.batch_spp()) as f64) as u32
-            };
-            let k = k.min(settings.spp - p.spp_done);
-            if k == 0 {
-                break;
-            }
-            p.step(k)?;
-            elapsed = t0.elapsed().as_secs_f64();
-            progress(elapsed, p.spp_done)?;
-        }
+        sample(&mut p, t0)?;
         let img = p.image()?;
         let secs = t0.elapsed().as_secs_f64();
-        visit(tiles[0], &p)?;
+        visit(Tile::whole(settings), &p)?;
         Ok((img, secs, p.spp_done))
     }
 
@@ -332,13 +347,7 @@ impl Renderer<'_> {
     ) -> Result<(Image, f64)> {
         let tiles = self.tiles(settings, forced)?;
         if tiles == [Tile::whole(settings)] {
-            let mut p = self.start(settings)?;
-            p.warm_up()?;
-            let t0 = Instant::now();
-            p.finish_until(progress)?;
-            let img = p.image()?;
-            let secs = t0.elapsed().as_secs_f64();
-            visit(tiles[0], &p)?;
+            let (img, secs, _) = self.render_whole(settings, visit, &mut |p, _| p.finish_until(progress))?;
             return Ok((img, secs));
         }
         let (w, n) = (settings.width as usize, tiles.len() as u32);
