@@ -4,7 +4,7 @@
 
 use super::features::{feature_module, scene_bindings, FEATURES};
 use super::variant::Variant;
-use crate::mis::selection::{Selection, SelectionRow};
+use crate::mis::selection::Selection;
 use std::borrow::Cow;
 
 /// How the sample pass adds to shared per-pixel sums.
@@ -84,10 +84,13 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
             m.push((name, Borrowed(src)));
         }
     }
-    // A light selection's module that no feature composes (`mis::Selection::TABLE`).
-    let mut selections: Vec<&'static SelectionRow> = Selection::TABLE.iter().filter(|r| feature_module(r.module).is_none()).collect();
-    selections.dedup_by_key(|r| r.module);
-    m.extend(selections.into_iter().map(|r| (r.module, Borrowed(r.wgsl))));
+    // A light selection's module that no feature composes (`mis::Selection::TABLE`),
+    // once however many rows share it.
+    for r in Selection::TABLE.iter().filter(|r| feature_module(r.module).is_none()) {
+        if !m.iter().any(|(name, _)| *name == r.module) {
+            m.push((r.module, Borrowed(r.wgsl)));
+        }
+    }
     m.push(("delta lights (generated)", Owned(delta_lights_wgsl(variant))));
     m.push(shader!("sample_pass.wgsl"));
     if let Some(b) = baked {
