@@ -4,7 +4,7 @@
 # single-threaded llvmpipe, 64×64, the difference between 36 and 4 spp (the
 # fixed costs cancel; a first run fills Mesa's shader cache so no JIT is
 # counted).
-# usage: benches/instructions_per_sample.sh LABEL [cornell|ml|SCENE.gltf] [power|balance|optimal]
+# usage: benches/instructions_per_sample.sh LABEL [cornell|ml|SCENE.gltf] [power|balance|optimal|optimal-progressive]
 #   (ml = the many-light corridor instead of the Cornell box; optimal instead of power)
 #   SIZE (default 64): the image is SIZE²
 #   PROBE (default target/release/examples/perf_probe): the probe binary (an A/B of two builds)

@@ -18,6 +18,7 @@ fn main() -> anyhow::Result<()> {
     let m = match a.get(4).map(|s| s.as_str()) {
         Some("optimal") => Method::Optimal,
         Some("balance") => Method::Balance,
+        Some("optimal-progressive") => Method::OptimalProgressive,
         _ => Method::Power,
     };
     let gpu = GpuContext::new(&AdapterChoice::default())?;
