@@ -1,5 +1,4 @@
-// Alpha cutouts (glTF alphaMode MASK; twin of `Scene::alpha_passes` in
-// src/scene/model.rs): a hit
+// Alpha cutouts (glTF alphaMode MASK; twin of src/scene/alpha.rs): a hit
 // counts where base colour alpha × the base texture's alpha ≥ the
 // material's cutoff. Every tracing path that can see such materials asks
 // (bvh_trace.wgsl per candidate triangle, rq_trace.wgsl per candidate of

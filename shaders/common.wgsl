@@ -1,7 +1,7 @@
-// Shared declarations of the sample pass: parameters, scene records, random
-// numbers. Twins of the Rust structs in src/gpu/scene_arrays.rs and
-// src/gpu/sample_pass.rs (the bindings: src/gpu/features.rs); the RNG is
-// src/util/rng.rs.
+// Shared declarations of the sample pass: parameters and scene records, as
+// the Rust structs of src/gpu/scene_arrays.rs and src/gpu/sample_pass.rs
+// lay them out (the bindings: src/gpu/features.rs); the random numbers are
+// shaders/rng.wgsl.
 
 const PI: f32 = 3.14159265358979;
 
@@ -155,17 +155,6 @@ fn counts_fixed() -> bool { return N_TECHNIQUES > 0u && TECH_COUNT_0 != 0u; }
 fn technique_count(i: u32) -> u32 {
     if (!counts_fixed()) { return params.count[i / 4u][i % 4u]; }
     return slot8(i, TECH_COUNT_0, TECH_COUNT_1, TECH_COUNT_2, TECH_COUNT_3, TECH_COUNT_4, TECH_COUNT_5, TECH_COUNT_6, TECH_COUNT_7);
-}
-
-fn pcg(v: u32) -> u32 {
-    let state = v * 747796405u + 2891336453u;
-    let word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
-    return (word >> 22u) ^ word;
-}
-
-fn rand(seed: u32, pixel: u32, smp: u32, dim: u32) -> f32 {
-    let h = pcg(pcg(pcg(pcg(seed) ^ pixel) ^ smp) ^ dim);
-    return f32(h >> 8u) * (1.0 / 16777216.0);
 }
 
 // Triangle accessors.

@@ -1,8 +1,8 @@
-// The environment map (twin of src/scene/environment.rs): Mitsuba's envmap
+// The environment map (twin of src/scene/env.rs): Mitsuba's envmap
 // convention, bilinear radiance between texel centres, and its sampling
 // density (a row CDF, then the row's column CDF, each inverted by the same
 // bisection as `environment::invert_cdf`; a point uniform in the texel).
-// Layout of `env_map` (`Environment::records`, src/scene/environment.rs): [0] = (W, H, cos ρ, sin ρ),
+// Layout of `env_map` (`Environment::records`, src/scene/env.rs): [0] = (W, H, cos ρ, sin ρ),
 // [1 + j W + i] = (radiance, pmf) of texel (i, j), then the CDFs as floats.
 
 const HAS_ENV: bool = true;

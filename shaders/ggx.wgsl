@@ -1,4 +1,4 @@
-// The GGX specular lobe of the glTF BRDF (twin of src/mis/bsdf.rs): D, Smith
+// The GGX specular lobe of the glTF BRDF (twin of src/mis/ggx.rs): D, Smith
 // V and G1, the full BRDF with Fresnel, and visible-normal sampling (Heitz 2018).
 
 fn ggx_d(m: Bsdf, n: vec3f, h: vec3f) -> f32 {

@@ -1,6 +1,7 @@
 // Emitter selection for scenes with one emitter: no selection table. Every
 // selection picks it, except NoMax, which has nothing left (twin of the
-// one-emitter distributions of src/mis/light_select.rs).
+// one-emitter distributions of src/mis/light_select.rs; stands in for
+// shaders/light_select.wgsl).
 
 // The selection's emitter triangle from u.y; NONE for NoMax.
 fn light_select_sample(sel: u32, x: vec3f, n: vec3f, u: vec2f) -> u32 {

@@ -1,4 +1,4 @@
-// Shading normals (twin of `shading_normal` in src/util/geometry.rs): the
+// Shading normals (twin of `shading_normal` in src/util/normals.rs): the
 // interpolated vertex normal N — with a normal map, the tangent-space
 // normal m = (2·rgb − 1) × (scale, scale, 1) in the frame (T, w N × T, N),
 // T the interpolated tangent made orthogonal to N — turned to the side of

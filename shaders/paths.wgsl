@@ -43,7 +43,7 @@ fn path_continue(sh: Shading, dr: Draw, hit: Hit) {
     cont_hit = hit;
 }
 
-// Paths (twin of src/reference/path.rs): from the camera hit, vertex k = 1 …
+// Paths (twin of src/reference/paths.rs): from the camera hit, vertex k = 1 …
 // D − 1 draws its technique samples with f × β_k into system
 // min(k, params.path.y), then continues from the BSDF technique's first
 // sample (or a BSDF sample of its own when the set has none: dimensions

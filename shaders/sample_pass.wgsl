@@ -4,7 +4,7 @@
 // inlined copy holding only that technique's code (software rasterisers such
 // as lavapipe execute every branch under a mask, so code that runs is code
 // that is there); otherwise one loop serves any set.
-// Twin of src/reference/sample.rs: every technique sample yields a record
+// Twin of src/reference/sample_pass.rs: every technique sample yields a record
 // (technique i, f, p_1..p_N) — also when it contributes nothing (failed:
 // p_i = 1, others 0, f = 0) — which the estimator consumes.
 
@@ -42,7 +42,7 @@ var<private> acc_a: array<f32, 36>;
 var<private> acc_b: array<vec3f, 8>;
 
 // The path's state at its current vertex (paths(); twin of
-// src/reference/path.rs): the throughput β, the vertex's first random
+// src/reference/paths.rs): the throughput β, the vertex's first random
 // dimension (util::rng::vertex_dim), its optimal system (0-based), and the
 // continuation the BSDF technique's first sample leaves (`path_continue`).
 var<private> path_beta: vec3f;
@@ -94,7 +94,7 @@ fn flush_optimal(base: u32) {
 
 // Paths: a system's A_jk is at system_base(sys) + a_index(j, k), its b_j at
 // system_base(sys) + b_index(j); every system counts its vertex groups G at
-// groups_index(sys) (shaders/layout.wgsl; the path block at params.path.z).
+// groups_index(sys) (shaders/pixel_layout.wgsl; the path block at params.path.z).
 fn system_base(base: u32, sys: u32) -> u32 { return sums_system_base(base, params.path.z, params.path.w, sys); }
 fn groups_index(base: u32, sys: u32) -> u32 { return sums_groups_index(base, params.path.z, params.path.w, sys); }
 

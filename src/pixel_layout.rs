@@ -332,7 +332,7 @@ mod tests {
                 }
             }
         }
-        let own = [root.join("src/pixel_layout.rs"), root.join("shaders/layout.wgsl")];
+        let own = [root.join("src/pixel_layout.rs"), root.join("shaders/pixel_layout.wgsl")];
         let mut found = Vec::new();
         for f in files.iter().filter(|f| !own.contains(f)) {
             let text = std::fs::read_to_string(f).unwrap();
@@ -346,8 +346,8 @@ mod tests {
             }
         }
         let twin = std::fs::read_to_string(&own[1]).unwrap();
-        assert!(!twin.lines().any(|l| l.starts_with("fn ") && l.contains("stride")), "shaders/layout.wgsl derives a stride");
+        assert!(!twin.lines().any(|l| l.starts_with("fn ") && l.contains("stride")), "shaders/pixel_layout.wgsl derives a stride");
         assert!(files.len() > 50, "{} files", files.len());
-        assert!(found.is_empty(), "layout arithmetic outside src/pixel_layout.rs and shaders/layout.wgsl:\n{}", found.join("\n"));
+        assert!(found.is_empty(), "layout arithmetic outside src/pixel_layout.rs and shaders/pixel_layout.wgsl:\n{}", found.join("\n"));
     }
 }

@@ -58,8 +58,9 @@ pub fn sample_pass_modules(mode: AtomicMode, variant: &Variant, baked: Option<&s
     m.extend([
         ("prelude (generated)", Owned(super::wgsl_prelude::sample_prelude())),
         shader!("common.wgsl"),
+        shader!("rng.wgsl"),
         ("bindings (generated)", Owned(bindings_wgsl(variant, accum, baked.is_none()))),
-        shader!("layout.wgsl"),
+        shader!("pixel_layout.wgsl"),
         match accum {
             Accumulation::Owned => shader!("accum_owned.wgsl"),
             Accumulation::Float => shader!("accum_float.wgsl"),
@@ -207,7 +208,7 @@ fn delta_lights_wgsl(variant: &Variant) -> String {
 
 /// The solve's WGSL in f32 (portable) or f64: the generated prelude (the
 /// float type `real` and the constants of `mis::optimal`), then
-/// shaders/layout.wgsl and shaders/solve.wgsl.
+/// shaders/pixel_layout.wgsl and shaders/optimal.wgsl.
 pub fn solve_wgsl(f64: bool) -> String {
-    [super::wgsl_prelude::solve_prelude(f64).as_str(), include_str!("../../shaders/layout.wgsl"), include_str!("../../shaders/solve.wgsl")].join("\n")
+    [super::wgsl_prelude::solve_prelude(f64).as_str(), include_str!("../../shaders/pixel_layout.wgsl"), include_str!("../../shaders/optimal.wgsl")].join("\n")
 }

@@ -342,7 +342,7 @@ pub const FEATURES: &[FeatureRow] = &[
             pack: Pack::Lights,
             ty: "vec4f",
             label: "environment map",
-            doc: "The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/scene/environment.rs).",
+            doc: "The environment map: (W, H, cos ρ, sin ρ), per texel (r, g, b, pmf), then its CDFs (src/scene/env.rs).",
             uniform: None,
             stride: 16,
             source: Source::Scene(|s| Environment::records(s.environment.as_ref())),

@@ -1,4 +1,4 @@
-//! The α solve pass (`shaders/solve.wgsl`): per pixel, A α = b from the sums
+//! The α solve pass (`shaders/optimal.wgsl`): per pixel, A α = b from the sums
 //! buffer into the solved buffer [F.rgb, cond, α].
 
 use super::compose::solve_wgsl;

@@ -2,7 +2,7 @@
 //! KHR_materials_specular's specularFactor s, and its sampling technique:
 //! a mixture of cosine sampling (diffuse lobe) and GGX visible-normal sampling
 //! (Heitz 2018, specular lobe). f64 reference of `shaders/bsdf.wgsl` (its
-//! GGX lobe: `shaders/ggx.wgsl`).
+//! GGX lobe: `mis/ggx.rs`, twin of `shaders/ggx.wgsl`).
 //!
 //!   α = roughness², D = α² / (π ((n·h)²(α²−1) + 1)²)
 //!   V = 0.5 / (n·l √((n·v)²(1−α²)+α²) + n·v √((n·l)²(1−α²)+α²))
@@ -14,7 +14,6 @@
 //! is the shading normal on the side of `wo`.
 
 use crate::scene::material::SurfaceParams;
-use crate::util::color::luminance_f64;
 use glam::{DVec2, DVec3};
 use std::f64::consts::PI;
 
@@ -47,30 +46,8 @@ impl Bsdf {
         }
     }
 
-    fn has_specular(&self) -> bool {
+    pub(super) fn has_specular(&self) -> bool {
         self.metallic > 0.0 || self.specular > 0.0
-    }
-
-    /// GGX normal distribution D(h), with sin² from a cross product for precision.
-    fn d(&self, n: DVec3, h: DVec3) -> f64 {
-        let a2 = self.alpha * self.alpha;
-        let c = n.dot(h);
-        let s2 = n.cross(h).length_squared();
-        let t = c * c * a2 + s2;
-        a2 / (PI * t * t)
-    }
-
-    /// Height-correlated Smith visibility V = G / (4 n·l n·v).
-    fn v(&self, nl: f64, nv: f64) -> f64 {
-        let a2 = self.alpha * self.alpha;
-        let gv = nl * (nv * nv * (1.0 - a2) + a2).sqrt();
-        let gl = nv * (nl * nl * (1.0 - a2) + a2).sqrt();
-        let d = gv + gl;
-        if d > 0.0 {
-            0.5 / d
-        } else {
-            0.0
-        }
     }
 
     /// f(wo, wi), zero below either horizon.
@@ -80,42 +57,10 @@ impl Bsdf {
         if nl <= 0.0 || nv <= 0.0 {
             return DVec3::ZERO;
         }
-        let c = self.base_color;
-        let diffuse = c / PI;
         if !self.has_specular() {
-            return diffuse;
+            return self.base_color / PI;
         }
-        let h = (wi + wo).normalize();
-        let vh = wo.dot(h).abs();
-        let fw = (1.0 - vh).powi(5);
-        let vd = self.v(nl, nv) * self.d(n, h);
-        let f_d = 0.04 + 0.96 * fw;
-        let dielectric = diffuse * (1.0 - self.specular * f_d) + DVec3::splat(self.specular * f_d * vd);
-        let metal = (c + (DVec3::ONE - c) * fw) * vd;
-        dielectric.lerp(metal, self.metallic)
-    }
-
-    /// Probability of choosing the specular lobe (depends on n·v only).
-    pub fn specular_probability(&self, nv: f64) -> f64 {
-        if !self.has_specular() {
-            return 0.0;
-        }
-        if self.metallic >= 1.0 {
-            return 1.0;
-        }
-        let f = 0.04 + 0.96 * (1.0 - nv.clamp(0.0, 1.0)).powi(5);
-        let e_spec = self.metallic + (1.0 - self.metallic) * self.specular * f;
-        let e_diff = (1.0 - self.metallic) * (1.0 - self.specular * 0.04) * luminance_f64(self.base_color);
-        if e_diff <= 0.0 {
-            return 1.0;
-        }
-        (e_spec / (e_spec + e_diff)).clamp(0.1, 0.9)
-    }
-
-    /// Smith G1 for GGX.
-    fn g1(&self, nv: f64) -> f64 {
-        let a2 = self.alpha * self.alpha;
-        2.0 * nv / (nv + (a2 + (1.0 - a2) * nv * nv).sqrt())
+        self.glossy_eval(n, wo, wi, nl, nv)
     }
 
     /// Solid-angle pdf of sampling `wi` given `wo`.
@@ -128,9 +73,7 @@ impl Bsdf {
         let ps = self.specular_probability(nv);
         let mut pdf = (1.0 - ps) * nl / PI;
         if ps > 0.0 {
-            let h = (wi + wo).normalize();
-            // Visible-normal pdf D_v(h) / (4 |wo·h|) = G1(wo) D(h) / (4 n·v)
-            pdf += ps * self.g1(nv) * self.d(n, h) / (4.0 * nv);
+            pdf += ps * self.vndf_pdf(n, wo, wi, nv);
         }
         pdf
     }
@@ -144,23 +87,7 @@ impl Bsdf {
         }
         let (t, b) = basis(n);
         let wi = if u0 < self.specular_probability(nv) {
-            // Heitz 2018, "Sampling the GGX distribution of visible normals".
-            let a = self.alpha;
-            let vl = DVec3::new(wo.dot(t), wo.dot(b), nv);
-            let vh = DVec3::new(a * vl.x, a * vl.y, vl.z).normalize();
-            let lensq = vh.x * vh.x + vh.y * vh.y;
-            let t1 = if lensq > 0.0 { DVec3::new(-vh.y, vh.x, 0.0) / lensq.sqrt() } else { DVec3::X };
-            let t2 = vh.cross(t1);
-            let r = u.x.sqrt();
-            let phi = 2.0 * PI * u.y;
-            let p1 = r * phi.cos();
-            let mut p2 = r * phi.sin();
-            let s = 0.5 * (1.0 + vh.z);
-            p2 = (1.0 - s) * (1.0 - p1 * p1).max(0.0).sqrt() + s * p2;
-            let nh = t1 * p1 + t2 * p2 + vh * (1.0 - p1 * p1 - p2 * p2).max(0.0).sqrt();
-            let ne = DVec3::new(a * nh.x, a * nh.y, nh.z.max(0.0)).normalize();
-            let hw = t * ne.x + b * ne.y + n * ne.z;
-            2.0 * wo.dot(hw) * hw - wo
+            self.vndf_sample(n, wo, t, b, nv, u)
         } else {
             // Cosine-weighted hemisphere (concentric-free polar form).
             let r = u.x.sqrt();

@@ -10,6 +10,7 @@
 pub mod allocation;
 pub mod bsdf;
 pub mod canonical;
+mod ggx;
 pub mod grid;
 pub mod light;
 pub mod light_bvh;

@@ -1,7 +1,7 @@
 //! Optimal MIS (Kondapaneni et al. 2019, Theorem 5.2 and Eq. 16): per-pixel
 //! sums, the robust α solve and the direct/progressive estimates. f64 CPU
 //! reference of `shaders/sample_pass.wgsl` (accumulation) and
-//! `shaders/solve.wgsl` (solve).
+//! `shaders/optimal.wgsl` (solve).
 //!
 //! With S(x) = 1/Σ_k n_k p_k(x) and W(x) = S(x) (p_1(x), …, p_N(x)):
 //!   A = Σ W Wᵀ,  b = Σ f S W (per colour channel),  also Σ W and Σ f S,

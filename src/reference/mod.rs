@@ -5,9 +5,9 @@
 mod bsdf;
 mod env;
 mod light;
-mod path;
+mod paths;
 mod punctual;
-mod sample;
+mod sample_pass;
 pub mod shading;
 pub mod training;
 mod unit;
@@ -19,7 +19,7 @@ use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
 use anyhow::Result;
 use glam::DVec3;
-pub use path::PathEvent;
+pub use paths::PathEvent;
 pub use shading::{camera_ray, first_hit, FirstHit, Shading};
 
 /// A reference image: per-pixel mean and the variance of the mean.
@@ -53,11 +53,11 @@ impl<'a> Integrator<'a> {
         first_hit(self.scene, &self.selection, o, d)
     }
 
-    /// One camera sample's path (`path::PathScene::sample`): (emission seen
+    /// One camera sample's path (`paths::PathScene::sample`): (emission seen
     /// and the delta lights, weighted by β; the heuristic-weighted technique
     /// samples of every vertex); every group and record goes to `sink`.
     pub fn path_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(PathEvent)) -> (DVec3, DVec3) {
-        path::PathScene { scene: self.scene, selection: &self.selection }.sample(s, set, px, py, sample, sink)
+        paths::PathScene { scene: self.scene, selection: &self.selection }.sample(s, set, px, py, sample, sink)
     }
 
     /// One camera sample of a direct-light render (D = 2): emission seen

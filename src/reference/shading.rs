@@ -6,7 +6,8 @@ use crate::bvh::Hit;
 use crate::mis::bsdf::Bsdf;
 use crate::mis::light_select::LightSelection;
 use crate::scene::Scene;
-use crate::util::geometry::{interpolate_uv, ray_offset, shading_normal};
+use crate::util::geometry::{interpolate_uv, ray_offset};
+use crate::util::normals::shading_normal;
 use glam::{DVec2, DVec3, Vec2};
 
 /// Shading context at the first hit.
@@ -14,7 +15,7 @@ pub struct Shading<'a> {
     pub scene: &'a Scene,
     pub selection: &'a LightSelection,
     pub x: DVec3,
-    /// The shading normal (`util::geometry::shading_normal`): the BSDF's
+    /// The shading normal (`util::normals::shading_normal`): the BSDF's
     /// frame and cosine.
     pub n: DVec3,
     /// The geometric normal on wo's side: ray offsets, and a direction

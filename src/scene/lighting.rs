@@ -3,7 +3,7 @@
 //! white environment for a scene that has no other light. The warnings come
 //! back as lines; the caller prints them (stderr, Python's `warnings`).
 
-use super::environment::Environment;
+use super::env::Environment;
 use super::model::Scene;
 use anyhow::Result;
 use std::path::{Path, PathBuf};

@@ -69,16 +69,6 @@ impl Material {
         e
     }
 
-    /// Whether the surface exists at `uv` (alphaMode MASK; always when opaque).
-    pub fn alpha_passes(&self, uv: Vec2, textures: &[Texture]) -> bool {
-        let Some(cutoff) = self.alpha_cutoff else { return true };
-        let mut a = self.base_color.w;
-        if let Some(t) = self.base_color_tex {
-            a *= textures[t as usize].sample(uv).w;
-        }
-        a >= cutoff
-    }
-
     pub fn resolve(&self, uv: Vec2, textures: &[Texture]) -> SurfaceParams {
         let mut base = self.base_color.truncate();
         if let Some(t) = self.base_color_tex {

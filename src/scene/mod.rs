@@ -6,11 +6,12 @@
 //! counter-clockwise side (glTF's front face) is the side of
 //! `cross(p1 - p0, p2 - p0)`.
 
+mod alpha;
 pub mod bundled;
 mod camera;
 pub mod emitter_overlap;
 mod emitters;
-pub mod environment;
+pub mod env;
 mod gltf_accessors;
 mod gltf_files;
 mod gltf_load;
@@ -22,7 +23,7 @@ mod texture;
 
 pub use camera::Camera;
 pub use emitters::{Emitter, Emitters};
-pub use environment::Environment;
+pub use env::Environment;
 pub use gltf_load::{load_gltf_file, load_gltf_slice};
 pub use lighting::EnvChoice;
 pub use material::Material;

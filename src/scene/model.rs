@@ -3,7 +3,7 @@
 
 use super::camera::Camera;
 use super::emitters::Emitters;
-use super::environment::Environment;
+use super::env::Environment;
 use super::material::Material;
 use super::punctual::{PunctualKind, PunctualLight};
 use super::texture::Texture;
@@ -222,14 +222,6 @@ impl Scene {
             eat(bytemuck::bytes_of(&[inner, outer, l.range.unwrap_or(0.0)]));
         }
         h.finish()
-    }
-
-    /// Whether the surface of triangle `tri` exists at barycentric (u, v)
-    /// (alphaMode MASK; twin of shaders/alpha.wgsl).
-    pub fn alpha_passes(&self, tri: usize, u: f64, v: f64) -> bool {
-        let t = &self.triangles[tri];
-        let m = &self.materials[t.material as usize];
-        m.alpha_cutoff.is_none() || m.alpha_passes(interpolate_uv(t, Vec2::new(u as f32, v as f32)), &self.textures)
     }
 
     /// Closest hit along `o + t d`, t ∈ (0, tmax), through alpha cutouts.

@@ -11,5 +11,6 @@ pub mod geometry;
 pub mod hash;
 pub mod image;
 pub mod io_plan;
+pub mod normals;
 pub mod rng;
 pub mod sampling;

@@ -1,6 +1,6 @@
 //! Counter-based random numbers keyed by (seed, pixel, sample index, dimension):
 //! an image is a pure function of its settings whatever the dispatch shape.
-//! `shaders/common.wgsl` has the same `pcg` and `rand`.
+//! `shaders/rng.wgsl` has the same `pcg` and `rand`.
 
 /// PCG-RXS-M-XS 32-bit output permutation used as an integer hash.
 #[inline]

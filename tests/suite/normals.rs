@@ -8,7 +8,8 @@ use omis::mis::Technique;
 use omis::reference::{Integrator, Shading};
 use omis::scene::{load_gltf_slice, Camera, Material, PunctualKind, PunctualLight, Scene};
 use omis::settings::{Method, Settings};
-use omis::util::geometry::{shading_normal, Triangle};
+use omis::util::geometry::Triangle;
+use omis::util::normals::shading_normal;
 use serde_json::json;
 
 use crate::common;
