@@ -23,14 +23,13 @@ fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_E
 // The heuristic (WEIGHT_*) fixed at pipeline build, or ANY: read the parameters.
 override FIXED_WEIGHTING: u32 = ANY;
 fn weighting() -> u32 { return select(params.weighting, FIXED_WEIGHTING, FIXED_WEIGHTING != ANY); }
-// The optimal-MIS sums are accumulated (direct or progressive estimator).
-fn optimal_sums() -> bool { return HAS_OPTIMAL && estimator() != EST_HEURISTIC; }
+// `optimal_sums()` (the systems are accumulated) and `progressive()` (new
+// samples are weighted with the last solve's α) are generated from the
+// estimators' rows (src/estimator.rs, src/gpu/wgsl_prelude.rs).
 // A path render (`--max-depth` ≠ 2, the only one whose last vertex is not
 // 1): a kernel with the vertex loop (the general one) runs direct light as
 // a kernel without it.
 fn paths() -> bool { return HAS_PATHS && params.last_vertex != 1u; }
-// New samples are weighted with the last solve's α.
-fn progressive() -> bool { return HAS_OPTIMAL && estimator() == EST_PROGRESSIVE; }
 // Number of techniques when fixed at pipeline build (loops unroll), 0 = any.
 override N_TECHNIQUES: u32 = 0u;
 // MAX_TECHNIQUES, NONE, ANY, the light technique tags (LIGHT_TAGS + SEL_*,

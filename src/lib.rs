@@ -8,6 +8,7 @@
 pub mod accum;
 pub mod bvh;
 pub mod cmd;
+pub mod estimator;
 pub mod generate;
 pub mod gpu;
 pub mod metrics;

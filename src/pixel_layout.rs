@@ -51,7 +51,7 @@ impl PixelLayout {
 
     /// The sums hold A and b (optimal estimators with two or more techniques).
     pub fn has_ab(&self) -> bool {
-        self.estimator != Estimator::Heuristic
+        self.estimator.keeps_systems()
     }
 
     /// The AOV sums are there (`--aov` with A and b).
@@ -106,9 +106,10 @@ pub fn solved_alpha_index(i: usize) -> usize {
 
 /// Floats per pixel in the sums buffer (without AOV sums).
 fn sums_stride(e: Estimator, n: usize) -> usize {
-    match e {
-        Estimator::Heuristic => 4,
-        _ => aov_base(n),
+    if e.keeps_systems() {
+        aov_base(n)
+    } else {
+        4
     }
 }
 
@@ -116,7 +117,7 @@ fn sums_stride(e: Estimator, n: usize) -> usize {
 /// (Σ f / (n_i p_i) over its samples, RGB) and its weight statistics
 /// [samples with f_L > 0, Σ n_i p_i S, Σ p_i / f_L, Σ_k n_i p_i S p_k / f_L (N)].
 fn sums_stride_aov(e: Estimator, n: usize, aov: bool) -> usize {
-    if aov && e != Estimator::Heuristic {
+    if aov && e.keeps_systems() {
         aov_base(n) + 3 * n + n * (n + 3)
     } else {
         sums_stride(e, n)
@@ -191,7 +192,7 @@ fn system_floats(n: usize) -> usize {
 /// Whether a render's sums have the path systems' block (paths with an
 /// optimal estimator).
 fn has_systems(e: Estimator, path: &PathDepth) -> bool {
-    e != Estimator::Heuristic && !path.is_direct()
+    e.keeps_systems() && !path.is_direct()
 }
 
 /// Floats per pixel in the sums buffer of a render with `path` (the

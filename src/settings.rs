@@ -19,13 +19,8 @@ pub enum Method {
     OptimalProgressive,
 }
 
-/// Which per-pixel estimator the GPU runs (WGSL `EST_*`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum Estimator {
-    Heuristic = 0,
-    Optimal = 1,
-    Progressive = 2,
-}
+/// Which per-pixel estimator a method runs (its row: src/estimator.rs).
+pub use crate::estimator::Estimator;
 
 impl Method {
     pub fn parse(s: &str) -> Result<Method> {
@@ -233,7 +228,7 @@ impl Settings {
         if self.spp == 0 {
             bail!("--spp must be at least 1");
         }
-        if self.aov && self.estimator() == Estimator::Heuristic {
+        if self.aov && !self.estimator().keeps_systems() {
             bail!("--aov needs --method optimal or optimal-progressive with at least two techniques (the AOVs are α, weights and A's condition)");
         }
         if self.update_step == 0 {

@@ -10,7 +10,7 @@ use crate::pixel_layout::{PixelLayout, SOLVED_COND};
 use crate::reference::Integrator;
 use crate::render::Renderer;
 use crate::scene::load_gltf_slice;
-use crate::settings::{default_samples, Estimator, Method, Settings};
+use crate::settings::{default_samples, Method, Settings};
 use anyhow::Result;
 
 #[derive(Clone, Debug)]
@@ -61,7 +61,7 @@ pub fn rows(gpu: &GpuContext, size: u32, spp: u32, ref_spp: u32) -> Result<Vec<S
             let sums = p.sums()?;
             let mut nan = sums.iter().filter(|v| !v.is_finite()).count();
             let mut fallback = 0.0;
-            if s.estimator() != Estimator::Heuristic {
+            if s.estimator().solves() {
                 let solved = p.solved()?;
                 nan += solved.iter().filter(|v| !v.is_finite()).count();
                 let st = PixelLayout::of(&s)?.solved_stride();

@@ -2,10 +2,11 @@
 //! and the `--aov` layers.
 
 use super::header::AccumHeader;
+use crate::estimator::ImageFrom;
 use crate::mis::optimal::Solution;
 use crate::mis::{TechniqueSet, MAX_TECHNIQUES};
 use crate::pixel_layout::{solved_alpha_index, system_sums, technique_image_index, weight_stats_index, PixelLayout, SOLVED_COND, SUM_COUNT};
-use crate::settings::{Estimator, PathDepth};
+use crate::settings::PathDepth;
 use crate::util::color::LUMINANCE;
 use anyhow::Result;
 use glam::DVec3;
@@ -25,8 +26,8 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
     for s in data.chunks_exact(h.stride) {
         let m = s[SUM_COUNT].max(1.0);
         let le = DVec3::new(s[0], s[1], s[2]) / m;
-        let (v, sol) = match est {
-            Estimator::Optimal if !h.path.is_direct() => {
+        let (v, sol) = match est.row().image {
+            ImageFrom::Solve if !h.path.is_direct() => {
                 // Paths: every vertex system's Eq. 16 (with its vertex groups).
                 let mut v = le;
                 let mut first = None;
@@ -38,12 +39,12 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
                 }
                 (v, first)
             }
-            Estimator::Optimal => {
+            ImageFrom::Solve => {
                 let o = crate::pixel_layout::optimal_sums(s, &counts);
                 let sol = o.solve();
                 (le + o.estimate(&sol.alpha), Some(sol))
             }
-            _ => (le, None),
+            ImageFrom::MeanOfSamples => (le, None),
         };
         pixels.push(v.to_array().map(|c| if c.is_finite() { c as f32 } else { 0.0 }));
         sols.push(sol);

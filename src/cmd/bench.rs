@@ -123,7 +123,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
             // Sampling only (as render's seconds=); the training apart.
             let secs = t0.elapsed().as_secs_f64();
             let training = r.training_seconds(&s);
-            let solve_ms = if m.estimator() != crate::settings::Estimator::Heuristic { Some(p.time_solve()? * 1e3) } else { None };
+            let solve_ms = if m.estimator().solves() { Some(p.time_solve()? * 1e3) } else { None };
             let gpu_ms = p.timed_passes(1)?;
             let samples = size as f64 * size as f64 * spp as f64;
             let set = s.technique_set()?;

@@ -6,7 +6,7 @@ use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Varian
 use crate::mis::light_select::LightSelection;
 use crate::reference::training::train_default_parts;
 use crate::render::Renderer;
-use crate::settings::{Estimator, Method, Settings};
+use crate::settings::{Method, Settings};
 use anyhow::Result;
 use clap::Args;
 use std::path::PathBuf;
@@ -140,7 +140,7 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         "  path: max depth {}, Russian roulette from vertex {}, optimal systems {} (one per vertex up to {}, deeper vertices share the last)",
         p.label(),
         p.rr_depth,
-        if settings.estimator() == Estimator::Heuristic { 0 } else { p.systems() },
+        if settings.estimator().keeps_systems() { p.systems() } else { 0 },
         p.vertices
     );
     let v = plan::features(&scene, &settings);
@@ -158,7 +158,7 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
         "sums",
         mib(sums),
         sums / 4 / (width as u64 * height as u64),
-        if settings.estimator() == Estimator::Heuristic { ", no A/b" } else { "" }
+        if settings.estimator().keeps_systems() { "" } else { ", no A/b" }
     );
     outln!("  {:<16} {}", "solved", mib(solved));
     if !a.no_gpu {

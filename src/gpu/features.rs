@@ -15,7 +15,7 @@ use super::compact_bvh::check_leaves;
 use super::scene_arrays::{SceneArrays, UniformScene};
 use crate::mis::light_select::LightSelection;
 use crate::scene::{punctual, Environment, Scene};
-use crate::settings::{Estimator, Settings};
+use crate::settings::Settings;
 use anyhow::{bail, Result};
 
 /// A kernel feature: code and bindings a render has only when its scene or
@@ -427,7 +427,7 @@ pub const FEATURES: &[FeatureRow] = &[
         modules: None,
         bindings: &[],
         delta: None,
-        needed: |_, settings| settings.estimator() != Estimator::Heuristic,
+        needed: |_, settings| settings.estimator().keeps_systems(),
     },
     FeatureRow {
         feature: Feature::AovSums,
@@ -436,7 +436,7 @@ pub const FEATURES: &[FeatureRow] = &[
         modules: None,
         bindings: &[],
         delta: None,
-        needed: |_, settings| settings.aov && settings.estimator() != Estimator::Heuristic,
+        needed: |_, settings| settings.aov && settings.estimator().keeps_systems(),
     },
     FeatureRow {
         feature: Feature::Paths,

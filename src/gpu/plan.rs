@@ -20,7 +20,7 @@ pub use super::tuning::Tuning;
 use super::variant::{FixedSet, Variant, MAX_TAGS};
 use super::workgroup::Workgroup;
 use crate::scene::Scene;
-use crate::settings::{Estimator, Settings};
+use crate::settings::Settings;
 use anyhow::Result;
 
 /// What the plan reads of an adapter.
@@ -166,7 +166,7 @@ pub fn features(scene: &Scene, settings: &Settings) -> Variant {
     Variant {
         features: Features::needed(scene, settings),
         estimator: Some(est),
-        weighting: (est == Estimator::Heuristic).then(|| settings.method.weighting()),
+        weighting: (!est.keeps_systems()).then(|| settings.method.weighting()),
         techniques,
         uniform: None,
         packed: false,

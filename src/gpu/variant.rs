@@ -132,12 +132,7 @@ impl fmt::Display for Variant {
         write!(
             f,
             "estimator={} techniques={} samples={} weighting={} scene-memory={} tracing={} geometry={} sums={}",
-            match self.estimator {
-                Some(Estimator::Heuristic) => "heuristic",
-                Some(Estimator::Optimal) => "optimal",
-                Some(Estimator::Progressive) => "progressive",
-                None => "any",
-            },
+            self.estimator.map_or("any", Estimator::name),
             self.techniques.map_or("any".to_string(), |f| f.n.to_string()),
             match self.techniques {
                 Some(FixedSet { n, counts: Some(c), .. }) => c[..n as usize].iter().map(|n| n.to_string()).collect::<Vec<_>>().join(","),

@@ -48,9 +48,6 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("LIGHT_TREE_HEADER", u(super::scene_arrays::LIGHT_TREE_HEADER), "u32"),
         ("WEIGHT_BALANCE", u(Weighting::Balance as u32), "u32"),
         ("WEIGHT_POWER", u(Weighting::Power as u32), "u32"),
-        ("EST_HEURISTIC", u(Estimator::Heuristic as u32), "u32"),
-        ("EST_OPTIMAL", u(Estimator::Optimal as u32), "u32"),
-        ("EST_PROGRESSIVE", u(Estimator::Progressive as u32), "u32"),
         ("MIN_SPHERICAL", float(MIN_SPHERICAL), "f32"),
         ("MAX_SPHERICAL", float(MAX_SPHERICAL), "f32"),
         ("STACK_SIZE", u(STACK_SIZE as u32), "u32"),
@@ -58,6 +55,7 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("TIE", float(crate::bvh::TIE), "f32"),
         ("POINT_ERROR_REL", float(crate::util::geometry::POINT_ERROR_REL), "f32"),
     ];
+    c.extend(Estimator::TABLE.iter().map(|r| (r.wgsl, u(r.estimator as u32), "u32")));
     c.extend(selections);
     c
 }
@@ -146,6 +144,31 @@ pub fn sample_prelude() -> String {
     declare(&mut s, &layout_constants());
     s += &technique_dispatch();
     s += &selection_dispatch();
+    s += &estimator_predicates();
+    s
+}
+
+/// What the kernel asks of its estimator (`estimator()`, shaders/common.wgsl),
+/// from `Estimator::TABLE`: `optimal_sums()`, the systems A, b are
+/// accumulated, and `progressive()`, new samples are weighted with the last
+/// solve's α. Each tests the rows' `EST_*` numbers (the fewer comparisons:
+/// against the rows that have it or those that do not).
+pub fn estimator_predicates() -> String {
+    let test = |has: fn(&crate::estimator::EstimatorRow) -> bool| -> String {
+        let (yes, no): (Vec<_>, Vec<_>) = Estimator::TABLE.iter().partition(|r| has(r));
+        match (yes.len(), no.len()) {
+            (0, _) => "false".into(),
+            (_, 0) => "true".into(),
+            (_, 1) => format!("estimator() != {}", no[0].wgsl),
+            (1, _) => format!("estimator() == {}", yes[0].wgsl),
+            _ => yes.iter().map(|r| format!("(estimator() == {})", r.wgsl)).collect::<Vec<_>>().join(" | "),
+        }
+    };
+    let mut s = String::new();
+    let _ = writeln!(s, "// The optimal-MIS sums are accumulated (the estimators whose rows keep systems).");
+    let _ = writeln!(s, "fn optimal_sums() -> bool {{ return HAS_OPTIMAL && {}; }}", test(|r| r.systems));
+    let _ = writeln!(s, "// New samples are weighted with the last solve's α.");
+    let _ = writeln!(s, "fn progressive() -> bool {{ return HAS_OPTIMAL && {}; }}", test(|r| r.weights == crate::estimator::SampleWeights::LastSolve));
     s
 }
 

@@ -12,11 +12,12 @@ pub mod shading;
 pub mod training;
 mod unit;
 
+use crate::estimator::ImageFrom;
 use crate::mis::light_select::LightSelection;
 use crate::mis::optimal::{OptimalSums, Solution};
 use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
 use crate::scene::Scene;
-use crate::settings::{Estimator, Settings};
+use crate::settings::Settings;
 use anyhow::Result;
 use glam::DVec3;
 pub use paths::PathEvent;
@@ -96,8 +97,11 @@ impl<'a> Integrator<'a> {
                 o.extra_groups = g - m;
             }
         };
-        match s.estimator() {
-            Estimator::Heuristic => {
+        // The estimator's row decides (src/estimator.rs): no systems, α for
+        // the image from all samples, or samples weighted with the last α.
+        let est = s.estimator();
+        match (est.keeps_systems(), est.row().image) {
+            (false, _) => {
                 for smp in 0..s.spp {
                     let (le, h) = self.path_sample(s, set, px, py, smp, &mut |_| {});
                     let e = le + h;
@@ -105,7 +109,7 @@ impl<'a> Integrator<'a> {
                     sum2 += e * e;
                 }
             }
-            Estimator::Optimal => {
+            (true, ImageFrom::Solve) => {
                 let mut le_sum = DVec3::ZERO;
                 for smp in 0..s.spp {
                     le_sum += self
@@ -132,7 +136,7 @@ impl<'a> Integrator<'a> {
                 sum = le_sum + sums.iter().zip(&sols).map(|(o, sol)| o.estimate(&sol.alpha)).sum::<DVec3>() * nn;
                 solutions = sols.into_iter().map(Some).collect();
             }
-            Estimator::Progressive => {
+            (true, ImageFrom::MeanOfSamples) => {
                 let mut alpha = vec![[DVec3::ZERO; MAX_TECHNIQUES]; systems];
                 for smp in 0..s.spp {
                     let mut e = DVec3::ZERO;
@@ -149,7 +153,7 @@ impl<'a> Integrator<'a> {
                     e += le;
                     sum += e;
                     sum2 += e * e;
-                    if (smp + 1) % s.update_step == 0 {
+                    if est.solve_due(smp + 1, s.update_step) {
                         finish(&mut sums, &groups, (smp + 1) as f64);
                         for (k, o) in sums.iter().enumerate() {
                             let sol = o.solve();

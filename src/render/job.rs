@@ -5,7 +5,6 @@
 use super::renderer::RenderJob;
 use crate::gpu::plan::{max_slices, TARGET_INVOCATIONS};
 use crate::gpu::{PassTimer, PARAM_SLOTS};
-use crate::settings::Estimator;
 use anyhow::{bail, Result};
 use std::time::Instant;
 
@@ -61,7 +60,7 @@ impl RenderJob<'_, '_> {
     pub fn warm_up(&mut self) -> Result<()> {
         let (gpu, pl) = (self.r.gpu, self.r.pipelines);
         let sample = pl.sample.first_run(self.sample.variant);
-        let solve = self.estimator != Estimator::Heuristic && pl.solve.first_run(self.set.len() as u32);
+        let solve = self.estimator.solves() && pl.solve.first_run(self.set.len() as u32);
         if !sample && !solve {
             return Ok(());
         }
@@ -100,7 +99,7 @@ impl RenderJob<'_, '_> {
     /// Seconds of one solve pass (what the direct optimal estimator adds to
     /// produce an image): GPU timestamps when timing is on, else wall time.
     pub fn solve_seconds(&self) -> Result<f64> {
-        if self.estimator == Estimator::Heuristic {
+        if !self.estimator.solves() {
             return Ok(0.0);
         }
         match &self.timer {
@@ -126,11 +125,9 @@ impl RenderJob<'_, '_> {
             let mut slot = 0usize;
             while self.spp_done < target && (slot as u64) < PARAM_SLOTS && self.timer.as_ref().is_none_or(|t| t.has_room()) {
                 let mut n = (target - self.spp_done).min(self.dispatch_spp());
-                if self.estimator == Estimator::Progressive {
-                    // Never let one dispatch span an α update.
-                    let k = self.settings.update_step;
-                    let next = (self.solved_at / k + 1) * k;
-                    n = n.min(next - self.spp_done);
+                // Never let one dispatch span an α update.
+                if let Some(before) = self.estimator.samples_before_solve(self.spp_done, self.settings.update_step) {
+                    n = n.min(before);
                 }
                 let slices = (n / self.spi).clamp(1, max_slices);
                 let per = n / slices;
@@ -143,10 +140,9 @@ impl RenderJob<'_, '_> {
                 self.counts.sample_dispatches += 1;
                 slot += 1;
                 self.spp_done += per * slices;
-                if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
+                if self.estimator.solve_due(self.spp_done, self.settings.update_step) {
                     pl.solve.encode(&mut enc, &self.solve, self.timer.as_ref().and_then(|t| t.writes()));
                     self.counts.solve_dispatches += 1;
-                    self.solved_at = self.spp_done;
                 }
             }
             if let Some(t) = &self.timer {
@@ -203,10 +199,9 @@ impl RenderJob<'_, '_> {
         if full {
             self.band_row = 0;
             self.spp_done += 1;
-            if self.estimator == Estimator::Progressive && self.spp_done.is_multiple_of(self.settings.update_step) {
+            if self.estimator.solve_due(self.spp_done, self.settings.update_step) {
                 pl.solve.encode(&mut enc, &self.solve, None);
                 self.counts.solve_dispatches += 1;
-                self.solved_at = self.spp_done;
             }
         }
         gpu.queue.submit([enc.finish()]);
@@ -246,7 +241,7 @@ impl RenderJob<'_, '_> {
         gpu.queue.submit([enc.finish()]);
         let sample = t.collect(gpu)?;
         self.spp_done += spp;
-        let solve = if self.estimator != Estimator::Heuristic { self.timed_solve(&t)? } else { 0.0 };
+        let solve = if self.estimator.solves() { self.timed_solve(&t)? } else { 0.0 };
         Ok(Some((sample * 1e3, solve * 1e3)))
     }
 

@@ -3,8 +3,8 @@
 
 use super::renderer::RenderJob;
 use super::tiles::Tile;
+use crate::estimator::ImageFrom;
 use crate::pixel_layout::SUM_COUNT;
-use crate::settings::Estimator;
 use crate::util::image::Image;
 use anyhow::{anyhow, bail, Result};
 
@@ -101,7 +101,7 @@ impl RenderJob<'_, '_> {
     /// Whether `aov_layers_with` reads its `sums` (`--aov` sums of an
     /// optimal estimator; the heuristic estimator has no layers).
     pub fn aov_layers_read_sums(&self) -> bool {
-        self.settings.aov && self.estimator != Estimator::Heuristic
+        self.settings.aov && self.estimator.keeps_systems()
     }
 
     /// `aov_layers` from the sums that `sums()` returned (ignored without
@@ -109,7 +109,7 @@ impl RenderJob<'_, '_> {
     /// layers are formed from the f32 values as read back, the solved
     /// buffer's straight from its mapped view.
     pub fn aov_layers_with(&self, sums: &[f32]) -> Result<Vec<(String, Vec<f32>)>> {
-        if self.estimator == Estimator::Heuristic {
+        if !self.estimator.keeps_systems() {
             return Ok(Vec::new());
         }
         let px = (self.settings.width * self.settings.height) as usize;
@@ -159,12 +159,12 @@ impl RenderJob<'_, '_> {
         let (w, h) = (self.settings.width, self.settings.height);
         let fin = |v: f32| if v.is_finite() { v } else { 0.0 };
         let px = (w * h) as usize;
-        let pixels = match self.estimator {
-            Estimator::Optimal => {
+        let pixels = match self.estimator.row().image {
+            ImageFrom::Solve => {
                 let st = self.layout.solved_stride();
                 self.read_solved(solve, |s| (0..px).map(|i| [fin(s[i * st]), fin(s[i * st + 1]), fin(s[i * st + 2])]).collect())?
             }
-            _ => {
+            ImageFrom::MeanOfSamples => {
                 let st = self.layout.sums_stride();
                 let rgb = |s: &[f32]| {
                     (0..px)

@@ -231,7 +231,6 @@ impl<'a> Renderer<'a> {
             solve_params: sp,
             base,
             spp_done: 0,
-            solved_at: 0,
             wall_seconds: 0.0,
             timer: None,
             pass_seconds: 0.0,
@@ -386,8 +385,6 @@ pub struct RenderJob<'r, 'a> {
     pub(super) solve_params: SolveParams,
     pub(super) base: Params,
     pub spp_done: u32,
-    /// spp at the last solve.
-    pub(super) solved_at: u32,
     /// Wall seconds of `step` (submit and wait).
     pub wall_seconds: f64,
     pub(super) timer: Option<PassTimer>,

@@ -7,7 +7,7 @@ use crate::metrics::{errors, read_reference, Errors};
 use crate::output::{read_exr, write_exr};
 use crate::render::Renderer;
 use crate::scene::Scene;
-use crate::settings::{Estimator, Method, Settings};
+use crate::settings::{Method, Settings};
 use crate::util::image::Image;
 use anyhow::{bail, Context, Result};
 use std::path::PathBuf;
@@ -229,7 +229,7 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
                 // The direct estimator needs one solve for its image: charged the
                 // longest solve measured so far in the run (solve times jitter;
                 // the curve's time must not go back).
-                if p.estimator == Estimator::Optimal {
+                if p.estimator.image_from_solve() {
                     solve = solve.max(p.solve_seconds()?);
                 }
                 let sampling = if p.pass_seconds > 0.0 { p.pass_seconds } else { p.wall_seconds };
@@ -237,7 +237,7 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
                 seconds = sampling + solve + r.training_seconds(&p.settings);
                 iteration += 1;
                 // solve_seconds just solved: read its result, do not solve again.
-                let img = p.image_with(p.estimator != Estimator::Optimal)?;
+                let img = p.image_with(!p.estimator.image_from_solve())?;
                 rows.push(Row { method: mi, repeat, seed, iteration, spp: p.spp_done, seconds, errors: errors(&img, &reference.image) });
                 progress.update_time(seconds, o.time, p.spp_done);
                 if iteration > 100_000 {

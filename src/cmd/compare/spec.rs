@@ -5,7 +5,7 @@
 //! default set (`--techniques` / `--preset` / `--samples`, else the scene's).
 
 use crate::mis::Technique;
-use crate::settings::{resolve_techniques, Estimator, Method};
+use crate::settings::{resolve_techniques, Method};
 use anyhow::{bail, Context, Result};
 
 #[derive(Clone, Debug, PartialEq)]
@@ -37,7 +37,7 @@ impl MethodSpec {
                 None => (r, None),
             };
             if !head.is_empty() && head.chars().all(|c| c.is_ascii_digit()) {
-                if method.estimator() != Estimator::Progressive {
+                if !method.estimator().uses_update_step() {
                     bail!("--methods entry '{entry}': an update step K is only for optimal-progressive");
                 }
                 update_step = head.parse().with_context(|| format!("--methods entry '{entry}': bad K"))?;

@@ -12,7 +12,7 @@ use crate::output::{write_exr, write_png};
 use crate::pixel_layout::{b_index, solved_alpha_index, SOLVED_COND, SUM_COUNT};
 use crate::render::{RenderJob, Renderer};
 use crate::scene::Scene;
-use crate::settings::{parse_samples, Estimator, Method, PathDepth, Settings};
+use crate::settings::{parse_samples, Method, PathDepth, Settings};
 use crate::util::color::luminance_f64;
 use crate::util::image::Image;
 use anyhow::{bail, Context, Result};
@@ -229,7 +229,7 @@ impl App {
     }
 
     fn settings(&self) -> Settings {
-        let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator() != Estimator::Heuristic;
+        let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator().keeps_systems();
         Settings {
             width: self.width,
             height: self.height,
@@ -346,7 +346,7 @@ impl App {
         let Some(run) = self.run.as_ref() else { return Ok(()) };
         let (w, h) = (self.width as usize, self.height as usize);
         let px = w * h;
-        let optimal = run.estimator != Estimator::Heuristic;
+        let optimal = run.estimator.keeps_systems();
         let img = run.image()?;
         if let (Some(r), Some(c)) = (&self.reference, self.curves.last_mut()) {
             if !self.orbit.moved() && run.spp_done > 0 && (img.width, img.height) == (r.width, r.height) {
@@ -421,7 +421,7 @@ impl App {
                     .map(|p| {
                         let q = &s[p * st..];
                         let mut l = luminance_f64(glam::DVec3::new(q[0] as f64, q[1] as f64, q[2] as f64));
-                        if e == Estimator::Optimal {
+                        if e.image_from_solve() {
                             for (j, nj) in counts.iter().enumerate() {
                                 let b = b_index(n, j);
                                 l += nj * luminance_f64(glam::DVec3::new(q[b] as f64, q[b + 1] as f64, q[b + 2] as f64));
@@ -433,7 +433,7 @@ impl App {
                 let count: Vec<f64> = (0..px).map(|p| s[p * st + SUM_COUNT] as f64).collect();
                 self.variance.update(&sum, &count);
                 let (rgba, (lo, hi)) = log_rgba(&self.variance.variance());
-                let what = if e == Estimator::Optimal { " (of the balance estimate: the direct estimator's α is fitted to all samples)" } else { "" };
+                let what = if e.image_from_solve() { " (of the balance estimate: the direct estimator's α is fitted to all samples)" } else { "" };
                 self.legend = format!("variance of the pixel mean from {} batches{what}: 10^{lo:.1} … 10^{hi:.1}", self.variance.batches());
                 rgba
             }
