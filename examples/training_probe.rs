@@ -6,8 +6,8 @@
 //! heuristic of bsdf + light-power + light-uniform, which no training touches.
 use omis::gpu::{AdapterChoice, GpuContext, Pipelines};
 use omis::mis::light_select::{Fallback, LightSelection};
+use omis::mis::training::{train, CameraTraining};
 use omis::mis::{Selection, Technique};
-use omis::reference::training::{train, CameraTraining};
 use omis::render::Renderer;
 use omis::scene::Scene;
 use omis::settings::{Method, Settings};

@@ -3,8 +3,8 @@
 
 use crate::errors::{as_py, guarded, must_exist, Kind};
 use omis::mis::light_select::LightSelection;
+use omis::mis::training::{train_default_parts, TrainingStats};
 use omis::mis::Trains;
-use omis::reference::training::{train_default_parts, TrainingStats};
 use omis::scene::EnvChoice;
 use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;

@@ -4,7 +4,7 @@ use super::common::{load_scene, mib, EnvArgs, GpuOptions, PathArgs, TechniqueArg
 use crate::gpu::plan;
 use crate::gpu::{sample_pass_modules, AtomicMode, Pipelines, SceneArrays, Variant};
 use crate::mis::light_select::LightSelection;
-use crate::reference::training::train_default_parts;
+use crate::mis::training::train_default_parts;
 use crate::render::Renderer;
 use crate::settings::{Method, Settings};
 use anyhow::Result;

@@ -5,7 +5,7 @@
 //! of a light hierarchy instead of over single lights is Vévoda, Kondapaneni
 //! & Křivánek 2018's design; here the cut is fixed and the clusters'
 //! distributions are trained from the camera like `light-trained`'s
-//! (`reference::training::train_cut`: one shadow ray per cut node and
+//! (`mis::light_bvh_trained_training::train_cut`: one shadow ray per cut node and
 //! training point, not one per emitter). Memory is cells × `CUT_SIZE`
 //! entries whatever the emitter count.
 //!   P(t | x, n) = P_cell(x)(c) · P(t | c, x, n),

@@ -6,7 +6,7 @@
 //!
 //! `from_points` builds the grid's distributions from training points
 //! (each a cell and every emitter's estimated contribution there); renders
-//! train from the camera (`reference::training`). `train` is the older
+//! train from the camera (`mis::light_select_training`). `train` is the older
 //! training on area-uniform surface points, kept for comparison: points are
 //! drawn uniformly by area on the scene's surfaces; at every point each
 //! emitter's contribution Le |cos θ_s| cos θ_l / d² · V / p_area is

@@ -9,15 +9,20 @@
 
 pub mod allocation;
 pub mod bsdf;
+mod camera_pass;
 pub mod canonical;
 mod ggx;
 pub mod grid;
 pub mod light;
 pub mod light_bvh;
 pub mod light_bvh_trained;
+mod light_bvh_trained_training;
 pub mod light_select;
+mod light_select_training;
 pub mod optimal;
 pub mod selection;
+pub mod shading;
+pub mod training;
 
 use anyhow::{bail, Result};
 use glam::DVec3;

@@ -32,7 +32,7 @@ pub enum Selection {
     BvhTrained = 5,
 }
 
-/// What a selection reads that the camera pre-pass trains (`reference::training`).
+/// What a selection reads that the camera pre-pass trains (`mis::training`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Training {
     None,

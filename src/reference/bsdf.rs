@@ -4,8 +4,8 @@
 //! not, the caller's emission test tells — or in the environment when it
 //! hits nothing.
 
-use super::shading::Shading;
 use super::unit::{Draw, Landing, Unit};
+use crate::mis::shading::Shading;
 use crate::mis::Technique;
 use glam::{DVec2, DVec3, Vec2};
 

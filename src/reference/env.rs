@@ -3,8 +3,8 @@
 //! map's density (`scene::Environment::sample`), which arrives when its ray
 //! hits nothing. The technique has density only where rays leave the scene.
 
-use super::shading::Shading;
 use super::unit::{Draw, Landing, Unit};
+use crate::mis::shading::Shading;
 use crate::mis::Technique;
 use glam::DVec3;
 

@@ -4,8 +4,8 @@
 //! the sample reaches when its shadow ray, ending just short of it, is
 //! clear. Light techniques have no density toward the environment.
 
-use super::shading::Shading;
 use super::unit::{Draw, Landing, Unit};
+use crate::mis::shading::Shading;
 use crate::mis::{light, Technique};
 use glam::DVec3;
 

@@ -8,20 +8,18 @@ mod light;
 mod paths;
 mod punctual;
 mod sample_pass;
-pub mod shading;
-pub mod training;
 mod unit;
 
 use crate::estimator::ImageFrom;
 use crate::mis::light_select::LightSelection;
 use crate::mis::optimal::{OptimalSums, Solution};
+pub use crate::mis::shading::{camera_ray, first_hit, FirstHit, Shading};
 use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
 use crate::scene::Scene;
 use crate::settings::Settings;
 use anyhow::Result;
 use glam::DVec3;
 pub use paths::PathEvent;
-pub use shading::{camera_ray, first_hit, FirstHit, Shading};
 
 /// A reference image: per-pixel mean and the variance of the mean.
 pub struct ReferenceImage {
@@ -40,9 +38,9 @@ pub struct Integrator<'a> {
 
 impl<'a> Integrator<'a> {
     /// The integrator of `scene` with its light selection trained from the
-    /// camera (`training::train_default`, what `render::Renderer::new` uses).
+    /// camera (`mis::training::train_default`, what `render::Renderer::new` uses).
     pub fn new(scene: &'a Scene) -> Integrator<'a> {
-        Integrator::with_selection(scene, training::train_default(scene).0)
+        Integrator::with_selection(scene, crate::mis::training::train_default(scene).0)
     }
 
     pub fn with_selection(scene: &'a Scene, selection: LightSelection) -> Integrator<'a> {

@@ -8,9 +8,9 @@
 //! that record's f, never added on its own. Design: docs/gi-design.md.
 
 use super::bsdf::BsdfSampling;
-use super::shading::{camera_ray, first_hit, first_hit_skipping, FirstHit, Shading};
 use super::unit::Unit;
 use crate::mis::light_select::LightSelection;
+use crate::mis::shading::{camera_ray, first_hit, first_hit_skipping, FirstHit, Shading};
 use crate::mis::{SampleRecord, Technique, TechniqueSet};
 use crate::scene::Scene;
 use crate::settings::Settings;

@@ -1,7 +1,7 @@
 //! Punctual lights on the CPU (twin of shaders/punctual.wgsl): each light
 //! once per camera sample with a shadow ray, outside the MIS combination.
 
-use super::shading::Shading;
+use crate::mis::shading::Shading;
 use glam::DVec3;
 
 impl Shading<'_> {

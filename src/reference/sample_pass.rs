@@ -3,8 +3,8 @@
 //! unit (`bsdf`, `light`, `env` beside this file) draws it, traces it and
 //! gives every technique's pdf where it lands; this file forms the record.
 
-use super::shading::Shading;
 use super::unit::{Landing, Unit};
+use crate::mis::shading::Shading;
 use crate::mis::{Family, SampleRecord, Technique, TechniqueSet, MAX_TECHNIQUES};
 use glam::DVec3;
 

@@ -2,8 +2,8 @@
 //! where it lands (twins of WGSL's `Draw` and `Landing` in
 //! shaders/sample_pass.wgsl), and its three entry points.
 
-use super::shading::Shading;
 use crate::mis::light::LightPoint;
+use crate::mis::shading::Shading;
 use crate::mis::Technique;
 use glam::{DVec3, Vec2};
 

@@ -8,10 +8,10 @@ use crate::gpu::plan::{self, KernelPlan};
 use crate::gpu::{params, AtomicMode, GpuContext, Pipelines, SceneBuffers, SolveParams, Variant};
 use crate::gpu::{Params, PassTimer, SampleBindings, SolveBindings};
 use crate::mis::light_select::LightSelection;
+use crate::mis::training::{train_default_parts, TrainingStats};
 use crate::mis::TechniqueSet;
 use crate::mis::Trains;
 use crate::pixel_layout::PixelLayout;
-use crate::reference::training::{train_default_parts, TrainingStats};
 use crate::scene::Scene;
 use crate::settings::{Estimator, Settings};
 use crate::util::image::Image;
@@ -35,7 +35,7 @@ pub struct Renderer<'a> {
 
 impl<'a> Renderer<'a> {
     /// The renderer of `scene` with its light selection trained from the
-    /// camera (`reference::training`, the parts `default_training` names).
+    /// camera (`mis::training`, the parts `default_training` names).
     pub fn new(gpu: &'a GpuContext, pipelines: &'a Pipelines, scene: &'a Scene) -> Result<Renderer<'a>> {
         Self::with_tuning(gpu, pipelines, scene, &gpu.tuning)
     }

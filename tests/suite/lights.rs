@@ -277,8 +277,8 @@ fn optimal_is_never_worse_than_any_technique_of_its_allocation() {
 #[test]
 fn the_trained_cut_is_a_floored_pdf_per_cell_within_its_budget() {
     use omis::mis::light_bvh_trained::CUT_SIZE;
+    use omis::mis::training::{default_points, train_default_parts, FLOOR};
     use omis::mis::Trains;
-    use omis::reference::training::{default_points, train_default_parts, FLOOR};
     let scene = Scene::many_lights();
     let cut_only = Trains { emitters: false, cut: true };
     let (a, stats) = train_default_parts(&scene, cut_only);
@@ -308,8 +308,8 @@ fn the_trained_cut_is_a_floored_pdf_per_cell_within_its_budget() {
 /// (padded by 1e-3 of their extent); training is a function of the scene alone.
 #[test]
 fn camera_training_is_a_floored_pdf_per_cell_and_deterministic() {
+    use omis::mis::training::{train_default_parts, training_size, CameraTraining, FLOOR};
     use omis::mis::Trains;
-    use omis::reference::training::{train_default_parts, training_size, CameraTraining, FLOOR};
     let scene = Scene::many_lights();
     let ne = scene.emitters.len();
     let emitters = Trains { emitters: true, cut: false };

@@ -141,7 +141,7 @@ fn exact(scene: &Scene, c: &Case) -> Vec<f64> {
             let mut s = 0.0;
             for j in 0..k * k {
                 let jit = DVec2::new(((j % k) as f64 + 0.5) / k as f64, ((j / k) as f64 + 0.5) / k as f64);
-                let (o, d) = reference::shading::camera_ray(scene, W, H, px, py, jit);
+                let (o, d) = omis::mis::shading::camera_ray(scene, W, H, px, py, jit);
                 if d.y <= 0.0 || lt.iter().any(|t| hits(*t, o, d)) {
                     continue;
                 }

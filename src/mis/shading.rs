@@ -45,31 +45,31 @@ impl Shading<'_> {
     /// A direction below the geometric surface: with shading normals, one the
     /// shading hemisphere admits can still point into the surface (twin of
     /// `below_surface` in shaders/sample_pass.wgsl).
-    pub(super) fn below_surface(&self, wi: DVec3) -> bool {
+    pub(crate) fn below_surface(&self, wi: DVec3) -> bool {
         self.ng.dot(wi) <= 0.0
     }
 
     /// The origin of rays leaving x: offset along the geometric normal.
-    pub(super) fn origin(&self) -> DVec3 {
+    pub(crate) fn origin(&self) -> DVec3 {
         self.x + self.ng * self.eps
     }
 
     /// The closest hit of the ray from `origin()` along d, t ∈ (0, tmax),
     /// never on x's own triangle.
-    pub(super) fn intersect(&self, d: DVec3, tmax: f64) -> Option<Hit> {
+    pub(crate) fn intersect(&self, d: DVec3, tmax: f64) -> Option<Hit> {
         self.scene.intersect_skipping(self.origin(), d, tmax, self.tri)
     }
 
     /// Whether the ray from `origin()` along d hits anything in t ∈ (0,
     /// tmax) but x's own triangle.
-    pub(super) fn occluded(&self, d: DVec3, tmax: f64) -> bool {
+    pub(crate) fn occluded(&self, d: DVec3, tmax: f64) -> bool {
         self.scene.occluded_skipping(self.origin(), d, tmax, self.tri, usize::MAX)
     }
 
     /// `occluded` of a shadow ray toward a point of triangle `dst`, which
     /// never occludes it (the point, rounded to f32 on the GPU, lies up to
     /// an ulp off dst's plane; twin of `Draw.dst` in shaders/sample_pass.wgsl).
-    pub(super) fn occluded_through(&self, d: DVec3, tmax: f64, dst: usize) -> bool {
+    pub(crate) fn occluded_through(&self, d: DVec3, tmax: f64, dst: usize) -> bool {
         self.scene.occluded_skipping(self.origin(), d, tmax, self.tri, dst)
     }
 }

@@ -1,6 +1,10 @@
-//! Light-selection training from what the camera sees (the paper's
-//! "selection according to estimated light contribution, shading point
-//! dependent").
+//! The camera pre-pass that trains light selections from what the camera
+//! sees (the paper's "selection according to estimated light contribution,
+//! shading point dependent"), shared by every trained distribution: the
+//! training image, its points with their contributions, the grid over them.
+//! Each selection's training sits beside it (`light_select_training.rs`,
+//! `light_bvh_trained_training.rs`); `training.rs` runs the parts a render
+//! needs.
 //!
 //! A pre-pass traces one camera ray per pixel of a training image (the
 //! scene camera's aspect, `CameraTraining::points` pixels) through the
@@ -18,20 +22,16 @@
 //! random numbers have a fixed key: the tables are a function of the scene
 //! alone, so renders of any seed share them (and merge).
 
-use crate::mis::light_bvh_trained::{self, TrainedCut};
-use crate::mis::light_select::{Fallback, Grid, LightSelection};
-use crate::mis::Trains;
-use crate::reference::shading::{camera_ray, first_hit, FirstHit, Shading};
+use super::light_select::{Fallback, Grid, LightSelection};
+use super::shading::{camera_ray, first_hit, FirstHit, Shading};
+use super::Trains;
 use crate::scene::Scene;
 use crate::util::color::luminance_f64;
 use crate::util::rng::rand;
-use crate::util::sampling::uniform_triangle;
 use glam::{DVec2, DVec3};
-use std::sync::Arc;
-use std::time::Instant;
 
 /// The random-number key of training (no render uses it).
-const TRAINING_KEY: u32 = 0x7ca3_e1a5;
+pub const TRAINING_KEY: u32 = 0x7ca3_e1a5;
 
 /// How the camera pre-pass trains.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -108,56 +108,13 @@ pub fn training_size(scene: &Scene, points: usize) -> (u32, u32) {
     (tw, th)
 }
 
-/// `train` with the default budget, floor and grid.
-pub fn train_default(scene: &Scene) -> (LightSelection, TrainingStats) {
-    train(scene, &CameraTraining::for_scene(scene))
-}
-
-/// `train_parts` with the default budget, floor and grid.
-pub fn train_default_parts(scene: &Scene, what: Trains) -> (LightSelection, TrainingStats) {
-    train_parts(scene, &CameraTraining::for_scene(scene), what)
-}
-
-/// Train the light selection of `scene` from its camera (see the module
-/// documentation): every trained distribution.
-pub fn train(scene: &Scene, t: &CameraTraining) -> (LightSelection, TrainingStats) {
-    train_parts(scene, t, Trains::ALL)
-}
-
-/// `train` of the distributions `what` names only (the others untrained):
-/// the emitter tables cost a shadow ray per emitter and training point, the
-/// cut's one per cut node.
-pub fn train_parts(scene: &Scene, t: &CameraTraining, what: Trains) -> (LightSelection, TrainingStats) {
-    let mut selection = LightSelection::untrained(scene);
-    let mut stats = TrainingStats::default();
-    if what.emitters && scene.emitters.len() > 1 {
-        let t1 = Instant::now();
-        let (s, st) = train_emitters(scene, t, &selection);
-        (selection, stats) = (s, TrainingStats { emitter_seconds: t1.elapsed().as_secs_f64(), ..st });
-    }
-    if what.cut && !selection.bvh.is_empty() {
-        let t1 = Instant::now();
-        let (cut, st) = train_cut(scene, t, &selection);
-        selection.cut = Arc::new(cut);
-        let cut_seconds = t1.elapsed().as_secs_f64();
-        stats = TrainingStats {
-            image: st.image.max(stats.image),
-            points: stats.points + st.points,
-            shadow_rays: stats.shadow_rays + st.shadow_rays,
-            cut_seconds,
-            ..stats
-        };
-    }
-    (selection, TrainingStats { seconds: stats.emitter_seconds + stats.cut_seconds, ..stats })
-}
-
 /// A training point: where it is and its contribution per distribution entry.
-type TrainingPoint = (DVec3, Vec<f64>);
+pub type TrainingPoint = (DVec3, Vec<f64>);
 
 /// The training points: one camera ray per pixel of the training image of
 /// about `points` pixels, each surface it finds with `contributions` there
 /// (from random numbers `r(dim)`, dims from 2 on free).
-fn camera_points(
+pub fn camera_points(
     scene: &Scene,
     none: &LightSelection,
     points: usize,
@@ -182,7 +139,7 @@ fn camera_points(
 }
 
 /// The grid of `t` over the scene or over the training points.
-fn training_grid(scene: &Scene, t: &CameraTraining, work: &[TrainingPoint]) -> Grid {
+pub fn training_grid(scene: &Scene, t: &CameraTraining, work: &[TrainingPoint]) -> Grid {
     let bounds = if t.visible_bounds && !work.is_empty() {
         let mut b = crate::util::geometry::Aabb::EMPTY;
         for (x, _) in work {
@@ -195,61 +152,10 @@ fn training_grid(scene: &Scene, t: &CameraTraining, work: &[TrainingPoint]) -> G
     Grid::over_with(&bounds, t.grid_cells)
 }
 
-/// The per-cell distributions over emitters: each emitter gets one light
-/// sample (a point by the emitter's area table) per training point.
-fn train_emitters(scene: &Scene, t: &CameraTraining, none: &LightSelection) -> (LightSelection, TrainingStats) {
-    let ne = scene.emitters.len();
-    let (image, work) = camera_points(scene, none, t.points, TRAINING_KEY, |sh, r| {
-        (0..ne)
-            .map(|e| {
-                let dim = 2 + 3 * e as u32;
-                let lp = scene.emitters.point_on(&scene.triangles, e, r(dim), [r(dim + 1), r(dim + 2)]);
-                contribution(scene, sh, lp.tri, lp.bary, lp.y, lp.normal) / lp.pdf_area
-            })
-            .collect()
-    });
-    let grid = training_grid(scene, t, &work);
-    let stats = TrainingStats { image, points: work.len(), shadow_rays: work.len() * ne, ..Default::default() };
-    let selection = LightSelection::from_points(scene, grid, work.into_iter().map(|(x, c)| (grid.cell(x.as_vec3()), c)), t.floor, t.empty, none.bvh.clone());
-    (selection, stats)
-}
-
-/// The per-cell distributions over the light BVH's cut
-/// (`mis::light_bvh_trained`): each cut node gets one sample per training
-/// point (a triangle by the BVH's descent below it, a uniform point on it).
-/// The training image has `default_points(cut nodes)` pixels; the floor
-/// and grid are `t`'s.
-fn train_cut(scene: &Scene, t: &CameraTraining, none: &LightSelection) -> (TrainedCut, TrainingStats) {
-    let bvh = &none.bvh;
-    let nodes = light_bvh_trained::cut(bvh, light_bvh_trained::CUT_SIZE);
-    let points = default_points(nodes.len());
-    let (image, work) = camera_points(scene, none, points, TRAINING_KEY ^ 0x5a5a, |sh, r| {
-        nodes
-            .iter()
-            .enumerate()
-            .map(|(k, &c)| {
-                let dim = 2 + 3 * k as u32;
-                let Some((tri, q)) = bvh.sample_below(c as usize, sh.x, sh.n, r(dim)) else { return 0.0 };
-                let g = &scene.triangles[tri];
-                let bary = uniform_triangle(r(dim + 1) as f64, r(dim + 2) as f64);
-                let p = g.p.map(|v| v.as_dvec3());
-                let y = p[0] + (p[1] - p[0]) * bary.x + (p[2] - p[0]) * bary.y;
-                let cr = (p[1] - p[0]).cross(p[2] - p[0]);
-                let area = 0.5 * cr.length();
-                contribution(scene, sh, tri, bary, y, cr / (2.0 * area)) * area / q
-            })
-            .collect()
-    });
-    let grid = training_grid(scene, t, &work);
-    let stats = TrainingStats { image, points: work.len(), shadow_rays: work.len() * nodes.len(), ..Default::default() };
-    let cut = TrainedCut::from_points(bvh, grid, nodes, work.into_iter().map(|(x, c)| (grid.cell(x.as_vec3()), c)), t.floor);
-    (cut, stats)
-}
-
 /// The luminance of f(wo, wi) · cos θ_i · Le · |cos θ_l| / d² · V from the
 /// point y of emitter triangle `tri` (normal n_l) at shading `sh` (divide by
 /// the point's area density).
-fn contribution(scene: &Scene, sh: &Shading, tri: usize, bary: DVec2, y: DVec3, n_l: DVec3) -> f64 {
+pub fn contribution(scene: &Scene, sh: &Shading, tri: usize, bary: DVec2, y: DVec3, n_l: DVec3) -> f64 {
     let dv = y - sh.x;
     let d2 = dv.length_squared();
     if d2 <= 0.0 {
