@@ -240,29 +240,23 @@ impl Settings {
     }
 }
 
-/// A named technique set (the paper's two applications).
+/// A named technique set (the paper's two applications), from the light
+/// selections' rows (`SelectionRow::preset`): the trained selection and the
+/// row's beside it (`defensive`: uniform, Application I; `nomax`: NoMax,
+/// Application II).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Preset {
-    /// Application I, defensive sampling: Trained + Uniform.
-    Defensive,
-    /// Application II, a new technique: Trained + NoMax.
-    NoMax,
-}
+pub struct Preset(crate::mis::Selection);
 
 impl Preset {
     pub fn parse(s: &str) -> Result<Preset> {
-        match s {
-            "defensive" => Ok(Preset::Defensive),
-            "nomax" => Ok(Preset::NoMax),
-            other => bail!("unknown preset '{other}' (known: defensive, nomax)"),
+        let rows = crate::mis::Selection::TABLE.iter().filter(|r| r.preset.is_some());
+        match rows.clone().find(|r| r.preset == Some(s)) {
+            Some(r) => Ok(Preset(r.selection)),
+            None => bail!("unknown preset '{s}' (known: {})", rows.map(|r| r.preset.unwrap_or_default()).collect::<Vec<_>>().join(", ")),
         }
     }
     pub fn techniques(self) -> Vec<Technique> {
-        use crate::mis::Selection::*;
-        match self {
-            Preset::Defensive => vec![Technique::Light(Trained), Technique::Light(Uniform)],
-            Preset::NoMax => vec![Technique::Light(Trained), Technique::Light(NoMax)],
-        }
+        vec![Technique::Light(crate::mis::Selection::Trained), Technique::Light(self.0)]
     }
 }
 
@@ -376,5 +370,19 @@ mod tests {
         assert_eq!(default_techniques(TRAINED_MAX_EMITTERS)[1], Technique::Light(Selection::Trained));
         assert_eq!(default_techniques(TRAINED_MAX_EMITTERS + 1), vec![Technique::Bsdf, Technique::Light(Selection::BvhTrained)]);
         assert_eq!(default_techniques_with_env(100_000), vec![Technique::Bsdf, Technique::Env, Technique::Light(Selection::BvhTrained)]);
+    }
+
+    /// The presets are the rows' (`SelectionRow::preset`): the paper's two
+    /// applications, each the trained selection with the row's beside it.
+    #[test]
+    fn the_presets_come_from_the_selection_rows() {
+        let light = Technique::Light;
+        assert_eq!(Preset::parse("defensive").unwrap().techniques(), vec![light(Selection::Trained), light(Selection::Uniform)]);
+        assert_eq!(Preset::parse("nomax").unwrap().techniques(), vec![light(Selection::Trained), light(Selection::NoMax)]);
+        for r in Selection::TABLE.iter().filter(|r| r.preset.is_some()) {
+            assert_eq!(Preset::parse(r.preset.unwrap()).unwrap().techniques()[1], light(r.selection));
+        }
+        let e = Preset::parse("uniform").unwrap_err().to_string();
+        assert!(e.contains("known: defensive, nomax"), "{e}");
     }
 }

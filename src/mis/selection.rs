@@ -76,6 +76,10 @@ pub struct SelectionRow {
     pub constant: &'static str,
     /// What it reads that training trains.
     pub training: Training,
+    /// The preset (`--preset`) that names the trained selection with this
+    /// one beside it, if any (the paper's applications: defensive sampling
+    /// with uniform, a new technique with NoMax).
+    pub preset: Option<&'static str>,
     /// Its WGSL module `shaders/{module}.wgsl` and CPU twin `src/mis/{module}.rs`.
     pub module: &'static str,
     /// The module's text: composed into every sample pass unless a kernel
@@ -93,7 +97,7 @@ pub struct SelectionRow {
 }
 
 macro_rules! row {
-    ($sel:ident, $name:literal, $constant:literal, $training:ident, $module:literal, $features:expr, $sample:expr, $pmf:expr, $doc:literal) => {
+    ($sel:ident, $name:literal, $constant:literal, $training:ident, $preset:expr, $module:literal, $features:expr, $sample:expr, $pmf:expr, $doc:literal) => {
         SelectionRow {
             selection: Selection::$sel,
             name: $name,
@@ -101,6 +105,7 @@ macro_rules! row {
             solid_angle: concat!("light-", $name, ":solid-angle"),
             constant: $constant,
             training: Training::$training,
+            preset: $preset,
             module: $module,
             wgsl: include_str!(concat!("../../shaders/", $module, ".wgsl")),
             features: $features,
@@ -115,27 +120,27 @@ impl Selection {
     /// Every selection, in `Selection`'s order.
     #[rustfmt::skip]
     pub const TABLE: [SelectionRow; 6] = [
-        row!(Power, "power", "SEL_POWER", None, "light_select", &[],
+        row!(Power, "power", "SEL_POWER", None, None, "light_select", &[],
             |s, sc, _, _, u| s.sample_triangle(sc, LightSelection::POWER, u),
             |s, sc, _, _, t| s.triangle_pmf(sc, LightSelection::POWER, t),
             "∝ emitted power"),
-        row!(Uniform, "uniform", "SEL_UNIFORM", None, "light_select", &[],
+        row!(Uniform, "uniform", "SEL_UNIFORM", None, Some("defensive"), "light_select", &[],
             |s, sc, _, _, u| s.sample_triangle(sc, LightSelection::UNIFORM, u),
             |s, sc, _, _, t| s.triangle_pmf(sc, LightSelection::UNIFORM, t),
             "uniform over emitters"),
-        row!(Trained, "trained", "SEL_TRAINED", Emitters, "light_select", &[],
+        row!(Trained, "trained", "SEL_TRAINED", Emitters, None, "light_select", &[],
             |s, sc, x, _, u| s.sample_triangle(sc, s.trained_at(x), u),
             |s, sc, x, _, t| s.triangle_pmf(sc, s.trained_at(x), t),
             "the trained distribution over emitters of the shading point's grid cell"),
-        row!(NoMax, "nomax", "SEL_NOMAX", Emitters, "light_select", &[],
+        row!(NoMax, "nomax", "SEL_NOMAX", Emitters, Some("nomax"), "light_select", &[],
             |s, sc, x, _, u| s.sample_triangle(sc, s.nomax_at(x), u),
             |s, sc, x, _, t| s.triangle_pmf(sc, s.nomax_at(x), t),
             "the cell's trained distribution without its strongest emitter"),
-        row!(Bvh, "bvh", "SEL_BVH", None, "light_bvh", &["light-bvh"],
+        row!(Bvh, "bvh", "SEL_BVH", None, None, "light_bvh", &["light-bvh"],
             |s, _, x, n, u| s.bvh.sample(x, n, u[0]).map(|(t, _)| t),
             |s, _, x, n, t| s.bvh.pmf(x, n, t),
             "a triangle by a stochastic descent of the light BVH, by each node's importance at the shading point"),
-        row!(BvhTrained, "bvh-trained", "SEL_BVH_TRAINED", Cut, "light_bvh_trained", &["light-bvh", "light-bvh-trained"],
+        row!(BvhTrained, "bvh-trained", "SEL_BVH_TRAINED", Cut, None, "light_bvh_trained", &["light-bvh", "light-bvh-trained"],
             |s, _, x, n, u| s.cut.sample(&s.bvh, x, n, u).map(|(t, _)| t),
             |s, _, x, n, t| s.cut.pmf(&s.bvh, x, n, t),
             "a node of a trained cut of the light BVH by the cell's distribution, then a triangle below it by the BVH's importance"),
