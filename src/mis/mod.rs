@@ -7,6 +7,7 @@
 //! counts those samples (docs/ARCHITECTURE.md, "The counting rules"): a failed sample of technique i has
 //! p_i = 1, the others 0, f = 0; a camera ray that misses gives p_k = 1 for all k.
 
+pub mod allocated;
 pub mod allocation;
 pub mod bsdf;
 mod camera_pass;
