@@ -2,13 +2,19 @@
 //! good other technique counts n′ would be, judged from samples already
 //! drawn with counts n, for the multi-sample balance heuristic
 //!   F = Σ_i Σ_{j<n′_i} f(X_ij) / Σ_k n′_k p_k(X_ij),   X_ij ~ p_i.
-//! Technique i draws from p_i whatever the counts; only the weight changes.
-//! So each technique's own pilot samples estimate, for any n′,
-//!   Var F = Σ_i n′_i Var_{p_i}[h],   h = f / Σ_k n′_k p_k,
-//! from the (f, p_1..p_N) every sample records for the optimal-MIS sums.
-//! A count of 0 is only judged safe where the pilot shows no sample with
-//! f ≠ 0 that the remaining techniques cannot reach (Σ_k n′_k p_k = 0):
-//! such counts are refused, never predicted (they would bias the image).
+//! Its variance per camera sample is
+//!   Var F = Σ_i n′_i (∫ h² p_i − (∫ h p_i)²),   h = f / Σ_k n′_k p_k.
+//! Every pilot sample records f and every technique's pdf, so each integral
+//! is estimated from all the pilot's samples, importance-weighted by the
+//! pilot's own mixture: ∫ g ≈ (1/M) Σ_x g(x) / Σ_k n_k p_k(x) over the
+//! samples of M camera samples. A technique's own samples alone would miss
+//! what it rarely finds: BSDF sampling of a small light predicted noiseless
+//! because no BSDF pilot sample hit it (issue 47's first CPU renders: 100×
+//! the fixed render's MSE). A count of 0 is only judged safe where the
+//! pilot shows no sample with f ≠ 0 that the remaining techniques cannot
+//! reach (Σ_k n′_k p_k = 0): such counts are refused, never predicted (they
+//! would bias the image); so is a count > 0 of a technique the pilot did
+//! not draw (where only it has density, the pilot saw nothing).
 //! Efficiency is 1 / (variance × cost), cost = camera + Σ n′_i c_i.
 
 /// One pilot sample: the technique that drew it, its contribution f (a
@@ -21,44 +27,47 @@ pub struct PilotSample<'a> {
     pub p: &'a [f64],
 }
 
+/// The pilot: its samples, the counts they were drawn with and the camera
+/// samples M they came from.
+#[derive(Clone, Copy, Debug)]
+pub struct Pilot<'a> {
+    pub samples: &'a [PilotSample<'a>],
+    pub counts: &'a [u32],
+    pub camera_samples: f64,
+}
+
 /// The variance per camera sample of the balance-heuristic estimator with
-/// `counts`, predicted from `samples`; None when the counts cannot be
-/// judged (a technique with n′_i > 0 has no pilot sample) or would leave a
+/// `counts`, predicted from the pilot; None when the counts cannot be
+/// judged (a technique with n′_i > 0 the pilot did not draw), would leave a
 /// contribution the pilot saw uncovered (a sample with f ≠ 0 and
-/// Σ_k n′_k p_k = 0), or when no technique is drawn.
-pub fn predicted_variance(samples: &[PilotSample], counts: &[u32]) -> Option<f64> {
+/// Σ_k n′_k p_k = 0), or draw nothing, or when the pilot is empty.
+pub fn predicted_variance(pilot: &Pilot, counts: &[u32]) -> Option<f64> {
     let n = counts.len();
-    if counts.iter().all(|&c| c == 0) {
+    if counts.iter().all(|&c| c == 0) || pilot.camera_samples <= 0.0 || (0..n).any(|i| counts[i] > 0 && pilot.counts[i] == 0) {
         return None;
     }
-    // Per technique: Σ h, Σ h², samples.
-    let mut moments = vec![(0.0f64, 0.0f64, 0u64); n];
-    for s in samples {
+    // Per technique: ∫ h p_i, ∫ h² p_i (times M).
+    let mut moments = vec![(0.0f64, 0.0f64); n];
+    for s in pilot.samples {
+        if s.f == 0.0 {
+            continue;
+        }
         let mix: f64 = counts.iter().zip(s.p).map(|(&c, &p)| c as f64 * p).sum();
-        if s.f != 0.0 && mix <= 0.0 {
+        if mix <= 0.0 {
             return None;
         }
-        if counts[s.technique] == 0 {
-            continue;
+        let drawn: f64 = pilot.counts.iter().zip(s.p).map(|(&c, &p)| c as f64 * p).sum();
+        let h = s.f / mix;
+        for (i, m) in moments.iter_mut().enumerate() {
+            if counts[i] > 0 {
+                let g = h * s.p[i] / drawn;
+                m.0 += g;
+                m.1 += g * h;
+            }
         }
-        let h = if s.f == 0.0 { 0.0 } else { s.f / mix };
-        let m = &mut moments[s.technique];
-        m.0 += h;
-        m.1 += h * h;
-        m.2 += 1;
     }
-    let mut var = 0.0;
-    for (i, &(sum, sum2, k)) in moments.iter().enumerate() {
-        if counts[i] == 0 {
-            continue;
-        }
-        if k == 0 {
-            return None;
-        }
-        let mean = sum / k as f64;
-        var += counts[i] as f64 * (sum2 / k as f64 - mean * mean).max(0.0);
-    }
-    Some(var)
+    let big_m = pilot.camera_samples;
+    Some(moments.iter().zip(counts).map(|(&(m1, m2), &c)| c as f64 * (m2 / big_m - (m1 / big_m).powi(2)).max(0.0)).sum())
 }
 
 /// Cost of one camera sample with `counts`: `camera` plus Σ n′_i c_i.
@@ -68,10 +77,10 @@ pub fn cost(counts: &[u32], camera: f64, technique: &[f64]) -> f64 {
 
 /// The entry of `menu` with the highest predicted efficiency 1 / (variance
 /// × cost) (ties: the cheaper); None when no entry can be judged.
-pub fn best(samples: &[PilotSample], menu: &[Vec<u32>], camera: f64, technique: &[f64]) -> Option<usize> {
+pub fn best(pilot: &Pilot, menu: &[Vec<u32>], camera: f64, technique: &[f64]) -> Option<usize> {
     let mut best: Option<(usize, f64, f64)> = None;
     for (k, counts) in menu.iter().enumerate() {
-        let Some(v) = predicted_variance(samples, counts) else { continue };
+        let Some(v) = predicted_variance(pilot, counts) else { continue };
         let c = cost(counts, camera, technique);
         let work = v * c;
         if best.is_none_or(|(_, w, bc)| work < w || (work == w && c < bc)) {
@@ -157,7 +166,8 @@ mod tests {
     fn predicts_the_balance_variance_of_other_counts() {
         let pr = Problem { f: |x| bump(x) * (1.0 + x) + 0.2 + 0.3 * x * x, p: vec![p_bump, |_| 1.0, |x| 2.0 * x] };
         let samples = pilot(&pr, 20_000);
-        let s = view(&samples);
+        let v = view(&samples);
+        let s = Pilot { samples: &v, counts: &[1, 1, 1], camera_samples: 20_000.0 };
         for counts in [[1, 1, 1], [2, 1, 1], [1, 2, 0], [0, 1, 0], [1, 1, 3], [4, 1, 0]] {
             let want = exact(&pr, &counts);
             let got = predicted_variance(&s, &counts).unwrap();
@@ -172,7 +182,8 @@ mod tests {
         // Light on [0, 0.5); technique 0 samples it, technique 1 samples [0.5, 1).
         let pr = Problem { f: |x| if x < 0.5 { 1.0 + x } else { 0.0 }, p: vec![|x| if x < 0.5 { 2.0 } else { 0.0 }, |x| if x >= 0.5 { 2.0 } else { 0.0 }] };
         let samples = pilot(&pr, 5_000);
-        let s = view(&samples);
+        let v = view(&samples);
+        let s = Pilot { samples: &v, counts: &[1, 1], camera_samples: 5_000.0 };
         assert_eq!(predicted_variance(&s, &[0, 1]), None, "technique 1 alone leaves the light uncovered");
         assert_eq!(predicted_variance(&s, &[0, 0]), None);
         let menu = vec![vec![1, 1], vec![0, 1], vec![1, 0], vec![2, 1]];
@@ -188,8 +199,26 @@ mod tests {
     #[test]
     fn counts_of_an_undrawn_technique_are_not_judged() {
         let p = [1.0, 1.0];
-        let s = [PilotSample { technique: 0, f: 1.0, p: &p }];
+        let v = [PilotSample { technique: 0, f: 1.0, p: &p }];
+        let s = Pilot { samples: &v, counts: &[1, 0], camera_samples: 1.0 };
         assert_eq!(predicted_variance(&s, &[1, 1]), None);
         assert_eq!(predicted_variance(&s, &[1, 0]), Some(0.0));
+    }
+
+    /// A technique that rarely finds the light is judged from the samples
+    /// of the technique that does: on [0, 1] with light on [0, 0.02),
+    /// technique 0 uniform (its pilot samples hit the light 2 % of the
+    /// time, here never: 40 stratified samples miss [0, 0.02) but one),
+    /// technique 1 on the light. Technique 0 alone is predicted as noisy as
+    /// quadrature says, not noiseless.
+    #[test]
+    fn a_rarely_lucky_technique_is_judged_by_all_samples() {
+        let pr = Problem { f: |x| if x < 0.02 { 50.0 } else { 0.0 }, p: vec![|_| 1.0, |x| if x < 0.02 { 50.0 } else { 0.0 }] };
+        let samples = pilot(&pr, 40);
+        let v = view(&samples);
+        let s = Pilot { samples: &v, counts: &[1, 1], camera_samples: 40.0 };
+        let (want, got) = (exact(&pr, &[1, 0]), predicted_variance(&s, &[1, 0]).unwrap());
+        assert!(want > 40.0 && (got - want).abs() < 0.05 * want, "uniform alone: predicted {got}, exact {want}");
+        assert_eq!(best(&s, &[vec![1, 0], vec![0, 1], vec![1, 1]], 1.0, &[1.0, 1.0]), Some(1));
     }
 }

@@ -2,6 +2,7 @@
 //! representation, the same random numbers and the same sample records.
 //! Tests compare it statistically with the GPU image.
 
+pub mod allocation;
 mod bsdf;
 mod env;
 mod light;

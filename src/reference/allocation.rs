@@ -1,0 +1,207 @@
+//! Per-tile sample allocation on the CPU reference (issue 47; direct light,
+//! the balance and direct optimal estimators): each tile of `tile`² pixels
+//! renders a pilot of `pilot_spp` camera samples with the technique set's
+//! counts, chooses from `menu` the counts of highest predicted efficiency
+//! (`mis::allocation::best`: the balance variance of other counts from the
+//! pilot's own samples, over their cost; counts that would leave a
+//! contribution the pilot saw uncovered are refused), and renders the rest
+//! of its samples with them. Every camera sample enters the pixel's
+//! `mis::allocated::AllocatedSums` with the counts it was drawn under, so
+//! the estimate stays unbiased whatever the tiles choose. Deterministic: the
+//! same settings and plan give the same counts and image. The GPU's twin is
+//! still to come; this is what it will be compared with.
+
+use super::{Integrator, ReferenceImage};
+use crate::mis::allocated::AllocatedSums;
+use crate::mis::allocation::{best, Pilot, PilotSample};
+use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
+use crate::settings::{Method, Settings};
+use crate::util::color::luminance_f64;
+use anyhow::{bail, Result};
+use glam::DVec3;
+
+/// How a render allocates its technique samples.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AllocationPlan {
+    /// Tiles are `tile` × `tile` pixels.
+    pub tile: u32,
+    /// Camera samples per pixel drawn with the set's counts before a tile chooses.
+    pub pilot_spp: u32,
+    /// The counts a tile may choose from (each as long as the set).
+    pub menu: Vec<Vec<u32>>,
+    /// Cost of a camera sample without technique samples, and of one sample of each technique.
+    pub camera_cost: f64,
+    pub technique_costs: Vec<f64>,
+}
+
+impl AllocationPlan {
+    /// Every count vector with entries in 0..=`max` but all zero.
+    pub fn full_menu(n: usize, max: u32) -> Vec<Vec<u32>> {
+        let mut menu = Vec::new();
+        let mut c = vec![0u32; n];
+        loop {
+            let mut k = 0;
+            while k < n {
+                if c[k] < max {
+                    c[k] += 1;
+                    break;
+                }
+                c[k] = 0;
+                k += 1;
+            }
+            if k == n {
+                return menu;
+            }
+            menu.push(c.clone());
+        }
+    }
+}
+
+/// An allocated render: the image and each tile's chosen counts (row-major tiles).
+pub struct AllocatedImage {
+    pub image: ReferenceImage,
+    pub tile_counts: Vec<Vec<u32>>,
+}
+
+impl Integrator<'_> {
+    /// Render with per-tile counts chosen from a pilot (see the module
+    /// documentation). `s.method` is balance or optimal; direct light only.
+    pub fn render_allocated(&self, s: &Settings, plan: &AllocationPlan) -> Result<AllocatedImage> {
+        s.validate()?;
+        if !s.path.is_direct() || !matches!(s.method, Method::Balance | Method::Optimal) {
+            bail!("allocation on the CPU reference: direct light with balance or optimal only");
+        }
+        let set = s.technique_set()?;
+        let n = set.len();
+        if plan.tile == 0 || plan.pilot_spp == 0 || plan.pilot_spp > s.spp || plan.technique_costs.len() != n || plan.menu.iter().any(|m| m.len() != n) {
+            bail!("bad allocation plan for {n} techniques and {} spp", s.spp);
+        }
+        let (w, h) = (s.width, s.height);
+        let (tw, th) = (w.div_ceil(plan.tile), h.div_ceil(plan.tile));
+        let mut mean = vec![DVec3::ZERO; (w * h) as usize];
+        let mut var = vec![DVec3::ZERO; (w * h) as usize];
+        let mut tile_counts = Vec::new();
+        for ty in 0..th {
+            for tx in 0..tw {
+                let pixels: Vec<(u32, u32)> = (ty * plan.tile..((ty + 1) * plan.tile).min(h))
+                    .flat_map(|py| (tx * plan.tile..((tx + 1) * plan.tile).min(w)).map(move |px| (px, py)))
+                    .collect();
+                let mut state: Vec<PixelState> = pixels.iter().map(|_| PixelState::new(n)).collect();
+                let mut pilot: Vec<(usize, f64, [f64; MAX_TECHNIQUES])> = Vec::new();
+                let fixed: Vec<u32> = set.techniques.iter().map(|t| t.1).collect();
+                for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
+                    for smp in 0..plan.pilot_spp {
+                        let recs = st.camera_sample(self, s, &set, &fixed, px, py, smp);
+                        pilot.extend(recs.iter().map(|r| (r.technique, luminance_f64(r.f), r.p)));
+                    }
+                }
+                let view: Vec<PilotSample> = pilot.iter().map(|(t, f, p)| PilotSample { technique: *t, f: *f, p: &p[..n] }).collect();
+                let pilot_of_tile = Pilot { samples: &view, counts: &fixed, camera_samples: (pixels.len() as u32 * plan.pilot_spp) as f64 };
+                let chosen = best(&pilot_of_tile, &plan.menu, plan.camera_cost, &plan.technique_costs).map_or(fixed.clone(), |k| plan.menu[k].clone());
+                let tile_set = TechniqueSet { techniques: set.techniques.iter().zip(&chosen).map(|(t, &c)| (t.0, c)).collect() };
+                for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
+                    for smp in plan.pilot_spp..s.spp {
+                        st.camera_sample(self, s, &tile_set, &chosen, px, py, smp);
+                    }
+                    let i = (py * w + px) as usize;
+                    (mean[i], var[i]) = st.estimate(s.method);
+                }
+                tile_counts.push(chosen);
+            }
+        }
+        Ok(AllocatedImage { image: ReferenceImage { width: w, height: h, mean, var_of_mean: var }, tile_counts })
+    }
+}
+
+/// One pixel's sums: the allocated optimal sums, the emission seen
+/// directly, and the per-camera-sample balance values (for the variance).
+struct PixelState {
+    sums: AllocatedSums,
+    le: DVec3,
+    sum: DVec3,
+    sum2: DVec3,
+}
+
+impl PixelState {
+    fn new(n: usize) -> PixelState {
+        PixelState { sums: AllocatedSums::new(n), le: DVec3::ZERO, sum: DVec3::ZERO, sum2: DVec3::ZERO }
+    }
+
+    /// One camera sample drawn with `counts` (those of `set`): its records.
+    #[allow(clippy::too_many_arguments)]
+    fn camera_sample(&mut self, cpu: &Integrator, s: &Settings, set: &TechniqueSet, counts: &[u32], px: u32, py: u32, smp: u32) -> Vec<SampleRecord> {
+        let mut recs = Vec::new();
+        let (le, h) = cpu.camera_sample(s, set, px, py, smp, &mut |r| recs.push(*r));
+        self.sums.add_camera_sample(counts, &recs);
+        self.le += le;
+        let e = le + h;
+        self.sum += e;
+        self.sum2 += e * e;
+        recs
+    }
+
+    /// The pixel's mean and the variance of the mean (from the balance
+    /// values per camera sample).
+    fn estimate(&self, method: Method) -> (DVec3, DVec3) {
+        let m = self.sums.sums.count;
+        let var = if m > 1.0 { ((self.sum2 - self.sum * self.sum / m) / (m - 1.0)).max(DVec3::ZERO) / m } else { DVec3::ZERO };
+        let direct = match method {
+            Method::Optimal => self.sums.estimate(&self.sums.solve().alpha),
+            _ => self.sums.estimate(&[DVec3::ZERO; MAX_TECHNIQUES]),
+        };
+        (self.le / m + direct, var)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::Scene;
+
+    #[test]
+    fn the_full_menu_lists_every_count_vector_but_zero() {
+        let m = AllocationPlan::full_menu(2, 2);
+        assert_eq!(m.len(), 8);
+        assert!(!m.contains(&vec![0, 0]) && m.contains(&vec![2, 2]) && m.contains(&vec![0, 1]));
+    }
+
+    /// On the Cornell box (default set: BSDF and light sampling), allocated
+    /// renders agree with fixed ones within noise (the image's total over 16
+    /// seeds each; the spread is measured across seeds, as the per-pixel
+    /// variances of 48 heavy-tailed samples run low), with both estimators;
+    /// they are deterministic; with the set's own counts as the only entry
+    /// the image is the fixed render's.
+    #[test]
+    fn allocated_renders_agree_with_fixed_ones() {
+        let scene = Scene::cornell();
+        let cpu = Integrator::new(&scene);
+        let total = |v: &[DVec3]| v.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
+        let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: AllocationPlan::full_menu(2, 2), camera_cost: 1.0, technique_costs: vec![1.0, 1.0] };
+        for method in [Method::Balance, Method::Optimal] {
+            let base = Settings::new(12, 12, 48, method);
+            let stats = |v: &[f64]| {
+                let m = v.iter().sum::<f64>() / v.len() as f64;
+                (m, v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64 / v.len() as f64)
+            };
+            let (mut a, mut f, mut dropped) = (Vec::new(), Vec::new(), 0);
+            for seed in 0..16 {
+                let r = cpu.render_allocated(&Settings { seed, ..base.clone() }, &plan).unwrap();
+                assert!(r.image.mean.iter().all(|p| p.is_finite()));
+                dropped += r.tile_counts.iter().filter(|c| c.contains(&0)).count();
+                a.push(total(&r.image.mean));
+                f.push(total(&cpu.render(&Settings { seed: 1000 + seed, ..base.clone() }).unwrap().mean));
+            }
+            let ((ma, va), (mf, vf)) = (stats(&a), stats(&f));
+            assert!((ma - mf).abs() < 4.0 * (va + vf).sqrt(), "{method:?}: allocated {ma} vs fixed {mf} (σ {})", (va + vf).sqrt());
+            assert!(dropped > 0, "{method:?}: no tile dropped a technique, so nothing was tested");
+        }
+        let s = Settings { seed: 5, ..Settings::new(12, 12, 48, Method::Optimal) };
+        let once = cpu.render_allocated(&s, &plan).unwrap();
+        let again = cpu.render_allocated(&s, &plan).unwrap();
+        assert_eq!((once.image.mean, once.tile_counts), (again.image.mean, again.tile_counts));
+        let own = AllocationPlan { menu: vec![vec![1, 1]], ..plan.clone() };
+        let (a, f) = (cpu.render_allocated(&s, &own).unwrap(), cpu.render(&s).unwrap());
+        let worst = a.image.mean.iter().zip(&f.mean).map(|(x, y)| (*x - *y).abs().max_element()).fold(0.0, f64::max);
+        assert!(worst < 1e-9, "{worst}");
+    }
+}
