@@ -204,4 +204,75 @@ mod tests {
         let worst = a.image.mean.iter().zip(&f.mean).map(|(x, y)| (*x - *y).abs().max_element()).fold(0.0, f64::max);
         assert!(worst < 1e-9, "{worst}");
     }
+
+    /// A floor lit by a white sky everywhere and by a small bright light
+    /// that a wall at x = 0 hides from the floor's x < 0 half.
+    fn wall_scene() -> Scene {
+        use crate::scene::{Camera, Environment, Material};
+        use crate::util::geometry::Triangle;
+        use glam::{Vec2, Vec3, Vec4};
+        let tri = |p: [Vec3; 3], material: u32, prim: u32, front: Vec3| {
+            let flip = (p[1] - p[0]).cross(p[2] - p[0]).dot(front) < 0.0;
+            let p = if flip { [p[0], p[2], p[1]] } else { p };
+            Triangle { p, uv: [Vec2::ZERO; 3], material, prim, normals: None, tangents: None }
+        };
+        let quad = |a: Vec3, b: Vec3, c: Vec3, d: Vec3, material: u32, prim: u32, front: Vec3| {
+            [tri([a, b, c], material, prim, front), tri([a, c, d], material, prim, front)]
+        };
+        let v = Vec3::new;
+        let mut tris = Vec::new();
+        tris.extend(quad(v(-2.0, 0.0, -2.0), v(2.0, 0.0, -2.0), v(2.0, 0.0, 2.0), v(-2.0, 0.0, 2.0), 0, 0, Vec3::Y));
+        // The wall, both sides, up to y = 1.
+        tris.extend(quad(v(0.0, 0.0, -2.0), v(0.0, 1.0, -2.0), v(0.0, 1.0, 2.0), v(0.0, 0.0, 2.0), 1, 1, Vec3::X));
+        tris.extend(quad(v(0.0, 0.0, -2.0), v(0.0, 1.0, -2.0), v(0.0, 1.0, 2.0), v(0.0, 0.0, 2.0), 1, 2, -Vec3::X));
+        // The light at x = 0.6, 0.3 up, facing the floor.
+        tris.extend(quad(v(0.5, 0.3, -0.1), v(0.7, 0.3, -0.1), v(0.7, 0.3, 0.1), v(0.5, 0.3, 0.1), 2, 3, -Vec3::Y));
+        let diffuse = Material { base_color: Vec4::new(0.8, 0.8, 0.8, 1.0), metallic: 0.0, specular: 0.0, ..Material::default() };
+        let light = Material { emissive: Vec3::splat(40.0), ..diffuse };
+        let eye = v(0.0, 4.0, 3.0);
+        let forward = (v(0.0, 0.0, 0.0) - eye).normalize();
+        let up = forward.cross(Vec3::Y).normalize().cross(forward);
+        let camera = Camera { position: eye, forward, up, yfov: 0.9, aspect: None };
+        let scene = Scene::new("wall".into(), tris, vec![diffuse, diffuse, light], vec![], Some(camera), vec![]).unwrap();
+        scene.with_environment(Environment::uniform_white(1.0, 0.0).unwrap())
+    }
+
+    /// Where the wall hides the light, light sampling only draws occluded
+    /// samples: the tiles there choose n = 0 for it; where the light shines
+    /// they keep it. The image agrees with the fixed render.
+    #[test]
+    fn a_technique_useless_in_half_the_image_is_dropped_there_and_kept_where_it_pays() {
+        use crate::mis::{Selection, Technique};
+        let scene = wall_scene();
+        let cpu = Integrator::new(&scene);
+        let samples = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1)];
+        let base = Settings { samples, ..Settings::new(16, 16, 32, Method::Optimal) };
+        let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: AllocationPlan::full_menu(3, 1), camera_cost: 1.0, technique_costs: vec![1.0; 3] };
+        let a = cpu.render_allocated(&Settings { seed: 1, ..base.clone() }, &plan).unwrap();
+        // Which tiles see floor in the light's shadow, which in its light:
+        // the tile centre's first hit, x < 0 or x > 0.
+        let light = base.technique_set().unwrap().techniques.iter().position(|t| t.0 == Technique::Light(Selection::Power)).unwrap();
+        let (mut hidden, mut lit) = (0, 0);
+        for (k, counts) in a.tile_counts.iter().enumerate() {
+            let (tx, ty) = (k as u32 % 4, k as u32 / 4);
+            let (o, d) = super::super::camera_ray(&scene, 16, 16, tx * 4 + 2, ty * 4 + 2, glam::DVec2::splat(0.5));
+            let Some(hit) = scene.intersect(o, d, f64::INFINITY) else { continue };
+            let x = o + d * hit.t;
+            if x.y.abs() > 1e-3 || x.x.abs() < 0.5 {
+                continue; // the wall, or near it
+            }
+            if x.x < 0.0 {
+                hidden += 1;
+                assert_eq!(counts[light], 0, "tile {k} at {x} in the wall's shadow: {counts:?}");
+            } else if (x - glam::DVec3::new(0.6, 0.0, 0.0)).length() < 1.0 {
+                lit += 1;
+                assert!(counts[light] > 0, "tile {k} at {x} under the light: {counts:?}");
+            }
+        }
+        assert!(hidden >= 2 && lit >= 1, "hidden {hidden}, lit {lit}: {:?}", a.tile_counts);
+        let f = cpu.render(&Settings { seed: 2, ..base.clone() }).unwrap();
+        let total = |v: &[DVec3]| v.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
+        let sd = (total(&a.image.var_of_mean) + total(&f.var_of_mean)).sqrt();
+        assert!((total(&a.image.mean) - total(&f.mean)).abs() < 6.0 * sd, "{} vs {} (σ {sd})", total(&a.image.mean), total(&f.mean));
+    }
 }
