@@ -169,4 +169,38 @@ mod tests {
             assert!(e <= 1.02 && e > 0.5, "{p:?}: albedo {e}");
         }
     }
+
+    /// Chi-square of the sampler against its pdf (`util::chi2`): several
+    /// materials and roughnesses, incident angles up to grazing (89°).
+    #[test]
+    fn sampling_passes_chi_square_against_the_pdf() {
+        let n = DVec3::Z;
+        let cases =
+            [params(0.8, 0.0, 1.0, 0.0), params(0.5, 0.0, 0.5, 1.0), params(0.9, 1.0, 0.3, 1.0), params(0.2, 0.5, 0.1, 0.5), params(0.9, 1.0, 0.05, 1.0)];
+        let runs: Vec<(usize, f64)> = (0..cases.len()).flat_map(|c| [0.0f64, 45.0, 80.0, 89.0].map(|d| (c, d))).collect();
+        std::thread::scope(|s| {
+            let jobs: Vec<_> = runs
+                .iter()
+                .map(|&(c, deg)| {
+                    let p = cases[c];
+                    s.spawn(move || {
+                        let b = Bsdf::new(&p);
+                        let t = deg.to_radians();
+                        let wo = DVec3::new(t.sin(), 0.0, t.cos());
+                        let key = 40 + c as u32;
+                        let draw = |k| b.sample(n, wo, rand(key, k, 1, 0) as f64, DVec2::new(rand(key, k, 1, 1) as f64, rand(key, k, 1, 2) as f64));
+                        (p, deg, crate::util::chi2::test(200_000, 16, 32, draw, |wi| b.pdf(n, wo, wi)))
+                    })
+                })
+                .collect();
+            for j in jobs {
+                let (p, deg, r) = j.join().unwrap();
+                assert!(r.p_value > 1e-3 / 20.0, "{p:?} at {deg}°: {r:?}");
+                // As many failures (below the horizon) as the pdf lacks (its
+                // mass known to ~5e-4 for the narrowest lobe).
+                let lost = 1.0 - r.pdf_mass;
+                assert!((r.failed / 200_000.0 - lost).abs() < 1e-3 + 4.0 * (lost.max(1e-6) / 200_000.0).sqrt(), "{p:?} at {deg}°: {r:?}");
+            }
+        });
+    }
 }

@@ -6,6 +6,7 @@
 
 pub mod alloc;
 pub mod atomic_file;
+pub mod chi2;
 pub mod color;
 pub mod geometry;
 pub mod hash;
