@@ -12,6 +12,7 @@ pub mod allocation;
 pub mod bsdf;
 mod camera_pass;
 pub mod canonical;
+pub mod dielectric;
 mod ggx;
 pub mod grid;
 pub mod light;

@@ -1,0 +1,286 @@
+//! A dielectric interface (issue 48, its CPU f64 twin first; not yet a
+//! material): exact unpolarised Fresnel for a relative index of refraction
+//! η = η_inside / η_outside, and the rough interface of Walter et al. 2007
+//! (GGX, Smith G) sampled by visible normals, reflection or refraction
+//! picked with probability F(wo·m). Directions are in the local frame of
+//! the surface: the normal is +z, +z the outside; wo and wi on either
+//! side. The forms follow pbrt-v4's `DielectricBxDF` (radiance transport:
+//! refracted radiance scaled by 1/η'²).
+//!
+//!   F(cos θ_i, η): r∥ = (η cos θ_i − cos θ_t)/(η cos θ_i + cos θ_t),
+//!                  r⊥ = (cos θ_i − η cos θ_t)/(cos θ_i + η cos θ_t),
+//!                  F = (r∥² + r⊥²)/2, 1 past the critical angle.
+//!   reflection:    f = D(m) G(wo, wi) F / (4 |cos θ_o| |cos θ_i|)
+//!   refraction:    f = D(m) G (1 − F) |wi·m| |wo·m| / (|cos θ_o| |cos θ_i| (wi·m + wo·m/η')²) / η'²
+//!   pdf:           D_wo(m) F / (4 |wo·m|)  or  D_wo(m) (1 − F) |wi·m| / (wi·m + wo·m/η')²
+//!
+//! glTF's KHR_materials_transmission uses Schlick's F0 form; this is the
+//! exact one, which differs most near the critical angle (Schlick has no
+//! total internal reflection).
+
+use glam::{DVec2, DVec3};
+use std::f64::consts::PI;
+
+/// Fresnel reflectance of a dielectric interface for light arriving at
+/// cos θ_i (negative: from inside), η = η_inside / η_outside.
+pub fn fresnel(cos_i: f64, eta: f64) -> f64 {
+    let (mut c, mut eta) = (cos_i.clamp(-1.0, 1.0), eta);
+    if c < 0.0 {
+        eta = 1.0 / eta;
+        c = -c;
+    }
+    let sin2_t = (1.0 - c * c).max(0.0) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return 1.0;
+    }
+    let cos_t = (1.0 - sin2_t).max(0.0).sqrt();
+    let r_par = (eta * c - cos_t) / (eta * c + cos_t);
+    let r_perp = (c - eta * cos_t) / (c + eta * cos_t);
+    0.5 * (r_par * r_par + r_perp * r_perp)
+}
+
+/// The direction refracted from `wi` about `n` (on wi's side or not), with
+/// the relative index η' it crossed; None under total internal reflection.
+pub fn refract(wi: DVec3, n: DVec3, eta: f64) -> Option<(DVec3, f64)> {
+    let (mut n, mut eta, mut c) = (n, eta, n.dot(wi));
+    if c < 0.0 {
+        eta = 1.0 / eta;
+        c = -c;
+        n = -n;
+    }
+    let sin2_t = (1.0 - c * c).max(0.0) / (eta * eta);
+    if sin2_t >= 1.0 {
+        return None;
+    }
+    let cos_t = (1.0 - sin2_t).max(0.0).sqrt();
+    Some((-wi / eta + (c / eta - cos_t) * n, eta))
+}
+
+/// A rough dielectric interface: GGX of roughness α (isotropic), index η.
+#[derive(Clone, Copy, Debug)]
+pub struct RoughDielectric {
+    pub alpha: f64,
+    pub eta: f64,
+}
+
+impl RoughDielectric {
+    fn tan2(w: DVec3) -> f64 {
+        (1.0 - w.z * w.z).max(0.0) / (w.z * w.z)
+    }
+    /// GGX D(m) for a microfacet normal m (on the outside).
+    pub fn d(&self, m: DVec3) -> f64 {
+        if m.z <= 0.0 {
+            return 0.0;
+        }
+        let a2 = self.alpha * self.alpha;
+        let c2 = m.z * m.z;
+        let t = c2 * (a2 - 1.0) + 1.0;
+        a2 / (PI * t * t)
+    }
+    fn lambda(&self, w: DVec3) -> f64 {
+        let t2 = Self::tan2(w);
+        if !t2.is_finite() {
+            return 0.0;
+        }
+        0.5 * ((1.0 + self.alpha * self.alpha * t2).sqrt() - 1.0)
+    }
+    fn g1(&self, w: DVec3) -> f64 {
+        1.0 / (1.0 + self.lambda(w))
+    }
+    fn g(&self, wo: DVec3, wi: DVec3) -> f64 {
+        1.0 / (1.0 + self.lambda(wo) + self.lambda(wi))
+    }
+    /// The density of visible normals from w: G1(w) max(0, w·m) D(m) / |cos θ_w|.
+    fn d_visible(&self, w: DVec3, m: DVec3) -> f64 {
+        self.g1(w) * w.dot(m).abs() * self.d(m) / w.z.abs()
+    }
+    /// A visible normal from w (Heitz 2018), w on either side.
+    fn sample_m(&self, w: DVec3, u: DVec2) -> DVec3 {
+        let a = self.alpha;
+        let mut wh = DVec3::new(a * w.x, a * w.y, w.z).normalize();
+        if wh.z < 0.0 {
+            wh = -wh;
+        }
+        let t1 = if wh.z < 0.99999 { DVec3::Z.cross(wh).normalize() } else { DVec3::X };
+        let t2 = wh.cross(t1);
+        let r = u.x.sqrt();
+        let phi = 2.0 * PI * u.y;
+        let (px, mut py) = (r * phi.cos(), r * phi.sin());
+        let h = (1.0 - px * px).max(0.0).sqrt();
+        let s = 0.5 * (1.0 + wh.z);
+        py = (1.0 - s) * h + s * py;
+        let pz = (1.0 - px * px - py * py).max(0.0).sqrt();
+        let nh = t1 * px + t2 * py + wh * pz;
+        DVec3::new(a * nh.x, a * nh.y, nh.z.max(1e-6)).normalize()
+    }
+
+    /// The microfacet normal of the pair (wo, wi) and the relative index η'
+    /// (1 for reflection); None where no microfacet joins them.
+    fn half(&self, wo: DVec3, wi: DVec3) -> Option<(DVec3, f64, bool)> {
+        let (co, ci) = (wo.z, wi.z);
+        if co == 0.0 || ci == 0.0 {
+            return None;
+        }
+        let reflect = co * ci > 0.0;
+        let etap = if reflect {
+            1.0
+        } else if co > 0.0 {
+            self.eta
+        } else {
+            1.0 / self.eta
+        };
+        let m = wi * etap + wo;
+        if m.length_squared() == 0.0 {
+            return None;
+        }
+        let m = m.normalize();
+        let m = if m.z < 0.0 { -m } else { m };
+        // Back-facing microfacets carry nothing.
+        if m.dot(wi) * ci < 0.0 || m.dot(wo) * co < 0.0 {
+            return None;
+        }
+        Some((m, etap, reflect))
+    }
+
+    /// f(wo, wi) (radiance), either side.
+    pub fn eval(&self, wo: DVec3, wi: DVec3) -> f64 {
+        let Some((m, etap, reflect)) = self.half(wo, wi) else { return 0.0 };
+        let f = fresnel(wo.dot(m), self.eta);
+        if reflect {
+            self.d(m) * self.g(wo, wi) * f / (4.0 * wo.z.abs() * wi.z.abs())
+        } else {
+            let denom = (wi.dot(m) + wo.dot(m) / etap).powi(2);
+            let t = self.d(m) * self.g(wo, wi) * (1.0 - f) * (wi.dot(m) * wo.dot(m) / (wi.z * wo.z * denom)).abs();
+            t / (etap * etap)
+        }
+    }
+
+    /// The solid-angle pdf of `sample` drawing wi from wo.
+    pub fn pdf(&self, wo: DVec3, wi: DVec3) -> f64 {
+        let Some((m, etap, reflect)) = self.half(wo, wi) else { return 0.0 };
+        let f = fresnel(wo.dot(m), self.eta);
+        if reflect {
+            self.d_visible(wo, m) * f / (4.0 * wo.dot(m).abs())
+        } else {
+            let denom = (wi.dot(m) + wo.dot(m) / etap).powi(2);
+            self.d_visible(wo, m) * (1.0 - f) * wi.dot(m).abs() / denom
+        }
+    }
+
+    /// A direction from wo by a visible normal, reflected with probability
+    /// F(wo·m), else refracted; None when it leaves on the wrong side (or
+    /// the refraction is total internal reflection's).
+    pub fn sample(&self, wo: DVec3, u0: f64, u: DVec2) -> Option<DVec3> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let m = self.sample_m(wo, u);
+        let f = fresnel(wo.dot(m), self.eta);
+        if u0 < f {
+            let wi = 2.0 * wo.dot(m) * m - wo;
+            (wi.z * wo.z > 0.0).then(|| wi.normalize())
+        } else {
+            let (wi, _) = refract(wo, m, self.eta)?;
+            (wi.z * wo.z < 0.0).then(|| wi.normalize())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::util::rng::rand;
+
+    #[test]
+    fn fresnel_has_its_known_values_and_total_internal_reflection() {
+        let eta: f64 = 1.5;
+        let f0 = ((eta - 1.0) / (eta + 1.0)).powi(2);
+        assert!((fresnel(1.0, eta) - f0).abs() < 1e-12);
+        assert!((fresnel(-1.0, eta) - f0).abs() < 1e-12, "the same from inside at normal incidence");
+        assert!((fresnel(1e-9, eta) - 1.0).abs() < 1e-6, "grazing reflects all");
+        // From inside past the critical angle asin(1/1.5) = 41.8°: total.
+        let crit = (1.0 / eta).asin();
+        assert_eq!(fresnel(-(crit + 0.01).cos(), eta), 1.0);
+        assert!(fresnel(-(crit - 0.01).cos(), eta) < 1.0);
+        // Brewster's angle atan(η): no p-polarised reflection, F = r⊥²/2.
+        let b = eta.atan();
+        let (ci, ct) = (b.cos(), (b.sin() / eta).asin().cos());
+        let r_perp = (ci - eta * ct) / (ci + eta * ct);
+        assert!((fresnel(ci, eta) - 0.5 * r_perp * r_perp).abs() < 1e-12);
+        // Snell: the refracted direction obeys sin θ_t = sin θ_i / η.
+        let wi = DVec3::new(0.6, 0.0, 0.8);
+        let (wt, etap) = refract(wi, DVec3::Z, eta).unwrap();
+        assert!((wt.length() - 1.0).abs() < 1e-12 && wt.z < 0.0 && etap == eta);
+        assert!((wt.x.abs() - 0.6 / eta).abs() < 1e-12);
+        assert!(refract(DVec3::new(0.9, 0.0, -(1.0f64 - 0.81).sqrt()), DVec3::Z, eta).is_none(), "TIR from inside");
+    }
+
+    /// The sampler against its pdf over the whole sphere (reflection and
+    /// refraction, from outside and from inside, grazing included), and
+    /// reflection's reciprocity.
+    #[test]
+    fn sampling_passes_chi_square_from_either_side() {
+        let mut cases = Vec::new();
+        for alpha in [0.1, 0.3, 0.7] {
+            for deg in [0.0f64, 40.0, 70.0, 85.0] {
+                for inside in [false, true] {
+                    cases.push((alpha, deg, inside));
+                }
+            }
+        }
+        std::thread::scope(|s| {
+            let jobs: Vec<_> = cases
+                .iter()
+                .enumerate()
+                .map(|(c, &(alpha, deg, inside))| {
+                    s.spawn(move || {
+                        let b = RoughDielectric { alpha, eta: 1.5 };
+                        let t = deg.to_radians();
+                        let wo = DVec3::new(t.sin(), 0.0, if inside { -t.cos() } else { t.cos() });
+                        let key = 70 + c as u32;
+                        let draw = |k| b.sample(wo, rand(key, k, 2, 0) as f64, DVec2::new(rand(key, k, 2, 1) as f64, rand(key, k, 2, 2) as f64));
+                        ((alpha, deg, inside), crate::util::chi2::test(100_000, 16, 32, draw, |wi| b.pdf(wo, wi)))
+                    })
+                })
+                .collect();
+            let n = jobs.len() as f64;
+            for j in jobs {
+                let (case, r) = j.join().unwrap();
+                assert!(r.p_value > 1e-3 / n, "{case:?}: {r:?}");
+                let lost = 1.0 - r.pdf_mass;
+                assert!((r.failed / 100_000.0 - lost).abs() < 2e-3 + 4.0 * (lost.max(1e-6) / 100_000.0).sqrt(), "{case:?}: {r:?}");
+            }
+        });
+        let b = RoughDielectric { alpha: 0.4, eta: 1.5 };
+        let (a, c) = (DVec3::new(0.3, 0.1, 0.9).normalize(), DVec3::new(-0.5, 0.2, 0.6).normalize());
+        assert!((b.eval(a, c) - b.eval(c, a)).abs() < 1e-12 * b.eval(a, c));
+    }
+
+    /// A white furnace bound: ∫ f |cos θ_i| over both sides (energy: the
+    /// radiance scaling 1/η'² undone) ≤ 1, the estimate G/G1 per sample.
+    /// Single scattering loses energy, more when rough and from inside
+    /// (measured: 0.9997 and 0.997 at α = 0.05, normal incidence from outside
+    /// and inside; 0.53 at α = 0.8 from inside, 0.78 at α = 0.3 from inside
+    /// at 60°, past the critical angle).
+    #[test]
+    fn the_interface_loses_no_more_than_single_scattering_does() {
+        for (alpha, low) in [(0.05, 0.99), (0.3, 0.75), (0.8, 0.5)] {
+            let b = RoughDielectric { alpha, eta: 1.5 };
+            for deg in [0.0f64, 60.0] {
+                let t = deg.to_radians();
+                for wo in [DVec3::new(t.sin(), 0.0, t.cos()), DVec3::new(t.sin(), 0.0, -t.cos())] {
+                    let m = 200_000;
+                    let mut e = 0.0;
+                    for k in 0..m {
+                        if let Some(wi) = b.sample(wo, rand(9, k, 3, 0) as f64, DVec2::new(rand(9, k, 3, 1) as f64, rand(9, k, 3, 2) as f64)) {
+                            let etap2 = if wi.z * wo.z < 0.0 { (if wo.z > 0.0 { b.eta } else { 1.0 / b.eta }).powi(2) } else { 1.0 };
+                            e += b.eval(wo, wi) * wi.z.abs() / b.pdf(wo, wi) * etap2;
+                        }
+                    }
+                    let e = e / m as f64;
+                    assert!(e <= 1.005 && e >= low, "α {alpha}, wo {wo}: albedo {e}");
+                }
+            }
+        }
+    }
+}
