@@ -56,6 +56,33 @@ pub fn refract(wi: DVec3, n: DVec3, eta: f64) -> Option<(DVec3, f64)> {
     Some((-wi / eta + (c / eta - cos_t) * n, eta))
 }
 
+/// A smooth dielectric interface (roughness 0): a delta lobe. Only BSDF
+/// sampling can draw it; at such a vertex no light technique is drawn and
+/// the vertex adds nothing to the optimal systems (their A and b would get
+/// only zeros); the path goes on by this sample alone, the emission it
+/// finds counted with weight 1.
+#[derive(Clone, Copy, Debug)]
+pub struct SmoothDielectric {
+    pub eta: f64,
+}
+
+impl SmoothDielectric {
+    /// The direction from wo and the sample's weight f |cos θ_i| / pdf
+    /// (radiance: 1 for reflection, 1/η'² for refraction), reflected with
+    /// probability F(cos θ_o), else refracted.
+    pub fn sample(&self, wo: DVec3, u0: f64) -> Option<(DVec3, f64)> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let f = fresnel(wo.z, self.eta);
+        if u0 < f {
+            return Some((DVec3::new(-wo.x, -wo.y, wo.z), 1.0));
+        }
+        let (wi, etap) = refract(wo, DVec3::Z, self.eta)?;
+        Some((wi.normalize(), 1.0 / (etap * etap)))
+    }
+}
+
 /// A rough dielectric interface: GGX of roughness α (isotropic), index η.
 #[derive(Clone, Copy, Debug)]
 pub struct RoughDielectric {
@@ -213,6 +240,40 @@ mod tests {
         assert!((wt.length() - 1.0).abs() < 1e-12 && wt.z < 0.0 && etap == eta);
         assert!((wt.x.abs() - 0.6 / eta).abs() < 1e-12);
         assert!(refract(DVec3::new(0.9, 0.0, -(1.0f64 - 0.81).sqrt()), DVec3::Z, eta).is_none(), "TIR from inside");
+    }
+
+    /// The smooth interface: reflection with probability F, refraction by
+    /// Snell otherwise, no energy lost (the radiance scaling undone), total
+    /// internal reflection from inside past the critical angle.
+    #[test]
+    fn the_smooth_interface_splits_by_fresnel_and_keeps_the_energy() {
+        let b = SmoothDielectric { eta: 1.5 };
+        for (deg, inside) in [(0.0f64, false), (30.0, false), (80.0, false), (20.0, true), (45.0, true)] {
+            let t = deg.to_radians();
+            let wo = DVec3::new(t.sin(), 0.0, if inside { -t.cos() } else { t.cos() });
+            let (m, mut reflected, mut energy) = (100_000, 0.0, 0.0);
+            for k in 0..m {
+                let (wi, w) = b.sample(wo, rand(21, k, 0, 0) as f64).unwrap();
+                let etap2 = if wi.z * wo.z < 0.0 { (if wo.z > 0.0 { b.eta } else { 1.0 / b.eta }).powi(2) } else { 1.0 };
+                energy += w * etap2;
+                if wi.z * wo.z > 0.0 {
+                    reflected += 1.0;
+                    assert!((wi - DVec3::new(-wo.x, -wo.y, wo.z)).length() < 1e-12);
+                } else {
+                    assert!((wi.x.abs() * if inside { 1.0 / b.eta } else { b.eta } - wo.x.abs()).abs() < 1e-9, "Snell at {deg}°");
+                }
+            }
+            let f = fresnel(wo.z, b.eta);
+            assert!(
+                (reflected / m as f64 - f).abs() < 4.0 * (f * (1.0 - f) / m as f64).sqrt() + 1e-9,
+                "{deg}° inside {inside}: {} vs F {f}",
+                reflected / m as f64
+            );
+            assert!((energy / m as f64 - 1.0).abs() < 1e-12);
+            if inside && deg > 42.0 {
+                assert_eq!(f, 1.0, "total internal reflection");
+            }
+        }
     }
 
     /// The sampler against its pdf over the whole sphere (reflection and
