@@ -107,7 +107,20 @@ def _scene_files(scene: Optional[Union[str, os.PathLike]], env: Optional[Union[s
     return files
 
 
-def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name: Optional[str], env_kw: Dict[str, float], spp: int, seed: int, kw: Dict[str, Any]):
+class _Progress:
+    """Camera samples per pixel done, per part (a Ray actor the parts report to)."""
+
+    def __init__(self) -> None:
+        self.done: Dict[int, int] = {}
+
+    def set(self, seed: int, done: int) -> None:
+        self.done[seed] = done
+
+    def total(self) -> int:
+        return sum(self.done.values())
+
+
+def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name: Optional[str], env_kw: Dict[str, float], spp: int, seed: int, kw: Dict[str, Any], meter: Any = None):
     """One part on a worker: its accumulator file's bytes and its seconds."""
     global _DEVICE
     kill = os.environ.get("_OMIS_DISTRIBUTED_KILL_ONCE")  # tests/: a worker dies once
@@ -128,7 +141,8 @@ def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name
         env = d / env_name if env_name else None
         scene = omis.Scene(d / scene_name, env=env, **env_kw) if scene_name else omis.Scene.cornell(env=env, **env_kw)
         _SCENES[key] = scene
-    r = _DEVICE.render(scene, spp=spp, seed=seed, accumulators=True, **kw)
+    report = None if meter is None else (lambda done, total: meter.set.remote(seed, done))
+    r = _DEVICE.render(scene, spp=spp, seed=seed, accumulators=True, progress=report, **kw)
     with tempfile.TemporaryDirectory(prefix="omis-part-") as t:
         p = Path(t) / "part.omisacc"
         r.accumulators().write(p)
@@ -158,8 +172,11 @@ def render(
     techniques, width, aov, max_depth, ...); env, env_strength and
     env_rotation are omis.Scene's. Each task asks for `num_gpus` (default:
     1 when the cluster has GPUs, else 0) and `num_cpus`. progress(done,
-    parts) is called as parts finish. Raises the first part's omis error
-    (ValueError, OSError, omis.GpuError) and cancels the others."""
+    spp) is called as the parts report their batches (done: camera samples
+    per pixel over all parts, never decreasing; a retried part's samples
+    count again only past what it had reached), last with (spp, spp).
+    Raises the first part's omis error (ValueError, OSError,
+    omis.GpuError) and cancels the others."""
     ray = _ray()
     bad = [k for k in kw if k in _OWN]
     if bad:
@@ -180,20 +197,26 @@ def render(
     env_kw = {"env_strength": env_strength, "env_rotation": env_rotation}
     seeds = [seed + i for i in range(parts)]
     spps = [spp // parts + (1 if i < spp % parts else 0) for i in range(parts)]
-    refs = [task.remote(files_ref, key, scene_name, env_name, env_kw, n, s, kw) for n, s in zip(spps, seeds)]
+    meter = ray.remote(num_cpus=0)(_Progress).remote() if progress is not None else None
+    refs = [task.remote(files_ref, key, scene_name, env_name, env_kw, n, s, kw, meter) for n, s in zip(spps, seeds)]
     results: Dict[Any, Any] = {}
     pending = list(refs)
+    shown = 0
     while pending:
-        ready, pending = ray.wait(pending, num_returns=1)
-        try:
-            results[ready[0]] = ray.get(ready[0])
-        except Exception as e:
-            for r in pending:
-                ray.cancel(r, force=True)
-            cause = getattr(e, "cause", None)
-            raise (cause if isinstance(cause, BaseException) else e) from None
-        if progress is not None:
-            progress(len(results), parts)
+        ready, pending = ray.wait(pending, num_returns=1, timeout=None if meter is None else 0.25)
+        for ref in ready:
+            try:
+                results[ref] = ray.get(ref)
+            except Exception as e:
+                for r in pending:
+                    ray.cancel(r, force=True)
+                cause = getattr(e, "cause", None)
+                raise (cause if isinstance(cause, BaseException) else e) from None
+        if meter is not None:
+            done = ray.get(meter.total.remote()) if pending else spp
+            if done > shown:
+                shown = min(done, spp)
+                progress(shown, spp)
     with tempfile.TemporaryDirectory(prefix="omis-merge-") as t:
         accs = []
         for i, r in enumerate(refs):

@@ -55,7 +55,8 @@ def test_the_distributed_image_is_the_merge_of_the_same_seeds(cluster, tmp_path)
     calls = []
     r = od.render(path, spp=8, parts=2, seed=3, progress=lambda d, t: calls.append((d, t)), **KW)
     ref = single_process(omis.Scene(path), [3, 4], 4, **KW)
-    assert r.spp == 8 and r.seeds == [3, 4] and calls[-1] == (2, 2)
+    assert r.spp == 8 and r.seeds == [3, 4] and calls[-1] == (8, 8)
+    assert all(t == 8 for _, t in calls) and all(a[0] < b[0] for a, b in zip(calls, calls[1:])), calls
     assert np.array_equal(r.image, ref.image), np.abs(r.image - ref.image).max()
     assert r.image.shape == (32, 32, 3) and np.isfinite(r.image).all()
     assert len(r.part_seconds) == 2 and r.msamples_per_s > 0
