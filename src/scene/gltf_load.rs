@@ -155,6 +155,11 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         if alpha_cutoff.is_some_and(|c| !c.is_finite()) {
             bail!("material {}: alphaCutoff is not finite", m.index().unwrap_or(0));
         }
+        if let Some(sp) = m.specular() {
+            if sp.specular_color_factor() != [1.0; 3] || sp.specular_texture().is_some() || sp.specular_color_texture().is_some() {
+                unsupported.insert("KHR_materials_specular colour and textures (its factor only)".into());
+            }
+        }
         let specular = m.specular().map(|s| s.specular_factor()).unwrap_or(1.0);
         let mat = Material {
             base_color: Vec4::from(pbr.base_color_factor()),
