@@ -1,6 +1,7 @@
-//! The shading context at a camera ray's first hit (the CPU twin of the
-//! first hit in shaders/sample_pass.wgsl's `camera_sample`); the samples
-//! each technique draws there are `sample.rs`'s.
+//! The shading context at a path vertex (the CPU twin of the first hit in
+//! shaders/sample_pass.wgsl's `camera_sample`), shared by the CPU reference
+//! (the samples each technique draws there: `reference/sample_pass.rs`) and
+//! the light-selection training (`camera_pass.rs`).
 
 use crate::bvh::Hit;
 use crate::mis::bsdf::Bsdf;
