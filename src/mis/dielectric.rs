@@ -18,8 +18,8 @@
 //! exact one, which differs most near the critical angle (Schlick has no
 //! total internal reflection).
 
+use super::ggx;
 use glam::{DVec2, DVec3};
-use std::f64::consts::PI;
 
 /// Fresnel reflectance of a dielectric interface for light arriving at
 /// cos θ_i (negative: from inside), η = η_inside / η_outside.
@@ -91,54 +91,29 @@ pub struct RoughDielectric {
 }
 
 impl RoughDielectric {
-    fn tan2(w: DVec3) -> f64 {
-        (1.0 - w.z * w.z).max(0.0) / (w.z * w.z)
-    }
-    /// GGX D(m) for a microfacet normal m (on the outside).
+    /// GGX D(m) for a microfacet normal m (on the outside): `ggx::ggx_d`.
     pub fn d(&self, m: DVec3) -> f64 {
         if m.z <= 0.0 {
             return 0.0;
         }
-        let a2 = self.alpha * self.alpha;
-        let c2 = m.z * m.z;
-        let t = c2 * (a2 - 1.0) + 1.0;
-        a2 / (PI * t * t)
-    }
-    fn lambda(&self, w: DVec3) -> f64 {
-        let t2 = Self::tan2(w);
-        if !t2.is_finite() {
-            return 0.0;
-        }
-        0.5 * ((1.0 + self.alpha * self.alpha * t2).sqrt() - 1.0)
+        ggx::ggx_d(self.alpha, DVec3::Z, m)
     }
     fn g1(&self, w: DVec3) -> f64 {
-        1.0 / (1.0 + self.lambda(w))
+        ggx::smith_g1(self.alpha, w.z.abs())
     }
+    /// Height-correlated Smith G = 4 |cos θ_o| |cos θ_i| V (`ggx::smith_v`).
     fn g(&self, wo: DVec3, wi: DVec3) -> f64 {
-        1.0 / (1.0 + self.lambda(wo) + self.lambda(wi))
+        4.0 * wo.z.abs() * wi.z.abs() * ggx::smith_v(self.alpha, wi.z.abs(), wo.z.abs())
     }
     /// The density of visible normals from w: G1(w) max(0, w·m) D(m) / |cos θ_w|.
     fn d_visible(&self, w: DVec3, m: DVec3) -> f64 {
         self.g1(w) * w.dot(m).abs() * self.d(m) / w.z.abs()
     }
-    /// A visible normal from w (Heitz 2018), w on either side.
+    /// A visible normal from w (`ggx::vndf_normal`), w on either side: from
+    /// inside, the normals −w sees (the same microfacets, facing up).
     fn sample_m(&self, w: DVec3, u: DVec2) -> DVec3 {
-        let a = self.alpha;
-        let mut wh = DVec3::new(a * w.x, a * w.y, w.z).normalize();
-        if wh.z < 0.0 {
-            wh = -wh;
-        }
-        let t1 = if wh.z < 0.99999 { DVec3::Z.cross(wh).normalize() } else { DVec3::X };
-        let t2 = wh.cross(t1);
-        let r = u.x.sqrt();
-        let phi = 2.0 * PI * u.y;
-        let (px, mut py) = (r * phi.cos(), r * phi.sin());
-        let h = (1.0 - px * px).max(0.0).sqrt();
-        let s = 0.5 * (1.0 + wh.z);
-        py = (1.0 - s) * h + s * py;
-        let pz = (1.0 - px * px - py * py).max(0.0).sqrt();
-        let nh = t1 * px + t2 * py + wh * pz;
-        DVec3::new(a * nh.x, a * nh.y, nh.z.max(1e-6)).normalize()
+        let w = if w.z < 0.0 { -w } else { w };
+        ggx::vndf_normal(self.alpha, DVec3::Z, w, DVec3::X, DVec3::Y, w.z, u)
     }
 
     /// The microfacet normal of the pair (wo, wi) and the relative index η'

@@ -13,7 +13,7 @@ pub mod bsdf;
 mod camera_pass;
 pub mod canonical;
 pub mod dielectric;
-mod ggx;
+pub mod ggx;
 pub mod grid;
 pub mod light;
 pub mod light_bvh;
