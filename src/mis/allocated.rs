@@ -54,7 +54,10 @@ impl AllocatedSums {
     /// samples (failed ones included).
     pub fn add_camera_sample(&mut self, counts: &[u32], records: &[SampleRecord]) {
         let n = self.sums.n;
-        let c: Vec<f64> = counts.iter().map(|&k| k as f64).collect();
+        let mut c = [0.0; MAX_TECHNIQUES];
+        for (c, &k) in c.iter_mut().zip(counts) {
+            *c = k as f64;
+        }
         for r in records {
             let mut masked = *r;
             for k in 0..n {
@@ -64,7 +67,7 @@ impl AllocatedSums {
             }
             // S from the unmasked pdfs (the mixture that drew the sample);
             // the masked p_k are 0 where n_k = 0, so S is the same.
-            self.sums.add(&masked, &c);
+            self.sums.add(&masked, &c[..n]);
         }
         self.sums.count += 1.0;
         for k in 0..n {

@@ -198,8 +198,7 @@ mod tests {
                 assert!(r.p_value > 1e-3 / 20.0, "{p:?} at {deg}°: {r:?}");
                 // As many failures (below the horizon) as the pdf lacks (its
                 // mass known to ~5e-4 for the narrowest lobe).
-                let lost = 1.0 - r.pdf_mass;
-                assert!((r.failed / 200_000.0 - lost).abs() < 1e-3 + 4.0 * (lost.max(1e-6) / 200_000.0).sqrt(), "{p:?} at {deg}°: {r:?}");
+                assert!(r.failures_agree(1e-3), "{p:?} at {deg}°: {r:?}");
             }
         });
     }

@@ -283,8 +283,7 @@ mod tests {
             for j in jobs {
                 let (case, r) = j.join().unwrap();
                 assert!(r.p_value > 1e-3 / n, "{case:?}: {r:?}");
-                let lost = 1.0 - r.pdf_mass;
-                assert!((r.failed / 100_000.0 - lost).abs() < 2e-3 + 4.0 * (lost.max(1e-6) / 100_000.0).sqrt(), "{case:?}: {r:?}");
+                assert!(r.failures_agree(2e-3), "{case:?}: {r:?}");
             }
         });
         let b = RoughDielectric { alpha: 0.4, eta: 1.5 };

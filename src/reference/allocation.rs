@@ -81,6 +81,7 @@ impl Integrator<'_> {
         let mut mean = vec![DVec3::ZERO; (w * h) as usize];
         let mut var = vec![DVec3::ZERO; (w * h) as usize];
         let mut tile_counts = Vec::new();
+        let fixed: Vec<u32> = set.techniques.iter().map(|t| t.1).collect();
         for ty in 0..th {
             for tx in 0..tw {
                 let pixels: Vec<(u32, u32)> = (ty * plan.tile..((ty + 1) * plan.tile).min(h))
@@ -88,7 +89,6 @@ impl Integrator<'_> {
                     .collect();
                 let mut state: Vec<PixelState> = pixels.iter().map(|_| PixelState::new(n)).collect();
                 let mut pilot: Vec<(usize, f64, [f64; MAX_TECHNIQUES])> = Vec::new();
-                let fixed: Vec<u32> = set.techniques.iter().map(|t| t.1).collect();
                 for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
                     for smp in 0..plan.pilot_spp {
                         let recs = st.camera_sample(self, s, &set, &fixed, px, py, smp);

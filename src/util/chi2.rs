@@ -21,6 +21,17 @@ pub struct Chi2 {
     pub pdf_mass: f64,
     /// Failed samples drawn.
     pub failed: f64,
+    /// Samples drawn.
+    pub samples: u32,
+}
+
+impl Chi2 {
+    /// The failed samples' share is the mass the density lacks, within
+    /// `tol` (the density's quadrature error) and 4 σ of the binomial count.
+    pub fn failures_agree(&self, tol: f64) -> bool {
+        let (n, lost) = (self.samples as f64, 1.0 - self.pdf_mass);
+        (self.failed / n - lost).abs() < tol + 4.0 * (lost.max(1e-6) / n).sqrt()
+    }
 }
 
 /// Bin `samples` draws of `sample(k)` (None: a failed sample) on a
@@ -109,7 +120,7 @@ pub fn test(samples: u32, theta_bins: usize, phi_bins: usize, mut sample: impl F
         stat = f64::INFINITY;
     }
     let dof = dof.saturating_sub(1).max(1);
-    Chi2 { statistic: stat, dof, p_value: gamma_q(dof as f64 / 2.0, stat / 2.0), pdf_mass: mass, failed }
+    Chi2 { statistic: stat, dof, p_value: gamma_q(dof as f64 / 2.0, stat / 2.0), pdf_mass: mass, failed, samples }
 }
 
 /// Q(a, x) = Γ(a, x) / Γ(a), the regularised upper incomplete gamma
@@ -218,6 +229,8 @@ mod tests {
         let bad = test(100_000, 10, 20, |k| Some(cosine(k, 3)), |w| if w.z > 0.0 { 0.5 / PI } else { 0.0 });
         assert!(bad.p_value < 1e-12, "{bad:?}");
         let half = test(100_000, 10, 20, |k| k.is_multiple_of(2).then(|| cosine(k, 5)), |w| 0.5 * cos(w));
-        assert!(half.p_value > 1e-3 && half.failed == 50_000.0 && (half.pdf_mass - 0.5).abs() < 1e-3, "{half:?}");
+        assert!(half.p_value > 1e-3 && half.failed == 50_000.0 && (half.pdf_mass - 0.5).abs() < 1e-3 && half.failures_agree(1e-3), "{half:?}");
+        let wrong = Chi2 { failed: 40_000.0, ..half.clone() };
+        assert!(!wrong.failures_agree(1e-3), "{wrong:?}");
     }
 }
