@@ -17,6 +17,12 @@ override HAS_PATHS: bool = true;
 // the first surface toward them, coincident hits go to the lower triangle
 // index (src/scene/emitter_overlap.rs, Bvh::intersect_ties).
 override HAS_COINCIDENT: bool = true;
+// Adaptive allocation (src/settings.rs `Allocation`): the optimal sums add
+// [Σ f S, Σ W̃, M_k]; with the counts not fixed they are the pixel's counts
+// word, read from its solved values once per invocation (`alloc_word`).
+override HAS_ALLOCATION: bool = true;
+// The pilot of an adaptive render: its records' moments per menu entry.
+override HAS_PILOT: bool = true;
 // Estimator fixed at pipeline build (EST_*), or ANY: read the parameters.
 override FIXED_ESTIMATOR: u32 = ANY;
 fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY); }
@@ -91,6 +97,12 @@ struct Params {
     path: vec4u,
     // Floats per pixel in the solved buffer (PixelLayout::solved_stride).
     solved_stride: u32,
+    // Adaptive allocation (src/pixel_layout.rs): (offset of [Σ f S, Σ W̃,
+    // M_k] in a pixel's sums, offset of the pilot's moments, menu entries E,
+    // index of the counts word in a pixel's solved values).
+    alloc: vec4u,
+    // The pilot's menu: E counts words (3 bits per technique), 4 per vec4u.
+    menu: array<vec4u, 4>,
 }
 
 // A BVH entry (src/gpu/compact_bvh.rs): a.x the first child (interior; the
@@ -151,9 +163,24 @@ override TECH_COUNT_5: u32 = 0u;
 override TECH_COUNT_6: u32 = 0u;
 override TECH_COUNT_7: u32 = 0u;
 fn counts_fixed() -> bool { return N_TECHNIQUES > 0u && TECH_COUNT_0 != 0u; }
+// The invocation's pixel's counts with adaptive allocation (3 bits each).
+var<private> alloc_word: u32;
+fn counts_allocated() -> bool { return HAS_ALLOCATION && !counts_fixed() && params.alloc.w != NONE; }
 fn technique_count(i: u32) -> u32 {
-    if (!counts_fixed()) { return params.count[i / 4u][i % 4u]; }
+    if (!counts_fixed()) {
+        if (HAS_ALLOCATION) {
+            if (counts_allocated()) { return (alloc_word >> (3u * i)) & 7u; }
+        }
+        return params.count[i / 4u][i % 4u];
+    }
     return slot8(i, TECH_COUNT_0, TECH_COUNT_1, TECH_COUNT_2, TECH_COUNT_3, TECH_COUNT_4, TECH_COUNT_5, TECH_COUNT_6, TECH_COUNT_7);
+}
+// Σ n_i: technique samples per camera sample.
+fn samples_per_camera_sample() -> u32 {
+    if (!counts_allocated()) { return params.n_samples; }
+    var t = 0u;
+    for (var k = 0u; k < n_tech(); k++) { t += technique_count(k); }
+    return t;
 }
 
 // Triangle accessors.

@@ -32,6 +32,9 @@ struct SolveParams {
     path: vec4u,
     // Floats per pixel in the solved buffer (PixelLayout::solved_stride).
     solved_stride: u32,
+    // Adaptive allocation: offset of [Σ f S (3), Σ W̃ (N), M_k (N)] in a
+    // pixel's sums (0: none, Σ W and Σ f S from A and b).
+    alloc: u32,
 }
 
 @group(0) @binding(0) var<uniform> sp: SolveParams;
@@ -82,11 +85,23 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
         // have Σ_k n_k W_k = 1 (the sums have no slots for them).
         var sum_w: array<real, 8>;
         var sum_fs = vec3<real>(0.0);
+        // M_k / M: with adaptive allocation the camera samples that drew k
+        // (mis/allocated.rs: F = (Σ α_k M_k + Σ f S − α·Σ W̃) / M), else 1.
+        var drawn: array<real, 8>;
         for (var j = 0u; j < n; j++) {
             sum_fs += technique_count(j) * b[j];
             var w = real(0.0);
             for (var k = 0u; k < n; k++) { w += technique_count(k) * m[j * 8u + k]; }
             sum_w[j] = w;
+            drawn[j] = real(1.0);
+        }
+        if (sp.alloc != 0u) {
+            let o = pixel_base + sp.alloc;
+            sum_fs = vec3<real>(vec3f(sums[o], sums[o + 1u], sums[o + 2u]));
+            for (var j = 0u; j < n; j++) {
+                sum_w[j] = real(sums[o + 3u + j]);
+                drawn[j] = select(real(0.0), real(sums[o + 3u + n + j]) / count, count > 0.0);
+            }
         }
         // Jacobi scaling Â = D A D.
         for (var j = 0u; j < n; j++) {
@@ -173,7 +188,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
             var sa = vec3<real>(0.0);
             var aw = vec3<real>(0.0);
             for (var j = 0u; j < n; j++) {
-                sa += alpha[j];
+                sa += alpha[j] * drawn[j];
                 aw += alpha[j] * sum_w[j];
             }
             let fs = sum_fs;

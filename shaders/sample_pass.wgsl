@@ -65,6 +65,25 @@ fn packed(j: u32, k: u32) -> u32 { return a_index(j, k) - a_index(0u, 0u); }
 // hit no emitter) would skip nothing on a lane that has f ≠ 0. A record whose
 // pdfs sum to 0 or overflow adds nothing (S = 0).
 fn accumulate_record(f: vec3f, p: array<f32, 8>) {
+    if (HAS_ALLOCATION) {
+        accumulate_allocated(f, p);
+        return;
+    }
+    accumulate_sums(f, p);
+}
+
+// Adaptive allocation: W̃ = S p masked where n_k = 0 (src/mis/allocated.rs;
+// S is the same, those p_k having weight 0 in it), and Σ W̃, Σ f S kept.
+fn accumulate_allocated(f: vec3f, p_in: array<f32, 8>) {
+    var p = p_in;
+    for (var k = 0u; k < n_tech(); k++) { if (technique_count(k) == 0u) { p[k] = 0.0; } }
+    let s = accumulate_sums(f, p);
+    for (var j = 0u; j < n_tech(); j++) { acc_w[j] += s * p[j]; }
+    acc_fs += f * s;
+}
+
+// A and b of one record; returns its S.
+fn accumulate_sums(f: vec3f, p: array<f32, 8>) -> f32 {
     let n = n_tech();
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
@@ -77,7 +96,13 @@ fn accumulate_record(f: vec3f, p: array<f32, 8>) {
         }
         acc_b[j] += fs * wj;
     }
+    return s;
 }
+
+// Adaptive allocation's explicit sums (Σ W and Σ f S no longer follow from
+// A and b when the counts change between camera samples).
+var<private> acc_w: array<f32, 8>;
+var<private> acc_fs: vec3f;
 
 fn flush_optimal(base: u32) {
     let n = n_tech();
@@ -90,6 +115,58 @@ fn flush_optimal(base: u32) {
             if (k >= j) { sum_add(base + a_index(j, k), acc_a[packed(j, k)]); }
         }
     }
+    if (HAS_ALLOCATION) { flush_allocated(base); }
+}
+
+// [Σ f S (3), Σ W̃ (N), M_k (N)] of the pixel at `base` (none in a fixed
+// render: alloc.x = 0): this invocation's camera samples all drew its
+// pixel's counts.
+fn flush_allocated(base: u32) {
+    let n = n_tech();
+    let o = base + params.alloc.x;
+    if (params.alloc.x != 0u) {
+        sum_add(o, acc_fs.x);
+        sum_add(o + 1u, acc_fs.y);
+        sum_add(o + 2u, acc_fs.z);
+        for (var j = 0u; j < n; j++) {
+            sum_add(o + 3u + j, acc_w[j]);
+            sum_add(o + 3u + n + j, select(0.0, f32(params.spp), technique_count(j) > 0u));
+        }
+    }
+}
+
+// The pilot's moments (src/mis/allocation.rs `EntryMoments`): per menu
+// entry e, [refused, Σ f² S / m, Σ f p_i S / m (N)] over the records with
+// f ≠ 0 (luminance), S the drawn counts' 1/Σ n_k p_k, m = Σ n′_k p_k.
+// Indexed by the entry (a loop over the parameters' E): scratch memory on
+// software rasterisers, in the pilot's kernel only.
+var<private> acc_mom: array<f32, 90>;
+
+fn accumulate_moments(f: vec3f, p: array<f32, 8>) {
+    let n = n_tech();
+    let fl = luminance(f);
+    var d = 0.0;
+    for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
+    if (!(fl > 0.0) || !(d > 0.0)) { return; }
+    let stride = n + 2u;
+    for (var e = 0u; e < params.alloc.z; e++) {
+        let word = params.menu[e / 4u][e % 4u];
+        var m = 0.0;
+        for (var k = 0u; k < n; k++) { m += f32((word >> (3u * k)) & 7u) * p[k]; }
+        let o = e * stride;
+        if (!(m > 0.0)) {
+            acc_mom[o] += 1.0;
+        } else {
+            let g = fl / (d * m);
+            acc_mom[o + 1u] += g * fl;
+            for (var k = 0u; k < n; k++) { acc_mom[o + 2u + k] += g * p[k]; }
+        }
+    }
+}
+
+fn flush_moments(base: u32) {
+    let floats = params.alloc.z * (n_tech() + 2u);
+    for (var k = 0u; k < floats; k++) { sum_add(base + params.alloc.y + k, acc_mom[k]); }
 }
 
 // Paths: a system's A_jk is at system_base(sys) + a_index(j, k), its b_j at
@@ -124,10 +201,25 @@ fn accumulate_aov(base: u32, i: u32, f: vec3f, p: array<f32, 8>) {
 // has p_k = 1 for all k, so W_k = 1/Σn: A_jk += 1/Σn (and Σ W_k += 1, which
 // the flush derives from A).
 fn accumulate_miss() {
+    if (HAS_ALLOCATION) {
+        accumulate_miss_allocated();
+        return;
+    }
     let n = n_tech();
     let inv = 1.0 / f32(params.n_samples);
     for (var j = 0u; j < n; j++) {
         for (var k = 0u; k < n; k++) { if (k >= j) { acc_a[packed(j, k)] += inv; } }
+    }
+}
+
+// Adaptive allocation: only the techniques drawn (W̃ masked), Σ W̃_j += 1.
+fn accumulate_miss_allocated() {
+    let n = n_tech();
+    let inv = 1.0 / f32(samples_per_camera_sample());
+    for (var j = 0u; j < n; j++) {
+        if (technique_count(j) == 0u) { continue; }
+        for (var k = 0u; k < n; k++) { if (k >= j && technique_count(k) > 0u) { acc_a[packed(j, k)] += inv; } }
+        acc_w[j] += 1.0;
     }
 }
 
@@ -306,6 +398,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         if (paths()) { f *= path_beta; }
         for (var k = 0u; k < n_tech(); k++) { p[k] = technique_pdf(technique_tag(k), sh, wi, land); }
     }
+    if (HAS_PILOT) { accumulate_moments(f, p); }
     if (optimal_sums()) {
         accumulate_record(f, p);
         // The AOV sums are the camera hit's (vertex 1).
@@ -351,7 +444,7 @@ fn vertex_samples(sh: Shading, pixel: u32, smp: u32, total: ptr<function, vec3f>
         // Any technique set: one loop over the Σ n_i samples in technique order.
         var ti = 0u;
         var left = technique_count(0u);
-        for (var j = 0u; j < params.n_samples; j++) {
+        for (var j = 0u; j < samples_per_camera_sample(); j++) {
             while (left == 0u) {
                 ti++;
                 left = technique_count(ti);
@@ -445,6 +538,10 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     let py = gid.y + params.row0;
     if (gid.x >= params.width || gid.y >= params.rows || py >= params.height || gid.z >= params.slices) { return; }
     var sum = vec3f(0.0);
+    // Adaptive allocation: this pixel's counts (an exact f32 in its solved values).
+    if (HAS_ALLOCATION) {
+        if (counts_allocated()) { alloc_word = u32(solved[(py * params.width + gid.x) * params.solved_stride + params.alloc.w]); }
+    }
     let first = params.sample_base + gid.z * params.spp;
     // The camera position read once, not per sample: a value the compiler
     // sees is loop-invariant, so with the geometry in the kernel the camera
@@ -464,6 +561,7 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     let base = (py * params.width + gid.x) * params.stride;
     // Paths flush every vertex's sums as it ends (`flush_vertex`).
     if (optimal_sums() && !paths()) { flush_optimal(base); }
+    if (HAS_PILOT) { flush_moments(base); }
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);
     sum_add(base + 2u, sum.z);

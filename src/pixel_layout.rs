@@ -18,6 +18,13 @@
 //! (every system counts its groups: the last one, shared by the deeper
 //! vertices, holds more than M; with K = 1 that is the first).
 //! solved, per pixel: [F.rgb, cond, α (3N)], α repeated per system.
+//! Adaptive allocation (`--allocation adaptive`, direct light) appends to
+//! the sums, for the optimal estimators, [Σ f S (3), Σ W̃ (N), M_k (N)]
+//! (counts that change between camera samples: Σ W and Σ f S no longer
+//! follow from A and b; `mis::allocated`), then for every estimator the
+//! pilot's moments, N + 2 floats per menu entry ([refused, second,
+//! first (N)]: `mis::allocation::EntryMoments`); and to the solved values
+//! one word, the pixel's counts (3 bits per technique, as an exact f32).
 
 use crate::settings::{Estimator, PathDepth, Settings};
 
@@ -32,21 +39,49 @@ pub struct PixelLayout {
     pub aov: bool,
     /// Paths with an optimal estimator add one system per vertex up to K.
     pub path: PathDepth,
+    /// Adaptive allocation's blocks (direct light only).
+    pub allocation: bool,
 }
 
 impl PixelLayout {
-    pub fn new(estimator: Estimator, n: usize, aov: bool, path: PathDepth) -> PixelLayout {
-        PixelLayout { estimator, n, aov, path }
+    pub fn new(estimator: Estimator, n: usize, aov: bool, path: PathDepth, allocation: bool) -> PixelLayout {
+        PixelLayout { estimator, n, aov, path, allocation }
     }
 
     /// Direct light without the AOV sums (as tests build by hand).
     pub fn direct(estimator: Estimator, n: usize) -> PixelLayout {
-        PixelLayout::new(estimator, n, false, PathDepth::default())
+        PixelLayout::new(estimator, n, false, PathDepth::default(), false)
     }
 
     /// The layout of a render with `settings`.
     pub fn of(settings: &Settings) -> anyhow::Result<PixelLayout> {
-        Ok(PixelLayout::new(settings.estimator(), settings.technique_set()?.len(), settings.aov, settings.path))
+        let allocation = settings.allocation.is_adaptive();
+        Ok(PixelLayout::new(settings.estimator(), settings.technique_set()?.len(), settings.aov, settings.path, allocation))
+    }
+
+    /// Offset of [Σ f S (3), Σ W̃ (N), M_k (N)] (adaptive allocation with A and b).
+    pub fn allocated_sums(&self) -> Option<usize> {
+        (self.allocation && self.has_ab()).then(|| self.path_block())
+    }
+
+    /// Offset of the pilot's moments (adaptive allocation).
+    pub fn moments(&self) -> Option<usize> {
+        self.allocation.then(|| self.path_block() + if self.has_ab() { 3 + 2 * self.n } else { 0 })
+    }
+
+    /// Menu entries of the pilot's moments (`mis::allocation::menu`).
+    pub fn menu_entries(&self) -> usize {
+        crate::mis::allocation::menu(self.n).len()
+    }
+
+    /// Floats of one menu entry's moments: [refused, second, first (N)].
+    pub fn moment_floats(&self) -> usize {
+        self.n + 2
+    }
+
+    /// Index of the pixel's counts word in its solved values (adaptive allocation).
+    pub fn solved_counts(&self) -> Option<usize> {
+        self.allocation.then(|| if self.has_ab() { solved_stride_systems(self.n, self.systems()) } else { 0 })
     }
 
     /// The sums hold A and b (optimal estimators with two or more techniques).
@@ -66,7 +101,10 @@ impl PixelLayout {
 
     /// Floats per pixel of the sums.
     pub fn sums_stride(&self) -> usize {
-        sums_stride_path(self.estimator, self.n, self.aov, &self.path)
+        match self.moments() {
+            Some(m) => m + self.menu_entries() * self.moment_floats(),
+            None => sums_stride_path(self.estimator, self.n, self.aov, &self.path),
+        }
     }
 
     /// Offset of the path block (after the first system and the AOV sums).
@@ -81,13 +119,16 @@ impl PixelLayout {
 
     /// Floats per pixel of the solved values [F.rgb, cond, α per system].
     pub fn solved_stride(&self) -> usize {
-        solved_stride_systems(self.n, self.systems())
+        match self.solved_counts() {
+            Some(c) => c + 1,
+            None => solved_stride_systems(self.n, self.systems()),
+        }
     }
 
     /// Bytes of the per-pixel buffers for `pixels`: (sums, solved). Without
-    /// A and b there is no solved buffer: a 16-byte placeholder binding.
+    /// A and b or allocation there is no solved buffer: a 16-byte placeholder binding.
     pub fn bytes(&self, pixels: u64) -> (u64, u64) {
-        let solved = if self.has_ab() { pixels * self.solved_stride() as u64 * 4 } else { 16 };
+        let solved = if self.has_ab() || self.allocation { (pixels * self.solved_stride() as u64 * 4).max(16) } else { 16 };
         (pixels * self.sums_stride() as u64 * 4, solved)
     }
 }

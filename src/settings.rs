@@ -77,6 +77,85 @@ pub struct Settings {
     pub aov: bool,
     /// Path length, Russian roulette and the optimal systems per vertex.
     pub path: PathDepth,
+    /// How many samples each technique draws where (`--allocation`).
+    pub allocation: Allocation,
+}
+
+/// How a render allocates its technique samples (`--allocation`): every
+/// camera sample with the set's n_i, or per tile from a pilot (issue 47,
+/// docs/allocation-design.md).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum Allocation {
+    #[default]
+    Fixed,
+    /// A pilot of `pilot_spp` camera samples with the set's counts, then per
+    /// `tile` × `tile` pixels (image coordinates) the counts from
+    /// `mis::allocation::menu` of highest predicted efficiency at `costs`.
+    Adaptive { tile: u32, pilot_spp: u32, costs: AllocationCosts },
+}
+
+/// What a camera sample and each technique sample cost in the choice
+/// (`--allocation-costs`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub enum AllocationCosts {
+    /// Timed on the device when the pilot ends (a batch of one camera
+    /// sample per pixel with the camera ray alone, then with one sample of
+    /// each technique): the choice then depends on the timing.
+    Measured,
+    /// Every ray costs 1 (the camera's and each technique sample's).
+    #[default]
+    Rays,
+    /// The camera sample's cost, then each technique sample's (N + 1 values).
+    Given(Vec<f64>),
+}
+
+impl AllocationCosts {
+    /// `measured`, `rays` or `C,C_1,…,C_N`.
+    pub fn parse(s: &str) -> Result<AllocationCosts> {
+        match s {
+            "measured" => Ok(AllocationCosts::Measured),
+            "rays" => Ok(AllocationCosts::Rays),
+            _ => {
+                let v: Vec<f64> = s
+                    .split(',')
+                    .map(|x| x.trim().parse::<f64>())
+                    .collect::<std::result::Result<_, _>>()
+                    .map_err(|_| anyhow::anyhow!("--allocation-costs '{s}': measured, rays or the camera's and each technique's cost (C,C1,...)"))?;
+                Ok(AllocationCosts::Given(v))
+            }
+        }
+    }
+}
+
+/// `--pilot-spp` by default.
+pub const DEFAULT_PILOT_SPP: u32 = 8;
+/// `--allocation-tile` by default: a workgroup's pixels on GPUs (8 × 8),
+/// whole rows of lavapipe's 8-wide groups.
+pub const DEFAULT_ALLOCATION_TILE: u32 = 8;
+/// The most techniques an adaptive render allocates (its menu grows as 2^N).
+pub const MAX_ALLOCATED_TECHNIQUES: usize = 4;
+/// The largest n_i of a set an adaptive render takes (3 bits per technique
+/// in the per-pixel counts word).
+pub const MAX_ALLOCATED_COUNT: u32 = 7;
+
+impl Allocation {
+    /// `--allocation fixed|adaptive` with its tile and pilot.
+    pub fn parse(name: &str, tile: u32, pilot_spp: u32, costs: AllocationCosts) -> Result<Allocation> {
+        match name {
+            "fixed" => Ok(Allocation::Fixed),
+            "adaptive" => Ok(Allocation::Adaptive { tile, pilot_spp, costs }),
+            _ => bail!("unknown --allocation '{name}' (known: fixed, adaptive)"),
+        }
+    }
+    pub fn name(&self) -> &'static str {
+        match self {
+            Allocation::Fixed => "fixed",
+            Allocation::Adaptive { .. } => "adaptive",
+        }
+    }
+    pub fn is_adaptive(&self) -> bool {
+        matches!(self, Allocation::Adaptive { .. })
+    }
 }
 
 /// The longest path and how the optimal estimators keep its vertices apart
@@ -187,6 +266,7 @@ impl Settings {
             update_step: 1,
             aov: false,
             path: PathDepth::default(),
+            allocation: Allocation::Fixed,
         }
     }
 
@@ -235,7 +315,32 @@ impl Settings {
             bail!("--update-step must be at least 1");
         }
         self.path.validate()?;
-        self.technique_set()?;
+        let set = self.technique_set()?;
+        if let Allocation::Adaptive { tile, pilot_spp, costs } = &self.allocation {
+            if *tile == 0 || *pilot_spp == 0 {
+                bail!("--allocation-tile and --pilot-spp must be at least 1");
+            }
+            if !self.path.is_direct() {
+                bail!("--allocation adaptive renders direct light only so far (--max-depth 2)");
+            }
+            if self.estimator() == Estimator::Progressive {
+                bail!("--allocation adaptive runs with heuristic weights or --method optimal, not optimal-progressive (yet)");
+            }
+            if set.len() < 2 || set.len() > MAX_ALLOCATED_TECHNIQUES {
+                bail!("--allocation adaptive needs 2 to {MAX_ALLOCATED_TECHNIQUES} techniques, not {}", set.len());
+            }
+            if self.aov {
+                bail!("--allocation adaptive writes its alloc.<tech> layers, not --aov's (yet)");
+            }
+            if set.techniques.iter().any(|t| t.1 > MAX_ALLOCATED_COUNT) {
+                bail!("--allocation adaptive takes at most {MAX_ALLOCATED_COUNT} samples per technique");
+            }
+            if let AllocationCosts::Given(c) = costs {
+                if c.len() != set.len() + 1 || !c.iter().all(|&x| x.is_finite() && x > 0.0) {
+                    bail!("--allocation-costs needs {} positive costs (the camera sample's, then each technique's), not {c:?}", set.len() + 1);
+                }
+            }
+        }
         Ok(())
     }
 }

@@ -119,6 +119,10 @@ class Device:
         accumulators: bool = False,
         tile: Optional[Tuple[int, int]] = None,
         seconds: Optional[float] = None,
+        allocation: Literal["fixed", "adaptive"] = "fixed",
+        pilot_spp: int = 8,
+        allocation_tile: int = 8,
+        allocation_costs: Union[None, str, Sequence[float]] = None,
     ) -> Render:
         """Render `scene` as `omis render` does (the same flags; see help(omis.Device.render)).
         progress(done, total) is called after each batch; an exception it raises, or Ctrl-C,

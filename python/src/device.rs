@@ -124,13 +124,18 @@ impl Device {
     /// seconds: sample until this many seconds have passed, as `--seconds`
     ///     (one tile only; `Render.spp` is the spp reached; progress is
     ///     called as progress(done, 0)).
+    /// allocation: "fixed" or "adaptive" (`--allocation`: a pilot of
+    ///     pilot_spp camera samples, then per allocation_tile² pixels the
+    ///     technique counts of highest predicted efficiency; direct light).
+    /// allocation_costs: "rays" (default: 1 each), "measured" or a list of the
+    ///     camera sample's and each technique sample's cost.
     ///
     /// The GIL is released while the GPU works. `Render.seconds` is the
     /// sampling, `setup_seconds` the rest (training, kernels' first build
     /// and run); the scene keeps what it trained and the device its
     /// kernels, so later renders do not pay them again.
     /// Raises ValueError for bad settings, omis.GpuError for device failures.
-    #[pyo3(signature = (scene, spp=None, width=None, height=None, method="optimal", techniques=None, samples=None, update_step=1, seed=0, max_depth=2, aov=false, progress=None, *, preset=None, rr_depth=5, optimal_vertices=omis::settings::DEFAULT_OPTIMAL_VERTICES, accumulators=false, tile=None, seconds=None))]
+    #[pyo3(signature = (scene, spp=None, width=None, height=None, method="optimal", techniques=None, samples=None, update_step=1, seed=0, max_depth=2, aov=false, progress=None, *, preset=None, rr_depth=5, optimal_vertices=omis::settings::DEFAULT_OPTIMAL_VERTICES, accumulators=false, tile=None, seconds=None, allocation="fixed", pilot_spp=omis::settings::DEFAULT_PILOT_SPP, allocation_tile=omis::settings::DEFAULT_ALLOCATION_TILE, allocation_costs=None))]
     #[allow(clippy::too_many_arguments)]
     fn render(
         &self,
@@ -153,6 +158,10 @@ impl Device {
         accumulators: bool,
         tile: Option<(u32, u32)>,
         seconds: Option<f64>,
+        allocation: &str,
+        pilot_spp: u32,
+        allocation_tile: u32,
+        allocation_costs: Option<Bound<'_, PyAny>>,
     ) -> PyResult<Render> {
         let args = RenderArgs {
             spp,
@@ -171,7 +180,23 @@ impl Device {
             aov,
             accumulators,
             tile,
+            allocation: allocation.to_string(),
+            allocation_tile,
+            pilot_spp,
+            allocation_costs: match allocation_costs {
+                None => "rays".to_string(),
+                Some(c) => costs_arg(&c)?,
+            },
         };
         render::run(py, &self.gpu, &self.pipelines, scene.get(), &args, progress)
     }
+}
+
+/// `allocation_costs`: a string as the CLI's, or a list of numbers.
+fn costs_arg(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if let Ok(s) = v.extract::<String>() {
+        return Ok(s);
+    }
+    let c: Vec<f64> = v.extract()?;
+    Ok(c.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","))
 }

@@ -35,6 +35,12 @@ pub struct RenderArgs {
     pub aov: bool,
     pub accumulators: bool,
     pub tile: Option<(u32, u32)>,
+    /// `--allocation fixed|adaptive`, `--allocation-tile`, `--pilot-spp`.
+    pub allocation: String,
+    pub allocation_tile: u32,
+    pub pilot_spp: u32,
+    /// `--allocation-costs`: "measured", "rays" or "C,C1,...".
+    pub allocation_costs: String,
 }
 
 /// A list argument as the CLI spells it: a string as is, a list or tuple of
@@ -65,8 +71,13 @@ fn settings(scene: &omis::scene::Scene, a: &RenderArgs) -> anyhow::Result<Settin
     let path = PathDepth { max_depth: a.max_depth, rr_depth: a.rr_depth, vertices: a.optimal_vertices };
     path.validate()?;
     let spp = spp_within_budget(a.spp, a.seconds, "seconds")?;
-    let s = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path };
+    let costs = omis::settings::AllocationCosts::parse(&a.allocation_costs)?;
+    let allocation = omis::settings::Allocation::parse(&a.allocation, a.allocation_tile, a.pilot_spp, costs)?;
+    let s = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path, allocation };
     s.validate()?;
+    if s.allocation.is_adaptive() && a.accumulators {
+        anyhow::bail!("accumulators=True records fixed allocations only (yet)");
+    }
     Ok(s)
 }
 
@@ -171,7 +182,8 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
 /// image: numpy float32 array (height, width, 3), linear RGB, first row = top.
 /// aov: dict of numpy float32 arrays (height, width), named as the EXR's
 ///     channels of `omis render --aov` (alpha.<tech>.R, cond.Y, ...); empty
-///     without aov=True.
+///     without aov=True, but for an adaptive render's alloc.<tech>.Y (each
+///     pixel's mean n_i).
 /// seconds: the sampling's wall time (dispatches, the solve, the image read
 ///     back), as `omis render`'s seconds=.
 /// setup_seconds: the rest of the call: scene upload, the light selection's

@@ -83,6 +83,26 @@ def test_aov_names_are_the_exr_channels(device, cornell, tmp_path):
     assert device.render(cornell, spp=1, width=8, height=8).aov == {}
 
 
+@pytest.mark.parametrize("method", ["balance", "optimal"])
+def test_adaptive_allocation_equals_the_cli_and_returns_its_map(device, cornell, tmp_path, method):
+    args = dict(spp=16, width=W, height=H, method=method, seed=2)
+    # Costs given (measured ones make the choice depend on the timing).
+    r = device.render(cornell, allocation="adaptive", pilot_spp=4, allocation_tile=8, allocation_costs=[1, 1.5, 0.8], **args)
+    exr = cli_render(tmp_path, "adaptive", "--spp", 16, "--width", W, "--height", H, "--method", method, "--seed", 2,
+                     "--allocation", "adaptive", "--pilot-spp", 4, "--allocation-tile", 8, "--allocation-costs", "1,1.5,0.8")
+    img, names = omis.read_exr(exr, channels=True)
+    assert same(r.image, img[:, :, :3])
+    assert sorted(r.aov) == sorted(names[3:]) == ["alloc.bsdf.Y", "alloc.light-power.Y"]
+    for k, n in enumerate(names[3:]):
+        assert np.allclose(r.aov[n], img[:, :, 3 + k]) and ((r.aov[n] >= 0) & (r.aov[n] <= 2)).all(), n
+    with pytest.raises(ValueError, match="allocation"):
+        device.render(cornell, allocation="sometimes", **args)
+    with pytest.raises(ValueError, match="direct light"):
+        device.render(cornell, allocation="adaptive", max_depth=3, **args)
+    with pytest.raises(ValueError, match="positive costs"):
+        device.render(cornell, allocation="adaptive", allocation_costs=[1, 2], **args)
+
+
 @pytest.mark.parametrize("method", ["power", "optimal"])
 def test_merge_of_two_seeds_equals_the_cli_merge(device, cornell, tmp_path, method):
     parts = [device.render(cornell, spp=SPP, width=W, height=H, method=method, seed=s, accumulators=True).accumulators() for s in (1, 2)]

@@ -45,7 +45,7 @@ impl AccumHeader {
             method: s.method.name(),
             techniques,
             aov: s.aov,
-            stride: PixelLayout::new(s.estimator(), set.len(), s.aov, s.path).sums_stride(),
+            stride: PixelLayout::new(s.estimator(), set.len(), s.aov, s.path, false).sums_stride(),
             spp: s.spp,
             seeds: vec![s.seed],
             path: s.path,
@@ -109,7 +109,7 @@ impl AccumHeader {
     }
     /// The layout its sums were written in.
     pub fn layout(&self) -> Result<PixelLayout> {
-        Ok(PixelLayout::new(self.estimator()?, self.technique_set()?.len(), self.aov, self.path))
+        Ok(PixelLayout::new(self.estimator()?, self.technique_set()?.len(), self.aov, self.path, false))
     }
     /// The estimator of the sums (one technique: the heuristic's layout).
     pub fn estimator(&self) -> Result<Estimator> {

@@ -89,7 +89,7 @@ pub fn aov_layers_of(h: &AccumHeader, data: &[f64], sols: &[Option<Solution>]) -
 pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, path: &PathDepth, px: usize, solved: &[T], sums: Option<(&[T], usize)>) -> Vec<(String, Vec<f32>)> {
     let n = set.len();
     // The solved values' layout is the optimal estimator's.
-    let layout = PixelLayout::new(crate::settings::Estimator::Optimal, n, sums.is_some(), *path);
+    let layout = PixelLayout::new(crate::settings::Estimator::Optimal, n, sums.is_some(), *path, false);
     let (systems, ss) = (layout.systems(), layout.solved_stride());
     let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
     let sv = |i: usize| -> f64 { solved[i].into() };

@@ -158,6 +158,30 @@ impl PathArgs {
     }
 }
 
+/// The allocation flags (`render`): `settings::Allocation`.
+#[derive(Args, Debug, Clone)]
+pub struct AllocationArgs {
+    /// fixed: every camera sample draws the set's n_i; adaptive: a pilot, then per tile the counts of highest predicted efficiency (direct light)
+    #[arg(long, default_value = "fixed", value_name = "fixed|adaptive")]
+    pub allocation: String,
+    /// adaptive: camera samples per pixel drawn with the set's n_i before the tiles choose
+    #[arg(long, default_value_t = crate::settings::DEFAULT_PILOT_SPP, value_name = "P")]
+    pub pilot_spp: u32,
+    /// adaptive: tiles of T × T pixels choose their counts together
+    #[arg(long, default_value_t = crate::settings::DEFAULT_ALLOCATION_TILE, value_name = "T")]
+    pub allocation_tile: u32,
+    /// adaptive: the cost of a camera sample and of each technique sample: rays (1 each), measured (timed on the device; the choice then varies by run) or C,C1,...,CN
+    #[arg(long, default_value = "rays", value_name = "rays|measured|C,C1,...")]
+    pub allocation_costs: String,
+}
+
+impl AllocationArgs {
+    pub fn allocation(&self) -> Result<crate::settings::Allocation> {
+        let costs = crate::settings::AllocationCosts::parse(&self.allocation_costs)?;
+        crate::settings::Allocation::parse(&self.allocation, self.allocation_tile, self.pilot_spp, costs)
+    }
+}
+
 /// The environment flags (`render`, `view`, `compare`, `bench`, `info`).
 #[derive(Args, Debug, Clone)]
 pub struct EnvArgs {

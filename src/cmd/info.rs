@@ -88,7 +88,18 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     let scene = load_scene(a.scene.as_deref(), &a.env)?;
     let (width, height) = scene.camera.image_size(a.width, a.height);
     let samples = a.set.resolve(&scene)?;
-    let settings = Settings { width, height, spp: 1, seed: 0, method: Method::parse(&a.method)?, samples, update_step: 1, aov: a.aov, path: a.path.depth()? };
+    let settings = Settings {
+        width,
+        height,
+        spp: 1,
+        seed: 0,
+        method: Method::parse(&a.method)?,
+        samples,
+        update_step: 1,
+        aov: a.aov,
+        path: a.path.depth()?,
+        allocation: Default::default(),
+    };
     settings.validate()?;
     let set = settings.technique_set()?;
     let (selection, training) =

@@ -1,6 +1,6 @@
 //! `omis render`: one image to EXR (with AOV layers) and PNG.
 
-use super::common::{load_scene, EnvArgs, GpuOptions, PathArgs, Progress, TechniqueArgs};
+use super::common::{load_scene, AllocationArgs, EnvArgs, GpuOptions, PathArgs, Progress, TechniqueArgs};
 use crate::accum::{AccumHeader, AccumWriter};
 use crate::gpu::Pipelines;
 use crate::output::{write_exr_layers, write_png};
@@ -41,6 +41,8 @@ pub struct RenderArgs {
     pub env: EnvArgs,
     #[command(flatten)]
     pub path: PathArgs,
+    #[command(flatten)]
+    pub allocation: AllocationArgs,
     #[arg(long, default_value_t = 0)]
     pub seed: u32,
     /// Linear float32 EXR output.
@@ -95,8 +97,22 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     let method = Method::parse(&a.method)?;
     let samples = a.set.resolve(&scene)?;
     let spp = spp_within_budget(a.spp, a.seconds, "--seconds")?;
-    let settings = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path: a.path.depth()? };
+    let settings = Settings {
+        width,
+        height,
+        spp,
+        seed: a.seed,
+        method,
+        samples,
+        update_step: a.update_step,
+        aov: a.aov,
+        path: a.path.depth()?,
+        allocation: a.allocation.allocation()?,
+    };
     settings.validate()?;
+    if settings.allocation.is_adaptive() && a.accumulators.is_some() {
+        anyhow::bail!("--accumulators records fixed allocations only (yet); drop it or use --allocation fixed");
+    }
     super::common::needs_no_missing_environment(&scene, &settings.technique_set()?.techniques)?;
     if g.verbose {
         let set = settings.technique_set()?;
@@ -121,6 +137,8 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         (Some(p), None) => Some(AccumWriter::create(p, &header(settings.spp))?),
         _ => None,
     };
+    let mut choices = Vec::new();
+    let mut costs = None;
     let mut visit = |tile: Tile, job: &RenderJob| {
         if let (Some(p), None) = (&a.accumulators, &acc) {
             acc = Some(AccumWriter::create(p, &header(job.spp_done))?);
@@ -128,6 +146,8 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         // The tile's sums read back once, as f32, for both.
         let sums = if job.aov_layers_read_sums() || acc.is_some() { job.sums()? } else { Vec::new() };
         job.blit_aov_layers(tile, &sums, (width, height), &mut layers)?;
+        choices.extend_from_slice(job.allocation_choices());
+        costs = job.allocation_costs().cloned().or(costs.take());
         if let Some(w) = &mut acc {
             w.write_rect(tile.x, tile.y, tile.width, &sums)?;
         }
@@ -157,6 +177,9 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         w.finish()?;
     }
     write_png(&img, &a.png)?;
+    if let crate::settings::Allocation::Adaptive { pilot_spp, .. } = settings.allocation {
+        outln!("{}", crate::render::allocation_summary(&set, &choices, costs.as_ref(), pilot_spp.min(spp), spp));
+    }
     let samples = width as f64 * height as f64 * spp as f64;
     let tiled = if tiles > 1 { format!(" tiles={tiles}") } else { String::new() };
     let training = renderer.training_seconds(&settings);

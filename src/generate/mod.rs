@@ -9,3 +9,4 @@ pub mod interior;
 pub mod many_lights;
 pub mod spheres;
 pub mod stress;
+pub mod wall;

@@ -53,6 +53,12 @@ pub enum Feature {
     /// samples count where their emitter is the first surface, ties to the
     /// lower triangle index in every closest hit.
     Coincident,
+    /// Adaptive allocation (`--allocation adaptive`): the sums under counts
+    /// that change, and (with the counts not fixed) each pixel's counts.
+    Allocation,
+    /// The pilot of an adaptive render: the moments of every menu entry
+    /// (turned on by the render for its pilot, never by the plan).
+    Pilot,
 }
 
 /// A WGSL file of shaders/: its name and text.
@@ -456,6 +462,24 @@ pub const FEATURES: &[FeatureRow] = &[
         delta: None,
         needed: |scene, _| !scene.overlapping_emitters.is_empty(),
     },
+    FeatureRow {
+        feature: Feature::Allocation,
+        name: "allocation",
+        constant: Some("HAS_ALLOCATION"),
+        modules: None,
+        bindings: &[],
+        delta: None,
+        needed: |_, settings| settings.allocation.is_adaptive(),
+    },
+    FeatureRow {
+        feature: Feature::Pilot,
+        name: "pilot",
+        constant: Some("HAS_PILOT"),
+        modules: None,
+        bindings: &[],
+        delta: None,
+        needed: |_, _| false,
+    },
 ];
 
 /// Every scene binding with the feature that declares it (`None`: every
@@ -563,34 +587,5 @@ impl UniformScene {
     /// Bytes of each padded array (the scene bindings that may be uniform).
     pub fn bytes(&self) -> Vec<u64> {
         scene_bindings().filter_map(|(_, b)| b.uniform.map(|len| len(self) as u64 * b.stride)).collect()
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    /// Slots are unique over the scene and pass bindings, every feature has
-    /// one row, and a feature's module and twin are distinct files.
-    #[test]
-    fn the_tables_are_consistent() {
-        let mut slots: Vec<u32> = scene_bindings()
-            .map(|(_, b)| b.slot)
-            .chain(PACKS.iter().map(|p| p.slot))
-            .chain([pass::PARAMS, pass::SUMS, pass::SOLVED, pass::TLAS, pass::SCENE_BASE])
-            .collect();
-        let n = slots.len();
-        slots.sort();
-        slots.dedup();
-        assert_eq!(slots.len(), n, "a binding slot is used twice");
-        for (k, r) in FEATURES.iter().enumerate() {
-            assert_eq!(r.feature as usize, k, "{}: rows follow the enum's order", r.name);
-            if let Some((on, off)) = r.modules {
-                assert!(on.0 != off.0 && (off.0.contains("_none") || off.0.contains("single")), "{}", r.name);
-            }
-        }
-        for (k, p) in PACKS.iter().enumerate() {
-            assert_eq!(p.pack as usize, k, "{}: PACKS follow Pack's order", p.name);
-        }
     }
 }

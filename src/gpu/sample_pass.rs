@@ -64,6 +64,18 @@ pub struct Params {
     /// Floats per pixel in the solved buffer (`PixelLayout::solved_stride`).
     pub solved_stride: u32,
     pub _pad: [u32; 3],
+    /// Adaptive allocation: (offset of [Σ f S, Σ W̃, M_k] in a pixel's sums
+    /// (0: none), offset of the pilot's moments, menu entries E, index of
+    /// the counts word in a pixel's solved values; `NONE`: no allocation).
+    pub alloc: [u32; 4],
+    /// The pilot's menu: E counts words (`allocation_word`).
+    pub menu: [u32; 16],
+}
+
+/// A count vector as the kernels' word: 3 bits per technique (an exact f32
+/// in the solved buffer).
+pub fn allocation_word(counts: &[u32]) -> u32 {
+    counts.iter().enumerate().map(|(k, &c)| c.min(7) << (3 * k)).sum()
 }
 
 /// How the sample pass adds floats to the per-pixel sums.
@@ -355,6 +367,15 @@ pub fn params(
         tile: [0, 0, width, height],
         ..Default::default()
     };
+    p.alloc = [0, 0, 0, super::scene_arrays::NONE];
+    if layout.allocation {
+        let menu = crate::mis::allocation::menu(set.len());
+        p.alloc =
+            [layout.allocated_sums().unwrap_or(0) as u32, layout.moments().unwrap_or(0) as u32, menu.len() as u32, layout.solved_counts().unwrap_or(0) as u32];
+        for (w, m) in p.menu.iter_mut().zip(&menu) {
+            *w = allocation_word(m);
+        }
+    }
     set_camera(&mut p, &scene.camera);
     for (k, (t, n)) in set.techniques.iter().enumerate() {
         p.tech[k] = t.tag();

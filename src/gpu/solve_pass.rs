@@ -23,7 +23,10 @@ pub struct SolveParams {
     pub path: [u32; 4],
     /// Floats per pixel in the solved buffer (`PixelLayout::solved_stride`).
     pub solved_stride: u32,
-    pub _pad: [u32; 3],
+    /// Adaptive allocation: offset of [Σ f S (3), Σ W̃ (N), M_k (N)] in a
+    /// pixel's sums, which Eq. 16 then reads (0: none; from A and b).
+    pub alloc: u32,
+    pub _pad: [u32; 2],
 }
 
 /// The solve pass of a device: one shader module, one pipeline per technique

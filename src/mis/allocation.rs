@@ -17,6 +17,8 @@
 //! not draw (where only it has density, the pilot saw nothing).
 //! Efficiency is 1 / (variance × cost), cost = camera + Σ n′_i c_i.
 
+use super::MAX_TECHNIQUES;
+
 /// One pilot sample: the technique that drew it, its contribution f (a
 /// scalar, e.g. the luminance of f / its pdf's numerator) and every
 /// technique's pdf at its point.
@@ -36,38 +38,117 @@ pub struct Pilot<'a> {
     pub camera_samples: f64,
 }
 
-/// The variance per camera sample of the balance-heuristic estimator with
-/// `counts`, predicted from the pilot; None when the counts cannot be
-/// judged (a technique with n′_i > 0 the pilot did not draw), would leave a
-/// contribution the pilot saw uncovered (a sample with f ≠ 0 and
-/// Σ_k n′_k p_k = 0), or draw nothing, or when the pilot is empty.
-pub fn predicted_variance(pilot: &Pilot, counts: &[u32]) -> Option<f64> {
-    let n = counts.len();
-    if counts.iter().all(|&c| c == 0) || pilot.camera_samples <= 0.0 || (0..n).any(|i| counts[i] > 0 && pilot.counts[i] == 0) {
-        return None;
-    }
-    // Per technique: ∫ h p_i, ∫ h² p_i (times M).
-    let mut moments = vec![(0.0f64, 0.0f64); n];
-    for s in pilot.samples {
-        if s.f == 0.0 {
-            continue;
+/// What the prediction needs of the pilot for one candidate n′ (a menu
+/// entry), summed over pilot samples x with f ≠ 0, each weighted by its
+/// own mixture d(x) = Σ_k n_k p_k (S = 1/d) and m(x) = Σ_k n′_k p_k:
+/// `second` Σ f² S / m (M ∫ f² / m = M Σ_i n′_i ∫ h² p_i), `first[i]`
+/// Σ f p_i S / m (M ∫ h p_i) and `refused` the samples with m = 0 (a
+/// contribution n′ would leave uncovered). The GPU's pilot kernel sums the
+/// same per pixel (shaders/sample_pass.wgsl `accumulate_moments`); a
+/// tile's moments are its pixels' summed.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct EntryMoments {
+    pub refused: f64,
+    pub second: f64,
+    pub first: [f64; MAX_TECHNIQUES],
+}
+
+impl EntryMoments {
+    /// Add one pilot sample of contribution f, pdfs p, drawn with `drawn`,
+    /// for candidate `counts`.
+    pub fn add(&mut self, f: f64, p: &[f64], drawn: &[u32], counts: &[u32]) {
+        if f == 0.0 {
+            return;
         }
-        let mix: f64 = counts.iter().zip(s.p).map(|(&c, &p)| c as f64 * p).sum();
-        if mix <= 0.0 {
+        let d: f64 = drawn.iter().zip(p).map(|(&c, &p)| c as f64 * p).sum();
+        let m: f64 = counts.iter().zip(p).map(|(&c, &p)| c as f64 * p).sum();
+        if !(d > 0.0) {
+            return;
+        }
+        if !(m > 0.0) {
+            self.refused += 1.0;
+            return;
+        }
+        let g = f / (d * m);
+        self.second += g * f;
+        for (i, &pi) in p.iter().enumerate() {
+            self.first[i] += g * pi;
+        }
+    }
+
+    /// Sum of two sets of samples' moments.
+    pub fn merge(&mut self, o: &EntryMoments) {
+        self.refused += o.refused;
+        self.second += o.second;
+        for (a, b) in self.first.iter_mut().zip(&o.first) {
+            *a += b;
+        }
+    }
+
+    /// The variance per camera sample of the balance estimator with
+    /// `counts` from moments of `camera_samples` camera samples drawn with
+    /// `drawn`: Σ_i n′_i ∫ h² p_i − Σ_i n′_i (∫ h p_i)². None when the
+    /// counts cannot be judged (a technique with n′_i > 0 not drawn), leave
+    /// a contribution uncovered (`refused`), draw nothing, or there are no
+    /// camera samples.
+    pub fn variance(&self, counts: &[u32], drawn: &[u32], camera_samples: f64) -> Option<f64> {
+        if counts.iter().all(|&c| c == 0) || !(camera_samples > 0.0) || self.refused > 0.0 || counts.iter().zip(drawn).any(|(&c, &d)| c > 0 && d == 0) {
             return None;
         }
-        let drawn: f64 = pilot.counts.iter().zip(s.p).map(|(&c, &p)| c as f64 * p).sum();
-        let h = s.f / mix;
-        for (i, m) in moments.iter_mut().enumerate() {
-            if counts[i] > 0 {
-                let g = h * s.p[i] / drawn;
-                m.0 += g;
-                m.1 += g * h;
-            }
-        }
+        let m = camera_samples;
+        let squares: f64 = counts.iter().zip(&self.first).map(|(&c, &f)| c as f64 * (f / m).powi(2)).sum();
+        let v = self.second / m - squares;
+        v.is_finite().then_some(v.max(0.0))
     }
-    let big_m = pilot.camera_samples;
-    Some(moments.iter().zip(counts).map(|(&(m1, m2), &c)| c as f64 * (m2 / big_m - (m1 / big_m).powi(2)).max(0.0)).sum())
+}
+
+/// The counts an adaptive render's tiles choose from for `n` techniques:
+/// every vector with entries 0..=2 (n ≤ 2) or 0..=1 but all zero, so the
+/// GPU's pilot sums (N + 2) floats per entry: 8 entries for two
+/// techniques, 7 for three, 15 for four.
+pub fn menu(n: usize) -> Vec<Vec<u32>> {
+    full_menu(n, if n <= 2 { 2 } else { 1 })
+}
+
+/// Every count vector with entries in 0..=`max` but all zero, the first
+/// technique counting fastest.
+pub fn full_menu(n: usize, max: u32) -> Vec<Vec<u32>> {
+    let mut menu = Vec::new();
+    let mut c = vec![0u32; n];
+    loop {
+        let mut k = 0;
+        while k < n {
+            if c[k] < max {
+                c[k] += 1;
+                break;
+            }
+            c[k] = 0;
+            k += 1;
+        }
+        if k == n {
+            return menu;
+        }
+        menu.push(c.clone());
+    }
+}
+
+/// The moments of every entry of `menu` from the pilot's samples.
+pub fn moments(pilot: &Pilot, menu: &[Vec<u32>]) -> Vec<EntryMoments> {
+    menu.iter()
+        .map(|counts| {
+            let mut m = EntryMoments::default();
+            for s in pilot.samples {
+                m.add(s.f, s.p, pilot.counts, counts);
+            }
+            m
+        })
+        .collect()
+}
+
+/// The variance per camera sample of the balance-heuristic estimator with
+/// `counts`, predicted from the pilot (`EntryMoments::variance`).
+pub fn predicted_variance(pilot: &Pilot, counts: &[u32]) -> Option<f64> {
+    moments(pilot, std::slice::from_ref(&counts.to_vec()))[0].variance(counts, pilot.counts, pilot.camera_samples)
 }
 
 /// Cost of one camera sample with `counts`: `camera` plus Σ n′_i c_i.
@@ -78,9 +159,15 @@ pub fn cost(counts: &[u32], camera: f64, technique: &[f64]) -> f64 {
 /// The entry of `menu` with the highest predicted efficiency 1 / (variance
 /// × cost) (ties: the cheaper); None when no entry can be judged.
 pub fn best(pilot: &Pilot, menu: &[Vec<u32>], camera: f64, technique: &[f64]) -> Option<usize> {
+    best_of(&moments(pilot, menu), menu, pilot.counts, pilot.camera_samples, camera, technique)
+}
+
+/// `best` from each entry's moments (`moments`, or a GPU tile's sums) of
+/// `camera_samples` camera samples drawn with `drawn`.
+pub fn best_of(moments: &[EntryMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, camera: f64, technique: &[f64]) -> Option<usize> {
     let mut best: Option<(usize, f64, f64)> = None;
-    for (k, counts) in menu.iter().enumerate() {
-        let Some(v) = predicted_variance(pilot, counts) else { continue };
+    for (k, (counts, m)) in menu.iter().zip(moments).enumerate() {
+        let Some(v) = m.variance(counts, drawn, camera_samples) else { continue };
         let c = cost(counts, camera, technique);
         let work = v * c;
         if best.is_none_or(|(_, w, bc)| work < w || (work == w && c < bc)) {

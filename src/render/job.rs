@@ -59,17 +59,19 @@ impl RenderJob<'_, '_> {
     /// scratch pixel. Once per kernel and process; not in `counts`.
     pub fn warm_up(&mut self) -> Result<()> {
         let (gpu, pl) = (self.r.gpu, self.r.pipelines);
-        let sample = pl.sample.first_run(self.sample.variant);
+        // An adaptive render's kernel after its pilot too.
+        let after = self.allocation.as_ref().and_then(|a| a.after_pilot.as_ref());
+        let kernels: Vec<&crate::gpu::SampleBindings> = [Some(&self.sample), after].into_iter().flatten().filter(|b| pl.sample.first_run(b.variant)).collect();
         let solve = self.estimator.solves() && pl.solve.first_run(self.set.len() as u32);
-        if !sample && !solve {
+        if kernels.is_empty() && !solve {
             return Ok(());
         }
         let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("warm-up") });
-        if sample {
+        for (slot, b) in kernels.into_iter().enumerate() {
             let mut p = self.base;
             (p.spp, p.slices, p.width, p.rows) = (0, 1, 1, 1);
-            pl.sample.write_params(gpu, &self.sample, 0, &p);
-            pl.sample.encode(&mut enc, &self.sample, 0, &p, None);
+            pl.sample.write_params(gpu, b, slot, &p);
+            pl.sample.encode(&mut enc, b, slot, &p, None);
         }
         // The scratch buffers live until the wait below.
         let mut scratch = Vec::new();
@@ -109,11 +111,32 @@ impl RenderJob<'_, '_> {
     }
 
     /// Add `spp` camera samples per pixel and wait for them. The progressive
-    /// estimator re-solves α every `update_step` spp, between dispatches.
+    /// estimator re-solves α every `update_step` spp, between dispatches;
+    /// an adaptive render's tiles choose their counts when its pilot ends
+    /// (no dispatch spans it).
     pub fn step(&mut self, spp: u32) -> Result<()> {
         if self.band_row > 0 {
             bail!("step while a banded sample is incomplete");
         }
+        let target = self.spp_done + spp;
+        while let Some(left) = self.pilot_left() {
+            if self.spp_done >= target {
+                return Ok(());
+            }
+            if left > 0 {
+                self.step_samples(left.min(target - self.spp_done))?;
+            }
+            if self.pilot_left() == Some(0) {
+                self.choose_allocation()?;
+            }
+        }
+        if self.spp_done < target {
+            self.step_samples(target - self.spp_done)?;
+        }
+        Ok(())
+    }
+
+    fn step_samples(&mut self, spp: u32) -> Result<()> {
         let gpu = self.r.gpu;
         let pl = self.r.pipelines;
         let t0 = Instant::now();
@@ -209,6 +232,10 @@ impl RenderJob<'_, '_> {
         gpu.wait()?;
         self.counts.waits += 1;
         self.wall_seconds += t0.elapsed().as_secs_f64();
+        // An adaptive render's tiles choose once its pilot's last band is in.
+        if full && self.pilot_left() == Some(0) {
+            self.choose_allocation()?;
+        }
         Ok(full)
     }
 

@@ -5,13 +5,15 @@
 //! (`tiles`), each a small render of its pixels with the whole image's
 //! camera and random numbers, so the result is the untiled image.
 
+mod allocation;
 mod job;
 mod readback;
 mod renderer;
 mod tiles;
 
 pub mod self_test;
-pub use renderer::{DispatchCounts, RenderJob, Renderer};
+pub use allocation::{allocation_summary, ray_costs};
+pub use renderer::{DispatchCounts, RenderJob, Renderer, TileChoice};
 pub use tiles::{largest_untiled, tiles, Tile};
 
 #[cfg(test)]

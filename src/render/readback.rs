@@ -92,7 +92,8 @@ impl RenderJob<'_, '_> {
     }
 
     /// `--aov` layers (README "AOV channels"): alpha.<tech>.{R,G,B}, cond.Y,
-    /// and with AOV sums technique.<tech>.{R,G,B} and weight.<tech>.Y.
+    /// and with AOV sums technique.<tech>.{R,G,B} and weight.<tech>.Y; an
+    /// adaptive render adds alloc.<tech>.Y (with or without `--aov`).
     pub fn aov_layers(&self) -> Result<Vec<(String, Vec<f32>)>> {
         let sums = if self.aov_layers_read_sums() { self.sums()? } else { Vec::new() };
         self.aov_layers_with(&sums)
@@ -109,8 +110,10 @@ impl RenderJob<'_, '_> {
     /// layers are formed from the f32 values as read back, the solved
     /// buffer's straight from its mapped view.
     pub fn aov_layers_with(&self, sums: &[f32]) -> Result<Vec<(String, Vec<f32>)>> {
-        if !self.estimator.keeps_systems() {
-            return Ok(Vec::new());
+        // An adaptive render's allocation map (alloc.<tech>.Y), with or without --aov.
+        let alloc = self.allocation_layers();
+        if !self.settings.aov || !self.estimator.keeps_systems() {
+            return Ok(alloc);
         }
         let px = (self.settings.width * self.settings.height) as usize;
         let st = self.layout.sums_stride();
@@ -120,7 +123,9 @@ impl RenderJob<'_, '_> {
                 bail!("{} sums are not the {px} pixels of {st} values of this render", s.len());
             }
         }
-        self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, &self.settings.path, px, solved, with_sums))
+        let mut layers = self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, &self.settings.path, px, solved, with_sums))?;
+        layers.extend(alloc);
+        Ok(layers)
     }
 
     /// `aov_layers_with(sums)` put in their place `tile` of the whole
@@ -128,7 +133,7 @@ impl RenderJob<'_, '_> {
     /// its first tile): a tiled render's full-size AOV layers. Nothing
     /// without `--aov`.
     pub fn blit_aov_layers(&self, tile: Tile, sums: &[f32], (image_width, image_height): (u32, u32), layers: &mut Vec<(String, Vec<f32>)>) -> Result<()> {
-        if !self.settings.aov {
+        if !self.settings.aov && !self.settings.allocation.is_adaptive() {
             return Ok(());
         }
         let px = image_width as usize * image_height as usize;

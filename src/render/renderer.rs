@@ -4,7 +4,9 @@
 //! progress (its methods: `job.rs` dispatches, `readback.rs` reads back).
 
 use super::tiles::{tiles, Tile};
+use crate::gpu::features::Feature;
 use crate::gpu::plan::{self, KernelPlan};
+use crate::gpu::variant::FixedSet;
 use crate::gpu::{params, AtomicMode, GpuContext, Pipelines, SceneBuffers, SolveParams, Variant};
 use crate::gpu::{Params, PassTimer, SampleBindings, SolveBindings};
 use crate::mis::light_select::LightSelection;
@@ -13,7 +15,7 @@ use crate::mis::TechniqueSet;
 use crate::mis::Trains;
 use crate::pixel_layout::PixelLayout;
 use crate::scene::Scene;
-use crate::settings::{Estimator, Settings};
+use crate::settings::{Allocation, Estimator, Settings};
 use crate::util::image::Image;
 use anyhow::{bail, Result};
 use std::time::Instant;
@@ -185,12 +187,32 @@ impl<'a> Renderer<'a> {
             bail!("kernel variant {variant} expects other uniform scene arrays than this scene's");
         }
         let n = set.len();
-        let layout = PixelLayout::new(estimator, n, settings.aov, settings.path);
+        let layout = PixelLayout::of(settings)?;
         let stride = layout.sums_stride();
         let (sums_bytes, solved_bytes) = Self::per_pixel_bytes(settings)?;
         let sums = self.storage("sums", sums_bytes / 4)?;
         let solved = self.storage("solved", solved_bytes / 4)?;
-        let sample = self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?;
+        // Adaptive allocation: the pilot's kernel sums the menu's moments,
+        // the one after it reads each pixel's counts (src/render/allocation.rs).
+        let (sample, allocation) = match &settings.allocation {
+            Allocation::Fixed => (self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?, None),
+            Allocation::Adaptive { tile, pilot_spp, costs } => {
+                let pilot = self.pipelines.sample.bindings(self.gpu, variant.with(Feature::Pilot, true), &self.buffers, &sums, &solved)?;
+                let free = Variant { techniques: variant.techniques.map(|f| FixedSet { counts: None, ..f }), ..variant };
+                let main = self.pipelines.sample.bindings(self.gpu, free, &self.buffers, &sums, &solved)?;
+                // Every pixel starts with the set's counts (a kernel that reads them, e.g. the general one, draws the pilot right).
+                if let Some(cw) = layout.solved_counts() {
+                    let ss = layout.solved_stride();
+                    let word = crate::gpu::allocation_word(&set.techniques.iter().map(|t| t.1).collect::<Vec<_>>()) as f32;
+                    let mut init = vec![0.0f32; (solved_bytes / 4) as usize];
+                    for px in 0..(tile_pixels(settings)) {
+                        init[px * ss + cw] = word;
+                    }
+                    self.gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&init));
+                }
+                (pilot, Some(AllocationState::new(*tile, *pilot_spp, costs.clone(), main)))
+            }
+        };
         let mut base = params(
             self.scene,
             &self.selection.grid,
@@ -214,7 +236,8 @@ impl<'a> Renderer<'a> {
             counts: base.count,
             path: [base.path[1], base.path[2], base.path[3], !settings.path.is_direct() as u32],
             solved_stride: base.solved_stride,
-            _pad: [0; 3],
+            alloc: layout.allocated_sums().unwrap_or(0) as u32,
+            _pad: [0; 2],
         };
         let solve = self.pipelines.solve.bindings(self.gpu, sp, &sums, &solved)?;
         let spi = plan::spp_per_invocation(self.gpu.info.device_type);
@@ -237,6 +260,7 @@ impl<'a> Renderer<'a> {
             band_row: 0,
             spi,
             counts: DispatchCounts::default(),
+            allocation,
         })
     }
 
@@ -397,6 +421,45 @@ pub struct RenderJob<'r, 'a> {
     /// What `step` and `step_band` submitted so far (the speed guard of
     /// tests/suite/speed_guard.rs counts them).
     pub counts: DispatchCounts,
+    /// Adaptive allocation's state (None: fixed; src/render/allocation.rs).
+    pub(super) allocation: Option<AllocationState>,
+}
+
+/// An adaptive render's allocation: its plan, the kernel that runs after
+/// the pilot, and what the tiles chose.
+pub struct AllocationState {
+    pub tile: u32,
+    pub pilot_spp: u32,
+    pub costs: crate::settings::AllocationCosts,
+    /// The costs the choice used (measured or given): the camera sample's, each technique sample's.
+    pub used_costs: Option<(f64, Vec<f64>)>,
+    /// The kernel reading each pixel's counts (taken when the pilot ends).
+    pub(super) after_pilot: Option<crate::gpu::SampleBindings>,
+    /// Each tile's counts once chosen, row-major over the tiles the job's
+    /// pixels touch (`tiles_x` wide), with its tile in image coordinates.
+    pub chosen: Vec<TileChoice>,
+    /// The first tile's column and row, and tiles per row of `chosen`.
+    pub(super) origin: (u32, u32),
+    pub(super) tiles_x: u32,
+}
+
+impl AllocationState {
+    pub(super) fn new(tile: u32, pilot_spp: u32, costs: crate::settings::AllocationCosts, after_pilot: crate::gpu::SampleBindings) -> AllocationState {
+        AllocationState { tile, pilot_spp, costs, used_costs: None, after_pilot: Some(after_pilot), chosen: Vec::new(), origin: (0, 0), tiles_x: 0 }
+    }
+}
+
+/// One tile's choice.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TileChoice {
+    /// The tile's column and row in the image (tiles of `tile` pixels).
+    pub tile: (u32, u32),
+    /// Its counts (the set's when no menu entry could be judged).
+    pub counts: Vec<u32>,
+}
+
+fn tile_pixels(s: &Settings) -> usize {
+    s.width as usize * s.height as usize
 }
 
 /// Sample and solve dispatches, submits and waits of a render's steps.

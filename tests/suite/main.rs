@@ -5,6 +5,7 @@
 
 mod common;
 
+mod allocation;
 mod alpha;
 mod canonical_1d;
 mod cli;

@@ -84,7 +84,7 @@ fn info_prints_the_variant_buffers_and_compile_times() {
     for needle in [
         "triangles: 32",
         "SAH cost",
-        "kernel variant: ggx=off textures=off selection-tables=off light-bvh=off light-bvh-trained=off environment=off punctual=off normals=off alpha=off optimal-sums=off aov-sums=off paths=off coincident=off estimator=heuristic techniques=2",
+        "kernel variant: ggx=off textures=off selection-tables=off light-bvh=off light-bvh-trained=off environment=off punctual=off normals=off alpha=off optimal-sums=off aov-sums=off paths=off coincident=off allocation=off pilot=off estimator=heuristic techniques=2",
         "punctual_none.wgsl",
         "normals_none.wgsl",
         "alpha_none.wgsl",
@@ -212,5 +212,30 @@ fn owned_and_atomic_sums_agree() {
             let bad = differing(&a, &b);
             assert!(bad <= a.len() / 1000, "{} {}: {bad} of {} sums differ", scene.name, m.name(), a.len());
         }
+    }
+}
+
+/// Slots are unique over the scene and pass bindings, every feature has
+/// one row, and a feature's module and twin are distinct files.
+#[test]
+fn the_feature_tables_are_consistent() {
+    use omis::gpu::features::{pass, scene_bindings, FEATURES, PACKS};
+    let mut slots: Vec<u32> = scene_bindings()
+        .map(|(_, b)| b.slot)
+        .chain(PACKS.iter().map(|p| p.slot))
+        .chain([pass::PARAMS, pass::SUMS, pass::SOLVED, pass::TLAS, pass::SCENE_BASE])
+        .collect();
+    let n = slots.len();
+    slots.sort();
+    slots.dedup();
+    assert_eq!(slots.len(), n, "a binding slot is used twice");
+    for (k, r) in FEATURES.iter().enumerate() {
+        assert_eq!(r.feature as usize, k, "{}: rows follow the enum's order", r.name);
+        if let Some((on, off)) = r.modules {
+            assert!(on.0 != off.0 && (off.0.contains("_none") || off.0.contains("single")), "{}", r.name);
+        }
+    }
+    for (k, p) in PACKS.iter().enumerate() {
+        assert_eq!(p.pack as usize, k, "{}: PACKS follow Pack's order", p.name);
     }
 }

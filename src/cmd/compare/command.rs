@@ -3,7 +3,7 @@
 use super::engine::{compare, CompareOptions};
 use super::report;
 use super::spec::{parse_methods, MethodSpec};
-use crate::cmd::common::{load_scene, EnvArgs, GpuOptions, PathArgs, TechniqueArgs};
+use crate::cmd::common::{load_scene, AllocationArgs, EnvArgs, GpuOptions, PathArgs, TechniqueArgs};
 use crate::settings::Method;
 use crate::util::io_plan::IoPlan;
 use anyhow::Result;
@@ -48,6 +48,8 @@ pub struct CompareArgs {
     /// The path length of every method and of the reference.
     #[command(flatten)]
     pub path: PathArgs,
+    #[command(flatten)]
+    pub allocation: AllocationArgs,
     /// Output directory (created).
     #[arg(long)]
     pub out: PathBuf,
@@ -90,6 +92,8 @@ pub fn run(g: &GpuOptions, a: &CompareArgs) -> Result<()> {
         out: a.out.clone(),
         reference_samples: default_samples,
         path,
+        allocation: a.allocation.allocation()?,
+        adaptive: AllocationArgs { allocation: "adaptive".into(), ..a.allocation.clone() }.allocation()?,
     };
     let c = compare(&gpu, &scene, o)?;
     report::write_all(&c)?;

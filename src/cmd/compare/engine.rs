@@ -31,6 +31,10 @@ pub struct CompareOptions {
     pub reference_samples: Vec<(crate::mis::Technique, u32)>,
     /// The path settings of every method and of the reference (`--max-depth`).
     pub path: crate::settings::PathDepth,
+    /// The methods' allocation without `@fixed`/`@adaptive` (`--allocation`),
+    /// and what `@adaptive` means (the flags' tile, pilot and costs).
+    pub allocation: crate::settings::Allocation,
+    pub adaptive: crate::settings::Allocation,
 }
 
 /// One iteration of one run (a row of errors.csv).
@@ -203,6 +207,11 @@ pub fn compare(gpu: &GpuContext, scene: &Scene, o: CompareOptions) -> Result<Com
         samples: m.samples.clone(),
         update_step: m.update_step,
         path: o.path,
+        allocation: match m.adaptive {
+            Some(true) => o.adaptive.clone(),
+            Some(false) => crate::settings::Allocation::Fixed,
+            None => o.allocation.clone(),
+        },
         ..Settings::new(o.width, o.height, u32::MAX, m.method)
     };
     // Warm-up: the first dispatch of a kernel compiles it on some drivers.

@@ -324,6 +324,8 @@ mod tests {
                 out: "/nonexistent".into(),
                 reference_samples: def,
                 path: Default::default(),
+                allocation: Default::default(),
+                adaptive: Default::default(),
             },
             reference: Reference { image: img.clone(), description: String::new(), noise_mse: None, path: None },
             rows,

@@ -1,8 +1,10 @@
-//! `--methods` entries: `METHOD[:K][:TECHNIQUES]`, e.g. `power`,
+//! `--methods` entries: `METHOD[@ALLOCATION][:K][:TECHNIQUES]`, e.g. `power`,
 //! `optimal-progressive:10`, `optimal:bsdf+light-trained=2+light-uniform`,
-//! `optimal-progressive:10:bsdf+light`. Techniques are joined with `+`; `=n`
-//! sets n_i (samples per camera sample). Without techniques the compare-wide
-//! default set (`--techniques` / `--preset` / `--samples`, else the scene's).
+//! `optimal-progressive:10:bsdf+light`, `optimal@adaptive`. Techniques are
+//! joined with `+`; `=n` sets n_i (samples per camera sample). Without
+//! techniques the compare-wide default set (`--techniques` / `--preset` /
+//! `--samples`, else the scene's); without `@fixed` or `@adaptive` the
+//! compare-wide `--allocation`.
 
 use crate::mis::Technique;
 use crate::settings::{resolve_techniques, Method};
@@ -15,6 +17,8 @@ pub struct MethodSpec {
     pub method: Method,
     pub update_step: u32,
     pub samples: Vec<(Technique, u32)>,
+    /// `@adaptive` (true) or `@fixed` (false); None: the compare-wide `--allocation`.
+    pub adaptive: Option<bool>,
 }
 
 impl MethodSpec {
@@ -22,11 +26,17 @@ impl MethodSpec {
         let entry = entry.trim();
         // A single technique may itself contain ':' (`light-trained:solid-angle`).
         if let Ok(method @ Method::Single(_)) = Method::parse(entry) {
-            return Ok(MethodSpec { label: entry.to_string(), method, update_step: 1, samples: default_samples.to_vec() });
+            return Ok(MethodSpec { label: entry.to_string(), method, update_step: 1, samples: default_samples.to_vec(), adaptive: None });
         }
         let (name, rest) = match entry.split_once(':') {
             Some((n, r)) => (n, Some(r)),
             None => (entry, None),
+        };
+        let (name, adaptive) = match name.split_once('@') {
+            None => (name, None),
+            Some((n, "adaptive")) => (n, Some(true)),
+            Some((n, "fixed")) => (n, Some(false)),
+            Some((_, a)) => bail!("--methods entry '{entry}': unknown allocation '@{a}' (known: @fixed, @adaptive)"),
         };
         let method = Method::parse(name).with_context(|| format!("--methods entry '{entry}'"))?;
         let mut update_step = 1;
@@ -57,7 +67,7 @@ impl MethodSpec {
                 resolve_techniques(None, Some(&names.join(",")), counts.as_deref(), n_emitters, false).with_context(|| format!("--methods entry '{entry}'"))?
             }
         };
-        Ok(MethodSpec { label: entry.to_string(), method, update_step, samples })
+        Ok(MethodSpec { label: entry.to_string(), method, update_step, samples, adaptive })
     }
 
     /// A file-name-safe version of the label.
@@ -115,5 +125,9 @@ mod tests {
         let single = parse_methods("light-trained:solid-angle", &def, 3).unwrap();
         assert_eq!(single[0].method, Method::Single(Technique::LightSolidAngle(Selection::Trained)));
         assert!(parse_methods("", &def, 1).is_err());
+        let a = parse_methods("optimal@adaptive,balance@fixed:bsdf+light,optimal", &def, 1).unwrap();
+        assert_eq!((a[0].method, a[0].adaptive, a[1].adaptive, a[2].adaptive), (Method::Optimal, Some(true), Some(false), None));
+        assert_eq!((a[1].method, a[0].slug()), (Method::Balance, "optimal_adaptive".to_string()));
+        assert!(parse_methods("optimal@sometimes", &def, 1).is_err());
     }
 }

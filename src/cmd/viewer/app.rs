@@ -56,8 +56,18 @@ impl Setup {
         let method = Method::parse(&a.method)?;
         let samples = a.set.resolve(&scene)?;
         crate::cmd::common::needs_no_missing_environment(&scene, &samples)?;
-        let s =
-            Settings { width, height, spp: 1, seed: a.seed, method, samples: samples.clone(), update_step: a.update_step, aov: false, path: a.path.depth()? };
+        let s = Settings {
+            width,
+            height,
+            spp: 1,
+            seed: a.seed,
+            method,
+            samples: samples.clone(),
+            update_step: a.update_step,
+            aov: false,
+            path: a.path.depth()?,
+            allocation: Default::default(),
+        };
         s.validate()?;
         let reference = match &a.reference {
             None => None,
@@ -240,6 +250,7 @@ impl App {
             update_step: self.update_step.max(1),
             aov,
             path: self.path,
+            allocation: Default::default(),
         }
     }
 

@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""Adaptive against fixed allocation (issue 47) at equal spp, timed: per
+scene a reference (balance, --reference-spp, seed 1), then --pairs
+alternating pairs of fixed and adaptive renders (seeds 100 + k, the same
+seed for both of a pair) with the scene's default technique set; prints
+per pair the sampling seconds, the clamped MSE and the efficiency
+(MSE × seconds of fixed over adaptive: > 1 means adaptive wins), the
+median over pairs, and the rays per camera sample adaptive drew.
+Needs the omis Python package (pip install ./python).
+Usage: benches/allocation.py [SCENE.gltf|cornell ...] [--size 128] [--spp 64]
+       [--method optimal] [--pilot-spp 8] [--tile 8] [--pairs 3] [--reference-spp 4096]
+       [--env FILE.exr]
+"""
+import argparse
+import statistics
+
+import omis
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("scenes", nargs="*", default=["cornell"])
+    ap.add_argument("--size", type=int, default=128)
+    ap.add_argument("--spp", type=int, default=64)
+    ap.add_argument("--method", default="optimal")
+    ap.add_argument("--pilot-spp", type=int, default=8)
+    ap.add_argument("--tile", type=int, default=8)
+    ap.add_argument("--pairs", type=int, default=3)
+    ap.add_argument("--reference-spp", type=int, default=4096)
+    ap.add_argument("--env", default=None)
+    a = ap.parse_args()
+    dev = omis.Device()
+    print(f"adapter: {dev.describe()}")
+    print("scene,size,spp,method,pair,fixed_s,adaptive_s,fixed_mse_clamped,adaptive_mse_clamped,efficiency")
+    for name in a.scenes:
+        scene = omis.Scene.cornell() if name == "cornell" else omis.Scene(name, env=a.env) if a.env else omis.Scene(name)
+        size = dict(width=a.size, height=a.size)
+        ref = dev.render(scene, spp=a.reference_spp, method="balance", seed=1, **size).image
+        kw = dict(spp=a.spp, method=a.method, **size)
+        # Build and warm both kernels before timing.
+        dev.render(scene, spp=2, method=a.method, width=16, height=16)
+        dev.render(scene, spp=2, method=a.method, width=16, height=16, allocation="adaptive", pilot_spp=1, allocation_tile=a.tile)
+        eff = []
+        for k in range(a.pairs):
+            f = dev.render(scene, seed=100 + k, **kw)
+            ad = dev.render(scene, seed=100 + k, allocation="adaptive", pilot_spp=a.pilot_spp, allocation_tile=a.tile, **kw)
+            mf = omis.metrics(f.image, ref)["mse_clamped"]
+            ma = omis.metrics(ad.image, ref)["mse_clamped"]
+            e = (mf * f.seconds) / max(ma * ad.seconds, 1e-30)
+            eff.append(e)
+            print(f"{name},{a.size},{a.spp},{a.method},{k},{f.seconds:.3f},{ad.seconds:.3f},{mf:.4e},{ma:.4e},{e:.3f}")
+        means = {n: float(v.mean()) for n, v in ad.aov.items()}
+        print(f"# {name}: median efficiency {statistics.median(eff):.3f}; adaptive mean n_i {means}")
+
+
+if __name__ == "__main__":
+    main()

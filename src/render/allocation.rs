@@ -1,0 +1,246 @@
+//! Adaptive allocation on the GPU (`--allocation adaptive`, issue 47): the
+//! render's pilot runs a kernel that sums every menu entry's moments per
+//! pixel (`Feature::Pilot`); at its end the host pools them per tile,
+//! chooses each tile's counts (`mis::allocation::best_of`, as the CPU
+//! reference `reference::allocation` does from the same sums), writes each
+//! pixel's counts word into its solved values and switches to the kernel
+//! that reads it (the counts not fixed). Every camera sample's sums keep
+//! the counts it was drawn under (`mis::allocated`), so the image stays
+//! unbiased whatever the tiles choose.
+
+use super::renderer::{RenderJob, TileChoice};
+use crate::gpu::{allocation_word, PassTimer};
+use crate::mis::allocation::{best_of, menu, EntryMoments};
+use crate::pixel_layout::SUM_COUNT;
+use crate::settings::AllocationCosts;
+use anyhow::{bail, Result};
+use std::time::Instant;
+
+/// Camera samples a cost batch aims for (`measure_costs`).
+pub const COST_BATCH_SAMPLES: u64 = 32768;
+/// Times each cost batch is timed (its median is taken).
+pub const COST_REPEATS: usize = 3;
+
+/// The cost model of the choice: a camera sample's ray and each technique
+/// sample's ray cost one each (to be measured per device: issue 47).
+pub fn ray_costs(n: usize) -> (f64, Vec<f64>) {
+    (1.0, vec![1.0; n])
+}
+
+impl RenderJob<'_, '_> {
+    /// Camera samples left in the pilot (None: no pilot pending).
+    pub(super) fn pilot_left(&self) -> Option<u32> {
+        let a = self.allocation.as_ref()?;
+        a.after_pilot.as_ref()?;
+        Some(a.pilot_spp.saturating_sub(self.spp_done))
+    }
+
+    /// The costs an adaptive render's choice used (None before its pilot ended).
+    pub fn allocation_costs(&self) -> Option<&(f64, Vec<f64>)> {
+        self.allocation.as_ref()?.used_costs.as_ref()
+    }
+
+    /// The device's cost of a camera sample and of each technique sample,
+    /// relative to the camera sample's, timed (GPU timestamps where the
+    /// adapter has them, else wall time) on batches of S camera samples per
+    /// pixel of the whole image into scratch buffers (S the fewest giving
+    /// `COST_BATCH_SAMPLES`, at most 4): one of no camera sample (the
+    /// dispatch's own time t_z), one with the camera ray alone (t_c, before
+    /// and after the others), one with one sample of each technique (t_k).
+    /// The camera sample costs t_c − t_z, technique k (t_k − t_c) over that
+    /// (at least 0.05: timing noise never makes a ray free). Rays' costs
+    /// (1 each) when the camera-only batch is not measurably longer than
+    /// the empty one.
+    fn measure_costs(&self, variant: crate::gpu::Variant) -> Result<(f64, Vec<f64>)> {
+        let (gpu, pl) = (self.r.gpu, self.r.pipelines);
+        let (n, layout) = (self.set.len(), self.layout);
+        let px = (self.settings.width * self.settings.height) as usize;
+        let (ss, cw) = (layout.solved_stride(), layout.solved_counts().unwrap_or(0));
+        let sums = self.r.storage("cost sums", (px * layout.sums_stride()) as u64)?;
+        let solved = self.r.storage("cost solved", (px * ss) as u64)?;
+        let b = pl.sample.bindings(gpu, variant, &self.r.buffers, &sums, &solved)?;
+        let timer = PassTimer::new(gpu, 1);
+        let mut words = vec![0.0f32; px * ss];
+        let spp = COST_BATCH_SAMPLES.div_ceil(px as u64).clamp(1, 4) as u32;
+        let mut time = |counts: &[u32]| -> Result<f64> {
+            let word = allocation_word(counts) as f32;
+            for p in 0..px {
+                words[p * ss + cw] = word;
+            }
+            gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&words));
+            let mut p = self.base;
+            (p.sample_base, p.spp, p.slices) = (self.spp_done, if counts.is_empty() { 0 } else { spp }, 1);
+            pl.sample.write_params(gpu, &b, 0, &p);
+            let mut enc = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("allocation costs") });
+            gpu.wait()?;
+            let t0 = Instant::now();
+            pl.sample.encode(&mut enc, &b, 0, &p, timer.as_ref().and_then(|t| t.writes()));
+            if let Some(t) = &timer {
+                t.resolve(&mut enc);
+            }
+            gpu.queue.submit([enc.finish()]);
+            match &timer {
+                Some(t) => t.collect(gpu),
+                None => {
+                    gpu.wait()?;
+                    Ok(t0.elapsed().as_secs_f64())
+                }
+            }
+        };
+        let none = vec![0u32; n];
+        // The sequence COST_REPEATS times, each repeat's costs from its own
+        // batches (a shared machine's speed drifts between repeats), then
+        // each cost's median.
+        let mut costs: Vec<Vec<f64>> = vec![Vec::new(); n];
+        for _ in 0..COST_REPEATS {
+            let empty = time(&[])?;
+            let before = time(&none)?;
+            let mut each = Vec::with_capacity(n);
+            for k in 0..n {
+                let mut c = none.clone();
+                c[k] = 1;
+                each.push(time(&c)?);
+            }
+            let camera = 0.5 * (before + time(&none)?);
+            let per_camera = camera - empty;
+            if !(per_camera > 0.02 * camera) {
+                return Ok(ray_costs(n));
+            }
+            for (c, t) in costs.iter_mut().zip(each) {
+                c.push(((t - camera) / per_camera).max(0.05));
+            }
+        }
+        let median = |mut v: Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        Ok((1.0, costs.into_iter().map(median).collect()))
+    }
+
+    /// The tiles' choices of an adaptive render (empty before its pilot ended).
+    pub fn allocation_choices(&self) -> &[TileChoice] {
+        self.allocation.as_ref().map_or(&[], |a| &a.chosen)
+    }
+
+    /// End the pilot: pool its moments per tile, choose, write the counts,
+    /// switch kernels.
+    pub(super) fn choose_allocation(&mut self) -> Result<()> {
+        let Some(mut a) = self.allocation.take() else { return Ok(()) };
+        let Some(main) = a.after_pilot.take() else {
+            self.allocation = Some(a);
+            return Ok(());
+        };
+        let tile = a.tile;
+        let layout = self.layout;
+        let set = self.set.clone();
+        let (Some(mo), Some(cw)) = (layout.moments(), layout.solved_counts()) else { bail!("an adaptive render without its allocation layout") };
+        let n = set.len();
+        let menu = menu(n);
+        let drawn: Vec<u32> = set.techniques.iter().map(|t| t.1).collect();
+        let (camera, technique) = match &a.costs {
+            AllocationCosts::Rays => ray_costs(n),
+            AllocationCosts::Given(c) => (c[0], c[1..].to_vec()),
+            AllocationCosts::Measured => self.measure_costs(main.variant)?,
+        };
+        let sums = self.sums()?;
+        let (st, mf) = (layout.sums_stride(), layout.moment_floats());
+        let (w, h) = (self.settings.width, self.settings.height);
+        let (x0, y0) = (self.base.tile[0], self.base.tile[1]);
+        let (tx0, ty0) = (x0 / tile, y0 / tile);
+        let (tiles_x, tiles_y) = ((x0 + w - 1) / tile - tx0 + 1, (y0 + h - 1) / tile - ty0 + 1);
+        let mut pooled = vec![(vec![EntryMoments::default(); menu.len()], 0.0f64); (tiles_x * tiles_y) as usize];
+        let tile_of = |px: u32, py: u32| (((y0 + py) / tile - ty0) * tiles_x + (x0 + px) / tile - tx0) as usize;
+        for py in 0..h {
+            for px in 0..w {
+                let s = &sums[((py * w + px) as usize) * st..];
+                let (m, count) = &mut pooled[tile_of(px, py)];
+                *count += s[SUM_COUNT] as f64;
+                for (e, em) in m.iter_mut().enumerate() {
+                    let o = mo + e * mf;
+                    let mut first = [0.0; crate::mis::MAX_TECHNIQUES];
+                    for (i, f) in first.iter_mut().enumerate().take(n) {
+                        *f = s[o + 2 + i] as f64;
+                    }
+                    em.merge(&EntryMoments { refused: s[o] as f64, second: s[o + 1] as f64, first });
+                }
+            }
+        }
+        a.chosen = pooled
+            .iter()
+            .enumerate()
+            .map(|(k, (m, count))| {
+                let counts = best_of(m, &menu, &drawn, *count, camera, &technique).map_or(drawn.clone(), |e| menu[e].clone());
+                TileChoice { tile: (tx0 + k as u32 % tiles_x, ty0 + k as u32 / tiles_x), counts }
+            })
+            .collect();
+        (a.origin, a.tiles_x) = ((tx0, ty0), tiles_x);
+        a.used_costs = Some((camera, technique));
+        // The solved values as they are, each pixel's counts word replaced.
+        let ss = layout.solved_stride();
+        let mut solved = self.last_solved()?;
+        for py in 0..h {
+            for px in 0..w {
+                solved[((py * w + px) as usize) * ss + cw] = allocation_word(&a.chosen[tile_of(px, py)].counts) as f32;
+            }
+        }
+        self.r.gpu.queue.write_buffer(&self.solved, 0, bytemuck::cast_slice(&solved));
+        self.sample = main;
+        self.allocation = Some(a);
+        Ok(())
+    }
+
+    /// Each pixel's mean n_i over its camera samples so far (pilot with the
+    /// set's counts, then its tile's): the `alloc.<tech>.Y` layers.
+    pub fn allocation_layers(&self) -> Vec<(String, Vec<f32>)> {
+        let Some(a) = &self.allocation else { return Vec::new() };
+        let (w, h) = (self.settings.width, self.settings.height);
+        let (x0, y0) = (self.base.tile[0], self.base.tile[1]);
+        let pilot = self.spp_done.min(a.pilot_spp) as f64;
+        let total = self.spp_done.max(1) as f64;
+        let chosen = |px: u32, py: u32| {
+            let k = ((y0 + py) / a.tile - a.origin.1) * a.tiles_x + (x0 + px) / a.tile - a.origin.0;
+            a.chosen.get(k as usize).map(|c| &c.counts)
+        };
+        self.set
+            .techniques
+            .iter()
+            .enumerate()
+            .map(|(i, (t, n))| {
+                let v = (0..h)
+                    .flat_map(|py| (0..w).map(move |px| (px, py)))
+                    .map(|(px, py)| {
+                        let after = chosen(px, py).map_or(*n, |c| c[i]) as f64;
+                        ((pilot * *n as f64 + (self.spp_done as f64 - pilot) * after) / total) as f32
+                    })
+                    .collect();
+                (format!("alloc.{}.Y", t.name()), v)
+            })
+            .collect()
+    }
+}
+
+/// One line on what the tiles chose: the tiles, each technique's mean n_i
+/// over the image's camera samples (pilot included, tiles weighted alike),
+/// the rays per camera sample against the set's (camera ray included) and
+/// the costs the choice used (the camera sample's, each technique's: what
+/// `--allocation-costs` takes to repeat the choice).
+pub fn allocation_summary(set: &crate::mis::TechniqueSet, chosen: &[TileChoice], costs: Option<&(f64, Vec<f64>)>, pilot_spp: u32, spp: u32) -> String {
+    let n = set.len();
+    let fixed: Vec<f64> = set.techniques.iter().map(|t| t.1 as f64).collect();
+    let after = (spp - pilot_spp.min(spp)) as f64;
+    let mean: Vec<f64> = (0..n)
+        .map(|i| {
+            let c = if chosen.is_empty() { fixed[i] } else { chosen.iter().map(|c| c.counts[i] as f64).sum::<f64>() / chosen.len() as f64 };
+            (pilot_spp.min(spp) as f64 * fixed[i] + after * c) / spp.max(1) as f64
+        })
+        .collect();
+    let rays = 1.0 + mean.iter().sum::<f64>();
+    let list: Vec<String> = set.techniques.iter().zip(&mean).map(|(t, m)| format!("{}:{m:.3}", t.0.name())).collect();
+    let costs = costs.map_or("none".to_string(), |(c, t)| std::iter::once(c).chain(t).map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(","));
+    format!(
+        "allocation=adaptive tiles={} mean_counts={} rays_per_camera_sample={rays:.3} fixed_rays_per_camera_sample={:.3} costs={costs}",
+        chosen.len(),
+        list.join(","),
+        1.0 + fixed.iter().sum::<f64>()
+    )
+}

@@ -1,0 +1,194 @@
+//! Adaptive allocation on the GPU (`--allocation adaptive`, issue 47):
+//! unbiased against fixed renders, exact in the white furnace, the same
+//! per-tile choices as the CPU reference from the same pilot, the useless
+//! technique dropped where it is useless, and the CLI's contract.
+
+use omis::generate::furnace::radiance;
+use omis::mis::allocation::menu;
+use omis::reference::allocation::AllocationPlan;
+use omis::reference::Integrator;
+use omis::render::{ray_costs, Renderer};
+use omis::scene::Scene;
+use omis::settings::{Allocation, AllocationCosts, Method, Settings};
+
+/// Adaptive with every ray costing 1 (deterministic: the CPU reference's choice).
+fn adaptive(tile: u32, pilot_spp: u32) -> Allocation {
+    Allocation::Adaptive { tile, pilot_spp, costs: AllocationCosts::Rays }
+}
+
+fn total(img: &omis::util::image::Image) -> f64 {
+    img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum()
+}
+
+/// Mean and standard error of the mean of `v`.
+fn stats(v: &[f64]) -> (f64, f64) {
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    (m, (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64 / v.len() as f64).sqrt())
+}
+
+/// On the Cornell box, adaptive renders agree with fixed ones within noise
+/// (the image's total over 8 seeds each, spread measured across seeds),
+/// with the balance heuristic and the direct optimal estimator; tiles do
+/// drop techniques (else nothing was tested); no pixel is non-finite.
+#[test]
+fn gpu_adaptive_renders_agree_with_fixed_ones() {
+    let g = super::common::gpu();
+    let scene = Scene::cornell();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    for method in [Method::Balance, Method::Optimal] {
+        let base = Settings::new(16, 16, 48, method);
+        let (mut a, mut f, mut dropped) = (Vec::new(), Vec::new(), 0);
+        for seed in 0..8 {
+            let s = Settings { seed, allocation: adaptive(4, 8), ..base.clone() };
+            let mut job = r.start(&s).unwrap();
+            job.warm_up().unwrap();
+            job.finish(&mut |_, _| {}).unwrap();
+            let img = job.image().unwrap();
+            assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{method:?}: a non-finite pixel");
+            assert_eq!(job.allocation_choices().len(), 16);
+            dropped += job.allocation_choices().iter().filter(|c| c.counts.contains(&0)).count();
+            a.push(total(&img));
+            f.push(total(&r.render(&Settings { seed: 100 + seed, ..base.clone() }, &mut |_, _| {}).unwrap().0));
+        }
+        let ((ma, sa), (mf, sf)) = (stats(&a), stats(&f));
+        let sd = (sa * sa + sf * sf).sqrt();
+        assert!((ma - mf).abs() < 4.0 * sd, "{method:?}: adaptive {ma} vs fixed {mf} (σ {sd})");
+        assert!(dropped > 0, "{method:?}: no tile dropped a technique");
+    }
+}
+
+/// The white furnace stays exact with allocation on: f = ρ Le cos/π is
+/// BSDF sampling's density times ρ Le, so the optimal estimator is exact
+/// per pixel whatever the tiles choose (up to f32 rounding); the
+/// heuristics' image mean is Le (1 + ρ) within its noise.
+#[test]
+fn gpu_furnace_stays_exact_with_adaptive_allocation() {
+    let g = super::common::gpu();
+    let scene = super::path::furnace(0.5, 0.5);
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let want = radiance(0.5, 0.5, 2);
+    for method in [Method::Optimal, Method::Balance, Method::Power] {
+        let s = Settings { seed: 3, allocation: adaptive(4, 4), ..Settings::new(16, 16, 32, method) };
+        let mut job = r.start(&s).unwrap();
+        job.warm_up().unwrap();
+        job.finish(&mut |_, _| {}).unwrap();
+        let img = job.image().unwrap();
+        assert_eq!(job.allocation_choices().len(), 16);
+        let v: Vec<f64> = img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).collect();
+        let (mean, sigma) = stats(&v);
+        if method == Method::Optimal {
+            let worst = v.iter().map(|x| (x - want).abs()).fold(0.0, f64::max);
+            assert!(worst < 1e-3 * want, "optimal: a pixel off the furnace's {want} by {worst}");
+        }
+        assert!((mean - want).abs() < 5.0 * sigma + 1e-4 * want, "{method:?}: mean {mean} vs {want} (σ {sigma})");
+    }
+}
+
+/// The wall scene (light sampling useless behind the wall): the GPU's tiles
+/// choose what the CPU reference's choose from the same pilot (same random
+/// numbers, f32 against f64 sums: all but at most one tile), the tiles in
+/// the wall's shadow drop light sampling, and the image agrees with the
+/// CPU reference's allocated render.
+#[test]
+fn gpu_tiles_choose_as_the_cpu_reference_does() {
+    let g = super::common::gpu();
+    let scene = omis::generate::wall::scene();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    use omis::mis::{Selection, Technique};
+    let samples = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1)];
+    let s = Settings { samples, seed: 1, allocation: adaptive(4, 8), ..Settings::new(16, 16, 32, Method::Optimal) };
+    let mut job = r.start(&s).unwrap();
+    job.warm_up().unwrap();
+    job.finish(&mut |_, _| {}).unwrap();
+    let img = job.image().unwrap();
+    let (camera_cost, technique_costs) = ray_costs(3);
+    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(3), camera_cost, technique_costs };
+    let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
+    let gpu: Vec<Vec<u32>> = job.allocation_choices().iter().map(|c| c.counts.clone()).collect();
+    let differ = gpu.iter().zip(&cpu.tile_counts).filter(|(a, b)| a != b).count();
+    assert!(differ <= 1, "GPU {gpu:?}\nCPU {:?}", cpu.tile_counts);
+    // The light technique is the set's third; the tiles of the left columns see the shadowed floor.
+    let dropped_left = job.allocation_choices().iter().filter(|c| c.tile.0 == 0 && c.counts[2] == 0).count();
+    assert!(dropped_left >= 2, "{gpu:?}");
+    let kept = gpu.iter().filter(|c| c[2] > 0).count();
+    assert!(kept >= 1, "no tile kept light sampling: {gpu:?}");
+    let cpu_total: f64 = cpu.image.mean.iter().map(|p| p.x + p.y + p.z).sum();
+    let sd = cpu.image.var_of_mean.iter().map(|v| v.x + v.y + v.z).sum::<f64>().sqrt();
+    assert!((total(&img) - cpu_total).abs() < 6.0 * sd + 1e-3 * cpu_total, "GPU {} vs CPU {cpu_total} (σ {sd})", total(&img));
+}
+
+/// `omis render --allocation adaptive` prints its allocation line, writes
+/// the alloc.<tech>.Y layers (mean n_i between 0 and the menu's most); bad
+/// combinations are one-line errors.
+#[test]
+fn render_allocation_adaptive_writes_its_map() {
+    use super::common::{omis, tmp};
+    let out = tmp("alloc.exr");
+    let png = tmp("alloc.png");
+    let (code, stdout, stderr) = omis(&[
+        "render",
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--spp",
+        "16",
+        "--allocation",
+        "adaptive",
+        "--pilot-spp",
+        "4",
+        "--allocation-tile",
+        "8",
+        "--allocation-costs",
+        "measured",
+        "--out",
+        out.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let line = stdout.lines().find(|l| l.starts_with("allocation=adaptive")).unwrap_or_else(|| panic!("{stdout}"));
+    assert!(line.contains("tiles=6") && line.contains("mean_counts=bsdf:") && line.contains("rays_per_camera_sample="), "{line}");
+    // The measured costs: the camera sample's 1, each technique's positive and finite.
+    let costs: Vec<f64> = line.split("costs=").nth(1).unwrap().split(',').map(|c| c.trim().parse().unwrap()).collect();
+    assert!(costs.len() == 3 && costs[0] == 1.0 && costs[1..].iter().all(|c| (0.05..100.0).contains(c)), "{line}");
+    let layers = omis::output::read_exr_channels(&out).unwrap();
+    for name in ["alloc.bsdf.Y", "alloc.light-power.Y"] {
+        let (_, v) = layers.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no layer {name}"));
+        assert!(v.len() == 24 * 16 && v.iter().all(|&x| (0.0..=2.0).contains(&x)), "{name}");
+    }
+    for (args, want) in [
+        (vec!["--allocation", "sometimes"], "unknown --allocation"),
+        (vec!["--allocation", "adaptive", "--max-depth", "3"], "direct light only"),
+        (vec!["--allocation", "adaptive", "--method", "optimal-progressive"], "optimal-progressive"),
+        (vec!["--allocation", "adaptive", "--pilot-spp", "0"], "at least 1"),
+        (vec!["--allocation", "adaptive", "--allocation-costs", "1,2"], "3 positive costs"),
+        (vec!["--allocation", "adaptive", "--allocation-costs", "cheap"], "--allocation-costs 'cheap'"),
+        (vec!["--allocation", "adaptive", "--accumulators", "x.omisacc"], "--accumulators"),
+    ] {
+        let mut a = vec!["render", "--width", "8", "--height", "8", "--spp", "4", "--out", out.to_str().unwrap(), "--png", png.to_str().unwrap()];
+        a.extend(args.iter());
+        let (code, _, stderr) = omis(&a);
+        assert!(code != 0 && stderr.contains(want) && stderr.trim().lines().count() == 1, "{args:?}: {code} {stderr}");
+    }
+}
+
+/// `omis compare` with `optimal@adaptive` beside `optimal`: both curves in
+/// summary.csv and errors.csv, the adaptive one's final image finite; an
+/// allocation it cannot run is an error.
+#[test]
+fn compare_runs_adaptive_beside_fixed() {
+    use super::common::{omis, tmp};
+    let d = tmp("compare-adaptive");
+    let args = ["compare", "--time", "0.3", "--width", "16", "--height", "16", "--reference-spp", "64", "--out", d.to_str().unwrap()];
+    let (code, _, stderr) = omis(&[&args[..], &["--methods", "optimal,optimal@adaptive", "--pilot-spp", "2"]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let summary = std::fs::read_to_string(d.join("summary.csv")).unwrap();
+    assert!(summary.lines().any(|l| l.starts_with("optimal@adaptive,")) && summary.lines().any(|l| l.starts_with("optimal,")), "{summary}");
+    let errors = std::fs::read_to_string(d.join("errors.csv")).unwrap();
+    assert!(errors.lines().filter(|l| l.starts_with("optimal@adaptive,")).count() >= 2, "{errors}");
+    let img = omis::util::image::read_exr(&d.join("optimal_adaptive.exr")).unwrap();
+    assert!(img.pixels.iter().flatten().all(|v| v.is_finite()) && total(&img) > 0.0);
+    let (code, _, stderr) = omis(&[&args[..], &["--methods", "optimal@adaptive", "--max-depth", "3"]].concat());
+    assert!(code != 0 && stderr.contains("direct light only"), "{stderr}");
+}
