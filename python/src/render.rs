@@ -75,9 +75,6 @@ fn settings(scene: &omis::scene::Scene, a: &RenderArgs) -> anyhow::Result<Settin
     let allocation = omis::settings::Allocation::parse(&a.allocation, a.allocation_tile, a.pilot_spp, costs)?;
     let s = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path, allocation };
     s.validate()?;
-    if s.allocation.is_adaptive() && a.accumulators {
-        anyhow::bail!("accumulators=True records fixed allocations only (yet)");
-    }
     Ok(s)
 }
 

@@ -271,8 +271,10 @@ impl Accumulators {
         acc.header.check_merges()?;
         for p in it {
             acc.header.check_mergeable(&p.header)?;
+            let before = acc.header.clone();
             acc.header.merged_with(&p.header);
-            for (x, y) in acc.data.iter_mut().zip(&p.data) {
+            acc.data = super::convert::as_merged(&before, &acc.header, std::mem::take(&mut acc.data))?;
+            for (x, y) in acc.data.iter_mut().zip(super::convert::as_merged(&p.header, &acc.header, p.data)?) {
                 *x += y;
             }
         }

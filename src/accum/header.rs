@@ -26,6 +26,10 @@ pub struct AccumHeader {
     /// `--max-depth`, `--rr-depth`, `--optimal-vertices` (version 3; files
     /// of version 1 and 2 are direct light, D = 2).
     pub path: PathDepth,
+    /// Some render of the file allocated adaptively (`"allocation":
+    /// "adaptive"`, version 4): its sums have the allocation's blocks
+    /// (src/pixel_layout.rs), a fixed render's are converted when merged.
+    pub allocated: bool,
 }
 
 #[derive(Clone, Debug)]
@@ -45,14 +49,16 @@ impl AccumHeader {
             method: s.method.name(),
             techniques,
             aov: s.aov,
-            stride: PixelLayout::new(s.estimator(), set.len(), s.aov, s.path, false).sums_stride(),
+            stride: PixelLayout::new(s.estimator(), set.len(), s.aov, s.path, s.allocation.is_adaptive()).sums_stride(),
             spp: s.spp,
             seeds: vec![s.seed],
             path: s.path,
+            allocated: s.allocation.is_adaptive(),
         }
     }
     /// Version 2 for direct light (what omis wrote before paths, so older
-    /// readers still read it), 3 with the path settings otherwise.
+    /// readers still read it), 3 with the path settings, 4 with adaptive
+    /// allocation's blocks (older readers refuse it).
     pub fn to_json(&self) -> String {
         let mut v = json!({
             "format": "omis accumulators", "version": 2, "scene_hash": self.scene_hash, "scene_name": self.scene_name,
@@ -64,6 +70,10 @@ impl AccumHeader {
             v["max_depth"] = json!(self.path.max_depth);
             v["rr_depth"] = json!(self.path.rr_depth);
             v["optimal_vertices"] = json!(self.path.vertices);
+        }
+        if self.allocated {
+            v["version"] = json!(4);
+            v["allocation"] = json!("adaptive");
         }
         v.to_string()
     }
@@ -77,7 +87,7 @@ impl AccumHeader {
             x => x.as_u64().filter(|n| (1..=max).contains(n)).ok_or_else(|| anyhow!("header's '{k}' is {x}, not a whole number in 1..={max}")),
         };
         let version = match v["version"].as_u64() {
-            Some(x @ (1..=3)) => x,
+            Some(x @ (1..=4)) => x,
             _ => bail!("unsupported accumulator version {}", v["version"]),
         };
         let mut header = AccumHeader {
@@ -92,7 +102,11 @@ impl AccumHeader {
             spp: u_of("spp", u32::MAX as u64)? as u32,
             seeds: v["seeds"].as_array().ok_or_else(|| anyhow!("header lacks 'seeds'"))?.iter().map(|s| s.as_u64().unwrap_or(0) as u32).collect(),
             path: PathDepth::default(),
+            allocated: v["allocation"].as_str() == Some("adaptive"),
         };
+        if version == 4 && !header.allocated {
+            bail!("accumulator version 4 without an adaptive allocation");
+        }
         if version == 3 {
             let i_of = |k: &str| v[k].as_i64().and_then(|x| i32::try_from(x).ok()).ok_or_else(|| anyhow!("header lacks '{k}'"));
             header.path = PathDepth { max_depth: i_of("max_depth")?, rr_depth: i_of("rr_depth")? as u32, vertices: i_of("optimal_vertices")? as u32 };
@@ -109,7 +123,7 @@ impl AccumHeader {
     }
     /// The layout its sums were written in.
     pub fn layout(&self) -> Result<PixelLayout> {
-        Ok(PixelLayout::new(self.estimator()?, self.technique_set()?.len(), self.aov, self.path, false))
+        Ok(PixelLayout::new(self.estimator()?, self.technique_set()?.len(), self.aov, self.path, self.allocated))
     }
     /// The estimator of the sums (one technique: the heuristic's layout).
     pub fn estimator(&self) -> Result<Estimator> {
@@ -164,7 +178,7 @@ impl AccumHeader {
                 b.path.vertices
             );
         }
-        if a.aov != b.aov || a.stride != b.stride {
+        if a.aov != b.aov || (a.allocated == b.allocated && a.stride != b.stride) {
             bail!("cannot merge: one render kept the AOV sums (--aov / aov=True) and the other did not; render every part alike");
         }
         if let Some(s) = b.seeds.iter().find(|s| a.seeds.contains(s)) {
@@ -174,8 +188,14 @@ impl AccumHeader {
     }
 
     /// The header of this file's sums merged with `b`'s (after `check_mergeable`).
+    /// A fixed render's sums merged with an adaptive one's are converted to
+    /// the allocation's layout (`accum::merge::allocated_pixel`).
     pub(super) fn merged_with(&mut self, b: &AccumHeader) {
         self.seeds.extend(b.seeds.iter().copied());
         self.spp += b.spp;
+        if b.allocated && !self.allocated {
+            self.allocated = true;
+            self.stride = b.stride;
+        }
     }
 }

@@ -1,5 +1,6 @@
 //! `omis merge`: accumulator files summed and solved in bands of rows.
 
+use super::convert::as_merged;
 use super::file::{AccumReader, AccumWriter};
 use super::header::AccumHeader;
 use super::solve::{aov_layers_of, solve_pixels};
@@ -41,9 +42,12 @@ pub fn merge_files_in_bands(paths: &[PathBuf], aov: bool, out: Option<&Path>, ba
     let mut pixels = Vec::with_capacity(w * h as usize);
     let mut layers: Vec<(String, Vec<f32>)> = Vec::new();
     for y in (0..h).step_by(band as usize) {
-        let mut sum = readers[0].read_rows(band)?;
+        let first = readers[0].read_rows(band)?;
+        let mut sum = as_merged(&readers[0].header, &header, first)?;
         for r in &mut readers[1..] {
-            for (x, v) in sum.iter_mut().zip(r.read_rows(band)?) {
+            let rows = r.read_rows(band)?;
+            let part = as_merged(&r.header, &header, rows)?;
+            for (x, v) in sum.iter_mut().zip(part) {
                 *x += v;
             }
         }

@@ -13,6 +13,7 @@
 //! Version 1 also stored Σ f S (3) and Σ W (N) after M, which A and b
 //! determine; such files are read and their pixels converted.
 
+mod convert;
 mod file;
 mod header;
 mod merge;
@@ -44,6 +45,7 @@ mod tests {
             spp: 4,
             seeds: vec![7],
             path: Default::default(),
+            allocated: false,
         }
     }
 

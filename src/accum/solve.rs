@@ -20,6 +20,7 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
     let set = h.technique_set()?;
     let est = h.estimator()?;
     let counts = set.counts();
+    let layout = h.layout()?;
     let px = data.len() / h.stride;
     let mut pixels = Vec::with_capacity(px);
     let mut sols = Vec::with_capacity(px);
@@ -39,11 +40,26 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
                 }
                 (v, first)
             }
-            ImageFrom::Solve => {
-                let o = crate::pixel_layout::optimal_sums(s, &counts);
-                let sol = o.solve();
-                (le + o.estimate(&sol.alpha), Some(sol))
-            }
+            ImageFrom::Solve => match layout.allocated_sums() {
+                // Adaptive allocation: Σ f S, Σ W̃ and M_k as summed (mis::allocated).
+                Some(a) => {
+                    let n = counts.len();
+                    let mut o = crate::mis::allocated::AllocatedSums::new(n);
+                    o.sums = crate::pixel_layout::optimal_sums(s, &counts);
+                    o.sums.sum_fs = DVec3::new(s[a], s[a + 1], s[a + 2]);
+                    for j in 0..n {
+                        o.sums.sum_w[j] = s[a + 3 + j];
+                        o.drawn[j] = s[a + 3 + n + j];
+                    }
+                    let sol = o.solve();
+                    (le + o.estimate(&sol.alpha), Some(sol))
+                }
+                None => {
+                    let o = crate::pixel_layout::optimal_sums(s, &counts);
+                    let sol = o.solve();
+                    (le + o.estimate(&sol.alpha), Some(sol))
+                }
+            },
             ImageFrom::MeanOfSamples => (le, None),
         };
         pixels.push(v.to_array().map(|c| if c.is_finite() { c as f32 } else { 0.0 }));

@@ -6,7 +6,7 @@
 //! per technique sample: failed samples trace nothing; the GPU also traces
 //! the shadow rays of back-facing emitter points, so these are lower bounds).
 
-use super::common::{load_scene, EnvArgs, GpuOptions, PathArgs};
+use super::common::{load_scene, AllocationArgs, EnvArgs, GpuOptions, PathArgs};
 use crate::gpu::{GpuContext, Pipelines};
 use crate::mis::Technique;
 use crate::render::Renderer;
@@ -82,6 +82,8 @@ pub struct BenchArgs {
     pub env: EnvArgs,
     #[command(flatten)]
     pub path: PathArgs,
+    #[command(flatten)]
+    pub allocation: AllocationArgs,
 }
 
 /// The sizes a bench runs at: (size, spp, pairs).
@@ -113,7 +115,12 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
     for (scene, r) in scenes.iter().zip(&renderers) {
         let (bsdf_rate, shadow_rate) = rays_per_technique_sample(scene, path)?;
         for m in methods {
-            let s = Settings { seed: 1, path, ..Settings::new(size, size, spp, m) };
+            let mut s = Settings { seed: 1, path, ..Settings::new(size, size, spp, m) };
+            // --allocation for the methods it can run (two or more techniques, not progressive).
+            let adaptive = a.allocation.allocation()?;
+            if adaptive.is_adaptive() && s.technique_set()?.len() >= 2 && m != Method::OptimalProgressive {
+                s.allocation = adaptive;
+            }
             // Warm-up: pipeline JIT and caches.
             r.render(&Settings { spp: 1, ..s.clone() }, &mut |_, _| {})?;
             let mut p = r.start(&s)?;
@@ -134,7 +141,7 @@ pub fn run(g: &GpuOptions, a: &BenchArgs) -> Result<()> {
             rows.push(BenchRow {
                 scene: scene.name.clone(),
                 triangles: scene.triangles.len(),
-                method: m.name(),
+                method: if s.allocation.is_adaptive() { format!("{}@adaptive", m.name()) } else { m.name() },
                 msamples_per_s: ms,
                 mrays_per_s: cam + shadow + bsdf,
                 camera_mrays: cam,

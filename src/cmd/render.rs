@@ -110,9 +110,6 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         allocation: a.allocation.allocation()?,
     };
     settings.validate()?;
-    if settings.allocation.is_adaptive() && a.accumulators.is_some() {
-        anyhow::bail!("--accumulators records fixed allocations only (yet); drop it or use --allocation fixed");
-    }
     super::common::needs_no_missing_environment(&scene, &settings.technique_set()?.techniques)?;
     if g.verbose {
         let set = settings.technique_set()?;

@@ -164,7 +164,6 @@ fn render_allocation_adaptive_writes_its_map() {
         (vec!["--allocation", "adaptive", "--pilot-spp", "0"], "at least 1"),
         (vec!["--allocation", "adaptive", "--allocation-costs", "1,2"], "3 positive costs"),
         (vec!["--allocation", "adaptive", "--allocation-costs", "cheap"], "--allocation-costs 'cheap'"),
-        (vec!["--allocation", "adaptive", "--accumulators", "x.omisacc"], "--accumulators"),
     ] {
         let mut a = vec!["render", "--width", "8", "--height", "8", "--spp", "4", "--out", out.to_str().unwrap(), "--png", png.to_str().unwrap()];
         a.extend(args.iter());
@@ -191,4 +190,55 @@ fn compare_runs_adaptive_beside_fixed() {
     assert!(img.pixels.iter().flatten().all(|v| v.is_finite()) && total(&img) > 0.0);
     let (code, _, stderr) = omis(&[&args[..], &["--methods", "optimal@adaptive", "--max-depth", "3"]].concat());
     assert!(code != 0 && stderr.contains("direct light only"), "{stderr}");
+}
+
+/// `--accumulators` of an adaptive render (version 4, with the
+/// allocation's sums): `merge` of the file alone solves to the render's
+/// image (f64 against the GPU's f32 solve); merged with a fixed render of
+/// another seed (its sums converted: Σ f S, Σ W and M_k from A, b and M;
+/// exact: `accum::merge`'s unit test) the image is within noise of the
+/// fixed render's (one 16² image's mean has σ ≈ 5 % here; a misplaced
+/// block is off by far more); two adaptive files merge too.
+#[test]
+fn adaptive_accumulators_merge_with_fixed_ones() {
+    use super::common::{omis, tmp};
+    let d = tmp("alloc-acc");
+    std::fs::create_dir_all(&d).unwrap();
+    let p = |n: &str| d.join(n).to_str().unwrap().to_string();
+    let render = |name: &str, seed: &str, extra: &[&str]| {
+        let mut a = vec!["render", "--width", "16", "--height", "16", "--spp", "32", "--seed", seed];
+        a.extend(extra);
+        let (exr, png, acc) = (p(&format!("{name}.exr")), p(&format!("{name}.png")), p(&format!("{name}.omisacc")));
+        a.extend(["--out", &exr, "--png", &png, "--accumulators", &acc]);
+        let (code, _, stderr) = omis(&a);
+        assert_eq!(code, 0, "{name}: {stderr}");
+    };
+    let adaptive = ["--allocation", "adaptive", "--pilot-spp", "4", "--allocation-tile", "4"];
+    render("a1", "1", &adaptive);
+    render("a2", "2", &adaptive);
+    render("f3", "3", &[]);
+    let mean = |f: &str| {
+        let img = omis::util::image::read_exr(std::path::Path::new(&p(f))).unwrap();
+        total(&img) / (3.0 * img.pixels.len() as f64)
+    };
+    let merge = |files: &[&str], out: &str| {
+        let mut a = vec!["merge".to_string()];
+        a.extend(files.iter().map(|f| p(f)));
+        a.extend(["--out".into(), p(&format!("{out}.exr")), "--png".into(), p(&format!("{out}.png"))]);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let (code, stdout, stderr) = omis(&a);
+        assert_eq!(code, 0, "{stderr}");
+        stdout
+    };
+    merge(&["a1.omisacc"], "m1");
+    let (a1, m1) =
+        (omis::util::image::read_exr(std::path::Path::new(&p("a1.exr"))).unwrap(), omis::util::image::read_exr(std::path::Path::new(&p("m1.exr"))).unwrap());
+    let worst = a1.pixels.iter().flatten().zip(m1.pixels.iter().flatten()).map(|(x, y)| (x - y).abs() / (x.abs() + 1e-2)).fold(0.0f32, f32::max);
+    assert!(worst < 1e-3, "the file's solve differs from the render's image by {worst} (relative)");
+    let out = merge(&["a1.omisacc", "f3.omisacc"], "mixed");
+    assert!(out.contains("spp=64"), "{out}");
+    merge(&["a1.omisacc", "a2.omisacc"], "both");
+    let (mixed, fixed) = (mean("mixed.exr"), mean("f3.exr"));
+    assert!((mixed - fixed).abs() < 0.2 * fixed, "merged adaptive + fixed mean {mixed} vs fixed {fixed}");
+    assert!((mean("both.exr") - fixed).abs() < 0.2 * fixed);
 }

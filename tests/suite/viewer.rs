@@ -131,3 +131,16 @@ fn too_big_an_image_renders_smaller_and_says_so() {
     let (red, green) = wall_pixels(&img);
     assert!(red > 1000 && green > 1000, "no rendered image (red {red}, green {green} wall pixels)");
 }
+
+/// `view --allocation adaptive --mode alloc:0`: once the pilot is in, the
+/// map shows where BSDF sampling dropped below the set's one sample (blue:
+/// on the Cornell box most tiles choose light sampling over it).
+#[test]
+fn the_viewer_shows_the_allocation_map() {
+    let shot = tmp("view-alloc.png");
+    let (spp, line) = view(40, &shot, &["--width", "64", "--height", "64", "--allocation", "adaptive", "--pilot-spp", "1", "--mode", "alloc:0"]);
+    assert!(spp >= 2, "{line}");
+    let img = image::open(&shot).unwrap().to_rgba8();
+    let blue = img.pixels().filter(|p| p.0[2] as i32 > p.0[0] as i32 + 60 && p.0[2] as i32 > p.0[1] as i32 + 20).count();
+    assert!(blue > 2000, "no tile's BSDF count below the set's in the map ({blue} blue pixels): {line}");
+}

@@ -66,7 +66,7 @@ impl Setup {
             update_step: a.update_step,
             aov: false,
             path: a.path.depth()?,
-            allocation: Default::default(),
+            allocation: a.allocation.allocation()?,
         };
         s.validate()?;
         let reference = match &a.reference {
@@ -88,6 +88,8 @@ enum Mode {
     Weight(usize),
     Condition,
     Variance,
+    /// Mean n_i per pixel of an adaptive render.
+    Allocation(usize),
 }
 
 impl Mode {
@@ -105,7 +107,8 @@ impl Mode {
             None if s == "variance" => Mode::Variance,
             Some(("alpha", i)) => Mode::Alpha(index(i)?),
             Some(("weight", i)) => Mode::Weight(index(i)?),
-            _ => bail!("--mode '{s}' is not one of image, alpha:I, weight:I, cond, variance"),
+            Some(("alloc", i)) => Mode::Allocation(index(i)?),
+            _ => bail!("--mode '{s}' is not one of image, alpha:I, weight:I, alloc:I, cond, variance"),
         })
     }
 }
@@ -131,6 +134,9 @@ pub struct App {
     path: PathDepth,
     /// The vertex (1-based) whose α the α display shows.
     alpha_vertex: usize,
+    /// Adaptive allocation asked for (`--allocation`, the side panel); a
+    /// render it cannot serve runs fixed (`settings`).
+    adaptive: bool,
     samples: Vec<(Technique, u32)>,
     samples_text: String,
     spp_per_frame: u32,
@@ -198,6 +204,7 @@ impl App {
             update_step: args.update_step,
             path: s.path,
             alpha_vertex: 1,
+            adaptive: args.allocation.allocation.as_str() == "adaptive",
             samples: s.samples,
             samples_text,
             spp_per_frame: args.spp_per_frame,
@@ -238,9 +245,11 @@ impl App {
         Ok(app)
     }
 
+    /// The render's settings; adaptive when asked for and the method,
+    /// techniques and depth allow it, else fixed.
     fn settings(&self) -> Settings {
         let aov = matches!(self.mode, Mode::Weight(_)) && self.method.estimator().keeps_systems();
-        Settings {
+        let fixed = Settings {
             width: self.width,
             height: self.height,
             spp: u32::MAX,
@@ -251,6 +260,12 @@ impl App {
             aov,
             path: self.path,
             allocation: Default::default(),
+        };
+        let adaptive = Settings { allocation: self.args.allocation.allocation().ok().filter(|_| self.adaptive).unwrap_or_default(), ..fixed.clone() };
+        if adaptive.allocation.is_adaptive() && adaptive.validate().is_ok() {
+            adaptive
+        } else {
+            fixed
         }
     }
 
@@ -420,6 +435,15 @@ impl App {
                     }
                 }
             }
+            Mode::Allocation(i) => {
+                let i = self.technique_index(i);
+                let v: Vec<f64> =
+                    run.allocation_layers().get(i).map_or(vec![0.0; px], |(_, v)| v.iter().map(|&x| x as f64 - self.samples[i].1 as f64).collect());
+                let (rgba, range) = signed_rgba(&v);
+                self.legend =
+                    format!("mean n of {} against the set's {}: blue −{range:.2} … white same … red +{range:.2}", self.samples[i].0, self.samples[i].1);
+                rgba
+            }
             Mode::Variance => {
                 let e = run.estimator;
                 let st = run.layout.sums_stride();
@@ -565,6 +589,7 @@ mod tests {
         assert_eq!(Mode::parse("weight:0", 2).unwrap(), Mode::Weight(0));
         assert_eq!(Mode::parse("cond", 2).unwrap(), Mode::Condition);
         assert_eq!(Mode::parse("variance", 2).unwrap(), Mode::Variance);
+        assert_eq!(Mode::parse("alloc:1", 2).unwrap(), Mode::Allocation(1));
         assert!(Mode::parse("alpha:2", 2).is_err());
         assert!(Mode::parse("alpha:x", 2).is_err());
         assert!(Mode::parse("sepia", 2).is_err());

@@ -1,6 +1,6 @@
 //! The flags of `omis view`.
 
-use crate::cmd::common::{EnvArgs, PathArgs, TechniqueArgs};
+use crate::cmd::common::{AllocationArgs, EnvArgs, PathArgs, TechniqueArgs};
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug, Clone)]
@@ -22,6 +22,9 @@ pub struct ViewArgs {
     pub env: EnvArgs,
     #[command(flatten)]
     pub path: PathArgs,
+    /// (The side panel's "adaptive allocation" switches it live.)
+    #[command(flatten)]
+    pub allocation: AllocationArgs,
     /// Full camera samples per pixel per frame at most (sampling also stops
     /// when the frame's budget is spent: ~50 ms with painting while the
     /// window is used, 80 % of the wall time while it is left alone).
@@ -38,7 +41,7 @@ pub struct ViewArgs {
     /// PNG of the window's contents after --frames frames.
     #[arg(long, value_name = "FILE.png")]
     pub screenshot: Option<PathBuf>,
-    /// Initial display: image, alpha:I, weight:I, cond, variance (I = technique index).
+    /// Initial display: image, alpha:I, weight:I, alloc:I, cond, variance (I = technique index).
     #[arg(long, default_value = "image")]
     pub mode: String,
     /// Window size in logical pixels.

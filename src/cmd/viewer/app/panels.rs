@@ -48,6 +48,8 @@ impl App {
         if apply {
             self.apply_samples(&mut restart);
         }
+        let hint = "a pilot, then per tile the counts of highest predicted efficiency (direct light; heuristics or optimal; 2–4 techniques; not with the weight display)";
+        restart |= ui.checkbox(&mut self.adaptive, "adaptive allocation").on_hover_text(hint).changed();
         ui.add(egui::DragValue::new(&mut self.spp_per_frame).range(1..=256).prefix("spp per frame ≤ "));
         if ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure EV")).changed() {
             self.dirty = true;
@@ -62,12 +64,14 @@ impl App {
             Mode::Weight(i) => format!("weight {}", s[i.min(s.len() - 1)].0),
             Mode::Condition => "condition number".into(),
             Mode::Variance => "per-pixel variance".into(),
+            Mode::Allocation(i) => format!("allocation {}", s[i.min(s.len() - 1)].0),
         };
         egui::ComboBox::from_id_salt("mode").selected_text(mode_name(self.mode, &self.samples)).show_ui(ui, |ui| {
             let mut modes = vec![Mode::Image];
             modes.extend((0..n).map(Mode::Alpha));
             modes.extend((0..n).map(Mode::Weight));
             modes.extend([Mode::Condition, Mode::Variance]);
+            modes.extend((0..n).map(Mode::Allocation));
             for m in modes {
                 ui.selectable_value(&mut self.mode, m, mode_name(m, &self.samples));
             }
@@ -197,13 +201,14 @@ impl App {
         let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
         let band = self.run.as_ref().map(|r| r.wall_seconds).unwrap_or(0.0);
         format!(
-            "{} spp · {:.2} Msamples/s · {:.1} s rendering ({:.1} s since start) · {} · {} · adapter {} ({:?})",
+            "{} spp · {:.2} Msamples/s · {:.1} s rendering ({:.1} s since start) · {} · {}{} · adapter {} ({:?})",
             spp,
             self.samples_per_s / 1e6,
             band,
             self.started.elapsed().as_secs_f64(),
             self.size_label(),
             self.method_label(),
+            if self.run.as_ref().is_some_and(|r| r.settings.allocation.is_adaptive()) { " · adaptive allocation" } else { "" },
             self.gpu.info.name,
             self.gpu.info.backend
         )

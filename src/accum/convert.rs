@@ -1,0 +1,97 @@
+//! Accumulator sums from one layout into another: a fixed render's pixels
+//! in the layout of adaptive allocation (`accum::merge` and
+//! `Accumulators::merge` when an adaptive render's sums are merged in).
+
+use super::header::AccumHeader;
+use crate::pixel_layout::PixelLayout;
+use anyhow::Result;
+
+/// A file's pixels (`h`'s layout) in the merged layout `to`: a fixed
+/// render's converted when an adaptive one is merged in.
+pub fn as_merged(h: &AccumHeader, to: &AccumHeader, data: Vec<f64>) -> Result<Vec<f64>> {
+    if h.allocated == to.allocated {
+        return Ok(data);
+    }
+    let (from, into) = (h.layout()?, to.layout()?);
+    let counts = h.technique_set()?.counts();
+    Ok(data.chunks_exact(h.stride).flat_map(|p| allocated_pixel(p, &from, &into, &counts)).collect())
+}
+
+/// One pixel of a fixed render's sums in the allocation's layout `into`:
+/// the same values first, then, with A and b, Σ f S = Σ_j n_j b_j,
+/// Σ W_j = Σ_k n_k A_jk and M_k = M (every technique drawn in every camera
+/// sample), and no pilot moments (zeros; the allocation is chosen).
+pub fn allocated_pixel(pixel: &[f64], from: &PixelLayout, into: &PixelLayout, counts: &[f64]) -> Vec<f64> {
+    let mut out = vec![0.0; into.sums_stride()];
+    out[..from.sums_stride()].copy_from_slice(&pixel[..from.sums_stride()]);
+    if let Some(o) = into.allocated_sums() {
+        let s = crate::pixel_layout::optimal_sums(pixel, counts);
+        let n = counts.len();
+        out[o..o + 3].copy_from_slice(&s.sum_fs.to_array());
+        for j in 0..n {
+            out[o + 3 + j] = s.sum_w[j];
+            out[o + 3 + n + j] = s.count;
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::mis::{SampleRecord, MAX_TECHNIQUES};
+    use crate::settings::{Estimator, PathDepth};
+    use glam::DVec3;
+
+    /// A fixed render's pixel in the allocation's layout solves to the
+    /// same estimate (every technique drawn in every camera sample: the
+    /// allocated form is Eq. 16), to rounding.
+    #[test]
+    fn a_fixed_pixel_converted_solves_alike() {
+        let counts = [1.0, 2.0];
+        let n = counts.len();
+        let mut sums = crate::mis::optimal::OptimalSums::new(n);
+        for k in 0..40 {
+            let x = (k as f64 + 0.5) / 40.0;
+            let mut p = [0.0; MAX_TECHNIQUES];
+            (p[0], p[1]) = (1.0, 2.0 * x);
+            sums.add(&SampleRecord { technique: k % 2, f: DVec3::new(1.0 + x, 2.0 * x, 0.5), p }, &counts);
+            if k % 3 == 0 {
+                sums.count += 1.0;
+            }
+        }
+        let from = PixelLayout::new(Estimator::Optimal, n, false, PathDepth::default(), false);
+        let into = PixelLayout::new(Estimator::Optimal, n, false, PathDepth::default(), true);
+        let mut pixel = vec![0.0; from.sums_stride()];
+        pixel[crate::pixel_layout::SUM_COUNT] = sums.count;
+        for j in 0..n {
+            let b = crate::pixel_layout::b_index(n, j);
+            pixel[b..b + 3].copy_from_slice(&sums.b[j].to_array());
+            for k in j..n {
+                pixel[crate::pixel_layout::a_index(n, j, k)] = sums.a[j][k];
+            }
+        }
+        let converted = allocated_pixel(&pixel, &from, &into, &counts);
+        assert_eq!(converted.len(), into.sums_stride());
+        let header = |allocated| AccumHeader {
+            scene_hash: "0".into(),
+            scene_name: "t".into(),
+            width: 1,
+            height: 1,
+            method: "optimal".into(),
+            techniques: "bsdf=1,light-power=2".into(),
+            aov: false,
+            stride: if allocated { into.sums_stride() } else { from.sums_stride() },
+            spp: 1,
+            seeds: vec![0],
+            path: Default::default(),
+            allocated,
+        };
+        let (a, _) = crate::accum::solve_pixels(&header(false), &pixel).unwrap();
+        let (b, _) = crate::accum::solve_pixels(&header(true), &converted).unwrap();
+        for c in 0..3 {
+            assert!((a[0][c] - b[0][c]).abs() <= 1e-6 * a[0][c].abs().max(1e-6), "{a:?} vs {b:?}");
+        }
+        assert!(a[0][0] > 0.1);
+    }
+}
