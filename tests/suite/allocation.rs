@@ -242,3 +242,42 @@ fn adaptive_accumulators_merge_with_fixed_ones() {
     assert!((mixed - fixed).abs() < 0.2 * fixed, "merged adaptive + fixed mean {mixed} vs fixed {fixed}");
     assert!((mean("both.exr") - fixed).abs() < 0.2 * fixed);
 }
+
+/// Adaptive = fixed within noise beyond the Cornell box: the many-light
+/// corridor (three techniques: trained and uniform selection beside BSDF
+/// sampling, the menu of 0/1 counts) and spheres under the HDR sky (BSDF
+/// and environment sampling; the glossy and near-mirror spheres), with the
+/// direct optimal estimator (the heuristics: the Cornell box test); 6
+/// seeds each, the spread measured across seeds. (Each scene builds three
+/// kernels: fixed, pilot, allocated; the staircase's would add a minute of
+/// JIT on lavapipe.)
+#[test]
+fn gpu_adaptive_agrees_with_fixed_on_more_scenes() {
+    use omis::scene::{load_gltf_slice, Environment};
+    let g = super::common::gpu();
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
+    let (sky, _) = Environment::load(&root.join("assets/sky.exr"), 1.0, 0.0).unwrap();
+    let spheres = load_gltf_slice(&std::fs::read(root.join("assets/spheres.gltf")).unwrap(), "spheres").unwrap().with_environment(sky);
+    let scenes = [Scene::many_lights(), spheres];
+    for scene in &scenes {
+        let r = Renderer::new(&g.ctx, &g.pass, scene).unwrap();
+        let samples = if scene.environment.is_some() {
+            omis::settings::resolve_techniques(None, None, None, scene.emitters.len(), true).unwrap()
+        } else {
+            omis::settings::default_samples(scene.emitters.len())
+        };
+        for method in [Method::Optimal] {
+            let base = Settings { samples: samples.clone(), ..Settings::new(16, 12, 32, method) };
+            let (mut a, mut f) = (Vec::new(), Vec::new());
+            for seed in 0..6 {
+                let (img, _) = r.render(&Settings { seed, allocation: adaptive(4, 4), ..base.clone() }, &mut |_, _| {}).unwrap();
+                assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{} {method:?}: a non-finite pixel", scene.name);
+                a.push(total(&img));
+                f.push(total(&r.render(&Settings { seed: 50 + seed, ..base.clone() }, &mut |_, _| {}).unwrap().0));
+            }
+            let ((ma, sa), (mf, sf)) = (stats(&a), stats(&f));
+            let sd = (sa * sa + sf * sf).sqrt();
+            assert!((ma - mf).abs() < 4.0 * sd + 1e-3 * mf.abs(), "{} {method:?}: adaptive {ma} vs fixed {mf} (σ {sd})", scene.name);
+        }
+    }
+}
