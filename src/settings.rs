@@ -329,9 +329,6 @@ impl Settings {
             if set.len() < 2 || set.len() > MAX_ALLOCATED_TECHNIQUES {
                 bail!("--allocation adaptive needs 2 to {MAX_ALLOCATED_TECHNIQUES} techniques, not {}", set.len());
             }
-            if self.aov {
-                bail!("--allocation adaptive writes its alloc.<tech> layers, not --aov's (yet)");
-            }
             if set.techniques.iter().any(|t| t.1 > MAX_ALLOCATED_COUNT) {
                 bail!("--allocation adaptive takes at most {MAX_ALLOCATED_COUNT} samples per technique");
             }

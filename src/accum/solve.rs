@@ -96,16 +96,24 @@ pub fn aov_layers_of(h: &AccumHeader, data: &[f64], sols: &[Option<Solution>]) -
         }
     }
     let sums = if h.aov { Some((data, h.stride)) } else { None };
-    Ok(aov_layers(&set, &h.path, px, &solved, sums))
+    Ok(aov_layers(&set, &h.path, h.allocated, px, &solved, sums))
 }
 
 /// AOV layers from per-pixel solved values [F, cond, α (per system)] and
 /// optionally the AOV sums (README "AOV channels"); paths add, with the
-/// sums, each vertex system's estimate and α (`path_layers`).
-pub fn aov_layers<T: Copy + Into<f64>>(set: &TechniqueSet, path: &PathDepth, px: usize, solved: &[T], sums: Option<(&[T], usize)>) -> Vec<(String, Vec<f32>)> {
+/// sums, each vertex system's estimate and α (`path_layers`). `allocated`:
+/// the solved values end with each pixel's counts (adaptive allocation).
+pub fn aov_layers<T: Copy + Into<f64>>(
+    set: &TechniqueSet,
+    path: &PathDepth,
+    allocated: bool,
+    px: usize,
+    solved: &[T],
+    sums: Option<(&[T], usize)>,
+) -> Vec<(String, Vec<f32>)> {
     let n = set.len();
     // The solved values' layout is the optimal estimator's.
-    let layout = PixelLayout::new(crate::settings::Estimator::Optimal, n, sums.is_some(), *path, false);
+    let layout = PixelLayout::new(crate::settings::Estimator::Optimal, n, sums.is_some(), *path, allocated);
     let (systems, ss) = (layout.systems(), layout.solved_stride());
     let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
     let sv = |i: usize| -> f64 { solved[i].into() };

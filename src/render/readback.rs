@@ -123,7 +123,8 @@ impl RenderJob<'_, '_> {
                 bail!("{} sums are not the {px} pixels of {st} values of this render", s.len());
             }
         }
-        let mut layers = self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, &self.settings.path, px, solved, with_sums))?;
+        let mut layers =
+            self.read_solved(true, |solved| crate::accum::aov_layers(&self.set, &self.settings.path, self.layout.allocation, px, solved, with_sums))?;
         layers.extend(alloc);
         Ok(layers)
     }

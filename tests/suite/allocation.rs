@@ -157,6 +157,44 @@ fn render_allocation_adaptive_writes_its_map() {
         let (_, v) = layers.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no layer {name}"));
         assert!(v.len() == 24 * 16 && v.iter().all(|&x| (0.0..=2.0).contains(&x)), "{name}");
     }
+    // With --aov: the optimal estimator's layers beside the map, from the solved values with their counts word.
+    let acc = tmp("alloc-aov.omisacc");
+    let (code, _, stderr) = omis(&[
+        "render",
+        "--width",
+        "24",
+        "--height",
+        "16",
+        "--spp",
+        "16",
+        "--allocation",
+        "adaptive",
+        "--pilot-spp",
+        "4",
+        "--aov",
+        "--out",
+        out.to_str().unwrap(),
+        "--png",
+        png.to_str().unwrap(),
+        "--accumulators",
+        acc.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{stderr}");
+    let layers = omis::output::read_exr_channels(&out).unwrap();
+    for name in ["alpha.bsdf.R", "cond.Y", "weight.light-power.Y", "technique.bsdf.G", "alloc.bsdf.Y"] {
+        let (_, v) = layers.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no layer {name} with --aov"));
+        assert!(v.iter().all(|x| x.is_finite()), "{name}");
+    }
+    // The same α from the file's f64 solve (`merge --aov`, the allocated solved layout on the host).
+    let merged = tmp("alloc-aov-merged.exr");
+    let (code, _, stderr) = omis(&["merge", acc.to_str().unwrap(), "--aov", "--out", merged.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let host = omis::output::read_exr_channels(&merged).unwrap();
+    let layer = |l: &omis::output::Channels, name: &str| l.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no {name}")).1.clone();
+    let (gpu_alpha, host_alpha) = (layer(&layers, "alpha.light-power.R"), layer(&host, "alpha.light-power.R"));
+    let peak = host_alpha.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+    let close = gpu_alpha.iter().zip(&host_alpha).filter(|(g, h)| (*g - *h).abs() <= 1e-2 * peak).count();
+    assert!(peak > 0.0 && close >= 9 * gpu_alpha.len() / 10, "GPU and host α agree in {close} of {} pixels", gpu_alpha.len());
     for (args, want) in [
         (vec!["--allocation", "sometimes"], "unknown --allocation"),
         (vec!["--allocation", "adaptive", "--max-depth", "3"], "direct light only"),

@@ -48,7 +48,7 @@ impl App {
         if apply {
             self.apply_samples(&mut restart);
         }
-        let hint = "a pilot, then per tile the counts of highest predicted efficiency (direct light; heuristics or optimal; 2–4 techniques; not with the weight display)";
+        let hint = "a pilot, then per tile the counts of highest predicted efficiency (direct light; heuristics or optimal; 2–4 techniques)";
         restart |= ui.checkbox(&mut self.adaptive, "adaptive allocation").on_hover_text(hint).changed();
         ui.add(egui::DragValue::new(&mut self.spp_per_frame).range(1..=256).prefix("spp per frame ≤ "));
         if ui.add(egui::Slider::new(&mut self.exposure, -10.0..=10.0).text("exposure EV")).changed() {
