@@ -127,6 +127,13 @@ impl AllocationCosts {
     }
 }
 
+/// The camera samples per pixel after which an adaptive render's tiles
+/// choose their counts: after the pilot P, then again at 4P and 16P from
+/// all the moments so far (each sample weighted by its own mixture).
+pub fn choice_points(pilot_spp: u32) -> Vec<u32> {
+    [1u32, 4, 16].iter().filter_map(|k| pilot_spp.checked_mul(*k)).collect()
+}
+
 /// `--pilot-spp` by default.
 pub const DEFAULT_PILOT_SPP: u32 = 8;
 /// `--allocation-tile` by default: a workgroup's pixels on GPUs (8 × 8),

@@ -134,7 +134,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         (Some(p), None) => Some(AccumWriter::create(p, &header(settings.spp))?),
         _ => None,
     };
-    let mut choices = Vec::new();
+    let (mut tiles_chosen, mut mean_counts) = (0, vec![0.0; set.len()]);
     let mut costs = None;
     let mut visit = |tile: Tile, job: &RenderJob| {
         if let (Some(p), None) = (&a.accumulators, &acc) {
@@ -143,7 +143,10 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         // The tile's sums read back once, as f32, for both.
         let sums = if job.aov_layers_read_sums() || acc.is_some() { job.sums()? } else { Vec::new() };
         job.blit_aov_layers(tile, &sums, (width, height), &mut layers)?;
-        choices.extend_from_slice(job.allocation_choices());
+        tiles_chosen += job.allocation_choices().len();
+        for (m, (_, v)) in mean_counts.iter_mut().zip(job.allocation_layers()) {
+            *m += v.iter().map(|&x| x as f64).sum::<f64>() / (width as f64 * height as f64);
+        }
         costs = job.allocation_costs().cloned().or(costs.take());
         if let Some(w) = &mut acc {
             w.write_rect(tile.x, tile.y, tile.width, &sums)?;
@@ -174,8 +177,8 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         w.finish()?;
     }
     write_png(&img, &a.png)?;
-    if let crate::settings::Allocation::Adaptive { pilot_spp, .. } = settings.allocation {
-        outln!("{}", crate::render::allocation_summary(&set, &choices, costs.as_ref(), pilot_spp.min(spp), spp));
+    if settings.allocation.is_adaptive() {
+        outln!("{}", crate::render::allocation_summary(&set, tiles_chosen, &mean_counts, costs.as_ref()));
     }
     let samples = width as f64 * height as f64 * spp as f64;
     let tiled = if tiles > 1 { format!(" tiles={tiles}") } else { String::new() };

@@ -2,18 +2,19 @@
 //! the balance and direct optimal estimators): each tile of `tile`² pixels
 //! renders a pilot of `pilot_spp` camera samples with the technique set's
 //! counts, chooses from `menu` the counts of highest predicted efficiency
-//! (`mis::allocation::best`: the balance variance of other counts from the
-//! pilot's own samples, over their cost; counts that would leave a
-//! contribution the pilot saw uncovered are refused), and renders the rest
-//! of its samples with them. Every camera sample enters the pixel's
+//! (`mis::allocation::best_of`: the balance variance of other counts from
+//! the moments of the samples so far, over their cost; counts that would
+//! leave a contribution the samples showed uncovered are refused), chooses
+//! again at 4P and 16P (`settings::choice_points`) and renders the rest of
+//! its samples with the last choice. Every camera sample enters the pixel's
 //! `mis::allocated::AllocatedSums` with the counts it was drawn under, so
 //! the estimate stays unbiased whatever the tiles choose. Deterministic: the
-//! same settings and plan give the same counts and image. The GPU's twin is
-//! still to come; this is what it will be compared with.
+//! same settings and plan give the same counts and image. The GPU's twin:
+//! src/render/allocation.rs (the same moments, summed per pixel in f32).
 
 use super::{Integrator, ReferenceImage};
 use crate::mis::allocated::AllocatedSums;
-use crate::mis::allocation::{best, Pilot, PilotSample};
+use crate::mis::allocation::{best_of, EntryMoments};
 use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
 use crate::settings::{Method, Settings};
 use crate::util::color::luminance_f64;
@@ -72,19 +73,32 @@ impl Integrator<'_> {
                     .flat_map(|py| (tx * plan.tile..((tx + 1) * plan.tile).min(w)).map(move |px| (px, py)))
                     .collect();
                 let mut state: Vec<PixelState> = pixels.iter().map(|_| PixelState::new(n)).collect();
-                let mut pilot: Vec<(usize, f64, [f64; MAX_TECHNIQUES])> = Vec::new();
-                for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
-                    for smp in 0..plan.pilot_spp {
-                        let recs = st.camera_sample(self, s, &set, &fixed, px, py, smp);
-                        pilot.extend(recs.iter().map(|r| (r.technique, luminance_f64(r.f), r.p)));
+                // Choices after the pilot and again at 4P and 16P (those inside
+                // the render), each from the moments of every sample so far
+                // drawn with the counts then in effect.
+                let mut moments = vec![EntryMoments::default(); plan.menu.len()];
+                let mut camera_samples = 0.0;
+                let mut chosen = fixed.clone();
+                let mut from = 0;
+                for point in crate::settings::choice_points(plan.pilot_spp).into_iter().filter(|&p| p < s.spp) {
+                    let tile_set = TechniqueSet { techniques: set.techniques.iter().zip(&chosen).map(|(t, &c)| (t.0, c)).collect() };
+                    for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
+                        for smp in from..point {
+                            for r in st.camera_sample(self, s, &tile_set, &chosen, px, py, smp) {
+                                for (m, counts) in moments.iter_mut().zip(&plan.menu) {
+                                    m.add(luminance_f64(r.f), &r.p[..n], &chosen, counts);
+                                }
+                            }
+                            camera_samples += 1.0;
+                        }
                     }
+                    from = point;
+                    chosen = best_of(&moments, &plan.menu, &fixed, camera_samples, plan.camera_cost, &plan.technique_costs)
+                        .map_or(fixed.clone(), |k| plan.menu[k].clone());
                 }
-                let view: Vec<PilotSample> = pilot.iter().map(|(t, f, p)| PilotSample { technique: *t, f: *f, p: &p[..n] }).collect();
-                let pilot_of_tile = Pilot { samples: &view, counts: &fixed, camera_samples: (pixels.len() as u32 * plan.pilot_spp) as f64 };
-                let chosen = best(&pilot_of_tile, &plan.menu, plan.camera_cost, &plan.technique_costs).map_or(fixed.clone(), |k| plan.menu[k].clone());
                 let tile_set = TechniqueSet { techniques: set.techniques.iter().zip(&chosen).map(|(t, &c)| (t.0, c)).collect() };
                 for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
-                    for smp in plan.pilot_spp..s.spp {
+                    for smp in from..s.spp {
                         st.camera_sample(self, s, &tile_set, &chosen, px, py, smp);
                     }
                     let i = (py * w + px) as usize;

@@ -28,11 +28,12 @@ pub fn ray_costs(n: usize) -> (f64, Vec<f64>) {
 }
 
 impl RenderJob<'_, '_> {
-    /// Camera samples left in the pilot (None: no pilot pending).
+    /// Camera samples per pixel left before the next choice (None: none
+    /// pending; a choice point at or beyond the render's spp never comes).
     pub(super) fn pilot_left(&self) -> Option<u32> {
         let a = self.allocation.as_ref()?;
-        a.after_pilot.as_ref()?;
-        Some(a.pilot_spp.saturating_sub(self.spp_done))
+        let next = *a.choices_at.first()?;
+        (next < self.settings.spp || self.spp_done >= next).then(|| next.saturating_sub(self.spp_done))
     }
 
     /// The costs an adaptive render's choice used (None before its pilot ended).
@@ -122,14 +123,17 @@ impl RenderJob<'_, '_> {
         self.allocation.as_ref().map_or(&[], |a| &a.chosen)
     }
 
-    /// End the pilot: pool its moments per tile, choose, write the counts,
-    /// switch kernels.
+    /// A choice point: pool the moments so far per tile, choose, write the
+    /// counts; at the last one (or when the next is beyond the render's
+    /// spp) switch to the kernel without the moments.
     pub(super) fn choose_allocation(&mut self) -> Result<()> {
         let Some(mut a) = self.allocation.take() else { return Ok(()) };
-        let Some(main) = a.after_pilot.take() else {
+        if a.choices_at.is_empty() {
             self.allocation = Some(a);
             return Ok(());
-        };
+        }
+        a.choices_at.remove(0);
+        let last = a.choices_at.first().is_none_or(|&next| next >= self.settings.spp);
         let tile = a.tile;
         let layout = self.layout;
         let set = self.set.clone();
@@ -137,10 +141,12 @@ impl RenderJob<'_, '_> {
         let n = set.len();
         let menu = menu(n);
         let drawn: Vec<u32> = set.techniques.iter().map(|t| t.1).collect();
-        let (camera, technique) = match &a.costs {
-            AllocationCosts::Rays => ray_costs(n),
-            AllocationCosts::Given(c) => (c[0], c[1..].to_vec()),
-            AllocationCosts::Measured => self.measure_costs(main.variant)?,
+        // The costs once, at the first choice.
+        let (camera, technique) = match (&a.used_costs, &a.costs) {
+            (Some(c), _) => c.clone(),
+            (None, AllocationCosts::Rays) => ray_costs(n),
+            (None, AllocationCosts::Given(c)) => (c[0], c[1..].to_vec()),
+            (None, AllocationCosts::Measured) => self.measure_costs(a.after_pilot.as_ref().map_or(self.sample.variant, |b| b.variant))?,
         };
         let sums = self.sums()?;
         let (st, mf) = (layout.sums_stride(), layout.moment_floats());
@@ -175,6 +181,7 @@ impl RenderJob<'_, '_> {
             .collect();
         (a.origin, a.tiles_x) = ((tx0, ty0), tiles_x);
         a.used_costs = Some((camera, technique));
+        a.history.push((self.spp_done, a.chosen.iter().map(|c| c.counts.clone()).collect()));
         // The solved values as they are, each pixel's counts word replaced.
         let ss = layout.solved_stride();
         let mut solved = self.last_solved()?;
@@ -184,23 +191,25 @@ impl RenderJob<'_, '_> {
             }
         }
         self.r.gpu.queue.write_buffer(&self.solved, 0, bytemuck::cast_slice(&solved));
-        self.sample = main;
+        if last {
+            a.choices_at.clear();
+            if let Some(main) = a.after_pilot.take() {
+                self.sample = main;
+            }
+        }
         self.allocation = Some(a);
         Ok(())
     }
 
-    /// Each pixel's mean n_i over its camera samples so far (pilot with the
-    /// set's counts, then its tile's): the `alloc.<tech>.Y` layers.
+    /// Each pixel's mean n_i over its camera samples so far (the pilot
+    /// with the set's counts, then each choice's for its tile): the
+    /// `alloc.<tech>.Y` layers.
     pub fn allocation_layers(&self) -> Vec<(String, Vec<f32>)> {
         let Some(a) = &self.allocation else { return Vec::new() };
         let (w, h) = (self.settings.width, self.settings.height);
         let (x0, y0) = (self.base.tile[0], self.base.tile[1]);
-        let pilot = self.spp_done.min(a.pilot_spp) as f64;
-        let total = self.spp_done.max(1) as f64;
-        let chosen = |px: u32, py: u32| {
-            let k = ((y0 + py) / a.tile - a.origin.1) * a.tiles_x + (x0 + px) / a.tile - a.origin.0;
-            a.chosen.get(k as usize).map(|c| &c.counts)
-        };
+        let done = self.spp_done;
+        let tile_of = |px: u32, py: u32| (((y0 + py) / a.tile - a.origin.1) * a.tiles_x + (x0 + px) / a.tile - a.origin.0) as usize;
         self.set
             .techniques
             .iter()
@@ -209,8 +218,19 @@ impl RenderJob<'_, '_> {
                 let v = (0..h)
                     .flat_map(|py| (0..w).map(move |px| (px, py)))
                     .map(|(px, py)| {
-                        let after = chosen(px, py).map_or(*n, |c| c[i]) as f64;
-                        ((pilot * *n as f64 + (self.spp_done as f64 - pilot) * after) / total) as f32
+                        let k = tile_of(px, py);
+                        // Phases: [0, first choice) the set's counts, then each choice until the next.
+                        let mut start = 0u32;
+                        let mut current = *n as f64;
+                        let mut sum = 0.0;
+                        for (from, counts) in &a.history {
+                            let from = (*from).min(done);
+                            sum += (from - start) as f64 * current;
+                            start = from;
+                            current = counts.get(k).map_or(*n, |c| c[i]) as f64;
+                        }
+                        sum += (done - start) as f64 * current;
+                        (sum / done.max(1) as f64) as f32
                     })
                     .collect();
                 (format!("alloc.{}.Y", t.name()), v)
@@ -220,27 +240,18 @@ impl RenderJob<'_, '_> {
 }
 
 /// One line on what the tiles chose: the tiles, each technique's mean n_i
-/// over the image's camera samples (pilot included, tiles weighted alike),
-/// the rays per camera sample against the set's (camera ray included) and
-/// the costs the choice used (the camera sample's, each technique's: what
-/// `--allocation-costs` takes to repeat the choice).
-pub fn allocation_summary(set: &crate::mis::TechniqueSet, chosen: &[TileChoice], costs: Option<&(f64, Vec<f64>)>, pilot_spp: u32, spp: u32) -> String {
-    let n = set.len();
-    let fixed: Vec<f64> = set.techniques.iter().map(|t| t.1 as f64).collect();
-    let after = (spp - pilot_spp.min(spp)) as f64;
-    let mean: Vec<f64> = (0..n)
-        .map(|i| {
-            let c = if chosen.is_empty() { fixed[i] } else { chosen.iter().map(|c| c.counts[i] as f64).sum::<f64>() / chosen.len() as f64 };
-            (pilot_spp.min(spp) as f64 * fixed[i] + after * c) / spp.max(1) as f64
-        })
-        .collect();
-    let rays = 1.0 + mean.iter().sum::<f64>();
-    let list: Vec<String> = set.techniques.iter().zip(&mean).map(|(t, m)| format!("{}:{m:.3}", t.0.name())).collect();
+/// over the image's camera samples (`mean_counts`: the `alloc.<tech>.Y`
+/// layers' means), the rays per camera sample against the set's (camera
+/// ray included) and the costs the choice used (the camera sample's, each
+/// technique's: what `--allocation-costs` takes to repeat the choice).
+pub fn allocation_summary(set: &crate::mis::TechniqueSet, tiles: usize, mean_counts: &[f64], costs: Option<&(f64, Vec<f64>)>) -> String {
+    let fixed: f64 = set.techniques.iter().map(|t| t.1 as f64).sum();
+    let rays = 1.0 + mean_counts.iter().sum::<f64>();
+    let list: Vec<String> = set.techniques.iter().zip(mean_counts).map(|(t, m)| format!("{}:{m:.3}", t.0.name())).collect();
     let costs = costs.map_or("none".to_string(), |(c, t)| std::iter::once(c).chain(t).map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(","));
     format!(
-        "allocation=adaptive tiles={} mean_counts={} rays_per_camera_sample={rays:.3} fixed_rays_per_camera_sample={:.3} costs={costs}",
-        chosen.len(),
+        "allocation=adaptive tiles={tiles} mean_counts={} rays_per_camera_sample={rays:.3} fixed_rays_per_camera_sample={:.3} costs={costs}",
         list.join(","),
-        1.0 + fixed.iter().sum::<f64>()
+        1.0 + fixed
     )
 }

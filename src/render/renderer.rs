@@ -197,8 +197,10 @@ impl<'a> Renderer<'a> {
         let (sample, allocation) = match &settings.allocation {
             Allocation::Fixed => (self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?, None),
             Allocation::Adaptive { tile, pilot_spp, costs } => {
-                let pilot = self.pipelines.sample.bindings(self.gpu, variant.with(Feature::Pilot, true), &self.buffers, &sums, &solved)?;
+                // Both read each pixel's counts; the first also sums the moments
+                // until the last choice (the pilot's counts are the set's).
                 let free = Variant { techniques: variant.techniques.map(|f| FixedSet { counts: None, ..f }), ..variant };
+                let pilot = self.pipelines.sample.bindings(self.gpu, free.with(Feature::Pilot, true), &self.buffers, &sums, &solved)?;
                 let main = self.pipelines.sample.bindings(self.gpu, free, &self.buffers, &sums, &solved)?;
                 // Every pixel starts with the set's counts (a kernel that reads them, e.g. the general one, draws the pilot right).
                 if let Some(cw) = layout.solved_counts() {
@@ -429,15 +431,20 @@ pub struct RenderJob<'r, 'a> {
 /// the pilot, and what the tiles chose.
 pub struct AllocationState {
     pub tile: u32,
-    pub pilot_spp: u32,
     pub costs: crate::settings::AllocationCosts,
     /// The costs the choice used (measured or given): the camera sample's, each technique sample's.
     pub used_costs: Option<(f64, Vec<f64>)>,
-    /// The kernel reading each pixel's counts (taken when the pilot ends).
+    /// The kernel without the moments, taken at the last choice.
     pub(super) after_pilot: Option<crate::gpu::SampleBindings>,
-    /// Each tile's counts once chosen, row-major over the tiles the job's
+    /// The camera samples per pixel after which the tiles choose, still to
+    /// come (`settings::choice_points`: P, 4P, 16P).
+    pub(super) choices_at: Vec<u32>,
+    /// Each tile's counts as last chosen, row-major over the tiles the job's
     /// pixels touch (`tiles_x` wide), with its tile in image coordinates.
     pub chosen: Vec<TileChoice>,
+    /// Every choice so far: the camera sample it took effect from and each
+    /// tile's counts (`chosen`'s order), for the mean n_i per pixel.
+    pub(super) history: Vec<(u32, Vec<Vec<u32>>)>,
     /// The first tile's column and row, and tiles per row of `chosen`.
     pub(super) origin: (u32, u32),
     pub(super) tiles_x: u32,
@@ -445,7 +452,17 @@ pub struct AllocationState {
 
 impl AllocationState {
     pub(super) fn new(tile: u32, pilot_spp: u32, costs: crate::settings::AllocationCosts, after_pilot: crate::gpu::SampleBindings) -> AllocationState {
-        AllocationState { tile, pilot_spp, costs, used_costs: None, after_pilot: Some(after_pilot), chosen: Vec::new(), origin: (0, 0), tiles_x: 0 }
+        AllocationState {
+            tile,
+            costs,
+            used_costs: None,
+            after_pilot: Some(after_pilot),
+            choices_at: crate::settings::choice_points(pilot_spp),
+            chosen: Vec::new(),
+            history: Vec::new(),
+            origin: (0, 0),
+            tiles_x: 0,
+        }
     }
 }
 

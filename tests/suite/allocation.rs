@@ -96,7 +96,8 @@ fn gpu_tiles_choose_as_the_cpu_reference_does() {
     let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     use omis::mis::{Selection, Technique};
     let samples = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1)];
-    let s = Settings { samples, seed: 1, allocation: adaptive(4, 8), ..Settings::new(16, 16, 32, Method::Optimal) };
+    // 48 spp: choices after 8 and again after 32 (4P), on both sides.
+    let s = Settings { samples, seed: 1, allocation: adaptive(4, 8), ..Settings::new(16, 16, 48, Method::Optimal) };
     let mut job = r.start(&s).unwrap();
     job.warm_up().unwrap();
     job.finish(&mut |_, _| {}).unwrap();
