@@ -163,13 +163,15 @@ override TECH_COUNT_5: u32 = 0u;
 override TECH_COUNT_6: u32 = 0u;
 override TECH_COUNT_7: u32 = 0u;
 fn counts_fixed() -> bool { return N_TECHNIQUES > 0u && TECH_COUNT_0 != 0u; }
-// The invocation's pixel's counts with adaptive allocation (3 bits each).
+// The invocation's pixel's counts with adaptive allocation.
 var<private> alloc_word: u32;
+// n_i of a counts word (3 bits per technique: pixel_layout::allocation_word).
+fn word_count(word: u32, i: u32) -> u32 { return (word >> (3u * i)) & 7u; }
 fn counts_allocated() -> bool { return HAS_ALLOCATION && !counts_fixed() && params.alloc.w != NONE; }
 fn technique_count(i: u32) -> u32 {
     if (!counts_fixed()) {
         if (HAS_ALLOCATION) {
-            if (counts_allocated()) { return (alloc_word >> (3u * i)) & 7u; }
+            if (counts_allocated()) { return word_count(alloc_word, i); }
         }
         return params.count[i / 4u][i % 4u];
     }

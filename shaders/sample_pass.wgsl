@@ -152,7 +152,7 @@ fn accumulate_moments(f: vec3f, p: array<f32, 8>) {
     for (var e = 0u; e < params.alloc.z; e++) {
         let word = params.menu[e / 4u][e % 4u];
         var m = 0.0;
-        for (var k = 0u; k < n; k++) { m += f32((word >> (3u * k)) & 7u) * p[k]; }
+        for (var k = 0u; k < n; k++) { m += f32(word_count(word, k)) * p[k]; }
         let o = e * stride;
         if (!(m > 0.0)) {
             acc_mom[o] += 1.0;
@@ -444,7 +444,8 @@ fn vertex_samples(sh: Shading, pixel: u32, smp: u32, total: ptr<function, vec3f>
         // Any technique set: one loop over the Σ n_i samples in technique order.
         var ti = 0u;
         var left = technique_count(0u);
-        for (var j = 0u; j < samples_per_camera_sample(); j++) {
+        let total_samples = samples_per_camera_sample();
+        for (var j = 0u; j < total_samples; j++) {
             while (left == 0u) {
                 ti++;
                 left = technique_count(ti);

@@ -133,6 +133,67 @@ impl PixelLayout {
     }
 }
 
+/// A count vector as the kernels' word (`technique_count` in
+/// shaders/common.wgsl): 3 bits per technique, an exact f32 in the solved
+/// values (at most `settings::MAX_ALLOCATED_COUNT` each).
+pub fn allocation_word(counts: &[u32]) -> u32 {
+    counts.iter().enumerate().map(|(k, &c)| c.min(7) << (3 * k)).sum()
+}
+
+impl PixelLayout {
+    /// Set every pixel's counts word in `solved` (its values, this
+    /// layout's stride) to `word(pixel)` (adaptive allocation; else nothing).
+    pub fn put_counts(&self, solved: &mut [f32], word: impl Fn(usize) -> u32) {
+        let (Some(c), ss) = (self.solved_counts(), self.solved_stride()) else { return };
+        for (p, v) in solved.chunks_exact_mut(ss).enumerate() {
+            v[c] = word(p) as f32;
+        }
+    }
+
+    /// The sums of one pixel (`pixel`, this layout) under counts that
+    /// change (`mis::allocated`): A and b, then Σ f S, Σ W̃ and M_k from the
+    /// allocation's block; None without it.
+    pub fn allocated_sums_of(&self, pixel: &[f64], counts: &[f64]) -> Option<crate::mis::allocated::AllocatedSums> {
+        let a = self.allocated_sums()?;
+        let n = self.n;
+        let mut o = crate::mis::allocated::AllocatedSums::new(n);
+        o.sums = optimal_sums(pixel, counts);
+        o.sums.sum_fs = glam::DVec3::new(pixel[a], pixel[a + 1], pixel[a + 2]);
+        for j in 0..n {
+            o.sums.sum_w[j] = pixel[a + 3 + j];
+            o.drawn[j] = pixel[a + 3 + n + j];
+        }
+        Some(o)
+    }
+
+    /// Write the allocation's block of `out` (this layout) from the sums of
+    /// a render whose every camera sample drew every technique: Σ f S, Σ W
+    /// as summed, M_k = M.
+    pub fn put_fixed_allocated_sums(&self, out: &mut [f64], sums: &crate::mis::optimal::OptimalSums) {
+        let Some(a) = self.allocated_sums() else { return };
+        let n = self.n;
+        out[a..a + 3].copy_from_slice(&sums.sum_fs.to_array());
+        for j in 0..n {
+            out[a + 3 + j] = sums.sum_w[j];
+            out[a + 3 + n + j] = sums.count;
+        }
+    }
+
+    /// The pilot's moments of menu entry `e` in one pixel's sums (`pixel`,
+    /// this layout); zeros without allocation.
+    pub fn entry_moments(&self, pixel: &[f32], e: usize) -> crate::mis::allocation::EntryMoments {
+        let mut m = crate::mis::allocation::EntryMoments::default();
+        if let Some(base) = self.moments() {
+            let o = base + e * self.moment_floats();
+            (m.refused, m.second) = (pixel[o] as f64, pixel[o + 1] as f64);
+            for (i, f) in m.first.iter_mut().enumerate().take(self.n) {
+                *f = pixel[o + 2 + i] as f64;
+            }
+        }
+        m
+    }
+}
+
 /// sums: camera samples M of the pixel (after the estimate's RGB).
 pub const SUM_COUNT: usize = 3;
 /// sums: offset of A (the packed upper triangle), after M.

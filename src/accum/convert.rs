@@ -24,15 +24,7 @@ pub fn as_merged(h: &AccumHeader, to: &AccumHeader, data: Vec<f64>) -> Result<Ve
 pub fn allocated_pixel(pixel: &[f64], from: &PixelLayout, into: &PixelLayout, counts: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; into.sums_stride()];
     out[..from.sums_stride()].copy_from_slice(&pixel[..from.sums_stride()]);
-    if let Some(o) = into.allocated_sums() {
-        let s = crate::pixel_layout::optimal_sums(pixel, counts);
-        let n = counts.len();
-        out[o..o + 3].copy_from_slice(&s.sum_fs.to_array());
-        for j in 0..n {
-            out[o + 3 + j] = s.sum_w[j];
-            out[o + 3 + n + j] = s.count;
-        }
-    }
+    into.put_fixed_allocated_sums(&mut out, &crate::pixel_layout::optimal_sums(pixel, counts));
     out
 }
 

@@ -40,17 +40,9 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
                 }
                 (v, first)
             }
-            ImageFrom::Solve => match layout.allocated_sums() {
+            ImageFrom::Solve => match layout.allocated_sums_of(s, &counts) {
                 // Adaptive allocation: Σ f S, Σ W̃ and M_k as summed (mis::allocated).
-                Some(a) => {
-                    let n = counts.len();
-                    let mut o = crate::mis::allocated::AllocatedSums::new(n);
-                    o.sums = crate::pixel_layout::optimal_sums(s, &counts);
-                    o.sums.sum_fs = DVec3::new(s[a], s[a + 1], s[a + 2]);
-                    for j in 0..n {
-                        o.sums.sum_w[j] = s[a + 3 + j];
-                        o.drawn[j] = s[a + 3 + n + j];
-                    }
+                Some(o) => {
                     let sol = o.solve();
                     (le + o.estimate(&sol.alpha), Some(sol))
                 }

@@ -26,7 +26,7 @@ pub mod workgroup;
 pub use compose::{sample_pass_modules, sample_pass_wgsl, solve_wgsl, AtomicMode};
 pub use context::{adapter_report, adapters, choose_adapter, device_descriptor, AdapterChoice, GpuContext, OPTIONAL_FEATURES};
 pub use limits::DeviceLimits;
-pub use sample_pass::{allocation_word, params, set_camera, Params, SampleBindings, SamplePass, PARAM_SLOTS};
+pub use sample_pass::{params, set_camera, Params, SampleBindings, SamplePass, PARAM_SLOTS};
 pub use scene_arrays::{MaterialGpu, SceneArrays, UniformScene, NONE};
 pub use scene_buffers::SceneBuffers;
 pub use solve_pass::{SolveBindings, SolveParams, SolvePass};

@@ -72,12 +72,6 @@ pub struct Params {
     pub menu: [u32; 16],
 }
 
-/// A count vector as the kernels' word: 3 bits per technique (an exact f32
-/// in the solved buffer).
-pub fn allocation_word(counts: &[u32]) -> u32 {
-    counts.iter().enumerate().map(|(k, &c)| c.min(7) << (3 * k)).sum()
-}
-
 /// How the sample pass adds floats to the per-pixel sums.
 /// Uniform slots at the dynamic-offset alignment: one per dispatch of a submit.
 pub const PARAM_SLOTS: u64 = 64;
@@ -373,7 +367,7 @@ pub fn params(
         p.alloc =
             [layout.allocated_sums().unwrap_or(0) as u32, layout.moments().unwrap_or(0) as u32, menu.len() as u32, layout.solved_counts().unwrap_or(0) as u32];
         for (w, m) in p.menu.iter_mut().zip(&menu) {
-            *w = allocation_word(m);
+            *w = crate::pixel_layout::allocation_word(m);
         }
     }
     set_camera(&mut p, &scene.camera);

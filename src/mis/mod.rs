@@ -238,6 +238,15 @@ impl TechniqueSet {
     pub fn counts(&self) -> Vec<f64> {
         self.techniques.iter().map(|t| t.1 as f64).collect()
     }
+    /// n_i of every technique.
+    pub fn sample_counts(&self) -> Vec<u32> {
+        self.techniques.iter().map(|t| t.1).collect()
+    }
+    /// The same techniques drawn `counts` times each (an allocation's
+    /// choice; a count may be 0).
+    pub fn with_counts(&self, counts: &[u32]) -> TechniqueSet {
+        TechniqueSet { techniques: self.techniques.iter().zip(counts).map(|(t, &c)| (t.0, c)).collect() }
+    }
     /// A technique selects emitters by the trained (or NoMax) distributions
     /// or by the trained cut of the light BVH.
     pub fn uses_trained_selection(&self) -> bool {

@@ -66,7 +66,7 @@ impl Integrator<'_> {
         let mut mean = vec![DVec3::ZERO; (w * h) as usize];
         let mut var = vec![DVec3::ZERO; (w * h) as usize];
         let mut tile_counts = Vec::new();
-        let fixed: Vec<u32> = set.techniques.iter().map(|t| t.1).collect();
+        let fixed = set.sample_counts();
         for ty in 0..th {
             for tx in 0..tw {
                 let pixels: Vec<(u32, u32)> = (ty * plan.tile..((ty + 1) * plan.tile).min(h))
@@ -81,7 +81,7 @@ impl Integrator<'_> {
                 let mut chosen = fixed.clone();
                 let mut from = 0;
                 for point in crate::settings::choice_points(plan.pilot_spp).into_iter().filter(|&p| p < s.spp) {
-                    let tile_set = TechniqueSet { techniques: set.techniques.iter().zip(&chosen).map(|(t, &c)| (t.0, c)).collect() };
+                    let tile_set = set.with_counts(&chosen);
                     for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
                         for smp in from..point {
                             for r in st.camera_sample(self, s, &tile_set, &chosen, px, py, smp) {
@@ -96,7 +96,7 @@ impl Integrator<'_> {
                     chosen = best_of(&moments, &plan.menu, &fixed, camera_samples, plan.camera_cost, &plan.technique_costs)
                         .map_or(fixed.clone(), |k| plan.menu[k].clone());
                 }
-                let tile_set = TechniqueSet { techniques: set.techniques.iter().zip(&chosen).map(|(t, &c)| (t.0, c)).collect() };
+                let tile_set = set.with_counts(&chosen);
                 for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
                     for smp in from..s.spp {
                         st.camera_sample(self, s, &tile_set, &chosen, px, py, smp);

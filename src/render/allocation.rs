@@ -9,9 +9,9 @@
 //! unbiased whatever the tiles choose.
 
 use super::renderer::{RenderJob, TileChoice};
-use crate::gpu::{allocation_word, PassTimer};
+use crate::gpu::PassTimer;
 use crate::mis::allocation::{best_of, menu, EntryMoments};
-use crate::pixel_layout::SUM_COUNT;
+use crate::pixel_layout::{allocation_word, SUM_COUNT};
 use crate::settings::AllocationCosts;
 use anyhow::{bail, Result};
 use std::time::Instant;
@@ -56,7 +56,7 @@ impl RenderJob<'_, '_> {
         let (gpu, pl) = (self.r.gpu, self.r.pipelines);
         let (n, layout) = (self.set.len(), self.layout);
         let px = (self.settings.width * self.settings.height) as usize;
-        let (ss, cw) = (layout.solved_stride(), layout.solved_counts().unwrap_or(0));
+        let ss = layout.solved_stride();
         let sums = self.r.storage("cost sums", (px * layout.sums_stride()) as u64)?;
         let solved = self.r.storage("cost solved", (px * ss) as u64)?;
         let b = pl.sample.bindings(gpu, variant, &self.r.buffers, &sums, &solved)?;
@@ -64,10 +64,8 @@ impl RenderJob<'_, '_> {
         let mut words = vec![0.0f32; px * ss];
         let spp = COST_BATCH_SAMPLES.div_ceil(px as u64).clamp(1, 4) as u32;
         let mut time = |counts: &[u32]| -> Result<f64> {
-            let word = allocation_word(counts) as f32;
-            for p in 0..px {
-                words[p * ss + cw] = word;
-            }
+            let word = allocation_word(counts);
+            layout.put_counts(&mut words, |_| word);
             gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&words));
             let mut p = self.base;
             (p.sample_base, p.spp, p.slices) = (self.spp_done, if counts.is_empty() { 0 } else { spp }, 1);
@@ -118,9 +116,22 @@ impl RenderJob<'_, '_> {
         Ok((1.0, costs.into_iter().map(median).collect()))
     }
 
-    /// The tiles' choices of an adaptive render (empty before its pilot ended).
+    /// The tiles' choices of an adaptive render, as last chosen (empty
+    /// before its pilot ended), row-major over the tiles its pixels touch.
     pub fn allocation_choices(&self) -> &[TileChoice] {
-        self.allocation.as_ref().map_or(&[], |a| &a.chosen)
+        self.allocation.as_ref().and_then(|a| a.history.last()).map_or(&[], |h| &h.1)
+    }
+
+    /// The allocation tiles this job's pixels touch, in image coordinates
+    /// (its buffers hold a render tile at `base.tile`): the first tile's
+    /// column and row, tiles per row and per column, and the index of the
+    /// tile of the job's pixel (px, py) in their row-major order.
+    fn tile_grid(&self, tile: u32) -> ((u32, u32), u32, u32, impl Fn(u32, u32) -> usize) {
+        let (w, h) = (self.settings.width, self.settings.height);
+        let (x0, y0) = (self.base.tile[0], self.base.tile[1]);
+        let (tx0, ty0) = (x0 / tile, y0 / tile);
+        let (tiles_x, tiles_y) = ((x0 + w - 1) / tile - tx0 + 1, (y0 + h - 1) / tile - ty0 + 1);
+        ((tx0, ty0), tiles_x, tiles_y, move |px: u32, py: u32| (((y0 + py) / tile - ty0) * tiles_x + (x0 + px) / tile - tx0) as usize)
     }
 
     /// A choice point: pool the moments so far per tile, choose, write the
@@ -137,10 +148,12 @@ impl RenderJob<'_, '_> {
         let tile = a.tile;
         let layout = self.layout;
         let set = self.set.clone();
-        let (Some(mo), Some(cw)) = (layout.moments(), layout.solved_counts()) else { bail!("an adaptive render without its allocation layout") };
+        if layout.moments().is_none() {
+            bail!("an adaptive render without its allocation layout");
+        }
         let n = set.len();
         let menu = menu(n);
-        let drawn: Vec<u32> = set.techniques.iter().map(|t| t.1).collect();
+        let drawn = set.sample_counts();
         // The costs once, at the first choice.
         let (camera, technique) = match (&a.used_costs, &a.costs) {
             (Some(c), _) => c.clone(),
@@ -149,29 +162,17 @@ impl RenderJob<'_, '_> {
             (None, AllocationCosts::Measured) => self.measure_costs(a.after_pilot.as_ref().map_or(self.sample.variant, |b| b.variant))?,
         };
         let sums = self.sums()?;
-        let (st, mf) = (layout.sums_stride(), layout.moment_floats());
-        let (w, h) = (self.settings.width, self.settings.height);
-        let (x0, y0) = (self.base.tile[0], self.base.tile[1]);
-        let (tx0, ty0) = (x0 / tile, y0 / tile);
-        let (tiles_x, tiles_y) = ((x0 + w - 1) / tile - tx0 + 1, (y0 + h - 1) / tile - ty0 + 1);
+        let w = self.settings.width;
+        let ((tx0, ty0), tiles_x, tiles_y, tile_of) = self.tile_grid(tile);
         let mut pooled = vec![(vec![EntryMoments::default(); menu.len()], 0.0f64); (tiles_x * tiles_y) as usize];
-        let tile_of = |px: u32, py: u32| (((y0 + py) / tile - ty0) * tiles_x + (x0 + px) / tile - tx0) as usize;
-        for py in 0..h {
-            for px in 0..w {
-                let s = &sums[((py * w + px) as usize) * st..];
-                let (m, count) = &mut pooled[tile_of(px, py)];
-                *count += s[SUM_COUNT] as f64;
-                for (e, em) in m.iter_mut().enumerate() {
-                    let o = mo + e * mf;
-                    let mut first = [0.0; crate::mis::MAX_TECHNIQUES];
-                    for (i, f) in first.iter_mut().enumerate().take(n) {
-                        *f = s[o + 2 + i] as f64;
-                    }
-                    em.merge(&EntryMoments { refused: s[o] as f64, second: s[o + 1] as f64, first });
-                }
+        for (p, s) in sums.chunks_exact(layout.sums_stride()).enumerate() {
+            let (m, count) = &mut pooled[tile_of(p as u32 % w, p as u32 / w)];
+            *count += s[SUM_COUNT] as f64;
+            for (e, em) in m.iter_mut().enumerate() {
+                em.merge(&layout.entry_moments(s, e));
             }
         }
-        a.chosen = pooled
+        let chosen: Vec<TileChoice> = pooled
             .iter()
             .enumerate()
             .map(|(k, (m, count))| {
@@ -179,17 +180,11 @@ impl RenderJob<'_, '_> {
                 TileChoice { tile: (tx0 + k as u32 % tiles_x, ty0 + k as u32 / tiles_x), counts }
             })
             .collect();
-        (a.origin, a.tiles_x) = ((tx0, ty0), tiles_x);
         a.used_costs = Some((camera, technique));
-        a.history.push((self.spp_done, a.chosen.iter().map(|c| c.counts.clone()).collect()));
         // The solved values as they are, each pixel's counts word replaced.
-        let ss = layout.solved_stride();
         let mut solved = self.last_solved()?;
-        for py in 0..h {
-            for px in 0..w {
-                solved[((py * w + px) as usize) * ss + cw] = allocation_word(&a.chosen[tile_of(px, py)].counts) as f32;
-            }
-        }
+        layout.put_counts(&mut solved, |p| allocation_word(&chosen[tile_of(p as u32 % w, p as u32 / w)].counts));
+        a.history.push((self.spp_done, chosen));
         self.r.gpu.queue.write_buffer(&self.solved, 0, bytemuck::cast_slice(&solved));
         if last {
             a.choices_at.clear();
@@ -207,9 +202,8 @@ impl RenderJob<'_, '_> {
     pub fn allocation_layers(&self) -> Vec<(String, Vec<f32>)> {
         let Some(a) = &self.allocation else { return Vec::new() };
         let (w, h) = (self.settings.width, self.settings.height);
-        let (x0, y0) = (self.base.tile[0], self.base.tile[1]);
         let done = self.spp_done;
-        let tile_of = |px: u32, py: u32| (((y0 + py) / a.tile - a.origin.1) * a.tiles_x + (x0 + px) / a.tile - a.origin.0) as usize;
+        let (_, _, _, tile_of) = self.tile_grid(a.tile);
         self.set
             .techniques
             .iter()
@@ -227,7 +221,7 @@ impl RenderJob<'_, '_> {
                             let from = (*from).min(done);
                             sum += (from - start) as f64 * current;
                             start = from;
-                            current = counts.get(k).map_or(*n, |c| c[i]) as f64;
+                            current = counts.get(k).map_or(*n, |c| c.counts[i]) as f64;
                         }
                         sum += (done - start) as f64 * current;
                         (sum / done.max(1) as f64) as f32

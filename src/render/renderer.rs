@@ -202,16 +202,11 @@ impl<'a> Renderer<'a> {
                 let free = Variant { techniques: variant.techniques.map(|f| FixedSet { counts: None, ..f }), ..variant };
                 let pilot = self.pipelines.sample.bindings(self.gpu, free.with(Feature::Pilot, true), &self.buffers, &sums, &solved)?;
                 let main = self.pipelines.sample.bindings(self.gpu, free, &self.buffers, &sums, &solved)?;
-                // Every pixel starts with the set's counts (a kernel that reads them, e.g. the general one, draws the pilot right).
-                if let Some(cw) = layout.solved_counts() {
-                    let ss = layout.solved_stride();
-                    let word = crate::gpu::allocation_word(&set.techniques.iter().map(|t| t.1).collect::<Vec<_>>()) as f32;
-                    let mut init = vec![0.0f32; (solved_bytes / 4) as usize];
-                    for px in 0..(tile_pixels(settings)) {
-                        init[px * ss + cw] = word;
-                    }
-                    self.gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&init));
-                }
+                // Every pixel starts with the set's counts (the pilot's).
+                let mut init = vec![0.0f32; settings.width as usize * settings.height as usize * layout.solved_stride()];
+                let word = crate::pixel_layout::allocation_word(&set.sample_counts());
+                layout.put_counts(&mut init, |_| word);
+                self.gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&init));
                 (pilot, Some(AllocationState::new(*tile, *pilot_spp, costs.clone(), main)))
             }
         };
@@ -439,15 +434,10 @@ pub struct AllocationState {
     /// The camera samples per pixel after which the tiles choose, still to
     /// come (`settings::choice_points`: P, 4P, 16P).
     pub(super) choices_at: Vec<u32>,
-    /// Each tile's counts as last chosen, row-major over the tiles the job's
-    /// pixels touch (`tiles_x` wide), with its tile in image coordinates.
-    pub chosen: Vec<TileChoice>,
     /// Every choice so far: the camera sample it took effect from and each
-    /// tile's counts (`chosen`'s order), for the mean n_i per pixel.
-    pub(super) history: Vec<(u32, Vec<Vec<u32>>)>,
-    /// The first tile's column and row, and tiles per row of `chosen`.
-    pub(super) origin: (u32, u32),
-    pub(super) tiles_x: u32,
+    /// tile's counts, row-major over the tiles the job's pixels touch
+    /// (`RenderJob::allocation_choices`: the last).
+    pub(super) history: Vec<(u32, Vec<TileChoice>)>,
 }
 
 impl AllocationState {
@@ -458,10 +448,7 @@ impl AllocationState {
             used_costs: None,
             after_pilot: Some(after_pilot),
             choices_at: crate::settings::choice_points(pilot_spp),
-            chosen: Vec::new(),
             history: Vec::new(),
-            origin: (0, 0),
-            tiles_x: 0,
         }
     }
 }
@@ -473,10 +460,6 @@ pub struct TileChoice {
     pub tile: (u32, u32),
     /// Its counts (the set's when no menu entry could be judged).
     pub counts: Vec<u32>,
-}
-
-fn tile_pixels(s: &Settings) -> usize {
-    s.width as usize * s.height as usize
 }
 
 /// Sample and solve dispatches, submits and waits of a render's steps.

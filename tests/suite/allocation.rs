@@ -126,27 +126,14 @@ fn render_allocation_adaptive_writes_its_map() {
     use super::common::{omis, tmp};
     let out = tmp("alloc.exr");
     let png = tmp("alloc.png");
-    let (code, stdout, stderr) = omis(&[
-        "render",
-        "--width",
-        "24",
-        "--height",
-        "16",
-        "--spp",
-        "16",
-        "--allocation",
-        "adaptive",
-        "--pilot-spp",
-        "4",
-        "--allocation-tile",
-        "8",
-        "--allocation-costs",
-        "measured",
-        "--out",
-        out.to_str().unwrap(),
-        "--png",
-        png.to_str().unwrap(),
-    ]);
+    // A 24×16 adaptive render with a 4-spp pilot, and `extra` flags.
+    let render = |extra: &[&str]| {
+        let mut a = vec!["render", "--width", "24", "--height", "16", "--spp", "16", "--allocation", "adaptive", "--pilot-spp", "4"];
+        a.extend_from_slice(extra);
+        a.extend(["--out", out.to_str().unwrap(), "--png", png.to_str().unwrap()]);
+        omis(&a)
+    };
+    let (code, stdout, stderr) = render(&["--allocation-tile", "8", "--allocation-costs", "measured"]);
     assert_eq!(code, 0, "{stderr}");
     let line = stdout.lines().find(|l| l.starts_with("allocation=adaptive")).unwrap_or_else(|| panic!("{stdout}"));
     assert!(line.contains("tiles=6") && line.contains("mean_counts=bsdf:") && line.contains("rays_per_camera_sample="), "{line}");
@@ -160,26 +147,7 @@ fn render_allocation_adaptive_writes_its_map() {
     }
     // With --aov: the optimal estimator's layers beside the map, from the solved values with their counts word.
     let acc = tmp("alloc-aov.omisacc");
-    let (code, _, stderr) = omis(&[
-        "render",
-        "--width",
-        "24",
-        "--height",
-        "16",
-        "--spp",
-        "16",
-        "--allocation",
-        "adaptive",
-        "--pilot-spp",
-        "4",
-        "--aov",
-        "--out",
-        out.to_str().unwrap(),
-        "--png",
-        png.to_str().unwrap(),
-        "--accumulators",
-        acc.to_str().unwrap(),
-    ]);
+    let (code, _, stderr) = render(&["--aov", "--accumulators", acc.to_str().unwrap()]);
     assert_eq!(code, 0, "{stderr}");
     let layers = omis::output::read_exr_channels(&out).unwrap();
     for name in ["alpha.bsdf.R", "cond.Y", "weight.light-power.Y", "technique.bsdf.G", "alloc.bsdf.Y"] {
