@@ -9,7 +9,7 @@ median over pairs, and the rays per camera sample adaptive drew.
 Needs the omis Python package (pip install ./python).
 Usage: benches/allocation.py [SCENE.gltf|cornell ...] [--size 128] [--spp 64]
        [--method optimal] [--pilot-spp 8] [--tile 8] [--pairs 3] [--reference-spp 4096]
-       [--env FILE.exr]
+       [--env FILE.exr] [--max-depth 2]
 """
 import argparse
 import statistics
@@ -28,18 +28,20 @@ def main():
     ap.add_argument("--pairs", type=int, default=3)
     ap.add_argument("--reference-spp", type=int, default=4096)
     ap.add_argument("--env", default=None)
+    ap.add_argument("--max-depth", type=int, default=2)
     a = ap.parse_args()
     dev = omis.Device()
     print(f"adapter: {dev.describe()}")
-    print("scene,size,spp,method,pair,fixed_s,adaptive_s,fixed_mse_clamped,adaptive_mse_clamped,efficiency")
+    print("scene,size,spp,method,max_depth,pair,fixed_s,adaptive_s,fixed_mse_clamped,adaptive_mse_clamped,efficiency")
     for name in a.scenes:
         scene = omis.Scene.cornell() if name == "cornell" else omis.Scene(name, env=a.env) if a.env else omis.Scene(name)
         size = dict(width=a.size, height=a.size)
-        ref = dev.render(scene, spp=a.reference_spp, method="balance", seed=1, **size).image
-        kw = dict(spp=a.spp, method=a.method, **size)
+        d = dict(max_depth=a.max_depth)
+        ref = dev.render(scene, spp=a.reference_spp, method="balance", seed=1, **size, **d).image
+        kw = dict(spp=a.spp, method=a.method, **size, **d)
         # Build and warm both kernels before timing.
-        dev.render(scene, spp=2, method=a.method, width=16, height=16)
-        dev.render(scene, spp=2, method=a.method, width=16, height=16, allocation="adaptive", pilot_spp=1, allocation_tile=a.tile)
+        dev.render(scene, spp=2, method=a.method, width=16, height=16, **d)
+        dev.render(scene, spp=2, method=a.method, width=16, height=16, allocation="adaptive", pilot_spp=1, allocation_tile=a.tile, **d)
         eff = []
         for k in range(a.pairs):
             f = dev.render(scene, seed=100 + k, **kw)
@@ -48,7 +50,7 @@ def main():
             ma = omis.metrics(ad.image, ref)["mse_clamped"]
             e = (mf * f.seconds) / max(ma * ad.seconds, 1e-30)
             eff.append(e)
-            print(f"{name},{a.size},{a.spp},{a.method},{k},{f.seconds:.3f},{ad.seconds:.3f},{mf:.4e},{ma:.4e},{e:.3f}")
+            print(f"{name},{a.size},{a.spp},{a.method},{a.max_depth},{k},{f.seconds:.3f},{ad.seconds:.3f},{mf:.4e},{ma:.4e},{e:.3f}")
         means = {n: float(v.mean()) for n, v in ad.aov.items()}
         print(f"# {name}: median efficiency {statistics.median(eff):.3f}; adaptive mean n_i {means}")
 

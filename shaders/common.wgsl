@@ -163,15 +163,19 @@ override TECH_COUNT_5: u32 = 0u;
 override TECH_COUNT_6: u32 = 0u;
 override TECH_COUNT_7: u32 = 0u;
 fn counts_fixed() -> bool { return N_TECHNIQUES > 0u && TECH_COUNT_0 != 0u; }
-// The invocation's pixel's counts with adaptive allocation.
+// The invocation's pixel's counts word with adaptive allocation (vertex
+// 1's counts in its low 12 bits, a path's deeper vertices' above:
+// pixel_layout::vertex_counts_word), and the current vertex's counts.
 var<private> alloc_word: u32;
+var<private> alloc_counts: u32;
+fn vertex_counts(k: u32) -> u32 { return (alloc_word >> select(0u, 12u, k >= 2u)) & 0xfffu; }
 // n_i of a counts word (3 bits per technique: pixel_layout::allocation_word).
 fn word_count(word: u32, i: u32) -> u32 { return (word >> (3u * i)) & 7u; }
 fn counts_allocated() -> bool { return HAS_ALLOCATION && !counts_fixed() && params.alloc.w != NONE; }
 fn technique_count(i: u32) -> u32 {
     if (!counts_fixed()) {
         if (HAS_ALLOCATION) {
-            if (counts_allocated()) { return word_count(alloc_word, i); }
+            if (counts_allocated()) { return word_count(alloc_counts, i); }
         }
         return params.count[i / 4u][i % 4u];
     }

@@ -85,7 +85,7 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
         // have Σ_k n_k W_k = 1 (the sums have no slots for them).
         var sum_w: array<real, 8>;
         var sum_fs = vec3<real>(0.0);
-        // M_k / M: with adaptive allocation the camera samples that drew k
+        // M_k / G: with adaptive allocation the groups that drew k
         // (mis/allocated.rs: F = (Σ α_k M_k + Σ f S − α·Σ W̃) / M), else 1.
         var drawn: array<real, 8>;
         for (var j = 0u; j < n; j++) {
@@ -95,12 +95,14 @@ fn solve(@builtin(global_invocation_id) gid: vec3u) {
             sum_w[j] = w;
             drawn[j] = real(1.0);
         }
+        // Paths: M_k counts the system's groups that drew k (Σ α_k M_k / M
+        // = Σ α_k (M_k / G) G / M).
         if (sp.alloc != 0u) {
-            let o = pixel_base + sp.alloc;
+            let o = pixel_base + sums_allocated_index(sp.alloc, n, sys);
             sum_fs = vec3<real>(vec3f(sums[o], sums[o + 1u], sums[o + 2u]));
             for (var j = 0u; j < n; j++) {
                 sum_w[j] = real(sums[o + 3u + j]);
-                drawn[j] = select(real(0.0), real(sums[o + 3u + n + j]) / count, count > 0.0);
+                drawn[j] = select(real(0.0), real(sums[o + 3u + n + j]) / groups, groups > 0.0);
             }
         }
         // Jacobi scaling Â = D A D.

@@ -13,12 +13,22 @@ fn flush_vertex(base: u32, sys: u32) {
     sum_add(groups_index(base, sys), 1.0);
     for (var j = 0u; j < 8u; j++) { acc_b[j] = vec3f(0.0); }
     for (var j = 0u; j < 36u; j++) { acc_a[j] = 0.0; }
+    // Adaptive allocation: the group's Σ f S, Σ W̃ and M_k.
+    if (HAS_ALLOCATION) {
+        flush_allocated(base, sys, 1.0);
+        for (var j = 0u; j < 8u; j++) { acc_w[j] = 0.0; }
+        acc_fs = vec3f(0.0);
+    }
 }
 
 // Paths: a path that ended before vertex k (1-based) gives every system it
 // did not reach, k … params.path.y, the camera-miss group (as
 // `accumulate_miss`), so each counts every camera sample.
 fn path_ended(base: u32, k: u32) {
+    if (HAS_ALLOCATION) {
+        path_ended_allocated(base, k);
+        return;
+    }
     let n = n_tech();
     let inv = 1.0 / f32(params.n_samples);
     for (var sys = k - 1u; sys < params.path.y; sys++) {
@@ -28,6 +38,35 @@ fn path_ended(base: u32, k: u32) {
         }
         sum_add(groups_index(base, sys), 1.0);
     }
+}
+
+// Adaptive allocation: each unreached system's group drawn with the
+// counts of its (first) vertex: only the techniques drawn (W̃ masked),
+// Σ W̃_j += 1 and M_j += 1 for each (as `accumulate_miss_allocated`).
+fn path_ended_allocated(base: u32, k: u32) {
+    let n = n_tech();
+    for (var sys = k - 1u; sys < params.path.y; sys++) {
+        let sb = system_base(base, sys);
+        alloc_counts = vertex_counts(sys + 1u);
+        let inv = 1.0 / f32(samples_per_camera_sample());
+        let o = base + sums_allocated_index(params.alloc.x, n, sys);
+        for (var j = 0u; j < n; j++) {
+            if (technique_count(j) == 0u) { continue; }
+            for (var q = 0u; q < n; q++) { if (q >= j && technique_count(q) > 0u) { sum_add(sb + a_index(j, q), inv); } }
+            if (params.alloc.x != 0u) {
+                sum_add(o + 3u + j, 1.0);
+                sum_add(o + 3u + n + j, 1.0);
+            }
+        }
+        sum_add(groups_index(base, sys), 1.0);
+    }
+}
+
+// Whether the vertex's counts draw a BSDF sample to continue from.
+fn vertex_draws_bsdf() -> bool {
+    var has = false;
+    for (var k = 0u; k < n_tech(); k++) { if (technique_tag(k) == BSDF_TAG && technique_count(k) > 0u) { has = true; } }
+    return has;
 }
 
 // Paths: the next vertex from x along a BSDF sample dr whose ray found
@@ -55,8 +94,9 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
     var sh = sh0;
     var total = vec3f(0.0);
     path_beta = vec3f(1.0);
-    // A set without BSDF sampling continues with a sample of its own.
-    let own_continuation = !set_has_bsdf();
+    // A set without BSDF sampling continues with a sample of its own (so
+    // does a vertex whose allocated counts draw none).
+    var own_continuation = !set_has_bsdf();
     var k = 1u;
     loop {
         if (k > params.last_vertex) {
@@ -66,6 +106,12 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
         }
         path_vertex = k;
         path_sys = min(k, params.path.y) - 1u;
+        if (HAS_ALLOCATION) {
+            if (counts_allocated()) {
+                alloc_counts = vertex_counts(k);
+                own_continuation = !vertex_draws_bsdf();
+            }
+        }
         path_dim = 2u + (k - 1u) * 4u * (params.n_samples + 1u);
         cont_taken = false;
         cont_ok = false;

@@ -45,3 +45,14 @@ fn sums_system_base(pixel: u32, block: u32, floats: u32, sys: u32) -> u32 {
     if (sys == 0u) { return pixel; }
     return sums_groups_index(pixel, block, floats, sys) + 1u - SUM_A;
 }
+
+// Adaptive allocation (PixelLayout::allocated_sums, ::moments): optimal
+// system `sys`'s [Σ f S (3), Σ W̃ (N), M_k (N)] in the block at `block`,
+fn sums_allocated_index(block: u32, n: u32, sys: u32) -> u32 {
+    return block + sys * (3u + 2u * n);
+}
+// and allocation system `sys`'s moments [vertices, then N + 2 floats per
+// menu entry] in the block at `block`.
+fn sums_moments_index(block: u32, n: u32, entries: u32, sys: u32) -> u32 {
+    return block + sys * (1u + entries * (n + 2u));
+}

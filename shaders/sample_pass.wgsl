@@ -115,22 +115,24 @@ fn flush_optimal(base: u32) {
             if (k >= j) { sum_add(base + a_index(j, k), acc_a[packed(j, k)]); }
         }
     }
-    if (HAS_ALLOCATION) { flush_allocated(base); }
+    // Direct light: this invocation's camera samples all drew its pixel's
+    // counts (paths flush each vertex's group: `flush_vertex`).
+    if (HAS_ALLOCATION) { if (!paths()) { flush_allocated(base, 0u, f32(params.spp)); } }
 }
 
-// [Σ f S (3), Σ W̃ (N), M_k (N)] of the pixel at `base` (none in a fixed
-// render: alloc.x = 0): this invocation's camera samples all drew its
-// pixel's counts.
-fn flush_allocated(base: u32) {
+// [Σ f S (3), Σ W̃ (N), M_k (N)] of optimal system `sys` of the pixel at
+// `base` (none in a fixed render or without A and b: alloc.x = 0): `groups`
+// groups drew the current counts.
+fn flush_allocated(base: u32, sys: u32, groups: f32) {
     let n = n_tech();
-    let o = base + params.alloc.x;
+    let o = base + sums_allocated_index(params.alloc.x, n, sys);
     if (params.alloc.x != 0u) {
         sum_add(o, acc_fs.x);
         sum_add(o + 1u, acc_fs.y);
         sum_add(o + 2u, acc_fs.z);
         for (var j = 0u; j < n; j++) {
             sum_add(o + 3u + j, acc_w[j]);
-            sum_add(o + 3u + n + j, select(0.0, f32(params.spp), technique_count(j) > 0u));
+            sum_add(o + 3u + n + j, select(0.0, groups, technique_count(j) > 0u));
         }
     }
 }
@@ -140,7 +142,14 @@ fn flush_allocated(base: u32) {
 // f ≠ 0 (luminance), S the drawn counts' 1/Σ n_k p_k, m = Σ n′_k p_k.
 // Indexed by the entry (a loop over the parameters' E): scratch memory on
 // software rasterisers, in the pilot's kernel only.
-var<private> acc_mom: array<f32, 90>;
+// Paths keep two systems, vertex 1's and the deeper vertices' (each
+// [vertices, then the entries]).
+var<private> acc_mom: array<f32, 182>;
+
+// The current vertex's allocation system's first float in acc_mom.
+fn moments_base() -> u32 {
+    return sums_moments_index(0u, n_tech(), params.alloc.z, select(0u, 1u, paths() && path_vertex >= 2u));
+}
 
 fn accumulate_moments(f: vec3f, p: array<f32, 8>) {
     let n = n_tech();
@@ -149,11 +158,12 @@ fn accumulate_moments(f: vec3f, p: array<f32, 8>) {
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
     if (!(fl > 0.0) || !(d > 0.0)) { return; }
     let stride = n + 2u;
+    let mb = moments_base() + 1u;
     for (var e = 0u; e < params.alloc.z; e++) {
         let word = params.menu[e / 4u][e % 4u];
         var m = 0.0;
         for (var k = 0u; k < n; k++) { m += f32(word_count(word, k)) * p[k]; }
-        let o = e * stride;
+        let o = mb + e * stride;
         if (!(m > 0.0)) {
             acc_mom[o] += 1.0;
         } else {
@@ -164,8 +174,12 @@ fn accumulate_moments(f: vec3f, p: array<f32, 8>) {
     }
 }
 
+// Nothing in a kernel with the pilot's code rendering a fixed render (no
+// menu: the general kernel of every feature).
 fn flush_moments(base: u32) {
-    let floats = params.alloc.z * (n_tech() + 2u);
+    if (params.alloc.z == 0u) { return; }
+    let systems = select(1u, 2u, paths() && params.last_vertex >= 2u);
+    let floats = sums_moments_index(0u, n_tech(), params.alloc.z, systems);
     for (var k = 0u; k < floats; k++) { sum_add(base + params.alloc.y + k, acc_mom[k]); }
 }
 
@@ -224,22 +238,29 @@ fn accumulate_miss_allocated() {
 }
 
 // Progressive estimator: a record's part of Eq. 16 with the previous α,
-// (f − α·p) S.
+// (f − α·p) S; with adaptive allocation only the techniques drawn enter
+// α·p (W̃ masked, src/mis/allocated.rs).
 fn progressive_term(pixel: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
     let n = n_tech();
     var d = 0.0;
     var ap = vec3f(0.0);
     for (var k = 0u; k < n; k++) {
         d += f32(technique_count(k)) * p[k];
-        if (p[k] != 0.0) { ap += alpha_at(pixel, k) * p[k]; }
+        var used = p[k] != 0.0;
+        if (HAS_ALLOCATION) { used = used && technique_count(k) > 0u; }
+        if (used) { ap += alpha_at(pixel, k) * p[k]; }
     }
     if (!(d > 0.0)) { return vec3f(0.0); }
     return (f - ap) / d;
 }
 
+// Σ α of the vertex's system (adaptive allocation: the techniques drawn).
 fn sum_alpha(pixel: u32) -> vec3f {
     var a = vec3f(0.0);
-    for (var k = 0u; k < n_tech(); k++) { a += alpha_at(pixel, k); }
+    for (var k = 0u; k < n_tech(); k++) {
+        if (HAS_ALLOCATION) { if (technique_count(k) == 0u) { continue; } }
+        a += alpha_at(pixel, k);
+    }
     return a;
 }
 
@@ -437,6 +458,7 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 // technique samples add (the generated `delta_lights`), then what its
 // technique samples add; the optimal sums go to the private accumulators.
 fn vertex_samples(sh: Shading, pixel: u32, smp: u32, total: ptr<function, vec3f>) {
+    if (HAS_PILOT) { acc_mom[moments_base()] += 1.0; }
     if (HAS_DELTA_LIGHTS) {
         if (paths()) { *total += path_beta * delta_lights(sh); } else { *total += delta_lights(sh); }
     }
@@ -541,7 +563,10 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
     var sum = vec3f(0.0);
     // Adaptive allocation: this pixel's counts (an exact f32 in its solved values).
     if (HAS_ALLOCATION) {
-        if (counts_allocated()) { alloc_word = u32(solved[(py * params.width + gid.x) * params.solved_stride + params.alloc.w]); }
+        if (counts_allocated()) {
+            alloc_word = u32(solved[(py * params.width + gid.x) * params.solved_stride + params.alloc.w]);
+            alloc_counts = vertex_counts(1u);
+        }
     }
     let first = params.sample_base + gid.z * params.spp;
     // The camera position read once, not per sample: a value the compiler

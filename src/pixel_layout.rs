@@ -18,13 +18,16 @@
 //! (every system counts its groups: the last one, shared by the deeper
 //! vertices, holds more than M; with K = 1 that is the first).
 //! solved, per pixel: [F.rgb, cond, α (3N)], α repeated per system.
-//! Adaptive allocation (`--allocation adaptive`, direct light) appends to
-//! the sums, for the optimal estimators, [Σ f S (3), Σ W̃ (N), M_k (N)]
-//! (counts that change between camera samples: Σ W and Σ f S no longer
-//! follow from A and b; `mis::allocated`), then for every estimator the
-//! pilot's moments, N + 2 floats per menu entry ([refused, second,
-//! first (N)]: `mis::allocation::EntryMoments`); and to the solved values
-//! one word, the pixel's counts (3 bits per technique, as an exact f32).
+//! Adaptive allocation (`--allocation adaptive`) appends to the sums, for
+//! the optimal estimators, per optimal system [Σ f S (3), Σ W̃ (N), M_k
+//! (N)] (counts that change between camera samples: Σ W and Σ f S no
+//! longer follow from A and b; `mis::allocated`; paths: M_k counts the
+//! system's groups that drew k), then for every estimator the pilot's
+//! moments per allocation system (vertex 1, and the deeper vertices of a
+//! path): [shaded vertices, then N + 2 floats per menu entry ([refused,
+//! second, first (N)]: `mis::allocation::EntryMoments`)]; and to the
+//! solved values one word, the pixel's counts (3 bits per technique, as
+//! an exact f32; the deeper vertices' from bit 12).
 
 use crate::settings::{Estimator, PathDepth, Settings};
 
@@ -59,14 +62,36 @@ impl PixelLayout {
         Ok(PixelLayout::new(settings.estimator(), settings.technique_set()?.len(), settings.aov, settings.path, allocation))
     }
 
-    /// Offset of [Σ f S (3), Σ W̃ (N), M_k (N)] (adaptive allocation with A and b).
+    /// Offset of [Σ f S (3), Σ W̃ (N), M_k (N)] of the first optimal system
+    /// (adaptive allocation with A and b; system k's `allocated_floats`
+    /// further on per system).
     pub fn allocated_sums(&self) -> Option<usize> {
-        (self.allocation && self.has_ab()).then(|| self.path_block())
+        (self.allocation && self.has_ab()).then(|| sums_stride_path(self.estimator, self.n, self.aov, &self.path))
     }
 
-    /// Offset of the pilot's moments (adaptive allocation).
+    /// Floats of one optimal system's allocation block [Σ f S, Σ W̃, M_k].
+    pub fn allocated_floats(&self) -> usize {
+        3 + 2 * self.n
+    }
+
+    /// Offset of the pilot's moments (adaptive allocation): per allocation
+    /// system (`PathDepth::allocation_systems`) `moment_system_floats`.
     pub fn moments(&self) -> Option<usize> {
-        self.allocation.then(|| self.path_block() + if self.has_ab() { 3 + 2 * self.n } else { 0 })
+        self.allocation.then(|| match self.allocated_sums() {
+            Some(a) => a + self.systems() * self.allocated_floats(),
+            None => sums_stride_path(self.estimator, self.n, self.aov, &self.path),
+        })
+    }
+
+    /// Allocation systems of the pilot's moments.
+    pub fn allocation_systems(&self) -> usize {
+        self.path.allocation_systems() as usize
+    }
+
+    /// Floats of one allocation system's moments: [vertices, then per menu
+    /// entry `moment_floats`].
+    pub fn moment_system_floats(&self) -> usize {
+        1 + self.menu_entries() * self.moment_floats()
     }
 
     /// Menu entries of the pilot's moments (`mis::allocation::menu`).
@@ -102,7 +127,7 @@ impl PixelLayout {
     /// Floats per pixel of the sums.
     pub fn sums_stride(&self) -> usize {
         match self.moments() {
-            Some(m) => m + self.menu_entries() * self.moment_floats(),
+            Some(m) => m + self.allocation_systems() * self.moment_system_floats(),
             None => sums_stride_path(self.estimator, self.n, self.aov, &self.path),
         }
     }
@@ -140,6 +165,16 @@ pub fn allocation_word(counts: &[u32]) -> u32 {
     counts.iter().enumerate().map(|(k, &c)| c.min(7) << (3 * k)).sum()
 }
 
+/// Bits of a pixel's counts word the deeper vertices' counts start at
+/// (paths): vertex 1's in the 12 below, so both fit an exact f32 (24 bits).
+pub const DEEPER_COUNTS_SHIFT: u32 = 12;
+
+/// The counts word of a pixel whose vertex 1 draws `first` and deeper
+/// vertices `deeper` (direct light: `first` only).
+pub fn vertex_counts_word(first: &[u32], deeper: &[u32]) -> u32 {
+    allocation_word(first) | allocation_word(deeper) << DEEPER_COUNTS_SHIFT
+}
+
 impl PixelLayout {
     /// Set every pixel's counts word in `solved` (its values, this
     /// layout's stride) to `word(pixel)` (adaptive allocation; else nothing).
@@ -150,14 +185,16 @@ impl PixelLayout {
         }
     }
 
-    /// The sums of one pixel (`pixel`, this layout) under counts that
-    /// change (`mis::allocated`): A and b, then Σ f S, Σ W̃ and M_k from the
-    /// allocation's block; None without it.
-    pub fn allocated_sums_of(&self, pixel: &[f64], counts: &[f64]) -> Option<crate::mis::allocated::AllocatedSums> {
-        let a = self.allocated_sums()?;
+    /// The sums of optimal system `sys` of one pixel (`pixel`, this layout)
+    /// under counts that change (`mis::allocated`): A and b (paths: the
+    /// system's), then Σ f S, Σ W̃ and M_k (the groups that drew k) from
+    /// the allocation's block; None without it.
+    pub fn allocated_sums_of(&self, pixel: &[f64], counts: &[f64], sys: usize) -> Option<crate::mis::allocated::AllocatedSums> {
+        let a = self.allocated_sums()? + sys * self.allocated_floats();
         let n = self.n;
         let mut o = crate::mis::allocated::AllocatedSums::new(n);
-        o.sums = optimal_sums(pixel, counts);
+        o.sums = self.fixed_sums_of(pixel, counts, sys);
+        o.sums.extra_groups = 0.0;
         o.sums.sum_fs = glam::DVec3::new(pixel[a], pixel[a + 1], pixel[a + 2]);
         for j in 0..n {
             o.sums.sum_w[j] = pixel[a + 3 + j];
@@ -166,28 +203,46 @@ impl PixelLayout {
         Some(o)
     }
 
-    /// Write the allocation's block of `out` (this layout) from the sums of
-    /// a render whose every camera sample drew every technique: Σ f S, Σ W
-    /// as summed, M_k = M.
-    pub fn put_fixed_allocated_sums(&self, out: &mut [f64], sums: &crate::mis::optimal::OptimalSums) {
+    /// The sums of optimal system `sys` of one pixel as a fixed render
+    /// keeps them (Σ W and Σ f S from A and b; paths: the system's block
+    /// and its groups).
+    pub fn fixed_sums_of(&self, pixel: &[f64], counts: &[f64], sys: usize) -> crate::mis::optimal::OptimalSums {
+        if self.path.is_direct() {
+            optimal_sums(pixel, counts)
+        } else {
+            system_sums(pixel, counts, self.aov, sys)
+        }
+    }
+
+    /// Write optimal system `sys`'s allocation block of `out` (this layout)
+    /// from the sums of a render whose every group drew every technique:
+    /// Σ f S, Σ W as summed, M_k = the system's groups.
+    pub fn put_fixed_allocated_sums(&self, out: &mut [f64], sums: &crate::mis::optimal::OptimalSums, sys: usize) {
         let Some(a) = self.allocated_sums() else { return };
+        let a = a + sys * self.allocated_floats();
         let n = self.n;
         out[a..a + 3].copy_from_slice(&sums.sum_fs.to_array());
         for j in 0..n {
             out[a + 3 + j] = sums.sum_w[j];
-            out[a + 3 + n + j] = sums.count;
+            out[a + 3 + n + j] = sums.count + sums.extra_groups;
         }
     }
 
-    /// The pilot's moments of menu entry `e` in one pixel's sums (`pixel`,
-    /// this layout); zeros without allocation.
-    pub fn entry_moments(&self, pixel: &[f32], e: usize) -> crate::mis::allocation::EntryMoments {
-        let mut m = crate::mis::allocation::EntryMoments::default();
+    /// The pilot's moments of allocation system `sys` in one pixel's sums
+    /// (`pixel`, this layout): its shaded vertices and every menu entry's
+    /// moments; zeros without allocation.
+    pub fn system_moments(&self, pixel: &[f32], sys: usize) -> crate::mis::allocation::SystemMoments {
+        let e = self.menu_entries();
+        let mut m = crate::mis::allocation::SystemMoments { vertices: 0.0, entries: vec![Default::default(); e] };
         if let Some(base) = self.moments() {
-            let o = base + e * self.moment_floats();
-            (m.refused, m.second) = (pixel[o] as f64, pixel[o + 1] as f64);
-            for (i, f) in m.first.iter_mut().enumerate().take(self.n) {
-                *f = pixel[o + 2 + i] as f64;
+            let base = base + sys * self.moment_system_floats();
+            m.vertices = pixel[base] as f64;
+            for (k, em) in m.entries.iter_mut().enumerate() {
+                let o = base + 1 + k * self.moment_floats();
+                (em.refused, em.second) = (pixel[o] as f64, pixel[o + 1] as f64);
+                for (i, f) in em.first.iter_mut().enumerate().take(self.n) {
+                    *f = pixel[o + 2 + i] as f64;
+                }
             }
         }
         m

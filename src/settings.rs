@@ -221,6 +221,19 @@ impl PathDepth {
     pub fn systems(&self) -> u32 {
         self.last_vertex().clamp(1, self.vertices.max(1))
     }
+    /// Vertex systems an adaptive render chooses counts for (issue 47):
+    /// vertex 1's, and one shared by every deeper vertex when the path has one.
+    pub fn allocation_systems(&self) -> u32 {
+        if self.last_vertex() >= 2 {
+            2
+        } else {
+            1
+        }
+    }
+    /// The allocation system (0-based) of vertex k (1-based).
+    pub fn allocation_system_of(&self, k: u32) -> usize {
+        (k.min(self.allocation_systems()) as usize).saturating_sub(1)
+    }
     /// The system of vertex k (1-based): k, or the last one shared.
     pub fn system_of(&self, k: u32) -> u32 {
         k.min(self.systems())
@@ -327,11 +340,11 @@ impl Settings {
             if *tile == 0 || *pilot_spp == 0 {
                 bail!("--allocation-tile and --pilot-spp must be at least 1");
             }
-            if !self.path.is_direct() {
-                bail!("--allocation adaptive renders direct light only so far (--max-depth 2)");
+            if self.path.last_vertex() == 0 {
+                bail!("--allocation adaptive needs a shaded vertex (--max-depth 1 shades none)");
             }
-            if self.estimator() == Estimator::Progressive {
-                bail!("--allocation adaptive runs with heuristic weights or --method optimal, not optimal-progressive (yet)");
+            if self.aov && !self.path.is_direct() {
+                bail!("--aov with --allocation adaptive renders direct light only so far (--max-depth 2)");
             }
             if set.len() < 2 || set.len() > MAX_ALLOCATED_TECHNIQUES {
                 bail!("--allocation adaptive needs 2 to {MAX_ALLOCATED_TECHNIQUES} techniques, not {}", set.len());

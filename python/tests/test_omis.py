@@ -95,13 +95,17 @@ def test_adaptive_allocation_equals_the_cli_and_returns_its_map(device, cornell,
     assert sorted(r.aov) == sorted(names[3:]) == ["alloc.bsdf.Y", "alloc.light-power.Y"]
     for k, n in enumerate(names[3:]):
         assert np.allclose(r.aov[n], img[:, :, 3 + k]) and ((r.aov[n] >= 0) & (r.aov[n] <= 2)).all(), n
-    # Its sums (accumulator version 4) solve to the same image (f64 against the GPU's f32 solve).
+    # Its sums (accumulator version 5) solve to the same image (f64 against the GPU's f32 solve).
     acc = device.render(cornell, allocation="adaptive", pilot_spp=4, allocation_tile=8, allocation_costs="rays", accumulators=True, **args)
     assert np.abs(acc.accumulators().image - acc.image).max() <= 1e-3 * max(acc.image.max(), 1e-6) + 1e-6
     with pytest.raises(ValueError, match="allocation"):
         device.render(cornell, allocation="sometimes", **args)
-    with pytest.raises(ValueError, match="direct light"):
-        device.render(cornell, allocation="adaptive", max_depth=3, **args)
+    # Paths: vertex 1's map and the deeper vertices'.
+    p = device.render(cornell, allocation="adaptive", pilot_spp=4, max_depth=3, **args)
+    assert sorted(p.aov) == ["alloc.bsdf.Y", "alloc.deep.bsdf.Y", "alloc.deep.light-power.Y", "alloc.light-power.Y"]
+    assert np.isfinite(p.image).all() and p.image.mean() > 0
+    with pytest.raises(ValueError, match="shades none"):
+        device.render(cornell, allocation="adaptive", max_depth=1, **args)
     with pytest.raises(ValueError, match="positive costs"):
         device.render(cornell, allocation="adaptive", allocation_costs=[1, 2], **args)
 

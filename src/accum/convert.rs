@@ -18,13 +18,18 @@ pub fn as_merged(h: &AccumHeader, to: &AccumHeader, data: Vec<f64>) -> Result<Ve
 }
 
 /// One pixel of a fixed render's sums in the allocation's layout `into`:
-/// the same values first, then, with A and b, Σ f S = Σ_j n_j b_j,
-/// Σ W_j = Σ_k n_k A_jk and M_k = M (every technique drawn in every camera
-/// sample), and no pilot moments (zeros; the allocation is chosen).
+/// the same values first, then, with A and b, per optimal system
+/// Σ f S = Σ_j n_j b_j, Σ W_j = Σ_k n_k A_jk and M_k = its groups (every
+/// technique drawn in every group), and no pilot moments (zeros; the
+/// allocation is chosen).
 pub fn allocated_pixel(pixel: &[f64], from: &PixelLayout, into: &PixelLayout, counts: &[f64]) -> Vec<f64> {
     let mut out = vec![0.0; into.sums_stride()];
     out[..from.sums_stride()].copy_from_slice(&pixel[..from.sums_stride()]);
-    into.put_fixed_allocated_sums(&mut out, &crate::pixel_layout::optimal_sums(pixel, counts));
+    if from.has_ab() {
+        for sys in 0..from.systems() {
+            into.put_fixed_allocated_sums(&mut out, &from.fixed_sums_of(pixel, counts, sys), sys);
+        }
+    }
     out
 }
 
@@ -36,8 +41,9 @@ mod tests {
     use glam::DVec3;
 
     /// A fixed render's pixel in the allocation's layout solves to the
-    /// same estimate (every technique drawn in every camera sample: the
-    /// allocated form is Eq. 16), to rounding.
+    /// same estimate (every technique drawn in every group: the allocated
+    /// form is Eq. 16), to rounding; direct light and paths (two systems,
+    /// the second with more groups than camera samples).
     #[test]
     fn a_fixed_pixel_converted_solves_alike() {
         let counts = [1.0, 2.0];
@@ -52,18 +58,33 @@ mod tests {
                 sums.count += 1.0;
             }
         }
-        let from = PixelLayout::new(Estimator::Optimal, n, false, PathDepth::default(), false);
-        let into = PixelLayout::new(Estimator::Optimal, n, false, PathDepth::default(), true);
+        for path in [PathDepth::default(), PathDepth { max_depth: 4, ..PathDepth::default() }] {
+            converts_alike(&sums, &counts, path);
+        }
+    }
+
+    /// `sums` as every system of a pixel of `path` (the further systems'
+    /// values scaled, their groups more than M), converted and solved.
+    fn converts_alike(sums: &crate::mis::optimal::OptimalSums, counts: &[f64], path: PathDepth) {
+        let n = counts.len();
+        let from = PixelLayout::new(Estimator::Optimal, n, false, path, false);
+        let into = PixelLayout::new(Estimator::Optimal, n, false, path, true);
         let mut pixel = vec![0.0; from.sums_stride()];
         pixel[crate::pixel_layout::SUM_COUNT] = sums.count;
-        for j in 0..n {
-            let b = crate::pixel_layout::b_index(n, j);
-            pixel[b..b + 3].copy_from_slice(&sums.b[j].to_array());
-            for k in j..n {
-                pixel[crate::pixel_layout::a_index(n, j, k)] = sums.a[j][k];
+        for sys in 0..from.systems() {
+            let (base, scale) = (crate::pixel_layout::system_base(n, false, sys), 1.0 + sys as f64 * 0.7);
+            for j in 0..n {
+                let b = base + crate::pixel_layout::b_index(n, j);
+                pixel[b..b + 3].copy_from_slice(&(sums.b[j] * scale).to_array());
+                for k in j..n {
+                    pixel[base + crate::pixel_layout::a_index(n, j, k)] = sums.a[j][k] * scale;
+                }
+            }
+            if !path.is_direct() {
+                pixel[crate::pixel_layout::groups_index(n, false, sys)] = sums.count * scale;
             }
         }
-        let converted = allocated_pixel(&pixel, &from, &into, &counts);
+        let converted = allocated_pixel(&pixel, &from, &into, counts);
         assert_eq!(converted.len(), into.sums_stride());
         let header = |allocated| AccumHeader {
             scene_hash: "0".into(),
@@ -76,7 +97,7 @@ mod tests {
             stride: if allocated { into.sums_stride() } else { from.sums_stride() },
             spp: 1,
             seeds: vec![0],
-            path: Default::default(),
+            path,
             allocated,
         };
         let (a, _) = crate::accum::solve_pixels(&header(false), &pixel).unwrap();
@@ -84,6 +105,6 @@ mod tests {
         for c in 0..3 {
             assert!((a[0][c] - b[0][c]).abs() <= 1e-6 * a[0][c].abs().max(1e-6), "{a:?} vs {b:?}");
         }
-        assert!(a[0][0] > 0.1);
+        assert!(a[0][0] > 0.1, "{path:?}");
     }
 }

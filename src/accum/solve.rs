@@ -28,30 +28,29 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
         let m = s[SUM_COUNT].max(1.0);
         let le = DVec3::new(s[0], s[1], s[2]) / m;
         let (v, sol) = match est.row().image {
-            ImageFrom::Solve if !h.path.is_direct() => {
-                // Paths: every vertex system's Eq. 16 (with its vertex groups).
+            ImageFrom::Solve => {
+                // Every vertex system's Eq. 16 (paths: with its vertex groups;
+                // adaptive allocation: Σ f S, Σ W̃ and M_k as summed, mis::allocated).
                 let mut v = le;
                 let mut first = None;
-                for sys in 0..h.path.systems() as usize {
-                    let o = system_sums(s, &counts, h.aov, sys);
-                    let sol = o.solve();
-                    v += o.estimate(&sol.alpha);
+                for sys in 0..layout.systems() {
+                    let sol = match layout.allocated_sums_of(s, &counts, sys) {
+                        Some(o) => {
+                            let sol = o.solve();
+                            v += o.estimate(&sol.alpha);
+                            sol
+                        }
+                        None => {
+                            let o = layout.fixed_sums_of(s, &counts, sys);
+                            let sol = o.solve();
+                            v += o.estimate(&sol.alpha);
+                            sol
+                        }
+                    };
                     first = first.or(Some(sol));
                 }
                 (v, first)
             }
-            ImageFrom::Solve => match layout.allocated_sums_of(s, &counts) {
-                // Adaptive allocation: Σ f S, Σ W̃ and M_k as summed (mis::allocated).
-                Some(o) => {
-                    let sol = o.solve();
-                    (le + o.estimate(&sol.alpha), Some(sol))
-                }
-                None => {
-                    let o = crate::pixel_layout::optimal_sums(s, &counts);
-                    let sol = o.solve();
-                    (le + o.estimate(&sol.alpha), Some(sol))
-                }
-            },
             ImageFrom::MeanOfSamples => (le, None),
         };
         pixels.push(v.to_array().map(|c| if c.is_finite() { c as f32 } else { 0.0 }));

@@ -134,7 +134,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
         (Some(p), None) => Some(AccumWriter::create(p, &header(settings.spp))?),
         _ => None,
     };
-    let (mut tiles_chosen, mut mean_counts) = (0, vec![0.0; set.len()]);
+    let (mut tiles_chosen, mut mean_counts) = (0, vec![0.0; set.len() * settings.path.allocation_systems() as usize]);
     let mut costs = None;
     let mut visit = |tile: Tile, job: &RenderJob| {
         if let (Some(p), None) = (&a.accumulators, &acc) {

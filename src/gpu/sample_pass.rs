@@ -369,6 +369,10 @@ pub fn params(
         for (w, m) in p.menu.iter_mut().zip(&menu) {
             *w = crate::pixel_layout::allocation_word(m);
         }
+        // Each vertex's random dimensions leave room for the most any entry
+        // draws (reference::VertexCounts::dim_samples): the kernels' counts
+        // come from the pixel's word, never from n_samples.
+        p.n_samples = crate::mis::allocation::dim_samples(&set.sample_counts(), &menu);
     }
     set_camera(&mut p, &scene.camera);
     for (k, (t, n)) in set.techniques.iter().enumerate() {

@@ -1,6 +1,7 @@
 //! Optimal-MIS sums when the technique counts change between camera samples
 //! (issue 47: counts chosen per tile from the samples so far). CPU (f64)
-//! study of the estimator the kernels will need; not wired into renders.
+//! form of the estimator the kernels and the CPU reference use with
+//! adaptive allocation.
 //!
 //! Camera sample c draws n_i(c) samples from each technique i, the counts
 //! fixed before c is drawn (they may depend on earlier camera samples). A
@@ -53,28 +54,46 @@ impl AllocatedSums {
     /// One camera sample drawn with `counts`: every record of its technique
     /// samples (failed ones included).
     pub fn add_camera_sample(&mut self, counts: &[u32], records: &[SampleRecord]) {
+        self.add_group(counts, records);
+        self.sums.count += 1.0;
+    }
+
+    /// One vertex group drawn with `counts` (paths: a system holds one per
+    /// vertex it shades, or a camera miss's, so M_k counts the groups that
+    /// drew technique k and F = (Σ_k α_k G_k + Σ f S − α·Σ W̃) / M); M is
+    /// the caller's (`sums.count`).
+    pub fn add_group(&mut self, counts: &[u32], records: &[SampleRecord]) {
+        for r in records {
+            self.add_record(counts, r);
+        }
+        self.add_group_counts(counts);
+    }
+
+    /// A group's M_k (its records added one by one with `add_record`).
+    pub fn add_group_counts(&mut self, counts: &[u32]) {
+        for k in 0..self.sums.n {
+            if counts[k] > 0 {
+                self.drawn[k] += 1.0;
+            }
+        }
+    }
+
+    /// One record of a group drawn with `counts`: W̃ masked where n_k = 0.
+    pub fn add_record(&mut self, counts: &[u32], r: &SampleRecord) {
         let n = self.sums.n;
         let mut c = [0.0; MAX_TECHNIQUES];
         for (c, &k) in c.iter_mut().zip(counts) {
             *c = k as f64;
         }
-        for r in records {
-            let mut masked = *r;
-            for k in 0..n {
-                if counts[k] == 0 {
-                    masked.p[k] = 0.0;
-                }
-            }
-            // S from the unmasked pdfs (the mixture that drew the sample);
-            // the masked p_k are 0 where n_k = 0, so S is the same.
-            self.sums.add(&masked, &c[..n]);
-        }
-        self.sums.count += 1.0;
+        let mut masked = *r;
         for k in 0..n {
-            if counts[k] > 0 {
-                self.drawn[k] += 1.0;
+            if counts[k] == 0 {
+                masked.p[k] = 0.0;
             }
         }
+        // S from the unmasked pdfs (the mixture that drew the sample);
+        // the masked p_k are 0 where n_k = 0, so S is the same.
+        self.sums.add(&masked, &c[..n]);
     }
 
     pub fn solve(&self) -> Solution {

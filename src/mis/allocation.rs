@@ -110,6 +110,13 @@ pub fn menu(n: usize) -> Vec<Vec<u32>> {
     full_menu(n, if n <= 2 { 2 } else { 1 })
 }
 
+/// The technique samples a vertex's random dimensions leave room for in an
+/// adaptive render (`reference::VertexCounts::dim_samples`): the most any
+/// entry of the menu or the set draws.
+pub fn dim_samples(set_counts: &[u32], menu: &[Vec<u32>]) -> u32 {
+    menu.iter().map(|m| m.iter().sum::<u32>()).chain(std::iter::once(set_counts.iter().sum())).max().unwrap_or(0)
+}
+
 /// Every count vector with entries in 0..=`max` but all zero, the first
 /// technique counting fastest.
 pub fn full_menu(n: usize, max: u32) -> Vec<Vec<u32>> {
@@ -163,18 +170,104 @@ pub fn best(pilot: &Pilot, menu: &[Vec<u32>], camera: f64, technique: &[f64]) ->
 }
 
 /// `best` from each entry's moments (`moments`, or a GPU tile's sums) of
-/// `camera_samples` camera samples drawn with `drawn`.
+/// `camera_samples` camera samples drawn with `drawn`, every camera sample
+/// shading one vertex.
 pub fn best_of(moments: &[EntryMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, camera: f64, technique: &[f64]) -> Option<usize> {
-    let mut best: Option<(usize, f64, f64)> = None;
-    for (k, (counts, m)) in menu.iter().zip(moments).enumerate() {
-        let Some(v) = m.variance(counts, drawn, camera_samples) else { continue };
-        let c = cost(counts, camera, technique);
+    let system = SystemMoments { vertices: camera_samples, entries: moments.to_vec() };
+    best_of_systems(&[system], menu, drawn, camera_samples, &Costs { camera, technique: technique.to_vec(), continuation: None })[0]
+}
+
+/// One vertex system's moments (issue 47, paths: vertex 1 and the deeper
+/// vertices choose their own counts): its shaded vertices over the camera
+/// samples so far and each menu entry's moments over their samples.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SystemMoments {
+    pub vertices: f64,
+    pub entries: Vec<EntryMoments>,
+}
+
+/// What a camera sample costs: its camera ray, each technique sample's ray
+/// and, for paths, the continuation ray a vertex traces when its counts
+/// draw no BSDF sample to continue from (`continuation`: that ray's cost
+/// and the BSDF technique's index, if the set has one).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Costs {
+    pub camera: f64,
+    pub technique: Vec<f64>,
+    pub continuation: Option<(f64, Option<usize>)>,
+}
+
+impl Costs {
+    /// The cost of one vertex drawing `counts`.
+    pub fn vertex(&self, counts: &[u32]) -> f64 {
+        let own = match self.continuation {
+            Some((c, bsdf)) if bsdf.is_none_or(|b| counts[b] == 0) => c,
+            _ => 0.0,
+        };
+        own + counts.iter().zip(&self.technique).map(|(&c, &t)| c as f64 * t).sum::<f64>()
+    }
+}
+
+/// The entries of `menu`, one per system, of highest predicted efficiency
+/// 1 / (variance × cost) of the whole camera sample: its variance the sum
+/// of the systems' (`EntryMoments::variance`, the deeper system's over
+/// all its vertices), its cost the camera ray's plus each system's
+/// vertices per camera sample times a vertex's cost (`Costs::vertex`; the
+/// last vertex of a path, which traces no continuation, is counted as one
+/// that does). Ties: the cheaper. A system none of whose entries can be
+/// judged gets None (the caller keeps the set's counts there, at their
+/// cost, outside the variance).
+pub fn best_of_systems(systems: &[SystemMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, costs: &Costs) -> Vec<Option<usize>> {
+    let m = camera_samples.max(1.0);
+    let judged: Vec<Vec<(usize, f64, f64)>> = systems
+        .iter()
+        .map(|s| {
+            menu.iter()
+                .zip(&s.entries)
+                .enumerate()
+                .filter_map(|(k, (counts, e))| Some((k, e.variance(counts, drawn, camera_samples)?, s.vertices / m * costs.vertex(counts))))
+                .collect()
+        })
+        .collect();
+    // The systems that cannot choose keep the set's counts' cost.
+    let fixed: f64 = systems.iter().zip(&judged).filter(|(_, j)| j.is_empty()).map(|(s, _)| s.vertices / m * costs.vertex(drawn)).sum();
+    let free: Vec<usize> = (0..systems.len()).filter(|&q| !judged[q].is_empty()).collect();
+    let mut out = vec![None; systems.len()];
+    if free.is_empty() {
+        return out;
+    }
+    // Every combination of the free systems' entries (an odometer).
+    let mut at = vec![0usize; free.len()];
+    let mut best: Option<(Vec<usize>, f64, f64)> = None;
+    loop {
+        let (mut v, mut c) = (0.0, costs.camera + fixed);
+        for (&q, &i) in free.iter().zip(&at) {
+            let (_, vq, cq) = judged[q][i];
+            v += vq;
+            c += cq;
+        }
         let work = v * c;
-        if best.is_none_or(|(_, w, bc)| work < w || (work == w && c < bc)) {
-            best = Some((k, work, c));
+        if best.as_ref().is_none_or(|(_, w, bc)| work < *w || (work == *w && c < *bc)) {
+            best = Some((at.clone(), work, c));
+        }
+        let mut d = 0;
+        while d < free.len() {
+            at[d] += 1;
+            if at[d] < judged[free[d]].len() {
+                break;
+            }
+            at[d] = 0;
+            d += 1;
+        }
+        if d == free.len() {
+            break;
         }
     }
-    best.map(|(k, _, _)| k)
+    let (at, _, _) = best.expect("one combination at least");
+    for (&q, &i) in free.iter().zip(&at) {
+        out[q] = Some(judged[q][i].0);
+    }
+    out
 }
 
 #[cfg(test)]
@@ -307,5 +400,33 @@ mod tests {
         let (want, got) = (exact(&pr, &[1, 0]), predicted_variance(&s, &[1, 0]).unwrap());
         assert!(want > 40.0 && (got - want).abs() < 0.05 * want, "uniform alone: predicted {got}, exact {want}");
         assert_eq!(best(&s, &[vec![1, 0], vec![0, 1], vec![1, 1]], 1.0, &[1.0, 1.0]), Some(1));
+    }
+
+    /// Moments of variance `v` per camera sample over `m` camera samples.
+    fn entry(v: f64, m: f64) -> EntryMoments {
+        EntryMoments { refused: 0.0, second: v * m, first: [0.0; MAX_TECHNIQUES] }
+    }
+
+    /// Paths: the deeper system's choice weighs its vertices per camera
+    /// sample, and a vertex whose counts draw no BSDF sample pays for its
+    /// own continuation ray; a system that cannot judge any entry keeps the
+    /// set's counts (None) while the other still chooses.
+    #[test]
+    fn systems_choose_together_with_the_continuation_priced() {
+        let m = 100.0;
+        let menu = vec![vec![1, 0], vec![0, 1], vec![1, 1]];
+        let first = SystemMoments { vertices: m, entries: vec![entry(1.0, m), entry(4.0, m), entry(0.9, m)] };
+        // Deeper: light sampling alone a little better than BSDF sampling alone.
+        let deeper = SystemMoments { vertices: 3.0 * m, entries: vec![entry(1.0, m), entry(0.9, m), entry(0.85, m)] };
+        let free = Costs { camera: 1.0, technique: vec![1.0, 1.0], continuation: None };
+        let priced = Costs { continuation: Some((1.0, Some(0))), ..free.clone() };
+        let systems = [first.clone(), deeper.clone()];
+        assert_eq!(best_of_systems(&systems, &menu, &[1, 1], m, &free), vec![Some(0), Some(1)]);
+        // Light alone deeper now costs two rays per vertex: BSDF alone wins.
+        assert_eq!(best_of_systems(&systems, &menu, &[1, 1], m, &priced), vec![Some(0), Some(0)]);
+        // One system alone is `best_of`.
+        assert_eq!(best_of_systems(std::slice::from_ref(&first), &menu, &[1, 1], m, &free)[0], best_of(&first.entries, &menu, &[1, 1], m, 1.0, &[1.0, 1.0]));
+        let refused = SystemMoments { vertices: m, entries: vec![EntryMoments { refused: 1.0, ..Default::default() }; 3] };
+        assert_eq!(best_of_systems(&[first, refused], &menu, &[1, 1], m, &free), vec![Some(0), None]);
     }
 }

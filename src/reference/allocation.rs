@@ -1,21 +1,25 @@
-//! Per-tile sample allocation on the CPU reference (issue 47; direct light,
-//! the balance and direct optimal estimators): each tile of `tile`² pixels
+//! Per-tile sample allocation on the CPU reference (issue 47; the balance
+//! and direct optimal estimators, direct light and paths): each tile of `tile`² pixels
 //! renders a pilot of `pilot_spp` camera samples with the technique set's
 //! counts, chooses from `menu` the counts of highest predicted efficiency
 //! (`mis::allocation::best_of`: the balance variance of other counts from
 //! the moments of the samples so far, over their cost; counts that would
 //! leave a contribution the samples showed uncovered are refused), chooses
 //! again at 4P and 16P (`settings::choice_points`) and renders the rest of
-//! its samples with the last choice. Every camera sample enters the pixel's
-//! `mis::allocated::AllocatedSums` with the counts it was drawn under, so
+//! its samples with the last choice. Paths choose per vertex system (vertex
+//! 1's counts and the deeper vertices' together: `best_of_systems`), the
+//! continuation drawn by BSDF sampling at every vertex whatever its counts.
+//! Every vertex group enters its system's `mis::allocated::AllocatedSums`
+//! with the counts it was drawn under, so
 //! the estimate stays unbiased whatever the tiles choose. Deterministic: the
 //! same settings and plan give the same counts and image. The GPU's twin:
 //! src/render/allocation.rs (the same moments, summed per pixel in f32).
 
-use super::{Integrator, ReferenceImage};
+use super::paths::VertexCounts;
+use super::{Integrator, PathEvent, ReferenceImage};
 use crate::mis::allocated::AllocatedSums;
-use crate::mis::allocation::{best_of, EntryMoments};
-use crate::mis::{SampleRecord, TechniqueSet, MAX_TECHNIQUES};
+use crate::mis::allocation::{best_of_systems, dim_samples, Costs, SystemMoments};
+use crate::mis::{Technique, TechniqueSet, MAX_TECHNIQUES};
 use crate::settings::{Method, Settings};
 use crate::util::color::luminance_f64;
 use anyhow::{bail, Result};
@@ -40,21 +44,31 @@ impl AllocationPlan {
     pub fn full_menu(n: usize, max: u32) -> Vec<Vec<u32>> {
         crate::mis::allocation::full_menu(n, max)
     }
+
+    /// The costs of a choice for `set` with paths of `s` (a vertex's own
+    /// continuation ray costs a camera ray).
+    pub fn costs(&self, s: &Settings, set: &TechniqueSet) -> Costs {
+        let bsdf = set.techniques.iter().position(|t| t.0 == Technique::Bsdf);
+        let continuation = (!s.path.is_direct()).then_some((self.camera_cost, bsdf));
+        Costs { camera: self.camera_cost, technique: self.technique_costs.clone(), continuation }
+    }
 }
 
-/// An allocated render: the image and each tile's chosen counts (row-major tiles).
+/// An allocated render: the image and each tile's chosen counts (row-major
+/// tiles): vertex 1's, and (paths) the deeper vertices' (else empty).
 pub struct AllocatedImage {
     pub image: ReferenceImage,
     pub tile_counts: Vec<Vec<u32>>,
+    pub tile_deeper: Vec<Vec<u32>>,
 }
 
 impl Integrator<'_> {
     /// Render with per-tile counts chosen from a pilot (see the module
-    /// documentation). `s.method` is balance or optimal; direct light only.
+    /// documentation). `s.method` is balance or optimal.
     pub fn render_allocated(&self, s: &Settings, plan: &AllocationPlan) -> Result<AllocatedImage> {
         s.validate()?;
-        if !s.path.is_direct() || !matches!(s.method, Method::Balance | Method::Optimal) {
-            bail!("allocation on the CPU reference: direct light with balance or optimal only");
+        if s.path.last_vertex() == 0 || !matches!(s.method, Method::Balance | Method::Optimal | Method::OptimalProgressive) {
+            bail!("allocation on the CPU reference: balance, optimal or optimal-progressive with a shaded vertex only");
         }
         let set = s.technique_set()?;
         let n = set.len();
@@ -65,89 +79,151 @@ impl Integrator<'_> {
         let (tw, th) = (w.div_ceil(plan.tile), h.div_ceil(plan.tile));
         let mut mean = vec![DVec3::ZERO; (w * h) as usize];
         let mut var = vec![DVec3::ZERO; (w * h) as usize];
-        let mut tile_counts = Vec::new();
+        let (mut tile_counts, mut tile_deeper) = (Vec::new(), Vec::new());
         let fixed = set.sample_counts();
+        let q = s.path.allocation_systems() as usize;
+        let costs = plan.costs(s, &set);
+        let dims = dim_samples(&fixed, &plan.menu);
         for ty in 0..th {
             for tx in 0..tw {
                 let pixels: Vec<(u32, u32)> = (ty * plan.tile..((ty + 1) * plan.tile).min(h))
                     .flat_map(|py| (tx * plan.tile..((tx + 1) * plan.tile).min(w)).map(move |px| (px, py)))
                     .collect();
-                let mut state: Vec<PixelState> = pixels.iter().map(|_| PixelState::new(n)).collect();
+                let mut state: Vec<PixelState> = pixels.iter().map(|_| PixelState::new(n, s.path.systems() as usize)).collect();
                 // Choices after the pilot and again at 4P and 16P (those inside
                 // the render), each from the moments of every sample so far
                 // drawn with the counts then in effect.
-                let mut moments = vec![EntryMoments::default(); plan.menu.len()];
+                let mut moments = vec![SystemMoments { vertices: 0.0, entries: vec![Default::default(); plan.menu.len()] }; q];
                 let mut camera_samples = 0.0;
-                let mut chosen = fixed.clone();
+                let mut vc = VertexCounts { first: fixed.clone(), deeper: fixed.clone(), dim_samples: dims };
                 let mut from = 0;
                 for point in crate::settings::choice_points(plan.pilot_spp).into_iter().filter(|&p| p < s.spp) {
-                    let tile_set = set.with_counts(&chosen);
                     for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
                         for smp in from..point {
-                            for r in st.camera_sample(self, s, &tile_set, &chosen, px, py, smp) {
-                                for (m, counts) in moments.iter_mut().zip(&plan.menu) {
-                                    m.add(luminance_f64(r.f), &r.p[..n], &chosen, counts);
-                                }
-                            }
+                            st.camera_sample(self, s, &set, &vc, px, py, smp, Some((&mut moments, &plan.menu)));
                             camera_samples += 1.0;
                         }
                     }
                     from = point;
-                    chosen = best_of(&moments, &plan.menu, &fixed, camera_samples, plan.camera_cost, &plan.technique_costs)
-                        .map_or(fixed.clone(), |k| plan.menu[k].clone());
+                    let chosen = best_of_systems(&moments, &plan.menu, &fixed, camera_samples, &costs);
+                    let pick = |k: Option<&Option<usize>>| k.copied().flatten().map_or(fixed.clone(), |e| plan.menu[e].clone());
+                    vc.first = pick(chosen.first());
+                    vc.deeper = if q > 1 { pick(chosen.get(1)) } else { fixed.clone() };
                 }
-                let tile_set = set.with_counts(&chosen);
                 for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
                     for smp in from..s.spp {
-                        st.camera_sample(self, s, &tile_set, &chosen, px, py, smp);
+                        st.camera_sample(self, s, &set, &vc, px, py, smp, None);
                     }
                     let i = (py * w + px) as usize;
                     (mean[i], var[i]) = st.estimate(s.method);
                 }
-                tile_counts.push(chosen);
+                tile_counts.push(vc.first.clone());
+                tile_deeper.push(if q > 1 { vc.deeper.clone() } else { Vec::new() });
             }
         }
-        Ok(AllocatedImage { image: ReferenceImage { width: w, height: h, mean, var_of_mean: var }, tile_counts })
+        Ok(AllocatedImage { image: ReferenceImage { width: w, height: h, mean, var_of_mean: var }, tile_counts, tile_deeper })
     }
 }
 
-/// One pixel's sums: the allocated optimal sums, the emission seen
-/// directly, and the per-camera-sample balance values (for the variance).
+/// One pixel's sums: the allocated optimal sums of each vertex system, the
+/// emission seen directly, and the per-camera-sample values (balance, or
+/// optimal-progressive's Eq. 16 with the last α: the image's; for the
+/// variance); optimal-progressive's α per system, re-solved every update
+/// step.
 struct PixelState {
-    sums: AllocatedSums,
+    systems: Vec<AllocatedSums>,
+    alpha: Vec<[DVec3; MAX_TECHNIQUES]>,
     le: DVec3,
     sum: DVec3,
     sum2: DVec3,
+    count: f64,
 }
 
 impl PixelState {
-    fn new(n: usize) -> PixelState {
-        PixelState { sums: AllocatedSums::new(n), le: DVec3::ZERO, sum: DVec3::ZERO, sum2: DVec3::ZERO }
+    fn new(n: usize, systems: usize) -> PixelState {
+        let alpha = vec![[DVec3::ZERO; MAX_TECHNIQUES]; systems];
+        PixelState { systems: vec![AllocatedSums::new(n); systems], alpha, le: DVec3::ZERO, sum: DVec3::ZERO, sum2: DVec3::ZERO, count: 0.0 }
     }
 
-    /// One camera sample drawn with `counts` (those of `set`): its records.
+    /// One camera sample, each vertex drawing its counts of `vc`; with
+    /// `moments`, its records' moments for every menu entry go to their
+    /// vertex's allocation system.
     #[allow(clippy::too_many_arguments)]
-    fn camera_sample(&mut self, cpu: &Integrator, s: &Settings, set: &TechniqueSet, counts: &[u32], px: u32, py: u32, smp: u32) -> Vec<SampleRecord> {
-        let mut recs = Vec::new();
-        let (le, h) = cpu.camera_sample(s, set, px, py, smp, &mut |r| recs.push(*r));
-        self.sums.add_camera_sample(counts, &recs);
+    fn camera_sample(
+        &mut self,
+        cpu: &Integrator,
+        s: &Settings,
+        set: &TechniqueSet,
+        vc: &VertexCounts,
+        px: u32,
+        py: u32,
+        smp: u32,
+        mut moments: Option<(&mut [SystemMoments], &[Vec<u32>])>,
+    ) {
+        let n = set.len();
+        let mut counts: Vec<u32> = Vec::with_capacity(n);
+        let mut vertex: Option<usize> = None;
+        let (systems, alpha) = (&mut self.systems, &self.alpha);
+        // Optimal-progressive: each group's Σ α over the techniques drawn
+        // and each record's (f − α·p̃) S, p̃ masked where n_k = 0.
+        let mut progressive = DVec3::ZERO;
+        let (le, h) = cpu.path_sample_with(s, set, vc, px, py, smp, &mut |e| match e {
+            PathEvent::Group { system, counts: c, vertex: v } => {
+                counts.clear();
+                counts.extend_from_slice(c);
+                systems[system].add_group_counts(c);
+                progressive += (0..n).filter(|&k| c[k] > 0).map(|k| alpha[system][k]).sum::<DVec3>();
+                vertex = v.map(|k| s.path.allocation_system_of(k));
+                if let (Some(q), Some((m, _))) = (vertex, moments.as_mut()) {
+                    m[q].vertices += 1.0;
+                }
+            }
+            PathEvent::Record(system, r) => {
+                systems[system].add_record(&counts, r);
+                let d: f64 = (0..n).map(|k| counts[k] as f64 * r.p[k]).sum();
+                if d > 0.0 && d.is_finite() {
+                    let ap: DVec3 = (0..n).filter(|&k| counts[k] > 0).map(|k| alpha[system][k] * r.p[k]).sum();
+                    progressive += (r.f - ap) / d;
+                }
+                if let (Some(q), Some((m, menu))) = (vertex, moments.as_mut()) {
+                    for (em, entry) in m[q].entries.iter_mut().zip(menu.iter()) {
+                        em.add(luminance_f64(r.f), &r.p[..n], &counts, entry);
+                    }
+                }
+            }
+        });
+        for o in &mut self.systems {
+            o.sums.count += 1.0;
+        }
+        self.count += 1.0;
         self.le += le;
-        let e = le + h;
+        let e = if s.method == Method::OptimalProgressive { le + progressive } else { le + h };
         self.sum += e;
         self.sum2 += e * e;
-        recs
+        if s.estimator().solve_due(self.count as u32, s.update_step) {
+            for (a, o) in self.alpha.iter_mut().zip(&self.systems) {
+                *a = o.solve().alpha;
+            }
+        }
     }
 
     /// The pixel's mean and the variance of the mean (from the balance
     /// values per camera sample).
     fn estimate(&self, method: Method) -> (DVec3, DVec3) {
-        let m = self.sums.sums.count;
+        let m = self.count;
         let var = if m > 1.0 { ((self.sum2 - self.sum * self.sum / m) / (m - 1.0)).max(DVec3::ZERO) / m } else { DVec3::ZERO };
-        let direct = match method {
-            Method::Optimal => self.sums.estimate(&self.sums.solve().alpha),
-            _ => self.sums.estimate(&[DVec3::ZERO; MAX_TECHNIQUES]),
-        };
-        (self.le / m + direct, var)
+        if method == Method::OptimalProgressive {
+            return (self.sum / m.max(1.0), var);
+        }
+        let direct: DVec3 = self
+            .systems
+            .iter()
+            .map(|o| match method {
+                Method::Optimal => o.estimate(&o.solve().alpha),
+                _ => o.estimate(&[DVec3::ZERO; MAX_TECHNIQUES]),
+            })
+            .sum();
+        (self.le / m.max(1.0) + direct, var)
     }
 }
 
@@ -175,8 +251,8 @@ mod tests {
         let cpu = Integrator::new(&scene);
         let total = |v: &[DVec3]| v.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
         let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: AllocationPlan::full_menu(2, 2), camera_cost: 1.0, technique_costs: vec![1.0, 1.0] };
-        for method in [Method::Balance, Method::Optimal] {
-            let base = Settings::new(12, 12, 48, method);
+        for method in [Method::Balance, Method::Optimal, Method::OptimalProgressive] {
+            let base = Settings { update_step: 4, ..Settings::new(12, 12, 48, method) };
             let stats = |v: &[f64]| {
                 let m = v.iter().sum::<f64>() / v.len() as f64;
                 (m, v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64 / v.len() as f64)
@@ -240,5 +316,37 @@ mod tests {
         let total = |v: &[DVec3]| v.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
         let sd = (total(&a.image.var_of_mean) + total(&f.var_of_mean)).sqrt();
         assert!((total(&a.image.mean) - total(&f.mean)).abs() < 6.0 * sd, "{} vs {} (σ {sd})", total(&a.image.mean), total(&f.mean));
+    }
+
+    /// Paths (D = 4, the Cornell box): allocated renders, vertex 1 and the
+    /// deeper vertices choosing apart, agree with fixed ones within noise
+    /// (the image's total over 12 seeds each), with both estimators, and
+    /// some tile draws differently deeper than at vertex 1.
+    #[test]
+    fn allocated_paths_agree_with_fixed_ones() {
+        let scene = Scene::cornell();
+        let cpu = Integrator::new(&scene);
+        let total = |v: &[DVec3]| v.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
+        let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: AllocationPlan::full_menu(2, 2), camera_cost: 1.0, technique_costs: vec![1.0, 1.0] };
+        let path = crate::settings::PathDepth { max_depth: 4, ..Default::default() };
+        for method in [Method::Balance, Method::Optimal, Method::OptimalProgressive] {
+            let base = Settings { path, update_step: 4, ..Settings::new(8, 8, 32, method) };
+            let stats = |v: &[f64]| {
+                let m = v.iter().sum::<f64>() / v.len() as f64;
+                (m, v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64 / v.len() as f64)
+            };
+            let (mut a, mut f, mut apart) = (Vec::new(), Vec::new(), 0);
+            for seed in 0..12 {
+                let r = cpu.render_allocated(&Settings { seed, ..base.clone() }, &plan).unwrap();
+                assert!(r.image.mean.iter().all(|p| p.is_finite()));
+                assert!(r.tile_deeper.iter().all(|c| c.len() == 2));
+                apart += r.tile_counts.iter().zip(&r.tile_deeper).filter(|(a, b)| a != b).count();
+                a.push(total(&r.image.mean));
+                f.push(total(&cpu.render(&Settings { seed: 1000 + seed, ..base.clone() }).unwrap().mean));
+            }
+            let ((ma, va), (mf, vf)) = (stats(&a), stats(&f));
+            assert!((ma - mf).abs() < 4.0 * (va + vf).sqrt(), "{method:?}: allocated {ma} vs fixed {mf} (σ {})", (va + vf).sqrt());
+            assert!(apart > 0, "{method:?}: no tile chose apart deeper");
+        }
     }
 }

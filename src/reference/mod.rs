@@ -20,7 +20,7 @@ use crate::scene::Scene;
 use crate::settings::Settings;
 use anyhow::Result;
 use glam::DVec3;
-pub use paths::PathEvent;
+pub use paths::{PathEvent, VertexCounts};
 
 /// A reference image: per-pixel mean and the variance of the mean.
 pub struct ReferenceImage {
@@ -57,7 +57,22 @@ impl<'a> Integrator<'a> {
     /// and the delta lights, weighted by β; the heuristic-weighted technique
     /// samples of every vertex); every group and record goes to `sink`.
     pub fn path_sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(PathEvent)) -> (DVec3, DVec3) {
-        paths::PathScene { scene: self.scene, selection: &self.selection }.sample(s, set, px, py, sample, sink)
+        self.path_sample_with(s, set, &VertexCounts::fixed(set), px, py, sample, sink)
+    }
+
+    /// `path_sample` with each vertex drawing its counts of `vc`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn path_sample_with(
+        &self,
+        s: &Settings,
+        set: &TechniqueSet,
+        vc: &VertexCounts,
+        px: u32,
+        py: u32,
+        sample: u32,
+        sink: &mut dyn FnMut(PathEvent),
+    ) -> (DVec3, DVec3) {
+        paths::PathScene { scene: self.scene, selection: &self.selection }.sample(s, set, vc, px, py, sample, sink)
     }
 
     /// One camera sample of a direct-light render (D = 2): emission seen
@@ -113,7 +128,7 @@ impl<'a> Integrator<'a> {
                 for smp in 0..s.spp {
                     le_sum += self
                         .path_sample(s, set, px, py, smp, &mut |e| match e {
-                            PathEvent::Group(k) => groups[k] += 1.0,
+                            PathEvent::Group { system: k, .. } => groups[k] += 1.0,
                             PathEvent::Record(k, r) => sums[k].add(r, &counts),
                         })
                         .0;
@@ -124,7 +139,7 @@ impl<'a> Integrator<'a> {
                 for smp in 0..s.spp {
                     let mut e = DVec3::ZERO;
                     let (le, _) = self.path_sample(s, set, px, py, smp, &mut |ev| match ev {
-                        PathEvent::Group(k) => e += sum_alpha(&sols[k].alpha),
+                        PathEvent::Group { system: k, .. } => e += sum_alpha(&sols[k].alpha),
                         PathEvent::Record(k, r) => e += cv(&sols[k].alpha, r),
                     });
                     e += le;
@@ -140,7 +155,7 @@ impl<'a> Integrator<'a> {
                 for smp in 0..s.spp {
                     let mut e = DVec3::ZERO;
                     let (le, _) = self.path_sample(s, set, px, py, smp, &mut |ev| match ev {
-                        PathEvent::Group(k) => {
+                        PathEvent::Group { system: k, .. } => {
                             e += sum_alpha(&alpha[k]);
                             groups[k] += 1.0;
                         }

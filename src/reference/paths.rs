@@ -20,12 +20,41 @@ use glam::{DVec2, DVec3};
 /// What a camera sample's path gives the optimal estimators, per system
 /// (0-based: vertex k goes to `PathDepth::system_of(k) − 1`).
 pub enum PathEvent<'r> {
-    /// A vertex group of the system begins: a shaded vertex's records, or
-    /// the camera-miss records of a path that ended before the vertex
-    /// (every system below the shared one counts each camera sample once).
-    Group(usize),
+    /// A vertex group of `system` begins, drawn with `counts`: shaded
+    /// vertex k's records (`vertex` Some(k)), or the camera-miss records of
+    /// a path that ended before the system's vertex (None; every system
+    /// below the shared one counts each camera sample once).
+    Group { system: usize, counts: &'r [u32], vertex: Option<u32> },
     /// One technique sample's record (f already multiplied by β_k).
     Record(usize, &'r SampleRecord),
+}
+
+/// The technique counts a camera sample's vertices draw: vertex 1's and
+/// every deeper vertex's (adaptive allocation, issue 47; a fixed render's
+/// are the set's at both), and the technique samples each vertex's random
+/// dimensions leave room for (`util::rng::vertex_dim`: the most any vertex
+/// may draw, so vertices never share dimensions whatever their counts).
+#[derive(Clone, Debug, PartialEq)]
+pub struct VertexCounts {
+    pub first: Vec<u32>,
+    pub deeper: Vec<u32>,
+    pub dim_samples: u32,
+}
+
+impl VertexCounts {
+    /// The set's counts at every vertex.
+    pub fn fixed(set: &TechniqueSet) -> VertexCounts {
+        VertexCounts { first: set.sample_counts(), deeper: set.sample_counts(), dim_samples: set.total_samples() }
+    }
+
+    /// The counts of vertex k (1-based).
+    pub fn at(&self, k: u32) -> &[u32] {
+        if k <= 1 {
+            &self.first
+        } else {
+            &self.deeper
+        }
+    }
 }
 
 /// The scene a path samples and its light selection (`reference::Integrator`'s).
@@ -41,26 +70,37 @@ impl PathScene<'_> {
 
     /// One camera sample's path: (emission seen and what the delta lights
     /// add, weighted by β; the heuristic-weighted technique samples of every
-    /// vertex). Every group and record goes to `sink`.
-    pub fn sample(&self, s: &Settings, set: &TechniqueSet, px: u32, py: u32, sample: u32, sink: &mut dyn FnMut(PathEvent)) -> (DVec3, DVec3) {
+    /// vertex), each vertex drawing its counts of `vc`. Every group and
+    /// record goes to `sink`.
+    #[allow(clippy::too_many_arguments)]
+    pub fn sample(
+        &self,
+        s: &Settings,
+        set: &TechniqueSet,
+        vc: &VertexCounts,
+        px: u32,
+        py: u32,
+        sample: u32,
+        sink: &mut dyn FnMut(PathEvent),
+    ) -> (DVec3, DVec3) {
         let scene = self.scene;
         let pixel = py * s.width + px;
         let r = |dim: u32| rand(s.seed, pixel, sample, dim);
         let depth = s.path;
         let last = depth.last_vertex();
         let systems = depth.systems();
-        let counts = set.counts();
         let weighting = s.method.weighting();
-        let n_samples = set.total_samples();
-        // The BSDF technique's first sample slot (the continuation's).
-        let bsdf_slot = set.techniques.iter().position(|t| t.0 == Technique::Bsdf).map(|i| set.techniques[..i].iter().map(|t| t.1).sum::<u32>());
+        let n_samples = vc.dim_samples;
+        let bsdf = set.techniques.iter().position(|t| t.0 == Technique::Bsdf);
         // Systems k..=systems a path ending before vertex k did not reach:
-        // each gets the camera-miss group (N·n records with all p = 1).
+        // each gets the camera-miss group (N·n records with all p = 1),
+        // drawn with the counts of the system's (first) vertex.
         let ended = |k: u32, sink: &mut dyn FnMut(PathEvent)| {
             for sys in k..=systems {
-                sink(PathEvent::Group(sys as usize - 1));
-                for (i, (_, n)) in set.techniques.iter().enumerate() {
-                    for _ in 0..*n {
+                let counts = vc.at(sys);
+                sink(PathEvent::Group { system: sys as usize - 1, counts, vertex: None });
+                for (i, &n) in counts.iter().enumerate() {
+                    for _ in 0..n {
                         sink(PathEvent::Record(sys as usize - 1, &SampleRecord::camera_miss(i, set.len())));
                     }
                 }
@@ -84,15 +124,17 @@ impl PathScene<'_> {
                 break;
             }
             let sys = depth.system_of(k) as usize - 1;
-            sink(PathEvent::Group(sys));
+            let counts_k = vc.at(k);
+            let counts: Vec<f64> = counts_k.iter().map(|&c| c as f64).collect();
+            sink(PathEvent::Group { system: sys, counts: counts_k, vertex: Some(k) });
             le += beta * sh.punctual();
             let u4 = |slot: u32| {
                 let dim = technique_sample_dim(k, n_samples, slot);
                 [r(dim), r(dim + 1), r(dim + 2), r(dim + 3)]
             };
             let mut slot = 0;
-            for (i, (_, count)) in set.techniques.iter().enumerate() {
-                for _ in 0..*count {
+            for (i, &count) in counts_k.iter().enumerate() {
+                for _ in 0..count {
                     let mut rec = sh.sample(set, i, u4(slot));
                     rec.f *= beta;
                     total += rec.contribution(&counts, weighting);
@@ -103,10 +145,11 @@ impl PathScene<'_> {
             if k == last {
                 break;
             }
-            // The continuation: the BSDF technique's first sample, or one of its own.
+            // The continuation: the BSDF technique's first sample when the
+            // vertex draws one, else one of its own.
             let cdim = continuation_dim(k, n_samples);
-            let u = match bsdf_slot {
-                Some(j) => u4(j),
+            let u = match bsdf.filter(|&b| counts_k[b] > 0) {
+                Some(b) => u4(counts_k[..b].iter().sum()),
                 None => [r(cdim), r(cdim + 1), r(cdim + 2), 0.0],
             };
             let Some((w, wi)) = continuation(&sh, u) else {

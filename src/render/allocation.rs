@@ -10,8 +10,9 @@
 
 use super::renderer::{RenderJob, TileChoice};
 use crate::gpu::PassTimer;
-use crate::mis::allocation::{best_of, menu, EntryMoments};
-use crate::pixel_layout::{allocation_word, SUM_COUNT};
+use crate::mis::allocation::{best_of_systems, menu, Costs, SystemMoments};
+use crate::mis::Technique;
+use crate::pixel_layout::{vertex_counts_word, SUM_COUNT};
 use crate::settings::AllocationCosts;
 use anyhow::{bail, Result};
 use std::time::Instant;
@@ -64,7 +65,7 @@ impl RenderJob<'_, '_> {
         let mut words = vec![0.0f32; px * ss];
         let spp = COST_BATCH_SAMPLES.div_ceil(px as u64).clamp(1, 4) as u32;
         let mut time = |counts: &[u32]| -> Result<f64> {
-            let word = allocation_word(counts);
+            let word = vertex_counts_word(counts, counts);
             layout.put_counts(&mut words, |_| word);
             gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&words));
             let mut p = self.base;
@@ -163,27 +164,37 @@ impl RenderJob<'_, '_> {
         };
         let sums = self.sums()?;
         let w = self.settings.width;
+        let q = layout.allocation_systems();
         let ((tx0, ty0), tiles_x, tiles_y, tile_of) = self.tile_grid(tile);
-        let mut pooled = vec![(vec![EntryMoments::default(); menu.len()], 0.0f64); (tiles_x * tiles_y) as usize];
+        let empty = SystemMoments { vertices: 0.0, entries: vec![Default::default(); menu.len()] };
+        let mut pooled = vec![(vec![empty; q], 0.0f64); (tiles_x * tiles_y) as usize];
         for (p, s) in sums.chunks_exact(layout.sums_stride()).enumerate() {
             let (m, count) = &mut pooled[tile_of(p as u32 % w, p as u32 / w)];
             *count += s[SUM_COUNT] as f64;
-            for (e, em) in m.iter_mut().enumerate() {
-                em.merge(&layout.entry_moments(s, e));
+            for (sys, sm) in m.iter_mut().enumerate() {
+                let px = layout.system_moments(s, sys);
+                sm.vertices += px.vertices;
+                for (e, em) in sm.entries.iter_mut().zip(&px.entries) {
+                    e.merge(em);
+                }
             }
         }
+        let bsdf = set.techniques.iter().position(|t| t.0 == Technique::Bsdf);
+        let costs = Costs { camera, technique: technique.clone(), continuation: (!self.settings.path.is_direct()).then_some((camera, bsdf)) };
         let chosen: Vec<TileChoice> = pooled
             .iter()
             .enumerate()
             .map(|(k, (m, count))| {
-                let counts = best_of(m, &menu, &drawn, *count, camera, &technique).map_or(drawn.clone(), |e| menu[e].clone());
-                TileChoice { tile: (tx0 + k as u32 % tiles_x, ty0 + k as u32 / tiles_x), counts }
+                let best = best_of_systems(m, &menu, &drawn, *count, &costs);
+                let pick = |e: &Option<usize>| e.map_or(drawn.clone(), |e| menu[e].clone());
+                let deeper = if q > 1 { pick(&best[1]) } else { Vec::new() };
+                TileChoice { tile: (tx0 + k as u32 % tiles_x, ty0 + k as u32 / tiles_x), counts: pick(&best[0]), deeper }
             })
             .collect();
         a.used_costs = Some((camera, technique));
         // The solved values as they are, each pixel's counts word replaced.
         let mut solved = self.last_solved()?;
-        layout.put_counts(&mut solved, |p| allocation_word(&chosen[tile_of(p as u32 % w, p as u32 / w)].counts));
+        layout.put_counts(&mut solved, |p| chosen[tile_of(p as u32 % w, p as u32 / w)].word());
         a.history.push((self.spp_done, chosen));
         self.r.gpu.queue.write_buffer(&self.solved, 0, bytemuck::cast_slice(&solved));
         if last {
@@ -198,17 +209,17 @@ impl RenderJob<'_, '_> {
 
     /// Each pixel's mean n_i over its camera samples so far (the pilot
     /// with the set's counts, then each choice's for its tile): the
-    /// `alloc.<tech>.Y` layers.
+    /// `alloc.<tech>.Y` layers (vertex 1), and for paths the deeper
+    /// vertices' `alloc.deep.<tech>.Y`.
     pub fn allocation_layers(&self) -> Vec<(String, Vec<f32>)> {
         let Some(a) = &self.allocation else { return Vec::new() };
         let (w, h) = (self.settings.width, self.settings.height);
         let done = self.spp_done;
         let (_, _, _, tile_of) = self.tile_grid(a.tile);
-        self.set
-            .techniques
-            .iter()
-            .enumerate()
-            .map(|(i, (t, n))| {
+        let vertices: &[(u32, &str)] = if self.layout.allocation_systems() > 1 { &[(1, "alloc"), (2, "alloc.deep")] } else { &[(1, "alloc")] };
+        let mut out = Vec::new();
+        for &(vertex, prefix) in vertices {
+            for (i, (t, n)) in self.set.techniques.iter().enumerate() {
                 let v = (0..h)
                     .flat_map(|py| (0..w).map(move |px| (px, py)))
                     .map(|(px, py)| {
@@ -221,31 +232,35 @@ impl RenderJob<'_, '_> {
                             let from = (*from).min(done);
                             sum += (from - start) as f64 * current;
                             start = from;
-                            current = counts.get(k).map_or(*n, |c| c.counts[i]) as f64;
+                            current = counts.get(k).map_or(*n, |c| c.at(vertex)[i]) as f64;
                         }
                         sum += (done - start) as f64 * current;
                         (sum / done.max(1) as f64) as f32
                     })
                     .collect();
-                (format!("alloc.{}.Y", t.name()), v)
-            })
-            .collect()
+                out.push((format!("{prefix}.{}.Y", t.name()), v));
+            }
+        }
+        out
     }
 }
 
 /// One line on what the tiles chose: the tiles, each technique's mean n_i
 /// over the image's camera samples (`mean_counts`: the `alloc.<tech>.Y`
-/// layers' means), the rays per camera sample against the set's (camera
-/// ray included) and the costs the choice used (the camera sample's, each
+/// layers' means; paths add the deeper vertices' as `deep_counts`), the
+/// rays per camera sample at vertex 1 against the set's (camera ray
+/// included) and the costs the choice used (the camera sample's, each
 /// technique's: what `--allocation-costs` takes to repeat the choice).
 pub fn allocation_summary(set: &crate::mis::TechniqueSet, tiles: usize, mean_counts: &[f64], costs: Option<&(f64, Vec<f64>)>) -> String {
+    let n = set.len();
     let fixed: f64 = set.techniques.iter().map(|t| t.1 as f64).sum();
-    let rays = 1.0 + mean_counts.iter().sum::<f64>();
-    let list: Vec<String> = set.techniques.iter().zip(mean_counts).map(|(t, m)| format!("{}:{m:.3}", t.0.name())).collect();
+    let rays = 1.0 + mean_counts[..n].iter().sum::<f64>();
+    let list = |m: &[f64]| set.techniques.iter().zip(m).map(|(t, m)| format!("{}:{m:.3}", t.0.name())).collect::<Vec<_>>().join(",");
+    let deep = if mean_counts.len() >= 2 * n { format!(" deep_counts={}", list(&mean_counts[n..2 * n])) } else { String::new() };
     let costs = costs.map_or("none".to_string(), |(c, t)| std::iter::once(c).chain(t).map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(","));
     format!(
-        "allocation=adaptive tiles={tiles} mean_counts={} rays_per_camera_sample={rays:.3} fixed_rays_per_camera_sample={:.3} costs={costs}",
-        list.join(","),
+        "allocation=adaptive tiles={tiles} mean_counts={}{deep} rays_per_camera_sample={rays:.3} fixed_rays_per_camera_sample={:.3} costs={costs}",
+        list(&mean_counts[..n]),
         1.0 + fixed
     )
 }

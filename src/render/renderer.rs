@@ -204,7 +204,8 @@ impl<'a> Renderer<'a> {
                 let main = self.pipelines.sample.bindings(self.gpu, free, &self.buffers, &sums, &solved)?;
                 // Every pixel starts with the set's counts (the pilot's).
                 let mut init = vec![0.0f32; settings.width as usize * settings.height as usize * layout.solved_stride()];
-                let word = crate::pixel_layout::allocation_word(&set.sample_counts());
+                let c = set.sample_counts();
+                let word = crate::pixel_layout::vertex_counts_word(&c, &c);
                 layout.put_counts(&mut init, |_| word);
                 self.gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&init));
                 (pilot, Some(AllocationState::new(*tile, *pilot_spp, costs.clone(), main)))
@@ -458,8 +459,26 @@ impl AllocationState {
 pub struct TileChoice {
     /// The tile's column and row in the image (tiles of `tile` pixels).
     pub tile: (u32, u32),
-    /// Its counts (the set's when no menu entry could be judged).
+    /// Its counts at vertex 1 (the set's when no menu entry could be judged).
     pub counts: Vec<u32>,
+    /// Paths: its deeper vertices' counts (empty for direct light).
+    pub deeper: Vec<u32>,
+}
+
+impl TileChoice {
+    /// The tile's counts at vertex k (1-based).
+    pub fn at(&self, k: u32) -> &[u32] {
+        if k <= 1 || self.deeper.is_empty() {
+            &self.counts
+        } else {
+            &self.deeper
+        }
+    }
+
+    /// The pixels' counts word (`pixel_layout::vertex_counts_word`).
+    pub fn word(&self) -> u32 {
+        crate::pixel_layout::vertex_counts_word(&self.counts, &self.deeper)
+    }
 }
 
 /// Sample and solve dispatches, submits and waits of a render's steps.

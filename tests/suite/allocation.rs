@@ -28,15 +28,15 @@ fn stats(v: &[f64]) -> (f64, f64) {
 
 /// On the Cornell box, adaptive renders agree with fixed ones within noise
 /// (the image's total over 8 seeds each, spread measured across seeds),
-/// with the balance heuristic and the direct optimal estimator; tiles do
+/// with the balance heuristic and both optimal estimators; tiles do
 /// drop techniques (else nothing was tested); no pixel is non-finite.
 #[test]
 fn gpu_adaptive_renders_agree_with_fixed_ones() {
     let g = super::common::gpu();
     let scene = Scene::cornell();
     let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
-    for method in [Method::Balance, Method::Optimal] {
-        let base = Settings::new(16, 16, 48, method);
+    for method in [Method::Balance, Method::Optimal, Method::OptimalProgressive] {
+        let base = Settings { update_step: 4, ..Settings::new(16, 16, 48, method) };
         let (mut a, mut f, mut dropped) = (Vec::new(), Vec::new(), 0);
         for seed in 0..8 {
             let s = Settings { seed, allocation: adaptive(4, 8), ..base.clone() };
@@ -60,15 +60,16 @@ fn gpu_adaptive_renders_agree_with_fixed_ones() {
 /// The white furnace stays exact with allocation on: f = ρ Le cos/π is
 /// BSDF sampling's density times ρ Le, so the optimal estimator is exact
 /// per pixel whatever the tiles choose (up to f32 rounding); the
-/// heuristics' image mean is Le (1 + ρ) within its noise.
+/// heuristics' and optimal-progressive's (its first update step weighted
+/// with α = 0) image mean is Le (1 + ρ) within its noise.
 #[test]
 fn gpu_furnace_stays_exact_with_adaptive_allocation() {
     let g = super::common::gpu();
     let scene = super::path::furnace(0.5, 0.5);
     let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     let want = radiance(0.5, 0.5, 2);
-    for method in [Method::Optimal, Method::Balance, Method::Power] {
-        let s = Settings { seed: 3, allocation: adaptive(4, 4), ..Settings::new(16, 16, 32, method) };
+    for method in [Method::Optimal, Method::Balance, Method::Power, Method::OptimalProgressive] {
+        let s = Settings { seed: 3, update_step: 4, allocation: adaptive(4, 4), ..Settings::new(16, 16, 32, method) };
         let mut job = r.start(&s).unwrap();
         job.warm_up().unwrap();
         job.finish(&mut |_, _| {}).unwrap();
@@ -166,8 +167,8 @@ fn render_allocation_adaptive_writes_its_map() {
     assert!(peak > 0.0 && close >= 9 * gpu_alpha.len() / 10, "GPU and host α agree in {close} of {} pixels", gpu_alpha.len());
     for (args, want) in [
         (vec!["--allocation", "sometimes"], "unknown --allocation"),
-        (vec!["--allocation", "adaptive", "--max-depth", "3"], "direct light only"),
-        (vec!["--allocation", "adaptive", "--method", "optimal-progressive"], "optimal-progressive"),
+        (vec!["--allocation", "adaptive", "--max-depth", "1"], "shades none"),
+        (vec!["--allocation", "adaptive", "--max-depth", "3", "--method", "optimal", "--aov"], "direct light only"),
         (vec!["--allocation", "adaptive", "--pilot-spp", "0"], "at least 1"),
         (vec!["--allocation", "adaptive", "--allocation-costs", "1,2"], "3 positive costs"),
         (vec!["--allocation", "adaptive", "--allocation-costs", "cheap"], "--allocation-costs 'cheap'"),
@@ -195,11 +196,11 @@ fn compare_runs_adaptive_beside_fixed() {
     assert!(errors.lines().filter(|l| l.starts_with("optimal@adaptive,")).count() >= 2, "{errors}");
     let img = omis::util::image::read_exr(&d.join("optimal_adaptive.exr")).unwrap();
     assert!(img.pixels.iter().flatten().all(|v| v.is_finite()) && total(&img) > 0.0);
-    let (code, _, stderr) = omis(&[&args[..], &["--methods", "optimal@adaptive", "--max-depth", "3"]].concat());
-    assert!(code != 0 && stderr.contains("direct light only"), "{stderr}");
+    let (code, _, stderr) = omis(&[&args[..], &["--methods", "optimal@adaptive", "--max-depth", "1"]].concat());
+    assert!(code != 0 && stderr.contains("shades none"), "{stderr}");
 }
 
-/// `--accumulators` of an adaptive render (version 4, with the
+/// `--accumulators` of an adaptive render (version 5, with the
 /// allocation's sums): `merge` of the file alone solves to the render's
 /// image (f64 against the GPU's f32 solve); merged with a fixed render of
 /// another seed (its sums converted: Σ f S, Σ W and M_k from A, b and M;

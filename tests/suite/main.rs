@@ -6,6 +6,7 @@
 mod common;
 
 mod allocation;
+mod allocation_paths;
 mod alpha;
 mod canonical_1d;
 mod cli;

@@ -1,0 +1,121 @@
+//! Adaptive allocation on paths (issue 47, Deliver 3): vertex 1 and the
+//! deeper vertices choose their own counts per tile, the continuation is
+//! drawn by BSDF sampling whatever they choose; unbiased against fixed
+//! renders, exact in the white furnace, the same choices as the CPU
+//! reference.
+
+use omis::generate::furnace::radiance;
+use omis::mis::allocation::menu;
+use omis::reference::allocation::AllocationPlan;
+use omis::reference::Integrator;
+use omis::render::{ray_costs, Renderer};
+use omis::scene::Scene;
+use omis::settings::{Allocation, AllocationCosts, Method, PathDepth, Settings};
+
+fn adaptive(tile: u32, pilot_spp: u32) -> Allocation {
+    Allocation::Adaptive { tile, pilot_spp, costs: AllocationCosts::Rays }
+}
+
+fn depth(max_depth: i32) -> PathDepth {
+    PathDepth { max_depth, ..PathDepth::default() }
+}
+
+fn total(img: &omis::util::image::Image) -> f64 {
+    img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum()
+}
+
+fn stats(v: &[f64]) -> (f64, f64) {
+    let m = v.iter().sum::<f64>() / v.len() as f64;
+    (m, (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64 / v.len() as f64).sqrt())
+}
+
+/// On the Cornell box at D = 5 (Russian roulette from vertex 5: none here;
+/// D = 7 with it), adaptive renders agree with fixed ones within noise
+/// (the image's total over 8 seeds each), with the balance heuristic and
+/// both optimal estimators; tiles drop a technique at vertex 1 or deeper
+/// (else nothing was tested) and the deeper vertices' choices are their
+/// own (some tile differs between the two); no pixel is non-finite.
+#[test]
+fn gpu_adaptive_paths_agree_with_fixed_ones() {
+    let g = super::common::gpu();
+    let scene = Scene::cornell();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    for (method, d) in [(Method::Balance, 5), (Method::Optimal, 5), (Method::Optimal, 7), (Method::OptimalProgressive, 5)] {
+        let base = Settings { path: depth(d), update_step: 4, ..Settings::new(16, 16, 48, method) };
+        let (mut a, mut f, mut dropped, mut own) = (Vec::new(), Vec::new(), 0, 0);
+        for seed in 0..8 {
+            let s = Settings { seed, allocation: adaptive(4, 8), ..base.clone() };
+            let mut job = r.start(&s).unwrap();
+            job.warm_up().unwrap();
+            job.finish(&mut |_, _| {}).unwrap();
+            let img = job.image().unwrap();
+            assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{method:?}: a non-finite pixel");
+            let choices = job.allocation_choices();
+            assert!(choices.len() == 16 && choices.iter().all(|c| c.deeper.len() == 2), "{choices:?}");
+            dropped += choices.iter().filter(|c| c.counts.contains(&0) || c.deeper.contains(&0)).count();
+            own += choices.iter().filter(|c| c.counts != c.deeper).count();
+            a.push(total(&img));
+            f.push(total(&r.render(&Settings { seed: 100 + seed, ..base.clone() }, &mut |_, _| {}).unwrap().0));
+        }
+        let ((ma, sa), (mf, sf)) = (stats(&a), stats(&f));
+        let sd = (sa * sa + sf * sf).sqrt();
+        assert!((ma - mf).abs() < 4.0 * sd, "{method:?} D = {d}: adaptive {ma} vs fixed {mf} (σ {sd})");
+        assert!(dropped > 0 && own > 0, "{method:?} D = {d}: {dropped} tiles dropped a technique, {own} chose apart");
+    }
+}
+
+/// The white furnace at D = 4 with a system per vertex (`--optimal-vertices
+/// 4`; a shared system's vertices have different β, so one α cannot make
+/// each exact) stays exact per pixel with the optimal estimator whatever
+/// each vertex's tile chooses (f is BSDF sampling's density times ρ Le β at
+/// every vertex), and the balance heuristic's mean is the furnace's within
+/// noise.
+#[test]
+fn gpu_furnace_paths_stay_exact_with_adaptive_allocation() {
+    let g = super::common::gpu();
+    let scene = super::path::furnace(0.5, 0.5);
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let want = radiance(0.5, 0.5, 4);
+    for method in [Method::Optimal, Method::Balance] {
+        let s = Settings { seed: 3, path: PathDepth { vertices: 4, ..depth(4) }, allocation: adaptive(4, 4), ..Settings::new(16, 16, 32, method) };
+        let mut job = r.start(&s).unwrap();
+        job.warm_up().unwrap();
+        job.finish(&mut |_, _| {}).unwrap();
+        let img = job.image().unwrap();
+        let v: Vec<f64> = img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).collect();
+        let (mean, sigma) = stats(&v);
+        if method == Method::Optimal {
+            let worst = v.iter().map(|x| (x - want).abs()).fold(0.0, f64::max);
+            assert!(worst < 1e-3 * want, "optimal: a pixel off the furnace's {want} by {worst}");
+        }
+        assert!((mean - want).abs() < 5.0 * sigma + 1e-4 * want, "{method:?}: mean {mean} vs {want} (σ {sigma})");
+    }
+}
+
+/// The wall scene at D = 3: the GPU's tiles choose for both vertex systems
+/// what the CPU reference's choose from the same pilot (same random
+/// numbers, f32 against f64 sums: all but at most two of the 32 choices),
+/// and the images agree within noise.
+#[test]
+fn gpu_path_tiles_choose_as_the_cpu_reference_does() {
+    let g = super::common::gpu();
+    let scene = omis::generate::wall::scene();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    use omis::mis::{Selection, Technique};
+    let samples = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1)];
+    let s = Settings { samples, seed: 1, path: depth(3), allocation: adaptive(4, 8), ..Settings::new(16, 16, 48, Method::Optimal) };
+    let mut job = r.start(&s).unwrap();
+    job.warm_up().unwrap();
+    job.finish(&mut |_, _| {}).unwrap();
+    let img = job.image().unwrap();
+    let (camera_cost, technique_costs) = ray_costs(3);
+    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(3), camera_cost, technique_costs };
+    let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
+    let gpu: Vec<(Vec<u32>, Vec<u32>)> = job.allocation_choices().iter().map(|c| (c.counts.clone(), c.deeper.clone())).collect();
+    let cpu_choices: Vec<(Vec<u32>, Vec<u32>)> = cpu.tile_counts.iter().cloned().zip(cpu.tile_deeper.iter().cloned()).collect();
+    let differ: usize = gpu.iter().zip(&cpu_choices).map(|(a, b)| (a.0 != b.0) as usize + (a.1 != b.1) as usize).sum();
+    assert!(differ <= 2, "GPU {gpu:?}\nCPU {cpu_choices:?}");
+    let cpu_total: f64 = cpu.image.mean.iter().map(|p| p.x + p.y + p.z).sum();
+    let sd = cpu.image.var_of_mean.iter().map(|v| v.x + v.y + v.z).sum::<f64>().sqrt();
+    assert!((total(&img) - cpu_total).abs() < 6.0 * sd + 1e-3 * cpu_total, "GPU {} vs CPU {cpu_total} (σ {sd})", total(&img));
+}
