@@ -206,15 +206,22 @@ fn compare_runs_adaptive_beside_fixed() {
 /// another seed (its sums converted: Σ f S, Σ W and M_k from A, b and M;
 /// exact: `accum::merge`'s unit test) the image is within noise of the
 /// fixed render's (one 16² image's mean has σ ≈ 5 % here; a misplaced
-/// block is off by far more); two adaptive files merge too.
+/// block is off by far more); two adaptive files merge too. Direct light
+/// and paths (D = 3: two optimal systems, each with its allocation block).
 #[test]
 fn adaptive_accumulators_merge_with_fixed_ones() {
+    for depth in ["2", "3"] {
+        accumulators_merge(depth);
+    }
+}
+
+fn accumulators_merge(depth: &str) {
     use super::common::{omis, tmp};
-    let d = tmp("alloc-acc");
+    let d = tmp(&format!("alloc-acc-{depth}"));
     std::fs::create_dir_all(&d).unwrap();
     let p = |n: &str| d.join(n).to_str().unwrap().to_string();
     let render = |name: &str, seed: &str, extra: &[&str]| {
-        let mut a = vec!["render", "--width", "16", "--height", "16", "--spp", "32", "--seed", seed];
+        let mut a = vec!["render", "--width", "16", "--height", "16", "--spp", "32", "--seed", seed, "--max-depth", depth];
         a.extend(extra);
         let (exr, png, acc) = (p(&format!("{name}.exr")), p(&format!("{name}.png")), p(&format!("{name}.omisacc")));
         a.extend(["--out", &exr, "--png", &png, "--accumulators", &acc]);
@@ -242,12 +249,12 @@ fn adaptive_accumulators_merge_with_fixed_ones() {
     let (a1, m1) =
         (omis::util::image::read_exr(std::path::Path::new(&p("a1.exr"))).unwrap(), omis::util::image::read_exr(std::path::Path::new(&p("m1.exr"))).unwrap());
     let worst = a1.pixels.iter().flatten().zip(m1.pixels.iter().flatten()).map(|(x, y)| (x - y).abs() / (x.abs() + 1e-2)).fold(0.0f32, f32::max);
-    assert!(worst < 1e-3, "the file's solve differs from the render's image by {worst} (relative)");
+    assert!(worst < 1e-3, "D = {depth}: the file's solve differs from the render's image by {worst} (relative)");
     let out = merge(&["a1.omisacc", "f3.omisacc"], "mixed");
     assert!(out.contains("spp=64"), "{out}");
     merge(&["a1.omisacc", "a2.omisacc"], "both");
     let (mixed, fixed) = (mean("mixed.exr"), mean("f3.exr"));
-    assert!((mixed - fixed).abs() < 0.2 * fixed, "merged adaptive + fixed mean {mixed} vs fixed {fixed}");
+    assert!((mixed - fixed).abs() < 0.2 * fixed, "D = {depth}: merged adaptive + fixed mean {mixed} vs fixed {fixed}");
     assert!((mean("both.exr") - fixed).abs() < 0.2 * fixed);
 }
 
