@@ -343,9 +343,6 @@ impl Settings {
             if self.path.last_vertex() == 0 {
                 bail!("--allocation adaptive needs a shaded vertex (--max-depth 1 shades none)");
             }
-            if self.aov && !self.path.is_direct() {
-                bail!("--aov with --allocation adaptive renders direct light only so far (--max-depth 2)");
-            }
             if set.len() < 2 || set.len() > MAX_ALLOCATED_TECHNIQUES {
                 bail!("--allocation adaptive needs 2 to {MAX_ALLOCATED_TECHNIQUES} techniques, not {}", set.len());
             }

@@ -105,7 +105,7 @@ pub fn aov_layers<T: Copy + Into<f64>>(
     let n = set.len();
     // The solved values' layout is the optimal estimator's.
     let layout = PixelLayout::new(crate::settings::Estimator::Optimal, n, sums.is_some(), *path, allocated);
-    let (systems, ss) = (layout.systems(), layout.solved_stride());
+    let ss = layout.solved_stride();
     let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
     let sv = |i: usize| -> f64 { solved[i].into() };
     let mut out = Vec::new();
@@ -141,7 +141,7 @@ pub fn aov_layers<T: Copy + Into<f64>>(
         out.push((format!("weight.{}.Y", t.name()), v));
     }
     if !path.is_direct() {
-        out.extend(path_layers(set, systems, px, solved, ss, sums, st));
+        out.extend(path_layers(set, &layout, px, solved, ss, sums, st));
     }
     out
 }
@@ -149,8 +149,16 @@ pub fn aov_layers<T: Copy + Into<f64>>(
 /// Paths: per vertex system k = 1 … K its Eq. 16 estimate `direct.v<k>`
 /// (the light its vertices' technique samples estimate, weighted by β; the
 /// K-th holds every deeper vertex too) and its α, `alpha.v<k>.<tech>`.
-fn path_layers<T: Copy + Into<f64>>(set: &TechniqueSet, systems: usize, px: usize, solved: &[T], ss: usize, sums: &[T], st: usize) -> Vec<(String, Vec<f32>)> {
-    let n = set.len();
+fn path_layers<T: Copy + Into<f64>>(
+    set: &TechniqueSet,
+    layout: &PixelLayout,
+    px: usize,
+    solved: &[T],
+    ss: usize,
+    sums: &[T],
+    st: usize,
+) -> Vec<(String, Vec<f32>)> {
+    let (n, systems) = (set.len(), layout.systems());
     let counts = set.counts();
     let fin = |v: f64| if v.is_finite() { v as f32 } else { 0.0 };
     let mut direct = vec![vec![[0.0f32; 3]; px]; systems];
@@ -160,13 +168,17 @@ fn path_layers<T: Copy + Into<f64>>(set: &TechniqueSet, systems: usize, px: usiz
             *v = sums[p * st + k].into();
         }
         for (k, d) in direct.iter_mut().enumerate() {
-            let o = system_sums(&pixel, &counts, true, k);
             let mut alpha = [DVec3::ZERO; MAX_TECHNIQUES];
             for (j, a) in alpha.iter_mut().enumerate().take(n) {
                 let i = p * ss + solved_alpha_index(j + k * n);
                 *a = DVec3::new(solved[i].into(), solved[i + 1].into(), solved[i + 2].into());
             }
-            d[p] = o.estimate(&alpha).to_array().map(fin);
+            // Adaptive allocation: the system's Σ f S, Σ W̃ and M_k as summed.
+            let e = match layout.allocated_sums_of(&pixel, &counts, k) {
+                Some(o) => o.estimate(&alpha),
+                None => layout.fixed_sums_of(&pixel, &counts, k).estimate(&alpha),
+            };
+            d[p] = e.to_array().map(fin);
         }
     }
     let mut out = Vec::new();

@@ -168,7 +168,6 @@ fn render_allocation_adaptive_writes_its_map() {
     for (args, want) in [
         (vec!["--allocation", "sometimes"], "unknown --allocation"),
         (vec!["--allocation", "adaptive", "--max-depth", "1"], "shades none"),
-        (vec!["--allocation", "adaptive", "--max-depth", "3", "--method", "optimal", "--aov"], "direct light only"),
         (vec!["--allocation", "adaptive", "--pilot-spp", "0"], "at least 1"),
         (vec!["--allocation", "adaptive", "--allocation-costs", "1,2"], "3 positive costs"),
         (vec!["--allocation", "adaptive", "--allocation-costs", "cheap"], "--allocation-costs 'cheap'"),

@@ -119,3 +119,32 @@ fn gpu_path_tiles_choose_as_the_cpu_reference_does() {
     let sd = cpu.image.var_of_mean.iter().map(|v| v.x + v.y + v.z).sum::<f64>().sqrt();
     assert!((total(&img) - cpu_total).abs() < 6.0 * sd + 1e-3 * cpu_total, "GPU {} vs CPU {cpu_total} (σ {sd})", total(&img));
 }
+
+/// `--aov` on an adaptive path render: every system's estimate and α
+/// (`direct.v1`, `direct.v2`, `alpha.v2.<tech>`) beside the allocation's
+/// maps (vertex 1's and the deeper vertices'), finite, and the same from
+/// the accumulator file's f64 solve (`merge --aov`: each system's Σ f S,
+/// Σ W̃ and M_k as summed).
+#[test]
+fn adaptive_paths_write_their_aov_layers() {
+    use super::common::{omis, tmp};
+    let (out, png, acc, merged) = (tmp("ap-aov.exr"), tmp("ap-aov.png"), tmp("ap-aov.omisacc"), tmp("ap-aov-merged.exr"));
+    let (o, p, a, m) = (out.to_str().unwrap(), png.to_str().unwrap(), acc.to_str().unwrap(), merged.to_str().unwrap());
+    let args = ["render", "--width", "16", "--height", "16", "--spp", "16", "--max-depth", "4", "--allocation", "adaptive", "--pilot-spp", "4"];
+    let (code, _, stderr) = omis(&[&args[..], &["--aov", "--accumulators", a, "--out", o, "--png", p]].concat());
+    assert_eq!(code, 0, "{stderr}");
+    let layers = omis::output::read_exr_channels(&out).unwrap();
+    let layer = |l: &omis::output::Channels, name: &str| l.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no {name}")).1.clone();
+    for name in ["direct.v1.R", "direct.v2.G", "alpha.v2.light-power.R", "alloc.bsdf.Y", "alloc.deep.light-power.Y", "cond.Y"] {
+        assert!(layer(&layers, name).iter().all(|v| v.is_finite()), "{name}");
+    }
+    let (code, _, stderr) = omis(&["merge", a, "--aov", "--out", m, "--png", p]);
+    assert_eq!(code, 0, "{stderr}");
+    let host = omis::output::read_exr_channels(&merged).unwrap();
+    for name in ["direct.v1.R", "direct.v2.R"] {
+        let (g, h) = (layer(&layers, name), layer(&host, name));
+        let peak = h.iter().fold(0.0f32, |m, v| m.max(v.abs()));
+        let close = g.iter().zip(&h).filter(|(g, h)| (*g - *h).abs() <= 1e-2 * peak).count();
+        assert!(peak > 0.0 && close >= 9 * g.len() / 10, "{name}: GPU and host agree in {close} of {} pixels", g.len());
+    }
+}
