@@ -42,7 +42,7 @@ pub struct PixelLayout {
     pub aov: bool,
     /// Paths with an optimal estimator add one system per vertex up to K.
     pub path: PathDepth,
-    /// Adaptive allocation's blocks (direct light only).
+    /// Adaptive allocation's blocks (per optimal system and allocation system).
     pub allocation: bool,
 }
 

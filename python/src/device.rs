@@ -126,7 +126,8 @@ impl Device {
     ///     called as progress(done, 0)).
     /// allocation: "fixed" or "adaptive" (`--allocation`: a pilot of
     ///     pilot_spp camera samples, then per allocation_tile² pixels the
-    ///     technique counts of highest predicted efficiency; direct light).
+    ///     technique counts of highest predicted efficiency; paths choose
+    ///     vertex 1's and the deeper vertices' apart).
     /// allocation_costs: "rays" (default: 1 each), "measured" or a list of the
     ///     camera sample's and each technique sample's cost.
     ///
