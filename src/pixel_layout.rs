@@ -228,24 +228,21 @@ impl PixelLayout {
         }
     }
 
-    /// The pilot's moments of allocation system `sys` in one pixel's sums
-    /// (`pixel`, this layout): its shaded vertices and every menu entry's
-    /// moments; zeros without allocation.
-    pub fn system_moments(&self, pixel: &[f32], sys: usize) -> crate::mis::allocation::SystemMoments {
-        let e = self.menu_entries();
-        let mut m = crate::mis::allocation::SystemMoments { vertices: 0.0, entries: vec![Default::default(); e] };
-        if let Some(base) = self.moments() {
-            let base = base + sys * self.moment_system_floats();
-            m.vertices = pixel[base] as f64;
-            for (k, em) in m.entries.iter_mut().enumerate() {
-                let o = base + 1 + k * self.moment_floats();
-                (em.refused, em.second) = (pixel[o] as f64, pixel[o + 1] as f64);
-                for (i, f) in em.first.iter_mut().enumerate().take(self.n) {
-                    *f = pixel[o + 2 + i] as f64;
-                }
+    /// Add the pilot's moments of allocation system `sys` in one pixel's
+    /// sums (`pixel`, this layout) to `m` (its menu's entries): its shaded
+    /// vertices and every entry's moments; nothing without allocation.
+    pub fn add_system_moments(&self, pixel: &[f32], sys: usize, m: &mut crate::mis::allocation::SystemMoments) {
+        let Some(base) = self.moments() else { return };
+        let base = base + sys * self.moment_system_floats();
+        m.vertices += pixel[base] as f64;
+        for (k, em) in m.entries.iter_mut().enumerate().take(self.menu_entries()) {
+            let o = base + 1 + k * self.moment_floats();
+            em.refused += pixel[o] as f64;
+            em.second += pixel[o + 1] as f64;
+            for (i, f) in em.first.iter_mut().enumerate().take(self.n) {
+                *f += pixel[o + 2 + i] as f64;
             }
         }
-        m
     }
 }
 

@@ -172,11 +172,7 @@ impl RenderJob<'_, '_> {
             let (m, count) = &mut pooled[tile_of(p as u32 % w, p as u32 / w)];
             *count += s[SUM_COUNT] as f64;
             for (sys, sm) in m.iter_mut().enumerate() {
-                let px = layout.system_moments(s, sys);
-                sm.vertices += px.vertices;
-                for (e, em) in sm.entries.iter_mut().zip(&px.entries) {
-                    e.merge(em);
-                }
+                layout.add_system_moments(s, sys, sm);
             }
         }
         let bsdf = set.techniques.iter().position(|t| t.0 == Technique::Bsdf);
