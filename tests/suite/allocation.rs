@@ -12,16 +12,16 @@ use omis::scene::Scene;
 use omis::settings::{Allocation, AllocationCosts, Method, Settings};
 
 /// Adaptive with every ray costing 1 (deterministic: the CPU reference's choice).
-fn adaptive(tile: u32, pilot_spp: u32) -> Allocation {
+pub fn adaptive(tile: u32, pilot_spp: u32) -> Allocation {
     Allocation::Adaptive { tile, pilot_spp, costs: AllocationCosts::Rays }
 }
 
-fn total(img: &omis::util::image::Image) -> f64 {
+pub fn total(img: &omis::util::image::Image) -> f64 {
     img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum()
 }
 
 /// Mean and standard error of the mean of `v`.
-fn stats(v: &[f64]) -> (f64, f64) {
+pub fn stats(v: &[f64]) -> (f64, f64) {
     let m = v.iter().sum::<f64>() / v.len() as f64;
     (m, (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64 / v.len() as f64).sqrt())
 }

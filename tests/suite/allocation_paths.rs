@@ -4,29 +4,17 @@
 //! renders, exact in the white furnace, the same choices as the CPU
 //! reference.
 
+use super::allocation::{adaptive, stats, total};
 use omis::generate::furnace::radiance;
 use omis::mis::allocation::menu;
 use omis::reference::allocation::AllocationPlan;
 use omis::reference::Integrator;
 use omis::render::{ray_costs, Renderer};
 use omis::scene::Scene;
-use omis::settings::{Allocation, AllocationCosts, Method, PathDepth, Settings};
-
-fn adaptive(tile: u32, pilot_spp: u32) -> Allocation {
-    Allocation::Adaptive { tile, pilot_spp, costs: AllocationCosts::Rays }
-}
+use omis::settings::{Method, PathDepth, Settings};
 
 fn depth(max_depth: i32) -> PathDepth {
     PathDepth { max_depth, ..PathDepth::default() }
-}
-
-fn total(img: &omis::util::image::Image) -> f64 {
-    img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64).sum()
-}
-
-fn stats(v: &[f64]) -> (f64, f64) {
-    let m = v.iter().sum::<f64>() / v.len() as f64;
-    (m, (v.iter().map(|x| (x - m) * (x - m)).sum::<f64>() / (v.len() - 1) as f64 / v.len() as f64).sqrt())
 }
 
 /// On the Cornell box at D = 5 (Russian roulette from vertex 5: none here;
