@@ -5,60 +5,112 @@
 // every technique's sampling code to compile (+1 s per pipeline; issue 43).
 // The path state (path_beta, path_vertex, ...) is in sample_pass.wgsl.
 
-// Paths: the vertex's sums go to its system at the end of the vertex (the
-// next vertex may belong to another), and the private sums start afresh.
-fn flush_vertex(base: u32, sys: u32) {
-    let sb = system_base(base, sys);
-    flush_optimal(sb);
-    sum_add(groups_index(base, sys), 1.0);
+// Paths: the sums of the first HELD optimal systems (the default's two:
+// vertex 1 and the deeper vertices) are kept in registers over the
+// invocation's camera samples and written once (`flush_paths`): on
+// software rasterisers every sum written to the pixel is a per-lane
+// read-modify-write, and writing each vertex's (fixed kernels at D = 5:
+// 4 vertices per camera sample) took 30 % of a render. Systems beyond
+// HELD (--optimal-vertices > 2) write every vertex's sums as it ends.
+// `misses` counts the camera-miss groups (`path_ended`), expanded at the
+// flush: the counts are the invocation's for every sample.
+const HELD: u32 = 2u;
+struct Held {
+    a: array<f32, 36>,
+    b: array<vec3f, 8>,
+    w: array<f32, 8>,
+    fs: vec3f,
+    groups: f32,
+    misses: f32,
+}
+var<private> held0: Held;
+var<private> held1: Held;
+
+// The current vertex's sums (acc_a, acc_b; with allocation acc_w, acc_fs)
+// added to a held system's, then zeroed.
+fn hold(h: ptr<private, Held>) {
+    let n = n_tech();
+    for (var j = 0u; j < n; j++) {
+        for (var k = 0u; k < n; k++) { if (k >= j) { (*h).a[packed(j, k)] += acc_a[packed(j, k)]; } }
+        (*h).b[j] += acc_b[j];
+        if (HAS_ALLOCATION) { (*h).w[j] += acc_w[j]; }
+    }
+    if (HAS_ALLOCATION) { (*h).fs += acc_fs; }
+    (*h).groups += 1.0;
+    zero_current();
+}
+
+fn zero_current() {
     for (var j = 0u; j < 8u; j++) { acc_b[j] = vec3f(0.0); }
     for (var j = 0u; j < 36u; j++) { acc_a[j] = 0.0; }
-    // Adaptive allocation: the group's Σ f S, Σ W̃ and M_k.
     if (HAS_ALLOCATION) {
-        flush_allocated(base, sys, 1.0);
         for (var j = 0u; j < 8u; j++) { acc_w[j] = 0.0; }
         acc_fs = vec3f(0.0);
     }
 }
 
-// Paths: a path that ended before vertex k (1-based) gives every system it
-// did not reach, k … params.path.y, the camera-miss group (as
-// `accumulate_miss`), so each counts every camera sample.
-fn path_ended(base: u32, k: u32) {
-    if (HAS_ALLOCATION) {
-        path_ended_allocated(base, k);
-        return;
-    }
-    let n = n_tech();
-    let inv = 1.0 / f32(params.n_samples);
-    for (var sys = k - 1u; sys < params.path.y; sys++) {
-        let sb = system_base(base, sys);
-        for (var j = 0u; j < n; j++) {
-            for (var q = 0u; q < n; q++) { if (q >= j) { sum_add(sb + a_index(j, q), inv); } }
-        }
-        sum_add(groups_index(base, sys), 1.0);
+// The current sums, `groups` groups of system `sys`, added to the pixel's
+// (with allocation the groups' Σ f S, Σ W̃ and M_k), then zeroed.
+fn store_current(base: u32, sys: u32, groups: f32) {
+    flush_optimal(system_base(base, sys));
+    sum_add(groups_index(base, sys), groups);
+    if (HAS_ALLOCATION) { flush_allocated(base, sys, groups); }
+    zero_current();
+}
+
+// The end of a vertex of system `sys`: its sums are one group.
+fn flush_vertex(base: u32, sys: u32) {
+    if (sys < HELD) {
+        if (sys == 0u) { hold(&held0); } else { hold(&held1); }
+    } else {
+        store_current(base, sys, 1.0);
     }
 }
 
-// Adaptive allocation: each unreached system's group drawn with the
-// counts of its (first) vertex: only the techniques drawn (W̃ masked),
-// Σ W̃_j += 1 and M_j += 1 for each (as `accumulate_miss_allocated`).
-fn path_ended_allocated(base: u32, k: u32) {
-    let n = n_tech();
+// The current sums of one camera-miss group of system `sys` (as
+// `accumulate_miss`, with the system's counts under allocation).
+fn miss_group(sys: u32) {
+    if (HAS_ALLOCATION) {
+        if (counts_allocated()) { alloc_counts = vertex_counts(sys + 1u); }
+    }
+    accumulate_miss();
+}
+
+// Paths: a path that ended before vertex k (1-based) gives every system it
+// did not reach, k … params.path.y, the camera-miss group, so each counts
+// every camera sample. The current sums are zero between vertices.
+fn path_ended(base: u32, k: u32) {
     for (var sys = k - 1u; sys < params.path.y; sys++) {
-        let sb = system_base(base, sys);
-        alloc_counts = vertex_counts(sys + 1u);
-        let inv = 1.0 / f32(samples_per_camera_sample());
-        let o = base + sums_allocated_index(params.alloc.x, n, sys);
-        for (var j = 0u; j < n; j++) {
-            if (technique_count(j) == 0u) { continue; }
-            for (var q = 0u; q < n; q++) { if (q >= j && technique_count(q) > 0u) { sum_add(sb + a_index(j, q), inv); } }
-            if (params.alloc.x != 0u) {
-                sum_add(o + 3u + j, 1.0);
-                sum_add(o + 3u + n + j, 1.0);
-            }
+        if (sys < HELD) {
+            if (sys == 0u) { held0.misses += 1.0; } else { held1.misses += 1.0; }
+        } else {
+            miss_group(sys);
+            store_current(base, sys, 1.0);
         }
-        sum_add(groups_index(base, sys), 1.0);
+    }
+}
+
+// A held system's sums and its misses (one miss group's sums scaled by
+// their number) added to the pixel's.
+fn flush_held(base: u32, sys: u32, h: Held) {
+    let n = n_tech();
+    miss_group(sys);
+    for (var j = 0u; j < n; j++) {
+        for (var k = 0u; k < n; k++) { if (k >= j) { acc_a[packed(j, k)] = h.a[packed(j, k)] + h.misses * acc_a[packed(j, k)]; } }
+        acc_b[j] = h.b[j];
+        if (HAS_ALLOCATION) { acc_w[j] = h.w[j] + h.misses * acc_w[j]; }
+    }
+    if (HAS_ALLOCATION) { acc_fs = h.fs; }
+    store_current(base, sys, h.groups + h.misses);
+}
+
+// The invocation's end: the held systems' sums to the pixel's (one
+// inlined copy of the flush for both).
+fn flush_paths(base: u32) {
+    for (var sys = 0u; sys < min(params.path.y, HELD); sys++) {
+        var h = held1;
+        if (sys == 0u) { h = held0; }
+        flush_held(base, sys, h);
     }
 }
 

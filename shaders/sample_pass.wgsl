@@ -585,8 +585,8 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
         }
     }
     let base = (py * params.width + gid.x) * params.stride;
-    // Paths flush every vertex's sums as it ends (`flush_vertex`).
-    if (optimal_sums() && !paths()) { flush_optimal(base); }
+    // Paths keep each vertex's sums per optimal system (`flush_vertex`).
+    if (optimal_sums()) { if (paths()) { flush_paths(base); } else { flush_optimal(base); } }
     if (HAS_PILOT) { flush_moments(base); }
     sum_add(base, sum.x);
     sum_add(base + 1u, sum.y);

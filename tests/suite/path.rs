@@ -68,15 +68,23 @@ fn gpu_furnace_is_exact_for_every_method_and_depth() {
 }
 
 /// GPU = CPU per method at D = 3 on the Cornell box (same seed: the same
-/// paths up to rounding; per 4×4 block), and the optimal estimators with
-/// every vertex in one system (D = 5, K = 1).
+/// paths up to rounding; per 4×4 block), the optimal estimators with
+/// every vertex in one system (D = 5, K = 1), and with a system per vertex
+/// (D = 5, K = 4: two kept in registers over the invocation, two written
+/// per vertex).
 #[test]
 fn gpu_paths_match_the_cpu_per_method() {
     let g = super::common::gpu();
     let scene = Scene::cornell();
     let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     let shared = PathDepth { vertices: 1, ..depth(5) };
-    let cases = METHODS.iter().map(|m| (*m, depth(3))).chain([("optimal", shared), ("optimal-progressive", shared)]);
+    let apart = PathDepth { vertices: 4, ..depth(5) };
+    let cases = METHODS.iter().map(|m| (*m, depth(3))).chain([
+        ("optimal", shared),
+        ("optimal-progressive", shared),
+        ("optimal", apart),
+        ("optimal-progressive", apart),
+    ]);
     for (m, path) in cases {
         let s = Settings { seed: 9, path, update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
         let cpu = reference::render(&scene, &s).unwrap();
