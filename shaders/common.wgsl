@@ -23,6 +23,9 @@ override HAS_COINCIDENT: bool = true;
 override HAS_ALLOCATION: bool = true;
 // The pilot of an adaptive render: its records' moments per menu entry.
 override HAS_PILOT: bool = true;
+// Its menu's entries (mis::allocation::menu_len of N_TECHNIQUES; 0: any
+// set, params.alloc.z read at run time: shaders/allocation.wgsl).
+override MENU_LEN: u32 = 0u;
 // Estimator fixed at pipeline build (EST_*), or ANY: read the parameters.
 override FIXED_ESTIMATOR: u32 = ANY;
 fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY); }

@@ -18,24 +18,20 @@ const HELD: u32 = 2u;
 struct Held {
     a: array<f32, 36>,
     b: array<vec3f, 8>,
-    w: array<f32, 8>,
-    fs: vec3f,
     groups: f32,
     misses: f32,
 }
 var<private> held0: Held;
 var<private> held1: Held;
 
-// The current vertex's sums (acc_a, acc_b; with allocation acc_w, acc_fs)
+// The current vertex's sums (acc_a, acc_b)
 // added to a held system's, then zeroed.
 fn hold(h: ptr<private, Held>) {
     let n = n_tech();
     for (var j = 0u; j < n; j++) {
         for (var k = 0u; k < n; k++) { if (k >= j) { (*h).a[packed(j, k)] += acc_a[packed(j, k)]; } }
         (*h).b[j] += acc_b[j];
-        if (HAS_ALLOCATION) { (*h).w[j] += acc_w[j]; }
     }
-    if (HAS_ALLOCATION) { (*h).fs += acc_fs; }
     (*h).groups += 1.0;
     zero_current();
 }
@@ -43,10 +39,6 @@ fn hold(h: ptr<private, Held>) {
 fn zero_current() {
     for (var j = 0u; j < 8u; j++) { acc_b[j] = vec3f(0.0); }
     for (var j = 0u; j < 36u; j++) { acc_a[j] = 0.0; }
-    if (HAS_ALLOCATION) {
-        for (var j = 0u; j < 8u; j++) { acc_w[j] = 0.0; }
-        acc_fs = vec3f(0.0);
-    }
 }
 
 // The current sums, `groups` groups of system `sys`, added to the pixel's
@@ -98,9 +90,7 @@ fn flush_held(base: u32, sys: u32, h: Held) {
     for (var j = 0u; j < n; j++) {
         for (var k = 0u; k < n; k++) { if (k >= j) { acc_a[packed(j, k)] = h.a[packed(j, k)] + h.misses * acc_a[packed(j, k)]; } }
         acc_b[j] = h.b[j];
-        if (HAS_ALLOCATION) { acc_w[j] = h.w[j] + h.misses * acc_w[j]; }
     }
-    if (HAS_ALLOCATION) { acc_fs = h.fs; }
     store_current(base, sys, h.groups + h.misses);
 }
 

@@ -73,13 +73,11 @@ fn accumulate_record(f: vec3f, p: array<f32, 8>) {
 }
 
 // Adaptive allocation: W̃ = S p masked where n_k = 0 (src/mis/allocated.rs;
-// S is the same, those p_k having weight 0 in it), and Σ W̃, Σ f S kept.
+// S is the same, those p_k having weight 0 in it).
 fn accumulate_allocated(f: vec3f, p_in: array<f32, 8>) {
     var p = p_in;
     for (var k = 0u; k < n_tech(); k++) { if (technique_count(k) == 0u) { p[k] = 0.0; } }
-    let s = accumulate_sums(f, p);
-    for (var j = 0u; j < n_tech(); j++) { acc_w[j] += s * p[j]; }
-    acc_fs += f * s;
+    accumulate_sums(f, p);
 }
 
 // A and b of one record; returns its S.
@@ -99,11 +97,6 @@ fn accumulate_sums(f: vec3f, p: array<f32, 8>) -> f32 {
     return s;
 }
 
-// Adaptive allocation's explicit sums (Σ W and Σ f S no longer follow from
-// A and b when the counts change between camera samples).
-var<private> acc_w: array<f32, 8>;
-var<private> acc_fs: vec3f;
-
 fn flush_optimal(base: u32) {
     let n = n_tech();
     for (var j = 0u; j < n; j++) {
@@ -122,65 +115,31 @@ fn flush_optimal(base: u32) {
 
 // [Σ f S (3), Σ W̃ (N), M_k (N)] of optimal system `sys` of the pixel at
 // `base` (none in a fixed render or without A and b: alloc.x = 0): `groups`
-// groups drew the current counts.
+// groups drew the current counts. The pixel's sums keep Σ f S and Σ W̃
+// apart from A and b (the counts change between dispatches), but within
+// one invocation every record of a system drew the same counts, so its
+// Σ W̃_j = Σ_k n_k A_jk and Σ f S = Σ_j n_j b_j, as in a fixed render
+// (`acc_a`'s comment): formed here, not per record.
 fn flush_allocated(base: u32, sys: u32, groups: f32) {
     let n = n_tech();
     let o = base + sums_allocated_index(params.alloc.x, n, sys);
     if (params.alloc.x != 0u) {
-        sum_add(o, acc_fs.x);
-        sum_add(o + 1u, acc_fs.y);
-        sum_add(o + 2u, acc_fs.z);
+        var fs = vec3f(0.0);
         for (var j = 0u; j < n; j++) {
-            sum_add(o + 3u + j, acc_w[j]);
+            let nj = f32(technique_count(j));
+            fs += nj * acc_b[j];
+            var w = 0.0;
+            for (var k = 0u; k < n; k++) {
+                let nk = f32(technique_count(k));
+                if (k >= j) { w += nk * acc_a[packed(j, k)]; } else { w += nk * acc_a[packed(k, j)]; }
+            }
+            sum_add(o + 3u + j, w);
             sum_add(o + 3u + n + j, select(0.0, groups, technique_count(j) > 0u));
         }
+        sum_add(o, fs.x);
+        sum_add(o + 1u, fs.y);
+        sum_add(o + 2u, fs.z);
     }
-}
-
-// The pilot's moments (src/mis/allocation.rs `EntryMoments`): per menu
-// entry e, [refused, Σ f² S / m, Σ f p_i S / m (N)] over the records with
-// f ≠ 0 (luminance), S the drawn counts' 1/Σ n_k p_k, m = Σ n′_k p_k.
-// Indexed by the entry (a loop over the parameters' E): scratch memory on
-// software rasterisers, in the pilot's kernel only.
-// Paths keep two systems, vertex 1's and the deeper vertices' (each
-// [vertices, then the entries]).
-var<private> acc_mom: array<f32, 182>;
-
-// The current vertex's allocation system's first float in acc_mom.
-fn moments_base() -> u32 {
-    return sums_moments_index(0u, n_tech(), params.alloc.z, select(0u, 1u, paths() && path_vertex >= 2u));
-}
-
-fn accumulate_moments(f: vec3f, p: array<f32, 8>) {
-    let n = n_tech();
-    let fl = luminance(f);
-    var d = 0.0;
-    for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
-    if (!(fl > 0.0) || !(d > 0.0)) { return; }
-    let stride = n + 2u;
-    let mb = moments_base() + 1u;
-    for (var e = 0u; e < params.alloc.z; e++) {
-        let word = params.menu[e / 4u][e % 4u];
-        var m = 0.0;
-        for (var k = 0u; k < n; k++) { m += f32(word_count(word, k)) * p[k]; }
-        let o = mb + e * stride;
-        if (!(m > 0.0)) {
-            acc_mom[o] += 1.0;
-        } else {
-            let g = fl / (d * m);
-            acc_mom[o + 1u] += g * fl;
-            for (var k = 0u; k < n; k++) { acc_mom[o + 2u + k] += g * p[k]; }
-        }
-    }
-}
-
-// Nothing in a kernel with the pilot's code rendering a fixed render (no
-// menu: the general kernel of every feature).
-fn flush_moments(base: u32) {
-    if (params.alloc.z == 0u) { return; }
-    let systems = select(1u, 2u, paths() && params.last_vertex >= 2u);
-    let floats = sums_moments_index(0u, n_tech(), params.alloc.z, systems);
-    for (var k = 0u; k < floats; k++) { sum_add(base + params.alloc.y + k, acc_mom[k]); }
 }
 
 // Paths: a system's A_jk is at system_base(sys) + a_index(j, k), its b_j at
@@ -226,14 +185,13 @@ fn accumulate_miss() {
     }
 }
 
-// Adaptive allocation: only the techniques drawn (W̃ masked), Σ W̃_j += 1.
+// Adaptive allocation: only the techniques drawn (W̃ masked; Σ W̃_j += 1).
 fn accumulate_miss_allocated() {
     let n = n_tech();
     let inv = 1.0 / f32(samples_per_camera_sample());
     for (var j = 0u; j < n; j++) {
         if (technique_count(j) == 0u) { continue; }
         for (var k = 0u; k < n; k++) { if (k >= j && technique_count(k) > 0u) { acc_a[packed(j, k)] += inv; } }
-        acc_w[j] += 1.0;
     }
 }
 
@@ -458,7 +416,7 @@ fn technique_samples(sh: Shading, pixel: u32, smp: u32, j0: u32, k: u32, total: 
 // technique samples add (the generated `delta_lights`), then what its
 // technique samples add; the optimal sums go to the private accumulators.
 fn vertex_samples(sh: Shading, pixel: u32, smp: u32, total: ptr<function, vec3f>) {
-    if (HAS_PILOT) { acc_mom[moments_base()] += 1.0; }
+    if (HAS_PILOT) { count_vertex_moments(); }
     if (HAS_DELTA_LIGHTS) {
         if (paths()) { *total += path_beta * delta_lights(sh); } else { *total += delta_lights(sh); }
     }

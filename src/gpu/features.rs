@@ -475,7 +475,7 @@ pub const FEATURES: &[FeatureRow] = &[
         feature: Feature::Pilot,
         name: "pilot",
         constant: Some("HAS_PILOT"),
-        modules: None,
+        modules: Some((shader!("allocation.wgsl"), shader!("allocation_none.wgsl"))),
         bindings: &[],
         delta: None,
         needed: |_, _| false,

@@ -83,6 +83,8 @@ impl Variant {
             ("N_TECHNIQUES".into(), self.techniques.map_or(0, |f| f.n) as f64),
             ("FIXED_ESTIMATOR".into(), self.estimator.map_or(ANY, |e| e as u32) as f64),
             ("FIXED_WEIGHTING".into(), self.weighting.map_or(ANY, |w| w as u32) as f64),
+            // The pilot's menu, fixed with the number of techniques (0: read the parameters).
+            ("MENU_LEN".into(), self.techniques.map_or(0, |f| crate::mis::allocation::menu_len(f.n as usize)) as f64),
         ];
         c.extend(FEATURES.iter().filter_map(|r| r.constant.map(|k| (k.to_string(), b(self.has(r.feature))))));
         if let Some(f) = self.techniques {

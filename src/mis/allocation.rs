@@ -44,7 +44,7 @@ pub struct Pilot<'a> {
 /// `second` Σ f² S / m (M ∫ f² / m = M Σ_i n′_i ∫ h² p_i), `first[i]`
 /// Σ f p_i S / m (M ∫ h p_i) and `refused` the samples with m = 0 (a
 /// contribution n′ would leave uncovered). The GPU's pilot kernel sums the
-/// same per pixel (shaders/sample_pass.wgsl `accumulate_moments`); a
+/// same per pixel (shaders/allocation.wgsl `accumulate_moments`); a
 /// tile's moments are its pixels' summed.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct EntryMoments {
@@ -108,6 +108,17 @@ impl EntryMoments {
 /// techniques, 7 for three, 15 for four.
 pub fn menu(n: usize) -> Vec<Vec<u32>> {
     full_menu(n, if n <= 2 { 2 } else { 1 })
+}
+
+/// The entries of `menu(n)` where the kernel's parameters hold them (at
+/// most 15; else 0): a constant of every kernel with a fixed technique set
+/// (`MENU_LEN`, shaders/allocation.wgsl), so the pilot's moments stay in
+/// registers.
+pub fn menu_len(n: usize) -> u32 {
+    match n {
+        1..=4 => menu(n).len() as u32,
+        _ => 0,
+    }
 }
 
 /// The technique samples a vertex's random dimensions leave room for in an
@@ -273,6 +284,17 @@ pub fn best_of_systems(systems: &[SystemMoments], menu: &[Vec<u32>], drawn: &[u3
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The kernels' constant menu length is the menu's wherever the
+    /// parameters hold it (16 words), and 0 (read at run time) elsewhere.
+    #[test]
+    fn menu_len_is_the_menus_where_the_kernel_holds_it() {
+        for n in 1..=4 {
+            assert_eq!(menu_len(n) as usize, menu(n).len());
+            assert!(menu_len(n) <= 15, "{n}");
+        }
+        assert_eq!((menu_len(0), menu_len(5)), (0, 0));
+    }
 
     /// A 1D problem on [0, 1] with tabulated densities (inverse CDFs by table).
     struct Problem {

@@ -13,7 +13,8 @@
 //! with the counts it was drawn under, so
 //! the estimate stays unbiased whatever the tiles choose. Deterministic: the
 //! same settings and plan give the same counts and image. The GPU's twin:
-//! src/render/allocation.rs (the same moments, summed per pixel in f32).
+//! src/render/allocation.rs (the same moments, summed per pixel in f32 by
+//! shaders/allocation.wgsl).
 
 use super::paths::VertexCounts;
 use super::{Integrator, PathEvent, ReferenceImage};

@@ -1,6 +1,6 @@
 //! Adaptive allocation on the GPU (`--allocation adaptive`, issue 47): the
 //! render's pilot runs a kernel that sums every menu entry's moments per
-//! pixel (`Feature::Pilot`); at its end the host pools them per tile,
+//! pixel (`Feature::Pilot`, shaders/allocation.wgsl); at its end the host pools them per tile,
 //! chooses each tile's counts (`mis::allocation::best_of`, as the CPU
 //! reference `reference::allocation` does from the same sums), writes each
 //! pixel's counts word into its solved values and switches to the kernel

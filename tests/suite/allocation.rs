@@ -117,6 +117,18 @@ fn gpu_tiles_choose_as_the_cpu_reference_does() {
     let cpu_total: f64 = cpu.image.mean.iter().map(|p| p.x + p.y + p.z).sum();
     let sd = cpu.image.var_of_mean.iter().map(|v| v.x + v.y + v.z).sum::<f64>().sqrt();
     assert!((total(&img) - cpu_total).abs() < 6.0 * sd + 1e-3 * cpu_total, "GPU {} vs CPU {cpu_total} (σ {sd})", total(&img));
+    // Four techniques (the menu's 15 entries, the most the kernel holds):
+    // the pilot's moments give the same choices.
+    let samples = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1), (Technique::Light(Selection::Uniform), 1)];
+    let s = Settings { samples, ..s };
+    let mut job = r.start(&s).unwrap();
+    job.finish(&mut |_, _| {}).unwrap();
+    let (camera_cost, technique_costs) = ray_costs(4);
+    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(4), camera_cost, technique_costs };
+    let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
+    let gpu: Vec<Vec<u32>> = job.allocation_choices().iter().map(|c| c.counts.clone()).collect();
+    let differ = gpu.iter().zip(&cpu.tile_counts).filter(|(a, b)| a != b).count();
+    assert!(differ <= 1 && gpu.len() == cpu.tile_counts.len(), "four techniques: GPU {gpu:?}\nCPU {:?}", cpu.tile_counts);
 }
 
 /// `omis render --allocation adaptive` prints its allocation line, writes

@@ -31,6 +31,8 @@ const TWINS: &[(&str, Twin)] = &[
     ("accum_cas", GpuOnly("how the sums are added: compare-exchange atomics (the CPU adds in f64)")),
     ("accum_float", GpuOnly("how the sums are added: float atomics")),
     ("accum_owned", GpuOnly("how the sums are added: one invocation per pixel")),
+    ("allocation", Cpu),
+    ("allocation_none", StandsInFor("allocation")),
     ("alpha", Cpu),
     ("alpha_none", StandsInFor("alpha")),
     ("bsdf", Cpu),
