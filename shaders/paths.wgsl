@@ -104,7 +104,9 @@ fn flush_paths(base: u32) {
     }
 }
 
-// Whether the vertex's counts draw a BSDF sample to continue from.
+// Whether the vertex's counts draw a BSDF sample to continue from (a
+// constant once the tags and counts are fixed: whether the set has BSDF
+// sampling).
 fn vertex_draws_bsdf() -> bool {
     var has = false;
     for (var k = 0u; k < n_tech(); k++) { if (technique_tag(k) == BSDF_TAG && technique_count(k) > 0u) { has = true; } }
@@ -138,7 +140,7 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
     path_beta = vec3f(1.0);
     // A set without BSDF sampling continues with a sample of its own (so
     // does a vertex whose allocated counts draw none).
-    var own_continuation = !set_has_bsdf();
+    var own_continuation = !vertex_draws_bsdf();
     var k = 1u;
     loop {
         if (k > params.last_vertex) {

@@ -327,13 +327,6 @@ struct Landing {
     g: Tri,
 }
 
-// Whether the set has BSDF sampling (a constant once the tags are fixed).
-fn set_has_bsdf() -> bool {
-    var has = false;
-    for (var k = 0u; k < n_tech(); k++) { if (technique_tag(k) == BSDF_TAG) { has = true; } }
-    return has;
-}
-
 // Technique sample j of a camera sample (technique ti, tag `tag`) from the
 // shading point: its record (f, p_1..p_N) goes to the estimator; returns what
 // it adds to the pixel's estimate sum (heuristic weights or the progressive

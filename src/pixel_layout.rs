@@ -203,6 +203,14 @@ impl PixelLayout {
         Some(o)
     }
 
+    /// The sums of optimal system `sys` of one pixel (`pixel`, this
+    /// layout): allocated where the layout has the allocation's block,
+    /// else as a fixed render keeps them.
+    pub fn system_sums_of(&self, pixel: &[f64], counts: &[f64], sys: usize) -> crate::mis::allocated::SystemSums {
+        use crate::mis::allocated::SystemSums;
+        self.allocated_sums_of(pixel, counts, sys).map_or_else(|| SystemSums::Fixed(self.fixed_sums_of(pixel, counts, sys)), SystemSums::Allocated)
+    }
+
     /// The sums of optimal system `sys` of one pixel as a fixed render
     /// keeps them (Σ W and Σ f S from A and b; paths: the system's block
     /// and its groups).

@@ -34,19 +34,9 @@ pub fn solve_pixels(h: &AccumHeader, data: &[f64]) -> Result<SolvedPixels> {
                 let mut v = le;
                 let mut first = None;
                 for sys in 0..layout.systems() {
-                    let sol = match layout.allocated_sums_of(s, &counts, sys) {
-                        Some(o) => {
-                            let sol = o.solve();
-                            v += o.estimate(&sol.alpha);
-                            sol
-                        }
-                        None => {
-                            let o = layout.fixed_sums_of(s, &counts, sys);
-                            let sol = o.solve();
-                            v += o.estimate(&sol.alpha);
-                            sol
-                        }
-                    };
+                    let o = layout.system_sums_of(s, &counts, sys);
+                    let sol = o.solve();
+                    v += o.estimate(&sol.alpha);
                     first = first.or(Some(sol));
                 }
                 (v, first)
@@ -174,10 +164,7 @@ fn path_layers<T: Copy + Into<f64>>(
                 *a = DVec3::new(solved[i].into(), solved[i + 1].into(), solved[i + 2].into());
             }
             // Adaptive allocation: the system's Σ f S, Σ W̃ and M_k as summed.
-            let e = match layout.allocated_sums_of(&pixel, &counts, k) {
-                Some(o) => o.estimate(&alpha),
-                None => layout.fixed_sums_of(&pixel, &counts, k).estimate(&alpha),
-            };
+            let e = layout.system_sums_of(&pixel, &counts, k).estimate(&alpha);
             d[p] = e.to_array().map(fin);
         }
     }

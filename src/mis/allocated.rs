@@ -46,6 +46,32 @@ pub struct AllocatedSums {
     pub drawn: [f64; MAX_TECHNIQUES],
 }
 
+/// One optimal system's sums as a render keeps them: a fixed render's
+/// (Σ W and Σ f S from A and b) or an adaptive one's (`AllocatedSums`);
+/// `pixel_layout::PixelLayout::system_sums_of` decides which.
+#[derive(Clone, Debug)]
+pub enum SystemSums {
+    Fixed(OptimalSums),
+    Allocated(AllocatedSums),
+}
+
+impl SystemSums {
+    pub fn solve(&self) -> Solution {
+        match self {
+            SystemSums::Fixed(o) => o.solve(),
+            SystemSums::Allocated(o) => o.solve(),
+        }
+    }
+
+    /// Eq. 16 with `alpha`.
+    pub fn estimate(&self, alpha: &[DVec3; MAX_TECHNIQUES]) -> DVec3 {
+        match self {
+            SystemSums::Fixed(o) => o.estimate(alpha),
+            SystemSums::Allocated(o) => o.estimate(alpha),
+        }
+    }
+}
+
 impl AllocatedSums {
     pub fn new(n: usize) -> AllocatedSums {
         AllocatedSums { sums: OptimalSums::new(n), drawn: [0.0; MAX_TECHNIQUES] }
