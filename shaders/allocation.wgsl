@@ -27,7 +27,7 @@ fn count_vertex_moments() {
 // sums added to the pixel's, whose system's first float is at `at`.
 fn moment_entry(m: ptr<private, array<f32, 91>>, e: u32, fl: f32, d: f32, p: array<f32, 8>, at: u32) {
     let n = n_tech();
-    let o = 1u + e * (n + 2u);
+    let o = moments_entry_index(n, e);
     if (at != NONE) {
         for (var k = 0u; k < n + 2u; k++) { sum_add(at + o + k, (*m)[o + k]); }
         return;

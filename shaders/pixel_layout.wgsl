@@ -56,3 +56,8 @@ fn sums_allocated_index(block: u32, n: u32, sys: u32) -> u32 {
 fn sums_moments_index(block: u32, n: u32, entries: u32, sys: u32) -> u32 {
     return block + sys * (1u + entries * (n + 2u));
 }
+// Menu entry e's first float within an allocation system's moments (as
+// PixelLayout::add_system_moments reads them).
+fn moments_entry_index(n: u32, e: u32) -> u32 {
+    return 1u + e * (n + 2u);
+}

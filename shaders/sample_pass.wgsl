@@ -80,8 +80,8 @@ fn accumulate_allocated(f: vec3f, p_in: array<f32, 8>) {
     accumulate_sums(f, p);
 }
 
-// A and b of one record; returns its S.
-fn accumulate_sums(f: vec3f, p: array<f32, 8>) -> f32 {
+// A and b of one record.
+fn accumulate_sums(f: vec3f, p: array<f32, 8>) {
     let n = n_tech();
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
@@ -94,7 +94,6 @@ fn accumulate_sums(f: vec3f, p: array<f32, 8>) -> f32 {
         }
         acc_b[j] += fs * wj;
     }
-    return s;
 }
 
 fn flush_optimal(base: u32) {
