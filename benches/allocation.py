@@ -9,7 +9,9 @@ median over pairs, and the rays per camera sample adaptive drew.
 Needs the omis Python package (pip install ./python).
 Usage: benches/allocation.py [SCENE.gltf|cornell ...] [--size 128] [--spp 64]
        [--method optimal] [--pilot-spp 8] [--tile 8] [--pairs 3] [--reference-spp 4096]
-       [--env FILE.exr] [--max-depth 2]
+       [--env FILE.exr] [--max-depth 2] [--costs "rays;measured;counted;C,C1,..."]
+With several --costs (separated by ";"), each pair renders
+adaptive once per cost model, in turn, after the fixed render.
 """
 import argparse
 import statistics
@@ -29,10 +31,12 @@ def main():
     ap.add_argument("--reference-spp", type=int, default=4096)
     ap.add_argument("--env", default=None)
     ap.add_argument("--max-depth", type=int, default=2)
+    ap.add_argument("--costs", default="rays", help="';'-separated --allocation-costs to compare")
     a = ap.parse_args()
     dev = omis.Device()
     print(f"adapter: {dev.describe()}")
-    print("scene,size,spp,method,max_depth,pair,fixed_s,adaptive_s,fixed_mse_clamped,adaptive_mse_clamped,efficiency")
+    costs = a.costs.split(";")
+    print("scene,size,spp,method,max_depth,costs,pair,fixed_s,adaptive_s,fixed_mse_clamped,adaptive_mse_clamped,efficiency")
     for name in a.scenes:
         scene = omis.Scene.cornell() if name == "cornell" else omis.Scene(name, env=a.env) if a.env else omis.Scene(name)
         size = dict(width=a.size, height=a.size)
@@ -42,17 +46,20 @@ def main():
         # Build and warm both kernels before timing.
         dev.render(scene, spp=2, method=a.method, width=16, height=16, **d)
         dev.render(scene, spp=2, method=a.method, width=16, height=16, allocation="adaptive", pilot_spp=1, allocation_tile=a.tile, **d)
-        eff = []
+        eff = {c: [] for c in costs}
+        means = {}
         for k in range(a.pairs):
             f = dev.render(scene, seed=100 + k, **kw)
-            ad = dev.render(scene, seed=100 + k, allocation="adaptive", pilot_spp=a.pilot_spp, allocation_tile=a.tile, **kw)
             mf = omis.metrics(f.image, ref)["mse_clamped"]
-            ma = omis.metrics(ad.image, ref)["mse_clamped"]
-            e = (mf * f.seconds) / max(ma * ad.seconds, 1e-30)
-            eff.append(e)
-            print(f"{name},{a.size},{a.spp},{a.method},{a.max_depth},{k},{f.seconds:.3f},{ad.seconds:.3f},{mf:.4e},{ma:.4e},{e:.3f}")
-        means = {n: float(v.mean()) for n, v in ad.aov.items()}
-        print(f"# {name}: median efficiency {statistics.median(eff):.3f}; adaptive mean n_i {means}")
+            for c in costs:
+                ad = dev.render(scene, seed=100 + k, allocation="adaptive", pilot_spp=a.pilot_spp, allocation_tile=a.tile, allocation_costs=c, **kw)
+                ma = omis.metrics(ad.image, ref)["mse_clamped"]
+                e = (mf * f.seconds) / max(ma * ad.seconds, 1e-30)
+                eff[c].append(e)
+                means[c] = {n: round(float(v.mean()), 3) for n, v in ad.aov.items()}
+                print(f"{name},{a.size},{a.spp},{a.method},{a.max_depth},{c},{k},{f.seconds:.3f},{ad.seconds:.3f},{mf:.4e},{ma:.4e},{e:.3f}")
+        for c in costs:
+            print(f"# {name} costs {c}: median efficiency {statistics.median(eff[c]):.3f}; adaptive mean n_i {means[c]}")
 
 
 if __name__ == "__main__":
