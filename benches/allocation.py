@@ -9,7 +9,7 @@ median over pairs, and the rays per camera sample adaptive drew.
 Needs the omis Python package (pip install ./python).
 Usage: benches/allocation.py [SCENE.gltf|cornell ...] [--size 128] [--spp 64]
        [--method optimal] [--pilot-spp 8] [--tile 8] [--pairs 3] [--reference-spp 4096]
-       [--env FILE.exr] [--max-depth 2] [--costs "rays;measured;counted;C,C1,..."]
+       [--env FILE.exr] [--max-depth 2] [--costs "rays;measured;C,C1,..."]
 With several --costs (separated by ";"), each pair renders
 adaptive once per cost model, in turn, after the fixed render.
 """
