@@ -17,6 +17,56 @@ var<private> acc_mom_deep: array<f32, 91>;
 
 fn deeper_vertex() -> bool { return paths() && path_vertex >= 2u; }
 
+// The camera's share of the variance (src/mis/camera_share.rs): each camera
+// sample's emission seen Le, at vertex 1 its balance estimate F̂ and, per
+// technique, the light estimated from each half of its samples (records
+// alternating between the halves); per invocation, with G = Le + F̂, Σ G,
+// Σ G², Σ Le (Le + 2 F̂) and per technique [Σ L̂_A L̂_B, camera samples]
+// over the camera samples that drew it twice or more.
+var<private> cam_fhat: f32;
+var<private> cam_le: f32;
+// The emission seen directly counts up to a display's white (src/mis/camera_share.rs SEEN_EMISSION_MAX).
+const SEEN_EMISSION_MAX: f32 = 1.0;
+var<private> cam_a: array<f32, 4>;
+var<private> cam_b: array<f32, 4>;
+var<private> cam_half: array<bool, 4>;
+var<private> acc_fhat: vec4f;
+
+// The emission a camera sample sees at its first hit or from the environment.
+fn camera_emission(le: f32) { cam_le = min(le, SEEN_EMISSION_MAX); }
+var<private> acc_pairs: array<f32, 8>;
+
+// A vertex-1 record of technique ti (luminance fl, d = Σ n_k p_k).
+fn share_record(ti: u32, fl: f32, p: array<f32, 8>, d: f32) {
+    if (fl > 0.0 && d > 0.0) { cam_fhat += fl / d; }
+    // Constant indices only (see technique_sample).
+    for (var k = 0u; k < 4u; k++) {
+        if (k == ti) {
+            let y = select(0.0, fl / p[k], fl > 0.0 && p[k] > 0.0);
+            if (cam_half[k]) { cam_b[k] += y; } else { cam_a[k] += y; }
+            cam_half[k] = !cam_half[k];
+        }
+    }
+}
+
+// A camera sample ends (every one, whether its ray hit or not).
+fn end_camera_moments() {
+    let g = cam_le + cam_fhat;
+    acc_fhat += vec4f(g, g * g, cam_le * (cam_le + 2.0 * cam_fhat), 0.0);
+    cam_fhat = 0.0;
+    cam_le = 0.0;
+    for (var k = 0u; k < 4u; k++) {
+        let c = select(technique_count(k), word_count(vertex_counts(1u), k), counts_allocated());
+        if (k < n_tech() && c >= 2u) {
+            acc_pairs[2u * k] += cam_a[k] / f32((c + 1u) / 2u) * (cam_b[k] / f32(c / 2u));
+            acc_pairs[2u * k + 1u] += 1.0;
+        }
+        cam_a[k] = 0.0;
+        cam_b[k] = 0.0;
+        cam_half[k] = false;
+    }
+}
+
 // The current vertex's allocation system counts one more vertex.
 fn count_vertex_moments() {
     if (deeper_vertex()) { acc_mom_deep[0] += 1.0; } else { acc_mom[0] += 1.0; }
@@ -67,11 +117,12 @@ fn moment_entries(m: ptr<private, array<f32, 91>>, fl: f32, d: f32, p: array<f32
 }
 
 // A record's moments (records with f = 0 or no density add nothing).
-fn accumulate_moments(f: vec3f, p: array<f32, 8>) {
+fn accumulate_moments(ti: u32, f: vec3f, p: array<f32, 8>) {
     let n = n_tech();
     let fl = luminance(f);
     var d = 0.0;
     for (var k = 0u; k < n; k++) { d += f32(technique_count(k)) * p[k]; }
+    if (!deeper_vertex()) { share_record(ti, fl, p, d); }
     if (!(fl > 0.0) || !(d > 0.0)) { return; }
     if (deeper_vertex()) { moment_entries(&acc_mom_deep, fl, d, p, NONE); } else { moment_entries(&acc_mom, fl, d, p, NONE); }
 }
@@ -90,5 +141,17 @@ fn flush_moments(base: u32) {
     if (params.alloc.z == 0u) { return; }
     let at = base + params.alloc.y;
     flush_system_moments(&acc_mom, at);
-    if (paths() && params.last_vertex >= 2u) { flush_system_moments(&acc_mom_deep, at + sums_moments_index(0u, n_tech(), params.alloc.z, 1u)); }
+    let deep = paths() && params.last_vertex >= 2u;
+    if (deep) { flush_system_moments(&acc_mom_deep, at + sums_moments_index(0u, n_tech(), params.alloc.z, 1u)); }
+    // The camera moments [Σ G, Σ G², Σ Le (Le + 2 F̂), (Σ L̂_A L̂_B, camera samples) per technique].
+    let c = at + sums_camera_index(0u, n_tech(), params.alloc.z, select(1u, 2u, deep));
+    sum_add(c, acc_fhat.x);
+    sum_add(c + 1u, acc_fhat.y);
+    sum_add(c + 2u, acc_fhat.z);
+    for (var k = 0u; k < 4u; k++) {
+        if (k < n_tech()) {
+            sum_add(c + 3u + 2u * k, acc_pairs[2u * k]);
+            sum_add(c + 4u + 2u * k, acc_pairs[2u * k + 1u]);
+        }
+    }
 }

@@ -369,7 +369,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         if (paths()) { f *= path_beta; }
         for (var k = 0u; k < n_tech(); k++) { p[k] = technique_pdf(technique_tag(k), sh, wi, land); }
     }
-    if (HAS_PILOT) { accumulate_moments(f, p); }
+    if (HAS_PILOT) { accumulate_moments(ti, f, p); }
     if (optimal_sums()) {
         accumulate_record(f, p);
         // The AOV sums are the camera hit's (vertex 1).
@@ -482,7 +482,9 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
         if (optimal_sums()) {
             if (paths()) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
         }
-        return env_radiance(d);
+        let le = env_radiance(d);
+        if (HAS_PILOT) { camera_emission(luminance(le)); }
+        return le;
     }
     let tri = hit.tri;
     let g = tri_at(tri);
@@ -490,6 +492,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let front = dot(c, d) < 0.0;
     let mrsd = material_mrsd(g.material);
     var total = emission(g.material, tri, hit.bary, front, mrsd.w != 0.0);
+    if (HAS_PILOT) { camera_emission(luminance(total)); }
     if (!front && mrsd.w == 0.0) {
         if (optimal_sums()) {
             if (paths()) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
@@ -528,6 +531,7 @@ fn sample_pass(@builtin(global_invocation_id) gid: vec3u) {
         var s = 0u;
         loop {
             let e = camera_sample(gid.x, py, first + s, cam);
+            if (HAS_PILOT) { end_camera_moments(); }
             // A non-finite sample would poison the pixel forever: drop it.
             if (all(e == e) && all(abs(e) < vec3f(3.0e38))) { sum += e; }
             s++;

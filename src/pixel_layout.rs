@@ -25,7 +25,9 @@
 //! system's groups that drew k), then for every estimator the pilot's
 //! moments per allocation system (vertex 1, and the deeper vertices of a
 //! path): [shaded vertices, then N + 2 floats per menu entry ([refused,
-//! second, first (N)]: `mis::allocation::EntryMoments`)]; and to the
+//! second, first (N)]: `mis::allocation::EntryMoments`)], then the camera
+//! moments [Σ G, Σ G², Σ Le (Le + 2 F̂), (Σ L̂_A L̂_B, camera samples) per
+//! technique] (`mis::camera_share`); and to the
 //! solved values one word, the pixel's counts (3 bits per technique, as
 //! an exact f32; the deeper vertices' from bit 12).
 
@@ -104,6 +106,29 @@ impl PixelLayout {
         self.n + 2
     }
 
+    /// Offset of the pilot's camera moments (adaptive allocation; the last
+    /// block): [Σ G, Σ G², Σ Le (Le + 2 F̂), then per technique Σ L̂_A L̂_B
+    /// and its camera samples], G = Le + F̂ the camera sample's emission
+    /// seen and vertex 1's balance estimate (`mis::camera_share`;
+    /// shaders/allocation.wgsl).
+    pub fn camera_moments(&self) -> Option<usize> {
+        self.moments().map(|m| m + self.allocation_systems() * self.moment_system_floats())
+    }
+
+    /// Floats of the pilot's camera moments.
+    pub fn camera_floats(&self) -> usize {
+        3 + 2 * self.n
+    }
+
+    /// Add one pixel's camera moments (`pixel`, this layout) to `c`; nothing without allocation.
+    pub fn add_camera_moments(&self, pixel: &[f32], c: &mut crate::mis::camera_share::CameraMoments) {
+        let Some(o) = self.camera_moments() else { return };
+        c.add_pixel(pixel[o] as f64, pixel[o + 1] as f64, pixel[o + 2] as f64, pixel[SUM_COUNT] as f64);
+        for k in 0..self.n {
+            c.add_pairs(k, pixel[o + 3 + 2 * k] as f64, pixel[o + 4 + 2 * k] as f64);
+        }
+    }
+
     /// Index of the pixel's counts word in its solved values (adaptive allocation).
     pub fn solved_counts(&self) -> Option<usize> {
         self.allocation.then(|| if self.has_ab() { solved_stride_systems(self.n, self.systems()) } else { 0 })
@@ -126,8 +151,8 @@ impl PixelLayout {
 
     /// Floats per pixel of the sums.
     pub fn sums_stride(&self) -> usize {
-        match self.moments() {
-            Some(m) => m + self.allocation_systems() * self.moment_system_floats(),
+        match self.camera_moments() {
+            Some(c) => c + self.camera_floats(),
             None => sums_stride_path(self.estimator, self.n, self.aov, &self.path),
         }
     }

@@ -119,7 +119,8 @@ pub struct AccumReader {
     file: BufReader<File>,
     path: PathBuf,
     pub header: AccumHeader,
-    /// Values per pixel in the file (version 1: 3 + N more than `header.stride`).
+    /// Values per pixel in the file (version 1: 3 + N more than
+    /// `header.stride`; version 5: the pilot's camera moments fewer).
     file_stride: usize,
     rows_read: u32,
     hash: Fnv1a,
@@ -174,7 +175,12 @@ impl AccumReader {
             header.stride =
                 header.stride.checked_sub(drop).filter(|&s| s > SUM_COUNT).ok_or_else(|| anyhow!("stride {} is too small for its techniques", file_stride))?;
         }
-        let want = header.layout()?.sums_stride();
+        let layout = header.layout()?;
+        if version == 5 && header.stride + layout.camera_floats() == layout.sums_stride() {
+            // Version 5: the same pixels without the pilot's camera moments (the last block), read as zeros.
+            header.stride = layout.sums_stride();
+        }
+        let want = layout.sums_stride();
         if header.stride != want {
             bail!("stride {} is not that of {} with {} ({want})", header.stride, header.method, header.techniques);
         }
@@ -201,6 +207,12 @@ impl AccumReader {
         let values = bytes.chunks_exact(8).map(|c| f64::from_le_bytes(c.try_into().unwrap()));
         if self.file_stride == self.header.stride {
             return Ok(values.collect());
+        }
+        if self.file_stride < self.header.stride {
+            // Version 5: each pixel's missing last values are zeros.
+            let (old, new) = (self.file_stride, self.header.stride);
+            let values: Vec<f64> = values.collect();
+            return Ok(values.chunks_exact(old).flat_map(|p| p.iter().copied().chain(std::iter::repeat_n(0.0, new - old))).collect());
         }
         let (old, drop) = (self.file_stride, self.file_stride - self.header.stride);
         Ok(values.enumerate().filter(|(i, _)| !(SUM_COUNT + 1..SUM_COUNT + 1 + drop).contains(&(i % old))).map(|(_, v)| v).collect())

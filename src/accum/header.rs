@@ -27,7 +27,8 @@ pub struct AccumHeader {
     /// of version 1 and 2 are direct light, D = 2).
     pub path: PathDepth,
     /// Some render of the file allocated adaptively (`"allocation":
-    /// "adaptive"`, version 5): its sums have the allocation's blocks
+    /// "adaptive"`, version 6; 5 without the pilot's camera moments, read
+    /// as zeros): its sums have the allocation's blocks
     /// (src/pixel_layout.rs), a fixed render's are converted when merged.
     pub allocated: bool,
 }
@@ -57,10 +58,11 @@ impl AccumHeader {
         }
     }
     /// Version 2 for direct light (what omis wrote before paths, so older
-    /// readers still read it), 3 with the path settings, 5 with adaptive
+    /// readers still read it), 3 with the path settings, 6 with adaptive
     /// allocation's blocks (and the path settings for paths; older readers
-    /// refuse it). Version 4, the first adaptive layout (direct light, its
-    /// moments without vertex counts), is refused.
+    /// refuse it; version 5 lacked the pilot's camera moments, the last
+    /// block, and is read with them zero). Version 4, the first adaptive
+    /// layout (direct light, its moments without vertex counts), is refused.
     pub fn to_json(&self) -> String {
         let mut v = json!({
             "format": "omis accumulators", "version": 2, "scene_hash": self.scene_hash, "scene_name": self.scene_name,
@@ -74,12 +76,12 @@ impl AccumHeader {
             v["optimal_vertices"] = json!(self.path.vertices);
         }
         if self.allocated {
-            v["version"] = json!(5);
+            v["version"] = json!(6);
             v["allocation"] = json!("adaptive");
         }
         v.to_string()
     }
-    /// The header and the file's format version (1, 2, 3 or 5).
+    /// The header and the file's format version (1, 2, 3, 5 or 6).
     pub(super) fn from_json(s: &str) -> Result<(AccumHeader, u64)> {
         let v: serde_json::Value = serde_json::from_str(s).context("header is not JSON")?;
         let str_of = |k: &str| v[k].as_str().map(str::to_string).ok_or_else(|| anyhow!("header lacks '{k}'"));
@@ -90,7 +92,7 @@ impl AccumHeader {
         };
         let version = match v["version"].as_u64() {
             Some(4) => bail!("accumulator version 4 (an adaptive render of an older omis): render it again"),
-            Some(x @ (1..=5)) => x,
+            Some(x @ (1..=6)) => x,
             _ => bail!("unsupported accumulator version {}", v["version"]),
         };
         let mut header = AccumHeader {
@@ -107,10 +109,10 @@ impl AccumHeader {
             path: PathDepth::default(),
             allocated: v["allocation"].as_str() == Some("adaptive"),
         };
-        if version == 5 && !header.allocated {
-            bail!("accumulator version 5 without an adaptive allocation");
+        if version >= 5 && !header.allocated {
+            bail!("accumulator version {version} without an adaptive allocation");
         }
-        if version == 3 || (version == 5 && !v["max_depth"].is_null()) {
+        if version == 3 || (version >= 5 && !v["max_depth"].is_null()) {
             let i_of = |k: &str| v[k].as_i64().and_then(|x| i32::try_from(x).ok()).ok_or_else(|| anyhow!("header lacks '{k}'"));
             header.path = PathDepth { max_depth: i_of("max_depth")?, rr_depth: i_of("rr_depth")? as u32, vertices: i_of("optimal_vertices")? as u32 };
             header.path.validate()?;

@@ -49,6 +49,48 @@ mod tests {
         }
     }
 
+    /// An accumulator file's bytes: header `json`, `values`, checksum.
+    fn file_bytes(json: &str, values: &[f64]) -> Vec<u8> {
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend_from_slice(&(json.len() as u64).to_le_bytes());
+        bytes.extend_from_slice(json.as_bytes());
+        bytes.extend_from_slice(&(values.len() as u64).to_le_bytes());
+        for v in values {
+            bytes.extend_from_slice(&v.to_le_bytes());
+        }
+        let mut h = Fnv1a::new();
+        h.eat(&bytes[8..]);
+        bytes.extend_from_slice(&h.finish().to_le_bytes());
+        bytes
+    }
+
+    /// A version-5 adaptive file (no pilot camera moments, the layout's
+    /// last block) reads as version 6 with that block zero, direct light
+    /// and paths; written again it is version 6.
+    #[test]
+    fn version_5_files_read_with_zero_camera_moments() {
+        for path in [crate::settings::PathDepth::default(), crate::settings::PathDepth { max_depth: 5, ..Default::default() }] {
+            let layout = PixelLayout::new(Estimator::Optimal, 2, false, path, true);
+            let (stride, extra) = (layout.sums_stride(), layout.camera_floats());
+            assert_eq!(layout.camera_moments(), Some(stride - extra), "the camera moments are last");
+            let v6: Vec<f64> = (0..6 * stride).map(|i| if i % stride >= stride - extra { 0.0 } else { 0.5 + i as f64 }).collect();
+            let v5: Vec<f64> = v6.chunks_exact(stride).flat_map(|p| p[..stride - extra].to_vec()).collect();
+            let h = AccumHeader { allocated: true, path, ..header(stride - extra) };
+            let json = h.to_json().replace("\"version\":6", "\"version\":5");
+            assert!(json.contains("\"version\":5"), "{json}");
+            let dir = std::env::temp_dir().join(format!("omis-accum5-{}-{}", std::process::id(), path.max_depth));
+            std::fs::create_dir_all(&dir).unwrap();
+            let (p5, p6) = (dir.join("v5.omisacc"), dir.join("v6.omisacc"));
+            std::fs::write(&p5, file_bytes(&json, &v5)).unwrap();
+            let a = Accumulators::read(&p5).unwrap();
+            assert_eq!((a.header.stride, &a.data), (stride, &v6));
+            a.write(&p6).unwrap();
+            assert!(String::from_utf8_lossy(&std::fs::read(&p6).unwrap()).contains("\"version\":6"));
+            assert_eq!(Accumulators::read(&p6).unwrap().data, v6);
+            std::fs::remove_dir_all(&dir).unwrap();
+        }
+    }
+
     /// A version-1 file (Σ f S and Σ W stored after M) reads as the version-2
     /// sums of the same pixels; written again it is version 2.
     #[test]
@@ -64,16 +106,7 @@ mod tests {
         }
         let json = header(stride + 3 + n).to_json().replace("\"version\":2", "\"version\":1");
         assert!(json.contains("\"version\":1"), "{json}");
-        let mut bytes = MAGIC.to_vec();
-        bytes.extend_from_slice(&(json.len() as u64).to_le_bytes());
-        bytes.extend_from_slice(json.as_bytes());
-        bytes.extend_from_slice(&(v1.len() as u64).to_le_bytes());
-        for v in &v1 {
-            bytes.extend_from_slice(&v.to_le_bytes());
-        }
-        let mut h = Fnv1a::new();
-        h.eat(&bytes[8..]);
-        bytes.extend_from_slice(&h.finish().to_le_bytes());
+        let bytes = file_bytes(&json, &v1);
         let dir = std::env::temp_dir().join(format!("omis-accum-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let (p1, p2) = (dir.join("v1.omisacc"), dir.join("v2.omisacc"));

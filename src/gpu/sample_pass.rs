@@ -372,7 +372,7 @@ pub fn params(
         // Each vertex's random dimensions leave room for the most any entry
         // draws (reference::VertexCounts::dim_samples): the kernels' counts
         // come from the pixel's word, never from n_samples.
-        p.n_samples = crate::mis::allocation::dim_samples(&set.sample_counts(), &menu);
+        p.n_samples = crate::mis::allocation::dim_samples(&crate::mis::allocation::pilot_counts(&set.sample_counts()), &menu);
     }
     set_camera(&mut p, &scene.camera);
     for (k, (t, n)) in set.techniques.iter().enumerate() {

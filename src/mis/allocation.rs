@@ -17,6 +17,7 @@
 //! not draw (where only it has density, the pilot saw nothing).
 //! Efficiency is 1 / (variance × cost), cost = camera + Σ n′_i c_i.
 
+use super::camera_share::{shared_squares, CameraMoments};
 use super::MAX_TECHNIQUES;
 
 /// One pilot sample: the technique that drew it, its contribution f (a
@@ -92,12 +93,22 @@ impl EntryMoments {
     /// a contribution uncovered (`refused`), draw nothing, or there are no
     /// camera samples.
     pub fn variance(&self, counts: &[u32], drawn: &[u32], camera_samples: f64) -> Option<f64> {
+        self.variance_sharing(counts, drawn, camera_samples, None)
+    }
+
+    /// `variance` with the camera sample's shading point shared by its
+    /// technique samples (`camera`: E_x[L²] and the count-independent C of
+    /// `CameraMoments::model`; mis::camera_share): E_x[∫ f²/m] −
+    /// E_x[L²] Σ_i n′_i s_i² + C.
+    pub fn variance_sharing(&self, counts: &[u32], drawn: &[u32], camera_samples: f64, camera: Option<(f64, f64)>) -> Option<f64> {
         if counts.iter().all(|&c| c == 0) || !(camera_samples > 0.0) || self.refused > 0.0 || counts.iter().zip(drawn).any(|(&c, &d)| c > 0 && d == 0) {
             return None;
         }
         let m = camera_samples;
-        let squares: f64 = counts.iter().zip(&self.first).map(|(&c, &f)| c as f64 * (f / m).powi(2)).sum();
-        let v = self.second / m - squares;
+        let v = match camera {
+            None => self.second / m - counts.iter().zip(&self.first).map(|(&c, &f)| c as f64 * (f / m).powi(2)).sum::<f64>(),
+            Some((light_squares, c)) => (self.second / m - shared_squares(counts, &self.first, light_squares)).max(0.0) + c,
+        };
         v.is_finite().then_some(v.max(0.0))
     }
 }
@@ -119,6 +130,14 @@ pub fn menu_len(n: usize) -> u32 {
         1..=4 => menu(n).len() as u32,
         _ => 0,
     }
+}
+
+/// The counts an adaptive render's pilot draws at vertex 1 (deeper vertices
+/// draw the set's): the set's, at least 2 of each technique, so each
+/// camera sample has two independent estimates of its light from each
+/// (`mis::camera_share`).
+pub fn pilot_counts(set_counts: &[u32]) -> Vec<u32> {
+    set_counts.iter().map(|&c| c.max(2)).collect()
 }
 
 /// The technique samples a vertex's random dimensions leave room for in an
@@ -184,7 +203,7 @@ pub fn best(pilot: &Pilot, menu: &[Vec<u32>], camera: f64, technique: &[f64]) ->
 /// `camera_samples` camera samples drawn with `drawn`, every camera sample
 /// shading one vertex.
 pub fn best_of(moments: &[EntryMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, camera: f64, technique: &[f64]) -> Option<usize> {
-    let system = SystemMoments { vertices: camera_samples, entries: moments.to_vec() };
+    let system = SystemMoments { vertices: camera_samples, entries: moments.to_vec(), camera: CameraMoments::default() };
     best_of_systems(&[system], menu, drawn, camera_samples, &Costs { camera, technique: technique.to_vec(), continuation: None })[0]
 }
 
@@ -195,6 +214,29 @@ pub fn best_of(moments: &[EntryMoments], menu: &[Vec<u32>], drawn: &[u32], camer
 pub struct SystemMoments {
     pub vertices: f64,
     pub entries: Vec<EntryMoments>,
+    /// Its camera-sample moments (vertex 1's system; empty: the pooled
+    /// variance, `EntryMoments::variance`).
+    pub camera: CameraMoments,
+}
+
+impl SystemMoments {
+    /// The camera's share of the system's variance (`CameraMoments::model`)
+    /// from the technique that alone estimates the light best: of those
+    /// drawn twice in some pilot camera sample and covering every
+    /// contribution the pilot saw (their one-sample entry not refused),
+    /// the one whose one-sample entry predicts the least variance.
+    pub fn camera_model(&self, menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64) -> Option<(f64, f64)> {
+        let alone = |t: usize| menu.iter().position(|c| c.iter().enumerate().all(|(i, &x)| x == u32::from(i == t)));
+        (0..drawn.len())
+            .filter(|&t| self.camera.pairs.get(t).is_some_and(|p| p.1 > 0.0))
+            .filter_map(|t| {
+                let e = alone(t)?;
+                (self.entries[e].refused == 0.0).then_some(())?;
+                Some((t, self.entries[e].variance(&menu[e], drawn, camera_samples)?))
+            })
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .and_then(|(t, _)| self.camera.model(t))
+    }
 }
 
 /// What a camera sample costs: its camera ray, each technique sample's ray
@@ -229,38 +271,61 @@ impl Costs {
 /// judged gets None (the caller keeps the set's counts there, at their
 /// cost, outside the variance).
 pub fn best_of_systems(systems: &[SystemMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, costs: &Costs) -> Vec<Option<usize>> {
+    let options = combinations(systems, menu, drawn, camera_samples, costs);
+    let mut best: Option<&Combination> = None;
+    for o in &options {
+        let work = o.variance * o.cost;
+        if best.is_none_or(|b| work < b.variance * b.cost || (work == b.variance * b.cost && o.cost < b.cost)) {
+            best = Some(o);
+        }
+    }
+    best.map_or_else(|| vec![None; systems.len()], |b| b.entries.clone())
+}
+
+/// One choice of entries for a camera sample's systems (`combinations`):
+/// each system's entry (None: it keeps the set's counts), the predicted
+/// variance per camera sample and its cost.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Combination {
+    pub entries: Vec<Option<usize>>,
+    pub variance: f64,
+    pub cost: f64,
+}
+
+/// Every combination of the systems' judged entries (`best_of_systems`
+/// chooses among them): the systems that cannot judge any entry keep the
+/// set's counts, at their cost, outside the variance. Empty when no system
+/// can judge any.
+pub fn combinations(systems: &[SystemMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, costs: &Costs) -> Vec<Combination> {
     let m = camera_samples.max(1.0);
     let judged: Vec<Vec<(usize, f64, f64)>> = systems
         .iter()
         .map(|s| {
+            let camera = s.camera_model(menu, drawn, camera_samples);
             menu.iter()
                 .zip(&s.entries)
                 .enumerate()
-                .filter_map(|(k, (counts, e))| Some((k, e.variance(counts, drawn, camera_samples)?, s.vertices / m * costs.vertex(counts))))
+                .filter_map(|(k, (counts, e))| Some((k, e.variance_sharing(counts, drawn, camera_samples, camera)?, s.vertices / m * costs.vertex(counts))))
                 .collect()
         })
         .collect();
-    // The systems that cannot choose keep the set's counts' cost.
     let fixed: f64 = systems.iter().zip(&judged).filter(|(_, j)| j.is_empty()).map(|(s, _)| s.vertices / m * costs.vertex(drawn)).sum();
     let free: Vec<usize> = (0..systems.len()).filter(|&q| !judged[q].is_empty()).collect();
-    let mut out = vec![None; systems.len()];
+    let mut out = Vec::new();
     if free.is_empty() {
         return out;
     }
-    // Every combination of the free systems' entries (an odometer).
+    // An odometer over the free systems' entries.
     let mut at = vec![0usize; free.len()];
-    let mut best: Option<(Vec<usize>, f64, f64)> = None;
     loop {
-        let (mut v, mut c) = (0.0, costs.camera + fixed);
+        let mut c = Combination { entries: vec![None; systems.len()], variance: 0.0, cost: costs.camera + fixed };
         for (&q, &i) in free.iter().zip(&at) {
-            let (_, vq, cq) = judged[q][i];
-            v += vq;
-            c += cq;
+            let (e, vq, cq) = judged[q][i];
+            c.entries[q] = Some(e);
+            c.variance += vq;
+            c.cost += cq;
         }
-        let work = v * c;
-        if best.as_ref().is_none_or(|(_, w, bc)| work < *w || (work == *w && c < *bc)) {
-            best = Some((at.clone(), work, c));
-        }
+        out.push(c);
         let mut d = 0;
         while d < free.len() {
             at[d] += 1;
@@ -271,14 +336,9 @@ pub fn best_of_systems(systems: &[SystemMoments], menu: &[Vec<u32>], drawn: &[u3
             d += 1;
         }
         if d == free.len() {
-            break;
+            return out;
         }
     }
-    let (at, _, _) = best.expect("one combination at least");
-    for (&q, &i) in free.iter().zip(&at) {
-        out[q] = Some(judged[q][i].0);
-    }
-    out
 }
 
 #[cfg(test)]
@@ -437,9 +497,9 @@ mod tests {
     fn systems_choose_together_with_the_continuation_priced() {
         let m = 100.0;
         let menu = vec![vec![1, 0], vec![0, 1], vec![1, 1]];
-        let first = SystemMoments { vertices: m, entries: vec![entry(1.0, m), entry(4.0, m), entry(0.9, m)] };
+        let first = SystemMoments { vertices: m, entries: vec![entry(1.0, m), entry(4.0, m), entry(0.9, m)], ..Default::default() };
         // Deeper: light sampling alone a little better than BSDF sampling alone.
-        let deeper = SystemMoments { vertices: 3.0 * m, entries: vec![entry(1.0, m), entry(0.9, m), entry(0.85, m)] };
+        let deeper = SystemMoments { vertices: 3.0 * m, entries: vec![entry(1.0, m), entry(0.9, m), entry(0.85, m)], ..Default::default() };
         let free = Costs { camera: 1.0, technique: vec![1.0, 1.0], continuation: None };
         let priced = Costs { continuation: Some((1.0, Some(0))), ..free.clone() };
         let systems = [first.clone(), deeper.clone()];
@@ -448,7 +508,7 @@ mod tests {
         assert_eq!(best_of_systems(&systems, &menu, &[1, 1], m, &priced), vec![Some(0), Some(0)]);
         // One system alone is `best_of`.
         assert_eq!(best_of_systems(std::slice::from_ref(&first), &menu, &[1, 1], m, &free)[0], best_of(&first.entries, &menu, &[1, 1], m, 1.0, &[1.0, 1.0]));
-        let refused = SystemMoments { vertices: m, entries: vec![EntryMoments { refused: 1.0, ..Default::default() }; 3] };
+        let refused = SystemMoments { vertices: m, entries: vec![EntryMoments { refused: 1.0, ..Default::default() }; 3], ..Default::default() };
         assert_eq!(best_of_systems(&[first, refused], &menu, &[1, 1], m, &free), vec![Some(0), None]);
     }
 }

@@ -1,13 +1,16 @@
 //! Per-tile sample allocation on the CPU reference (issue 47; the balance
 //! and direct optimal estimators, direct light and paths): each tile of `tile`² pixels
 //! renders a pilot of `pilot_spp` camera samples with the technique set's
-//! counts, chooses from `menu` the counts of highest predicted efficiency
-//! (`mis::allocation::best_of`: the balance variance of other counts from
-//! the moments of the samples so far, over their cost; counts that would
-//! leave a contribution the samples showed uncovered are refused), chooses
-//! again at 4P and 16P (`settings::choice_points`) and renders the rest of
-//! its samples with the last choice. Paths choose per vertex system (vertex
-//! 1's counts and the deeper vertices' together: `best_of_systems`), the
+//! counts (at least 2 each: `mis::allocation::pilot_counts`), then every
+//! tile takes from `menu` the counts that give the image the highest
+//! predicted efficiency (`mis::allocation::combinations`: the balance
+//! variance of other counts from the moments of the samples so far, the
+//! camera sample's shading point shared by its samples, `mis::camera_share`,
+//! and their cost; counts that would leave a contribution the samples
+//! showed uncovered are refused; `mis::image_choice`: the image's variance
+//! × time), chooses again at 4P and 16P (`settings::choice_points`) and
+//! renders the rest of its samples with the last choice. Paths choose per
+//! vertex system (vertex 1's counts and the deeper vertices' together), the
 //! continuation drawn by BSDF sampling at every vertex whatever its counts.
 //! Every vertex group enters its system's `mis::allocated::AllocatedSums`
 //! with the counts it was drawn under, so
@@ -19,7 +22,9 @@
 use super::paths::VertexCounts;
 use super::{Integrator, PathEvent, ReferenceImage};
 use crate::mis::allocated::AllocatedSums;
-use crate::mis::allocation::{best_of_systems, dim_samples, Costs, SystemMoments};
+use crate::mis::allocation::{combinations, dim_samples, pilot_counts, Combination, Costs, SystemMoments};
+use crate::mis::camera_share::CameraMoments;
+use crate::mis::image_choice;
 use crate::mis::{Technique, TechniqueSet, MAX_TECHNIQUES};
 use crate::settings::{Method, Settings};
 use crate::util::color::luminance_f64;
@@ -82,45 +87,67 @@ impl Integrator<'_> {
         let mut var = vec![DVec3::ZERO; (w * h) as usize];
         let (mut tile_counts, mut tile_deeper) = (Vec::new(), Vec::new());
         let fixed = set.sample_counts();
+        let pilot = pilot_counts(&fixed);
         let q = s.path.allocation_systems() as usize;
         let costs = plan.costs(s, &set);
-        let dims = dim_samples(&fixed, &plan.menu);
-        for ty in 0..th {
-            for tx in 0..tw {
+        let dims = dim_samples(&pilot, &plan.menu);
+        // Every tile's pixels, state, moments and counts; the tiles choose
+        // together (`mis::image_choice`) after the pilot and again at 4P and
+        // 16P (those inside the render), each from the moments of every
+        // sample so far drawn with the counts then in effect.
+        struct Tile {
+            pixels: Vec<(u32, u32)>,
+            state: Vec<PixelState>,
+            moments: Vec<SystemMoments>,
+            camera_samples: f64,
+            vc: VertexCounts,
+        }
+        let mut tiles: Vec<Tile> = (0..th)
+            .flat_map(|ty| (0..tw).map(move |tx| (tx, ty)))
+            .map(|(tx, ty)| {
                 let pixels: Vec<(u32, u32)> = (ty * plan.tile..((ty + 1) * plan.tile).min(h))
                     .flat_map(|py| (tx * plan.tile..((tx + 1) * plan.tile).min(w)).map(move |px| (px, py)))
                     .collect();
-                let mut state: Vec<PixelState> = pixels.iter().map(|_| PixelState::new(n, s.path.systems() as usize)).collect();
-                // Choices after the pilot and again at 4P and 16P (those inside
-                // the render), each from the moments of every sample so far
-                // drawn with the counts then in effect.
-                let mut moments = vec![SystemMoments { vertices: 0.0, entries: vec![Default::default(); plan.menu.len()] }; q];
-                let mut camera_samples = 0.0;
-                let mut vc = VertexCounts { first: fixed.clone(), deeper: fixed.clone(), dim_samples: dims };
-                let mut from = 0;
-                for point in crate::settings::choice_points(plan.pilot_spp).into_iter().filter(|&p| p < s.spp) {
-                    for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
-                        for smp in from..point {
-                            st.camera_sample(self, s, &set, &vc, px, py, smp, Some((&mut moments, &plan.menu)));
-                            camera_samples += 1.0;
-                        }
+                let state = pixels.iter().map(|_| PixelState::new(n, s.path.systems() as usize)).collect();
+                let moments = vec![SystemMoments { vertices: 0.0, entries: vec![Default::default(); plan.menu.len()], ..Default::default() }; q];
+                Tile { pixels, state, moments, camera_samples: 0.0, vc: VertexCounts { first: pilot.clone(), deeper: fixed.clone(), dim_samples: dims } }
+            })
+            .collect();
+        let mut from = 0;
+        for point in crate::settings::choice_points(plan.pilot_spp).into_iter().filter(|&p| p < s.spp) {
+            for t in &mut tiles {
+                for (st, &(px, py)) in t.state.iter_mut().zip(&t.pixels) {
+                    for smp in from..point {
+                        st.camera_sample(self, s, &set, &t.vc, px, py, smp, Some((&mut t.moments, &plan.menu)));
+                        t.camera_samples += 1.0;
                     }
-                    from = point;
-                    let chosen = best_of_systems(&moments, &plan.menu, &fixed, camera_samples, &costs);
-                    let pick = |k: Option<&Option<usize>>| k.copied().flatten().map_or(fixed.clone(), |e| plan.menu[e].clone());
-                    vc.first = pick(chosen.first());
-                    vc.deeper = if q > 1 { pick(chosen.get(1)) } else { fixed.clone() };
                 }
-                for (st, &(px, py)) in state.iter_mut().zip(&pixels) {
-                    for smp in from..s.spp {
-                        st.camera_sample(self, s, &set, &vc, px, py, smp, None);
-                    }
-                    let i = (py * w + px) as usize;
-                    (mean[i], var[i]) = st.estimate(s.method);
+                // Vertex 1's camera moments, from its pixels' sums so far.
+                t.moments[0].camera = CameraMoments::default();
+                for st in &t.state {
+                    st.add_camera(&mut t.moments[0].camera);
                 }
-                tile_counts.push(vc.first.clone());
-                tile_deeper.push(if q > 1 { vc.deeper.clone() } else { Vec::new() });
             }
+            from = point;
+            let options: Vec<(Vec<Combination>, f64)> =
+                tiles.iter().map(|t| (combinations(&t.moments, &plan.menu, &fixed, t.camera_samples, &costs), t.camera_samples)).collect();
+            for ((t, (o, _)), p) in tiles.iter_mut().zip(&options).zip(image_choice::choose(&options)) {
+                let chosen = p.map_or_else(|| vec![None; q], |i| o[i].entries.clone());
+                let pick = |k: Option<&Option<usize>>| k.copied().flatten().map_or(fixed.clone(), |e| plan.menu[e].clone());
+                t.vc.first = pick(chosen.first());
+                t.vc.deeper = if q > 1 { pick(chosen.get(1)) } else { fixed.clone() };
+            }
+        }
+        for t in &mut tiles {
+            for (st, &(px, py)) in t.state.iter_mut().zip(&t.pixels) {
+                for smp in from..s.spp {
+                    st.camera_sample(self, s, &set, &t.vc, px, py, smp, None);
+                }
+                let i = (py * w + px) as usize;
+                (mean[i], var[i]) = st.estimate(s.method);
+            }
+            tile_counts.push(t.vc.first.clone());
+            tile_deeper.push(if q > 1 { t.vc.deeper.clone() } else { Vec::new() });
         }
         Ok(AllocatedImage { image: ReferenceImage { width: w, height: h, mean, var_of_mean: var }, tile_counts, tile_deeper })
     }
@@ -138,12 +165,34 @@ struct PixelState {
     sum: DVec3,
     sum2: DVec3,
     count: f64,
+    /// The pilot's G = Le + F̂ per camera sample (the emission it sees and
+    /// vertex 1's balance estimate): Σ G, Σ G², Σ Le (Le + 2 F̂).
+    fhat: (f64, f64, f64),
+    /// Per technique: Σ L̂_A L̂_B over camera samples drawing it twice or more, and their number.
+    pairs: Vec<(f64, f64)>,
 }
 
 impl PixelState {
     fn new(n: usize, systems: usize) -> PixelState {
         let alpha = vec![[DVec3::ZERO; MAX_TECHNIQUES]; systems];
-        PixelState { systems: vec![AllocatedSums::new(n); systems], alpha, le: DVec3::ZERO, sum: DVec3::ZERO, sum2: DVec3::ZERO, count: 0.0 }
+        PixelState {
+            systems: vec![AllocatedSums::new(n); systems],
+            alpha,
+            le: DVec3::ZERO,
+            sum: DVec3::ZERO,
+            sum2: DVec3::ZERO,
+            count: 0.0,
+            fhat: (0.0, 0.0, 0.0),
+            pairs: vec![(0.0, 0.0); n],
+        }
+    }
+
+    /// The pixel's camera moments (`mis::camera_share`) added to `c`.
+    fn add_camera(&self, c: &mut CameraMoments) {
+        c.add_pixel(self.fhat.0, self.fhat.1, self.fhat.2, self.count);
+        for (k, &(sum, count)) in self.pairs.iter().enumerate() {
+            c.add_pairs(k, sum, count);
+        }
     }
 
     /// One camera sample, each vertex drawing its counts of `vc`; with
@@ -168,6 +217,9 @@ impl PixelState {
         // Optimal-progressive: each group's Σ α over the techniques drawn
         // and each record's (f − α·p̃) S, p̃ masked where n_k = 0.
         let mut progressive = DVec3::ZERO;
+        // The pilot's camera moments at vertex 1: its balance estimate and,
+        // per technique, the halves of its samples (alternating by record).
+        let (mut fhat, mut halves, mut second_half) = (0.0, vec![[0.0f64; 2]; n], vec![false; n]);
         let (le, h) = cpu.path_sample_with(s, set, vc, px, py, smp, &mut |e| match e {
             PathEvent::Group { system, counts: c, vertex: v } => {
                 counts.clear();
@@ -187,12 +239,33 @@ impl PixelState {
                     progressive += (r.f - ap) / d;
                 }
                 if let (Some(q), Some((m, menu))) = (vertex, moments.as_mut()) {
+                    let fl = luminance_f64(r.f);
                     for (em, entry) in m[q].entries.iter_mut().zip(menu.iter()) {
-                        em.add(luminance_f64(r.f), &r.p[..n], &counts, entry);
+                        em.add(fl, &r.p[..n], &counts, entry);
+                    }
+                    if q == 0 {
+                        if fl > 0.0 && d > 0.0 {
+                            fhat += fl / d;
+                        }
+                        let t = r.technique;
+                        let pt = r.p[t];
+                        halves[t][second_half[t] as usize] += if fl > 0.0 && pt > 0.0 { fl / pt } else { 0.0 };
+                        second_half[t] = !second_half[t];
                     }
                 }
             }
         });
+        if moments.is_some() {
+            let seen = luminance_f64(le).min(crate::mis::camera_share::SEEN_EMISSION_MAX);
+            let g = seen + fhat;
+            self.fhat = (self.fhat.0 + g, self.fhat.1 + g * g, self.fhat.2 + seen * (seen + 2.0 * fhat));
+            for (k, &c) in vc.first.iter().enumerate() {
+                if c >= 2 {
+                    let (a, b) = (halves[k][0] / c.div_ceil(2) as f64, halves[k][1] / (c / 2) as f64);
+                    self.pairs[k] = (self.pairs[k].0 + a * b, self.pairs[k].1 + 1.0);
+                }
+            }
+        }
         for o in &mut self.systems {
             o.sums.count += 1.0;
         }
@@ -245,7 +318,7 @@ mod tests {
     /// seeds each; the spread is measured across seeds, as the per-pixel
     /// variances of 48 heavy-tailed samples run low), with both estimators;
     /// they are deterministic; with the set's own counts as the only entry
-    /// the image is the fixed render's.
+    /// (two of each: the pilot's too) the image is the fixed render's.
     #[test]
     fn allocated_renders_agree_with_fixed_ones() {
         let scene = Scene::cornell();
@@ -274,7 +347,9 @@ mod tests {
         let once = cpu.render_allocated(&s, &plan).unwrap();
         let again = cpu.render_allocated(&s, &plan).unwrap();
         assert_eq!((once.image.mean, once.tile_counts), (again.image.mean, again.tile_counts));
-        let own = AllocationPlan { menu: vec![vec![1, 1]], ..plan.clone() };
+        // (With two samples each the pilot draws the set's counts too.)
+        let s = Settings { samples: s.samples.iter().map(|&(t, _)| (t, 2)).collect(), ..s };
+        let own = AllocationPlan { menu: vec![vec![2, 2]], ..plan.clone() };
         let (a, f) = (cpu.render_allocated(&s, &own).unwrap(), cpu.render(&s).unwrap());
         let worst = a.image.mean.iter().zip(&f.mean).map(|(x, y)| (*x - *y).abs().max_element()).fold(0.0, f64::max);
         assert!(worst < 1e-9, "{worst}");

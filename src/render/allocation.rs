@@ -1,8 +1,10 @@
 //! Adaptive allocation on the GPU (`--allocation adaptive`, issue 47): the
 //! render's pilot runs a kernel that sums every menu entry's moments per
-//! pixel (`Feature::Pilot`, shaders/allocation.wgsl); at its end the host pools them per tile,
-//! chooses each tile's counts (`mis::allocation::best_of`, as the CPU
-//! reference `reference::allocation` does from the same sums), writes each
+//! pixel and its camera moments (`Feature::Pilot`, shaders/allocation.wgsl;
+//! `mis::camera_share`); at its end the host pools them per tile, chooses
+//! every tile's counts for the image (`mis::allocation::combinations`,
+//! `mis::image_choice`, as the CPU reference `reference::allocation` does
+//! from the same sums), writes each
 //! pixel's counts word into its solved values and switches to the kernel
 //! that reads it (the counts not fixed). Every camera sample's sums keep
 //! the counts it was drawn under (`mis::allocated`), so the image stays
@@ -10,7 +12,8 @@
 
 use super::renderer::{RenderJob, TileChoice};
 use crate::gpu::PassTimer;
-use crate::mis::allocation::{best_of_systems, menu, Costs, SystemMoments};
+use crate::mis::allocation::{combinations, menu, Combination, Costs, SystemMoments};
+use crate::mis::image_choice;
 use crate::mis::Technique;
 use crate::pixel_layout::{vertex_counts_word, SUM_COUNT};
 use crate::settings::AllocationCosts;
@@ -166,7 +169,7 @@ impl RenderJob<'_, '_> {
         let w = self.settings.width;
         let q = layout.allocation_systems();
         let ((tx0, ty0), tiles_x, tiles_y, tile_of) = self.tile_grid(tile);
-        let empty = SystemMoments { vertices: 0.0, entries: vec![Default::default(); menu.len()] };
+        let empty = SystemMoments { vertices: 0.0, entries: vec![Default::default(); menu.len()], ..Default::default() };
         let mut pooled = vec![(vec![empty; q], 0.0f64); (tiles_x * tiles_y) as usize];
         for (p, s) in sums.chunks_exact(layout.sums_stride()).enumerate() {
             let (m, count) = &mut pooled[tile_of(p as u32 % w, p as u32 / w)];
@@ -174,14 +177,19 @@ impl RenderJob<'_, '_> {
             for (sys, sm) in m.iter_mut().enumerate() {
                 layout.add_system_moments(s, sys, sm);
             }
+            layout.add_camera_moments(s, &mut m[0].camera);
         }
         let bsdf = set.techniques.iter().position(|t| t.0 == Technique::Bsdf);
         let costs = Costs { camera, technique: technique.clone(), continuation: (!self.settings.path.is_direct()).then_some((camera, bsdf)) };
-        let chosen: Vec<TileChoice> = pooled
+        // The image's choice (`mis::image_choice`) over every tile's combinations.
+        let options: Vec<(Vec<Combination>, f64)> = pooled.iter().map(|(m, count)| (combinations(m, &menu, &drawn, *count, &costs), *count)).collect();
+        let picks = image_choice::choose(&options);
+        let chosen: Vec<TileChoice> = options
             .iter()
+            .zip(&picks)
             .enumerate()
-            .map(|(k, (m, count))| {
-                let best = best_of_systems(m, &menu, &drawn, *count, &costs);
+            .map(|(k, ((o, _), p))| {
+                let best = p.map_or_else(|| vec![None; q], |i| o[i].entries.clone());
                 let pick = |e: &Option<usize>| e.map_or(drawn.clone(), |e| menu[e].clone());
                 let deeper = if q > 1 { pick(&best[1]) } else { Vec::new() };
                 TileChoice { tile: (tx0 + k as u32 % tiles_x, ty0 + k as u32 / tiles_x), counts: pick(&best[0]), deeper }
@@ -204,7 +212,7 @@ impl RenderJob<'_, '_> {
     }
 
     /// Each pixel's mean n_i over its camera samples so far (the pilot
-    /// with the set's counts, then each choice's for its tile): the
+    /// with its counts, `mis::allocation::pilot_counts`, then each choice's for its tile): the
     /// `alloc.<tech>.Y` layers (vertex 1), and for paths the deeper
     /// vertices' `alloc.deep.<tech>.Y`.
     pub fn allocation_layers(&self) -> Vec<(String, Vec<f32>)> {
@@ -215,12 +223,14 @@ impl RenderJob<'_, '_> {
         let vertices: &[(u32, &str)] = if self.layout.allocation_systems() > 1 { &[(1, "alloc"), (2, "alloc.deep")] } else { &[(1, "alloc")] };
         let mut out = Vec::new();
         for &(vertex, prefix) in vertices {
-            for (i, (t, n)) in self.set.techniques.iter().enumerate() {
+            let pilot = if vertex == 1 { crate::mis::allocation::pilot_counts(&self.set.sample_counts()) } else { self.set.sample_counts() };
+            for (i, (t, _)) in self.set.techniques.iter().enumerate() {
+                let n = &pilot[i];
                 let v = (0..h)
                     .flat_map(|py| (0..w).map(move |px| (px, py)))
                     .map(|(px, py)| {
                         let k = tile_of(px, py);
-                        // Phases: [0, first choice) the set's counts, then each choice until the next.
+                        // Phases: [0, first choice) the pilot's counts, then each choice until the next.
                         let mut start = 0u32;
                         let mut current = *n as f64;
                         let mut sum = 0.0;

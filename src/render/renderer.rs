@@ -198,14 +198,15 @@ impl<'a> Renderer<'a> {
             Allocation::Fixed => (self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?, None),
             Allocation::Adaptive { tile, pilot_spp, costs } => {
                 // Both read each pixel's counts; the first also sums the moments
-                // until the last choice (the pilot's counts are the set's).
+                // until the last choice (the pilot's counts: `mis::allocation::pilot_counts`).
                 let free = Variant { techniques: variant.techniques.map(|f| FixedSet { counts: None, ..f }), ..variant };
                 let pilot = self.pipelines.sample.bindings(self.gpu, free.with(Feature::Pilot, true), &self.buffers, &sums, &solved)?;
                 let main = self.pipelines.sample.bindings(self.gpu, free, &self.buffers, &sums, &solved)?;
-                // Every pixel starts with the set's counts (the pilot's).
+                // Every pixel starts with the pilot's counts (the set's, at least 2 each at vertex 1).
                 let mut init = vec![0.0f32; settings.width as usize * settings.height as usize * layout.solved_stride()];
-                let c = set.sample_counts();
-                let word = crate::pixel_layout::vertex_counts_word(&c, &c);
+                // (Vertex 1's: the camera moments need its pairs; deeper vertices draw the set's.)
+                let c = crate::mis::allocation::pilot_counts(&set.sample_counts());
+                let word = crate::pixel_layout::vertex_counts_word(&c, &set.sample_counts());
                 layout.put_counts(&mut init, |_| word);
                 self.gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&init));
                 (pilot, Some(AllocationState::new(*tile, *pilot_spp, costs.clone(), main)))
