@@ -25,16 +25,16 @@ fn deeper_vertex() -> bool { return paths() && path_vertex >= 2u; }
 // over the camera samples that drew it twice or more.
 var<private> cam_fhat: f32;
 var<private> cam_le: f32;
-// The emission seen directly counts up to a display's white (src/mis/camera_share.rs SEEN_EMISSION_MAX).
-const SEEN_EMISSION_MAX: f32 = 1.0;
 var<private> cam_a: array<f32, 4>;
 var<private> cam_b: array<f32, 4>;
 var<private> cam_half: array<bool, 4>;
-var<private> acc_fhat: vec4f;
-
-// The emission a camera sample sees at its first hit or from the environment.
-fn camera_emission(le: f32) { cam_le = min(le, SEEN_EMISSION_MAX); }
+var<private> acc_g: vec3f;
 var<private> acc_pairs: array<f32, 8>;
+
+// The emission a camera sample sees at its first hit or from the
+// environment, counted up to a display's white (SEEN_EMISSION_MAX, from
+// src/mis/camera_share.rs through the prelude).
+fn camera_emission(le: f32) { cam_le = min(le, SEEN_EMISSION_MAX); }
 
 // A vertex-1 record of technique ti (luminance fl, d = Σ n_k p_k).
 fn share_record(ti: u32, fl: f32, p: array<f32, 8>, d: f32) {
@@ -52,7 +52,7 @@ fn share_record(ti: u32, fl: f32, p: array<f32, 8>, d: f32) {
 // A camera sample ends (every one, whether its ray hit or not).
 fn end_camera_moments() {
     let g = cam_le + cam_fhat;
-    acc_fhat += vec4f(g, g * g, cam_le * (cam_le + 2.0 * cam_fhat), 0.0);
+    acc_g += vec3f(g, g * g, cam_le * (cam_le + 2.0 * cam_fhat));
     cam_fhat = 0.0;
     cam_le = 0.0;
     for (var k = 0u; k < 4u; k++) {
@@ -145,9 +145,9 @@ fn flush_moments(base: u32) {
     if (deep) { flush_system_moments(&acc_mom_deep, at + sums_moments_index(0u, n_tech(), params.alloc.z, 1u)); }
     // The camera moments [Σ G, Σ G², Σ Le (Le + 2 F̂), (Σ L̂_A L̂_B, camera samples) per technique].
     let c = at + sums_camera_index(0u, n_tech(), params.alloc.z, select(1u, 2u, deep));
-    sum_add(c, acc_fhat.x);
-    sum_add(c + 1u, acc_fhat.y);
-    sum_add(c + 2u, acc_fhat.z);
+    sum_add(c, acc_g.x);
+    sum_add(c + 1u, acc_g.y);
+    sum_add(c + 2u, acc_g.z);
     for (var k = 0u; k < 4u; k++) {
         if (k < n_tech()) {
             sum_add(c + 3u + 2u * k, acc_pairs[2u * k]);

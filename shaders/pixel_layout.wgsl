@@ -56,8 +56,8 @@ fn sums_allocated_index(block: u32, n: u32, sys: u32) -> u32 {
 fn sums_moments_index(block: u32, n: u32, entries: u32, sys: u32) -> u32 {
     return block + sys * (1u + entries * (n + 2u));
 }
-// The pilot's camera moments [Σ F̂, Σ F̂², (Σ L̂_A L̂_B, camera samples) per
-// technique] after the moments of `systems` allocation systems
+// The pilot's camera moments [Σ G, Σ G², Σ Le (Le + 2 F̂), (Σ L̂_A L̂_B,
+// camera samples) per technique] after the moments of `systems` allocation systems
 // (PixelLayout::camera_moments).
 fn sums_camera_index(block: u32, n: u32, entries: u32, systems: u32) -> u32 {
     return sums_moments_index(block, n, entries, systems);

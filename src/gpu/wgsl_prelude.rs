@@ -54,6 +54,7 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("ALPHA_MIN", float(ALPHA_MIN), "f32"),
         ("TIE", float(crate::bvh::TIE), "f32"),
         ("POINT_ERROR_REL", float(crate::util::geometry::POINT_ERROR_REL), "f32"),
+        ("SEEN_EMISSION_MAX", float(crate::mis::camera_share::SEEN_EMISSION_MAX), "f32"),
     ];
     c.extend(Estimator::TABLE.iter().map(|r| (r.wgsl, u(r.estimator as u32), "u32")));
     c.extend(selections);

@@ -229,11 +229,8 @@ impl SystemMoments {
         let alone = |t: usize| menu.iter().position(|c| c.iter().enumerate().all(|(i, &x)| x == u32::from(i == t)));
         (0..drawn.len())
             .filter(|&t| self.camera.pairs.get(t).is_some_and(|p| p.1 > 0.0))
-            .filter_map(|t| {
-                let e = alone(t)?;
-                (self.entries[e].refused == 0.0).then_some(())?;
-                Some((t, self.entries[e].variance(&menu[e], drawn, camera_samples)?))
-            })
+            // (`variance` is None for a refused entry.)
+            .filter_map(|t| alone(t).and_then(|e| Some((t, self.entries[e].variance(&menu[e], drawn, camera_samples)?))))
             .min_by(|a, b| a.1.total_cmp(&b.1))
             .and_then(|(t, _)| self.camera.model(t))
     }

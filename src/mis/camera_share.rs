@@ -37,8 +37,8 @@ pub const SEEN_EMISSION_MAX: f64 = 1.0;
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct CameraMoments {
     /// Σ over pixels of M_p ≥ 2 camera samples of (S1² − S2) / (M_p − 1)
-    /// (M_p times an unbiased estimate of L̄_p²; S1, S2 the sums of F̂ and
-    /// F̂² over the pixel's camera samples).
+    /// (M_p times an unbiased estimate of Ḡ_p²; S1, S2 the sums of G and
+    /// G² over the pixel's camera samples).
     pub pixel_squares: f64,
     /// Σ M_p over those pixels.
     pub pixel_samples: f64,

@@ -15,9 +15,15 @@ use super::allocation::Combination;
 const ROUNDS: usize = 32;
 
 /// For each tile (its combinations, `allocation::combinations`, and its
-/// camera samples w_t), the index of the combination it takes (None: it
-/// has none and keeps the set's counts, outside the sums).
-pub fn choose(tiles: &[(Vec<Combination>, f64)]) -> Vec<Option<usize>> {
+/// camera samples w_t), the menu entry each of its `systems` takes (None:
+/// that system keeps the set's counts; a tile with no combination keeps
+/// them in every system, outside the sums).
+pub fn choose(tiles: &[(Vec<Combination>, f64)], systems: usize) -> Vec<Vec<Option<usize>>> {
+    tiles.iter().zip(choose_indices(tiles)).map(|((o, _), p)| p.map_or_else(|| vec![None; systems], |i| o[i].entries.clone())).collect()
+}
+
+/// `choose` as the index of each tile's combination.
+fn choose_indices(tiles: &[(Vec<Combination>, f64)]) -> Vec<Option<usize>> {
     let pick = |score: &dyn Fn(&Combination) -> f64| -> Vec<Option<usize>> {
         tiles
             .iter()
@@ -66,8 +72,8 @@ pub fn choose(tiles: &[(Vec<Combination>, f64)]) -> Vec<Option<usize>> {
 mod tests {
     use super::*;
 
-    fn option(variance: f64, cost: f64) -> Combination {
-        Combination { entries: vec![Some(0)], variance, cost }
+    fn option(entry: usize, variance: f64, cost: f64) -> Combination {
+        Combination { entries: vec![Some(entry)], variance, cost }
     }
 
     /// Two tiles: one whose variance no count lowers much (10 or 9.5), one
@@ -77,8 +83,8 @@ mod tests {
     /// third more time, and the image's choice drops them.
     #[test]
     fn the_image_drops_samples_that_its_variance_does_not_need() {
-        let noisy = vec![option(10.0, 2.0), option(9.5, 3.0)];
-        let quiet = vec![option(1.0, 2.0), option(0.5, 3.0)];
+        let noisy = vec![option(0, 10.0, 2.0), option(1, 9.5, 3.0)];
+        let quiet = vec![option(0, 1.0, 2.0), option(1, 0.5, 3.0)];
         let tiles = vec![(noisy.clone(), 64.0), (quiet.clone(), 64.0)];
         let own: Vec<Option<usize>> =
             tiles.iter().map(|(o, _)| (0..o.len()).min_by(|&a, &b| (o[a].variance * o[a].cost).total_cmp(&(o[b].variance * o[b].cost)))).collect();
@@ -88,8 +94,9 @@ mod tests {
                 tiles.iter().zip(c).map(|((o, w), i)| (w * o[i.unwrap()].variance, w * o[i.unwrap()].cost)).fold((0.0, 0.0), |a, b| (a.0 + b.0, a.1 + b.1));
             v * k
         };
-        let chosen = choose(&tiles);
+        let chosen = choose_indices(&tiles);
         assert_eq!(chosen, vec![Some(0), Some(0)]);
+        assert_eq!(choose(&tiles, 1), vec![vec![Some(0)], vec![Some(0)]]);
         assert!(product(&chosen) < product(&own));
         // Every one of the four choices: the chosen is the best.
         for a in 0..2 {
@@ -98,6 +105,8 @@ mod tests {
             }
         }
         // Tiles alike choose as alone; a tile without options keeps None.
-        assert_eq!(choose(&[(quiet.clone(), 1.0), (quiet, 1.0), (Vec::new(), 5.0)]), vec![Some(1), Some(1), None]);
+        let alike = [(quiet.clone(), 1.0), (quiet, 1.0), (Vec::new(), 5.0)];
+        assert_eq!(choose_indices(&alike), vec![Some(1), Some(1), None]);
+        assert_eq!(choose(&alike, 1), vec![vec![Some(1)], vec![Some(1)], vec![None]]);
     }
 }

@@ -131,8 +131,7 @@ impl Integrator<'_> {
             from = point;
             let options: Vec<(Vec<Combination>, f64)> =
                 tiles.iter().map(|t| (combinations(&t.moments, &plan.menu, &fixed, t.camera_samples, &costs), t.camera_samples)).collect();
-            for ((t, (o, _)), p) in tiles.iter_mut().zip(&options).zip(image_choice::choose(&options)) {
-                let chosen = p.map_or_else(|| vec![None; q], |i| o[i].entries.clone());
+            for (t, chosen) in tiles.iter_mut().zip(image_choice::choose(&options, q)) {
                 let pick = |k: Option<&Option<usize>>| k.copied().flatten().map_or(fixed.clone(), |e| plan.menu[e].clone());
                 t.vc.first = pick(chosen.first());
                 t.vc.deeper = if q > 1 { pick(chosen.get(1)) } else { fixed.clone() };
@@ -167,7 +166,7 @@ struct PixelState {
     count: f64,
     /// The pilot's G = Le + F̂ per camera sample (the emission it sees and
     /// vertex 1's balance estimate): Σ G, Σ G², Σ Le (Le + 2 F̂).
-    fhat: (f64, f64, f64),
+    g_sums: (f64, f64, f64),
     /// Per technique: Σ L̂_A L̂_B over camera samples drawing it twice or more, and their number.
     pairs: Vec<(f64, f64)>,
 }
@@ -182,14 +181,14 @@ impl PixelState {
             sum: DVec3::ZERO,
             sum2: DVec3::ZERO,
             count: 0.0,
-            fhat: (0.0, 0.0, 0.0),
+            g_sums: (0.0, 0.0, 0.0),
             pairs: vec![(0.0, 0.0); n],
         }
     }
 
     /// The pixel's camera moments (`mis::camera_share`) added to `c`.
     fn add_camera(&self, c: &mut CameraMoments) {
-        c.add_pixel(self.fhat.0, self.fhat.1, self.fhat.2, self.count);
+        c.add_pixel(self.g_sums.0, self.g_sums.1, self.g_sums.2, self.count);
         for (k, &(sum, count)) in self.pairs.iter().enumerate() {
             c.add_pairs(k, sum, count);
         }
@@ -258,7 +257,7 @@ impl PixelState {
         if moments.is_some() {
             let seen = luminance_f64(le).min(crate::mis::camera_share::SEEN_EMISSION_MAX);
             let g = seen + fhat;
-            self.fhat = (self.fhat.0 + g, self.fhat.1 + g * g, self.fhat.2 + seen * (seen + 2.0 * fhat));
+            self.g_sums = (self.g_sums.0 + g, self.g_sums.1 + g * g, self.g_sums.2 + seen * (seen + 2.0 * fhat));
             for (k, &c) in vc.first.iter().enumerate() {
                 if c >= 2 {
                     let (a, b) = (halves[k][0] / c.div_ceil(2) as f64, halves[k][1] / (c / 2) as f64);

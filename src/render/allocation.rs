@@ -183,13 +183,10 @@ impl RenderJob<'_, '_> {
         let costs = Costs { camera, technique: technique.clone(), continuation: (!self.settings.path.is_direct()).then_some((camera, bsdf)) };
         // The image's choice (`mis::image_choice`) over every tile's combinations.
         let options: Vec<(Vec<Combination>, f64)> = pooled.iter().map(|(m, count)| (combinations(m, &menu, &drawn, *count, &costs), *count)).collect();
-        let picks = image_choice::choose(&options);
-        let chosen: Vec<TileChoice> = options
+        let chosen: Vec<TileChoice> = image_choice::choose(&options, q)
             .iter()
-            .zip(&picks)
             .enumerate()
-            .map(|(k, ((o, _), p))| {
-                let best = p.map_or_else(|| vec![None; q], |i| o[i].entries.clone());
+            .map(|(k, best)| {
                 let pick = |e: &Option<usize>| e.map_or(drawn.clone(), |e| menu[e].clone());
                 let deeper = if q > 1 { pick(&best[1]) } else { Vec::new() };
                 TileChoice { tile: (tx0 + k as u32 % tiles_x, ty0 + k as u32 / tiles_x), counts: pick(&best[0]), deeper }
