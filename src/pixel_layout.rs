@@ -98,7 +98,7 @@ impl PixelLayout {
 
     /// Menu entries of the pilot's moments (`mis::allocation::menu`).
     pub fn menu_entries(&self) -> usize {
-        crate::mis::allocation::menu(self.n).len()
+        crate::mis::allocation::menu_size(self.n)
     }
 
     /// Floats of one menu entry's moments: [refused, second, first (N)].

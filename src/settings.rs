@@ -128,10 +128,13 @@ impl AllocationCosts {
 }
 
 /// The camera samples per pixel after which an adaptive render's tiles
-/// choose their counts: after the pilot P, then again at 4P and 16P from
-/// all the moments so far (each sample weighted by its own mixture).
+/// choose their counts: after the pilot P, then again at 4P from all the
+/// moments so far (each sample weighted by its own mixture). A third choice
+/// at 16P moved no tile's counts enough to change the error (Staircase II,
+/// 256 spp: clamped MSE within 0.1 %) and kept the moment-summing kernel
+/// (+14 % per sample) running 4× longer: docs/performance.md.
 pub fn choice_points(pilot_spp: u32) -> Vec<u32> {
-    [1u32, 4, 16].iter().filter_map(|k| pilot_spp.checked_mul(*k)).collect()
+    [1u32, 4].iter().filter_map(|k| pilot_spp.checked_mul(*k)).collect()
 }
 
 /// `--pilot-spp` by default.

@@ -118,7 +118,22 @@ impl EntryMoments {
 /// GPU's pilot sums (N + 2) floats per entry: 8 entries for two
 /// techniques, 7 for three, 15 for four.
 pub fn menu(n: usize) -> Vec<Vec<u32>> {
-    full_menu(n, if n <= 2 { 2 } else { 1 })
+    full_menu(n, menu_max(n))
+}
+
+/// The largest count of `menu(n)`'s entries.
+fn menu_max(n: usize) -> u32 {
+    if n <= 2 {
+        2
+    } else {
+        1
+    }
+}
+
+/// `menu(n).len()` without building it, (max + 1)^n − 1: the layout asks
+/// for it per pixel when it pools the pilot's moments.
+pub fn menu_size(n: usize) -> usize {
+    (menu_max(n) as usize + 1).pow(n as u32) - 1
 }
 
 /// The entries of `menu(n)` where the kernel's parameters hold them (at
@@ -127,7 +142,7 @@ pub fn menu(n: usize) -> Vec<Vec<u32>> {
 /// registers.
 pub fn menu_len(n: usize) -> u32 {
     match n {
-        1..=4 => menu(n).len() as u32,
+        1..=4 => menu_size(n) as u32,
         _ => 0,
     }
 }
@@ -346,6 +361,9 @@ mod tests {
     /// parameters hold it (16 words), and 0 (read at run time) elsewhere.
     #[test]
     fn menu_len_is_the_menus_where_the_kernel_holds_it() {
+        for n in 0..=6 {
+            assert_eq!(menu_size(n), menu(n).len(), "{n}");
+        }
         for n in 1..=4 {
             assert_eq!(menu_len(n) as usize, menu(n).len());
             assert!(menu_len(n) <= 15, "{n}");

@@ -8,7 +8,7 @@
 //! camera sample's shading point shared by its samples, `mis::camera_share`,
 //! and their cost; counts that would leave a contribution the samples
 //! showed uncovered are refused; `mis::image_choice`: the image's variance
-//! × time), chooses again at 4P and 16P (`settings::choice_points`) and
+//! × time), chooses again at 4P (`settings::choice_points`) and
 //! renders the rest of its samples with the last choice. Paths choose per
 //! vertex system (vertex 1's counts and the deeper vertices' together), the
 //! continuation drawn by BSDF sampling at every vertex whatever its counts.
@@ -92,8 +92,8 @@ impl Integrator<'_> {
         let costs = plan.costs(s, &set);
         let dims = dim_samples(&pilot, &plan.menu);
         // Every tile's pixels, state, moments and counts; the tiles choose
-        // together (`mis::image_choice`) after the pilot and again at 4P and
-        // 16P (those inside the render), each from the moments of every
+        // together (`mis::image_choice`) after the pilot and again at 4P
+        // (those inside the render), each from the moments of every
         // sample so far drawn with the counts then in effect.
         struct Tile {
             pixels: Vec<(u32, u32)>,

@@ -434,7 +434,7 @@ pub struct AllocationState {
     /// The kernel without the moments, taken at the last choice.
     pub(super) after_pilot: Option<crate::gpu::SampleBindings>,
     /// The camera samples per pixel after which the tiles choose, still to
-    /// come (`settings::choice_points`: P, 4P, 16P).
+    /// come (`settings::choice_points`: P, 4P).
     pub(super) choices_at: Vec<u32>,
     /// Every choice so far: the camera sample it took effect from and each
     /// tile's counts, row-major over the tiles the job's pixels touch
