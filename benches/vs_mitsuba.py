@@ -19,7 +19,9 @@ Usage: benches/vs_mitsuba.py [SCENE.gltf ...] [--suite] [--size 256] [--spp 64]
        [--max-depth D] [--rr-depth R] [--reference-spp N --seeds S]
 --reference-spp adds the clamped MSE at --spp of Mitsuba, omis power and
 omis optimal (the default technique set) against a Mitsuba reference
-(--omis-method METHOD[:TECHNIQUES], repeatable, names other omis methods;
+and their equal-time efficiency against Mitsuba (MSE x seconds)
+(--omis-method "METHOD[:TECHNIQUES] [OMIS ARGS]", repeatable, names other
+omis methods, e.g. "optimal --allocation adaptive";
 --mse-only skips the timed renders).
 --suite measures the Cornell box, the many-light corridor, the staircase
 interior and the million-triangle hall (the last two from `omis gen-scene`)
@@ -186,24 +188,30 @@ def measure(mi, omis, scene_path, size, spp, repeats, variant, max_depth=None, r
 
 
 def omis_render(omis, scene_path, size, spp, seed, extra):
+    """The EXR of one omis render and its sampling seconds (`seconds=`)."""
     tmp = Path(tempfile.mkdtemp())
     out = subprocess.run([omis, "render", scene_path, "--width", str(size), "--height", str(size), "--spp", str(spp), "--seed", str(seed), "--out", str(tmp / "o.exr"), "--png", str(tmp / "o.png")] + extra, capture_output=True, text=True)
     if out.returncode != 0:
         sys.exit(f"vs_mitsuba: omis failed: {out.stderr.strip()}")
-    return tmp / "o.exr"
+    return tmp / "o.exr", float(re.search(r"seconds=([0-9.]+)", out.stdout).group(1))
 
 
 def method_args(spec):
-    """omis arguments of a method spec METHOD[:TECHNIQUES] (e.g. power:bsdf,light-bvh)."""
-    method, _, techniques = spec.partition(":")
-    return ["--method", method] + (["--techniques", techniques] if techniques else [])
+    """omis arguments of a method spec METHOD[:TECHNIQUES] [OMIS ARGS...]
+    (e.g. power:bsdf,light-bvh, or "optimal --allocation adaptive")."""
+    head, *rest = spec.split()
+    method, _, techniques = head.partition(":")
+    return ["--method", method] + (["--techniques", techniques] if techniques else []) + rest
 
 
 DEFAULT_METHODS = ["power:bsdf,light-uniform", "optimal"]
 
 
 def errors_per_sample(mi, omis, scene_path, size, spp, ref_spp, seeds, max_depth, rr_depth, methods=DEFAULT_METHODS):
-    """Clamped MSE at equal spp against a Mitsuba reference of ref_spp: (Mitsuba, then each omis method), means over seeds."""
+    """Clamped MSE at equal spp against a Mitsuba reference of ref_spp and
+    seconds (Mitsuba's render to an array; omis's `seconds=`): (Mitsuba,
+    then each omis method), means over seeds, each seed's renders in turn
+    (the VM's speed drifts)."""
     meshes, camera = load_gltf(scene_path)
     depth = [] if max_depth is None else ["--max-depth", str(max_depth), "--rr-depth", str(rr_depth)]
     scene = mitsuba_scene(mi, meshes, camera, size, spp, max_depth, rr_depth)
@@ -214,12 +222,19 @@ def errors_per_sample(mi, omis, scene_path, size, spp, ref_spp, seeds, max_depth
     ref /= max(ref_spp // chunk, 1)
     clamp = lambda x: np.clip(x, 0.0, 1.0)
     mse = lambda img: float(np.mean((clamp(img) - clamp(ref)) ** 2))
-    out = np.zeros(1 + len(methods))
+    out, secs = np.zeros(1 + len(methods)), np.zeros(1 + len(methods))
+    for j, extra in enumerate(method_args(m) for m in methods):  # omis's kernels compiled before the timed renders
+        omis_render(omis, scene_path, 16, 2, 1, extra + depth)
     for s in range(1, seeds + 1):
-        out[0] += mse(np.array(mi.render(scene, spp=spp, seed=s), dtype=np.float64)[:, :, :3])
+        t0 = time.perf_counter()
+        img = np.array(mi.render(scene, spp=spp, seed=s), dtype=np.float64)[:, :, :3]
+        secs[0] += time.perf_counter() - t0
+        out[0] += mse(img)
         for j, extra in enumerate(method_args(m) for m in methods):
-            out[1 + j] += mse(np.array(mi.Bitmap(str(omis_render(omis, scene_path, size, spp, s, extra + depth))), dtype=np.float64)[:, :, :3])
-    return out / seeds
+            exr, t = omis_render(omis, scene_path, size, spp, s, extra + depth)
+            out[1 + j] += mse(np.array(mi.Bitmap(str(exr)), dtype=np.float64)[:, :, :3])
+            secs[1 + j] += t
+    return out / seeds, secs / seeds
 
 
 def main():
@@ -236,7 +251,7 @@ def main():
     ap.add_argument("--rr-depth", type=int, default=5)
     ap.add_argument("--reference-spp", type=int, default=None, help="also: clamped MSE at --spp against a Mitsuba reference of this many spp (Mitsuba, omis power, omis optimal with the default set)")
     ap.add_argument("--seeds", type=int, default=2, help="seeds of the MSE comparison")
-    ap.add_argument("--omis-method", action="append", default=None, help="METHOD[:TECHNIQUES] of the MSE comparison (repeatable; default power:bsdf,light-uniform and optimal with the default set)")
+    ap.add_argument("--omis-method", action="append", default=None, help="\"METHOD[:TECHNIQUES] [OMIS ARGS]\" of the MSE and equal-time comparison (repeatable; default power:bsdf,light-uniform and optimal with the default set)")
     ap.add_argument("--mse-only", action="store_true", help="skip the timed renders (the MSE comparison alone)")
     a = ap.parse_args()
     if "llvm" in a.variant and Path(LLVM).exists():
@@ -268,11 +283,14 @@ def main():
     if a.reference_spp:
         print(f"\nclamped MSE at {a.spp} spp against Mitsuba {what} at {a.reference_spp} spp, mean of {a.seeds} seeds")
         methods = a.omis_method or DEFAULT_METHODS
-        print("| scene | Mitsuba | " + " | ".join(f"omis {m}" for m in methods) + " | Mitsuba / omis " + methods[-1] + " |")
-        print("|---" * (len(methods) + 3) + "|")
+        print("(seconds in brackets; equal-time efficiency = Mitsuba's MSE x seconds over omis's, > 1: omis wins)")
+        print("| scene | Mitsuba | " + " | ".join(f"omis {m}" for m in methods) + " | Mitsuba / omis " + methods[-1] + " per sample | " + " | ".join(f"equal-time {m}" for m in methods) + " |")
+        print("|---" * (2 * len(methods) + 3) + "|")
         for sp in scenes:
-            e = errors_per_sample(mi, a.omis, sp, a.size, a.spp, a.reference_spp, a.seeds, a.max_depth, a.rr_depth, methods)
-            print(f"| {Path(sp).stem} | {e[0]:.3e} | " + " | ".join(f"{x:.3e}" for x in e[1:]) + f" | {e[0] / e[-1]:.2f} |", flush=True)
+            e, t = errors_per_sample(mi, a.omis, sp, a.size, a.spp, a.reference_spp, a.seeds, a.max_depth, a.rr_depth, methods)
+            cells = [f"{x:.3e} ({y:.2f} s)" for x, y in zip(e, t)]
+            eff = [e[0] * t[0] / max(x * y, 1e-30) for x, y in zip(e[1:], t[1:])]
+            print(f"| {Path(sp).stem} | " + " | ".join(cells) + f" | {e[0] / e[-1]:.2f} | " + " | ".join(f"{x:.2f}" for x in eff) + " |", flush=True)
 
 
 if __name__ == "__main__":

@@ -306,17 +306,27 @@ pub struct Combination {
 
 /// Every combination of the systems' judged entries (`best_of_systems`
 /// chooses among them): the systems that cannot judge any entry keep the
-/// set's counts, at their cost, outside the variance. Empty when no system
-/// can judge any.
+/// set's counts, at their cost, outside the variance; the systems after
+/// the first (a path's deeper vertices) judge, without their shading
+/// points' moments (`SystemMoments::camera_model` None), only entries of
+/// at most the set's counts. Empty when no system can judge any.
 pub fn combinations(systems: &[SystemMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, costs: &Costs) -> Vec<Combination> {
     let m = camera_samples.max(1.0);
     let judged: Vec<Vec<(usize, f64, f64)>> = systems
         .iter()
-        .map(|s| {
+        .enumerate()
+        .map(|(q, s)| {
             let camera = s.camera_model(menu, drawn, camera_samples);
+            // The deeper vertices' system has no moments of its shared
+            // shading points, and its pooled variance halves with twice the
+            // samples a part no count lowers (where the path's vertices
+            // land): it overrates every count, so it may draw fewer samples
+            // than the set, never more.
+            let capped = q > 0 && camera.is_none();
             menu.iter()
                 .zip(&s.entries)
                 .enumerate()
+                .filter(|(_, (counts, _))| !capped || counts.iter().zip(drawn).all(|(c, d)| c <= d))
                 .filter_map(|(k, (counts, e))| Some((k, e.variance_sharing(counts, drawn, camera_samples, camera)?, s.vertices / m * costs.vertex(counts))))
                 .collect()
         })
@@ -470,6 +480,36 @@ mod tests {
         // With rays cheap against the camera ray, two light samples pay.
         let menu = vec![vec![1, 0], vec![2, 0], vec![2, 1]];
         assert_eq!(best(&s, &menu, 10.0, &[0.1, 0.1]), Some(1));
+    }
+
+    /// The deeper vertices' system (any after the first) without its
+    /// shading points' moments never draws more than the set: on the
+    /// problem where two light samples pay at cheap rays, vertex 1 takes
+    /// (2, 0) and the same moments as a deeper system keep at most (1, 1).
+    #[test]
+    fn the_deeper_system_draws_at_most_the_sets_counts() {
+        let pr = Problem { f: |x| if x < 0.5 { 1.0 + x } else { 0.0 }, p: vec![|x| if x < 0.5 { 2.0 } else { 0.0 }, |x| if x >= 0.5 { 2.0 } else { 0.0 }] };
+        let samples = pilot(&pr, 5_000);
+        let v = view(&samples);
+        let s = Pilot { samples: &v, counts: &[1, 1], camera_samples: 5_000.0 };
+        let menu = vec![vec![1, 0], vec![2, 0], vec![2, 1], vec![1, 1]];
+        let system = SystemMoments { vertices: 5_000.0, entries: moments(&s, &menu), camera: CameraMoments::default() };
+        let costs = Costs { camera: 10.0, technique: vec![0.1, 0.1], continuation: None };
+        let best = best_of_systems(&[system.clone(), system], &menu, s.counts, 5_000.0, &costs);
+        assert_eq!(best[0], Some(1), "{best:?}");
+        assert_eq!(best[1], Some(0), "{best:?}: (1, 0), the set's light sample without the useless one");
+        for c in combinations(
+            &[
+                SystemMoments { vertices: 1.0, ..Default::default() },
+                SystemMoments { vertices: 5_000.0, entries: moments(&s, &menu), camera: CameraMoments::default() },
+            ],
+            &menu,
+            s.counts,
+            5_000.0,
+            &costs,
+        ) {
+            assert!(c.entries[1].is_none_or(|e| menu[e].iter().zip(s.counts).all(|(a, b)| a <= b)), "{c:?}");
+        }
     }
 
     /// A technique the pilot never drew cannot be judged.
