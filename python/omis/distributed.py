@@ -86,6 +86,17 @@ def _ray():
     return ray
 
 
+def _cpu_threads(num_gpus: float, num_cpus: float, job_env: Dict[str, str]) -> Optional[str]:
+    """LP_NUM_THREADS for the parts on a CPU driver (no GPU asked): the
+    cores each task reserves, so that W parts on W cores do not all run
+    lavapipe's default of every core and share them. None where a GPU
+    renders, a task reserves less than a core, or the user set it (the
+    driver's environment or the job's runtime_env)."""
+    if num_gpus or num_cpus < 1 or "LP_NUM_THREADS" in os.environ or "LP_NUM_THREADS" in job_env:
+        return None
+    return str(int(num_cpus))
+
+
 def _scene_files(scene: Optional[Union[str, os.PathLike]], env: Optional[Union[str, os.PathLike]]) -> Dict[str, bytes]:
     """Relative names -> bytes of every file the scene is read from."""
     files: Dict[str, bytes] = {}
@@ -171,7 +182,9 @@ def render(
     merged exactly. Other keyword arguments are Device.render's (method,
     techniques, width, aov, max_depth, ...); env, env_strength and
     env_rotation are omis.Scene's. Each task asks for `num_gpus` (default:
-    1 when the cluster has GPUs, else 0) and `num_cpus`. progress(done,
+    1 when the cluster has GPUs, else 0) and `num_cpus` (without a GPU,
+    its workers run lavapipe with that many threads, LP_NUM_THREADS,
+    unless the environment sets it). progress(done,
     spp) is called as the parts report their batches (done: camera samples
     per pixel over all parts, never decreasing; a retried part's samples
     count again only past what it had reached), last with (spp, spp).
@@ -190,7 +203,11 @@ def render(
         ray.init(log_to_driver=False)
     if num_gpus is None:
         num_gpus = 1 if ray.cluster_resources().get("GPU", 0) > 0 else 0
-    task = ray.remote(num_gpus=num_gpus, num_cpus=num_cpus, max_retries=max_retries)(_part)
+    opts: Dict[str, Any] = dict(num_gpus=num_gpus, num_cpus=num_cpus, max_retries=max_retries)
+    threads = _cpu_threads(num_gpus, num_cpus, (ray.get_runtime_context().runtime_env or {}).get("env_vars") or {})
+    if threads is not None:
+        opts["runtime_env"] = {"env_vars": {"LP_NUM_THREADS": threads}}
+    task = ray.remote(**opts)(_part)
     files_ref = ray.put(files)
     scene_name = Path(scene).name if scene is not None else None
     env_name = "env/" + Path(env).name if env is not None else None

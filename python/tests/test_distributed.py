@@ -84,3 +84,13 @@ def test_a_bad_scene_or_argument_raises_the_library_error(cluster, tmp_path):
         od.render(None, spp=2, parts=2, seed=1, accumulators=True)
     with pytest.raises(ValueError, match="parts"):
         od.render(None, spp=2, parts=3)
+
+
+def test_parts_on_a_cpu_driver_take_the_cores_they_reserve(monkeypatch):
+    monkeypatch.delenv("LP_NUM_THREADS", raising=False)
+    assert od._cpu_threads(0, 1, {}) == "1" and od._cpu_threads(0, 2.0, {}) == "2"
+    # A GPU renders, less than a core, or the user's own setting: left alone.
+    assert od._cpu_threads(1, 1, {}) is None and od._cpu_threads(0, 0.5, {}) is None
+    assert od._cpu_threads(0, 1, {"LP_NUM_THREADS": "4"}) is None
+    monkeypatch.setenv("LP_NUM_THREADS", "3")
+    assert od._cpu_threads(0, 1, {}) is None
