@@ -89,7 +89,8 @@ def _ray():
 def _cpu_threads(num_gpus: float, num_cpus: float, job_env: Dict[str, str]) -> Optional[str]:
     """LP_NUM_THREADS for the parts on a CPU driver (no GPU asked): the
     cores each task reserves, so that W parts on W cores do not all run
-    lavapipe's default of every core and share them. None where a GPU
+    lavapipe's default of every core and share them (as Ray sets
+    OMP_NUM_THREADS for its tasks). None where a GPU
     renders, a task reserves less than a core, or the user set it (the
     driver's environment or the job's runtime_env)."""
     if num_gpus or num_cpus < 1 or "LP_NUM_THREADS" in os.environ or "LP_NUM_THREADS" in job_env:
