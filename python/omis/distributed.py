@@ -132,8 +132,9 @@ class _Progress:
         return sum(self.done.values())
 
 
-def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name: Optional[str], env_kw: Dict[str, float], spp: int, seed: int, kw: Dict[str, Any], meter: Any = None):
-    """One part on a worker: its accumulator file's bytes and its seconds."""
+def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name: Optional[str], env_kw: Dict[str, float], spp: int, seed: int, kw: Dict[str, Any], meter: Any = None, shared_dir: Optional[str] = None):
+    """One part on a worker: its accumulator file's bytes (with shared_dir:
+    the path of the file it wrote there) and its seconds."""
     global _DEVICE
     kill = os.environ.get("_OMIS_DISTRIBUTED_KILL_ONCE")  # tests/: a worker dies once
     if kill:
@@ -155,10 +156,18 @@ def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name
         _SCENES[key] = scene
     report = None if meter is None else (lambda done, total: meter.set.remote(seed, done))
     r = _DEVICE.render(scene, spp=spp, seed=seed, accumulators=True, progress=report, **kw)
+    about = {k: getattr(r, k) for k in ("seconds", "setup_seconds", "training_seconds", "width", "height", "method", "techniques")}
+    if shared_dir is not None:
+        # Written whole, then renamed: a retried part replaces its own file,
+        # and a worker killed mid-write leaves none behind.
+        final = Path(shared_dir) / f"part-{seed}.omisacc"
+        tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
+        r.accumulators().write(tmp)
+        os.replace(tmp, final)
+        return str(final), about
     with tempfile.TemporaryDirectory(prefix="omis-part-") as t:
         p = Path(t) / "part.omisacc"
         r.accumulators().write(p)
-        about = {k: getattr(r, k) for k in ("seconds", "setup_seconds", "training_seconds", "width", "height", "method", "techniques")}
         return p.read_bytes(), about
 
 
@@ -175,6 +184,7 @@ def render(
     num_cpus: float = 1,
     max_retries: int = 3,
     progress: Optional[Callable[[int, int], Any]] = None,
+    shared_dir: Optional[Union[str, os.PathLike]] = None,
     **kw: Any,
 ) -> Render:
     """Render `scene` (a .gltf/.glb path; None: the Cornell box) with `spp`
@@ -189,6 +199,11 @@ def render(
     spp) is called as the parts report their batches (done: camera samples
     per pixel over all parts, never decreasing; a retried part's samples
     count again only past what it had reached), last with (spp, spp).
+    shared_dir: a directory every worker and the driver see at the same
+    path (a shared file system): each part writes its sums there as
+    part-SEED.omisacc and the driver merges them from there, instead of
+    their bytes travelling through the object store (large images; the
+    files stay).
     Raises the first part's omis error (ValueError, OSError,
     omis.GpuError) and cancels the others."""
     ray = _ray()
@@ -216,7 +231,12 @@ def render(
     seeds = [seed + i for i in range(parts)]
     spps = [spp // parts + (1 if i < spp % parts else 0) for i in range(parts)]
     meter = ray.remote(num_cpus=0)(_Progress).remote() if progress is not None else None
-    refs = [task.remote(files_ref, key, scene_name, env_name, env_kw, n, s, kw, meter) for n, s in zip(spps, seeds)]
+    shared = None
+    if shared_dir is not None:
+        shared = str(Path(shared_dir).resolve())
+        if not Path(shared).is_dir():
+            raise ValueError(f"shared_dir {shared_dir} is not a directory")
+    refs = [task.remote(files_ref, key, scene_name, env_name, env_kw, n, s, kw, meter, shared) for n, s in zip(spps, seeds)]
     results: Dict[Any, Any] = {}
     pending = list(refs)
     shown = 0
@@ -238,8 +258,11 @@ def render(
     with tempfile.TemporaryDirectory(prefix="omis-merge-") as t:
         accs = []
         for i, r in enumerate(refs):
-            p = Path(t) / f"part-{i}.omisacc"
-            p.write_bytes(results[r][0])
+            if shared is not None:
+                p = Path(results[r][0])
+            else:
+                p = Path(t) / f"part-{i}.omisacc"
+                p.write_bytes(results[r][0])
             accs.append(omis.Accumulators.read(p))
         merged = omis.merge(accs) if len(accs) > 1 else accs[0]
     about = [results[r][1] for r in refs]

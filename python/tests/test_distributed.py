@@ -94,3 +94,15 @@ def test_parts_on_a_cpu_driver_take_the_cores_they_reserve(monkeypatch):
     assert od._cpu_threads(0, 1, {"LP_NUM_THREADS": "4"}) is None
     monkeypatch.setenv("LP_NUM_THREADS", "3")
     assert od._cpu_threads(0, 1, {}) is None
+
+
+def test_parts_through_a_shared_directory_give_the_same_image(cluster, tmp_path):
+    shared = tmp_path / "shared"
+    shared.mkdir()
+    r = od.render(None, spp=6, parts=3, seed=20, shared_dir=shared, **KW)
+    ref = od.render(None, spp=6, parts=3, seed=20, **KW)
+    assert np.array_equal(r.image, ref.image), np.abs(r.image - ref.image).max()
+    assert sorted(p.name for p in shared.iterdir()) == ["part-20.omisacc", "part-21.omisacc", "part-22.omisacc"]
+    assert r.accumulators().seeds == [20, 21, 22]
+    with pytest.raises(ValueError, match="shared_dir"):
+        od.render(None, spp=2, parts=2, shared_dir=tmp_path / "missing", **KW)
