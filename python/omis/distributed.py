@@ -158,12 +158,11 @@ def _part(files: Dict[str, bytes], key: str, scene_name: Optional[str], env_name
     r = _DEVICE.render(scene, spp=spp, seed=seed, accumulators=True, progress=report, **kw)
     about = {k: getattr(r, k) for k in ("seconds", "setup_seconds", "training_seconds", "width", "height", "method", "techniques")}
     if shared_dir is not None:
-        # Written whole, then renamed: a retried part replaces its own file,
+        # The writer is atomic (a temporary file renamed when complete,
+        # src/util/atomic_file.rs): a retried part replaces its own file,
         # and a worker killed mid-write leaves none behind.
         final = Path(shared_dir) / f"part-{seed}.omisacc"
-        tmp = final.with_name(f".{final.name}.{os.getpid()}.tmp")
-        r.accumulators().write(tmp)
-        os.replace(tmp, final)
+        r.accumulators().write(final)
         return str(final), about
     with tempfile.TemporaryDirectory(prefix="omis-part-") as t:
         p = Path(t) / "part.omisacc"
@@ -212,6 +211,11 @@ def render(
         raise ValueError(f"omis.distributed.render sets {', '.join(bad)} per part itself")
     if not isinstance(parts, int) or parts < 1 or not isinstance(spp, int) or spp < parts:
         raise ValueError(f"parts must be at least 1 and at most spp (parts={parts}, spp={spp})")
+    shared = None
+    if shared_dir is not None:
+        shared = str(Path(shared_dir).resolve())
+        if not Path(shared).is_dir():
+            raise ValueError(f"shared_dir {shared_dir} is not a directory")
     t0 = time.perf_counter()
     files = _scene_files(scene, env)
     key = hashlib.sha256(json.dumps([sorted((k, hashlib.sha256(v).hexdigest()) for k, v in files.items()), env_strength, env_rotation]).encode()).hexdigest()
@@ -231,11 +235,6 @@ def render(
     seeds = [seed + i for i in range(parts)]
     spps = [spp // parts + (1 if i < spp % parts else 0) for i in range(parts)]
     meter = ray.remote(num_cpus=0)(_Progress).remote() if progress is not None else None
-    shared = None
-    if shared_dir is not None:
-        shared = str(Path(shared_dir).resolve())
-        if not Path(shared).is_dir():
-            raise ValueError(f"shared_dir {shared_dir} is not a directory")
     refs = [task.remote(files_ref, key, scene_name, env_name, env_kw, n, s, kw, meter, shared) for n, s in zip(spps, seeds)]
     results: Dict[Any, Any] = {}
     pending = list(refs)

@@ -462,12 +462,16 @@ mod tests {
         }
     }
 
+    /// Light on [0, 0.5); technique 0 samples it, technique 1 samples [0.5, 1).
+    fn half_lit() -> Problem {
+        Problem { f: |x| if x < 0.5 { 1.0 + x } else { 0.0 }, p: vec![|x| if x < 0.5 { 2.0 } else { 0.0 }, |x| if x >= 0.5 { 2.0 } else { 0.0 }] }
+    }
+
     /// A technique whose samples never find light is dropped where it costs
     /// rays; the technique that alone covers the light is never dropped.
     #[test]
     fn drops_a_useless_technique_and_keeps_the_one_that_covers_the_light() {
-        // Light on [0, 0.5); technique 0 samples it, technique 1 samples [0.5, 1).
-        let pr = Problem { f: |x| if x < 0.5 { 1.0 + x } else { 0.0 }, p: vec![|x| if x < 0.5 { 2.0 } else { 0.0 }, |x| if x >= 0.5 { 2.0 } else { 0.0 }] };
+        let pr = half_lit();
         let samples = pilot(&pr, 5_000);
         let v = view(&samples);
         let s = Pilot { samples: &v, counts: &[1, 1], camera_samples: 5_000.0 };
@@ -488,26 +492,17 @@ mod tests {
     /// (2, 0) and the same moments as a deeper system keep at most (1, 1).
     #[test]
     fn the_deeper_system_draws_at_most_the_sets_counts() {
-        let pr = Problem { f: |x| if x < 0.5 { 1.0 + x } else { 0.0 }, p: vec![|x| if x < 0.5 { 2.0 } else { 0.0 }, |x| if x >= 0.5 { 2.0 } else { 0.0 }] };
+        let pr = half_lit();
         let samples = pilot(&pr, 5_000);
         let v = view(&samples);
         let s = Pilot { samples: &v, counts: &[1, 1], camera_samples: 5_000.0 };
         let menu = vec![vec![1, 0], vec![2, 0], vec![2, 1], vec![1, 1]];
         let system = SystemMoments { vertices: 5_000.0, entries: moments(&s, &menu), camera: CameraMoments::default() };
         let costs = Costs { camera: 10.0, technique: vec![0.1, 0.1], continuation: None };
-        let best = best_of_systems(&[system.clone(), system], &menu, s.counts, 5_000.0, &costs);
+        let best = best_of_systems(&[system.clone(), system.clone()], &menu, s.counts, 5_000.0, &costs);
         assert_eq!(best[0], Some(1), "{best:?}");
         assert_eq!(best[1], Some(0), "{best:?}: (1, 0), the set's light sample without the useless one");
-        for c in combinations(
-            &[
-                SystemMoments { vertices: 1.0, ..Default::default() },
-                SystemMoments { vertices: 5_000.0, entries: moments(&s, &menu), camera: CameraMoments::default() },
-            ],
-            &menu,
-            s.counts,
-            5_000.0,
-            &costs,
-        ) {
+        for c in combinations(&[SystemMoments { vertices: 1.0, ..Default::default() }, system], &menu, s.counts, 5_000.0, &costs) {
             assert!(c.entries[1].is_none_or(|e| menu[e].iter().zip(s.counts).all(|(a, b)| a <= b)), "{c:?}");
         }
     }
