@@ -1,7 +1,8 @@
 //! `omis gen-scene NAME OUT.gltf`: write one of the generated benchmark
 //! scenes (`staircase`, `million`: `generate::interior`; `lights`:
 //! `generate::hall`) as OUT.gltf with its
-//! buffer beside it (OUT.bin), or the white furnace (`generate::furnace`).
+//! buffer beside it (OUT.bin), or, with the buffer inside, the white
+//! furnace (`generate::furnace`) or the Cornell box with glass (`glass`).
 
 use crate::generate::{hall, interior};
 
@@ -17,7 +18,8 @@ pub struct GenSceneArgs {
     /// emitters), lights (a 40 m hall with 49 pillars and --count small
     /// lights under the ceiling, each its own emitter; --near-field) or
     /// furnace (a closed emitting box of radiance 0.5 and albedo 0.5:
-    /// Le · Σ_{j<D} ρ^j at every pixel; no .bin).
+    /// Le · Σ_{j<D} ρ^j at every pixel; no .bin) or glass (the Cornell box
+    /// with a clear glass sphere and a block of tinted glass; no .bin).
     pub name: String,
     /// Output .gltf; the buffer goes to the same name with .bin.
     pub out: PathBuf,
@@ -43,10 +45,18 @@ pub fn run(a: &GenSceneArgs) -> Result<()> {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
     }
     let plan = crate::util::io_plan::IoPlan::new().output("OUT", &a.out, &["gltf"]);
-    if a.name == "furnace" { plan } else { plan.output("its buffer", &bin_path, &["bin"]) }.check()?;
+    let inline = a.name == "furnace" || a.name == "glass";
+    if inline { plan } else { plan.output("its buffer", &bin_path, &["bin"]) }.check()?;
     let bin_uri = bin_path.file_name().and_then(|n| n.to_str()).context("output file name is not UTF-8")?.to_string();
-    if a.name == "furnace" {
-        let text = crate::generate::furnace::furnace_gltf(crate::generate::furnace::LE, crate::generate::furnace::RHO);
+    if inline {
+        let text = if a.name == "glass" {
+            crate::generate::cornell::cornell_with(&crate::generate::cornell::CornellOptions {
+                glass: true,
+                ..crate::generate::cornell::CornellOptions::standard(false)
+            })
+        } else {
+            crate::generate::furnace::furnace_gltf(crate::generate::furnace::LE, crate::generate::furnace::RHO)
+        };
         crate::util::atomic_file::write(&a.out, text.as_bytes())?;
         outln!("wrote {}", a.out.display());
         return Ok(());
@@ -65,7 +75,7 @@ pub fn run(a: &GenSceneArgs) -> Result<()> {
             }
             hall::hall(&bin_uri, a.count, a.near_field, a.light_size)
         }
-        other => bail!("unknown scene '{other}' (known: staircase, million, lights, furnace)"),
+        other => bail!("unknown scene '{other}' (known: staircase, million, lights, furnace, glass)"),
     };
     crate::util::atomic_file::write(&a.out, text.as_bytes())?;
     crate::util::atomic_file::write(&bin_path, &bin)?;

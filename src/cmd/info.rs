@@ -144,6 +144,9 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     outln!("  shading normals: {smooth} triangles with vertex normals, {mapped} normal-mapped; the rest flat");
     let cut = scene.materials.iter().filter(|m| m.alpha_cutoff.is_some()).count();
     outln!("  alpha cutouts: {cut} of {} materials", scene.materials.len());
+    for (i, m) in scene.materials.iter().enumerate().filter(|(_, m)| m.transmits()) {
+        outln!("  material {i}: {}", crate::scene::gltf_material::describe(m));
+    }
     let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();
     outln!("render: {}x{}, method {}, techniques {}, estimator {:?}", width, height, settings.method.name(), list.join(","), settings.estimator());
     let p = settings.path;

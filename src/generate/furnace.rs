@@ -23,6 +23,14 @@ pub fn radiance(le: f64, rho: f64, max_depth: i32) -> f64 {
 
 /// The glTF text of a furnace of radiance `le` and albedo `rho`.
 pub fn furnace_gltf(le: f32, rho: f32) -> String {
+    furnace_with_glass(le, rho, None)
+}
+
+/// The furnace with a lossless glass cube in front of the camera
+/// (`Some(thin)`: thin-walled or a refracting volume of ior 1.5, white):
+/// glass neither emits nor absorbs, so unbounded paths still find
+/// Le / (1 − ρ) at every pixel (issue 48's furnace per material).
+pub fn furnace_with_glass(le: f32, rho: f32, glass: Option<bool>) -> String {
     let mut b = Builder::new();
     let (l, h) = (-1.0f32, 1.0f32);
     let quads = [
@@ -40,6 +48,13 @@ pub fn furnace_gltf(le: f32, rho: f32) -> String {
         "emissiveFactor": [1.0, 1.0, 1.0],
         "extensions": { "KHR_materials_emissive_strength": { "emissiveStrength": le }, "KHR_materials_specular": { "specularFactor": 0.0 } }
     });
-    let nodes = vec![json!({ "mesh": mesh }), json!({ "camera": 0, "translation": [0.0, 0.0, 0.0] })];
-    b.document("omis gen-scene furnace", nodes, vec![material], 1.2, 1.0)
+    let mut nodes = vec![json!({ "mesh": mesh }), json!({ "camera": 0, "translation": [0.0, 0.0, 0.0] })];
+    let mut materials = vec![material];
+    if let Some(thin) = glass {
+        materials.push(super::cornell::glass("glass", [1.0; 3], 1.5, (!thin).then_some(([1.0; 3], 1.0))));
+        let mut cube = super::interior::Mesh::default();
+        cube.cuboid([-0.3, -0.3, -0.8], [0.3, 0.3, -0.2]);
+        nodes.push(json!({ "mesh": b.mesh_indexed("glass", &cube.pos, &cube.idx, 1) }));
+    }
+    b.document("omis gen-scene furnace", nodes, materials, 1.2, 1.0)
 }

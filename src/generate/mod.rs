@@ -4,6 +4,7 @@
 
 pub mod cornell;
 pub mod furnace;
+pub mod glass;
 pub mod hall;
 pub mod interior;
 pub mod many_lights;

@@ -109,7 +109,7 @@ mod tests {
     use crate::util::rng::rand;
 
     fn params(base: f32, metallic: f32, roughness: f32, specular: f32) -> SurfaceParams {
-        SurfaceParams { base_color: glam::Vec3::splat(base), metallic, roughness, specular }
+        SurfaceParams { base_color: glam::Vec3::splat(base), metallic, roughness, specular, transmission: 0.0 }
     }
 
     /// ∫ pdf dω over the hemisphere ≈ 1 (uniform-sphere Monte Carlo), and the

@@ -27,6 +27,7 @@ pub mod optimal;
 pub mod selection;
 pub mod shading;
 pub mod training;
+pub mod transmission;
 
 use anyhow::{bail, Result};
 use glam::DVec3;

@@ -6,6 +6,7 @@
 use crate::bvh::Hit;
 use crate::mis::bsdf::Bsdf;
 use crate::mis::light_select::LightSelection;
+use crate::mis::transmission::Interface;
 use crate::scene::Scene;
 use crate::util::geometry::{interpolate_uv, ray_offset};
 use crate::util::normals::shading_normal;
@@ -29,9 +30,14 @@ pub struct Shading<'a> {
     /// The triangle x lies on: rays leaving x never hit it (a plane is
     /// crossed once; twin of `RayOrigin.src` in shaders/ray_origin.wgsl).
     pub tri: usize,
+    /// A transmitting material's interface (`mis::transmission`): the
+    /// vertex is it with probability `prob`, else `bsdf`.
+    pub interface: Option<Interface>,
 }
 
-/// What a camera ray finds first.
+/// What a camera ray finds first. (Its `Surface` is large; boxing it would
+/// allocate at every hit of every path.)
+#[allow(clippy::large_enum_variant)]
 pub enum FirstHit<'a> {
     /// No surface: the environment's radiance along the ray.
     Miss(DVec3),
@@ -53,6 +59,11 @@ impl Shading<'_> {
     /// The origin of rays leaving x: offset along the geometric normal.
     pub(crate) fn origin(&self) -> DVec3 {
         self.x + self.ng * self.eps
+    }
+
+    /// The origin of rays passing through the surface: offset the other way.
+    pub(crate) fn origin_through(&self) -> DVec3 {
+        self.x - self.ng * self.eps
     }
 
     /// The closest hit of the ray from `origin()` along d, t ∈ (0, tmax),
@@ -104,7 +115,9 @@ pub fn first_hit_skipping<'a>(scene: &'a Scene, selection: &'a LightSelection, o
     let bary = Vec2::new(hit.u as f32, hit.v as f32);
     let le = scene.emission(hit.tri, bary, front).as_dvec3();
     let mat = &scene.materials[tri.material as usize];
-    if !front && !mat.double_sided {
+    // A transmitting surface has two sides: a volume's back faces are its
+    // inside, a thin wall's its other side.
+    if !front && !mat.double_sided && !mat.transmits() {
         return FirstHit::Back(le);
     }
     let p0 = tri.p[0].as_dvec3();
@@ -113,7 +126,8 @@ pub fn first_hit_skipping<'a>(scene: &'a Scene, selection: &'a LightSelection, o
     let uv = interpolate_uv(tri, bary);
     let map = mat.normal_tex.map(|t| (scene.textures[t as usize].sample(uv).truncate(), mat.normal_scale));
     let n = shading_normal(tri, bary, ng, -d, map);
-    let params = mat.resolve(uv, &scene.textures);
+    let mut params = mat.resolve(uv, &scene.textures);
+    let interface = Interface::of(mat, &mut params, !front);
     let eps = ray_offset(tri, ng);
-    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps, tri: hit.tri })
+    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps, tri: hit.tri, interface })
 }

@@ -11,10 +11,11 @@ use super::bsdf::BsdfSampling;
 use super::unit::Unit;
 use crate::mis::light_select::LightSelection;
 use crate::mis::shading::{camera_ray, first_hit, first_hit_skipping, FirstHit, Shading};
+use crate::mis::transmission::attenuation;
 use crate::mis::{SampleRecord, Technique, TechniqueSet};
 use crate::scene::Scene;
 use crate::settings::Settings;
-use crate::util::rng::{continuation_dim, rand, technique_sample_dim};
+use crate::util::rng::{continuation_dim, interface_dim, rand, technique_sample_dim};
 use glam::{DVec2, DVec3};
 
 /// What a camera sample's path gives the optimal estimators, per system
@@ -95,15 +96,17 @@ impl PathScene<'_> {
         // Systems k..=systems a path ending before vertex k did not reach:
         // each gets the camera-miss group (N·n records with all p = 1),
         // drawn with the counts of the system's (first) vertex.
+        let missed = |sys: usize, counts: &[u32], sink: &mut dyn FnMut(PathEvent)| {
+            sink(PathEvent::Group { system: sys, counts, vertex: None });
+            for (i, &n) in counts.iter().enumerate() {
+                for _ in 0..n {
+                    sink(PathEvent::Record(sys, &SampleRecord::camera_miss(i, set.len())));
+                }
+            }
+        };
         let ended = |k: u32, sink: &mut dyn FnMut(PathEvent)| {
             for sys in k..=systems {
-                let counts = vc.at(sys);
-                sink(PathEvent::Group { system: sys as usize - 1, counts, vertex: None });
-                for (i, &n) in counts.iter().enumerate() {
-                    for _ in 0..n {
-                        sink(PathEvent::Record(sys as usize - 1, &SampleRecord::camera_miss(i, set.len())));
-                    }
-                }
+                missed(sys as usize - 1, vc.at(sys), sink);
             }
         };
         let (o, d) = camera_ray(scene, s.width, s.height, px, py, DVec2::new(r(0) as f64, r(1) as f64));
@@ -125,6 +128,44 @@ impl PathScene<'_> {
             }
             let sys = depth.system_of(k) as usize - 1;
             let counts_k = vc.at(k);
+            // A transmitting interface (mis::transmission): no technique
+            // draws here; the system gets the camera-miss group and the
+            // path goes on by the interface's sample, the emission it finds
+            // added with its weight.
+            let id = interface_dim(k);
+            if let Some(glass) = sh.interface.filter(|g| g.prob >= 1.0 || (r(id) as f64) < g.prob) {
+                missed(sys, counts_k, sink);
+                let Some(g) = glass.sample(sh.n, sh.ng, sh.wo, r(id + 1) as f64) else {
+                    ended(k + 1, sink);
+                    break;
+                };
+                let o = if g.through { sh.origin_through() } else { sh.origin() };
+                let (seen, next) = match first_hit_skipping(self.scene, self.selection, o, g.wi, sh.tri) {
+                    FirstHit::Miss(l) | FirstHit::Back(l) => (l, None),
+                    FirstHit::Surface(l, next) => (l, Some(next)),
+                };
+                // Inside a volume up to the next hit (its back face): Beer–Lambert.
+                let mut w = g.weight;
+                if let Some(nx) = next.as_ref().filter(|nx| nx.interface.is_some_and(|i| i.inside)) {
+                    let sigma = self.scene.materials[self.scene.triangles[nx.tri].material as usize].sigma().as_dvec3();
+                    w *= attenuation(sigma, (nx.x - sh.x).length());
+                }
+                le += beta * w * seen;
+                let Some(next) = next.filter(|_| k < last) else {
+                    if k < last {
+                        ended(k + 1, sink);
+                    }
+                    break;
+                };
+                beta *= w;
+                if !self.roulette(&mut beta, k, depth.rr_depth, r(continuation_dim(k, n_samples) + 3)) {
+                    ended(k + 1, sink);
+                    break;
+                }
+                sh = next;
+                k += 1;
+                continue;
+            }
             let counts: Vec<f64> = counts_k.iter().map(|&c| c as f64).collect();
             sink(PathEvent::Group { system: sys, counts: counts_k, vertex: Some(k) });
             le += beta * sh.punctual();
@@ -161,18 +202,30 @@ impl PathScene<'_> {
                 break;
             };
             beta *= w;
-            if k >= depth.rr_depth {
-                let q = beta.max_element().min(0.95);
-                if !((r(cdim + 3) as f64) < q) {
-                    ended(k + 1, sink);
-                    break;
-                }
-                beta /= q;
+            if !self.roulette(&mut beta, k, depth.rr_depth, r(cdim + 3)) {
+                ended(k + 1, sink);
+                break;
             }
             sh = next_sh;
             k += 1;
         }
         (le, total)
+    }
+}
+
+impl PathScene<'_> {
+    /// Russian roulette after vertex k (from `rr_depth` on): the path goes
+    /// on with probability q = min(max β, 0.95) (uniform u), β divided by q.
+    fn roulette(&self, beta: &mut DVec3, k: u32, rr_depth: u32, u: f32) -> bool {
+        if k < rr_depth {
+            return true;
+        }
+        let q = beta.max_element().min(0.95);
+        if !((u as f64) < q) {
+            return false;
+        }
+        *beta /= q;
+        true
     }
 }
 

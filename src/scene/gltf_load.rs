@@ -83,9 +83,9 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
     for ext in doc.extensions_used() {
         match ext {
             "KHR_materials_emissive_strength" | "KHR_materials_specular" | "EXT_mesh_gpu_instancing" => {}
+            "KHR_materials_transmission" | "KHR_materials_ior" | "KHR_materials_volume" => {}
             // Reported where they are used, with what omis does instead.
             "KHR_lights_punctual" => {}
-            "KHR_materials_transmission" => {}
             other => {
                 unsupported.insert(other.to_string());
             }
@@ -134,9 +134,6 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
             bail!("material {}: emissiveStrength {strength} is not a finite number ≥ 0", m.index().unwrap_or(0));
         }
         let e = Vec3::from(factor) * strength;
-        if m.transmission().is_some() {
-            unsupported.insert("KHR_materials_transmission (rendered opaque)".into());
-        }
         // MASK cuts the surface out where alpha < alphaCutoff; BLEND is
         // rendered as MASK at 0.5. An emitter stays opaque: light sampling
         // picks points by area, so a cut-out emitter would emit from its holes.
@@ -174,7 +171,9 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
             normal_tex: texture(m.normal_texture().map(|n| (n.texture().source().index(), n.tex_coord())), false, &mut unsupported)?,
             normal_scale: m.normal_texture().map_or(1.0, |n| n.scale()),
             alpha_cutoff,
+            ..Material::default()
         };
+        let mat = super::gltf_material::transmission(&m, mat, &mut |i, srgb, u| texture(info(i), srgb, u), &mut unsupported)?;
         if !mat.normal_scale.is_finite() {
             bail!("material {}: normalTexture scale {} is not finite", m.index().unwrap_or(0), mat.normal_scale);
         }

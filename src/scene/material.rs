@@ -1,5 +1,7 @@
 //! glTF metallic-roughness materials (+ KHR_materials_specular,
-//! KHR_materials_emissive_strength). The BRDF itself is in `mis::bsdf`.
+//! KHR_materials_emissive_strength, KHR_materials_transmission, _ior and
+//! _volume). The BRDF itself is in `mis::bsdf`, the transmitting interface
+//! in `mis::transmission`.
 
 use super::texture::Texture;
 use glam::{Vec2, Vec3, Vec4};
@@ -25,6 +27,20 @@ pub struct Material {
     /// glTF alphaMode MASK: the surface exists where base colour alpha ×
     /// the base texture's alpha ≥ this cutoff (`None`: opaque).
     pub alpha_cutoff: Option<f32>,
+    /// KHR_materials_transmission transmissionFactor (0: opaque) and its
+    /// texture (factor × R).
+    pub transmission: f32,
+    pub transmission_tex: Option<u32>,
+    /// KHR_materials_ior (1.5 when absent).
+    pub ior: f32,
+    /// KHR_materials_volume thicknessFactor: 0 (or no volume) is
+    /// thin-walled, light passes without bending; > 0 a closed volume the
+    /// surface bounds, refracting, its back faces its inside.
+    pub thickness: f32,
+    /// KHR_materials_volume attenuationColor and attenuationDistance
+    /// (Beer–Lambert inside the volume; infinite: none).
+    pub attenuation_color: Vec3,
+    pub attenuation_distance: f32,
 }
 
 impl Default for Material {
@@ -43,6 +59,12 @@ impl Default for Material {
             normal_tex: None,
             normal_scale: 1.0,
             alpha_cutoff: None,
+            transmission: 0.0,
+            transmission_tex: None,
+            ior: 1.5,
+            thickness: 0.0,
+            attenuation_color: Vec3::ONE,
+            attenuation_distance: f32::INFINITY,
         }
     }
 }
@@ -54,9 +76,34 @@ pub struct SurfaceParams {
     pub metallic: f32,
     pub roughness: f32,
     pub specular: f32,
+    /// The transmission factor, its texture applied (0: opaque).
+    pub transmission: f32,
 }
 
 impl Material {
+    /// Whether it transmits light (KHR_materials_transmission).
+    pub fn transmits(&self) -> bool {
+        self.transmission > 0.0 || self.transmission_tex.is_some()
+    }
+
+    /// Whether it bounds a volume (transmission with thicknessFactor > 0):
+    /// its back faces are its inside. (Every transmitting surface is shaded
+    /// from both sides, double-sided or not.)
+    pub fn has_volume(&self) -> bool {
+        self.transmits() && self.thickness > 0.0
+    }
+
+    /// The volume's attenuation coefficient σ (per unit length; 0: none):
+    /// a path inside travels exp(−σ t) through length t, so that white
+    /// light is attenuationColor after attenuationDistance.
+    pub fn sigma(&self) -> Vec3 {
+        if !self.has_volume() || !(self.attenuation_distance < f32::INFINITY) {
+            return Vec3::ZERO;
+        }
+        let c = self.attenuation_color.clamp(Vec3::splat(1e-6), Vec3::ONE);
+        -Vec3::new(c.x.ln(), c.y.ln(), c.z.ln()) / self.attenuation_distance
+    }
+
     pub fn is_emissive(&self) -> bool {
         self.emissive.max_element() > 0.0
     }
@@ -80,11 +127,16 @@ impl Material {
             roughness *= mr.y;
             metallic *= mr.z;
         }
+        let mut transmission = self.transmission;
+        if let Some(t) = self.transmission_tex {
+            transmission *= textures[t as usize].sample(uv).x;
+        }
         SurfaceParams {
             base_color: base.clamp(Vec3::ZERO, Vec3::ONE),
             metallic: metallic.clamp(0.0, 1.0),
             roughness: roughness.clamp(0.0, 1.0),
             specular: self.specular.clamp(0.0, 1.0),
+            transmission: transmission.clamp(0.0, 1.0),
         }
     }
 }

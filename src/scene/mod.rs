@@ -15,6 +15,7 @@ pub mod env;
 mod gltf_accessors;
 mod gltf_files;
 mod gltf_load;
+pub mod gltf_material;
 mod lighting;
 pub mod material;
 mod model;

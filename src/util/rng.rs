@@ -40,6 +40,14 @@ pub fn continuation_dim(k: u32, n_samples: u32) -> u32 {
     vertex_dim(k, n_samples) + DIMS_PER_TECHNIQUE_SAMPLE * n_samples
 }
 
+/// The 2 dimensions of path vertex k's transmitting interface (is the
+/// vertex the interface, then reflect or pass), apart from every vertex's
+/// own (`vertex_dim` stays below 2³¹ for any vertex a path reaches), so
+/// that scenes without transmission draw what they drew before.
+pub fn interface_dim(k: u32) -> u32 {
+    0x8000_0000 | (k - 1).wrapping_mul(2)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -13,6 +13,7 @@ mod cli;
 mod compare;
 mod drivers;
 mod environment;
+mod glass;
 mod gpu;
 mod hostile;
 mod layers;

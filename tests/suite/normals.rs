@@ -121,6 +121,7 @@ fn no_light_through_surfaces() {
             bsdf: Bsdf::new(&params),
             eps: omis::util::geometry::ray_epsilon(&s.bounds()),
             tri: usize::MAX,
+            interface: None,
         };
         sh.punctual()
     };

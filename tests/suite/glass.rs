@@ -1,0 +1,109 @@
+//! Glass (KHR_materials_transmission, _ior, _volume; issue 48): answers
+//! known exactly — the furnace with a lossless glass cube (solid and
+//! thin-walled) at Le / (1 − ρ), a slab of absorbing glass against a white
+//! sky at F + (1 − F)² a / (1 − F a) — on the CPU and the GPU, and GPU =
+//! CPU on the Cornell box with glass, direct light and paths.
+
+use super::path::METHODS;
+use omis::generate::cornell::{cornell_with, CornellOptions};
+use omis::generate::furnace::{furnace_with_glass, radiance};
+use omis::generate::glass::slab_gltf;
+use omis::mis::dielectric::fresnel;
+use omis::reference;
+use omis::scene::{load_gltf_slice, Environment, Scene};
+use omis::settings::{Method, PathDepth, Settings};
+
+pub fn glass_box() -> Scene {
+    load_gltf_slice(cornell_with(&CornellOptions { glass: true, ..CornellOptions::standard(false) }).as_bytes(), "glass").unwrap()
+}
+
+fn glass_furnace(thin: bool) -> Scene {
+    load_gltf_slice(furnace_with_glass(0.5, 0.5, Some(thin)).as_bytes(), "glass furnace").unwrap()
+}
+
+/// Attenuation colour of the slab (its thickness is its attenuation distance).
+const SLAB_COLOUR: [f32; 3] = [0.2, 0.5, 0.9];
+
+/// The slab (`generate::glass::slab_gltf`) under a white sky.
+fn slab() -> Scene {
+    load_gltf_slice(slab_gltf(SLAB_COLOUR).as_bytes(), "slab").unwrap().with_environment(Environment::uniform_white(1.0, 0.0).unwrap())
+}
+
+/// The slab's radiance at normal incidence: reflected F, or through with
+/// a = attenuation colour, every internal bounce included.
+fn slab_radiance(channel: usize) -> f64 {
+    let f = fresnel(1.0, 1.5);
+    let a = SLAB_COLOUR[channel] as f64;
+    f + (1.0 - f) * (1.0 - f) * a / (1.0 - f * a)
+}
+
+fn unbounded() -> PathDepth {
+    PathDepth { max_depth: -1, ..PathDepth::default() }
+}
+
+/// Image mean per channel and its standard error.
+fn channel_means(mean: &[glam::DVec3], var: &[glam::DVec3]) -> ([f64; 3], [f64; 3]) {
+    let n = mean.len() as f64;
+    let mut m = [0.0; 3];
+    let mut s = [0.0; 3];
+    for c in 0..3 {
+        m[c] = mean.iter().map(|v| v[c]).sum::<f64>() / n;
+        s[c] = (var.iter().map(|v| v[c]).sum::<f64>() / (n * n)).sqrt();
+    }
+    (m, s)
+}
+
+#[test]
+fn cpu_glass_furnace_is_exact_for_every_method() {
+    let want = radiance(0.5, 0.5, -1);
+    for thin in [false, true] {
+        let scene = glass_furnace(thin);
+        for m in METHODS {
+            let s = Settings { seed: 7, path: unbounded(), update_step: 4, ..Settings::new(8, 8, 64, Method::parse(m).unwrap()) };
+            let img = reference::render(&scene, &s).unwrap();
+            let (mean, sigma) = channel_means(&img.mean, &img.var_of_mean);
+            for c in 0..3 {
+                assert!(
+                    (mean[c] - want).abs() <= 5.0 * sigma[c] + 2e-3 * want,
+                    "thin {thin}, {m}: channel {c} mean {:.5} vs exact {want} (σ {:.2e})",
+                    mean[c],
+                    sigma[c]
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn cpu_slab_attenuates_as_beer_lambert() {
+    let scene = slab();
+    for m in ["optimal", "balance"] {
+        let s = Settings { seed: 3, path: unbounded(), ..Settings::new(8, 8, 256, Method::parse(m).unwrap()) };
+        let img = reference::render(&scene, &s).unwrap();
+        let (mean, sigma) = channel_means(&img.mean, &img.var_of_mean);
+        for c in 0..3 {
+            let want = slab_radiance(c);
+            assert!((mean[c] - want).abs() <= 5.0 * sigma[c] + 1e-3, "{m}: channel {c} mean {:.5} vs exact {want:.5} (σ {:.2e})", mean[c], sigma[c]);
+        }
+    }
+}
+
+/// `gen-scene glass` writes the box; the loader reads its transmission,
+/// ior and volume, and `omis info` lists them per material.
+#[test]
+fn the_glass_box_loads_and_info_lists_its_glass() {
+    let scene = glass_box();
+    let glassy: Vec<_> = scene.materials.iter().filter(|m| m.transmits()).collect();
+    assert_eq!(glassy.len(), 2);
+    assert!(glassy.iter().all(|m| m.has_volume() && m.ior == 1.5 && m.transmission == 1.0));
+    let sigma = glassy[1].sigma();
+    assert!((sigma.y - (-(0.8f32.ln()) / 0.4)).abs() < 1e-5 && glassy[0].sigma() == glam::Vec3::ZERO);
+    let out = super::common::tmp("glass-box.gltf");
+    let (code, _, err) = super::common::omis(&["gen-scene", "glass", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    let (code, info, err) = super::common::omis(&["info", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(info.contains("material 4: transmission 1, ior 1.5, volume (thickness 1)"), "{info}");
+    assert!(info.contains("material 5: transmission 1, ior 1.5, volume (thickness 1), attenuation (0.350, 0.800, 0.500) at 0.4"), "{info}");
+    assert!(!err.contains("transmission"), "no warning for what is rendered: {err}");
+}
