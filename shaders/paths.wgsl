@@ -72,13 +72,17 @@ fn miss_group(sys: u32) {
 // did not reach, k … params.path.y, the camera-miss group, so each counts
 // every camera sample. The current sums are zero between vertices.
 fn path_ended(base: u32, k: u32) {
-    for (var sys = k - 1u; sys < params.path.y; sys++) {
-        if (sys < HELD) {
-            if (sys == 0u) { held0.misses += 1.0; } else { held1.misses += 1.0; }
-        } else {
-            miss_group(sys);
-            store_current(base, sys, 1.0);
-        }
+    for (var sys = k - 1u; sys < params.path.y; sys++) { system_missed(base, sys); }
+}
+
+// System `sys` gets one camera-miss group (a path that ended before it,
+// or a transmitting interface's vertex).
+fn system_missed(base: u32, sys: u32) {
+    if (sys < HELD) {
+        if (sys == 0u) { held0.misses += 1.0; } else { held1.misses += 1.0; }
+    } else {
+        miss_group(sys);
+        store_current(base, sys, 1.0);
     }
 }
 
@@ -159,12 +163,22 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
         path_dim = 2u + (k - 1u) * 4u * (params.n_samples + 1u);
         cont_taken = false;
         cont_ok = false;
-        if (progressive()) { total += sum_alpha(pixel); }
-        vertex_samples(sh, pixel, smp, &total);
-        if (optimal_sums()) { flush_vertex(base, path_sys); }
+        // A transmitting interface (shaders/transmission.wgsl): no
+        // technique draws, the system gets the camera-miss group, the path
+        // goes on by the interface's sample.
+        var glass = false;
+        if (HAS_TRANSMISSION) { glass = interface_chosen(sh, smp, k); }
+        if (glass) {
+            if (optimal_sums()) { system_missed(base, path_sys); }
+            total += path_beta * interface_step(sh, smp, k);
+        } else {
+            if (progressive()) { total += sum_alpha(pixel); }
+            vertex_samples(sh, pixel, smp, &total);
+            if (optimal_sums()) { flush_vertex(base, path_sys); }
+        }
         if (k >= params.last_vertex) { break; }
         let cdim = path_dim + 4u * params.n_samples;
-        if (own_continuation) {
+        if (own_continuation && !glass) {
             let u = vec4f(rand(params.seed, sh.key, smp, cdim), rand(params.seed, sh.key, smp, cdim + 1u), rand(params.seed, sh.key, smp, cdim + 2u), 0.0);
             let dr = bsdf_technique_sample(sh, BSDF_TAG, u);
             var hit = Hit(dr.tmax, NONE, vec2f(0.0));
@@ -179,7 +193,7 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
             g = tri_at(cont_hit.tri);
             front = dot(cross(g.e1, g.e2), cont_wi) < 0.0;
             mrsd = material_mrsd(g.material);
-            alive = front || mrsd.w != 0.0;
+            alive = front || mrsd.w != 0.0 || material_transmits(g.material);
         }
         if (alive) {
             path_beta *= cont_w;

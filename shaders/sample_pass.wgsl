@@ -459,6 +459,7 @@ fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) ->
     }
     sh.ro = ray_origin(sh.x + sh.ng * off, hit.tri);
     sh.bsdf = shading_bsdf(g.material, mrsd, hit.tri, hit.bary);
+    if (HAS_TRANSMISSION) { interface_at(&sh, g.material, hit, front, off); }
     return sh;
 }
 
@@ -493,7 +494,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let mrsd = material_mrsd(g.material);
     var total = emission(g.material, tri, hit.bary, front, mrsd.w != 0.0);
     if (HAS_PILOT) { camera_emission(luminance(total)); }
-    if (!front && mrsd.w == 0.0) {
+    if (!front && mrsd.w == 0.0 && !material_transmits(g.material)) {
         if (optimal_sums()) {
             if (paths()) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
         }
@@ -501,6 +502,13 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     }
     let sh = shading_at(hit, g, d, front, mrsd, key);
     if (paths()) { return total + path(sh, pixel, smp); }
+    // Direct light at a transmitting interface: its own sample's emission.
+    if (HAS_TRANSMISSION) {
+        if (interface_chosen(sh, smp, 1u)) {
+            if (optimal_sums()) { accumulate_miss(); }
+            return total + interface_step(sh, smp, 1u);
+        }
+    }
     if (progressive()) { total += sum_alpha(pixel); }
     vertex_samples(sh, pixel, smp, &total);
     return total;

@@ -50,10 +50,7 @@ pub fn run(a: &GenSceneArgs) -> Result<()> {
     let bin_uri = bin_path.file_name().and_then(|n| n.to_str()).context("output file name is not UTF-8")?.to_string();
     if inline {
         let text = if a.name == "glass" {
-            crate::generate::cornell::cornell_with(&crate::generate::cornell::CornellOptions {
-                glass: true,
-                ..crate::generate::cornell::CornellOptions::standard(false)
-            })
+            crate::generate::glass::cornell_glass_gltf()
         } else {
             crate::generate::furnace::furnace_gltf(crate::generate::furnace::LE, crate::generate::furnace::RHO)
         };

@@ -12,7 +12,8 @@ use serde_json::{json, Value};
 pub(super) type V3 = [f32; 3];
 
 /// A tiny glTF writer for the generated assets.
-pub(super) struct Builder {
+#[derive(Default)]
+pub struct Builder {
     pub bin: Vec<u8>,
     pub accessors: Vec<Value>,
     pub views: Vec<Value>,
@@ -126,38 +127,6 @@ fn sub(a: V3, b: V3) -> V3 {
     [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
 }
 
-/// A glass material: transmission 1, index `ior`, a volume with
-/// `attenuation` (colour, distance) or none (thin-walled).
-pub fn glass(name: &str, rgb: [f32; 3], ior: f32, volume: Option<([f32; 3], f32)>) -> Value {
-    let mut ext = json!({ "KHR_materials_transmission": { "transmissionFactor": 1.0 }, "KHR_materials_ior": { "ior": ior } });
-    if let Some((c, d)) = volume {
-        ext["KHR_materials_volume"] = json!({ "thicknessFactor": 1.0, "attenuationColor": c, "attenuationDistance": d });
-    }
-    json!({
-        "name": name,
-        "pbrMetallicRoughness": { "baseColorFactor": [rgb[0], rgb[1], rgb[2], 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.0 },
-        "extensions": ext
-    })
-}
-
-/// The glass box's objects: a clear sphere on the floor and a closed
-/// block of green-tinted glass (0.5 of green light left after 0.4 m).
-fn glass_objects(b: &mut Builder, materials: &mut Vec<Value>) -> Vec<Value> {
-    materials.push(glass("clear glass", [1.0, 1.0, 1.0], 1.5, Some(([1.0, 1.0, 1.0], 1.0))));
-    materials.push(glass("green glass", [1.0, 1.0, 1.0], 1.5, Some(([0.35, 0.8, 0.5], 0.4))));
-    let mut sphere = super::interior::Mesh::default();
-    sphere.sphere([0.4, 0.35, 0.3], 0.35, 48, 24);
-    let s = b.mesh_indexed("glass-sphere", &sphere.pos, &sphere.idx, materials.len() - 2);
-    let mut block = super::interior::Mesh::default();
-    block.cuboid([-0.25, 0.0, -0.25], [0.25, 1.0, 0.25]);
-    let k = b.mesh_indexed("glass-block", &block.pos, &block.idx, materials.len() - 1);
-    let a = 17f32.to_radians() * 0.5;
-    vec![
-        json!({ "name": "sphere", "mesh": s }),
-        json!({ "name": "block", "mesh": k, "translation": [-0.35, 0.001, -0.3], "rotation": [0.0, a.sin(), 0.0, a.cos()] }),
-    ]
-}
-
 /// Standard base64 (for data-URI buffers).
 pub fn base64(data: &[u8]) -> String {
     const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -183,6 +152,9 @@ pub(super) fn lambert(name: &str, rgb: V3) -> Value {
     })
 }
 
+/// Objects added to a Cornell box: they push their materials and return their nodes.
+pub type Objects = fn(&mut Builder, &mut Vec<Value>) -> Vec<Value>;
+
 /// Parameters of a Cornell-box variant (the shipped boxes and the stress
 /// scenes of `scene::stress`).
 #[derive(Clone, Debug)]
@@ -196,9 +168,9 @@ pub struct CornellOptions {
     pub camera: ([f32; 3], [f32; 4], f32),
     /// An emitter enclosed by the tall block: it lights nothing.
     pub occluded_emitter: bool,
-    /// Glass instead of the blocks (`omis gen-scene glass`, issue 48): a
-    /// clear sphere (ior 1.5) and a closed block of tinted, absorbing glass.
-    pub glass: bool,
+    /// Objects instead of the blocks: they add their materials and return
+    /// their nodes (the box with glass: `generate::glass`).
+    pub objects: Option<Objects>,
 }
 
 impl CornellOptions {
@@ -209,7 +181,7 @@ impl CornellOptions {
             glossy: if glossy { Some((0.25, 0.1)) } else { None },
             camera: ([0.0, 1.0, 3.9], [0.0, 0.0, 0.0, 1.0], 0.6911),
             occluded_emitter: false,
-            glass: false,
+            objects: None,
         }
     }
 }
@@ -274,8 +246,8 @@ pub fn cornell_with(o: &CornellOptions) -> String {
     for m in [floor, ceiling, back, left, right, light] {
         nodes.push(json!({ "mesh": m }));
     }
-    if o.glass {
-        nodes.extend(glass_objects(&mut b, &mut materials));
+    if let Some(objects) = o.objects {
+        nodes.extend(objects(&mut b, &mut materials));
     } else {
         nodes.push(json!({ "name": "short", "mesh": short_block, "translation": [0.33, 0.3, 0.3], "rotation": rot_y(-17.0), "scale": [0.6, 0.6, 0.6] }));
         nodes.push(json!({ "name": "tall", "mesh": tall_block, "translation": [-0.33, 0.6, -0.3], "rotation": rot_y(17.0), "scale": [0.6, 1.2, 0.6] }));

@@ -51,7 +51,7 @@ pub fn furnace_with_glass(le: f32, rho: f32, glass: Option<bool>) -> String {
     let mut nodes = vec![json!({ "mesh": mesh }), json!({ "camera": 0, "translation": [0.0, 0.0, 0.0] })];
     let mut materials = vec![material];
     if let Some(thin) = glass {
-        materials.push(super::cornell::glass("glass", [1.0; 3], 1.5, (!thin).then_some(([1.0; 3], 1.0))));
+        materials.push(super::glass::glass("glass", [1.0; 3], 1.5, (!thin).then_some(([1.0; 3], 1.0))));
         let mut cube = super::interior::Mesh::default();
         cube.cuboid([-0.3, -0.3, -0.8], [0.3, 0.3, -0.2]);
         nodes.push(json!({ "mesh": b.mesh_indexed("glass", &cube.pos, &cube.idx, 1) }));

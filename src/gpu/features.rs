@@ -43,6 +43,8 @@ pub enum Feature {
     Normals,
     /// Some material has an alpha cutout.
     Alpha,
+    /// Some material transmits (KHR_materials_transmission): glass.
+    Transmission,
     /// The optimal-MIS sums (A, b) are accumulated.
     OptimalSums,
     /// The AOV sums are accumulated.
@@ -425,6 +427,25 @@ pub const FEATURES: &[FeatureRow] = &[
         }],
         delta: None,
         needed: |scene, _| scene.materials.iter().any(|m| m.alpha_cutoff.is_some()),
+    },
+    FeatureRow {
+        feature: Feature::Transmission,
+        name: "transmission",
+        constant: None,
+        modules: Some((shader!("transmission.wgsl"), shader!("transmission_none.wgsl"))),
+        bindings: &[SceneBinding {
+            slot: 23,
+            name: "glass",
+            pack: Pack::Shading,
+            ty: "vec4f",
+            label: "glass",
+            doc: "Per material 2 × vec4: (transmission, ior, 1 with a volume, texture id), (σ, -) (shaders/transmission.wgsl).",
+            uniform: None,
+            stride: 16,
+            source: Source::Arrays(|a| cast(&a.glass)),
+        }],
+        delta: None,
+        needed: |scene, _| scene.materials.iter().any(|m| m.transmits()),
     },
     FeatureRow {
         feature: Feature::OptimalSums,

@@ -61,6 +61,9 @@ pub struct SceneArrays {
     pub tri_t: Vec<[f32; 4]>,
     /// Per material its alpha cutoff, −1 when opaque (shaders/alpha.wgsl).
     pub alpha_cutoff: Vec<f32>,
+    /// Per material 2 × vec4: (transmission, ior, 1 with a volume, its
+    /// texture id), (σ, -) (shaders/transmission.wgsl).
+    pub glass: Vec<[f32; 4]>,
     /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl) and its
     /// trained cut (`mis::light_bvh_trained`): `light_tree`'s layout.
     pub light_tree: Vec<[u32; 4]>,
@@ -137,8 +140,16 @@ impl SceneArrays {
             tri_t = scene.triangles.iter().flat_map(|t| t.tangents.map_or([[0.0; 4]; 3], |v| v.map(|v| v.to_array()))).collect();
         }
         let alpha_cutoff = scene.materials.iter().map(|m| m.alpha_cutoff.unwrap_or(-1.0)).collect();
+        let glass = scene
+            .materials
+            .iter()
+            .flat_map(|m| {
+                let s = m.sigma();
+                [[m.transmission, m.ior, m.has_volume() as u32 as f32, f32::from_bits(tex_id(m.transmission_tex))], [s.x, s.y, s.z, 0.0]]
+            })
+            .collect();
         let light_tree = light_tree(&bvh, &cut);
-        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, alpha_cutoff, light_tree }
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, alpha_cutoff, glass, light_tree }
     }
 }
 

@@ -144,11 +144,14 @@ impl PathScene<'_> {
                     FirstHit::Miss(l) | FirstHit::Back(l) => (l, None),
                     FirstHit::Surface(l, next) => (l, Some(next)),
                 };
-                // Inside a volume up to the next hit (its back face): Beer–Lambert.
+                // Inside a volume up to the next hit, its back face: Beer–Lambert.
                 let mut w = g.weight;
-                if let Some(nx) = next.as_ref().filter(|nx| nx.interface.is_some_and(|i| i.inside)) {
-                    let sigma = self.scene.materials[self.scene.triangles[nx.tri].material as usize].sigma().as_dvec3();
-                    w *= attenuation(sigma, (nx.x - sh.x).length());
+                if let Some(nx) = next.as_ref() {
+                    let tri = &self.scene.triangles[nx.tri];
+                    let mat = &self.scene.materials[tri.material as usize];
+                    if mat.has_volume() && tri.cross().as_dvec3().dot(g.wi) > 0.0 {
+                        w *= attenuation(mat.sigma().as_dvec3(), (nx.x - o).length());
+                    }
                 }
                 le += beta * w * seen;
                 let Some(next) = next.filter(|_| k < last) else {

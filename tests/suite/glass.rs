@@ -5,8 +5,8 @@
 //! CPU on the Cornell box with glass, direct light and paths.
 
 use super::path::METHODS;
-use omis::generate::cornell::{cornell_with, CornellOptions};
 use omis::generate::furnace::{furnace_with_glass, radiance};
+use omis::generate::glass::cornell_glass_gltf;
 use omis::generate::glass::slab_gltf;
 use omis::mis::dielectric::fresnel;
 use omis::reference;
@@ -14,7 +14,7 @@ use omis::scene::{load_gltf_slice, Environment, Scene};
 use omis::settings::{Method, PathDepth, Settings};
 
 pub fn glass_box() -> Scene {
-    load_gltf_slice(cornell_with(&CornellOptions { glass: true, ..CornellOptions::standard(false) }).as_bytes(), "glass").unwrap()
+    load_gltf_slice(cornell_glass_gltf().as_bytes(), "glass").unwrap()
 }
 
 fn glass_furnace(thin: bool) -> Scene {
@@ -106,4 +106,73 @@ fn the_glass_box_loads_and_info_lists_its_glass() {
     assert!(info.contains("material 4: transmission 1, ior 1.5, volume (thickness 1)"), "{info}");
     assert!(info.contains("material 5: transmission 1, ior 1.5, volume (thickness 1), attenuation (0.350, 0.800, 0.500) at 0.4"), "{info}");
     assert!(!err.contains("transmission"), "no warning for what is rendered: {err}");
+}
+
+/// GPU: the furnace with a glass cube at Le / (1 − ρ) for every method,
+/// solid and thin-walled.
+#[test]
+fn gpu_glass_furnace_is_exact_for_every_method() {
+    let g = super::common::gpu();
+    let want = radiance(0.5, 0.5, -1);
+    for thin in [false, true] {
+        let scene = glass_furnace(thin);
+        let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        for m in METHODS {
+            let s = Settings { seed: 5, path: unbounded(), update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
+            let cpu = reference::render(&scene, &s).unwrap();
+            let (_, sigma) = channel_means(&cpu.mean, &cpu.var_of_mean);
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "thin {thin}, {m}: a non-finite pixel");
+            for c in 0..3 {
+                let mean = img.pixels.iter().map(|p| p[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+                assert!((mean - want).abs() <= 5.0 * sigma[c] + 2e-3 * want, "thin {thin}, {m}: GPU channel {c} mean {mean:.5} vs exact {want}");
+            }
+        }
+    }
+}
+
+/// GPU: the slab's Beer–Lambert radiance per channel.
+#[test]
+fn gpu_slab_attenuates_as_beer_lambert() {
+    let g = super::common::gpu();
+    let scene = slab();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let s = Settings { seed: 3, path: unbounded(), ..Settings::new(8, 8, 256, Method::Optimal) };
+    let cpu = reference::render(&scene, &s).unwrap();
+    let (_, sigma) = channel_means(&cpu.mean, &cpu.var_of_mean);
+    let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+    for c in 0..3 {
+        let mean = img.pixels.iter().map(|p| p[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+        let want = slab_radiance(c);
+        assert!((mean - want).abs() <= 5.0 * sigma[c] + 1e-3, "channel {c}: GPU mean {mean:.5} vs exact {want:.5}");
+    }
+}
+
+/// GPU = CPU on the Cornell box with glass (same seeds, per 4×4 block):
+/// direct light (the interface's own sample finds the light through and
+/// in the glass), and paths at D = 5 for the heuristics and the optimal
+/// estimators (one system per vertex and the shared one).
+#[test]
+fn gpu_matches_the_cpu_on_the_glass_box() {
+    let g = super::common::gpu();
+    let scene = glass_box();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let d5 = PathDepth { max_depth: 5, ..PathDepth::default() };
+    let shared = PathDepth { vertices: 1, ..d5 };
+    let cases = [
+        ("optimal", PathDepth::default()),
+        ("balance", PathDepth::default()),
+        ("balance", d5),
+        ("optimal", d5),
+        ("optimal-progressive", d5),
+        ("optimal", shared),
+    ];
+    for (m, path) in cases {
+        let s = Settings { seed: 9, path, update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
+        let cpu = reference::render(&scene, &s).unwrap();
+        let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+        assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{m} ({path:?}): a non-finite pixel");
+        let (gap, _) = super::common::block_gap(&img, &cpu, 0.02, 4.0);
+        assert!(gap <= 1.0, "{m} ({path:?}): GPU and CPU differ (worst block {gap:.2} of the tolerance)");
+    }
 }

@@ -65,6 +65,8 @@ const TWINS: &[(&str, Twin)] = &[
     ("rq_trace", GpuOnly("hardware ray queries (the CPU traces by src/bvh.rs)")),
     ("sample_pass", Cpu),
     ("texture", Cpu),
+    ("transmission", Cpu),
+    ("transmission_none", StandsInFor("transmission")),
 ];
 
 /// Every `.rs` file under `dir`, recursively.

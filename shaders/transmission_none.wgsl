@@ -1,0 +1,9 @@
+// No transmitting material in the scene (the variant's `transmission` is
+// off; twin of shaders/transmission.wgsl): no vertex is an interface.
+
+const HAS_TRANSMISSION: bool = false;
+
+fn material_transmits(mi: u32) -> bool { return false; }
+fn interface_at(sh: ptr<function, Shading>, mi: u32, hit: Hit, front: bool, off: f32) {}
+fn interface_chosen(sh: Shading, smp: u32, k: u32) -> bool { return false; }
+fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f { return vec3f(0.0); }
