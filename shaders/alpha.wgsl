@@ -9,7 +9,7 @@ const HAS_ALPHA: bool = true;
 
 fn alpha_passes(tri: u32, bary: vec2f) -> bool {
     let mi = bitcast<u32>(tris_at(3u * tri).w);
-    let cutoff = alpha_cutoff_at(mi);
+    let cutoff = material_words_at(MATERIAL_WORDS * mi);
     if (cutoff < 0.0) { return true; }
     var a = materials_at(mi).base_color.w;
     if (HAS_TEXTURES) {

@@ -25,10 +25,18 @@ struct Interface {
 }
 var<private> iface: Interface;
 
-// Material mi's glass words: (transmission, ior, 1 with a volume, its
-// texture id), (σ, -).
+// Material mi's glass words (its `material_words` 1…7): transmission,
+// ior, 1 with a volume, its texture id, σ.
+fn glass_words(mi: u32) -> vec4f {
+    let b = MATERIAL_WORDS * mi + 1u;
+    return vec4f(material_words_at(b), material_words_at(b + 1u), material_words_at(b + 2u), material_words_at(b + 3u));
+}
+fn glass_sigma(mi: u32) -> vec3f {
+    let b = MATERIAL_WORDS * mi + 5u;
+    return vec3f(material_words_at(b), material_words_at(b + 1u), material_words_at(b + 2u));
+}
 fn material_transmits(mi: u32) -> bool {
-    let w = glass_at(2u * mi);
+    let w = glass_words(mi);
     return w.x > 0.0 || bitcast<u32>(w.w) != NONE;
 }
 
@@ -37,7 +45,7 @@ fn material_transmits(mi: u32) -> bool {
 // made m / (1 − g); `off`: the ray offset (rays through the surface start
 // off it on the other side).
 fn interface_at(sh: ptr<function, Shading>, mi: u32, hit: Hit, front: bool, off: f32) {
-    let w = glass_at(2u * mi);
+    let w = glass_words(mi);
     var t = w.x;
     let tex = bitcast<u32>(w.w);
     if (HAS_TEXTURES) {
@@ -57,7 +65,7 @@ fn interface_at(sh: ptr<function, Shading>, mi: u32, hit: Hit, front: bool, off:
 // Whether vertex k (1-based) of camera sample smp is the interface.
 fn interface_chosen(sh: Shading, smp: u32, k: u32) -> bool {
     if (!(iface.prob > 0.0)) { return false; }
-    return iface.prob >= 1.0 || rand(params.seed, sh.key, smp, 0x80000000u | ((k - 1u) * 2u)) < iface.prob;
+    return iface.prob >= 1.0 || rand(params.seed, sh.key, smp, INTERFACE_DIMS | ((k - 1u) * 2u)) < iface.prob;
 }
 
 // Fresnel reflectance of a dielectric for light arriving at cos θ > 0 from
@@ -77,7 +85,7 @@ fn fresnel_dielectric(c: f32, eta: f32) -> f32 {
 fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f {
     cont_taken = true;
     cont_ok = false;
-    let u = rand(params.seed, sh.key, smp, (0x80000000u | ((k - 1u) * 2u)) + 1u);
+    let u = rand(params.seed, sh.key, smp, (INTERFACE_DIMS | ((k - 1u) * 2u)) + 1u);
     let c = dot(sh.n, sh.wo);
     if (!(c > 0.0)) { return vec3f(0.0); }
     let eta = select(iface.ior, 1.0 / iface.ior, iface.inside);
@@ -114,9 +122,8 @@ fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f {
         let front = dot(cross(g.e1, g.e2), wi) < 0.0;
         let mrsd = material_mrsd(g.material);
         // A segment inside a volume ends on its back face.
-        let gw = glass_at(2u * g.material);
-        if (!front && gw.z != 0.0 && material_transmits(g.material)) {
-            w *= exp(-glass_at(2u * g.material + 1u).xyz * hit.t);
+        if (!front && glass_words(g.material).z != 0.0 && material_transmits(g.material)) {
+            w *= exp(-glass_sigma(g.material) * hit.t);
         }
         le = emission(g.material, hit.tri, hit.bary, front, mrsd.w != 0.0);
     }

@@ -103,7 +103,7 @@ pub struct SceneBinding {
 pub enum Pack {
     /// The BVH and the triangles' positions, normals and tangents.
     Geometry,
-    /// Materials, uvs, alpha cutoffs and texture headers.
+    /// Materials, uvs, the materials' words and texture headers.
     Shading,
     /// The textures' texels.
     Texels,
@@ -264,6 +264,20 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         stride: 4,
         source: Source::Arrays(|a| cast(&a.texels)),
     },
+    // One binding for the words of the material features (a binding each
+    // would count against every device's storage-buffer limit for every
+    // scene: the sample pass's layouts hold every binding).
+    SceneBinding {
+        slot: 16,
+        name: "material_words",
+        pack: Pack::Shading,
+        ty: "f32",
+        label: "material words",
+        doc: "Per material 8 words: the alpha cutoff (< 0: opaque; shaders/alpha.wgsl), transmission, ior, 1 with a volume,\n// the transmission texture id, σ (shaders/transmission.wgsl).",
+        uniform: None,
+        stride: 4,
+        source: Source::Arrays(|a| cast(&a.material_words)),
+    },
 ];
 
 /// Every kernel feature, in `Variant`'s display order.
@@ -414,17 +428,8 @@ pub const FEATURES: &[FeatureRow] = &[
         name: "alpha",
         constant: None,
         modules: Some((shader!("alpha.wgsl"), shader!("alpha_none.wgsl"))),
-        bindings: &[SceneBinding {
-            slot: 16,
-            name: "alpha_cutoff",
-            pack: Pack::Shading,
-            ty: "f32",
-            label: "alpha cutoffs",
-            doc: "Per material its alpha cutoff (< 0: opaque) (shaders/alpha.wgsl).",
-            uniform: None,
-            stride: 4,
-            source: Source::Arrays(|a| cast(&a.alpha_cutoff)),
-        }],
+        // It reads the core `material_words`.
+        bindings: &[],
         delta: None,
         needed: |scene, _| scene.materials.iter().any(|m| m.alpha_cutoff.is_some()),
     },
@@ -433,17 +438,8 @@ pub const FEATURES: &[FeatureRow] = &[
         name: "transmission",
         constant: None,
         modules: Some((shader!("transmission.wgsl"), shader!("transmission_none.wgsl"))),
-        bindings: &[SceneBinding {
-            slot: 23,
-            name: "glass",
-            pack: Pack::Shading,
-            ty: "vec4f",
-            label: "glass",
-            doc: "Per material 2 × vec4: (transmission, ior, 1 with a volume, texture id), (σ, -) (shaders/transmission.wgsl).",
-            uniform: None,
-            stride: 16,
-            source: Source::Arrays(|a| cast(&a.glass)),
-        }],
+        // It reads the core `material_words`.
+        bindings: &[],
         delta: None,
         needed: |scene, _| scene.materials.iter().any(|m| m.transmits()),
     },

@@ -38,6 +38,9 @@ const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
 
 pub const NONE: u32 = u32::MAX;
 
+/// Words per material in `SceneArrays::material_words`.
+pub const MATERIAL_WORDS: usize = 8;
+
 /// Host-side arrays before upload (also used by `omis info` and tests).
 pub struct SceneArrays {
     /// The BVH with quantised child boxes (`compact_bvh`); empty when a leaf
@@ -59,11 +62,10 @@ pub struct SceneArrays {
     /// Per triangle its vertex tangents (t, w = ±1; w = 0: none) when some
     /// triangle has them (normal maps, shaders/normals.wgsl); else one zero vec4.
     pub tri_t: Vec<[f32; 4]>,
-    /// Per material its alpha cutoff, −1 when opaque (shaders/alpha.wgsl).
-    pub alpha_cutoff: Vec<f32>,
-    /// Per material 2 × vec4: (transmission, ior, 1 with a volume, its
-    /// texture id), (σ, -) (shaders/transmission.wgsl).
-    pub glass: Vec<[f32; 4]>,
+    /// Per material `MATERIAL_WORDS` words: its alpha cutoff, −1 when
+    /// opaque (shaders/alpha.wgsl); its transmission, ior, 1 with a volume,
+    /// transmission texture id and σ (shaders/transmission.wgsl).
+    pub material_words: Vec<f32>,
     /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl) and its
     /// trained cut (`mis::light_bvh_trained`): `light_tree`'s layout.
     pub light_tree: Vec<[u32; 4]>,
@@ -139,17 +141,17 @@ impl SceneArrays {
         if scene.triangles.iter().any(|t| t.tangents.is_some()) {
             tri_t = scene.triangles.iter().flat_map(|t| t.tangents.map_or([[0.0; 4]; 3], |v| v.map(|v| v.to_array()))).collect();
         }
-        let alpha_cutoff = scene.materials.iter().map(|m| m.alpha_cutoff.unwrap_or(-1.0)).collect();
-        let glass = scene
+        let material_words = scene
             .materials
             .iter()
             .flat_map(|m| {
                 let s = m.sigma();
-                [[m.transmission, m.ior, m.has_volume() as u32 as f32, f32::from_bits(tex_id(m.transmission_tex))], [s.x, s.y, s.z, 0.0]]
+                let tex = f32::from_bits(tex_id(m.transmission_tex));
+                [m.alpha_cutoff.unwrap_or(-1.0), m.transmission, m.ior, m.has_volume() as u32 as f32, tex, s.x, s.y, s.z]
             })
             .collect();
         let light_tree = light_tree(&bvh, &cut);
-        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, alpha_cutoff, glass, light_tree }
+        SceneArrays { nodes, tris, tri_uv, materials, emitters, selection, tex_info, texels, packed: Vec::new(), tri_n, tri_t, material_words, light_tree }
     }
 }
 

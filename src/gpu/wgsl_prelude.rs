@@ -46,6 +46,8 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
         ("SOLID_ANGLE_TAGS", u(SOLID_ANGLE_TAGS), "u32"),
         ("BSDF_TAG", u(crate::mis::Technique::Bsdf.tag()), "u32"),
         ("LIGHT_TREE_HEADER", u(super::scene_arrays::LIGHT_TREE_HEADER), "u32"),
+        ("MATERIAL_WORDS", u(super::scene_arrays::MATERIAL_WORDS as u32), "u32"),
+        ("INTERFACE_DIMS", format!("{:#x}u", crate::util::rng::INTERFACE_DIMS), "u32"),
         ("WEIGHT_BALANCE", u(Weighting::Balance as u32), "u32"),
         ("WEIGHT_POWER", u(Weighting::Power as u32), "u32"),
         ("MIN_SPHERICAL", float(MIN_SPHERICAL), "f32"),

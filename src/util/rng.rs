@@ -45,8 +45,10 @@ pub fn continuation_dim(k: u32, n_samples: u32) -> u32 {
 /// own (`vertex_dim` stays below 2³¹ for any vertex a path reaches), so
 /// that scenes without transmission draw what they drew before.
 pub fn interface_dim(k: u32) -> u32 {
-    0x8000_0000 | (k - 1).wrapping_mul(2)
+    INTERFACE_DIMS | (k - 1).wrapping_mul(2)
 }
+/// The first of the interfaces' dimensions (`interface_dim`).
+pub const INTERFACE_DIMS: u32 = 0x8000_0000;
 
 #[cfg(test)]
 mod tests {
