@@ -92,7 +92,7 @@ def load_gltf(path):
                 mat = g["materials"][p["material"]] if "material" in p else {}
                 base = mat.get("pbrMetallicRoughness", {}).get("baseColorFactor", [1, 1, 1, 1])[:3]
                 emis = np.array(mat.get("emissiveFactor", [0, 0, 0])) * mat.get("extensions", {}).get("KHR_materials_emissive_strength", {}).get("emissiveStrength", 1.0)
-                meshes.append((pos.astype(np.float32), idx, base, emis))
+                meshes.append((pos.astype(np.float32), idx, base, emis, mat))
         for c in n.get("children", []):
             visit(c, m)
 
@@ -101,6 +101,36 @@ def load_gltf(path):
     if camera is None:
         sys.exit("vs_mitsuba: the scene has no camera")
     return meshes, camera
+
+
+def glass_bsdf(mat, base):
+    """A glTF transmission material (KHR_materials_transmission, _ior, _volume) as Mitsuba's
+    dielectric (a volume; its attenuation an absorbing homogeneous interior medium) or
+    thindielectric (no volume), the base colour as specular_transmittance; rough transmission
+    as roughdielectric with alpha = roughness^2. (None, {}) for any other material."""
+    ext = mat.get("extensions", {})
+    t = ext.get("KHR_materials_transmission")
+    if t is None or t.get("transmissionFactor", 0.0) <= 0.0:
+        return None, {}
+    if t.get("transmissionFactor") != 1.0 or mat.get("pbrMetallicRoughness", {}).get("metallicFactor", 1.0) != 0.0:
+        sys.exit("vs_mitsuba: only transmissionFactor 1 with metallicFactor 0 is mapped")
+    ior = ext.get("KHR_materials_ior", {}).get("ior", 1.5)
+    rough = mat.get("pbrMetallicRoughness", {}).get("roughnessFactor", 1.0)
+    tint = {"type": "rgb", "value": [float(c) for c in base]}
+    vol = ext.get("KHR_materials_volume")
+    if vol is None or vol.get("thicknessFactor", 0.0) <= 0.0:
+        return {"type": "thindielectric", "int_ior": ior, "ext_ior": 1.0, "specular_transmittance": tint}, {}
+    bsdf = {"type": "dielectric", "int_ior": ior, "ext_ior": 1.0, "specular_transmittance": tint}
+    if rough > 0.0:
+        bsdf = {"type": "roughdielectric", "distribution": "ggx", "alpha": rough * rough, "int_ior": ior, "ext_ior": 1.0, "specular_transmittance": tint}
+    extra = {}
+    colour, dist = vol.get("attenuationColor", [1.0, 1.0, 1.0]), vol.get("attenuationDistance")
+    if dist is not None and min(colour) < 1.0:
+        sigma = [-np.log(max(c, 1e-6)) / dist for c in colour]
+        # Mitsuba reads an RGB sigma_t as a reflectance (at most 1): normalised, with its maximum as `scale`.
+        top = max(sigma)
+        extra["interior"] = {"type": "homogeneous", "albedo": 0.0, "sigma_t": {"type": "rgb", "value": [c / top for c in sigma]}, "scale": top}
+    return bsdf, extra
 
 
 def mitsuba_scene(mi, meshes, camera, size, spp, max_depth=None, rr_depth=5):
@@ -125,7 +155,10 @@ def mitsuba_scene(mi, meshes, camera, size, spp, max_depth=None, rr_depth=5):
         },
     }
     tmp = Path(tempfile.mkdtemp())
-    for k, (pos, idx, base, emis) in enumerate(meshes):
+    if any("interior" in glass_bsdf(mat, base)[1] for (_, _, base, _, mat) in meshes) and max_depth is not None:
+        # Absorbing glass: its medium needs the volumetric path tracer (the same paths otherwise).
+        d["integrator"]["type"] = "volpath"
+    for k, (pos, idx, base, emis, mat) in enumerate(meshes):
         # Binary PLY: the portable way to hand Mitsuba a triangle mesh with its BSDF and emitter.
         ply = tmp / f"mesh{k}.ply"
         header = f"ply\nformat binary_little_endian 1.0\nelement vertex {len(pos)}\nproperty float x\nproperty float y\nproperty float z\nelement face {len(idx)}\nproperty list uchar uint vertex_indices\nend_header\n"
@@ -133,7 +166,9 @@ def mitsuba_scene(mi, meshes, camera, size, spp, max_depth=None, rr_depth=5):
         faces["n"] = 3
         faces["v"] = idx
         ply.write_bytes(header.encode() + pos.astype("<f4").tobytes() + faces.tobytes())
-        shape = {"type": "ply", "filename": str(ply), "face_normals": True, "bsdf": {"type": "diffuse", "reflectance": {"type": "rgb", "value": [float(c) for c in base]}}}
+        bsdf, extra = glass_bsdf(mat, base)
+        shape = {"type": "ply", "filename": str(ply), "face_normals": True, "bsdf": bsdf or {"type": "diffuse", "reflectance": {"type": "rgb", "value": [float(c) for c in base]}}}
+        shape.update(extra)
         if emis.max() > 0:
             shape["emitter"] = {"type": "area", "radiance": {"type": "rgb", "value": [float(c) for c in emis]}}
         d[f"mesh{k}"] = shape
