@@ -302,7 +302,7 @@ pub const FEATURES: &[FeatureRow] = &[
             scene
                 .materials
                 .iter()
-                .any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some() || m.normal_tex.is_some())
+                .any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some() || m.normal_tex.is_some() || m.transmission_tex.is_some())
         },
     },
     FeatureRow {
