@@ -166,12 +166,17 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
         // A transmitting interface (shaders/transmission.wgsl): no
         // technique draws, the system gets the camera-miss group, the path
         // goes on by the interface's sample.
+        // (Inside the constant branch, so that kernels without glass do not
+        // carry it: tests/suite/speed_guard.rs.)
         var glass = false;
-        if (HAS_TRANSMISSION) { glass = interface_chosen(sh, smp, k); }
-        if (glass) {
-            if (optimal_sums()) { system_missed(base, path_sys); }
-            total += path_beta * interface_step(sh, smp, k);
-        } else {
+        if (HAS_TRANSMISSION) {
+            glass = interface_chosen(sh, smp, k);
+            if (glass) {
+                if (optimal_sums()) { system_missed(base, path_sys); }
+                total += path_beta * interface_step(sh, smp, k);
+            }
+        }
+        if (!glass) {
             if (progressive()) { total += sum_alpha(pixel); }
             vertex_samples(sh, pixel, smp, &total);
             if (optimal_sums()) { flush_vertex(base, path_sys); }
@@ -193,7 +198,7 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
             g = tri_at(cont_hit.tri);
             front = dot(cross(g.e1, g.e2), cont_wi) < 0.0;
             mrsd = material_mrsd(g.material);
-            alive = front || mrsd.w != 0.0 || material_transmits(g.material);
+            alive = front || mrsd.w != 0.0 || (HAS_TRANSMISSION && material_transmits(g.material));
         }
         if (alive) {
             path_beta *= cont_w;

@@ -494,7 +494,7 @@ fn camera_sample(px: u32, py: u32, smp: u32, cam: vec3f) -> vec3f {
     let mrsd = material_mrsd(g.material);
     var total = emission(g.material, tri, hit.bary, front, mrsd.w != 0.0);
     if (HAS_PILOT) { camera_emission(luminance(total)); }
-    if (!front && mrsd.w == 0.0 && !material_transmits(g.material)) {
+    if (!front && mrsd.w == 0.0 && !(HAS_TRANSMISSION && material_transmits(g.material))) {
         if (optimal_sums()) {
             if (paths()) { path_ended(pixel * params.stride, 1u); } else { accumulate_miss(); }
         }

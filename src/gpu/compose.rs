@@ -149,7 +149,7 @@ fn bindings_wgsl(variant: &Variant, accum: Accumulation, traced: bool) -> String
         }
     }
     for (k, (feature, b)) in scene_bindings().enumerate() {
-        if feature.is_some_and(|f| !variant.has(f)) {
+        if feature.is_some_and(|f| !variant.has(f)) || (!b.read_by.is_empty() && !b.read_by.iter().any(|&f| variant.has(f))) {
             continue;
         }
         if !b.doc.is_empty() {

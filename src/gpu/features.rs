@@ -90,6 +90,9 @@ pub struct SceneBinding {
     pub stride: u64,
     /// Its host array.
     pub source: Source,
+    /// A core binding read only by these features' modules: declared only
+    /// when one of them is on (empty: always, or with its row's feature).
+    pub read_by: &'static [Feature],
     /// The storage buffer that holds it when the scene's arrays are packed
     /// (`plan::SceneMemory::packed`).
     pub pack: Pack,
@@ -197,6 +200,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: Some(|u| u.nodes),
         stride: 48,
         source: Source::Arrays(|a| cast(&a.nodes)),
+        read_by: &[],
     },
     SceneBinding {
         slot: 2,
@@ -208,6 +212,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: Some(|u| u.tris),
         stride: 16,
         source: Source::Arrays(|a| cast(&a.tris)),
+        read_by: &[],
     },
     SceneBinding {
         slot: 3,
@@ -219,6 +224,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: None,
         stride: 16,
         source: Source::Arrays(|a| cast(&a.tri_uv)),
+        read_by: &[],
     },
     SceneBinding {
         slot: 4,
@@ -230,6 +236,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: Some(|u| u.materials),
         stride: 64,
         source: Source::Arrays(|a| cast(&a.materials)),
+        read_by: &[],
     },
     SceneBinding {
         slot: 5,
@@ -241,6 +248,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: Some(|u| u.emitters),
         stride: 16,
         source: Source::Arrays(|a| cast(&a.emitters)),
+        read_by: &[],
     },
     SceneBinding {
         slot: 6,
@@ -252,6 +260,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: None,
         stride: 16,
         source: Source::Arrays(|a| cast(&a.tex_info)),
+        read_by: &[],
     },
     SceneBinding {
         slot: 7,
@@ -263,6 +272,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: None,
         stride: 4,
         source: Source::Arrays(|a| cast(&a.texels)),
+        read_by: &[],
     },
     // One binding for the words of the material features (a binding each
     // would count against every device's storage-buffer limit for every
@@ -277,6 +287,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         uniform: None,
         stride: 4,
         source: Source::Arrays(|a| cast(&a.material_words)),
+        read_by: &[Feature::Alpha, Feature::Transmission],
     },
 ];
 
@@ -320,6 +331,7 @@ pub const FEATURES: &[FeatureRow] = &[
             uniform: Some(|u| u.selection),
             stride: 16,
             source: Source::Arrays(|a| cast(&a.selection)),
+            read_by: &[],
         }],
         delta: None,
         needed: |scene, _| scene.emitters.len() > 1,
@@ -339,6 +351,7 @@ pub const FEATURES: &[FeatureRow] = &[
             uniform: None,
             stride: 16,
             source: Source::Arrays(|a| cast(&a.light_tree)),
+            read_by: &[],
         }],
         delta: None,
         needed: |scene, settings| !scene.emitters.is_empty() && settings.selections_need("light-bvh"),
@@ -368,6 +381,7 @@ pub const FEATURES: &[FeatureRow] = &[
             uniform: None,
             stride: 16,
             source: Source::Scene(|s| Environment::records(s.environment.as_ref())),
+            read_by: &[],
         }],
         delta: None,
         needed: |scene, settings| scene.environment.is_some() || settings.samples_environment(),
@@ -387,6 +401,7 @@ pub const FEATURES: &[FeatureRow] = &[
             uniform: None,
             stride: 16,
             source: Source::Scene(|s| punctual::records(&s.punctual)),
+            read_by: &[],
         }],
         delta: Some("punctual_direct"),
         needed: |scene, _| !scene.punctual.is_empty(),
@@ -407,6 +422,7 @@ pub const FEATURES: &[FeatureRow] = &[
                 uniform: None,
                 stride: 16,
                 source: Source::Arrays(|a| cast(&a.tri_n)),
+                read_by: &[],
             },
             SceneBinding {
                 slot: 15,
@@ -418,6 +434,7 @@ pub const FEATURES: &[FeatureRow] = &[
                 uniform: None,
                 stride: 16,
                 source: Source::Arrays(|a| cast(&a.tri_t)),
+                read_by: &[],
             },
         ],
         delta: None,
