@@ -62,10 +62,13 @@ fn interface_at(sh: ptr<function, Shading>, mi: u32, hit: Hit, front: bool, off:
     iface.through = ray_origin((*sh).x - (*sh).ng * off, hit.tri);
 }
 
+// The 2 random dimensions of vertex k's interface (twin of util::rng::interface_dim).
+fn interface_dim(k: u32) -> u32 { return INTERFACE_DIMS | ((k - 1u) * 2u); }
+
 // Whether vertex k (1-based) of camera sample smp is the interface.
 fn interface_chosen(sh: Shading, smp: u32, k: u32) -> bool {
     if (!(iface.prob > 0.0)) { return false; }
-    return iface.prob >= 1.0 || rand(params.seed, sh.key, smp, INTERFACE_DIMS | ((k - 1u) * 2u)) < iface.prob;
+    return iface.prob >= 1.0 || rand(params.seed, sh.key, smp, interface_dim(k)) < iface.prob;
 }
 
 // Fresnel reflectance of a dielectric for light arriving at cos θ > 0 from
@@ -85,7 +88,7 @@ fn fresnel_dielectric(c: f32, eta: f32) -> f32 {
 fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f {
     cont_taken = true;
     cont_ok = false;
-    let u = rand(params.seed, sh.key, smp, (INTERFACE_DIMS | ((k - 1u) * 2u)) + 1u);
+    let u = rand(params.seed, sh.key, smp, interface_dim(k) + 1u);
     let c = dot(sh.n, sh.wo);
     if (!(c > 0.0)) { return vec3f(0.0); }
     let eta = select(iface.ior, 1.0 / iface.ior, iface.inside);
@@ -121,8 +124,9 @@ fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f {
         let g = tri_at(hit.tri);
         let front = dot(cross(g.e1, g.e2), wi) < 0.0;
         let mrsd = material_mrsd(g.material);
-        // A segment inside a volume ends on its back face.
-        if (!front && glass_words(g.material).z != 0.0 && material_transmits(g.material)) {
+        // A segment inside a volume ends on its back face (the volume word
+        // is 1 only for transmitting materials).
+        if (!front && glass_words(g.material).z != 0.0) {
             w *= exp(-glass_sigma(g.material) * hit.t);
         }
         le = emission(g.material, hit.tri, hit.bary, front, mrsd.w != 0.0);

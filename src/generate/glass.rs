@@ -52,16 +52,9 @@ fn glass_objects(b: &mut Builder, materials: &mut Vec<Value>) -> Vec<Value> {
 /// normal incidence: every internal bounce exits into the sky.
 pub fn slab_gltf(attenuation: [f32; 3]) -> String {
     let mut b = Builder::new();
-    let (l, h, z0, z1) = (-50.0f32, 50.0f32, -1.5f32, -0.5f32);
-    let quads = [
-        ([[l, l, z1], [h, l, z1], [h, h, z1], [l, h, z1]], [0.0, 0.0, 1.0]),
-        ([[l, l, z0], [h, l, z0], [h, h, z0], [l, h, z0]], [0.0, 0.0, -1.0]),
-        ([[l, l, z0], [h, l, z0], [h, l, z1], [l, l, z1]], [0.0, -1.0, 0.0]),
-        ([[l, h, z0], [h, h, z0], [h, h, z1], [l, h, z1]], [0.0, 1.0, 0.0]),
-        ([[l, l, z0], [l, h, z0], [l, h, z1], [l, l, z1]], [-1.0, 0.0, 0.0]),
-        ([[h, l, z0], [h, h, z0], [h, h, z1], [h, l, z1]], [1.0, 0.0, 0.0]),
-    ];
-    let mesh = b.mesh("slab", &quads, 0);
+    let mut slab = Mesh::default();
+    slab.cuboid([-50.0, -50.0, -1.5], [50.0, 50.0, -0.5]);
+    let mesh = b.mesh_indexed("slab", &slab.pos, &slab.idx, 0);
     let nodes = vec![json!({ "mesh": mesh }), json!({ "camera": 0 })];
     b.document("omis glass slab (src/generate/glass.rs)", nodes, vec![glass("slab", [1.0; 3], 1.5, Some((attenuation, 1.0)))], 0.02, 1.0)
 }

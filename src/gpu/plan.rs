@@ -90,9 +90,9 @@ pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &
     });
     // The baked geometry has no alpha cutouts and no glass; it and ray queries have no
     // tie-break for overlapping emitters (the BVH's HAS_COINCIDENT).
-    let alpha = scene.materials.iter().any(|m| m.alpha_cutoff.is_some() || m.transmits());
+    let unbakeable = scene.materials.iter().any(|m| m.alpha_cutoff.is_some() || m.transmits());
     let ties = !scene.overlapping_emitters.is_empty() && tuning.tracing.is_none();
-    let tracing = if (tracing == Tracing::Kernel && (a.tris.is_empty() || alpha)) || ties { Tracing::Bvh } else { tracing };
+    let tracing = if (tracing == Tracing::Kernel && (a.tris.is_empty() || unbakeable)) || ties { Tracing::Bvh } else { tracing };
     SceneMemory { uniform, packed: packed(adapter, uniform.is_some(), tuning), tracing }
 }
 

@@ -161,7 +161,7 @@ impl PathScene<'_> {
                     break;
                 };
                 beta *= w;
-                if !self.roulette(&mut beta, k, depth.rr_depth, r(continuation_dim(k, n_samples) + 3)) {
+                if !roulette(&mut beta, k, depth.rr_depth, r(continuation_dim(k, n_samples) + 3)) {
                     ended(k + 1, sink);
                     break;
                 }
@@ -205,7 +205,7 @@ impl PathScene<'_> {
                 break;
             };
             beta *= w;
-            if !self.roulette(&mut beta, k, depth.rr_depth, r(cdim + 3)) {
+            if !roulette(&mut beta, k, depth.rr_depth, r(cdim + 3)) {
                 ended(k + 1, sink);
                 break;
             }
@@ -216,20 +216,18 @@ impl PathScene<'_> {
     }
 }
 
-impl PathScene<'_> {
-    /// Russian roulette after vertex k (from `rr_depth` on): the path goes
-    /// on with probability q = min(max β, 0.95) (uniform u), β divided by q.
-    fn roulette(&self, beta: &mut DVec3, k: u32, rr_depth: u32, u: f32) -> bool {
-        if k < rr_depth {
-            return true;
-        }
-        let q = beta.max_element().min(0.95);
-        if !((u as f64) < q) {
-            return false;
-        }
-        *beta /= q;
-        true
+/// Russian roulette after vertex k (from `rr_depth` on): the path goes on
+/// with probability q = min(max β, 0.95) (uniform u), β divided by q.
+fn roulette(beta: &mut DVec3, k: u32, rr_depth: u32, u: f32) -> bool {
+    if k < rr_depth {
+        return true;
     }
+    let q = beta.max_element().min(0.95);
+    if !((u as f64) < q) {
+        return false;
+    }
+    *beta /= q;
+    true
 }
 
 /// The path's next direction from x by BSDF sampling with uniforms `u` and

@@ -41,6 +41,11 @@ fn unbounded() -> PathDepth {
     PathDepth { max_depth: -1, ..PathDepth::default() }
 }
 
+/// The GPU image's mean of channel c.
+fn gpu_mean(img: &omis::util::image::Image, c: usize) -> f64 {
+    img.pixels.iter().map(|p| p[c] as f64).sum::<f64>() / img.pixels.len() as f64
+}
+
 /// Image mean per channel and its standard error.
 fn channel_means(mean: &[glam::DVec3], var: &[glam::DVec3]) -> ([f64; 3], [f64; 3]) {
     let n = mean.len() as f64;
@@ -124,7 +129,7 @@ fn gpu_glass_furnace_is_exact_for_every_method() {
             let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
             assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "thin {thin}, {m}: a non-finite pixel");
             for c in 0..3 {
-                let mean = img.pixels.iter().map(|p| p[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+                let mean = gpu_mean(&img, c);
                 assert!((mean - want).abs() <= 5.0 * sigma[c] + 2e-3 * want, "thin {thin}, {m}: GPU channel {c} mean {mean:.5} vs exact {want}");
             }
         }
@@ -142,7 +147,7 @@ fn gpu_slab_attenuates_as_beer_lambert() {
     let (_, sigma) = channel_means(&cpu.mean, &cpu.var_of_mean);
     let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
     for c in 0..3 {
-        let mean = img.pixels.iter().map(|p| p[c] as f64).sum::<f64>() / img.pixels.len() as f64;
+        let mean = gpu_mean(&img, c);
         let want = slab_radiance(c);
         assert!((mean - want).abs() <= 5.0 * sigma[c] + 1e-3, "channel {c}: GPU mean {mean:.5} vs exact {want:.5}");
     }
@@ -154,9 +159,6 @@ fn gpu_slab_attenuates_as_beer_lambert() {
 /// estimators (one system per vertex and the shared one).
 #[test]
 fn gpu_matches_the_cpu_on_the_glass_box() {
-    let g = super::common::gpu();
-    let scene = glass_box();
-    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     let d5 = PathDepth { max_depth: 5, ..PathDepth::default() };
     let shared = PathDepth { vertices: 1, ..d5 };
     let cases = [
@@ -167,14 +169,7 @@ fn gpu_matches_the_cpu_on_the_glass_box() {
         ("optimal-progressive", d5),
         ("optimal", shared),
     ];
-    for (m, path) in cases {
-        let s = Settings { seed: 9, path, update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
-        let cpu = reference::render(&scene, &s).unwrap();
-        let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
-        assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{m} ({path:?}): a non-finite pixel");
-        let (gap, _) = super::common::block_gap(&img, &cpu, 0.02, 4.0);
-        assert!(gap <= 1.0, "{m} ({path:?}): GPU and CPU differ (worst block {gap:.2} of the tolerance)");
-    }
+    super::path::gpu_matches_cpu_per_block(&glass_box(), cases);
 }
 
 /// A thin pane whose transmission texture is 1 on its left half and 0 on

@@ -74,9 +74,7 @@ fn gpu_furnace_is_exact_for_every_method_and_depth() {
 /// per vertex).
 #[test]
 fn gpu_paths_match_the_cpu_per_method() {
-    let g = super::common::gpu();
     let scene = Scene::cornell();
-    let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
     let shared = PathDepth { vertices: 1, ..depth(5) };
     let apart = PathDepth { vertices: 4, ..depth(5) };
     let cases = METHODS.iter().map(|m| (*m, depth(3))).chain([
@@ -85,10 +83,20 @@ fn gpu_paths_match_the_cpu_per_method() {
         ("optimal", apart),
         ("optimal-progressive", apart),
     ]);
+    gpu_matches_cpu_per_block(&scene, cases);
+}
+
+/// GPU = CPU for each (method, path depth) on `scene` (seed 9, 16², 64
+/// spp; the same paths up to rounding): every pixel finite, every 4×4
+/// block within the tolerance.
+pub fn gpu_matches_cpu_per_block<'m>(scene: &Scene, cases: impl IntoIterator<Item = (&'m str, PathDepth)>) {
+    let g = super::common::gpu();
+    let r = omis::render::Renderer::new(&g.ctx, &g.pass, scene).unwrap();
     for (m, path) in cases {
         let s = Settings { seed: 9, path, update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
-        let cpu = reference::render(&scene, &s).unwrap();
+        let cpu = reference::render(scene, &s).unwrap();
         let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+        assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{m} ({path:?}): a non-finite pixel");
         let (gap, _) = super::common::block_gap(&img, &cpu, 0.02, 4.0);
         assert!(gap <= 1.0, "{m} ({path:?}): GPU and CPU differ (worst block {gap:.2} of the tolerance)");
     }
