@@ -1,7 +1,8 @@
 // glTF metallic-roughness BRDF and its sampling technique; twin of src/mis/bsdf.rs
 // (see there for the equations), the technique's unit that of
 // src/reference/bsdf.rs. Pdfs are in solid angle. The specular (GGX)
-// lobe lives in ggx.wgsl; scenes without one compose ggx_none.wgsl instead.
+// lobe lives in ggx.wgsl; scenes without one compose ggx_none.wgsl instead;
+// KHR_materials_clearcoat's coat over it in clearcoat.wgsl.
 
 // ALPHA_MIN: the generated prelude (mis::bsdf::ALPHA_MIN).
 
@@ -29,28 +30,53 @@ fn luminance(c: vec3f) -> f32 { return dot(c, vec3f(0.2126, 0.7152, 0.0722)); }
 
 fn bsdf_has_specular(m: Bsdf) -> bool { return HAS_GGX && (m.metallic > 0.0 || m.specular > 0.0); }
 
+// A rough transmitting interface (shaders/transmission.wgsl) replaces
+// the BRDF at the vertices it is.
 fn bsdf_eval(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
+    if (HAS_TRANSMISSION) { if (rough_on()) { return glass_eval(n, wo, wi); } }
     let nl = dot(n, wi);
     let nv = dot(n, wo);
     if (nl <= 0.0 || nv <= 0.0) { return vec3f(0.0); }
+    if (HAS_CLEARCOAT) {
+        if (coat_on()) {
+            let w = coat_weight(nv);
+            var base = m.base_color / PI;
+            if (bsdf_has_specular(m)) { base = glossy_eval(m, n, wo, wi, nl, nv); }
+            return base * (1.0 - w) + vec3f(w * coat_eval(m, n, wo, wi, nl, nv));
+        }
+    }
     if (!bsdf_has_specular(m)) { return m.base_color / PI; }
     return glossy_eval(m, n, wo, wi, nl, nv);
 }
 
 fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
+    if (HAS_TRANSMISSION) { if (rough_on()) { return glass_pdf(n, wo, wi); } }
     let nl = dot(n, wi);
     let nv = dot(n, wo);
     if (nl <= 0.0 || nv <= 0.0) { return 0.0; }
     let ps = specular_probability(m, nv);
     var pdf = (1.0 - ps) * nl / PI;
     if (ps > 0.0) { pdf += ps * vndf_pdf(m, n, wo, wi, nv); }
+    if (HAS_CLEARCOAT) {
+        if (coat_on()) {
+            let pc = coat_probability(m, nv);
+            return pc * coat_pdf(m, n, wo, wi, nv) + (1.0 - pc) * pdf;
+        }
+    }
     return pdf;
 }
 
 // Returns a unit direction, or vec3f(0) below the horizon (a failed sample).
 fn bsdf_sample(m: Bsdf, n: vec3f, wo: vec3f, u0: f32, u: vec2f) -> vec3f {
+    if (HAS_TRANSMISSION) { if (rough_on()) { return glass_sample(n, wo, u0, u); } }
     let nv = dot(n, wo);
     if (nv <= 0.0) { return vec3f(0.0); }
+    if (HAS_CLEARCOAT) { if (coat_on()) { return coated_sample(m, n, wo, nv, u0, u); } }
+    return base_sample(m, n, wo, nv, u0, u);
+}
+
+// The metal-rough base's sample (n·v = nv > 0).
+fn base_sample(m: Bsdf, n: vec3f, wo: vec3f, nv: f32, u0: f32, u: vec2f) -> vec3f {
     let t = basis_t(n);
     let b = basis_b(n);
     var wi: vec3f;
@@ -77,6 +103,7 @@ fn bsdf_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
     dr.tmax = 3.0e38;
     dr.dst = NONE;
     dr.failed = all(dr.wi == vec3f(0.0)) || below_surface(sh, dr.wi);
+    if (HAS_TRANSMISSION) { if (rough_on()) { dr.failed = all(dr.wi == vec3f(0.0)) || !rough_admits(sh, dr.wi); } }
     return dr;
 }
 
@@ -88,6 +115,7 @@ fn bsdf_technique_landing(sh: Shading, dr: Draw, hit: Hit) -> Landing {
         l.tri = hit.tri;
         l.bary = hit.bary;
         l.y = sh.ro.o + dr.d * hit.t;
+        if (HAS_TRANSMISSION) { l.y = origin_toward(sh, dr.d).o + dr.d * hit.t; }
         l.g = emitter_tri(hit.tri);
     } else {
         l.to_env = HAS_ENV && !dr.failed;

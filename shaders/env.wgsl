@@ -139,6 +139,7 @@ fn env_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
     dr.shadow = true;
     dr.dst = NONE;
     dr.failed = !(es.pdf > 0.0) || dot(sh.n, dr.wi) <= 0.0 || below_surface(sh, dr.wi);
+    if (HAS_TRANSMISSION) { if (rough_on()) { dr.failed = !(es.pdf > 0.0) || !rough_admits(sh, dr.wi); } }
     return dr;
 }
 

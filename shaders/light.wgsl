@@ -147,7 +147,7 @@ fn light_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
     dr.dst = NONE;
     dr.failed = params.n_emitters == 0u;
     if (!dr.failed) {
-        dr.lp = light_sample(tag, sh.x, sh.n, u);
+        dr.lp = light_sample(tag, sh.x, light_normal(sh), u);
         dr.failed = dr.lp.tri == NONE;
         // The shadow ray never stops on the sampled triangle itself: its
         // end, rounded to f32, lies up to an ulp off that triangle's plane.
@@ -168,6 +168,13 @@ fn light_technique_sample(sh: Shading, tag: u32, u: vec4f) -> Draw {
             }
         }
         dr.failed = dot(sh.n, dr.wi) <= 0.0 || below_surface(sh, dr.wi);
+        // A rough interface (shaders/transmission.wgsl): either side.
+        if (HAS_TRANSMISSION) {
+            if (rough_on()) {
+                dr.failed = !rough_admits(sh, dr.wi);
+                dr.d = dr.lp.y - origin_toward(sh, dr.wi).o;
+            }
+        }
     }
     return dr;
 }
@@ -191,5 +198,5 @@ fn light_technique_landing(sh: Shading, dr: Draw, hit: Hit) -> Landing {
 
 fn light_technique_pdf(tag: u32, sh: Shading, wi: vec3f, l: Landing) -> f32 {
     if (l.to_env) { return 0.0; }
-    return light_pdf(tag, l.tri, l.g, sh.x, sh.n, l.y);
+    return light_pdf(tag, l.tri, l.g, sh.x, light_normal(sh), l.y);
 }

@@ -126,6 +126,15 @@ fn path_continue(sh: Shading, dr: Draw, hit: Hit) {
     let cos = dot(sh.n, dr.wi);
     cont_w = bsdf_eval(sh.bsdf, sh.n, sh.wo, dr.wi) * (cos / pdf);
     cont_ok = !dr.failed && hit.tri != NONE && pdf > 0.0 && cos > 0.0 && all(abs(cont_w) < vec3f(3.0e38));
+    // A rough interface passes light below the surface (cos < 0);
+    // Beer–Lambert when the segment ends on a volume's inside.
+    if (HAS_TRANSMISSION) {
+        if (rough_on()) {
+            cont_w = abs(cont_w);
+            cont_ok = !dr.failed && hit.tri != NONE && pdf > 0.0 && cos != 0.0 && all(cont_w < vec3f(3.0e38));
+        }
+        cont_w *= absorbed(hit, dr.wi);
+    }
     cont_wi = dr.wi;
     cont_hit = hit;
 }
@@ -187,7 +196,7 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
             let u = vec4f(rand(params.seed, sh.key, smp, cdim), rand(params.seed, sh.key, smp, cdim + 1u), rand(params.seed, sh.key, smp, cdim + 2u), 0.0);
             let dr = bsdf_technique_sample(sh, BSDF_TAG, u);
             var hit = Hit(dr.tmax, NONE, vec2f(0.0));
-            if (!dr.failed) { hit = trace_from(sh.ro, dr.d, dr.tmax, false); }
+            if (!dr.failed) { hit = trace_from(origin_toward(sh, dr.d), dr.d, dr.tmax, false); }
             path_continue(sh, dr, hit);
         }
         var alive = cont_ok;

@@ -30,12 +30,14 @@ fn punctual_direct(sh: Shading) -> vec3f {
             }
             let c = clamp(dot(axis.xyz, -wi) * cone.x + cone.y, 0.0, 1.0);
             e *= select(0.0, window * c * c / d2, d2 > 0.0);
-            d = pos.xyz - sh.ro.o;
+            d = pos.xyz - origin_toward(sh, wi).o;
             tmax = 1.0 - 1e-3;
         }
-        let cos_i = dot(sh.n, wi);
-        if (cos_i <= 0.0 || below_surface(sh, wi) || all(e == vec3f(0.0))) { continue; }
-        let hit = trace_from(sh.ro, d, tmax, true);
+        var cos_i = dot(sh.n, wi);
+        var refused = cos_i <= 0.0 || below_surface(sh, wi);
+        if (HAS_TRANSMISSION) { if (rough_on()) { refused = !rough_admits(sh, wi); cos_i = abs(cos_i); } }
+        if (refused || all(e == vec3f(0.0))) { continue; }
+        let hit = trace_from(origin_toward(sh, wi), d, tmax, true);
         if (hit.tri == NONE) { sum += bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * e * cos_i; }
     }
     return sum;

@@ -276,6 +276,30 @@ fn below_surface(sh: Shading, wi: vec3f) -> bool {
     return HAS_NORMALS && dot(sh.ng, wi) <= 0.0;
 }
 
+// Whether a sample toward wi can carry light at a rough interface
+// (shaders/transmission.wgsl): on either side of the surface, the same
+// side of the shading and the geometric normal (twin of Shading::admits;
+// elsewhere: above both, `below_surface` and the shading cosine).
+fn rough_admits(sh: Shading, wi: vec3f) -> bool {
+    let cn = dot(sh.n, wi);
+    let cg = dot(sh.ng, wi);
+    return cn != 0.0 && cg != 0.0 && (cn > 0.0) == (cg > 0.0);
+}
+
+// The normal light selection sees (none at a rough interface: light
+// arrives from both sides).
+fn light_normal(sh: Shading) -> vec3f {
+    if (HAS_TRANSMISSION) { if (rough_on()) { return vec3f(0.0); } }
+    return sh.n;
+}
+
+// The origin of rays leaving x toward d: through the surface when d
+// points below it (only a rough interface admits such directions).
+fn origin_toward(sh: Shading, d: vec3f) -> RayOrigin {
+    if (HAS_TRANSMISSION) { if (rough_on() && dot(sh.ng, d) < 0.0) { return through_origin(sh); } }
+    return sh.ro;
+}
+
 // Heuristic weights: the weighted contribution w_i f / (n_i p_i) of a record.
 fn heuristic_contribution(i: u32, f: vec3f, p: array<f32, 8>) -> vec3f {
     if (all(f == vec3f(0.0))) { return vec3f(0.0); }
@@ -340,7 +364,7 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
                   rand(params.seed, sh.key, smp, dim + 2u), rand(params.seed, sh.key, smp, dim + 3u));
     let dr = technique_draw(tag, sh, u);
     var hit = Hit(dr.tmax, NONE, vec2f(0.0));
-    if (!dr.failed) { hit = trace_through(sh.ro, dr.d, dr.tmax, dr.shadow, dr.dst); }
+    if (!dr.failed) { hit = trace_through(origin_toward(sh, dr.d), dr.d, dr.tmax, dr.shadow, dr.dst); }
     // Paths continue from the BSDF technique's first sample.
     if (paths() && tag == BSDF_TAG && !cont_taken) { path_continue(sh, dr, hit); }
     let land = technique_landing(tag, sh, dr, hit);
@@ -366,6 +390,8 @@ fn technique_sample(sh: Shading, pixel: u32, smp: u32, j: u32, ti: u32, tag: u32
         for (var k = 0u; k < n_tech(); k++) { if (k == ti) { p[k] = 1.0; } }
     } else {
         f = bsdf_eval(sh.bsdf, sh.n, sh.wo, wi) * le * dot(sh.n, wi);
+        // Through a rough interface the cosine is negative (f ≥ 0 there).
+        if (HAS_TRANSMISSION) { if (rough_on()) { f = abs(f); } }
         if (paths()) { f *= path_beta; }
         for (var k = 0u; k < n_tech(); k++) { p[k] = technique_pdf(technique_tag(k), sh, wi, land); }
     }
@@ -459,6 +485,7 @@ fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) ->
     }
     sh.ro = ray_origin(sh.x + sh.ng * off, hit.tri);
     sh.bsdf = shading_bsdf(g.material, mrsd, hit.tri, hit.bary);
+    if (HAS_CLEARCOAT) { coat_at(g.material, hit.tri, hit.bary); }
     if (HAS_TRANSMISSION) { interface_at(&sh, g.material, hit, front, off); }
     return sh;
 }

@@ -1,6 +1,9 @@
 // Glass (KHR_materials_transmission, _ior, _volume; issue 48): a vertex is
-// the smooth interface with probability (1 − metallic) × transmission,
-// else the metal-rough BRDF with metallic m / (1 − g); at an interface no
+// the interface with probability (1 − metallic) × transmission, else the
+// metal-rough BRDF with metallic m / (1 − g). A rough interface (α past
+// ALPHA_MIN) is then the vertex's BSDF (`glass_rough`: bsdf.wgsl's entry
+// points defer to `glass_eval` / `glass_pdf` / `glass_sample`), every
+// technique drawn, directions on both sides admitted. At a smooth one no
 // technique draws, its system gets the camera-miss group, and the path
 // goes on by the interface's own sample (exact Fresnel for the ior,
 // refraction scaled by 1/η′², a thin wall's 2F/(1 + F) straight through,
@@ -22,8 +25,15 @@ struct Interface {
     inside: bool,
     tint: vec3f,
     through: RayOrigin,
+    // GGX α (the BRDF's: max(roughness², ALPHA_MIN)); rough past ALPHA_MIN.
+    alpha: f32,
 }
 var<private> iface: Interface;
+// The current vertex is the rough interface (`interface_chosen`).
+var<private> glass_rough: bool;
+fn rough_on() -> bool { return glass_rough; }
+// The origin of rays through the surface.
+fn through_origin(sh: Shading) -> RayOrigin { return iface.through; }
 
 // Material mi's glass words (its `material_words` 1…7): transmission,
 // ior, 1 with a volume, its texture id, σ.
@@ -59,16 +69,21 @@ fn interface_at(sh: ptr<function, Shading>, mi: u32, hit: Hit, front: bool, off:
     iface.thin = w.z == 0.0;
     iface.inside = !front && !iface.thin;
     iface.tint = (*sh).bsdf.base_color;
+    iface.alpha = (*sh).bsdf.alpha;
     iface.through = ray_origin((*sh).x - (*sh).ng * off, hit.tri);
 }
 
 // The 2 random dimensions of vertex k's interface (twin of util::rng::interface_dim).
 fn interface_dim(k: u32) -> u32 { return INTERFACE_DIMS | ((k - 1u) * 2u); }
 
-// Whether vertex k (1-based) of camera sample smp is the interface.
+// Whether vertex k (1-based) of camera sample smp is the smooth
+// interface; a rough one it is instead sets `glass_rough`.
 fn interface_chosen(sh: Shading, smp: u32, k: u32) -> bool {
+    glass_rough = false;
     if (!(iface.prob > 0.0)) { return false; }
-    return iface.prob >= 1.0 || rand(params.seed, sh.key, smp, interface_dim(k)) < iface.prob;
+    let chosen = iface.prob >= 1.0 || rand(params.seed, sh.key, smp, interface_dim(k)) < iface.prob;
+    glass_rough = chosen && iface.alpha > ALPHA_MIN;
+    return chosen && !glass_rough;
 }
 
 // Fresnel reflectance of a dielectric for light arriving at cos θ > 0 from
@@ -124,11 +139,7 @@ fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f {
         let g = tri_at(hit.tri);
         let front = dot(cross(g.e1, g.e2), wi) < 0.0;
         let mrsd = material_mrsd(g.material);
-        // A segment inside a volume ends on its back face (the volume word
-        // is 1 only for transmitting materials).
-        if (!front && glass_words(g.material).z != 0.0) {
-            w *= exp(-glass_sigma(g.material) * hit.t);
-        }
+        w *= absorbed(hit, wi);
         le = emission(g.material, hit.tri, hit.bary, front, mrsd.w != 0.0);
     }
     cont_w = w;
@@ -136,4 +147,134 @@ fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f {
     cont_hit = hit;
     cont_ok = hit.tri != NONE && all(abs(w) < vec3f(3.0e38));
     return w * le;
+}
+
+// Beer–Lambert on a path segment along unit d that found `hit`: a segment
+// inside a volume ends on its back face (the volume word is 1 only for
+// transmitting materials). Twin of PathScene::absorbed.
+fn absorbed(hit: Hit, d: vec3f) -> vec3f {
+    if (hit.tri == NONE) { return vec3f(1.0); }
+    let g = tri_at(hit.tri);
+    if (dot(cross(g.e1, g.e2), d) > 0.0 && glass_words(g.material).z != 0.0) {
+        return exp(-glass_sigma(g.material) * hit.t);
+    }
+    return vec3f(1.0);
+}
+
+// The rough interface as the vertex's BSDF (twin of
+// mis::transmission::RoughInterface; its lobes mis::dielectric's
+// RoughDielectric, Walter et al. 2007, and RoughThinDielectric, the thin
+// wall's mirrored reflection), in the shading frame: z the shading normal
+// on wo's side, wi on either side. GGX of α in that frame:
+fn gd_d(a: f32, m: vec3f) -> f32 {
+    if (m.z <= 0.0) { return 0.0; }
+    let a2 = a * a;
+    let t = m.z * m.z * a2 + (m.x * m.x + m.y * m.y);
+    return a2 / (PI * t * t);
+}
+fn gd_g1(a: f32, c: f32) -> f32 {
+    let a2 = a * a;
+    return 2.0 * c / (c + sqrt(a2 + (1.0 - a2) * c * c));
+}
+// Height-correlated Smith G = 4 |cos θ_o| |cos θ_i| V.
+fn gd_g(a: f32, co: f32, ci: f32) -> f32 {
+    let a2 = a * a;
+    let d = ci * sqrt(co * co * (1.0 - a2) + a2) + co * sqrt(ci * ci * (1.0 - a2) + a2);
+    return select(0.0, 2.0 * co * ci / d, d > 0.0);
+}
+// The density of visible normals from w (w.z > 0).
+fn gd_visible(a: f32, w: vec3f, m: vec3f) -> f32 { return gd_g1(a, w.z) * abs(dot(w, m)) * gd_d(a, m) / w.z; }
+// A visible normal from w (w.z > 0; Heitz 2018).
+fn gd_vndf(a: f32, w: vec3f, u: vec2f) -> vec3f {
+    let vh = normalize(vec3f(a * w.x, a * w.y, w.z));
+    let lensq = vh.x * vh.x + vh.y * vh.y;
+    var t1 = vec3f(1.0, 0.0, 0.0);
+    if (lensq > 0.0) { t1 = vec3f(-vh.y, vh.x, 0.0) / sqrt(lensq); }
+    let t2 = cross(vh, t1);
+    let r = sqrt(u.x);
+    let phi = 2.0 * PI * u.y;
+    let p1 = r * cos(phi);
+    var p2 = r * sin(phi);
+    let s = 0.5 * (1.0 + vh.z);
+    p2 = (1.0 - s) * sqrt(max(1.0 - p1 * p1, 0.0)) + s * p2;
+    let nh = t1 * p1 + t2 * p2 + vh * sqrt(max(1.0 - p1 * p1 - p2 * p2, 0.0));
+    return normalize(vec3f(a * nh.x, a * nh.y, max(nh.z, 0.0)));
+}
+// The relative index from wo's side (a thin wall's: its ior).
+fn rough_eta() -> f32 {
+    if (iface.thin) { return iface.ior; }
+    return select(iface.ior, 1.0 / iface.ior, iface.inside);
+}
+// The reflectance for wo·m > 0: Fresnel, or the thin wall's 2F/(1 + F).
+fn rough_reflectance(c: f32, eta: f32) -> f32 {
+    let f = fresnel_dielectric(c, eta);
+    if (iface.thin) { return 2.0 * f / (1.0 + f); }
+    return f;
+}
+// f and the pdf of the pair (wo, wi) in the frame (lo.z > 0).
+fn rough_f_pdf(lo: vec3f, li: vec3f) -> vec2f {
+    let a = iface.alpha;
+    let eta = rough_eta();
+    if (li.z == 0.0) { return vec2f(0.0); }
+    let reflect = li.z > 0.0;
+    var etap = 1.0;
+    var mh = lo + li;
+    if (!reflect) {
+        if (iface.thin) { mh = lo + vec3f(li.xy, -li.z); } else { etap = eta; mh = li * eta + lo; }
+    }
+    if (all(mh == vec3f(0.0))) { return vec2f(0.0); }
+    var m = normalize(mh);
+    if (m.z < 0.0) { m = -m; }
+    let om = dot(lo, m);
+    if (om < 0.0 || (iface.thin && om == 0.0) || (!iface.thin && dot(li, m) * li.z < 0.0)) { return vec2f(0.0); }
+    let r = rough_reflectance(om, eta);
+    let dg = gd_d(a, m) * gd_g(a, lo.z, abs(li.z));
+    let vis = gd_visible(a, lo, m);
+    if (reflect || iface.thin) {
+        let p = select(1.0 - r, r, reflect);
+        return vec2f(dg * p / (4.0 * lo.z * abs(li.z)), vis * p / (4.0 * abs(om)));
+    }
+    let im = dot(li, m);
+    let denom = (im + om / etap) * (im + om / etap);
+    let t = dg * (1.0 - r) * abs(im * om / (li.z * lo.z * denom));
+    return vec2f(t / (etap * etap), vis * (1.0 - r) * abs(im) / denom);
+}
+fn glass_frame(n: vec3f, w: vec3f) -> vec3f { return vec3f(dot(w, basis_t(n)), dot(w, basis_b(n)), dot(w, n)); }
+fn glass_eval(n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
+    let lo = glass_frame(n, wo);
+    let li = glass_frame(n, wi);
+    if (!(lo.z > 0.0)) { return vec3f(0.0); }
+    let f = rough_f_pdf(lo, li).x;
+    return select(vec3f(f), iface.tint * f, li.z < 0.0);
+}
+fn glass_pdf(n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
+    let lo = glass_frame(n, wo);
+    if (!(lo.z > 0.0)) { return 0.0; }
+    return rough_f_pdf(lo, glass_frame(n, wi)).y;
+}
+// A direction by a visible normal, reflected with the reflectance, else
+// passed (refracted, or the thin wall's mirror); vec3f(0) fails.
+fn glass_sample(n: vec3f, wo: vec3f, u0: f32, u: vec2f) -> vec3f {
+    let t = basis_t(n);
+    let b = basis_b(n);
+    let lo = vec3f(dot(wo, t), dot(wo, b), dot(wo, n));
+    if (!(lo.z > 0.0)) { return vec3f(0.0); }
+    let eta = rough_eta();
+    let m = gd_vndf(iface.alpha, lo, u);
+    let c = dot(lo, m);
+    var l = 2.0 * c * m - lo;
+    let r = rough_reflectance(c, eta);
+    if (iface.thin) {
+        if (!(l.z > 0.0)) { return vec3f(0.0); }
+        l = normalize(l);
+        if (u0 >= r) { l.z = -l.z; }
+    } else if (u0 < r) {
+        if (!(l.z > 0.0)) { return vec3f(0.0); }
+    } else {
+        let sin2_t = max(1.0 - c * c, 0.0) / (eta * eta);
+        if (sin2_t >= 1.0) { return vec3f(0.0); }
+        l = -lo / eta + (c / eta - sqrt(max(1.0 - sin2_t, 0.0))) * m;
+        if (!(l.z < 0.0)) { return vec3f(0.0); }
+    }
+    return normalize(t * l.x + b * l.y + n * l.z);
 }

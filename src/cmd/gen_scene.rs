@@ -19,7 +19,7 @@ pub struct GenSceneArgs {
     /// lights under the ceiling, each its own emitter; --near-field) or
     /// furnace (a closed emitting box of radiance 0.5 and albedo 0.5:
     /// Le · Σ_{j<D} ρ^j at every pixel; no .bin) or glass (the Cornell box
-    /// with a clear glass sphere and a block of tinted glass; no .bin).
+    /// with a clear glass sphere and a block of tinted rough glass; no .bin).
     pub name: String,
     /// Output .gltf; the buffer goes to the same name with .bin.
     pub out: PathBuf,

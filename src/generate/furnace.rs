@@ -27,10 +27,11 @@ pub fn furnace_gltf(le: f32, rho: f32) -> String {
 }
 
 /// The furnace with a lossless glass cube in front of the camera
-/// (`Some(thin)`: thin-walled or a refracting volume of ior 1.5, white):
-/// glass neither emits nor absorbs, so unbounded paths still find
-/// Le / (1 − ρ) at every pixel (issue 48's furnace per material).
-pub fn furnace_with_glass(le: f32, rho: f32, glass: Option<bool>) -> String {
+/// (`Some((thin, roughness))`: thin-walled or a refracting volume of ior
+/// 1.5, white): smooth glass neither emits nor absorbs, so unbounded paths
+/// still find Le / (1 − ρ) at every pixel (issue 48's furnace per
+/// material); rough glass loses what single scattering does.
+pub fn furnace_with_glass(le: f32, rho: f32, glass: Option<(bool, f32)>) -> String {
     let mut b = Builder::new();
     let (l, h) = (-1.0f32, 1.0f32);
     let quads = [
@@ -50,8 +51,8 @@ pub fn furnace_with_glass(le: f32, rho: f32, glass: Option<bool>) -> String {
     });
     let mut nodes = vec![json!({ "mesh": mesh }), json!({ "camera": 0, "translation": [0.0, 0.0, 0.0] })];
     let mut materials = vec![material];
-    if let Some(thin) = glass {
-        materials.push(super::glass::glass("glass", [1.0; 3], 1.5, (!thin).then_some(([1.0; 3], 1.0))));
+    if let Some((thin, roughness)) = glass {
+        materials.push(super::glass::rough_glass("glass", [1.0; 3], 1.5, roughness, (!thin).then_some(([1.0; 3], 1.0))));
         let mut cube = super::interior::Mesh::default();
         cube.cuboid([-0.3, -0.3, -0.8], [0.3, 0.3, -0.2]);
         nodes.push(json!({ "mesh": b.mesh_indexed("glass", &cube.pos, &cube.idx, 1) }));

@@ -1,5 +1,5 @@
 //! Glass scenes (issue 48): the Cornell box with a clear glass sphere and a
-//! block of tinted glass (`omis gen-scene glass`), and a slab with an
+//! block of tinted rough glass (`omis gen-scene glass`), and a slab with an
 //! answer known exactly (the furnace with a glass cube is
 //! `furnace::furnace_with_glass`).
 
@@ -12,25 +12,31 @@ pub fn cornell_glass_gltf() -> String {
     cornell_with(&CornellOptions { objects: Some(glass_objects), ..CornellOptions::standard(false) })
 }
 
-/// A glass material: transmission 1, index `ior`, a volume with
+/// A smooth glass material: transmission 1, index `ior`, a volume with
 /// `attenuation` (colour, distance) or none (thin-walled).
 pub fn glass(name: &str, rgb: [f32; 3], ior: f32, volume: Option<([f32; 3], f32)>) -> Value {
+    rough_glass(name, rgb, ior, 0.0, volume)
+}
+
+/// `glass` of glTF roughness `roughness` (GGX α = roughness²).
+pub fn rough_glass(name: &str, rgb: [f32; 3], ior: f32, roughness: f32, volume: Option<([f32; 3], f32)>) -> Value {
     let mut ext = json!({ "KHR_materials_transmission": { "transmissionFactor": 1.0 }, "KHR_materials_ior": { "ior": ior } });
     if let Some((c, d)) = volume {
         ext["KHR_materials_volume"] = json!({ "thicknessFactor": 1.0, "attenuationColor": c, "attenuationDistance": d });
     }
     json!({
         "name": name,
-        "pbrMetallicRoughness": { "baseColorFactor": [rgb[0], rgb[1], rgb[2], 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.0 },
+        "pbrMetallicRoughness": { "baseColorFactor": [rgb[0], rgb[1], rgb[2], 1.0], "metallicFactor": 0.0, "roughnessFactor": roughness },
         "extensions": ext
     })
 }
 
-/// The glass box's objects: a clear sphere on the floor and a closed
-/// block of green-tinted glass (0.5 of green light left after 0.4 m).
+/// The glass box's objects: a clear smooth sphere on the floor and a
+/// closed block of green-tinted rough glass (roughness 0.3; 0.8 of green
+/// light left after 0.4 m).
 fn glass_objects(b: &mut Builder, materials: &mut Vec<Value>) -> Vec<Value> {
     materials.push(glass("clear glass", [1.0, 1.0, 1.0], 1.5, Some(([1.0, 1.0, 1.0], 1.0))));
-    materials.push(glass("green glass", [1.0, 1.0, 1.0], 1.5, Some(([0.35, 0.8, 0.5], 0.4))));
+    materials.push(rough_glass("green rough glass", [1.0, 1.0, 1.0], 1.5, 0.3, Some(([0.35, 0.8, 0.5], 0.4))));
     let mut sphere = Mesh::default();
     sphere.sphere([0.4, 0.35, 0.3], 0.35, 48, 24);
     let s = b.mesh_indexed("glass-sphere", &sphere.pos, &sphere.idx, materials.len() - 2);

@@ -45,6 +45,8 @@ pub enum Feature {
     Alpha,
     /// Some material transmits (KHR_materials_transmission): glass.
     Transmission,
+    /// Some material has a clear coat (KHR_materials_clearcoat).
+    Clearcoat,
     /// The optimal-MIS sums (A, b) are accumulated.
     OptimalSums,
     /// The AOV sums are accumulated.
@@ -283,11 +285,11 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         pack: Pack::Shading,
         ty: "f32",
         label: "material words",
-        doc: "Per material 8 words: the alpha cutoff (< 0: opaque; shaders/alpha.wgsl), transmission, ior, 1 with a volume,\n// the transmission texture id, σ (shaders/transmission.wgsl).",
+        doc: "Per material 12 words: the alpha cutoff (< 0: opaque; shaders/alpha.wgsl), transmission, ior, 1 with a volume,\n// the transmission texture id, σ (shaders/transmission.wgsl), the clearcoat factor, roughness and their texture ids\n// (shaders/clearcoat.wgsl).",
         uniform: None,
         stride: 4,
         source: Source::Arrays(|a| cast(&a.material_words)),
-        read_by: &[Feature::Alpha, Feature::Transmission],
+        read_by: &[Feature::Alpha, Feature::Transmission, Feature::Clearcoat],
     },
 ];
 
@@ -300,7 +302,8 @@ pub const FEATURES: &[FeatureRow] = &[
         modules: Some((shader!("ggx.wgsl"), shader!("ggx_none.wgsl"))),
         bindings: &[],
         delta: None,
-        needed: |scene, _| scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0),
+        // The clear coat's lobe is GGX too.
+        needed: |scene, _| scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.has_clearcoat()),
     },
     FeatureRow {
         feature: Feature::Textures,
@@ -309,12 +312,7 @@ pub const FEATURES: &[FeatureRow] = &[
         modules: None,
         bindings: &[],
         delta: None,
-        needed: |scene, _| {
-            scene
-                .materials
-                .iter()
-                .any(|m| m.base_color_tex.is_some() || m.metallic_roughness_tex.is_some() || m.emissive_tex.is_some() || m.normal_tex.is_some() || m.transmission_tex.is_some())
-        },
+        needed: |scene, _| scene.materials.iter().any(|m| m.textured()),
     },
     FeatureRow {
         feature: Feature::SelectionTables,
@@ -459,6 +457,16 @@ pub const FEATURES: &[FeatureRow] = &[
         bindings: &[],
         delta: None,
         needed: |scene, _| scene.materials.iter().any(|m| m.transmits()),
+    },
+    FeatureRow {
+        feature: Feature::Clearcoat,
+        name: "clearcoat",
+        constant: None,
+        modules: Some((shader!("clearcoat.wgsl"), shader!("clearcoat_none.wgsl"))),
+        // It reads the core `material_words`.
+        bindings: &[],
+        delta: None,
+        needed: |scene, _| scene.materials.iter().any(|m| m.has_clearcoat()),
     },
     FeatureRow {
         feature: Feature::OptimalSums,

@@ -39,7 +39,7 @@ const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
 pub const NONE: u32 = u32::MAX;
 
 /// Words per material in `SceneArrays::material_words`.
-pub const MATERIAL_WORDS: usize = 8;
+pub const MATERIAL_WORDS: usize = 12;
 
 /// Host-side arrays before upload (also used by `omis info` and tests).
 pub struct SceneArrays {
@@ -64,7 +64,8 @@ pub struct SceneArrays {
     pub tri_t: Vec<[f32; 4]>,
     /// Per material `MATERIAL_WORDS` words: its alpha cutoff, −1 when
     /// opaque (shaders/alpha.wgsl); its transmission, ior, 1 with a volume,
-    /// transmission texture id and σ (shaders/transmission.wgsl).
+    /// transmission texture id and σ (shaders/transmission.wgsl); its
+    /// clearcoat factor, roughness and their texture ids (shaders/clearcoat.wgsl).
     pub material_words: Vec<f32>,
     /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl) and its
     /// trained cut (`mis::light_bvh_trained`): `light_tree`'s layout.
@@ -147,7 +148,10 @@ impl SceneArrays {
             .flat_map(|m| {
                 let s = m.sigma();
                 let tex = f32::from_bits(tex_id(m.transmission_tex));
-                [m.alpha_cutoff.unwrap_or(-1.0), m.transmission, m.ior, m.has_volume() as u32 as f32, tex, s.x, s.y, s.z]
+                let (ct, crt) = (f32::from_bits(tex_id(m.clearcoat_tex)), f32::from_bits(tex_id(m.clearcoat_roughness_tex)));
+                let glass = [m.alpha_cutoff.unwrap_or(-1.0), m.transmission, m.ior, m.has_volume() as u32 as f32, tex, s.x, s.y, s.z];
+                let coat = [m.clearcoat, m.clearcoat_roughness, ct, crt];
+                glass.into_iter().chain(coat)
             })
             .collect();
         let light_tree = light_tree(&bvh, &cut);

@@ -10,6 +10,9 @@
 //!   metal      = V D (c + (1 − c)(1 − |v·h|)⁵)
 //!   f          = mix(dielectric, metal, metallic)
 //!
+//! under KHR_materials_clearcoat's coat when the material has one
+//! (`mis::clearcoat`: (1 − w) f + w V_c D_c, sampled as a mixture).
+//!
 //! All pdfs are in solid angle. Directions are world-space unit vectors; `n`
 //! is the shading normal on the side of `wo`.
 
@@ -26,6 +29,9 @@ pub struct Bsdf {
     pub metallic: f64,
     pub alpha: f64,
     pub specular: f64,
+    /// The clear coat's factor (0: none) and GGX α (`mis::clearcoat`).
+    pub coat: f64,
+    pub coat_alpha: f64,
 }
 
 /// Orthonormal basis around unit `n` (Duff et al. 2017).
@@ -43,6 +49,8 @@ impl Bsdf {
             metallic: p.metallic as f64,
             alpha: ((p.roughness as f64) * (p.roughness as f64)).max(ALPHA_MIN),
             specular: p.specular as f64,
+            coat: p.clearcoat as f64,
+            coat_alpha: ((p.clearcoat_roughness as f64) * (p.clearcoat_roughness as f64)).max(ALPHA_MIN),
         }
     }
 
@@ -57,10 +65,12 @@ impl Bsdf {
         if nl <= 0.0 || nv <= 0.0 {
             return DVec3::ZERO;
         }
-        if !self.has_specular() {
-            return self.base_color / PI;
+        let base = if self.has_specular() { self.glossy_eval(n, wo, wi, nl, nv) } else { self.base_color / PI };
+        if self.has_coat() {
+            let w = self.coat_weight(nv);
+            return base * (1.0 - w) + DVec3::splat(w * self.coat_eval(n, wo, wi, nl, nv));
         }
-        self.glossy_eval(n, wo, wi, nl, nv)
+        base
     }
 
     /// Solid-angle pdf of sampling `wi` given `wo`.
@@ -75,6 +85,10 @@ impl Bsdf {
         if ps > 0.0 {
             pdf += ps * self.vndf_pdf(n, wo, wi, nv);
         }
+        if self.has_coat() {
+            let pc = self.coat_probability(nv);
+            return pc * self.coat_pdf(n, wo, wi, nv) + (1.0 - pc) * pdf;
+        }
         pdf
     }
 
@@ -86,6 +100,15 @@ impl Bsdf {
             return None;
         }
         let (t, b) = basis(n);
+        let mut u0 = u0;
+        if self.has_coat() {
+            let pc = self.coat_probability(nv);
+            if u0 < pc {
+                let wi = self.coat_sample(n, wo, t, b, nv, u);
+                return (n.dot(wi) > 0.0).then(|| wi.normalize());
+            }
+            u0 = (u0 - pc) / (1.0 - pc);
+        }
         let wi = if u0 < self.specular_probability(nv) {
             self.vndf_sample(n, wo, t, b, nv, u)
         } else {
@@ -109,7 +132,7 @@ mod tests {
     use crate::util::rng::rand;
 
     fn params(base: f32, metallic: f32, roughness: f32, specular: f32) -> SurfaceParams {
-        SurfaceParams { base_color: glam::Vec3::splat(base), metallic, roughness, specular, transmission: 0.0 }
+        SurfaceParams { base_color: glam::Vec3::splat(base), metallic, roughness, specular, transmission: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 }
     }
 
     /// ∫ pdf dω over the hemisphere ≈ 1 (uniform-sphere Monte Carlo), and the

@@ -188,6 +188,81 @@ impl RoughDielectric {
     }
 }
 
+/// A rough thin wall (glTF's thin-walled transmission with roughness > 0):
+/// GGX microfacets of roughness α whose transmission is the reflection
+/// mirrored through the surface (the spec's thin-walled BTDF: light
+/// passes without bending), reflected with the wall's reflectance
+/// R = 2F/(1 + F) for the microfacet's angle (`transmission::thin_reflectance`),
+/// passed with 1 − R. Single scattering, as the GGX metal: energy lost
+/// where the lobe leaves the hemisphere.
+#[derive(Clone, Copy, Debug)]
+pub struct RoughThinDielectric {
+    pub alpha: f64,
+    pub eta: f64,
+}
+
+/// w mirrored through the surface plane.
+fn mirror(w: DVec3) -> DVec3 {
+    DVec3::new(w.x, w.y, -w.z)
+}
+
+impl RoughThinDielectric {
+    fn reflectance(&self, cos: f64) -> f64 {
+        let f = fresnel(cos.abs(), self.eta);
+        2.0 * f / (1.0 + f)
+    }
+    /// The microfacet normal joining wo and wi (wi mirrored when it passes),
+    /// facing wo's side, and whether wi is reflected.
+    fn half(&self, wo: DVec3, wi: DVec3) -> Option<(DVec3, bool)> {
+        if wo.z == 0.0 || wi.z == 0.0 {
+            return None;
+        }
+        let reflect = wo.z * wi.z > 0.0;
+        let m = wo + if reflect { wi } else { mirror(wi) };
+        if m.length_squared() == 0.0 {
+            return None;
+        }
+        let m = m.normalize();
+        let m = if m.z < 0.0 { -m } else { m };
+        (m.dot(wo) * wo.z > 0.0).then_some((m, reflect))
+    }
+    fn lobe(&self) -> RoughDielectric {
+        RoughDielectric { alpha: self.alpha, eta: self.eta }
+    }
+
+    /// f(wo, wi): D G R / (4 |cos θ_o| |cos θ_i|), 1 − R for wi passed.
+    pub fn eval(&self, wo: DVec3, wi: DVec3) -> f64 {
+        let Some((m, reflect)) = self.half(wo, wi) else { return 0.0 };
+        let l = self.lobe();
+        let r = self.reflectance(wo.dot(m));
+        l.d(m) * l.g(wo, wi) * if reflect { r } else { 1.0 - r } / (4.0 * wo.z.abs() * wi.z.abs())
+    }
+
+    /// The solid-angle pdf of `sample`: D_wo(m) / (4 |wo·m|) × R or 1 − R.
+    pub fn pdf(&self, wo: DVec3, wi: DVec3) -> f64 {
+        let Some((m, reflect)) = self.half(wo, wi) else { return 0.0 };
+        let l = self.lobe();
+        let r = self.reflectance(wo.dot(m));
+        l.d_visible(wo, m) / (4.0 * wo.dot(m).abs()) * if reflect { r } else { 1.0 - r }
+    }
+
+    /// wo reflected about a visible normal, kept with probability R, else
+    /// mirrored through the wall; None where the reflection leaves on the
+    /// wrong side.
+    pub fn sample(&self, wo: DVec3, u0: f64, u: DVec2) -> Option<DVec3> {
+        if wo.z == 0.0 {
+            return None;
+        }
+        let m = self.lobe().sample_m(wo, u);
+        let wr = 2.0 * wo.dot(m) * m - wo;
+        if !(wr.z * wo.z > 0.0) {
+            return None;
+        }
+        let wr = wr.normalize();
+        Some(if u0 < self.reflectance(wo.dot(m)) { wr } else { mirror(wr) })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -316,6 +391,61 @@ mod tests {
                     assert!(e <= 1.005 && e >= low, "α {alpha}, wo {wo}: albedo {e}");
                 }
             }
+        }
+    }
+
+    /// The rough thin wall: its sampler against its pdf over the sphere
+    /// (either side, grazing included), reciprocity of both lobes, and its
+    /// energy: all but single scattering's loss, nothing made (the
+    /// estimate f |cos| / p per sample is G/G1 ≤ 1).
+    #[test]
+    fn the_rough_thin_wall_samples_its_pdf_and_keeps_its_energy() {
+        let mut cases = Vec::new();
+        for alpha in [0.05, 0.3, 0.7] {
+            for deg in [0.0f64, 45.0, 85.0] {
+                for below in [false, true] {
+                    cases.push((alpha, deg, below));
+                }
+            }
+        }
+        std::thread::scope(|s| {
+            let jobs: Vec<_> = cases
+                .iter()
+                .enumerate()
+                .map(|(c, &(alpha, deg, below))| {
+                    s.spawn(move || {
+                        let b = RoughThinDielectric { alpha, eta: 1.5 };
+                        let t = deg.to_radians();
+                        let wo = DVec3::new(t.sin(), 0.0, if below { -t.cos() } else { t.cos() });
+                        let key = 120 + c as u32;
+                        let draw = |k| b.sample(wo, rand(key, k, 2, 0) as f64, DVec2::new(rand(key, k, 2, 1) as f64, rand(key, k, 2, 2) as f64));
+                        let chi = crate::util::chi2::test(100_000, 16, 32, draw, |wi| b.pdf(wo, wi));
+                        let m = 50_000;
+                        let mut e = 0.0;
+                        for k in 0..m {
+                            if let Some(wi) = b.sample(wo, rand(key, k, 3, 0) as f64, DVec2::new(rand(key, k, 3, 1) as f64, rand(key, k, 3, 2) as f64)) {
+                                let w = b.eval(wo, wi) * wi.z.abs() / b.pdf(wo, wi);
+                                assert!(w <= 1.0 + 1e-9, "a sample's weight {w}");
+                                e += w;
+                            }
+                        }
+                        ((alpha, deg, below), chi, e / m as f64)
+                    })
+                })
+                .collect();
+            let n = jobs.len() as f64;
+            for j in jobs {
+                let (case, r, e) = j.join().unwrap();
+                assert!(r.p_value > 1e-3 / n, "{case:?}: {r:?}");
+                assert!(r.failures_agree(2e-3), "{case:?}: {r:?}");
+                let low = if case.0 < 0.1 && case.1 < 60.0 { 0.99 } else { 0.5 };
+                assert!(e <= 1.0 && e >= low, "{case:?}: albedo {e}");
+            }
+        });
+        let b = RoughThinDielectric { alpha: 0.4, eta: 1.5 };
+        let a = DVec3::new(0.3, 0.1, 0.9).normalize();
+        for c in [DVec3::new(-0.5, 0.2, 0.6).normalize(), DVec3::new(-0.5, 0.2, -0.6).normalize()] {
+            assert!(b.eval(a, c) > 0.0 && (b.eval(a, c) - b.eval(c, a)).abs() < 1e-12 * b.eval(a, c), "reciprocal");
         }
     }
 }

@@ -13,6 +13,7 @@ pub mod bsdf;
 mod camera_pass;
 pub mod camera_share;
 pub mod canonical;
+pub mod clearcoat;
 pub mod dielectric;
 pub mod ggx;
 pub mod grid;

@@ -6,7 +6,7 @@
 use crate::bvh::Hit;
 use crate::mis::bsdf::Bsdf;
 use crate::mis::light_select::LightSelection;
-use crate::mis::transmission::Interface;
+use crate::mis::transmission::{Interface, RoughInterface};
 use crate::scene::Scene;
 use crate::util::geometry::{interpolate_uv, ray_offset};
 use crate::util::normals::shading_normal;
@@ -33,6 +33,10 @@ pub struct Shading<'a> {
     /// A transmitting material's interface (`mis::transmission`): the
     /// vertex is it with probability `prob`, else `bsdf`.
     pub interface: Option<Interface>,
+    /// The rough interface the vertex is instead of `bsdf` (chosen with
+    /// the interface's probability: `reference::paths`): its lobes on both
+    /// sides of the surface.
+    pub glass: Option<RoughInterface>,
 }
 
 /// What a camera ray finds first. (Its `Surface` is large; boxing it would
@@ -49,11 +53,73 @@ pub enum FirstHit<'a> {
 }
 
 impl Shading<'_> {
-    /// A direction below the geometric surface: with shading normals, one the
-    /// shading hemisphere admits can still point into the surface (twin of
-    /// `below_surface` in shaders/sample_pass.wgsl).
-    pub(crate) fn below_surface(&self, wi: DVec3) -> bool {
-        self.ng.dot(wi) <= 0.0
+    /// f(wo, wi) of the vertex: its BRDF, or the rough interface it is
+    /// (twin of `bsdf_eval` in shaders/bsdf.wgsl).
+    pub fn bsdf_eval(&self, wi: DVec3) -> DVec3 {
+        match &self.glass {
+            Some(g) => g.eval(self.n, self.wo, wi),
+            None => self.bsdf.eval(self.n, self.wo, wi),
+        }
+    }
+
+    /// The solid-angle pdf of `bsdf_sample` drawing wi.
+    pub fn bsdf_pdf(&self, wi: DVec3) -> f64 {
+        match &self.glass {
+            Some(g) => g.pdf(self.n, self.wo, wi),
+            None => self.bsdf.pdf(self.n, self.wo, wi),
+        }
+    }
+
+    /// A direction from the vertex's BSDF (u0 picks the lobe, u the direction).
+    pub fn bsdf_sample(&self, u0: f64, u: DVec2) -> Option<DVec3> {
+        match &self.glass {
+            Some(g) => g.sample(self.n, self.wo, u0, u),
+            None => self.bsdf.sample(self.n, self.wo, u0, u),
+        }
+    }
+
+    /// Whether a sample toward wi can carry light: above the shading and
+    /// the geometric surface; at a rough interface (`Bsdf::glass`) on
+    /// either side, but the same side of both. With shading normals a
+    /// direction the shading hemisphere admits can still point into the
+    /// surface (twin of `admits` in shaders/sample_pass.wgsl).
+    pub(crate) fn admits(&self, wi: DVec3) -> bool {
+        let (cn, cg) = (self.n.dot(wi), self.ng.dot(wi));
+        if self.glass.is_some() {
+            cn != 0.0 && cg != 0.0 && (cn > 0.0) == (cg > 0.0)
+        } else {
+            cn > 0.0 && cg > 0.0
+        }
+    }
+
+    /// The cosine of wi with the shading normal (its magnitude at a rough interface).
+    pub(crate) fn cos(&self, wi: DVec3) -> f64 {
+        let c = self.n.dot(wi);
+        if self.glass.is_some() {
+            c.abs()
+        } else {
+            c
+        }
+    }
+
+    /// The normal light selection sees at x: none at a rough interface
+    /// (light arrives from both sides).
+    pub(crate) fn light_normal(&self) -> DVec3 {
+        if self.glass.is_some() {
+            DVec3::ZERO
+        } else {
+            self.n
+        }
+    }
+
+    /// The origin of rays leaving x toward d: through the surface when d
+    /// points below it (only a rough interface admits such directions).
+    pub(crate) fn origin_toward(&self, d: DVec3) -> DVec3 {
+        if self.glass.is_some() && self.ng.dot(d) < 0.0 {
+            self.origin_through()
+        } else {
+            self.origin()
+        }
     }
 
     /// The origin of rays leaving x: offset along the geometric normal.
@@ -66,23 +132,23 @@ impl Shading<'_> {
         self.x - self.ng * self.eps
     }
 
-    /// The closest hit of the ray from `origin()` along d, t ∈ (0, tmax),
+    /// The closest hit of the ray from `origin_toward(d)` along d, t ∈ (0, tmax),
     /// never on x's own triangle.
     pub(crate) fn intersect(&self, d: DVec3, tmax: f64) -> Option<Hit> {
-        self.scene.intersect_skipping(self.origin(), d, tmax, self.tri)
+        self.scene.intersect_skipping(self.origin_toward(d), d, tmax, self.tri)
     }
 
-    /// Whether the ray from `origin()` along d hits anything in t ∈ (0,
+    /// Whether the ray from `origin_toward(d)` along d hits anything in t ∈ (0,
     /// tmax) but x's own triangle.
     pub(crate) fn occluded(&self, d: DVec3, tmax: f64) -> bool {
-        self.scene.occluded_skipping(self.origin(), d, tmax, self.tri, usize::MAX)
+        self.scene.occluded_skipping(self.origin_toward(d), d, tmax, self.tri, usize::MAX)
     }
 
     /// `occluded` of a shadow ray toward a point of triangle `dst`, which
     /// never occludes it (the point, rounded to f32 on the GPU, lies up to
     /// an ulp off dst's plane; twin of `Draw.dst` in shaders/sample_pass.wgsl).
     pub(crate) fn occluded_through(&self, d: DVec3, tmax: f64, dst: usize) -> bool {
-        self.scene.occluded_skipping(self.origin(), d, tmax, self.tri, dst)
+        self.scene.occluded_skipping(self.origin_toward(d), d, tmax, self.tri, dst)
     }
 }
 
@@ -129,5 +195,5 @@ pub fn first_hit_skipping<'a>(scene: &'a Scene, selection: &'a LightSelection, o
     let mut params = mat.resolve(uv, &scene.textures);
     let interface = Interface::of(mat, &mut params, !front);
     let eps = ray_offset(tri, ng);
-    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps, tri: hit.tri, interface })
+    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps, tri: hit.tri, interface, glass: None })
 }

@@ -26,13 +26,19 @@
 //! a volume the surface is thin-walled: light passes without bending, the
 //! reflectance summed over the wall's internal bounces, 2F/(1 + F)
 //! (Mitsuba's `thindielectric`). The base colour tints what passes.
-//! Rough transmission (roughness > 0) is rendered smooth (the loader
-//! warns): the rough interface (`dielectric::RoughDielectric`) is not yet
-//! a material.
+//!
+//! A rough interface (roughness r > 0.01, α = r² > `bsdf::ALPHA_MIN`) is
+//! no delta lobe: the vertex is then an ordinary vertex whose BSDF is the
+//! interface (`RoughInterface`: GGX by Walter et al. 2007 for a volume,
+//! `dielectric::RoughDielectric`; the mirrored thin-wall lobe without one,
+//! `dielectric::RoughThinDielectric`), every technique drawn, directions
+//! on either side of the surface admitted (`Shading::admits`), rays through
+//! the surface leaving from its other side.
 
-use super::dielectric::{fresnel, refract};
+use super::bsdf::{basis, ALPHA_MIN};
+use super::dielectric::{fresnel, refract, RoughDielectric, RoughThinDielectric};
 use crate::scene::material::{Material, SurfaceParams};
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
 /// The transmitting interface at a shading point.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -47,6 +53,74 @@ pub struct Interface {
     pub tint: DVec3,
     /// wo is inside the volume (the ray hit the volume's back face).
     pub inside: bool,
+    /// GGX α of a rough interface; 0: smooth (a delta lobe).
+    pub alpha: f64,
+}
+
+/// A rough interface as the vertex's BSDF (world space: n the shading
+/// normal on wo's side; directions on either side of it): reflection and,
+/// tinted by the base colour, transmission.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RoughInterface {
+    pub alpha: f64,
+    /// The relative index from wo's side to the other (a thin wall's ior).
+    pub eta: f64,
+    pub thin: bool,
+    pub tint: DVec3,
+}
+
+impl RoughInterface {
+    fn local(n: DVec3, w: DVec3) -> DVec3 {
+        let (t, b) = basis(n);
+        DVec3::new(w.dot(t), w.dot(b), w.dot(n))
+    }
+
+    /// f(wo, wi), radiance (refraction scaled by 1/η′²), transmission tinted.
+    pub fn eval(&self, n: DVec3, wo: DVec3, wi: DVec3) -> DVec3 {
+        let (lo, li) = (Self::local(n, wo), Self::local(n, wi));
+        if !(lo.z > 0.0) {
+            return DVec3::ZERO;
+        }
+        let f = if self.thin {
+            RoughThinDielectric { alpha: self.alpha, eta: self.eta }.eval(lo, li)
+        } else {
+            RoughDielectric { alpha: self.alpha, eta: self.eta }.eval(lo, li)
+        };
+        if li.z < 0.0 {
+            self.tint * f
+        } else {
+            DVec3::splat(f)
+        }
+    }
+
+    /// The solid-angle pdf of `sample`.
+    pub fn pdf(&self, n: DVec3, wo: DVec3, wi: DVec3) -> f64 {
+        let (lo, li) = (Self::local(n, wo), Self::local(n, wi));
+        if !(lo.z > 0.0) {
+            return 0.0;
+        }
+        if self.thin {
+            RoughThinDielectric { alpha: self.alpha, eta: self.eta }.pdf(lo, li)
+        } else {
+            RoughDielectric { alpha: self.alpha, eta: self.eta }.pdf(lo, li)
+        }
+    }
+
+    /// A direction by a visible normal: reflected with the microfacet's
+    /// Fresnel reflectance, else passed through.
+    pub fn sample(&self, n: DVec3, wo: DVec3, u0: f64, u: DVec2) -> Option<DVec3> {
+        let (t, b) = basis(n);
+        let lo = DVec3::new(wo.dot(t), wo.dot(b), wo.dot(n));
+        if !(lo.z > 0.0) {
+            return None;
+        }
+        let l = if self.thin {
+            RoughThinDielectric { alpha: self.alpha, eta: self.eta }.sample(lo, u0, u)
+        } else {
+            RoughDielectric { alpha: self.alpha, eta: self.eta }.sample(lo, u0, u)
+        }?;
+        Some((t * l.x + b * l.y + n * l.z).normalize())
+    }
 }
 
 /// The interface's sample: the direction, its weight f |cos| / p, and
@@ -78,7 +152,16 @@ impl Interface {
         if prob < 1.0 {
             params.metallic = (params.metallic as f64 / (1.0 - prob)) as f32;
         }
-        Some(Interface { prob, ior: mat.ior as f64, thin: !mat.has_volume(), tint: params.base_color.as_dvec3(), inside: inside && mat.has_volume() })
+        let r = params.roughness.clamp(0.0, 1.0) as f64;
+        let alpha = if r * r > ALPHA_MIN { r * r } else { 0.0 };
+        let thin = !mat.has_volume();
+        Some(Interface { prob, ior: mat.ior as f64, thin, tint: params.base_color.as_dvec3(), inside: inside && !thin, alpha })
+    }
+
+    /// The rough interface the vertex is (None: a smooth one).
+    pub fn rough(&self) -> Option<RoughInterface> {
+        let eta = if self.thin { self.ior } else { self.eta() };
+        (self.alpha > 0.0).then_some(RoughInterface { alpha: self.alpha, eta, thin: self.thin, tint: self.tint })
     }
 
     /// The relative index η′ from wo's side to the other: ior entering, 1/ior leaving.
@@ -124,7 +207,7 @@ mod tests {
     use super::*;
 
     fn glass(thin: bool, inside: bool) -> Interface {
-        Interface { prob: 1.0, ior: 1.5, thin, tint: DVec3::ONE, inside }
+        Interface { prob: 1.0, ior: 1.5, thin, tint: DVec3::ONE, inside, alpha: 0.0 }
     }
 
     /// The sample's reflect/pass split is the Fresnel reflectance and
@@ -188,5 +271,31 @@ mod tests {
         let a = attenuation(DVec3::new(0.0, 1.0, 2.0), 0.5);
         assert_eq!(a.x, 1.0);
         assert!((a.y - (-0.5f64).exp()).abs() < 1e-15 && (a.z - (-1.0f64).exp()).abs() < 1e-15);
+    }
+
+    /// The rough interface in world space (a tilted shading normal), solid
+    /// from either side and thin: its sampler against its pdf (chi-square
+    /// over the sphere), transmission tinted and reflection not.
+    #[test]
+    fn the_rough_interface_samples_its_pdf_in_world_space() {
+        use crate::util::rng::rand;
+        let n = DVec3::new(0.3, -0.2, 0.93).normalize();
+        let wo = DVec3::new(-0.1, 0.3, 0.9).normalize();
+        let tint = DVec3::new(0.2, 0.5, 1.0);
+        let cases = [(false, 1.5), (false, 1.0 / 1.5), (true, 1.5)];
+        for (c, &(thin, eta)) in cases.iter().enumerate() {
+            let g = RoughInterface { alpha: 0.3, eta, thin, tint };
+            let key = 150 + c as u32;
+            let draw = |k| g.sample(n, wo, rand(key, k, 0, 0) as f64, DVec2::new(rand(key, k, 0, 1) as f64, rand(key, k, 0, 2) as f64));
+            let r = crate::util::chi2::test(100_000, 16, 32, draw, |wi| g.pdf(n, wo, wi));
+            assert!(r.p_value > 1e-3 / 3.0 && r.failures_agree(2e-3), "thin {thin}, η {eta}: {r:?}");
+            let up = (n * 0.9 + wo * 0.1).normalize();
+            let f = g.eval(n, wo, up);
+            assert!(f.x > 0.0 && f.x == f.z, "reflection is untinted: {f}");
+            // Through along the smooth interface's direction (the peak of the lobe).
+            let down = if thin { -wo } else { refract(wo, n, eta).unwrap().0.normalize() };
+            let t = g.eval(n, wo, down);
+            assert!(t.z > 0.0 && (t.x / t.z - 0.2).abs() < 1e-12, "thin {thin}, η {eta}: transmission is tinted: {t}");
+        }
     }
 }

@@ -13,12 +13,12 @@ pub(super) struct BsdfSampling;
 
 impl Unit for BsdfSampling {
     fn sample(&self, sh: &Shading, _: Technique, u: [f32; 4]) -> Option<Draw> {
-        let wi = sh.bsdf.sample(sh.n, sh.wo, u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)).filter(|wi| !sh.below_surface(*wi))?;
+        let wi = sh.bsdf_sample(u[0] as f64, DVec2::new(u[1] as f64, u[2] as f64)).filter(|wi| sh.admits(*wi))?;
         Some(Draw { wi, d: wi, tmax: f64::INFINITY, point: None })
     }
 
     fn landing(&self, sh: &Shading, dr: &Draw) -> Option<Landing> {
-        let o = sh.origin();
+        let o = sh.origin_toward(dr.d);
         Some(match sh.intersect(dr.d, dr.tmax) {
             Some(hit) => Landing::Emitter { tri: hit.tri, bary: Vec2::new(hit.u as f32, hit.v as f32), y: o + dr.d * hit.t },
             None => Landing::Environment,
@@ -26,6 +26,6 @@ impl Unit for BsdfSampling {
     }
 
     fn pdf(&self, sh: &Shading, _: Technique, wi: DVec3, _: &Landing) -> f64 {
-        sh.bsdf.pdf(sh.n, sh.wo, wi)
+        sh.bsdf_pdf(wi)
     }
 }

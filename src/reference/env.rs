@@ -13,7 +13,7 @@ pub(super) struct EnvSampling;
 impl Unit for EnvSampling {
     fn sample(&self, sh: &Shading, _: Technique, u: [f32; 4]) -> Option<Draw> {
         let (wi, _) = sh.scene.environment.as_ref()?.sample(u)?;
-        if sh.n.dot(wi) <= 0.0 || sh.below_surface(wi) {
+        if !sh.admits(wi) {
             return None;
         }
         Some(Draw { wi, d: wi, tmax: f64::INFINITY, point: None })

@@ -14,16 +14,16 @@ pub(super) struct LightSampling;
 impl Unit for LightSampling {
     fn sample(&self, sh: &Shading, t: Technique, u: [f32; 4]) -> Option<Draw> {
         let (sel, point) = t.light()?;
-        let lp = light::sample(sh.scene, sh.selection, sel, point, sh.x, sh.n, u)?;
+        let lp = light::sample(sh.scene, sh.selection, sel, point, sh.x, sh.light_normal(), u)?;
         let wi = (lp.y - sh.x).normalize();
-        if sh.n.dot(wi) <= 0.0 || sh.below_surface(wi) {
+        if !sh.admits(wi) {
             return None;
         }
         // With overlapping emitters the ray goes just past the point: the
         // sample counts where the first surface it hits is the sampled
         // triangle (as a BSDF ray would find it; twin of shaders/light.wgsl).
         let tmax = if sh.scene.overlapping_emitters.is_empty() { 1.0 - 1e-3 } else { 1.0 + 1e-3 };
-        Some(Draw { wi, d: lp.y - sh.origin(), tmax, point: Some(lp) })
+        Some(Draw { wi, d: lp.y - sh.origin_toward(wi), tmax, point: Some(lp) })
     }
 
     fn landing(&self, sh: &Shading, dr: &Draw) -> Option<Landing> {
@@ -42,6 +42,6 @@ impl Unit for LightSampling {
         let (Some((sel, point)), Landing::Emitter { tri, y, .. }) = (t.light(), land) else {
             return 0.0;
         };
-        light::pdf(sh.scene, sh.selection, sel, point, *tri, sh.x, sh.n, *y)
+        light::pdf(sh.scene, sh.selection, sel, point, *tri, sh.x, sh.light_normal(), *y)
     }
 }

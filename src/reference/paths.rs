@@ -132,8 +132,11 @@ impl PathScene<'_> {
             // draws here; the system gets the camera-miss group and the
             // path goes on by the interface's sample, the emission it finds
             // added with its weight.
+            // A rough one is the vertex's BSDF instead: an ordinary vertex.
             let id = interface_dim(k);
-            if let Some(glass) = sh.interface.filter(|g| g.prob >= 1.0 || (r(id) as f64) < g.prob) {
+            let chosen = sh.interface.filter(|g| g.prob >= 1.0 || (r(id) as f64) < g.prob);
+            sh.glass = chosen.and_then(|g| g.rough());
+            if let Some(glass) = chosen.filter(|g| g.rough().is_none()) {
                 missed(sys, counts_k, sink);
                 let Some(g) = glass.sample(sh.n, sh.ng, sh.wo, r(id + 1) as f64) else {
                     ended(k + 1, sink);
@@ -144,15 +147,7 @@ impl PathScene<'_> {
                     FirstHit::Miss(l) | FirstHit::Back(l) => (l, None),
                     FirstHit::Surface(l, next) => (l, Some(next)),
                 };
-                // Inside a volume up to the next hit, its back face: Beer–Lambert.
-                let mut w = g.weight;
-                if let Some(nx) = next.as_ref() {
-                    let tri = &self.scene.triangles[nx.tri];
-                    let mat = &self.scene.materials[tri.material as usize];
-                    if mat.has_volume() && tri.cross().as_dvec3().dot(g.wi) > 0.0 {
-                        w *= attenuation(mat.sigma().as_dvec3(), (nx.x - o).length());
-                    }
-                }
+                let w = g.weight * self.absorbed(next.as_ref(), o, g.wi);
                 le += beta * w * seen;
                 let Some(next) = next.filter(|_| k < last) else {
                     if k < last {
@@ -200,11 +195,12 @@ impl PathScene<'_> {
                 ended(k + 1, sink);
                 break;
             };
-            let FirstHit::Surface(_, next_sh) = first_hit_skipping(self.scene, self.selection, sh.origin(), wi, sh.tri) else {
+            let o = sh.origin_toward(wi);
+            let FirstHit::Surface(_, next_sh) = first_hit_skipping(self.scene, self.selection, o, wi, sh.tri) else {
                 ended(k + 1, sink);
                 break;
             };
-            beta *= w;
+            beta *= w * self.absorbed(Some(&next_sh), o, wi);
             if !roulette(&mut beta, k, depth.rr_depth, r(cdim + 3)) {
                 ended(k + 1, sink);
                 break;
@@ -213,6 +209,21 @@ impl PathScene<'_> {
             k += 1;
         }
         (le, total)
+    }
+}
+
+impl PathScene<'_> {
+    /// Beer–Lambert on a segment from o along d to `next`: what a
+    /// volume lets through when the segment ends on its inside (a back face).
+    fn absorbed(&self, next: Option<&Shading>, o: DVec3, d: DVec3) -> DVec3 {
+        let Some(nx) = next else { return DVec3::ONE };
+        let tri = &self.scene.triangles[nx.tri];
+        let mat = &self.scene.materials[tri.material as usize];
+        if mat.has_volume() && tri.cross().as_dvec3().dot(d) > 0.0 {
+            attenuation(mat.sigma().as_dvec3(), (nx.x - o).length())
+        } else {
+            DVec3::ONE
+        }
     }
 }
 
@@ -234,11 +245,11 @@ fn roulette(beta: &mut DVec3, k: u32, rr_depth: u32, u: f32) -> bool {
 /// its weight f cos / p (the BSDF's own pdf); `None` ends the path.
 fn continuation(sh: &Shading, u: [f32; 4]) -> Option<(DVec3, DVec3)> {
     let dr = BsdfSampling.sample(sh, Technique::Bsdf, u)?;
-    let pdf = sh.bsdf.pdf(sh.n, sh.wo, dr.wi);
-    let cos = sh.n.dot(dr.wi);
+    let pdf = sh.bsdf_pdf(dr.wi);
+    let cos = sh.cos(dr.wi);
     if !(pdf > 0.0) || cos <= 0.0 {
         return None;
     }
-    let w = sh.bsdf.eval(sh.n, sh.wo, dr.wi) * (cos / pdf);
+    let w = sh.bsdf_eval(dr.wi) * (cos / pdf);
     w.is_finite().then_some((w, dr.wi))
 }

@@ -13,14 +13,17 @@ impl Shading<'_> {
         let mut sum = DVec3::ZERO;
         for l in &scene.punctual {
             let Some(a) = l.arrival(self.x) else { continue };
-            let cos_i = self.n.dot(a.wi);
-            if cos_i <= 0.0 || self.below_surface(a.wi) {
+            let cos_i = self.cos(a.wi);
+            if !self.admits(a.wi) {
                 continue;
             }
-            let blocked =
-                if a.distance.is_finite() { self.occluded(l.position.as_dvec3() - self.origin(), 1.0 - 1e-3) } else { self.occluded(a.wi, f64::INFINITY) };
+            let blocked = if a.distance.is_finite() {
+                self.occluded(l.position.as_dvec3() - self.origin_toward(a.wi), 1.0 - 1e-3)
+            } else {
+                self.occluded(a.wi, f64::INFINITY)
+            };
             if !blocked {
-                sum += self.bsdf.eval(self.n, self.wo, a.wi) * a.irradiance * cos_i;
+                sum += self.bsdf_eval(a.wi) * a.irradiance * cos_i;
             }
         }
         sum

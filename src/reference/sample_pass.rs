@@ -46,14 +46,14 @@ impl Shading<'_> {
         };
         let wi = dr.wi;
         let le = self.arriving(&land, wi);
-        let cos_i = self.n.dot(wi);
-        if le == DVec3::ZERO || cos_i <= 0.0 || self.below_surface(wi) {
+        let cos_i = self.cos(wi);
+        if le == DVec3::ZERO || !self.admits(wi) {
             return SampleRecord::failed(i);
         }
         let mut p = [0.0; MAX_TECHNIQUES];
         for (k, (tk, _)) in set.techniques.iter().enumerate() {
             p[k] = unit(*tk).pdf(self, *tk, wi, &land);
         }
-        SampleRecord { technique: i, f: self.bsdf.eval(self.n, self.wo, wi) * le * cos_i, p }
+        SampleRecord { technique: i, f: self.bsdf_eval(wi) * le * cos_i, p }
     }
 }

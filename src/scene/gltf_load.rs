@@ -83,7 +83,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
     for ext in doc.extensions_used() {
         match ext {
             "KHR_materials_emissive_strength" | "KHR_materials_specular" | "EXT_mesh_gpu_instancing" => {}
-            "KHR_materials_transmission" | "KHR_materials_ior" | "KHR_materials_volume" => {}
+            "KHR_materials_transmission" | "KHR_materials_ior" | "KHR_materials_volume" | "KHR_materials_clearcoat" => {}
             // Reported where they are used, with what omis does instead.
             "KHR_lights_punctual" => {}
             other => {
@@ -174,6 +174,7 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
             ..Material::default()
         };
         let mat = super::gltf_material::transmission(&m, mat, &mut |i, srgb, u| texture(info(i), srgb, u), &mut unsupported)?;
+        let mat = super::gltf_material::clearcoat(&doc, &m, mat, &mut texture, &mut unsupported)?;
         if !mat.normal_scale.is_finite() {
             bail!("material {}: normalTexture scale {} is not finite", m.index().unwrap_or(0), mat.normal_scale);
         }

@@ -40,8 +40,48 @@ pub fn transmission<'a>(m: &gltf::Material<'a>, mut mat: Material, texture: &mut
             bail!("material {index}: attenuationColor {:?} is outside [0, 1]", mat.attenuation_color);
         }
     }
-    if mat.transmits() && (mat.roughness > 0.0 || mat.metallic_roughness_tex.is_some()) && mat.metallic < 1.0 {
-        unsupported.insert("rough transmission (KHR_materials_transmission with roughness > 0: rendered smooth)".into());
+    Ok(mat)
+}
+
+/// A texture by (image, texCoord set) and colour space, as the loader decodes it.
+pub type TextureAt<'b> = dyn FnMut(Option<(usize, u32)>, bool, &mut BTreeSet<String>) -> Result<Option<u32>> + 'b;
+
+/// `mat` with glTF material `m`'s KHR_materials_clearcoat (factor ×
+/// texture R, roughness × texture G; read from the extension's JSON, which
+/// the gltf crate does not parse); what omis renders otherwise goes to
+/// `unsupported`.
+pub fn clearcoat(doc: &gltf::Document, m: &gltf::Material, mut mat: Material, texture: &mut TextureAt, unsupported: &mut BTreeSet<String>) -> Result<Material> {
+    let index = m.index().unwrap_or(0);
+    let Some(ext) = m.extension_value("KHR_materials_clearcoat") else { return Ok(mat) };
+    let factor = |key: &str| -> Result<f32> {
+        match ext.get(key) {
+            None => Ok(0.0),
+            Some(v) => match v.as_f64() {
+                Some(x) if (0.0..=1.0).contains(&x) => Ok(x as f32),
+                _ => bail!("material {index}: KHR_materials_clearcoat {key} {v} is not a number in [0, 1]"),
+            },
+        }
+    };
+    mat.clearcoat = factor("clearcoatFactor")?;
+    mat.clearcoat_roughness = factor("clearcoatRoughnessFactor")?;
+    let mut tex = |key: &str, unsupported: &mut BTreeSet<String>| -> Result<Option<u32>> {
+        let Some(info) = ext.get(key) else { return Ok(None) };
+        let t = info.get("index").and_then(|i| i.as_u64()).and_then(|i| doc.textures().nth(i as usize));
+        let Some(t) = t else { bail!("material {index}: KHR_materials_clearcoat {key} names no texture") };
+        let tex_coord = info.get("texCoord").and_then(|c| c.as_u64()).unwrap_or(0) as u32;
+        texture(Some((t.source().index(), tex_coord)), false, unsupported)
+    };
+    if mat.clearcoat > 0.0 {
+        mat.clearcoat_tex = tex("clearcoatTexture", unsupported)?;
+        mat.clearcoat_roughness_tex = tex("clearcoatRoughnessTexture", unsupported)?;
+        if ext.get("clearcoatNormalTexture").is_some() || mat.normal_tex.is_some() {
+            unsupported.insert(
+                "clearcoat normals (clearcoatNormalTexture, or the vertex normal under a normal-mapped base): the coat shaded with the base's normal".into(),
+            );
+        }
+        if mat.transmits() {
+            unsupported.insert("clearcoat on transmitting materials (the glass is not coated)".into());
+        }
     }
     Ok(mat)
 }
@@ -49,14 +89,28 @@ pub fn transmission<'a>(m: &gltf::Material<'a>, mut mat: Material, texture: &mut
 /// What `mat` transmits (KHR_materials_transmission, _ior, _volume), for
 /// `omis info` (empty: nothing).
 pub fn describe(mat: &Material) -> String {
+    let coat = if mat.has_clearcoat() {
+        let tex = if mat.clearcoat_tex.is_some() || mat.clearcoat_roughness_tex.is_some() { " (textured)" } else { "" };
+        format!("clearcoat {}, roughness {}{tex}", mat.clearcoat, mat.clearcoat_roughness)
+    } else {
+        String::new()
+    };
     if !mat.transmits() {
-        return String::new();
+        return coat;
     }
     let mut s = format!("transmission {}", mat.transmission);
     if mat.transmission_tex.is_some() {
         s += " (textured)";
     }
     s += &format!(", ior {}", mat.ior);
+    if mat.metallic_roughness_tex.is_some() {
+        s += ", roughness textured";
+    } else if mat.roughness > 0.01 {
+        // α = r² past mis::bsdf::ALPHA_MIN: the rough interface (mis::transmission).
+        s += &format!(", rough (roughness {}, GGX)", mat.roughness);
+    } else {
+        s += ", smooth";
+    }
     if mat.has_volume() {
         s += &format!(", volume (thickness {})", mat.thickness);
         if mat.sigma() != Vec3::ZERO {
@@ -65,6 +119,9 @@ pub fn describe(mat: &Material) -> String {
         }
     } else {
         s += ", thin-walled";
+    }
+    if !coat.is_empty() {
+        s += &format!("; {coat}");
     }
     s
 }

@@ -1,7 +1,7 @@
 //! glTF metallic-roughness materials (+ KHR_materials_specular,
-//! KHR_materials_emissive_strength, KHR_materials_transmission, _ior and
-//! _volume). The BRDF itself is in `mis::bsdf`, the transmitting interface
-//! in `mis::transmission`.
+//! KHR_materials_emissive_strength, KHR_materials_transmission, _ior,
+//! _volume and _clearcoat). The BRDF itself is in `mis::bsdf` (its coat in
+//! `mis::clearcoat`), the transmitting interface in `mis::transmission`.
 
 use super::texture::Texture;
 use glam::{Vec2, Vec3, Vec4};
@@ -41,6 +41,12 @@ pub struct Material {
     /// (Beer–Lambert inside the volume; infinite: none).
     pub attenuation_color: Vec3,
     pub attenuation_distance: f32,
+    /// KHR_materials_clearcoat: the coat's clearcoatFactor (× its
+    /// texture's R) and clearcoatRoughnessFactor (× its texture's G).
+    pub clearcoat: f32,
+    pub clearcoat_tex: Option<u32>,
+    pub clearcoat_roughness: f32,
+    pub clearcoat_roughness_tex: Option<u32>,
 }
 
 impl Default for Material {
@@ -65,6 +71,10 @@ impl Default for Material {
             thickness: 0.0,
             attenuation_color: Vec3::ONE,
             attenuation_distance: f32::INFINITY,
+            clearcoat: 0.0,
+            clearcoat_tex: None,
+            clearcoat_roughness: 0.0,
+            clearcoat_roughness_tex: None,
         }
     }
 }
@@ -78,6 +88,9 @@ pub struct SurfaceParams {
     pub specular: f32,
     /// The transmission factor, its texture applied (0: opaque).
     pub transmission: f32,
+    /// The clearcoat's factor (0: none) and roughness, textures applied.
+    pub clearcoat: f32,
+    pub clearcoat_roughness: f32,
 }
 
 impl Material {
@@ -102,6 +115,17 @@ impl Material {
         }
         let c = self.attenuation_color.clamp(Vec3::splat(1e-6), Vec3::ONE);
         -Vec3::new(c.x.ln(), c.y.ln(), c.z.ln()) / self.attenuation_distance
+    }
+
+    /// Whether a texture of it is read when shading (a coat's only under a coat).
+    pub fn textured(&self) -> bool {
+        let coat = self.has_clearcoat() && (self.clearcoat_tex.is_some() || self.clearcoat_roughness_tex.is_some());
+        [self.base_color_tex, self.metallic_roughness_tex, self.emissive_tex, self.normal_tex, self.transmission_tex].iter().any(|t| t.is_some()) || coat
+    }
+
+    /// Whether it has a clear coat (KHR_materials_clearcoat).
+    pub fn has_clearcoat(&self) -> bool {
+        self.clearcoat > 0.0
     }
 
     pub fn is_emissive(&self) -> bool {
@@ -131,12 +155,23 @@ impl Material {
         if let Some(t) = self.transmission_tex {
             transmission *= textures[t as usize].sample(uv).x;
         }
+        let (mut clearcoat, mut clearcoat_roughness) = (self.clearcoat, self.clearcoat_roughness);
+        if clearcoat > 0.0 {
+            if let Some(t) = self.clearcoat_tex {
+                clearcoat *= textures[t as usize].sample(uv).x;
+            }
+            if let Some(t) = self.clearcoat_roughness_tex {
+                clearcoat_roughness *= textures[t as usize].sample(uv).y;
+            }
+        }
         SurfaceParams {
             base_color: base.clamp(Vec3::ZERO, Vec3::ONE),
             metallic: metallic.clamp(0.0, 1.0),
             roughness: roughness.clamp(0.0, 1.0),
             specular: self.specular.clamp(0.0, 1.0),
             transmission: transmission.clamp(0.0, 1.0),
+            clearcoat: clearcoat.clamp(0.0, 1.0),
+            clearcoat_roughness: clearcoat_roughness.clamp(0.0, 1.0),
         }
     }
 }

@@ -18,7 +18,7 @@ pub fn glass_box() -> Scene {
 }
 
 fn glass_furnace(thin: bool) -> Scene {
-    load_gltf_slice(furnace_with_glass(0.5, 0.5, Some(thin)).as_bytes(), "glass furnace").unwrap()
+    load_gltf_slice(furnace_with_glass(0.5, 0.5, Some((thin, 0.0))).as_bytes(), "glass furnace").unwrap()
 }
 
 /// Attenuation colour of the slab (its thickness is its attenuation distance).
@@ -108,8 +108,11 @@ fn the_glass_box_loads_and_info_lists_its_glass() {
     assert_eq!(code, 0, "{err}");
     let (code, info, err) = super::common::omis(&["info", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
-    assert!(info.contains("material 4: transmission 1, ior 1.5, volume (thickness 1)"), "{info}");
-    assert!(info.contains("material 5: transmission 1, ior 1.5, volume (thickness 1), attenuation (0.350, 0.800, 0.500) at 0.4"), "{info}");
+    assert!(info.contains("material 4: transmission 1, ior 1.5, smooth, volume (thickness 1)"), "{info}");
+    assert!(
+        info.contains("material 5: transmission 1, ior 1.5, rough (roughness 0.3, GGX), volume (thickness 1), attenuation (0.350, 0.800, 0.500) at 0.4"),
+        "{info}"
+    );
     assert!(!err.contains("transmission"), "no warning for what is rendered: {err}");
 }
 
@@ -191,6 +194,7 @@ fn a_transmission_texture_mixes_glass_and_the_brdf() {
         base_color: Vec4::new(0.5, 0.5, 0.5, 1.0),
         metallic: 0.0,
         specular: 0.0,
+        roughness: 0.0,
         transmission: 1.0,
         transmission_tex: Some(0),
         ..Material::default()
@@ -225,5 +229,63 @@ fn a_transmission_texture_mixes_glass_and_the_brdf() {
             (left - glass).abs() <= 5.0 * sigma + 1e-3 && (right - brdf).abs() <= 5.0 * sigma + 1e-3,
             "{m}: GPU {left:.4}, {right:.4} against {glass:.4}, {brdf}"
         );
+    }
+}
+
+fn rough_furnace(thin: bool, roughness: f32) -> Scene {
+    load_gltf_slice(furnace_with_glass(0.5, 0.5, Some((thin, roughness))).as_bytes(), "rough glass furnace").unwrap()
+}
+
+/// The methods with BSDF sampling: light sampling alone at a near-delta
+/// lobe is unbiased but heavy-tailed (measured on the solid cube of
+/// roughness 0.4, 4² pixels × 8192 spp: 0.96 ± 0.13 against balance's
+/// 0.861 ± 0.002; thin: 0.905 ± 0.023 against 0.888 ± 0.001).
+const ROUGH_METHODS: [&str; 5] = ["balance", "power", "optimal", "optimal-progressive", "bsdf"];
+
+/// Rough glass (GGX transmission, solid and thin-walled) in the white
+/// furnace: an ordinary vertex whose light techniques reach through the
+/// surface. Every method has the same expectation; single scattering only
+/// loses energy (at most Le / (1 − ρ)), and little when nearly smooth
+/// (measured, 8² × 64 spp: 0.85 solid and 0.88 thin at roughness 0.4, 0.99
+/// at 0.05).
+#[test]
+fn cpu_rough_glass_furnace_every_method_agrees() {
+    let want = radiance(0.5, 0.5, -1);
+    for (thin, roughness, low) in [(false, 0.4, 0.8), (true, 0.4, 0.8), (false, 0.05, 0.96)] {
+        let scene = rough_furnace(thin, roughness);
+        let mut first: Option<(f64, f64)> = None;
+        for m in ROUGH_METHODS {
+            let s = Settings { seed: 11, path: unbounded(), update_step: 4, ..Settings::new(8, 8, 64, Method::parse(m).unwrap()) };
+            let img = reference::render(&scene, &s).unwrap();
+            let (mean, sigma) = channel_means(&img.mean, &img.var_of_mean);
+            let (mean, sigma) = (mean[1], sigma[1]);
+            assert!(mean <= want + 5.0 * sigma && mean >= low * want, "thin {thin}, roughness {roughness}, {m}: {mean:.5} vs lossless {want}");
+            if let Some((m0, s0)) = first {
+                assert!((mean - m0).abs() <= 5.0 * (sigma * sigma + s0 * s0).sqrt() + 1e-3 * want, "thin {thin}, {m}: {mean:.5} vs the first method's {m0:.5}");
+            } else {
+                first = Some((mean, sigma));
+            }
+        }
+    }
+}
+
+/// GPU = CPU on the rough glass furnace (solid and thin), every method.
+#[test]
+fn gpu_rough_glass_furnace_matches_the_cpu() {
+    let g = super::common::gpu();
+    for thin in [false, true] {
+        let scene = rough_furnace(thin, 0.4);
+        let r = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+        for m in ROUGH_METHODS {
+            let s = Settings { seed: 5, path: unbounded(), update_step: 4, ..Settings::new(16, 16, 64, Method::parse(m).unwrap()) };
+            let cpu = reference::render(&scene, &s).unwrap();
+            let (want, sigma) = channel_means(&cpu.mean, &cpu.var_of_mean);
+            let (img, _) = r.render(&s, &mut |_, _| {}).unwrap();
+            assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "thin {thin}, {m}: a non-finite pixel");
+            for c in 0..3 {
+                let mean = gpu_mean(&img, c);
+                assert!((mean - want[c]).abs() <= 5.0 * sigma[c] + 1e-3 * want[c], "thin {thin}, {m}: GPU channel {c} mean {mean:.5} vs CPU {:.5}", want[c]);
+            }
+        }
     }
 }

@@ -9,6 +9,7 @@ mod allocation;
 mod allocation_paths;
 mod alpha;
 mod canonical_1d;
+mod clearcoat;
 mod cli;
 mod compare;
 mod drivers;

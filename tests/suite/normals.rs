@@ -122,6 +122,7 @@ fn no_light_through_surfaces() {
             eps: omis::util::geometry::ray_epsilon(&s.bounds()),
             tri: usize::MAX,
             interface: None,
+            glass: None,
         };
         sh.punctual()
     };

@@ -130,6 +130,7 @@ fn cpu_reference_adds_each_light_once_with_its_shadow() {
             eps: omis::util::geometry::ray_epsilon(&s.bounds()),
             tri: usize::MAX,
             interface: None,
+            glass: None,
         }
         .punctual()
     };

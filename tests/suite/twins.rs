@@ -38,6 +38,8 @@ const TWINS: &[(&str, Twin)] = &[
     ("bsdf", Cpu),
     ("bvh", Cpu),
     ("bvh_trace", PartOf("bvh", "the traversal loop, composed only where the BVH traces (rq_trace.wgsl or baked geometry otherwise)")),
+    ("clearcoat", Cpu),
+    ("clearcoat_none", StandsInFor("clearcoat")),
     ("common", GpuOnly("declarations: the parameters and scene records as src/gpu/ lays them out")),
     ("emitter_tri", GpuOnly("data access: an emitter triangle's records read from the scene arrays (baked kernels: src/gpu/baked.rs)")),
     ("env", Cpu),
