@@ -134,6 +134,7 @@ fn path_continue(sh: Shading, dr: Draw, hit: Hit) {
             cont_ok = !dr.failed && hit.tri != NONE && pdf > 0.0 && cos != 0.0 && all(cont_w < vec3f(3.0e38));
         }
         cont_w *= absorbed(hit, dr.wi);
+        eta_scale_crossed(sh, dr.wi);
     }
     cont_wi = dr.wi;
     cont_hit = hit;
@@ -151,6 +152,7 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
     var sh = sh0;
     var total = vec3f(0.0);
     path_beta = vec3f(1.0);
+    if (HAS_TRANSMISSION) { eta_scale_reset(); }
     // A set without BSDF sampling continues with a sample of its own (so
     // does a vertex whose allocated counts draw none).
     var own_continuation = !vertex_draws_bsdf();
@@ -212,7 +214,10 @@ fn path(sh0: Shading, pixel: u32, smp: u32) -> vec3f {
         if (alive) {
             path_beta *= cont_w;
             if (k >= params.path.x) {
-                let q = min(max(path_beta.x, max(path_beta.y, path_beta.z)), 0.95);
+                var rr = max(path_beta.x, max(path_beta.y, path_beta.z));
+                // β · η′² through glass (transmission.wgsl).
+                if (HAS_TRANSMISSION) { rr *= eta_scale(); }
+                let q = min(rr, 0.95);
                 alive = rand(params.seed, sh.key, smp, cdim + 3u) < q;
                 path_beta /= q;
             }

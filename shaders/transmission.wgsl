@@ -31,6 +31,16 @@ struct Interface {
 var<private> iface: Interface;
 // The current vertex is the rough interface (`interface_chosen`).
 var<private> glass_rough: bool;
+// The product of η′² over a path's refractions: Russian roulette
+// multiplies β by it (twin of `eta2` in src/reference/paths.rs).
+var<private> path_eta2: f32;
+fn eta_scale() -> f32 { return path_eta2; }
+fn eta_scale_reset() { path_eta2 = 1.0; }
+// The continuation toward wi from a rough interface's vertex: a refraction
+// scales path_eta2 by η′².
+fn eta_scale_crossed(sh: Shading, wi: vec3f) {
+    if (glass_rough && !iface.thin && dot(sh.ng, wi) < 0.0) { path_eta2 *= rough_eta() * rough_eta(); }
+}
 fn rough_on() -> bool { return glass_rough; }
 // The origin of rays through the surface.
 fn through_origin(sh: Shading) -> RayOrigin { return iface.through; }
@@ -126,6 +136,7 @@ fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f {
             let cos_t = sqrt(max(1.0 - max(1.0 - c * c, 0.0) / (eta * eta), 0.0));
             wi = normalize(-sh.wo / eta + (c / eta - cos_t) * sh.n);
             w = iface.tint / (eta * eta);
+            path_eta2 *= eta * eta;
         }
     }
     if ((dot(sh.ng, wi) > 0.0) == through) { return vec3f(0.0); }

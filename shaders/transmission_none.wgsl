@@ -8,6 +8,9 @@ fn interface_at(sh: ptr<function, Shading>, mi: u32, hit: Hit, front: bool, off:
 fn interface_chosen(sh: Shading, smp: u32, k: u32) -> bool { return false; }
 fn interface_step(sh: Shading, smp: u32, k: u32) -> vec3f { return vec3f(0.0); }
 fn rough_on() -> bool { return false; }
+fn eta_scale() -> f32 { return 1.0; }
+fn eta_scale_reset() {}
+fn eta_scale_crossed(sh: Shading, wi: vec3f) {}
 fn through_origin(sh: Shading) -> RayOrigin { return sh.ro; }
 fn absorbed(hit: Hit, d: vec3f) -> vec3f { return vec3f(1.0); }
 fn glass_eval(n: vec3f, wo: vec3f, wi: vec3f) -> vec3f { return vec3f(0.0); }

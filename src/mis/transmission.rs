@@ -130,6 +130,9 @@ pub struct InterfaceSample {
     pub wi: DVec3,
     pub weight: DVec3,
     pub through: bool,
+    /// η′² of the refraction (1 reflected or through a thin wall): what
+    /// Russian roulette multiplies β by (`reference::paths`).
+    pub eta2: f64,
 }
 
 /// The reflectance of a thin wall (both faces, every internal bounce) for
@@ -185,12 +188,12 @@ impl Interface {
         }
         let r = if self.thin { thin_reflectance(c, self.ior) } else { fresnel(c, self.eta()) };
         let s = if u < r {
-            InterfaceSample { wi: 2.0 * c * n - wo, weight: DVec3::ONE, through: false }
+            InterfaceSample { wi: 2.0 * c * n - wo, weight: DVec3::ONE, through: false, eta2: 1.0 }
         } else if self.thin {
-            InterfaceSample { wi: -wo, weight: self.tint, through: true }
+            InterfaceSample { wi: -wo, weight: self.tint, through: true, eta2: 1.0 }
         } else {
             let (wi, etap) = refract(wo, n, self.eta())?;
-            InterfaceSample { wi: wi.normalize(), weight: self.tint / (etap * etap), through: true }
+            InterfaceSample { wi: wi.normalize(), weight: self.tint / (etap * etap), through: true, eta2: etap * etap }
         };
         let above = ng.dot(s.wi) > 0.0;
         (above != s.through).then_some(s)

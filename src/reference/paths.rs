@@ -119,6 +119,10 @@ impl PathScene<'_> {
         };
         let mut total = DVec3::ZERO;
         let mut beta = DVec3::ONE;
+        // The product of η′² over the refractions so far: β carries their
+        // 1/η′², which Russian roulette undoes (pbrt-v4's etaScale,
+        // Mitsuba's η²), so paths inside glass are not killed for it.
+        let mut eta2 = 1.0f64;
         let mut k = 1u32;
         loop {
             if k > last {
@@ -156,7 +160,8 @@ impl PathScene<'_> {
                     break;
                 };
                 beta *= w;
-                if !roulette(&mut beta, k, depth.rr_depth, r(continuation_dim(k, n_samples) + 3)) {
+                eta2 *= g.eta2;
+                if !roulette(&mut beta, eta2, k, depth.rr_depth, r(continuation_dim(k, n_samples) + 3)) {
                     ended(k + 1, sink);
                     break;
                 }
@@ -201,7 +206,10 @@ impl PathScene<'_> {
                 break;
             };
             beta *= w * self.absorbed(Some(&next_sh), o, wi);
-            if !roulette(&mut beta, k, depth.rr_depth, r(cdim + 3)) {
+            if let Some(g) = sh.glass.filter(|g| !g.thin && sh.ng.dot(wi) < 0.0) {
+                eta2 *= g.eta * g.eta;
+            }
+            if !roulette(&mut beta, eta2, k, depth.rr_depth, r(cdim + 3)) {
                 ended(k + 1, sink);
                 break;
             }
@@ -228,12 +236,13 @@ impl PathScene<'_> {
 }
 
 /// Russian roulette after vertex k (from `rr_depth` on): the path goes on
-/// with probability q = min(max β, 0.95) (uniform u), β divided by q.
-fn roulette(beta: &mut DVec3, k: u32, rr_depth: u32, u: f32) -> bool {
+/// with probability q = min(max β · η′², 0.95) (uniform u; `eta2` the
+/// product of η′² over the path's refractions), β divided by q.
+fn roulette(beta: &mut DVec3, eta2: f64, k: u32, rr_depth: u32, u: f32) -> bool {
     if k < rr_depth {
         return true;
     }
-    let q = beta.max_element().min(0.95);
+    let q = (beta.max_element() * eta2).min(0.95);
     if !((u as f64) < q) {
         return false;
     }
