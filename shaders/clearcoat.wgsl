@@ -48,28 +48,23 @@ fn coat_probability(m: Bsdf, nv: f32) -> f32 {
     return clamp(w / (w + (1.0 - w) * e), 0.05, 0.95);
 }
 
-// The base's parameters with the coat's roughness: the GGX functions of
-// ggx.wgsl read α from a Bsdf.
-fn coat_lobe(m: Bsdf) -> Bsdf {
-    var c = m;
-    c.alpha = coat.y;
-    return c;
-}
-
 // The coat's lobe V_c D_c (n·l, n·v > 0).
 fn coat_eval(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nl: f32, nv: f32) -> f32 {
-    let c = coat_lobe(m);
-    return smith_v(c, nl, nv) * ggx_d(c, n, normalize(wi + wo));
+    return smith_v(coat.y, nl, nv) * ggx_d(coat.y, n, normalize(wi + wo));
 }
 
-fn coat_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nv: f32) -> f32 { return vndf_pdf(coat_lobe(m), n, wo, wi, nv); }
+// The coat's visible-normal pdf G1(wo) D(h) / (4 n·v).
+fn coat_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nv: f32) -> f32 {
+    return smith_g1(coat.y, nv) * ggx_d(coat.y, n, normalize(wi + wo)) / (4.0 * nv);
+}
 
 // A direction from the coated BRDF (n·v = nv > 0): the coat's visible
 // normal with probability p_c, else the base's sample with u0 rescaled.
 fn coated_sample(m: Bsdf, n: vec3f, wo: vec3f, nv: f32, u0: f32, u: vec2f) -> vec3f {
     let pc = coat_probability(m, nv);
     if (u0 < pc) {
-        let wi = vndf_sample(coat_lobe(m), n, wo, basis_t(n), basis_b(n), nv, u);
+        let h = vndf_normal(coat.y, n, wo, basis_t(n), basis_b(n), nv, u);
+        let wi = 2.0 * dot(wo, h) * h - wo;
         if (dot(n, wi) <= 0.0) { return vec3f(0.0); }
         return normalize(wi);
     }

@@ -1,16 +1,19 @@
 // The GGX specular lobe of the glTF BRDF (twin of src/mis/ggx.rs): D, Smith
-// V and G1, the full BRDF with Fresnel, and visible-normal sampling (Heitz 2018).
+// V and G1, the full BRDF with Fresnel, and visible-normal sampling (Heitz
+// 2018). The distribution itself (D, V, G1, the visible normal) is a set of
+// functions of α, which the clear coat (clearcoat.wgsl) and the rough glass
+// (transmission.wgsl) use too: a scene with either has this feature.
 
-fn ggx_d(m: Bsdf, n: vec3f, h: vec3f) -> f32 {
-    let a2 = m.alpha * m.alpha;
+fn ggx_d(a: f32, n: vec3f, h: vec3f) -> f32 {
+    let a2 = a * a;
     let c = dot(n, h);
     let x = cross(n, h);
     let t = c * c * a2 + dot(x, x);
     return a2 / (PI * t * t);
 }
 
-fn smith_v(m: Bsdf, nl: f32, nv: f32) -> f32 {
-    let a2 = m.alpha * m.alpha;
+fn smith_v(a: f32, nl: f32, nv: f32) -> f32 {
+    let a2 = a * a;
     let d = nl * sqrt(nv * nv * (1.0 - a2) + a2) + nv * sqrt(nl * nl * (1.0 - a2) + a2);
     return select(0.0, 0.5 / d, d > 0.0);
 }
@@ -25,8 +28,8 @@ fn specular_probability(m: Bsdf, nv: f32) -> f32 {
     return clamp(e_spec / (e_spec + e_diff), 0.1, 0.9);
 }
 
-fn smith_g1(m: Bsdf, nv: f32) -> f32 {
-    let a2 = m.alpha * m.alpha;
+fn smith_g1(a: f32, nv: f32) -> f32 {
+    let a2 = a * a;
     return 2.0 * nv / (nv + sqrt(a2 + (1.0 - a2) * nv * nv));
 }
 
@@ -36,7 +39,7 @@ fn glossy_eval(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nl: f32, nv: f32) -> vec
     let h = normalize(wi + wo);
     let vh = abs(dot(wo, h));
     let fw = pow(1.0 - vh, 5.0);
-    let vd = smith_v(m, nl, nv) * ggx_d(m, n, h);
+    let vd = smith_v(m.alpha, nl, nv) * ggx_d(m.alpha, n, h);
     let f_d = 0.04 + 0.96 * fw;
     let dielectric = diffuse * (1.0 - m.specular * f_d) + vec3f(m.specular * f_d * vd);
     let metal = (c + (vec3f(1.0) - c) * fw) * vd;
@@ -46,11 +49,11 @@ fn glossy_eval(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nl: f32, nv: f32) -> vec
 // Visible-normal pdf D_v(h) / (4 |wo·h|) = G1(wo) D(h) / (4 n·v).
 fn vndf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nv: f32) -> f32 {
     let h = normalize(wi + wo);
-    return smith_g1(m, nv) * ggx_d(m, n, h) / (4.0 * nv);
+    return smith_g1(m.alpha, nv) * ggx_d(m.alpha, n, h) / (4.0 * nv);
 }
 
-fn vndf_sample(m: Bsdf, n: vec3f, wo: vec3f, t: vec3f, b: vec3f, nv: f32, u: vec2f) -> vec3f {
-    let a = m.alpha;
+// A visible normal seen from wo (n·v = nv > 0) in the frame (t, b, n).
+fn vndf_normal(a: f32, n: vec3f, wo: vec3f, t: vec3f, b: vec3f, nv: f32, u: vec2f) -> vec3f {
     let vl = vec3f(dot(wo, t), dot(wo, b), nv);
     let vh = normalize(vec3f(a * vl.x, a * vl.y, vl.z));
     let lensq = vh.x * vh.x + vh.y * vh.y;
@@ -65,6 +68,11 @@ fn vndf_sample(m: Bsdf, n: vec3f, wo: vec3f, t: vec3f, b: vec3f, nv: f32, u: vec
     p2 = (1.0 - s) * sqrt(max(1.0 - p1 * p1, 0.0)) + s * p2;
     let nh = t1 * p1 + t2 * p2 + vh * sqrt(max(1.0 - p1 * p1 - p2 * p2, 0.0));
     let ne = normalize(vec3f(a * nh.x, a * nh.y, max(nh.z, 0.0)));
-    let hw = t * ne.x + b * ne.y + n * ne.z;
+    return t * ne.x + b * ne.y + n * ne.z;
+}
+
+// A direction by visible normals: wo reflected about one (`vndf_normal`).
+fn vndf_sample(m: Bsdf, n: vec3f, wo: vec3f, t: vec3f, b: vec3f, nv: f32, u: vec2f) -> vec3f {
+    let hw = vndf_normal(m.alpha, n, wo, t, b, nv, u);
     return 2.0 * dot(wo, hw) * hw - wo;
 }

@@ -176,41 +176,15 @@ fn absorbed(hit: Hit, d: vec3f) -> vec3f {
 // mis::transmission::RoughInterface; its lobes mis::dielectric's
 // RoughDielectric, Walter et al. 2007, and RoughThinDielectric, the thin
 // wall's mirrored reflection), in the shading frame: z the shading normal
-// on wo's side, wi on either side. GGX of α in that frame:
-fn gd_d(a: f32, m: vec3f) -> f32 {
-    if (m.z <= 0.0) { return 0.0; }
-    let a2 = a * a;
-    let t = m.z * m.z * a2 + (m.x * m.x + m.y * m.y);
-    return a2 / (PI * t * t);
-}
-fn gd_g1(a: f32, c: f32) -> f32 {
-    let a2 = a * a;
-    return 2.0 * c / (c + sqrt(a2 + (1.0 - a2) * c * c));
-}
+// on wo's side, wi on either side; the GGX of α is ggx.wgsl's (a glass
+// scene has that feature).
+const FRAME_Z = vec3f(0.0, 0.0, 1.0);
+// D(m) for a microfacet normal m on the outside.
+fn rough_d(a: f32, m: vec3f) -> f32 { return select(0.0, ggx_d(a, FRAME_Z, m), m.z > 0.0); }
 // Height-correlated Smith G = 4 |cos θ_o| |cos θ_i| V.
-fn gd_g(a: f32, co: f32, ci: f32) -> f32 {
-    let a2 = a * a;
-    let d = ci * sqrt(co * co * (1.0 - a2) + a2) + co * sqrt(ci * ci * (1.0 - a2) + a2);
-    return select(0.0, 2.0 * co * ci / d, d > 0.0);
-}
+fn rough_g(a: f32, co: f32, ci: f32) -> f32 { return 4.0 * co * ci * smith_v(a, ci, co); }
 // The density of visible normals from w (w.z > 0).
-fn gd_visible(a: f32, w: vec3f, m: vec3f) -> f32 { return gd_g1(a, w.z) * abs(dot(w, m)) * gd_d(a, m) / w.z; }
-// A visible normal from w (w.z > 0; Heitz 2018).
-fn gd_vndf(a: f32, w: vec3f, u: vec2f) -> vec3f {
-    let vh = normalize(vec3f(a * w.x, a * w.y, w.z));
-    let lensq = vh.x * vh.x + vh.y * vh.y;
-    var t1 = vec3f(1.0, 0.0, 0.0);
-    if (lensq > 0.0) { t1 = vec3f(-vh.y, vh.x, 0.0) / sqrt(lensq); }
-    let t2 = cross(vh, t1);
-    let r = sqrt(u.x);
-    let phi = 2.0 * PI * u.y;
-    let p1 = r * cos(phi);
-    var p2 = r * sin(phi);
-    let s = 0.5 * (1.0 + vh.z);
-    p2 = (1.0 - s) * sqrt(max(1.0 - p1 * p1, 0.0)) + s * p2;
-    let nh = t1 * p1 + t2 * p2 + vh * sqrt(max(1.0 - p1 * p1 - p2 * p2, 0.0));
-    return normalize(vec3f(a * nh.x, a * nh.y, max(nh.z, 0.0)));
-}
+fn rough_visible(a: f32, w: vec3f, m: vec3f) -> f32 { return smith_g1(a, w.z) * abs(dot(w, m)) * rough_d(a, m) / w.z; }
 // The relative index from wo's side (a thin wall's: its ior).
 fn rough_eta() -> f32 {
     if (iface.thin) { return iface.ior; }
@@ -239,8 +213,8 @@ fn rough_f_pdf(lo: vec3f, li: vec3f) -> vec2f {
     let om = dot(lo, m);
     if (om < 0.0 || (iface.thin && om == 0.0) || (!iface.thin && dot(li, m) * li.z < 0.0)) { return vec2f(0.0); }
     let r = rough_reflectance(om, eta);
-    let dg = gd_d(a, m) * gd_g(a, lo.z, abs(li.z));
-    let vis = gd_visible(a, lo, m);
+    let dg = rough_d(a, m) * rough_g(a, lo.z, abs(li.z));
+    let vis = rough_visible(a, lo, m);
     if (reflect || iface.thin) {
         let p = select(1.0 - r, r, reflect);
         return vec2f(dg * p / (4.0 * lo.z * abs(li.z)), vis * p / (4.0 * abs(om)));
@@ -271,7 +245,7 @@ fn glass_sample(n: vec3f, wo: vec3f, u0: f32, u: vec2f) -> vec3f {
     let lo = vec3f(dot(wo, t), dot(wo, b), dot(wo, n));
     if (!(lo.z > 0.0)) { return vec3f(0.0); }
     let eta = rough_eta();
-    let m = gd_vndf(iface.alpha, lo, u);
+    let m = vndf_normal(iface.alpha, FRAME_Z, lo, vec3f(1.0, 0.0, 0.0), vec3f(0.0, 1.0, 0.0), lo.z, u);
     let c = dot(lo, m);
     var l = 2.0 * c * m - lo;
     let r = rough_reflectance(c, eta);

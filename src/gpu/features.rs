@@ -302,8 +302,8 @@ pub const FEATURES: &[FeatureRow] = &[
         modules: Some((shader!("ggx.wgsl"), shader!("ggx_none.wgsl"))),
         bindings: &[],
         delta: None,
-        // The clear coat's lobe is GGX too.
-        needed: |scene, _| scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.has_clearcoat()),
+        // The clear coat's lobe and rough glass are GGX too.
+        needed: |scene, _| scene.materials.iter().any(|m| m.metallic > 0.0 || m.specular > 0.0 || m.has_clearcoat() || m.transmits()),
     },
     FeatureRow {
         feature: Feature::Textures,

@@ -400,8 +400,10 @@ mod tests {
     /// The composed WGSL parses and validates with naga (no device needed).
     #[test]
     fn composed_wgsl_validates() {
-        // A coat's lobe is GGX: the `ggx` row is on for every coated scene.
-        let lean = Variant::GENERAL.with(Feature::Ggx, false).with(Feature::Clearcoat, false).with(Feature::SelectionTables, false);
+        // A coat's lobe and rough glass are GGX: the `ggx` row is on for
+        // every scene with either.
+        let lean =
+            Variant::GENERAL.with(Feature::Ggx, false).with(Feature::Clearcoat, false).with(Feature::Transmission, false).with(Feature::SelectionTables, false);
         let uniform = crate::gpu::UniformScene { nodes: 8, tris: 64, materials: 4, emitters: 4, selection: 1 };
         for (mode, caps, v) in [
             (super::AtomicMode::CompareExchange, naga::valid::Capabilities::empty(), Variant::GENERAL),

@@ -4,9 +4,8 @@
 //! and refuses bad values.
 
 use omis::generate::cornell::cornell_gltf;
-use omis::reference;
-use omis::scene::{load_gltf_slice, Environment, Scene};
-use omis::settings::{Method, PathDepth, Settings};
+use omis::scene::load_gltf_slice;
+use omis::settings::PathDepth;
 
 /// The glossy Cornell box as JSON with a clear coat on its material `k`.
 fn coated_json(k: usize, coat: serde_json::Value) -> String {
@@ -24,53 +23,16 @@ fn coated_json(k: usize, coat: serde_json::Value) -> String {
 /// optimal) and GPU.
 #[test]
 fn a_smooth_coat_over_lambert_under_a_white_sky_is_exact() {
-    use glam::{Vec2, Vec3, Vec4};
-    use omis::scene::{Camera, Material, Texture};
-    use omis::util::geometry::Triangle;
-    let c = [Vec3::new(-0.6, -0.6, 0.0), Vec3::new(0.6, -0.6, 0.0), Vec3::new(0.6, 0.6, 0.0), Vec3::new(-0.6, 0.6, 0.0)];
-    let uv = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
-    let tris = [[0, 1, 2], [0, 2, 3]].map(|k| Triangle { p: k.map(|i| c[i]), uv: k.map(|i| uv[i]), material: 0, prim: 0, normals: None, tangents: None });
-    let texels = (0..16).map(|k| if k < 8 { [255, 0, 0, 255] } else { [0, 0, 0, 255] }).collect();
-    let tex = Texture { width: 16, height: 1, texels, srgb: false };
-    let pane = Material {
-        base_color: Vec4::new(0.5, 0.5, 0.5, 1.0),
+    let pane = omis::scene::Material {
+        base_color: glam::Vec4::new(0.5, 0.5, 0.5, 1.0),
         metallic: 0.0,
         specular: 0.0,
         clearcoat: 1.0,
         clearcoat_tex: Some(0),
         clearcoat_roughness: 0.0,
-        ..Material::default()
+        ..omis::scene::Material::default()
     };
-    let camera = Camera { position: Vec3::new(0.0, 0.0, 100.0), forward: Vec3::NEG_Z, up: Vec3::Y, yfov: 0.01, aspect: None };
-    let scene = Scene::new("coated pane".into(), tris.to_vec(), vec![pane], vec![tex], Some(camera), vec![])
-        .unwrap()
-        .with_environment(Environment::uniform_white(1.0, 0.0).unwrap());
-    let (coated, bare) = (0.96 * 0.5 + 0.04, 0.5);
-    let (w, h) = (16usize, 16usize);
-    let halves = |px: &dyn Fn(usize) -> f64| {
-        let mean = |cols: std::ops::Range<usize>| {
-            let n = (cols.len() * h) as f64;
-            (0..h).flat_map(|y| cols.clone().map(move |x| y * w + x)).map(px).sum::<f64>() / n
-        };
-        (mean(0..7), mean(9..16))
-    };
-    let g = super::common::gpu();
-    let rend = omis::render::Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
-    let path = PathDepth { max_depth: -1, ..PathDepth::default() };
-    for m in ["balance", "optimal"] {
-        let s = Settings { seed: 4, path, ..Settings::new(w as u32, h as u32, 256, Method::parse(m).unwrap()) };
-        let cpu = reference::render(&scene, &s).unwrap();
-        let sigma = (cpu.var_of_mean.iter().map(|v| v.x).sum::<f64>() / (w * h) as f64 / (7 * h) as f64).sqrt();
-        let (left, right) = halves(&|i| cpu.mean[i].x);
-        assert!((left - coated).abs() <= 5.0 * sigma + 1e-3, "{m}: CPU left {left:.4} against the coated {coated:.4}");
-        assert!((right - bare).abs() <= 5.0 * sigma + 1e-3, "{m}: CPU right {right:.4} against the bare {bare}");
-        let (img, _) = rend.render(&s, &mut |_, _| {}).unwrap();
-        let (left, right) = halves(&|i| img.pixels[i][0] as f64);
-        assert!(
-            (left - coated).abs() <= 5.0 * sigma + 1e-3 && (right - bare).abs() <= 5.0 * sigma + 1e-3,
-            "{m}: GPU {left:.4}, {right:.4} against {coated:.4}, {bare}"
-        );
-    }
+    super::glass::pane_halves_match(pane, (0.96 * 0.5 + 0.04, 0.5));
 }
 
 /// GPU = CPU (same seeds, per 4×4 block) on the glossy Cornell box with a

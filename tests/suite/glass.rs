@@ -175,36 +175,22 @@ fn gpu_matches_the_cpu_on_the_glass_box() {
     super::path::gpu_matches_cpu_per_block(&glass_box(), cases);
 }
 
-/// A thin pane whose transmission texture is 1 on its left half and 0 on
-/// its right (base colour 0.5, no specular layer), seen head-on under a
-/// white sky: thin glass on the left, R + (1 − R) · 0.5 with R the wall's
-/// reflectance at normal incidence; a white-sky Lambert of albedo 0.5 on
-/// the right, 0.5 exactly. CPU (balance and optimal) and GPU.
-#[test]
-fn a_transmission_texture_mixes_glass_and_the_brdf() {
-    use glam::{Vec2, Vec3, Vec4};
-    use omis::scene::{Camera, Material, Texture};
+/// A pane of material `pane` (its texture 0: R = 1 on the left half, 0 on
+/// the right) seen head-on under a white sky, rendered by the CPU (balance
+/// and optimal) and the GPU: each half's mean against `want` (left, right).
+pub fn pane_halves_match(pane: omis::scene::Material, want: (f64, f64)) {
+    use glam::{Vec2, Vec3};
+    use omis::scene::{Camera, Texture};
     use omis::util::geometry::Triangle;
     let c = [Vec3::new(-0.6, -0.6, 0.0), Vec3::new(0.6, -0.6, 0.0), Vec3::new(0.6, 0.6, 0.0), Vec3::new(-0.6, 0.6, 0.0)];
     let uv = [Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0), Vec2::new(1.0, 1.0), Vec2::new(0.0, 1.0)];
     let tris = [[0, 1, 2], [0, 2, 3]].map(|k| Triangle { p: k.map(|i| c[i]), uv: k.map(|i| uv[i]), material: 0, prim: 0, normals: None, tangents: None });
     let texels = (0..16).map(|k| if k < 8 { [255, 0, 0, 255] } else { [0, 0, 0, 255] }).collect();
     let tex = Texture { width: 16, height: 1, texels, srgb: false };
-    let pane = Material {
-        base_color: Vec4::new(0.5, 0.5, 0.5, 1.0),
-        metallic: 0.0,
-        specular: 0.0,
-        roughness: 0.0,
-        transmission: 1.0,
-        transmission_tex: Some(0),
-        ..Material::default()
-    };
     let camera = Camera { position: Vec3::new(0.0, 0.0, 100.0), forward: Vec3::NEG_Z, up: Vec3::Y, yfov: 0.01, aspect: None };
-    let scene = Scene::new("textured pane".into(), tris.to_vec(), vec![pane], vec![tex], Some(camera), vec![])
+    let scene = Scene::new("pane".into(), tris.to_vec(), vec![pane], vec![tex], Some(camera), vec![])
         .unwrap()
         .with_environment(Environment::uniform_white(1.0, 0.0).unwrap());
-    let r = omis::mis::transmission::thin_reflectance(1.0, 1.5);
-    let (glass, brdf) = (r + (1.0 - r) * 0.5, 0.5);
     let (w, h) = (16usize, 16usize);
     let halves = |px: &dyn Fn(usize) -> f64| {
         let mean = |cols: std::ops::Range<usize>| {
@@ -221,15 +207,37 @@ fn a_transmission_texture_mixes_glass_and_the_brdf() {
         let cpu = reference::render(&scene, &s).unwrap();
         let sigma = (cpu.var_of_mean.iter().map(|v| v.x).sum::<f64>() / (w * h) as f64 / (7 * h) as f64).sqrt();
         let (left, right) = halves(&|i| cpu.mean[i].x);
-        assert!((left - glass).abs() <= 5.0 * sigma + 1e-3, "{m}: CPU left {left:.4} against thin glass {glass:.4}");
-        assert!((right - brdf).abs() <= 5.0 * sigma + 1e-3, "{m}: CPU right {right:.4} against the BRDF's {brdf}");
+        assert!((left - want.0).abs() <= 5.0 * sigma + 1e-3, "{m}: CPU left {left:.4} against {:.4}", want.0);
+        assert!((right - want.1).abs() <= 5.0 * sigma + 1e-3, "{m}: CPU right {right:.4} against {:.4}", want.1);
         let (img, _) = rend.render(&s, &mut |_, _| {}).unwrap();
         let (left, right) = halves(&|i| img.pixels[i][0] as f64);
         assert!(
-            (left - glass).abs() <= 5.0 * sigma + 1e-3 && (right - brdf).abs() <= 5.0 * sigma + 1e-3,
-            "{m}: GPU {left:.4}, {right:.4} against {glass:.4}, {brdf}"
+            (left - want.0).abs() <= 5.0 * sigma + 1e-3 && (right - want.1).abs() <= 5.0 * sigma + 1e-3,
+            "{m}: GPU {left:.4}, {right:.4} against {:.4}, {:.4}",
+            want.0,
+            want.1
         );
     }
+}
+
+/// A thin pane whose transmission texture is 1 on its left half and 0 on
+/// its right (base colour 0.5, no specular layer), seen head-on under a
+/// white sky: thin glass on the left, R + (1 − R) · 0.5 with R the wall's
+/// reflectance at normal incidence; a white-sky Lambert of albedo 0.5 on
+/// the right, 0.5 exactly. CPU (balance and optimal) and GPU.
+#[test]
+fn a_transmission_texture_mixes_glass_and_the_brdf() {
+    let pane = omis::scene::Material {
+        base_color: glam::Vec4::new(0.5, 0.5, 0.5, 1.0),
+        metallic: 0.0,
+        specular: 0.0,
+        roughness: 0.0,
+        transmission: 1.0,
+        transmission_tex: Some(0),
+        ..omis::scene::Material::default()
+    };
+    let r = omis::mis::transmission::thin_reflectance(1.0, 1.5);
+    pane_halves_match(pane, (r + (1.0 - r) * 0.5, 0.5));
 }
 
 fn rough_furnace(thin: bool, roughness: f32) -> Scene {
