@@ -3,4 +3,9 @@
 
 const HAS_NORMALS: bool = false;
 
-fn shading_normal(tri: u32, bary: vec2f, ng: vec3f, wo: vec3f, mi: u32) -> vec3f { return ng; }
+struct VertexNormals {
+    n0: vec4f,
+}
+fn vertex_normals(tri: u32) -> VertexNormals { return VertexNormals(vec4f(0.0)); }
+fn shading_normal(vn: VertexNormals, tri: u32, bary: vec2f, ng: vec3f, wo: vec3f, mi: u32) -> vec3f { return ng; }
+fn terminator_lift(vn: VertexNormals, g: Tri, bary: vec2f, ng: vec3f) -> vec3f { return vec3f(0.0); }

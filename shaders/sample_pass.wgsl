@@ -222,6 +222,7 @@ fn sum_alpha(pixel: u32) -> vec3f {
 }
 
 struct Shading {
+    // The shading point: the hit, or Hanika's point above it (`lifted`).
     x: vec3f,
     // The technique samples' ray origin, x offset along n (shaders/ray_origin.wgsl).
     ro: RayOrigin,
@@ -234,6 +235,10 @@ struct Shading {
     ng: vec3f,
     wo: vec3f,
     bsdf: Bsdf,
+    // x is the hit lifted by shaders/normals.wgsl's `terminator_lift`:
+    // directions below the facet the shading hemisphere admits carry
+    // light, traced without skipping the triangle (twin of Shading::lifted).
+    lifted: bool,
 }
 
 // The radiance material mi of triangle tri emits at bary, toward its front
@@ -271,9 +276,10 @@ fn shading_bsdf(mi: u32, mrsd: vec4f, tri: u32, bary: vec2f) -> Bsdf {
 }
 
 // A direction below the geometric surface: with shading normals, one the
-// shading hemisphere admits can still point into the surface.
+// shading hemisphere admits can still point into the surface (but not from
+// a lifted point: the shadow terminator).
 fn below_surface(sh: Shading, wi: vec3f) -> bool {
-    return HAS_NORMALS && dot(sh.ng, wi) <= 0.0;
+    return HAS_NORMALS && dot(sh.ng, wi) <= 0.0 && !sh.lifted;
 }
 
 // Whether a sample toward wi can carry light at a rough interface
@@ -294,9 +300,11 @@ fn light_normal(sh: Shading) -> vec3f {
 }
 
 // The origin of rays leaving x toward d: through the surface when d
-// points below it (only a rough interface admits such directions).
+// points below it at a rough interface; from a lifted x without skipping
+// its triangle (twin of Shading::origin_toward and skip_toward).
 fn origin_toward(sh: Shading, d: vec3f) -> RayOrigin {
     if (HAS_TRANSMISSION) { if (rough_on() && dot(sh.ng, d) < 0.0) { return through_origin(sh); } }
+    if (HAS_NORMALS) { if (sh.lifted && dot(sh.ng, d) <= 0.0) { return ray_origin(sh.ro.o, NONE); } }
     return sh.ro;
 }
 
@@ -472,7 +480,8 @@ fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) ->
     sh.x = g.p0 + g.e1 * hit.bary.x + g.e2 * hit.bary.y;
     sh.ng = select(-ng, ng, front);
     sh.wo = -d;
-    sh.n = shading_normal(hit.tri, hit.bary, sh.ng, sh.wo, g.material);
+    let vn = vertex_normals(hit.tri);
+    sh.n = shading_normal(vn, hit.tri, hit.bary, sh.ng, sh.wo, g.material);
     // Off the plane by the point's float error along ng (twin of
     // util::geometry::ray_offset): 0 in a coordinate where both edges are
     // 0 (x + 0·u is exact). Traces skip the triangle the rays leave; ray
@@ -482,6 +491,18 @@ fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) ->
     if (TRACE_SKIPS_SOURCE) {
         let err = select(vec3f(0.0), POINT_ERROR_REL * m, (g.e1 != vec3f(0.0)) | (g.e2 != vec3f(0.0)));
         off = dot(abs(sh.ng), err);
+    }
+    // The shadow terminator (not at transmitting surfaces: their rays cross
+    // them); a lift within its own float error is none (util::normals::lift_floor).
+    sh.lifted = false;
+    if (HAS_NORMALS) {
+        let lift = terminator_lift(vn, g, hit.bary, sh.ng);
+        var opaque = true;
+        if (HAS_TRANSMISSION) { opaque = !material_transmits(g.material); }
+        if (opaque && dot(lift, sh.ng) > 2.0 * POINT_ERROR_REL * dot(abs(sh.ng), abs(g.e1) + abs(g.e2))) {
+            sh.x += lift;
+            sh.lifted = true;
+        }
     }
     sh.ro = ray_origin(sh.x + sh.ng * off, hit.tri);
     sh.bsdf = shading_bsdf(g.material, mrsd, hit.tri, hit.bary);

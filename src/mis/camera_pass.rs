@@ -163,7 +163,7 @@ pub fn contribution(scene: &Scene, sh: &Shading, tri: usize, bary: DVec2, y: DVe
     }
     let wi = dv / d2.sqrt();
     let cos_i = sh.n.dot(wi);
-    if cos_i <= 0.0 || sh.ng.dot(wi) <= 0.0 {
+    if !sh.admits(wi) {
         return 0.0;
     }
     let cos_l = -n_l.dot(wi);

@@ -9,13 +9,15 @@ use crate::mis::light_select::LightSelection;
 use crate::mis::transmission::{Interface, RoughInterface};
 use crate::scene::Scene;
 use crate::util::geometry::{interpolate_uv, ray_offset};
-use crate::util::normals::shading_normal;
+use crate::util::normals::{lift_floor, shading_normal, terminator_lift};
 use glam::{DVec2, DVec3, Vec2};
 
 /// Shading context at the first hit.
 pub struct Shading<'a> {
     pub scene: &'a Scene,
     pub selection: &'a LightSelection,
+    /// The shading point: the hit, or Hanika's point above it on a smooth
+    /// coarse mesh (`lifted`).
     pub x: DVec3,
     /// The shading normal (`util::normals::shading_normal`): the BSDF's
     /// frame and cosine.
@@ -30,6 +32,11 @@ pub struct Shading<'a> {
     /// The triangle x lies on: rays leaving x never hit it (a plane is
     /// crossed once; twin of `RayOrigin.src` in shaders/ray_origin.wgsl).
     pub tri: usize,
+    /// x is the hit lifted by `util::normals::terminator_lift` (by more
+    /// than `lift_floor`): directions below the facet the shading
+    /// hemisphere admits carry light, traced from x without skipping `tri`
+    /// (the shadow terminator of coarse smooth meshes).
+    pub lifted: bool,
     /// A transmitting material's interface (`mis::transmission`): the
     /// vertex is it with probability `prob`, else `bsdf`.
     pub interface: Option<Interface>,
@@ -79,16 +86,17 @@ impl Shading<'_> {
     }
 
     /// Whether a sample toward wi can carry light: above the shading and
-    /// the geometric surface; at a rough interface (`Bsdf::glass`) on
-    /// either side, but the same side of both. With shading normals a
-    /// direction the shading hemisphere admits can still point into the
-    /// surface (twin of `admits` in shaders/sample_pass.wgsl).
+    /// the geometric surface (at a lifted point above the shading surface
+    /// only); at a rough interface (`Bsdf::glass`) on either side, but the
+    /// same side of both. With shading normals a direction the shading
+    /// hemisphere admits can still point into the surface (twin of
+    /// `below_surface` and `rough_admits` in shaders/sample_pass.wgsl).
     pub(crate) fn admits(&self, wi: DVec3) -> bool {
         let (cn, cg) = (self.n.dot(wi), self.ng.dot(wi));
         if self.glass.is_some() {
             cn != 0.0 && cg != 0.0 && (cn > 0.0) == (cg > 0.0)
         } else {
-            cn > 0.0 && cg > 0.0
+            cn > 0.0 && (cg > 0.0 || self.lifted)
         }
     }
 
@@ -132,23 +140,34 @@ impl Shading<'_> {
         self.x - self.ng * self.eps
     }
 
+    /// The triangle rays toward d never hit: x's own, unless d points
+    /// below it from a lifted x (twin of `origin_toward`'s source in
+    /// shaders/sample_pass.wgsl).
+    pub(crate) fn skip_toward(&self, d: DVec3) -> usize {
+        if self.lifted && self.ng.dot(d) <= 0.0 {
+            usize::MAX
+        } else {
+            self.tri
+        }
+    }
+
     /// The closest hit of the ray from `origin_toward(d)` along d, t ∈ (0, tmax),
-    /// never on x's own triangle.
+    /// never on `skip_toward(d)`.
     pub(crate) fn intersect(&self, d: DVec3, tmax: f64) -> Option<Hit> {
-        self.scene.intersect_skipping(self.origin_toward(d), d, tmax, self.tri)
+        self.scene.intersect_skipping(self.origin_toward(d), d, tmax, self.skip_toward(d))
     }
 
     /// Whether the ray from `origin_toward(d)` along d hits anything in t ∈ (0,
-    /// tmax) but x's own triangle.
+    /// tmax) but `skip_toward(d)`.
     pub(crate) fn occluded(&self, d: DVec3, tmax: f64) -> bool {
-        self.scene.occluded_skipping(self.origin_toward(d), d, tmax, self.tri, usize::MAX)
+        self.scene.occluded_skipping(self.origin_toward(d), d, tmax, self.skip_toward(d), usize::MAX)
     }
 
     /// `occluded` of a shadow ray toward a point of triangle `dst`, which
     /// never occludes it (the point, rounded to f32 on the GPU, lies up to
     /// an ulp off dst's plane; twin of `Draw.dst` in shaders/sample_pass.wgsl).
     pub(crate) fn occluded_through(&self, d: DVec3, tmax: f64, dst: usize) -> bool {
-        self.scene.occluded_skipping(self.origin_toward(d), d, tmax, self.tri, dst)
+        self.scene.occluded_skipping(self.origin_toward(d), d, tmax, self.skip_toward(d), dst)
     }
 }
 
@@ -195,5 +214,11 @@ pub fn first_hit_skipping<'a>(scene: &'a Scene, selection: &'a LightSelection, o
     let mut params = mat.resolve(uv, &scene.textures);
     let interface = Interface::of(mat, &mut params, !front);
     let eps = ray_offset(tri, ng);
-    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf: Bsdf::new(&params), eps, tri: hit.tri, interface, glass: None })
+    // The shadow terminator (not at transmitting surfaces, whose rays
+    // cross them): a lift within its own float error is none.
+    let lift = if mat.transmits() { DVec3::ZERO } else { terminator_lift(tri, bary, ng) };
+    let lifted = lift.dot(ng) > lift_floor(tri, ng);
+    let x = if lifted { x + lift } else { x };
+    let bsdf = Bsdf::new(&params);
+    FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf, eps, tri: hit.tri, lifted, interface, glass: None })
 }

@@ -147,7 +147,7 @@ impl PathScene<'_> {
                     break;
                 };
                 let o = if g.through { sh.origin_through() } else { sh.origin() };
-                let (seen, next) = match first_hit_skipping(self.scene, self.selection, o, g.wi, sh.tri) {
+                let (seen, next) = match first_hit_skipping(self.scene, self.selection, o, g.wi, sh.skip_toward(g.wi)) {
                     FirstHit::Miss(l) | FirstHit::Back(l) => (l, None),
                     FirstHit::Surface(l, next) => (l, Some(next)),
                 };
@@ -201,7 +201,7 @@ impl PathScene<'_> {
                 break;
             };
             let o = sh.origin_toward(wi);
-            let FirstHit::Surface(_, next_sh) = first_hit_skipping(self.scene, self.selection, o, wi, sh.tri) else {
+            let FirstHit::Surface(_, next_sh) = first_hit_skipping(self.scene, self.selection, o, wi, sh.skip_toward(wi)) else {
                 ended(k + 1, sink);
                 break;
             };

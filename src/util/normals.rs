@@ -1,7 +1,7 @@
 //! Shading normals: the interpolated (and normal-mapped) vertex normal at a
 //! hit. Twin of shaders/normals.wgsl.
 
-use super::geometry::Triangle;
+use super::geometry::{Triangle, POINT_ERROR_REL};
 use glam::{DVec3, Vec2, Vec3};
 
 /// The shading normal at barycentric `bary` of `t`, seen from `wo` on the
@@ -41,4 +41,34 @@ pub fn shading_normal(t: &Triangle, bary: Vec2, ng: DVec3, wo: DVec3, map: Optio
     } else {
         ns
     }
+}
+
+/// Hanika's shadow-terminator offset ("Hacking the shadow terminator", Ray
+/// Tracing Gems II, 2021) of the point at barycentric `bary` of `t`: the
+/// point projected up onto each vertex's tangent plane (where it lies below
+/// it; never down), the projections interpolated — Σ wᵢ max(0, (pᵢ − x)·nᵢ) nᵢ,
+/// the vertex normals turned to `ng`'s side as the shading normal is. On a
+/// coarse convex mesh the point moves toward the smooth surface the normals
+/// describe, so rays toward light the shading normal sees clear the facet
+/// and its neighbours; zero on flat triangles and in concave corners.
+/// pᵢ − x from the edges (no cancellation far from the origin). Twin of
+/// `terminator_lift` in shaders/normals.wgsl.
+pub fn terminator_lift(t: &Triangle, bary: Vec2, ng: DVec3) -> DVec3 {
+    let Some(n) = t.normals else { return DVec3::ZERO };
+    let (u, v) = (bary.x as f64, bary.y as f64);
+    let (e1, e2) = ((t.p[1] - t.p[0]).as_dvec3(), (t.p[2] - t.p[0]).as_dvec3());
+    let w = [1.0 - u - v, u, v];
+    let to_vertex = [-(e1 * u + e2 * v), e1 * (1.0 - u) - e2 * v, e2 * (1.0 - v) - e1 * u];
+    let n = n.map(|n| n.as_dvec3());
+    let side = if (n[0] * w[0] + n[1] * w[1] + n[2] * w[2]).dot(ng) < 0.0 { -1.0 } else { 1.0 };
+    (0..3).map(|i| n[i] * (side * w[i] * (side * to_vertex[i].dot(n[i])).max(0.0))).sum()
+}
+
+/// The lift below which a point is not lifted: twice the float error of
+/// `terminator_lift` along `ng` (relative to the edges it is computed
+/// from), so that vertex normals equal to the face normal up to rounding
+/// change nothing. Twin of `shading_at`'s floor in shaders/sample_pass.wgsl.
+pub fn lift_floor(t: &Triangle, ng: DVec3) -> f64 {
+    let (e1, e2) = ((t.p[1] - t.p[0]).abs().as_dvec3(), (t.p[2] - t.p[0]).abs().as_dvec3());
+    2.0 * POINT_ERROR_REL * ng.abs().dot(e1 + e2)
 }

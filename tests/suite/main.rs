@@ -36,6 +36,7 @@ mod self_test;
 mod solve;
 mod speed_guard;
 mod stress;
+mod terminator;
 mod tiles;
 mod twins;
 mod variants;

@@ -15,7 +15,7 @@ use serde_json::json;
 use crate::common;
 
 /// A coarse UV sphere (`seg` × `rings`) with its exact normals as vertex normals.
-fn sphere(c: Vec3, r: f32, seg: usize, rings: usize, material: u32) -> Vec<Triangle> {
+pub(crate) fn sphere(c: Vec3, r: f32, seg: usize, rings: usize, material: u32) -> Vec<Triangle> {
     let at = |i: usize, j: usize| {
         let (th, ph) = (std::f32::consts::PI * j as f32 / rings as f32, std::f32::consts::TAU * i as f32 / seg as f32);
         Vec3::new(th.sin() * ph.cos(), th.cos(), th.sin() * ph.sin())
@@ -121,6 +121,7 @@ fn no_light_through_surfaces() {
             bsdf: Bsdf::new(&params),
             eps: omis::util::geometry::ray_epsilon(&s.bounds()),
             tri: usize::MAX,
+            lifted: false,
             interface: None,
             glass: None,
         };

@@ -129,6 +129,7 @@ fn cpu_reference_adds_each_light_once_with_its_shadow() {
             bsdf,
             eps: omis::util::geometry::ray_epsilon(&s.bounds()),
             tri: usize::MAX,
+            lifted: false,
             interface: None,
             glass: None,
         }
