@@ -18,12 +18,14 @@ fn smith_v(a: f32, nl: f32, nv: f32) -> f32 {
     return select(0.0, 0.5 / d, d > 0.0);
 }
 
+fn max3(v: vec3f) -> f32 { return max(v.x, max(v.y, v.z)); }
+
 fn specular_probability(m: Bsdf, nv: f32) -> f32 {
     if (!bsdf_has_specular(m)) { return 0.0; }
     if (m.metallic >= 1.0) { return 1.0; }
-    let f = 0.04 + 0.96 * pow(1.0 - clamp(nv, 0.0, 1.0), 5.0);
+    let f = max3(dielectric_fresnel(pow(1.0 - clamp(nv, 0.0, 1.0), 5.0)));
     let e_spec = m.metallic + (1.0 - m.metallic) * m.specular * f;
-    let e_diff = (1.0 - m.metallic) * (1.0 - m.specular * 0.04) * luminance(m.base_color);
+    let e_diff = (1.0 - m.metallic) * (1.0 - m.specular * max3(dielectric_fresnel(0.0))) * luminance(m.base_color);
     if (e_diff <= 0.0) { return 1.0; }
     return clamp(e_spec / (e_spec + e_diff), 0.1, 0.9);
 }
@@ -40,8 +42,11 @@ fn glossy_eval(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nl: f32, nv: f32) -> vec
     let vh = abs(dot(wo, h));
     let fw = pow(1.0 - vh, 5.0);
     let vd = smith_v(m.alpha, nl, nv) * ggx_d(m.alpha, n, h);
-    let f_d = 0.04 + 0.96 * fw;
-    let dielectric = diffuse * (1.0 - m.specular * f_d) + vec3f(m.specular * f_d * vd);
+    // (1 − s max F) ρ/π + s F V D (specular_color.wgsl: F's f0); grey F in
+    // scalars without it (the same rounding as before the colour).
+    let f_d = dielectric_fresnel(fw);
+    var dielectric = diffuse * (1.0 - m.specular * f_d.x) + vec3f(m.specular * f_d.x * vd);
+    if (HAS_SPECULAR_COLOR) { dielectric = diffuse * (1.0 - m.specular * max3(f_d)) + m.specular * f_d * vd; }
     let metal = (c + (vec3f(1.0) - c) * fw) * vd;
     return mix(dielectric, metal, m.metallic);
 }

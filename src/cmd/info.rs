@@ -144,7 +144,7 @@ pub fn run(g: &GpuOptions, a: &InfoArgs) -> Result<()> {
     outln!("  shading normals: {smooth} triangles with vertex normals, {mapped} normal-mapped; the rest flat");
     let cut = scene.materials.iter().filter(|m| m.alpha_cutoff.is_some()).count();
     outln!("  alpha cutouts: {cut} of {} materials", scene.materials.len());
-    for (i, m) in scene.materials.iter().enumerate().filter(|(_, m)| m.transmits() || m.has_clearcoat()) {
+    for (i, m) in scene.materials.iter().enumerate().filter(|(_, m)| m.transmits() || m.has_clearcoat() || m.has_specular_color()) {
         outln!("  material {i}: {}", crate::scene::gltf_material::describe(m));
     }
     let list: Vec<String> = set.techniques.iter().map(|(t, n)| format!("{t}={n}")).collect();

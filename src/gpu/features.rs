@@ -11,12 +11,9 @@
 //! `SceneArrays` — or, for a light type, packed by its scene file
 //! (`Source::Scene`).
 
-use super::compact_bvh::check_leaves;
 use super::scene_arrays::{SceneArrays, UniformScene};
-use crate::mis::light_select::LightSelection;
 use crate::scene::{punctual, Environment, Scene};
 use crate::settings::Settings;
-use anyhow::{bail, Result};
 
 /// A kernel feature: code and bindings a render has only when its scene or
 /// method needs them (software rasterisers run both sides of every branch,
@@ -47,6 +44,9 @@ pub enum Feature {
     Transmission,
     /// Some material has a clear coat (KHR_materials_clearcoat).
     Clearcoat,
+    /// Some opaque material has a dielectric f0 of its own
+    /// (KHR_materials_specular colour or textures, KHR_materials_ior).
+    SpecularColor,
     /// The optimal-MIS sums (A, b) are accumulated.
     OptimalSums,
     /// The AOV sums are accumulated.
@@ -285,11 +285,11 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         pack: Pack::Shading,
         ty: "f32",
         label: "material words",
-        doc: "Per material 12 words: the alpha cutoff (< 0: opaque; shaders/alpha.wgsl), transmission, ior, 1 with a volume,\n// the transmission texture id, σ (shaders/transmission.wgsl), the clearcoat factor, roughness and their texture ids\n// (shaders/clearcoat.wgsl).",
+        doc: "Per material 17 words: the alpha cutoff (< 0: opaque; shaders/alpha.wgsl), transmission, ior, 1 with a volume,\n// the transmission texture id, σ (shaders/transmission.wgsl), the clearcoat factor, roughness and their texture ids\n// (shaders/clearcoat.wgsl), the dielectric f0 and the specular and specular colour texture ids (shaders/specular_color.wgsl).",
         uniform: None,
         stride: 4,
         source: Source::Arrays(|a| cast(&a.material_words)),
-        read_by: &[Feature::Alpha, Feature::Transmission, Feature::Clearcoat],
+        read_by: &[Feature::Alpha, Feature::Transmission, Feature::Clearcoat, Feature::SpecularColor],
     },
 ];
 
@@ -469,6 +469,16 @@ pub const FEATURES: &[FeatureRow] = &[
         needed: |scene, _| scene.materials.iter().any(|m| m.has_clearcoat()),
     },
     FeatureRow {
+        feature: Feature::SpecularColor,
+        name: "specular-color",
+        constant: None,
+        modules: Some((shader!("specular_color.wgsl"), shader!("specular_color_none.wgsl"))),
+        // It reads the core `material_words`.
+        bindings: &[],
+        delta: None,
+        needed: |scene, _| scene.materials.iter().any(|m| m.has_specular_color()),
+    },
+    FeatureRow {
         feature: Feature::OptimalSums,
         name: "optimal-sums",
         constant: Some("HAS_OPTIMAL"),
@@ -569,65 +579,4 @@ pub mod pass {
     /// Packed scene arrays: each scene binding's base in its pack, in
     /// 16-byte words (`array<vec4u, _>`, binding k at [k / 4][k % 4]).
     pub const SCENE_BASE: u32 = 21;
-}
-
-/// The scene arrays' sizes, from their bindings.
-impl SceneArrays {
-    /// The host arrays of every scene binding of `scene`.
-    pub fn new(scene: &Scene, selection: &LightSelection) -> SceneArrays {
-        let mut a = SceneArrays::core(scene, selection);
-        a.packed = scene_bindings().filter_map(|(_, b)| if let Source::Scene(pack) = b.source { Some((b.slot, pack(scene))) } else { None }).collect();
-        a
-    }
-
-    /// Byte sizes of the storage buffers, by label (`scene_bindings`).
-    pub fn sizes(&self) -> Vec<(&'static str, u64)> {
-        scene_bindings().map(|(_, b)| (b.label, b.bytes(self).len() as u64)).collect()
-    }
-
-    /// Each scene binding's base word (16 bytes) in its pack and the packs'
-    /// bytes, in `PACKS`' order. Every array is in its pack, also those a
-    /// scene with uniform arrays binds as uniforms (at most 64 KiB each), so
-    /// a variant without uniform arrays can read the same buffers.
-    pub fn packs(&self) -> (Vec<u32>, Vec<Vec<u8>>) {
-        let mut packs: Vec<Vec<u8>> = PACKS.iter().map(|_| Vec::new()).collect();
-        let mut base = vec![0u32; 4 * scene_base_words()];
-        for (k, (_, b)) in scene_bindings().enumerate() {
-            let p = &mut packs[b.pack as usize];
-            base[k] = (p.len() / 16) as u32;
-            p.extend_from_slice(b.bytes(self));
-            p.resize(p.len().next_multiple_of(16), 0);
-        }
-        (base, packs)
-    }
-
-    /// Every buffer must fit one storage binding of the device (`packed`:
-    /// every pack).
-    pub fn check_fits(&self, scene: &Scene, limits: &wgpu::Limits, packed: bool) -> Result<()> {
-        check_leaves(&scene.bvh)?;
-        let limit = limits.max_storage_buffer_binding_size.min(limits.max_buffer_size);
-        let sizes: Vec<(&str, u64)> = if packed {
-            let (_, packs) = self.packs();
-            PACKS.iter().zip(packs).map(|(r, p)| (r.label, p.len() as u64)).collect()
-        } else {
-            self.sizes()
-        };
-        for (label, len) in sizes {
-            if len > limit {
-                bail!(
-                    "scene over device limits: {label} need {:.1} MiB, the adapter binds at most {:.1} MiB per buffer",
-                    len as f64 / 1048576.0,
-                    limit as f64 / 1048576.0
-                );
-            }
-        }
-        Ok(())
-    }
-}
-
-impl UniformScene {
-    /// Bytes of each padded array (the scene bindings that may be uniform).
-    pub fn bytes(&self) -> Vec<u64> {
-        scene_bindings().filter_map(|(_, b)| b.uniform.map(|len| len(self) as u64 * b.stride)).collect()
-    }
 }

@@ -14,6 +14,7 @@ pub mod ray_query;
 mod sample_pass;
 mod scene_arrays;
 mod scene_buffers;
+mod scene_packs;
 mod solve_pass;
 pub mod specialize;
 mod timer;

@@ -88,9 +88,9 @@ pub fn scene_memory(adapter: &Adapter, scene: &Scene, a: &SceneArrays, tuning: &
             Tracing::Bvh
         }
     });
-    // The baked geometry has no alpha cutouts, glass or coats; it and ray queries have no
+    // The baked geometry has no alpha cutouts, glass, coats or specular colours; it and ray queries have no
     // tie-break for overlapping emitters (the BVH's HAS_COINCIDENT).
-    let unbakeable = scene.materials.iter().any(|m| m.alpha_cutoff.is_some() || m.transmits() || m.has_clearcoat());
+    let unbakeable = scene.materials.iter().any(|m| m.alpha_cutoff.is_some() || m.transmits() || m.has_clearcoat() || m.has_specular_color());
     let ties = !scene.overlapping_emitters.is_empty() && tuning.tracing.is_none();
     let tracing = if (tracing == Tracing::Kernel && (a.tris.is_empty() || unbakeable)) || ties { Tracing::Bvh } else { tracing };
     SceneMemory { uniform, packed: packed(adapter, uniform.is_some(), tuning), tracing }

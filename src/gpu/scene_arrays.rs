@@ -39,7 +39,7 @@ const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
 pub const NONE: u32 = u32::MAX;
 
 /// Words per material in `SceneArrays::material_words`.
-pub const MATERIAL_WORDS: usize = 12;
+pub const MATERIAL_WORDS: usize = 17;
 
 /// Host-side arrays before upload (also used by `omis info` and tests).
 pub struct SceneArrays {
@@ -65,7 +65,9 @@ pub struct SceneArrays {
     /// Per material `MATERIAL_WORDS` words: its alpha cutoff, −1 when
     /// opaque (shaders/alpha.wgsl); its transmission, ior, 1 with a volume,
     /// transmission texture id and σ (shaders/transmission.wgsl); its
-    /// clearcoat factor, roughness and their texture ids (shaders/clearcoat.wgsl).
+    /// clearcoat factor, roughness and their texture ids (shaders/clearcoat.wgsl);
+    /// its dielectric f0 before its texture, the specular and specular
+    /// colour texture ids (shaders/specular_color.wgsl).
     pub material_words: Vec<f32>,
     /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl) and its
     /// trained cut (`mis::light_bvh_trained`): `light_tree`'s layout.
@@ -151,7 +153,9 @@ impl SceneArrays {
                 let (ct, crt) = (f32::from_bits(tex_id(m.clearcoat_tex)), f32::from_bits(tex_id(m.clearcoat_roughness_tex)));
                 let glass = [m.alpha_cutoff.unwrap_or(-1.0), m.transmission, m.ior, m.has_volume() as u32 as f32, tex, s.x, s.y, s.z];
                 let coat = [m.clearcoat, m.clearcoat_roughness, ct, crt];
-                glass.into_iter().chain(coat)
+                let f0 = m.specular_f0();
+                let specular = [f0.x, f0.y, f0.z, f32::from_bits(tex_id(m.specular_tex)), f32::from_bits(tex_id(m.specular_color_tex))];
+                glass.into_iter().chain(coat).chain(specular)
             })
             .collect();
         let light_tree = light_tree(&bvh, &cut);

@@ -6,7 +6,8 @@
 //!
 //!   α = roughness², D = α² / (π ((n·h)²(α²−1) + 1)²)
 //!   V = 0.5 / (n·l √((n·v)²(1−α²)+α²) + n·v √((n·l)²(1−α²)+α²))
-//!   dielectric = (1 − s F) c/π + s F V D,  F = 0.04 + 0.96 (1 − |v·h|)⁵
+//!   dielectric = (1 − s max F) c/π + s F V D,  F = f0 + (1 − f0)(1 − |v·h|)⁵
+//!                (f0 = 0.04, or KHR_materials_specular's colour: `mis::specular_color`)
 //!   metal      = V D (c + (1 − c)(1 − |v·h|)⁵)
 //!   f          = mix(dielectric, metal, metallic)
 //!
@@ -29,6 +30,9 @@ pub struct Bsdf {
     pub metallic: f64,
     pub alpha: f64,
     pub specular: f64,
+    /// The dielectric's Fresnel at normal incidence (`mis::specular_color`);
+    /// None: glTF's grey 0.04.
+    pub f0: Option<DVec3>,
     /// The clear coat's factor (0: none) and GGX α (`mis::clearcoat`).
     pub coat: f64,
     pub coat_alpha: f64,
@@ -49,6 +53,7 @@ impl Bsdf {
             metallic: p.metallic as f64,
             alpha: ((p.roughness as f64) * (p.roughness as f64)).max(ALPHA_MIN),
             specular: p.specular as f64,
+            f0: p.specular_f0.map(|f| f.as_dvec3()),
             coat: p.clearcoat as f64,
             coat_alpha: ((p.clearcoat_roughness as f64) * (p.clearcoat_roughness as f64)).max(ALPHA_MIN),
         }
@@ -132,7 +137,16 @@ mod tests {
     use crate::util::rng::rand;
 
     fn params(base: f32, metallic: f32, roughness: f32, specular: f32) -> SurfaceParams {
-        SurfaceParams { base_color: glam::Vec3::splat(base), metallic, roughness, specular, transmission: 0.0, clearcoat: 0.0, clearcoat_roughness: 0.0 }
+        SurfaceParams {
+            base_color: glam::Vec3::splat(base),
+            metallic,
+            roughness,
+            specular,
+            specular_f0: None,
+            transmission: 0.0,
+            clearcoat: 0.0,
+            clearcoat_roughness: 0.0,
+        }
     }
 
     /// ∫ pdf dω over the hemisphere ≈ 1 (uniform-sphere Monte Carlo), and the

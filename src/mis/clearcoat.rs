@@ -76,6 +76,7 @@ mod tests {
             metallic,
             roughness,
             specular: 1.0,
+            specular_f0: None,
             transmission: 0.0,
             clearcoat: coat,
             clearcoat_roughness: coat_roughness,

@@ -75,9 +75,9 @@ impl Bsdf {
         if self.metallic >= 1.0 {
             return 1.0;
         }
-        let f = 0.04 + 0.96 * (1.0 - nv.clamp(0.0, 1.0)).powi(5);
+        let f = self.dielectric_fresnel((1.0 - nv.clamp(0.0, 1.0)).powi(5)).max_element();
         let e_spec = self.metallic + (1.0 - self.metallic) * self.specular * f;
-        let e_diff = (1.0 - self.metallic) * (1.0 - self.specular * 0.04) * luminance_f64(self.base_color);
+        let e_diff = (1.0 - self.metallic) * (1.0 - self.specular * self.dielectric_fresnel(0.0).max_element()) * luminance_f64(self.base_color);
         if e_diff <= 0.0 {
             return 1.0;
         }
@@ -96,8 +96,7 @@ impl Bsdf {
         let vh = wo.dot(h).abs();
         let fw = (1.0 - vh).powi(5);
         let vd = self.smith_v(nl, nv) * self.ggx_d(n, h);
-        let f_d = 0.04 + 0.96 * fw;
-        let dielectric = diffuse * (1.0 - self.specular * f_d) + DVec3::splat(self.specular * f_d * vd);
+        let dielectric = self.dielectric(diffuse, fw, vd);
         let metal = (c + (DVec3::ONE - c) * fw) * vd;
         dielectric.lerp(metal, self.metallic)
     }

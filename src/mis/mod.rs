@@ -27,6 +27,7 @@ mod light_select_training;
 pub mod optimal;
 pub mod selection;
 pub mod shading;
+pub mod specular_color;
 pub mod training;
 pub mod transmission;
 

@@ -152,13 +152,8 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
         if alpha_cutoff.is_some_and(|c| !c.is_finite()) {
             bail!("material {}: alphaCutoff is not finite", m.index().unwrap_or(0));
         }
-        if let Some(sp) = m.specular() {
-            if sp.specular_color_factor() != [1.0; 3] || sp.specular_texture().is_some() || sp.specular_color_texture().is_some() {
-                unsupported.insert("KHR_materials_specular colour and textures (its factor only)".into());
-            }
-        }
         let specular = m.specular().map(|s| s.specular_factor()).unwrap_or(1.0);
-        let mat = Material {
+        let mut mat = Material {
             base_color: Vec4::from(pbr.base_color_factor()),
             metallic: pbr.metallic_factor(),
             roughness: pbr.roughness_factor(),
@@ -173,6 +168,12 @@ fn build(name: String, doc: gltf::Document, buffers: Vec<gltf::buffer::Data>, im
             alpha_cutoff,
             ..Material::default()
         };
+        if let Some(sp) = m.specular() {
+            mat.specular_color = Vec3::from(sp.specular_color_factor());
+            mat.specular_tex = texture(info(sp.specular_texture()), false, &mut unsupported)?;
+            mat.specular_color_tex = texture(info(sp.specular_color_texture()), true, &mut unsupported)?;
+        }
+        let mat = super::gltf_material::specular(&m, mat, &mut unsupported)?;
         let mat = super::gltf_material::transmission(&m, mat, &mut |i, srgb, u| texture(info(i), srgb, u), &mut unsupported)?;
         let mat = super::gltf_material::clearcoat(&doc, &m, mat, &mut texture, &mut unsupported)?;
         if !mat.normal_scale.is_finite() {

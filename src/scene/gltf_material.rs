@@ -1,6 +1,6 @@
 //! A glTF material's transmission (KHR_materials_transmission, _ior,
-//! _volume; issue 48) read into `Material`: the interface itself is in
-//! `mis::transmission`.
+//! _volume), coat (_clearcoat) and dielectric f0 (_specular, _ior; issue 48)
+//! read into `Material`: the interface itself is in `mis::transmission`.
 
 use super::material::Material;
 use anyhow::{bail, Result};
@@ -10,8 +10,32 @@ use std::collections::BTreeSet;
 /// A texture by its glTF info and colour space (sRGB or not), decoded once.
 pub type TextureOf<'a, 'b> = dyn FnMut(Option<gltf::texture::Info<'a>>, bool, &mut BTreeSet<String>) -> Result<Option<u32>> + 'b;
 
-/// `mat` with glTF material `m`'s transmission, index of refraction and
-/// volume; what omis renders otherwise goes to `unsupported`.
+/// `mat` (its KHR_materials_specular read) checked, with glTF material
+/// `m`'s index of refraction: the dielectric f0 of every material, the
+/// refraction of a transmitting one.
+pub fn specular(m: &gltf::Material, mut mat: Material, unsupported: &mut BTreeSet<String>) -> Result<Material> {
+    let index = m.index().unwrap_or(0);
+    if let Some(ior) = m.ior() {
+        if !(ior >= 1.0 && ior.is_finite()) {
+            bail!("material {index}: ior {ior} is not a finite number ≥ 1");
+        }
+        mat.ior = ior;
+    }
+    if !(0.0..=1.0).contains(&mat.specular) {
+        bail!("material {index}: specularFactor {} is outside [0, 1]", mat.specular);
+    }
+    if !mat.specular_color.to_array().iter().all(|c| *c >= 0.0 && c.is_finite()) {
+        bail!("material {index}: specularColorFactor {:?} is not finite and ≥ 0", mat.specular_color);
+    }
+    let coloured = mat.specular_color != Vec3::ONE || mat.specular_tex.is_some() || mat.specular_color_tex.is_some();
+    if mat.transmits() && coloured {
+        unsupported.insert("KHR_materials_specular on transmitting materials (their Fresnel is the exact dielectric's for the ior)".into());
+    }
+    Ok(mat)
+}
+
+/// `mat` with glTF material `m`'s transmission and volume; what omis
+/// renders otherwise goes to `unsupported`.
 pub fn transmission<'a>(m: &gltf::Material<'a>, mut mat: Material, texture: &mut TextureOf<'a, '_>, unsupported: &mut BTreeSet<String>) -> Result<Material> {
     let index = m.index().unwrap_or(0);
     let Some(t) = m.transmission() else { return Ok(mat) };
@@ -19,12 +43,6 @@ pub fn transmission<'a>(m: &gltf::Material<'a>, mut mat: Material, texture: &mut
     mat.transmission_tex = texture(t.transmission_texture(), false, unsupported)?;
     if !(0.0..=1.0).contains(&mat.transmission) {
         bail!("material {index}: transmissionFactor {} is outside [0, 1]", mat.transmission);
-    }
-    if let Some(ior) = m.ior() {
-        if !(ior >= 1.0 && ior.is_finite()) {
-            bail!("material {index}: ior {ior} is not a finite number ≥ 1");
-        }
-        mat.ior = ior;
     }
     if let Some(v) = m.volume() {
         mat.thickness = v.thickness_factor();
@@ -96,7 +114,14 @@ pub fn describe(mat: &Material) -> String {
         String::new()
     };
     if !mat.transmits() {
-        return coat;
+        let mut s = coat;
+        if mat.has_specular_color() {
+            let f0 = mat.specular_f0().min(Vec3::ONE);
+            let tex = if mat.specular_tex.is_some() || mat.specular_color_tex.is_some() { " (textured)" } else { "" };
+            let f0 = format!("specular f0 ({:.3}, {:.3}, {:.3}), ior {}{tex}", f0.x, f0.y, f0.z, mat.ior);
+            s = if s.is_empty() { f0 } else { format!("{s}; {f0}") };
+        }
+        return s;
     }
     let mut s = format!("transmission {}", mat.transmission);
     if mat.transmission_tex.is_some() {

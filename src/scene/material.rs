@@ -12,8 +12,15 @@ pub struct Material {
     pub base_color: Vec4,
     pub metallic: f32,
     pub roughness: f32,
-    /// KHR_materials_specular specularFactor; 0 means pure Lambert, 1 when absent.
+    /// KHR_materials_specular specularFactor; 0 means pure Lambert, 1 when
+    /// absent. Its texture's A multiplies it.
     pub specular: f32,
+    pub specular_tex: Option<u32>,
+    /// KHR_materials_specular specularColorFactor (may exceed 1) and its
+    /// texture (RGB, sRGB): the dielectric f0 is min(((ior − 1)/(ior + 1))²
+    /// × colour, 1) (`specular_f0`; `mis::specular_color`).
+    pub specular_color: Vec3,
+    pub specular_color_tex: Option<u32>,
     /// emissiveFactor × emissive_strength: emitted radiance (before the texture).
     pub emissive: Vec3,
     pub double_sided: bool,
@@ -31,7 +38,8 @@ pub struct Material {
     /// texture (factor × R).
     pub transmission: f32,
     pub transmission_tex: Option<u32>,
-    /// KHR_materials_ior (1.5 when absent).
+    /// KHR_materials_ior (1.5 when absent): the refraction of a
+    /// transmitting material, the dielectric f0 of any.
     pub ior: f32,
     /// KHR_materials_volume thicknessFactor: 0 (or no volume) is
     /// thin-walled, light passes without bending; > 0 a closed volume the
@@ -57,6 +65,9 @@ impl Default for Material {
             metallic: 1.0,
             roughness: 1.0,
             specular: 1.0,
+            specular_tex: None,
+            specular_color: Vec3::ONE,
+            specular_color_tex: None,
             emissive: Vec3::ZERO,
             double_sided: false,
             base_color_tex: None,
@@ -86,6 +97,9 @@ pub struct SurfaceParams {
     pub metallic: f32,
     pub roughness: f32,
     pub specular: f32,
+    /// The dielectric's Fresnel at normal incidence (per channel, ≤ 1;
+    /// `Material::specular_f0` with its texture); None: glTF's 0.04.
+    pub specular_f0: Option<Vec3>,
     /// The transmission factor, its texture applied (0: opaque).
     pub transmission: f32,
     /// The clearcoat's factor (0: none) and roughness, textures applied.
@@ -120,7 +134,24 @@ impl Material {
     /// Whether a texture of it is read when shading (a coat's only under a coat).
     pub fn textured(&self) -> bool {
         let coat = self.has_clearcoat() && (self.clearcoat_tex.is_some() || self.clearcoat_roughness_tex.is_some());
-        [self.base_color_tex, self.metallic_roughness_tex, self.emissive_tex, self.normal_tex, self.transmission_tex].iter().any(|t| t.is_some()) || coat
+        let specular = self.has_specular_color() && (self.specular_tex.is_some() || self.specular_color_tex.is_some());
+        [self.base_color_tex, self.metallic_roughness_tex, self.emissive_tex, self.normal_tex, self.transmission_tex].iter().any(|t| t.is_some())
+            || coat
+            || specular
+    }
+
+    /// The dielectric's f0 before the colour texture and the clamp to 1:
+    /// ((ior − 1)/(ior + 1))² × specularColorFactor (0.04 by default).
+    pub fn specular_f0(&self) -> Vec3 {
+        let r = (self.ior - 1.0) / (self.ior + 1.0);
+        self.specular_color * (r * r)
+    }
+
+    /// Whether its dielectric Fresnel is not glTF's default (f0 = 0.04,
+    /// grey, untextured): a specular colour or texture, or an ior (on
+    /// opaque materials; a transmitting one refracts by it).
+    pub fn has_specular_color(&self) -> bool {
+        !self.transmits() && (self.specular_color != Vec3::ONE || self.ior != 1.5 || self.specular_tex.is_some() || self.specular_color_tex.is_some())
     }
 
     /// Whether it has a clear coat (KHR_materials_clearcoat).
@@ -164,11 +195,23 @@ impl Material {
                 clearcoat_roughness *= textures[t as usize].sample(uv).y;
             }
         }
+        let (mut specular, mut f0) = (self.specular, None);
+        if self.has_specular_color() {
+            let mut c = self.specular_f0();
+            if let Some(t) = self.specular_tex {
+                specular *= textures[t as usize].sample(uv).w;
+            }
+            if let Some(t) = self.specular_color_tex {
+                c *= textures[t as usize].sample(uv).truncate();
+            }
+            f0 = Some(c.clamp(Vec3::ZERO, Vec3::ONE));
+        }
         SurfaceParams {
             base_color: base.clamp(Vec3::ZERO, Vec3::ONE),
             metallic: metallic.clamp(0.0, 1.0),
             roughness: roughness.clamp(0.0, 1.0),
-            specular: self.specular.clamp(0.0, 1.0),
+            specular: specular.clamp(0.0, 1.0),
+            specular_f0: f0,
             transmission: transmission.clamp(0.0, 1.0),
             clearcoat: clearcoat.clamp(0.0, 1.0),
             clearcoat_roughness: clearcoat_roughness.clamp(0.0, 1.0),

@@ -135,20 +135,6 @@ fn unsupported_extensions_warn_once_without_failing() {
     assert_eq!(s.punctual.len(), 1);
 }
 
-/// KHR_materials_specular's factor is read; its colour and textures are
-/// not, and say so in the warning line (never silently).
-#[test]
-fn specular_colour_is_named_when_ignored() {
-    for (ext, warned) in [(serde_json::json!({"specularFactor": 0.5}), false), (serde_json::json!({"specularColorFactor": [1.0, 0.5, 0.5]}), true)] {
-        let mut doc: serde_json::Value = serde_json::from_str(bundled::CORNELL_GLTF).unwrap();
-        doc["extensionsUsed"] = serde_json::json!(["KHR_materials_specular"]);
-        doc["materials"][0]["extensions"] = serde_json::json!({ "KHR_materials_specular": ext });
-        let s = load_gltf_slice(doc.to_string().as_bytes(), "x").unwrap();
-        let named = s.warnings.iter().any(|w| w.contains("KHR_materials_specular colour and textures"));
-        assert_eq!(named, warned, "{ext}: {:?}", s.warnings);
-    }
-}
-
 #[test]
 fn a_million_triangles_build_within_node_limits() {
     let s = load_gltf_file(&data("MetalRoughSpheresNoTextures/MetalRoughSpheresNoTextures.glb")).unwrap();

@@ -34,6 +34,7 @@ mod python;
 mod ray_query;
 mod self_test;
 mod solve;
+mod specular;
 mod speed_guard;
 mod stress;
 mod terminator;

@@ -66,6 +66,8 @@ const TWINS: &[(&str, Twin)] = &[
     ("rng", Cpu),
     ("rq_trace", GpuOnly("hardware ray queries (the CPU traces by src/bvh.rs)")),
     ("sample_pass", Cpu),
+    ("specular_color", Cpu),
+    ("specular_color_none", StandsInFor("specular_color")),
     ("texture", Cpu),
     ("transmission", Cpu),
     ("transmission_none", StandsInFor("transmission")),

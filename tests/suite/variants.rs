@@ -84,7 +84,7 @@ fn info_prints_the_variant_buffers_and_compile_times() {
     for needle in [
         "triangles: 32",
         "SAH cost",
-        "kernel variant: ggx=off textures=off selection-tables=off light-bvh=off light-bvh-trained=off environment=off punctual=off normals=off alpha=off transmission=off clearcoat=off optimal-sums=off aov-sums=off paths=off coincident=off allocation=off pilot=off estimator=heuristic techniques=2",
+        "kernel variant: ggx=off textures=off selection-tables=off light-bvh=off light-bvh-trained=off environment=off punctual=off normals=off alpha=off transmission=off clearcoat=off specular-color=off optimal-sums=off aov-sums=off paths=off coincident=off allocation=off pilot=off estimator=heuristic techniques=2",
         "punctual_none.wgsl",
         "normals_none.wgsl",
         "alpha_none.wgsl",
