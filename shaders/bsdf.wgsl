@@ -38,11 +38,17 @@ fn bsdf_eval(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> vec3f {
     let nv = dot(n, wo);
     if (nl <= 0.0 || nv <= 0.0) { return vec3f(0.0); }
     if (HAS_CLEARCOAT) {
-        if (coat_on()) {
-            let w = coat_weight(nv);
+        let c = coat_normal(n);
+        let cv = dot(c, wo);
+        if (coat_on() && cv > 0.0) {
+            // The coat's lobe with its own cosine: f cos_n = … + w f_c cos_c.
+            let w = coat_weight(cv);
             var base = m.base_color / PI;
             if (bsdf_has_specular(m)) { base = glossy_eval(m, n, wo, wi, nl, nv); }
-            return base * (1.0 - w) + vec3f(w * coat_eval(m, n, wo, wi, nl, nv));
+            let cl = dot(c, wi);
+            var f_c = 0.0;
+            if (cl > 0.0) { f_c = w * coat_eval(m, c, wo, wi, cl, cv) * (cl / nl); }
+            return base * (1.0 - w) + vec3f(f_c);
         }
     }
     if (!bsdf_has_specular(m)) { return m.base_color / PI; }
@@ -58,9 +64,13 @@ fn bsdf_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f) -> f32 {
     var pdf = (1.0 - ps) * nl / PI;
     if (ps > 0.0) { pdf += ps * vndf_pdf(m, n, wo, wi, nv); }
     if (HAS_CLEARCOAT) {
-        if (coat_on()) {
-            let pc = coat_probability(m, nv);
-            return pc * coat_pdf(m, n, wo, wi, nv) + (1.0 - pc) * pdf;
+        let c = coat_normal(n);
+        let cv = dot(c, wo);
+        if (coat_on() && cv > 0.0) {
+            let pc = coat_probability(m, cv);
+            var p_c = 0.0;
+            if (dot(c, wi) > 0.0) { p_c = coat_pdf(m, c, wo, wi, cv); }
+            return pc * p_c + (1.0 - pc) * pdf;
         }
     }
     return pdf;

@@ -8,12 +8,16 @@
 
 const HAS_CLEARCOAT: bool = true;
 
-// The shading point's coat (`coat_at`): its factor (0: none) and GGX α.
+// The shading point's coat (`coat_at`): its factor (0: none) and GGX α,
+// and its own normal (zero: the base's).
 var<private> coat: vec2f;
+var<private> coat_n: vec3f;
 
 // The coat of material mi at a point of triangle tri (its material_words
-// 8…11: factor, roughness, their textures' ids; R and G multiply them).
-fn coat_at(mi: u32, tri: u32, bary: vec2f) {
+// 8…11: factor, roughness, their textures' ids; R and G multiply them),
+// its normal from its normal map (words 17, 18: id, scale), else the
+// vertex normal under a normal-mapped base (vn, ng, wo as shading_normal's).
+fn coat_at(mi: u32, tri: u32, bary: vec2f, vn: VertexNormals, ng: vec3f, wo: vec3f) {
     let b = MATERIAL_WORDS * mi + 8u;
     var c = material_words_at(b);
     var r = material_words_at(b + 1u);
@@ -30,7 +34,20 @@ fn coat_at(mi: u32, tri: u32, bary: vec2f) {
     }
     let rr = clamp(r, 0.0, 1.0);
     coat = vec2f(clamp(c, 0.0, 1.0), max(rr * rr, ALPHA_MIN));
+    coat_n = vec3f(0.0);
+    if (HAS_TEXTURES) {
+        let map = bitcast<u32>(material_words_at(MATERIAL_WORDS * mi + 17u));
+        if (c > 0.0 && (map != NONE || materials_at(mi).tex.w != NONE)) {
+            coat_n = mapped_normal(vn, tri, bary, ng, wo, mi, map, true);
+        }
+    }
 }
+
+// Material mi's clearcoatNormalTexture scale.
+fn coat_normal_scale(mi: u32) -> f32 { return material_words_at(MATERIAL_WORDS * mi + 18u); }
+
+// The coat's normal at a vertex of shading normal n.
+fn coat_normal(n: vec3f) -> vec3f { return select(coat_n, n, all(coat_n == vec3f(0.0))); }
 
 fn coat_on() -> bool { return coat.x > 0.0; }
 
@@ -59,13 +76,17 @@ fn coat_pdf(m: Bsdf, n: vec3f, wo: vec3f, wi: vec3f, nv: f32) -> f32 {
 }
 
 // A direction from the coated BRDF (n·v = nv > 0): the coat's visible
-// normal with probability p_c, else the base's sample with u0 rescaled.
+// normal with probability p_c, else the base's sample with u0 rescaled
+// (the base's alone where the coat's normal faces away from wo).
 fn coated_sample(m: Bsdf, n: vec3f, wo: vec3f, nv: f32, u0: f32, u: vec2f) -> vec3f {
-    let pc = coat_probability(m, nv);
+    let c = coat_normal(n);
+    let cv = dot(c, wo);
+    if (cv <= 0.0) { return base_sample(m, n, wo, nv, u0, u); }
+    let pc = coat_probability(m, cv);
     if (u0 < pc) {
-        let h = vndf_normal(coat.y, n, wo, basis_t(n), basis_b(n), nv, u);
+        let h = vndf_normal(coat.y, c, wo, basis_t(c), basis_b(c), cv, u);
         let wi = 2.0 * dot(wo, h) * h - wo;
-        if (dot(n, wi) <= 0.0) { return vec3f(0.0); }
+        if (dot(n, wi) <= 0.0 || dot(c, wi) <= 0.0) { return vec3f(0.0); }
         return normalize(wi);
     }
     return base_sample(m, n, wo, nv, (u0 - pc) / (1.0 - pc), u);

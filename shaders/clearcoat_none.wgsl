@@ -3,7 +3,9 @@
 
 const HAS_CLEARCOAT: bool = false;
 
-fn coat_at(mi: u32, tri: u32, bary: vec2f) {}
+fn coat_at(mi: u32, tri: u32, bary: vec2f, vn: VertexNormals, ng: vec3f, wo: vec3f) {}
+fn coat_normal(n: vec3f) -> vec3f { return n; }
+fn coat_normal_scale(mi: u32) -> f32 { return 1.0; }
 fn coat_on() -> bool { return false; }
 fn coat_weight(nv: f32) -> f32 { return 0.0; }
 fn coat_probability(m: Bsdf, nv: f32) -> f32 { return 0.0; }

@@ -20,11 +20,19 @@ fn vertex_normals(tri: u32) -> VertexNormals {
 }
 
 fn shading_normal(vn: VertexNormals, tri: u32, bary: vec2f, ng: vec3f, wo: vec3f, mi: u32) -> vec3f {
+    var map = NONE;
+    if (HAS_TEXTURES) { map = materials_at(mi).tex.w; }
+    return mapped_normal(vn, tri, bary, ng, wo, mi, map, false);
+}
+
+// The shading normal with normal map `map` (NONE: the vertex normal) of
+// material mi: its normalTexture's scale, or with `coat` its
+// clearcoatNormalTexture's (shaders/clearcoat.wgsl).
+fn mapped_normal(vn: VertexNormals, tri: u32, bary: vec2f, ng: vec3f, wo: vec3f, mi: u32, map: u32, coat: bool) -> vec3f {
     if (vn.n0.w == 0.0) { return ng; }
     let w = vec3f(1.0 - bary.x - bary.y, bary.x, bary.y);
     var ns = vn.n0.xyz * w.x + vn.n1 * w.y + vn.n2 * w.z;
     if (HAS_TEXTURES) {
-        let map = materials_at(mi).tex.w;
         let t0 = tri_t_at(3u * tri);
         if (map != NONE && t0.w != 0.0) {
             let ln = length(ns);
@@ -35,7 +43,8 @@ fn shading_normal(vn: VertexNormals, tri: u32, bary: vec2f, ng: vec3f, wo: vec3f
             if (lt > 0.0) {
                 t /= lt;
                 let b = cross(nn, t) * t0.w;
-                let scale = materials_at(mi).emissive.w;
+                var scale = materials_at(mi).emissive.w;
+                if (coat) { scale = coat_normal_scale(mi); }
                 let m = (texture_sample(map, surface_uv(tri, bary)).xyz * 2.0 - 1.0) * vec3f(scale, scale, 1.0);
                 ns = t * m.x + b * m.y + nn * m.z;
             }

@@ -8,4 +8,5 @@ struct VertexNormals {
 }
 fn vertex_normals(tri: u32) -> VertexNormals { return VertexNormals(vec4f(0.0)); }
 fn shading_normal(vn: VertexNormals, tri: u32, bary: vec2f, ng: vec3f, wo: vec3f, mi: u32) -> vec3f { return ng; }
+fn mapped_normal(vn: VertexNormals, tri: u32, bary: vec2f, ng: vec3f, wo: vec3f, mi: u32, map: u32, coat: bool) -> vec3f { return ng; }
 fn terminator_lift(vn: VertexNormals, g: Tri, bary: vec2f, ng: vec3f) -> vec3f { return vec3f(0.0); }

@@ -507,7 +507,7 @@ fn shading_at(hit: Hit, g: Tri, d: vec3f, front: bool, mrsd: vec4f, key: u32) ->
     sh.ro = ray_origin(sh.x + sh.ng * off, hit.tri);
     sh.bsdf = shading_bsdf(g.material, mrsd, hit.tri, hit.bary);
     if (HAS_SPECULAR_COLOR) { sh.bsdf.specular = clamp(mrsd.z * specular_at(g.material, hit.tri, hit.bary), 0.0, 1.0); }
-    if (HAS_CLEARCOAT) { coat_at(g.material, hit.tri, hit.bary); }
+    if (HAS_CLEARCOAT) { coat_at(g.material, hit.tri, hit.bary, vn, sh.ng, sh.wo); }
     if (HAS_TRANSMISSION) { interface_at(&sh, g.material, hit, front, off); }
     return sh;
 }

@@ -285,7 +285,7 @@ pub const CORE_BINDINGS: &[SceneBinding] = &[
         pack: Pack::Shading,
         ty: "f32",
         label: "material words",
-        doc: "Per material 17 words: the alpha cutoff (< 0: opaque; shaders/alpha.wgsl), transmission, ior, 1 with a volume,\n// the transmission texture id, σ (shaders/transmission.wgsl), the clearcoat factor, roughness and their texture ids\n// (shaders/clearcoat.wgsl), the dielectric f0 and the specular and specular colour texture ids (shaders/specular_color.wgsl).",
+        doc: "Per material 19 words: the alpha cutoff (< 0: opaque; shaders/alpha.wgsl), transmission, ior, 1 with a volume,\n// the transmission texture id, σ (shaders/transmission.wgsl), the clearcoat factor, roughness and their texture ids\n// (shaders/clearcoat.wgsl), the dielectric f0 and the specular and specular colour texture ids (shaders/specular_color.wgsl),\n// the coat's normal map id and scale (shaders/clearcoat.wgsl).",
         uniform: None,
         stride: 4,
         source: Source::Arrays(|a| cast(&a.material_words)),

@@ -39,7 +39,7 @@ const _: () = assert!(std::mem::size_of::<MaterialGpu>() == 64);
 pub const NONE: u32 = u32::MAX;
 
 /// Words per material in `SceneArrays::material_words`.
-pub const MATERIAL_WORDS: usize = 17;
+pub const MATERIAL_WORDS: usize = 19;
 
 /// Host-side arrays before upload (also used by `omis info` and tests).
 pub struct SceneArrays {
@@ -67,7 +67,8 @@ pub struct SceneArrays {
     /// transmission texture id and σ (shaders/transmission.wgsl); its
     /// clearcoat factor, roughness and their texture ids (shaders/clearcoat.wgsl);
     /// its dielectric f0 before its texture, the specular and specular
-    /// colour texture ids (shaders/specular_color.wgsl).
+    /// colour texture ids (shaders/specular_color.wgsl); the coat's normal
+    /// map id and scale (shaders/clearcoat.wgsl).
     pub material_words: Vec<f32>,
     /// The light BVH (`mis::light_bvh`, shaders/light_bvh.wgsl) and its
     /// trained cut (`mis::light_bvh_trained`): `light_tree`'s layout.
@@ -155,7 +156,8 @@ impl SceneArrays {
                 let coat = [m.clearcoat, m.clearcoat_roughness, ct, crt];
                 let f0 = m.specular_f0();
                 let specular = [f0.x, f0.y, f0.z, f32::from_bits(tex_id(m.specular_tex)), f32::from_bits(tex_id(m.specular_color_tex))];
-                glass.into_iter().chain(coat).chain(specular)
+                let coat_normal = [f32::from_bits(tex_id(m.clearcoat_normal_tex)), m.clearcoat_normal_scale];
+                glass.into_iter().chain(coat).chain(specular).chain(coat_normal)
             })
             .collect();
         let light_tree = light_tree(&bvh, &cut);

@@ -36,6 +36,9 @@ pub struct Bsdf {
     /// The clear coat's factor (0: none) and GGX α (`mis::clearcoat`).
     pub coat: f64,
     pub coat_alpha: f64,
+    /// The coat's own shading normal (`Material::has_coat_normal`; None:
+    /// the base's).
+    pub coat_n: Option<DVec3>,
 }
 
 /// Orthonormal basis around unit `n` (Duff et al. 2017).
@@ -56,6 +59,7 @@ impl Bsdf {
             f0: p.specular_f0.map(|f| f.as_dvec3()),
             coat: p.clearcoat as f64,
             coat_alpha: ((p.clearcoat_roughness as f64) * (p.clearcoat_roughness as f64)).max(ALPHA_MIN),
+            coat_n: None,
         }
     }
 
@@ -71,9 +75,12 @@ impl Bsdf {
             return DVec3::ZERO;
         }
         let base = if self.has_specular() { self.glossy_eval(n, wo, wi, nl, nv) } else { self.base_color / PI };
-        if self.has_coat() {
-            let w = self.coat_weight(nv);
-            return base * (1.0 - w) + DVec3::splat(w * self.coat_eval(n, wo, wi, nl, nv));
+        if let Some((c, cv)) = self.coat_frame(n, wo) {
+            // The coat's lobe with its own cosine: f cos_n = … + w f_c cos_c.
+            let w = self.coat_weight(cv);
+            let cl = c.dot(wi);
+            let coat = if cl > 0.0 { w * self.coat_eval(c, wo, wi, cl, cv) * (cl / nl) } else { 0.0 };
+            return base * (1.0 - w) + DVec3::splat(coat);
         }
         base
     }
@@ -90,9 +97,10 @@ impl Bsdf {
         if ps > 0.0 {
             pdf += ps * self.vndf_pdf(n, wo, wi, nv);
         }
-        if self.has_coat() {
-            let pc = self.coat_probability(nv);
-            return pc * self.coat_pdf(n, wo, wi, nv) + (1.0 - pc) * pdf;
+        if let Some((c, cv)) = self.coat_frame(n, wo) {
+            let pc = self.coat_probability(cv);
+            let coat = if c.dot(wi) > 0.0 { self.coat_pdf(c, wo, wi, cv) } else { 0.0 };
+            return pc * coat + (1.0 - pc) * pdf;
         }
         pdf
     }
@@ -106,11 +114,12 @@ impl Bsdf {
         }
         let (t, b) = basis(n);
         let mut u0 = u0;
-        if self.has_coat() {
-            let pc = self.coat_probability(nv);
+        if let Some((c, cv)) = self.coat_frame(n, wo) {
+            let pc = self.coat_probability(cv);
             if u0 < pc {
-                let wi = self.coat_sample(n, wo, t, b, nv, u);
-                return (n.dot(wi) > 0.0).then(|| wi.normalize());
+                let (tc, bc) = basis(c);
+                let wi = self.coat_sample(c, wo, tc, bc, cv, u);
+                return (n.dot(wi) > 0.0 && c.dot(wi) > 0.0).then(|| wi.normalize());
             }
             u0 = (u0 - pc) / (1.0 - pc);
         }

@@ -1,6 +1,9 @@
 //! KHR_materials_clearcoat: a smooth or rough clear coat (ior 1.5) over the
 //! metal-rough base, layered as the extension specifies, its lobe a GGX
-//! reflection of the coat's own roughness about the shading normal. f64
+//! reflection of the coat's own roughness about the coat's normal (the
+//! base's shading normal; or, with a normal-mapped base or a
+//! clearcoatNormalTexture, the vertex normal or that map's: `coat_n`, its
+//! lobe then weighed by its own cosine, f_c (n_c·l)/(n·l)). f64
 //! twin of shaders/clearcoat.wgsl, function by function; the mixture lives
 //! in `Bsdf::eval`, `pdf`, `sample` (mis/bsdf.rs).
 //!
@@ -24,6 +27,17 @@ use glam::{DVec2, DVec3};
 impl Bsdf {
     pub(super) fn has_coat(&self) -> bool {
         self.coat > 0.0
+    }
+
+    /// The coat's normal at a vertex of shading normal n and its cosine
+    /// with wo, when the coat is there (its normal faces wo).
+    pub(super) fn coat_frame(&self, n: DVec3, wo: DVec3) -> Option<(DVec3, f64)> {
+        if !self.has_coat() {
+            return None;
+        }
+        let c = self.coat_n.unwrap_or(n);
+        let cv = c.dot(wo);
+        (cv > 0.0).then_some((c, cv))
     }
 
     /// The coat's share w = c F_c(n·v) of what reaches the eye.
@@ -137,5 +151,48 @@ mod tests {
         }
         let e = e / m as f64;
         assert!((e - 1.0).abs() < 2e-3, "white Lambert under a smooth coat: albedo {e}");
+    }
+
+    /// A coat with its own normal (tilted 25° and 45° from the base's, as a
+    /// coat normal map or the vertex normal under a normal-mapped base
+    /// makes it): the sampler against the mixture pdf (chi-square;
+    /// failures as the pdf lacks: directions below either normal fail),
+    /// energy ≤ 1, from normal incidence to grazing on either side.
+    #[test]
+    fn a_coat_with_its_own_normal_samples_its_pdf() {
+        let runs: Vec<(f64, f64, f64)> = [25.0f64, 45.0].iter().flat_map(|&tilt| [-60.0f64, 0.0, 40.0, 80.0].map(|d| (tilt, d, 0.1 + tilt / 150.0))).collect();
+        std::thread::scope(|s| {
+            let jobs: Vec<_> = runs
+                .iter()
+                .map(|&(tilt, deg, cr)| {
+                    s.spawn(move || {
+                        let t = tilt.to_radians();
+                        let b = Bsdf { coat_n: Some(DVec3::new(t.sin(), 0.0, t.cos())), ..coated(0.6, 0.0, 0.5, 1.0, cr as f32) };
+                        let n = DVec3::Z;
+                        let d = deg.to_radians();
+                        let wo = DVec3::new(d.sin(), 0.0, d.cos());
+                        let key = 230 + (tilt as u32) + (deg + 90.0) as u32;
+                        let u = |k, d| rand(key, k, d, 0) as f64;
+                        let draw = |k| b.sample(n, wo, u(k, 1), DVec2::new(u(k, 2), u(k, 3)));
+                        let chi = crate::util::chi2::test(200_000, 16, 32, draw, |wi| b.pdf(n, wo, wi));
+                        let m = 100_000;
+                        let mut e = 0.0;
+                        for k in 0..m {
+                            if let Some(wi) = b.sample(n, wo, u(k, 4), DVec2::new(u(k, 5), u(k, 6))) {
+                                e += b.eval(n, wo, wi).x * n.dot(wi) / b.pdf(n, wo, wi);
+                            }
+                        }
+                        (tilt, deg, chi, e / m as f64)
+                    })
+                })
+                .collect();
+            let n = jobs.len() as f64;
+            for j in jobs {
+                let (tilt, deg, r, e) = j.join().unwrap();
+                assert!(r.p_value > 1e-3 / n, "tilt {tilt}° at {deg}°: {r:?}");
+                assert!(r.failures_agree(1e-3), "tilt {tilt}° at {deg}°: {r:?}");
+                assert!(e <= 1.01, "tilt {tilt}° at {deg}°: albedo {e}");
+            }
+        });
     }
 }

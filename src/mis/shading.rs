@@ -219,6 +219,12 @@ pub fn first_hit_skipping<'a>(scene: &'a Scene, selection: &'a LightSelection, o
     let lift = if mat.transmits() { DVec3::ZERO } else { terminator_lift(tri, bary, ng) };
     let lifted = lift.dot(ng) > lift_floor(tri, ng);
     let x = if lifted { x + lift } else { x };
-    let bsdf = Bsdf::new(&params);
+    let mut bsdf = Bsdf::new(&params);
+    // A coat's own normal: its normal map, else the vertex normal (under a
+    // normal-mapped base).
+    if params.clearcoat > 0.0 && mat.has_coat_normal() {
+        let coat_map = mat.clearcoat_normal_tex.map(|t| (scene.textures[t as usize].sample(uv).truncate(), mat.clearcoat_normal_scale));
+        bsdf.coat_n = Some(shading_normal(tri, bary, ng, -d, coat_map));
+    }
     FirstHit::Surface(le, Shading { scene, selection, x, n, ng, wo: -d, bsdf, eps, tri: hit.tri, lifted, interface, glass: None })
 }

@@ -92,10 +92,12 @@ pub fn clearcoat(doc: &gltf::Document, m: &gltf::Material, mut mat: Material, te
     if mat.clearcoat > 0.0 {
         mat.clearcoat_tex = tex("clearcoatTexture", unsupported)?;
         mat.clearcoat_roughness_tex = tex("clearcoatRoughnessTexture", unsupported)?;
-        if ext.get("clearcoatNormalTexture").is_some() || mat.normal_tex.is_some() {
-            unsupported.insert(
-                "clearcoat normals (clearcoatNormalTexture, or the vertex normal under a normal-mapped base): the coat shaded with the base's normal".into(),
-            );
+        mat.clearcoat_normal_tex = tex("clearcoatNormalTexture", unsupported)?;
+        if let Some(scale) = ext.get("clearcoatNormalTexture").and_then(|t| t.get("scale")) {
+            match scale.as_f64() {
+                Some(s) if s.is_finite() => mat.clearcoat_normal_scale = s as f32,
+                _ => bail!("material {index}: KHR_materials_clearcoat clearcoatNormalTexture scale {scale} is not a finite number"),
+            }
         }
         if mat.transmits() {
             unsupported.insert("clearcoat on transmitting materials (the glass is not coated)".into());
@@ -109,7 +111,14 @@ pub fn clearcoat(doc: &gltf::Document, m: &gltf::Material, mut mat: Material, te
 pub fn describe(mat: &Material) -> String {
     let coat = if mat.has_clearcoat() {
         let tex = if mat.clearcoat_tex.is_some() || mat.clearcoat_roughness_tex.is_some() { " (textured)" } else { "" };
-        format!("clearcoat {}, roughness {}{tex}", mat.clearcoat, mat.clearcoat_roughness)
+        let normal = if mat.clearcoat_normal_tex.is_some() {
+            ", its own normal map"
+        } else if mat.normal_tex.is_some() {
+            ", the vertex normal"
+        } else {
+            ""
+        };
+        format!("clearcoat {}, roughness {}{tex}{normal}", mat.clearcoat, mat.clearcoat_roughness)
     } else {
         String::new()
     };

@@ -55,6 +55,11 @@ pub struct Material {
     pub clearcoat_tex: Option<u32>,
     pub clearcoat_roughness: f32,
     pub clearcoat_roughness_tex: Option<u32>,
+    /// KHR_materials_clearcoat clearcoatNormalTexture (tangent space) and
+    /// its scale: the coat's normal. Without it the coat's normal is the
+    /// vertex normal, also under a normal-mapped base (`coat_normal`).
+    pub clearcoat_normal_tex: Option<u32>,
+    pub clearcoat_normal_scale: f32,
 }
 
 impl Default for Material {
@@ -86,6 +91,8 @@ impl Default for Material {
             clearcoat_tex: None,
             clearcoat_roughness: 0.0,
             clearcoat_roughness_tex: None,
+            clearcoat_normal_tex: None,
+            clearcoat_normal_scale: 1.0,
         }
     }
 }
@@ -133,7 +140,7 @@ impl Material {
 
     /// Whether a texture of it is read when shading (a coat's only under a coat).
     pub fn textured(&self) -> bool {
-        let coat = self.has_clearcoat() && (self.clearcoat_tex.is_some() || self.clearcoat_roughness_tex.is_some());
+        let coat = self.has_clearcoat() && (self.clearcoat_tex.is_some() || self.clearcoat_roughness_tex.is_some() || self.clearcoat_normal_tex.is_some());
         let specular = self.has_specular_color() && (self.specular_tex.is_some() || self.specular_color_tex.is_some());
         [self.base_color_tex, self.metallic_roughness_tex, self.emissive_tex, self.normal_tex, self.transmission_tex].iter().any(|t| t.is_some())
             || coat
@@ -152,6 +159,12 @@ impl Material {
     /// opaque materials; a transmitting one refracts by it).
     pub fn has_specular_color(&self) -> bool {
         !self.transmits() && (self.specular_color != Vec3::ONE || self.ior != 1.5 || self.specular_tex.is_some() || self.specular_color_tex.is_some())
+    }
+
+    /// Whether its coat's normal differs from the base's: a coat normal
+    /// map, or a normal-mapped base (whose coat keeps the vertex normal).
+    pub fn has_coat_normal(&self) -> bool {
+        self.has_clearcoat() && (self.clearcoat_normal_tex.is_some() || self.normal_tex.is_some())
     }
 
     /// Whether it has a clear coat (KHR_materials_clearcoat).
