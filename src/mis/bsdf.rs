@@ -140,6 +140,58 @@ impl Bsdf {
     }
 }
 
+/// The lobe checks the mixture's parts share (mis/clearcoat.rs,
+/// mis/specular_color.rs).
+#[cfg(test)]
+pub(crate) mod checks {
+    use super::Bsdf;
+    use crate::util::rng::rand;
+    use glam::{DVec2, DVec3};
+
+    /// Each case's sampler at n = +Z from its wo against its pdf
+    /// (chi-square over the sphere, 200 000 samples in 16 × 32 bins;
+    /// failures as many as the pdf lacks above the horizon) and its albedo
+    /// ∫ f cos (100 000 samples) ≤ 1.01 per channel, random numbers keyed by
+    /// the case's key; the cases in parallel, labelled by their names.
+    pub fn samples_its_pdf_and_keeps_the_energy(cases: &[(String, Bsdf, DVec3, u32)]) {
+        let n = DVec3::Z;
+        std::thread::scope(|s| {
+            let jobs: Vec<_> = cases
+                .iter()
+                .map(|(name, b, wo, key)| {
+                    s.spawn(move || {
+                        let (wo, key) = (*wo, *key);
+                        let u = |k, d| rand(key, k, d, 0) as f64;
+                        let draw = |k| b.sample(n, wo, u(k, 1), DVec2::new(u(k, 2), u(k, 3)));
+                        let chi = crate::util::chi2::test(200_000, 16, 32, draw, |wi| b.pdf(n, wo, wi));
+                        let m = 100_000;
+                        let mut e = DVec3::ZERO;
+                        for k in 0..m {
+                            if let Some(wi) = b.sample(n, wo, u(k, 4), DVec2::new(u(k, 5), u(k, 6))) {
+                                e += b.eval(n, wo, wi) * n.dot(wi) / b.pdf(n, wo, wi);
+                            }
+                        }
+                        (name, chi, e / m as f64)
+                    })
+                })
+                .collect();
+            let n = jobs.len() as f64;
+            for j in jobs {
+                let (name, r, e) = j.join().unwrap();
+                assert!(r.p_value > 1e-3 / n, "{name}: {r:?}");
+                assert!(r.failures_agree(1e-3), "{name}: {r:?}");
+                assert!(e.max_element() <= 1.01, "{name}: albedo {e}");
+            }
+        });
+    }
+
+    /// wo at `deg` degrees from +Z in the xz-plane.
+    pub fn wo_at(deg: f64) -> DVec3 {
+        let t = deg.to_radians();
+        DVec3::new(t.sin(), 0.0, t.cos())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -79,6 +79,7 @@ impl Bsdf {
 
 #[cfg(test)]
 mod tests {
+    use crate::mis::bsdf::checks::{samples_its_pdf_and_keeps_the_energy, wo_at};
     use crate::mis::bsdf::Bsdf;
     use crate::scene::material::SurfaceParams;
     use crate::util::rng::rand;
@@ -106,40 +107,13 @@ mod tests {
     #[test]
     fn the_coat_samples_its_pdf_and_keeps_the_energy() {
         let cases = [(0.8, 0.0, 1.0, 1.0, 0.08), (0.5, 0.0, 0.5, 1.0, 0.3), (0.9, 1.0, 0.4, 0.5, 0.1), (0.0, 0.0, 1.0, 1.0, 0.6), (0.2, 0.5, 0.7, 0.3, 0.05)];
-        let runs: Vec<(usize, f64)> = (0..cases.len()).flat_map(|c| [0.0f64, 50.0, 85.0].map(|d| (c, d))).collect();
-        std::thread::scope(|s| {
-            let jobs: Vec<_> = runs
-                .iter()
-                .map(|&(c, deg)| {
-                    let (base, m, r, coat, cr) = cases[c];
-                    s.spawn(move || {
-                        let b = coated(base, m, r, coat, cr);
-                        let n = DVec3::Z;
-                        let t = deg.to_radians();
-                        let wo = DVec3::new(t.sin(), 0.0, t.cos());
-                        let key = 170 + c as u32;
-                        let u = |k, d| rand(key, k, d, 0) as f64;
-                        let draw = |k| b.sample(n, wo, u(k, 1), DVec2::new(u(k, 2), u(k, 3)));
-                        let chi = crate::util::chi2::test(200_000, 16, 32, draw, |wi| b.pdf(n, wo, wi));
-                        let m = 100_000;
-                        let mut e = 0.0;
-                        for k in 0..m {
-                            if let Some(wi) = b.sample(n, wo, u(k, 4), DVec2::new(u(k, 5), u(k, 6))) {
-                                e += b.eval(n, wo, wi).x * n.dot(wi) / b.pdf(n, wo, wi);
-                            }
-                        }
-                        (cases[c], deg, chi, e / m as f64)
-                    })
-                })
-                .collect();
-            let n = jobs.len() as f64;
-            for j in jobs {
-                let (case, deg, r, e) = j.join().unwrap();
-                assert!(r.p_value > 1e-3 / n, "{case:?} at {deg}°: {r:?}");
-                assert!(r.failures_agree(1e-3), "{case:?} at {deg}°: {r:?}");
-                assert!(e <= 1.01, "{case:?} at {deg}°: albedo {e}");
-            }
-        });
+        let runs: Vec<_> = (0..cases.len())
+            .flat_map(|c| {
+                let (base, m, r, coat, cr) = cases[c];
+                [0.0f64, 50.0, 85.0].map(|deg| (format!("{:?} at {deg}°", cases[c]), coated(base, m, r, coat, cr), wo_at(deg), 170 + c as u32))
+            })
+            .collect();
+        samples_its_pdf_and_keeps_the_energy(&runs);
         let b = coated(1.0, 0.0, 1.0, 1.0, 0.0);
         let b = Bsdf { specular: 0.0, ..b };
         let (m, mut e) = (200_000, 0.0);
@@ -160,39 +134,14 @@ mod tests {
     /// energy ≤ 1, from normal incidence to grazing on either side.
     #[test]
     fn a_coat_with_its_own_normal_samples_its_pdf() {
-        let runs: Vec<(f64, f64, f64)> = [25.0f64, 45.0].iter().flat_map(|&tilt| [-60.0f64, 0.0, 40.0, 80.0].map(|d| (tilt, d, 0.1 + tilt / 150.0))).collect();
-        std::thread::scope(|s| {
-            let jobs: Vec<_> = runs
-                .iter()
-                .map(|&(tilt, deg, cr)| {
-                    s.spawn(move || {
-                        let t = tilt.to_radians();
-                        let b = Bsdf { coat_n: Some(DVec3::new(t.sin(), 0.0, t.cos())), ..coated(0.6, 0.0, 0.5, 1.0, cr as f32) };
-                        let n = DVec3::Z;
-                        let d = deg.to_radians();
-                        let wo = DVec3::new(d.sin(), 0.0, d.cos());
-                        let key = 230 + (tilt as u32) + (deg + 90.0) as u32;
-                        let u = |k, d| rand(key, k, d, 0) as f64;
-                        let draw = |k| b.sample(n, wo, u(k, 1), DVec2::new(u(k, 2), u(k, 3)));
-                        let chi = crate::util::chi2::test(200_000, 16, 32, draw, |wi| b.pdf(n, wo, wi));
-                        let m = 100_000;
-                        let mut e = 0.0;
-                        for k in 0..m {
-                            if let Some(wi) = b.sample(n, wo, u(k, 4), DVec2::new(u(k, 5), u(k, 6))) {
-                                e += b.eval(n, wo, wi).x * n.dot(wi) / b.pdf(n, wo, wi);
-                            }
-                        }
-                        (tilt, deg, chi, e / m as f64)
-                    })
-                })
-                .collect();
-            let n = jobs.len() as f64;
-            for j in jobs {
-                let (tilt, deg, r, e) = j.join().unwrap();
-                assert!(r.p_value > 1e-3 / n, "tilt {tilt}° at {deg}°: {r:?}");
-                assert!(r.failures_agree(1e-3), "tilt {tilt}° at {deg}°: {r:?}");
-                assert!(e <= 1.01, "tilt {tilt}° at {deg}°: albedo {e}");
-            }
-        });
+        let runs: Vec<_> = [25.0f64, 45.0]
+            .iter()
+            .flat_map(|&tilt| {
+                let cr = 0.1 + tilt / 150.0;
+                let b = Bsdf { coat_n: Some(wo_at(tilt)), ..coated(0.6, 0.0, 0.5, 1.0, cr as f32) };
+                [-60.0f64, 0.0, 40.0, 80.0].map(|deg| (format!("tilt {tilt}° at {deg}°"), b, wo_at(deg), 230 + (tilt as u32) + (deg + 90.0) as u32))
+            })
+            .collect();
+        samples_its_pdf_and_keeps_the_energy(&runs);
     }
 }

@@ -32,10 +32,10 @@ impl Bsdf {
 
 #[cfg(test)]
 mod tests {
+    use crate::mis::bsdf::checks::{samples_its_pdf_and_keeps_the_energy, wo_at};
     use crate::mis::bsdf::Bsdf;
     use crate::scene::material::SurfaceParams;
-    use crate::util::rng::rand;
-    use glam::{DVec2, DVec3, Vec3};
+    use glam::{DVec3, Vec3};
 
     fn coloured(base: f32, metallic: f32, roughness: f32, specular: f32, f0: Vec3) -> Bsdf {
         Bsdf::new(&SurfaceParams {
@@ -64,40 +64,13 @@ mod tests {
             // of each half vector) then exceeds 1 at grazing (1.09 at 85°).
             (0.7, 0.0, 0.25, 0.3, Vec3::splat(0.16)),
         ];
-        let runs: Vec<(usize, f64)> = (0..cases.len()).flat_map(|c| [0.0f64, 50.0, 85.0].map(|d| (c, d))).collect();
-        std::thread::scope(|s| {
-            let jobs: Vec<_> = runs
-                .iter()
-                .map(|&(c, deg)| {
-                    let (base, m, r, sp, f0) = cases[c];
-                    s.spawn(move || {
-                        let b = coloured(base, m, r, sp, f0);
-                        let n = DVec3::Z;
-                        let t = deg.to_radians();
-                        let wo = DVec3::new(t.sin(), 0.0, t.cos());
-                        let key = 190 + c as u32;
-                        let u = |k, d| rand(key, k, d, 0) as f64;
-                        let draw = |k| b.sample(n, wo, u(k, 1), DVec2::new(u(k, 2), u(k, 3)));
-                        let chi = crate::util::chi2::test(200_000, 16, 32, draw, |wi| b.pdf(n, wo, wi));
-                        let m = 100_000;
-                        let mut e = DVec3::ZERO;
-                        for k in 0..m {
-                            if let Some(wi) = b.sample(n, wo, u(k, 4), DVec2::new(u(k, 5), u(k, 6))) {
-                                e += b.eval(n, wo, wi) * n.dot(wi) / b.pdf(n, wo, wi);
-                            }
-                        }
-                        (c, deg, chi, e / m as f64)
-                    })
-                })
-                .collect();
-            let n = jobs.len() as f64;
-            for j in jobs {
-                let (c, deg, r, e) = j.join().unwrap();
-                assert!(r.p_value > 1e-3 / n, "case {c} at {deg}°: {r:?}");
-                assert!(r.failures_agree(1e-3), "case {c} at {deg}°: {r:?}");
-                assert!(e.max_element() <= 1.01, "case {c} at {deg}°: albedo {e}");
-            }
-        });
+        let runs: Vec<_> = (0..cases.len())
+            .flat_map(|c| {
+                let (base, m, r, sp, f0) = cases[c];
+                [0.0f64, 50.0, 85.0].map(|deg| (format!("case {c} at {deg}°"), coloured(base, m, r, sp, f0), wo_at(deg), 190 + c as u32))
+            })
+            .collect();
+        samples_its_pdf_and_keeps_the_energy(&runs);
     }
 
     /// f0 = 0.04 grey is the core glTF BRDF's dielectric (1 − s F) ρ/π + s F V D.
