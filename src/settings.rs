@@ -137,6 +137,18 @@ pub fn choice_points(pilot_spp: u32) -> Vec<u32> {
     [1u32, 4].iter().filter_map(|k| pilot_spp.checked_mul(*k)).collect()
 }
 
+/// The camera samples per pixel at the start of an adaptive render's pilot
+/// that draw the pilot's pairs at vertex 1 (`mis::allocation::pilot_counts`:
+/// at least 2 of each technique, for the camera's share of the variance,
+/// `mis::camera_share`); the rest of the pilot draws the set's counts. A
+/// quarter of the pilot, at least 1: the pairs estimate one number per tile
+/// (E_x[L²]), and the pilot's length hardly moves the error (P = 2, 4, 8
+/// within 1 %: docs/performance.md), while the pairs cost twice the set's
+/// light samples per camera sample.
+pub fn pair_points(pilot_spp: u32) -> u32 {
+    pilot_spp.div_ceil(4).max(1)
+}
+
 /// `--pilot-spp` by default.
 pub const DEFAULT_PILOT_SPP: u32 = 8;
 /// `--allocation-tile` by default: a workgroup's pixels on GPUs (8 × 8),

@@ -1,7 +1,8 @@
 //! Per-tile sample allocation on the CPU reference (issue 47; the balance
 //! and direct optimal estimators, direct light and paths): each tile of `tile`² pixels
 //! renders a pilot of `pilot_spp` camera samples with the technique set's
-//! counts (at least 2 each: `mis::allocation::pilot_counts`), then every
+//! counts (its first quarter at least 2 each at vertex 1:
+//! `mis::allocation::pilot_counts`, `settings::pair_points`), then every
 //! tile takes from `menu` the counts that give the image the highest
 //! predicted efficiency (`mis::allocation::combinations`: the balance
 //! variance of other counts from the moments of the samples so far, the
@@ -115,11 +116,15 @@ impl Integrator<'_> {
             })
             .collect();
         let mut from = 0;
+        // The pilot's first camera samples draw its pairs, the rest the set's counts.
+        let pairs = crate::settings::pair_points(plan.pilot_spp);
         for point in crate::settings::choice_points(plan.pilot_spp).into_iter().filter(|&p| p < s.spp) {
             for t in &mut tiles {
+                let after_pairs = VertexCounts { first: fixed.clone(), ..t.vc.clone() };
                 for (st, &(px, py)) in t.state.iter_mut().zip(&t.pixels) {
                     for smp in from..point {
-                        st.camera_sample(self, s, &set, &t.vc, px, py, smp, Some((&mut t.moments, &plan.menu)));
+                        let vc = if from == 0 && smp >= pairs { &after_pairs } else { &t.vc };
+                        st.camera_sample(self, s, &set, vc, px, py, smp, Some((&mut t.moments, &plan.menu)));
                         t.camera_samples += 1.0;
                     }
                 }

@@ -37,7 +37,19 @@ impl RenderJob<'_, '_> {
     pub(super) fn pilot_left(&self) -> Option<u32> {
         let a = self.allocation.as_ref()?;
         let next = *a.choices_at.first()?;
+        let next = a.pairs_until.filter(|_| !a.pairs_ended).map_or(next, |q| q.min(next));
         (next < self.settings.spp || self.spp_done >= next).then(|| next.saturating_sub(self.spp_done))
+    }
+
+    /// The pilot's pairs end (`settings::pair_points`): every pixel's
+    /// counts word back to the set's counts for the rest of the pilot.
+    fn end_pairs(&mut self) -> Result<()> {
+        let set = self.set.sample_counts();
+        let word = vertex_counts_word(&set, &set);
+        let mut solved = self.last_solved()?;
+        self.layout.put_counts(&mut solved, |_| word);
+        self.r.gpu.queue.write_buffer(&self.solved, 0, bytemuck::cast_slice(&solved));
+        Ok(())
     }
 
     /// The costs an adaptive render's choice used (None before its pilot ended).
@@ -147,6 +159,11 @@ impl RenderJob<'_, '_> {
             self.allocation = Some(a);
             return Ok(());
         }
+        if !a.pairs_ended && a.pairs_until.is_some_and(|q| self.spp_done >= q) {
+            a.pairs_ended = true;
+            self.allocation = Some(a);
+            return self.end_pairs();
+        }
         a.choices_at.remove(0);
         let last = a.choices_at.first().is_none_or(|&next| next >= self.settings.spp);
         let tile = a.tile;
@@ -220,22 +237,28 @@ impl RenderJob<'_, '_> {
         let vertices: &[(u32, &str)] = if self.layout.allocation_systems() > 1 { &[(1, "alloc"), (2, "alloc.deep")] } else { &[(1, "alloc")] };
         let mut out = Vec::new();
         for &(vertex, prefix) in vertices {
-            let pilot = if vertex == 1 { crate::mis::allocation::pilot_counts(&self.set.sample_counts()) } else { self.set.sample_counts() };
+            let set = self.set.sample_counts();
+            let pilot = if vertex == 1 { crate::mis::allocation::pilot_counts(&set) } else { set.clone() };
             for (i, (t, _)) in self.set.techniques.iter().enumerate() {
                 let n = &pilot[i];
                 let v = (0..h)
                     .flat_map(|py| (0..w).map(move |px| (px, py)))
                     .map(|(px, py)| {
                         let k = tile_of(px, py);
-                        // Phases: [0, first choice) the pilot's counts, then each choice until the next.
+                        // Phases: [0, first choice) the pilot's counts (at vertex 1 its pairs',
+                        // then from `pairs_until` the set's), then each choice until the next.
                         let mut start = 0u32;
                         let mut current = *n as f64;
                         let mut sum = 0.0;
-                        for (from, counts) in &a.history {
-                            let from = (*from).min(done);
+                        let pairs = a.pairs_until.filter(|_| vertex == 1 && a.pairs_ended).map(|q| (q, None));
+                        for (from, counts) in pairs.into_iter().chain(a.history.iter().map(|(f, c)| (*f, Some(c)))) {
+                            let from = from.min(done);
                             sum += (from - start) as f64 * current;
                             start = from;
-                            current = counts.get(k).map_or(*n, |c| c.at(vertex)[i]) as f64;
+                            current = match counts {
+                                Some(c) => c.get(k).map_or(*n, |c| c.at(vertex)[i]),
+                                None => set[i],
+                            } as f64;
                         }
                         sum += (done - start) as f64 * current;
                         (sum / done.max(1) as f64) as f32

@@ -205,7 +205,8 @@ impl<'a> Renderer<'a> {
                 let free = Variant { techniques: variant.techniques.map(|f| FixedSet { counts: None, ..f }), ..variant };
                 let pilot = self.pipelines.sample.bindings(self.gpu, free.with(Feature::Pilot, true), &self.buffers, &sums, &solved)?;
                 let main = self.pipelines.sample.bindings(self.gpu, free, &self.buffers, &sums, &solved)?;
-                // Every pixel starts with the pilot's counts (the set's, at least 2 each at vertex 1).
+                // Every pixel starts with the pilot's counts (the set's, at least 2 each at vertex 1,
+                // for its first `settings::pair_points` camera samples: `RenderJob::end_pairs`).
                 let mut init = vec![0.0f32; settings.width as usize * settings.height as usize * layout.solved_stride()];
                 // (Vertex 1's: the camera moments need its pairs; deeper vertices draw the set's.)
                 let c = crate::mis::allocation::pilot_counts(&set.sample_counts());
@@ -439,6 +440,11 @@ pub struct AllocationState {
     /// The camera samples per pixel after which the tiles choose, still to
     /// come (`settings::choice_points`: P, 4P).
     pub(super) choices_at: Vec<u32>,
+    /// The camera sample from which the pilot draws the set's counts at
+    /// vertex 1 instead of its pairs (`settings::pair_points`; None when
+    /// the pairs last the whole pilot), and whether that switch is done.
+    pub(super) pairs_until: Option<u32>,
+    pub(super) pairs_ended: bool,
     /// Every choice so far: the camera sample it took effect from and each
     /// tile's counts, row-major over the tiles the job's pixels touch
     /// (`RenderJob::allocation_choices`: the last).
@@ -453,6 +459,8 @@ impl AllocationState {
             used_costs: None,
             after_pilot: Some(after_pilot),
             choices_at: crate::settings::choice_points(pilot_spp),
+            pairs_until: Some(crate::settings::pair_points(pilot_spp)).filter(|&q| q < pilot_spp),
+            pairs_ended: false,
             history: Vec::new(),
         }
     }

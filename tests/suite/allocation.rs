@@ -191,6 +191,30 @@ fn render_allocation_adaptive_writes_its_map() {
     }
 }
 
+/// The pilot draws its pairs (2 of each technique at vertex 1) for its first
+/// quarter only (`settings::pair_points`), the set's counts after: a render
+/// that ends with its 8-spp pilot (no choice) drew 2 of each for 2 camera
+/// samples and 1 for 6, a mean of 1.25 in every pixel's map, 3.5 rays per
+/// camera sample (2.0 and 5 before).
+#[test]
+fn the_pilot_draws_its_pairs_for_a_quarter_of_its_samples() {
+    use super::common::{omis, tmp};
+    let out = tmp("alloc-pairs.exr");
+    let (code, stdout, stderr) =
+        omis(&["render", "--width", "16", "--height", "8", "--spp", "8", "--allocation", "adaptive", "--pilot-spp", "8", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{stderr}");
+    let line = stdout.lines().find(|l| l.starts_with("allocation=adaptive")).unwrap_or_else(|| panic!("{stdout}"));
+    assert!(line.contains("mean_counts=bsdf:1.250,light-power:1.250") && line.contains("rays_per_camera_sample=3.500"), "{line}");
+    let layers = omis::output::read_exr_channels(&out).unwrap();
+    for name in ["alloc.bsdf.Y", "alloc.light-power.Y"] {
+        let (_, v) = layers.iter().find(|(n, _)| n == name).unwrap_or_else(|| panic!("no layer {name}"));
+        assert!(v.len() == 16 * 8 && v.iter().all(|&x| x == 1.25), "{name}: {:?}", &v[..4]);
+    }
+    assert_eq!(omis::settings::pair_points(8), 2);
+    assert_eq!(omis::settings::pair_points(4), 1);
+    assert_eq!(omis::settings::pair_points(1), 1);
+}
+
 /// `omis compare` with `optimal@adaptive` beside `optimal`: both curves in
 /// summary.csv and errors.csv, the adaptive one's final image finite; an
 /// allocation it cannot run is an error.
