@@ -74,7 +74,6 @@ impl Integrator<'_> {
     /// documentation). `s.method` is balance or optimal.
     pub fn render_allocated(&self, s: &Settings, plan: &AllocationPlan) -> Result<AllocatedImage> {
         s.validate()?;
-        self.scene.check_allocation()?;
         if s.path.last_vertex() == 0 || !matches!(s.method, Method::Balance | Method::Optimal | Method::OptimalProgressive) {
             bail!("allocation on the CPU reference: balance, optimal or optimal-progressive with a shaded vertex only");
         }

@@ -183,9 +183,6 @@ impl<'a> Renderer<'a> {
         if !variant.covers(&plan::features(self.scene, settings)) {
             bail!("kernel variant {variant} cannot run this render");
         }
-        if settings.allocation.is_adaptive() {
-            self.scene.check_allocation()?;
-        }
         if variant.uniform.is_some() && variant.uniform != self.buffers.uniform() {
             bail!("kernel variant {variant} expects other uniform scene arrays than this scene's");
         }

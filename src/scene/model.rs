@@ -151,16 +151,6 @@ impl Scene {
     }
 
     /// The scene under an environment map.
-    /// An adaptive render's refusal of a scene with transmitting materials
-    /// (glass, issue 48): its pilot and prediction do not yet see interface
-    /// vertices (their camera-miss groups, the emission found through glass).
-    pub fn check_allocation(&self) -> anyhow::Result<()> {
-        if self.materials.iter().any(|m| m.transmits()) {
-            anyhow::bail!("--allocation adaptive does not render transmitting materials (glass) yet: use --allocation fixed");
-        }
-        Ok(())
-    }
-
     pub fn with_environment(mut self, env: Environment) -> Scene {
         self.environment = Some(env);
         self

@@ -136,3 +136,69 @@ fn adaptive_paths_write_their_aov_layers() {
         assert!(peak > 0.0 && close >= 9 * g.len() / 10, "{name}: GPU and host agree in {close} of {} pixels", g.len());
     }
 }
+
+/// Glass (issue 48) with adaptive allocation: the furnace with a lossless
+/// glass cube in front of the camera, unbounded paths (Russian roulette
+/// from vertex 5). Where vertex 1 is the interface no technique is drawn
+/// (its system gets the camera-miss group with the tile's counts) and the
+/// deeper vertices behind and inside the glass choose theirs. The GPU's
+/// and the CPU reference's images are the furnace's Le / (1 − ρ) within
+/// noise (optimal), no pixel non-finite, and the GPU's tiles choose what
+/// the CPU's choose from the same pilot (all but two of the 32 choices:
+/// f32 against f64 sums; here BSDF sampling alone, exact in a furnace, at
+/// both systems).
+#[test]
+fn gpu_adaptive_glass_furnace_is_exact_and_chooses_as_the_cpu() {
+    let g = super::common::gpu();
+    let scene = omis::scene::load_gltf_slice(omis::generate::furnace::furnace_with_glass(0.5, 0.5, Some((false, 0.0))).as_bytes(), "glass furnace").unwrap();
+    assert!(scene.materials.iter().any(|m| m.transmits()));
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    let want = radiance(0.5, 0.5, -1);
+    let n = omis::settings::Settings::new(16, 16, 32, Method::Optimal).technique_set().unwrap().len();
+    let (camera_cost, technique_costs) = ray_costs(n);
+    let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: menu(n), camera_cost, technique_costs };
+    let method = Method::Optimal;
+    let s = Settings { seed: 2, path: depth(-1), allocation: adaptive(4, 4), ..Settings::new(16, 16, 32, method) };
+    let mut job = r.start(&s).unwrap();
+    job.warm_up().unwrap();
+    job.finish(&mut |_, _| {}).unwrap();
+    let img = job.image().unwrap();
+    assert!(img.pixels.iter().flatten().all(|v| v.is_finite()), "{method:?}: a non-finite pixel");
+    let v: Vec<f64> = img.pixels.iter().map(|p| (p[0] + p[1] + p[2]) as f64 / 3.0).collect();
+    let (mean, sigma) = stats(&v);
+    assert!((mean - want).abs() < 5.0 * sigma + 2e-3 * want, "GPU {method:?}: mean {mean} vs {want} (σ {sigma})");
+    let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
+    let c: Vec<f64> = cpu.image.mean.iter().map(|p| (p.x + p.y + p.z) / 3.0).collect();
+    let (cmean, csigma) = stats(&c);
+    assert!((cmean - want).abs() < 5.0 * csigma + 2e-3 * want, "CPU {method:?}: mean {cmean} vs {want} (σ {csigma})");
+    let gpu: Vec<(Vec<u32>, Vec<u32>)> = job.allocation_choices().iter().map(|c| (c.counts.clone(), c.deeper.clone())).collect();
+    let cpu_choices: Vec<(Vec<u32>, Vec<u32>)> = cpu.tile_counts.iter().cloned().zip(cpu.tile_deeper.iter().cloned()).collect();
+    let differ: usize = gpu.iter().zip(&cpu_choices).map(|(a, b)| (a.0 != b.0) as usize + (a.1 != b.1) as usize).sum();
+    assert!(gpu.len() == 16 && differ <= 2, "{method:?}: GPU {gpu:?}\nCPU {cpu_choices:?}");
+}
+
+/// The glass box (a smooth sphere, a rough absorbing block) at D = 5 on the
+/// CPU reference: adaptive renders agree with fixed ones within noise (the
+/// image's total over 8 seeds each, optimal), and tiles do drop a technique
+/// at vertex 1 or deeper (else nothing was tested).
+#[test]
+fn cpu_adaptive_glass_box_agrees_with_fixed() {
+    let scene = super::glass::glass_box();
+    let base = Settings { path: depth(5), ..Settings::new(32, 32, 64, Method::Optimal) };
+    let n = base.technique_set().unwrap().len();
+    let (camera_cost, technique_costs) = ray_costs(n);
+    let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: menu(n), camera_cost, technique_costs };
+    let cpu = Integrator::new(&scene);
+    let (mut a, mut f, mut dropped) = (Vec::new(), Vec::new(), 0);
+    let sum = |m: &[glam::DVec3]| m.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
+    for seed in 0..8 {
+        let img = cpu.render_allocated(&Settings { seed, allocation: adaptive(4, 4), ..base.clone() }, &plan).unwrap();
+        dropped += img.tile_counts.iter().chain(&img.tile_deeper).filter(|c| c.contains(&0)).count();
+        a.push(sum(&img.image.mean));
+        f.push(sum(&omis::reference::render(&scene, &Settings { seed: 100 + seed, ..base.clone() }).unwrap().mean));
+    }
+    let ((ma, sa), (mf, sf)) = (stats(&a), stats(&f));
+    let sd = (sa * sa + sf * sf).sqrt();
+    assert!((ma - mf).abs() < 4.0 * sd, "adaptive {ma} vs fixed {mf} (σ {sd})");
+    assert!(dropped > 0, "no tile dropped a technique");
+}
