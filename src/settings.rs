@@ -178,6 +178,22 @@ impl Allocation {
     pub fn is_adaptive(&self) -> bool {
         matches!(self, Allocation::Adaptive { .. })
     }
+    /// How a render allocated, as its accumulator file records it
+    /// (`accum::AccumHeader::allocations`): `fixed`, or `adaptive tile=T
+    /// pilot_spp=P costs=C` (C `rays`, `measured` or the given costs).
+    pub fn label(&self) -> String {
+        match self {
+            Allocation::Fixed => "fixed".into(),
+            Allocation::Adaptive { tile, pilot_spp, costs } => {
+                let c = match costs {
+                    AllocationCosts::Measured => "measured".to_string(),
+                    AllocationCosts::Rays => "rays".to_string(),
+                    AllocationCosts::Given(v) => v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","),
+                };
+                format!("adaptive tile={tile} pilot_spp={pilot_spp} costs={c}")
+            }
+        }
+    }
 }
 
 /// The longest path and how the optimal estimators keep its vertices apart

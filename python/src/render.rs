@@ -284,6 +284,13 @@ impl Accumulators {
         self.sums.header.seeds.clone()
     }
 
+    /// How each render of `seeds` allocated, in the same order: "fixed" or
+    /// "adaptive tile=T pilot_spp=P costs=C".
+    #[getter]
+    fn allocations(&self) -> Vec<String> {
+        self.sums.header.allocations.clone()
+    }
+
     /// The header as a dict (scene hash and name, size, method, techniques,
     /// spp, seeds, path depth, the per-pixel stride).
     #[getter]

@@ -99,6 +99,7 @@ mod tests {
             seeds: vec![0],
             path,
             allocated,
+            allocations: vec![if allocated { "adaptive" } else { "fixed" }.into()],
         };
         let (a, _) = crate::accum::solve_pixels(&header(false), &pixel).unwrap();
         let (b, _) = crate::accum::solve_pixels(&header(true), &converted).unwrap();

@@ -31,6 +31,11 @@ pub struct AccumHeader {
     /// as zeros): its sums have the allocation's blocks
     /// (src/pixel_layout.rs), a fixed render's are converted when merged.
     pub allocated: bool,
+    /// How each render of `seeds` allocated (`Allocation::label`, in the
+    /// same order), written by files that are `allocated`; files without
+    /// it read as `fixed` per seed, or `adaptive (unrecorded)` when
+    /// allocated.
+    pub allocations: Vec<String>,
 }
 
 #[derive(Clone, Debug)]
@@ -55,6 +60,7 @@ impl AccumHeader {
             seeds: vec![s.seed],
             path: s.path,
             allocated: s.allocation.is_adaptive(),
+            allocations: vec![s.allocation.label()],
         }
     }
     /// Version 2 for direct light (what omis wrote before paths, so older
@@ -78,6 +84,7 @@ impl AccumHeader {
         if self.allocated {
             v["version"] = json!(6);
             v["allocation"] = json!("adaptive");
+            v["allocations"] = json!(self.allocations);
         }
         v.to_string()
     }
@@ -108,6 +115,13 @@ impl AccumHeader {
             seeds: v["seeds"].as_array().ok_or_else(|| anyhow!("header lacks 'seeds'"))?.iter().map(|s| s.as_u64().unwrap_or(0) as u32).collect(),
             path: PathDepth::default(),
             allocated: v["allocation"].as_str() == Some("adaptive"),
+            allocations: Vec::new(),
+        };
+        let recorded: Option<Vec<String>> = v["allocations"].as_array().map(|a| a.iter().map(|x| x.as_str().unwrap_or("").to_string()).collect());
+        header.allocations = match recorded {
+            Some(a) if a.len() == header.seeds.len() && a.iter().all(|x| !x.is_empty()) => a,
+            Some(_) => bail!("header's 'allocations' does not list one allocation per seed"),
+            None => vec![if header.allocated { "adaptive (unrecorded)" } else { "fixed" }.to_string(); header.seeds.len()],
         };
         if version >= 5 && !header.allocated {
             bail!("accumulator version {version} without an adaptive allocation");
@@ -197,6 +211,7 @@ impl AccumHeader {
     /// the allocation's layout (`accum::merge::allocated_pixel`).
     pub(super) fn merged_with(&mut self, b: &AccumHeader) {
         self.seeds.extend(b.seeds.iter().copied());
+        self.allocations.extend(b.allocations.iter().cloned());
         self.spp += b.spp;
         if b.allocated && !self.allocated {
             self.allocated = true;

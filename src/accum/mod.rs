@@ -46,6 +46,7 @@ mod tests {
             seeds: vec![7],
             path: Default::default(),
             allocated: false,
+            allocations: vec!["fixed".into()],
         }
     }
 
@@ -89,6 +90,28 @@ mod tests {
             assert_eq!(Accumulators::read(&p6).unwrap().data, v6);
             std::fs::remove_dir_all(&dir).unwrap();
         }
+    }
+
+    /// An adaptive file's header records each render's allocation in seed
+    /// order (merged: both lists in turn); a file without the list (before
+    /// the tenth session) reads as `adaptive (unrecorded)` per seed; a list
+    /// of another length than the seeds is an error.
+    #[test]
+    fn headers_record_how_each_render_allocated() {
+        let a = AccumHeader { allocated: true, allocations: vec!["adaptive tile=8 pilot_spp=8 costs=rays".into()], ..header(10) };
+        let (back, _) = AccumHeader::from_json(&a.to_json()).unwrap();
+        assert_eq!(back.allocations, a.allocations);
+        let mut m = back.clone();
+        m.merged_with(&AccumHeader { seeds: vec![8], ..header(10) });
+        assert_eq!(m.allocations, ["adaptive tile=8 pilot_spp=8 costs=rays", "fixed"]);
+        assert_eq!(AccumHeader::from_json(&m.to_json()).unwrap().0.allocations, m.allocations);
+        let json = a.to_json();
+        let old = json.replace(",\"allocations\":[\"adaptive tile=8 pilot_spp=8 costs=rays\"]", "");
+        assert!(!old.contains("allocations"), "{old}");
+        assert_eq!(AccumHeader::from_json(&old).unwrap().0.allocations, ["adaptive (unrecorded)"]);
+        assert_eq!(AccumHeader::from_json(&header(10).to_json()).unwrap().0.allocations, ["fixed"]);
+        let two = json.replace("[\"adaptive tile=8 pilot_spp=8 costs=rays\"]", "[\"fixed\",\"fixed\"]");
+        assert!(AccumHeader::from_json(&two).unwrap_err().to_string().contains("one allocation per seed"));
     }
 
     /// A version-1 file (Σ f S and Σ W stored after M) reads as the version-2

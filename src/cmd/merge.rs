@@ -39,6 +39,8 @@ pub fn run(m: &MergeArgs) -> Result<()> {
     if let Some(p) = &m.png {
         write_png(&merged.image, p)?;
     }
-    outln!("merged {} files: spp={} seeds={:?}", m.files.len(), merged.header.spp, merged.header.seeds);
+    // (An adaptive part's file records how each render allocated.)
+    let allocations = if merged.header.allocated { format!(" allocations={:?}", merged.header.allocations) } else { String::new() };
+    outln!("merged {} files: spp={} seeds={:?}{allocations}", m.files.len(), merged.header.spp, merged.header.seeds);
     Ok(())
 }

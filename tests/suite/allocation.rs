@@ -287,6 +287,14 @@ fn accumulators_merge(depth: &str) {
     assert!(worst < 1e-3, "D = {depth}: the file's solve differs from the render's image by {worst} (relative)");
     let out = merge(&["a1.omisacc", "f3.omisacc"], "mixed");
     assert!(out.contains("spp=64"), "{out}");
+    // The merged file records how each render allocated, in seed order.
+    let (code, _, stderr) =
+        omis(&["merge", &p("a1.omisacc"), &p("f3.omisacc"), "--out", &p("mixed2.exr"), "--png", &p("mixed2.png"), "--accumulators", &p("mixed.omisacc")]);
+    assert_eq!(code, 0, "{stderr}");
+    let header = omis::accum::Accumulators::read(std::path::Path::new(&p("mixed.omisacc"))).unwrap().header;
+    assert_eq!(header.seeds, [1, 3]);
+    assert_eq!(header.allocations, ["adaptive tile=4 pilot_spp=4 costs=rays", "fixed"]);
+    assert!(out.contains(r#"allocations=["adaptive tile=4 pilot_spp=4 costs=rays", "fixed"]"#), "{out}");
     merge(&["a1.omisacc", "a2.omisacc"], "both");
     let (mixed, fixed) = (mean("mixed.exr"), mean("f3.exr"));
     assert!((mixed - fixed).abs() < 0.2 * fixed, "D = {depth}: merged adaptive + fixed mean {mixed} vs fixed {fixed}");
