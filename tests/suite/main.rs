@@ -7,6 +7,7 @@ mod common;
 
 mod allocation;
 mod allocation_paths;
+mod allocation_proxy;
 mod alpha;
 mod canonical_1d;
 mod clearcoat;
