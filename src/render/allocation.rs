@@ -37,8 +37,20 @@ impl RenderJob<'_, '_> {
     pub(super) fn pilot_left(&self) -> Option<u32> {
         let a = self.allocation.as_ref()?;
         let next = *a.choices_at.first()?;
-        let next = a.pairs_until.filter(|_| !a.pairs_ended).map_or(next, |q| q.min(next));
+        let next = a.pairs_pending().map_or(next, |q| q.min(next));
         (next < self.settings.spp || self.spp_done >= next).then(|| next.saturating_sub(self.spp_done))
+    }
+
+    /// What a point `pilot_left` counts down to does: the pilot's pairs
+    /// end there, or the tiles choose.
+    pub(super) fn pilot_point(&mut self) -> Result<()> {
+        match self.allocation.as_mut() {
+            Some(a) if a.pairs_pending().is_some_and(|q| self.spp_done >= q) => {
+                a.pairs_ended = true;
+                self.end_pairs()
+            }
+            _ => self.choose_allocation(),
+        }
     }
 
     /// The pilot's pairs end (`settings::pair_points`): every pixel's
@@ -153,16 +165,11 @@ impl RenderJob<'_, '_> {
     /// A choice point: pool the moments so far per tile, choose, write the
     /// counts; at the last one (or when the next is beyond the render's
     /// spp) switch to the kernel without the moments.
-    pub(super) fn choose_allocation(&mut self) -> Result<()> {
+    fn choose_allocation(&mut self) -> Result<()> {
         let Some(mut a) = self.allocation.take() else { return Ok(()) };
         if a.choices_at.is_empty() {
             self.allocation = Some(a);
             return Ok(());
-        }
-        if !a.pairs_ended && a.pairs_until.is_some_and(|q| self.spp_done >= q) {
-            a.pairs_ended = true;
-            self.allocation = Some(a);
-            return self.end_pairs();
         }
         a.choices_at.remove(0);
         let last = a.choices_at.first().is_none_or(|&next| next >= self.settings.spp);
@@ -250,7 +257,7 @@ impl RenderJob<'_, '_> {
                         let mut start = 0u32;
                         let mut current = *n as f64;
                         let mut sum = 0.0;
-                        let pairs = a.pairs_until.filter(|_| vertex == 1 && a.pairs_ended).map(|q| (q, None));
+                        let pairs = a.pairs_until.filter(|_| vertex == 1 && a.pairs_pending().is_none()).map(|q| (q, None));
                         for (from, counts) in pairs.into_iter().chain(a.history.iter().map(|(f, c)| (*f, Some(c)))) {
                             let from = from.min(done);
                             sum += (from - start) as f64 * current;

@@ -112,8 +112,8 @@ impl RenderJob<'_, '_> {
 
     /// Add `spp` camera samples per pixel and wait for them. The progressive
     /// estimator re-solves α every `update_step` spp, between dispatches;
-    /// an adaptive render's tiles choose their counts when its pilot ends
-    /// (no dispatch spans it).
+    /// an adaptive render's pilot ends its pairs and its tiles choose their
+    /// counts at the pilot's points (`pilot_point`; no dispatch spans one).
     pub fn step(&mut self, spp: u32) -> Result<()> {
         if self.band_row > 0 {
             bail!("step while a banded sample is incomplete");
@@ -127,7 +127,7 @@ impl RenderJob<'_, '_> {
                 self.step_samples(left.min(target - self.spp_done))?;
             }
             if self.pilot_left() == Some(0) {
-                self.choose_allocation()?;
+                self.pilot_point()?;
             }
         }
         if self.spp_done < target {
@@ -232,9 +232,9 @@ impl RenderJob<'_, '_> {
         gpu.wait()?;
         self.counts.waits += 1;
         self.wall_seconds += t0.elapsed().as_secs_f64();
-        // An adaptive render's tiles choose once its pilot's last band is in.
+        // An adaptive render's pilot point (pairs' end or a choice) once its last band is in.
         if full && self.pilot_left() == Some(0) {
-            self.choose_allocation()?;
+            self.pilot_point()?;
         }
         Ok(full)
     }

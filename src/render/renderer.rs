@@ -461,6 +461,11 @@ impl AllocationState {
             history: Vec::new(),
         }
     }
+
+    /// The camera sample at which the pilot's pairs end, while they have not.
+    pub(super) fn pairs_pending(&self) -> Option<u32> {
+        self.pairs_until.filter(|_| !self.pairs_ended)
+    }
 }
 
 /// One tile's choice.
