@@ -67,3 +67,18 @@ fn sums_camera_index(block: u32, n: u32, entries: u32, systems: u32) -> u32 {
 fn moments_entry_index(n: u32, e: u32) -> u32 {
     return 1u + e * (n + 2u);
 }
+// A's off-diagonal sums per menu entry (mis::optimal_gain::cross_floats):
+// the pairs i < j of N ≤ MAX_CROSS_TECHNIQUES techniques, else none.
+fn cross_floats(n: u32) -> u32 {
+    return select(0u, n * (n - 1u) / 2u, n >= 2u && n <= MAX_CROSS_TECHNIQUES);
+}
+// The pair i < j's index among n techniques' (optimal_gain::cross_index).
+fn cross_pair_index(n: u32, i: u32, j: u32) -> u32 {
+    return i * (2u * n - i - 1u) / 2u + (j - i - 1u);
+}
+// Allocation system `sys`'s cross moments [cross_floats per menu entry],
+// after the camera moments of a pixel with `systems` allocation systems
+// (PixelLayout::cross_moments).
+fn sums_cross_index(block: u32, n: u32, entries: u32, systems: u32, sys: u32) -> u32 {
+    return sums_camera_index(block, n, entries, systems) + 3u + 2u * n + sys * entries * cross_floats(n);
+}

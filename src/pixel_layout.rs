@@ -27,7 +27,8 @@
 //! path): [shaded vertices, then N + 2 floats per menu entry ([refused,
 //! second, first (N)]: `mis::allocation::EntryMoments`)], then the camera
 //! moments [Σ G, Σ G², Σ Le (Le + 2 F̂), (Σ L̂_A L̂_B, camera samples) per
-//! technique] (`mis::camera_share`); and to the
+//! technique] (`mis::camera_share`), then per allocation system and menu
+//! entry A's off-diagonal sums (`mis::optimal_gain`); and to the
 //! solved values one word, the pixel's counts (3 bits per technique, as
 //! an exact f32; the deeper vertices' from bit 12).
 
@@ -120,6 +121,19 @@ impl PixelLayout {
         3 + 2 * self.n
     }
 
+    /// Offset of the pilot's cross moments (adaptive allocation; after the
+    /// camera moments): per allocation system, per menu entry
+    /// `mis::optimal_gain::cross_floats` sums Σ p_i p_j S / m (version 7;
+    /// `EntryMoments::cross`).
+    pub fn cross_moments(&self) -> Option<usize> {
+        self.camera_moments().map(|c| c + self.camera_floats())
+    }
+
+    /// Floats of the pilot's cross moments, all systems'.
+    pub fn cross_block_floats(&self) -> usize {
+        self.allocation_systems() * self.menu_entries() * crate::mis::optimal_gain::cross_floats(self.n)
+    }
+
     /// Add one pixel's camera moments (`pixel`, this layout) to `c`; nothing without allocation.
     pub fn add_camera_moments(&self, pixel: &[f32], c: &mut crate::mis::camera_share::CameraMoments) {
         let Some(o) = self.camera_moments() else { return };
@@ -151,8 +165,8 @@ impl PixelLayout {
 
     /// Floats per pixel of the sums.
     pub fn sums_stride(&self) -> usize {
-        match self.camera_moments() {
-            Some(c) => c + self.camera_floats(),
+        match self.cross_moments() {
+            Some(c) => c + self.cross_block_floats(),
             None => sums_stride_path(self.estimator, self.n, self.aov, &self.path),
         }
     }
@@ -274,6 +288,13 @@ impl PixelLayout {
             em.second += pixel[o + 1] as f64;
             for (i, f) in em.first.iter_mut().enumerate().take(self.n) {
                 *f += pixel[o + 2 + i] as f64;
+            }
+        }
+        let (Some(cross), cf) = (self.cross_moments(), crate::mis::optimal_gain::cross_floats(self.n)) else { return };
+        let base = cross + sys * self.menu_entries() * cf;
+        for (k, em) in m.entries.iter_mut().enumerate().take(self.menu_entries()) {
+            for (j, c) in em.cross.iter_mut().enumerate().take(cf) {
+                *c += pixel[base + k * cf + j] as f64;
             }
         }
     }

@@ -95,7 +95,7 @@ def test_adaptive_allocation_equals_the_cli_and_returns_its_map(device, cornell,
     assert sorted(r.aov) == sorted(names[3:]) == ["alloc.bsdf.Y", "alloc.light-power.Y"]
     for k, n in enumerate(names[3:]):
         assert np.allclose(r.aov[n], img[:, :, 3 + k]) and ((r.aov[n] >= 0) & (r.aov[n] <= 2)).all(), n
-    # Its sums (accumulator version 6) solve to the same image (f64 against the GPU's f32 solve).
+    # Its sums (accumulator version 7) solve to the same image (f64 against the GPU's f32 solve).
     acc = device.render(cornell, allocation="adaptive", pilot_spp=4, allocation_tile=8, allocation_costs="rays", accumulators=True, **args)
     assert np.abs(acc.accumulators().image - acc.image).max() <= 1e-3 * max(acc.image.max(), 1e-6) + 1e-6
     assert acc.accumulators().allocations == ["adaptive tile=8 pilot_spp=4 costs=rays"]

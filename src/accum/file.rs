@@ -120,7 +120,8 @@ pub struct AccumReader {
     path: PathBuf,
     pub header: AccumHeader,
     /// Values per pixel in the file (version 1: 3 + N more than
-    /// `header.stride`; version 5: the pilot's camera moments fewer).
+    /// `header.stride`; version 5: the pilot's camera and cross moments
+    /// fewer, version 6 its cross moments).
     file_stride: usize,
     rows_read: u32,
     hash: Fnv1a,
@@ -176,8 +177,15 @@ impl AccumReader {
                 header.stride.checked_sub(drop).filter(|&s| s > SUM_COUNT).ok_or_else(|| anyhow!("stride {} is too small for its techniques", file_stride))?;
         }
         let layout = header.layout()?;
-        if version == 5 && header.stride + layout.camera_floats() == layout.sums_stride() {
-            // Version 5: the same pixels without the pilot's camera moments (the last block), read as zeros.
+        // Version 5: the same pixels without the pilot's camera and cross
+        // moments (the last two blocks), version 6 without the cross
+        // moments: read as zeros.
+        let missing = match version {
+            5 => layout.camera_floats() + layout.cross_block_floats(),
+            6 => layout.cross_block_floats(),
+            _ => 0,
+        };
+        if missing > 0 && header.stride + missing == layout.sums_stride() {
             header.stride = layout.sums_stride();
         }
         let want = layout.sums_stride();
@@ -209,7 +217,7 @@ impl AccumReader {
             return Ok(values.collect());
         }
         if self.file_stride < self.header.stride {
-            // Version 5: each pixel's missing last values are zeros.
+            // Versions 5 and 6: each pixel's missing last values are zeros.
             let (old, new) = (self.file_stride, self.header.stride);
             let values: Vec<f64> = values.collect();
             return Ok(values.chunks_exact(old).flat_map(|p| p.iter().copied().chain(std::iter::repeat_n(0.0, new - old))).collect());

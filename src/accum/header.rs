@@ -27,8 +27,9 @@ pub struct AccumHeader {
     /// of version 1 and 2 are direct light, D = 2).
     pub path: PathDepth,
     /// Some render of the file allocated adaptively (`"allocation":
-    /// "adaptive"`, version 6; 5 without the pilot's camera moments, read
-    /// as zeros): its sums have the allocation's blocks
+    /// "adaptive"`, version 7; 6 without the pilot's cross moments, 5
+    /// without its camera moments too, read as zeros): its sums have the
+    /// allocation's blocks
     /// (src/pixel_layout.rs), a fixed render's are converted when merged.
     pub allocated: bool,
     /// How each render of `seeds` allocated (`Allocation::label`, in the
@@ -64,10 +65,11 @@ impl AccumHeader {
         }
     }
     /// Version 2 for direct light (what omis wrote before paths, so older
-    /// readers still read it), 3 with the path settings, 6 with adaptive
+    /// readers still read it), 3 with the path settings, 7 with adaptive
     /// allocation's blocks (and the path settings for paths; older readers
-    /// refuse it; version 5 lacked the pilot's camera moments, the last
-    /// block, and is read with them zero). Version 4, the first adaptive
+    /// refuse it; version 6 lacked the pilot's cross moments, the last
+    /// block, version 5 its camera moments too, the block before: both are
+    /// read with them zero). Version 4, the first adaptive
     /// layout (direct light, its moments without vertex counts), is refused.
     pub fn to_json(&self) -> String {
         let mut v = json!({
@@ -82,13 +84,13 @@ impl AccumHeader {
             v["optimal_vertices"] = json!(self.path.vertices);
         }
         if self.allocated {
-            v["version"] = json!(6);
+            v["version"] = json!(7);
             v["allocation"] = json!("adaptive");
             v["allocations"] = json!(self.allocations);
         }
         v.to_string()
     }
-    /// The header and the file's format version (1, 2, 3, 5 or 6).
+    /// The header and the file's format version (1, 2, 3, 5, 6 or 7).
     pub(super) fn from_json(s: &str) -> Result<(AccumHeader, u64)> {
         let v: serde_json::Value = serde_json::from_str(s).context("header is not JSON")?;
         let str_of = |k: &str| v[k].as_str().map(str::to_string).ok_or_else(|| anyhow!("header lacks '{k}'"));
@@ -99,7 +101,7 @@ impl AccumHeader {
         };
         let version = match v["version"].as_u64() {
             Some(4) => bail!("accumulator version 4 (an adaptive render of an older omis): render it again"),
-            Some(x @ (1..=6)) => x,
+            Some(x @ (1..=7)) => x,
             _ => bail!("unsupported accumulator version {}", v["version"]),
         };
         let mut header = AccumHeader {

@@ -65,30 +65,35 @@ mod tests {
         bytes
     }
 
-    /// A version-5 adaptive file (no pilot camera moments, the layout's
-    /// last block) reads as version 6 with that block zero, direct light
-    /// and paths; written again it is version 6.
+    /// Version-5 and version-6 adaptive files (no pilot camera and cross
+    /// moments, the layout's last two blocks; no cross moments, the last)
+    /// read as version 7 with those blocks zero, direct light and paths;
+    /// written again they are version 7.
     #[test]
-    fn version_5_files_read_with_zero_camera_moments() {
+    fn version_5_and_6_files_read_with_zero_moments() {
         for path in [crate::settings::PathDepth::default(), crate::settings::PathDepth { max_depth: 5, ..Default::default() }] {
             let layout = PixelLayout::new(Estimator::Optimal, 2, false, path, true);
-            let (stride, extra) = (layout.sums_stride(), layout.camera_floats());
-            assert_eq!(layout.camera_moments(), Some(stride - extra), "the camera moments are last");
-            let v6: Vec<f64> = (0..6 * stride).map(|i| if i % stride >= stride - extra { 0.0 } else { 0.5 + i as f64 }).collect();
-            let v5: Vec<f64> = v6.chunks_exact(stride).flat_map(|p| p[..stride - extra].to_vec()).collect();
-            let h = AccumHeader { allocated: true, path, ..header(stride - extra) };
-            let json = h.to_json().replace("\"version\":6", "\"version\":5");
-            assert!(json.contains("\"version\":5"), "{json}");
-            let dir = std::env::temp_dir().join(format!("omis-accum5-{}-{}", std::process::id(), path.max_depth));
-            std::fs::create_dir_all(&dir).unwrap();
-            let (p5, p6) = (dir.join("v5.omisacc"), dir.join("v6.omisacc"));
-            std::fs::write(&p5, file_bytes(&json, &v5)).unwrap();
-            let a = Accumulators::read(&p5).unwrap();
-            assert_eq!((a.header.stride, &a.data), (stride, &v6));
-            a.write(&p6).unwrap();
-            assert!(String::from_utf8_lossy(&std::fs::read(&p6).unwrap()).contains("\"version\":6"));
-            assert_eq!(Accumulators::read(&p6).unwrap().data, v6);
-            std::fs::remove_dir_all(&dir).unwrap();
+            let stride = layout.sums_stride();
+            assert_eq!(layout.cross_moments(), Some(stride - layout.cross_block_floats()), "the cross moments are last");
+            assert_eq!(layout.camera_moments(), Some(stride - layout.cross_block_floats() - layout.camera_floats()), "the camera moments before");
+            assert!(layout.cross_block_floats() > 0);
+            for (version, extra) in [(5, layout.camera_floats() + layout.cross_block_floats()), (6, layout.cross_block_floats())] {
+                let v7: Vec<f64> = (0..6 * stride).map(|i| if i % stride >= stride - extra { 0.0 } else { 0.5 + i as f64 }).collect();
+                let old: Vec<f64> = v7.chunks_exact(stride).flat_map(|p| p[..stride - extra].to_vec()).collect();
+                let h = AccumHeader { allocated: true, path, ..header(stride - extra) };
+                let json = h.to_json().replace("\"version\":7", &format!("\"version\":{version}"));
+                assert!(json.contains(&format!("\"version\":{version}")), "{json}");
+                let dir = std::env::temp_dir().join(format!("omis-accum{version}-{}-{}", std::process::id(), path.max_depth));
+                std::fs::create_dir_all(&dir).unwrap();
+                let (p_old, p7) = (dir.join("old.omisacc"), dir.join("v7.omisacc"));
+                std::fs::write(&p_old, file_bytes(&json, &old)).unwrap();
+                let a = Accumulators::read(&p_old).unwrap();
+                assert_eq!((a.header.stride, &a.data), (stride, &v7), "version {version}");
+                a.write(&p7).unwrap();
+                assert!(String::from_utf8_lossy(&std::fs::read(&p7).unwrap()).contains("\"version\":7"));
+                assert_eq!(Accumulators::read(&p7).unwrap().data, v7);
+                std::fs::remove_dir_all(&dir).unwrap();
+            }
         }
     }
 

@@ -66,7 +66,11 @@ pub fn sample_constants() -> Vec<(&'static str, String, &'static str)> {
 /// The sums layout's fixed offsets (`pixel_layout`), shared by both passes.
 fn layout_constants() -> Vec<(&'static str, String, &'static str)> {
     use crate::pixel_layout::{SOLVED_COND, SUM_A, SUM_COUNT};
-    [("SUM_COUNT", SUM_COUNT), ("SUM_A", SUM_A), ("SOLVED_COND", SOLVED_COND)].into_iter().map(|(n, v)| (n, format!("{v}u"), "u32")).collect()
+    let cross = crate::mis::optimal_gain::MAX_CROSS_TECHNIQUES;
+    [("SUM_COUNT", SUM_COUNT), ("SUM_A", SUM_A), ("SOLVED_COND", SOLVED_COND), ("MAX_CROSS_TECHNIQUES", cross)]
+        .into_iter()
+        .map(|(n, v)| (n, format!("{v}u"), "u32"))
+        .collect()
 }
 
 /// The solve's constants in its float type `real` (f32, or f64 with SHADER_F64).

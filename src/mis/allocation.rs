@@ -18,6 +18,7 @@
 //! Efficiency is 1 / (variance × cost), cost = camera + Σ n′_i c_i.
 
 use super::camera_share::{shared_squares, CameraMoments};
+use super::optimal_gain::{cross_floats, cross_index, gain, MAX_CROSS};
 use super::MAX_TECHNIQUES;
 
 /// One pilot sample: the technique that drew it, its contribution f (a
@@ -44,7 +45,10 @@ pub struct Pilot<'a> {
 /// own mixture d(x) = Σ_k n_k p_k (S = 1/d) and m(x) = Σ_k n′_k p_k:
 /// `second` Σ f² S / m (M ∫ f² / m = M Σ_i n′_i ∫ h² p_i), `first[i]`
 /// Σ f p_i S / m (M ∫ h p_i) and `refused` the samples with m = 0 (a
-/// contribution n′ would leave uncovered). The GPU's pilot kernel sums the
+/// contribution n′ would leave uncovered); over every sample with a
+/// density, f = 0 included, `cross` Σ p_i p_j S / m for the pairs i < j
+/// of techniques n′ draws (A's off-diagonal: `mis::optimal_gain`; none
+/// beyond its `MAX_CROSS_TECHNIQUES`). The GPU's pilot kernel sums the
 /// same per pixel (shaders/allocation.wgsl `accumulate_moments`); a
 /// tile's moments are its pixels' summed.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -52,22 +56,34 @@ pub struct EntryMoments {
     pub refused: f64,
     pub second: f64,
     pub first: [f64; MAX_TECHNIQUES],
+    pub cross: [f64; MAX_CROSS],
 }
 
 impl EntryMoments {
     /// Add one pilot sample of contribution f, pdfs p, drawn with `drawn`,
     /// for candidate `counts`.
     pub fn add(&mut self, f: f64, p: &[f64], drawn: &[u32], counts: &[u32]) {
-        if f == 0.0 {
-            return;
-        }
         let d: f64 = drawn.iter().zip(p).map(|(&c, &p)| c as f64 * p).sum();
         let m: f64 = counts.iter().zip(p).map(|(&c, &p)| c as f64 * p).sum();
         if !(d > 0.0) {
             return;
         }
         if !(m > 0.0) {
-            self.refused += 1.0;
+            if f != 0.0 {
+                self.refused += 1.0;
+            }
+            return;
+        }
+        let n = p.len();
+        if cross_floats(n) > 0 {
+            let h = 1.0 / (d * m);
+            for i in (0..n).filter(|&i| counts[i] > 0) {
+                for j in (i + 1..n).filter(|&j| counts[j] > 0) {
+                    self.cross[cross_index(n, i, j)] += h * p[i] * p[j];
+                }
+            }
+        }
+        if f == 0.0 {
             return;
         }
         let g = f / (d * m);
@@ -84,6 +100,9 @@ impl EntryMoments {
         for (a, b) in self.first.iter_mut().zip(&o.first) {
             *a += b;
         }
+        for (a, b) in self.cross.iter_mut().zip(&o.cross) {
+            *a += b;
+        }
     }
 
     /// The variance per camera sample of the balance estimator with
@@ -93,21 +112,23 @@ impl EntryMoments {
     /// a contribution uncovered (`refused`), draw nothing, or there are no
     /// camera samples.
     pub fn variance(&self, counts: &[u32], drawn: &[u32], camera_samples: f64) -> Option<f64> {
-        self.variance_sharing(counts, drawn, camera_samples, None)
+        self.variance_sharing(counts, drawn, camera_samples, None, false)
     }
 
     /// `variance` with the camera sample's shading point shared by its
     /// technique samples (`camera`: E_x[L²] and the count-independent C of
     /// `CameraMoments::model`; mis::camera_share): E_x[∫ f²/m] −
-    /// E_x[L²] Σ_i n′_i s_i² + C.
-    pub fn variance_sharing(&self, counts: &[u32], drawn: &[u32], camera_samples: f64, camera: Option<(f64, f64)>) -> Option<f64> {
+    /// E_x[L²] Σ_i n′_i s_i² + C; with `optimal` the optimal estimators'
+    /// (the control variate's gain less: `optimal_gain::gain`).
+    pub fn variance_sharing(&self, counts: &[u32], drawn: &[u32], camera_samples: f64, camera: Option<(f64, f64)>, optimal: bool) -> Option<f64> {
         if counts.iter().all(|&c| c == 0) || !(camera_samples > 0.0) || self.refused > 0.0 || counts.iter().zip(drawn).any(|(&c, &d)| c > 0 && d == 0) {
             return None;
         }
         let m = camera_samples;
+        let gain = if optimal { gain(&self.cross, &self.first[..counts.len()], counts, m) } else { 0.0 };
         let v = match camera {
-            None => self.second / m - counts.iter().zip(&self.first).map(|(&c, &f)| c as f64 * (f / m).powi(2)).sum::<f64>(),
-            Some((light_squares, c)) => (self.second / m - shared_squares(counts, &self.first, light_squares)).max(0.0) + c,
+            None => self.second / m - counts.iter().zip(&self.first).map(|(&c, &f)| c as f64 * (f / m).powi(2)).sum::<f64>() - gain,
+            Some((light_squares, c)) => (self.second / m - shared_squares(counts, &self.first, light_squares) - gain).max(0.0) + c,
         };
         v.is_finite().then_some(v.max(0.0))
     }
@@ -218,7 +239,7 @@ pub fn best(pilot: &Pilot, menu: &[Vec<u32>], camera: f64, technique: &[f64]) ->
 /// `camera_samples` camera samples drawn with `drawn`, every camera sample
 /// shading one vertex.
 pub fn best_of(moments: &[EntryMoments], menu: &[Vec<u32>], drawn: &[u32], camera_samples: f64, camera: f64, technique: &[f64]) -> Option<usize> {
-    let system = SystemMoments { vertices: camera_samples, entries: moments.to_vec(), camera: CameraMoments::default() };
+    let system = SystemMoments { vertices: camera_samples, entries: moments.to_vec(), ..Default::default() };
     best_of_systems(&[system], menu, drawn, camera_samples, &Costs { camera, technique: technique.to_vec(), continuation: None })[0]
 }
 
@@ -232,6 +253,9 @@ pub struct SystemMoments {
     /// Its camera-sample moments (vertex 1's system; empty: the pooled
     /// variance, `EntryMoments::variance`).
     pub camera: CameraMoments,
+    /// The system's estimator solves α (optimal, progressive): its entries
+    /// are judged by the optimal variance (`EntryMoments::variance_sharing`).
+    pub optimal: bool,
 }
 
 impl SystemMoments {
@@ -327,7 +351,9 @@ pub fn combinations(systems: &[SystemMoments], menu: &[Vec<u32>], drawn: &[u32],
                 .zip(&s.entries)
                 .enumerate()
                 .filter(|(_, (counts, _))| !capped || counts.iter().zip(drawn).all(|(c, d)| c <= d))
-                .filter_map(|(k, (counts, e))| Some((k, e.variance_sharing(counts, drawn, camera_samples, camera)?, s.vertices / m * costs.vertex(counts))))
+                .filter_map(|(k, (counts, e))| {
+                    Some((k, e.variance_sharing(counts, drawn, camera_samples, camera, s.optimal)?, s.vertices / m * costs.vertex(counts)))
+                })
                 .collect()
         })
         .collect();
@@ -497,7 +523,7 @@ mod tests {
         let v = view(&samples);
         let s = Pilot { samples: &v, counts: &[1, 1], camera_samples: 5_000.0 };
         let menu = vec![vec![1, 0], vec![2, 0], vec![2, 1], vec![1, 1]];
-        let system = SystemMoments { vertices: 5_000.0, entries: moments(&s, &menu), camera: CameraMoments::default() };
+        let system = SystemMoments { vertices: 5_000.0, entries: moments(&s, &menu), ..Default::default() };
         let costs = Costs { camera: 10.0, technique: vec![0.1, 0.1], continuation: None };
         let best = best_of_systems(&[system.clone(), system.clone()], &menu, s.counts, 5_000.0, &costs);
         assert_eq!(best[0], Some(1), "{best:?}");
@@ -536,7 +562,7 @@ mod tests {
 
     /// Moments of variance `v` per camera sample over `m` camera samples.
     fn entry(v: f64, m: f64) -> EntryMoments {
-        EntryMoments { refused: 0.0, second: v * m, first: [0.0; MAX_TECHNIQUES] }
+        EntryMoments { second: v * m, ..Default::default() }
     }
 
     /// Paths: the deeper system's choice weighs its vertices per camera

@@ -129,7 +129,7 @@ mod tests {
         let menu: Vec<Vec<u32>> = vec![vec![1, 0], vec![0, 1], vec![2, 0], vec![0, 2], vec![1, 1]];
         let drawn = [2u32, 2];
         let (pixels, per_pixel) = (4, 4000);
-        let mut sys = SystemMoments { vertices: 0.0, entries: vec![EntryMoments::default(); menu.len()], camera: CameraMoments::default() };
+        let mut sys = SystemMoments { vertices: 0.0, entries: vec![EntryMoments::default(); menu.len()], camera: CameraMoments::default(), optimal: false };
         for p in 0..pixels {
             let (mut s1, mut s2) = (0.0, 0.0);
             for _ in 0..per_pixel {
@@ -180,7 +180,7 @@ mod tests {
         assert!(camera.is_some_and(|(_, c)| c > 0.0), "{camera:?}");
         for (e, c) in sys.entries.iter().zip(&menu) {
             let want = within(c, &mut u);
-            let shared = e.variance_sharing(c, &drawn, m, camera).unwrap();
+            let shared = e.variance_sharing(c, &drawn, m, camera, false).unwrap();
             let pooled = e.variance(c, &drawn, m).unwrap();
             assert!((shared - want).abs() < 0.06 * want, "{c:?}: shared {shared}, within a pixel {want} (pooled {pooled})");
             assert!((pooled - want).abs() > 0.1 * want, "{c:?}: pooled {pooled} against {want}");

@@ -25,6 +25,7 @@ mod light_bvh_trained_training;
 pub mod light_select;
 mod light_select_training;
 pub mod optimal;
+pub mod optimal_gain;
 pub mod selection;
 pub mod shading;
 pub mod specular_color;

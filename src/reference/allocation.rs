@@ -110,7 +110,15 @@ impl Integrator<'_> {
                     .flat_map(|py| (tx * plan.tile..((tx + 1) * plan.tile).min(w)).map(move |px| (px, py)))
                     .collect();
                 let state = pixels.iter().map(|_| PixelState::new(n, s.path.systems() as usize)).collect();
-                let moments = vec![SystemMoments { vertices: 0.0, entries: vec![Default::default(); plan.menu.len()], ..Default::default() }; q];
+                let moments = vec![
+                    SystemMoments {
+                        vertices: 0.0,
+                        entries: vec![Default::default(); plan.menu.len()],
+                        optimal: s.estimator().solves(),
+                        ..Default::default()
+                    };
+                    q
+                ];
                 Tile { pixels, state, moments, camera_samples: 0.0, vc: VertexCounts { first: pilot.clone(), deeper: fixed.clone(), dim_samples: dims } }
             })
             .collect();

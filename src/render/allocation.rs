@@ -193,7 +193,8 @@ impl RenderJob<'_, '_> {
         let w = self.settings.width;
         let q = layout.allocation_systems();
         let ((tx0, ty0), tiles_x, tiles_y, tile_of) = self.tile_grid(tile);
-        let empty = SystemMoments { vertices: 0.0, entries: vec![Default::default(); menu.len()], ..Default::default() };
+        let optimal = self.settings.estimator().solves();
+        let empty = SystemMoments { vertices: 0.0, entries: vec![Default::default(); menu.len()], optimal, ..Default::default() };
         let mut pooled = vec![(vec![empty; q], 0.0f64); (tiles_x * tiles_y) as usize];
         for (p, s) in sums.chunks_exact(layout.sums_stride()).enumerate() {
             let (m, count) = &mut pooled[tile_of(p as u32 % w, p as u32 / w)];

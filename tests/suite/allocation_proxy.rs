@@ -1,18 +1,21 @@
-//! Issue 47, Deliver 2: adaptive allocation predicts every menu entry's
-//! variance with the balance heuristic's (`EntryMoments::variance`,
-//! ∫ f²/m − Σ_i n′_i b_i², b_i = ∫ f p_i / m, m = Σ_k n′_k p_k) also for the
-//! optimal estimators, whose variance is that of the control variate at
-//! the best α, ∫ f²/m − bᵀ A⁻¹ b (A_ij = ∫ p_i p_j / m over the techniques
-//! drawn; every sample counts in A). Per 4 × 4 tile of a pilot with the
-//! set's counts, both from the same samples: the optimal variance is not
-//! above the balance one and equals it for one technique (within 5 %: A
-//! is estimated from the same samples, its ∫ p_i = 1 only on average); with two
-//! techniques (the Cornell box) the proxy picks the entry of highest
-//! efficiency 1 / (V × rays) that the optimal variance picks in every tile.
-//! With three (the wall scene: BSDF, environment, light) it does not: the
-//! optimal variance keeps more techniques where the control variate pays,
-//! and the proxy's pick has 59–100 % of the best optimal efficiency, the
-//! same pick in half the tiles (printed; docs/allocation-design.md).
+//! Issue 47, Deliver 2: adaptive allocation predicts each menu entry's
+//! variance for the optimal estimators with the control variate's gain
+//! (`EntryMoments::variance_sharing` with `optimal`: ∫ f²/m − bᵀ A⁻¹ b,
+//! A's off-diagonal from the pilot's cross sums, its diagonal from
+//! ∫ p_i = 1; `mis::optimal_gain`), the heuristics with the balance
+//! variance ∫ f²/m − Σ_i n′_i b_i² (b_i = ∫ f p_i / m, m = Σ_k n′_k p_k).
+//! Here, per 4 × 4 tile of a pilot with the set's counts, both against the
+//! optimal variance computed by the test from the same records with the
+//! whole sample A (A_ij = ∫ p_i p_j / m over the techniques drawn; every
+//! sample counts in A): the optimal variance is not above the balance one
+//! and equals it for one technique (within 5 %: the sample A's ∫ p_i = 1
+//! holds only on average); the optimal prediction picks the entry of
+//! highest efficiency 1 / (V × rays) or one within 5 % of it in every
+//! tile, on the Cornell box (2 techniques) and the wall scene (BSDF,
+//! environment, light). The balance proxy does so on the Cornell box
+//! only: on the wall scene the optimal variance keeps more techniques
+//! where the control variate pays, and the proxy's pick has 59–100 % of
+//! the best optimal efficiency (printed; docs/allocation-design.md).
 
 use omis::mis::allocation::{menu, EntryMoments};
 use omis::reference::{Integrator, PathEvent, VertexCounts};
@@ -84,10 +87,20 @@ fn optimal_variance(records: &[Record], drawn: &[u32], c: &[u32], m: f64) -> Opt
     Some(second - b.iter().zip(&x).map(|(b, x)| b * x).sum::<f64>())
 }
 
+/// One tile's picks: the optimal efficiency (the test's) of the balance
+/// proxy's pick and of the optimal prediction's, over the best entry's,
+/// and whether the proxy picks the best.
+#[derive(Debug)]
+struct Pick {
+    balance: f64,
+    predicted: f64,
+    same: bool,
+}
+
 /// Per 4 × 4 tile of a 16 × 16 direct-light pilot of 32 camera samples
-/// with the set's counts: (the optimal efficiency of the balance proxy's
-/// pick over the optimal prediction's best, whether the picks are the same).
-fn picks(scene: &Scene, samples: Option<Vec<(omis::mis::Technique, u32)>>) -> Vec<(f64, bool)> {
+/// with the set's counts: each prediction's pick against the optimal
+/// variance's.
+fn picks(scene: &Scene, samples: Option<Vec<(omis::mis::Technique, u32)>>) -> Vec<Pick> {
     let base = Settings { seed: 4, ..Settings::new(16, 16, 32, Method::Optimal) };
     let s = match samples {
         Some(samples) => Settings { samples, ..base },
@@ -132,33 +145,46 @@ fn picks(scene: &Scene, samples: Option<Vec<(omis::mis::Technique, u32)>>) -> Ve
         let cost = |c: &[u32]| 1.0 + c.iter().sum::<u32>() as f64;
         let eff = |v: Option<f64>, c: &[u32]| v.filter(|v| *v > 0.0).map_or(0.0, |v| 1.0 / (v * cost(c)));
         let balance: Vec<f64> = moments.iter().zip(&entries).map(|(em, c)| eff(em.variance(c, &drawn, camera_samples), c)).collect();
+        let predicted: Vec<f64> = moments.iter().zip(&entries).map(|(em, c)| eff(em.variance_sharing(c, &drawn, camera_samples, None, true), c)).collect();
         let optimal: Vec<f64> = entries.iter().map(|c| eff(optimal_variance(&records, &drawn, c, camera_samples), c)).collect();
         let best = |v: &[f64]| (0..v.len()).max_by(|&a, &b| v[a].total_cmp(&v[b])).unwrap();
-        let (pb, po) = (best(&balance), best(&optimal));
+        let (pb, pp, po) = (best(&balance), best(&predicted), best(&optimal));
         if std::env::var("PROXY_DEBUG").is_ok() {
             let v = |e: &[f64]| e.iter().map(|x| if *x > 0.0 { format!("{:.3e}", 1.0 / x) } else { "-".into() }).collect::<Vec<_>>().join(" ");
-            eprintln!("tile {tx},{ty}: {entries:?}\n  bal V*cost {}\n  opt V*cost {}", v(&balance), v(&optimal));
+            eprintln!("tile {tx},{ty}: {entries:?}\n  bal V*cost {}\n  prd V*cost {}\n  opt V*cost {}", v(&balance), v(&predicted), v(&optimal));
         }
         if optimal[po] > 0.0 {
-            out.push((optimal[pb] / optimal[po], pb == po));
+            out.push(Pick { balance: optimal[pb] / optimal[po], predicted: optimal[pp] / optimal[po], same: pb == po });
         }
     }
     out
 }
 
 /// The Cornell box (BSDF and power light sampling, menu 0…2 each): every
-/// tile's balance-predicted pick is the optimal prediction's. The wall
-/// scene under the sky (BSDF, environment and light sampling, menu 0…1
-/// each): the two predictions' relation per entry holds, the ranking is
-/// printed (the proxy misranks there: the module's documentation).
+/// tile's balance-predicted pick is the optimal variance's, and the
+/// optimal prediction's is within 5 % of it. The wall scene under the sky
+/// (BSDF, environment and light sampling, menu 0…1 each): the optimal
+/// prediction's pick is within 5 % of the best in every tile; the balance
+/// proxy's ranking is printed (it misranks there: the module's
+/// documentation).
 #[test]
-fn the_balance_proxy_against_the_optimal_variance() {
+fn the_predictions_against_the_optimal_variance() {
     use omis::mis::{Selection, Technique};
     let p = picks(&Scene::cornell(), None);
-    assert!(p.len() == 16 && p.iter().all(|x| x.1), "cornell: {:?}", p);
+    assert!(p.len() == 16 && p.iter().all(|x| x.same && x.predicted >= 0.95), "cornell: {p:?}");
     let wall = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1)];
     let p = picks(&omis::generate::wall::scene(), Some(wall));
-    let worst = p.iter().map(|x| x.0).fold(1.0, f64::min);
-    eprintln!("wall: {} tiles, {} the same pick, worst {worst:.3} of the best optimal efficiency", p.len(), p.iter().filter(|x| x.1).count());
+    let worst = |f: fn(&Pick) -> f64| p.iter().map(f).fold(1.0, f64::min);
+    let mean = |f: fn(&Pick) -> f64| p.iter().map(f).sum::<f64>() / p.len() as f64;
+    eprintln!(
+        "wall: {} tiles; the balance proxy: {} the same pick, worst {:.3}, mean {:.3} of the best optimal efficiency; the optimal prediction: worst {:.3}, mean {:.3}",
+        p.len(),
+        p.iter().filter(|x| x.same).count(),
+        worst(|x| x.balance),
+        mean(|x| x.balance),
+        worst(|x| x.predicted),
+        mean(|x| x.predicted)
+    );
     assert_eq!(p.len(), 16);
+    assert!(p.iter().all(|x| x.predicted >= 0.95), "wall: {p:?}");
 }
