@@ -26,6 +26,30 @@ fn cross_slot(n: u32, e: u32) -> u32 {
     return moments_entry_index(n, entries) + e * cross_floats(n);
 }
 
+// Menu entry e's counts word: a constant in a kernel with MENU_LEN > 0
+// (e a literal: `moment_entries`), else read from the parameters.
+fn menu_word(e: u32) -> u32 {
+    if (MENU_LEN == 0u) { return params.menu[e / 4u][e % 4u]; }
+    switch (e) {
+        case 0u: { return MENU_WORD_0; }
+        case 1u: { return MENU_WORD_1; }
+        case 2u: { return MENU_WORD_2; }
+        case 3u: { return MENU_WORD_3; }
+        case 4u: { return MENU_WORD_4; }
+        case 5u: { return MENU_WORD_5; }
+        case 6u: { return MENU_WORD_6; }
+        case 7u: { return MENU_WORD_7; }
+        case 8u: { return MENU_WORD_8; }
+        case 9u: { return MENU_WORD_9; }
+        case 10u: { return MENU_WORD_10; }
+        case 11u: { return MENU_WORD_11; }
+        case 12u: { return MENU_WORD_12; }
+        case 13u: { return MENU_WORD_13; }
+        case 14u: { return MENU_WORD_14; }
+        default: { return 0u; }
+    }
+}
+
 fn deeper_vertex() -> bool { return paths() && path_vertex >= 2u; }
 
 // The camera's share of the variance (src/mis/camera_share.rs): each camera
@@ -98,7 +122,7 @@ fn moment_entry(m: ptr<private, array<f32, 91>>, e: u32, fl: f32, d: f32, p: arr
         for (var k = 0u; k < cf; k++) { sum_add(cross_at + e * cf + k, (*m)[ec + k]); }
         return;
     }
-    let word = params.menu[e / 4u][e % 4u];
+    let word = menu_word(e);
     var q = 0.0;
     for (var k = 0u; k < n; k++) { q += f32(word_count(word, k)) * p[k]; }
     let ok = q > 0.0;

@@ -26,6 +26,23 @@ override HAS_PILOT: bool = true;
 // Its menu's entries (mis::allocation::menu_len of N_TECHNIQUES; 0: any
 // set, params.alloc.z read at run time: shaders/allocation.wgsl).
 override MENU_LEN: u32 = 0u;
+// Its entries' counts words with MENU_LEN > 0 (the menu is a function of
+// N: mis::allocation::menu), so each entry's counts are constants.
+override MENU_WORD_0: u32 = 0u;
+override MENU_WORD_1: u32 = 0u;
+override MENU_WORD_2: u32 = 0u;
+override MENU_WORD_3: u32 = 0u;
+override MENU_WORD_4: u32 = 0u;
+override MENU_WORD_5: u32 = 0u;
+override MENU_WORD_6: u32 = 0u;
+override MENU_WORD_7: u32 = 0u;
+override MENU_WORD_8: u32 = 0u;
+override MENU_WORD_9: u32 = 0u;
+override MENU_WORD_10: u32 = 0u;
+override MENU_WORD_11: u32 = 0u;
+override MENU_WORD_12: u32 = 0u;
+override MENU_WORD_13: u32 = 0u;
+override MENU_WORD_14: u32 = 0u;
 // Estimator fixed at pipeline build (EST_*), or ANY: read the parameters.
 override FIXED_ESTIMATOR: u32 = ANY;
 fn estimator() -> u32 { return select(params.estimator, FIXED_ESTIMATOR, FIXED_ESTIMATOR != ANY); }

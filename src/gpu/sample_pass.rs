@@ -510,6 +510,11 @@ mod tests {
         assert_eq!(c(&three, "TECH_COUNT_1"), Some(3.0));
         assert!(three.to_string().contains("techniques=2 samples=1,3 "), "{three}");
         assert!(!area.covers(&three) && !three.covers(&area));
+        // The pilot's menu words are constants with the technique count
+        // (entry 3 of two techniques is (1, 1): word 1 | 1 << 3), none in
+        // the general kernel.
+        assert_eq!((c(&area, "MENU_LEN"), c(&area, "MENU_WORD_3"), c(&area, "MENU_WORD_8")), (Some(8.0), Some(9.0), None));
+        assert_eq!(c(&Variant::GENERAL, "MENU_WORD_0"), None);
         let any_counts = Variant { techniques: area.techniques.map(|f| crate::gpu::variant::FixedSet { counts: None, ..f }), ..area };
         assert!(any_counts.covers(&three) && any_counts.covers(&area) && c(&any_counts, "TECH_COUNT_0").is_none());
         assert!(any_counts.to_string().contains("techniques=2 samples=any "), "{any_counts}");

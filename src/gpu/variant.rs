@@ -86,6 +86,11 @@ impl Variant {
             // The pilot's menu, fixed with the number of techniques (0: read the parameters).
             ("MENU_LEN".into(), self.techniques.map_or(0, |f| crate::mis::allocation::menu_len(f.n as usize)) as f64),
         ];
+        // Its entries' counts words (shaders/allocation.wgsl `menu_word`).
+        if let Some(f) = self.techniques.filter(|f| crate::mis::allocation::menu_len(f.n as usize) > 0) {
+            let menu = crate::mis::allocation::menu(f.n as usize);
+            c.extend(menu.iter().enumerate().map(|(e, m)| (format!("MENU_WORD_{e}"), crate::pixel_layout::allocation_word(m) as f64)));
+        }
         c.extend(FEATURES.iter().filter_map(|r| r.constant.map(|k| (k.to_string(), b(self.has(r.feature))))));
         if let Some(f) = self.techniques {
             c.extend((0..MAX_TAGS).map(|k| (format!("TECH_TAG_{k}"), if k < f.n as usize { f.tags[k] } else { ANY } as f64)));
