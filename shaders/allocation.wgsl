@@ -130,17 +130,17 @@ fn moment_entry(m: ptr<private, array<f32, 91>>, e: u32, fl: f32, d: f32, p: arr
     let g = select(0.0, fl / (d * q), ok);
     (*m)[o + 1u] += g * fl;
     for (var k = 0u; k < n; k++) { (*m)[o + 2u + k] += g * p[k]; }
-    // The pairs of MAX_CROSS_TECHNIQUES = 3 techniques written out
-    // (cross_pair_index: (0, 1), then (0, 2), (1, 2) for three).
+    // The pairs of MAX_CROSS_TECHNIQUES = 3 techniques written out: (0, 1),
+    // and for three (0, 2), (1, 2).
     if (cf > 0u) {
         let h = select(0.0, 1.0 / (d * q), ok);
         let c0 = word_count(word, 0u) > 0u;
         let c1 = word_count(word, 1u) > 0u;
         let c2 = word_count(word, 2u) > 0u;
-        (*m)[ec] += select(0.0, h * p[0] * p[1], c0 && c1);
+        (*m)[ec + cross_pair_index(n, 0u, 1u)] += select(0.0, h * p[0] * p[1], c0 && c1);
         if (cf > 1u) {
-            (*m)[ec + 1u] += select(0.0, h * p[0] * p[2], c0 && c2);
-            (*m)[ec + 2u] += select(0.0, h * p[1] * p[2], c1 && c2);
+            (*m)[ec + cross_pair_index(n, 0u, 2u)] += select(0.0, h * p[0] * p[2], c0 && c2);
+            (*m)[ec + cross_pair_index(n, 1u, 2u)] += select(0.0, h * p[1] * p[2], c1 && c2);
         }
     }
 }
