@@ -90,8 +90,11 @@ pub enum Allocation {
     Fixed,
     /// A pilot of `pilot_spp` camera samples with the set's counts, then per
     /// `tile` × `tile` pixels (image coordinates) the counts from
-    /// `mis::allocation::menu` of highest predicted efficiency at `costs`.
-    Adaptive { tile: u32, pilot_spp: u32, costs: AllocationCosts },
+    /// `mis::allocation::menu` of highest predicted efficiency at `costs`;
+    /// a choice that predicts less than `min_gain` times the set's counts'
+    /// efficiency for the image keeps the set's counts everywhere, and is
+    /// the last (`mis::image_choice::choose_or_keep`).
+    Adaptive { tile: u32, pilot_spp: u32, costs: AllocationCosts, min_gain: f64 },
 }
 
 /// What a camera sample and each technique sample cost in the choice
@@ -151,6 +154,15 @@ pub fn pair_points(pilot_spp: u32) -> u32 {
 
 /// `--pilot-spp` by default.
 pub const DEFAULT_PILOT_SPP: u32 = 8;
+/// `--allocation-min-gain` by default: the predicted efficiency gain over
+/// the set's counts a choice must reach to be taken. On lavapipe the kernel
+/// that reads each pixel's counts costs 3–8 % more per sample than the
+/// fixed render's (Cornell box, D = 5: the set's counts in both), and the
+/// moments to the second choice cost about 4 % of a 256-spp render, so a
+/// predicted 1.04 (the Cornell box and the glass box at D = 5) lost 1–13 %
+/// at equal time while 1.25 and above won (docs/performance.md, twelfth
+/// session).
+pub const DEFAULT_ALLOCATION_MIN_GAIN: f64 = 1.1;
 /// `--allocation-tile` by default: a workgroup's pixels on GPUs (8 × 8),
 /// whole rows of lavapipe's 8-wide groups.
 pub const DEFAULT_ALLOCATION_TILE: u32 = 8;
@@ -161,11 +173,11 @@ pub const MAX_ALLOCATED_TECHNIQUES: usize = 4;
 pub const MAX_ALLOCATED_COUNT: u32 = 7;
 
 impl Allocation {
-    /// `--allocation fixed|adaptive` with its tile and pilot.
-    pub fn parse(name: &str, tile: u32, pilot_spp: u32, costs: AllocationCosts) -> Result<Allocation> {
+    /// `--allocation fixed|adaptive` with its tile, pilot, costs and least gain.
+    pub fn parse(name: &str, tile: u32, pilot_spp: u32, costs: AllocationCosts, min_gain: f64) -> Result<Allocation> {
         match name {
             "fixed" => Ok(Allocation::Fixed),
-            "adaptive" => Ok(Allocation::Adaptive { tile, pilot_spp, costs }),
+            "adaptive" => Ok(Allocation::Adaptive { tile, pilot_spp, costs, min_gain }),
             _ => bail!("unknown --allocation '{name}' (known: fixed, adaptive)"),
         }
     }
@@ -180,17 +192,18 @@ impl Allocation {
     }
     /// How a render allocated, as its accumulator file records it
     /// (`accum::AccumHeader::allocations`): `fixed`, or `adaptive tile=T
-    /// pilot_spp=P costs=C` (C `rays`, `measured` or the given costs).
+    /// pilot_spp=P costs=C min_gain=G` (C `rays`, `measured` or the given
+    /// costs; files written before the least gain have no `min_gain`).
     pub fn label(&self) -> String {
         match self {
             Allocation::Fixed => "fixed".into(),
-            Allocation::Adaptive { tile, pilot_spp, costs } => {
+            Allocation::Adaptive { tile, pilot_spp, costs, min_gain } => {
                 let c = match costs {
                     AllocationCosts::Measured => "measured".to_string(),
                     AllocationCosts::Rays => "rays".to_string(),
                     AllocationCosts::Given(v) => v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","),
                 };
-                format!("adaptive tile={tile} pilot_spp={pilot_spp} costs={c}")
+                format!("adaptive tile={tile} pilot_spp={pilot_spp} costs={c} min_gain={min_gain}")
             }
         }
     }
@@ -367,9 +380,12 @@ impl Settings {
         }
         self.path.validate()?;
         let set = self.technique_set()?;
-        if let Allocation::Adaptive { tile, pilot_spp, costs } = &self.allocation {
+        if let Allocation::Adaptive { tile, pilot_spp, costs, min_gain } = &self.allocation {
             if *tile == 0 || *pilot_spp == 0 {
                 bail!("--allocation-tile and --pilot-spp must be at least 1");
+            }
+            if !(min_gain.is_finite() && *min_gain >= 0.0) {
+                bail!("--allocation-min-gain must be a number >= 0, not {min_gain}");
             }
             if self.path.last_vertex() == 0 {
                 bail!("--allocation adaptive needs a shaded vertex (--max-depth 1 shades none)");

@@ -130,13 +130,15 @@ impl Device {
     ///     vertex 1's and the deeper vertices' apart).
     /// allocation_costs: "rays" (default: 1 each), "measured" or a list of the
     ///     camera sample's and each technique sample's cost.
+    /// allocation_min_gain: a choice predicting less than this times the
+    ///     set's counts' efficiency keeps the set's counts (0: every choice).
     ///
     /// The GIL is released while the GPU works. `Render.seconds` is the
     /// sampling, `setup_seconds` the rest (training, kernels' first build
     /// and run); the scene keeps what it trained and the device its
     /// kernels, so later renders do not pay them again.
     /// Raises ValueError for bad settings, omis.GpuError for device failures.
-    #[pyo3(signature = (scene, spp=None, width=None, height=None, method="optimal", techniques=None, samples=None, update_step=1, seed=0, max_depth=2, aov=false, progress=None, *, preset=None, rr_depth=5, optimal_vertices=omis::settings::DEFAULT_OPTIMAL_VERTICES, accumulators=false, tile=None, seconds=None, allocation="fixed", pilot_spp=omis::settings::DEFAULT_PILOT_SPP, allocation_tile=omis::settings::DEFAULT_ALLOCATION_TILE, allocation_costs=None))]
+    #[pyo3(signature = (scene, spp=None, width=None, height=None, method="optimal", techniques=None, samples=None, update_step=1, seed=0, max_depth=2, aov=false, progress=None, *, preset=None, rr_depth=5, optimal_vertices=omis::settings::DEFAULT_OPTIMAL_VERTICES, accumulators=false, tile=None, seconds=None, allocation="fixed", pilot_spp=omis::settings::DEFAULT_PILOT_SPP, allocation_tile=omis::settings::DEFAULT_ALLOCATION_TILE, allocation_costs=None, allocation_min_gain=omis::settings::DEFAULT_ALLOCATION_MIN_GAIN))]
     #[allow(clippy::too_many_arguments)]
     fn render(
         &self,
@@ -163,6 +165,7 @@ impl Device {
         pilot_spp: u32,
         allocation_tile: u32,
         allocation_costs: Option<Bound<'_, PyAny>>,
+        allocation_min_gain: f64,
     ) -> PyResult<Render> {
         let args = RenderArgs {
             spp,
@@ -188,6 +191,7 @@ impl Device {
                 None => "rays".to_string(),
                 Some(c) => costs_arg(&c)?,
             },
+            allocation_min_gain,
         };
         render::run(py, &self.gpu, &self.pipelines, scene.get(), &args, progress)
     }

@@ -41,6 +41,8 @@ pub struct RenderArgs {
     pub pilot_spp: u32,
     /// `--allocation-costs`: "measured", "rays" or "C,C1,...".
     pub allocation_costs: String,
+    /// `--allocation-min-gain`.
+    pub allocation_min_gain: f64,
 }
 
 /// A list argument as the CLI spells it: a string as is, a list or tuple of
@@ -72,7 +74,7 @@ fn settings(scene: &omis::scene::Scene, a: &RenderArgs) -> anyhow::Result<Settin
     path.validate()?;
     let spp = spp_within_budget(a.spp, a.seconds, "seconds")?;
     let costs = omis::settings::AllocationCosts::parse(&a.allocation_costs)?;
-    let allocation = omis::settings::Allocation::parse(&a.allocation, a.allocation_tile, a.pilot_spp, costs)?;
+    let allocation = omis::settings::Allocation::parse(&a.allocation, a.allocation_tile, a.pilot_spp, costs, a.allocation_min_gain)?;
     let s = Settings { width, height, spp, seed: a.seed, method, samples, update_step: a.update_step, aov: a.aov, path, allocation };
     s.validate()?;
     Ok(s)
@@ -285,7 +287,7 @@ impl Accumulators {
     }
 
     /// How each render of `seeds` allocated, in the same order: "fixed" or
-    /// "adaptive tile=T pilot_spp=P costs=C".
+    /// "adaptive tile=T pilot_spp=P costs=C min_gain=G".
     #[getter]
     fn allocations(&self) -> Vec<String> {
         self.sums.header.allocations.clone()

@@ -98,7 +98,7 @@ def test_adaptive_allocation_equals_the_cli_and_returns_its_map(device, cornell,
     # Its sums (accumulator version 7) solve to the same image (f64 against the GPU's f32 solve).
     acc = device.render(cornell, allocation="adaptive", pilot_spp=4, allocation_tile=8, allocation_costs="rays", accumulators=True, **args)
     assert np.abs(acc.accumulators().image - acc.image).max() <= 1e-3 * max(acc.image.max(), 1e-6) + 1e-6
-    assert acc.accumulators().allocations == ["adaptive tile=8 pilot_spp=4 costs=rays"]
+    assert acc.accumulators().allocations == ["adaptive tile=8 pilot_spp=4 costs=rays min_gain=1.1"]
     with pytest.raises(ValueError, match="allocation"):
         device.render(cornell, allocation="sometimes", **args)
     # Paths: vertex 1's map and the deeper vertices'.

@@ -173,12 +173,15 @@ pub struct AllocationArgs {
     /// adaptive: the cost of a camera sample and of each technique sample: rays (1 each), measured (timed on the device; the choice then varies by run) or C,C1,...,CN
     #[arg(long, default_value = "rays", value_name = "rays|measured|C,C1,...")]
     pub allocation_costs: String,
+    /// adaptive: a choice predicting less than G times the set's counts' efficiency keeps the set's counts in every tile (0: take every choice)
+    #[arg(long, default_value_t = crate::settings::DEFAULT_ALLOCATION_MIN_GAIN, value_name = "G")]
+    pub allocation_min_gain: f64,
 }
 
 impl AllocationArgs {
     pub fn allocation(&self) -> Result<crate::settings::Allocation> {
         let costs = crate::settings::AllocationCosts::parse(&self.allocation_costs)?;
-        crate::settings::Allocation::parse(&self.allocation, self.allocation_tile, self.pilot_spp, costs)
+        crate::settings::Allocation::parse(&self.allocation, self.allocation_tile, self.pilot_spp, costs, self.allocation_min_gain)
     }
 }
 

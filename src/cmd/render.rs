@@ -136,6 +136,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     };
     let (mut tiles_chosen, mut mean_counts) = (0, vec![0.0; set.len() * settings.path.allocation_systems() as usize]);
     let mut costs = None;
+    let mut gains = Vec::new();
     let mut visit = |tile: Tile, job: &RenderJob| {
         if let (Some(p), None) = (&a.accumulators, &acc) {
             acc = Some(AccumWriter::create(p, &header(job.spp_done))?);
@@ -148,6 +149,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
             *m += v.iter().map(|&x| x as f64).sum::<f64>() / (width as f64 * height as f64);
         }
         costs = job.allocation_costs().cloned().or(costs.take());
+        gains.extend(job.allocation_gain());
         if let Some(w) = &mut acc {
             w.write_rect(tile.x, tile.y, tile.width, &sums)?;
         }
@@ -178,7 +180,7 @@ pub fn run(g: &GpuOptions, a: &RenderArgs) -> Result<()> {
     }
     write_png(&img, &a.png)?;
     if settings.allocation.is_adaptive() {
-        outln!("{}", crate::render::allocation_summary(&set, tiles_chosen, &mean_counts, costs.as_ref()));
+        outln!("{}", crate::render::allocation_summary(&set, tiles_chosen, &mean_counts, costs.as_ref(), &gains));
     }
     let samples = width as f64 * height as f64 * spp as f64;
     let tiled = if tiles > 1 { format!(" tiles={tiles}") } else { String::new() };

@@ -44,6 +44,9 @@ pub struct AllocationPlan {
     /// Cost of a camera sample without technique samples, and of one sample of each technique.
     pub camera_cost: f64,
     pub technique_costs: Vec<f64>,
+    /// The least predicted gain over the set's counts a choice is taken at
+    /// (`image_choice::choose_or_keep`; 0: every choice).
+    pub min_gain: f64,
 }
 
 impl AllocationPlan {
@@ -144,10 +147,16 @@ impl Integrator<'_> {
             from = point;
             let options: Vec<(Vec<Combination>, f64)> =
                 tiles.iter().map(|t| (combinations(&t.moments, &plan.menu, &fixed, t.camera_samples, &costs), t.camera_samples)).collect();
-            for (t, chosen) in tiles.iter_mut().zip(image_choice::choose(&options, q)) {
+            let set_entry = plan.menu.iter().position(|m| *m == fixed);
+            let image = image_choice::choose_or_keep(&options, q, set_entry, plan.min_gain);
+            for (t, chosen) in tiles.iter_mut().zip(&image.entries) {
                 let pick = |k: Option<&Option<usize>>| k.copied().flatten().map_or(fixed.clone(), |e| plan.menu[e].clone());
                 t.vc.first = pick(chosen.first());
                 t.vc.deeper = if q > 1 { pick(chosen.get(1)) } else { fixed.clone() };
+            }
+            // Too little predicted gain: the set's counts to the end.
+            if image.kept_set {
+                break;
             }
         }
         for t in &mut tiles {
@@ -336,7 +345,8 @@ mod tests {
         let scene = Scene::cornell();
         let cpu = Integrator::new(&scene);
         let total = |v: &[DVec3]| v.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
-        let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: AllocationPlan::full_menu(2, 2), camera_cost: 1.0, technique_costs: vec![1.0, 1.0] };
+        let plan =
+            AllocationPlan { tile: 4, pilot_spp: 8, menu: AllocationPlan::full_menu(2, 2), camera_cost: 1.0, technique_costs: vec![1.0, 1.0], min_gain: 0.0 };
         for method in [Method::Balance, Method::Optimal, Method::OptimalProgressive] {
             let base = Settings { update_step: 4, ..Settings::new(12, 12, 48, method) };
             let stats = |v: &[f64]| {
@@ -377,7 +387,8 @@ mod tests {
         let cpu = Integrator::new(&scene);
         let samples = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1)];
         let base = Settings { samples, ..Settings::new(16, 16, 32, Method::Optimal) };
-        let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: AllocationPlan::full_menu(3, 1), camera_cost: 1.0, technique_costs: vec![1.0; 3] };
+        let plan =
+            AllocationPlan { tile: 4, pilot_spp: 8, menu: AllocationPlan::full_menu(3, 1), camera_cost: 1.0, technique_costs: vec![1.0; 3], min_gain: 0.0 };
         let a = cpu.render_allocated(&Settings { seed: 1, ..base.clone() }, &plan).unwrap();
         // Which tiles see floor in the light's shadow, which in its light:
         // the tile centre's first hit, x < 0 or x > 0.
@@ -415,7 +426,8 @@ mod tests {
         let scene = Scene::cornell();
         let cpu = Integrator::new(&scene);
         let total = |v: &[DVec3]| v.iter().map(|p| p.x + p.y + p.z).sum::<f64>();
-        let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: AllocationPlan::full_menu(2, 2), camera_cost: 1.0, technique_costs: vec![1.0, 1.0] };
+        let plan =
+            AllocationPlan { tile: 4, pilot_spp: 4, menu: AllocationPlan::full_menu(2, 2), camera_cost: 1.0, technique_costs: vec![1.0, 1.0], min_gain: 0.0 };
         let path = crate::settings::PathDepth { max_depth: 4, ..Default::default() };
         for method in [Method::Balance, Method::Optimal, Method::OptimalProgressive] {
             let base = Settings { path, update_step: 4, ..Settings::new(8, 8, 32, method) };

@@ -69,6 +69,13 @@ impl RenderJob<'_, '_> {
         self.allocation.as_ref()?.used_costs.as_ref()
     }
 
+    /// The last choice's predicted efficiency gain over the set's counts
+    /// (None inside: not judged) and whether the render kept the set's
+    /// counts for it (`image_choice::choose_or_keep`); None before the pilot ended.
+    pub fn allocation_gain(&self) -> Option<(Option<f64>, bool)> {
+        self.allocation.as_ref()?.gains.last().copied()
+    }
+
     /// The device's cost of a camera sample and of each technique sample,
     /// relative to the camera sample's, timed (GPU timestamps where the
     /// adapter has them, else wall time) on batches of S camera samples per
@@ -208,7 +215,12 @@ impl RenderJob<'_, '_> {
         let costs = Costs { camera, technique: technique.clone(), continuation: (!self.settings.path.is_direct()).then_some((camera, bsdf)) };
         // The image's choice (`mis::image_choice`) over every tile's combinations.
         let options: Vec<(Vec<Combination>, f64)> = pooled.iter().map(|(m, count)| (combinations(m, &menu, &drawn, *count, &costs), *count)).collect();
-        let chosen: Vec<TileChoice> = image_choice::choose(&options, q)
+        let set_entry = menu.iter().position(|m| *m == drawn);
+        let image = image_choice::choose_or_keep(&options, q, set_entry, a.min_gain);
+        // Too little predicted gain: the set's counts everywhere, and no more choices.
+        let last = last || image.kept_set;
+        let chosen: Vec<TileChoice> = image
+            .entries
             .iter()
             .enumerate()
             .map(|(k, best)| {
@@ -218,6 +230,7 @@ impl RenderJob<'_, '_> {
             })
             .collect();
         a.used_costs = Some((camera, technique));
+        a.gains.push((image.gain, image.kept_set));
         // The solved values as they are, each pixel's counts word replaced.
         let mut solved = self.last_solved()?;
         layout.put_counts(&mut solved, |p| chosen[tile_of(p as u32 % w, p as u32 / w)].word());
@@ -284,16 +297,38 @@ impl RenderJob<'_, '_> {
 /// layers' means; paths add the deeper vertices' as `deep_counts`), the
 /// rays per camera sample at vertex 1 against the set's (camera ray
 /// included) and the costs the choice used (the camera sample's, each
-/// technique's: what `--allocation-costs` takes to repeat the choice).
-pub fn allocation_summary(set: &crate::mis::TechniqueSet, tiles: usize, mean_counts: &[f64], costs: Option<&(f64, Vec<f64>)>) -> String {
+/// technique's: what `--allocation-costs` takes to repeat the choice;
+/// last, to the line's end), before them the last choice's predicted gain
+/// over the set's counts and whether the render kept them (`gains`, one
+/// per render tile's job that chose: `predicted_gain=G kept_set=yes|no`,
+/// with several a range and K/J).
+pub fn allocation_summary(
+    set: &crate::mis::TechniqueSet,
+    tiles: usize,
+    mean_counts: &[f64],
+    costs: Option<&(f64, Vec<f64>)>,
+    gains: &[(Option<f64>, bool)],
+) -> String {
     let n = set.len();
     let fixed: f64 = set.techniques.iter().map(|t| t.1 as f64).sum();
     let rays = 1.0 + mean_counts[..n].iter().sum::<f64>();
     let list = |m: &[f64]| set.techniques.iter().zip(m).map(|(t, m)| format!("{}:{m:.3}", t.0.name())).collect::<Vec<_>>().join(",");
     let deep = if mean_counts.len() >= 2 * n { format!(" deep_counts={}", list(&mean_counts[n..2 * n])) } else { String::new() };
     let costs = costs.map_or("none".to_string(), |(c, t)| std::iter::once(c).chain(t).map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(","));
+    let judged: Vec<f64> = gains.iter().filter_map(|g| g.0).collect();
+    let (lo, hi) = judged.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &g| (a.min(g), b.max(g)));
+    let gain = match judged.len() {
+        0 => "none".to_string(),
+        _ if hi - lo < 5e-4 => format!("{lo:.3}"),
+        _ => format!("{lo:.3}-{hi:.3}"),
+    };
+    let kept = gains.iter().filter(|g| g.1).count();
+    let kept = match gains.len() {
+        0 | 1 => if kept > 0 { "yes" } else { "no" }.to_string(),
+        j => format!("{kept}/{j}"),
+    };
     format!(
-        "allocation=adaptive tiles={tiles} mean_counts={}{deep} rays_per_camera_sample={rays:.3} fixed_rays_per_camera_sample={:.3} costs={costs}",
+        "allocation=adaptive tiles={tiles} mean_counts={}{deep} rays_per_camera_sample={rays:.3} fixed_rays_per_camera_sample={:.3} predicted_gain={gain} kept_set={kept} costs={costs}",
         list(&mean_counts[..n]),
         1.0 + fixed
     )

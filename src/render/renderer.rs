@@ -196,7 +196,7 @@ impl<'a> Renderer<'a> {
         // the one after it reads each pixel's counts (src/render/allocation.rs).
         let (sample, allocation) = match &settings.allocation {
             Allocation::Fixed => (self.pipelines.sample.bindings(self.gpu, variant, &self.buffers, &sums, &solved)?, None),
-            Allocation::Adaptive { tile, pilot_spp, costs } => {
+            Allocation::Adaptive { tile, pilot_spp, costs, min_gain } => {
                 // Both read each pixel's counts; the first also sums the moments
                 // until the last choice (the pilot's counts: `mis::allocation::pilot_counts`).
                 let free = Variant { techniques: variant.techniques.map(|f| FixedSet { counts: None, ..f }), ..variant };
@@ -210,7 +210,7 @@ impl<'a> Renderer<'a> {
                 let word = crate::pixel_layout::vertex_counts_word(&c, &set.sample_counts());
                 layout.put_counts(&mut init, |_| word);
                 self.gpu.queue.write_buffer(&solved, 0, bytemuck::cast_slice(&init));
-                (pilot, Some(AllocationState::new(*tile, *pilot_spp, costs.clone(), main)))
+                (pilot, Some(AllocationState::new(*tile, *pilot_spp, costs.clone(), *min_gain, main)))
             }
         };
         let mut base = params(
@@ -432,6 +432,11 @@ pub struct AllocationState {
     pub costs: crate::settings::AllocationCosts,
     /// The costs the choice used (measured or given): the camera sample's, each technique sample's.
     pub used_costs: Option<(f64, Vec<f64>)>,
+    /// The least predicted gain a choice is taken at (`image_choice::choose_or_keep`).
+    pub min_gain: f64,
+    /// Each choice's predicted gain over the set's counts, and whether it
+    /// kept them (`RenderJob::allocation_gain`: the last).
+    pub(super) gains: Vec<(Option<f64>, bool)>,
     /// The kernel without the moments, taken at the last choice.
     pub(super) after_pilot: Option<crate::gpu::SampleBindings>,
     /// The camera samples per pixel after which the tiles choose, still to
@@ -449,11 +454,19 @@ pub struct AllocationState {
 }
 
 impl AllocationState {
-    pub(super) fn new(tile: u32, pilot_spp: u32, costs: crate::settings::AllocationCosts, after_pilot: crate::gpu::SampleBindings) -> AllocationState {
+    pub(super) fn new(
+        tile: u32,
+        pilot_spp: u32,
+        costs: crate::settings::AllocationCosts,
+        min_gain: f64,
+        after_pilot: crate::gpu::SampleBindings,
+    ) -> AllocationState {
         AllocationState {
             tile,
             costs,
             used_costs: None,
+            min_gain,
+            gains: Vec::new(),
             after_pilot: Some(after_pilot),
             choices_at: crate::settings::choice_points(pilot_spp),
             pairs_until: Some(crate::settings::pair_points(pilot_spp)).filter(|&q| q < pilot_spp),

@@ -11,9 +11,11 @@ use omis::render::{ray_costs, Renderer};
 use omis::scene::Scene;
 use omis::settings::{Allocation, AllocationCosts, Method, Settings};
 
-/// Adaptive with every ray costing 1 (deterministic: the CPU reference's choice).
+/// Adaptive with every ray costing 1 (deterministic: the CPU reference's
+/// choice), every choice taken whatever its predicted gain (the tests below
+/// exercise the choices; `a_choice_below_the_least_gain_keeps_the_set` the gain).
 pub fn adaptive(tile: u32, pilot_spp: u32) -> Allocation {
-    Allocation::Adaptive { tile, pilot_spp, costs: AllocationCosts::Rays }
+    Allocation::Adaptive { tile, pilot_spp, costs: AllocationCosts::Rays, min_gain: 0.0 }
 }
 
 pub fn total(img: &omis::util::image::Image) -> f64 {
@@ -104,7 +106,7 @@ fn gpu_tiles_choose_as_the_cpu_reference_does() {
     job.finish(&mut |_, _| {}).unwrap();
     let img = job.image().unwrap();
     let (camera_cost, technique_costs) = ray_costs(3);
-    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(3), camera_cost, technique_costs };
+    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(3), camera_cost, technique_costs, min_gain: 0.0 };
     let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
     let gpu: Vec<Vec<u32>> = job.allocation_choices().iter().map(|c| c.counts.clone()).collect();
     let differ = gpu.iter().zip(&cpu.tile_counts).filter(|(a, b)| a != b).count();
@@ -124,11 +126,64 @@ fn gpu_tiles_choose_as_the_cpu_reference_does() {
     let mut job = r.start(&s).unwrap();
     job.finish(&mut |_, _| {}).unwrap();
     let (camera_cost, technique_costs) = ray_costs(4);
-    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(4), camera_cost, technique_costs };
+    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(4), camera_cost, technique_costs, min_gain: 0.0 };
     let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
     let gpu: Vec<Vec<u32>> = job.allocation_choices().iter().map(|c| c.counts.clone()).collect();
     let differ = gpu.iter().zip(&cpu.tile_counts).filter(|(a, b)| a != b).count();
     assert!(differ <= 1 && gpu.len() == cpu.tile_counts.len(), "four techniques: GPU {gpu:?}\nCPU {:?}", cpu.tile_counts);
+}
+
+/// A choice whose predicted gain over the set's counts is below
+/// `--allocation-min-gain` keeps the set's counts in every tile and is the
+/// last (`image_choice::choose_or_keep`): on the wall scene, with the least
+/// gain just above the first choice's prediction, every tile draws the
+/// set's counts to the end (no second choice at 4P: each pixel's map is the
+/// pilot's pairs for 2 camera samples, then 1 of each for 46), the CPU
+/// reference keeps them too, and the image is the CPU reference's within
+/// noise; just below it the choice is the one taken with no least gain.
+#[test]
+fn a_choice_below_the_least_gain_keeps_the_set() {
+    let g = super::common::gpu();
+    let scene = omis::generate::wall::scene();
+    let r = Renderer::new(&g.ctx, &g.pass, &scene).unwrap();
+    use omis::mis::{Selection, Technique};
+    let samples = vec![(Technique::Bsdf, 1), (Technique::Env, 1), (Technique::Light(Selection::Power), 1)];
+    let with = |min_gain: f64, spp: u32| Settings {
+        samples: samples.clone(),
+        seed: 1,
+        allocation: Allocation::Adaptive { tile: 4, pilot_spp: 8, costs: AllocationCosts::Rays, min_gain },
+        ..Settings::new(16, 16, spp, Method::Optimal)
+    };
+    let run = |s: &Settings| {
+        let mut job = r.start(s).unwrap();
+        job.finish(&mut |_, _| {}).unwrap();
+        let img = job.image().unwrap();
+        let counts: Vec<Vec<u32>> = job.allocation_choices().iter().map(|c| c.counts.clone()).collect();
+        (job.allocation_gain().unwrap(), counts, job.allocation_layers(), img)
+    };
+    // 16 spp: one choice, after the pilot.
+    let ((gain, kept), taken, _, _) = run(&with(0.0, 16));
+    let gain = gain.expect("the set's counts are in the menu");
+    assert!(!kept && gain > 1.05, "the wall scene's choice predicts {gain}");
+    assert!(taken.iter().any(|c| c[2] == 0), "{taken:?}");
+    let ((below, kept), counts, _, _) = run(&with(0.99 * gain, 16));
+    assert!(!kept && below == Some(gain) && counts == taken);
+    // Just above: the set's counts everywhere, to 48 spp.
+    let s = with(1.01 * gain, 48);
+    let ((above, kept), counts, layers, img) = run(&s);
+    assert!(kept && above == Some(gain), "{above:?} {kept}");
+    assert!(counts.len() == 16 && counts.iter().all(|c| c == &[1, 1, 1]), "{counts:?}");
+    let want = (2.0 * 2.0 + 46.0) / 48.0;
+    for (name, v) in &layers {
+        assert!(v.iter().all(|&x| (x as f64 - want).abs() < 1e-5), "{name}: {:?} against {want}", &v[..4]);
+    }
+    let (camera_cost, technique_costs) = ray_costs(3);
+    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(3), camera_cost, technique_costs, min_gain: 1.01 * gain };
+    let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
+    assert!(cpu.tile_counts.iter().all(|c| c == &[1, 1, 1]), "CPU {:?}", cpu.tile_counts);
+    let cpu_total: f64 = cpu.image.mean.iter().map(|p| p.x + p.y + p.z).sum();
+    let sd = cpu.image.var_of_mean.iter().map(|v| v.x + v.y + v.z).sum::<f64>().sqrt();
+    assert!((total(&img) - cpu_total).abs() < 6.0 * sd + 1e-3 * cpu_total, "GPU {} vs CPU {cpu_total} (σ {sd})", total(&img));
 }
 
 /// `omis render --allocation adaptive` prints its allocation line, writes
@@ -150,6 +205,9 @@ fn render_allocation_adaptive_writes_its_map() {
     assert_eq!(code, 0, "{stderr}");
     let line = stdout.lines().find(|l| l.starts_with("allocation=adaptive")).unwrap_or_else(|| panic!("{stdout}"));
     assert!(line.contains("tiles=6") && line.contains("mean_counts=bsdf:") && line.contains("rays_per_camera_sample="), "{line}");
+    // The choice's predicted gain over the set's counts (a number), and whether it kept them.
+    let gain = line.split("predicted_gain=").nth(1).and_then(|g| g.split(' ').next()).map(|g| g.parse::<f64>());
+    assert!(gain.is_some_and(|g| g.is_ok_and(|g| g > 0.0)) && (line.contains(" kept_set=yes ") || line.contains(" kept_set=no ")), "{line}");
     // The measured costs: the camera sample's 1, each technique's positive and finite.
     let costs: Vec<f64> = line.split("costs=").nth(1).unwrap().split(',').map(|c| c.trim().parse().unwrap()).collect();
     assert!(costs.len() == 3 && costs[0] == 1.0 && costs[1..].iter().all(|c| (0.05..100.0).contains(c)), "{line}");
@@ -293,8 +351,8 @@ fn accumulators_merge(depth: &str) {
     assert_eq!(code, 0, "{stderr}");
     let header = omis::accum::Accumulators::read(std::path::Path::new(&p("mixed.omisacc"))).unwrap().header;
     assert_eq!(header.seeds, [1, 3]);
-    assert_eq!(header.allocations, ["adaptive tile=4 pilot_spp=4 costs=rays", "fixed"]);
-    assert!(out.contains(r#"allocations=["adaptive tile=4 pilot_spp=4 costs=rays", "fixed"]"#), "{out}");
+    assert_eq!(header.allocations, ["adaptive tile=4 pilot_spp=4 costs=rays min_gain=1.1", "fixed"]);
+    assert!(out.contains(r#"allocations=["adaptive tile=4 pilot_spp=4 costs=rays min_gain=1.1", "fixed"]"#), "{out}");
     merge(&["a1.omisacc", "a2.omisacc"], "both");
     let (mixed, fixed) = (mean("mixed.exr"), mean("f3.exr"));
     assert!((mixed - fixed).abs() < 0.2 * fixed, "D = {depth}: merged adaptive + fixed mean {mixed} vs fixed {fixed}");

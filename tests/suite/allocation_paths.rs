@@ -97,7 +97,7 @@ fn gpu_path_tiles_choose_as_the_cpu_reference_does() {
     job.finish(&mut |_, _| {}).unwrap();
     let img = job.image().unwrap();
     let (camera_cost, technique_costs) = ray_costs(3);
-    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(3), camera_cost, technique_costs };
+    let plan = AllocationPlan { tile: 4, pilot_spp: 8, menu: menu(3), camera_cost, technique_costs, min_gain: 0.0 };
     let cpu = Integrator::new(&scene).render_allocated(&s, &plan).unwrap();
     let gpu: Vec<(Vec<u32>, Vec<u32>)> = job.allocation_choices().iter().map(|c| (c.counts.clone(), c.deeper.clone())).collect();
     let cpu_choices: Vec<(Vec<u32>, Vec<u32>)> = cpu.tile_counts.iter().cloned().zip(cpu.tile_deeper.iter().cloned()).collect();
@@ -156,7 +156,7 @@ fn gpu_adaptive_glass_furnace_is_exact_and_chooses_as_the_cpu() {
     let want = radiance(0.5, 0.5, -1);
     let n = omis::settings::Settings::new(16, 16, 32, Method::Optimal).technique_set().unwrap().len();
     let (camera_cost, technique_costs) = ray_costs(n);
-    let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: menu(n), camera_cost, technique_costs };
+    let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: menu(n), camera_cost, technique_costs, min_gain: 0.0 };
     let method = Method::Optimal;
     let s = Settings { seed: 2, path: depth(-1), allocation: adaptive(4, 4), ..Settings::new(16, 16, 32, method) };
     let mut job = r.start(&s).unwrap();
@@ -187,7 +187,7 @@ fn cpu_adaptive_glass_box_agrees_with_fixed() {
     let base = Settings { path: depth(5), ..Settings::new(32, 32, 64, Method::Optimal) };
     let n = base.technique_set().unwrap().len();
     let (camera_cost, technique_costs) = ray_costs(n);
-    let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: menu(n), camera_cost, technique_costs };
+    let plan = AllocationPlan { tile: 4, pilot_spp: 4, menu: menu(n), camera_cost, technique_costs, min_gain: 0.0 };
     let cpu = Integrator::new(&scene);
     let (mut a, mut f, mut dropped) = (Vec::new(), Vec::new(), 0);
     let sum = |m: &[glam::DVec3]| m.iter().map(|p| p.x + p.y + p.z).sum::<f64>();

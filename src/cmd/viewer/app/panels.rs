@@ -197,6 +197,17 @@ impl App {
         }
     }
 
+    /// " · adaptive allocation", with the last choice's predicted gain and
+    /// whether it kept the set's counts (`RenderJob::allocation_gain`).
+    fn allocation_label(&self) -> String {
+        match self.run.as_ref().filter(|r| r.settings.allocation.is_adaptive()).map(|r| r.allocation_gain()) {
+            None => String::new(),
+            Some(Some((Some(g), true))) => format!(" · adaptive allocation (predicted gain {g:.2}: the set's counts kept)"),
+            Some(Some((Some(g), false))) => format!(" · adaptive allocation (predicted gain {g:.2})"),
+            Some(_) => " · adaptive allocation".to_string(),
+        }
+    }
+
     pub(super) fn status(&self) -> String {
         let spp = self.run.as_ref().map(|r| r.spp_done).unwrap_or(0);
         let band = self.run.as_ref().map(|r| r.wall_seconds).unwrap_or(0.0);
@@ -208,7 +219,7 @@ impl App {
             self.started.elapsed().as_secs_f64(),
             self.size_label(),
             self.method_label(),
-            if self.run.as_ref().is_some_and(|r| r.settings.allocation.is_adaptive()) { " · adaptive allocation" } else { "" },
+            self.allocation_label(),
             self.gpu.info.name,
             self.gpu.info.backend
         )
