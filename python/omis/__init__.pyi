@@ -56,6 +56,10 @@ class Render:
     method: str
     techniques: str
     """The technique set with samples per technique, e.g. "bsdf=1,light-power=1"."""
+    predicted_gain: Optional[float]
+    """Adaptive: the last choice's predicted efficiency over the set's counts (None: fixed)."""
+    kept_set: Optional[bool]
+    """Adaptive: the gain was below allocation_min_gain and the set's counts were kept."""
     def accumulators(self) -> "Accumulators":
         """The per-pixel sums (render with accumulators=True): omis.merge adds renders of distinct seeds."""
 
@@ -123,6 +127,7 @@ class Device:
         pilot_spp: int = 8,
         allocation_tile: int = 8,
         allocation_costs: Union[None, str, Sequence[float]] = None,
+        allocation_min_gain: float = 1.1,
     ) -> Render:
         """Render `scene` as `omis render` does (the same flags; see help(omis.Device.render)).
         progress(done, total) is called after each batch; an exception it raises, or Ctrl-C,

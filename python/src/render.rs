@@ -89,6 +89,8 @@ struct Output {
     seconds: f64,
     setup_seconds: f64,
     training_seconds: f64,
+    /// Each render tile's last choice (adaptive): its predicted gain and whether it kept the set.
+    gains: Vec<(Option<f64>, bool)>,
 }
 
 /// Render on `dev` with the GIL released; `progress` (and Ctrl-C) checked
@@ -115,6 +117,7 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
             // With `seconds` the sums' header (its spp) is known once the samples are in.
             let header = |spp| AccumHeader::new(sc, &Settings { spp, ..settings.clone() }, &set);
             let mut sums: Option<Sums> = None;
+            let mut gains = Vec::new();
             let mut on_batch = |done: u32, total: u32| -> anyhow::Result<()> {
                 Python::attach(|py| -> PyResult<()> {
                     py.check_signals()?;
@@ -137,6 +140,7 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
                 if let Some(s) = &mut sums {
                     s.put_rect(tile.x, tile.y, tile.width, &raw)?;
                 }
+                gains.extend(job.allocation_gain());
                 Ok(())
             };
             let r = match a.seconds {
@@ -151,7 +155,7 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
             };
             let training_seconds = renderer.training_seconds(&settings);
             let setup_seconds = (t0.elapsed().as_secs_f64() - seconds).max(0.0);
-            Ok(Some(Output { image, layers, sums, spp, seconds, setup_seconds, training_seconds }))
+            Ok(Some(Output { image, layers, sums, spp, seconds, setup_seconds, training_seconds, gains }))
         })
     })?;
     let Some(out) = out else {
@@ -172,6 +176,9 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
         seed: settings.seed,
         method: settings.method.name(),
         techniques,
+        // The least over the render tiles (`omis render` prints their range).
+        predicted_gain: out.gains.iter().filter_map(|g| g.0).reduce(f64::min),
+        kept_set: (!out.gains.is_empty()).then(|| out.gains.iter().any(|g| g.1)),
         sums: out.sums,
     })
 }
@@ -189,6 +196,10 @@ pub fn run(py: Python<'_>, gpu: &GpuContext, pipelines: &Pipelines, scene: &Scen
 ///     training (training_seconds of it; 0 once the scene has trained), the
 ///     kernels' build and first run (0 once this device ran them).
 /// msamples_per_s: width × height × spp / seconds / 1e6.
+/// predicted_gain, kept_set: an adaptive render's last choice's predicted
+///     efficiency over the set's counts and whether it kept them (below
+///     allocation_min_gain), as `omis render`'s predicted_gain= and
+///     kept_set=; None for a fixed render or before the pilot ended.
 #[pyclass(frozen, module = "omis")]
 pub struct Render {
     #[pyo3(get)]
@@ -217,6 +228,10 @@ pub struct Render {
     /// The technique set with samples per technique, "bsdf=1,light-power=1".
     #[pyo3(get)]
     techniques: String,
+    #[pyo3(get)]
+    predicted_gain: Option<f64>,
+    #[pyo3(get)]
+    kept_set: Option<bool>,
     sums: Option<Sums>,
 }
 

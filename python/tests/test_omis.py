@@ -99,6 +99,17 @@ def test_adaptive_allocation_equals_the_cli_and_returns_its_map(device, cornell,
     acc = device.render(cornell, allocation="adaptive", pilot_spp=4, allocation_tile=8, allocation_costs="rays", accumulators=True, **args)
     assert np.abs(acc.accumulators().image - acc.image).max() <= 1e-3 * max(acc.image.max(), 1e-6) + 1e-6
     assert acc.accumulators().allocations == ["adaptive tile=8 pilot_spp=4 costs=rays min_gain=1.1"]
+    # The choice's predicted gain; asked for more, the set's counts kept in every pixel
+    # (the pilot's pairs for 1 camera sample of 16, then 1 of each); a fixed render has none.
+    assert acc.predicted_gain > 0 and acc.kept_set in (True, False)
+    kept = device.render(cornell, allocation="adaptive", pilot_spp=4, allocation_min_gain=1e9, **args)
+    assert kept.kept_set is True and kept.predicted_gain == acc.predicted_gain
+    for n in ["alloc.bsdf.Y", "alloc.light-power.Y"]:
+        assert np.allclose(kept.aov[n], 17 / 16), n
+    fixed = device.render(cornell, **args)
+    assert fixed.predicted_gain is None and fixed.kept_set is None
+    with pytest.raises(ValueError, match="min-gain"):
+        device.render(cornell, allocation="adaptive", allocation_min_gain=-1, **args)
     with pytest.raises(ValueError, match="allocation"):
         device.render(cornell, allocation="sometimes", **args)
     # Paths: vertex 1's map and the deeper vertices'.
