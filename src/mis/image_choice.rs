@@ -17,9 +17,10 @@ const ROUNDS: usize = 32;
 /// For each tile (its combinations, `allocation::combinations`, and its
 /// camera samples w_t), the menu entry each of its `systems` takes (None:
 /// that system keeps the set's counts; a tile with no combination keeps
-/// them in every system, outside the sums).
+/// them in every system, outside the sums): `choose_or_keep` taking every
+/// choice.
 pub fn choose(tiles: &[(Vec<Combination>, f64)], systems: usize) -> Vec<Vec<Option<usize>>> {
-    tiles.iter().zip(choose_indices(tiles)).map(|((o, _), p)| p.map_or_else(|| vec![None; systems], |i| o[i].entries.clone())).collect()
+    choose_or_keep(tiles, systems, None, 0.0).entries
 }
 
 /// The image's choice and what it predicts (`choose_or_keep`).

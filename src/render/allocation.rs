@@ -73,7 +73,7 @@ impl RenderJob<'_, '_> {
     /// (None inside: not judged) and whether the render kept the set's
     /// counts for it (`image_choice::choose_or_keep`); None before the pilot ended.
     pub fn allocation_gain(&self) -> Option<(Option<f64>, bool)> {
-        self.allocation.as_ref()?.gains.last().copied()
+        self.allocation.as_ref()?.last_gain
     }
 
     /// The device's cost of a camera sample and of each technique sample,
@@ -230,7 +230,7 @@ impl RenderJob<'_, '_> {
             })
             .collect();
         a.used_costs = Some((camera, technique));
-        a.gains.push((image.gain, image.kept_set));
+        a.last_gain = Some((image.gain, image.kept_set));
         // The solved values as they are, each pixel's counts word replaced.
         let mut solved = self.last_solved()?;
         layout.put_counts(&mut solved, |p| chosen[tile_of(p as u32 % w, p as u32 / w)].word());

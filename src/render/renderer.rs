@@ -434,9 +434,9 @@ pub struct AllocationState {
     pub used_costs: Option<(f64, Vec<f64>)>,
     /// The least predicted gain a choice is taken at (`image_choice::choose_or_keep`).
     pub min_gain: f64,
-    /// Each choice's predicted gain over the set's counts, and whether it
-    /// kept them (`RenderJob::allocation_gain`: the last).
-    pub(super) gains: Vec<(Option<f64>, bool)>,
+    /// The last choice's predicted gain over the set's counts, and whether
+    /// it kept them (`RenderJob::allocation_gain`).
+    pub(super) last_gain: Option<(Option<f64>, bool)>,
     /// The kernel without the moments, taken at the last choice.
     pub(super) after_pilot: Option<crate::gpu::SampleBindings>,
     /// The camera samples per pixel after which the tiles choose, still to
@@ -466,7 +466,7 @@ impl AllocationState {
             costs,
             used_costs: None,
             min_gain,
-            gains: Vec::new(),
+            last_gain: None,
             after_pilot: Some(after_pilot),
             choices_at: crate::settings::choice_points(pilot_spp),
             pairs_until: Some(crate::settings::pair_points(pilot_spp)).filter(|&q| q < pilot_spp),
